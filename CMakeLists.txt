@@ -1,0 +1,72 @@
+cmake_minimum_required(VERSION 3.25)
+project(vtolverify VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Sampled-data verification of a discrete-time quasi-sliding-mode VTOL controller")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VTOLVERIFY_TESTS "Build the Boost.Test suites and register them with CTest" ON)
+option(VTOLVERIFY_BENCH "Build the benchmark executable" ON)
+option(VTOLVERIFY_WERROR "Treat compiler warnings as errors" OFF)
+
+# All dependencies are Debian packages (see scripts/deps.sh).
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode nvecserial sunnonlinsolfixedpoint)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(toml11 3.7 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(CLI11 2.1 REQUIRED)
+
+configure_file(include/vtolverify/version.hpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/vtolverify/version.hpp @ONLY)
+
+add_library(vtolverify_warnings INTERFACE)
+target_compile_options(vtolverify_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+  $<$<BOOL:${VTOLVERIFY_WERROR}>:-Werror>)
+
+# The library holds everything; the executable, tests and benchmark link it.
+add_library(vtolverify_core
+  src/plant.cpp
+  src/design_model.cpp
+  src/reference.cpp
+  src/disturbance.cpp
+  src/controller.cpp
+  src/scenario.cpp
+  src/ode.cpp
+  src/cvode_integrator.cpp
+  src/simulator.cpp
+  src/metrics.cpp
+  src/output.cpp
+  src/cli.cpp)
+add_library(vtolverify::core ALIAS vtolverify_core)
+target_include_directories(vtolverify_core PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/include
+  ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(vtolverify_core
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE toml11::toml11 CLI11::CLI11
+          SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunnonlinsolfixedpoint
+          vtolverify_warnings)
+
+add_executable(vtolverify src/main.cpp)
+target_link_libraries(vtolverify PRIVATE vtolverify::core vtolverify_warnings)
+# The executable sits at the top of the build tree: build/vtolverify.
+set_target_properties(vtolverify PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(VTOLVERIFY_BENCH)
+  add_executable(vtolverify_bench bench/bench_simulate.cpp)
+  target_link_libraries(vtolverify_bench PRIVATE vtolverify::core vtolverify_warnings)
+  set_target_properties(vtolverify_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+endif()
+
+if(VTOLVERIFY_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+include(GNUInstallDirs)
+install(TARGETS vtolverify RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

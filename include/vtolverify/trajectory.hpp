@@ -1,0 +1,43 @@
+#pragma once
+// The record of one run: one Sample per k = 0 .. N-1, the only thing analyses read.
+//
+// Sampled-data semantics: sample k holds the state at t_k = k t_s *before* the k-th input
+// is applied, what the controller computed from it, and the input it then held over
+// [t_k, t_{k+1}). The state at t_N is `final_state` (not a row: no input is computed there).
+#include <array>
+#include <string>
+#include <vector>
+
+#include "vtolverify/controller.hpp"
+#include "vtolverify/ode.hpp"
+#include "vtolverify/reference.hpp"
+#include "vtolverify/types.hpp"
+
+namespace vtol {
+
+struct Sample {
+  long k = 0;
+  double t = 0.0;                   // t_k (s)
+  StateVec X;                       // state at t_k
+  std::array<AxisSample, 3> ref;    // x_d, y_d, z_d with rates at t_k
+  ControlOutput ctrl;               // phi_d, theta_d, S, commanded and applied inputs
+  DistVec delta;                    // disturbance at t_k (the Euler model's value)
+};
+
+enum class RunStatus { ok, solver_failure, nonfinite, attitude_singularity };
+
+struct Trajectory {
+  std::vector<Sample> samples;
+  long planned = 0;                 // N
+  StateVec final_state = StateVec::Zero();  // state at t_N (valid when status is ok)
+  RunStatus status = RunStatus::ok;
+  std::string message;              // human-readable cause when status != ok
+  double fail_time = 0.0;           // s, when status != ok
+  SolverStats solver;               // summed over all sample intervals (hybrid plant)
+  double wall_s = 0.0;              // wall-clock time of the run (s)
+  long last_good_sample() const { return static_cast<long>(samples.size()) - 1; }
+};
+
+const char* to_string(RunStatus s);
+
+}  // namespace vtol

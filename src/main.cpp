@@ -1,0 +1,3 @@
+#include "vtolverify/cli.hpp"
+
+int main(int argc, char** argv) { return vtol::run_cli(argc, argv); }

@@ -1,0 +1,499 @@
+#include "vtolverify/scenario.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <initializer_list>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <utility>
+
+#include <nlohmann/json.hpp>
+#include <toml.hpp>
+
+#include "vtolverify/trajectory.hpp"
+
+namespace vtol {
+
+long Scenario::sample_count() const { return std::lround(sim.T / sim.t_s); }
+
+namespace {
+
+std::string where(const toml::value& v) {
+  const auto loc = v.location();
+  if (loc.line() == 0) return loc.file_name();
+  return loc.file_name() + ":" + std::to_string(loc.line());
+}
+
+std::string type_name(const toml::value& v) {
+  std::ostringstream os;
+  os << v.type();
+  return os.str();
+}
+
+// Reads the keys of one TOML table, remembering which were used so that unknown keys can
+// be reported. Every accessor leaves its target unchanged when the key is absent.
+class TableReader {
+ public:
+  TableReader(const toml::value& table, std::string prefix, KeyOrigins& origins)
+      : table_(table), prefix_(std::move(prefix)), origins_(origins) {
+    if (!table_.is_table()) {
+      throw ScenarioError(where(table_) + ": '" + prefix_ + "' must be a table, got " +
+                          type_name(table_));
+    }
+  }
+
+  const toml::value* find(const char* key) {
+    used_.insert(key);
+    const auto& t = table_.as_table();
+    const auto it = t.find(key);
+    if (it == t.end()) return nullptr;
+    origins_[full(key)] = where(it->second);
+    return &it->second;
+  }
+
+  std::string full(const std::string& key) const {
+    return prefix_.empty() ? key : prefix_ + "." + key;
+  }
+
+  void number(const char* key, double& target) {
+    const toml::value* v = find(key);
+    if (!v) return;
+    double x = 0.0;
+    if (v->is_floating()) {
+      x = v->as_floating();
+    } else if (v->is_integer()) {
+      x = static_cast<double>(v->as_integer());
+    } else {
+      throw ScenarioError(where(*v) + ": key '" + full(key) + "' must be a number, got " +
+                          type_name(*v));
+    }
+    if (!std::isfinite(x)) {
+      throw ScenarioError(where(*v) + ": key '" + full(key) + "' must be finite");
+    }
+    target = x;
+  }
+
+  void integer(const char* key, long& target) {
+    const toml::value* v = find(key);
+    if (!v) return;
+    if (!v->is_integer()) {
+      throw ScenarioError(where(*v) + ": key '" + full(key) + "' must be an integer, got " +
+                          type_name(*v));
+    }
+    target = static_cast<long>(v->as_integer());
+  }
+
+  void boolean(const char* key, bool& target) {
+    const toml::value* v = find(key);
+    if (!v) return;
+    if (!v->is_boolean()) {
+      throw ScenarioError(where(*v) + ": key '" + full(key) + "' must be true or false, got " +
+                          type_name(*v));
+    }
+    target = v->as_boolean();
+  }
+
+  bool string(const char* key, std::string& target) {
+    const toml::value* v = find(key);
+    if (!v) return false;
+    if (!v->is_string()) {
+      throw ScenarioError(where(*v) + ": key '" + full(key) + "' must be a string, got " +
+                          type_name(*v));
+    }
+    target = v->as_string().str;
+    return true;
+  }
+
+  template <class E>
+  void choice(const char* key, E& target, std::initializer_list<std::pair<const char*, E>> opts) {
+    std::string s;
+    if (!string(key, s)) return;
+    std::string allowed;
+    for (const auto& [name, value] : opts) {
+      if (s == name) {
+        target = value;
+        return;
+      }
+      allowed += allowed.empty() ? name : std::string(", ") + name;
+    }
+    throw ScenarioError(where(*find(key)) + ": key '" + full(key) + "' has value '" + s +
+                        "'; expected one of: " + allowed);
+  }
+
+  /// Sub-table, or nullptr when absent.
+  const toml::value* table(const char* key) {
+    const toml::value* v = find(key);
+    if (v && !v->is_table()) {
+      throw ScenarioError(where(*v) + ": key '" + full(key) + "' must be a table, got " +
+                          type_name(*v));
+    }
+    return v;
+  }
+
+  /// Rejects every key that no accessor asked for.
+  void finish() const {
+    for (const auto& [key, value] : table_.as_table()) {
+      if (!used_.count(key)) {
+        throw ScenarioError(where(value) + ": unknown key '" + full(key) + "'");
+      }
+    }
+  }
+
+ private:
+  const toml::value& table_;
+  std::string prefix_;
+  KeyOrigins& origins_;
+  std::set<std::string> used_;
+};
+
+const char* const kStateKeys[kStateDim] = {"x",     "y",     "z",         "phi",
+                                           "theta", "psi",   "x_dot",     "y_dot",
+                                           "z_dot", "phi_dot", "theta_dot", "psi_dot"};
+
+// Gain names as the paper writes them; the pointer selects the field.
+struct GainField {
+  const char* name;
+  double Gains::*scalar;
+  std::array<double, kChannelCount> Gains::*array;
+  int index;
+};
+
+const std::array<GainField, 16>& gain_fields() {
+  static const std::array<GainField, 16> fields = {{
+      {"lambda_x1", &Gains::lambda_x1, nullptr, 0},
+      {"lambda_x2", &Gains::lambda_x2, nullptr, 0},
+      {"lambda_y1", &Gains::lambda_y1, nullptr, 0},
+      {"lambda_y2", &Gains::lambda_y2, nullptr, 0},
+      {"lambda_z", nullptr, &Gains::lambda, kChZ},
+      {"k_z1", nullptr, &Gains::k1, kChZ},
+      {"k_z2", nullptr, &Gains::k2, kChZ},
+      {"lambda_phi", nullptr, &Gains::lambda, kChPhi},
+      {"k_phi1", nullptr, &Gains::k1, kChPhi},
+      {"k_phi2", nullptr, &Gains::k2, kChPhi},
+      {"lambda_theta", nullptr, &Gains::lambda, kChTheta},
+      {"k_theta1", nullptr, &Gains::k1, kChTheta},
+      {"k_theta2", nullptr, &Gains::k2, kChTheta},
+      {"lambda_psi", nullptr, &Gains::lambda, kChPsi},
+      {"k_psi1", nullptr, &Gains::k1, kChPsi},
+      {"k_psi2", nullptr, &Gains::k2, kChPsi},
+  }};
+  return fields;
+}
+
+double& gain_ref(Gains& g, const GainField& f) {
+  return f.scalar ? g.*(f.scalar) : (g.*(f.array))[f.index];
+}
+
+void read_segments(const toml::value& arr, const std::string& key, AxisPlan& plan,
+                   KeyOrigins& origins) {
+  if (!arr.is_array()) {
+    throw ScenarioError(where(arr) + ": key '" + key +
+                        "' must be an array of tables [[" + key + "]], got " + type_name(arr));
+  }
+  plan.segments.clear();
+  int i = 0;
+  for (const toml::value& item : arr.as_array()) {
+    TableReader r(item, key + "[" + std::to_string(i) + "]", origins);
+    Segment seg;
+    seg.t_start = std::nan("");
+    seg.t_end = std::nan("");
+    seg.to = std::nan("");
+    r.number("t_start", seg.t_start);
+    r.number("t_end", seg.t_end);
+    r.number("to", seg.to);
+    for (const char* k : {"t_start", "t_end", "to"}) {
+      if (!r.find(k)) {
+        throw ScenarioError(where(item) + ": key '" + r.full(k) + "' is required");
+      }
+    }
+    r.finish();
+    plan.segments.push_back(seg);
+    ++i;
+  }
+}
+
+}  // namespace
+
+void apply_gain_preset(Scenario& s, const std::string& name) {
+  if (name == "paper84") {
+    s.controller.gains = Gains::paper84();
+  } else if (name == "paper86") {
+    s.controller.gains = Gains::paper86();
+  } else {
+    throw ScenarioError("unknown gain set '" + name + "'; expected one of: paper84, paper86");
+  }
+  s.gains_preset = name;
+}
+
+void set_gain(Scenario& s, const std::string& name, double value) {
+  for (const GainField& f : gain_fields()) {
+    if (name == f.name) {
+      gain_ref(s.controller.gains, f) = value;
+      return;
+    }
+  }
+  std::string allowed;
+  for (const GainField& f : gain_fields()) allowed += (allowed.empty() ? "" : ", ") + std::string(f.name);
+  throw ScenarioError("unknown gain '" + name + "'; expected one of: " + allowed);
+}
+
+Scenario load_scenario(const std::string& path, const Scenario& base, KeyOrigins& origins) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) {
+    throw ScenarioError("scenario file '" + path + "' does not exist or is not a regular file");
+  }
+  toml::value root;
+  try {
+    root = toml::parse(path);
+  } catch (const toml::syntax_error& e) {
+    throw ScenarioError("scenario file '" + path + "' is not valid TOML:\n" + e.what());
+  } catch (const std::exception& e) {
+    throw ScenarioError("cannot read scenario file '" + path + "': " + e.what());
+  }
+
+  Scenario s = base;
+  TableReader top(root, "", origins);
+
+  if (const toml::value* t = top.table("simulation")) {
+    TableReader r(*t, "simulation", origins);
+    r.number("t_s", s.sim.t_s);
+    r.number("T", s.sim.T);
+    r.choice("plant", s.sim.plant, {{"hybrid", PlantKind::hybrid}, {"euler", PlantKind::euler}});
+    r.choice("integrator", s.sim.integrator,
+             {{"cvode", IntegratorKind::cvode}, {"rk4", IntegratorKind::rk4}});
+    r.finish();
+  }
+  if (const toml::value* t = top.table("solver")) {
+    TableReader r(*t, "solver", origins);
+    r.number("rtol", s.solver.rtol);
+    r.number("atol", s.solver.atol);
+    r.integer("max_steps", s.solver.max_steps);
+    r.finish();
+  }
+  if (const toml::value* t = top.table("plant")) {
+    TableReader r(*t, "plant", origins);
+    r.number("m", s.plant.m);
+    r.number("g", s.plant.g);
+    r.number("I_x", s.plant.I_x);
+    r.number("I_y", s.plant.I_y);
+    r.number("I_z", s.plant.I_z);
+    r.finish();
+  }
+  if (const toml::value* t = top.table("controller")) {
+    TableReader r(*t, "controller", origins);
+    ControllerConfig& c = s.controller;
+    r.choice("type", c.type,
+             {{"dtqsmc", ControllerType::dtqsmc}, {"dtsmc", ControllerType::dtsmc}});
+    r.choice("feedforward", c.feedforward,
+             {{"as-printed", Feedforward::as_printed}, {"consistent", Feedforward::consistent}});
+    r.choice("velocity_error", c.velocity_error,
+             {{"measured", VelocityError::measured},
+              {"backward-difference", VelocityError::backward_difference}});
+    r.choice("desired_rate", c.desired_rate,
+             {{"backward-difference", DesiredRate::backward_difference},
+              {"zero", DesiredRate::zero}});
+    r.finish();
+  }
+  if (const toml::value* t = top.table("gains")) {
+    TableReader r(*t, "gains", origins);
+    std::string preset;
+    if (r.string("preset", preset)) {
+      try {
+        apply_gain_preset(s, preset);
+      } catch (const ScenarioError& e) {
+        throw ScenarioError(where(*r.find("preset")) + ": key 'gains.preset': " + e.what());
+      }
+    }
+    for (const GainField& f : gain_fields()) {
+      double value = gain_ref(s.controller.gains, f);
+      r.number(f.name, value);
+      gain_ref(s.controller.gains, f) = value;
+    }
+    r.finish();
+  }
+  if (const toml::value* t = top.table("saturation")) {
+    TableReader r(*t, "saturation", origins);
+    Saturation& sat = s.controller.saturation;
+    r.boolean("enabled", sat.enabled);
+    r.number("u_t_min", sat.u_t_min);
+    r.number("u_t_max", sat.u_t_max);
+    r.number("tau_max", sat.tau_max);
+    r.finish();
+  }
+  if (const toml::value* t = top.table("disturbance")) {
+    TableReader r(*t, "disturbance", origins);
+    for (int c = 0; c < kChannelCount; ++c) {
+      const toml::value* ct = r.table(kChannelNames[c]);
+      if (!ct) continue;
+      TableReader rc(*ct, std::string("disturbance.") + kChannelNames[c], origins);
+      ChannelDisturbance& d = s.disturbance.ch[c];
+      rc.choice("kind", d.kind,
+                {{"none", DistKind::none}, {"sin", DistKind::sine},
+                 {"cos", DistKind::cosine}, {"constant", DistKind::constant}});
+      rc.number("amplitude", d.amplitude);
+      rc.number("omega", d.omega);
+      rc.finish();
+    }
+    r.finish();
+  }
+  if (const toml::value* t = top.table("initial_state")) {
+    TableReader r(*t, "initial_state", origins);
+    for (int i = 0; i < kStateDim; ++i) r.number(kStateKeys[i], s.initial_state[i]);
+    r.finish();
+  }
+  if (const toml::value* t = top.table("mission")) {
+    TableReader r(*t, "mission", origins);
+    if (const toml::value* init = r.table("initial")) {
+      TableReader ri(*init, "mission.initial", origins);
+      for (int a = 0; a < 3; ++a) ri.number(kAxisNames[a], s.mission.axes[a].initial);
+      ri.finish();
+    }
+    for (int a = 0; a < 3; ++a) {
+      if (const toml::value* arr = r.find(kAxisNames[a])) {
+        read_segments(*arr, std::string("mission.") + kAxisNames[a], s.mission.axes[a], origins);
+      }
+    }
+    r.finish();
+  }
+  top.finish();
+  return s;
+}
+
+void validate(const Scenario& s, const KeyOrigins& origins) {
+  auto fail = [&](const std::string& key, const std::string& what) {
+    const auto it = origins.find(key);
+    const std::string from = it == origins.end() ? "default" : it->second;
+    throw ScenarioError("invalid value for '" + key + "' (set at " + from + "): " + what);
+  };
+  auto num = [](double v) {
+    std::ostringstream os;
+    os.precision(17);
+    os << v;
+    return os.str();
+  };
+  auto positive = [&](const std::string& key, double v, const char* unit) {
+    if (!(std::isfinite(v) && v > 0.0)) fail(key, "must be > 0 " + std::string(unit) + ", got " + num(v));
+  };
+  auto finite = [&](const std::string& key, double v) {
+    if (!std::isfinite(v)) fail(key, "must be finite, got " + num(v));
+  };
+
+  positive("simulation.T", s.sim.T, "s");
+  positive("simulation.t_s", s.sim.t_s, "s");
+  if (s.sim.t_s >= s.sim.T) {
+    fail("simulation.t_s", "must be < simulation.T = " + num(s.sim.T) + " s, got " + num(s.sim.t_s));
+  }
+  // The trajectory is held in memory: refuse a run that would not fit (a generous 4 GiB).
+  const double bytes = static_cast<double>(s.sample_count()) * sizeof(Sample);
+  constexpr double kMaxBytes = 4.0 * 1024 * 1024 * 1024;
+  if (bytes > kMaxBytes) {
+    fail("simulation.t_s", "T / t_s = " + std::to_string(s.sample_count()) +
+                               " samples would need about " + num(std::round(bytes / 1048576.0)) +
+                               " MiB of trajectory memory (limit 4096 MiB)");
+  }
+  positive("solver.rtol", s.solver.rtol, "");
+  positive("solver.atol", s.solver.atol, "");
+  if (s.solver.max_steps < 1) fail("solver.max_steps", "must be >= 1, got " + std::to_string(s.solver.max_steps));
+
+  positive("plant.m", s.plant.m, "kg");
+  positive("plant.I_x", s.plant.I_x, "kg*m^2");
+  positive("plant.I_y", s.plant.I_y, "kg*m^2");
+  positive("plant.I_z", s.plant.I_z, "kg*m^2");
+  if (!(std::isfinite(s.plant.g) && s.plant.g >= 0.0)) fail("plant.g", "must be >= 0 m/s^2, got " + num(s.plant.g));
+
+  for (const GainField& f : gain_fields()) {
+    finite(std::string("gains.") + f.name, gain_ref(const_cast<Gains&>(s.controller.gains), f));
+  }
+  const Saturation& sat = s.controller.saturation;
+  positive("saturation.u_t_max", sat.u_t_max, "N");
+  positive("saturation.tau_max", sat.tau_max, "N*m");
+  finite("saturation.u_t_min", sat.u_t_min);
+  if (!(sat.u_t_min < sat.u_t_max)) {
+    fail("saturation.u_t_min", "must be < saturation.u_t_max = " + num(sat.u_t_max) + " N, got " + num(sat.u_t_min));
+  }
+  for (int c = 0; c < kChannelCount; ++c) {
+    const std::string key = std::string("disturbance.") + kChannelNames[c];
+    finite(key + ".amplitude", s.disturbance.ch[c].amplitude);
+    if (!(std::isfinite(s.disturbance.ch[c].omega) && s.disturbance.ch[c].omega >= 0.0)) {
+      fail(key + ".omega", "must be >= 0 rad/s, got " + num(s.disturbance.ch[c].omega));
+    }
+  }
+  for (int i = 0; i < kStateDim; ++i) finite(std::string("initial_state.") + kStateKeys[i], s.initial_state[i]);
+  for (int i : {kPhi, kTheta}) {
+    if (std::abs(s.initial_state[i]) >= std::numbers::pi / 2.0) {
+      fail(std::string("initial_state.") + kStateKeys[i], "|angle| must be < pi/2 rad, got " + num(s.initial_state[i]));
+    }
+  }
+  for (int a = 0; a < 3; ++a) {
+    const AxisPlan& plan = s.mission.axes[a];
+    const std::string axis = std::string("mission.") + kAxisNames[a];
+    finite(std::string("mission.initial.") + kAxisNames[a], plan.initial);
+    double prev_end = -INFINITY;
+    for (std::size_t i = 0; i < plan.segments.size(); ++i) {
+      const Segment& seg = plan.segments[i];
+      const std::string key = axis + "[" + std::to_string(i) + "]";
+      finite(key + ".t_start", seg.t_start);
+      finite(key + ".t_end", seg.t_end);
+      finite(key + ".to", seg.to);
+      if (!(seg.t_end > seg.t_start)) {
+        fail(key + ".t_end", "must be > t_start = " + num(seg.t_start) + " s, got " + num(seg.t_end));
+      }
+      if (seg.t_start < prev_end) {
+        fail(key + ".t_start", "segments of an axis must not overlap: starts at " + num(seg.t_start) +
+                                   " s before the previous one ends at " + num(prev_end) + " s");
+      }
+      prev_end = seg.t_end;
+    }
+  }
+}
+
+nlohmann::json to_json(const Scenario& s) {
+  using nlohmann::json;
+  json j;
+  j["simulation"] = {{"t_s", s.sim.t_s}, {"T", s.sim.T}, {"samples", s.sample_count()},
+                     {"plant", to_string(s.sim.plant)}, {"integrator", to_string(s.sim.integrator)}};
+  j["solver"] = {{"method", "CVODE Adams-Moulton, fixed-point iteration"},
+                 {"rtol", s.solver.rtol}, {"atol", s.solver.atol}, {"max_steps", s.solver.max_steps}};
+  j["plant"] = {{"m", s.plant.m}, {"g", s.plant.g}, {"I_x", s.plant.I_x},
+                {"I_y", s.plant.I_y}, {"I_z", s.plant.I_z}};
+  const ControllerConfig& c = s.controller;
+  j["controller"] = {{"type", to_string(c.type)}, {"feedforward", to_string(c.feedforward)},
+                     {"velocity_error", to_string(c.velocity_error)},
+                     {"desired_rate", to_string(c.desired_rate)}};
+  json g = {{"preset", s.gains_preset}};
+  for (const GainField& f : gain_fields()) g[f.name] = gain_ref(const_cast<Gains&>(c.gains), f);
+  j["gains"] = g;
+  j["saturation"] = {{"enabled", c.saturation.enabled}, {"u_t_min", c.saturation.u_t_min},
+                     {"u_t_max", c.saturation.u_t_max}, {"tau_max", c.saturation.tau_max}};
+  json d;
+  const DistVec bounds = s.disturbance.bounds();
+  for (int ch = 0; ch < kChannelCount; ++ch) {
+    const ChannelDisturbance& cd = s.disturbance.ch[ch];
+    d[kChannelNames[ch]] = {{"kind", to_string(cd.kind)}, {"amplitude", cd.amplitude},
+                            {"omega", cd.omega}, {"bound", bounds[ch]}};
+  }
+  j["disturbance"] = d;
+  json init;
+  for (int i = 0; i < kStateDim; ++i) init[kStateKeys[i]] = s.initial_state[i];
+  j["initial_state"] = init;
+  json m;
+  json initial;
+  for (int a = 0; a < 3; ++a) {
+    initial[kAxisNames[a]] = s.mission.axes[a].initial;
+    json segs = json::array();
+    for (const Segment& seg : s.mission.axes[a].segments) {
+      segs.push_back({{"t_start", seg.t_start}, {"t_end", seg.t_end}, {"to", seg.to}});
+    }
+    m[kAxisNames[a]] = segs;
+  }
+  m["initial"] = initial;
+  j["mission"] = m;
+  return j;
+}
+
+const char* to_string(PlantKind p) { return p == PlantKind::hybrid ? "hybrid" : "euler"; }
+const char* to_string(IntegratorKind i) { return i == IntegratorKind::cvode ? "cvode" : "rk4"; }
+
+}  // namespace vtol
