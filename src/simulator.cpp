@@ -9,30 +9,12 @@
 #include <string>
 
 #include "vtolverify/design_model.hpp"
+#include "vtolverify/held_plant.hpp"
 #include "vtolverify/plant.hpp"
 
 namespace vtol {
 
 namespace {
-
-// The true plant (1)-(6) with the zero-order-hold input as the system's state: set once per
-// sample, read by every right-hand-side evaluation within it.
-class HeldPlant final : public OdeSystem {
- public:
-  HeldPlant(const PlantParams& p, const Disturbance& d) : p_(p), d_(d) {}
-  int dim() const override { return kStateDim; }
-  void rhs(double t, const double* x, double* xdot) override {
-    Eigen::Map<const StateVec> X(x);
-    Eigen::Map<StateVec> dX(xdot);
-    dX = plant_rhs(X, held_, d_.at(t), p_);
-  }
-  void hold(const InputVec& u) { held_ = u; }
-
- private:
-  PlantParams p_;
-  Disturbance d_;
-  InputVec held_ = InputVec::Zero();
-};
 
 bool all_finite(const StateVec& X) { return X.allFinite(); }
 

@@ -1,1 +1,24 @@
 find_package(Boost 1.74 REQUIRED COMPONENTS unit_test_framework)
+
+# One test executable per module, registered with CTest.
+function(vtolverify_add_test name)
+  add_executable(test_${name} test_${name}.cpp)
+  target_link_libraries(test_${name} PRIVATE vtolverify::core Boost::unit_test_framework
+                        vtolverify_warnings)
+  target_compile_definitions(test_${name} PRIVATE BOOST_TEST_DYN_LINK
+    VTOLVERIFY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    VTOLVERIFY_EXE="$<TARGET_FILE:vtolverify>")
+  add_test(NAME ${name} COMMAND test_${name})
+endfunction()
+
+vtolverify_add_test(plant)
+vtolverify_add_test(design_model)
+vtolverify_add_test(reference)
+vtolverify_add_test(controller)
+vtolverify_add_test(integrator)
+vtolverify_add_test(metrics)
+vtolverify_add_test(scenario)
+vtolverify_add_test(simulator)
+vtolverify_add_test(cli)
+# The CLI test runs the executable.
+add_dependencies(test_cli vtolverify)

@@ -23,8 +23,8 @@
 namespace vtol {
 
 struct CvodeOptions {
-  double rtol = 1e-10;    // relative tolerance
-  double atol = 1e-10;    // absolute tolerance, in the units of each state (m, rad, m/s, rad/s)
+  double rtol = 1e-12;    // relative tolerance (see README: converged to ~1e-8 at t_s = 1 ms)
+  double atol = 1e-12;    // absolute tolerance, in the units of each state (m, rad, m/s, rad/s)
   long max_steps = 100000;  // internal steps allowed per sample interval
 };
 

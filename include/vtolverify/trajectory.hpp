@@ -5,6 +5,7 @@
 // is applied, what the controller computed from it, and the input it then held over
 // [t_k, t_{k+1}). The state at t_N is `final_state` (not a row: no input is computed there).
 #include <array>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -39,5 +40,6 @@ struct Trajectory {
 };
 
 const char* to_string(RunStatus s);
+inline std::ostream& operator<<(std::ostream& os, RunStatus s) { return os << to_string(s); }
 
 }  // namespace vtol

@@ -1,0 +1,179 @@
+// The vtolverify executable: outputs, exit statuses and messages, run as a user would.
+#define BOOST_TEST_MODULE cli
+#include <boost/test/unit_test.hpp>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int status = -1;
+  std::string output;  // stdout and stderr together
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(VTOLVERIFY_EXE) + " " + args + " 2>&1";
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  BOOST_TEST_REQUIRE(p != nullptr);
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  const int raw = pclose(p);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / "vtolverify_test_cli" / name;
+  fs::remove_all(d);
+  fs::create_directories(d.parent_path());
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool contains(const std::string& hay, const std::string& needle) {
+  return hay.find(needle) != std::string::npos;
+}
+
+// No NaN or infinity in any output file (CSV via to_chars would print "nan"/"inf";
+// JSON via nlohmann prints null, which a number field must not silently become).
+void check_no_nonfinite(const fs::path& dir) {
+  for (const char* f : {"trajectory.csv", "summary.json"}) {
+    const std::string text = slurp(dir / f);
+    BOOST_TEST(!contains(text, "nan"), f);
+    BOOST_TEST(!contains(text, "inf"), f);
+  }
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(simulate_writes_trajectory_and_summary) {
+  const fs::path d = fresh_dir("ok");
+  const Result r = run("simulate --T 2 --ts 0.01 --out " + d.string());
+  BOOST_TEST(r.status == 0, r.output);
+  const std::string csv = slurp(d / "trajectory.csv");
+  // Header plus N = round(T / t_s) = 200 rows.
+  BOOST_TEST(std::count(csv.begin(), csv.end(), '\n') == 201);
+  BOOST_TEST(contains(csv, "t [s],x [m]"));
+  BOOST_TEST(contains(csv, "u_t_cmd [N]"));
+  const auto j = nlohmann::json::parse(slurp(d / "summary.json"));
+  BOOST_TEST(j["status"] == "ok");
+  BOOST_TEST(j["samples_logged"] == 200);
+  for (const char* k : {"phi", "theta", "x", "y", "z", "average"}) {
+    BOOST_TEST(j["fitness_percent"].contains(k), k);
+  }
+  BOOST_TEST(j["fitness_percent"]["x"].is_null());  // x_d = 0 over [0, 2] s: undefined
+  BOOST_TEST(j["rms_error"].contains("psi"));
+  BOOST_TEST(j["config"]["simulation"]["t_s"] == 0.01);
+  BOOST_TEST(j["program"]["sundials"] == "6.4.1");
+  BOOST_TEST(j["solver_stats"]["rhs_evals"].get<long>() > 0);
+  check_no_nonfinite(d);
+}
+
+BOOST_AUTO_TEST_CASE(repeated_cli_runs_are_bit_identical) {
+  const fs::path a = fresh_dir("rep_a"), b = fresh_dir("rep_b");
+  BOOST_TEST(run("simulate --T 15 --ts 0.005 --controller dtsmc --out " + a.string()).status == 0);
+  BOOST_TEST(run("simulate --T 15 --ts 0.005 --controller dtsmc --out " + b.string()).status == 0);
+  BOOST_TEST(slurp(a / "trajectory.csv") == slurp(b / "trajectory.csv"));
+  auto ja = nlohmann::json::parse(slurp(a / "summary.json"));
+  auto jb = nlohmann::json::parse(slurp(b / "summary.json"));
+  ja.erase("wall_s");
+  jb.erase("wall_s");
+  BOOST_TEST(ja.dump() == jb.dump());
+}
+
+BOOST_AUTO_TEST_CASE(bad_flags_give_exit_2_naming_the_problem_and_write_nothing) {
+  struct Case { std::string args; std::string needle; };
+  const Case cases[] = {
+      {"--ts 0", "simulation.t_s"},
+      {"--ts -0.001", "simulation.t_s"},
+      {"--ts 50", "simulation.t_s"},
+      {"--ts abc", "--ts"},
+      {"--plant mars", "--plant"},
+      {"--controller pid", "--controller"},
+      {"--gains paper99", "paper99"},
+      {"--feedforward sideways", "--feedforward"},
+      {"--gain k_z9=1", "k_z9"},
+      {"--gain k_z1=abc", "k_z1"},
+      {"--rtol -1", "solver.rtol"},
+      {"--frobnicate", "--frobnicate"},
+      {"--config /nonexistent/scenario.toml", "/nonexistent/scenario.toml"},
+  };
+  for (const Case& c : cases) {
+    const fs::path d = fresh_dir("bad");
+    const Result r = run("simulate " + c.args + " --out " + d.string());
+    BOOST_TEST(r.status == 2, c.args << " -> " << r.status << ": " << r.output);
+    BOOST_TEST(contains(r.output, c.needle), c.args << " -> " << r.output);
+    BOOST_TEST(!fs::exists(d), c.args << " created the output directory");
+  }
+  const Result no_out = run("simulate");
+  BOOST_TEST(no_out.status == 2);
+  BOOST_TEST(contains(no_out.output, "--out"));
+  BOOST_TEST(run("").status == 2);  // no subcommand
+}
+
+BOOST_AUTO_TEST_CASE(bad_scenario_file_gives_exit_2_with_key_and_line) {
+  const fs::path dir = fresh_dir("cfg");
+  fs::create_directories(dir);
+  const fs::path cfg = dir / "bad.toml";
+  std::ofstream(cfg) << "[plant]\nm = 3.0\nI_x = -1.0\n";
+  const fs::path out = dir / "out";
+  const Result r = run("simulate --config " + cfg.string() + " --out " + out.string());
+  BOOST_TEST(r.status == 2);
+  BOOST_TEST(contains(r.output, "plant.I_x"), r.output);
+  BOOST_TEST(contains(r.output, "bad.toml:3"), r.output);
+  BOOST_TEST(!fs::exists(out));
+}
+
+BOOST_AUTO_TEST_CASE(flags_override_the_file) {
+  const fs::path dir = fresh_dir("override");
+  fs::create_directories(dir);
+  const fs::path cfg = dir / "s.toml";
+  std::ofstream(cfg) << "[simulation]\nt_s = 0.01\nT = 1.0\nplant = \"euler\"\n";
+  const Result r = run("simulate --config " + cfg.string() + " --ts 0.005 --out " + (dir / "o").string());
+  BOOST_TEST(r.status == 0, r.output);
+  const auto j = nlohmann::json::parse(slurp(dir / "o" / "summary.json"));
+  BOOST_TEST(j["config"]["simulation"]["t_s"] == 0.005);      // flag wins
+  BOOST_TEST(j["config"]["simulation"]["plant"] == "euler");  // file value kept
+  BOOST_TEST(j["samples_logged"] == 200);
+}
+
+BOOST_AUTO_TEST_CASE(unwritable_output_directory_is_bad_input) {
+  const fs::path dir = fresh_dir("unwritable");
+  fs::create_directories(dir);
+  std::ofstream(dir / "afile") << "x";
+  // A directory cannot be created below a regular file, even by root.
+  const Result r = run("simulate --T 1 --out " + (dir / "afile" / "out").string());
+  BOOST_TEST(r.status == 2);
+  BOOST_TEST(contains(r.output, "afile"), r.output);
+}
+
+BOOST_AUTO_TEST_CASE(failed_run_exits_1_and_keeps_the_trajectory) {
+  const fs::path d = fresh_dir("fail");
+  const Result r = run("simulate --gain lambda_phi=-5 --out " + d.string());
+  BOOST_TEST(r.status == 1, r.output);
+  const auto j = nlohmann::json::parse(slurp(d / "summary.json"));
+  BOOST_TEST(j["status"] == "attitude_singularity");
+  BOOST_TEST(contains(j["failure"]["message"].get<std::string>(), "at t="));
+  const long last = j["failure"]["last_good_sample"].get<long>();
+  const std::string csv = slurp(d / "trajectory.csv");
+  BOOST_TEST(std::count(csv.begin(), csv.end(), '\n') == last + 2);  // header + rows 0..last
+  check_no_nonfinite(d);
+}

@@ -1,0 +1,122 @@
+// The sampled-data loop: convergence in the integrator tolerance, determinism, the RK4
+// floor against CVODE, and failures that stop cleanly.
+#define BOOST_TEST_MODULE simulator
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+
+#include "vtolverify/output.hpp"
+#include "vtolverify/simulator.hpp"
+
+using namespace vtol;
+
+namespace {
+
+// Largest |a - b| over all logged samples, for the state entries [first, last].
+double max_state_diff(const Trajectory& a, const Trajectory& b, int first, int last) {
+  double worst = 0.0;
+  for (std::size_t k = 0; k < a.samples.size(); ++k) {
+    for (int i = first; i <= last; ++i) {
+      worst = std::max(worst, std::abs(a.samples[k].X[i] - b.samples[k].X[i]));
+    }
+  }
+  return worst;
+}
+
+}  // namespace
+
+// The default tolerances give a converged trajectory: tightening them 100x changes the
+// logged states at t_s = 1 ms by less than 1e-8 (m, rad) and 3e-8 (m/s, rad/s) over the
+// whole 50-s flight. Measured on the paper's flight: 2.5e-9 and 7.9e-9. The rates move
+// more than the positions because phi_d_dot, theta_d_dot are backward differences of the
+// outer loop's output, which amplify a position change by 1/t_s (errata E5).
+BOOST_AUTO_TEST_CASE(default_tolerances_are_converged_at_1ms) {
+  Scenario s;  // the paper's case, t_s = 1 ms
+  Scenario tight = s;
+  tight.solver.rtol = s.solver.rtol / 100;
+  tight.solver.atol = s.solver.atol / 100;
+  const Trajectory a = simulate(s), b = simulate(tight);
+  BOOST_TEST_REQUIRE(a.status == RunStatus::ok);
+  BOOST_TEST_REQUIRE(b.status == RunStatus::ok);
+  BOOST_TEST_REQUIRE(a.samples.size() == 50000u);
+  const double pos = max_state_diff(a, b, kX, kPsi), rate = max_state_diff(a, b, kXDot, kPsiDot);
+  BOOST_TEST_MESSAGE("tolerance/100 changes positions by " << pos << ", rates by " << rate);
+  BOOST_TEST(pos < 1e-8);
+  BOOST_TEST(rate < 3e-8);
+  // And the comparison can see a real change: 1e4 x looser tolerances move the states
+  // by far more than the bound (measured ~1e-4 at 1e-8).
+  Scenario loose = s;
+  loose.solver.rtol = loose.solver.atol = 1e-8;
+  BOOST_TEST(max_state_diff(a, simulate(loose), kX, kPsi) > 1e-7);
+}
+
+BOOST_AUTO_TEST_CASE(repeated_runs_are_bit_identical) {
+  for (PlantKind plant : {PlantKind::hybrid, PlantKind::euler}) {
+    for (ControllerType type : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
+      Scenario s;
+      s.sim.T = 15.0;  // through take-off and into the x/y manoeuvre
+      s.sim.t_s = 0.005;
+      s.sim.plant = plant;
+      s.controller.type = type;
+      const std::string a = trajectory_csv(simulate(s));
+      const std::string b = trajectory_csv(simulate(s));
+      BOOST_TEST(a == b);
+      BOOST_TEST(a.size() > 1000u);
+    }
+  }
+}
+
+// One RK4 step per sample against CVODE at t_s = 1 ms. RK4's local error is
+// O(t_s^5 |x^(5)|); with the held input the state is smooth within a sample, so the global
+// difference stays small; measured 2e-9 m / rad on the paper's flight. 1e-7 leaves margin
+// while still far below the hybrid-vs-Euler difference the suite measures (~1e-3).
+BOOST_AUTO_TEST_CASE(rk4_floor_agrees_with_cvode_at_1ms) {
+  Scenario s;
+  Scenario r = s;
+  r.sim.integrator = IntegratorKind::rk4;
+  const Trajectory a = simulate(s), b = simulate(r);
+  BOOST_TEST_REQUIRE(b.status == RunStatus::ok);
+  const double d = max_state_diff(a, b, kX, kPsi);
+  BOOST_TEST_MESSAGE("RK4 vs CVODE: " << d);
+  BOOST_TEST(d < 1e-7);
+  BOOST_TEST(b.solver.rhs_evals == 4 * 50000);
+}
+
+BOOST_AUTO_TEST_CASE(hybrid_and_euler_differ_by_the_discretisation) {
+  Scenario s;
+  s.sim.t_s = 0.0125;
+  Scenario e = s;
+  e.sim.plant = PlantKind::euler;
+  const Trajectory a = simulate(s), b = simulate(e);
+  // Forward Euler's one-step error in position is t_s^2/2 |a| ~ 1e-4 m per sample at
+  // 0.6 m/s^2; the loops keep it bounded but it cannot vanish.
+  BOOST_TEST(max_state_diff(a, b, kX, kZ) > 1e-5);
+  BOOST_TEST(a.solver.rhs_evals > 0);
+  BOOST_TEST(b.solver.rhs_evals == 0);
+}
+
+BOOST_AUTO_TEST_CASE(diverging_gains_stop_with_a_named_status) {
+  Scenario s;
+  s.controller.gains.lambda[kChPhi] = -5.0;  // unstable sliding surface for phi
+  const Trajectory t = simulate(s);
+  BOOST_TEST(t.status == RunStatus::attitude_singularity);
+  BOOST_TEST(t.message.find("at t=") != std::string::npos);
+  BOOST_TEST(t.message.find("last good sample k=" + std::to_string(t.last_good_sample())) != std::string::npos);
+  BOOST_TEST(t.samples.size() < 50000u);
+  BOOST_TEST(t.samples.size() > 10u);
+  for (const Sample& smp : t.samples) {
+    BOOST_TEST_REQUIRE(smp.X.allFinite());
+    BOOST_TEST_REQUIRE(std::abs(smp.X[kPhi]) < M_PI / 2);
+  }
+  // The fail time is the first sample that was not logged.
+  BOOST_TEST(t.fail_time == static_cast<double>(t.samples.size()) * s.sim.t_s);
+}
+
+BOOST_AUTO_TEST_CASE(solver_failure_keeps_the_good_samples) {
+  Scenario s;
+  s.solver.max_steps = 1;  // CVODE cannot reach the end of the first interval
+  const Trajectory t = simulate(s);
+  BOOST_TEST(t.status == RunStatus::solver_failure);
+  BOOST_TEST(t.message.find("CVODE") != std::string::npos);
+  BOOST_TEST(t.samples.size() == 1u);  // sample 0 (state at t_0) is valid and kept
+}
