@@ -1,1 +1,108 @@
-int main() { return 0; }
+// Benchmark of the 50-s paper flight (gains (84), tanh) on the hybrid plant.
+// For t_s = 1 ms and 10 ms and each integrator (CVODE at the default tolerances; one
+// classical RK4 step per sample, the cost floor) and the Euler design model, reports the
+// median wall time over repeats, simulated samples per second and right-hand-side
+// evaluations per sample. Output: a Markdown table on stdout; with --json FILE, the same
+// numbers as JSON. Usage: vtolverify_bench [--repeats N] [--json FILE]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+#include <sys/utsname.h>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "vtolverify/cvode_integrator.hpp"
+#include "vtolverify/simulator.hpp"
+
+using namespace vtol;
+
+namespace {
+
+struct Row {
+  std::string plant;
+  double t_s = 0.0;
+  long samples = 0;
+  double median_s = 0.0;
+  double samples_per_s = 0.0;
+  double rhs_per_sample = 0.0;
+};
+
+Row measure(const std::string& name, Scenario s, int repeats) {
+  std::vector<double> walls;
+  Row r;
+  r.plant = name;
+  r.t_s = s.sim.t_s;
+  for (int i = 0; i < repeats; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Trajectory t = simulate(s);
+    const double w = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (t.status != RunStatus::ok) {
+      std::fprintf(stderr, "bench: %s run failed: %s\n", name.c_str(), t.message.c_str());
+      std::exit(1);
+    }
+    walls.push_back(w);
+    r.samples = static_cast<long>(t.samples.size());
+    r.rhs_per_sample = static_cast<double>(t.solver.rhs_evals) / static_cast<double>(r.samples);
+  }
+  std::sort(walls.begin(), walls.end());
+  r.median_s = walls[walls.size() / 2];
+  r.samples_per_s = static_cast<double>(r.samples) / r.median_s;
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int repeats = 7;
+  std::string json_path;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--repeats" && i + 1 < argc) {
+      repeats = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "--json" && i + 1 < argc) {
+      json_path = argv[++i];
+    } else {
+      std::fprintf(stderr, "usage: vtolverify_bench [--repeats N] [--json FILE]\n");
+      return 2;
+    }
+  }
+  std::vector<Row> rows;
+  for (double t_s : {0.001, 0.01}) {
+    Scenario s;
+    s.sim.t_s = t_s;
+    rows.push_back(measure("hybrid/cvode", s, repeats));
+    s.sim.integrator = IntegratorKind::rk4;
+    rows.push_back(measure("hybrid/rk4", s, repeats));
+    s.sim.plant = PlantKind::euler;
+    rows.push_back(measure("euler", s, repeats));
+  }
+  utsname u{};
+  uname(&u);
+  std::printf("50-s paper flight, gains (84), tanh; median of %d runs; %s %s, SUNDIALS %s\n\n",
+              repeats, u.sysname, u.machine, sundials_version());
+  std::printf("| plant/integrator | t_s [s] | samples | median wall [s] | samples/s | RHS evals/sample |\n");
+  std::printf("|---|---|---|---|---|---|\n");
+  nlohmann::json j = nlohmann::json::array();
+  for (const Row& r : rows) {
+    std::printf("| %s | %g | %ld | %.4f | %.3g | %.2f |\n", r.plant.c_str(), r.t_s, r.samples,
+                r.median_s, r.samples_per_s, r.rhs_per_sample);
+    j.push_back({{"plant", r.plant}, {"t_s", r.t_s}, {"samples", r.samples},
+                 {"median_wall_s", r.median_s}, {"samples_per_s", r.samples_per_s},
+                 {"rhs_evals_per_sample", r.rhs_per_sample}});
+  }
+  for (double t_s : {0.001, 0.01}) {
+    double cv = 0, rk = 0;
+    for (const Row& r : rows) {
+      if (r.t_s != t_s) continue;
+      if (r.plant == "hybrid/cvode") cv = r.median_s;
+      if (r.plant == "hybrid/rk4") rk = r.median_s;
+    }
+    std::printf("\nt_s = %g s: CVODE / RK4 wall-time ratio %.2f (same run)\n", t_s, cv / rk);
+  }
+  if (!json_path.empty()) std::ofstream(json_path) << j.dump(2) << "\n";
+  return 0;
+}

@@ -21,7 +21,11 @@ std::string format_double(double v) {
 
 void write_file_atomic(const std::filesystem::path& path, const std::string& content) {
   namespace fs = std::filesystem;
-  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp");
+  // Built by appending: GCC 12 warns falsely (-Wrestrict, PR 105329) on "." + string.
+  std::string tmp_name(1, '.');
+  tmp_name += path.filename().string();
+  tmp_name += ".tmp";
+  const fs::path tmp = path.parent_path() / tmp_name;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error("cannot open '" + tmp.string() + "' for writing");

@@ -184,6 +184,9 @@ const std::array<GainField, 16>& gain_fields() {
 double& gain_ref(Gains& g, const GainField& f) {
   return f.scalar ? g.*(f.scalar) : (g.*(f.array))[f.index];
 }
+double gain_value(const Gains& g, const GainField& f) {
+  return f.scalar ? g.*(f.scalar) : (g.*(f.array))[f.index];
+}
 
 void read_segments(const toml::value& arr, const std::string& key, AxisPlan& plan,
                    KeyOrigins& origins) {
@@ -307,9 +310,7 @@ Scenario load_scenario(const std::string& path, const Scenario& base, KeyOrigins
       }
     }
     for (const GainField& f : gain_fields()) {
-      double value = gain_ref(s.controller.gains, f);
-      r.number(f.name, value);
-      gain_ref(s.controller.gains, f) = value;
+      r.number(f.name, gain_ref(s.controller.gains, f));
     }
     r.finish();
   }
@@ -404,7 +405,7 @@ void validate(const Scenario& s, const KeyOrigins& origins) {
   if (!(std::isfinite(s.plant.g) && s.plant.g >= 0.0)) fail("plant.g", "must be >= 0 m/s^2, got " + num(s.plant.g));
 
   for (const GainField& f : gain_fields()) {
-    finite(std::string("gains.") + f.name, gain_ref(const_cast<Gains&>(s.controller.gains), f));
+    finite(std::string("gains.") + f.name, gain_value(s.controller.gains, f));
   }
   const Saturation& sat = s.controller.saturation;
   positive("saturation.u_t_max", sat.u_t_max, "N");
@@ -463,7 +464,7 @@ nlohmann::json to_json(const Scenario& s) {
                      {"velocity_error", to_string(c.velocity_error)},
                      {"desired_rate", to_string(c.desired_rate)}};
   json g = {{"preset", s.gains_preset}};
-  for (const GainField& f : gain_fields()) g[f.name] = gain_ref(const_cast<Gains&>(c.gains), f);
+  for (const GainField& f : gain_fields()) g[f.name] = gain_value(c.gains, f);
   j["gains"] = g;
   j["saturation"] = {{"enabled", c.saturation.enabled}, {"u_t_min", c.saturation.u_t_min},
                      {"u_t_max", c.saturation.u_t_max}, {"tau_max", c.saturation.tau_max}};

@@ -4,6 +4,8 @@
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
+#include <cstdlib>
+#include <new>
 
 #include "vtolverify/output.hpp"
 #include "vtolverify/simulator.hpp"
@@ -119,4 +121,37 @@ BOOST_AUTO_TEST_CASE(solver_failure_keeps_the_good_samples) {
   BOOST_TEST(t.status == RunStatus::solver_failure);
   BOOST_TEST(t.message.find("CVODE") != std::string::npos);
   BOOST_TEST(t.samples.size() == 1u);  // sample 0 (state at t_0) is valid and kept
+}
+
+// ---- The loop allocates nothing per sample ------------------------------------------
+// Every heap allocation in this executable goes through the replaced operator new below;
+// the count during simulate() must not grow with the number of samples.
+namespace {
+std::size_t g_allocations = 0;
+}
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+BOOST_AUTO_TEST_CASE(no_heap_allocation_per_sample) {
+  auto allocations_for = [](double T, PlantKind plant) {
+    Scenario s;
+    s.sim.T = T;
+    s.sim.t_s = 0.001;
+    s.sim.plant = plant;
+    const std::size_t before = g_allocations;
+    const Trajectory t = simulate(s);
+    BOOST_TEST_REQUIRE(t.status == RunStatus::ok);
+    return g_allocations - before;
+  };
+  for (PlantKind plant : {PlantKind::hybrid, PlantKind::euler}) {
+    const std::size_t a = allocations_for(1.0, plant), b = allocations_for(4.0, plant);
+    // 1000 vs 4000 samples: equal counts mean nothing is allocated per sample.
+    BOOST_TEST(a == b, "allocations for 1000 samples: " << a << ", for 4000: " << b);
+    BOOST_TEST(a > 0u);  // the counter sees the trajectory's reservation at least
+  }
 }

@@ -19,10 +19,10 @@ namespace vtol {
 struct Sample {
   long k = 0;
   double t = 0.0;                   // t_k (s)
-  StateVec X;                       // state at t_k
+  StateVec X = StateVec::Zero();    // state at t_k
   std::array<AxisSample, 3> ref;    // x_d, y_d, z_d with rates at t_k
   ControlOutput ctrl;               // phi_d, theta_d, S, commanded and applied inputs
-  DistVec delta;                    // disturbance at t_k (the Euler model's value)
+  DistVec delta = DistVec::Zero();  // disturbance at t_k (the Euler model's value)
 };
 
 enum class RunStatus { ok, solver_failure, nonfinite, attitude_singularity };
