@@ -40,6 +40,7 @@ add_library(vtolverify_core
   src/cvode_integrator.cpp
   src/simulator.cpp
   src/metrics.cpp
+  src/admissibility.cpp
   src/output.cpp
   src/cli.cpp)
 add_library(vtolverify::core ALIAS vtolverify_core)

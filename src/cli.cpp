@@ -1,6 +1,8 @@
 #include "vtolverify/cli.hpp"
 
+#include <cmath>
 #include <cstdio>
+#include <optional>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -9,6 +11,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "vtolverify/admissibility.hpp"
 #include "vtolverify/metrics.hpp"
 #include "vtolverify/output.hpp"
 #include "vtolverify/scenario.hpp"
@@ -19,11 +22,26 @@ namespace vtol {
 
 namespace {
 
-struct SimulateArgs {
-  std::string config, plant, integrator, controller, gains, feedforward, out;
+// The scenario flags every subcommand accepts (defaults, then --config, then these).
+struct ScenarioArgs {
+  std::string config, plant, integrator, controller, gains, feedforward;
   double ts = 0.0, flight_time = 0.0, rtol = 0.0, atol = 0.0;
   std::vector<std::string> gain_overrides;  // NAME=VALUE
 };
+
+void add_scenario_options(CLI::App* cmd, ScenarioArgs& a) {
+  cmd->add_option("--config", a.config, "Scenario TOML file (default: the paper's case, embedded)");
+  cmd->add_option("--plant", a.plant, "hybrid (CVODE + zero-order hold) | euler (design model (19)-(24))");
+  cmd->add_option("--integrator", a.integrator, "Hybrid plant integrator: cvode | rk4 (one step per sample)");
+  cmd->add_option("--controller", a.controller, "dtqsmc (tanh, (33),(57)-(59)) | dtsmc (sgn, (35),(63)-(65))");
+  cmd->add_option("--gains", a.gains, "Gain set: paper84 | paper86");
+  cmd->add_option("--gain", a.gain_overrides, "Override one gain, NAME=VALUE (e.g. k_z2=2); repeatable");
+  cmd->add_option("--ts", a.ts, "Sample time t_s (s)");
+  cmd->add_option("--T", a.flight_time, "Flight time T (s)");
+  cmd->add_option("--feedforward", a.feedforward, "as-printed | consistent (errata E6)");
+  cmd->add_option("--rtol", a.rtol, "CVODE relative tolerance");
+  cmd->add_option("--atol", a.atol, "CVODE absolute tolerance (state units)");
+}
 
 template <class E>
 E parse_choice(const std::string& flag, const std::string& v,
@@ -37,7 +55,7 @@ E parse_choice(const std::string& flag, const std::string& v,
 }
 
 // Resolves the scenario: embedded defaults, then the file, then the flags.
-Scenario resolve(const SimulateArgs& a, const CLI::App& cmd, KeyOrigins& origins) {
+Scenario resolve(const ScenarioArgs& a, const CLI::App& cmd, KeyOrigins& origins) {
   Scenario s;
   if (!a.config.empty()) s = load_scenario(a.config, s, origins);
   auto given = [&cmd](const char* name) { return cmd.get_option(name)->count() > 0; };
@@ -146,12 +164,12 @@ void print_summary(const Scenario& s, const Trajectory& traj, const Metrics& m,
               traj.wall_s, out.c_str(), out.c_str());
 }
 
-int cmd_simulate(const SimulateArgs& a, const CLI::App& cmd) {
+int cmd_simulate(const ScenarioArgs& a, const std::string& out_dir, const CLI::App& cmd) {
   KeyOrigins origins;
   Scenario s;
   try {
     s = resolve(a, cmd, origins);
-    prepare_out_dir(a.out);
+    prepare_out_dir(out_dir);
   } catch (const ScenarioError& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitBadInput;
@@ -164,7 +182,7 @@ int cmd_simulate(const SimulateArgs& a, const CLI::App& cmd) {
     return kExitBadInput;
   }
   const Metrics m = compute_metrics(traj);
-  const std::filesystem::path out(a.out);
+  const std::filesystem::path out(out_dir);
   try {
     write_file_atomic(out / "trajectory.csv", trajectory_csv(traj));
     write_file_atomic(out / "summary.json", summary_json(s, traj, m).dump(2) + "\n");
@@ -172,8 +190,110 @@ int cmd_simulate(const SimulateArgs& a, const CLI::App& cmd) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitWriteFailed;
   }
-  print_summary(s, traj, m, a.out);
+  print_summary(s, traj, m, out_dir);
   return traj.status == RunStatus::ok ? kExitOk : kExitRunFailed;
+}
+
+struct CheckGainsArgs {
+  std::string json, sweep;
+};
+
+std::string fmt_num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+void print_conditions(const std::vector<Condition>& conds) {
+  std::printf("%-6s %-22s %-19s %13s %3s %13s %13s  %s\n", "chan", "condition", "reference", "value",
+              "", "limit", "margin", "result");
+  for (const Condition& c : conds) {
+    std::printf("%-6s %-22s %-19s %13s %3s %13s %13s  %s\n", c.channel.c_str(), c.id.c_str(),
+                c.reference.c_str(), fmt_num(c.value).c_str(), c.relation.c_str(),
+                c.limit ? fmt_num(*c.limit).c_str() : "undefined",
+                c.limit ? fmt_num(c.margin).c_str() : "-", c.pass ? "pass" : "FAIL");
+  }
+}
+
+nlohmann::json conditions_json(const std::vector<Condition>& conds) {
+  nlohmann::json arr = nlohmann::json::array();
+  for (const Condition& c : conds) arr.push_back(to_json(c));
+  return arr;
+}
+
+// --sweep-ts MIN:MAX:COUNT, COUNT >= 2 points evenly spaced.
+std::vector<double> parse_sweep(const std::string& spec) {
+  const auto a = spec.find(':'), b = spec.rfind(':');
+  auto bad = [&] { return ScenarioError("--sweep-ts: expected MIN:MAX:COUNT with 0 < MIN < MAX and COUNT >= 2, got '" + spec + "'"); };
+  if (a == std::string::npos || a == b) throw bad();
+  double lo = 0, hi = 0;
+  long n = 0;
+  try {
+    std::size_t u1 = 0, u2 = 0, u3 = 0;
+    const std::string s1 = spec.substr(0, a), s2 = spec.substr(a + 1, b - a - 1), s3 = spec.substr(b + 1);
+    lo = std::stod(s1, &u1);
+    hi = std::stod(s2, &u2);
+    n = std::stol(s3, &u3);
+    if (u1 != s1.size() || u2 != s2.size() || u3 != s3.size()) throw bad();
+  } catch (const std::logic_error&) {
+    throw bad();
+  }
+  if (!(lo > 0 && hi > lo && n >= 2 && n <= 100000 && std::isfinite(hi))) throw bad();
+  std::vector<double> grid(static_cast<std::size_t>(n));
+  for (long i = 0; i < n; ++i) grid[static_cast<std::size_t>(i)] = lo + (hi - lo) * static_cast<double>(i) / static_cast<double>(n - 1);
+  return grid;
+}
+
+int cmd_check_gains(const ScenarioArgs& a, const CheckGainsArgs& cg, const CLI::App& cmd) {
+  KeyOrigins origins;
+  Scenario s;
+  std::vector<double> grid;
+  try {
+    s = resolve(a, cmd, origins);
+    if (!cg.sweep.empty()) grid = parse_sweep(cg.sweep);
+  } catch (const ScenarioError& e) {
+    std::cerr << "vtolverify: error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  const std::vector<Condition> conds = check_gains(s);
+  std::printf("vtolverify check-gains: gains=%s t_s=%g s, d = (%g, %g, %g, %g) from the disturbance model\n",
+              s.gains_preset.c_str(), s.sim.t_s, s.disturbance.bounds()[0], s.disturbance.bounds()[1],
+              s.disturbance.bounds()[2], s.disturbance.bounds()[3]);
+  print_conditions(conds);
+  bool all = true;
+  for (const Condition& c : conds) all = all && c.pass;
+  nlohmann::json j = {{"gains", s.gains_preset}, {"ts", s.sim.t_s}, {"all_pass", all},
+                      {"conditions", conditions_json(conds)}};
+  if (!grid.empty()) {
+    std::printf("\nLargest t_s in [%g, %g] (%zu points) up to which each condition holds:\n", grid.front(),
+                grid.back(), grid.size());
+    nlohmann::json sweep = nlohmann::json::array();
+    for (std::size_t i = 0; i < conds.size(); ++i) {
+      // Scanning up from MIN: the last t_s before the condition first fails.
+      std::optional<double> best;
+      for (double t : grid) {
+        Scenario st = s;
+        st.sim.t_s = t;
+        if (!check_gains(st)[i].pass) break;
+        best = t;
+      }
+      std::printf("%-6s %-22s %s\n", conds[i].channel.c_str(), conds[i].id.c_str(),
+                  best ? fmt_num(*best).c_str() : "none");
+      sweep.push_back({{"channel", conds[i].channel}, {"id", conds[i].id},
+                       {"largest_ts", best ? nlohmann::json(*best) : nlohmann::json(nullptr)}});
+    }
+    j["sweep_ts"] = sweep;
+  }
+  if (!cg.json.empty()) {
+    try {
+      write_file_atomic(cg.json, j.dump(2) + "\n");
+    } catch (const std::exception& e) {
+      std::cerr << "vtolverify: error: " << e.what() << "\n";
+      return kExitWriteFailed;
+    }
+  }
+  std::printf("\n%s\n", all ? "all conditions hold" : "some conditions FAIL");
+  return all ? kExitOk : kExitRunFailed;
 }
 
 }  // namespace
@@ -183,20 +303,18 @@ int run_cli(int argc, const char* const* argv) {
   app.set_version_flag("--version", std::string("vtolverify ") + kVersion);
   app.require_subcommand(1);
 
-  SimulateArgs sa;
+  ScenarioArgs sim_args;
+  std::string sim_out;
   CLI::App* sim = app.add_subcommand("simulate", "Run one flight and write trajectory.csv and summary.json");
-  sim->add_option("--config", sa.config, "Scenario TOML file (default: the paper's case, embedded)");
-  sim->add_option("--plant", sa.plant, "hybrid (CVODE + zero-order hold) | euler (design model (19)-(24))");
-  sim->add_option("--integrator", sa.integrator, "Hybrid plant integrator: cvode | rk4 (one step per sample)");
-  sim->add_option("--controller", sa.controller, "dtqsmc (tanh, (33),(57)-(59)) | dtsmc (sgn, (35),(63)-(65))");
-  sim->add_option("--gains", sa.gains, "Gain set: paper84 | paper86");
-  sim->add_option("--gain", sa.gain_overrides, "Override one gain, NAME=VALUE (e.g. k_z2=2); repeatable");
-  sim->add_option("--ts", sa.ts, "Sample time t_s (s)");
-  sim->add_option("--T", sa.flight_time, "Flight time T (s)");
-  sim->add_option("--feedforward", sa.feedforward, "as-printed | consistent (errata E6)");
-  sim->add_option("--rtol", sa.rtol, "CVODE relative tolerance");
-  sim->add_option("--atol", sa.atol, "CVODE absolute tolerance (state units)");
-  sim->add_option("--out", sa.out, "Output directory")->required();
+  add_scenario_options(sim, sim_args);
+  sim->add_option("--out", sim_out, "Output directory")->required();
+
+  ScenarioArgs cg_args;
+  CheckGainsArgs cg;
+  CLI::App* chk = app.add_subcommand("check-gains", "Evaluate the paper's gain conditions and the sampled-data spectral radii");
+  add_scenario_options(chk, cg_args);
+  chk->add_option("--json", cg.json, "Also write the conditions as JSON to FILE");
+  chk->add_option("--sweep-ts", cg.sweep, "MIN:MAX:COUNT: per condition, the largest grid t_s up to which it holds from MIN");
 
   try {
     app.parse(argc, argv);
@@ -211,7 +329,8 @@ int run_cli(int argc, const char* const* argv) {
     std::cerr << "Run 'vtolverify --help' or 'vtolverify simulate --help' for usage.\n";
     return kExitBadInput;
   }
-  if (sim->parsed()) return cmd_simulate(sa, *sim);
+  if (sim->parsed()) return cmd_simulate(sim_args, sim_out, *sim);
+  if (chk->parsed()) return cmd_check_gains(cg_args, cg, *chk);
   return kExitBadInput;
 }
 
