@@ -41,6 +41,9 @@ add_library(vtolverify_core
   src/simulator.cpp
   src/metrics.cpp
   src/admissibility.cpp
+  src/qsm.cpp
+  src/chattering.cpp
+  src/mismatch.cpp
   src/output.cpp
   src/cli.cpp)
 add_library(vtolverify::core ALIAS vtolverify_core)

@@ -1,0 +1,190 @@
+// QSM band, chattering and one-step mismatch against independent computations.
+#define BOOST_TEST_MODULE analyses
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "vtolverify/chattering.hpp"
+#include "vtolverify/held_plant.hpp"
+#include "vtolverify/mismatch.hpp"
+#include "vtolverify/qsm.hpp"
+
+using namespace vtol;
+
+namespace {
+
+double sigma(ControllerType t, double S) { return t == ControllerType::dtqsmc ? std::tanh(S) : sgn(S); }
+
+// Brute force: iterate S(k+1) = k1 S - t_s k2 sigma(S) + t_s delta from many starts, with
+// (a) random disturbances in [-d, d] and (b) the greedy worst case delta = d sgn(g(S)),
+// which pushes |S(k+1)| as far out as one step allows. Returns the largest |S| seen after
+// a transient of `burn` steps, for each.
+std::pair<double, double> brute_force(ControllerType t, double k1, double k2, double t_s, double d) {
+  std::mt19937_64 rng(12345);
+  std::uniform_real_distribution<double> u(-d, d);
+  double random_max = 0.0, greedy_max = 0.0;
+  const int burn = 2000, steps = 3000;
+  for (double S0 : {-5.0, -0.3, -1e-3, 0.0, 2e-4, 0.07, 1.0, 40.0}) {
+    double Sr = S0, Sg = S0;
+    for (int k = 0; k < burn + steps; ++k) {
+      Sr = k1 * Sr - t_s * k2 * sigma(t, Sr) + t_s * u(rng);
+      const double g = k1 * Sg - t_s * k2 * sigma(t, Sg);
+      Sg = g + t_s * d * (g >= 0 ? 1.0 : -1.0);
+      if (k >= burn) {
+        random_max = std::max(random_max, std::abs(Sr));
+        greedy_max = std::max(greedy_max, std::abs(Sg));
+      }
+    }
+  }
+  return {random_max, greedy_max};
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(tanh_band_against_brute_force_iteration) {
+  struct G { double k1, k2, t_s, d; };
+  // Gains (84) for phi, theta, psi, z at 1 ms and 12.5 ms, and a positive k1.
+  const G cases[] = {{-0.5, 5, 0.001, 0.1}, {-0.5, 10, 0.0125, 0.12}, {-0.5, 7, 0.005, 0.06},
+                     {-1e-5, 1, 0.001, 0.1}, {0.6, 3, 0.01, 0.2}};
+  for (const G& g : cases) {
+    const auto band = qsm_band(ControllerType::dtqsmc, g.k1, g.k2, g.t_s, g.d);
+    BOOST_TEST_REQUIRE(band.has_value());
+    const auto [random_max, greedy_max] = brute_force(ControllerType::dtqsmc, g.k1, g.k2, g.t_s, g.d);
+    // Every admissible sequence stays inside (room for the 1e-14 convergence of the
+    // bound iteration); the greedy worst case comes within 1e-6 of the edge, so the band
+    // is not loose.
+    BOOST_TEST(random_max <= *band * (1 + 1e-12), "k1=" << g.k1 << ": random " << random_max << " band " << *band);
+    BOOST_TEST(greedy_max <= *band * (1 + 1e-12));
+    BOOST_TEST(greedy_max >= *band * (1 - 1e-6), "k1=" << g.k1 << ": greedy " << greedy_max << " band " << *band);
+    // Near S = 0 the map is linear with slope c = k1 - t_s k2; for |c| < 1 and a small band
+    // the bound is ~ t_s d / (1 - |c|) (exact for the linear map).
+    const double c = g.k1 - g.t_s * g.k2;
+    if (*band < 1e-2) BOOST_TEST(std::abs(*band - g.t_s * g.d / (1 - std::abs(c))) <= 1e-3 * *band);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(sgn_band_closed_form_against_brute_force) {
+  struct G { double k1, k2, t_s, d; };
+  const G cases[] = {{-0.5, 5, 0.001, 0.1}, {-0.25, 2.5, 0.0125, 0.1}, {0.3, 1, 0.01, 0.1}, {-1e-5, 1, 0.005, 0.1}};
+  for (const G& g : cases) {
+    const auto band = qsm_band(ControllerType::dtsmc, g.k1, g.k2, g.t_s, g.d);
+    BOOST_TEST_REQUIRE(band.has_value());
+    // By hand: t_s (k2 + d) / (1 + min(k1, 0)).
+    BOOST_TEST(std::abs(*band - g.t_s * (g.k2 + g.d) / (1 + std::min(g.k1, 0.0))) <= 1e-15);
+    const auto [random_max, greedy_max] = brute_force(ControllerType::dtsmc, g.k1, g.k2, g.t_s, g.d);
+    BOOST_TEST(random_max <= *band * (1 + 1e-12));
+    BOOST_TEST(greedy_max <= *band * (1 + 1e-12));
+    // For k1 < 0 the band is tight: the greedy sequence approaches its edge geometrically
+    // at rate |k1| (within 1e-3 after the burn-in). For k1 >= 0 it is invariant but not
+    // tight (its edge is the image of S -> 0+, which cannot be reached again), so only the
+    // upper-bound property is asserted there.
+    if (g.k1 < 0) {
+      BOOST_TEST(greedy_max >= *band * (1 - 1e-3), "k1=" << g.k1 << ": greedy " << greedy_max << " band " << *band);
+    }
+  }
+  BOOST_TEST(!qsm_band(ControllerType::dtsmc, -1.5, 1, 0.001, 0.1).has_value());   // |k1| >= 1
+  BOOST_TEST(!qsm_band(ControllerType::dtqsmc, 1.0, 1, 0.001, 0.1).has_value());
+}
+
+BOOST_AUTO_TEST_CASE(qsm_measures_of_a_constructed_sequence) {
+  Trajectory t;
+  const double S[] = {5.0, -2.0, 0.5, -0.05, 0.04, -0.03, 0.2, -0.01};  // band 0.1
+  for (double v : S) {
+    Sample s;
+    s.ctrl.S[kChPhi] = v;
+    t.samples.push_back(s);
+  }
+  const QsmResult r = analyse_qsm(t, kChPhi, 0.1);
+  BOOST_TEST_REQUIRE(r.reaching_step.has_value());
+  BOOST_TEST(*r.reaching_step == 3);              // first |S| <= 0.1
+  BOOST_TEST(r.max_abs_after_reaching == 0.2);
+  BOOST_TEST(r.inside_fraction == 4.0 / 5.0);     // 0.2 is outside
+  BOOST_TEST(r.sign_alternation_rate == 1.0);     // -,+,-,+,- after reaching
+  BOOST_TEST(r.verdict == "fails");
+  BOOST_TEST(analyse_qsm(t, kChPhi, 1e-3).verdict == "not reached");
+  BOOST_TEST(analyse_qsm(t, kChPhi, std::nullopt).verdict == "no band");
+}
+
+BOOST_AUTO_TEST_CASE(chattering_of_constructed_inputs) {
+  const double t_s = 0.01;
+  Trajectory t;
+  for (int k = 0; k < 1000; ++k) {
+    Sample s;
+    s.ctrl.u_cmd = InputVec(30.0, (k % 2 ? 1.0 : -1.0), std::sin(2 * M_PI * 0.5 * k * t_s), 3.0);
+    s.ctrl.u_applied = s.ctrl.u_cmd;
+    s.ctrl.u_applied[kTauPsi] = 2.0;  // clamped every sample
+    t.samples.push_back(s);
+  }
+  const auto c = analyse_chattering(t, t_s);
+  // Constant thrust: nothing moves.
+  BOOST_TEST(c[kUt].total_variation_per_s == 0.0);
+  BOOST_TEST(c[kUt].sign_flip_rate == 0.0);
+  BOOST_TEST(c[kUt].nyquist_power_share == 0.0);
+  // +-1 alternation: every pair flips sign, every increment reverses, |du| = 2 per sample,
+  // and all its power sits at the Nyquist frequency.
+  BOOST_TEST(c[kTauPhi].sign_flip_rate == 1.0);
+  BOOST_TEST(c[kTauPhi].increment_reversal_rate == 1.0);
+  BOOST_TEST(std::abs(c[kTauPhi].total_variation_per_s - 2.0 * 999 / (1000 * t_s)) <= 1e-9);
+  BOOST_TEST(c[kTauPhi].nyquist_power_share > 1 - 1e-12);
+  // A 0.5 Hz sine sampled at 100 Hz (an integer number of periods): no power near 50 Hz.
+  BOOST_TEST(c[kTauTheta].nyquist_power_share < 1e-20);
+  // 5 periods have 10 extrema, each one reversal among 998 increment pairs (9 if round-off
+  // makes one increment at an extremum exactly zero).
+  BOOST_TEST(c[kTauTheta].increment_reversal_rate <= 10.0 / 998 + 1e-15);
+  BOOST_TEST(c[kTauTheta].increment_reversal_rate >= 9.0 / 998 - 1e-15);
+  BOOST_TEST(c[kTauPsi].saturation_fraction == 1.0);
+  BOOST_TEST(c[kTauPhi].saturation_fraction == 0.0);
+}
+
+namespace {
+// A smooth scalar test problem: dx/dt = -x + sin(3 t).
+class Smooth final : public OdeSystem {
+ public:
+  int dim() const override { return 1; }
+  void rhs(double t, const double* x, double* xdot) override { xdot[0] = -x[0] + std::sin(3 * t); }
+};
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(one_step_mismatch_order_on_a_smooth_problem) {
+  Smooth sys;
+  CvodeOptions o;
+  o.rtol = 1e-13;
+  o.atol = 1e-15;
+  CvodeIntegrator cv(sys, o);
+  std::vector<double> hs, err;
+  for (double h : {1e-3, 2e-3, 4e-3, 8e-3, 1.6e-2}) {
+    const double x0 = 0.7;
+    double d = 0.0;
+    BOOST_TEST_REQUIRE(euler_defect(sys, cv, 0.4, &x0, h, &d) == 0);
+    hs.push_back(h);
+    err.push_back(std::abs(d));
+    // Taylor: d = h^2/2 x2 + h^3/6 x3 + O(h^4), with x1 = -x + sin 3t, x2 = -x1 + 3 cos 3t,
+    // x3 = -x2 - 9 sin 3t at t = 0.4 (xk the k-th derivative); |x4|/24 ~ 0.02, so h^4
+    // bounds the remainder with a wide margin (CVODE's error is ~1e-13).
+    const double x1 = -x0 + std::sin(1.2), x2 = -x1 + 3 * std::cos(1.2), x3 = -x2 - 9 * std::sin(1.2);
+    BOOST_TEST(std::abs(d - (0.5 * h * h * x2 + h * h * h / 6 * x3)) <= h * h * h * h);
+  }
+  // Forward Euler's local error is second order: slope 2 up to the h^3 term, whose
+  // relative size 3.6 h (< 6 % here) bends the fit by < 0.05.
+  BOOST_TEST(std::abs(fitted_order(hs, err) - 2.0) <= 0.05);
+}
+
+BOOST_AUTO_TEST_CASE(one_step_defect_of_the_plant_at_hover_climb) {
+  // Zero angles, constant thrust: z'' = a exactly, so Euler misses z by h^2 a / 2 and
+  // z_dot not at all (the held input keeps the acceleration constant).
+  PlantParams p;
+  HeldPlant plant(p, Disturbance{});
+  const double a = 1.25;
+  plant.hold(InputVec(p.m * (p.g + a), 0, 0, 0));
+  CvodeOptions o;
+  o.rtol = 1e-13;
+  o.atol = 1e-15;
+  CvodeIntegrator cv(plant, o);
+  StateVec X = StateVec::Zero(), D;
+  X[kZDot] = 0.4;
+  const double h = 0.01;
+  BOOST_TEST_REQUIRE(euler_defect(plant, cv, 0.0, X.data(), h, D.data()) == 0);
+  BOOST_TEST(std::abs(D[kZ] - 0.5 * a * h * h) <= 1e-12);
+  BOOST_TEST(std::abs(D[kZDot]) <= 1e-12);
+}
