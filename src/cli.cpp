@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <iterator>
+#include <new>
 #include <optional>
 #include <filesystem>
 #include <iostream>
@@ -80,11 +82,17 @@ Scenario resolve(const ScenarioArgs& a, const CLI::App& cmd, KeyOrigins& origins
     origins["controller.feedforward"] = "--feedforward";
   }
   if (given("--gains")) {
+    // A preset replaces every gain, including those the file set one by one; --gain
+    // flags are applied after it (README).
     try {
       apply_gain_preset(s, a.gains);
     } catch (const ScenarioError& e) {
       throw ScenarioError(std::string("--gains: ") + e.what());
     }
+    for (auto it = origins.begin(); it != origins.end();) {
+      it = it->first.rfind("gains.", 0) == 0 ? origins.erase(it) : std::next(it);
+    }
+    origins["gains.preset"] = "--gains";
   }
   for (const std::string& kv : a.gain_overrides) {
     const auto eq = kv.find('=');
@@ -177,9 +185,12 @@ int cmd_simulate(const ScenarioArgs& a, const std::string& out_dir, const CLI::A
   Trajectory traj;
   try {
     traj = simulate(s);
-  } catch (const std::exception& e) {  // e.g. SUNDIALS rejected the tolerances
-    std::cerr << "vtolverify: error: " << e.what() << "\n";
-    return kExitBadInput;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "vtolverify: error: out of memory while simulating " << s.sample_count() << " samples\n";
+    return kExitRunFailed;
+  } catch (const std::exception& e) {  // SUNDIALS could not be set up
+    std::cerr << "vtolverify: error: the simulation could not start: " << e.what() << "\n";
+    return kExitRunFailed;
   }
   const Metrics m = compute_metrics(traj);
   const std::filesystem::path out(out_dir);

@@ -91,45 +91,69 @@ ControlOutput Controller::step(const StateVec& X, const std::array<AxisSample, 3
   out.att_d = {phi_d, theta_d, psi_d};
   out.att_d_dot = {phi_d_dot, theta_d_dot, 0.0};
 
-  // Per-channel reference r(k), r_dot(k) and r(k+1), r_dot(k+1). For the attitude channels
-  // the future is extrapolated at constant rate (errata E5).
-  std::array<double, kChannelCount> r_k, r_dot_k, r_k1, r_dot_k1, meas, meas_dot, a0;
+  // Per-channel reference r(k), r_dot(k) and r(k+1), r_dot(k+1); z first, since the
+  // attitude references at k+1 may depend on the thrust (below).
+  std::array<double, kChannelCount> r_k, r_dot_k, r_k1, r_dot_k1;
   r_k[kChZ] = ref_k[2].pos;
   r_dot_k[kChZ] = ref_k[2].vel;
   r_k1[kChZ] = ref_k1[2].pos;
   r_dot_k1[kChZ] = ref_k1[2].vel;
+  const std::array<double, kChannelCount> meas = {X[kZ], X[kPhi], X[kTheta], X[kPsi]};
+  const std::array<double, kChannelCount> meas_dot = {X[kZDot], X[kPhiDot], X[kThetaDot], X[kPsiDot]};
+  // Known drift of each channel: -g in (21); w f(k) in (22)-(24).
+  const std::array<double, kChannelCount> a0 = {
+      -model_.g, model_.w_phi() * X[kThetaDot] * X[kPsiDot],
+      model_.w_theta() * X[kPhiDot] * X[kPsiDot], model_.w_psi() * X[kPhiDot] * X[kThetaDot]};
+
+  // One sliding channel: S (30)/(48)-(50) and the commanded b_c u_c = -B_c / t_s.
+  auto channel_law = [&](int c) {
+    const double e = meas[c] - r_k[c];                                        // (27)
+    const double e_dot = velocity_error(c, e, meas_dot[c] - r_dot_k[c]);
+    const double lam = G.lambda[c];
+    const double S = lam * e + e_dot;
+    const double B = lam * e + (t_s_ * lam + 1.0) * e_dot +
+                     feedforward(c, r_k[c], r_dot_k[c], r_k1[c], r_dot_k1[c]) +
+                     t_s_ * (a0[c] - (G.k1[c] / t_s_) * S + G.k2[c] * switching(S));
+    out.S[c] = S;
+    return -B / t_s_;
+  };
+
+  // (33)/(35): u_t = -m / (t_s cos(phi) cos(theta)) * B_z.
+  out.u_cmd[kUt] = model_.m * channel_law(kChZ) / (std::cos(X[kPhi]) * std::cos(X[kTheta]));
+  const double u_t = cfg_.saturation.apply(out.u_cmd)[kUt];
+
+  // Attitude references at k+1 (errata E5). as-printed: extrapolated at constant rate.
+  // consistent: the design model predicts x, y and their rates at k+1 from X(k) and the
+  // thrust just computed, (19), (20); (25), (26) then give phi_d(k+1), theta_d(k+1) exactly
+  // as the next sample will compute them on the Euler model.
   for (int c = kChPhi; c <= kChPsi; ++c) {
     r_k[c] = out.att_d[c - 1];
     r_dot_k[c] = out.att_d_dot[c - 1];
     r_k1[c] = r_k[c] + t_s_ * r_dot_k[c];
     r_dot_k1[c] = r_dot_k[c];
   }
-  meas = {X[kZ], X[kPhi], X[kTheta], X[kPsi]};
-  meas_dot = {X[kZDot], X[kPhiDot], X[kThetaDot], X[kPsiDot]};
-  // Known drift of each channel: -g in (21); w f(k) in (22)-(24).
-  a0 = {-model_.g, model_.w_phi() * X[kThetaDot] * X[kPsiDot],
-        model_.w_theta() * X[kPhiDot] * X[kPsiDot],
-        model_.w_psi() * X[kPhiDot] * X[kThetaDot]};
-
-  std::array<double, kChannelCount> v{};  // -B_c / t_s, the commanded b_c u_c
-  for (int c = 0; c < kChannelCount; ++c) {
-    const double e = meas[c] - r_k[c];                                        // (27)
-    const double e_dot = velocity_error(c, e, meas_dot[c] - r_dot_k[c]);
-    const double lam = G.lambda[c];
-    const double S = lam * e + e_dot;                                        // (30), (48)-(50)
-    const double B = lam * e + (t_s_ * lam + 1.0) * e_dot +
-                     feedforward(c, r_k[c], r_dot_k[c], r_k1[c], r_dot_k1[c]) +
-                     t_s_ * (a0[c] - (G.k1[c] / t_s_) * S + G.k2[c] * switching(S));
-    out.S[c] = S;
-    v[c] = -B / t_s_;
+  if (cfg_.feedforward == Feedforward::consistent) {
+    const double c_phi = std::cos(X[kPhi]), s_phi = std::sin(X[kPhi]);
+    const double s_theta = std::sin(X[kTheta]);
+    const double c_psi = std::cos(X[kPsi]), s_psi = std::sin(X[kPsi]);
+    const double x1 = X[kX] + t_s_ * X[kXDot], y1 = X[kY] + t_s_ * X[kYDot];
+    const double xd1 = X[kXDot] + t_s_ * (c_phi * s_theta * c_psi + s_phi * s_psi) * u_t / model_.m;
+    const double yd1 = X[kYDot] + t_s_ * (c_phi * s_theta * s_psi - s_phi * c_psi) * u_t / model_.m;
+    const double ex1 = x1 - ref_k1[0].pos, ey1 = y1 - ref_k1[1].pos;
+    const double ex1_dot = cfg_.velocity_error == VelocityError::measured ? xd1 - ref_k1[0].vel : (ex1 - e_x) / t_s_;
+    const double ey1_dot = cfg_.velocity_error == VelocityError::measured ? yd1 - ref_k1[1].vel : (ey1 - e_y) / t_s_;
+    r_k1[kChPhi] = G.lambda_y1 * ey1 + G.lambda_y2 * ey1_dot;     // (25) at k+1
+    r_k1[kChTheta] = -G.lambda_x1 * ex1 - G.lambda_x2 * ex1_dot;  // (26) at k+1
+    for (int c : {kChPhi, kChTheta}) {
+      r_dot_k1[c] = cfg_.desired_rate == DesiredRate::backward_difference ? (r_k1[c] - r_k[c]) / t_s_ : 0.0;
+    }
   }
-  first_ = false;
 
-  // (33)/(35): u_t = -m / (t_s cos(phi) cos(theta)) * B_z; (57)-(59)/(63)-(65).
-  out.u_cmd[kUt] = model_.m * v[kChZ] / (std::cos(X[kPhi]) * std::cos(X[kTheta]));
-  out.u_cmd[kTauPhi] = model_.I_x * v[kChPhi];
-  out.u_cmd[kTauTheta] = model_.I_y * v[kChTheta];
-  out.u_cmd[kTauPsi] = model_.I_z * v[kChPsi];
+  // (57)-(59)/(63)-(65).
+  out.u_cmd[kTauPhi] = model_.I_x * channel_law(kChPhi);
+  out.u_cmd[kTauTheta] = model_.I_y * channel_law(kChTheta);
+  out.u_cmd[kTauPsi] = model_.I_z * channel_law(kChPsi);
+  first_ = false;
   out.u_applied = cfg_.saturation.apply(out.u_cmd);
   return out;
 }

@@ -101,8 +101,13 @@ int CvodeIntegrator::advance(double t0, double t1, double* x) {
   const int n = s.sys->dim();
   double* y = N_VGetArrayPointer(s.y.get());
   std::copy(x, x + n, y);
+  // CVODE chooses h0 afresh at every sample. Passing the previous interval's last step as
+  // CVodeSetInitStep was measured and rejected: CVODE restarts at order 1, where that step
+  // is too long, and the 50-s paper flight at 1 ms then took 1.14 M RHS evaluations and
+  // 196 k error-test failures instead of 0.89 M and 95 k.
   int flag = CVodeReInit(mem, t0, s.y.get());
-  if (flag >= 0) flag = CVodeSetStopTime(mem, t1);
+  if (flag < 0) return flag;  // counters were not reset: nothing to add
+  flag = CVodeSetStopTime(mem, t1);
   sunrealtype t_reached = t0;
   if (flag >= 0) flag = CVode(mem, t1, s.y.get(), &t_reached, CV_NORMAL);
 

@@ -14,6 +14,7 @@
 namespace vtol {
 
 std::string format_double(double v) {
+  if (v == 0.0) return "0";  // also -0: the sign of a zero carries no information here
   char buf[32];
   const auto res = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, res.ptr);

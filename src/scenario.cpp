@@ -1,6 +1,7 @@
 #include "vtolverify/scenario.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <initializer_list>
 #include <numbers>
@@ -387,12 +388,16 @@ void validate(const Scenario& s, const KeyOrigins& origins) {
     fail("simulation.t_s", "must be < simulation.T = " + num(s.sim.T) + " s, got " + num(s.sim.t_s));
   }
   // The trajectory is held in memory: refuse a run that would not fit (a generous 4 GiB).
-  const double bytes = static_cast<double>(s.sample_count()) * sizeof(Sample);
+  // Computed in double before any rounding to an integer, so a huge T / t_s cannot overflow.
+  const double samples = std::round(s.sim.T / s.sim.t_s);
+  const double bytes = samples * static_cast<double>(sizeof(Sample));
   constexpr double kMaxBytes = 4.0 * 1024 * 1024 * 1024;
-  if (bytes > kMaxBytes) {
-    fail("simulation.t_s", "T / t_s = " + std::to_string(s.sample_count()) +
-                               " samples would need about " + num(std::round(bytes / 1048576.0)) +
-                               " MiB of trajectory memory (limit 4096 MiB)");
+  if (!(bytes <= kMaxBytes)) {
+    const std::string key = origins.count("simulation.T") && !origins.count("simulation.t_s") ? "simulation.T" : "simulation.t_s";
+    char msg[160];
+    std::snprintf(msg, sizeof msg, "T / t_s = %.3g samples would need about %.3g MiB of trajectory memory (limit 4096 MiB)",
+                  samples, bytes / 1048576.0);
+    fail(key, msg);
   }
   positive("solver.rtol", s.solver.rtol, "");
   positive("solver.atol", s.solver.atol, "");
@@ -455,7 +460,10 @@ nlohmann::json to_json(const Scenario& s) {
   json j;
   j["simulation"] = {{"t_s", s.sim.t_s}, {"T", s.sim.T}, {"samples", s.sample_count()},
                      {"plant", to_string(s.sim.plant)}, {"integrator", to_string(s.sim.integrator)}};
-  j["solver"] = {{"method", "CVODE Adams-Moulton, fixed-point iteration"},
+  const char* method = s.sim.plant == PlantKind::euler ? "none (Euler design model (19)-(24))"
+                       : s.sim.integrator == IntegratorKind::rk4 ? "classical RK4, one step per sample"
+                                                                  : "CVODE Adams-Moulton, fixed-point iteration";
+  j["solver"] = {{"method", method},
                  {"rtol", s.solver.rtol}, {"atol", s.solver.atol}, {"max_steps", s.solver.max_steps}};
   j["plant"] = {{"m", s.plant.m}, {"g", s.plant.g}, {"I_x", s.plant.I_x},
                 {"I_y", s.plant.I_y}, {"I_z", s.plant.I_z}};

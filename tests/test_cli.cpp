@@ -52,14 +52,24 @@ bool contains(const std::string& hay, const std::string& needle) {
   return hay.find(needle) != std::string::npos;
 }
 
-// No NaN or infinity in any output file (CSV via to_chars would print "nan"/"inf";
-// JSON via nlohmann prints null, which a number field must not silently become).
+// No NaN or infinity in any output file: the CSV would print "nan"/"inf" (to_chars), and
+// JSON writes a non-finite number as null, so every numeric field must be a number.
 void check_no_nonfinite(const fs::path& dir) {
-  for (const char* f : {"trajectory.csv", "summary.json"}) {
-    const std::string text = slurp(dir / f);
-    BOOST_TEST(!contains(text, "nan"), f);
-    BOOST_TEST(!contains(text, "inf"), f);
+  const std::string csv = slurp(dir / "trajectory.csv");
+  BOOST_TEST(!contains(csv, "nan"));
+  BOOST_TEST(!contains(csv, "inf"));
+  const auto j = nlohmann::json::parse(slurp(dir / "summary.json"));
+  for (const char* group : {"rms_error", "max_abs_error", "solver_stats"}) {
+    for (const auto& [key, value] : j[group].items()) BOOST_TEST(value.is_number(), group << "." << key);
   }
+  for (const auto& [key, value] : j["fitness_percent"].items()) {
+    // null only where (85) is undefined, i.e. the desired state is zero throughout
+    BOOST_TEST((value.is_number() || value.is_null()), "fitness_percent." << key);
+  }
+  if (j.contains("final_state")) {
+    for (const auto& v : j["final_state"]) BOOST_TEST(v.is_number());
+  }
+  BOOST_TEST(j["wall_s"].is_number());
 }
 
 }  // namespace

@@ -65,29 +65,46 @@ BOOST_AUTO_TEST_CASE(sgn_follows_equation_36_not_42) {
   BOOST_TEST(sgn(0.0) == 0.0);
 }
 
-// z and psi: their references are known ahead exactly (mission; psi_d = 0), so with the
-// consistent feed-forward the Euler model obeys (36) / (68) to round-off with the paper's
-// full outer loop running.
-BOOST_AUTO_TEST_CASE(reaching_law_z_psi_tanh_and_sgn) {
+// With the consistent feed-forward the Euler model obeys (36), (66)-(68) to round-off on
+// every channel, with the paper's outer loop running (phi_d(k+1), theta_d(k+1) predicted
+// by the design model, errata E5).
+BOOST_AUTO_TEST_CASE(reaching_law_all_channels_tanh_and_sgn) {
   for (ControllerType type : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
     for (double t_s : {0.001, 0.0125}) {
-      check_identity(euler_scenario(type, t_s), {kChZ, kChPsi});
+      check_identity(euler_scenario(type, t_s), {kChZ, kChPhi, kChTheta, kChPsi});
     }
   }
 }
 
-// phi and theta: phi_d(k+1) is extrapolated (errata E5), so the identity is exact only
-// when the outer loop is predictable; with lambda_x*, lambda_y* = 0, phi_d = theta_d = 0.
-BOOST_AUTO_TEST_CASE(reaching_law_all_channels_with_fixed_attitude_reference) {
+// The same from an attitude and yaw-rate offset (the reaching phase, gyroscopic terms).
+BOOST_AUTO_TEST_CASE(reaching_law_all_channels_from_an_offset) {
   for (ControllerType type : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
     Scenario s = euler_scenario(type, 0.005);
-    s.controller.gains.lambda_x1 = s.controller.gains.lambda_x2 = 0.0;
-    s.controller.gains.lambda_y1 = s.controller.gains.lambda_y2 = 0.0;
-    s.initial_state[kPhi] = 0.05;   // start off the surface so that the law has work to do
+    s.initial_state[kPhi] = 0.05;
     s.initial_state[kTheta] = -0.04;
     s.initial_state[kPsiDot] = 0.3;
+    s.initial_state[kThetaDot] = 0.2;
     check_identity(s, {kChZ, kChPhi, kChTheta, kChPsi});
   }
+}
+
+// With the feed-forward as printed, phi_d(k+1) is extrapolated, so the attitude identity
+// misses by (lambda + 1/t_s) times the extrapolation error: measurably non-zero with the
+// outer loop moving (the test can tell the two readings apart).
+BOOST_AUTO_TEST_CASE(as_printed_attitude_reference_is_only_extrapolated) {
+  Scenario s = euler_scenario(ControllerType::dtqsmc, 0.0125);
+  s.controller.feedforward = Feedforward::as_printed;
+  const Trajectory traj = simulate(s);
+  BOOST_TEST_REQUIRE(traj.status == RunStatus::ok);
+  const Gains& G = s.controller.gains;
+  double worst = 0.0;
+  for (std::size_t k = 0; k + 1 < traj.samples.size(); ++k) {
+    const Sample& a = traj.samples[k];
+    worst = std::max(worst, std::abs(traj.samples[k + 1].ctrl.S[kChPhi] -
+                                     reaching_law(s.controller.type, G.k1[kChPhi], G.k2[kChPhi], s.sim.t_s,
+                                                  a.ctrl.S[kChPhi], a.delta[kChPhi])));
+  }
+  BOOST_TEST(worst > 1e3 * roundoff_tol(G.lambda[kChPhi]));
 }
 
 // With the feed-forward as printed, the Euler S_z(k+1) misses the law by exactly
@@ -159,4 +176,84 @@ BOOST_AUTO_TEST_CASE(saturation_clamps_after_the_law_and_logs_both) {
   BOOST_TEST(out.u_applied[kUt] == 60.0);
   BOOST_TEST(out.u_cmd[kTauPhi] < -2.0);
   BOOST_TEST(out.u_applied[kTauPhi] == -2.0);
+}
+
+// (57)-(59) by hand with distinct inertias, body rates and a moving phi_d, over two
+// samples: phi_d_dot(0) = 0, phi_d_dot(1) = (phi_d(1) - phi_d(0)) / t_s.
+BOOST_AUTO_TEST_CASE(torque_laws_by_hand_with_distinct_inertias) {
+  PlantParams p;
+  p.I_x = 2.0;
+  p.I_y = 3.0;
+  p.I_z = 5.0;
+  ControllerConfig cfg;  // paper84, tanh, as-printed, measured, backward-difference
+  cfg.saturation.enabled = false;
+  const double t_s = 0.01;
+  Controller c(cfg, p, t_s);
+  std::array<AxisSample, 3> r0{}, r1{};
+  r0[0] = {0.2, 0.0, 0.0};  // x_d
+  r0[1] = {-0.1, 0.0, 0.0}; // y_d
+  r1 = r0;
+  StateVec X = StateVec::Zero();
+  X[kPhi] = 0.02;
+  X[kTheta] = -0.01;
+  X[kPsi] = 0.03;
+  X[kPhiDot] = 0.1;
+  X[kThetaDot] = -0.2;
+  X[kPsiDot] = 0.4;
+  X[kYDot] = 0.5;
+  const ControlOutput o0 = c.step(X, r0, r1);
+  // (25): phi_d = 1 * (0 - -0.1) + 1e-4 * (0.5 - 0) = 0.10005; (26): theta_d = -1 * (0 - 0.2) = 0.2
+  BOOST_TEST(std::abs(o0.att_d[0] - 0.10005) <= 1e-15);
+  BOOST_TEST(std::abs(o0.att_d[1] - 0.2) <= 1e-15);
+  BOOST_TEST(o0.att_d_dot[0] == 0.0);
+  // tau_phi = -I_x / t_s (lambda e + (t_s lambda + 1) e_dot + 0 + t_s (w_phi f_phi - k1/t_s S + k2 tanh S))
+  auto tau = [&](double I, double lam, double k1, double k2, double e, double e_dot, double wf) {
+    const double S = lam * e + e_dot;
+    return -I / t_s * (lam * e + (t_s * lam + 1) * e_dot + t_s * (wf - k1 / t_s * S + k2 * std::tanh(S)));
+  };
+  const double w_phi = (3.0 - 5.0) / 2.0, w_theta = (5.0 - 2.0) / 3.0, w_psi = (2.0 - 3.0) / 5.0;
+  const double tp = tau(2.0, 100, -0.5, 5, 0.02 - 0.10005, 0.1 - 0.0, w_phi * -0.2 * 0.4);
+  const double tt = tau(3.0, 90, -0.5, 10, -0.01 - 0.2, -0.2 - 0.0, w_theta * 0.1 * 0.4);
+  const double tq = tau(5.0, 95, -0.5, 7, 0.03, 0.4, w_psi * 0.1 * -0.2);
+  // Same ~10 operations in another order on numbers <= 10^4: relative 1e-13.
+  BOOST_TEST(std::abs(o0.u_cmd[kTauPhi] - tp) <= 1e-13 * std::abs(tp));
+  BOOST_TEST(std::abs(o0.u_cmd[kTauTheta] - tt) <= 1e-13 * std::abs(tt));
+  BOOST_TEST(std::abs(o0.u_cmd[kTauPsi] - tq) <= 1e-13 * std::abs(tq));
+  // Second sample: y has moved, so phi_d and its backward-difference rate change.
+  X[kY] = 0.004;
+  const ControlOutput o1 = c.step(X, r0, r1);
+  const double phi_d1 = 1.0 * (0.004 + 0.1) + 1e-4 * 0.5;
+  BOOST_TEST(std::abs(o1.att_d[0] - phi_d1) <= 1e-15);
+  BOOST_TEST(std::abs(o1.att_d_dot[0] - (phi_d1 - 0.10005) / t_s) <= 1e-12);
+  const double tp1 = tau(2.0, 100, -0.5, 5, 0.02 - phi_d1, 0.1 - (phi_d1 - 0.10005) / t_s, w_phi * -0.2 * 0.4);
+  BOOST_TEST(std::abs(o1.u_cmd[kTauPhi] - tp1) <= 1e-12 * std::abs(tp1));
+}
+
+// VelocityError::backward_difference and DesiredRate::zero, checked on a logged run
+// against the definitions: e_dot(k) = (e(k) - e(k-1)) / t_s, e_dot(0) = 0; rates = 0.
+BOOST_AUTO_TEST_CASE(backward_difference_velocity_error_and_zero_desired_rate) {
+  Scenario s = euler_scenario(ControllerType::dtqsmc, 0.001);
+  s.controller.saturation.enabled = true;  // without it this variant diverges (its extra lag)
+  s.controller.velocity_error = VelocityError::backward_difference;
+  s.controller.desired_rate = DesiredRate::zero;
+  s.sim.T = 20.0;
+  const Trajectory t = simulate(s);
+  BOOST_TEST_REQUIRE(t.status == RunStatus::ok);
+  const double lam_z = s.controller.gains.lambda[kChZ], lam_phi = s.controller.gains.lambda[kChPhi];
+  double worst_z = 0.0, worst_phi = 0.0;
+  for (std::size_t k = 1; k < t.samples.size(); ++k) {
+    const Sample& a = t.samples[k - 1];
+    const Sample& b = t.samples[k];
+    const double ez0 = a.X[kZ] - a.ref[2].pos, ez1 = b.X[kZ] - b.ref[2].pos;
+    worst_z = std::max(worst_z, std::abs(b.ctrl.S[kChZ] - (lam_z * ez1 + (ez1 - ez0) / s.sim.t_s)));
+    const double ep0 = a.X[kPhi] - a.ctrl.att_d[0], ep1 = b.X[kPhi] - b.ctrl.att_d[0];
+    worst_phi = std::max(worst_phi, std::abs(b.ctrl.S[kChPhi] - (lam_phi * ep1 + (ep1 - ep0) / s.sim.t_s)));
+    BOOST_TEST_REQUIRE(b.ctrl.att_d_dot[0] == 0.0);
+    BOOST_TEST_REQUIRE(b.ctrl.att_d_dot[1] == 0.0);
+  }
+  // S is recomputed from the logged states with the same formula: agreement to the
+  // round-off of (e1 - e0) / t_s, about eps * 10 m / 1 ms = 2e-12, plus lambda ulp(e).
+  BOOST_TEST(worst_z <= 1e-10);
+  BOOST_TEST(worst_phi <= 1e-10);
+  BOOST_TEST(t.samples[0].ctrl.S[kChZ] == 0.0);  // e(0) = 0 and e_dot(0) = 0
 }

@@ -36,7 +36,7 @@ class LinearSystem final : public OdeSystem {
 
 BOOST_AUTO_TEST_CASE(linear_system_matches_matrix_exponential_zoh) {
   LinearSystem sys;
-  CvodeOptions opts;  // defaults: rtol = atol = 1e-10
+  CvodeOptions opts;  // defaults: rtol = atol = 1e-12
   CvodeIntegrator cv(sys, opts);
   const double t_s = 0.01;
   // Exact ZOH discretisation from the augmented exponential expm([[A, B], [0, 0]] t_s).
@@ -56,9 +56,10 @@ BOOST_AUTO_TEST_CASE(linear_system_matches_matrix_exponential_zoh) {
     x_exact = Phi * x_exact + Gamma * sys.u;
     worst = std::max(worst, (x - x_exact).cwiseAbs().maxCoeff());
   }
-  // Per interval CVODE keeps the local error near rtol*|x| + atol ~ 1e-10 (|x| <= 1); the
-  // damped system does not amplify it, so 300 intervals accumulate at most ~3e-8.
-  BOOST_TEST(worst <= 3e-8, "worst error " << worst);
+  // Per interval CVODE keeps the local error near rtol*|x| + atol ~ 2e-12 (|x| <= 1), with
+  // its usual safety factor of ~10 in practice; the damped system does not amplify it, so
+  // 300 intervals accumulate at most ~300 * 1e-11 = 3e-9 (measured 2.2e-10).
+  BOOST_TEST(worst <= 3e-9, "worst error " << worst);
   BOOST_TEST(cv.stats().intervals == 300);
   BOOST_TEST(cv.stats().rhs_evals > 300);
 }
@@ -79,28 +80,54 @@ BOOST_AUTO_TEST_CASE(plant_under_hold_matches_closed_forms) {
   StateVec X = StateVec::Zero();
   X[kZ] = 2.0;
   X[kZDot] = -1.0;
-  X[kPhiDot] = 0.0;
   const double t0 = 3.0, h = 0.0125;
   const StateVec X0 = X;
   BOOST_TEST_REQUIRE(cv.advance(t0, t0 + h, X.data()) == 0);
-  // phi(t) = phi0 + phi_dot0 h + tau / (2 I_x) h^2; theta, psi unchanged.
+  // phi(t) = tau / (2 I_x) (t - t0)^2 (7.6e-6 rad at the end); theta, psi unchanged.
   const double alpha = tau / p.I_x;
-  BOOST_TEST(std::abs(X[kPhi] - 0.5 * alpha * h * h) <= 1e-12);
-  BOOST_TEST(std::abs(X[kPhiDot] - alpha * h) <= 1e-12);
+  BOOST_TEST(std::abs(X[kPhi] - 0.5 * alpha * h * h) <= 1e-15);
+  BOOST_TEST(std::abs(X[kPhiDot] - alpha * h) <= 1e-15);
   BOOST_TEST(X[kTheta] == 0.0);
   BOOST_TEST(X[kPsi] == 0.0);
-  // z: thrust tilts with phi(t) inside the interval, so compare against the closed form
-  // with cos(phi) ~ 1 - phi^2/2 (phi <= 3e-6 rad here, so its effect is < 1e-13).
+  // z: the thrust tilts by cos(phi(t)) ~ 1 - phi^2/2 inside the interval; that changes
+  // z_dot by at most a * phi^2 / 2 * h ~ 5e-13 and z by less. With rtol = 1e-12 on |z| ~ 2 m,
+  // a bound of 1e-11 covers both (measured residuals 6.5e-13 in z, 1.9e-12 in z_dot).
   const double w = 2.0, A = 0.4, t1 = t0 + h;
   const double z_exact = X0[kZ] + X0[kZDot] * h + 0.5 * a_thrust * h * h +
                          (A / w) * std::cos(w * t0) * h - (A / (w * w)) * (std::sin(w * t1) - std::sin(w * t0));
   const double zd_exact = X0[kZDot] + a_thrust * h + (A / w) * (std::cos(w * t0) - std::cos(w * t1));
-  // Tolerance: rtol 1e-10 on |z| ~ 2 m gives ~2e-10; the phi-tilt effect is < 1e-13.
-  BOOST_TEST(std::abs(X[kZ] - z_exact) <= 1e-9);
-  BOOST_TEST(std::abs(X[kZDot] - zd_exact) <= 1e-9);
+  BOOST_TEST(std::abs(X[kZ] - z_exact) <= 1e-11);
+  BOOST_TEST(std::abs(X[kZDot] - zd_exact) <= 1e-11);
   // Had the disturbance been frozen at t0 (Euler's reading), z_dot would differ by
   // about A w cos(w t0) h^2 / 2 = 3e-5: the test can tell the two apart.
   BOOST_TEST(std::abs(A * w * std::cos(w * t0) * h * h / 2) > 1e-6);
+}
+
+// Many intervals, a new held thrust in each (no tilt): z follows the piecewise closed form
+// across every input discontinuity.
+BOOST_AUTO_TEST_CASE(plant_over_many_held_inputs_matches_piecewise_closed_form) {
+  PlantParams p;
+  Disturbance d;
+  d.ch[kChZ] = {DistKind::cosine, 0.25, 3.0};
+  HeldPlant plant(p, d);
+  CvodeIntegrator cv(plant, CvodeOptions{});
+  StateVec X = StateVec::Zero();
+  double z = 0.0, zd = 0.0, worst = 0.0;
+  const double h = 0.01, w = 3.0, A = 0.25;
+  for (int k = 0; k < 200; ++k) {
+    const double a = 2.0 * std::sin(0.7 * k);  // net acceleration held over [t_k, t_k+1)
+    plant.hold(InputVec(p.m * (p.g + a), 0.0, 0.0, 0.0));
+    const double t0 = k * h, t1 = (k + 1) * h;
+    BOOST_TEST_REQUIRE(cv.advance(t0, t1, X.data()) == 0);
+    // z'' = a + A cos(w t): integrate the cosine twice over the interval.
+    z += zd * h + 0.5 * a * h * h + (A / (w * w)) * (std::cos(w * t0) - std::cos(w * t1)) -
+         (A / w) * std::sin(w * t0) * h;
+    zd += a * h + (A / w) * (std::sin(w * t1) - std::sin(w * t0));
+    worst = std::max({worst, std::abs(X[kZ] - z), std::abs(X[kZDot] - zd)});
+  }
+  // 200 intervals of local error ~1e-12 (|z| <= 1 m): at most ~2e-10.
+  BOOST_TEST(worst <= 2e-10, "worst " << worst);
+  BOOST_TEST(cv.stats().intervals == 200);
 }
 
 BOOST_AUTO_TEST_CASE(rk4_is_exact_for_a_constant_input_double_integrator) {

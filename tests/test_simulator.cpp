@@ -124,18 +124,30 @@ BOOST_AUTO_TEST_CASE(solver_failure_keeps_the_good_samples) {
 }
 
 // ---- The loop allocates nothing per sample ------------------------------------------
-// Every heap allocation in this executable goes through the replaced operator new below;
-// the count during simulate() must not grow with the number of samples.
+// malloc, calloc and realloc are replaced in this executable and forward to glibc's own
+// entry points; symbol interposition routes the shared libraries' calls (SUNDIALS,
+// libstdc++'s operator new) through them too, so the count sees every heap allocation.
+// The count during simulate() must not grow with the number of samples.
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+}
 namespace {
 std::size_t g_allocations = 0;
 }
-void* operator new(std::size_t n) {
+extern "C" void* malloc(std::size_t n) {
   ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
+  return __libc_malloc(n);
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+extern "C" void* calloc(std::size_t n, std::size_t m) {
+  ++g_allocations;
+  return __libc_calloc(n, m);
+}
+extern "C" void* realloc(void* p, std::size_t n) {
+  ++g_allocations;
+  return __libc_realloc(p, n);
+}
 
 BOOST_AUTO_TEST_CASE(no_heap_allocation_per_sample) {
   auto allocations_for = [](double T, PlantKind plant) {

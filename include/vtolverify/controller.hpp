@@ -29,10 +29,15 @@
 //
 // Desired attitude (errata E5): phi_d(k), theta_d(k) come from (25), (26) at t_k;
 // psi_d = 0. Their rates are phi_d_dot(k) = (phi_d(k) - phi_d(k-1)) / t_s with
-// phi_d_dot(0) = 0 (DesiredRate::backward_difference) or 0 (DesiredRate::zero). The unknown
-// future values are extrapolated: phi_d_dot(k+1) = phi_d_dot(k) and
-// phi_d(k+1) = phi_d(k) + t_s phi_d_dot(k), so both FF forms vanish for the attitude
-// channels; the reaching law then holds on the Euler model up to the extrapolation error.
+// phi_d_dot(0) = 0 (DesiredRate::backward_difference) or 0 (DesiredRate::zero). The values
+// at k+1 that (45)-(59) need are
+//   as-printed: extrapolated at constant rate, phi_d_dot(k+1) = phi_d_dot(k) and
+//               phi_d(k+1) = phi_d(k) + t_s phi_d_dot(k), so the printed FF vanishes;
+//   consistent: predicted by the design model: x, y and their rates at k+1 from (19), (20)
+//               with X(k) and the thrust u_t(k) just computed (saturated), then (25), (26)
+//               at k+1 and the same rate rule. On the Euler model this is exactly what the
+//               next sample computes, so S_phi(k+1), S_theta(k+1) obey (66), (67) to
+//               round-off with the outer loop running (tests/test_controller.cpp).
 //
 // Velocity errors (errata E4): (28) defines e_dot(k) by a forward difference, which needs
 // x(k+1). VelocityError::measured uses the measured rate minus the desired rate;
