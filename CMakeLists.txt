@@ -22,6 +22,12 @@ find_package(CLI11 2.1 REQUIRED)
 
 configure_file(include/vtolverify/version.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/vtolverify/version.hpp @ONLY)
+# verification/ data compiled into the program; edits re-run the configure step.
+file(READ verification/paper_tables.csv VTV_PAPER_TABLES)
+file(READ verification/errata.md VTV_ERRATA)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             verification/paper_tables.csv verification/errata.md)
+configure_file(src/embedded.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded.cpp @ONLY)
 
 add_library(vtolverify_warnings INTERFACE)
 target_compile_options(vtolverify_warnings INTERFACE
@@ -45,7 +51,9 @@ add_library(vtolverify_core
   src/chattering.cpp
   src/mismatch.cpp
   src/output.cpp
-  src/cli.cpp)
+  src/report.cpp
+  src/cli.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded.cpp)
 add_library(vtolverify::core ALIAS vtolverify_core)
 target_include_directories(vtolverify_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -6,6 +6,8 @@
 #include <new>
 #include <optional>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -16,6 +18,7 @@
 #include "vtolverify/admissibility.hpp"
 #include "vtolverify/metrics.hpp"
 #include "vtolverify/output.hpp"
+#include "vtolverify/report.hpp"
 #include "vtolverify/scenario.hpp"
 #include "vtolverify/simulator.hpp"
 #include "vtolverify/version.hpp"
@@ -205,9 +208,26 @@ int cmd_simulate(const ScenarioArgs& a, const std::string& out_dir, const CLI::A
   return traj.status == RunStatus::ok ? kExitOk : kExitRunFailed;
 }
 
+std::string slurp_file(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 struct CheckGainsArgs {
   std::string json, sweep;
+  std::string k1_sign = "theorem";  // which reading of the k_z1 sign condition counts (errata E10)
 };
+
+// Whether a condition counts toward the exit status: of the two readings of the k_z1 sign
+// condition only the selected one does; the other is shown as information.
+bool counts(const Condition& c, const std::string& k1_sign) {
+  if (c.channel != "z") return true;
+  if (c.id == "k1_theorem") return k1_sign == "theorem";
+  if (c.id == "k1_proof") return k1_sign == "proof";
+  return true;
+}
 
 std::string fmt_num(double v) {
   char buf[32];
@@ -215,14 +235,15 @@ std::string fmt_num(double v) {
   return buf;
 }
 
-void print_conditions(const std::vector<Condition>& conds) {
+void print_conditions(const std::vector<Condition>& conds, const std::string& k1_sign) {
   std::printf("%-6s %-22s %-19s %13s %3s %13s %13s  %s\n", "chan", "condition", "reference", "value",
               "", "limit", "margin", "result");
   for (const Condition& c : conds) {
     std::printf("%-6s %-22s %-19s %13s %3s %13s %13s  %s\n", c.channel.c_str(), c.id.c_str(),
                 c.reference.c_str(), fmt_num(c.value).c_str(), c.relation.c_str(),
                 c.limit ? fmt_num(*c.limit).c_str() : "undefined",
-                c.limit ? fmt_num(c.margin).c_str() : "-", c.pass ? "pass" : "FAIL");
+                c.limit ? fmt_num(c.margin).c_str() : "-",
+                !counts(c, k1_sign) ? (c.pass ? "pass (info)" : "fail (info)") : (c.pass ? "pass" : "FAIL"));
   }
 }
 
@@ -262,6 +283,9 @@ int cmd_check_gains(const ScenarioArgs& a, const CheckGainsArgs& cg, const CLI::
   try {
     s = resolve(a, cmd, origins);
     if (!cg.sweep.empty()) grid = parse_sweep(cg.sweep);
+    if (cg.k1_sign != "theorem" && cg.k1_sign != "proof") {
+      throw ScenarioError("--k1-sign: '" + cg.k1_sign + "' is not one of: theorem, proof");
+    }
   } catch (const ScenarioError& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitBadInput;
@@ -270,11 +294,13 @@ int cmd_check_gains(const ScenarioArgs& a, const CheckGainsArgs& cg, const CLI::
   std::printf("vtolverify check-gains: gains=%s t_s=%g s, d = (%g, %g, %g, %g) from the disturbance model\n",
               s.gains_preset.c_str(), s.sim.t_s, s.disturbance.bounds()[0], s.disturbance.bounds()[1],
               s.disturbance.bounds()[2], s.disturbance.bounds()[3]);
-  print_conditions(conds);
+  print_conditions(conds, cg.k1_sign);
   bool all = true;
-  for (const Condition& c : conds) all = all && c.pass;
-  nlohmann::json j = {{"gains", s.gains_preset}, {"ts", s.sim.t_s}, {"all_pass", all},
-                      {"conditions", conditions_json(conds)}};
+  for (const Condition& c : conds) all = all && (c.pass || !counts(c, cg.k1_sign));
+  nlohmann::json arr = conditions_json(conds);
+  for (std::size_t i = 0; i < conds.size(); ++i) arr[i]["counts_for_exit_status"] = counts(conds[i], cg.k1_sign);
+  nlohmann::json j = {{"gains", s.gains_preset}, {"ts", s.sim.t_s}, {"k1_sign", cg.k1_sign},
+                      {"all_pass", all}, {"conditions", arr}};
   if (!grid.empty()) {
     std::printf("\nLargest t_s in [%g, %g] (%zu points) up to which each condition holds:\n", grid.front(),
                 grid.back(), grid.size());
@@ -307,6 +333,39 @@ int cmd_check_gains(const ScenarioArgs& a, const CheckGainsArgs& cg, const CLI::
   return all ? kExitOk : kExitRunFailed;
 }
 
+int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, const CLI::App& cmd) {
+  KeyOrigins origins;
+  Scenario s;
+  try {
+    s = resolve(a, cmd, origins);
+    if (jobs < 0) throw ScenarioError("--jobs: must be >= 0 (0: all cores), got " + std::to_string(jobs));
+    prepare_out_dir(out_dir);
+  } catch (const ScenarioError& e) {
+    std::cerr << "vtolverify: error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  ReportData data;
+  try {
+    data = run_report(s, ReportOptions{jobs, true});
+  } catch (const std::exception& e) {
+    std::cerr << "vtolverify: error: the report could not be computed: " << e.what() << "\n";
+    return kExitRunFailed;
+  }
+  try {
+    write_report(data, out_dir);
+  } catch (const std::exception& e) {
+    std::cerr << "vtolverify: error: " << e.what() << "\n";
+    return kExitWriteFailed;
+  }
+  const nlohmann::json findings = nlohmann::json::parse(slurp_file(std::filesystem::path(out_dir) / "report.json"))["findings"];
+  std::printf("vtolverify report: %zu flights in %.1f s on %d threads\n", data.runs.size(), data.wall_s, data.jobs);
+  for (const auto& f : findings) {
+    std::printf("  %-13s %s\n", f["verdict"].get<std::string>().c_str(), f["claim"].get<std::string>().c_str());
+  }
+  std::printf("wrote %s/report.html, report.md, report.json and the CSV of every table\n", out_dir.c_str());
+  return kExitOk;
+}
+
 }  // namespace
 
 int run_cli(int argc, const char* const* argv) {
@@ -320,11 +379,22 @@ int run_cli(int argc, const char* const* argv) {
   add_scenario_options(sim, sim_args);
   sim->add_option("--out", sim_out, "Output directory")->required();
 
+  ScenarioArgs rep_args;
+  std::string rep_out;
+  int rep_jobs = 0;
+  CLI::App* rep = app.add_subcommand("report", "Run every analysis on the paper's grid and write the verification report");
+  add_scenario_options(rep, rep_args);
+  rep->add_option("--out", rep_out, "Output directory")->required();
+  rep->add_option("--jobs", rep_jobs, "Threads (default 0: all cores)");
+
   ScenarioArgs cg_args;
   CheckGainsArgs cg;
   CLI::App* chk = app.add_subcommand("check-gains", "Evaluate the paper's gain conditions and the sampled-data spectral radii");
   add_scenario_options(chk, cg_args);
   chk->add_option("--json", cg.json, "Also write the conditions as JSON to FILE");
+  chk->add_option("--k1-sign", cg.k1_sign,
+                  "Which k_z1 sign condition counts for the exit status: theorem (k_z1 < -1, as printed) | "
+                  "proof (k_z1 < 1); both are always shown (errata E10)");
   chk->add_option("--sweep-ts", cg.sweep, "MIN:MAX:COUNT: per condition, the largest grid t_s up to which it holds from MIN");
 
   try {
@@ -341,6 +411,7 @@ int run_cli(int argc, const char* const* argv) {
     return kExitBadInput;
   }
   if (sim->parsed()) return cmd_simulate(sim_args, sim_out, *sim);
+  if (rep->parsed()) return cmd_report(rep_args, rep_out, rep_jobs, *rep);
   if (chk->parsed()) return cmd_check_gains(cg_args, cg, *chk);
   return kExitBadInput;
 }

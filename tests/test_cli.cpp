@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
@@ -186,4 +187,72 @@ BOOST_AUTO_TEST_CASE(failed_run_exits_1_and_keeps_the_trajectory) {
   const std::string csv = slurp(d / "trajectory.csv");
   BOOST_TEST(std::count(csv.begin(), csv.end(), '\n') == last + 2);  // header + rows 0..last
   check_no_nonfinite(d);
+}
+
+// ---- check-gains ----------------------------------------------------------------------
+
+BOOST_AUTO_TEST_CASE(check_gains_table_json_and_exit_status) {
+  const fs::path d = fresh_dir("gains");
+  fs::create_directories(d);
+  // As printed, Theorem 1's k_z1 < -1 fails for (84): exit 1.
+  Result r = run("check-gains --json " + (d / "c.json").string());
+  BOOST_TEST(r.status == 1, r.output);
+  BOOST_TEST(contains(r.output, "k1_theorem"));
+  BOOST_TEST(contains(r.output, "FAIL"));
+  const auto j = nlohmann::json::parse(slurp(d / "c.json"));
+  BOOST_TEST(j["all_pass"] == false);
+  const std::set<std::string> channels = {"z", "phi", "theta", "psi", "x", "y"};
+  int zoh = 0;
+  for (const auto& c : j["conditions"]) {
+    for (const char* k : {"channel", "id", "reference", "value", "limit", "pass"}) BOOST_TEST(c.contains(k), k);
+    BOOST_TEST(channels.count(c["channel"].get<std::string>()) == 1u);
+    if (c["id"] == "zoh_spectral_radius") {
+      ++zoh;
+      BOOST_TEST(c["reference"] == "sampled-data");
+    }
+  }
+  BOOST_TEST(zoh == 4);
+  // With the proof's reading every condition holds at 1 ms (exit 0) but not at 5 ms, where
+  // the ZOH spectral radius of phi is 1.03 (exit 1).
+  BOOST_TEST(run("check-gains --k1-sign proof").status == 0);
+  r = run("check-gains --k1-sign proof --ts 0.005");
+  BOOST_TEST(r.status == 1);
+  BOOST_TEST(contains(r.output, "zoh_spectral_radius"));
+  // (86) at 12.5 ms: t_s lambda_phi = 0.625 and the ZOH loop is stable.
+  BOOST_TEST(run("check-gains --k1-sign proof --gains paper86 --ts 0.0125").status == 0);
+}
+
+BOOST_AUTO_TEST_CASE(check_gains_sweep_by_hand) {
+  const fs::path d = fresh_dir("sweep");
+  fs::create_directories(d);
+  const Result r = run("check-gains --sweep-ts 0.0011:0.0201:20 --json " + (d / "s.json").string());
+  BOOST_TEST(r.status == 1);
+  const auto j = nlohmann::json::parse(slurp(d / "s.json"));
+  auto largest = [&](const std::string& ch, const std::string& id) -> nlohmann::json {
+    for (const auto& e : j["sweep_ts"]) {
+      if (e["channel"] == ch && e["id"] == id) return e["largest_ts"];
+    }
+    return "missing";
+  };
+  // Grid 0.0011, 0.0021, ..., 0.0201 (no point on a boundary, where round-off would decide).
+  // t_s lambda_phi < 1 holds up to 0.0091 (100 * 0.0101 > 1); t_s lambda_theta < 1 up to
+  // 0.0111 (90 * 0.0111 = 0.999); |1 - 50 t_s| < 1 for z through 0.0201; Theorem 1 never.
+  BOOST_TEST(std::abs(largest("phi", "lambda_monotone").get<double>() - 0.0091) < 1e-12);
+  BOOST_TEST(std::abs(largest("theta", "lambda_monotone").get<double>() - 0.0111) < 1e-12);
+  BOOST_TEST(std::abs(largest("z", "lambda_convergence").get<double>() - 0.0201) < 1e-12);
+  BOOST_TEST(largest("z", "k1_theorem").is_null());
+  // ZOH radius of phi exceeds 1 between 0.004 and 0.005 s (1.03 at 0.005).
+  const double zoh = largest("phi", "zoh_spectral_radius").get<double>();
+  BOOST_TEST((zoh >= 0.0011 && zoh <= 0.0041 + 1e-12));
+}
+
+BOOST_AUTO_TEST_CASE(check_gains_and_report_bad_input) {
+  for (const char* args : {"check-gains --sweep-ts 0.01:0.001:5", "check-gains --sweep-ts abc",
+                           "check-gains --sweep-ts 0.001:0.01:1", "check-gains --ts 0", "check-gains --k1-sign maybe",
+                           "check-gains --gain lambda_q=1", "report --jobs -1 --out /tmp/vtolverify_test_cli/r",
+                           "report --ts -1 --out /tmp/vtolverify_test_cli/r", "report"}) {
+    const Result r = run(args);
+    BOOST_TEST(r.status == 2, args << " -> " << r.status << ": " << r.output);
+    BOOST_TEST(contains(r.output, "error"), args);
+  }
 }

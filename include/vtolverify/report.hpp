@@ -1,0 +1,89 @@
+#pragma once
+// `vtolverify report`: every analysis on the paper's grid, and the verification report.
+//
+// The grid: gain sets {paper84, paper86} x t_s {0.001, 0.005, 0.01, 0.0125} x controller
+// {dtqsmc, dtsmc} x feed-forward {as-printed, consistent}; each cell flies the scenario on
+// the hybrid plant (CVODE) and on the Euler model, and repeats
+//   - every hybrid run with tolerances 100x tighter (integrator independence);
+//   - every run with the disturbance amplitudes scaled by (1 + 1e-12) (sensitivity).
+// A run is flagged sensitive when the 1e-12 perturbation moves a position or angle by more
+// than 1e-6 (an amplification beyond 10^6). Each fitness is printed only to the decimals that
+// survive both repeats: p = floor(-log10(2 delta)), delta the largest change, capped at 4.
+// Cells are independent and run on a thread pool (one SUNDIALS context per run).
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "vtolverify/admissibility.hpp"
+#include "vtolverify/chattering.hpp"
+#include "vtolverify/metrics.hpp"
+#include "vtolverify/mismatch.hpp"
+#include "vtolverify/qsm.hpp"
+#include "vtolverify/scenario.hpp"
+
+namespace vtol {
+
+struct RunKey {
+  std::string gains;
+  double ts = 0.0;
+  PlantKind plant = PlantKind::hybrid;
+  ControllerType controller = ControllerType::dtqsmc;
+  Feedforward feedforward = Feedforward::as_printed;
+};
+
+struct RunRecord {
+  RunKey key;
+  RunStatus status = RunStatus::ok;
+  std::string message;
+  long samples = 0;
+  Metrics metrics;
+  std::array<QsmResult, kChannelCount> qsm{};
+  std::array<ChatterResult, kInputDim> chatter{};
+  // Repeats: largest |change| of each fitness (percentage points) and of any position or
+  // angle (m, rad) over the logged samples.
+  std::array<double, kTrackedCount> fitness_delta{};
+  double average_delta = 0.0;
+  std::optional<double> tight_state_change;  // hybrid only
+  double perturbed_state_change = 0.0;
+  bool sensitive = false;
+  std::array<int, kTrackedCount> fitness_decimals{};
+  int average_decimals = 0;
+  double wall_s = 0.0;
+};
+
+struct CellMismatch {  // hybrid vs Euler of one cell
+  RunKey key;          // plant field unused
+  ClosedLoopMismatch closed_loop;
+  std::optional<OneStepMismatch> one_step;  // at h = t_s, from the hybrid run's states
+};
+
+struct ReportOptions {
+  int jobs = 0;          // 0: all cores
+  bool progress = true;  // on stderr
+};
+
+struct ReportData {
+  Scenario base;
+  std::vector<std::pair<RunKey, std::vector<Condition>>> conditions;  // per gains x ts
+  std::vector<RunRecord> runs;
+  std::vector<CellMismatch> mismatch;
+  OneStepMismatch ladder;  // one-step defect over a ladder of h, states of paper84 / 1 ms
+  double wall_s = 0.0;
+  int jobs = 1;
+};
+
+/// Runs the whole grid for `base` (its gains, t_s, plant, controller and feed-forward are
+/// varied; everything else is kept).
+ReportData run_report(const Scenario& base, const ReportOptions& opts);
+
+/// Writes report.md, report.html, report.json and one CSV per table into `dir`.
+/// Throws std::runtime_error naming the file on failure.
+void write_report(const ReportData& data, const std::filesystem::path& dir);
+
+/// Decimals of a value whose last printed digit must exceed `delta` (see header): in [0, 4].
+int surviving_decimals(double delta);
+
+}  // namespace vtol

@@ -1,0 +1,1135 @@
+#include "vtolverify/report.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "vtolverify/cvode_integrator.hpp"
+#include "vtolverify/embedded.hpp"
+#include "vtolverify/output.hpp"
+#include "vtolverify/simulator.hpp"
+#include "vtolverify/version.hpp"
+
+namespace vtol {
+
+namespace {
+
+constexpr const char* kGainSets[2] = {"paper84", "paper86"};
+constexpr double kSampleTimes[4] = {0.001, 0.005, 0.01, 0.0125};
+constexpr double kSensitiveChange = 1e-6;  // m or rad, for a 1e-12 relative perturbation
+
+// ---------------------------------------------------------------- the grid -------------
+
+Scenario cell_scenario(const Scenario& base, const RunKey& k) {
+  Scenario s = base;
+  apply_gain_preset(s, k.gains);
+  s.sim.t_s = k.ts;
+  s.sim.plant = k.plant;
+  s.controller.type = k.controller;
+  s.controller.feedforward = k.feedforward;
+  return s;
+}
+
+// Largest |change| of a position or angle over the common samples; a run that ended at a
+// different sample counts as changed beyond any threshold (reported as +1e300, flagged).
+double state_change(const Trajectory& a, const Trajectory& b) {
+  double worst = 0.0;
+  const std::size_t n = std::min(a.samples.size(), b.samples.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    for (int i = kX; i <= kPsi; ++i) worst = std::max(worst, std::abs(a.samples[k].X[i] - b.samples[k].X[i]));
+  }
+  return worst;
+}
+
+double fitness_change(const std::optional<double>& a, const std::optional<double>& b) {
+  if (a.has_value() != b.has_value()) return 100.0;
+  return a ? std::abs(*a - *b) : 0.0;
+}
+
+RunRecord analyse_run(const Scenario& s, const RunKey& key, const Trajectory& t) {
+  RunRecord r;
+  r.key = key;
+  r.status = t.status;
+  r.message = t.message;
+  r.samples = static_cast<long>(t.samples.size());
+  r.metrics = compute_metrics(t);
+  const DistVec d = s.disturbance.bounds();
+  const Gains& G = s.controller.gains;
+  for (int c = 0; c < kChannelCount; ++c) {
+    r.qsm[c] = analyse_qsm(t, c, qsm_band(s.controller.type, G.k1[c], G.k2[c], s.sim.t_s, d[c]));
+  }
+  r.chatter = analyse_chattering(t, s.sim.t_s);
+  r.wall_s = t.wall_s;
+  return r;
+}
+
+void record_repeat(RunRecord& r, const Trajectory& base, const Trajectory& other, bool tight) {
+  const Metrics m = compute_metrics(other);
+  for (int i = 0; i < kTrackedCount; ++i) {
+    r.fitness_delta[i] = std::max(r.fitness_delta[i], fitness_change(r.metrics.fitness[i], m.fitness[i]));
+  }
+  r.average_delta = std::max(r.average_delta, fitness_change(r.metrics.fitness_average, m.fitness_average));
+  const bool same_length = base.samples.size() == other.samples.size() && base.status == other.status;
+  const double change = state_change(base, other);
+  if (tight) {
+    r.tight_state_change = change;
+  } else {
+    r.perturbed_state_change = change;
+    r.sensitive = r.sensitive || change > kSensitiveChange;
+  }
+  if (!same_length) r.sensitive = true;
+}
+
+struct CellResult {
+  std::vector<RunRecord> runs;
+  CellMismatch mismatch;
+  std::optional<OneStepMismatch> ladder;
+};
+
+CellResult run_cell(const Scenario& base, const RunKey& cell) {
+  CellResult out;
+  Trajectory traj[2];
+  Scenario scen[2];
+  const PlantKind plants[2] = {PlantKind::hybrid, PlantKind::euler};
+  for (int p = 0; p < 2; ++p) {
+    RunKey key = cell;
+    key.plant = plants[p];
+    scen[p] = cell_scenario(base, key);
+    traj[p] = simulate(scen[p]);
+    RunRecord rec = analyse_run(scen[p], key, traj[p]);
+    if (plants[p] == PlantKind::hybrid) {
+      Scenario tight = scen[p];
+      tight.solver.rtol /= 100.0;
+      tight.solver.atol /= 100.0;
+      record_repeat(rec, traj[p], simulate(tight), true);
+    }
+    Scenario pert = scen[p];
+    for (auto& ch : pert.disturbance.ch) ch.amplitude *= 1.0 + 1e-12;
+    record_repeat(rec, traj[p], simulate(pert), false);
+    for (int i = 0; i < kTrackedCount; ++i) rec.fitness_decimals[i] = surviving_decimals(rec.fitness_delta[i]);
+    rec.average_decimals = surviving_decimals(rec.average_delta);
+    out.runs.push_back(std::move(rec));
+  }
+  out.mismatch.key = cell;
+  out.mismatch.closed_loop = closed_loop_mismatch(scen[0], traj[0], traj[1]);
+  if (cell.controller == ControllerType::dtqsmc && cell.feedforward == Feedforward::as_printed) {
+    const int stride = std::max<int>(1, static_cast<int>(traj[0].samples.size() / 200));
+    out.mismatch.one_step = one_step_mismatch(scen[0], traj[0], {cell.ts}, stride);
+    if (cell.gains == "paper84" && cell.ts == 0.001) {
+      out.ladder = one_step_mismatch(scen[0], traj[0],
+                                     {1e-4, 2.5e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 1.25e-2, 2e-2}, stride);
+    }
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- formatting -----------
+
+std::string fmt(double v, const char* spec = "%.4g") {
+  if (!std::isfinite(v)) return "n/a";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, spec, v);
+  return buf;
+}
+
+std::string fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+std::string opt_fixed(const std::optional<double>& v, int decimals) { return v ? fixed(*v, decimals) : "undefined"; }
+
+std::string ts_str(double ts) { return fmt(ts, "%g"); }
+
+std::string plant_name(PlantKind p) { return to_string(p); }
+
+nlohmann::json opt_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+
+nlohmann::json key_json(const RunKey& k, bool with_plant = true) {
+  nlohmann::json j = {{"gains", k.gains}, {"ts", k.ts}, {"controller", to_string(k.controller)},
+                      {"feedforward", to_string(k.feedforward)}};
+  if (with_plant) j["plant"] = to_string(k.plant);
+  return j;
+}
+
+// ---------------------------------------------------------------- document -------------
+
+struct Table {
+  std::string name;  // CSV file stem
+  std::string caption;
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+
+struct Block {
+  enum Kind { heading, para, table, pre } kind;
+  int level = 2;
+  std::string text;
+  Table tab;
+};
+
+class Document {
+ public:
+  void h(int level, std::string text) { blocks_.push_back({Block::heading, level, std::move(text), {}}); }
+  void p(std::string text) { blocks_.push_back({Block::para, 0, std::move(text), {}}); }
+  void pre(std::string text) { blocks_.push_back({Block::pre, 0, std::move(text), {}}); }
+  void table(Table t) { blocks_.push_back({Block::table, 0, {}, std::move(t)}); }
+  const std::vector<Block>& blocks() const { return blocks_; }
+
+ private:
+  std::vector<Block> blocks_;
+};
+
+std::string md_cell(const std::string& s) {
+  std::string out;
+  for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
+std::string render_md(const Document& doc) {
+  std::string out;
+  for (const Block& b : doc.blocks()) {
+    switch (b.kind) {
+      case Block::heading: out += std::string(static_cast<std::size_t>(b.level), '#') + " " + b.text + "\n\n"; break;
+      case Block::para: out += b.text + "\n\n"; break;
+      case Block::pre: out += "```text\n" + b.text + (b.text.ends_with("\n") ? "" : "\n") + "```\n\n"; break;
+      case Block::table: {
+        if (!b.tab.caption.empty()) out += "*" + b.tab.caption + "* (data: `" + b.tab.name + ".csv`)\n\n";
+        out += "|";
+        for (const auto& hd : b.tab.header) out.append(" ").append(md_cell(hd)).append(" |");
+        out += "\n|";
+        for (std::size_t i = 0; i < b.tab.header.size(); ++i) out += "---|";
+        out += "\n";
+        for (const auto& row : b.tab.rows) {
+          out += "|";
+          for (const auto& c : row) out.append(" ").append(md_cell(c)).append(" |");
+          out += "\n";
+        }
+        out += "\n";
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+std::string html_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string verdict_class(const std::string& cell) {
+  if (cell.rfind("holds", 0) == 0 || cell == "pass") return " class=\"ok\"";
+  if (cell.rfind("fails", 0) == 0 || cell == "FAIL") return " class=\"bad\"";
+  if (cell.rfind("not testable", 0) == 0) return " class=\"na\"";
+  return "";
+}
+
+std::string render_html(const Document& doc, const std::string& title) {
+  std::string out =
+      "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>" + html_escape(title) +
+      "</title>\n<style>\n"
+      "body{font-family:DejaVu Sans,Helvetica,Arial,sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;"
+      "line-height:1.45;color:#222}\n"
+      "table{border-collapse:collapse;margin:0.5em 0 1.5em;font-size:0.85em}\n"
+      "th,td{border:1px solid #bbb;padding:3px 7px;text-align:left;vertical-align:top}\n"
+      "th{background:#eef}\ntd.ok{background:#e3f6e3}\ntd.bad{background:#fbe3e3}\ntd.na{background:#f3f3f3}\n"
+      "pre{background:#f6f6f6;padding:1em;overflow-x:auto;font-size:0.85em;white-space:pre-wrap}\n"
+      "caption{caption-side:top;text-align:left;font-style:italic;padding:4px 0}\n"
+      "</style></head><body>\n";
+  for (const Block& b : doc.blocks()) {
+    switch (b.kind) {
+      case Block::heading: {
+        const std::string tag = "h" + std::to_string(std::clamp(b.level, 1, 6));
+        out += "<" + tag + ">" + html_escape(b.text) + "</" + tag + ">\n";
+        break;
+      }
+      case Block::para: out += "<p>" + html_escape(b.text) + "</p>\n"; break;
+      case Block::pre: out += "<pre>" + html_escape(b.text) + "</pre>\n"; break;
+      case Block::table: {
+        out += "<table>";
+        if (!b.tab.caption.empty()) {
+          out += "<caption>" + html_escape(b.tab.caption) + " (data: " + html_escape(b.tab.name) + ".csv)</caption>";
+        }
+        out += "\n<tr>";
+        for (const auto& hd : b.tab.header) out += "<th>" + html_escape(hd) + "</th>";
+        out += "</tr>\n";
+        for (const auto& row : b.tab.rows) {
+          out += "<tr>";
+          for (const auto& c : row) out += "<td" + verdict_class(c) + ">" + html_escape(c) + "</td>";
+          out += "</tr>\n";
+        }
+        out += "</table>\n";
+        break;
+      }
+    }
+  }
+  out += "</body></html>\n";
+  return out;
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+std::string render_csv(const Table& t) {
+  std::string out;
+  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict, PR 105329) on "," + string.
+  for (std::size_t i = 0; i < t.header.size(); ++i) out.append(i ? "," : "").append(csv_field(t.header[i]));
+  out += "\n";
+  for (const auto& row : t.rows) {
+    for (std::size_t i = 0; i < row.size(); ++i) out.append(i ? "," : "").append(csv_field(row[i]));
+    out += "\n";
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- paper data -----------
+
+// (gains, ts, state) -> published percent, from verification/paper_tables.csv.
+std::map<std::tuple<std::string, double, std::string>, double> paper_values() {
+  std::map<std::tuple<std::string, double, std::string>, double> out;
+  std::istringstream in(embedded_paper_tables());
+  std::string line;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (header) {
+      header = false;
+      continue;
+    }
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) f.push_back(cell);
+    if (f.size() == 4) out[{f[0], std::stod(f[1]), f[2]}] = std::stod(f[3]);
+  }
+  return out;
+}
+
+std::optional<double> paper_value(const std::map<std::tuple<std::string, double, std::string>, double>& pv,
+                                  const std::string& gains, double ts, const std::string& state) {
+  const auto it = pv.find({gains, ts, state});
+  if (it == pv.end()) return std::nullopt;
+  return it->second;
+}
+
+// ---------------------------------------------------------------- lookups --------------
+
+const RunRecord* find_run(const ReportData& d, const std::string& gains, double ts, PlantKind plant,
+                          ControllerType c, Feedforward ff) {
+  for (const RunRecord& r : d.runs) {
+    if (r.key.gains == gains && r.key.ts == ts && r.key.plant == plant && r.key.controller == c &&
+        r.key.feedforward == ff) {
+      return &r;
+    }
+  }
+  return nullptr;
+}
+
+const Condition* find_condition(const std::vector<Condition>& cs, const std::string& ch, const std::string& id) {
+  for (const Condition& c : cs) {
+    if (c.channel == ch && c.id == id) return &c;
+  }
+  return nullptr;
+}
+
+std::string join(const std::vector<std::string>& v, const std::string& sep = "; ") {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : sep) + s;
+  return out;
+}
+
+// ---------------------------------------------------------------- findings -------------
+
+struct Finding {
+  std::string claim, reference, verdict, evidence;
+};
+
+std::vector<Finding> findings(const ReportData& d) {
+  std::vector<Finding> out;
+  const auto pv = paper_values();
+
+  // F1: the gain inequalities (34), (60)-(62).
+  {
+    std::vector<std::string> fails;
+    for (const auto& [key, conds] : d.conditions) {
+      for (const Condition& c : conds) {
+        if ((c.id == "k2_lower_bound" || c.id == "k2_ts_bound") && !c.pass) {
+          fails.push_back(key.gains + " t_s=" + ts_str(key.ts) + " " + c.channel + "." + c.id);
+        }
+      }
+    }
+    out.push_back({"The gains satisfy the inequalities (34), (60)-(62) for the disturbance bounds d",
+                   "(34), (60)-(62)", fails.empty() ? "holds" : "fails",
+                   fails.empty() ? "both inequalities hold on every channel for (84) and (86) at t_s = 0.001, 0.005, 0.01, 0.0125 s"
+                                 : join(fails)});
+  }
+  // F2: Theorem 1's sign condition.
+  {
+    const Condition* c = find_condition(d.conditions.front().second, "z", "k1_theorem");
+    std::string ev = "k_z1 = " + fmt(c ? c->value : NAN, "%g") + " for (84) and " +
+                     fmt(Gains::paper86().k1[kChZ], "%g") +
+                     " for (86); the proof uses k_z1 < 1, which they satisfy. Honouring Theorem 1 "
+                     "(k_z1 < -1) makes the reaching law itself unstable (|k_z1 - t_s k_z2| > 1): "
+                     "see tests/test_admissibility.cpp, case 'Theorem 1 honoured' (errata E10)";
+    out.push_back({"Theorem 1: k_z1 < -1", "Theorem 1", (c && c->pass) ? "holds" : "fails", ev});
+  }
+  // F3: convergence of the sliding surface for any positive lambda.
+  {
+    std::vector<std::string> nonmono, nonconv;
+    for (const auto& [key, conds] : d.conditions) {
+      for (const Condition& c : conds) {
+        const std::string where = key.gains + " t_s=" + ts_str(key.ts) + " " + c.channel + " (t_s lambda = ";
+        if (c.id == "lambda_monotone" && !c.pass) nonmono.push_back(where + fmt(c.value, "%g") + ")");
+        if (c.id == "lambda_convergence" && !c.pass) nonconv.push_back(key.gains + " t_s=" + ts_str(key.ts) + " " + c.channel);
+      }
+    }
+    out.push_back({"On S = 0 the error converges exponentially for any positive lambda",
+                   "(31), (51)-(53)", "fails",
+                   "e(k+2) = (1 - t_s lambda) e(k+1) converges only for 0 < t_s lambda < 2 and without sign "
+                   "alternation only for t_s lambda < 1 (errata E15). At the paper's sample times: " +
+                       (nonconv.empty() ? std::string("convergent everywhere; ") : "divergent: " + join(nonconv) + "; ") +
+                       (nonmono.empty() ? std::string("monotone everywhere") : "alternating: " + join(nonmono))});
+  }
+  // F4: stability of the designed loop on the true sampled-data plant (beyond the paper).
+  {
+    std::vector<std::string> unstable;
+    for (const auto& [key, conds] : d.conditions) {
+      for (const Condition& c : conds) {
+        if (c.id == "zoh_spectral_radius" && !c.pass) {
+          const Condition* e = find_condition(conds, c.channel, "euler_spectral_radius");
+          unstable.push_back(key.gains + " t_s=" + ts_str(key.ts) + " " + c.channel + ": " + fmt(c.value, "%.4f") +
+                             " (Euler model " + fmt(e ? e->value : NAN, "%.4f") + ")");
+        }
+      }
+    }
+    out.push_back({"The Euler-designed sliding law is stable on the true plant under zero-order hold "
+                   "(linearised, spectral radius < 1)",
+                   "sampled-data (beyond the paper)", unstable.empty() ? "holds" : "fails",
+                   unstable.empty() ? "every channel has spectral radius < 1 for both gain sets at all four t_s"
+                                    : "unstable: " + join(unstable) +
+                                          ". Where the linear loop is unstable the simulated flights survive only "
+                                          "because the torque saturates (see the chattering table)"});
+  }
+  // F5-F7: the quasi-sliding band, per controller.
+  auto qsm_claim = [&](PlantKind plant, std::optional<Feedforward> ff, ControllerType ctl, const std::string& claim) {
+    int holds = 0, total = 0;
+    std::vector<std::string> fails;
+    for (const RunRecord& r : d.runs) {
+      if (r.key.plant != plant || (ff && r.key.feedforward != *ff) || r.key.controller != ctl ||
+          r.status != RunStatus::ok) {
+        continue;
+      }
+      for (const QsmResult& q : r.qsm) {
+        ++total;
+        if (q.verdict == "holds") {
+          ++holds;
+        } else if (fails.size() < 5) {
+          const int input = q.channel;  // channel c is driven by input c (u_t, tau_phi, ...)
+          fails.push_back(r.key.gains + " t_s=" + ts_str(r.key.ts) + " " + to_string(r.key.feedforward) + " " +
+                          kChannelNames[q.channel] + ": max|S| " + fmt(q.max_abs_after_reaching) + " vs band " +
+                          (q.band ? fmt(*q.band) : "none") + ", input saturated " +
+                          fmt(100 * r.chatter[input].saturation_fraction, "%.0f") + " %");
+        }
+      }
+    }
+    const std::string ev = std::to_string(holds) + " of " + std::to_string(total) +
+                           " channel-runs stay in the band after reaching (runs that completed)" +
+                           (fails.empty() ? std::string() : "; e.g. " + join(fails));
+    out.push_back({claim, "(36)-(41), (66)-(83)", holds == total && total > 0 ? "holds" : "fails", ev});
+  };
+  for (ControllerType ctl : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
+    const std::string name = ctl == ControllerType::dtqsmc ? "DTQSMC (tanh)" : "DTSMC (sgn)";
+    qsm_claim(PlantKind::euler, Feedforward::as_printed, ctl,
+              name + ": after reaching, S stays in the band of the reaching law on the design model, law as printed");
+    qsm_claim(PlantKind::euler, Feedforward::consistent, ctl,
+              name + ": the same with the consistent feed-forward (errata E6)");
+    qsm_claim(PlantKind::hybrid, std::nullopt, ctl,
+              name + ": the same on the true sampled-data plant (both feed-forward forms)");
+  }
+  // F8: crossing property for sgn.
+  {
+    double lo = 1.0;
+    int crossing = 0, total = 0;
+    std::string where;
+    for (const RunRecord& r : d.runs) {
+      if (r.key.controller != ControllerType::dtsmc || r.key.plant != PlantKind::euler || r.status != RunStatus::ok ||
+          r.key.feedforward != Feedforward::consistent) {
+        continue;
+      }
+      for (const QsmResult& q : r.qsm) {
+        if (!q.reaching_step) continue;
+        ++total;
+        crossing += q.sign_alternation_rate >= 0.99;
+        if (q.sign_alternation_rate < lo) {
+          lo = q.sign_alternation_rate;
+          where = r.key.gains + " t_s=" + ts_str(r.key.ts) + " " + kChannelNames[q.channel] + ", its input saturated " +
+                  fmt(100 * r.chatter[q.channel].saturation_fraction, "%.0f") + " %";
+        }
+      }
+    }
+    out.push_back({"Conventional DTSMC (sgn): S(k) changes sign at every step in the band (crossing property)",
+                   "(39), (75)-(77)", total > 0 && crossing == total ? "holds" : "fails",
+                   "sign-alternation rate >= 0.99 after reaching in " + std::to_string(crossing) + " of " +
+                       std::to_string(total) + " channel-runs on the design model (consistent feed-forward); lowest " +
+                       fmt(lo, "%.3f") + (where.empty() ? "" : " (" + where + ")")});
+  }
+  // F9: tanh reduces chattering.
+  {
+    int better = 0, total = 0;
+    std::vector<std::string> worse;
+    for (const RunRecord& a : d.runs) {
+      if (a.key.controller != ControllerType::dtqsmc || a.status != RunStatus::ok) continue;
+      const RunRecord* b = find_run(d, a.key.gains, a.key.ts, a.key.plant, ControllerType::dtsmc, a.key.feedforward);
+      if (!b || b->status != RunStatus::ok) continue;
+      for (int i = kTauPhi; i <= kTauPsi; ++i) {
+        ++total;
+        if (a.chatter[i].total_variation_per_s < b->chatter[i].total_variation_per_s) {
+          ++better;
+        } else if (worse.size() < 6) {
+          worse.push_back(a.key.gains + " t_s=" + ts_str(a.key.ts) + " " + plant_name(a.key.plant) + " " +
+                          to_string(a.key.feedforward) + " " + kInputNames[i]);
+        }
+      }
+    }
+    out.push_back({"Replacing sgn by tanh reduces chattering", "section III, (43)-(44)",
+                   better == total && total > 0 ? "holds" : "fails",
+                   "torque total variation per second lower with tanh in " + std::to_string(better) + " of " +
+                       std::to_string(total) + " comparisons (both plants, both feed-forward forms, runs that completed)" +
+                       (worse.empty() ? "" : "; not lower: " + join(worse))});
+  }
+  // F10: tracking of all states, "outstanding fitness".
+  {
+    const double floor_pct = 94.374;  // the lowest value the paper itself publishes
+    int ok = 0, total = 0;
+    double lowest = 100.0;
+    std::string lowest_where;
+    for (const RunRecord& r : d.runs) {
+      if (r.key.controller != ControllerType::dtqsmc || r.key.feedforward != Feedforward::as_printed) continue;
+      ++total;
+      bool good = r.status == RunStatus::ok;
+      for (int s : {kTrPhi, kTrTheta, kTrX, kTrY, kTrZ}) {
+        if (r.metrics.fitness[s]) {
+          if (*r.metrics.fitness[s] < lowest) {
+            lowest = *r.metrics.fitness[s];
+            lowest_where = r.key.gains + " t_s=" + ts_str(r.key.ts) + " " + plant_name(r.key.plant) + " " + kTrackedNames[s];
+          }
+          good = good && *r.metrics.fitness[s] >= floor_pct;
+        }
+      }
+      ok += good;
+    }
+    out.push_back({"The DTQSMC drives all states to the desired trajectories with fitness at least as good as published",
+                   "section IV, Tables 2-3", ok == total ? "holds" : "fails",
+                   std::to_string(ok) + " of " + std::to_string(total) +
+                       " runs (both gain sets, four t_s, both plants, law as printed) complete with every fitness >= " +
+                       fmt(floor_pct, "%.3f") + " % (the paper's lowest published value); lowest " + fmt(lowest, "%.3f") +
+                       " % at " + lowest_where + " (reconstructed mission, errata E17)"});
+  }
+  // F11, F12: trends with t_s.
+  auto trend = [&](const char* state, bool decreasing, const std::string& claim) {
+    std::vector<std::string> broken;
+    for (const char* g : kGainSets) {
+      for (PlantKind plant : {PlantKind::hybrid, PlantKind::euler}) {
+        std::vector<double> v;
+        for (double ts : kSampleTimes) {
+          const RunRecord* r = find_run(d, g, ts, plant, ControllerType::dtqsmc, Feedforward::as_printed);
+          if (!r) continue;
+          const std::optional<double> f = std::string(state) == "average" ? r->metrics.fitness_average
+                                                                          : r->metrics.fitness[std::string(state) == "x" ? kTrX : kTrY];
+          v.push_back(f ? *f : NAN);
+        }
+        bool ok = v.size() == 4;
+        for (std::size_t i = 1; i < v.size(); ++i) ok = ok && (decreasing ? v[i] < v[i - 1] : v[i] > v[i - 1]);
+        if (!ok) {
+          std::string vals;
+          for (double x : v) vals += (vals.empty() ? "" : ", ") + fmt(x, "%.4f");
+          broken.push_back(std::string(g) + " " + plant_name(plant) + ": " + vals);
+        }
+      }
+    }
+    out.push_back({claim, "section IV, Tables 2-3", broken.empty() ? "holds" : "fails",
+                   broken.empty() ? "monotone over t_s = 0.001 ... 0.0125 s for both gain sets on both plants"
+                                  : "not monotone: " + join(broken)});
+  };
+  trend("average", true, "The average fitness decreases slightly as t_s grows");
+  trend("x", false, "The fitness of x increases slightly as t_s grows (Table 2: 99.483 ... 99.510 %)");
+  // F13: the published values.
+  {
+    double worst = 0.0;
+    std::string where;
+    for (const RunRecord& r : d.runs) {
+      if (r.key.controller != ControllerType::dtqsmc || r.key.feedforward != Feedforward::as_printed) continue;
+      for (int s : {kTrPhi, kTrTheta, kTrX, kTrY, kTrZ}) {
+        const auto p = paper_value(pv, r.key.gains, r.key.ts, kTrackedNames[s]);
+        if (p && r.metrics.fitness[s] && std::abs(*r.metrics.fitness[s] - *p) > worst) {
+          worst = std::abs(*r.metrics.fitness[s] - *p);
+          where = r.key.gains + " t_s=" + ts_str(r.key.ts) + " " + plant_name(r.key.plant) + " " + kTrackedNames[s];
+        }
+      }
+    }
+    out.push_back({"The fitness values of Tables 2 and 3", "Tables 2-3", "not testable",
+                   "the mission is reconstructed from the text (errata E17), so the published digits cannot be "
+                   "reproduced; largest difference " + fmt(worst, "%.3f") + " percentage points (" + where +
+                       "); see the Tables section"});
+  }
+  // F14: robustness to halving the gains.
+  {
+    std::vector<std::string> bad;
+    for (const RunRecord& r : d.runs) {
+      if (r.key.gains == "paper86" && r.key.controller == ControllerType::dtqsmc && r.status != RunStatus::ok) {
+        bad.push_back(ts_str(r.key.ts) + " " + plant_name(r.key.plant) + " " + to_string(r.key.feedforward));
+      }
+    }
+    out.push_back({"With the gains halved (86) the controller still tracks", "section IV, eq. (86), Table 3",
+                   bad.empty() ? "holds" : "fails",
+                   bad.empty() ? "every DTQSMC run with (86) completes (both plants, four t_s, both feed-forward forms)"
+                               : "failed runs: " + join(bad)});
+  }
+  // F15: the design model as a stand-in for the sampled-data plant.
+  {
+    std::vector<std::string> disagree;
+    for (const RunRecord& r : d.runs) {
+      if (r.key.plant != PlantKind::hybrid) continue;
+      const RunRecord* e = find_run(d, r.key.gains, r.key.ts, PlantKind::euler, r.key.controller, r.key.feedforward);
+      if (e && (e->status == RunStatus::ok) != (r.status == RunStatus::ok)) {
+        disagree.push_back(r.key.gains + " t_s=" + ts_str(r.key.ts) + " " + to_string(r.key.controller) + " " +
+                           to_string(r.key.feedforward) + ": hybrid " + to_string(r.status) + ", Euler " + to_string(e->status));
+      }
+    }
+    out.push_back({"The forward-Euler model (19)-(24) is an adequate design model for the sampled-data loop",
+                   "section II", disagree.empty() ? "holds" : "fails",
+                   "one-step defect of order " + fmt(d.ladder.group_order[0], "%.2f") + " (position), " +
+                       fmt(d.ladder.group_order[2], "%.2f") + " (velocity) in t_s; " +
+                       (disagree.empty() ? std::string("every cell completes or fails alike on both plants")
+                                         : "outcome differs: " + join(disagree))});
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- the document ---------
+
+Document build_document(const ReportData& d, std::vector<Table>& tables_out) {
+  Document doc;
+  auto add = [&](Table t) {
+    tables_out.push_back(t);
+    doc.table(std::move(t));
+  };
+  const auto pv = paper_values();
+  const std::vector<Finding> fs = findings(d);
+  int n_hold = 0, n_fail = 0, n_na = 0;
+  for (const Finding& f : fs) {
+    n_hold += f.verdict == "holds";
+    n_fail += f.verdict == "fails";
+    n_na += f.verdict == "not testable";
+  }
+
+  doc.h(1, "vtolverify verification report");
+  doc.p("Paper: Extended Discrete-Time Quasi-Sliding Mode Control for VTOL UAV in the Presence of Uncertain "
+        "Disturbances. Every number below is computed by vtolverify " + std::string(kVersion) +
+        " (SUNDIALS " + sundials_version() + "); the paper's published values appear only in columns labelled "
+        "'paper'. The reference mission is a reconstruction from the paper's text (errata E17).");
+  doc.p(std::to_string(d.runs.size()) + " flights (" + std::to_string(d.runs.size() / 2) +
+        " cells x {hybrid, Euler}), each repeated for integrator independence and sensitivity; " +
+        std::to_string(fs.size()) + " claims: " + std::to_string(n_hold) + " hold, " + std::to_string(n_fail) +
+        " fail, " + std::to_string(n_na) + " not testable. Wall time " + fmt(d.wall_s, "%.1f") + " s on " +
+        std::to_string(d.jobs) + " threads.");
+
+  doc.h(2, "Findings");
+  Table ft{"findings", "Each claim of the paper with its verdict and the evidence", {"claim", "reference", "verdict", "evidence"}, {}};
+  for (const Finding& f : fs) ft.rows.push_back({f.claim, f.reference, f.verdict, f.evidence});
+  add(ft);
+
+  // ---- 1. gain admissibility
+  doc.h(2, "1. Gain admissibility (check-gains)");
+  doc.p("Every condition of the stability argument, per gain set and sample time, with d = (" +
+        fmt(d.base.disturbance.bounds()[0], "%g") + ", " + fmt(d.base.disturbance.bounds()[1], "%g") + ", " +
+        fmt(d.base.disturbance.bounds()[2], "%g") + ", " + fmt(d.base.disturbance.bounds()[3], "%g") +
+        ") computed from the disturbance model. The spectral radii are those of the sliding law linearised "
+        "about S = 0 on the Euler model and on the double integrator under zero-order hold (derivation in "
+        "include/vtolverify/admissibility.hpp). All conditions with values, limits and margins: conditions.csv.");
+  Table gs{"conditions_summary", "Failing conditions and spectral radii (Euler / ZOH) per channel",
+           {"gains", "t_s [s]", "failing conditions", "z", "phi", "theta", "psi"}, {}};
+  Table all{"conditions", "", {"gains", "t_s [s]", "channel", "id", "reference", "value", "relation", "limit", "margin", "result"}, {}};
+  for (const auto& [key, conds] : d.conditions) {
+    std::vector<std::string> failing;
+    for (const Condition& c : conds) {
+      if (!c.pass) failing.push_back(c.channel + "." + c.id);
+      all.rows.push_back({key.gains, ts_str(key.ts), c.channel, c.id, c.reference, fmt(c.value, "%.6g"), c.relation,
+                          c.limit ? fmt(*c.limit, "%.6g") : "undefined", c.limit ? fmt(c.margin, "%.6g") : "",
+                          c.pass ? "pass" : "FAIL"});
+    }
+    std::vector<std::string> row = {key.gains, ts_str(key.ts), failing.empty() ? "none" : join(failing, ", ")};
+    for (int c = 0; c < kChannelCount; ++c) {
+      const Condition* e = find_condition(conds, kChannelNames[c], "euler_spectral_radius");
+      const Condition* z = find_condition(conds, kChannelNames[c], "zoh_spectral_radius");
+      row.push_back(fmt(e->value, "%.3f") + " / " + fmt(z->value, "%.3f"));
+    }
+    gs.rows.push_back(row);
+  }
+  add(gs);
+  tables_out.push_back(all);
+
+  // ---- 2. Tables 2 and 3
+  doc.h(2, "2. Tables 2 and 3 reproduced");
+  doc.p("Fitness (85) of the DTQSMC with the law as printed, on the true sampled-data plant (hybrid) and on the "
+        "Euler design model, beside the published values. Each computed value is printed only to the decimals "
+        "that survive a 100x tighter integrator tolerance and a 1e-12 perturbation of the disturbance. The "
+        "mission is a reconstruction (errata E17), so differences from the paper are expected.");
+  Table fit_all{"fitness", "", {"gains", "t_s [s]", "plant", "controller", "feedforward", "state", "value [%]", "decimals", "paper [%]"}, {}};
+  for (const char* g : kGainSets) {
+    Table t{std::string("table_") + (std::string(g) == "paper84" ? "2" : "3"),
+            std::string(std::string(g) == "paper84" ? "Table 2, gains (84)" : "Table 3, gains (86)") + ": fitness [%]",
+            {"state", "t_s [s]", "hybrid", "Euler", "paper", "hybrid - paper", "Euler - paper"}, {}};
+    for (const char* state : {"phi", "theta", "x", "y", "z", "average"}) {
+      for (double ts : kSampleTimes) {
+        const RunRecord* h = find_run(d, g, ts, PlantKind::hybrid, ControllerType::dtqsmc, Feedforward::as_printed);
+        const RunRecord* e = find_run(d, g, ts, PlantKind::euler, ControllerType::dtqsmc, Feedforward::as_printed);
+        auto value = [&](const RunRecord* r) -> std::pair<std::optional<double>, int> {
+          if (!r) return {std::nullopt, 0};
+          if (std::string(state) == "average") return {r->metrics.fitness_average, r->average_decimals};
+          for (int s = 0; s < kTrackedCount; ++s) {
+            if (kTrackedNames[s] == std::string(state)) return {r->metrics.fitness[s], r->fitness_decimals[s]};
+          }
+          return {std::nullopt, 0};
+        };
+        const auto [hv, hd] = value(h);
+        const auto [ev, ed] = value(e);
+        const auto p = paper_value(pv, g, ts, state);
+        auto diff = [&](const std::optional<double>& v, int dec) {
+          return (v && p) ? fixed(*v - *p, std::min(dec, 3)) : std::string("n/a");
+        };
+        t.rows.push_back({state, ts_str(ts), opt_fixed(hv, hd), opt_fixed(ev, ed), p ? fixed(*p, 3) : "n/a",
+                          diff(hv, hd), diff(ev, ed)});
+      }
+    }
+    add(t);
+  }
+  for (const RunRecord& r : d.runs) {
+    for (int s = 0; s <= kTrackedCount; ++s) {
+      const bool avg = s == kTrackedCount;
+      if (!avg && s == kTrPsi) continue;
+      const std::string state = avg ? "average" : kTrackedNames[s];
+      const std::optional<double> v = avg ? r.metrics.fitness_average : r.metrics.fitness[s];
+      const auto p = r.key.controller == ControllerType::dtqsmc ? paper_value(pv, r.key.gains, r.key.ts, state) : std::nullopt;
+      fit_all.rows.push_back({r.key.gains, ts_str(r.key.ts), plant_name(r.key.plant), to_string(r.key.controller),
+                              to_string(r.key.feedforward), state,
+                              v ? format_double(*v) : "", std::to_string(avg ? r.average_decimals : r.fitness_decimals[s]),
+                              p ? fixed(*p, 3) : ""});
+    }
+  }
+  tables_out.push_back(fit_all);
+
+  // ---- 3. QSM band
+  doc.h(2, "3. Quasi-sliding band, measured");
+  doc.p("For every run and sliding variable: the theoretical band (sgn: t_s (k2 + d) / (1 + min(k1, 0)); tanh: the "
+        "ultimate bound of S -> k1 S - t_s k2 tanh S + t_s delta over |delta| <= d, computed numerically), the "
+        "first sample inside it, the largest |S| afterwards, the share of samples inside and the sign-alternation "
+        "rate. Verdict 'holds' when every sample after reaching is inside. Full table: qsm.csv.");
+  Table qs{"qsm_summary", "Channel-runs that stay in the band after reaching, per plant, controller and feed-forward",
+           {"plant", "controller", "feedforward", "holds", "fails", "not reached / no band", "largest max|S| / band"}, {}};
+  Table qall{"qsm", "", {"gains", "t_s [s]", "plant", "controller", "feedforward", "channel", "band", "reaching_step",
+                         "max_abs_after_reaching", "inside_fraction", "sign_alternation_rate", "verdict"}, {}};
+  for (PlantKind plant : {PlantKind::euler, PlantKind::hybrid}) {
+    for (ControllerType c : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
+      for (Feedforward ff : {Feedforward::as_printed, Feedforward::consistent}) {
+        int h = 0, f = 0, other = 0;
+        double ratio = 0.0;
+        for (const RunRecord& r : d.runs) {
+          if (r.key.plant != plant || r.key.controller != c || r.key.feedforward != ff) continue;
+          for (const QsmResult& q : r.qsm) {
+            if (q.verdict == "holds") ++h; else if (q.verdict == "fails") ++f; else ++other;
+            if (q.band && *q.band > 0) ratio = std::max(ratio, q.max_abs_after_reaching / *q.band);
+          }
+        }
+        qs.rows.push_back({plant_name(plant), to_string(c), to_string(ff), std::to_string(h), std::to_string(f),
+                           std::to_string(other), fmt(ratio, "%.3g")});
+      }
+    }
+  }
+  for (const RunRecord& r : d.runs) {
+    for (const QsmResult& q : r.qsm) {
+      qall.rows.push_back({r.key.gains, ts_str(r.key.ts), plant_name(r.key.plant), to_string(r.key.controller),
+                           to_string(r.key.feedforward), kChannelNames[q.channel], q.band ? fmt(*q.band, "%.6g") : "",
+                           q.reaching_step ? std::to_string(*q.reaching_step) : "", fmt(q.max_abs_after_reaching, "%.6g"),
+                           fmt(q.inside_fraction, "%.4f"), fmt(q.sign_alternation_rate, "%.4f"), q.verdict});
+    }
+  }
+  add(qs);
+  Table qd{"qsm_paper84", "Gains (84), law as printed: band and measured max|S| after reaching, per channel",
+           {"t_s [s]", "plant", "controller", "channel", "band", "max|S| after reaching", "inside", "sign alternation", "verdict"}, {}};
+  for (double ts : kSampleTimes) {
+    for (PlantKind plant : {PlantKind::euler, PlantKind::hybrid}) {
+      for (ControllerType c : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
+        const RunRecord* r = find_run(d, "paper84", ts, plant, c, Feedforward::as_printed);
+        if (!r) continue;
+        for (const QsmResult& q : r->qsm) {
+          qd.rows.push_back({ts_str(ts), plant_name(plant), to_string(c), kChannelNames[q.channel],
+                             q.band ? fmt(*q.band, "%.3g") : "none", fmt(q.max_abs_after_reaching, "%.3g"),
+                             fmt(q.inside_fraction, "%.3f"), fmt(q.sign_alternation_rate, "%.3f"), q.verdict});
+        }
+      }
+    }
+  }
+  add(qd);
+  tables_out.push_back(qall);
+
+  // ---- 4. chattering
+  doc.h(2, "4. Chattering, measured");
+  doc.p("Fitness (85) cannot see chattering; these measures can. Per applied input: share of samples at "
+        "saturation, sign flips of u between successive samples, reversals of its increments, total variation "
+        "per second and the share of its power in the top fifth of the band below the Nyquist frequency. tanh "
+        "(DTQSMC) beside sgn (DTSMC), law as printed. Full table: chattering.csv.");
+  Table ct{"chattering_paper", "Torques: tanh vs sgn (law as printed), per gain set, t_s and plant",
+           {"gains", "t_s [s]", "plant", "input", "TV/s tanh", "TV/s sgn", "reversals tanh", "reversals sgn",
+            "saturated tanh", "saturated sgn", "HF power tanh", "HF power sgn"}, {}};
+  Table call{"chattering", "", {"gains", "t_s [s]", "plant", "controller", "feedforward", "input", "saturation_fraction",
+                                "sign_flip_rate", "increment_reversal_rate", "total_variation_per_s", "nyquist_power_share"}, {}};
+  for (const char* g : kGainSets) {
+    for (double ts : kSampleTimes) {
+      for (PlantKind plant : {PlantKind::hybrid, PlantKind::euler}) {
+        const RunRecord* a = find_run(d, g, ts, plant, ControllerType::dtqsmc, Feedforward::as_printed);
+        const RunRecord* b = find_run(d, g, ts, plant, ControllerType::dtsmc, Feedforward::as_printed);
+        if (!a || !b) continue;
+        for (int i = kTauPhi; i <= kTauPsi; ++i) {
+          ct.rows.push_back({g, ts_str(ts), plant_name(plant), kInputNames[i], fmt(a->chatter[i].total_variation_per_s, "%.3g"),
+                             fmt(b->chatter[i].total_variation_per_s, "%.3g"), fmt(a->chatter[i].increment_reversal_rate, "%.3f"),
+                             fmt(b->chatter[i].increment_reversal_rate, "%.3f"), fmt(a->chatter[i].saturation_fraction, "%.3f"),
+                             fmt(b->chatter[i].saturation_fraction, "%.3f"), fmt(a->chatter[i].nyquist_power_share, "%.3g"),
+                             fmt(b->chatter[i].nyquist_power_share, "%.3g")});
+        }
+      }
+    }
+  }
+  for (const RunRecord& r : d.runs) {
+    for (const ChatterResult& c : r.chatter) {
+      call.rows.push_back({r.key.gains, ts_str(r.key.ts), plant_name(r.key.plant), to_string(r.key.controller),
+                           to_string(r.key.feedforward), kInputNames[c.input], fmt(c.saturation_fraction, "%.6g"),
+                           fmt(c.sign_flip_rate, "%.6g"), fmt(c.increment_reversal_rate, "%.6g"),
+                           fmt(c.total_variation_per_s, "%.6g"), fmt(c.nyquist_power_share, "%.6g")});
+    }
+  }
+  add(ct);
+  tables_out.push_back(call);
+
+  // ---- 5. mismatch
+  doc.h(2, "5. Discretisation mismatch");
+  doc.p("One step: from about 200 states along each hybrid run, the true flow over one sample (CVODE at rtol "
+        "1e-13) minus one Euler step (19)-(24) under the same held input. Over a ladder of step sizes (states of "
+        "the gains (84), t_s = 1 ms run) the fitted order of the defect is the slope on log-log axes; forward "
+        "Euler's local error is of order 2.");
+  Table ls{"one_step_ladder", "One-step defect max |D| per state group against the step h, and the fitted order",
+           {"h [s]", "position [m]", "attitude [rad]", "velocity [m/s]", "rate [rad/s]"}, {}};
+  for (std::size_t i = 0; i < d.ladder.h.size(); ++i) {
+    std::vector<std::string> row = {fmt(d.ladder.h[i], "%g")};
+    for (int g = 0; g < 4; ++g) {
+      row.push_back(fmt(*std::max_element(d.ladder.max_abs[i].begin() + 3 * g, d.ladder.max_abs[i].begin() + 3 * g + 3), "%.3e"));
+    }
+    ls.rows.push_back(row);
+  }
+  ls.rows.push_back({"fitted order", fmt(d.ladder.group_order[0], "%.3f"), fmt(d.ladder.group_order[1], "%.3f"),
+                     fmt(d.ladder.group_order[2], "%.3f"), fmt(d.ladder.group_order[3], "%.3f")});
+  add(ls);
+  Table os{"one_step", "One-step defect at h = t_s along each run (DTQSMC, law as printed): max and RMS per state",
+           {"gains", "t_s [s]", "state", "max |D|", "RMS D"}, {}};
+  Table osd{"one_step_summary", "One-step defect at h = t_s: max |D| per state group",
+            {"gains", "t_s [s]", "position [m]", "attitude [rad]", "velocity [m/s]", "rate [rad/s]"}, {}};
+  for (const CellMismatch& m : d.mismatch) {
+    if (!m.one_step || m.one_step->max_abs.empty()) continue;
+    const auto& mx = m.one_step->max_abs[0];
+    const auto& rm = m.one_step->rms[0];
+    std::vector<std::string> row = {m.key.gains, ts_str(m.key.ts)};
+    for (int g = 0; g < 4; ++g) row.push_back(fmt(*std::max_element(mx.begin() + 3 * g, mx.begin() + 3 * g + 3), "%.3e"));
+    osd.rows.push_back(row);
+    for (int i = 0; i < kStateDim; ++i) os.rows.push_back({m.key.gains, ts_str(m.key.ts), kStateNames[i], fmt(mx[i], "%.6g"), fmt(rm[i], "%.6g")});
+  }
+  add(osd);
+  tables_out.push_back(os);
+  doc.p("Closed loop: the hybrid trajectory minus the Euler trajectory of the same cell, and the mismatch the "
+        "sampled-data plant induces in S(k+1) in one step (true X(k+1) against the Euler prediction from X(k) "
+        "with the same held input). Full table: closed_loop.csv.");
+  Table cl{"closed_loop_summary", "Hybrid - Euler, DTQSMC, law as printed: max |difference| and one-step S(k+1) mismatch",
+           {"gains", "t_s [s]", "samples", "x [m]", "z [m]", "phi [rad]", "theta [rad]", "S_z", "S_phi", "S_theta", "S_psi"}, {}};
+  Table clall{"closed_loop", "", {"gains", "t_s [s]", "controller", "feedforward", "quantity", "max_abs", "rms"}, {}};
+  for (const CellMismatch& m : d.mismatch) {
+    const ClosedLoopMismatch& c = m.closed_loop;
+    for (int i = 0; i < kStateDim; ++i) {
+      clall.rows.push_back({m.key.gains, ts_str(m.key.ts), to_string(m.key.controller), to_string(m.key.feedforward),
+                            kStateNames[i], fmt(c.max_abs[i], "%.6g"), fmt(c.rms[i], "%.6g")});
+    }
+    for (int ch = 0; ch < kChannelCount; ++ch) {
+      clall.rows.push_back({m.key.gains, ts_str(m.key.ts), to_string(m.key.controller), to_string(m.key.feedforward),
+                            std::string("S_") + kChannelNames[ch] + "(k+1)", fmt(c.s_max[ch], "%.6g"), fmt(c.s_rms[ch], "%.6g")});
+    }
+    if (m.key.controller != ControllerType::dtqsmc || m.key.feedforward != Feedforward::as_printed) continue;
+    cl.rows.push_back({m.key.gains, ts_str(m.key.ts), std::to_string(c.samples), fmt(c.max_abs[kX], "%.3g"),
+                       fmt(c.max_abs[kZ], "%.3g"), fmt(c.max_abs[kPhi], "%.3g"), fmt(c.max_abs[kTheta], "%.3g"),
+                       fmt(c.s_max[kChZ], "%.3g"), fmt(c.s_max[kChPhi], "%.3g"), fmt(c.s_max[kChTheta], "%.3g"),
+                       fmt(c.s_max[kChPsi], "%.3g")});
+  }
+  add(cl);
+  tables_out.push_back(clall);
+
+  doc.p("Integrator independence and sensitivity: every hybrid run repeated with tolerances 100x tighter, every "
+        "run repeated with the disturbance scaled by (1 + 1e-12). A run is sensitive when that perturbation "
+        "moves a position or angle by more than 1e-6 (amplification beyond 10^6) or changes how it ends; its "
+        "fitness is then printed to fewer decimals. Full table: sensitivity.csv.");
+  Table ss{"sensitivity_summary", "Runs flagged sensitive, and the largest changes, per controller and plant",
+           {"controller", "plant", "runs", "sensitive", "largest change, tighter tolerance [m, rad]",
+            "largest change, 1e-12 perturbation [m, rad]", "largest fitness change [points]"}, {}};
+  Table sall{"sensitivity", "", {"gains", "t_s [s]", "plant", "controller", "feedforward", "status", "tight_state_change",
+                                 "perturbed_state_change", "sensitive", "max_fitness_change", "average_decimals"}, {}};
+  for (ControllerType c : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
+    for (PlantKind plant : {PlantKind::hybrid, PlantKind::euler}) {
+      int n = 0, sens = 0;
+      double tight = 0, pert = 0, fdel = 0;
+      for (const RunRecord& r : d.runs) {
+        if (r.key.controller != c || r.key.plant != plant) continue;
+        ++n;
+        sens += r.sensitive;
+        if (r.tight_state_change) tight = std::max(tight, *r.tight_state_change);
+        pert = std::max(pert, r.perturbed_state_change);
+        fdel = std::max(fdel, *std::max_element(r.fitness_delta.begin(), r.fitness_delta.end()));
+      }
+      ss.rows.push_back({to_string(c), plant_name(plant), std::to_string(n), std::to_string(sens),
+                         plant == PlantKind::hybrid ? fmt(tight, "%.2e") : "n/a", fmt(pert, "%.2e"), fmt(fdel, "%.2e")});
+    }
+  }
+  for (const RunRecord& r : d.runs) {
+    sall.rows.push_back({r.key.gains, ts_str(r.key.ts), plant_name(r.key.plant), to_string(r.key.controller),
+                         to_string(r.key.feedforward), to_string(r.status),
+                         r.tight_state_change ? fmt(*r.tight_state_change, "%.3e") : "",
+                         fmt(r.perturbed_state_change, "%.3e"), r.sensitive ? "yes" : "no",
+                         fmt(*std::max_element(r.fitness_delta.begin(), r.fitness_delta.end()), "%.3e"),
+                         std::to_string(r.average_decimals)});
+  }
+  add(ss);
+  tables_out.push_back(sall);
+
+  // ---- runs that did not complete
+  doc.h(2, "6. Runs that did not complete");
+  Table fr{"failed_runs", "Runs stopped by a failure (their metrics cover the samples before it)",
+           {"gains", "t_s [s]", "plant", "controller", "feedforward", "status", "message"}, {}};
+  for (const RunRecord& r : d.runs) {
+    if (r.status == RunStatus::ok) continue;
+    fr.rows.push_back({r.key.gains, ts_str(r.key.ts), plant_name(r.key.plant), to_string(r.key.controller),
+                       to_string(r.key.feedforward), to_string(r.status), r.message});
+  }
+  if (fr.rows.empty()) doc.p("Every run completed.");
+  else add(fr);
+
+  doc.h(2, "7. Errata ledger");
+  doc.p("How the suite reads each slip of the paper (verification/errata.md, as compiled into this program):");
+  doc.pre(embedded_errata());
+
+  doc.h(2, "8. Configuration");
+  doc.p("The base scenario (the grid varies its gains, t_s, plant, controller and feed-forward); program "
+        "vtolverify " + std::string(kVersion) + ", SUNDIALS " + sundials_version() + "; wall time " +
+        fmt(d.wall_s, "%.2f") + " s on " + std::to_string(d.jobs) + " threads.");
+  doc.pre(to_json(d.base).dump(2));
+  return doc;
+}
+
+nlohmann::json report_json(const ReportData& d) {
+  using nlohmann::json;
+  const auto pv = paper_values();
+  json j;
+  j["program"] = {{"name", "vtolverify"}, {"version", kVersion}, {"sundials", sundials_version()}};
+  j["wall_s"] = d.wall_s;
+  j["jobs"] = d.jobs;
+  j["config"] = to_json(d.base);
+  j["mission_note"] = "the reference mission is a reconstruction from the paper's text (errata E17)";
+  json conds = json::array();
+  for (const auto& [key, cs] : d.conditions) {
+    for (const Condition& c : cs) {
+      json e = to_json(c);
+      e["gains"] = key.gains;
+      e["ts"] = key.ts;
+      conds.push_back(e);
+    }
+  }
+  j["conditions"] = conds;
+  json fit = json::array(), qsm = json::array(), chat = json::array(), sens = json::array(), runs = json::array();
+  for (const RunRecord& r : d.runs) {
+    json run = key_json(r.key);
+    run["status"] = to_string(r.status);
+    run["message"] = r.message;
+    run["samples"] = r.samples;
+    run["wall_s"] = r.wall_s;
+    runs.push_back(run);
+    for (int s = 0; s <= kTrackedCount; ++s) {
+      const bool avg = s == kTrackedCount;
+      if (!avg && s == kTrPsi) continue;
+      const std::string state = avg ? "average" : kTrackedNames[s];
+      json e = key_json(r.key);
+      e["state"] = state;
+      e["value"] = opt_json(avg ? r.metrics.fitness_average : r.metrics.fitness[s]);
+      e["decimals"] = avg ? r.average_decimals : r.fitness_decimals[s];
+      e["max_change_in_repeats"] = avg ? r.average_delta : r.fitness_delta[s];
+      e["paper"] = r.key.controller == ControllerType::dtqsmc ? opt_json(paper_value(pv, r.key.gains, r.key.ts, state)) : json(nullptr);
+      fit.push_back(e);
+    }
+    for (const QsmResult& q : r.qsm) {
+      json e = key_json(r.key);
+      e["channel"] = kChannelNames[q.channel];
+      e["band"] = opt_json(q.band);
+      e["reaching_step"] = q.reaching_step ? json(*q.reaching_step) : json(nullptr);
+      e["max_abs_after_reaching"] = q.max_abs_after_reaching;
+      e["inside_fraction"] = q.inside_fraction;
+      e["sign_alternation_rate"] = q.sign_alternation_rate;
+      e["verdict"] = q.verdict;
+      qsm.push_back(e);
+    }
+    for (const ChatterResult& c : r.chatter) {
+      json e = key_json(r.key);
+      e["input"] = kInputNames[c.input];
+      e["saturation_fraction"] = c.saturation_fraction;
+      e["sign_flip_rate"] = c.sign_flip_rate;
+      e["increment_reversal_rate"] = c.increment_reversal_rate;
+      e["total_variation_per_s"] = c.total_variation_per_s;
+      e["nyquist_power_share"] = c.nyquist_power_share;
+      chat.push_back(e);
+    }
+    json e = key_json(r.key);
+    e["tight_state_change"] = opt_json(r.tight_state_change);
+    e["perturbed_state_change"] = r.perturbed_state_change;
+    e["sensitive"] = r.sensitive;
+    sens.push_back(e);
+  }
+  j["runs"] = runs;
+  j["fitness"] = fit;
+  j["qsm"] = qsm;
+  j["chattering"] = chat;
+  j["sensitivity"] = sens;
+  json one = json::array(), closed = json::array();
+  for (const CellMismatch& m : d.mismatch) {
+    if (m.one_step && !m.one_step->max_abs.empty()) {
+      for (int i = 0; i < kStateDim; ++i) {
+        json e = key_json(m.key, false);
+        e["h"] = m.one_step->h[0];
+        e["state"] = kStateNames[i];
+        e["max_abs"] = m.one_step->max_abs[0][i];
+        e["rms"] = m.one_step->rms[0][i];
+        one.push_back(e);
+      }
+    }
+    json e = key_json(m.key, false);
+    e["samples"] = m.closed_loop.samples;
+    for (int i = 0; i < kStateDim; ++i) {
+      e["max_abs"][kStateNames[i]] = m.closed_loop.max_abs[i];
+      e["rms"][kStateNames[i]] = m.closed_loop.rms[i];
+    }
+    for (int c = 0; c < kChannelCount; ++c) {
+      e["s_next_max_abs"][kChannelNames[c]] = m.closed_loop.s_max[c];
+      e["s_next_rms"][kChannelNames[c]] = m.closed_loop.s_rms[c];
+    }
+    closed.push_back(e);
+  }
+  json ladder = {{"h", d.ladder.h}, {"points", d.ladder.points}};
+  for (int i = 0; i < kStateDim; ++i) {
+    json col = json::array();
+    for (const auto& row : d.ladder.max_abs) col.push_back(row[i]);
+    ladder["max_abs"][kStateNames[i]] = col;
+    ladder["order"][kStateNames[i]] = d.ladder.order[i];
+  }
+  for (int g = 0; g < 4; ++g) ladder["group_order"][kStateGroups[g]] = d.ladder.group_order[g];
+  j["mismatch"] = {{"one_step", one}, {"one_step_ladder", ladder}, {"closed_loop", closed}};
+  json fj = json::array();
+  for (const Finding& f : findings(d)) {
+    fj.push_back({{"claim", f.claim}, {"reference", f.reference}, {"verdict", f.verdict}, {"evidence", f.evidence}});
+  }
+  j["findings"] = fj;
+  return j;
+}
+
+}  // namespace
+
+int surviving_decimals(double delta) {
+  if (!(delta > 0.0)) return 4;
+  const double p = std::floor(-std::log10(2.0 * delta));
+  return static_cast<int>(std::clamp(p, 0.0, 4.0));
+}
+
+ReportData run_report(const Scenario& base, const ReportOptions& opts) {
+  const auto start = std::chrono::steady_clock::now();
+  ReportData d;
+  d.base = base;
+  for (const char* g : kGainSets) {
+    for (double ts : kSampleTimes) {
+      RunKey k{g, ts};
+      d.conditions.push_back({k, check_gains(cell_scenario(base, k))});
+    }
+  }
+  std::vector<RunKey> cells;
+  for (double ts : kSampleTimes) {  // smallest t_s (the longest runs) first, for load balance
+    for (const char* g : kGainSets) {
+      for (ControllerType c : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
+        for (Feedforward ff : {Feedforward::as_printed, Feedforward::consistent}) {
+          cells.push_back({g, ts, PlantKind::hybrid, c, ff});
+        }
+      }
+    }
+  }
+  std::vector<CellResult> results(cells.size());
+  std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> done{0};
+  std::mutex print_mutex;
+  unsigned hw = std::thread::hardware_concurrency();
+  const int jobs = opts.jobs > 0 ? opts.jobs : static_cast<int>(hw ? hw : 1);
+  d.jobs = jobs;
+  auto worker = [&] {
+    for (std::size_t i = next++; i < cells.size(); i = next++) {
+      const auto t0 = std::chrono::steady_clock::now();
+      results[i] = run_cell(base, cells[i]);
+      const double w = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const std::size_t n = ++done;
+      if (opts.progress) {
+        std::lock_guard<std::mutex> lock(print_mutex);
+        std::fprintf(stderr, "[%2zu/%zu] %s t_s=%g %s %s: 5 flights in %.1f s\n", n, cells.size(),
+                     cells[i].gains.c_str(), cells[i].ts, to_string(cells[i].controller),
+                     to_string(cells[i].feedforward), w);
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < jobs; ++t) pool.emplace_back(worker);
+  for (std::thread& t : pool) t.join();
+  for (CellResult& r : results) {
+    for (RunRecord& rec : r.runs) d.runs.push_back(std::move(rec));
+    d.mismatch.push_back(std::move(r.mismatch));
+    if (r.ladder) d.ladder = std::move(*r.ladder);
+  }
+  d.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return d;
+}
+
+void write_report(const ReportData& d, const std::filesystem::path& dir) {
+  std::vector<Table> tables;
+  const Document doc = build_document(d, tables);
+  for (const Table& t : tables) write_file_atomic(dir / (t.name + ".csv"), render_csv(t));
+  write_file_atomic(dir / "report.json", report_json(d).dump(2) + "\n");
+  write_file_atomic(dir / "report.md", render_md(doc));
+  write_file_atomic(dir / "report.html", render_html(doc, "vtolverify verification report"));
+}
+
+}  // namespace vtol

@@ -1,0 +1,173 @@
+// The full verification report on the paper's case: every section of report.json, the
+// names scripts rely on, the files behind the tables, and verdicts backed by computation.
+#define BOOST_TEST_MODULE report
+#include <boost/test/unit_test.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "vtolverify/report.hpp"
+
+using namespace vtol;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The report is computed once (about 15 s on 2 cores) and shared by every test case.
+struct Report {
+  fs::path dir = fs::temp_directory_path() / "vtolverify_test_report";
+  nlohmann::json j;
+  Report() {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    write_report(run_report(Scenario{}, ReportOptions{0, false}), dir);
+    j = nlohmann::json::parse(slurp(dir / "report.json"));
+  }
+};
+const Report& shared_report() {
+  static const Report r;
+  return r;
+}
+struct Fixture {
+  const fs::path& dir = shared_report().dir;
+  const nlohmann::json& j = shared_report().j;
+};
+
+const std::set<std::string> kGains = {"paper84", "paper86"};
+const std::set<std::string> kPlants = {"hybrid", "euler"};
+const std::set<std::string> kControllers = {"dtqsmc", "dtsmc"};
+const std::set<std::string> kChannels = {"z", "phi", "theta", "psi"};
+const std::set<std::string> kInputs = {"u_t", "tau_phi", "tau_theta", "tau_psi"};
+const std::set<double> kTs = {0.001, 0.005, 0.01, 0.0125};
+
+void check_key(const nlohmann::json& e, bool plant = true) {
+  BOOST_TEST(kGains.count(e["gains"].get<std::string>()) == 1u);
+  BOOST_TEST(kTs.count(e["ts"].get<double>()) == 1u);
+  if (plant) BOOST_TEST(kPlants.count(e["plant"].get<std::string>()) == 1u);
+  if (e.contains("controller")) BOOST_TEST(kControllers.count(e["controller"].get<std::string>()) == 1u);
+}
+
+}  // namespace
+
+BOOST_FIXTURE_TEST_SUITE(full_report, Fixture)
+
+BOOST_AUTO_TEST_CASE(report_json_carries_every_section) {
+  for (const char* k : {"conditions", "fitness", "qsm", "chattering", "mismatch", "findings", "sensitivity", "config", "program"}) {
+    BOOST_TEST(j.contains(k), k);
+  }
+  // 2 gain sets x 4 t_s x 2 controllers x 2 feed-forward x 2 plants = 64 flights.
+  BOOST_TEST(j["runs"].size() == 64u);
+  // Conditions for every gain set and t_s.
+  std::set<std::pair<std::string, double>> seen;
+  for (const auto& c : j["conditions"]) {
+    check_key(c, false);
+    for (const char* k : {"channel", "id", "reference", "value", "limit", "pass"}) BOOST_TEST(c.contains(k), k);
+    seen.insert({c["gains"].get<std::string>(), c["ts"].get<double>()});
+  }
+  BOOST_TEST(seen.size() == 8u);
+  for (const auto& e : j["fitness"]) {
+    check_key(e);
+    for (const char* k : {"state", "value", "paper"}) BOOST_TEST(e.contains(k), k);
+  }
+  BOOST_TEST(j["fitness"].size() == 64u * 6u);
+  for (const auto& e : j["qsm"]) {
+    check_key(e);
+    BOOST_TEST(kChannels.count(e["channel"].get<std::string>()) == 1u);
+    for (const char* k : {"band", "max_abs_after_reaching", "inside_fraction", "sign_alternation_rate", "verdict"}) {
+      BOOST_TEST(e.contains(k), k);
+    }
+  }
+  BOOST_TEST(j["qsm"].size() == 64u * 4u);
+  for (const auto& e : j["chattering"]) {
+    check_key(e);
+    BOOST_TEST(kInputs.count(e["input"].get<std::string>()) == 1u);
+    for (const char* k : {"saturation_fraction", "sign_flip_rate", "total_variation_per_s"}) BOOST_TEST(e[k].is_number(), k);
+  }
+  BOOST_TEST(j["mismatch"]["one_step"].size() > 0u);
+  BOOST_TEST(j["mismatch"]["closed_loop"].size() == 32u);
+  BOOST_TEST(j["mismatch"]["one_step_ladder"]["h"].size() >= 5u);
+}
+
+BOOST_AUTO_TEST_CASE(paper_values_only_in_the_paper_column) {
+  int with_paper = 0;
+  for (const auto& e : j["fitness"]) {
+    if (e["paper"].is_null()) continue;
+    ++with_paper;
+    // The computed value is never the published one (the mission differs, errata E17);
+    // equality would mean a published number leaked into a result.
+    BOOST_TEST(e["value"].get<double>() != e["paper"].get<double>());
+  }
+  BOOST_TEST(with_paper == 2 * 4 * 2 * 2 * 6);  // DTQSMC runs only: the paper has no sgn table
+}
+
+BOOST_AUTO_TEST_CASE(findings_have_verdicts_and_evidence) {
+  const std::set<std::string> verdicts = {"holds", "fails", "not testable"};
+  BOOST_TEST(j["findings"].size() >= 10u);
+  for (const auto& f : j["findings"]) {
+    BOOST_TEST(verdicts.count(f["verdict"].get<std::string>()) == 1u);
+    BOOST_TEST(!f["evidence"].get<std::string>().empty());
+  }
+}
+
+// Spot checks of computed results against independent knowledge:
+//  - the ZOH loop of phi at 12.5 ms with (84) is unstable (radius 2.17, see test_admissibility);
+//  - with the consistent feed-forward the DTQSMC stays in its band on the design model
+//    (the reaching-law identity of test_controller, plus the band of test_analyses);
+//  - the one-step defect of forward Euler is second order.
+BOOST_AUTO_TEST_CASE(results_agree_with_the_unit_level_checks) {
+  bool found = false;
+  for (const auto& c : j["conditions"]) {
+    if (c["gains"] == "paper84" && c["ts"] == 0.0125 && c["channel"] == "phi" && c["id"] == "zoh_spectral_radius") {
+      found = true;
+      BOOST_TEST(c["pass"] == false);
+      BOOST_TEST(std::abs(c["value"].get<double>() - 2.17) < 0.01);
+    }
+  }
+  BOOST_TEST(found);
+  for (const auto& q : j["qsm"]) {
+    if (q["plant"] == "euler" && q["controller"] == "dtqsmc" && q["feedforward"] == "consistent") {
+      BOOST_TEST(q["verdict"] == "holds", q.dump());
+    }
+  }
+  // Position and velocity defects are O(h^2) (attitude is driven through the torque only).
+  BOOST_TEST(std::abs(j["mismatch"]["one_step_ladder"]["group_order"]["position"].get<double>() - 2.0) < 0.1);
+  BOOST_TEST(std::abs(j["mismatch"]["one_step_ladder"]["group_order"]["velocity"].get<double>() - 2.0) < 0.1);
+}
+
+BOOST_AUTO_TEST_CASE(every_table_has_its_csv_and_the_html_is_self_contained) {
+  const std::string md = slurp(dir / "report.md"), html = slurp(dir / "report.html");
+  std::size_t tables = 0;
+  for (std::size_t pos = md.find("(data: `"); pos != std::string::npos; pos = md.find("(data: `", pos + 1)) {
+    const std::size_t end = md.find('`', pos + 8);
+    const std::string name = md.substr(pos + 8, end - pos - 8);
+    BOOST_TEST(fs::exists(dir / name), name);
+    BOOST_TEST(slurp(dir / name).find('\n') != std::string::npos, name);
+    ++tables;
+  }
+  BOOST_TEST(tables >= 10u);
+  BOOST_TEST(html.find("<table>") != std::string::npos);
+  BOOST_TEST(html.find("src=\"http") == std::string::npos);   // nothing fetched from the network
+  BOOST_TEST(html.find("Errata ledger") != std::string::npos);
+  BOOST_TEST(md.find("reconstruction") != std::string::npos);  // the mission caveat is stated
+  BOOST_TEST(md.find("nan") == std::string::npos);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_CASE(surviving_decimals_by_hand) {
+  BOOST_TEST(surviving_decimals(0.0) == 4);
+  BOOST_TEST(surviving_decimals(3e-6) == 4);   // capped
+  BOOST_TEST(surviving_decimals(0.004) == 2);  // 2 * 0.004 = 0.008: hundredths survive
+  BOOST_TEST(surviving_decimals(0.04) == 1);
+  BOOST_TEST(surviving_decimals(0.6) == 0);
+  BOOST_TEST(surviving_decimals(30.0) == 0);
+}
