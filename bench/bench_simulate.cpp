@@ -3,7 +3,9 @@
 // classical RK4 step per sample, the cost floor) and the Euler design model, reports the
 // median wall time over repeats, simulated samples per second and right-hand-side
 // evaluations per sample. Output: a Markdown table on stdout; with --json FILE, the same
-// numbers as JSON. Usage: vtolverify_bench [--repeats N] [--json FILE]
+// numbers as JSON. Then the whole verification report (`vtolverify report` without writing
+// files) on 1 thread and on all cores, in the same run, for its wall time and parallel
+// efficiency. Usage: vtolverify_bench [--repeats N] [--json FILE] [--no-report]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -16,7 +18,9 @@
 #include <nlohmann/json.hpp>
 
 #include "vtolverify/cvode_integrator.hpp"
+#include "vtolverify/report.hpp"
 #include "vtolverify/simulator.hpp"
+#include <thread>
 
 using namespace vtol;
 
@@ -59,14 +63,17 @@ Row measure(const std::string& name, Scenario s, int repeats) {
 int main(int argc, char** argv) {
   int repeats = 7;
   std::string json_path;
+  bool with_report = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--repeats" && i + 1 < argc) {
       repeats = std::max(1, std::atoi(argv[++i]));
     } else if (a == "--json" && i + 1 < argc) {
       json_path = argv[++i];
+    } else if (a == "--no-report") {
+      with_report = false;
     } else {
-      std::fprintf(stderr, "usage: vtolverify_bench [--repeats N] [--json FILE]\n");
+      std::fprintf(stderr, "usage: vtolverify_bench [--repeats N] [--json FILE] [--no-report]\n");
       return 2;
     }
   }
@@ -103,6 +110,18 @@ int main(int argc, char** argv) {
     }
     std::printf("\nt_s = %g s: CVODE / RK4 wall-time ratio %.2f (same run)\n", t_s, cv / rk);
   }
-  if (!json_path.empty()) std::ofstream(json_path) << j.dump(2) << "\n";
+  nlohmann::json out = {{"flights", j}};
+  if (with_report) {
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const ReportData one = run_report(Scenario{}, ReportOptions{1, false});
+    const ReportData all = run_report(Scenario{}, ReportOptions{cores, false});
+    const double speedup = one.wall_s / all.wall_s;
+    std::printf("\nverification report (%zu flights, each with its repeats): %.2f s on 1 thread, %.2f s on %d "
+                "threads; speed-up %.2f, parallel efficiency %.0f %%\n",
+                one.runs.size(), one.wall_s, all.wall_s, cores, speedup, 100.0 * speedup / cores);
+    out["report"] = {{"wall_s_1_thread", one.wall_s}, {"wall_s_all", all.wall_s}, {"threads", cores},
+                     {"parallel_efficiency", speedup / cores}};
+  }
+  if (!json_path.empty()) std::ofstream(json_path) << out.dump(2) << "\n";
   return 0;
 }
