@@ -118,21 +118,20 @@ Scenario resolve(const ScenarioArgs& a, const CLI::App& cmd, KeyOrigins& origins
     }
     origins["gains." + name] = "--gain";
   }
-  if (given("--ts")) {
-    s.sim.t_s = a.ts;
-    origins["simulation.t_s"] = "--ts";
-  }
-  if (given("--T")) {
-    s.sim.T = a.flight_time;
-    origins["simulation.T"] = "--T";
-  }
-  if (given("--rtol")) {
-    s.solver.rtol = a.rtol;
-    origins["solver.rtol"] = "--rtol";
-  }
-  if (given("--atol")) {
-    s.solver.atol = a.atol;
-    origins["solver.atol"] = "--atol";
+  // Numeric flags: the flag, its value, the scenario field it sets and that field's key.
+  const struct {
+    const char* flag;
+    double value;
+    double* field;
+    const char* key;
+  } numeric[] = {{"--ts", a.ts, &s.sim.t_s, "simulation.t_s"},
+                 {"--T", a.flight_time, &s.sim.T, "simulation.T"},
+                 {"--rtol", a.rtol, &s.solver.rtol, "solver.rtol"},
+                 {"--atol", a.atol, &s.solver.atol, "solver.atol"}};
+  for (const auto& n : numeric) {
+    if (!given(n.flag)) continue;
+    *n.field = n.value;
+    origins[n.key] = n.flag;
   }
   validate(s, origins);
   return s;
