@@ -52,7 +52,7 @@ std::vector<Condition> check_gains(const Scenario& s) {
   const DistVec d = s.disturbance.bounds();
   const char* const eq_k[kChannelCount] = {"(34)", "(60)", "(61)", "(62)"};
   const char* const eq_lambda[kChannelCount] = {"(31)", "(51)", "(52)", "(53)"};
-  const char* const eq_surface[kChannelCount] = {"(30)", "(48)", "(49)", "(50)"};
+  const char* const eq_surface[kChannelCount] = {"(34)", "(60)", "(61)", "(62)"};
   const double inertia[kChannelCount] = {0.0, s.plant.I_x, s.plant.I_y, s.plant.I_z};
 
   for (int c = 0; c < kChannelCount; ++c) {
@@ -78,14 +78,31 @@ std::vector<Condition> check_gains(const Scenario& s) {
     out.push_back(make(ch, "lambda_positive", eq_surface[c], ">", lam, 0.0));
     out.push_back(make(ch, "lambda_convergence", eq_lambda[c], "<", std::abs(1.0 - t_s * lam), 1.0,
                        "|1 - t_s lambda| < 1, i.e. 0 < t_s lambda < 2 (errata E15)"));
-    out.push_back(make(ch, "lambda_monotone", eq_lambda[c], "<", t_s * lam, 1.0,
-                       "t_s lambda < 1: e(k) does not alternate in sign (errata E15)"));
+    // t_s lambda = 1 is deadbeat (1 - t_s lambda = 0), not alternating: compare with a
+    // relative allowance of 1e-12 for the rounding of the product.
+    {
+      Condition m = make(ch, "lambda_monotone", eq_lambda[c], "<=", t_s * lam, 1.0,
+                         "t_s lambda <= 1: e(k) does not alternate in sign (1 is deadbeat; errata E15)");
+      m.pass = t_s * lam <= 1.0 + 1e-12;
+      out.push_back(m);
+    }
     out.push_back(make(ch, "euler_spectral_radius", "sampled-data", "<",
                        spectral_radius(euler_closed_loop(k1, k2, lam, t_s)), 1.0,
                        "linearised law on the Euler model"));
     out.push_back(make(ch, "zoh_spectral_radius", "sampled-data", "<",
                        spectral_radius(zoh_closed_loop(k1, k2, lam, t_s)), 1.0,
                        "linearised law on the double integrator under zero-order hold"));
+    // The sgn law (35), (63)-(65) switches its input by b^-1 k2 every step; where that
+    // exceeds the actuator limit the reaching law (36), (66)-(68) is never in force.
+    // Evaluated for the conventional DTSMC only (tanh S is small near the surface).
+    if (s.controller.type == ControllerType::dtsmc) {
+      const double need = c == kChZ ? s.plant.m * k2 : inertia[c] * k2;
+      const double have = c == kChZ ? s.controller.saturation.u_t_max - s.plant.m * s.plant.g
+                                    : s.controller.saturation.tau_max;
+      out.push_back(make(ch, "switching_authority", "(35), (63)-(65)", "<=", need, have,
+                         c == kChZ ? "m k_z2: thrust switching step within the margin above hover"
+                                   : "I k2: torque switching step within the torque limit"));
+    }
     if (c == kChZ) {
       const double umax = s.controller.saturation.u_t_max;
       out.push_back(make(ch, "hover_thrust", "section IV", "<=", s.plant.m * s.plant.g, umax,

@@ -290,6 +290,10 @@ int cmd_check_gains(const ScenarioArgs& a, const CheckGainsArgs& cg, const CLI::
     return kExitBadInput;
   }
   const std::vector<Condition> conds = check_gains(s);
+  if (s.controller.velocity_error == VelocityError::backward_difference) {
+    std::printf("note: velocity_error = backward-difference adds a state to each loop; the spectral radii below "
+                "are those of the measured-velocity law\n");
+  }
   std::printf("vtolverify check-gains: gains=%s t_s=%g s, d = (%g, %g, %g, %g) from the disturbance model\n",
               s.gains_preset.c_str(), s.sim.t_s, s.disturbance.bounds()[0], s.disturbance.bounds()[1],
               s.disturbance.bounds()[2], s.disturbance.bounds()[3]);
@@ -337,6 +341,14 @@ int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, cons
   Scenario s;
   try {
     s = resolve(a, cmd, origins);
+    // The report's grid sets these itself; refuse them rather than silently override.
+    for (const auto& [key, from] : origins) {
+      if (key.rfind("gains.", 0) == 0 || key == "simulation.t_s" || key == "simulation.plant" ||
+          key == "controller.type" || key == "controller.feedforward") {
+        throw ScenarioError("'" + key + "' (set at " + from + ") is varied by the report's grid "
+                            "(gain sets, t_s, plant, controller, feed-forward); use simulate or check-gains for it");
+      }
+    }
     if (jobs < 0) throw ScenarioError("--jobs: must be >= 0 (0: all cores), got " + std::to_string(jobs));
     prepare_out_dir(out_dir);
   } catch (const ScenarioError& e) {
@@ -406,7 +418,7 @@ int run_cli(int argc, const char* const* argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
-    std::cerr << "Run 'vtolverify --help' or 'vtolverify simulate --help' for usage.\n";
+    std::cerr << "Run 'vtolverify --help' or 'vtolverify SUBCOMMAND --help' for usage.\n";
     return kExitBadInput;
   }
   if (sim->parsed()) return cmd_simulate(sim_args, sim_out, *sim);

@@ -69,8 +69,16 @@ RunRecord analyse_run(const Scenario& s, const RunKey& key, const Trajectory& t)
   return r;
 }
 
-void record_repeat(RunRecord& r, const Trajectory& base, const Trajectory& other, bool tight) {
+void record_repeat(RunRecord& r, const Scenario& s, const Trajectory& base, const Trajectory& other, bool tight) {
   const Metrics m = compute_metrics(other);
+  const RunRecord o = analyse_run(s, r.key, other);
+  for (int c = 0; c < kChannelCount; ++c) {
+    r.qsm_max_delta[c] = std::max(r.qsm_max_delta[c], std::abs(r.qsm[c].max_abs_after_reaching - o.qsm[c].max_abs_after_reaching));
+  }
+  for (int i = 0; i < kInputDim; ++i) {
+    r.tv_delta[i] = std::max(r.tv_delta[i], std::abs(r.chatter[i].total_variation_per_s - o.chatter[i].total_variation_per_s));
+    r.reversal_delta[i] = std::max(r.reversal_delta[i], std::abs(r.chatter[i].increment_reversal_rate - o.chatter[i].increment_reversal_rate));
+  }
   for (int i = 0; i < kTrackedCount; ++i) {
     r.fitness_delta[i] = std::max(r.fitness_delta[i], fitness_change(r.metrics.fitness[i], m.fitness[i]));
   }
@@ -107,11 +115,11 @@ CellResult run_cell(const Scenario& base, const RunKey& cell) {
       Scenario tight = scen[p];
       tight.solver.rtol /= 100.0;
       tight.solver.atol /= 100.0;
-      record_repeat(rec, traj[p], simulate(tight), true);
+      record_repeat(rec, tight, traj[p], simulate(tight), true);
     }
     Scenario pert = scen[p];
     for (auto& ch : pert.disturbance.ch) ch.amplitude *= 1.0 + 1e-12;
-    record_repeat(rec, traj[p], simulate(pert), false);
+    record_repeat(rec, pert, traj[p], simulate(pert), false);
     for (int i = 0; i < kTrackedCount; ++i) rec.fitness_decimals[i] = surviving_decimals(rec.fitness_delta[i]);
     rec.average_decimals = surviving_decimals(rec.average_delta);
     out.runs.push_back(std::move(rec));
@@ -147,6 +155,17 @@ std::string fixed(double v, int decimals) {
 std::string opt_fixed(const std::optional<double>& v, int decimals) { return v ? fixed(*v, decimals) : "undefined"; }
 
 std::string ts_str(double ts) { return fmt(ts, "%g"); }
+
+// v to the significant digits that survive a change of `delta` in the repeats (1 to 4).
+std::string sig(double v, double delta) {
+  int digits = 4;
+  if (delta > 0.0 && v != 0.0) {
+    digits = static_cast<int>(std::clamp(std::floor(std::log10(std::abs(v) / (2.0 * delta))) + 1.0, 1.0, 4.0));
+  }
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
 
 std::string plant_name(PlantKind p) { return to_string(p); }
 
@@ -384,79 +403,99 @@ std::vector<Finding> findings(const ReportData& d) {
                    fails.empty() ? "both inequalities hold on every channel for (84) and (86) at t_s = 0.001, 0.005, 0.01, 0.0125 s"
                                  : join(fails)});
   }
-  // F2: Theorem 1's sign condition.
+  // F2: Theorem 1's hypothesis on k_z1, met by the paper's gains?
   {
-    const Condition* c = find_condition(d.conditions.front().second, "z", "k1_theorem");
-    std::string ev = "k_z1 = " + fmt(c ? c->value : NAN, "%g") + " for (84) and " +
-                     fmt(Gains::paper86().k1[kChZ], "%g") +
-                     " for (86); the proof uses k_z1 < 1, which they satisfy. Honouring Theorem 1 "
-                     "(k_z1 < -1) makes the reaching law itself unstable (|k_z1 - t_s k_z2| > 1): "
-                     "see tests/test_admissibility.cpp, case 'Theorem 1 honoured' (errata E10)";
-    out.push_back({"Theorem 1: k_z1 < -1", "Theorem 1", (c && c->pass) ? "holds" : "fails", ev});
+    std::vector<std::string> vals;
+    bool all_met = true;
+    for (const auto& [key, conds] : d.conditions) {
+      if (key.ts != kSampleTimes[0]) continue;  // k_z1 does not depend on t_s
+      const Condition* c = find_condition(conds, "z", "k1_theorem");
+      const Condition* q = find_condition(conds, "z", "k1_proof");
+      all_met = all_met && c && c->pass;
+      vals.push_back(key.gains + ": k_z1 = " + fmt(c ? c->value : NAN, "%g") + " (Theorem 1 " +
+                     (c && c->pass ? "met" : "violated") + ", proof's k_z1 < 1 " + (q && q->pass ? "met" : "violated") + ")");
+    }
+    out.push_back({"The paper's gains meet Theorem 1's hypothesis k_z1 < -1", "Theorem 1", all_met ? "holds" : "fails",
+                   join(vals) + ". Meeting it would make the reaching law unstable (|k_z1 - t_s k_z2| > 1): "
+                   "tests/test_admissibility.cpp, case 'Theorem 1 honoured' (errata E10)"});
   }
-  // F3: convergence of the sliding surface for any positive lambda.
+  // F3: convergence on the surface, in general and at the paper's settings.
   {
-    std::vector<std::string> nonmono, nonconv;
+    Scenario probe = cell_scenario(d.base, {"paper84", 2.0 / Gains::paper84().lambda[kChPhi]});
+    const Condition* general = find_condition(check_gains(probe), "phi", "lambda_convergence");
+    out.push_back({"On S = 0 the error converges exponentially for any positive lambda", "(31), (51)-(53)",
+                   general && !general->pass ? "fails" : "holds",
+                   "e(k+2) = (1 - t_s lambda) e(k+1) converges only for 0 < t_s lambda < 2 (errata E15); counterexample: "
+                   "gains (84) at t_s = " + fmt(probe.sim.t_s, "%g") + " s give |1 - t_s lambda_phi| = " +
+                   fmt(general ? general->value : NAN, "%g") + " (check-gains condition phi.lambda_convergence)"});
+    std::vector<std::string> nonconv, alternating;
     for (const auto& [key, conds] : d.conditions) {
       for (const Condition& c : conds) {
-        const std::string where = key.gains + " t_s=" + ts_str(key.ts) + " " + c.channel + " (t_s lambda = ";
-        if (c.id == "lambda_monotone" && !c.pass) nonmono.push_back(where + fmt(c.value, "%g") + ")");
-        if (c.id == "lambda_convergence" && !c.pass) nonconv.push_back(key.gains + " t_s=" + ts_str(key.ts) + " " + c.channel);
+        const std::string where = key.gains + " t_s=" + ts_str(key.ts) + " " + c.channel;
+        if (c.id == "lambda_convergence" && !c.pass) nonconv.push_back(where);
+        if (c.id == "lambda_monotone" && !c.pass) alternating.push_back(where + " (t_s lambda = " + fmt(c.value, "%g") + ")");
       }
     }
-    out.push_back({"On S = 0 the error converges exponentially for any positive lambda",
-                   "(31), (51)-(53)", "fails",
-                   "e(k+2) = (1 - t_s lambda) e(k+1) converges only for 0 < t_s lambda < 2 and without sign "
-                   "alternation only for t_s lambda < 1 (errata E15). At the paper's sample times: " +
-                       (nonconv.empty() ? std::string("convergent everywhere; ") : "divergent: " + join(nonconv) + "; ") +
-                       (nonmono.empty() ? std::string("monotone everywhere") : "alternating: " + join(nonmono))});
+    out.push_back({"At the paper's gains and sample times the error converges on S = 0", "(31), (51)-(53)",
+                   nonconv.empty() ? "holds" : "fails",
+                   (nonconv.empty() ? std::string("|1 - t_s lambda| < 1 on every channel") : "not convergent: " + join(nonconv)) +
+                       (alternating.empty() ? std::string("; without sign alternation everywhere")
+                                            : "; alternating in sign: " + join(alternating))});
   }
   // F4: stability of the designed loop on the true sampled-data plant (beyond the paper).
   {
     std::vector<std::string> unstable;
     for (const auto& [key, conds] : d.conditions) {
       for (const Condition& c : conds) {
-        if (c.id == "zoh_spectral_radius" && !c.pass) {
-          const Condition* e = find_condition(conds, c.channel, "euler_spectral_radius");
-          unstable.push_back(key.gains + " t_s=" + ts_str(key.ts) + " " + c.channel + ": " + fmt(c.value, "%.4f") +
-                             " (Euler model " + fmt(e ? e->value : NAN, "%.4f") + ")");
-        }
+        if (c.id != "zoh_spectral_radius" || c.pass) continue;
+        const Condition* e = find_condition(conds, c.channel, "euler_spectral_radius");
+        int ch = 0;
+        while (ch < kChannelCount && c.channel != kChannelNames[ch]) ++ch;
+        const RunRecord* h = find_run(d, key.gains, key.ts, PlantKind::hybrid, ControllerType::dtqsmc, Feedforward::as_printed);
+        std::string sat = h && ch < kChannelCount ? fmt(100 * h->chatter[ch].saturation_fraction, "%.0f") + " %" : "n/a";
+        unstable.push_back(key.gains + " t_s=" + ts_str(key.ts) + " " + c.channel + ": " + fmt(c.value, "%.4f") +
+                           (std::abs(c.value - 1.0) < 1e-9 ? " (marginal, eigenvalue on the unit circle)" : "") +
+                           " vs Euler " + fmt(e ? e->value : NAN, "%.4f") + ", its input saturated " + sat +
+                           " of the DTQSMC flight");
       }
     }
     out.push_back({"The Euler-designed sliding law is stable on the true plant under zero-order hold "
                    "(linearised, spectral radius < 1)",
                    "sampled-data (beyond the paper)", unstable.empty() ? "holds" : "fails",
                    unstable.empty() ? "every channel has spectral radius < 1 for both gain sets at all four t_s"
-                                    : "unstable: " + join(unstable) +
-                                          ". Where the linear loop is unstable the simulated flights survive only "
-                                          "because the torque saturates (see the chattering table)"});
+                                    : "not < 1: " + join(unstable)});
   }
-  // F5-F7: the quasi-sliding band, per controller.
-  auto qsm_claim = [&](PlantKind plant, std::optional<Feedforward> ff, ControllerType ctl, const std::string& claim) {
-    int holds = 0, total = 0;
-    std::vector<std::string> fails;
+  // F5-F7: the quasi-sliding band, per controller. A run that stopped counts as a failure;
+  // a channel whose input was clamped on more than half of its samples is not a test of the
+  // reaching law (it is not in force), so it is counted apart.
+  auto qsm_claim = [&](PlantKind plant, Feedforward ff, ControllerType ctl, const std::string& claim) {
+    int holds = 0, fails = 0, saturated = 0;
+    std::vector<std::string> examples;
     for (const RunRecord& r : d.runs) {
-      if (r.key.plant != plant || (ff && r.key.feedforward != *ff) || r.key.controller != ctl ||
-          r.status != RunStatus::ok) {
-        continue;
-      }
+      if (r.key.plant != plant || r.key.feedforward != ff || r.key.controller != ctl) continue;
       for (const QsmResult& q : r.qsm) {
-        ++total;
-        if (q.verdict == "holds") {
+        const double sat = r.chatter[q.channel].saturation_fraction;
+        if (r.status != RunStatus::ok) {
+          ++fails;
+          if (examples.size() < 4) examples.push_back(r.key.gains + " t_s=" + ts_str(r.key.ts) + " " + kChannelNames[q.channel] + ": run stopped (" + to_string(r.status) + ")");
+        } else if (sat > 0.5) {
+          ++saturated;
+        } else if (q.verdict == "holds") {
           ++holds;
-        } else if (fails.size() < 5) {
-          const int input = q.channel;  // channel c is driven by input c (u_t, tau_phi, ...)
-          fails.push_back(r.key.gains + " t_s=" + ts_str(r.key.ts) + " " + to_string(r.key.feedforward) + " " +
-                          kChannelNames[q.channel] + ": max|S| " + fmt(q.max_abs_after_reaching) + " vs band " +
-                          (q.band ? fmt(*q.band) : "none") + ", input saturated " +
-                          fmt(100 * r.chatter[input].saturation_fraction, "%.0f") + " %");
+        } else {
+          ++fails;
+          if (examples.size() < 4) {
+            examples.push_back(r.key.gains + " t_s=" + ts_str(r.key.ts) + " " + kChannelNames[q.channel] + ": max|S| " +
+                               sig(q.max_abs_after_reaching, r.qsm_max_delta[q.channel]) + " vs band " +
+                               (q.band ? fmt(*q.band, "%.3g") : "none"));
+          }
         }
       }
     }
-    const std::string ev = std::to_string(holds) + " of " + std::to_string(total) +
-                           " channel-runs stay in the band after reaching (runs that completed)" +
-                           (fails.empty() ? std::string() : "; e.g. " + join(fails));
-    out.push_back({claim, "(36)-(41), (66)-(83)", holds == total && total > 0 ? "holds" : "fails", ev});
+    const std::string ev = std::to_string(holds) + " hold, " + std::to_string(fails) + " fail, " +
+                           std::to_string(saturated) + " not testable (input saturated on > 50 % of samples)" +
+                           (examples.empty() ? std::string() : "; e.g. " + join(examples));
+    out.push_back({claim, "(36)-(41), (66)-(83)", fails > 0 ? "fails" : (holds > 0 ? "holds" : "not testable"), ev});
   };
   for (ControllerType ctl : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
     const std::string name = ctl == ControllerType::dtqsmc ? "DTQSMC (tanh)" : "DTSMC (sgn)";
@@ -464,116 +503,139 @@ std::vector<Finding> findings(const ReportData& d) {
               name + ": after reaching, S stays in the band of the reaching law on the design model, law as printed");
     qsm_claim(PlantKind::euler, Feedforward::consistent, ctl,
               name + ": the same with the consistent feed-forward (errata E6)");
-    qsm_claim(PlantKind::hybrid, std::nullopt, ctl,
-              name + ": the same on the true sampled-data plant (both feed-forward forms)");
+    qsm_claim(PlantKind::hybrid, Feedforward::consistent, ctl,
+              name + ": the same on the true sampled-data plant (consistent feed-forward, so only sampling differs)");
   }
   // F8: crossing property for sgn.
   {
+    int crossing = 0, total = 0, saturated = 0;
     double lo = 1.0;
-    int crossing = 0, total = 0;
     std::string where;
     for (const RunRecord& r : d.runs) {
-      if (r.key.controller != ControllerType::dtsmc || r.key.plant != PlantKind::euler || r.status != RunStatus::ok ||
-          r.key.feedforward != Feedforward::consistent) {
+      if (r.key.controller != ControllerType::dtsmc || r.key.plant != PlantKind::euler ||
+          r.key.feedforward != Feedforward::consistent || r.status != RunStatus::ok) {
         continue;
       }
       for (const QsmResult& q : r.qsm) {
         if (!q.reaching_step) continue;
+        if (r.chatter[q.channel].saturation_fraction > 0.5) {
+          ++saturated;
+          continue;
+        }
         ++total;
         crossing += q.sign_alternation_rate >= 0.99;
         if (q.sign_alternation_rate < lo) {
           lo = q.sign_alternation_rate;
-          where = r.key.gains + " t_s=" + ts_str(r.key.ts) + " " + kChannelNames[q.channel] + ", its input saturated " +
-                  fmt(100 * r.chatter[q.channel].saturation_fraction, "%.0f") + " %";
+          where = r.key.gains + " t_s=" + ts_str(r.key.ts) + " " + kChannelNames[q.channel];
         }
       }
     }
     out.push_back({"Conventional DTSMC (sgn): S(k) changes sign at every step in the band (crossing property)",
-                   "(39), (75)-(77)", total > 0 && crossing == total ? "holds" : "fails",
+                   "(39), (75)-(77)", total == 0 ? "not testable" : (crossing == total ? "holds" : "fails"),
                    "sign-alternation rate >= 0.99 after reaching in " + std::to_string(crossing) + " of " +
-                       std::to_string(total) + " channel-runs on the design model (consistent feed-forward); lowest " +
-                       fmt(lo, "%.3f") + (where.empty() ? "" : " (" + where + ")")});
+                       std::to_string(total) + " unsaturated channel-runs on the design model (consistent feed-forward); lowest " +
+                       fmt(lo, "%.3f") + (where.empty() ? "" : " (" + where + ")") + "; " + std::to_string(saturated) +
+                       " channel-runs saturated (check-gains switching_authority: I k2 exceeds the torque limit)"});
   }
-  // F9: tanh reduces chattering.
+  // F9: tanh removes chattering. A torque chatters when its increments reverse on more than
+  // half of the samples and more than half of its power lies near the Nyquist frequency.
   {
-    int better = 0, total = 0;
-    std::vector<std::string> worse;
+    auto chatters = [](const ChatterResult& c) { return c.increment_reversal_rate > 0.5 && c.nyquist_power_share > 0.5; };
+    int sgn_chatter = 0, tanh_chatter = 0, pairs = 0, tv_lower = 0;
+    std::vector<std::string> tanh_cells;
     for (const RunRecord& a : d.runs) {
-      if (a.key.controller != ControllerType::dtqsmc || a.status != RunStatus::ok) continue;
+      if (a.key.controller != ControllerType::dtqsmc || a.key.feedforward != Feedforward::as_printed) continue;
       const RunRecord* b = find_run(d, a.key.gains, a.key.ts, a.key.plant, ControllerType::dtsmc, a.key.feedforward);
-      if (!b || b->status != RunStatus::ok) continue;
+      if (!b) continue;
       for (int i = kTauPhi; i <= kTauPsi; ++i) {
-        ++total;
-        if (a.chatter[i].total_variation_per_s < b->chatter[i].total_variation_per_s) {
-          ++better;
-        } else if (worse.size() < 6) {
-          worse.push_back(a.key.gains + " t_s=" + ts_str(a.key.ts) + " " + plant_name(a.key.plant) + " " +
-                          to_string(a.key.feedforward) + " " + kInputNames[i]);
+        ++pairs;
+        sgn_chatter += chatters(b->chatter[i]);
+        tv_lower += a.chatter[i].total_variation_per_s + a.tv_delta[i] < b->chatter[i].total_variation_per_s - b->tv_delta[i];
+        if (chatters(a.chatter[i])) {
+          ++tanh_chatter;
+          tanh_cells.push_back(a.key.gains + " t_s=" + ts_str(a.key.ts) + " " + plant_name(a.key.plant) + " " + kInputNames[i] +
+                               " (reversals " + fmt(a.chatter[i].increment_reversal_rate, "%.2f") + ", saturated " +
+                               fmt(100 * a.chatter[i].saturation_fraction, "%.0f") + " %)");
         }
       }
     }
-    out.push_back({"Replacing sgn by tanh reduces chattering", "section III, (43)-(44)",
-                   better == total && total > 0 ? "holds" : "fails",
-                   "torque total variation per second lower with tanh in " + std::to_string(better) + " of " +
-                       std::to_string(total) + " comparisons (both plants, both feed-forward forms, runs that completed)" +
-                       (worse.empty() ? "" : "; not lower: " + join(worse))});
+    out.push_back({"Replacing sgn by tanh removes the chattering of the conventional DTSMC", "section III, (43)-(44)",
+                   tanh_chatter == 0 ? "holds" : "fails",
+                   "of " + std::to_string(pairs) + " torque comparisons (law as printed, both plants): sgn chatters in " +
+                       std::to_string(sgn_chatter) + ", tanh in " + std::to_string(tanh_chatter) +
+                       "; tanh's total variation is lower beyond the repeats' resolution in " + std::to_string(tv_lower) +
+                       (tanh_cells.empty() ? std::string() : ". tanh chatters at: " + join(tanh_cells))});
   }
-  // F10: tracking of all states, "outstanding fitness".
+  // F10: tracking, cell by cell against the published values.
   {
-    const double floor_pct = 94.374;  // the lowest value the paper itself publishes
-    int ok = 0, total = 0;
-    double lowest = 100.0;
-    std::string lowest_where;
+    int cells = 0, at_least = 0, stopped = 0;
+    double psi_rms = 0.0, psi_max = 0.0;
+    std::string psi_where;
+    std::vector<std::string> below;
     for (const RunRecord& r : d.runs) {
       if (r.key.controller != ControllerType::dtqsmc || r.key.feedforward != Feedforward::as_printed) continue;
-      ++total;
-      bool good = r.status == RunStatus::ok;
+      if (r.status != RunStatus::ok) ++stopped;
       for (int s : {kTrPhi, kTrTheta, kTrX, kTrY, kTrZ}) {
-        if (r.metrics.fitness[s]) {
-          if (*r.metrics.fitness[s] < lowest) {
-            lowest = *r.metrics.fitness[s];
-            lowest_where = r.key.gains + " t_s=" + ts_str(r.key.ts) + " " + plant_name(r.key.plant) + " " + kTrackedNames[s];
-          }
-          good = good && *r.metrics.fitness[s] >= floor_pct;
+        const auto p = paper_value(pv, r.key.gains, r.key.ts, kTrackedNames[s]);
+        if (!p || !r.metrics.fitness[s]) continue;
+        ++cells;
+        const bool ok = *r.metrics.fitness[s] + r.fitness_delta[s] >= *p;
+        at_least += ok;
+        if (!ok && below.size() < 8) {
+          below.push_back(r.key.gains + " t_s=" + ts_str(r.key.ts) + " " + plant_name(r.key.plant) + " " + kTrackedNames[s] +
+                          " " + fixed(*r.metrics.fitness[s], std::min(3, r.fitness_decimals[s])) + " vs " + fixed(*p, 3));
         }
       }
-      ok += good;
+      if (r.metrics.max_abs_error[kTrPsi] > psi_max) {
+        psi_max = r.metrics.max_abs_error[kTrPsi];
+        psi_rms = r.metrics.rms_error[kTrPsi];
+        psi_where = r.key.gains + " t_s=" + ts_str(r.key.ts) + " " + plant_name(r.key.plant);
+      }
     }
-    out.push_back({"The DTQSMC drives all states to the desired trajectories with fitness at least as good as published",
-                   "section IV, Tables 2-3", ok == total ? "holds" : "fails",
-                   std::to_string(ok) + " of " + std::to_string(total) +
-                       " runs (both gain sets, four t_s, both plants, law as printed) complete with every fitness >= " +
-                       fmt(floor_pct, "%.3f") + " % (the paper's lowest published value); lowest " + fmt(lowest, "%.3f") +
-                       " % at " + lowest_where + " (reconstructed mission, errata E17)"});
+    out.push_back({"The DTQSMC drives every state to its desired trajectory, with fitness as good as published",
+                   "section IV, Tables 2-3", stopped == 0 && at_least == cells ? "holds" : "fails",
+                   std::to_string(16 - stopped) + " of 16 flights complete (law as printed); the suite's fitness is >= the "
+                   "published value of the same cell in " + std::to_string(at_least) + " of " + std::to_string(cells) +
+                       " (gains, t_s, plant, state) cells on the reconstructed mission (errata E17); psi (fitness undefined): "
+                       "largest max |psi| " + fmt(psi_max, "%.3g") + " rad, RMS " + fmt(psi_rms, "%.3g") + " rad (" + psi_where + ")" +
+                       (below.empty() ? std::string() : "; below the published value: " + join(below))});
   }
-  // F11, F12: trends with t_s.
+  // F11, F12: trends with t_s. A difference smaller than the two values' repeat changes is a
+  // tie: it cannot say which way the trend goes.
   auto trend = [&](const char* state, bool decreasing, const std::string& claim) {
-    std::vector<std::string> broken;
+    std::vector<std::string> wrong, unresolved;
     for (const char* g : kGainSets) {
       for (PlantKind plant : {PlantKind::hybrid, PlantKind::euler}) {
-        std::vector<double> v;
+        std::vector<std::pair<double, double>> v;  // value, delta
         for (double ts : kSampleTimes) {
           const RunRecord* r = find_run(d, g, ts, plant, ControllerType::dtqsmc, Feedforward::as_printed);
           if (!r) continue;
-          const std::optional<double> f = std::string(state) == "average" ? r->metrics.fitness_average
-                                                                          : r->metrics.fitness[std::string(state) == "x" ? kTrX : kTrY];
-          v.push_back(f ? *f : NAN);
+          const bool avg = std::string(state) == "average";
+          const int idx = std::string(state) == "x" ? kTrX : kTrY;
+          const std::optional<double> f = avg ? r->metrics.fitness_average : r->metrics.fitness[idx];
+          v.push_back({f ? *f : NAN, avg ? r->average_delta : r->fitness_delta[idx]});
         }
-        bool ok = v.size() == 4;
-        for (std::size_t i = 1; i < v.size(); ++i) ok = ok && (decreasing ? v[i] < v[i - 1] : v[i] > v[i - 1]);
-        if (!ok) {
-          std::string vals;
-          for (double x : v) vals += (vals.empty() ? "" : ", ") + fmt(x, "%.4f");
-          broken.push_back(std::string(g) + " " + plant_name(plant) + ": " + vals);
+        std::string vals;
+        for (const auto& [x, dx] : v) vals += (vals.empty() ? "" : ", ") + sig(x, dx);
+        bool bad = false, tie = false;
+        for (std::size_t i = 1; i < v.size(); ++i) {
+          const double step = v[i].first - v[i - 1].first;
+          if (std::abs(step) <= v[i].second + v[i - 1].second) tie = true;
+          else if (decreasing ? step > 0 : step < 0) bad = true;
         }
+        const std::string label = std::string(g) + " " + plant_name(plant) + ": " + vals;
+        if (bad) wrong.push_back(label);
+        else if (tie) unresolved.push_back(label);
       }
     }
-    out.push_back({claim, "section IV, Tables 2-3", broken.empty() ? "holds" : "fails",
-                   broken.empty() ? "monotone over t_s = 0.001 ... 0.0125 s for both gain sets on both plants"
-                                  : "not monotone: " + join(broken)});
+    const std::string verdict = !wrong.empty() ? "fails" : (!unresolved.empty() ? "not testable" : "holds");
+    out.push_back({claim, "section IV, Tables 2-3", verdict,
+                   (wrong.empty() ? std::string() : "against the trend: " + join(wrong) + ". ") +
+                       (unresolved.empty() ? std::string() : "steps within the repeats' resolution: " + join(unresolved) + ". ") +
+                       (verdict == "holds" ? "monotone over t_s = 0.001 ... 0.0125 s for both gain sets on both plants" : "")});
   };
   trend("average", true, "The average fitness decreases slightly as t_s grows");
-  trend("x", false, "The fitness of x increases slightly as t_s grows (Table 2: 99.483 ... 99.510 %)");
+  trend("x", false, "The fitness of x increases slightly as t_s grows (as in Table 2)");
   // F13: the published values.
   {
     double worst = 0.0;
@@ -603,26 +665,42 @@ std::vector<Finding> findings(const ReportData& d) {
     }
     out.push_back({"With the gains halved (86) the controller still tracks", "section IV, eq. (86), Table 3",
                    bad.empty() ? "holds" : "fails",
-                   bad.empty() ? "every DTQSMC run with (86) completes (both plants, four t_s, both feed-forward forms)"
+                   bad.empty() ? "every DTQSMC flight with (86) completes (both plants, four t_s, both feed-forward forms)"
                                : "failed runs: " + join(bad)});
   }
-  // F15: the design model as a stand-in for the sampled-data plant.
+  // F15: the design model as a stand-in for the sampled-data loop: qualitative agreement of
+  // the linearised stability, of the outcomes, and the size of the closed-loop mismatch.
   {
     std::vector<std::string> disagree;
+    for (const auto& [key, conds] : d.conditions) {
+      for (const Condition& c : conds) {
+        if (c.id != "zoh_spectral_radius") continue;
+        const Condition* e = find_condition(conds, c.channel, "euler_spectral_radius");
+        if (e && e->pass != c.pass) disagree.push_back(key.gains + " t_s=" + ts_str(key.ts) + " " + c.channel + " stability");
+      }
+    }
     for (const RunRecord& r : d.runs) {
       if (r.key.plant != PlantKind::hybrid) continue;
       const RunRecord* e = find_run(d, r.key.gains, r.key.ts, PlantKind::euler, r.key.controller, r.key.feedforward);
       if (e && (e->status == RunStatus::ok) != (r.status == RunStatus::ok)) {
         disagree.push_back(r.key.gains + " t_s=" + ts_str(r.key.ts) + " " + to_string(r.key.controller) + " " +
-                           to_string(r.key.feedforward) + ": hybrid " + to_string(r.status) + ", Euler " + to_string(e->status));
+                           to_string(r.key.feedforward) + " outcome (hybrid " + to_string(r.status) + ", Euler " +
+                           to_string(e->status) + ")");
+      }
+    }
+    double x_worst = 0.0;
+    for (const CellMismatch& m : d.mismatch) {
+      if (m.key.controller == ControllerType::dtqsmc && m.key.feedforward == Feedforward::as_printed) {
+        x_worst = std::max(x_worst, m.closed_loop.max_abs[kX]);
       }
     }
     out.push_back({"The forward-Euler model (19)-(24) is an adequate design model for the sampled-data loop",
                    "section II", disagree.empty() ? "holds" : "fails",
-                   "one-step defect of order " + fmt(d.ladder.group_order[0], "%.2f") + " (position), " +
-                       fmt(d.ladder.group_order[2], "%.2f") + " (velocity) in t_s; " +
-                       (disagree.empty() ? std::string("every cell completes or fails alike on both plants")
-                                         : "outcome differs: " + join(disagree))});
+                   "one-step defect of order " + fmt(d.ladder.group_order[0], "%.2f") + " (position) and " +
+                       fmt(d.ladder.group_order[2], "%.2f") + " (velocity) in t_s; largest |x_hybrid - x_Euler| of a "
+                       "DTQSMC flight " + fmt(x_worst, "%.3g") + " m; " +
+                       (disagree.empty() ? std::string("stability and outcomes agree everywhere")
+                                         : "they disagree on: " + join(disagree))});
   }
   return out;
 }
@@ -745,7 +823,10 @@ Document build_document(const ReportData& d, std::vector<Table>& tables_out) {
   doc.p("For every run and sliding variable: the theoretical band (sgn: t_s (k2 + d) / (1 + min(k1, 0)); tanh: the "
         "ultimate bound of S -> k1 S - t_s k2 tanh S + t_s delta over |delta| <= d, computed numerically), the "
         "first sample inside it, the largest |S| afterwards, the share of samples inside and the sign-alternation "
-        "rate. Verdict 'holds' when every sample after reaching is inside. Full table: qsm.csv.");
+        "rate. Verdict 'holds' when every sample after reaching is inside. The paper's flight starts at rest on the "
+        "surface (S(0) = 0), so the reaching step is 0 and the reaching phase itself is exercised by the tests "
+        "(tests/test_controller.cpp, from an offset). Values are printed to the digits that survive the repeats. "
+        "Full table: qsm.csv.");
   Table qs{"qsm_summary", "Channel-runs that stay in the band after reaching, per plant, controller and feed-forward",
            {"plant", "controller", "feedforward", "holds", "fails", "not reached / no band", "largest max|S| / band"}, {}};
   Table qall{"qsm", "", {"gains", "t_s [s]", "plant", "controller", "feedforward", "channel", "band", "reaching_step",
@@ -785,7 +866,7 @@ Document build_document(const ReportData& d, std::vector<Table>& tables_out) {
         if (!r) continue;
         for (const QsmResult& q : r->qsm) {
           qd.rows.push_back({ts_str(ts), plant_name(plant), to_string(c), kChannelNames[q.channel],
-                             q.band ? fmt(*q.band, "%.3g") : "none", fmt(q.max_abs_after_reaching, "%.3g"),
+                             q.band ? fmt(*q.band, "%.3g") : "none", sig(q.max_abs_after_reaching, r->qsm_max_delta[q.channel]),
                              fmt(q.inside_fraction, "%.3f"), fmt(q.sign_alternation_rate, "%.3f"), q.verdict});
         }
       }
@@ -799,7 +880,9 @@ Document build_document(const ReportData& d, std::vector<Table>& tables_out) {
   doc.p("Fitness (85) cannot see chattering; these measures can. Per applied input: share of samples at "
         "saturation, sign flips of u between successive samples, reversals of its increments, total variation "
         "per second and the share of its power in the top fifth of the band below the Nyquist frequency. tanh "
-        "(DTQSMC) beside sgn (DTSMC), law as printed. Full table: chattering.csv.");
+        "(DTQSMC) beside sgn (DTSMC), law as printed; printed to the digits that survive the repeats. A torque is "
+        "counted as chattering when its increments reverse on more than half of the samples and more than half of "
+        "its power lies in that top band. Full table: chattering.csv.");
   Table ct{"chattering_paper", "Torques: tanh vs sgn (law as printed), per gain set, t_s and plant",
            {"gains", "t_s [s]", "plant", "input", "TV/s tanh", "TV/s sgn", "reversals tanh", "reversals sgn",
             "saturated tanh", "saturated sgn", "HF power tanh", "HF power sgn"}, {}};
@@ -812,9 +895,9 @@ Document build_document(const ReportData& d, std::vector<Table>& tables_out) {
         const RunRecord* b = find_run(d, g, ts, plant, ControllerType::dtsmc, Feedforward::as_printed);
         if (!a || !b) continue;
         for (int i = kTauPhi; i <= kTauPsi; ++i) {
-          ct.rows.push_back({g, ts_str(ts), plant_name(plant), kInputNames[i], fmt(a->chatter[i].total_variation_per_s, "%.3g"),
-                             fmt(b->chatter[i].total_variation_per_s, "%.3g"), fmt(a->chatter[i].increment_reversal_rate, "%.3f"),
-                             fmt(b->chatter[i].increment_reversal_rate, "%.3f"), fmt(a->chatter[i].saturation_fraction, "%.3f"),
+          ct.rows.push_back({g, ts_str(ts), plant_name(plant), kInputNames[i], sig(a->chatter[i].total_variation_per_s, a->tv_delta[i]),
+                             sig(b->chatter[i].total_variation_per_s, b->tv_delta[i]), sig(a->chatter[i].increment_reversal_rate, a->reversal_delta[i]),
+                             sig(b->chatter[i].increment_reversal_rate, b->reversal_delta[i]), fmt(a->chatter[i].saturation_fraction, "%.3f"),
                              fmt(b->chatter[i].saturation_fraction, "%.3f"), fmt(a->chatter[i].nyquist_power_share, "%.3g"),
                              fmt(b->chatter[i].nyquist_power_share, "%.3g")});
         }
@@ -969,7 +1052,8 @@ nlohmann::json report_json(const ReportData& d) {
     }
   }
   j["conditions"] = conds;
-  json fit = json::array(), qsm = json::array(), chat = json::array(), sens = json::array(), runs = json::array();
+  json fit = json::array(), fit_all = json::array(), qsm = json::array(), chat = json::array(), sens = json::array(),
+       runs = json::array();
   for (const RunRecord& r : d.runs) {
     json run = key_json(r.key);
     run["status"] = to_string(r.status);
@@ -986,8 +1070,15 @@ nlohmann::json report_json(const ReportData& d) {
       e["value"] = opt_json(avg ? r.metrics.fitness_average : r.metrics.fitness[s]);
       e["decimals"] = avg ? r.average_decimals : r.fitness_decimals[s];
       e["max_change_in_repeats"] = avg ? r.average_delta : r.fitness_delta[s];
-      e["paper"] = r.key.controller == ControllerType::dtqsmc ? opt_json(paper_value(pv, r.key.gains, r.key.ts, state)) : json(nullptr);
-      fit.push_back(e);
+      // `fitness` is Tables 2 and 3 reproduced: the paper's controller and law (DTQSMC, as
+      // printed), one element per {gains, ts, plant, state}; `fitness_all` has every flight.
+      const bool table = r.key.controller == ControllerType::dtqsmc && r.key.feedforward == Feedforward::as_printed;
+      if (table) {
+        json t = e;
+        t["paper"] = opt_json(paper_value(pv, r.key.gains, r.key.ts, state));
+        fit.push_back(t);
+      }
+      fit_all.push_back(e);
     }
     for (const QsmResult& q : r.qsm) {
       json e = key_json(r.key);
@@ -1018,6 +1109,7 @@ nlohmann::json report_json(const ReportData& d) {
   }
   j["runs"] = runs;
   j["fitness"] = fit;
+  j["fitness_all"] = fit_all;
   j["qsm"] = qsm;
   j["chattering"] = chat;
   j["sensitivity"] = sens;
@@ -1077,7 +1169,14 @@ ReportData run_report(const Scenario& base, const ReportOptions& opts) {
   for (const char* g : kGainSets) {
     for (double ts : kSampleTimes) {
       RunKey k{g, ts};
-      d.conditions.push_back({k, check_gains(cell_scenario(base, k))});
+      std::vector<Condition> conds = check_gains(cell_scenario(base, k));
+      // The sgn law's switching authority is a condition of the DTSMC only: add it.
+      RunKey sk = k;
+      sk.controller = ControllerType::dtsmc;
+      for (const Condition& c : check_gains(cell_scenario(base, sk))) {
+        if (c.id == "switching_authority") conds.push_back(c);
+      }
+      d.conditions.push_back({k, conds});
     }
   }
   std::vector<RunKey> cells;

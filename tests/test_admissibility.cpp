@@ -50,7 +50,7 @@ BOOST_AUTO_TEST_CASE(paper84_at_the_four_sample_times_by_hand) {
   const double phi_ts_bound[4] = {505.0, 105.0, 55.0, 45.0};
   const double phi_conv[4] = {0.9, 0.5, 0.0, 0.25};
   const double phi_euler_rho[4] = {0.9, 0.525, 0.55, 0.5625};
-  const bool phi_monotone[4] = {true, true, false, false};   // 100 t_s = 0.1, 0.5, 1.0, 1.25
+  const bool phi_monotone[4] = {true, true, true, false};    // 100 t_s = 0.1, 0.5, 1.0 (deadbeat), 1.25
   const bool theta_monotone[4] = {true, true, true, false}; // 90 t_s = ..., 0.9, 1.125
   const bool psi_monotone[4] = {true, true, true, false};   // 95 t_s = ..., 0.95, 1.1875
   for (int i = 0; i < 4; ++i) {
@@ -116,6 +116,12 @@ BOOST_AUTO_TEST_CASE(crafted_violations_fail_exactly_the_expected_conditions) {
       {"k2 t_s bound", [](Scenario& s) { s.controller.gains.k1[kChZ] = 0.5; s.controller.gains.k2[kChZ] = 0.35; },
        {"z.k1_theorem", "z.k2_ts_bound"}},
       {"k1 = 0", [](Scenario& s) { s.controller.gains.k1[kChZ] = 0.0; }, {"z.k1_theorem", "z.k1_nonzero"}},
+      // (60): d (1 + k1)/(1 - k1) = 0.1 * 0.5 / 1.5 = 0.0333 > 0.03; (t_s k2 - k1)/t_s = 500.03
+      {"k_phi2 below (60)", [](Scenario& s) { s.controller.gains.k2[kChPhi] = 0.03; },
+       {"z.k1_theorem", "phi.k2_lower_bound"}},
+      // (62): lower bound 0.06 * 1.5 / 0.5 = 0.18 < 0.2; (0.0002 - 0.5)/0.001 = -499.8 < 0.06
+      {"(62) t_s bound", [](Scenario& s) { s.controller.gains.k1[kChPsi] = 0.5; s.controller.gains.k2[kChPsi] = 0.2; },
+       {"z.k1_theorem", "psi.k2_ts_bound"}},
       // k1 = 1: the lower bound is undefined and (t_s - 1)/t_s < d, so they fail with it;
       // c = 1 - t_s k2 = 0.999 keeps both spectral radii below 1.
       {"k1 = 1", [](Scenario& s) { s.controller.gains.k1[kChZ] = 1.0; },
@@ -176,7 +182,7 @@ BOOST_AUTO_TEST_CASE(closed_loop_matrices_match_the_simulated_loop) {
       s.controller.gains.lambda_y1 = s.controller.gains.lambda_y2 = 0.0;
       for (auto& ch : s.disturbance.ch) ch.kind = DistKind::none;
       for (auto& axis : s.mission.axes) axis.segments.clear();
-      s.initial_state[c.state] = 1e-4;  // S(0) = lambda * 1e-4 <= 0.01
+      s.initial_state[c.state] = 1e-5;  // S(0) = lambda * 1e-5 <= 1e-3
       const Trajectory t = simulate(s);
       BOOST_TEST_REQUIRE(t.status == RunStatus::ok);
       Eigen::Matrix<double, 2, 5> X, Y;
@@ -195,8 +201,27 @@ BOOST_AUTO_TEST_CASE(closed_loop_matrices_match_the_simulated_loop) {
       // Relative 1e-3 of the matrix norm: the loop is linear but for t_s k2 (tanh S - S),
       // of relative size t_s k2 S^2 / 3 < 1e-5 here (S grows at most 2.2^5 x from 0.01);
       // CVODE's 1e-12 tolerance on states >= 1e-6 adds < 1e-6.
-      BOOST_TEST((A_sim - A).norm() <= 1e-3 * A.norm(),
-                 kChannelNames[c.channel] << " " << to_string(plant) << ":\n" << A_sim << "\nvs\n" << A);
+      // Entrywise: relative 1e-5 of each entry (floor 1e-2 of the matrix norm for entries near
+      // zero). What separates the identified map from the linear one is t_s k2 (tanh S - S)
+      // ~ t_s k2 S^3 / 3, largest in the unstable phi loop at 12.5 ms where S grows ~48x in 5
+      // samples from 1e-3, and CVODE's 1e-12 tolerance on states >= 1e-5. Measured worst:
+      // 2.9e-6 (phi, hybrid); the next largest 1e-7. The Euler and ZOH matrices differ by
+      // >= 5 % of an entry in every case, 5000x the bound, so the test tells them apart.
+      const Eigen::Matrix2d other = plant == PlantKind::euler
+                                        ? zoh_closed_loop(G.k1[c.channel], G.k2[c.channel], G.lambda[c.channel], c.t_s)
+                                        : euler_closed_loop(G.k1[c.channel], G.k2[c.channel], G.lambda[c.channel], c.t_s);
+      double worst = 0.0, separation = 0.0;
+      for (int i = 0; i < 2; ++i) {
+        for (int k = 0; k < 2; ++k) {
+          const double scale = std::max(std::abs(A(i, k)), 1e-2 * A.norm());
+          worst = std::max(worst, std::abs(A_sim(i, k) - A(i, k)) / scale);
+          separation = std::max(separation, std::abs(other(i, k) - A(i, k)) / scale);
+        }
+      }
+      BOOST_TEST_MESSAGE(kChannelNames[c.channel] << " " << to_string(plant) << ": " << worst << " separation " << separation);
+      BOOST_TEST(worst <= 1e-5, kChannelNames[c.channel] << " " << to_string(plant) << ": relative entry error " << worst
+                                                         << "\n" << A_sim << "\nvs\n" << A);
+      BOOST_TEST(separation > 100 * 1e-5, "the test must tell Euler from ZOH");
       BOOST_TEST(std::abs(spectral_radius(A_sim) - spectral_radius(A)) <= 1e-3 * spectral_radius(A));
     }
   }

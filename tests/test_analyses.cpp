@@ -43,10 +43,15 @@ std::pair<double, double> brute_force(ControllerType t, double k1, double k2, do
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(tanh_band_against_brute_force_iteration) {
-  struct G { double k1, k2, t_s, d; };
-  // Gains (84) for phi, theta, psi, z at 1 ms and 12.5 ms, and a positive k1.
-  const G cases[] = {{-0.5, 5, 0.001, 0.1}, {-0.5, 10, 0.0125, 0.12}, {-0.5, 7, 0.005, 0.06},
-                     {-1e-5, 1, 0.001, 0.1}, {0.6, 3, 0.01, 0.2}};
+  struct G { double k1, k2, t_s, d, tight; };
+  // Gains (84) for phi, theta, psi, z at 1 ms and 12.5 ms and a positive k1 (all near the
+  // linear regime of tanh: the greedy worst case reaches the edge to 1e-6); and two strongly
+  // nonlinear maps (t_s k2 = 1.8 and 2, bands of order 1 and 20, where the grid and
+  // golden-section search of the sup matter), where the greedy sequence, not optimal there,
+  // still comes within 1e-3.
+  const G cases[] = {{-0.5, 5, 0.001, 0.1, 1e-6}, {-0.5, 10, 0.0125, 0.12, 1e-6}, {-0.5, 7, 0.005, 0.06, 1e-6},
+                     {-1e-5, 1, 0.001, 0.1, 1e-6}, {0.6, 3, 0.01, 0.2, 1e-6},
+                     {0.5, 180, 0.01, 0.1, 1e-3}, {-0.9, 200, 0.01, 0.1, 1e-3}};
   for (const G& g : cases) {
     const auto band = qsm_band(ControllerType::dtqsmc, g.k1, g.k2, g.t_s, g.d);
     BOOST_TEST_REQUIRE(band.has_value());
@@ -56,7 +61,7 @@ BOOST_AUTO_TEST_CASE(tanh_band_against_brute_force_iteration) {
     // is not loose.
     BOOST_TEST(random_max <= *band * (1 + 1e-12), "k1=" << g.k1 << ": random " << random_max << " band " << *band);
     BOOST_TEST(greedy_max <= *band * (1 + 1e-12));
-    BOOST_TEST(greedy_max >= *band * (1 - 1e-6), "k1=" << g.k1 << ": greedy " << greedy_max << " band " << *band);
+    BOOST_TEST(greedy_max >= *band * (1 - g.tight), "k1=" << g.k1 << ": greedy " << greedy_max << " band " << *band);
     // Near S = 0 the map is linear with slope c = k1 - t_s k2; for |c| < 1 and a small band
     // the bound is ~ t_s d / (1 - |c|) (exact for the linear map).
     const double c = g.k1 - g.t_s * g.k2;

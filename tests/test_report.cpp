@@ -78,7 +78,16 @@ BOOST_AUTO_TEST_CASE(report_json_carries_every_section) {
     check_key(e);
     for (const char* k : {"state", "value", "paper"}) BOOST_TEST(e.contains(k), k);
   }
-  BOOST_TEST(j["fitness"].size() == 64u * 6u);
+  // `fitness` is Tables 2-3 reproduced: DTQSMC, law as printed, one element per
+  // {gains, ts, plant, state}; every flight is in `fitness_all`.
+  BOOST_TEST(j["fitness"].size() == 2u * 4u * 2u * 6u);
+  std::set<std::string> keys;
+  for (const auto& e : j["fitness"]) {
+    keys.insert(e["gains"].get<std::string>() + e["plant"].get<std::string>() + e["state"].get<std::string>() +
+                std::to_string(e["ts"].get<double>()));
+  }
+  BOOST_TEST(keys.size() == j["fitness"].size());
+  BOOST_TEST(j["fitness_all"].size() == 64u * 6u);
   for (const auto& e : j["qsm"]) {
     check_key(e);
     BOOST_TEST(kChannels.count(e["channel"].get<std::string>()) == 1u);
@@ -93,7 +102,15 @@ BOOST_AUTO_TEST_CASE(report_json_carries_every_section) {
     for (const char* k : {"saturation_fraction", "sign_flip_rate", "total_variation_per_s"}) BOOST_TEST(e[k].is_number(), k);
   }
   BOOST_TEST(j["mismatch"]["one_step"].size() > 0u);
+  for (const auto& e : j["mismatch"]["one_step"]) {
+    for (const char* k : {"gains", "ts", "h", "state", "max_abs", "rms"}) BOOST_TEST(e.contains(k), k);
+    BOOST_TEST(e["h"].get<double>() == e["ts"].get<double>());
+  }
   BOOST_TEST(j["mismatch"]["closed_loop"].size() == 32u);
+  for (const auto& e : j["mismatch"]["closed_loop"]) {
+    for (const char* s : {"x", "z", "phi", "psi_dot"}) BOOST_TEST(e["max_abs"][s].is_number(), s);
+    for (const char* c : {"z", "phi", "theta", "psi"}) BOOST_TEST(e["s_next_max_abs"][c].is_number(), c);
+  }
   BOOST_TEST(j["mismatch"]["one_step_ladder"]["h"].size() >= 5u);
 }
 
@@ -106,7 +123,39 @@ BOOST_AUTO_TEST_CASE(paper_values_only_in_the_paper_column) {
     // equality would mean a published number leaked into a result.
     BOOST_TEST(e["value"].get<double>() != e["paper"].get<double>());
   }
-  BOOST_TEST(with_paper == 2 * 4 * 2 * 2 * 6);  // DTQSMC runs only: the paper has no sgn table
+  BOOST_TEST(with_paper == 2 * 4 * 2 * 6);  // one per {gains, ts, plant, state}
+}
+
+// Verdicts that follow from results established independently in the unit tests.
+BOOST_AUTO_TEST_CASE(pinned_verdicts) {
+  auto verdict = [&](const std::string& start) -> std::string {
+    for (const auto& f : j["findings"]) {
+      if (f["claim"].get<std::string>().rfind(start, 0) == 0) return f["verdict"];
+    }
+    return "missing";
+  };
+  auto evidence = [&](const std::string& start) -> std::string {
+    for (const auto& f : j["findings"]) {
+      if (f["claim"].get<std::string>().rfind(start, 0) == 0) return f["evidence"];
+    }
+    return "";
+  };
+  // test_admissibility: hand values of (34), (60)-(62) for (84), (86).
+  BOOST_TEST(verdict("The gains satisfy the inequalities") == "holds");
+  // k_z1 = -1e-5 and -5e-6 are not < -1.
+  BOOST_TEST(verdict("The paper's gains meet Theorem 1") == "fails");
+  // |1 - t_s lambda| < 1 everywhere on the grid (largest t_s lambda 1.25).
+  BOOST_TEST(verdict("At the paper's gains and sample times the error converges") == "holds");
+  BOOST_TEST(verdict("On S = 0 the error converges exponentially for any positive lambda") == "fails");
+  // ZOH radius of phi at 12.5 ms is 2.17 (identified from CVODE runs in test_admissibility).
+  BOOST_TEST(verdict("The Euler-designed sliding law is stable") == "fails");
+  BOOST_TEST(evidence("The Euler-designed sliding law is stable").find("paper84 t_s=0.0125 phi: 2.17") != std::string::npos);
+  BOOST_TEST(evidence("The Euler-designed sliding law is stable").find("paper86") == std::string::npos);
+  // The reaching-law identity (test_controller) plus the band (test_analyses).
+  BOOST_TEST(verdict("DTQSMC (tanh): the same with the consistent feed-forward") == "holds");
+  // As printed, S_z ~ -z_dd_d ~ 0.58 >> band 1e-4 (test_controller, as-printed residual).
+  BOOST_TEST(verdict("DTQSMC (tanh): after reaching") == "fails");
+  BOOST_TEST(verdict("The fitness values of Tables 2 and 3") == "not testable");
 }
 
 BOOST_AUTO_TEST_CASE(findings_have_verdicts_and_evidence) {

@@ -9,9 +9,12 @@
 //   k1_theorem       k_z1 < -1 (Theorem 1) | k_c1 < 1 (Theorem 2)
 //   k1_proof         k_z1 < 1  (proof of Theorem 1; errata E10)          [z only]
 //   k1_nonzero       k1 != 0                              (34), (62)
-//   lambda_positive  lambda > 0                           (30), (48)-(50)
+//   lambda_positive  lambda > 0                           (34), (60)-(62)
 //   lambda_convergence  0 < t_s lambda < 2                (31), (51)-(53): |1 - t_s lambda| < 1
-//   lambda_monotone     t_s lambda < 1                    (31), (51)-(53): no sign alternation
+//   lambda_monotone     t_s lambda <= 1                   (31), (51)-(53): no sign alternation
+//                                                         (t_s lambda = 1 is deadbeat)
+//   switching_authority b^-1 k2 within the actuator limit [DTSMC only]: the sgn law steps its
+//                    input by m k_z2 or I k2 every sample (margin above hover for z)
 //   euler_spectral_radius, zoh_spectral_radius < 1        sampled-data (derived below)
 // and, for the limits: hover_thrust m g <= u_t_max, disturbance_thrust m (g + d_z) <= u_t_max
 // (z); torque_authority I d <= tau_max (phi, theta, psi); for the outer loop (x, y):

@@ -50,6 +50,9 @@ struct RunRecord {
   double perturbed_state_change = 0.0;
   bool sensitive = false;
   std::array<int, kTrackedCount> fitness_decimals{};
+  // Largest changes in the repeats of the other reported values (same units as the values).
+  std::array<double, kChannelCount> qsm_max_delta{};
+  std::array<double, kInputDim> tv_delta{}, reversal_delta{};
   int average_decimals = 0;
   double wall_s = 0.0;
 };
