@@ -19,6 +19,10 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(toml11 3.7 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
+# gnuplot-iostream is header-only over Boost.Iostreams; zlib decodes PNGs for the checks.
+find_package(Boost 1.74 REQUIRED COMPONENTS iostreams system filesystem)
+find_package(ZLIB REQUIRED)
+find_path(GNUPLOT_IOSTREAM_INCLUDE_DIR gnuplot-iostream.h REQUIRED)
 
 configure_file(include/vtolverify/version.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/vtolverify/version.hpp @ONLY)
@@ -52,15 +56,18 @@ add_library(vtolverify_core
   src/mismatch.cpp
   src/output.cpp
   src/report.cpp
+  src/figures.cpp
+  src/report_figures.cpp
   src/cli.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded.cpp)
 add_library(vtolverify::core ALIAS vtolverify_core)
 target_include_directories(vtolverify_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_include_directories(vtolverify_core SYSTEM PRIVATE ${GNUPLOT_IOSTREAM_INCLUDE_DIR})
 target_link_libraries(vtolverify_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE toml11::toml11 CLI11::CLI11
+  PRIVATE toml11::toml11 CLI11::CLI11 Boost::iostreams Boost::system Boost::filesystem ZLIB::ZLIB
           SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunnonlinsolfixedpoint
           vtolverify_warnings)
 

@@ -9,7 +9,8 @@ VTV_PACKAGES=(
   build-essential cmake
   libsundials-dev libeigen3-dev libboost-test-dev
   libtoml11-dev nlohmann-json3-dev libcli11-dev
-  libgnuplot-iostream-dev gnuplot-nox
+  libgnuplot-iostream-dev libboost-iostreams-dev libboost-system-dev libboost-filesystem-dev
+  zlib1g-dev gnuplot-nox
 )
 
 vtv_install_deps() {

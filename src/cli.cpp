@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "vtolverify/admissibility.hpp"
+#include "vtolverify/figures.hpp"
 #include "vtolverify/metrics.hpp"
 #include "vtolverify/output.hpp"
 #include "vtolverify/report.hpp"
@@ -362,19 +363,69 @@ int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, cons
     std::cerr << "vtolverify: error: the report could not be computed: " << e.what() << "\n";
     return kExitRunFailed;
   }
+  std::vector<FigureResult> figures;
   try {
-    write_report(data, out_dir);
+    std::fprintf(stderr, "drawing the figures with gnuplot...\n");
+    figures = render_report_figures(data, out_dir, data.jobs);
+    write_report(data, out_dir, figures);
   } catch (const std::exception& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitWriteFailed;
+  }
+  int missing = 0;
+  for (const FigureResult& f : figures) {
+    if (!f.ok) {
+      ++missing;
+      std::fprintf(stderr, "vtolverify: figure %s is missing: %s\n", f.name.c_str(), f.error.c_str());
+    }
   }
   const nlohmann::json findings = nlohmann::json::parse(slurp_file(std::filesystem::path(out_dir) / "report.json"))["findings"];
   std::printf("vtolverify report: %zu flights in %.1f s on %d threads\n", data.runs.size(), data.wall_s, data.jobs);
   for (const auto& f : findings) {
     std::printf("  %-13s %s\n", f["verdict"].get<std::string>().c_str(), f["claim"].get<std::string>().c_str());
   }
-  std::printf("wrote %s/report.html, report.md, report.json and the CSV of every table\n", out_dir.c_str());
+  std::printf("wrote %s/report.html, report.md, report.json, the CSV of every table and %zu figures in figures/\n",
+              out_dir.c_str(), figures.size() - static_cast<std::size_t>(missing));
+  if (missing) {
+    std::printf("%d of %zu figures are missing (reasons above and in the report); exit status 4\n", missing, figures.size());
+    return kExitFiguresMissing;
+  }
   return kExitOk;
+}
+
+int cmd_plot(const std::string& run_dir) {
+  namespace fs = std::filesystem;
+  std::string error;
+  if (!fs::is_directory(run_dir)) {
+    std::cerr << "vtolverify: error: run directory '" << run_dir << "' does not exist\n";
+    return kExitBadInput;
+  }
+  const std::vector<Figure> figs = run_figures(fs::path(run_dir) / "trajectory.csv", error);
+  if (figs.empty()) {
+    std::cerr << "vtolverify: error: " << error << "\n";
+    return kExitBadInput;
+  }
+  const fs::path dir = fs::path(run_dir) / "figures";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const std::string gnuplot = find_gnuplot();
+  int missing = 0;
+  for (const Figure& f : figs) {
+    FigureResult r;
+    try {
+      r = render_figure(f, dir, gnuplot);
+    } catch (const std::exception& e) {
+      std::cerr << "vtolverify: error: " << e.what() << "\n";
+      return kExitWriteFailed;
+    }
+    if (r.ok) {
+      std::printf("wrote %s/%s.png (.svg, .gp, .dat)\n", dir.c_str(), f.name.c_str());
+    } else {
+      ++missing;
+      std::fprintf(stderr, "vtolverify: figure %s is missing: %s\n", f.name.c_str(), r.error.c_str());
+    }
+  }
+  return missing ? kExitFiguresMissing : kExitOk;
 }
 
 }  // namespace
@@ -397,6 +448,10 @@ int run_cli(int argc, const char* const* argv) {
   add_scenario_options(rep, rep_args);
   rep->add_option("--out", rep_out, "Output directory")->required();
   rep->add_option("--jobs", rep_jobs, "Threads (default 0: all cores)");
+
+  std::string plot_dir;
+  CLI::App* plt = app.add_subcommand("plot", "Draw the figures of one simulate run from RUN_DIR/trajectory.csv into RUN_DIR/figures");
+  plt->add_option("RUN_DIR", plot_dir, "Output directory of a simulate run")->required();
 
   ScenarioArgs cg_args;
   CheckGainsArgs cg;
@@ -423,6 +478,7 @@ int run_cli(int argc, const char* const* argv) {
   }
   if (sim->parsed()) return cmd_simulate(sim_args, sim_out, *sim);
   if (rep->parsed()) return cmd_report(rep_args, rep_out, rep_jobs, *rep);
+  if (plt->parsed()) return cmd_plot(plot_dir);
   if (chk->parsed()) return cmd_check_gains(cg_args, cg, *chk);
   return kExitBadInput;
 }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <fstream>
+#include <iterator>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -12,6 +14,7 @@
 
 #include "vtolverify/cvode_integrator.hpp"
 #include "vtolverify/embedded.hpp"
+#include "vtolverify/figures.hpp"
 #include "vtolverify/output.hpp"
 #include "vtolverify/simulator.hpp"
 #include "vtolverify/version.hpp"
@@ -94,8 +97,33 @@ void record_repeat(RunRecord& r, const Scenario& s, const Trajectory& base, cons
   if (!same_length) r.sensitive = true;
 }
 
+RunSeries make_series(const Scenario& s, const RunKey& key, const Trajectory& t) {
+  RunSeries r;
+  r.key = key;
+  const std::size_t n = t.samples.size();
+  r.stride = std::max<long>(1, static_cast<long>(n / 2000));
+  auto row = [](const Sample& m) {
+    return std::array<double, 21>{m.t, m.X[kX], m.X[kY], m.X[kZ], m.ref[0].pos, m.ref[1].pos, m.ref[2].pos,
+                                  m.X[kPhi], m.X[kTheta], m.X[kPsi], m.ctrl.att_d[0], m.ctrl.att_d[1],
+                                  m.ctrl.u_applied[kUt], m.ctrl.u_applied[kTauPhi], m.ctrl.u_applied[kTauTheta],
+                                  m.ctrl.u_applied[kTauPsi], m.ctrl.S[kChZ], m.ctrl.S[kChPhi], m.ctrl.S[kChTheta],
+                                  m.ctrl.S[kChPsi], 0.0};
+  };
+  for (std::size_t k = 0; k < n; k += static_cast<std::size_t>(r.stride)) r.thinned.push_back(row(t.samples[k]));
+  constexpr double kWindowStart = 20.0, kWindowLength = 0.25;  // s: hover-to-cruise, after reaching
+  for (const Sample& m : t.samples) {
+    if (m.t >= kWindowStart && m.t < kWindowStart + kWindowLength) r.window.push_back(row(m));
+  }
+  const DistVec d = s.disturbance.bounds();
+  for (int c = 0; c < kChannelCount; ++c) {
+    r.band[c] = qsm_band(s.controller.type, s.controller.gains.k1[c], s.controller.gains.k2[c], s.sim.t_s, d[c]);
+  }
+  return r;
+}
+
 struct CellResult {
   std::vector<RunRecord> runs;
+  std::vector<RunSeries> series;
   CellMismatch mismatch;
   std::optional<OneStepMismatch> ladder;
 };
@@ -111,6 +139,7 @@ CellResult run_cell(const Scenario& base, const RunKey& cell) {
     scen[p] = cell_scenario(base, key);
     traj[p] = simulate(scen[p]);
     RunRecord rec = analyse_run(scen[p], key, traj[p]);
+    out.series.push_back(make_series(scen[p], key, traj[p]));
     if (plants[p] == PlantKind::hybrid) {
       Scenario tight = scen[p];
       tight.solver.rtol /= 100.0;
@@ -188,10 +217,12 @@ struct Table {
 };
 
 struct Block {
-  enum Kind { heading, para, table, pre } kind;
+  enum Kind { heading, para, table, pre, image } kind;
   int level = 2;
   std::string text;
   Table tab;
+  FigureResult fig{};
+  std::string png_base64;  // for the self-contained HTML
 };
 
 class Document {
@@ -200,6 +231,12 @@ class Document {
   void p(std::string text) { blocks_.push_back({Block::para, 0, std::move(text), {}}); }
   void pre(std::string text) { blocks_.push_back({Block::pre, 0, std::move(text), {}}); }
   void table(Table t) { blocks_.push_back({Block::table, 0, {}, std::move(t)}); }
+  void image(const FigureResult& f, std::string b64) {
+    Block b{Block::image, 0, {}, {}};
+    b.fig = f;
+    b.png_base64 = std::move(b64);
+    blocks_.push_back(std::move(b));
+  }
   const std::vector<Block>& blocks() const { return blocks_; }
 
  private:
@@ -219,6 +256,15 @@ std::string render_md(const Document& doc) {
       case Block::heading: out += std::string(static_cast<std::size_t>(b.level), '#') + " " + b.text + "\n\n"; break;
       case Block::para: out += b.text + "\n\n"; break;
       case Block::pre: out += "```text\n" + b.text + (b.text.ends_with("\n") ? "" : "\n") + "```\n\n"; break;
+      case Block::image:
+        if (b.fig.ok) {
+          out += "![" + b.fig.caption + "](figures/" + b.fig.name + ".png)\n\n*Figure " + b.fig.name + ":* " + b.fig.caption +
+                 " ([SVG](figures/" + b.fig.name + ".svg), [script](figures/" + b.fig.name + ".gp), [data](figures/" +
+                 b.fig.name + ".dat))\n\n";
+        } else {
+          out += "*Figure " + b.fig.name + " is missing:* " + b.fig.error + "\n\n";
+        }
+        break;
       case Block::table: {
         if (!b.tab.caption.empty()) out += "*" + b.tab.caption + "* (data: `" + b.tab.name + ".csv`)\n\n";
         out += "|";
@@ -271,6 +317,7 @@ std::string render_html(const Document& doc, const std::string& title) {
       "th{background:#eef}\ntd.ok{background:#e3f6e3}\ntd.bad{background:#fbe3e3}\ntd.na{background:#f3f3f3}\n"
       "pre{background:#f6f6f6;padding:1em;overflow-x:auto;font-size:0.85em;white-space:pre-wrap}\n"
       "caption{caption-side:top;text-align:left;font-style:italic;padding:4px 0}\n"
+      "figure{margin:1em 0 2em}\nfigcaption{font-style:italic;font-size:0.9em}\np.missing{color:#a00}\n"
       "</style></head><body>\n";
   for (const Block& b : doc.blocks()) {
     switch (b.kind) {
@@ -281,6 +328,16 @@ std::string render_html(const Document& doc, const std::string& title) {
       }
       case Block::para: out += "<p>" + html_escape(b.text) + "</p>\n"; break;
       case Block::pre: out += "<pre>" + html_escape(b.text) + "</pre>\n"; break;
+      case Block::image:
+        if (b.fig.ok) {
+          out += "<figure><img alt=\"" + html_escape(b.fig.caption) + "\" style=\"max-width:100%\" src=\"data:image/png;base64," +
+                 b.png_base64 + "\"><figcaption>Figure " + html_escape(b.fig.name) + ": " + html_escape(b.fig.caption) +
+                 " (<a href=\"figures/" + html_escape(b.fig.name) + ".svg\">SVG</a>, <a href=\"figures/" + html_escape(b.fig.name) +
+                 ".gp\">script</a>, <a href=\"figures/" + html_escape(b.fig.name) + ".dat\">data</a>)</figcaption></figure>\n";
+        } else {
+          out += "<p class=\"missing\">Figure " + html_escape(b.fig.name) + " is missing: " + html_escape(b.fig.error) + "</p>\n";
+        }
+        break;
       case Block::table: {
         out += "<table>";
         if (!b.tab.caption.empty()) {
@@ -705,10 +762,46 @@ std::vector<Finding> findings(const ReportData& d) {
   return out;
 }
 
+std::string base64(const std::string& in) {
+  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  std::size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    const unsigned v = (static_cast<unsigned char>(in[i]) << 16) | (static_cast<unsigned char>(in[i + 1]) << 8) |
+                       static_cast<unsigned char>(in[i + 2]);
+    out += t[v >> 18];
+    out += t[(v >> 12) & 63];
+    out += t[(v >> 6) & 63];
+    out += t[v & 63];
+  }
+  if (i < in.size()) {
+    unsigned v = static_cast<unsigned char>(in[i]) << 16;
+    if (i + 1 < in.size()) v |= static_cast<unsigned char>(in[i + 1]) << 8;
+    out += t[v >> 18];
+    out += t[(v >> 12) & 63];
+    out += i + 1 < in.size() ? t[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+std::string read_all(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+
 // ---------------------------------------------------------------- the document ---------
 
-Document build_document(const ReportData& d, std::vector<Table>& tables_out) {
+Document build_document(const ReportData& d, std::vector<Table>& tables_out, const std::vector<FigureResult>& figs,
+                        const std::filesystem::path& dir) {
   Document doc;
+  auto figures_of = [&](const std::string& section) {
+    for (const FigureResult& f : figs) {
+      if (f.section != section) continue;
+      doc.image(f, f.ok ? base64(read_all(dir / "figures" / (f.name + ".png"))) : std::string());
+    }
+  };
   auto add = [&](Table t) {
     tables_out.push_back(t);
     doc.table(std::move(t));
@@ -767,6 +860,7 @@ Document build_document(const ReportData& d, std::vector<Table>& tables_out) {
   }
   add(gs);
   tables_out.push_back(all);
+  figures_of("admissibility");
 
   // ---- 2. Tables 2 and 3
   doc.h(2, "2. Tables 2 and 3 reproduced");
@@ -817,6 +911,10 @@ Document build_document(const ReportData& d, std::vector<Table>& tables_out) {
     }
   }
   tables_out.push_back(fit_all);
+  figures_of("tables");
+  doc.p("The paper's Figures 2-9 regenerated from the suite's flights (hybrid plant, DTQSMC, law as printed), the four "
+        "sample times overlaid as in the paper.");
+  figures_of("paper");
 
   // ---- 3. QSM band
   doc.h(2, "3. Quasi-sliding band, measured");
@@ -874,6 +972,7 @@ Document build_document(const ReportData& d, std::vector<Table>& tables_out) {
   }
   add(qd);
   tables_out.push_back(qall);
+  figures_of("qsm");
 
   // ---- 4. chattering
   doc.h(2, "4. Chattering, measured");
@@ -914,6 +1013,7 @@ Document build_document(const ReportData& d, std::vector<Table>& tables_out) {
   }
   add(ct);
   tables_out.push_back(call);
+  figures_of("chattering");
 
   // ---- 5. mismatch
   doc.h(2, "5. Discretisation mismatch");
@@ -972,6 +1072,7 @@ Document build_document(const ReportData& d, std::vector<Table>& tables_out) {
   }
   add(cl);
   tables_out.push_back(clall);
+  figures_of("mismatch");
 
   doc.p("Integrator independence and sensitivity: every hybrid run repeated with tolerances 100x tighter, every "
         "run repeated with the disturbance scaled by (1 + 1e-12). A run is sensitive when that perturbation "
@@ -1020,6 +1121,16 @@ Document build_document(const ReportData& d, std::vector<Table>& tables_out) {
   }
   if (fr.rows.empty()) doc.p("Every run completed.");
   else add(fr);
+
+  std::vector<std::string> missing;
+  for (const FigureResult& f : figs) {
+    if (!f.ok) missing.push_back(f.name + " (" + f.error + ")");
+  }
+  if (!missing.empty()) {
+    doc.h(2, "Figures not drawn");
+    doc.p(std::to_string(missing.size()) + " of " + std::to_string(figs.size()) + " figures are missing: " + join(missing) +
+          ". Their data and scripts are in figures/; the tables above are complete.");
+  }
 
   doc.h(2, "7. Errata ledger");
   doc.p("How the suite reads each slip of the paper (verification/errata.md, as compiled into this program):");
@@ -1156,6 +1267,27 @@ nlohmann::json report_json(const ReportData& d) {
 
 }  // namespace
 
+std::optional<double> paper_fitness(const std::string& gains, double ts, const std::string& state) {
+  static const auto pv = paper_values();
+  return paper_value(pv, gains, ts, state);
+}
+
+std::vector<FigureResult> render_report_figures(const ReportData& d, const std::filesystem::path& dir, int jobs) {
+  const std::vector<Figure> figs = report_figures(d);
+  const std::filesystem::path fdir = dir / "figures";
+  std::filesystem::create_directories(fdir);
+  const std::string gnuplot = find_gnuplot();
+  std::vector<FigureResult> out(figs.size());
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t i = next++; i < figs.size(); i = next++) out[i] = render_figure(figs[i], fdir, gnuplot);
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::max(1, jobs); ++t) pool.emplace_back(worker);
+  for (std::thread& t : pool) t.join();
+  return out;
+}
+
 int surviving_decimals(double delta) {
   if (!(delta > 0.0)) return 4;
   const double p = std::floor(-std::log10(2.0 * delta));
@@ -1215,6 +1347,7 @@ ReportData run_report(const Scenario& base, const ReportOptions& opts) {
   for (std::thread& t : pool) t.join();
   for (CellResult& r : results) {
     for (RunRecord& rec : r.runs) d.runs.push_back(std::move(rec));
+    for (RunSeries& ser : r.series) d.series.push_back(std::move(ser));
     d.mismatch.push_back(std::move(r.mismatch));
     if (r.ladder) d.ladder = std::move(*r.ladder);
   }
@@ -1222,9 +1355,9 @@ ReportData run_report(const Scenario& base, const ReportOptions& opts) {
   return d;
 }
 
-void write_report(const ReportData& d, const std::filesystem::path& dir) {
+void write_report(const ReportData& d, const std::filesystem::path& dir, const std::vector<FigureResult>& figs) {
   std::vector<Table> tables;
-  const Document doc = build_document(d, tables);
+  const Document doc = build_document(d, tables, figs, dir);
   for (const Table& t : tables) write_file_atomic(dir / (t.name + ".csv"), render_csv(t));
   write_file_atomic(dir / "report.json", report_json(d).dump(2) + "\n");
   write_file_atomic(dir / "report.md", render_md(doc));

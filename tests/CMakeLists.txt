@@ -21,6 +21,7 @@ vtolverify_add_test(scenario)
 vtolverify_add_test(simulator)
 vtolverify_add_test(admissibility)
 vtolverify_add_test(analyses)
+vtolverify_add_test(figures)
 vtolverify_add_test(report)
 vtolverify_add_test(cli)
 # The CLI test runs the executable.

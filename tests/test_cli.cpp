@@ -22,8 +22,8 @@ struct Result {
   std::string output;  // stdout and stderr together
 };
 
-Result run(const std::string& args) {
-  const std::string cmd = std::string(VTOLVERIFY_EXE) + " " + args + " 2>&1";
+Result run_env(const std::string& env, const std::string& args) {
+  const std::string cmd = env + " " + std::string(VTOLVERIFY_EXE) + " " + args + " 2>&1";
   Result r;
   FILE* p = popen(cmd.c_str(), "r");
   BOOST_TEST_REQUIRE(p != nullptr);
@@ -34,6 +34,8 @@ Result run(const std::string& args) {
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   return r;
 }
+
+Result run(const std::string& args) { return run_env("", args); }
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / "vtolverify_test_cli" / name;
@@ -255,4 +257,38 @@ BOOST_AUTO_TEST_CASE(check_gains_and_report_bad_input) {
     BOOST_TEST(r.status == 2, args << " -> " << r.status << ": " << r.output);
     BOOST_TEST(contains(r.output, "error"), args);
   }
+}
+
+// ---- figures ---------------------------------------------------------------------------
+
+BOOST_AUTO_TEST_CASE(plot_draws_a_simulate_run) {
+  const fs::path d = fresh_dir("plot");
+  BOOST_TEST(run("simulate --T 15 --ts 0.005 --out " + d.string()).status == 0);
+  const Result r = run("plot " + d.string());
+  BOOST_TEST(r.status == 0, r.output);
+  for (const char* f : {"run_position", "run_attitude", "run_inputs", "run_sliding"}) {
+    BOOST_TEST(fs::exists(d / "figures" / (std::string(f) + ".png")), f);
+    BOOST_TEST(fs::exists(d / "figures" / (std::string(f) + ".gp")), f);
+  }
+  BOOST_TEST(run("plot /nonexistent/run").status == 2);
+  std::ofstream(d / "trajectory.csv", std::ios::app) << "1,2,oops\n";
+  const Result bad = run("plot " + d.string());
+  BOOST_TEST(bad.status == 2);
+  BOOST_TEST(contains(bad.output, "line"), bad.output);
+}
+
+// With gnuplot unavailable the whole report still completes, names the missing figures and
+// why, and exits 4.
+BOOST_AUTO_TEST_CASE(report_without_gnuplot_completes_and_says_so) {
+  const fs::path d = fresh_dir("report_nognuplot");
+  const Result r = run_env("VTOLVERIFY_GNUPLOT=/nonexistent/gnuplot", "report --out " + d.string());
+  BOOST_TEST(r.status == 4, r.output);
+  BOOST_TEST(contains(r.output, "missing"));
+  BOOST_TEST(contains(r.output, "gnuplot not found"));
+  const std::string md = slurp(d / "report.md");
+  BOOST_TEST(contains(md, "Figures not drawn"));
+  BOOST_TEST(fs::exists(d / "report.json"));
+  BOOST_TEST(fs::exists(d / "figures" / "attitude_paper84.gp"));   // scripts and data are still written
+  BOOST_TEST(fs::exists(d / "figures" / "attitude_paper84.dat"));
+  BOOST_TEST(!fs::exists(d / "figures" / "attitude_paper84.png"));
 }

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "vtolverify/figures.hpp"
 #include "vtolverify/report.hpp"
 
 using namespace vtol;
@@ -26,10 +27,13 @@ std::string slurp(const fs::path& p) {
 struct Report {
   fs::path dir = fs::temp_directory_path() / "vtolverify_test_report";
   nlohmann::json j;
+  std::vector<FigureResult> figures;
   Report() {
     fs::remove_all(dir);
     fs::create_directories(dir);
-    write_report(run_report(Scenario{}, ReportOptions{0, false}), dir);
+    const ReportData d = run_report(Scenario{}, ReportOptions{0, false});
+    figures = render_report_figures(d, dir, 2);
+    write_report(d, dir, figures);
     j = nlohmann::json::parse(slurp(dir / "report.json"));
   }
 };
@@ -40,6 +44,7 @@ const Report& shared_report() {
 struct Fixture {
   const fs::path& dir = shared_report().dir;
   const nlohmann::json& j = shared_report().j;
+  const std::vector<FigureResult>& figures = shared_report().figures;
 };
 
 const std::set<std::string> kGains = {"paper84", "paper86"};
@@ -208,6 +213,41 @@ BOOST_AUTO_TEST_CASE(every_table_has_its_csv_and_the_html_is_self_contained) {
   BOOST_TEST(html.find("Errata ledger") != std::string::npos);
   BOOST_TEST(md.find("reconstruction") != std::string::npos);  // the mission caveat is stated
   BOOST_TEST(md.find("nan") == std::string::npos);
+}
+
+// Every figure the report lists exists, is a PNG of the stated size that is not blank, and
+// the data file beside it holds the rows the figure draws; report.html embeds each one.
+BOOST_AUTO_TEST_CASE(every_figure_exists_is_sized_and_not_blank) {
+  BOOST_TEST(figures.size() >= 20u);
+  const std::string html = slurp(dir / "report.html"), md = slurp(dir / "report.md");
+  for (const FigureResult& f : figures) {
+    BOOST_TEST(f.ok, f.name << ": " << f.error);
+    int w = 0, h = 0;
+    long colours = 0;
+    BOOST_TEST_REQUIRE(png_info(dir / "figures" / (f.name + ".png"), w, h, colours), f.name);
+    BOOST_TEST(w == f.width, f.name);
+    BOOST_TEST(h == f.height, f.name);
+    BOOST_TEST(colours > 16, f.name << ": only " << colours << " colours");
+    for (const char* ext : {".svg", ".gp", ".dat"}) BOOST_TEST(fs::exists(dir / "figures" / (f.name + ext)), f.name << ext);
+    std::ifstream in(dir / "figures" / (f.name + ".dat"));
+    std::string line;
+    long rows = 0;
+    while (std::getline(in, line)) rows += !line.empty() && line[0] != '#';
+    BOOST_TEST(rows > 3, f.name << " has " << rows << " data rows");
+    BOOST_TEST(md.find("figures/" + f.name + ".png") != std::string::npos, f.name);
+    BOOST_TEST(html.find("Figure " + f.name + ":") != std::string::npos, f.name);
+  }
+  BOOST_TEST(html.find("data:image/png;base64,") != std::string::npos);
+}
+
+// The paper's figures: four sample times in each, as the paper overlays them.
+BOOST_AUTO_TEST_CASE(paper_figures_overlay_four_sample_times) {
+  for (const char* name : {"attitude_paper84", "position_paper86", "inputs_paper84", "path3d_paper86"}) {
+    const std::string dat = slurp(dir / "figures" / (std::string(name) + ".dat"));
+    for (const char* ts : {"t_s = 0.001 s", "t_s = 0.005 s", "t_s = 0.01 s", "t_s = 0.0125 s"}) {
+      BOOST_TEST(dat.find(ts) != std::string::npos, name << " lacks " << ts);
+    }
+  }
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -1,13 +1,14 @@
 #pragma once
 // The command line of vtolverify. Exit status: 0 success, 1 the simulation failed
 // (status in summary.json), 2 bad input (flags, scenario file, output directory),
-// 3 a result could not be written.
+// 3 a result could not be written, 4 the report was written but some figures are missing.
 namespace vtol {
 
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitRunFailed = 1;
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitWriteFailed = 3;
+inline constexpr int kExitFiguresMissing = 4;  // report written, some figures could not be drawn
 
 /// Parses argv and runs the subcommand; returns the exit status.
 int run_cli(int argc, const char* const* argv);

@@ -19,6 +19,7 @@
 
 #include "vtolverify/admissibility.hpp"
 #include "vtolverify/chattering.hpp"
+#include "vtolverify/figures.hpp"
 #include "vtolverify/metrics.hpp"
 #include "vtolverify/mismatch.hpp"
 #include "vtolverify/qsm.hpp"
@@ -57,6 +58,18 @@ struct RunRecord {
   double wall_s = 0.0;
 };
 
+// What the figures need of a flight: every `stride`-th sample over the whole flight, and
+// every sample in a short window (where chattering and the band are visible).
+struct RunSeries {
+  RunKey key;
+  long stride = 1;
+  // Columns: t [s], x, y, z, x_d, y_d, z_d [m], phi, theta, psi, phi_d, theta_d [rad],
+  // u_t [N], tau_phi, tau_theta, tau_psi [N*m], S_z [m/s], S_phi, S_theta, S_psi [rad/s].
+  std::vector<std::array<double, 21>> thinned;
+  std::vector<std::array<double, 21>> window;  // same columns, every sample in [t0, t0 + 0.25 s]
+  std::array<std::optional<double>, kChannelCount> band{};
+};
+
 struct CellMismatch {  // hybrid vs Euler of one cell
   RunKey key;          // plant field unused
   ClosedLoopMismatch closed_loop;
@@ -74,6 +87,7 @@ struct ReportData {
   std::vector<RunRecord> runs;
   std::vector<CellMismatch> mismatch;
   OneStepMismatch ladder;  // one-step defect over a ladder of h, states of paper84 / 1 ms
+  std::vector<RunSeries> series;  // one per run, same order as `runs`
   double wall_s = 0.0;
   int jobs = 1;
 };
@@ -82,9 +96,25 @@ struct ReportData {
 /// varied; everything else is kept).
 ReportData run_report(const Scenario& base, const ReportOptions& opts);
 
-/// Writes report.md, report.html, report.json and one CSV per table into `dir`.
+/// Writes report.md, report.html, report.json and one CSV per table into `dir`, with the
+/// figures listed in `figures` (drawn or missing, with the reason).
 /// Throws std::runtime_error naming the file on failure.
-void write_report(const ReportData& data, const std::filesystem::path& dir);
+void write_report(const ReportData& data, const std::filesystem::path& dir,
+                  const std::vector<FigureResult>& figures = {});
+
+/// The figures of the report (see figures.hpp), built from `data`.
+std::vector<Figure> report_figures(const ReportData& data);
+
+/// The figures of one `simulate` run from its trajectory.csv (`vtolverify plot`); on bad
+/// input returns nothing and sets `error` naming the file and line.
+std::vector<Figure> run_figures(const std::filesystem::path& csv, std::string& error);
+
+/// The paper's published fitness (verification/paper_tables.csv) of a state ("phi", ...,
+/// "average") for gain set and t_s; nullopt where the paper has none.
+std::optional<double> paper_fitness(const std::string& gains, double ts, const std::string& state);
+
+/// Renders the report's figures into dir/figures on `jobs` threads; see figures.hpp.
+std::vector<FigureResult> render_report_figures(const ReportData& data, const std::filesystem::path& dir, int jobs);
 
 /// Decimals of a value whose last printed digit must exceed `delta` (see header): in [0, 4].
 int surviving_decimals(double delta);
