@@ -217,7 +217,7 @@ struct Table {
 };
 
 struct Block {
-  enum Kind { heading, para, table, pre, image } kind;
+  enum Kind { heading, para, table, pre, image } kind = para;
   int level = 2;
   std::string text;
   Table tab;
@@ -227,19 +227,25 @@ struct Block {
 
 class Document {
  public:
-  void h(int level, std::string text) { blocks_.push_back({Block::heading, level, std::move(text), {}}); }
-  void p(std::string text) { blocks_.push_back({Block::para, 0, std::move(text), {}}); }
-  void pre(std::string text) { blocks_.push_back({Block::pre, 0, std::move(text), {}}); }
-  void table(Table t) { blocks_.push_back({Block::table, 0, {}, std::move(t)}); }
+  void h(int level, std::string text) { add(Block::heading, level, std::move(text)); }
+  void p(std::string text) { add(Block::para, 0, std::move(text)); }
+  void pre(std::string text) { add(Block::pre, 0, std::move(text)); }
+  void table(Table t) { add(Block::table, 0, {}).tab = std::move(t); }
   void image(const FigureResult& f, std::string b64) {
-    Block b{Block::image, 0, {}, {}};
+    Block& b = add(Block::image, 0, {});
     b.fig = f;
     b.png_base64 = std::move(b64);
-    blocks_.push_back(std::move(b));
   }
   const std::vector<Block>& blocks() const { return blocks_; }
 
  private:
+  Block& add(Block::Kind kind, int level, std::string text) {
+    Block& b = blocks_.emplace_back();
+    b.kind = kind;
+    b.level = level;
+    b.text = std::move(text);
+    return b;
+  }
   std::vector<Block> blocks_;
 };
 
@@ -838,7 +844,8 @@ Document build_document(const ReportData& d, std::vector<Table>& tables_out, con
         fmt(d.base.disturbance.bounds()[2], "%g") + ", " + fmt(d.base.disturbance.bounds()[3], "%g") +
         ") computed from the disturbance model. The spectral radii are those of the sliding law linearised "
         "about S = 0 on the Euler model and on the double integrator under zero-order hold (derivation in "
-        "include/vtolverify/admissibility.hpp). All conditions with values, limits and margins: conditions.csv.");
+        "include/vtolverify/admissibility.hpp); switching_authority concerns the sgn law (DTSMC) only. All "
+        "conditions with values, limits and margins: conditions.csv.");
   Table gs{"conditions_summary", "Failing conditions and spectral radii (Euler / ZOH) per channel",
            {"gains", "t_s [s]", "failing conditions", "z", "phi", "theta", "psi"}, {}};
   Table all{"conditions", "", {"gains", "t_s [s]", "channel", "id", "reference", "value", "relation", "limit", "margin", "result"}, {}};

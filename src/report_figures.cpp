@@ -2,6 +2,7 @@
 // Each builder returns a Figure: data blocks plus the gnuplot commands that draw them.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -230,23 +231,28 @@ Figure fitness(const ReportData& d, const std::string& g) {
   Figure f{"tables", "fitness_vs_ts_" + g, "Fitness (85) against t_s: the suite's values on both plants with the paper's published points (" +
                                      gains_label(g) + ")", 1500, 1000, "", {}};
   const char* states[6] = {"phi", "theta", "x", "y", "z", "average"};
-  // Paper values come from verification/paper_tables.csv via report.json's fitness entries.
+  // The published points come from verification/paper_tables.csv (paper_fitness), only as markers.
   std::string body = std::string(kHeader) + "set multiplot layout 2,3 title 'Fitness (85) vs t_s: " + gains_label(g) +
                      ", DTQSMC, law as printed (mission reconstructed, errata E17)'\nset xlabel 't_s [s]'\nset ylabel 'fitness [%]'\n";
   for (int s = 0; s < 6; ++s) {
     DataBlock b{std::string(states[s]) + "; columns: t_s [s], hybrid [%], Euler [%], paper [%]", {}};
     for (double ts : kSampleTimes) {
-      double hv = NAN, ev = NAN, pv = NAN;
-      for (const RunRecord& r : d.runs) {
-        if (r.key.gains != g || r.key.ts != ts || r.key.controller != ControllerType::dtqsmc || r.key.feedforward != Feedforward::as_printed) continue;
-        std::optional<double> v = s == 5 ? r.metrics.fitness_average : std::optional<double>();
-        for (int t = 0; t < kTrackedCount && s < 5; ++t) {
-          if (kTrackedNames[t] == std::string(states[s])) v = r.metrics.fitness[t];
+      constexpr double kNone = std::numeric_limits<double>::quiet_NaN();  // no value: gnuplot skips it
+      auto value_of = [&](PlantKind plant) {
+        for (const RunRecord& r : d.runs) {
+          if (r.key.gains != g || r.key.ts != ts || r.key.plant != plant || r.key.controller != ControllerType::dtqsmc ||
+              r.key.feedforward != Feedforward::as_printed) {
+            continue;
+          }
+          if (s == 5) return r.metrics.fitness_average.value_or(kNone);
+          for (int t = 0; t < kTrackedCount; ++t) {
+            if (kTrackedNames[t] == std::string(states[s])) return r.metrics.fitness[t].value_or(kNone);
+          }
         }
-        (r.key.plant == PlantKind::hybrid ? hv : ev) = v ? *v : NAN;
-      }
-      pv = paper_fitness(g, ts, states[s]).value_or(NAN);
-      b.rows.push_back({ts, hv, ev, pv});
+        return kNone;
+      };
+      b.rows.push_back({ts, value_of(PlantKind::hybrid), value_of(PlantKind::euler),
+                        paper_fitness(g, ts, states[s]).value_or(kNone)});
     }
     f.blocks.push_back(b);
     body += "set title '" + std::string(states[s]) + "' font ',11'\nplot data index " + std::to_string(s) +
