@@ -192,9 +192,10 @@ Figure chattering(const ReportData& d, const std::string& g) {
       const RunSeries* b = series(d, g, ts, p, ControllerType::dtsmc, Feedforward::as_printed);
       f.blocks.push_back(block(std::string("tanh, ") + to_string(p) + ", " + ts_label(ts), a ? a->window : std::vector<std::array<double, 21>>{}));
       f.blocks.push_back(block(std::string("sgn, ") + to_string(p) + ", " + ts_label(ts), b ? b->window : std::vector<std::array<double, 21>>{}));
+      // sgn first, thin and light; tanh on top, thick, so both stay visible where they overlap.
       body += "set title '" + std::string(to_string(p)) + ", " + ts_label(ts) + "' font ',10'\nplot data index " +
-              std::to_string(idx) + " using 1:14 with steps lw 1.5 title 'tanh', data index " + std::to_string(idx + 1) +
-              " using 1:14 with steps lw 1 dt 2 title 'sgn'\n";
+              std::to_string(idx + 1) + " using 1:14 with steps lw 1 lc rgb '#e08020' title 'sgn (DTSMC)', data index " +
+              std::to_string(idx) + " using 1:14 with steps lw 2.5 lc rgb '#3030b0' title 'tanh (DTQSMC)'\n";
       idx += 2;
     }
   }
@@ -232,7 +233,8 @@ Figure fitness(const ReportData& d, const std::string& g) {
                                      gains_label(g) + ")", 1500, 1000, "", {}};
   const char* states[6] = {"phi", "theta", "x", "y", "z", "average"};
   // The published points come from verification/paper_tables.csv (paper_fitness), only as markers.
-  std::string body = std::string(kHeader) + "set multiplot layout 2,3 title 'Fitness (85) vs t_s: " + gains_label(g) +
+  std::string body = std::string(kHeader) + "set key bottom left box opaque font ',9'\nset offsets graph 0.05, graph 0.05, graph 0.05, graph 0.35\n" +
+                     "set multiplot layout 2,3 title 'Fitness (85) vs t_s: " + gains_label(g) +
                      ", DTQSMC, law as printed (mission reconstructed, errata E17)'\nset xlabel 't_s [s]'\nset ylabel 'fitness [%]'\n";
   for (int s = 0; s < 6; ++s) {
     DataBlock b{std::string(states[s]) + "; columns: t_s [s], hybrid [%], Euler [%], paper [%]", {}};
