@@ -799,8 +799,8 @@ std::string read_all(const std::filesystem::path& p) {
 
 // ---------------------------------------------------------------- the document ---------
 
-Document build_document(const ReportData& d, std::vector<Table>& tables_out, const std::vector<FigureResult>& figs,
-                        const std::filesystem::path& dir) {
+Document build_document(const ReportData& d, const std::vector<Finding>& fs, std::vector<Table>& tables_out,
+                        const std::vector<FigureResult>& figs, const std::filesystem::path& dir) {
   Document doc;
   auto figures_of = [&](const std::string& section) {
     for (const FigureResult& f : figs) {
@@ -813,7 +813,6 @@ Document build_document(const ReportData& d, std::vector<Table>& tables_out, con
     doc.table(std::move(t));
   };
   const auto pv = paper_values();
-  const std::vector<Finding> fs = findings(d);
   int n_hold = 0, n_fail = 0, n_na = 0;
   for (const Finding& f : fs) {
     n_hold += f.verdict == "holds";
@@ -1151,7 +1150,7 @@ Document build_document(const ReportData& d, std::vector<Table>& tables_out, con
   return doc;
 }
 
-nlohmann::json report_json(const ReportData& d) {
+nlohmann::json report_json(const ReportData& d, const std::vector<Finding>& fs) {
   using nlohmann::json;
   const auto pv = paper_values();
   json j;
@@ -1265,7 +1264,7 @@ nlohmann::json report_json(const ReportData& d) {
   for (int g = 0; g < 4; ++g) ladder["group_order"][kStateGroups[g]] = d.ladder.group_order[g];
   j["mismatch"] = {{"one_step", one}, {"one_step_ladder", ladder}, {"closed_loop", closed}};
   json fj = json::array();
-  for (const Finding& f : findings(d)) {
+  for (const Finding& f : fs) {
     fj.push_back({{"claim", f.claim}, {"reference", f.reference}, {"verdict", f.verdict}, {"evidence", f.evidence}});
   }
   j["findings"] = fj;
@@ -1364,9 +1363,10 @@ ReportData run_report(const Scenario& base, const ReportOptions& opts) {
 
 void write_report(const ReportData& d, const std::filesystem::path& dir, const std::vector<FigureResult>& figs) {
   std::vector<Table> tables;
-  const Document doc = build_document(d, tables, figs, dir);
+  const std::vector<Finding> fs = findings(d);  // once, for the document and the JSON
+  const Document doc = build_document(d, fs, tables, figs, dir);
   for (const Table& t : tables) write_file_atomic(dir / (t.name + ".csv"), render_csv(t));
-  write_file_atomic(dir / "report.json", report_json(d).dump(2) + "\n");
+  write_file_atomic(dir / "report.json", report_json(d, fs).dump(2) + "\n");
   write_file_atomic(dir / "report.md", render_md(doc));
   write_file_atomic(dir / "report.html", render_html(doc, "vtolverify verification report"));
 }

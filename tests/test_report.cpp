@@ -133,18 +133,15 @@ BOOST_AUTO_TEST_CASE(paper_values_only_in_the_paper_column) {
 
 // Verdicts that follow from results established independently in the unit tests.
 BOOST_AUTO_TEST_CASE(pinned_verdicts) {
-  auto verdict = [&](const std::string& start) -> std::string {
+  // The finding whose claim starts with `start` (a null JSON if there is none).
+  auto finding = [&](const std::string& start) -> nlohmann::json {
     for (const auto& f : j["findings"]) {
-      if (f["claim"].get<std::string>().rfind(start, 0) == 0) return f["verdict"];
+      if (f["claim"].get<std::string>().rfind(start, 0) == 0) return f;
     }
-    return "missing";
+    return {{"verdict", "missing"}, {"evidence", ""}};
   };
-  auto evidence = [&](const std::string& start) -> std::string {
-    for (const auto& f : j["findings"]) {
-      if (f["claim"].get<std::string>().rfind(start, 0) == 0) return f["evidence"];
-    }
-    return "";
-  };
+  auto verdict = [&](const std::string& start) { return finding(start)["verdict"].get<std::string>(); };
+  auto evidence = [&](const std::string& start) { return finding(start)["evidence"].get<std::string>(); };
   // test_admissibility: hand values of (34), (60)-(62) for (84), (86).
   BOOST_TEST(verdict("The gains satisfy the inequalities") == "holds");
   // k_z1 = -1e-5 and -5e-6 are not < -1.
