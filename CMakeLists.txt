@@ -14,7 +14,7 @@ option(VTOLVERIFY_BENCH "Build the benchmark executable" ON)
 option(VTOLVERIFY_WERROR "Treat compiler warnings as errors" OFF)
 
 # All dependencies are Debian packages (see scripts/deps.sh).
-find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode nvecserial sunnonlinsolfixedpoint)
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode arkode nvecserial sunnonlinsolfixedpoint)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(toml11 3.7 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
@@ -48,6 +48,7 @@ add_library(vtolverify_core
   src/scenario.cpp
   src/ode.cpp
   src/cvode_integrator.cpp
+  src/arkode_integrator.cpp
   src/simulator.cpp
   src/metrics.cpp
   src/admissibility.cpp
@@ -68,7 +69,7 @@ target_include_directories(vtolverify_core SYSTEM PRIVATE ${GNUPLOT_IOSTREAM_INC
 target_link_libraries(vtolverify_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE toml11::toml11 CLI11::CLI11 Boost::iostreams Boost::system Boost::filesystem ZLIB::ZLIB
-          SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunnonlinsolfixedpoint
+          SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunnonlinsolfixedpoint
           vtolverify_warnings)
 
 add_executable(vtolverify src/main.cpp)

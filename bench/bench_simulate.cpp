@@ -18,6 +18,8 @@
 #include <nlohmann/json.hpp>
 
 #include "vtolverify/cvode_integrator.hpp"
+#include "vtolverify/arkode_integrator.hpp"
+#include <cmath>
 #include "vtolverify/report.hpp"
 #include "vtolverify/simulator.hpp"
 #include <thread>
@@ -33,9 +35,20 @@ struct Row {
   double median_s = 0.0;
   double samples_per_s = 0.0;
   double rhs_per_sample = 0.0;
+  double position_error_m = -1.0;  // max |x, y, z - reference| over the samples; < 0: not measured
 };
 
-Row measure(const std::string& name, Scenario s, int repeats) {
+// Largest position difference (m) between two trajectories of the same flight.
+double max_position_difference(const Trajectory& a, const Trajectory& b) {
+  double worst = 0.0;
+  const std::size_t n = std::min(a.samples.size(), b.samples.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    for (int i : {kX, kY, kZ}) worst = std::max(worst, std::abs(a.samples[k].X[i] - b.samples[k].X[i]));
+  }
+  return worst;
+}
+
+Row measure(const std::string& name, Scenario s, int repeats, const Trajectory* reference = nullptr) {
   std::vector<double> walls;
   Row r;
   r.plant = name;
@@ -49,6 +62,7 @@ Row measure(const std::string& name, Scenario s, int repeats) {
       std::exit(1);
     }
     walls.push_back(w);
+    if (reference && i == 0) r.position_error_m = max_position_difference(t, *reference);
     r.samples = static_cast<long>(t.samples.size());
     r.rhs_per_sample = static_cast<double>(t.solver.rhs_evals) / static_cast<double>(r.samples);
   }
@@ -81,9 +95,22 @@ int main(int argc, char** argv) {
   for (double t_s : {0.001, 0.01}) {
     Scenario s;
     s.sim.t_s = t_s;
-    rows.push_back(measure("hybrid/cvode", s, repeats));
+    // The tight reference: CVODE at rtol = atol = 1e-14 (100x tighter than the default;
+    // the default's own error at 1 ms is ~2.5e-9 m, README).
+    Scenario tight = s;
+    tight.solver.rtol = tight.solver.atol = 1e-14;
+    const Trajectory ref = simulate(tight);
+    rows.push_back(measure("hybrid/cvode", s, repeats, &ref));
+    s.sim.integrator = IntegratorKind::arkode;
+    rows.push_back(measure("hybrid/arkode-erk rk4x1", s, repeats, &ref));
+    s.arkode.table = "zonneveld";
+    rows.push_back(measure("hybrid/arkode-erk zonneveld x1", s, repeats, &ref));
+    s.arkode = ArkodeOptions{};
+    s.arkode.steps = 2;
+    rows.push_back(measure("hybrid/arkode-erk rk4x2", s, repeats, &ref));
+    s.arkode = ArkodeOptions{};
     s.sim.integrator = IntegratorKind::rk4;
-    rows.push_back(measure("hybrid/rk4", s, repeats));
+    rows.push_back(measure("hybrid/rk4 (floor)", s, repeats, &ref));
     s.sim.plant = PlantKind::euler;
     rows.push_back(measure("euler", s, repeats));
   }
@@ -91,22 +118,26 @@ int main(int argc, char** argv) {
   uname(&u);
   std::printf("50-s paper flight, gains (84), tanh; median of %d runs; %s %s, SUNDIALS %s\n\n",
               repeats, u.sysname, u.machine, sundials_version());
-  std::printf("| plant/integrator | t_s [s] | samples | median wall [s] | samples/s | RHS evals/sample |\n");
-  std::printf("|---|---|---|---|---|---|\n");
+  std::printf("| plant/integrator | t_s [s] | samples | median wall [s] | samples/s (1 core) | RHS evals/sample "
+              "| max position error vs CVODE 1e-14 [m] |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
   nlohmann::json j = nlohmann::json::array();
   for (const Row& r : rows) {
-    std::printf("| %s | %g | %ld | %.4f | %.3g | %.2f |\n", r.plant.c_str(), r.t_s, r.samples,
-                r.median_s, r.samples_per_s, r.rhs_per_sample);
+    char err[32] = "n/a (design model)";
+    if (r.position_error_m >= 0) std::snprintf(err, sizeof err, "%.2g", r.position_error_m);
+    std::printf("| %s | %g | %ld | %.4f | %.3g | %.2f | %s |\n", r.plant.c_str(), r.t_s, r.samples,
+                r.median_s, r.samples_per_s, r.rhs_per_sample, err);
     j.push_back({{"plant", r.plant}, {"t_s", r.t_s}, {"samples", r.samples},
                  {"median_wall_s", r.median_s}, {"samples_per_s", r.samples_per_s},
-                 {"rhs_evals_per_sample", r.rhs_per_sample}});
+                 {"rhs_evals_per_sample", r.rhs_per_sample},
+                 {"max_position_error_m", r.position_error_m >= 0 ? nlohmann::json(r.position_error_m) : nlohmann::json()}});
   }
   for (double t_s : {0.001, 0.01}) {
     double cv = 0, rk = 0;
     for (const Row& r : rows) {
       if (r.t_s != t_s) continue;
       if (r.plant == "hybrid/cvode") cv = r.median_s;
-      if (r.plant == "hybrid/rk4") rk = r.median_s;
+      if (r.plant == "hybrid/rk4 (floor)") rk = r.median_s;
     }
     std::printf("\nt_s = %g s: CVODE / RK4 wall-time ratio %.2f (same run)\n", t_s, cv / rk);
   }

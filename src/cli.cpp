@@ -38,7 +38,7 @@ struct ScenarioArgs {
 void add_scenario_options(CLI::App* cmd, ScenarioArgs& a) {
   cmd->add_option("--config", a.config, "Scenario TOML file (default: the paper's case, embedded)");
   cmd->add_option("--plant", a.plant, "hybrid (CVODE + zero-order hold) | euler (design model (19)-(24))");
-  cmd->add_option("--integrator", a.integrator, "Hybrid plant integrator: cvode | rk4 (one step per sample)");
+  cmd->add_option("--integrator", a.integrator, "Hybrid plant integrator: cvode | arkode (ERKStep) | rk4 (one step per sample)");
   cmd->add_option("--controller", a.controller, "dtqsmc (tanh, (33),(57)-(59)) | dtsmc (sgn, (35),(63)-(65))");
   cmd->add_option("--gains", a.gains, "Gain set: paper84 | paper86");
   cmd->add_option("--gain", a.gain_overrides, "Override one gain, NAME=VALUE (e.g. k_z2=2); repeatable");
@@ -71,7 +71,8 @@ Scenario resolve(const ScenarioArgs& a, const CLI::App& cmd, KeyOrigins& origins
   }
   if (given("--integrator")) {
     s.sim.integrator = parse_choice<IntegratorKind>("--integrator", a.integrator,
-                                    {{"cvode", IntegratorKind::cvode}, {"rk4", IntegratorKind::rk4}});
+                                    {{"cvode", IntegratorKind::cvode}, {"arkode", IntegratorKind::arkode},
+                                     {"rk4", IntegratorKind::rk4}});
     origins["simulation.integrator"] = "--integrator";
   }
   if (given("--controller")) {

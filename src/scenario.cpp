@@ -266,8 +266,63 @@ Scenario load_scenario(const std::string& path, const Scenario& base, KeyOrigins
     r.number("T", s.sim.T);
     r.choice("plant", s.sim.plant, {{"hybrid", PlantKind::hybrid}, {"euler", PlantKind::euler}});
     r.choice("integrator", s.sim.integrator,
-             {{"cvode", IntegratorKind::cvode}, {"rk4", IntegratorKind::rk4}});
+             {{"cvode", IntegratorKind::cvode}, {"arkode", IntegratorKind::arkode},
+              {"rk4", IntegratorKind::rk4}});
+    long seed = 0;
+    if (const toml::value* v = r.find("seed")) {
+      r.integer("seed", seed);
+      if (seed < 0) throw ScenarioError(where(*v) + ": key 'simulation.seed' must be >= 0, got " + std::to_string(seed));
+      s.seed = static_cast<std::uint64_t>(seed);
+    }
     r.finish();
+  }
+  if (const toml::value* t = top.table("arkode")) {
+    TableReader r(*t, "arkode", origins);
+    std::string table;
+    if (r.string("table", table)) {
+      if (!arkode_table_known(table)) {
+        throw ScenarioError(where(*r.find("table")) + ": key 'arkode.table' has value '" + table +
+                            "'; expected one of: rk4, zonneveld, dormand-prince, verner");
+      }
+      s.arkode.table = table;
+    }
+    long steps = s.arkode.steps;
+    r.integer("steps", steps);
+    if (steps < 1 || steps > 1000000) {
+      throw ScenarioError(where(*r.find("steps")) + ": key 'arkode.steps' must be in [1, 1000000], got " + std::to_string(steps));
+    }
+    s.arkode.steps = static_cast<int>(steps);
+    r.boolean("adaptive", s.arkode.adaptive);
+    r.number("rtol", s.arkode.rtol);
+    r.number("atol", s.arkode.atol);
+    r.integer("max_steps", s.arkode.max_steps);
+    r.finish();
+  }
+  if (const toml::value* t = top.table("timing")) {
+    TableReader r(*t, "timing", origins);
+    r.number("delay", s.timing.delay);
+    r.number("jitter", s.timing.jitter);
+    r.number("drop_probability", s.timing.drop_probability);
+    r.finish();
+  }
+  if (const toml::value* t = top.table("sensor")) {
+    TableReader r(*t, "sensor", origins);
+    for (int g = 0; g < 4; ++g) {
+      r.number((std::string("noise_") + kSensorGroups[g]).c_str(), s.sensor.noise_std[g]);
+      r.number((std::string("quantum_") + kSensorGroups[g]).c_str(), s.sensor.quantum[g]);
+    }
+    r.finish();
+  }
+  if (const toml::value* t = top.table("controller_model")) {
+    TableReader r(*t, "controller_model", origins);
+    PlantParams m = s.model();
+    r.number("m", m.m);
+    r.number("g", m.g);
+    r.number("I_x", m.I_x);
+    r.number("I_y", m.I_y);
+    r.number("I_z", m.I_z);
+    r.finish();
+    s.controller_model = m;
   }
   if (const toml::value* t = top.table("solver")) {
     TableReader r(*t, "solver", origins);
@@ -333,7 +388,8 @@ Scenario load_scenario(const std::string& path, const Scenario& base, KeyOrigins
       ChannelDisturbance& d = s.disturbance.ch[c];
       rc.choice("kind", d.kind,
                 {{"none", DistKind::none}, {"sin", DistKind::sine},
-                 {"cos", DistKind::cosine}, {"constant", DistKind::constant}});
+                 {"cos", DistKind::cosine}, {"constant", DistKind::constant},
+                 {"random", DistKind::random}, {"worst", DistKind::worst}});
       rc.number("amplitude", d.amplitude);
       rc.number("omega", d.omega);
       rc.finish();
@@ -403,6 +459,49 @@ void validate(const Scenario& s, const KeyOrigins& origins) {
   positive("solver.atol", s.solver.atol, "");
   if (s.solver.max_steps < 1) fail("solver.max_steps", "must be >= 1, got " + std::to_string(s.solver.max_steps));
 
+  if (s.sim.integrator == IntegratorKind::arkode) {
+    if (s.arkode.adaptive) {
+      positive("arkode.rtol", s.arkode.rtol, "");
+      positive("arkode.atol", s.arkode.atol, "");
+      if (!arkode_table_embedded(s.arkode.table)) {
+        fail("arkode.table", "adaptive mode needs a table with an embedded error estimate; '" + s.arkode.table +
+                                 "' has none (zonneveld, dormand-prince, verner)");
+      }
+    }
+    if (s.arkode.max_steps < 1) fail("arkode.max_steps", "must be >= 1, got " + std::to_string(s.arkode.max_steps));
+  }
+  const TimingEffects& tm = s.timing;
+  auto fraction = [&](const std::string& key, double v, double hi) {
+    if (!(std::isfinite(v) && v >= 0.0 && v < hi)) fail(key, "must be in [0, " + num(hi) + "), got " + num(v));
+  };
+  fraction("timing.delay", tm.delay, 1.0);
+  fraction("timing.jitter", tm.jitter, 0.5);
+  fraction("timing.drop_probability", tm.drop_probability, 1.0);
+  if (!(tm.delay + 2.0 * tm.jitter < 1.0)) {
+    fail("timing.jitter", "delay + 2 jitter must be < 1 so that each input is applied before the next "
+                          "sample is taken; got delay " + num(tm.delay) + " and jitter " + num(tm.jitter));
+  }
+  if (s.sim.plant == PlantKind::euler && (tm.delay > 0.0 || tm.jitter > 0.0)) {
+    fail(tm.delay > 0.0 ? "timing.delay" : "timing.jitter",
+         "computation delay and sampling jitter need the hybrid plant (the Euler design model has no "
+         "time between samples)");
+  }
+  for (int g = 0; g < 4; ++g) {
+    const std::string n = std::string("sensor.noise_") + kSensorGroups[g];
+    const std::string q = std::string("sensor.quantum_") + kSensorGroups[g];
+    if (!(std::isfinite(s.sensor.noise_std[g]) && s.sensor.noise_std[g] >= 0.0)) fail(n, "must be >= 0, got " + num(s.sensor.noise_std[g]));
+    if (!(std::isfinite(s.sensor.quantum[g]) && s.sensor.quantum[g] >= 0.0)) fail(q, "must be >= 0, got " + num(s.sensor.quantum[g]));
+  }
+  if (s.controller_model) {
+    positive("controller_model.m", s.controller_model->m, "kg");
+    positive("controller_model.I_x", s.controller_model->I_x, "kg*m^2");
+    positive("controller_model.I_y", s.controller_model->I_y, "kg*m^2");
+    positive("controller_model.I_z", s.controller_model->I_z, "kg*m^2");
+    if (!(std::isfinite(s.controller_model->g) && s.controller_model->g >= 0.0)) {
+      fail("controller_model.g", "must be >= 0 m/s^2, got " + num(s.controller_model->g));
+    }
+  }
+
   positive("plant.m", s.plant.m, "kg");
   positive("plant.I_x", s.plant.I_x, "kg*m^2");
   positive("plant.I_y", s.plant.I_y, "kg*m^2");
@@ -459,14 +558,36 @@ nlohmann::json to_json(const Scenario& s) {
   using nlohmann::json;
   json j;
   j["simulation"] = {{"t_s", s.sim.t_s}, {"T", s.sim.T}, {"samples", s.sample_count()},
-                     {"plant", to_string(s.sim.plant)}, {"integrator", to_string(s.sim.integrator)}};
-  const char* method = s.sim.plant == PlantKind::euler ? "none (Euler design model (19)-(24))"
-                       : s.sim.integrator == IntegratorKind::rk4 ? "classical RK4, one step per sample"
-                                                                  : "CVODE Adams-Moulton, fixed-point iteration";
+                     {"plant", to_string(s.sim.plant)}, {"integrator", to_string(s.sim.integrator)},
+                     {"seed", s.seed}};
+  std::string method;
+  if (s.sim.plant == PlantKind::euler) {
+    method = "none (Euler design model (19)-(24))";
+  } else if (s.sim.integrator == IntegratorKind::rk4) {
+    method = "classical RK4, one step per sample";
+  } else if (s.sim.integrator == IntegratorKind::arkode) {
+    method = "ARKODE ERKStep, table " + s.arkode.table;
+    method.append(s.arkode.adaptive ? ", adaptive" : ", fixed steps");
+  } else {
+    method = "CVODE Adams-Moulton, fixed-point iteration";
+  }
   j["solver"] = {{"method", method},
                  {"rtol", s.solver.rtol}, {"atol", s.solver.atol}, {"max_steps", s.solver.max_steps}};
-  j["plant"] = {{"m", s.plant.m}, {"g", s.plant.g}, {"I_x", s.plant.I_x},
-                {"I_y", s.plant.I_y}, {"I_z", s.plant.I_z}};
+  j["arkode"] = {{"table", s.arkode.table}, {"steps", s.arkode.steps}, {"adaptive", s.arkode.adaptive},
+                 {"rtol", s.arkode.rtol}, {"atol", s.arkode.atol}, {"max_steps", s.arkode.max_steps}};
+  j["timing"] = {{"delay", s.timing.delay}, {"jitter", s.timing.jitter},
+                 {"drop_probability", s.timing.drop_probability}};
+  json sensor;
+  for (int g = 0; g < 4; ++g) {
+    sensor[std::string("noise_") + kSensorGroups[g]] = s.sensor.noise_std[g];
+    sensor[std::string("quantum_") + kSensorGroups[g]] = s.sensor.quantum[g];
+  }
+  j["sensor"] = sensor;
+  auto params = [](const PlantParams& p) {
+    return json{{"m", p.m}, {"g", p.g}, {"I_x", p.I_x}, {"I_y", p.I_y}, {"I_z", p.I_z}};
+  };
+  j["plant"] = params(s.plant);
+  j["controller_model"] = params(s.model());
   const ControllerConfig& c = s.controller;
   j["controller"] = {{"type", to_string(c.type)}, {"feedforward", to_string(c.feedforward)},
                      {"velocity_error", to_string(c.velocity_error)},
@@ -503,6 +624,13 @@ nlohmann::json to_json(const Scenario& s) {
 }
 
 const char* to_string(PlantKind p) { return p == PlantKind::hybrid ? "hybrid" : "euler"; }
-const char* to_string(IntegratorKind i) { return i == IntegratorKind::cvode ? "cvode" : "rk4"; }
+const char* to_string(IntegratorKind i) {
+  switch (i) {
+    case IntegratorKind::cvode: return "cvode";
+    case IntegratorKind::arkode: return "arkode";
+    case IntegratorKind::rk4: return "rk4";
+  }
+  return "?";
+}
 
 }  // namespace vtol

@@ -1,16 +1,18 @@
 #include "vtolverify/simulator.hpp"
 
 #include <chrono>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <numbers>
 #include <optional>
 #include <string>
 
+#include "vtolverify/arkode_integrator.hpp"
 #include "vtolverify/design_model.hpp"
 #include "vtolverify/held_plant.hpp"
 #include "vtolverify/plant.hpp"
+#include "vtolverify/rng.hpp"
 
 namespace vtol {
 
@@ -24,6 +26,27 @@ std::string fmt_time(double t) {
   return buf;
 }
 
+// What the controller measures: X plus white Gaussian noise, then quantised (SensorEffects).
+StateVec measure(const StateVec& X, const SensorEffects& sensor, const CounterRng& rng, long k) {
+  StateVec Xm = X;
+  for (int i = 0; i < kStateDim; ++i) {
+    const int g = i / 3;  // position, attitude, velocity, rate
+    if (sensor.noise_std[g] > 0.0) {
+      Xm[i] += sensor.noise_std[g] * rng.normal(Stream::noise, static_cast<std::uint64_t>(k) * kStateDim + i);
+    }
+    if (sensor.quantum[g] > 0.0) Xm[i] = sensor.quantum[g] * std::round(Xm[i] / sensor.quantum[g]);
+  }
+  return Xm;
+}
+
+// The worst-case disturbance sign for the interval after sample k (disturbance.hpp):
+// sgn(g(S)), g(S) = k1 S - t_s k2 sigma(S), +1 when g(S) = 0.
+double worst_sign(const ControllerConfig& c, int ch, double S, double t_s) {
+  const double sigma = c.type == ControllerType::dtqsmc ? std::tanh(S) : sgn(S);
+  const double g = c.gains.k1[ch] * S - t_s * c.gains.k2[ch] * sigma;
+  return g < 0.0 ? -1.0 : 1.0;
+}
+
 }  // namespace
 
 Trajectory simulate(const Scenario& s) {
@@ -35,11 +58,19 @@ Trajectory simulate(const Scenario& s) {
   traj.planned = N;
   traj.samples.reserve(static_cast<std::size_t>(N));
 
-  Controller controller(s.controller, s.plant, t_s);
+  Controller controller(s.controller, s.model(), t_s);
   HeldPlant held(s.plant, s.disturbance);
+  Disturbance& dist = held.disturbance();  // the one copy both plants read
+  dist.realise(s.seed);
+  const bool worst = dist.has(DistKind::worst);
+  const CounterRng rng(s.seed);
+  const bool sensed = s.sensor.any();
+
   std::optional<CvodeIntegrator> cvode;
+  std::optional<ArkodeIntegrator> arkode;
   const bool hybrid = s.sim.plant == PlantKind::hybrid;
   if (hybrid && s.sim.integrator == IntegratorKind::cvode) cvode.emplace(held, s.solver);
+  if (hybrid && s.sim.integrator == IntegratorKind::arkode) arkode.emplace(held, s.arkode);
   double rk4_work[5 * kStateDim];
 
   auto fail = [&](RunStatus st, double t, const std::string& why) {
@@ -48,12 +79,42 @@ Trajectory simulate(const Scenario& s) {
     traj.message = why + " at t=" + fmt_time(t) + "; last good sample k=" +
                    std::to_string(traj.last_good_sample());
   };
+  // Integrates the true plant over [t0, t1] with the input held; false on failure.
+  auto advance = [&](double t0, double t1, StateVec& X) {
+    if (cvode) {
+      if (cvode->advance(t0, t1, X.data()) != 0) {
+        fail(RunStatus::solver_failure, t0, "CVODE failed (" + cvode->last_error() + ")");
+        return false;
+      }
+    } else if (arkode) {
+      if (arkode->advance(t0, t1, X.data()) != 0) {
+        fail(RunStatus::solver_failure, t0, "ARKODE failed (" + arkode->last_error() + ")");
+        return false;
+      }
+    } else {
+      rk4_step(held, t0, t1 - t0, X.data(), rk4_work);
+      traj.solver.steps += 1;
+      traj.solver.rhs_evals += 4;
+      traj.solver.intervals += 1;
+    }
+    return true;
+  };
+  // Actual sampling instant of sample k: k t_s, plus jitter for 0 < k < N.
+  const double jitter = s.timing.jitter * t_s;
+  auto instant = [&](long k) {
+    const double t = static_cast<double>(k) * t_s;
+    if (jitter == 0.0 || k == 0 || k == N) return t;
+    return t + jitter * (2.0 * rng.uniform(Stream::jitter, static_cast<std::uint64_t>(k)) - 1.0);
+  };
+  const double delay = s.timing.delay * t_s;
 
   StateVec X = s.initial_state;
+  InputVec u_held = InputVec::Zero();  // what the actuators hold before the first sample
   constexpr double kHalfPi = std::numbers::pi / 2.0;
+  double t_k = instant(0);
   for (long k = 0; k < N; ++k) {
-    const double t_k = static_cast<double>(k) * t_s;
-    const double t_k1 = static_cast<double>(k + 1) * t_s;
+    const double t_nom = static_cast<double>(k) * t_s;  // the time the controller believes
+    const double t_k1 = instant(k + 1);
     if (!all_finite(X)) {
       fail(RunStatus::nonfinite, t_k, "state became non-finite");
       break;
@@ -67,33 +128,48 @@ Trajectory simulate(const Scenario& s) {
     smp.k = k;
     smp.t = t_k;
     smp.X = X;
-    smp.ref = s.mission.at(t_k);
-    smp.delta = s.disturbance.at(t_k);
-    smp.ctrl = controller.step(X, smp.ref, s.mission.at(t_k1));
+    smp.ref = s.mission.at(t_nom);
+    smp.ctrl = controller.step(sensed ? measure(X, s.sensor, rng, k) : X, smp.ref,
+                               s.mission.at(static_cast<double>(k + 1) * t_s));
     if (!smp.ctrl.u_cmd.allFinite()) {
       traj.samples.pop_back();
       fail(RunStatus::nonfinite, t_k, "control law produced a non-finite input");
       break;
     }
+    if (worst) {
+      for (int c = 0; c < kChannelCount; ++c) {
+        if (dist.ch[c].kind == DistKind::worst) {
+          dist.ch[c].held_sign = worst_sign(s.controller, c, smp.ctrl.S[c], t_s);
+        }
+      }
+    }
+    smp.delta = dist.at(t_k);
+    if (s.timing.drop_probability > 0.0 &&
+        rng.uniform(Stream::drop, static_cast<std::uint64_t>(k)) < s.timing.drop_probability) {
+      smp.dropped = true;  // computed, but never reached the actuators: the hold keeps u_held
+      smp.ctrl.u_applied = u_held;
+      ++traj.dropped;
+    }
     const InputVec& U = smp.ctrl.u_applied;
 
     if (!hybrid) {
       X = euler_step(X, U, smp.delta, s.plant, t_s);  // (19)-(24)
+      u_held = U;
+      t_k = t_k1;
       continue;
     }
-    held.hold(U);
-    if (cvode) {
-      const int flag = cvode->advance(t_k, t_k1, X.data());
-      if (flag != 0) {
-        fail(RunStatus::solver_failure, t_k, "CVODE failed (" + cvode->last_error() + ")");
-        break;
-      }
+    if (delay > 0.0) {
+      // Computation delay: the previous input stays on for delay s, then the new one.
+      held.hold(u_held);
+      if (!advance(t_k, t_k + delay, X)) break;
+      held.hold(U);
+      if (!advance(t_k + delay, t_k1, X)) break;
     } else {
-      rk4_step(held, t_k, t_s, X.data(), rk4_work);
-      traj.solver.steps += 1;
-      traj.solver.rhs_evals += 4;
-      traj.solver.intervals += 1;
+      held.hold(U);
+      if (!advance(t_k, t_k1, X)) break;
     }
+    u_held = U;
+    t_k = t_k1;
   }
   if (traj.status == RunStatus::ok) {
     if (all_finite(X)) {
@@ -103,6 +179,7 @@ Trajectory simulate(const Scenario& s) {
     }
   }
   if (cvode) traj.solver = cvode->stats();
+  if (arkode) traj.solver = arkode->stats();
   traj.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return traj;
 }

@@ -18,6 +18,10 @@ class HeldPlant final : public OdeSystem {
     dX = plant_rhs(X, held_, d_.at(t), p_);
   }
   void hold(const InputVec& u) { held_ = u; }
+  const InputVec& held() const { return held_; }
+  /// The disturbance the right-hand side evaluates (the simulator realises its random
+  /// models and switches its worst-case signs in place).
+  Disturbance& disturbance() { return d_; }
 
  private:
   PlantParams p_;

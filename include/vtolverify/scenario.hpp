@@ -2,12 +2,16 @@
 // A scenario: everything one simulation needs, with the paper's case as the embedded
 // default (no file is needed for it). Loaded from TOML (verification/scenarios/paper.toml
 // writes every default out), then overridden by command-line flags, then validated.
+#include <array>
+#include <cstdint>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "vtolverify/arkode_integrator.hpp"
 #include "vtolverify/controller.hpp"
 #include "vtolverify/cvode_integrator.hpp"
 #include "vtolverify/disturbance.hpp"
@@ -17,7 +21,9 @@
 namespace vtol {
 
 enum class PlantKind { hybrid, euler };      // true dynamics under ZOH | design model (19)-(24)
-enum class IntegratorKind { cvode, rk4 };    // for the hybrid plant: CVODE | one RK4 step per sample
+// For the hybrid plant: CVODE (the reference) | ARKODE ERKStep (campaigns' one-step
+// method) | one hand-written RK4 step per sample (the cost floor).
+enum class IntegratorKind { cvode, arkode, rk4 };
 
 struct SimulationSettings {
   double t_s = 0.001;  // sample time (s)
@@ -26,11 +32,40 @@ struct SimulationSettings {
   IntegratorKind integrator = IntegratorKind::cvode;
 };
 
+// Timing effects of a real flight computer (simulator.hpp). Fractions of t_s.
+struct TimingEffects {
+  double delay = 0.0;             // the input computed at t_k is applied at t_k + delay t_s
+  double jitter = 0.0;            // sample k >= 1 is taken at k t_s + j_k, j_k uniform in [-jitter t_s, jitter t_s]
+  double drop_probability = 0.0;  // chance that sample k's new input never reaches the actuators
+  bool any() const { return delay > 0.0 || jitter > 0.0 || drop_probability > 0.0; }
+};
+
+// Sensor effects on the state the controller measures (the plant's state is unaffected).
+// Groups: 0 position (m), 1 attitude (rad), 2 velocity (m/s), 3 angular rate (rad/s).
+struct SensorEffects {
+  std::array<double, 4> noise_std{};  // standard deviation of white Gaussian noise, per group
+  std::array<double, 4> quantum{};    // quantisation step (0: none), applied after the noise
+  bool any() const {
+    for (int g = 0; g < 4; ++g) {
+      if (noise_std[g] > 0.0 || quantum[g] > 0.0) return true;
+    }
+    return false;
+  }
+};
+inline constexpr const char* kSensorGroups[4] = {"position", "attitude", "velocity", "rate"};
+
 struct Scenario {
   SimulationSettings sim;
   CvodeOptions solver;
+  ArkodeOptions arkode;
   PlantParams plant;            // the true plant
-  ControllerConfig controller;  // the controller believes `plant` (no model mismatch yet)
+  ControllerConfig controller;
+  // What the controller believes m, g, I_x, I_y, I_z to be; unset: the true plant (no
+  // model mismatch).
+  std::optional<PlantParams> controller_model;
+  TimingEffects timing;
+  SensorEffects sensor;
+  std::uint64_t seed = 0;       // every random draw of the run (rng.hpp)
   std::string gains_preset = "paper84";
   Disturbance disturbance = Disturbance::paper();
   Mission mission = Mission::paper();
@@ -38,6 +73,7 @@ struct Scenario {
 
   /// Number of samples N = round(T / t_s).
   long sample_count() const;
+  const PlantParams& model() const { return controller_model ? *controller_model : plant; }
 };
 
 /// Bad input: the message names the key (and the file line where known).

@@ -23,6 +23,7 @@ struct Sample {
   std::array<AxisSample, 3> ref;    // x_d, y_d, z_d with rates at t_k
   ControlOutput ctrl;               // phi_d, theta_d, S, commanded and applied inputs
   DistVec delta = DistVec::Zero();  // disturbance at t_k (the Euler model's value)
+  bool dropped = false;             // the new input was lost; u_applied is the previous one
 };
 
 enum class RunStatus { ok, solver_failure, nonfinite, attitude_singularity };
@@ -35,6 +36,7 @@ struct Trajectory {
   std::string message;              // human-readable cause when status != ok
   double fail_time = 0.0;           // s, when status != ok
   SolverStats solver;               // summed over all sample intervals (hybrid plant)
+  long dropped = 0;                 // samples whose new input was lost (timing effects)
   double wall_s = 0.0;              // wall-clock time of the run (s)
   long last_good_sample() const { return static_cast<long>(samples.size()) - 1; }
 };
