@@ -59,6 +59,9 @@ add_library(vtolverify_core
   src/report.cpp
   src/figures.cpp
   src/report_figures.cpp
+  src/campaign.cpp
+  src/campaign_run.cpp
+  src/campaign_output.cpp
   src/cli.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded.cpp)
 add_library(vtolverify::core ALIAS vtolverify_core)

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "vtolverify/admissibility.hpp"
+#include "vtolverify/campaign.hpp"
 #include "vtolverify/figures.hpp"
 #include "vtolverify/metrics.hpp"
 #include "vtolverify/output.hpp"
@@ -174,6 +175,126 @@ void print_summary(const Scenario& s, const Trajectory& traj, const Metrics& m,
   std::printf("samples %ld/%ld, rhs evals %ld, wall %.3f s; wrote %s/trajectory.csv, %s/summary.json\n",
               static_cast<long>(traj.samples.size()), traj.planned, traj.solver.rhs_evals,
               traj.wall_s, out.c_str(), out.c_str());
+}
+
+struct ReplayArgs {
+  std::string dir;
+  long run = -1;
+};
+
+// A row's fields that a replay must reproduce: all but the wall time and the checksum.
+std::string comparable(const RunRow& r) {
+  RunRow x = r;
+  x.wall_s = 0.0;
+  const std::string line = format_run_row(x);
+  return line.substr(0, line.rfind(','));
+}
+
+// simulate --replay DIR --run ID: the run's exact scenario from the campaign recorded in
+// DIR, its trajectory and summary written to --out, and its row compared with runs.csv.
+int cmd_replay(const ReplayArgs& rp, const std::string& out_dir, const CLI::App& cmd) {
+  Campaign c;
+  Scenario s;
+  try {
+    for (const CLI::Option* o : cmd.get_options()) {
+      const std::string n = o->get_name();
+      if (o->count() > 0 && n != "--replay" && n != "--run" && n != "--out") {
+        throw ScenarioError(n + " cannot be combined with --replay: the run's scenario comes from the campaign");
+      }
+    }
+    if (rp.run < 0) throw ScenarioError("--replay needs --run ID (a run index of DIR/runs.csv)");
+    c = load_campaign_dir(rp.dir);
+    if (rp.run >= c.run_count()) {
+      throw ScenarioError("--run " + std::to_string(rp.run) + ": the campaign in '" + rp.dir + "' has runs 0.." +
+                          std::to_string(c.run_count() - 1));
+    }
+    s = run_scenario(c, rp.run);
+    prepare_out_dir(out_dir);
+  } catch (const ScenarioError& e) {
+    std::cerr << "vtolverify: error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  Trajectory traj;
+  try {
+    traj = simulate(s);
+  } catch (const std::exception& e) {
+    std::cerr << "vtolverify: error: the simulation could not start: " << e.what() << "\n";
+    return kExitRunFailed;
+  }
+  const Metrics m = compute_metrics(traj);
+  const RunRow row = execute_run(c, rp.run);
+  std::optional<RunRow> recorded;
+  for (const RunRow& r : read_runs(std::filesystem::path(rp.dir) / "runs.csv")) {
+    if (r.run == rp.run) {
+      recorded = r;
+      break;
+    }
+  }
+  nlohmann::json summary = summary_json(s, traj, m);
+  summary["campaign"] = {{"dir", rp.dir}, {"run", rp.run}, {"cell", row.cell}, {"sample", row.sample},
+                         {"seed", row.seed}, {"recorded", recorded.has_value()},
+                         {"matches_recorded_row", recorded ? nlohmann::json(comparable(*recorded) == comparable(row))
+                                                           : nlohmann::json(nullptr)}};
+  const std::filesystem::path out(out_dir);
+  try {
+    write_file_atomic(out / "trajectory.csv", trajectory_csv(traj));
+    write_file_atomic(out / "summary.json", summary.dump(2) + "\n");
+  } catch (const std::exception& e) {
+    std::cerr << "vtolverify: error: " << e.what() << "\n";
+    return kExitWriteFailed;
+  }
+  print_summary(s, traj, m, out_dir);
+  if (!recorded) {
+    std::printf("run %ld (seed %llu) is not recorded in %s/runs.csv yet; nothing to compare\n", rp.run,
+                static_cast<unsigned long long>(row.seed), rp.dir.c_str());
+  } else if (comparable(*recorded) == comparable(row)) {
+    std::printf("replay of run %ld (seed %llu) reproduces its runs.csv row exactly (wall time aside)\n", rp.run,
+                static_cast<unsigned long long>(row.seed));
+  } else {
+    std::printf("replay of run %ld DIFFERS from its runs.csv row:\n  recorded: %s\n  replayed: %s\n", rp.run,
+                comparable(*recorded).c_str(), comparable(row).c_str());
+    return kExitRunFailed;
+  }
+  return traj.status == RunStatus::ok ? kExitOk : kExitRunFailed;
+}
+
+struct CampaignArgs {
+  std::string config, out;
+  int jobs = 0;
+  bool no_figures = false, quiet = false;
+};
+
+int cmd_campaign(const CampaignArgs& a) {
+  Campaign c;
+  try {
+    if (a.jobs < 0) throw ScenarioError("--jobs: must be >= 0 (0: all cores), got " + std::to_string(a.jobs));
+    c = load_campaign(a.config);
+  } catch (const ScenarioError& e) {
+    std::cerr << "vtolverify: error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  std::fprintf(stderr, "campaign %s: %ld cells x %ld samples = %ld runs\n", c.name.c_str(), c.cell_count(), c.samples,
+               c.run_count());
+  CampaignOutcome o;
+  try {
+    CampaignOptions opts;
+    opts.jobs = a.jobs;
+    opts.progress = !a.quiet;
+    opts.figures = !a.no_figures;
+    o = run_campaign(c, a.out, opts);
+  } catch (const ScenarioError& e) {
+    std::cerr << "vtolverify: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "vtolverify: error: " << e.what() << "\n";
+    return kExitWriteFailed;
+  }
+  std::printf("vtolverify campaign: %ld runs (%ld already recorded, %ld run now, %ld of them failed flights) in %.1f s",
+              o.total, o.skipped, o.ran, o.failed_runs, o.wall_s);
+  if (o.ran > 0 && o.wall_s > 0) std::printf("; %.3g simulated samples/s", static_cast<double>(o.samples_simulated) / o.wall_s);
+  std::printf("\nwrote %s/runs.csv, cells.csv, cells.json, campaign.md and figures/\n", a.out.c_str());
+  for (const std::string& m : o.missing_figures) std::fprintf(stderr, "vtolverify: figure missing: %s\n", m.c_str());
+  return o.missing_figures.empty() ? kExitOk : kExitFiguresMissing;
 }
 
 int cmd_simulate(const ScenarioArgs& a, const std::string& out_dir, const CLI::App& cmd) {
@@ -441,6 +562,17 @@ int run_cli(int argc, const char* const* argv) {
   CLI::App* sim = app.add_subcommand("simulate", "Run one flight and write trajectory.csv and summary.json");
   add_scenario_options(sim, sim_args);
   sim->add_option("--out", sim_out, "Output directory")->required();
+  ReplayArgs replay;
+  sim->add_option("--replay", replay.dir, "Re-run one run of the campaign in DIR exactly (with --run)");
+  sim->add_option("--run", replay.run, "Run index for --replay (column `run` of DIR/runs.csv)");
+
+  CampaignArgs camp;
+  CLI::App* cmp = app.add_subcommand("campaign", "Run a campaign: every cell of a grid of axes, each run `samples` times");
+  cmp->add_option("--config", camp.config, "Campaign TOML file (verification/campaigns/)")->required();
+  cmp->add_option("--out", camp.out, "Output directory; an existing one of the same campaign is resumed")->required();
+  cmp->add_option("--jobs", camp.jobs, "Threads (default 0: all cores)");
+  cmp->add_flag("--no-figures", camp.no_figures, "Skip the heat maps and distributions");
+  cmp->add_flag("--quiet", camp.quiet, "No progress bar");
 
   ScenarioArgs rep_args;
   std::string rep_out;
@@ -477,7 +609,13 @@ int run_cli(int argc, const char* const* argv) {
     std::cerr << "Run 'vtolverify --help' or 'vtolverify SUBCOMMAND --help' for usage.\n";
     return kExitBadInput;
   }
+  if (sim->parsed() && !replay.dir.empty()) return cmd_replay(replay, sim_out, *sim);
+  if (sim->parsed() && replay.run >= 0) {
+    std::cerr << "vtolverify: error: --run needs --replay DIR\n";
+    return kExitBadInput;
+  }
   if (sim->parsed()) return cmd_simulate(sim_args, sim_out, *sim);
+  if (cmp->parsed()) return cmd_campaign(camp);
   if (rep->parsed()) return cmd_report(rep_args, rep_out, rep_jobs, *rep);
   if (plt->parsed()) return cmd_plot(plot_dir);
   if (chk->parsed()) return cmd_check_gains(cg_args, cg, *chk);

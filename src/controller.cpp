@@ -29,6 +29,17 @@ Gains Gains::paper86() {
   return g;
 }
 
+Gains Gains::scaled(double f) const {
+  Gains g = *this;
+  for (double* v : {&g.lambda_x1, &g.lambda_x2, &g.lambda_y1, &g.lambda_y2}) *v *= f;
+  for (int c = 0; c < kChannelCount; ++c) {
+    g.lambda[c] *= f;
+    g.k1[c] *= f;
+    g.k2[c] *= f;
+  }
+  return g;
+}
+
 InputVec Saturation::apply(const InputVec& u) const {
   if (!enabled) return u;
   InputVec out;

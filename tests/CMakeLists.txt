@@ -23,6 +23,8 @@ vtolverify_add_test(admissibility)
 vtolverify_add_test(analyses)
 vtolverify_add_test(figures)
 vtolverify_add_test(report)
+vtolverify_add_test(effects)
+vtolverify_add_test(campaign)
 vtolverify_add_test(cli)
 # The CLI test runs the executable.
 add_dependencies(test_cli vtolverify)

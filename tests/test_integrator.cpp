@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "vtolverify/arkode_integrator.hpp"
 #include "vtolverify/cvode_integrator.hpp"
 #include "vtolverify/held_plant.hpp"
 
@@ -149,4 +150,101 @@ BOOST_AUTO_TEST_CASE(bad_tolerances_are_rejected) {
   CvodeOptions opts;
   opts.rtol = -1.0;
   BOOST_CHECK_THROW(CvodeIntegrator(sys, opts), std::runtime_error);
+}
+
+// ARKODE ERKStep against the same piecewise closed form as CVODE above: the held thrust
+// changes every interval, the disturbance is a cosine at the integrator's time.
+//   fixed rk4, one step per 10-ms interval: on z'' = a + A cos(w t) RK4 is Simpson's rule
+//     for z_dot, local error h^5 max|d4f/dt4| / 2880 = 1e-10 * 0.25 * 81 / 2880 = 7e-13 per
+//     step (the held, quadratic part is exact); over 200 steps at most 1.4e-10
+//     (measured 4.7e-11). Bound 2e-10.
+//   adaptive dormand-prince at rtol = atol = 1e-12: like CVODE, bound 2e-10.
+// The counters: rk4 uses exactly 4 RHS evaluations and 1 step per interval.
+BOOST_AUTO_TEST_CASE(arkode_matches_the_piecewise_closed_form) {
+  for (bool adaptive : {false, true}) {
+    PlantParams p;
+    Disturbance d;
+    d.ch[kChZ] = {DistKind::cosine, 0.25, 3.0};
+    HeldPlant plant(p, d);
+    ArkodeOptions o;
+    if (adaptive) {
+      o.adaptive = true;
+      o.table = "dormand-prince";
+      o.rtol = o.atol = 1e-12;
+    }
+    ArkodeIntegrator ark(plant, o);
+    StateVec X = StateVec::Zero();
+    double z = 0.0, zd = 0.0, worst = 0.0;
+    const double h = 0.01, w = 3.0, A = 0.25;
+    for (int k = 0; k < 200; ++k) {
+      const double a = 2.0 * std::sin(0.7 * k);
+      plant.hold(InputVec(p.m * (p.g + a), 0.0, 0.0, 0.0));
+      const double t0 = k * h, t1 = (k + 1) * h;
+      BOOST_TEST_REQUIRE(ark.advance(t0, t1, X.data()) == 0);
+      z += zd * h + 0.5 * a * h * h + (A / (w * w)) * (std::cos(w * t0) - std::cos(w * t1)) -
+           (A / w) * std::sin(w * t0) * h;
+      zd += a * h + (A / w) * (std::sin(w * t1) - std::sin(w * t0));
+      worst = std::max({worst, std::abs(X[kZ] - z), std::abs(X[kZDot] - zd)});
+    }
+    BOOST_TEST(worst <= 2e-10, "adaptive=" << adaptive << " worst " << worst);
+    BOOST_TEST(ark.stats().intervals == 200);
+    if (!adaptive) {
+      BOOST_TEST(ark.stats().steps == 200);
+      BOOST_TEST(ark.stats().rhs_evals == 800);
+    }
+  }
+}
+
+// Two implementations of classical RK4 (ERKStep with the tableau built in
+// arkode_integrator.cpp, and rk4_step) must agree to round-off on a nonlinear state: a
+// tilted, spinning body under thrust and torques. A wrong tableau entry would show at
+// the h^2..h^4 level (>= 1e-10 here); operation order alone gives ~1e-16 per step.
+BOOST_AUTO_TEST_CASE(arkode_rk4_table_is_classical_rk4) {
+  PlantParams p;
+  HeldPlant plant(p, Disturbance::paper());
+  ArkodeIntegrator ark(plant, ArkodeOptions{});
+  StateVec Xa = StateVec::Zero();
+  Xa[kPhi] = 0.3;
+  Xa[kTheta] = -0.2;
+  Xa[kPsiDot] = 2.0;
+  Xa[kPhiDot] = 1.0;
+  Xa[kXDot] = 1.0;
+  StateVec Xr = Xa;
+  double work[5 * kStateDim];
+  const double h = 0.01;
+  for (int k = 0; k < 100; ++k) {
+    plant.hold(InputVec(35.0 + k * 0.1, 0.5, -0.3, 0.01));
+    BOOST_TEST_REQUIRE(ark.advance(k * h, (k + 1) * h, Xa.data()) == 0);
+    rk4_step(plant, k * h, h, Xr.data(), work);
+  }
+  BOOST_TEST((Xa - Xr).cwiseAbs().maxCoeff() <= 1e-12);
+  // And the comparison is sensitive: two steps of h/2 per interval (a different
+  // truncation error, ~h^5 per step) are told apart.
+  ArkodeOptions two;
+  two.steps = 2;
+  ArkodeIntegrator ark2(plant, two);
+  StateVec X2 = StateVec::Zero();
+  X2[kPhi] = 0.3;
+  X2[kTheta] = -0.2;
+  X2[kPsiDot] = 2.0;
+  X2[kPhiDot] = 1.0;
+  X2[kXDot] = 1.0;
+  for (int k = 0; k < 100; ++k) {
+    plant.hold(InputVec(35.0 + k * 0.1, 0.5, -0.3, 0.01));
+    BOOST_TEST_REQUIRE(ark2.advance(k * h, (k + 1) * h, X2.data()) == 0);
+  }
+  BOOST_TEST((X2 - Xr).cwiseAbs().maxCoeff() > 1e-12);
+}
+
+BOOST_AUTO_TEST_CASE(arkode_rejects_bad_settings) {
+  LinearSystem sys;
+  ArkodeOptions o;
+  o.table = "no-such-table";
+  BOOST_CHECK_THROW(ArkodeIntegrator(sys, o), std::runtime_error);
+  o.table = "rk4";
+  o.adaptive = true;  // rk4 has no embedded error estimate
+  BOOST_CHECK_THROW(ArkodeIntegrator(sys, o), std::runtime_error);
+  o.table = "dormand-prince";
+  o.rtol = -1.0;
+  BOOST_CHECK_THROW(ArkodeIntegrator(sys, o), std::runtime_error);
 }

@@ -65,6 +65,8 @@ struct Gains {
   std::array<double, kChannelCount> k2{};      // k_z2 (m/s^2), k_phi2 (rad/s^2), ...
   static Gains paper84();  // eq. (84)
   static Gains paper86();  // eq. (86): (84) halved
+  /// Every gain multiplied by f (the relation between (84) and (86), with f = 1/2).
+  Gains scaled(double f) const;
 };
 
 // Actuator limits, applied after the control law. Section IV: u_t in [-60, 60] N and

@@ -1,0 +1,252 @@
+// Campaigns: determinism across thread counts, resumption after a kill, the row format,
+// the aggregates, and bad campaign files.
+#define BOOST_TEST_MODULE campaign
+#include <boost/test/unit_test.hpp>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "vtolverify/campaign.hpp"
+
+using namespace vtol;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("vtolverify-test-campaign-" + std::to_string(::getpid())) / name;
+  fs::remove_all(p);
+  fs::create_directories(p.parent_path());
+  return p;
+}
+
+fs::path write(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << text;
+  return p;
+}
+
+// Short flights with every random effect on, so that determinism has something to prove.
+const char* kSmall = R"(
+[campaign]
+name = "test"
+seed = 11
+samples = 3
+[axes]
+t_s = [0.002, 0.005]
+disturbance = ["random", "worst", "z=constant;phi=random;theta=paper;psi=none"]
+mismatch = [0.1]
+jitter = [0.1]
+drop_probability = [0.05]
+noise_scale = [1.0]
+[sensor]
+noise_position = 1e-4
+noise_attitude = 1e-5
+quantum_rate = 1e-6
+[mismatch]
+mode = "random"
+)";
+
+std::string comparable(const RunRow& r) {
+  RunRow x = r;
+  x.wall_s = 0.0;
+  const std::string s = format_run_row(x);
+  return s.substr(0, s.rfind(','));
+}
+
+std::vector<std::string> sorted_rows(const fs::path& dir) {
+  std::vector<RunRow> rows = read_runs(dir / "runs.csv");
+  std::sort(rows.begin(), rows.end(), [](const RunRow& a, const RunRow& b) { return a.run < b.run; });
+  std::vector<std::string> out;
+  for (const RunRow& r : rows) out.push_back(comparable(r));
+  return out;
+}
+
+Campaign small_campaign(const fs::path& dir, double T = 3.0) {
+  const fs::path scen = write(dir / "in" / "base.toml", "[simulation]\nT = " + std::to_string(T) + "\n");
+  std::string text = kSmall;
+  text.insert(text.find("samples"), "scenario = \"base.toml\"\n");
+  return load_campaign(write(dir / "in" / "campaign.toml", text).string());
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(rows_do_not_depend_on_thread_count_or_order) {
+  const fs::path root = scratch("threads");
+  const Campaign c = small_campaign(root);
+  BOOST_TEST_REQUIRE(c.run_count() == 2 * 3 * 3);
+  CampaignOptions one, two;
+  one.jobs = 1;
+  two.jobs = 2;
+  one.progress = two.progress = false;
+  one.figures = two.figures = false;
+  const CampaignOutcome o1 = run_campaign(c, root / "one", one);
+  const CampaignOutcome o2 = run_campaign(c, root / "two", two);
+  BOOST_TEST(o1.complete);
+  BOOST_TEST(o2.complete);
+  const auto a = sorted_rows(root / "one"), b = sorted_rows(root / "two");
+  BOOST_TEST_REQUIRE(a.size() == 18u);
+  BOOST_TEST(a == b);
+  // A run computed alone, out of order, gives the same row.
+  BOOST_TEST(comparable(execute_run(c, 13)) == a[13]);
+  // The random effects are live: the three samples of a random cell differ.
+  const auto r0 = read_runs(root / "one" / "runs.csv");
+  std::set<double> errs;
+  for (const RunRow& r : r0) {
+    if (r.cell == 0) errs.insert(r.max_position_error_m);
+  }
+  BOOST_TEST(errs.size() == 3u);
+}
+
+BOOST_AUTO_TEST_CASE(a_killed_campaign_resumes_and_ignores_a_torn_row) {
+  const fs::path root = scratch("resume");
+  const Campaign c = small_campaign(root, 1.0);
+  CampaignOptions opts;
+  opts.progress = false;
+  opts.figures = false;
+  opts.jobs = 2;
+  opts.stop_after = 5;  // as if killed after five rows
+  const CampaignOutcome first = run_campaign(c, root / "out", opts);
+  BOOST_TEST(!first.complete);
+  BOOST_TEST(first.ran == 5);
+  BOOST_TEST(!fs::exists(root / "out" / "cells.csv"));
+  const auto before = sorted_rows(root / "out");
+  BOOST_TEST_REQUIRE(before.size() == 5u);
+  // A kill mid-write: half a row with no newline; and a row whose bytes were damaged.
+  {
+    std::string good;
+    std::ifstream in(root / "out" / "runs.csv");
+    std::getline(in, good);  // header
+    std::getline(in, good);  // a complete row
+    std::string damaged = good;
+    damaged[damaged.find(",ok,") + 1] = 'k';
+    std::ofstream out(root / "out" / "runs.csv", std::ios::app);
+    out << damaged << "\n" << good.substr(0, good.size() / 2);
+  }
+  opts.stop_after = -1;
+  const CampaignOutcome second = run_campaign(c, root / "out", opts);
+  BOOST_TEST(second.complete);
+  BOOST_TEST(second.skipped == 5);
+  BOOST_TEST(second.ran == c.run_count() - 5);
+  const auto after = sorted_rows(root / "out");
+  BOOST_TEST_REQUIRE(after.size() == static_cast<std::size_t>(c.run_count()));
+  std::set<long> runs;
+  for (const RunRow& r : read_runs(root / "out" / "runs.csv")) runs.insert(r.run);
+  BOOST_TEST(runs.size() == static_cast<std::size_t>(c.run_count()));  // each once
+  for (const std::string& row : before) BOOST_TEST(std::count(after.begin(), after.end(), row) == 1);
+  // The same rows as an uninterrupted campaign.
+  opts.jobs = 1;
+  run_campaign(c, root / "fresh", opts);
+  BOOST_TEST(after == sorted_rows(root / "fresh"));
+  BOOST_TEST(fs::exists(root / "out" / "cells.csv"));
+}
+
+BOOST_AUTO_TEST_CASE(a_directory_of_another_campaign_is_refused) {
+  const fs::path root = scratch("other");
+  const Campaign c = small_campaign(root, 0.5);
+  CampaignOptions opts;
+  opts.progress = false;
+  opts.figures = false;
+  run_campaign(c, root / "out", opts);
+  std::string text = kSmall;
+  text.replace(text.find("seed = 11"), 9, "seed = 12");
+  const Campaign other = load_campaign(write(root / "in" / "other.toml", text).string());
+  BOOST_CHECK_THROW(run_campaign(other, root / "out", opts), CampaignError);
+  // The directory's own campaign reloads and matches.
+  BOOST_TEST(load_campaign_dir(root / "out").fingerprint == c.fingerprint);
+}
+
+BOOST_AUTO_TEST_CASE(rows_round_trip_and_reject_damage) {
+  const fs::path root = scratch("rows");
+  const Campaign c = small_campaign(root, 0.5);
+  const RunRow r = execute_run(c, 4);
+  const std::string line = format_run_row(r);
+  const auto back = parse_run_row(line);
+  BOOST_TEST_REQUIRE(back.has_value());
+  BOOST_TEST(format_run_row(*back) == line);
+  BOOST_TEST(!parse_run_row(line.substr(0, line.size() - 1)).has_value());
+  std::string tampered = line;
+  tampered[tampered.find(',') - 1] = '9';  // the run index
+  BOOST_TEST(!parse_run_row(tampered).has_value());
+  BOOST_TEST(!parse_run_row("").has_value());
+  BOOST_TEST(line.find("nan") == std::string::npos);
+  BOOST_TEST(line.find("inf") == std::string::npos);
+}
+
+// Wilson 95 % interval by hand: k = 5, n = 10, z = 1.96: centre 0.5, half-width
+// 1.96 sqrt(0.025 + 0.009604) / 1.38416 = 0.26341. k = 0, n = 4: [0, 0.4899].
+BOOST_AUTO_TEST_CASE(wilson_interval_matches_hand_calculation) {
+  auto [lo, hi] = wilson_interval(5, 10);
+  BOOST_TEST(std::abs(lo - 0.23659) < 1e-4);
+  BOOST_TEST(std::abs(hi - 0.76341) < 1e-4);
+  std::tie(lo, hi) = wilson_interval(0, 4);
+  BOOST_TEST(lo == 0.0);
+  BOOST_TEST(std::abs(hi - 3.8416 / 7.8416) < 1e-4);  // z^2 / (n + z^2)
+}
+
+BOOST_AUTO_TEST_CASE(aggregates_count_what_the_rows_say) {
+  const fs::path root = scratch("agg");
+  const Campaign c = small_campaign(root, 0.5);
+  std::vector<RunRow> rows;
+  for (long r = 0; r < c.run_count(); ++r) rows.push_back(execute_run(c, r));
+  rows[0].success = false;
+  rows[0].status = "nonfinite";
+  const auto cells = aggregate(c, rows);
+  BOOST_TEST_REQUIRE(cells.size() == static_cast<std::size_t>(c.cell_count()));
+  BOOST_TEST(cells[0].runs == 3);
+  BOOST_TEST(cells[0].completed == 2);
+  BOOST_TEST(cells[0].worst_run == 0);  // a failure is the worst case
+  BOOST_TEST(cells[0].worst_seed == rows[0].seed);
+  long succ = 0;
+  for (int i = 0; i < 3; ++i) succ += rows[i].success;
+  BOOST_TEST(cells[0].successes == succ);
+}
+
+BOOST_AUTO_TEST_CASE(model_mismatch_corners_are_exact) {
+  const fs::path root = scratch("corners");
+  std::string text = kSmall;
+  text.replace(text.find("mode = \"random\""), 15, "mode = \"corners\"");
+  const Campaign c = load_campaign(write(root / "c.toml", text).string());
+  const Scenario nominal = c.base;
+  for (long sample = 0; sample < 3; ++sample) {
+    const Scenario s = run_scenario(c, sample);
+    BOOST_TEST_REQUIRE(s.controller_model.has_value());
+    BOOST_TEST(s.controller_model->m == nominal.plant.m);
+    const double want_m = nominal.plant.m * (1.0 + ((sample & 1) ? 0.1 : -0.1));
+    BOOST_TEST(s.plant.m == want_m);
+    const double want_ix = nominal.plant.I_x * (1.0 + ((sample >> 1 & 1) ? 0.1 : -0.1));
+    BOOST_TEST(s.plant.I_x == want_ix);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(bad_campaign_files_name_the_problem) {
+  const fs::path root = scratch("bad");
+  auto expect = [&](const std::string& text, const std::string& needle) {
+    const fs::path p = write(root / "bad.toml", text);
+    try {
+      load_campaign(p.string());
+      BOOST_ERROR("accepted: " << text);
+    } catch (const CampaignError& e) {
+      BOOST_TEST(std::string(e.what()).find(needle) != std::string::npos, "message: " << e.what() << " wanted: " << needle);
+    }
+  };
+  expect("", "is empty");
+  expect("[campaign]\nsamples = 0\n", "campaign.samples");
+  expect("[campaign]\nsampels = 2\n", "unknown key 'campaign.sampels'");
+  expect("[axes]\nt_s = \"fast\"\n", "axes.t_s");
+  expect("[axes]\ngains = [\"paper99\"]\n", "axes.gains");
+  expect("[axes]\ndisturbance = [\"z=storm\"]\n", "axes.disturbance");
+  expect("[axes]\nt_s = [0.001, 0.001]\n", "repeats a value");
+  expect("[axes]\nt_s = [-0.001]\n", "simulation.t_s");
+  expect("[axes]\nplant = [\"euler\"]\ndelay = [0.5]\n", "timing.delay");
+  expect("[axes]\nt_s = {from = 0.001, to = 0.01}\n", "axes.t_s.count");
+  expect("[axes]\ngain_scale = {from = 1, to = 2, count = 100000}\nt_s = {from = 0.001, to = 0.01, count = 1000}\n",
+         "exceed the limit");
+  expect("[campaign\n", "not valid TOML");
+  expect("[disturbance]\nbound = [0.1, 0.1]\n", "disturbance.bound");
+  BOOST_CHECK_THROW(load_campaign((root / "missing.toml").string()), CampaignError);
+}
