@@ -12,6 +12,7 @@ endif()
 option(VTOLVERIFY_TESTS "Build the Boost.Test suites and register them with CTest" ON)
 option(VTOLVERIFY_BENCH "Build the benchmark executable" ON)
 option(VTOLVERIFY_WERROR "Treat compiler warnings as errors" OFF)
+option(VTOLVERIFY_MPI "Campaigns over MPI ranks (OpenMPI from Debian: libopenmpi-dev openmpi-bin)" OFF)
 
 # All dependencies are Debian packages (see scripts/deps.sh).
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode arkode nvecserial sunnonlinsolfixedpoint)
@@ -62,9 +63,15 @@ add_library(vtolverify_core
   src/campaign.cpp
   src/campaign_run.cpp
   src/campaign_output.cpp
+  src/campaign_mpi.cpp
   src/cli.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded.cpp)
 add_library(vtolverify::core ALIAS vtolverify_core)
+if(VTOLVERIFY_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  target_link_libraries(vtolverify_core PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(vtolverify_core PRIVATE VTOLVERIFY_HAVE_MPI)
+endif()
 target_include_directories(vtolverify_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -11,6 +11,7 @@ VTV_PACKAGES=(
   libtoml11-dev nlohmann-json3-dev libcli11-dev
   libgnuplot-iostream-dev libboost-iostreams-dev libboost-system-dev libboost-filesystem-dev
   zlib1g-dev gnuplot-nox
+  libopenmpi-dev openmpi-bin
 )
 
 vtv_install_deps() {

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include "campaign_internal.hpp"
 #include "vtolverify/campaign.hpp"
 #include "vtolverify/output.hpp"
 
@@ -30,80 +31,11 @@ std::string slurp(const fs::path& p) {
   return os.str();
 }
 
-// Appends whole lines to runs.csv with one write(2) each (O_APPEND): a kill between
-// rows leaves complete rows; a kill within a write leaves at most one torn line, which
-// the checksum and the missing newline reject on reading.
-class RowAppender {
- public:
-  explicit RowAppender(const fs::path& p) : path_(p) {
-    fd_ = ::open(p.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw std::runtime_error("cannot open '" + p.string() + "' for appending: " + std::strerror(errno));
-  }
-  ~RowAppender() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  RowAppender(const RowAppender&) = delete;
-  RowAppender& operator=(const RowAppender&) = delete;
-  void append(const std::string& line) {
-    const std::string text = line + "\n";
-    std::size_t done = 0;
-    while (done < text.size()) {
-      const ssize_t n = ::write(fd_, text.data() + done, text.size() - done);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) throw std::runtime_error("cannot append to '" + path_.string() + "': " + std::strerror(errno));
-      done += static_cast<std::size_t>(n);
-    }
-  }
-
- private:
-  fs::path path_;
-  int fd_ = -1;
-};
-
-class Progress {
- public:
-  Progress(long total, long already, bool enabled)
-      : total_(total), done_(already), start_done_(already), enabled_(enabled), tty_(::isatty(2) == 1),
-        t0_(std::chrono::steady_clock::now()) {}
-  void tick() {
-    ++done_;
-    if (!enabled_) return;
-    const auto now = std::chrono::steady_clock::now();
-    const bool last = done_ == total_;
-    if (!last && now - last_print_ < std::chrono::milliseconds(tty_ ? 200 : 5000)) return;
-    last_print_ = now;
-    const double el = std::chrono::duration<double>(now - t0_).count();
-    const double rate = el > 0 ? static_cast<double>(done_ - start_done_) / el : 0.0;
-    const double eta = rate > 0 ? static_cast<double>(total_ - done_) / rate : 0.0;
-    constexpr int kWidth = 30;
-    const int filled = total_ > 0 ? static_cast<int>(kWidth * done_ / total_) : kWidth;
-    std::string bar(static_cast<std::size_t>(filled), '#');
-    bar.resize(kWidth, '.');
-    std::fprintf(stderr, "%s[%s] %ld/%ld runs  %.1f runs/s  %.0f s left%s", tty_ ? "\r" : "", bar.c_str(), done_, total_,
-                 rate, eta, tty_ && !last ? "" : "\n");
-    std::fflush(stderr);
-  }
-
- private:
-  long total_, done_, start_done_;
-  bool enabled_, tty_;
-  std::chrono::steady_clock::time_point t0_, last_print_{};
-};
-
 }  // namespace
 
-Campaign load_campaign_dir(const fs::path& dir) {
-  const fs::path file = dir / "campaign.toml";
-  std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) {
-    throw CampaignError("'" + dir.string() + "' holds no campaign (no campaign.toml); give the --out directory of a campaign");
-  }
-  const fs::path scen = dir / "scenario.toml";
-  return load_campaign(file.string(), fs::is_regular_file(scen, ec) ? scen.string() : "");
-}
+namespace detail {
 
-CampaignOutcome run_campaign(const Campaign& c, const fs::path& dir, const CampaignOptions& opts) {
-  const auto wall0 = std::chrono::steady_clock::now();
+std::vector<long> prepare_campaign_dir(const Campaign& c, const fs::path& dir, long& already_done) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir)) {
@@ -141,11 +73,32 @@ CampaignOutcome run_campaign(const Campaign& c, const fs::path& dir, const Campa
     if (!done.count(r)) pending.push_back(r);
   }
 
+  already_done = static_cast<long>(done.size());
+  return pending;
+}
+
+}  // namespace detail
+
+Campaign load_campaign_dir(const fs::path& dir) {
+  const fs::path file = dir / "campaign.toml";
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) {
+    throw CampaignError("'" + dir.string() + "' holds no campaign (no campaign.toml); give the --out directory of a campaign");
+  }
+  const fs::path scen = dir / "scenario.toml";
+  return load_campaign(file.string(), fs::is_regular_file(scen, ec) ? scen.string() : "");
+}
+
+CampaignOutcome run_campaign(const Campaign& c, const fs::path& dir, const CampaignOptions& opts) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  long already = 0;
+  const std::vector<long> pending = detail::prepare_campaign_dir(c, dir, already);
+  const fs::path runs_path = dir / "runs.csv";
   CampaignOutcome out;
   out.total = c.run_count();
-  out.skipped = static_cast<long>(done.size());
+  out.skipped = already;
   if (!pending.empty()) {
-    RowAppender appender(runs_path);
+    detail::RowAppender appender(runs_path);
     unsigned hw = std::thread::hardware_concurrency();
     const int jobs = std::max(1, std::min<int>(opts.jobs > 0 ? opts.jobs : static_cast<int>(hw ? hw : 1),
                                                static_cast<int>(pending.size())));
@@ -153,7 +106,7 @@ CampaignOutcome run_campaign(const Campaign& c, const fs::path& dir, const Campa
     std::atomic<bool> stop{false};
     std::mutex mu;
     std::string error;
-    Progress progress(out.total, out.skipped, opts.progress);
+    detail::Progress progress(out.total, out.skipped, opts.progress);
     auto worker = [&]() {
       while (!stop.load()) {
         const std::size_t i = next.fetch_add(1);

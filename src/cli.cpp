@@ -261,7 +261,7 @@ int cmd_replay(const ReplayArgs& rp, const std::string& out_dir, const CLI::App&
 struct CampaignArgs {
   std::string config, out;
   int jobs = 0;
-  bool no_figures = false, quiet = false;
+  bool no_figures = false, quiet = false, mpi = false;
 };
 
 int cmd_campaign(const CampaignArgs& a) {
@@ -273,15 +273,27 @@ int cmd_campaign(const CampaignArgs& a) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitBadInput;
   }
-  std::fprintf(stderr, "campaign %s: %ld cells x %ld samples = %ld runs\n", c.name.c_str(), c.cell_count(), c.samples,
-               c.run_count());
+  if (a.mpi && !campaign_mpi_available()) {
+    std::cerr << "vtolverify: error: --mpi: this vtolverify was built without MPI; configure with -DVTOLVERIFY_MPI=ON\n";
+    return kExitBadInput;
+  }
+  if (!a.mpi) {
+    std::fprintf(stderr, "campaign %s: %ld cells x %ld samples = %ld runs\n", c.name.c_str(), c.cell_count(), c.samples,
+                 c.run_count());
+  }
   CampaignOutcome o;
   try {
     CampaignOptions opts;
     opts.jobs = a.jobs;
     opts.progress = !a.quiet;
     opts.figures = !a.no_figures;
-    o = run_campaign(c, a.out, opts);
+    if (a.mpi) {
+      bool root = true;
+      o = run_campaign_mpi(c, a.out, opts, root);
+      if (!root) return kExitOk;  // rank 0 reports
+    } else {
+      o = run_campaign(c, a.out, opts);
+    }
   } catch (const ScenarioError& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitBadInput;
@@ -573,6 +585,8 @@ int run_cli(int argc, const char* const* argv) {
   cmp->add_option("--jobs", camp.jobs, "Threads (default 0: all cores)");
   cmp->add_flag("--no-figures", camp.no_figures, "Skip the heat maps and distributions");
   cmp->add_flag("--quiet", camp.quiet, "No progress bar");
+  cmp->add_flag("--mpi", camp.mpi, "Distribute the runs over MPI ranks (under mpirun; needs -DVTOLVERIFY_MPI=ON); "
+                                   "--jobs is then threads per rank, default 1");
 
   ScenarioArgs rep_args;
   std::string rep_out;

@@ -28,3 +28,9 @@ vtolverify_add_test(campaign)
 vtolverify_add_test(cli)
 # The CLI test runs the executable.
 add_dependencies(test_cli vtolverify)
+# CI: the campaign under `mpirun -np 2` against the threaded result (needs VTOLVERIFY_MPI).
+if(VTOLVERIFY_MPI)
+  add_test(NAME campaign_mpi
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_campaign.sh $<TARGET_FILE:vtolverify>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_campaign.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_campaign)
+endif()

@@ -292,3 +292,47 @@ BOOST_AUTO_TEST_CASE(report_without_gnuplot_completes_and_says_so) {
   BOOST_TEST(fs::exists(d / "figures" / "attitude_paper84.dat"));
   BOOST_TEST(!fs::exists(d / "figures" / "attitude_paper84.png"));
 }
+
+// A campaign as a user runs it: the one command, its files, a replay that reproduces a
+// recorded row exactly, and resumption that runs nothing twice.
+BOOST_AUTO_TEST_CASE(campaign_runs_replays_and_resumes) {
+  const fs::path dir = fresh_dir("campaign");
+  fs::create_directories(dir);
+  const fs::path cfg = dir / "c.toml";
+  std::ofstream(cfg) << "[campaign]\nname = \"cli\"\nsamples = 2\n[axes]\nt_s = [0.005, 0.01]\n"
+                        "disturbance = [\"random\"]\njitter = [0.1]\n";
+  const fs::path out = dir / "out";
+  const Result r = run("campaign --config " + cfg.string() + " --out " + out.string() + " --quiet");
+  BOOST_TEST(r.status == 0, r.output);
+  for (const char* f : {"runs.csv", "cells.csv", "cells.json", "campaign.md", "campaign.toml"}) {
+    BOOST_TEST(fs::exists(out / f), f);
+  }
+  BOOST_TEST(fs::exists(out / "figures" / "distribution_position_error.png"));
+  const Result rp = run("simulate --replay " + out.string() + " --run 3 --out " + (dir / "replay").string());
+  BOOST_TEST(rp.status == 0, rp.output);
+  BOOST_TEST(contains(rp.output, "reproduces its runs.csv row exactly"), rp.output);
+  BOOST_TEST(contains(slurp(dir / "replay" / "summary.json"), "\"matches_recorded_row\": true"));
+  const Result again = run("campaign --config " + cfg.string() + " --out " + out.string() + " --quiet --no-figures");
+  BOOST_TEST(again.status == 0, again.output);
+  BOOST_TEST(contains(again.output, "4 runs (4 already recorded, 0 run now"), again.output);
+  // Replay refuses scenario flags, and a run index out of range.
+  BOOST_TEST(run("simulate --replay " + out.string() + " --run 3 --ts 0.002 --out " + (dir / "x").string()).status == 2);
+  const Result range = run("simulate --replay " + out.string() + " --run 99 --out " + (dir / "x").string());
+  BOOST_TEST(range.status == 2);
+  BOOST_TEST(contains(range.output, "runs 0..3"), range.output);
+}
+
+BOOST_AUTO_TEST_CASE(bad_campaign_gives_exit_2_naming_the_key) {
+  const fs::path dir = fresh_dir("badcampaign");
+  fs::create_directories(dir);
+  const fs::path cfg = dir / "c.toml";
+  std::ofstream(cfg) << "[axes]\ngain_scale = [1.0, \"big\"]\n";
+  const Result r = run("campaign --config " + cfg.string() + " --out " + (dir / "out").string());
+  BOOST_TEST(r.status == 2);
+  BOOST_TEST(contains(r.output, "axes.gain_scale"), r.output);
+  BOOST_TEST(contains(r.output, "c.toml:2"), r.output);
+  BOOST_TEST(!fs::exists(dir / "out"));
+  // A missing campaign file: exit 2 before anything starts (with or without --mpi).
+  const Result m = run("campaign --mpi --config " + (dir / "none.toml").string() + " --out " + (dir / "o").string());
+  BOOST_TEST(m.status == 2);
+}

@@ -195,6 +195,19 @@ struct CampaignOutcome {
 CampaignOutcome run_campaign(const Campaign& c, const std::filesystem::path& dir,
                              const CampaignOptions& opts);
 
+/// Whether this build has MPI (CMake option VTOLVERIFY_MPI).
+bool campaign_mpi_available();
+
+/// The campaign distributed over MPI ranks (`mpirun -np N vtolverify campaign --mpi ...`).
+/// Rank 0 prepares DIR exactly as run_campaign does and sends the pending run indices to
+/// every rank; rank k runs pending[i] for i mod N == k on opts.jobs threads (default 1 per
+/// rank); each finished row goes to rank 0 at once, which appends it to runs.csv, so
+/// resumption works as with threads. Rank 0 then writes the aggregates. Calls MPI_Init and
+/// MPI_Finalize. `is_root` tells the caller whether the outcome is rank 0's.
+/// Throws CampaignError when the build has no MPI.
+CampaignOutcome run_campaign_mpi(const Campaign& c, const std::filesystem::path& dir, const CampaignOptions& opts,
+                                 bool& is_root);
+
 /// Reads the complete rows of DIR/runs.csv (empty when absent).
 std::vector<RunRow> read_runs(const std::filesystem::path& runs_csv);
 
