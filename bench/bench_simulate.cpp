@@ -19,6 +19,9 @@
 
 #include "vtolverify/cvode_integrator.hpp"
 #include "vtolverify/arkode_integrator.hpp"
+#include "vtolverify/campaign.hpp"
+#include <filesystem>
+#include <unistd.h>
 #include <cmath>
 #include "vtolverify/report.hpp"
 #include "vtolverify/simulator.hpp"
@@ -142,6 +145,58 @@ int main(int argc, char** argv) {
     std::printf("\nt_s = %g s: CVODE / RK4 wall-time ratio %.2f (same run)\n", t_s, cv / rk);
   }
   nlohmann::json out = {{"flights", j}};
+
+  // Campaign throughput: 16 flights of 50 s at 1 ms through the whole campaign path --
+  // simulation, analyses, rows appended -- on 1 thread and on all cores: with the paper's
+  // disturbance, with the random one (8 sinusoids per channel at every RHS evaluation), and
+  // with the CVODE reference check of each cell's first run. Simulated samples per second
+  // per core, and the parallel efficiency.
+  {
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const std::filesystem::path tmp = std::filesystem::temp_directory_path() / ("vtolverify-bench-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(tmp);
+    nlohmann::json cj = nlohmann::json::array();
+    std::printf("\ncampaign throughput (16 flights of 50 s at t_s = 1 ms, ARKODE rk4x1; median of %d):\n\n"
+                "| disturbance | reference check | threads | wall [s] | samples/s/core | parallel efficiency |\n"
+                "|---|---|---|---|---|---|\n", std::max(1, repeats / 2));
+    for (int variant = 0; variant < 3; ++variant) {
+      const bool ref = variant == 2;
+      const char* dist = variant == 1 ? "random" : "paper";
+      const std::string text = std::string("[campaign]\nname = \"bench\"\nsamples = 8\nreference_check = ") +
+                               (ref ? "true" : "false") + "\n[axes]\ngains = [\"paper84\", \"paper86\"]\n"
+                               "disturbance = [\"" + dist + "\"]\n";
+      const std::filesystem::path cfg = tmp / "bench.toml";
+      std::ofstream(cfg) << text;
+      const Campaign c = load_campaign(cfg.string());
+      double per_core_1 = 0.0;
+      for (int threads : {1, cores}) {
+        std::vector<double> walls;
+        long samples = 0;
+        for (int rep = 0; rep < std::max(1, repeats / 2); ++rep) {
+          std::filesystem::remove_all(tmp / "out");
+          CampaignOptions o;
+          o.jobs = threads;
+          o.progress = false;
+          o.figures = false;
+          const auto t0 = std::chrono::steady_clock::now();
+          const CampaignOutcome oc = run_campaign(c, tmp / "out", o);
+          walls.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+          samples = oc.samples_simulated;
+        }
+        std::sort(walls.begin(), walls.end());
+        const double w = walls[walls.size() / 2];
+        const double per_core = static_cast<double>(samples) / w / threads;
+        if (threads == 1) per_core_1 = per_core;
+        const double eff = per_core / per_core_1;
+        std::printf("| %s | %s | %d | %.3f | %.3g | %s |\n", dist, ref ? "on" : "off", threads, w, per_core,
+                    threads == 1 ? "1 (reference)" : (std::to_string(static_cast<int>(std::lround(100 * eff))) + " %").c_str());
+        cj.push_back({{"disturbance", dist}, {"reference_check", ref}, {"threads", threads}, {"wall_s", w}, {"samples", samples},
+                      {"samples_per_s_per_core", per_core}, {"parallel_efficiency", eff}});
+      }
+    }
+    std::filesystem::remove_all(tmp);
+    out["campaign"] = cj;
+  }
   if (with_report) {
     const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     const ReportData one = run_report(Scenario{}, ReportOptions{1, false});

@@ -312,6 +312,10 @@ Campaign load_campaign_impl(const std::string& path, const std::string& scenario
     r.number("max_position_error", c.success.max_position_error);
     if (!(c.success.max_position_error > 0)) throw CampaignError(where(*t) + ": key 'success.max_position_error' must be > 0 m");
     r.boolean("require_band", c.success.require_band);
+    r.number("max_torque_nyquist_share", c.success.max_torque_nyquist_share);
+    if (!(c.success.max_torque_nyquist_share >= 0 && c.success.max_torque_nyquist_share <= 1)) {
+      throw CampaignError(where(*t) + ": key 'success.max_torque_nyquist_share' must be in [0, 1]");
+    }
     r.finish();
   }
 
@@ -503,7 +507,8 @@ RunRow execute_run(const Campaign& c, long run) {
   }
   if (r.status != "ok") r.band_holds = false;
   r.success = r.status == "ok" && r.max_position_error_m <= c.success.max_position_error &&
-              (!c.success.require_band || r.band_holds);
+              (!c.success.require_band || r.band_holds) &&
+              r.torque_nyquist_share <= c.success.max_torque_nyquist_share;
 
   // The CVODE reference for the first run of each hybrid cell.
   if (r.sample == 0 && c.reference_check && hybrid && s.sim.integrator != IntegratorKind::cvode) {

@@ -131,6 +131,7 @@ std::vector<Figure> heat_maps(const Campaign& c, const std::vector<RunRow>& rows
         std::vector<long> runs(na * nb, 0), succ(na * nb, 0);
         std::vector<std::vector<double>> fit(na * nb);
         std::vector<int> inadmissible(na * nb, 0);
+        std::vector<double> radius(na * nb, NAN), chatter(na * nb, NAN);
         for (const RunRow& r : rows) {
           const auto ix = c.coords(r.cell);
           bool in = true;
@@ -147,13 +148,21 @@ std::vector<Figure> heat_maps(const Campaign& c, const std::vector<RunRow>& rows
             bool in = true;
             for (const auto& [o, v] : fixed) in = in && ix[o] == v;
             if (in && !cs.gains_admissible) inadmissible[ix[A] * nb + ix[B]] = 1;
+            if (in) radius[ix[A] * nb + ix[B]] = cs.zoh_radius_max;
+            if (in && cs.nyquist_share_p50) chatter[ix[A] * nb + ix[B]] = *cs.nyquist_share_p50;
           }
         }
-        for (int kind = 0; kind < 2; ++kind) {
+        // success, fitness, and (one cell per pixel only) the largest ZOH spectral radius
+        // and the torques' chattering.
+        for (int kind = 0; kind < (sliced ? 4 : 2); ++kind) {
+          static const char* const kStem[4] = {"_success", "_fitness", "_zoh_radius", "_chatter"};
+          static const char* const kWhat[4] = {"Success rate", "Median average fitness (85), %",
+                                               "Largest ZOH spectral radius of the sliding loops (< 1: stable)",
+                                               "Torque power share in [0.8, 1] f_Nyquist (median over runs)"};
           Figure f;
           f.section = "heat maps";
-          f.name = std::string("heat_") + kCampaignAxes[A] + "_" + kCampaignAxes[B] + slice_stem + (kind == 0 ? "_success" : "_fitness");
-          f.caption = std::string(kind == 0 ? "Success rate" : "Median average fitness (85), %") + " over " + kCampaignAxes[A] +
+          f.name = std::string("heat_") + kCampaignAxes[A] + "_" + kCampaignAxes[B] + slice_stem + kStem[kind];
+          f.caption = std::string(kWhat[kind]) + " over " + kCampaignAxes[A] +
                       " x " + kCampaignAxes[B] + (slice_label.empty() ? "" : " (" + slice_label + ")") +
                       (sliced ? "; x: gains fail check-gains (k_z1 as in the proof)" : "");
           f.width = 1100;
@@ -165,6 +174,8 @@ std::vector<Figure> heat_maps(const Campaign& c, const std::vector<RunRow>& rows
               const std::size_t k = i * nb + j;
               double v = NAN;
               if (kind == 0 && runs[k] > 0) v = static_cast<double>(succ[k]) / static_cast<double>(runs[k]);
+              if (kind == 2) v = radius[k];
+              if (kind == 3) v = chatter[k];
               if (kind == 1 && !fit[k].empty()) {
                 std::vector<double> x = fit[k];
                 std::sort(x.begin(), x.end());
@@ -178,21 +189,31 @@ std::vector<Figure> heat_maps(const Campaign& c, const std::vector<RunRow>& rows
           if (marks.rows.empty()) marks.rows.push_back({NAN, NAN});
           f.blocks = {grid, marks};
           std::string body;
-          body += "set title " + gp_quote(f.caption) + " noenhanced\n";
+          const std::string where = std::string(" over ") + kCampaignAxes[A] + " x " + kCampaignAxes[B];
+          const std::string line1 = std::string(kWhat[kind]) + where;
+          const std::string line2 = (slice_label.empty() ? "" : slice_label + "; ") +
+                                    (sliced ? std::string("x: gains fail check-gains (k_z1 as in the proof)") : std::string());
+          body += "set title " + gp_quote(line1) + (line2.empty() ? "" : ".\"\\n\"." + gp_quote(line2)) + " noenhanced\n";
           body += "set xlabel " + gp_quote(kCampaignAxes[A]) + " noenhanced\nset ylabel " + gp_quote(kCampaignAxes[B]) + " noenhanced\n";
           body += tics("xtics", c.axes[A]) + tics("ytics", c.axes[B]);
           body += "set xtics rotate by 45 right noenhanced\nset ytics noenhanced\n";
           body += "set xrange [-0.5:" + std::to_string(na) + "-0.5]\nset yrange [-0.5:" + std::to_string(nb) + "-0.5]\n";
           if (kind == 0) {
             body += "set cbrange [0:1]\nset cblabel 'success rate'\nset palette defined (0 '#b2182b', 0.5 '#f7f7f7', 1 '#2166ac')\n";
+          } else if (kind == 3) {
+            body += "set cbrange [0:1]\nset cblabel 'share of torque power near Nyquist'\n"
+                    "set palette defined (0 '#f7fcf5', 0.5 '#74c476', 1 '#00441b')\n";
+          } else if (kind == 2) {
+            body += "set cbrange [0:2]\nset cblabel 'spectral radius (1 = stability limit)'\n"
+                    "set palette defined (0 '#2166ac', 1 '#f7f7f7', 2 '#b2182b')\n";
           } else {
             body += "set cblabel 'median average fitness [%]'\nset palette defined (0 '#fff5eb', 0.5 '#fd8d3c', 1 '#7f2704')\n";
           }
           body += "set key off\n";
           body += "plot data index 0 using 1:2:3 with image, "
-                  "data index 0 using 1:2:(($3==$3) ? sprintf('" + std::string(kind == 0 ? "%.2f" : "%.1f") +
-                  "', $3) : '') with labels font ',9' tc rgb '#222222', "
-                  "data index 1 using 1:2 with points pt 2 ps 2.5 lw 2 lc rgb 'black'\n";
+                  "data index 0 using 1:2:(($3==$3) ? sprintf('" + std::string(kind == 1 ? "%.1f" : "%.2f") +
+                  "', $3) : '') with labels font ',9' tc rgb '#777777', "
+                  "data index 1 using ($1+0.32):($2+0.3) with points pt 2 ps 1.2 lw 2 lc rgb 'black'\n";
           f.body = body;
           figs.push_back(std::move(f));
         }
@@ -280,6 +301,10 @@ std::string campaign_md(const Campaign& c, const std::vector<RunRow>& rows, cons
   }
   m += "\n## Results\n\nSuccess: the flight completes and its maximum position error is at most " +
        format_double(c.success.max_position_error) + " m" + (c.success.require_band ? " and every channel stays in its band" : "") +
+       (c.success.max_torque_nyquist_share < 1.0
+            ? ", and no torque has more than " + format_double(c.success.max_torque_nyquist_share) +
+                  " of its power in [0.8, 1] f_Nyquist (chattering)"
+            : std::string()) +
        ". " + std::to_string(ok) + " runs completed, " + std::to_string(succ) + " succeeded.\n\n";
   m += "| cell |";
   const std::vector<int> vary = c.varying_axes();
@@ -348,7 +373,8 @@ CampaignOutcome finish_campaign(const Campaign& c, const fs::path& dir, bool fig
   j["reference_check"] = {{"enabled", c.reference_check}, {"integrator", "cvode"},
                           {"rtol", c.base.solver.rtol}, {"atol", c.base.solver.atol}};
   j["success_criteria"] = {{"max_position_error_m", c.success.max_position_error},
-                           {"require_band", c.success.require_band}};
+                           {"require_band", c.success.require_band},
+                           {"max_torque_nyquist_share", c.success.max_torque_nyquist_share}};
   j["cells"] = nlohmann::json::array();
   for (const CellStats& s : cells) j["cells"].push_back(cell_json(s));
   j["program"] = {{"name", "vtolverify"}, {"version", kVersion}};

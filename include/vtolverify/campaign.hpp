@@ -77,6 +77,7 @@ enum class MismatchMode { random, corners };
 struct SuccessCriteria {
   double max_position_error = 0.5;  // m: a run succeeds when it completes and max|x,y,z error| <= this
   bool require_band = false;        // and, when true, every channel stays in its QSM band
+  double max_torque_nyquist_share = 1.0;  // and no torque chatters more than this (1: no limit)
 };
 
 struct Campaign {
