@@ -2,6 +2,8 @@
 // The true plant (1)-(6) as an OdeSystem with a zero-order-hold input: hold() sets the
 // input once per sample; every right-hand-side evaluation within the sample reads it, and
 // evaluates the disturbance at the integrator's own time t.
+#include <limits>
+
 #include "vtolverify/disturbance.hpp"
 #include "vtolverify/ode.hpp"
 #include "vtolverify/plant.hpp"
@@ -15,9 +17,20 @@ class HeldPlant final : public OdeSystem {
   void rhs(double t, const double* x, double* xdot) override {
     Eigen::Map<const StateVec> X(x);
     Eigen::Map<StateVec> dX(xdot);
-    dX = plant_rhs(X, held_, d_.at(t), p_);
+    // RK4's two middle stages share their time: the disturbance there is evaluated once
+    // (the random model's 32 sines are the costliest part of a right-hand side).
+    if (t != cached_t_) {
+      cached_t_ = t;
+      cached_d_ = d_.at(t);
+    }
+    dX = plant_rhs(X, held_, cached_d_, p_);
   }
-  void hold(const InputVec& u) { held_ = u; }
+  /// Sets the input for the next interval; also forgets the cached disturbance, so changes
+  /// made through disturbance() before it (the worst-case signs) take effect.
+  void hold(const InputVec& u) {
+    held_ = u;
+    cached_t_ = std::numeric_limits<double>::quiet_NaN();
+  }
   const InputVec& held() const { return held_; }
   /// The disturbance the right-hand side evaluates (the simulator realises its random
   /// models and switches its worst-case signs in place).
@@ -27,6 +40,8 @@ class HeldPlant final : public OdeSystem {
   PlantParams p_;
   Disturbance d_;
   InputVec held_ = InputVec::Zero();
+  double cached_t_ = std::numeric_limits<double>::quiet_NaN();
+  DistVec cached_d_ = DistVec::Zero();
 };
 
 }  // namespace vtol
