@@ -6,23 +6,18 @@
 #include <sundials/sundials_context.h>
 
 #include <algorithm>
+
+#include "sundials_handles.hpp"
 #include <stdexcept>
 
 namespace vtol {
 
 namespace {
 
-void check(int flag, const char* what) {
-  if (flag < 0) throw std::runtime_error(std::string("SUNDIALS/ARKODE: ") + what + " failed (flag " +
-                                         std::to_string(flag) + ")");
-}
+using detail::ContextPtr;
+using detail::VectorPtr;
+constexpr auto check = detail::check_sundials;
 
-struct ContextDeleter {
-  void operator()(SUNContext ctx) const { SUNContext_Free(&ctx); }
-};
-struct VectorDeleter {
-  void operator()(N_Vector v) const { N_VDestroy(v); }
-};
 struct TableDeleter {
   void operator()(ARKodeButcherTable b) const { ARKodeButcherTable_Free(b); }
 };
@@ -30,8 +25,6 @@ struct ErkDeleter {
   void operator()(void* mem) const { ERKStepFree(&mem); }
 };
 
-using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
-using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
 using TablePtr = std::unique_ptr<std::remove_pointer_t<ARKodeButcherTable>, TableDeleter>;
 using ErkPtr = std::unique_ptr<void, ErkDeleter>;
 

@@ -7,6 +7,8 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <algorithm>
+
+#include "sundials_handles.hpp"
 #include <stdexcept>
 
 namespace vtol {
@@ -15,17 +17,10 @@ const char* sundials_version() { return SUNDIALS_VERSION; }
 
 namespace {
 
-void check(int flag, const char* what) {
-  if (flag < 0) throw std::runtime_error(std::string("SUNDIALS: ") + what + " failed (flag " +
-                                         std::to_string(flag) + ")");
-}
+using detail::ContextPtr;
+using detail::VectorPtr;
+constexpr auto check = detail::check_sundials;
 
-struct ContextDeleter {
-  void operator()(SUNContext ctx) const { SUNContext_Free(&ctx); }
-};
-struct VectorDeleter {
-  void operator()(N_Vector v) const { N_VDestroy(v); }
-};
 struct NlsDeleter {
   void operator()(SUNNonlinearSolver s) const { SUNNonlinSolFree(s); }
 };
@@ -33,8 +28,6 @@ struct CvodeDeleter {
   void operator()(void* mem) const { CVodeFree(&mem); }
 };
 
-using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
-using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
 using NlsPtr = std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NlsDeleter>;
 using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
 
