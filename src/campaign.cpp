@@ -349,6 +349,13 @@ Campaign load_campaign_impl(const std::string& path, const std::string& scenario
     r.finish();
   }
   top.finish();
+  for (double p : c.axes[7].values) {
+    if (!(p >= 0.0 && p < 1.0)) {
+      throw CampaignError("campaign file '" + path + "': key 'axes.mismatch' must hold fractions in [0, 1) (" +
+                          (origins.count("axes.mismatch") ? origins.at("axes.mismatch") : std::string("default")) +
+                          "), got " + format_double(p) + ": the true mass and inertias would reach zero or below");
+    }
+  }
 
   double runs = static_cast<double>(c.samples);
   for (const Axis& a : c.axes) runs *= static_cast<double>(a.size());
@@ -771,13 +778,27 @@ std::vector<CellStats> aggregate(const Campaign& c, const std::vector<RunRow>& r
       st.worst_seed = worst->seed;
       st.worst_status = worst->status;
     }
-    const std::vector<Condition> conds = check_gains(run_scenario(c, cell * c.samples));
+    // Admissibility of the cell's gains for the nominal plant (the one the controller
+    // believes), not for one run's randomly perturbed plant.
+    Scenario nominal = run_scenario(c, cell * c.samples);
+    nominal.plant = nominal.model();
+    const std::vector<Condition> conds = check_gains(nominal);
     st.gains_admissible = true;
+    double radius = 0.0;
+    bool radius_defined = true;
     for (const Condition& cd : conds) {
       if (cd.channel == "z" && cd.id == "k1_theorem") continue;  // errata E10: the proof's reading counts
       st.gains_admissible = st.gains_admissible && cd.pass;
-      if (cd.id == "zoh_spectral_radius") st.zoh_radius_max = std::max(st.zoh_radius_max, cd.value);
+      if (cd.id == "zoh_spectral_radius") {
+        if (std::isfinite(cd.value)) {
+          radius = std::max(radius, cd.value);
+        } else {
+          radius_defined = false;
+          st.gains_admissible = false;
+        }
+      }
     }
+    if (radius_defined) st.zoh_radius_max = radius;
     out.push_back(std::move(st));
   }
   return out;

@@ -33,6 +33,10 @@ CampaignOutcome run_campaign_mpi(const Campaign& c, const std::filesystem::path&
                                  bool& is_root) {
   int provided = 0;
   check_mpi(MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided), "MPI_Init_thread");
+  if (provided < MPI_THREAD_FUNNELED) {
+    MPI_Finalize();
+    throw std::runtime_error("MPI: this MPI library does not provide MPI_THREAD_FUNNELED");
+  }
   struct Finalizer {
     ~Finalizer() { MPI_Finalize(); }
   } finalizer;
@@ -95,12 +99,27 @@ CampaignOutcome run_campaign_mpi(const Campaign& c, const std::filesystem::path&
       }
       cv.notify_one();
     }
-    running.fetch_sub(1);
+    {
+      const std::lock_guard<std::mutex> lock(mu);  // under the lock: the main thread's wait cannot miss it
+      running.fetch_sub(1);
+    }
     cv.notify_one();
   };
   const int jobs = std::max(1, std::min<int>(opts.jobs > 0 ? opts.jobs : 1, static_cast<int>(std::max<std::size_t>(1, mine.size()))));
   running.store(jobs);
   std::vector<std::thread> pool;
+  // On any exception below, stop handing out runs and join the workers before unwinding.
+  struct Joiner {
+    std::vector<std::thread>& pool;
+    std::atomic<std::size_t>& next;
+    std::size_t end;
+    ~Joiner() {
+      next.store(end);
+      for (std::thread& t : pool) {
+        if (t.joinable()) t.join();
+      }
+    }
+  } joiner{pool, next, mine.size()};
   for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
 
   CampaignOutcome out;

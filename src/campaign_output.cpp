@@ -45,7 +45,7 @@ std::string cells_csv(const std::vector<CellStats>& cells) {
     s += "," + (c.worst_run >= 0 ? std::to_string(c.worst_run) : std::string()) + "," +
          (c.worst_run >= 0 ? std::to_string(c.worst_seed) : std::string()) + "," + c.worst_status;
     s += "," + format_double(c.band_hold_rate) + "," + num(c.s_over_band_p50) + "," + num(c.nyquist_share_p50) + "," +
-         num(c.reference_diff_max_m) + "," + (c.gains_admissible ? "1" : "0") + "," + format_double(c.zoh_radius_max) + "\n";
+         num(c.reference_diff_max_m) + "," + (c.gains_admissible ? "1" : "0") + "," + num(c.zoh_radius_max) + "\n";
   }
   return s;
 }
@@ -69,7 +69,7 @@ nlohmann::json cell_json(const CellStats& c) {
           {"torque_nyquist_share_p50", jnum(c.nyquist_share_p50)},
           {"reference_diff_max_m", jnum(c.reference_diff_max_m)},
           {"gains_admissible", c.gains_admissible},
-          {"zoh_radius_max", c.zoh_radius_max}};
+          {"zoh_radius_max", jnum(c.zoh_radius_max)}};
 }
 
 std::string gp_quote(const std::string& s) {
@@ -148,7 +148,7 @@ std::vector<Figure> heat_maps(const Campaign& c, const std::vector<RunRow>& rows
             bool in = true;
             for (const auto& [o, v] : fixed) in = in && ix[o] == v;
             if (in && !cs.gains_admissible) inadmissible[ix[A] * nb + ix[B]] = 1;
-            if (in) radius[ix[A] * nb + ix[B]] = cs.zoh_radius_max;
+            if (in && cs.zoh_radius_max) radius[ix[A] * nb + ix[B]] = *cs.zoh_radius_max;
             if (in && cs.nyquist_share_p50) chatter[ix[A] * nb + ix[B]] = *cs.nyquist_share_p50;
           }
         }

@@ -64,8 +64,12 @@ std::vector<long> prepare_campaign_dir(const Campaign& c, const fs::path& dir, l
     if (r.run >= 0 && r.run < c.run_count()) done.insert(r.run);
   }
   {
+    // Only this campaign's rows, each run once (the first row of a run index counts).
     std::string clean = runs_csv_header() + "\n";
-    for (const RunRow& r : rows) clean += format_run_row(r) + "\n";
+    std::set<long> kept;
+    for (const RunRow& r : rows) {
+      if (r.run >= 0 && r.run < c.run_count() && kept.insert(r.run).second) clean += format_run_row(r) + "\n";
+    }
     if (!fs::exists(runs_path, ec) || slurp(runs_path) != clean) write_file_atomic(runs_path, clean);
   }
   std::vector<long> pending;

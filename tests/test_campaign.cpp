@@ -248,5 +248,6 @@ BOOST_AUTO_TEST_CASE(bad_campaign_files_name_the_problem) {
          "exceed the limit");
   expect("[campaign\n", "not valid TOML");
   expect("[disturbance]\nbound = [0.1, 0.1]\n", "disturbance.bound");
+  expect("[axes]\nmismatch = [0.1, 1.2]\n", "axes.mismatch");  // a negative mass could be drawn
   BOOST_CHECK_THROW(load_campaign((root / "missing.toml").string()), CampaignError);
 }

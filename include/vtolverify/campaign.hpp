@@ -165,7 +165,7 @@ struct CellStats {
   std::optional<double> nyquist_share_p50;
   std::optional<double> reference_diff_max_m;
   bool gains_admissible = false;             // check-gains, k_z1 as in the proof (errata E10)
-  double zoh_radius_max = 0.0;               // largest ZOH spectral radius of the four loops
+  std::optional<double> zoh_radius_max;      // largest ZOH spectral radius of the four loops (undefined if not finite)
 };
 
 /// Aggregates the rows of each cell (rows of other campaigns must not be passed).

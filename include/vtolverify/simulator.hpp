@@ -8,6 +8,13 @@
 //        hybrid: the true dynamics (1)-(6), disturbance at the integrator's own time,
 //                by CVODE (or one RK4 step, the cost floor);
 //        euler:  one step of the design model (19)-(24), disturbance at t_k.
+// Timing and sensor effects (scenario.hpp) change this as follows: with jitter, t_k is the
+// actual instant k t_s + j_k (logged as Sample::t) while the controller and the reference
+// use k t_s; with a delay, the interval is integrated in two segments, the previous input
+// held for delay t_s and then the new one, and Sample::ctrl.u_applied is the new input
+// (what the actuators hold after the delay); a dropped sample logs the previous input as
+// applied, with Sample::dropped set. The controller sees the measured state (noise,
+// quantisation); the log holds the true state.
 // A failure stops the run: the status names the time and the cause; the samples logged so
 // far are kept. The loop allocates nothing per sample.
 #include "vtolverify/scenario.hpp"
