@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <unistd.h>
 #include <cmath>
+#include "vtolverify/metrics.hpp"
 #include "vtolverify/report.hpp"
 #include "vtolverify/simulator.hpp"
 #include <thread>
@@ -40,16 +41,6 @@ struct Row {
   double rhs_per_sample = 0.0;
   double position_error_m = -1.0;  // max |x, y, z - reference| over the samples; < 0: not measured
 };
-
-// Largest position difference (m) between two trajectories of the same flight.
-double max_position_difference(const Trajectory& a, const Trajectory& b) {
-  double worst = 0.0;
-  const std::size_t n = std::min(a.samples.size(), b.samples.size());
-  for (std::size_t k = 0; k < n; ++k) {
-    for (int i : {kX, kY, kZ}) worst = std::max(worst, std::abs(a.samples[k].X[i] - b.samples[k].X[i]));
-  }
-  return worst;
-}
 
 Row measure(const std::string& name, Scenario s, int repeats, const Trajectory* reference = nullptr) {
   std::vector<double> walls;

@@ -524,12 +524,7 @@ RunRow execute_run(const Campaign& c, long run) {
     try {
       const Trajectory tr = simulate(ref);
       r.reference_status = to_string(tr.status);
-      const std::size_t n = std::min(tr.samples.size(), t.samples.size());
-      double worst = 0.0;
-      for (std::size_t k = 0; k < n; ++k) {
-        for (int i : {kX, kY, kZ}) worst = std::max(worst, std::abs(tr.samples[k].X[i] - t.samples[k].X[i]));
-      }
-      r.reference_diff_m = worst;
+      r.reference_diff_m = max_position_difference(tr, t);
     } catch (const std::exception&) {
       r.reference_status = "solver_failure";
     }

@@ -59,4 +59,13 @@ Metrics compute_metrics(const Trajectory& traj) {
   return m;
 }
 
+double max_position_difference(const Trajectory& a, const Trajectory& b) {
+  double worst = 0.0;
+  const std::size_t n = std::min(a.samples.size(), b.samples.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    for (int i : {kX, kY, kZ}) worst = std::max(worst, std::abs(a.samples[k].X[i] - b.samples[k].X[i]));
+  }
+  return worst;
+}
+
 }  // namespace vtol

@@ -31,4 +31,8 @@ struct Metrics {
 /// at t_k, psi_d = 0, x_d, y_d, z_d the mission.
 Metrics compute_metrics(const Trajectory& traj);
 
+/// Largest |x, y, z| difference (m) between two runs of the same flight, over the samples
+/// both logged (used for the CVODE reference checks of campaigns and the benchmark).
+double max_position_difference(const Trajectory& a, const Trajectory& b);
+
 }  // namespace vtol
