@@ -64,6 +64,7 @@ add_library(vtolverify_core
   src/campaign_run.cpp
   src/campaign_output.cpp
   src/campaign_mpi.cpp
+  src/interrupt.cpp
   src/cli.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded.cpp)
 add_library(vtolverify::core ALIAS vtolverify_core)

@@ -51,14 +51,15 @@ std::string hex16(std::uint64_t v) {
   return buf;
 }
 
+// An input file's checked text (toml_reader.hpp), the error as a CampaignError.
 std::string read_text(const fs::path& p, const std::string& what) {
-  std::error_code ec;
-  if (!fs::is_regular_file(p, ec)) throw CampaignError(what + " '" + p.string() + "' does not exist or is not a regular file");
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw CampaignError("cannot read " + what + " '" + p.string() + "'");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
+  try {
+    return detail::read_input_text(p.string(), what);
+  } catch (const CampaignError&) {
+    throw;
+  } catch (const ScenarioError& e) {
+    throw CampaignError(e.what());
+  }
 }
 
 // The per-channel models of a disturbance axis value: "paper", "worst", ... for all four
@@ -96,12 +97,11 @@ std::array<std::string, kChannelCount> disturbance_models(const std::string& spe
 }
 
 double read_number(const toml::value& v, const std::string& key) {
-  if (v.is_floating()) {
-    if (!std::isfinite(v.as_floating())) throw CampaignError(where(v) + ": key '" + key + "' must be finite");
-    return v.as_floating();
+  try {
+    return detail::number_of(v, key);
+  } catch (const ScenarioError& e) {
+    throw CampaignError(e.what());
   }
-  if (v.is_integer()) return static_cast<double>(v.as_integer());
-  throw CampaignError(where(v) + ": key '" + key + "' must be a number, got " + type_name(v));
 }
 
 // An axis: a list of values, or {from, to, count[, log]} for a numeric range.
@@ -224,15 +224,11 @@ namespace {
 Campaign load_campaign_impl(const std::string& path, const std::string& scenario_path) {
   Campaign c;
   c.source_text = read_text(path, "campaign file");
-  if (c.source_text.empty()) throw CampaignError("campaign file '" + path + "' is empty");
   toml::value root;
   try {
-    std::istringstream in(c.source_text);
-    root = toml::parse(in, path);
-  } catch (const toml::syntax_error& e) {
-    throw CampaignError("campaign file '" + path + "' is not valid TOML:\n" + e.what());
-  } catch (const std::exception& e) {
-    throw CampaignError("cannot read campaign file '" + path + "': " + e.what());
+    root = detail::parse_toml_text(c.source_text, path, "campaign file");
+  } catch (const ScenarioError& e) {
+    throw CampaignError(e.what());
   }
   KeyOrigins origins;
   TableReader top(root, "", origins);
@@ -460,14 +456,23 @@ Scenario run_scenario(const Campaign& c, long run) {
   return s;
 }
 
-RunRow execute_run(const Campaign& c, long run) {
-  const auto wall0 = std::chrono::steady_clock::now();
+namespace {
+
+// The identity of run `run`: indices and axis values, every result empty.
+RunRow row_identity(const Campaign& c, long run) {
   RunRow r;
   r.run = run;
   r.cell = run / c.samples;
   r.sample = run % c.samples;
   const auto ix = c.coords(r.cell);
   for (int a = 0; a < kCampaignAxisCount; ++a) r.axis[a] = c.axes[a].labels[ix[a]];
+  r.seed = run_seed(c.seed, static_cast<std::uint64_t>(run));
+  return r;
+}
+
+RunRow execute_run_unguarded(const Campaign& c, long run) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  RunRow r = row_identity(c, run);
   const Scenario s = run_scenario(c, run);
   r.seed = s.seed;
   const bool hybrid = s.sim.plant == PlantKind::hybrid;
@@ -531,6 +536,24 @@ RunRow execute_run(const Campaign& c, long run) {
   }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
+}
+
+}  // namespace
+
+RunRow execute_run(const Campaign& c, long run) {
+  // Whatever goes wrong in one run is that run's recorded failure, never the campaign's:
+  // out_of_memory, or error (an exception from the analyses; a bug, reported in the row).
+  try {
+    return execute_run_unguarded(c, run);
+  } catch (const std::bad_alloc&) {
+    RunRow r = row_identity(c, run);
+    r.status = "out_of_memory";
+    return r;
+  } catch (const std::exception&) {
+    RunRow r = row_identity(c, run);
+    r.status = "error";
+    return r;
+  }
 }
 
 // ---- runs.csv ------------------------------------------------------------------------

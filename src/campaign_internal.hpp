@@ -19,6 +19,10 @@ namespace vtol::detail {
 
 namespace fs = std::filesystem;
 
+// A run cut short by SIGINT/SIGTERM (its flight or its CVODE reference) is not a result:
+// it is never written to runs.csv, and a restart runs it again.
+inline bool is_result(const RunRow& r) { return r.status != "interrupted" && r.reference_status != "interrupted"; }
+
 // Appends whole lines to runs.csv with one write(2) each (O_APPEND): a kill between
 // rows leaves complete rows; a kill within a write leaves at most one torn line, which
 // the checksum and the missing newline reject on reading.
@@ -79,8 +83,27 @@ class Progress {
   std::chrono::steady_clock::time_point t0_, last_print_{};
 };
 
-/// Creates DIR or checks that it holds this campaign, keeps the complete rows of runs.csv
-/// (rewriting it without a torn tail) and returns the run indices still to do.
-std::vector<long> prepare_campaign_dir(const Campaign& c, const fs::path& dir, long& already_done);
+// An exclusive lock on DIR/.vtolverify.lock (flock) for as long as a campaign runs in DIR:
+// a second campaign started on the same --out is refused instead of interleaving its
+// rewrite of runs.csv with the first one's appends. The kernel drops the lock when the
+// process ends, however it ends, so a killed campaign never leaves DIR locked.
+class DirLock {
+ public:
+  DirLock() = default;
+  ~DirLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  DirLock(const DirLock&) = delete;
+  DirLock& operator=(const DirLock&) = delete;
+  void acquire(const fs::path& dir);
+
+ private:
+  int fd_ = -1;
+};
+
+/// Creates DIR, locks it (`lock`, held by the caller until the campaign ends), checks that
+/// it holds this campaign or none, checks the free space, keeps the complete rows of
+/// runs.csv (rewriting it without a torn tail) and returns the run indices still to do.
+std::vector<long> prepare_campaign_dir(const Campaign& c, const fs::path& dir, long& already_done, DirLock& lock);
 
 }  // namespace vtol::detail

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "campaign_internal.hpp"
+#include "vtolverify/interrupt.hpp"
 
 namespace vtol {
 
@@ -46,14 +47,15 @@ CampaignOutcome run_campaign_mpi(const Campaign& c, const std::filesystem::path&
   is_root = rank == 0;
   const auto wall0 = std::chrono::steady_clock::now();
 
-  // Rank 0 prepares DIR; everyone learns the pending runs (or that preparation failed).
+  // Rank 0 prepares and locks DIR; everyone learns the pending runs (or that preparation failed).
+  detail::DirLock dir_lock;
   std::vector<long> pending;
   long already = 0;
   std::string error;
   long count = 0;  // -1: bad input (another campaign in DIR); -2: DIR cannot be written
   if (rank == 0) {
     try {
-      pending = detail::prepare_campaign_dir(c, dir, already);
+      pending = detail::prepare_campaign_dir(c, dir, already, dir_lock);
       count = static_cast<long>(pending.size());
     } catch (const CampaignError& e) {
       error = e.what();
@@ -85,11 +87,13 @@ CampaignOutcome run_campaign_mpi(const Campaign& c, const std::filesystem::path&
   std::atomic<int> running{0};
   std::string worker_error;
   auto worker = [&]() {
-    while (true) {
+    while (!stop_requested()) {
       const std::size_t i = next.fetch_add(1);
       if (i >= mine.size()) break;
       try {
-        std::string row = format_run_row(execute_run(c, mine[i]));
+        const RunRow r = execute_run(c, mine[i]);
+        if (!detail::is_result(r)) break;  // interrupted: not recorded
+        std::string row = format_run_row(r);
         const std::lock_guard<std::mutex> lock(mu);
         queue.push_back(std::move(row));
       } catch (const std::exception& e) {
@@ -198,7 +202,9 @@ CampaignOutcome run_campaign_mpi(const Campaign& c, const std::filesystem::path&
   for (std::thread& t : pool) t.join();
   if (!worker_error.empty()) throw std::runtime_error(worker_error);
   if (remote_failure) throw std::runtime_error("a rank failed; its finished rows are recorded");
-  const CampaignOutcome fin = finish_campaign(c, dir, opts.figures);
+  const bool interrupted = stop_requested();
+  const CampaignOutcome fin = finish_campaign(c, dir, opts.figures && !interrupted);
+  if (interrupted) out.interrupted_by = interrupted_exit_status(stop_signal()) - 128;
   out.complete = fin.complete;
   out.missing_figures = fin.missing_figures;
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -167,7 +167,7 @@ std::vector<Figure> heat_maps(const Campaign& c, const std::vector<RunRow>& rows
                       (sliced ? "; x: gains fail check-gains (k_z1 as in the proof)" : "");
           f.width = 1100;
           f.height = 800;
-          DataBlock grid{"i_" + std::string(kCampaignAxes[A]) + " j_" + kCampaignAxes[B] + " value (NaN: no runs)", {}};
+          DataBlock grid{"i_" + std::string(kCampaignAxes[A]) + " j_" + kCampaignAxes[B] + " value (undef: no runs)", {}};
           DataBlock marks{"i j of cells whose gains fail check-gains", {}};
           for (std::size_t i = 0; i < na; ++i) {
             for (std::size_t j = 0; j < nb; ++j) {

@@ -1,5 +1,6 @@
 // The campaign driver: output directory, resumption, the thread pool and the progress bar.
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -16,6 +17,7 @@
 
 #include "campaign_internal.hpp"
 #include "vtolverify/campaign.hpp"
+#include "vtolverify/interrupt.hpp"
 #include "vtolverify/output.hpp"
 
 namespace vtol {
@@ -35,13 +37,33 @@ std::string slurp(const fs::path& p) {
 
 namespace detail {
 
-std::vector<long> prepare_campaign_dir(const Campaign& c, const fs::path& dir, long& already_done) {
+void DirLock::acquire(const fs::path& dir) {
+  const fs::path p = dir / ".vtolverify.lock";
+  fd_ = ::open(p.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) {
+    throw std::runtime_error("cannot write in output directory '" + dir.string() + "' (creating " +
+                             p.filename().string() + "): " + std::strerror(errno));
+  }
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd_);
+    fd_ = -1;
+    if (err == EWOULDBLOCK) {
+      throw CampaignError("another vtolverify campaign is running in '" + dir.string() +
+                          "'; wait for it to finish (or stop it), or give another --out");
+    }
+    throw std::runtime_error("cannot lock '" + p.string() + "': " + std::strerror(err));
+  }
+}
+
+std::vector<long> prepare_campaign_dir(const Campaign& c, const fs::path& dir, long& already_done, DirLock& lock) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir)) {
     throw std::runtime_error("cannot create output directory '" + dir.string() + "': " +
                              (ec ? ec.message() : std::string("exists and is not a directory")));
   }
+  lock.acquire(dir);
   // The campaign (and its base scenario) as given, or the check that DIR holds this one.
   const fs::path copy = dir / "campaign.toml";
   if (fs::exists(copy, ec)) {
@@ -52,8 +74,10 @@ std::vector<long> prepare_campaign_dir(const Campaign& c, const fs::path& dir, l
                           " differs from this one); give another --out, or remove the directory to start afresh");
     }
   } else {
-    write_file_atomic(copy, c.source_text);  // also the first check that DIR is writable
+    // scenario.toml first: campaign.toml marks DIR as this campaign's, so a kill between
+    // the two leaves a directory that a restart simply prepares again.
     if (!c.scenario_text.empty()) write_file_atomic(dir / "scenario.toml", c.scenario_text);
+    write_file_atomic(copy, c.source_text);  // also the first check that DIR is writable
   }
 
   // Resumption: keep every complete row; rewrite the file without a torn tail.
@@ -76,6 +100,10 @@ std::vector<long> prepare_campaign_dir(const Campaign& c, const fs::path& dir, l
   for (long r = 0; r < c.run_count(); ++r) {
     if (!done.count(r)) pending.push_back(r);
   }
+  // About 1 KiB per runs.csv row, 6 MiB per heat map or distribution figure (PNG, SVG and
+  // data), and the aggregates: refuse now rather than fail after hours of flights.
+  const double figures = 6.0 * 1048576.0 * static_cast<double>(std::max<std::size_t>(4, c.varying_axes().size() * c.varying_axes().size()));
+  check_free_space(dir, 1024.0 * static_cast<double>(pending.size()) + figures, "this campaign");
 
   already_done = static_cast<long>(done.size());
   return pending;
@@ -96,7 +124,8 @@ Campaign load_campaign_dir(const fs::path& dir) {
 CampaignOutcome run_campaign(const Campaign& c, const fs::path& dir, const CampaignOptions& opts) {
   const auto wall0 = std::chrono::steady_clock::now();
   long already = 0;
-  const std::vector<long> pending = detail::prepare_campaign_dir(c, dir, already);
+  detail::DirLock dir_lock;
+  const std::vector<long> pending = detail::prepare_campaign_dir(c, dir, already, dir_lock);
   const fs::path runs_path = dir / "runs.csv";
   CampaignOutcome out;
   out.total = c.run_count();
@@ -112,11 +141,12 @@ CampaignOutcome run_campaign(const Campaign& c, const fs::path& dir, const Campa
     std::string error;
     detail::Progress progress(out.total, out.skipped, opts.progress);
     auto worker = [&]() {
-      while (!stop.load()) {
+      while (!stop.load() && !stop_requested()) {
         const std::size_t i = next.fetch_add(1);
         if (i >= pending.size()) break;
         try {
           const RunRow row = execute_run(c, pending[i]);
+          if (!detail::is_result(row)) break;  // interrupted: not recorded, rerun on restart
           const std::lock_guard<std::mutex> lock(mu);
           if (stop.load()) break;  // a simulated kill: nothing more is recorded
           appender.append(format_run_row(row));
@@ -141,7 +171,11 @@ CampaignOutcome run_campaign(const Campaign& c, const fs::path& dir, const Campa
       return out;  // as if killed: no aggregates
     }
   }
-  const CampaignOutcome fin = finish_campaign(c, dir, opts.figures);
+  // Interrupted: the aggregates of what finished, marked incomplete, without the figures
+  // (gnuplot would take longer than the second an interruption may).
+  const bool interrupted = stop_requested();
+  const CampaignOutcome fin = finish_campaign(c, dir, opts.figures && !interrupted);
+  if (interrupted) out.interrupted_by = interrupted_exit_status(stop_signal()) - 128;
   out.complete = fin.complete;
   out.missing_figures = fin.missing_figures;
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

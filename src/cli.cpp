@@ -17,6 +17,7 @@
 
 #include "vtolverify/admissibility.hpp"
 #include "vtolverify/campaign.hpp"
+#include "vtolverify/interrupt.hpp"
 #include "vtolverify/figures.hpp"
 #include "vtolverify/metrics.hpp"
 #include "vtolverify/output.hpp"
@@ -140,8 +141,14 @@ Scenario resolve(const ScenarioArgs& a, const CLI::App& cmd, KeyOrigins& origins
   return s;
 }
 
-// Creates the output directory and checks that it can be written, before any work.
-void prepare_out_dir(const std::filesystem::path& dir) {
+// Bytes of trajectory.csv per sample (measured: 740 on the paper's flight) with a margin.
+constexpr double kCsvBytesPerSample = 800.0;
+// The report's output (measured on the paper's grid: about 40 MiB) with a margin.
+constexpr double kReportBytes = 64.0 * 1048576.0;
+
+// Creates the output directory and checks, before any work, that it can be written and
+// has room for about `bytes` of output (`what` names the output in the message).
+void prepare_out_dir(const std::filesystem::path& dir, double bytes, const std::string& what) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -152,10 +159,15 @@ void prepare_out_dir(const std::filesystem::path& dir) {
   const fs::path probe = dir / ".vtolverify-write-test";
   try {
     write_file_atomic(probe, "ok\n");
-  } catch (const std::exception&) {
-    throw ScenarioError("--out: directory '" + dir.string() + "' is not writable");
+  } catch (const std::exception& e) {
+    throw ScenarioError("--out: directory '" + dir.string() + "' is not writable: " + e.what());
   }
   fs::remove(probe, ec);
+  try {
+    check_free_space(dir, bytes, what);
+  } catch (const std::exception& e) {
+    throw ScenarioError(std::string("--out: ") + e.what());
+  }
 }
 
 void print_summary(const Scenario& s, const Trajectory& traj, const Metrics& m,
@@ -209,7 +221,7 @@ int cmd_replay(const ReplayArgs& rp, const std::string& out_dir, const CLI::App&
                           std::to_string(c.run_count() - 1));
     }
     s = run_scenario(c, rp.run);
-    prepare_out_dir(out_dir);
+    prepare_out_dir(out_dir, kCsvBytesPerSample * static_cast<double>(s.sample_count()) + 65536.0, "trajectory.csv");
   } catch (const ScenarioError& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitBadInput;
@@ -304,6 +316,12 @@ int cmd_campaign(const CampaignArgs& a) {
   std::printf("vtolverify campaign: %ld runs (%ld already recorded, %ld run now, %ld of them failed flights) in %.1f s",
               o.total, o.skipped, o.ran, o.failed_runs, o.wall_s);
   if (o.ran > 0 && o.wall_s > 0) std::printf("; %.3g simulated samples/s", static_cast<double>(o.samples_simulated) / o.wall_s);
+  if (o.interrupted_by) {
+    std::printf("\ninterrupted: %ld of %ld runs are recorded in %s/runs.csv; cells.csv, cells.json and campaign.md "
+                "summarise them, marked incomplete (no figures). Run the same command again to resume.\n",
+                o.skipped + o.ran, o.total, a.out.c_str());
+    return interrupted_exit_status(o.interrupted_by);
+  }
   std::printf("\nwrote %s/runs.csv, cells.csv, cells.json, campaign.md and figures/\n", a.out.c_str());
   for (const std::string& m : o.missing_figures) std::fprintf(stderr, "vtolverify: figure missing: %s\n", m.c_str());
   return o.missing_figures.empty() ? kExitOk : kExitFiguresMissing;
@@ -314,7 +332,7 @@ int cmd_simulate(const ScenarioArgs& a, const std::string& out_dir, const CLI::A
   Scenario s;
   try {
     s = resolve(a, cmd, origins);
-    prepare_out_dir(out_dir);
+    prepare_out_dir(out_dir, kCsvBytesPerSample * static_cast<double>(s.sample_count()) + 65536.0, "trajectory.csv");
   } catch (const ScenarioError& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitBadInput;
@@ -339,6 +357,7 @@ int cmd_simulate(const ScenarioArgs& a, const std::string& out_dir, const CLI::A
     return kExitWriteFailed;
   }
   print_summary(s, traj, m, out_dir);
+  if (traj.status == RunStatus::interrupted) return interrupted_exit_status(stop_signal());
   return traj.status == RunStatus::ok ? kExitOk : kExitRunFailed;
 }
 
@@ -485,7 +504,7 @@ int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, cons
       }
     }
     if (jobs < 0) throw ScenarioError("--jobs: must be >= 0 (0: all cores), got " + std::to_string(jobs));
-    prepare_out_dir(out_dir);
+    prepare_out_dir(out_dir, kReportBytes, "the report");
   } catch (const ScenarioError& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitBadInput;
@@ -499,12 +518,23 @@ int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, cons
   }
   std::vector<FigureResult> figures;
   try {
-    std::fprintf(stderr, "drawing the figures with gnuplot...\n");
-    figures = render_report_figures(data, out_dir, data.jobs);
+    // An interrupted grid gets no figures: gnuplot would take longer than a second.
+    if (data.complete() && !stop_requested()) {
+      std::fprintf(stderr, "drawing the figures with gnuplot...\n");
+      figures = render_report_figures(data, out_dir, data.jobs);
+    }
     write_report(data, out_dir, figures);
   } catch (const std::exception& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitWriteFailed;
+  }
+  if (!data.complete()) {
+    std::fprintf(stderr,
+                 "vtolverify report: interrupted after %zu of %zu cells; wrote an INCOMPLETE report of the finished "
+                 "cells to %s (report.html, report.md, report.json); no findings, no figures. Run it again for the "
+                 "complete report.\n",
+                 data.cells_planned - data.not_run.size(), data.cells_planned, out_dir.c_str());
+    return interrupted_exit_status(data.interrupted_by);
   }
   int missing = 0;
   for (const FigureResult& f : figures) {
@@ -520,6 +550,10 @@ int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, cons
   }
   std::printf("wrote %s/report.html, report.md, report.json, the CSV of every table and %zu figures in figures/\n",
               out_dir.c_str(), figures.size() - static_cast<std::size_t>(missing));
+  if (stop_requested()) {  // the grid finished, the figures were cut short
+    std::printf("interrupted while drawing: the report is complete, %d figures are missing\n", missing);
+    return interrupted_exit_status(stop_signal());
+  }
   if (missing) {
     std::printf("%d of %zu figures are missing (reasons above and in the report); exit status 4\n", missing, figures.size());
     return kExitFiguresMissing;

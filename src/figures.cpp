@@ -53,7 +53,7 @@ std::string data_text(const Figure& f) {
       }
       for (std::size_t i = 0; i < row.size(); ++i) {
         if (i) out += ' ';
-        out += std::isfinite(row[i]) ? format_double(row[i]) : std::string("NaN");
+        out += std::isfinite(row[i]) ? format_double(row[i]) : std::string("undef");
       }
       out += '\n';
     }
@@ -66,10 +66,13 @@ std::string script_text(const Figure& f) {
   std::string s = "# vtolverify figure " + f.name + ": " + f.caption + "\n" +
                   "# Re-render from this directory with: gnuplot " + f.name + ".gp\n" +
                   "data = '" + f.name + ".dat'\n" +
+                  // vtolverify renders into temporaries (out_png, out_svg) and renames them.
+                  "if (!exists('out_png')) out_png = '" + f.name + ".png'\n" +
+                  "if (!exists('out_svg')) out_svg = '" + f.name + ".svg'\n" +
                   "set terminal pngcairo noenhanced size " + size + " font 'DejaVu Sans,12'\n" +
-                  "set output '" + f.name + ".png'\n" + f.body + "\nunset multiplot\nset output\n" +
+                  "set output out_png\n" + f.body + "\nunset multiplot\nset output\n" +
                   "reset\nset terminal svg noenhanced size " + size + " font 'DejaVu Sans,12'\n" +
-                  "set output '" + f.name + ".svg'\n" + f.body + "\nunset multiplot\nset output\n";
+                  "set output out_svg\n" + f.body + "\nunset multiplot\nset output\n";
   return s;
 }
 
@@ -83,13 +86,19 @@ FigureResult render_figure(const Figure& f, const fs::path& dir, const std::stri
     r.error = "gnuplot not found (install gnuplot-nox, or set VTOLVERIFY_GNUPLOT)";
     return r;
   }
-  const fs::path png = dir / (f.name + ".png"), log = dir / (f.name + ".log");
+  const fs::path final_png = dir / (f.name + ".png"), final_svg = dir / (f.name + ".svg");
+  const fs::path png = dir / ("." + f.name + ".png.tmp"), svg = dir / ("." + f.name + ".svg.tmp");
+  const fs::path log = dir / (f.name + ".log");
   std::error_code ec;
-  fs::remove(png, ec);
+  // The figure as it is now: a failure leaves no picture from an earlier run behind.
+  auto drop_all = [&] {
+    for (const fs::path& p : {png, svg, final_png, final_svg}) fs::remove(p, ec);
+  };
   {
     // gnuplot-iostream owns the pipe; closing it waits for gnuplot to finish.
     Gnuplot gp("cd " + shell_quote(dir.string()) + " && " + shell_quote(gnuplot) + " 2> " +
                shell_quote(log.filename().string()));
+    gp << "out_png = '" << png.filename().string() << "'\nout_svg = '" << svg.filename().string() << "'\n";
     gp << "load '" << f.name << ".gp'\n";
     gp.flush();
   }
@@ -100,11 +109,20 @@ FigureResult render_figure(const Figure& f, const fs::path& dir, const std::stri
   int w = 0, h = 0;
   long colours = 0;
   if (!fs::exists(png) || !png_info(png, w, h, colours)) {
-    r.error = "gnuplot did not produce " + png.filename().string() + (text.empty() ? "" : ": " + text.substr(0, 300));
+    drop_all();
+    r.error = "gnuplot did not produce " + final_png.filename().string() + (text.empty() ? "" : ": " + text.substr(0, 300));
     return r;
   }
   if (text.find("error") != std::string::npos || text.find("rror") != std::string::npos) {
+    drop_all();
     r.error = "gnuplot reported: " + text.substr(0, 300);
+    return r;
+  }
+  fs::rename(png, final_png, ec);
+  if (!ec && fs::exists(svg)) fs::rename(svg, final_svg, ec);
+  if (ec) {
+    drop_all();
+    r.error = "cannot rename the rendered figure into place: " + ec.message();
     return r;
   }
   fs::remove(log, ec);

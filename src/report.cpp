@@ -14,6 +14,7 @@
 
 #include "vtolverify/cvode_integrator.hpp"
 #include "vtolverify/embedded.hpp"
+#include "vtolverify/interrupt.hpp"
 #include "vtolverify/figures.hpp"
 #include "vtolverify/output.hpp"
 #include "vtolverify/simulator.hpp"
@@ -128,6 +129,15 @@ struct CellResult {
   std::optional<OneStepMismatch> ladder;
 };
 
+struct Interrupted {};  // a flight of the cell stopped by SIGINT/SIGTERM
+
+// simulate(), or Interrupted when the flight was stopped by a signal.
+Trajectory fly(const Scenario& s) {
+  Trajectory t = simulate(s);
+  if (t.status == RunStatus::interrupted) throw Interrupted{};
+  return t;
+}
+
 CellResult run_cell(const Scenario& base, const RunKey& cell) {
   CellResult out;
   Trajectory traj[2];
@@ -137,18 +147,18 @@ CellResult run_cell(const Scenario& base, const RunKey& cell) {
     RunKey key = cell;
     key.plant = plants[p];
     scen[p] = cell_scenario(base, key);
-    traj[p] = simulate(scen[p]);
+    traj[p] = fly(scen[p]);
     RunRecord rec = analyse_run(scen[p], key, traj[p]);
     out.series.push_back(make_series(scen[p], key, traj[p]));
     if (plants[p] == PlantKind::hybrid) {
       Scenario tight = scen[p];
       tight.solver.rtol /= 100.0;
       tight.solver.atol /= 100.0;
-      record_repeat(rec, tight, traj[p], simulate(tight), true);
+      record_repeat(rec, tight, traj[p], fly(tight), true);
     }
     Scenario pert = scen[p];
     for (auto& ch : pert.disturbance.ch) ch.amplitude *= 1.0 + 1e-12;
-    record_repeat(rec, pert, traj[p], simulate(pert), false);
+    record_repeat(rec, pert, traj[p], fly(pert), false);
     for (int i = 0; i < kTrackedCount; ++i) rec.fitness_decimals[i] = surviving_decimals(rec.fitness_delta[i]);
     rec.average_decimals = surviving_decimals(rec.average_delta);
     out.runs.push_back(std::move(rec));
@@ -759,8 +769,9 @@ std::vector<Finding> findings(const ReportData& d) {
     }
     out.push_back({"The forward-Euler model (19)-(24) is an adequate design model for the sampled-data loop",
                    "section II", disagree.empty() ? "holds" : "fails",
-                   "one-step defect of order " + fmt(d.ladder.group_order[0], "%.2f") + " (position) and " +
-                       fmt(d.ladder.group_order[2], "%.2f") + " (velocity) in t_s; largest |x_hybrid - x_Euler| of a "
+                   (d.ladder ? "one-step defect of order " + fmt(d.ladder->group_order[0], "%.2f") + " (position) and " +
+                                   fmt(d.ladder->group_order[2], "%.2f") + " (velocity) in t_s; "
+                             : std::string("one-step ladder not run; ")) + "largest |x_hybrid - x_Euler| of a "
                        "DTQSMC flight " + fmt(x_worst, "%.3g") + " m; " +
                        (disagree.empty() ? std::string("stability and outcomes agree everywhere")
                                          : "they disagree on: " + join(disagree))});
@@ -820,21 +831,35 @@ Document build_document(const ReportData& d, const std::vector<Finding>& fs, std
     n_na += f.verdict == "not testable";
   }
 
-  doc.h(1, "vtolverify verification report");
+  const std::size_t cells_done = d.cells_planned - d.not_run.size();
+  doc.h(1, d.complete() ? "vtolverify verification report" : "vtolverify verification report (INCOMPLETE)");
+  if (!d.complete()) {
+    doc.p("INCOMPLETE: interrupted by signal " + std::to_string(d.interrupted_by) + " after " +
+          std::to_string(cells_done) + " of " + std::to_string(d.cells_planned) +
+          " cells. The tables hold the finished cells only (a cell not run shows as undefined or is absent); "
+          "no finding is evaluated, since each needs the whole grid. The cells not run are listed in section 6. "
+          "Run the report again for the complete one.");
+  }
   doc.p("Paper: Extended Discrete-Time Quasi-Sliding Mode Control for VTOL UAV in the Presence of Uncertain "
         "Disturbances. Every number below is computed by vtolverify " + std::string(kVersion) +
         " (SUNDIALS " + sundials_version() + "); the paper's published values appear only in columns labelled "
         "'paper'. The reference mission is a reconstruction from the paper's text (errata E17).");
   doc.p(std::to_string(d.runs.size()) + " flights (" + std::to_string(d.runs.size() / 2) +
         " cells x {hybrid, Euler}), each repeated for integrator independence and sensitivity; " +
-        std::to_string(fs.size()) + " claims: " + std::to_string(n_hold) + " hold, " + std::to_string(n_fail) +
-        " fail, " + std::to_string(n_na) + " not testable. Wall time " + fmt(d.wall_s, "%.1f") + " s on " +
-        std::to_string(d.jobs) + " threads.");
+        (d.complete() ? std::to_string(fs.size()) + " claims: " + std::to_string(n_hold) + " hold, " +
+                            std::to_string(n_fail) + " fail, " + std::to_string(n_na) + " not testable"
+                      : std::string("claims not evaluated")) +
+        ". Wall time " + fmt(d.wall_s, "%.1f") + " s on " + std::to_string(d.jobs) + " threads.");
 
   doc.h(2, "Findings");
   Table ft{"findings", "Each claim of the paper with its verdict and the evidence", {"claim", "reference", "verdict", "evidence"}, {}};
   for (const Finding& f : fs) ft.rows.push_back({f.claim, f.reference, f.verdict, f.evidence});
-  add(ft);
+  if (d.complete()) {
+    add(ft);
+  } else {
+    doc.p("Not evaluated: the grid is incomplete.");
+    tables_out.push_back(ft);  // findings.csv: the header only
+  }
 
   // ---- 1. gain admissibility
   doc.h(2, "1. Gain admissibility (check-gains)");
@@ -897,8 +922,8 @@ Document build_document(const ReportData& d, const std::vector<Finding>& fs, std
         auto diff = [&](const std::optional<double>& v, int dec) {
           return (v && p) ? fixed(*v - *p, std::min(dec, 3)) : std::string("n/a");
         };
-        t.rows.push_back({state, ts_str(ts), opt_fixed(hv, hd), opt_fixed(ev, ed), p ? fixed(*p, 3) : "n/a",
-                          diff(hv, hd), diff(ev, ed)});
+        t.rows.push_back({state, ts_str(ts), h ? opt_fixed(hv, hd) : "not run", e ? opt_fixed(ev, ed) : "not run",
+                          p ? fixed(*p, 3) : "n/a", diff(hv, hd), diff(ev, ed)});
       }
     }
     add(t);
@@ -1029,16 +1054,21 @@ Document build_document(const ReportData& d, const std::vector<Finding>& fs, std
         "Euler's local error is of order 2.");
   Table ls{"one_step_ladder", "One-step defect max |D| per state group against the step h, and the fitted order",
            {"h [s]", "position [m]", "attitude [rad]", "velocity [m/s]", "rate [rad/s]"}, {}};
-  for (std::size_t i = 0; i < d.ladder.h.size(); ++i) {
-    std::vector<std::string> row = {fmt(d.ladder.h[i], "%g")};
-    for (int g = 0; g < 4; ++g) {
-      row.push_back(fmt(*std::max_element(d.ladder.max_abs[i].begin() + 3 * g, d.ladder.max_abs[i].begin() + 3 * g + 3), "%.3e"));
+  if (d.ladder) {
+    const OneStepMismatch& L = *d.ladder;
+    for (std::size_t i = 0; i < L.h.size(); ++i) {
+      std::vector<std::string> row = {fmt(L.h[i], "%g")};
+      for (int g = 0; g < 4; ++g) {
+        row.push_back(fmt(*std::max_element(L.max_abs[i].begin() + 3 * g, L.max_abs[i].begin() + 3 * g + 3), "%.3e"));
+      }
+      ls.rows.push_back(row);
     }
-    ls.rows.push_back(row);
+    ls.rows.push_back({"fitted order", fmt(L.group_order[0], "%.3f"), fmt(L.group_order[1], "%.3f"),
+                       fmt(L.group_order[2], "%.3f"), fmt(L.group_order[3], "%.3f")});
+    add(ls);
+  } else {
+    doc.p("The ladder was not run: its cell (gains (84), t_s = 1 ms) did not finish.");
   }
-  ls.rows.push_back({"fitted order", fmt(d.ladder.group_order[0], "%.3f"), fmt(d.ladder.group_order[1], "%.3f"),
-                     fmt(d.ladder.group_order[2], "%.3f"), fmt(d.ladder.group_order[3], "%.3f")});
-  add(ls);
   Table os{"one_step", "One-step defect at h = t_s along each run (DTQSMC, law as printed): max and RMS per state",
            {"gains", "t_s [s]", "state", "max |D|", "RMS D"}, {}};
   Table osd{"one_step_summary", "One-step defect at h = t_s: max |D| per state group",
@@ -1125,8 +1155,16 @@ Document build_document(const ReportData& d, const std::vector<Finding>& fs, std
     fr.rows.push_back({r.key.gains, ts_str(r.key.ts), plant_name(r.key.plant), to_string(r.key.controller),
                        to_string(r.key.feedforward), to_string(r.status), r.message});
   }
-  if (fr.rows.empty()) doc.p("Every run completed.");
+  if (fr.rows.empty()) doc.p(d.complete() ? "Every run completed." : "Every finished run completed.");
   else add(fr);
+  if (!d.complete()) {
+    Table nr{"not_run", "Cells not run (interrupted): both plants of each are missing from every table",
+             {"gains", "t_s [s]", "controller", "feedforward"}, {}};
+    for (const RunKey& k : d.not_run) {
+      nr.rows.push_back({k.gains, ts_str(k.ts), to_string(k.controller), to_string(k.feedforward)});
+    }
+    add(nr);
+  }
 
   std::vector<std::string> missing;
   for (const FigureResult& f : figs) {
@@ -1157,6 +1195,13 @@ nlohmann::json report_json(const ReportData& d, const std::vector<Finding>& fs) 
   j["program"] = {{"name", "vtolverify"}, {"version", kVersion}, {"sundials", sundials_version()}};
   j["wall_s"] = d.wall_s;
   j["jobs"] = d.jobs;
+  j["complete"] = d.complete();
+  j["cells_planned"] = d.cells_planned;
+  j["cells_done"] = d.cells_planned - d.not_run.size();
+  j["interrupted_by_signal"] = d.interrupted_by ? json(d.interrupted_by) : json(nullptr);
+  json nr = json::array();
+  for (const RunKey& k : d.not_run) nr.push_back(key_json(k, false));
+  j["not_run"] = nr;
   j["config"] = to_json(d.base);
   j["mission_note"] = "the reference mission is a reconstruction from the paper's text (errata E17)";
   json conds = json::array();
@@ -1254,14 +1299,18 @@ nlohmann::json report_json(const ReportData& d, const std::vector<Finding>& fs) 
     }
     closed.push_back(e);
   }
-  json ladder = {{"h", d.ladder.h}, {"points", d.ladder.points}};
-  for (int i = 0; i < kStateDim; ++i) {
-    json col = json::array();
-    for (const auto& row : d.ladder.max_abs) col.push_back(row[i]);
-    ladder["max_abs"][kStateNames[i]] = col;
-    ladder["order"][kStateNames[i]] = d.ladder.order[i];
+  json ladder = nullptr;  // null: its cell did not finish
+  if (d.ladder) {
+    const OneStepMismatch& L = *d.ladder;
+    ladder = {{"h", L.h}, {"points", L.points}};
+    for (int i = 0; i < kStateDim; ++i) {
+      json col = json::array();
+      for (const auto& row : L.max_abs) col.push_back(row[i]);
+      ladder["max_abs"][kStateNames[i]] = col;
+      ladder["order"][kStateNames[i]] = L.order[i];
+    }
+    for (int g = 0; g < 4; ++g) ladder["group_order"][kStateGroups[g]] = L.group_order[g];
   }
-  for (int g = 0; g < 4; ++g) ladder["group_order"][kStateGroups[g]] = d.ladder.group_order[g];
   j["mismatch"] = {{"one_step", one}, {"one_step_ladder", ladder}, {"closed_loop", closed}};
   json fj = json::array();
   for (const Finding& f : fs) {
@@ -1285,12 +1334,28 @@ std::vector<FigureResult> render_report_figures(const ReportData& d, const std::
   const std::string gnuplot = find_gnuplot();
   std::vector<FigureResult> out(figs.size());
   std::atomic<std::size_t> next{0};
+  std::mutex mu;
+  std::string error;  // the first write failure (disk full, ...): rethrown after the join
   auto worker = [&] {
-    for (std::size_t i = next++; i < figs.size(); i = next++) out[i] = render_figure(figs[i], fdir, gnuplot);
+    for (std::size_t i = next++; i < figs.size(); i = next++) {
+      const Figure& f = figs[i];
+      if (stop_requested()) {
+        out[i] = FigureResult{f.section, f.name, f.caption, false, "not drawn: interrupted", f.width, f.height};
+        continue;
+      }
+      try {
+        out[i] = render_figure(f, fdir, gnuplot);
+      } catch (const std::exception& e) {
+        const std::lock_guard<std::mutex> lock(mu);
+        if (error.empty()) error = e.what();
+        next.store(figs.size());
+      }
+    }
   };
   std::vector<std::thread> pool;
   for (int t = 0; t < std::max(1, jobs); ++t) pool.emplace_back(worker);
   for (std::thread& t : pool) t.join();
+  if (!error.empty()) throw std::runtime_error(error);
   return out;
 }
 
@@ -1334,10 +1399,22 @@ ReportData run_report(const Scenario& base, const ReportOptions& opts) {
   unsigned hw = std::thread::hardware_concurrency();
   const int jobs = opts.jobs > 0 ? opts.jobs : static_cast<int>(hw ? hw : 1);
   d.jobs = jobs;
+  std::vector<char> finished(cells.size(), 0);
+  std::string error;
   auto worker = [&] {
-    for (std::size_t i = next++; i < cells.size(); i = next++) {
+    for (std::size_t i = next++; i < cells.size() && !stop_requested(); i = next++) {
       const auto t0 = std::chrono::steady_clock::now();
-      results[i] = run_cell(base, cells[i]);
+      try {
+        results[i] = run_cell(base, cells[i]);
+      } catch (const Interrupted&) {
+        break;  // the cell is dropped whole; the others in flight stop at their next sample
+      } catch (const std::exception& e) {  // e.g. SUNDIALS could not be set up: rethrown below
+        const std::lock_guard<std::mutex> lock(print_mutex);
+        if (error.empty()) error = e.what();
+        next.store(cells.size());
+        break;
+      }
+      finished[i] = 1;
       const double w = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const std::size_t n = ++done;
       if (opts.progress) {
@@ -1351,19 +1428,28 @@ ReportData run_report(const Scenario& base, const ReportOptions& opts) {
   std::vector<std::thread> pool;
   for (int t = 0; t < jobs; ++t) pool.emplace_back(worker);
   for (std::thread& t : pool) t.join();
-  for (CellResult& r : results) {
+  if (!error.empty()) throw std::runtime_error(error);
+  d.cells_planned = cells.size();
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (!finished[i]) {
+      d.not_run.push_back(cells[i]);
+      continue;
+    }
+    CellResult& r = results[i];
     for (RunRecord& rec : r.runs) d.runs.push_back(std::move(rec));
     for (RunSeries& ser : r.series) d.series.push_back(std::move(ser));
     d.mismatch.push_back(std::move(r.mismatch));
     if (r.ladder) d.ladder = std::move(*r.ladder);
   }
+  if (!d.complete()) d.interrupted_by = stop_signal() > 0 ? stop_signal() : 2;
   d.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return d;
 }
 
 void write_report(const ReportData& d, const std::filesystem::path& dir, const std::vector<FigureResult>& figs) {
   std::vector<Table> tables;
-  const std::vector<Finding> fs = findings(d);  // once, for the document and the JSON
+  // Once, for the document and the JSON; none on an incomplete grid (each needs all of it).
+  const std::vector<Finding> fs = d.complete() ? findings(d) : std::vector<Finding>{};
   const Document doc = build_document(d, fs, tables, figs, dir);
   for (const Table& t : tables) write_file_atomic(dir / (t.name + ".csv"), render_csv(t));
   write_file_atomic(dir / "report.json", report_json(d, fs).dump(2) + "\n");

@@ -206,11 +206,12 @@ Figure chattering(const ReportData& d, const std::string& g) {
 Figure one_step(const ReportData& d) {
   Figure f{"mismatch", "one_step_mismatch", "One-step defect of the Euler model against the step size, log-log, with the fitted slopes", 1200, 900, "", {}};
   DataBlock b{"columns: h [s], max |D| position [m], attitude [rad], velocity [m/s], rate [rad/s]", {}};
-  for (std::size_t i = 0; i < d.ladder.h.size(); ++i) {
-    std::vector<double> row = {d.ladder.h[i]};
+  const OneStepMismatch& L = *d.ladder;  // report_figures draws this figure only when it exists
+  for (std::size_t i = 0; i < L.h.size(); ++i) {
+    std::vector<double> row = {L.h[i]};
     for (int g = 0; g < 4; ++g) {
       double m = 0;
-      for (int j = 3 * g; j < 3 * g + 3; ++j) m = std::max(m, d.ladder.max_abs[i][static_cast<std::size_t>(j)]);
+      for (int j = 3 * g; j < 3 * g + 3; ++j) m = std::max(m, L.max_abs[i][static_cast<std::size_t>(j)]);
       row.push_back(m);
     }
     b.rows.push_back(row);
@@ -222,7 +223,7 @@ Figure one_step(const ReportData& d) {
   const char* groups[4] = {"position", "attitude", "velocity", "rate"};
   for (int g = 0; g < 4; ++g) {
     body += std::string(g ? ", " : "") + "data using 1:" + std::to_string(g + 2) + " with linespoints lw 2 pt 7 title '" +
-            groups[g] + ", slope " + num(std::round(d.ladder.group_order[g] * 100) / 100) + "'";
+            groups[g] + ", slope " + num(std::round(L.group_order[g] * 100) / 100) + "'";
   }
   f.body = body + "\n";
   return f;
@@ -356,7 +357,7 @@ std::vector<Figure> report_figures(const ReportData& d) {
     out.push_back(fitness(d, g));
     out.push_back(admissibility(d, g));
   }
-  out.push_back(one_step(d));
+  if (d.ladder) out.push_back(one_step(d));
   out.push_back(gain_map(d));
   return out;
 }

@@ -120,19 +120,7 @@ void set_gain(Scenario& s, const std::string& name, double value) {
 }
 
 Scenario load_scenario(const std::string& path, const Scenario& base, KeyOrigins& origins) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) {
-    throw ScenarioError("scenario file '" + path + "' does not exist or is not a regular file");
-  }
-  toml::value root;
-  try {
-    root = toml::parse(path);
-  } catch (const toml::syntax_error& e) {
-    throw ScenarioError("scenario file '" + path + "' is not valid TOML:\n" + e.what());
-  } catch (const std::exception& e) {
-    throw ScenarioError("cannot read scenario file '" + path + "': " + e.what());
-  }
+  const toml::value root = detail::parse_toml_text(detail::read_input_text(path, "scenario file"), path, "scenario file");
 
   Scenario s = base;
   TableReader top(root, "", origins);
@@ -141,6 +129,7 @@ Scenario load_scenario(const std::string& path, const Scenario& base, KeyOrigins
     TableReader r(*t, "simulation", origins);
     r.number("t_s", s.sim.t_s);
     r.number("T", s.sim.T);
+    r.number("divergence_limit", s.sim.divergence_limit);
     r.choice("plant", s.sim.plant, {{"hybrid", PlantKind::hybrid}, {"euler", PlantKind::euler}});
     r.choice("integrator", s.sim.integrator,
              {{"cvode", IntegratorKind::cvode}, {"arkode", IntegratorKind::arkode},
@@ -317,6 +306,7 @@ void validate(const Scenario& s, const KeyOrigins& origins) {
 
   positive("simulation.T", s.sim.T, "s");
   positive("simulation.t_s", s.sim.t_s, "s");
+  positive("simulation.divergence_limit", s.sim.divergence_limit, "m");
   if (s.sim.t_s >= s.sim.T) {
     fail("simulation.t_s", "must be < simulation.T = " + num(s.sim.T) + " s, got " + num(s.sim.t_s));
   }
@@ -435,6 +425,7 @@ nlohmann::json to_json(const Scenario& s) {
   using nlohmann::json;
   json j;
   j["simulation"] = {{"t_s", s.sim.t_s}, {"T", s.sim.T}, {"samples", s.sample_count()},
+                     {"divergence_limit", s.sim.divergence_limit},
                      {"plant", to_string(s.sim.plant)}, {"integrator", to_string(s.sim.integrator)},
                      {"seed", s.seed}};
   std::string method;

@@ -11,6 +11,7 @@
 #include "vtolverify/arkode_integrator.hpp"
 #include "vtolverify/design_model.hpp"
 #include "vtolverify/held_plant.hpp"
+#include "vtolverify/interrupt.hpp"
 #include "vtolverify/plant.hpp"
 #include "vtolverify/rng.hpp"
 
@@ -37,6 +38,29 @@ StateVec measure(const StateVec& X, const SensorEffects& sensor, const CounterRn
     if (sensor.quantum[g] > 0.0) Xm[i] = sensor.quantum[g] * std::round(Xm[i] / sensor.quantum[g]);
   }
   return Xm;
+}
+
+// Why the state counts as diverged at sample time t (simulator.hpp), or "" when it does not.
+std::string divergence(const StateVec& X, const std::array<AxisSample, 3>& ref, double limit) {
+  const int pos[3] = {kX, kY, kZ};
+  for (int a = 0; a < 3; ++a) {
+    const double e = X[pos[a]] - ref[a].pos;
+    if (std::abs(e) > limit) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "the %c error reached %.3g m, beyond simulation.divergence_limit = %g m",
+                    "xyz"[a], e, limit);
+      return buf;
+    }
+  }
+  for (int i = kXDot; i < kStateDim; ++i) {
+    if (std::abs(X[i]) > kDivergedRate) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "a %s reached %.3g, beyond %g", i < kPhiDot ? "speed [m/s]" : "rate [rad/s]",
+                    X[i], kDivergedRate);
+      return buf;
+    }
+  }
+  return "";
 }
 
 // The worst-case disturbance sign for the interval after sample k (disturbance.hpp):
@@ -115,6 +139,10 @@ Trajectory simulate(const Scenario& s) {
   for (long k = 0; k < N; ++k) {
     const double t_nom = static_cast<double>(k) * t_s;  // the time the controller believes
     const double t_k1 = instant(k + 1);
+    if (stop_requested()) {
+      fail(RunStatus::interrupted, t_k, "interrupted by signal " + std::to_string(stop_signal()));
+      break;
+    }
     if (!all_finite(X)) {
       fail(RunStatus::nonfinite, t_k, "state became non-finite");
       break;
@@ -122,6 +150,10 @@ Trajectory simulate(const Scenario& s) {
     if (std::abs(X[kPhi]) >= kHalfPi || std::abs(X[kTheta]) >= kHalfPi) {
       fail(RunStatus::attitude_singularity, t_k,
            "|phi| or |theta| reached pi/2 (thrust law (33) divides by cos(phi)cos(theta))");
+      break;
+    }
+    if (const std::string why = divergence(X, s.mission.at(t_nom), s.sim.divergence_limit); !why.empty()) {
+      fail(RunStatus::diverged, t_k, why);
       break;
     }
     Sample& smp = traj.samples.emplace_back();
@@ -190,6 +222,8 @@ const char* to_string(RunStatus st) {
     case RunStatus::solver_failure: return "solver_failure";
     case RunStatus::nonfinite: return "nonfinite";
     case RunStatus::attitude_singularity: return "attitude_singularity";
+    case RunStatus::diverged: return "diverged";
+    case RunStatus::interrupted: return "interrupted";
   }
   return "?";
 }

@@ -186,6 +186,7 @@ struct CampaignOutcome {
   double wall_s = 0.0;
   long samples_simulated = 0;
   bool complete = false;
+  int interrupted_by = 0;  // the signal (SIGINT/SIGTERM) that stopped the campaign, 0 if none
   std::vector<std::string> missing_figures;
 };
 

@@ -1,7 +1,9 @@
 #pragma once
 // The command line of vtolverify. Exit status: 0 success, 1 the simulation failed
 // (status in summary.json), 2 bad input (flags, scenario file, output directory),
-// 3 a result could not be written, 4 the report was written but some figures are missing.
+// 3 a result could not be written, 4 the report was written but some figures are missing,
+// 128 + signal (130 SIGINT, 143 SIGTERM) interrupted: what finished is written, marked
+// incomplete (interrupt.hpp).
 namespace vtol {
 
 inline constexpr int kExitOk = 0;

@@ -15,7 +15,9 @@ namespace vtol {
 
 struct DataBlock {
   std::string comment;                    // what the block holds, with the columns and units
-  // Non-finite values are written as "NaN" (gnuplot skips them); an empty row is a blank line.
+  // A non-finite value means "no value" and is written as the word `undef`, which gnuplot
+  // reads as invalid and skips (a gap in a line, a blank pixel); no NaN reaches a file.
+  // An empty row is a blank line.
   std::vector<std::vector<double>> rows;
 };
 

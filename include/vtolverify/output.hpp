@@ -14,9 +14,16 @@
 
 namespace vtol {
 
-/// Writes `content` to `path` atomically (temporary file + rename). Throws
-/// std::runtime_error naming the path on failure.
+/// Writes `content` to `path` atomically: a temporary file beside it, written whole and
+/// fsync'ed, then renamed onto `path`. A reader, or a later run after a kill, sees the old
+/// file or the new one, never part of one. Throws std::runtime_error naming the path and the
+/// system's reason (disk full, file size limit, permission) on failure, leaving no temporary.
 void write_file_atomic(const std::filesystem::path& path, const std::string& content);
+
+/// Checks, before a long computation, that `dir` can take about `bytes` more: throws
+/// std::runtime_error naming the directory, the free space and the estimate when the
+/// filesystem has less (statvfs; a quota or file size limit is met at the write instead).
+void check_free_space(const std::filesystem::path& dir, double bytes, const std::string& what);
 
 /// The CSV text of a trajectory: one header row with units, then one row per sample.
 std::string trajectory_csv(const Trajectory& traj);

@@ -86,18 +86,27 @@ struct ReportData {
   std::vector<std::pair<RunKey, std::vector<Condition>>> conditions;  // per gains x ts
   std::vector<RunRecord> runs;
   std::vector<CellMismatch> mismatch;
-  OneStepMismatch ladder;  // one-step defect over a ladder of h, states of paper84 / 1 ms
+  std::optional<OneStepMismatch> ladder;  // one-step defect over a ladder of h, states of paper84 / 1 ms
   std::vector<RunSeries> series;  // one per run, same order as `runs`
   double wall_s = 0.0;
   int jobs = 1;
+  // Interruption (interrupt.hpp): the cells that had not finished, and the signal. A cell
+  // is all or nothing: an interrupted one leaves no run, series or mismatch behind.
+  std::size_t cells_planned = 0;
+  std::vector<RunKey> not_run;  // hybrid-keyed cells (both plants of each are missing)
+  int interrupted_by = 0;       // signal number, 0 if the grid finished
+  bool complete() const { return not_run.empty(); }
 };
 
 /// Runs the whole grid for `base` (its gains, t_s, plant, controller and feed-forward are
-/// varied; everything else is kept).
+/// varied; everything else is kept). On SIGINT/SIGTERM it stops within a flight's sample,
+/// keeps the finished cells and lists the others in `not_run`.
 ReportData run_report(const Scenario& base, const ReportOptions& opts);
 
 /// Writes report.md, report.html, report.json and one CSV per table into `dir`, with the
-/// figures listed in `figures` (drawn or missing, with the reason).
+/// figures listed in `figures` (drawn or missing, with the reason). An incomplete grid gives
+/// a report marked INCOMPLETE in its title and in report.json ("complete": false): its
+/// tables hold the finished cells only, and no finding is evaluated (each needs the grid).
 /// Throws std::runtime_error naming the file on failure.
 void write_report(const ReportData& data, const std::filesystem::path& dir,
                   const std::vector<FigureResult>& figures = {});

@@ -30,6 +30,9 @@ struct SimulationSettings {
   double T = 50.0;     // flight time (s); N = round(T / t_s) samples
   PlantKind plant = PlantKind::hybrid;
   IntegratorKind integrator = IntegratorKind::cvode;
+  // The run stops with status `diverged` when a position error exceeds this (m), or a
+  // speed or angular rate exceeds kDivergedRate (simulator.hpp).
+  double divergence_limit = 1000.0;
 };
 
 // Timing effects of a real flight computer (simulator.hpp). Fractions of t_s.

@@ -26,7 +26,15 @@ struct Sample {
   bool dropped = false;             // the new input was lost; u_applied is the previous one
 };
 
-enum class RunStatus { ok, solver_failure, nonfinite, attitude_singularity };
+// How a run ended. Every status but ok stops the run at the sample named in the message;
+// the samples before it are kept (trajectory.csv, metrics over them).
+//   solver_failure        CVODE or ARKODE gave up (tolerances, step limit), or could not start
+//   nonfinite             the state or the control law's input was NaN or infinite
+//   attitude_singularity  |phi| or |theta| reached pi/2: the thrust law (33) divides by cos(phi)cos(theta)
+//   diverged              a position error above simulation.divergence_limit, or a speed or rate
+//                         above kDivergedRate (the loop is unstable; the state is still finite)
+//   interrupted           SIGINT or SIGTERM (interrupt.hpp): not a result, never recorded as one
+enum class RunStatus { ok, solver_failure, nonfinite, attitude_singularity, diverged, interrupted };
 
 struct Trajectory {
   std::vector<Sample> samples;
