@@ -323,12 +323,14 @@ void validate(const Scenario& s, const KeyOrigins& origins) {
     fail(key, msg);
   }
   positive("solver.rtol", s.solver.rtol, "");
+  if (!(s.solver.rtol < 1.0)) fail("solver.rtol", "must be < 1 (a relative tolerance of 100 % is none), got " + num(s.solver.rtol));
   positive("solver.atol", s.solver.atol, "");
   if (s.solver.max_steps < 1) fail("solver.max_steps", "must be >= 1, got " + std::to_string(s.solver.max_steps));
 
   if (s.sim.integrator == IntegratorKind::arkode) {
     if (s.arkode.adaptive) {
       positive("arkode.rtol", s.arkode.rtol, "");
+      if (!(s.arkode.rtol < 1.0)) fail("arkode.rtol", "must be < 1, got " + num(s.arkode.rtol));
       positive("arkode.atol", s.arkode.atol, "");
       if (!arkode_table_embedded(s.arkode.table)) {
         fail("arkode.table", "adaptive mode needs a table with an embedded error estimate; '" + s.arkode.table +

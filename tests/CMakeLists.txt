@@ -26,6 +26,10 @@ vtolverify_add_test(report)
 vtolverify_add_test(effects)
 vtolverify_add_test(campaign)
 vtolverify_add_test(cli)
+vtolverify_add_test(faults)
+# The fault tests reach the library's internal readers and the campaign directory lock.
+target_include_directories(test_faults PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(test_faults PRIVATE toml11::toml11)
 # The CLI test runs the executable.
 add_dependencies(test_cli vtolverify)
 # CI: the campaign under `mpirun -np 2` against the threaded result (needs VTOLVERIFY_MPI).
