@@ -30,6 +30,10 @@ vtolverify_add_test(faults)
 # The fault tests reach the library's internal readers and the campaign directory lock.
 target_include_directories(test_faults PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(test_faults PRIVATE toml11::toml11)
+# Signals, kills and restarts, unwritable directories and full disks, through the executable.
+add_test(NAME faults_cli
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/faults_cli.sh $<TARGET_FILE:vtolverify> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/faults_cli)
 # The CLI test runs the executable.
 add_dependencies(test_cli vtolverify)
 # CI: the campaign under `mpirun -np 2` against the threaded result (needs VTOLVERIFY_MPI).
