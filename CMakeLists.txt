@@ -13,6 +13,24 @@ option(VTOLVERIFY_TESTS "Build the Boost.Test suites and register them with CTes
 option(VTOLVERIFY_BENCH "Build the benchmark executable" ON)
 option(VTOLVERIFY_WERROR "Treat compiler warnings as errors" OFF)
 option(VTOLVERIFY_MPI "Campaigns over MPI ranks (OpenMPI from Debian: libopenmpi-dev openmpi-bin)" OFF)
+option(VTOLVERIFY_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VTOLVERIFY_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang; implies VTOLVERIFY_SANITIZE)" OFF)
+
+# Sanitizers apply to every target, dependencies' inline code included: -O1 keeps the
+# suite fast enough to run whole; a UB report is fatal, so a test cannot pass over one.
+if(VTOLVERIFY_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "VTOLVERIFY_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  set(VTOLVERIFY_SANITIZE ON)
+  # Coverage instrumentation everywhere; only the fuzz targets link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(VTOLVERIFY_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1)
+  add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(VTOLVERIFY_SANITIZED)
+endif()
 
 # All dependencies are Debian packages (see scripts/deps.sh).
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode arkode nvecserial sunnonlinsolfixedpoint)
@@ -97,6 +115,9 @@ endif()
 if(VTOLVERIFY_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(VTOLVERIFY_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 include(GNUInstallDirs)

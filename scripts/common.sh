@@ -14,9 +14,10 @@ VTV_PACKAGES=(
   libopenmpi-dev openmpi-bin
 )
 
+# vtv_install_deps [EXTRA_PACKAGE...]: the packages above, and any given, that are missing.
 vtv_install_deps() {
   local missing=()
-  for p in "${VTV_PACKAGES[@]}"; do
+  for p in "${VTV_PACKAGES[@]}" "$@"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   [ ${#missing[@]} -eq 0 ] && return 0
@@ -30,4 +31,46 @@ vtv_install_deps() {
 vtv_build() {
   cmake -S "$VTV_ROOT" -B "$VTV_BUILD" -DCMAKE_BUILD_TYPE=Release "$@"
   cmake --build "$VTV_BUILD" -j "$(nproc)"
+}
+
+# ---- the sanitizer build and the fuzz targets (scripts/run-tests.sh, step 2) ----------
+VTV_SAN_BUILD="${VTV_SAN_BUILD:-$VTV_ROOT/build-asan}"
+VTV_SAN_PACKAGES=(clang-16 libclang-rt-16-dev libomp-16-dev)  # libomp: SUNDIALS' CMake config asks for OpenMP
+
+vtv_build_sanitized() {
+  vtv_install_deps "${VTV_SAN_PACKAGES[@]}"
+  # Debug: assertions (Eigen's included) on; line tables only (file:line in reports, a
+  # faster build than full -g); -O1 from VTOLVERIFY_SANITIZE.
+  CXX=clang++-16 cmake -S "$VTV_ROOT" -B "$VTV_SAN_BUILD" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-gline-tables-only \
+    -DVTOLVERIFY_FUZZ=ON -DVTOLVERIFY_WERROR=ON -DVTOLVERIFY_MPI=ON -DVTOLVERIFY_BENCH=OFF
+  cmake --build "$VTV_SAN_BUILD" -j "$(nproc)"
+}
+
+vtv_sanitizer_env() {
+  # Any report fails the process: ASan aborts on its first error, UBSan is built with
+  # -fno-sanitize-recover, LeakSanitizer runs at exit (third-party suppressions only).
+  export ASAN_OPTIONS="detect_leaks=1:detect_stack_use_after_return=1:strict_string_checks=1:check_initialization_order=1"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  export LSAN_OPTIONS="suppressions=$VTV_ROOT/tests/sanitizers.supp:print_suppressions=0"
+}
+
+# Each fuzz target for $1 seconds, from the repository root (the CLI seeds name files in
+# it), on a scratch copy of its corpus: the repository's corpus changes only by hand.
+# A crash fails the run and leaves the input in $VTV_SAN_BUILD/fuzz-crashes/: add it to
+# tests/fuzz/corpus/<target>/ once fixed, where CTest replays it in every build.
+vtv_fuzz() {
+  local seconds="$1" t
+  mkdir -p "$VTV_SAN_BUILD/fuzz-crashes"
+  for t in scenario campaign cli; do
+    local work="$VTV_SAN_BUILD/fuzz-work/$t"
+    rm -rf "$work" && mkdir -p "$work"
+    echo "vtolverify: fuzzing $t for $seconds s"
+    (cd "$VTV_ROOT" && "$VTV_SAN_BUILD/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 \
+      -close_fd_mask=3 -print_final_stats=1 -artifact_prefix="$VTV_SAN_BUILD/fuzz-crashes/$t-" \
+      "$work" "$VTV_ROOT/tests/fuzz/corpus/$t" 2>&1 | grep -E '^(#[0-9]+ +DONE|stat::number_of_executed_units|==[0-9]+==|SUMMARY|artifact_prefix|Test unit written|Done )' || true)
+    if ls "$VTV_SAN_BUILD/fuzz-crashes/$t-"* >/dev/null 2>&1; then
+      echo "vtolverify: fuzz target $t found a failing input: $(ls "$VTV_SAN_BUILD/fuzz-crashes/$t-"*)"
+      return 1
+    fi
+  done
 }

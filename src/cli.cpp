@@ -30,6 +30,10 @@ namespace vtol {
 
 namespace {
 
+// check_cli: every subcommand returns once its input is validated, before any work or
+// output (set only for the duration of a check_cli call; the fuzz target is single-threaded).
+bool g_dry_run = false;
+
 // The scenario flags every subcommand accepts (defaults, then --config, then these).
 struct ScenarioArgs {
   std::string config, plant, integrator, controller, gains, feedforward;
@@ -221,6 +225,7 @@ int cmd_replay(const ReplayArgs& rp, const std::string& out_dir, const CLI::App&
                           std::to_string(c.run_count() - 1));
     }
     s = run_scenario(c, rp.run);
+    if (g_dry_run) return kExitOk;
     prepare_out_dir(out_dir, kCsvBytesPerSample * static_cast<double>(s.sample_count()) + 65536.0, "trajectory.csv");
   } catch (const ScenarioError& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
@@ -289,6 +294,7 @@ int cmd_campaign(const CampaignArgs& a) {
     std::cerr << "vtolverify: error: --mpi: this vtolverify was built without MPI; configure with -DVTOLVERIFY_MPI=ON\n";
     return kExitBadInput;
   }
+  if (g_dry_run) return kExitOk;
   if (!a.mpi) {
     std::fprintf(stderr, "campaign %s: %ld cells x %ld samples = %ld runs\n", c.name.c_str(), c.cell_count(), c.samples,
                  c.run_count());
@@ -332,6 +338,7 @@ int cmd_simulate(const ScenarioArgs& a, const std::string& out_dir, const CLI::A
   Scenario s;
   try {
     s = resolve(a, cmd, origins);
+    if (g_dry_run) return kExitOk;
     prepare_out_dir(out_dir, kCsvBytesPerSample * static_cast<double>(s.sample_count()) + 65536.0, "trajectory.csv");
   } catch (const ScenarioError& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
@@ -444,6 +451,7 @@ int cmd_check_gains(const ScenarioArgs& a, const CheckGainsArgs& cg, const CLI::
     return kExitBadInput;
   }
   const std::vector<Condition> conds = check_gains(s);
+  if (g_dry_run) return kExitOk;  // the conditions are computed (cheap), not printed
   if (s.controller.velocity_error == VelocityError::backward_difference) {
     std::printf("note: velocity_error = backward-difference adds a state to each loop; the spectral radii below "
                 "are those of the measured-velocity law\n");
@@ -504,6 +512,7 @@ int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, cons
       }
     }
     if (jobs < 0) throw ScenarioError("--jobs: must be >= 0 (0: all cores), got " + std::to_string(jobs));
+    if (g_dry_run) return kExitOk;
     prepare_out_dir(out_dir, kReportBytes, "the report");
   } catch (const ScenarioError& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
@@ -568,6 +577,7 @@ int cmd_plot(const std::string& run_dir) {
     std::cerr << "vtolverify: error: run directory '" << run_dir << "' does not exist\n";
     return kExitBadInput;
   }
+  if (g_dry_run) return kExitOk;
   const std::vector<Figure> figs = run_figures(fs::path(run_dir) / "trajectory.csv", error);
   if (figs.empty()) {
     std::cerr << "vtolverify: error: " << error << "\n";
@@ -668,6 +678,19 @@ int run_cli(int argc, const char* const* argv) {
   if (plt->parsed()) return cmd_plot(plot_dir);
   if (chk->parsed()) return cmd_check_gains(cg_args, cg, *chk);
   return kExitBadInput;
+}
+
+int check_cli(int argc, const char* const* argv) {
+  g_dry_run = true;
+  int rc = kExitBadInput;
+  try {
+    rc = run_cli(argc, argv);
+  } catch (...) {
+    g_dry_run = false;
+    throw;
+  }
+  g_dry_run = false;
+  return rc;
 }
 
 }  // namespace vtol

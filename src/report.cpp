@@ -495,7 +495,8 @@ std::vector<Finding> findings(const ReportData& d) {
   // F3: convergence on the surface, in general and at the paper's settings.
   {
     Scenario probe = cell_scenario(d.base, {"paper84", 2.0 / Gains::paper84().lambda[kChPhi]});
-    const Condition* general = find_condition(check_gains(probe), "phi", "lambda_convergence");
+    const std::vector<Condition> probe_conds = check_gains(probe);  // held: find_condition points into it
+    const Condition* general = find_condition(probe_conds, "phi", "lambda_convergence");
     out.push_back({"On S = 0 the error converges exponentially for any positive lambda", "(31), (51)-(53)",
                    general && !general->pass ? "fails" : "holds",
                    "e(k+2) = (1 - t_s lambda) e(k+1) converges only for 0 < t_s lambda < 2 (errata E15); counterexample: "

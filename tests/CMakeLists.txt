@@ -42,3 +42,12 @@ if(VTOLVERIFY_MPI)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_campaign.sh $<TARGET_FILE:vtolverify>
                    ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_campaign.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_campaign)
 endif()
+# The fuzz corpus as regression tests in every build: each target's LLVMFuzzerTestOneInput
+# over tests/fuzz/corpus/<target> (run from the source tree, where the CLI seeds' paths are).
+foreach(target scenario campaign cli)
+  add_executable(fuzz_replay_${target} fuzz/fuzz_${target}.cpp fuzz/replay_main.cpp)
+  target_link_libraries(fuzz_replay_${target} PRIVATE vtolverify::core vtolverify_warnings)
+  add_test(NAME fuzz_corpus_${target}
+           COMMAND fuzz_replay_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target}
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endforeach()

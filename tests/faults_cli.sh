@@ -27,7 +27,7 @@ wait_for() {
 }
 
 echo "# report: SIGINT after the first cell, then a restart"
-"$EXE" report --out rep --T 20 >rep.out 2>rep.err &
+"$EXE" report --out rep --T 10 >rep.out 2>rep.err &
 pid=$!
 wait_for rep.err '^\[ *1/32\]'
 kill -INT $pid
@@ -43,7 +43,7 @@ check "no findings on an incomplete grid" test "$(json rep/report.json "len(j['f
 check "report.md is marked INCOMPLETE" grep -q 'INCOMPLETE: interrupted by signal 2' rep/report.md
 check "report.html is marked INCOMPLETE" grep -q 'INCOMPLETE' rep/report.html
 check "no NaN or inf in the interrupted report" no_nonfinite rep
-"$EXE" report --out rep --T 5 >rep2.out 2>rep2.err
+"$EXE" report --out rep --T 2 >rep2.out 2>rep2.err
 rc=$?
 check "restarted report completes (exit $rc, 0 or 4 without gnuplot)" test $rc -eq 0 -o $rc -eq 4
 check "restarted report.json is complete" test "$(json rep/report.json "j['complete']")" = True
@@ -51,7 +51,7 @@ check "restarted report has its findings" test "$(json rep/report.json "len(j['f
 check "no NaN or inf in the complete report" no_nonfinite rep
 
 echo "# report: a second SIGINT quits at once"
-"$EXE" report --out rep3 --T 20 >rep3.out 2>rep3.err &
+"$EXE" report --out rep3 --T 10 >rep3.out 2>rep3.err &
 pid=$!
 wait_for rep3.err 'threads|^\[ *1/32\]'
 kill -INT $pid
@@ -66,7 +66,7 @@ check "the second SIGINT quit at once" grep -q 'second signal; quitting at once'
 
 echo "# report: SIGKILL leaves the previous report whole"
 cp rep/report.md rep.md.before
-"$EXE" report --out rep --T 20 >rep4.out 2>rep4.err &
+"$EXE" report --out rep --T 10 >rep4.out 2>rep4.err &
 pid=$!
 wait_for rep4.err '^\[ *2/32\]'
 kill -KILL $pid

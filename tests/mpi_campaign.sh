@@ -8,6 +8,10 @@ rm -rf "$work" && mkdir -p "$work"
 # CI runs as root; OpenMPI refuses that unless told. Shared memory and loopback only.
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader,tcp
 export OMPI_MCA_rmaps_base_oversubscribe=1
+# Under the sanitizer build: OpenMPI's dlopen'ed components keep allocations until exit,
+# which LeakSanitizer reports from unloaded (unnamed) modules that no suppression can
+# name; leak checking is off for this test only (ASan and UBSan stay on).
+export ASAN_OPTIONS="${ASAN_OPTIONS:-}${ASAN_OPTIONS:+:}detect_leaks=0"
 mpirun -np 2 "$exe" campaign --mpi --config "$campaign" --out "$work/mpi" --quiet --no-figures
 "$exe" campaign --config "$campaign" --out "$work/threads" --jobs 2 --quiet --no-figures
 strip() { awk -F, 'BEGIN { OFS = "," } NR > 1 { NF -= 2; print }' "$1" | sort -t, -k1,1n; }

@@ -128,6 +128,9 @@ BOOST_AUTO_TEST_CASE(solver_failure_keeps_the_good_samples) {
 // entry points; symbol interposition routes the shared libraries' calls (SUNDIALS,
 // libstdc++'s operator new) through them too, so the count sees every heap allocation.
 // The count during simulate() must not grow with the number of samples.
+// Not in the sanitizer build: AddressSanitizer owns malloc there (its interceptors cannot
+// coexist with these), and counts nothing of its own that this test could use.
+#ifndef VTOLVERIFY_SANITIZED
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
@@ -167,3 +170,4 @@ BOOST_AUTO_TEST_CASE(no_heap_allocation_per_sample) {
     BOOST_TEST(a > 0u);  // the counter sees the trajectory's reservation at least
   }
 }
+#endif  // VTOLVERIFY_SANITIZED

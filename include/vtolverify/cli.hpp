@@ -15,4 +15,9 @@ inline constexpr int kExitFiguresMissing = 4;  // report written, some figures c
 /// Parses argv and runs the subcommand; returns the exit status.
 int run_cli(int argc, const char* const* argv);
 
+/// Parses argv and validates it as run_cli does (flags, scenario and campaign files, their
+/// keys and ranges) but runs nothing and writes nothing: 0 when run_cli would start the
+/// work, else the exit status it would give (2 for bad input). The fuzz target's entry.
+int check_cli(int argc, const char* const* argv);
+
 }  // namespace vtol
