@@ -35,7 +35,8 @@ vtv_build() {
 
 # ---- the sanitizer build and the fuzz targets (scripts/run-tests.sh, step 2) ----------
 VTV_SAN_BUILD="${VTV_SAN_BUILD:-$VTV_ROOT/build-asan}"
-VTV_SAN_PACKAGES=(clang-16 libclang-rt-16-dev libomp-16-dev)  # libomp: SUNDIALS' CMake config asks for OpenMP
+# libomp: SUNDIALS' CMake config asks for OpenMP; llvm-16: llvm-symbolizer, for file:line in reports.
+VTV_SAN_PACKAGES=(clang-16 libclang-rt-16-dev libomp-16-dev llvm-16)
 
 vtv_build_sanitized() {
   vtv_install_deps "${VTV_SAN_PACKAGES[@]}"
@@ -52,6 +53,7 @@ vtv_sanitizer_env() {
   export ASAN_OPTIONS="detect_leaks=1:detect_stack_use_after_return=1:strict_string_checks=1:check_initialization_order=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   export LSAN_OPTIONS="suppressions=$VTV_ROOT/tests/sanitizers.supp:print_suppressions=0"
+  export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-16/bin/llvm-symbolizer
 }
 
 # Each fuzz target for $1 seconds, from the repository root (the CLI seeds name files in

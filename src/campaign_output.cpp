@@ -9,6 +9,7 @@
 
 #include "vtolverify/campaign.hpp"
 #include "vtolverify/figures.hpp"
+#include "vtolverify/interrupt.hpp"
 #include "vtolverify/output.hpp"
 #include "vtolverify/version.hpp"
 
@@ -389,6 +390,11 @@ CampaignOutcome finish_campaign(const Campaign& c, const fs::path& dir, bool fig
     std::vector<Figure> figs = heat_maps(c, rows, cells);
     for (Figure& f : distributions(c, rows)) figs.push_back(std::move(f));
     for (const Figure& f : figs) {
+      if (stop_requested()) {  // interrupted while drawing: the rest are named as not drawn
+        out.missing_figures.push_back(f.name + ": not drawn: interrupted");
+        results.push_back(FigureResult{f.section, f.name, f.caption, false, "not drawn: interrupted", f.width, f.height});
+        continue;
+      }
       FigureResult r = render_figure(f, fdir, gnuplot);
       if (!r.ok) out.missing_figures.push_back(f.name + ": " + r.error);
       results.push_back(std::move(r));

@@ -175,7 +175,8 @@ CampaignOutcome run_campaign(const Campaign& c, const fs::path& dir, const Campa
   // (gnuplot would take longer than the second an interruption may).
   const bool interrupted = stop_requested();
   const CampaignOutcome fin = finish_campaign(c, dir, opts.figures && !interrupted);
-  if (interrupted) out.interrupted_by = interrupted_exit_status(stop_signal()) - 128;
+  // Also a signal during the figures: the aggregates are whole, the figures cut short.
+  if (interrupted || stop_requested()) out.interrupted_by = interrupted_exit_status(stop_signal()) - 128;
   out.complete = fin.complete;
   out.missing_figures = fin.missing_figures;
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -74,12 +74,16 @@ wait $pid 2>/dev/null
 check "report.md after SIGKILL is the previous complete one" cmp -s rep/report.md rep.md.before
 
 echo "# campaign: SIGINT, then a restart to the same rows as an uninterrupted campaign"
+# 24 CVODE flights of 10 s: about 1 s in all (10 s under the sanitizers), long enough to be
+# caught running.
+printf '[simulation]\nT = 10.0\n' >base10.toml
 cat >camp.toml <<'EOF'
 [campaign]
 name = "faults"
 seed = 5
 samples = 2
 integrator = "cvode"
+scenario = "base10.toml"
 [axes]
 t_s = [0.001, 0.002, 0.004, 0.005]
 gain_scale = [0.5, 1.0, 1.5]
