@@ -61,17 +61,20 @@ vtv_sanitizer_env() {
 # A crash fails the run and leaves the input in $VTV_SAN_BUILD/fuzz-crashes/: add it to
 # tests/fuzz/corpus/<target>/ once fixed, where CTest replays it in every build.
 vtv_fuzz() {
-  local seconds="$1" t
-  mkdir -p "$VTV_SAN_BUILD/fuzz-crashes"
+  local seconds="$1" t rc
+  local crashes="$VTV_SAN_BUILD/fuzz-crashes"
+  rm -rf "$crashes" && mkdir -p "$crashes"
   for t in scenario campaign cli; do
     local work="$VTV_SAN_BUILD/fuzz-work/$t"
     rm -rf "$work" && mkdir -p "$work"
     echo "vtolverify: fuzzing $t for $seconds s"
-    (cd "$VTV_ROOT" && "$VTV_SAN_BUILD/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 \
-      -close_fd_mask=3 -print_final_stats=1 -artifact_prefix="$VTV_SAN_BUILD/fuzz-crashes/$t-" \
-      "$work" "$VTV_ROOT/tests/fuzz/corpus/$t" 2>&1 | grep -E '^(#[0-9]+ +DONE|stat::number_of_executed_units|==[0-9]+==|SUMMARY|artifact_prefix|Test unit written|Done )' || true)
-    if ls "$VTV_SAN_BUILD/fuzz-crashes/$t-"* >/dev/null 2>&1; then
-      echo "vtolverify: fuzz target $t found a failing input: $(ls "$VTV_SAN_BUILD/fuzz-crashes/$t-"*)"
+    # -timeout: one input may take at most 60 s (the largest campaign validates 1e6 cells).
+    (cd "$VTV_ROOT" && "$VTV_SAN_BUILD/fuzz_$t" -max_total_time="$seconds" -timeout=60 -rss_limit_mb=4096 \
+      -close_fd_mask=3 -print_final_stats=1 -artifact_prefix="$crashes/$t-" \
+      "$work" "$VTV_ROOT/tests/fuzz/corpus/$t" >"$work.log" 2>&1) && rc=0 || rc=$?
+    grep -E '^(Done |stat::number_of_executed_units|==[0-9]+==ERROR|SUMMARY)' "$work.log" || true
+    if [ $rc -ne 0 ] || ls "$crashes/$t-"* >/dev/null 2>&1; then
+      echo "vtolverify: fuzz target $t failed (exit $rc); log $work.log; inputs: $(ls "$crashes/$t-"* 2>/dev/null)"
       return 1
     fi
   done

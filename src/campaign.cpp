@@ -35,7 +35,9 @@ using detail::where;
 
 namespace {
 
-constexpr long kMaxRuns = 10'000'000;  // a campaign larger than this is surely a typo
+// A campaign larger than this is surely a typo; validating every cell of one this size takes
+// a few seconds.
+constexpr long kMaxRuns = 1'000'000;
 
 std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 0xcbf29ce484222325ULL) {
   for (unsigned char ch : s) {
@@ -467,6 +469,7 @@ RunRow row_identity(const Campaign& c, long run) {
   const auto ix = c.coords(r.cell);
   for (int a = 0; a < kCampaignAxisCount; ++a) r.axis[a] = c.axes[a].labels[ix[a]];
   r.seed = run_seed(c.seed, static_cast<std::uint64_t>(run));
+  r.samples_planned = run_scenario(c, run).sample_count();
   return r;
 }
 
@@ -483,10 +486,13 @@ RunRow execute_run_unguarded(const Campaign& c, long run) {
     t = simulate(s);
     r.status = to_string(t.status);
     r.fail_time_s = t.status == RunStatus::ok ? 0.0 : t.fail_time;
+  } catch (const std::bad_alloc&) {
+    throw;  // recorded as out_of_memory by execute_run
   } catch (const std::exception& e) {  // e.g. a solver that rejects its settings
     r.status = "solver_failure";
   }
   r.samples_planned = s.sample_count();
+  if (t.status == RunStatus::interrupted) return r;  // not a result: no analyses, no reference
   r.samples_logged = static_cast<long>(t.samples.size());
   r.dropped = t.dropped;
   r.rhs_evals = t.solver.rhs_evals;
@@ -644,16 +650,18 @@ std::string format_run_row(const RunRow& r) {
   add(std::to_string(r.samples_planned));
   add(std::to_string(r.samples_logged));
   add(std::to_string(r.dropped));
+  // Measured over the logged samples: empty when there are none (nothing was measured).
+  auto measured = [&](double v) { return r.samples_logged > 0 ? num(v) : std::string(); };
   for (const auto& f : r.fitness) add(num(f));
-  for (double e : r.max_abs_error) add(num(e));
-  add(num(r.max_position_error_m));
+  for (double e : r.max_abs_error) add(measured(e));
+  add(measured(r.max_position_error_m));
   for (const auto& b : r.band) add(num(b));
-  for (double v : r.max_abs_S) add(num(v));
-  for (double v : r.inside_fraction) add(num(v));
+  for (double v : r.max_abs_S) add(measured(v));
+  for (double v : r.inside_fraction) add(measured(v));
   add(r.band_holds ? "1" : "0");
-  add(num(r.torque_nyquist_share));
-  add(num(r.torque_variation));
-  add(num(r.saturation_fraction));
+  add(measured(r.torque_nyquist_share));
+  add(measured(r.torque_variation));
+  add(measured(r.saturation_fraction));
   add(std::to_string(r.rhs_evals));
   add(std::to_string(r.steps));
   add(r.integrator);
@@ -679,14 +687,22 @@ std::optional<RunRow> parse_run_row(const std::string& line) {
   r.status = f[i++];
   ok = ok && parse_double(f[i++], r.fail_time_s) && parse_long(f[i++], r.samples_planned) &&
        parse_long(f[i++], r.samples_logged) && parse_long(f[i++], r.dropped);
+  // A measured field is empty exactly when no sample was logged (format_run_row).
+  auto measured = [&](const std::string& s, double& v) {
+    if (r.samples_logged == 0) {
+      v = 0.0;
+      return s.empty();
+    }
+    return parse_double(s, v);
+  };
   for (auto& v : r.fitness) ok = ok && parse_opt(f[i++], v);
-  for (double& v : r.max_abs_error) ok = ok && parse_double(f[i++], v);
-  ok = ok && parse_double(f[i++], r.max_position_error_m);
+  for (double& v : r.max_abs_error) ok = ok && measured(f[i++], v);
+  ok = ok && measured(f[i++], r.max_position_error_m);
   for (auto& v : r.band) ok = ok && parse_opt(f[i++], v);
-  for (double& v : r.max_abs_S) ok = ok && parse_double(f[i++], v);
-  for (double& v : r.inside_fraction) ok = ok && parse_double(f[i++], v);
-  ok = ok && parse_bool(f[i++], r.band_holds) && parse_double(f[i++], r.torque_nyquist_share) &&
-       parse_double(f[i++], r.torque_variation) && parse_double(f[i++], r.saturation_fraction) &&
+  for (double& v : r.max_abs_S) ok = ok && measured(f[i++], v);
+  for (double& v : r.inside_fraction) ok = ok && measured(f[i++], v);
+  ok = ok && parse_bool(f[i++], r.band_holds) && measured(f[i++], r.torque_nyquist_share) &&
+       measured(f[i++], r.torque_variation) && measured(f[i++], r.saturation_fraction) &&
        parse_long(f[i++], r.rhs_evals) && parse_long(f[i++], r.steps);
   r.integrator = f[i++];
   ok = ok && parse_opt(f[i++], r.reference_diff_m);
@@ -781,8 +797,8 @@ std::vector<CellStats> aggregate(const Campaign& c, const std::vector<RunRow>& r
     if (st.runs > 0) {
       st.success_rate = static_cast<double>(st.successes) / static_cast<double>(st.runs);
       st.band_hold_rate = static_cast<double>(holds) / static_cast<double>(st.runs);
+      std::tie(st.success_lo, st.success_hi) = wilson_interval(st.successes, st.runs);
     }
-    std::tie(st.success_lo, st.success_hi) = wilson_interval(st.successes, st.runs);
     st.fitness_p05 = percentile(fit, 0.05);
     st.fitness_p50 = percentile(fit, 0.50);
     st.fitness_p95 = percentile(fit, 0.95);

@@ -41,11 +41,11 @@ std::string cells_csv(const std::vector<CellStats>& cells) {
     s += std::to_string(c.cell);
     for (const std::string& a : c.axis) s += "," + a;
     s += "," + std::to_string(c.runs) + "," + std::to_string(c.completed) + "," + std::to_string(c.successes);
-    for (double v : {c.success_rate, c.success_lo, c.success_hi}) s += "," + format_double(v);
+    for (const auto& v : {c.success_rate, c.success_lo, c.success_hi}) s += "," + num(v);
     for (const auto& v : {c.fitness_p05, c.fitness_p50, c.fitness_p95, c.error_p50, c.error_p95, c.error_max}) s += "," + num(v);
     s += "," + (c.worst_run >= 0 ? std::to_string(c.worst_run) : std::string()) + "," +
          (c.worst_run >= 0 ? std::to_string(c.worst_seed) : std::string()) + "," + c.worst_status;
-    s += "," + format_double(c.band_hold_rate) + "," + num(c.s_over_band_p50) + "," + num(c.nyquist_share_p50) + "," +
+    s += "," + num(c.band_hold_rate) + "," + num(c.s_over_band_p50) + "," + num(c.nyquist_share_p50) + "," +
          num(c.reference_diff_max_m) + "," + (c.gains_admissible ? "1" : "0") + "," + num(c.zoh_radius_max) + "\n";
   }
   return s;
@@ -59,13 +59,13 @@ nlohmann::json cell_json(const CellStats& c) {
           {"runs", c.runs},
           {"completed", c.completed},
           {"successes", c.successes},
-          {"success_rate", c.success_rate},
-          {"success_ci95", {c.success_lo, c.success_hi}},
+          {"success_rate", jnum(c.success_rate)},
+          {"success_ci95", c.success_lo ? nlohmann::json{*c.success_lo, *c.success_hi} : nlohmann::json(nullptr)},
           {"fitness_average_pct", {{"p05", jnum(c.fitness_p05)}, {"p50", jnum(c.fitness_p50)}, {"p95", jnum(c.fitness_p95)}}},
           {"max_position_error_m", {{"p50", jnum(c.error_p50)}, {"p95", jnum(c.error_p95)}, {"max", jnum(c.error_max)}}},
           {"worst", c.worst_run >= 0 ? nlohmann::json{{"run", c.worst_run}, {"seed", c.worst_seed}, {"status", c.worst_status}}
                                      : nlohmann::json(nullptr)},
-          {"band_hold_rate", c.band_hold_rate},
+          {"band_hold_rate", jnum(c.band_hold_rate)},
           {"S_over_band_p50", jnum(c.s_over_band_p50)},
           {"torque_nyquist_share_p50", jnum(c.nyquist_share_p50)},
           {"reference_diff_max_m", jnum(c.reference_diff_max_m)},

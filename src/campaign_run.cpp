@@ -41,8 +41,8 @@ void DirLock::acquire(const fs::path& dir) {
   const fs::path p = dir / ".vtolverify.lock";
   fd_ = ::open(p.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0) {
-    throw std::runtime_error("cannot write in output directory '" + dir.string() + "' (creating " +
-                             p.filename().string() + "): " + std::strerror(errno));
+    throw CampaignError("--out: cannot write in directory '" + dir.string() + "' (creating " +
+                        p.filename().string() + "): " + std::strerror(errno));
   }
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;
@@ -60,8 +60,8 @@ std::vector<long> prepare_campaign_dir(const Campaign& c, const fs::path& dir, l
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir)) {
-    throw std::runtime_error("cannot create output directory '" + dir.string() + "': " +
-                             (ec ? ec.message() : std::string("exists and is not a directory")));
+    throw CampaignError("--out: cannot create directory '" + dir.string() + "': " +
+                        (ec ? ec.message() : std::string("exists and is not a directory")));
   }
   lock.acquire(dir);
   // The campaign (and its base scenario) as given, or the check that DIR holds this one.
@@ -103,7 +103,11 @@ std::vector<long> prepare_campaign_dir(const Campaign& c, const fs::path& dir, l
   // About 1 KiB per runs.csv row, 6 MiB per heat map or distribution figure (PNG, SVG and
   // data), and the aggregates: refuse now rather than fail after hours of flights.
   const double figures = 6.0 * 1048576.0 * static_cast<double>(std::max<std::size_t>(4, c.varying_axes().size() * c.varying_axes().size()));
-  check_free_space(dir, 1024.0 * static_cast<double>(pending.size()) + figures, "this campaign");
+  try {
+    check_free_space(dir, 1024.0 * static_cast<double>(pending.size()) + figures, "this campaign");
+  } catch (const std::runtime_error& e) {
+    throw CampaignError(std::string("--out: ") + e.what());
+  }
 
   already_done = static_cast<long>(done.size());
   return pending;

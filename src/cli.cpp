@@ -239,6 +239,19 @@ int cmd_replay(const ReplayArgs& rp, const std::string& out_dir, const CLI::App&
     return kExitRunFailed;
   }
   const Metrics m = compute_metrics(traj);
+  if (traj.status == RunStatus::interrupted) {  // nothing to compare: write what was flown
+    nlohmann::json summary = summary_json(s, traj, m);
+    summary["campaign"] = {{"dir", rp.dir}, {"run", rp.run}, {"matches_recorded_row", nullptr}};
+    try {
+      write_file_atomic(std::filesystem::path(out_dir) / "trajectory.csv", trajectory_csv(traj));
+      write_file_atomic(std::filesystem::path(out_dir) / "summary.json", summary.dump(2) + "\n");
+    } catch (const std::exception& e) {
+      std::cerr << "vtolverify: error: " << e.what() << "\n";
+      return kExitWriteFailed;
+    }
+    print_summary(s, traj, m, out_dir);
+    return interrupted_exit_status(stop_signal());
+  }
   const RunRow row = execute_run(c, rp.run);
   std::optional<RunRow> recorded;
   for (const RunRow& r : read_runs(std::filesystem::path(rp.dir) / "runs.csv")) {
@@ -527,9 +540,10 @@ int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, cons
   }
   std::vector<FigureResult> figures;
   try {
-    // An interrupted grid gets no figures: gnuplot would take longer than a second.
-    if (data.complete() && !stop_requested()) {
-      std::fprintf(stderr, "drawing the figures with gnuplot...\n");
+    // An interrupted grid gets no figures: gnuplot would take longer than a second. After
+    // a signal, render_report_figures only names each figure as not drawn.
+    if (data.complete()) {
+      if (!stop_requested()) std::fprintf(stderr, "drawing the figures with gnuplot...\n");
       figures = render_report_figures(data, out_dir, data.jobs);
     }
     write_report(data, out_dir, figures);

@@ -1,5 +1,6 @@
 #include "vtolverify/figures.hpp"
 
+#include <unistd.h>
 #include <zlib.h>
 
 #include <cmath>
@@ -7,10 +8,10 @@
 #include <fstream>
 #include <set>
 #include <sstream>
-#include <unistd.h>
 
 #include <gnuplot-iostream.h>
 
+#include "vtolverify/interrupt.hpp"
 #include "vtolverify/output.hpp"
 
 namespace vtol {
@@ -87,7 +88,9 @@ FigureResult render_figure(const Figure& f, const fs::path& dir, const std::stri
     return r;
   }
   const fs::path final_png = dir / (f.name + ".png"), final_svg = dir / (f.name + ".svg");
-  const fs::path png = dir / ("." + f.name + ".png.tmp"), svg = dir / ("." + f.name + ".svg.tmp");
+  // Temporaries unique to this process: two reports into one directory never share one.
+  const std::string pid = std::to_string(::getpid());
+  const fs::path png = dir / ("." + f.name + ".png.tmp." + pid), svg = dir / ("." + f.name + ".svg.tmp." + pid);
   const fs::path log = dir / (f.name + ".log");
   std::error_code ec;
   // The figure as it is now: a failure leaves no picture from an earlier run behind.
@@ -96,7 +99,9 @@ FigureResult render_figure(const Figure& f, const fs::path& dir, const std::stri
   };
   {
     // gnuplot-iostream owns the pipe; closing it waits for gnuplot to finish.
-    Gnuplot gp("cd " + shell_quote(dir.string()) + " && " + shell_quote(gnuplot) + " 2> " +
+    // gnuplot in a session of its own (setsid): a Ctrl-C at the terminal reaches vtolverify,
+    // which stops cleanly, and not the figure being drawn.
+    Gnuplot gp("cd " + shell_quote(dir.string()) + " && exec setsid --wait " + shell_quote(gnuplot) + " 2> " +
                shell_quote(log.filename().string()));
     gp << "out_png = '" << png.filename().string() << "'\nout_svg = '" << svg.filename().string() << "'\n";
     gp << "load '" << f.name << ".gp'\n";
@@ -108,6 +113,11 @@ FigureResult render_figure(const Figure& f, const fs::path& dir, const std::stri
   const std::string text = errs.str();
   int w = 0, h = 0;
   long colours = 0;
+  if (stop_requested() && !fs::exists(png)) {  // cut short by a signal: the old figure stays
+    for (const fs::path& p : {png, svg}) fs::remove(p, ec);
+    r.error = "not drawn: interrupted";
+    return r;
+  }
   if (!fs::exists(png) || !png_info(png, w, h, colours)) {
     drop_all();
     r.error = "gnuplot did not produce " + final_png.filename().string() + (text.empty() ? "" : ": " + text.substr(0, 300));

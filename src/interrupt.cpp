@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <csignal>
 #include <cstring>
 
@@ -22,9 +23,11 @@ void say(const char* text) noexcept {
 }
 
 extern "C" void on_signal(int sig) {
+  const int saved_errno = errno;  // the interrupted code may be about to read it
   int expected = -1;
   if (g_stop.compare_exchange_strong(expected, sig)) {
     say("\nvtolverify: interrupted; stopping, keeping every finished result (signal again to quit at once)\n");
+    errno = saved_errno;
     return;
   }
   say("\nvtolverify: second signal; quitting at once\n");
@@ -37,12 +40,17 @@ void install_interrupt_handlers() {
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
-  sa.sa_flags = 0;  // no SA_RESTART: a blocking read or wait returns EINTR and sees the flag
+  // SA_RESTART: a write or a wait for gnuplot in progress is resumed, not failed with
+  // EINTR; the work notices the flag at its next check (every sample, every figure).
+  sa.sa_flags = SA_RESTART;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
   // Over a file size limit (ulimit -f) a write must fail with EFBIG, which the writers
   // report naming the file, rather than kill the process with SIGXFSZ.
   std::signal(SIGXFSZ, SIG_IGN);
+  // A closed stderr pipe (`vtolverify report 2>&1 | tee log`, the tee killed by the same
+  // Ctrl-C) must not kill the process while it writes its results: the write fails instead.
+  std::signal(SIGPIPE, SIG_IGN);
 }
 
 bool stop_requested() noexcept { return g_stop.load(std::memory_order_relaxed) >= 0; }

@@ -1069,6 +1069,7 @@ Document build_document(const ReportData& d, const std::vector<Finding>& fs, std
     add(ls);
   } else {
     doc.p("The ladder was not run: its cell (gains (84), t_s = 1 ms) did not finish.");
+    tables_out.push_back(ls);  // one_step_ladder.csv: the header only
   }
   Table os{"one_step", "One-step defect at h = t_s along each run (DTQSMC, law as printed): max and RMS per state",
            {"gains", "t_s [s]", "state", "max |D|", "RMS D"}, {}};
@@ -1156,16 +1157,21 @@ Document build_document(const ReportData& d, const std::vector<Finding>& fs, std
     fr.rows.push_back({r.key.gains, ts_str(r.key.ts), plant_name(r.key.plant), to_string(r.key.controller),
                        to_string(r.key.feedforward), to_string(r.status), r.message});
   }
-  if (fr.rows.empty()) doc.p(d.complete() ? "Every run completed." : "Every finished run completed.");
-  else add(fr);
-  if (!d.complete()) {
-    Table nr{"not_run", "Cells not run (interrupted): both plants of each are missing from every table",
-             {"gains", "t_s [s]", "controller", "feedforward"}, {}};
-    for (const RunKey& k : d.not_run) {
-      nr.rows.push_back({k.gains, ts_str(k.ts), to_string(k.controller), to_string(k.feedforward)});
-    }
-    add(nr);
+  // Every table's CSV is written on every run, empty ones as a header, so that no CSV of an
+  // earlier report (an interrupted one, say) survives beside this one.
+  if (fr.rows.empty()) {
+    doc.p(d.complete() ? "Every run completed." : "Every finished run completed.");
+    tables_out.push_back(fr);
+  } else {
+    add(fr);
   }
+  Table nr{"not_run", "Cells not run (interrupted): both plants of each are missing from every table",
+           {"gains", "t_s [s]", "controller", "feedforward"}, {}};
+  for (const RunKey& k : d.not_run) {
+    nr.rows.push_back({k.gains, ts_str(k.ts), to_string(k.controller), to_string(k.feedforward)});
+  }
+  if (d.complete()) tables_out.push_back(nr);
+  else add(nr);
 
   std::vector<std::string> missing;
   for (const FigureResult& f : figs) {

@@ -310,15 +310,16 @@ void validate(const Scenario& s, const KeyOrigins& origins) {
   if (s.sim.t_s >= s.sim.T) {
     fail("simulation.t_s", "must be < simulation.T = " + num(s.sim.T) + " s, got " + num(s.sim.t_s));
   }
-  // The trajectory is held in memory: refuse a run that would not fit (a generous 4 GiB).
-  // Computed in double before any rounding to an integer, so a huge T / t_s cannot overflow.
+  // The trajectory is held in memory, and so is its CSV text while it is written (at most
+  // 900 B per sample, the size output.cpp reserves): refuse a run whose two would exceed
+  // 4 GiB. Computed in double before any rounding, so a huge T / t_s cannot overflow.
   const double samples = std::round(s.sim.T / s.sim.t_s);
-  const double bytes = samples * static_cast<double>(sizeof(Sample));
+  const double bytes = samples * (static_cast<double>(sizeof(Sample)) + 900.0);
   constexpr double kMaxBytes = 4.0 * 1024 * 1024 * 1024;
   if (!(bytes <= kMaxBytes)) {
     const std::string key = origins.count("simulation.T") && !origins.count("simulation.t_s") ? "simulation.T" : "simulation.t_s";
     char msg[160];
-    std::snprintf(msg, sizeof msg, "T / t_s = %.3g samples would need about %.3g MiB of trajectory memory (limit 4096 MiB)",
+    std::snprintf(msg, sizeof msg, "T / t_s = %.3g samples would need about %.3g MiB of memory for the trajectory and its CSV (limit 4096 MiB)",
                   samples, bytes / 1048576.0);
     fail(key, msg);
   }

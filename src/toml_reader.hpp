@@ -112,10 +112,13 @@ inline std::string read_input_text(const std::string& path, const std::string& w
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError("cannot open " + name + " for reading");
-  std::ostringstream os;
-  os << in.rdbuf();
+  // Read at most one byte past the limit: a file that grew since, or reports no size, is
+  // still bounded.
+  std::string text(static_cast<std::size_t>(kMaxInputBytes) + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
   if (in.bad()) throw ScenarioError("cannot read " + name);
-  std::string text = os.str();
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxInputBytes) throw ScenarioError(name + " is more than the 1 MiB an input file may have");
   if (text.empty()) throw ScenarioError(name + " is empty");
   if (const auto nul = text.find('\0'); nul != std::string::npos) {
     throw ScenarioError(name + " is a binary file, not TOML text (a NUL byte at " + line_column(text, nul) + ")");

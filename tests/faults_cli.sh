@@ -20,6 +20,18 @@ no_nonfinite() {
   ! grep -rIilwE 'nan|-?inf|infinity' --include='*.csv' --include='*.json' --include='*.dat' "$1" 2>/dev/null | grep -q .
 }
 json() { python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))" "$@"; }
+# stop_and_check WHAT PID SIGNAL STATUS: sends SIGNAL, checks the exit status and that the
+# process ended within 1 s of the signal (the issue's bound; measured about 25 ms).
+stop_and_check() {
+  local what="$1" pid="$2" sig="$3" want="$4" t0 rc took
+  kill -"$sig" "$pid"
+  t0=$(now_ms)
+  wait "$pid"
+  rc=$?
+  took=$(($(now_ms) - t0))
+  check "interrupted $what exits $want (got $rc)" test $rc -eq "$want"
+  check "interrupted $what stops within 1 s (took $took ms)" test $took -lt 1000
+}
 # Waits until FILE holds a line matching PATTERN (at most 60 s).
 wait_for() {
   for _ in $(seq 1 600); do grep -qE "$2" "$1" 2>/dev/null && return 0; sleep 0.1; done
@@ -30,13 +42,7 @@ echo "# report: SIGINT after the first cell, then a restart"
 "$EXE" report --out rep --T 10 >rep.out 2>rep.err &
 pid=$!
 wait_for rep.err '^\[ *1/32\]'
-kill -INT $pid
-t0=$(now_ms)
-wait $pid
-rc=$?
-took=$(($(now_ms) - t0))
-check "interrupted report exits 130 (got $rc)" test $rc -eq 130
-check "interrupted report stops within 1 s (took $took ms)" test $took -lt 1000
+stop_and_check report $pid INT 130
 check "report.json says incomplete" test "$(json rep/report.json "j['complete']")" = False
 check "report.json has the finished cells" test "$(json rep/report.json "j['cells_done'] >= 1 and j['cells_done'] < 32")" = True
 check "no findings on an incomplete grid" test "$(json rep/report.json "len(j['findings'])")" = 0
@@ -49,6 +55,7 @@ check "restarted report completes (exit $rc, 0 or 4 without gnuplot)" test $rc -
 check "restarted report.json is complete" test "$(json rep/report.json "j['complete']")" = True
 check "restarted report has its findings" test "$(json rep/report.json "len(j['findings']) > 0")" = True
 check "no NaN or inf in the complete report" no_nonfinite rep
+check "no table of the interrupted report survives (not_run.csv is its header)" test "$(wc -l <rep/not_run.csv)" = 1
 
 echo "# report: a second SIGINT quits at once"
 "$EXE" report --out rep3 --T 10 >rep3.out 2>rep3.err &
@@ -59,10 +66,10 @@ sleep 0.005
 kill -INT $pid 2>/dev/null
 wait $pid
 rc=$?
+# Either the orderly stop or the second signal's _exit ends it, both with 130; which one
+# wins is timing, so that the second signal exits at once is shown deterministically by
+# test_faults (the_second_signal_exits_at_once_with_128_plus_signal).
 check "second SIGINT exits 130 (got $rc)" test $rc -eq 130
-# The first signal's orderly stop takes tens of ms (the report of what finished); the
-# second, 5 ms later, cuts it short: _exit from the handler, which says so.
-check "the second SIGINT quit at once" grep -q 'second signal; quitting at once' rep3.err
 
 echo "# report: SIGKILL leaves the previous report whole"
 cp rep/report.md rep.md.before
@@ -98,15 +105,16 @@ wait_for cut/runs.csv '^[0-9]+,'
 rc=$?
 check "a second campaign on a running directory is refused (exit $rc)" test $rc -eq 2
 check "the refusal says why" grep -q 'another vtolverify campaign is running' lock.err
-kill -TERM $pid
-t0=$(now_ms)
-wait $pid
-rc=$?
-took=$(($(now_ms) - t0))
-check "interrupted campaign exits 143 (got $rc)" test $rc -eq 143
-check "interrupted campaign stops within 1 s (took $took ms)" test $took -lt 1000
+stop_and_check campaign $pid TERM 143
 check "campaign.md is marked incomplete" grep -q '\*\*Incomplete\*\*' cut/campaign.md
 check "no interrupted run is recorded" test "$(grep -c ',interrupted,' cut/runs.csv)" = 0
+check "no NaN or inf in the interrupted campaign" no_nonfinite cut
+check "a cell with no run has no success rate (not 0)" python3 - cut/cells.csv <<'EOF'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+empty = [r for r in rows if r["runs"] == "0"]
+sys.exit(0 if empty and all(r["success_rate"] == "" and r["band_hold_rate"] == "" for r in empty) else 1)
+EOF
 "$EXE" campaign --config camp.toml --out cut --quiet --no-figures >cut2.out 2>&1
 check "resumed campaign exits 0" test $? -eq 0
 rows() { python3 - "$1" <<'EOF'
@@ -157,7 +165,7 @@ check "uncreatable --out gives exit 2 (got $rc)" test $rc -eq 2
 check "the message names the directory" grep -q "/proc/self/vtolverify-out" uw.err
 "$EXE" campaign --config camp.toml --out /proc/self/vtolverify-out --quiet >uw2.out 2>uw2.err
 rc=$?
-check "uncreatable campaign --out gives a non-zero exit (got $rc)" test $rc -ne 0
+check "uncreatable campaign --out gives exit 2 (got $rc)" test $rc -eq 2
 check "the campaign message names the directory" grep -q "/proc/self/vtolverify-out" uw2.err
 mkdir -p ro && chmod 555 ro
 if [ "$(id -u)" -ne 0 ]; then
@@ -212,15 +220,42 @@ printf '[simulation]\nT = 1e400\n' >huge.toml
 printf '[simulation]\nT = 5\nT = 6\n' >dup.toml
 printf '[simulation]\nTT = 5\n' >unknown.toml
 printf '[simulation\n' >malformed.toml
+# Each file with the words its message must hold (the problem, and where).
+declare -A says=(
+  [empty]="empty.toml' is empty"
+  [binary]="binary.toml' is a binary file, not TOML text (a NUL byte at line 3"
+  [latin1]="latin1.toml' is not UTF-8 text (TOML must be): byte 0xE9 at line 2, column 13"
+  [huge]="huge.toml:2: key 'simulation.T' has value 1e400, outside the range of a double"
+  [dup]="dup.toml' is not valid TOML"
+  [unknown]="unknown.toml:2: unknown key 'simulation.TT'"
+  [malformed]="malformed.toml' is not valid TOML"
+)
 for f in empty binary latin1 huge dup unknown malformed; do
   "$EXE" simulate --config $f.toml --out bad >bad.out 2>bad.err
   rc=$?
   check "$f.toml: exit 2 (got $rc)" test $rc -eq 2
-  check "$f.toml: the message names the file or key" grep -qE "$f.toml|simulation" bad.err
-  cp $f.toml camp_$f.toml
+  check "$f.toml: the message says \"${says[$f]}\"" grep -qF "${says[$f]}" bad.err
+done
+# The same defects in campaign files, where the keys are a campaign's.
+printf '[campaign]\nname = "x"\n[axes]\nt_s = [1e400]\n' >camp_huge.toml
+printf '[campaign]\nname = "x"\nnme = 1\n' >camp_unknown.toml
+printf '[campaign]\nname = "x"\nname = "y"\n' >camp_dup.toml
+cp empty.toml camp_empty.toml && cp binary.toml camp_binary.toml && cp latin1.toml camp_latin1.toml
+cp malformed.toml camp_malformed.toml
+declare -A csays=(
+  [empty]="camp_empty.toml' is empty"
+  [binary]="camp_binary.toml' is a binary file"
+  [latin1]="camp_latin1.toml' is not UTF-8 text"
+  [huge]="key 'axes.t_s' has value 1e400, outside the range of a double"
+  [dup]="camp_dup.toml' is not valid TOML"
+  [unknown]="unknown key 'campaign.nme'"
+  [malformed]="camp_malformed.toml' is not valid TOML"
+)
+for f in empty binary latin1 huge dup unknown malformed; do
   "$EXE" campaign --config camp_$f.toml --out badc >bad.out 2>bad.err
   rc=$?
   check "campaign camp_$f.toml: exit 2 (got $rc)" test $rc -eq 2
+  check "campaign camp_$f.toml: the message says \"${csays[$f]}\"" grep -qF "${csays[$f]}" bad.err
 done
 
 echo "# $failures failure(s)"

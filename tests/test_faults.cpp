@@ -4,6 +4,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -222,7 +223,10 @@ BOOST_AUTO_TEST_CASE(a_trajectory_that_would_not_fit_is_refused_with_its_estimat
   KeyOrigins o;
   const std::string msg = error_of([&] { validate(s, o); });
   BOOST_TEST(has(msg, "1e+11 samples"), msg);
-  BOOST_TEST(has(msg, "MiB of trajectory memory"), msg);
+  // 1e11 samples x (sizeof(Sample) + 900 B of CSV) / 2^20, computed here from the same parts.
+  char expect[64];
+  std::snprintf(expect, sizeof expect, "about %.3g MiB", 1e11 * (static_cast<double>(sizeof(Sample)) + 900.0) / 1048576.0);
+  BOOST_TEST(has(msg, expect), msg);
 }
 
 BOOST_AUTO_TEST_CASE(a_relative_tolerance_of_one_or_more_is_refused) {
@@ -299,22 +303,57 @@ BOOST_AUTO_TEST_CASE(a_second_campaign_on_one_directory_is_locked_out) {
 // ---- interruption ------------------------------------------------------------------------------
 
 BOOST_AUTO_TEST_CASE(a_requested_stop_ends_a_flight_at_the_next_sample) {
-  Scenario s;  // 50 s at 1 ms under CVODE: about half a second of work
-  std::thread stopper([] {
+  Scenario s;  // 50 s at 1 ms under CVODE: about half a second of work (several under ASan)
+  std::chrono::steady_clock::time_point asked;
+  std::thread stopper([&asked] {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    asked = std::chrono::steady_clock::now();
     request_stop(SIGINT);
   });
-  const auto t0 = std::chrono::steady_clock::now();
   const Trajectory t = simulate(s);
-  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto returned = std::chrono::steady_clock::now();
   stopper.join();
   clear_stop();
+  // From the request to the return: one sample interval of CVODE work (about 10 us) and the
+  // bookkeeping; 0.1 s allows for a loaded machine and the sanitizers, and is still far
+  // below the rest of the flight (over 0.4 s, or seconds under ASan).
+  const double took = std::chrono::duration<double>(returned - asked).count();
+  BOOST_TEST(took < 0.1, "stopped " << took << " s after the request");
   BOOST_TEST_REQUIRE(t.status == RunStatus::interrupted);
   BOOST_TEST(has(t.message, "signal 2"));
   BOOST_TEST(!t.samples.empty());
   BOOST_TEST(t.samples.size() < static_cast<std::size_t>(t.planned));
   check_finite(t);
-  BOOST_TEST_MESSAGE("stopped after " << took << " s, " << t.samples.size() << " samples");
+}
+
+// The handlers themselves, in a child process: the first SIGINT only sets the flag (the
+// child goes on and reports it), the second ends the child at once with status 130 (the
+// line after the second raise never runs).
+BOOST_AUTO_TEST_CASE(the_second_signal_exits_at_once_with_128_plus_signal) {
+  int fds[2];
+  BOOST_TEST_REQUIRE(::pipe(fds) == 0);
+  const pid_t pid = ::fork();
+  BOOST_TEST_REQUIRE(pid >= 0);
+  if (pid == 0) {
+    ::close(fds[0]);
+    install_interrupt_handlers();
+    ::raise(SIGINT);  // delivered before raise returns (a signal to the calling thread)
+    const char first = stop_requested() && stop_signal() == SIGINT ? 'Y' : 'N';
+    (void)!::write(fds[1], &first, 1);
+    ::raise(SIGINT);
+    (void)!::write(fds[1], "after", 5);  // must not happen
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  std::string got;
+  char buf[16];
+  for (ssize_t n; (n = ::read(fds[0], buf, sizeof buf)) > 0;) got.append(buf, static_cast<std::size_t>(n));
+  ::close(fds[0]);
+  int status = 0;
+  BOOST_TEST_REQUIRE(::waitpid(pid, &status, 0) == pid);
+  BOOST_TEST(got == "Y");  // the flag was set by the first signal, nothing after the second
+  BOOST_TEST_REQUIRE(WIFEXITED(status));
+  BOOST_TEST(WEXITSTATUS(status) == 130);
 }
 
 BOOST_AUTO_TEST_CASE(an_interrupted_campaign_records_only_whole_runs_and_resumes_to_the_same_rows) {

@@ -154,13 +154,14 @@ struct CellStats {
   long cell = 0;
   std::array<std::string, kCampaignAxisCount> axis;
   long runs = 0, completed = 0, successes = 0;
-  double success_rate = 0.0, success_lo = 0.0, success_hi = 0.0;  // Wilson 95 % interval
+  // Undefined (empty, null) for a cell with no recorded run (an interrupted campaign).
+  std::optional<double> success_rate, success_lo, success_hi;  // Wilson 95 % interval
   std::optional<double> fitness_p05, fitness_p50, fitness_p95;   // average fitness (%)
   std::optional<double> error_p50, error_p95, error_max;          // max position error (m), completed runs
   long worst_run = -1;
   std::uint64_t worst_seed = 0;
   std::string worst_status;
-  double band_hold_rate = 0.0;
+  std::optional<double> band_hold_rate;
   std::optional<double> s_over_band_p50;     // median over runs of max_c max|S_c| / band_c
   std::optional<double> nyquist_share_p50;
   std::optional<double> reference_diff_max_m;
