@@ -112,12 +112,15 @@ inline std::string read_input_text(const std::string& path, const std::string& w
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError("cannot open " + name + " for reading");
-  // Read at most one byte past the limit: a file that grew since, or reports no size, is
-  // still bounded.
-  std::string text(static_cast<std::size_t>(kMaxInputBytes) + 1, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  // Read in chunks, stopping past the limit: a file that grew since, or reports no size
+  // (procfs), is still bounded.
+  std::string text;
+  char chunk[16384];
+  while (in && text.size() <= kMaxInputBytes) {
+    in.read(chunk, sizeof chunk);
+    text.append(chunk, static_cast<std::size_t>(in.gcount()));
+  }
   if (in.bad()) throw ScenarioError("cannot read " + name);
-  text.resize(static_cast<std::size_t>(in.gcount()));
   if (text.size() > kMaxInputBytes) throw ScenarioError(name + " is more than the 1 MiB an input file may have");
   if (text.empty()) throw ScenarioError(name + " is empty");
   if (const auto nul = text.find('\0'); nul != std::string::npos) {
