@@ -138,6 +138,11 @@ Scenario resolve(const ScenarioArgs& a, const CLI::App& cmd, KeyOrigins& origins
                  {"--atol", a.atol, &s.solver.atol, "solver.atol"}};
   for (const auto& n : numeric) {
     if (!given(n.flag)) continue;
+    if (!std::isfinite(n.value)) {  // "1e400", "inf", "nan": CLI11 converts them without a word
+      const auto& raw = cmd.get_option(n.flag)->results();
+      throw ScenarioError(std::string(n.flag) + ": '" + (raw.empty() ? std::string("?") : raw.back()) +
+                          "' is not a finite number within the range of a double");
+    }
     *n.field = n.value;
     origins[n.key] = n.flag;
   }

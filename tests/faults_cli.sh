@@ -236,6 +236,11 @@ for f in empty binary latin1 huge dup unknown malformed; do
   check "$f.toml: exit 2 (got $rc)" test $rc -eq 2
   check "$f.toml: the message says \"${says[$f]}\"" grep -qF "${says[$f]}" bad.err
 done
+# A number flag out of range (CLI11 would turn it into inf without a word).
+"$EXE" simulate --T 1e400 --out bad >bad.out 2>bad.err
+rc=$?
+check "--T 1e400: exit 2 (got $rc)" test $rc -eq 2
+check "--T 1e400: the message names the flag and the value" grep -qF -- "--T: '1e400' is not a finite number" bad.err
 # The same defects in campaign files, where the keys are a campaign's.
 printf '[campaign]\nname = "x"\n[axes]\nt_s = [1e400]\n' >camp_huge.toml
 printf '[campaign]\nname = "x"\nnme = 1\n' >camp_unknown.toml
