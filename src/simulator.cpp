@@ -40,7 +40,13 @@ StateVec measure(const StateVec& X, const SensorEffects& sensor, const CounterRn
   return Xm;
 }
 
-// Why the state counts as diverged at sample time t (simulator.hpp), or "" when it does not.
+// Whether the state counts as diverged (simulator.hpp): the cheap test run every sample.
+bool diverged(const StateVec& X, const std::array<AxisSample, 3>& ref, double limit) {
+  return std::abs(X[kX] - ref[0].pos) > limit || std::abs(X[kY] - ref[1].pos) > limit ||
+         std::abs(X[kZ] - ref[2].pos) > limit || X.tail<6>().cwiseAbs().maxCoeff() > kDivergedRate;
+}
+
+// Why the state counts as diverged, for the message (only once diverged() holds).
 std::string divergence(const StateVec& X, const std::array<AxisSample, 3>& ref, double limit) {
   const int pos[3] = {kX, kY, kZ};
   for (int a = 0; a < 3; ++a) {
@@ -152,15 +158,16 @@ Trajectory simulate(const Scenario& s) {
            "|phi| or |theta| reached pi/2 (thrust law (33) divides by cos(phi)cos(theta))");
       break;
     }
-    if (const std::string why = divergence(X, s.mission.at(t_nom), s.sim.divergence_limit); !why.empty()) {
-      fail(RunStatus::diverged, t_k, why);
+    const std::array<AxisSample, 3> ref = s.mission.at(t_nom);
+    if (diverged(X, ref, s.sim.divergence_limit)) {
+      fail(RunStatus::diverged, t_k, divergence(X, ref, s.sim.divergence_limit));
       break;
     }
     Sample& smp = traj.samples.emplace_back();
     smp.k = k;
     smp.t = t_k;
     smp.X = X;
-    smp.ref = s.mission.at(t_nom);
+    smp.ref = ref;
     smp.ctrl = controller.step(sensed ? measure(X, s.sensor, rng, k) : X, smp.ref,
                                s.mission.at(static_cast<double>(k + 1) * t_s));
     if (!smp.ctrl.u_cmd.allFinite()) {
