@@ -230,17 +230,20 @@ declare -A says=(
   [unknown]="unknown.toml:2: unknown key 'simulation.TT'"
   [malformed]="malformed.toml' is not valid TOML"
 )
-for f in empty binary latin1 huge dup unknown malformed; do
-  "$EXE" simulate --config $f.toml --out bad >bad.out 2>bad.err
+# refuses WHAT PHRASE COMMAND...: the command exits 2 and its message holds PHRASE.
+refuses() {
+  local what="$1" phrase="$2" rc
+  shift 2
+  "$@" >bad.out 2>bad.err
   rc=$?
-  check "$f.toml: exit 2 (got $rc)" test $rc -eq 2
-  check "$f.toml: the message says \"${says[$f]}\"" grep -qF "${says[$f]}" bad.err
+  check "$what: exit 2 (got $rc)" test $rc -eq 2
+  check "$what: the message says \"$phrase\"" grep -qF -- "$phrase" bad.err
+}
+for f in empty binary latin1 huge dup unknown malformed; do
+  refuses "$f.toml" "${says[$f]}" "$EXE" simulate --config $f.toml --out bad
 done
 # A number flag out of range (CLI11 would turn it into inf without a word).
-"$EXE" simulate --T 1e400 --out bad >bad.out 2>bad.err
-rc=$?
-check "--T 1e400: exit 2 (got $rc)" test $rc -eq 2
-check "--T 1e400: the message names the flag and the value" grep -qF -- "--T: '1e400' is not a finite number" bad.err
+refuses "--T 1e400" "--T: '1e400' is not a finite number" "$EXE" simulate --T 1e400 --out bad
 # The same defects in campaign files, where the keys are a campaign's.
 printf '[campaign]\nname = "x"\n[axes]\nt_s = [1e400]\n' >camp_huge.toml
 printf '[campaign]\nname = "x"\nnme = 1\n' >camp_unknown.toml
@@ -257,10 +260,7 @@ declare -A csays=(
   [malformed]="camp_malformed.toml' is not valid TOML"
 )
 for f in empty binary latin1 huge dup unknown malformed; do
-  "$EXE" campaign --config camp_$f.toml --out badc >bad.out 2>bad.err
-  rc=$?
-  check "campaign camp_$f.toml: exit 2 (got $rc)" test $rc -eq 2
-  check "campaign camp_$f.toml: the message says \"${csays[$f]}\"" grep -qF "${csays[$f]}" bad.err
+  refuses "campaign camp_$f.toml" "${csays[$f]}" "$EXE" campaign --config camp_$f.toml --out badc
 done
 
 echo "# $failures failure(s)"
