@@ -60,8 +60,9 @@ std::vector<long> prepare_campaign_dir(const Campaign& c, const fs::path& dir, l
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir)) {
+    const bool file = fs::exists(dir) && !fs::is_directory(dir);
     throw CampaignError("--out: cannot create directory '" + dir.string() + "': " +
-                        (ec ? ec.message() : std::string("exists and is not a directory")));
+                        (file ? std::string("a file of that name exists") : ec.message()));
   }
   lock.acquire(dir);
   // The campaign (and its base scenario) as given, or the check that DIR holds this one.

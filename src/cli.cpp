@@ -162,8 +162,9 @@ void prepare_out_dir(const std::filesystem::path& dir, double bytes, const std::
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir)) {
-    throw ScenarioError("--out: cannot create directory '" + dir.string() + "'" +
-                        (ec ? ": " + ec.message() : std::string(": a file of that name exists")));
+    const bool file = fs::exists(dir) && !fs::is_directory(dir);
+    throw ScenarioError("--out: cannot create directory '" + dir.string() + "': " +
+                        (file ? std::string("a file of that name exists") : ec.message()));
   }
   const fs::path probe = dir / ".vtolverify-write-test";
   try {
