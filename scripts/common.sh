@@ -12,6 +12,7 @@ VTV_PACKAGES=(
   libgnuplot-iostream-dev libboost-iostreams-dev libboost-system-dev libboost-filesystem-dev
   zlib1g-dev gnuplot-nox
   libopenmpi-dev openmpi-bin
+  python3 util-linux  # tests/faults_cli.sh: JSON and CSV checks; setsid for gnuplot, setpriv
 )
 
 # vtv_install_deps [EXTRA_PACKAGE...]: the packages above, and any given, that are missing.

@@ -469,7 +469,6 @@ RunRow row_identity(const Campaign& c, long run) {
   const auto ix = c.coords(r.cell);
   for (int a = 0; a < kCampaignAxisCount; ++a) r.axis[a] = c.axes[a].labels[ix[a]];
   r.seed = run_seed(c.seed, static_cast<std::uint64_t>(run));
-  r.samples_planned = run_scenario(c, run).sample_count();
   return r;
 }
 
@@ -554,10 +553,12 @@ RunRow execute_run(const Campaign& c, long run) {
   } catch (const std::bad_alloc&) {
     RunRow r = row_identity(c, run);
     r.status = "out_of_memory";
+    r.samples_planned = run_scenario(c, run).sample_count();
     return r;
   } catch (const std::exception&) {
     RunRow r = row_identity(c, run);
     r.status = "error";
+    r.samples_planned = run_scenario(c, run).sample_count();
     return r;
   }
 }

@@ -106,4 +106,9 @@ class DirLock {
 /// runs.csv (rewriting it without a torn tail) and returns the run indices still to do.
 std::vector<long> prepare_campaign_dir(const Campaign& c, const fs::path& dir, long& already_done, DirLock& lock);
 
+/// The end of a campaign run (threads or MPI rank 0): the aggregates and campaign.md (no
+/// figures after a signal), then the outcome's completeness, signal, figures and wall time.
+void close_campaign(const Campaign& c, const fs::path& dir, const CampaignOptions& opts,
+                    std::chrono::steady_clock::time_point wall0, CampaignOutcome& out);
+
 }  // namespace vtol::detail

@@ -202,13 +202,7 @@ CampaignOutcome run_campaign_mpi(const Campaign& c, const std::filesystem::path&
   for (std::thread& t : pool) t.join();
   if (!worker_error.empty()) throw std::runtime_error(worker_error);
   if (remote_failure) throw std::runtime_error("a rank failed; its finished rows are recorded");
-  const bool interrupted = stop_requested();
-  const CampaignOutcome fin = finish_campaign(c, dir, opts.figures && !interrupted);
-  // Also a signal during the figures: the aggregates are whole, the figures cut short.
-  if (interrupted || stop_requested()) out.interrupted_by = interrupted_exit_status(stop_signal()) - 128;
-  out.complete = fin.complete;
-  out.missing_figures = fin.missing_figures;
-  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  detail::close_campaign(c, dir, opts, wall0, out);
   return out;
 }
 

@@ -114,6 +114,18 @@ std::vector<long> prepare_campaign_dir(const Campaign& c, const fs::path& dir, l
   return pending;
 }
 
+void close_campaign(const Campaign& c, const fs::path& dir, const CampaignOptions& opts,
+                    std::chrono::steady_clock::time_point wall0, CampaignOutcome& out) {
+  // Interrupted: the aggregates of what finished, marked incomplete, without the figures
+  // (gnuplot would take longer than the second an interruption may). A signal during the
+  // figures leaves the aggregates whole and the figures cut short.
+  const CampaignOutcome fin = finish_campaign(c, dir, opts.figures && !stop_requested());
+  out.interrupted_by = stop_signal();
+  out.complete = fin.complete;
+  out.missing_figures = fin.missing_figures;
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+}
+
 }  // namespace detail
 
 Campaign load_campaign_dir(const fs::path& dir) {
@@ -176,15 +188,7 @@ CampaignOutcome run_campaign(const Campaign& c, const fs::path& dir, const Campa
       return out;  // as if killed: no aggregates
     }
   }
-  // Interrupted: the aggregates of what finished, marked incomplete, without the figures
-  // (gnuplot would take longer than the second an interruption may).
-  const bool interrupted = stop_requested();
-  const CampaignOutcome fin = finish_campaign(c, dir, opts.figures && !interrupted);
-  // Also a signal during the figures: the aggregates are whole, the figures cut short.
-  if (interrupted || stop_requested()) out.interrupted_by = interrupted_exit_status(stop_signal()) - 128;
-  out.complete = fin.complete;
-  out.missing_figures = fin.missing_figures;
-  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  detail::close_campaign(c, dir, opts, wall0, out);
   return out;
 }
 

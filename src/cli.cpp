@@ -180,6 +180,24 @@ void prepare_out_dir(const std::filesystem::path& dir, double bytes, const std::
   }
 }
 
+// prepare_out_dir for one run's trajectory.csv and summary.json.
+void prepare_run_dir(const std::filesystem::path& dir, const Scenario& s) {
+  prepare_out_dir(dir, kCsvBytesPerSample * static_cast<double>(s.sample_count()) + 65536.0, "trajectory.csv");
+}
+
+// Writes one run's trajectory.csv and summary.json into `dir`: kExitOk, or kExitWriteFailed
+// with the reason on stderr.
+int write_run(const std::filesystem::path& dir, const Trajectory& traj, const nlohmann::json& summary) {
+  try {
+    write_file_atomic(dir / "trajectory.csv", trajectory_csv(traj));
+    write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");
+  } catch (const std::exception& e) {
+    std::cerr << "vtolverify: error: " << e.what() << "\n";
+    return kExitWriteFailed;
+  }
+  return kExitOk;
+}
+
 void print_summary(const Scenario& s, const Trajectory& traj, const Metrics& m,
                    const std::string& out) {
   std::printf("vtolverify simulate: plant=%s controller=%s gains=%s t_s=%g s feedforward=%s\n",
@@ -232,7 +250,7 @@ int cmd_replay(const ReplayArgs& rp, const std::string& out_dir, const CLI::App&
     }
     s = run_scenario(c, rp.run);
     if (g_dry_run) return kExitOk;
-    prepare_out_dir(out_dir, kCsvBytesPerSample * static_cast<double>(s.sample_count()) + 65536.0, "trajectory.csv");
+    prepare_run_dir(out_dir, s);
   } catch (const ScenarioError& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitBadInput;
@@ -248,13 +266,7 @@ int cmd_replay(const ReplayArgs& rp, const std::string& out_dir, const CLI::App&
   if (traj.status == RunStatus::interrupted) {  // nothing to compare: write what was flown
     nlohmann::json summary = summary_json(s, traj, m);
     summary["campaign"] = {{"dir", rp.dir}, {"run", rp.run}, {"matches_recorded_row", nullptr}};
-    try {
-      write_file_atomic(std::filesystem::path(out_dir) / "trajectory.csv", trajectory_csv(traj));
-      write_file_atomic(std::filesystem::path(out_dir) / "summary.json", summary.dump(2) + "\n");
-    } catch (const std::exception& e) {
-      std::cerr << "vtolverify: error: " << e.what() << "\n";
-      return kExitWriteFailed;
-    }
+    if (const int rc = write_run(out_dir, traj, summary); rc != kExitOk) return rc;
     print_summary(s, traj, m, out_dir);
     return interrupted_exit_status(stop_signal());
   }
@@ -271,14 +283,7 @@ int cmd_replay(const ReplayArgs& rp, const std::string& out_dir, const CLI::App&
                          {"seed", row.seed}, {"recorded", recorded.has_value()},
                          {"matches_recorded_row", recorded ? nlohmann::json(comparable(*recorded) == comparable(row))
                                                            : nlohmann::json(nullptr)}};
-  const std::filesystem::path out(out_dir);
-  try {
-    write_file_atomic(out / "trajectory.csv", trajectory_csv(traj));
-    write_file_atomic(out / "summary.json", summary.dump(2) + "\n");
-  } catch (const std::exception& e) {
-    std::cerr << "vtolverify: error: " << e.what() << "\n";
-    return kExitWriteFailed;
-  }
+  if (const int rc = write_run(out_dir, traj, summary); rc != kExitOk) return rc;
   print_summary(s, traj, m, out_dir);
   if (!recorded) {
     std::printf("run %ld (seed %llu) is not recorded in %s/runs.csv yet; nothing to compare\n", rp.run,
@@ -358,7 +363,7 @@ int cmd_simulate(const ScenarioArgs& a, const std::string& out_dir, const CLI::A
   try {
     s = resolve(a, cmd, origins);
     if (g_dry_run) return kExitOk;
-    prepare_out_dir(out_dir, kCsvBytesPerSample * static_cast<double>(s.sample_count()) + 65536.0, "trajectory.csv");
+    prepare_run_dir(out_dir, s);
   } catch (const ScenarioError& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitBadInput;
@@ -374,14 +379,7 @@ int cmd_simulate(const ScenarioArgs& a, const std::string& out_dir, const CLI::A
     return kExitRunFailed;
   }
   const Metrics m = compute_metrics(traj);
-  const std::filesystem::path out(out_dir);
-  try {
-    write_file_atomic(out / "trajectory.csv", trajectory_csv(traj));
-    write_file_atomic(out / "summary.json", summary_json(s, traj, m).dump(2) + "\n");
-  } catch (const std::exception& e) {
-    std::cerr << "vtolverify: error: " << e.what() << "\n";
-    return kExitWriteFailed;
-  }
+  if (const int rc = write_run(out_dir, traj, summary_json(s, traj, m)); rc != kExitOk) return rc;
   print_summary(s, traj, m, out_dir);
   if (traj.status == RunStatus::interrupted) return interrupted_exit_status(stop_signal());
   return traj.status == RunStatus::ok ? kExitOk : kExitRunFailed;

@@ -11,8 +11,8 @@ namespace vtol {
 
 namespace {
 
-// -1: no stop; otherwise the signal number (0 for request_stop(0)). Lock-free, so it may
-// be touched from a signal handler.
+// -1: no stop; otherwise the signal number. Lock-free, so it may be touched from a signal
+// handler.
 std::atomic<int> g_stop{-1};
 static_assert(std::atomic<int>::is_always_lock_free);
 
@@ -57,10 +57,10 @@ bool stop_requested() noexcept { return g_stop.load(std::memory_order_relaxed) >
 
 int stop_signal() noexcept {
   const int s = g_stop.load(std::memory_order_relaxed);
-  return s > 0 ? s : 0;
+  return s > 0 ? s : 0;  // -1: none
 }
 
-void request_stop(int sig) noexcept { g_stop.store(sig < 0 ? 0 : sig); }
+void request_stop(int sig) noexcept { g_stop.store(sig > 0 ? sig : SIGINT); }
 
 void clear_stop() noexcept { g_stop.store(-1); }
 

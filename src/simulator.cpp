@@ -40,13 +40,7 @@ StateVec measure(const StateVec& X, const SensorEffects& sensor, const CounterRn
   return Xm;
 }
 
-// Whether the state counts as diverged (simulator.hpp): the cheap test run every sample.
-bool diverged(const StateVec& X, const std::array<AxisSample, 3>& ref, double limit) {
-  return std::abs(X[kX] - ref[0].pos) > limit || std::abs(X[kY] - ref[1].pos) > limit ||
-         std::abs(X[kZ] - ref[2].pos) > limit || X.tail<6>().cwiseAbs().maxCoeff() > kDivergedRate;
-}
-
-// Why the state counts as diverged, for the message (only once diverged() holds).
+// Why the state counts as diverged (simulator.hpp), or "" when it does not.
 std::string divergence(const StateVec& X, const std::array<AxisSample, 3>& ref, double limit) {
   const int pos[3] = {kX, kY, kZ};
   for (int a = 0; a < 3; ++a) {
@@ -159,8 +153,9 @@ Trajectory simulate(const Scenario& s) {
       break;
     }
     const std::array<AxisSample, 3> ref = s.mission.at(t_nom);
-    if (diverged(X, ref, s.sim.divergence_limit)) {
-      fail(RunStatus::diverged, t_k, divergence(X, ref, s.sim.divergence_limit));
+    // "" (a short string: no allocation) for as long as the state has not diverged.
+    if (const std::string why = divergence(X, ref, s.sim.divergence_limit); !why.empty()) {
+      fail(RunStatus::diverged, t_k, why);
       break;
     }
     Sample& smp = traj.samples.emplace_back();

@@ -105,11 +105,6 @@ inline std::string read_input_text(const std::string& path, const std::string& w
   const std::string name = what + " '" + path + "'";
   if (!fs::exists(path, ec)) throw ScenarioError(name + " does not exist");
   if (!fs::is_regular_file(path, ec)) throw ScenarioError(name + " is not a regular file");
-  const std::uintmax_t size = fs::file_size(path, ec);
-  if (ec) throw ScenarioError("cannot read " + name + ": " + ec.message());
-  if (size > kMaxInputBytes) {
-    throw ScenarioError(name + " is " + std::to_string(size) + " bytes, more than the 1 MiB an input file may have");
-  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError("cannot open " + name + " for reading");
   // Read in chunks, stopping past the limit: a file that grew since, or reports no size

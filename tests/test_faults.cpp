@@ -358,11 +358,10 @@ BOOST_AUTO_TEST_CASE(the_second_signal_exits_at_once_with_128_plus_signal) {
 
 BOOST_AUTO_TEST_CASE(an_interrupted_campaign_records_only_whole_runs_and_resumes_to_the_same_rows) {
   const fs::path root = scratch("campaign_interrupt");
-  const fs::path base = write(root / "base.toml", "[simulation]\nT = 4.0\nintegrator = \"cvode\"\n");
+  write(root / "base.toml", "[simulation]\nT = 4.0\nintegrator = \"cvode\"\n");
   const fs::path cfg = write(root / "campaign.toml",
                              "[campaign]\nname = \"interrupt\"\nseed = 3\nsamples = 2\nscenario = \"base.toml\"\n"
                              "integrator = \"cvode\"\n[axes]\nt_s = [0.001, 0.002, 0.005]\ngain_scale = [0.5, 1.0]\n");
-  (void)base;
   const Campaign c = load_campaign(cfg.string());
   CampaignOptions opts;
   opts.jobs = 2;

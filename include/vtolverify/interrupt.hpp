@@ -15,7 +15,7 @@ void install_interrupt_handlers();
 /// Whether a stop was requested (a signal arrived, or request_stop was called).
 bool stop_requested() noexcept;
 
-/// The signal that requested the stop, 0 if none (request_stop(0) counts as a stop).
+/// The signal that requested the stop (SIGINT for request_stop with no valid signal), 0 if none.
 int stop_signal() noexcept;
 
 /// Requests a stop as the first signal would (tests; `sig` is reported by stop_signal).
@@ -25,6 +25,6 @@ void request_stop(int sig) noexcept;
 void clear_stop() noexcept;
 
 /// Exit status of a run stopped by `sig`: 128 + sig (130 for SIGINT, 143 for SIGTERM).
-inline int interrupted_exit_status(int sig) noexcept { return 128 + (sig > 0 ? sig : 2); }
+inline int interrupted_exit_status(int sig) noexcept { return 128 + sig; }
 
 }  // namespace vtol
