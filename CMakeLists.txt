@@ -45,63 +45,36 @@ find_path(GNUPLOT_IOSTREAM_INCLUDE_DIR gnuplot-iostream.h REQUIRED)
 
 configure_file(include/vtolverify/version.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/vtolverify/version.hpp @ONLY)
-# verification/ data compiled into the program; edits re-run the configure step.
-file(READ verification/paper_tables.csv VTV_PAPER_TABLES)
-file(READ verification/errata.md VTV_ERRATA)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-             verification/paper_tables.csv verification/errata.md)
-configure_file(src/embedded.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded.cpp @ONLY)
 
 add_library(vtolverify_warnings INTERFACE)
 target_compile_options(vtolverify_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
   $<$<BOOL:${VTOLVERIFY_WERROR}>:-Werror>)
 
-# The library holds everything; the executable, tests and benchmark link it.
-add_library(vtolverify_core
-  src/plant.cpp
-  src/design_model.cpp
-  src/reference.cpp
-  src/disturbance.cpp
-  src/controller.cpp
-  src/scenario.cpp
-  src/ode.cpp
-  src/cvode_integrator.cpp
-  src/arkode_integrator.cpp
-  src/simulator.cpp
-  src/metrics.cpp
-  src/admissibility.cpp
-  src/qsm.cpp
-  src/chattering.cpp
-  src/mismatch.cpp
-  src/output.cpp
-  src/report.cpp
-  src/figures.cpp
-  src/report_figures.cpp
-  src/campaign.cpp
-  src/campaign_run.cpp
-  src/campaign_output.cpp
-  src/campaign_mpi.cpp
-  src/interrupt.cpp
-  src/cli.cpp
-  ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded.cpp)
-add_library(vtolverify::core ALIAS vtolverify_core)
-if(VTOLVERIFY_MPI)
-  find_package(MPI REQUIRED COMPONENTS CXX)
-  target_link_libraries(vtolverify_core PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(vtolverify_core PRIVATE VTOLVERIFY_HAVE_MPI)
-endif()
-target_include_directories(vtolverify_core PUBLIC
-  ${CMAKE_CURRENT_SOURCE_DIR}/include
-  ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_include_directories(vtolverify_core SYSTEM PRIVATE ${GNUPLOT_IOSTREAM_INCLUDE_DIR})
-target_link_libraries(vtolverify_core
-  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE toml11::toml11 CLI11::CLI11 Boost::iostreams Boost::system Boost::filesystem ZLIB::ZLIB
-          SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunnonlinsolfixedpoint
-          vtolverify_warnings)
+# One static library per layer, in the order data flows (docs/design.md, "Layers"); each
+# links only the layers below it, and tests/check_layers.py fails on an include that
+# reaches upwards. vtolverify::core is all of them, for the executable, tests and benchmark.
+#   io -> model -> sim -> analysis -> output -> {report, campaign} -> cli
+function(vtolverify_layer name)
+  cmake_parse_arguments(L "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(vtolverify_${name} STATIC ${L_SOURCES})
+  add_library(vtolverify::${name} ALIAS vtolverify_${name})
+  target_include_directories(vtolverify_${name} PUBLIC
+    ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/generated)
+  # Internal headers of a layer (src/<layer>/*.hpp) are reached as "<layer>/name.hpp".
+  target_include_directories(vtolverify_${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(vtolverify_${name} PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE} vtolverify_warnings)
+endfunction()
 
-add_executable(vtolverify src/main.cpp)
+foreach(layer io model sim analysis output report campaign cli)
+  add_subdirectory(src/${layer})
+endforeach()
+
+add_library(vtolverify_core INTERFACE)
+target_link_libraries(vtolverify_core INTERFACE vtolverify::cli)
+add_library(vtolverify::core ALIAS vtolverify_core)
+
+add_executable(vtolverify src/cli/main.cpp)
 target_link_libraries(vtolverify PRIVATE vtolverify::core vtolverify_warnings)
 # The executable sits at the top of the build tree: build/vtolverify.
 set_target_properties(vtolverify PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -17,15 +17,15 @@
 
 #include <nlohmann/json.hpp>
 
-#include "vtolverify/cvode_integrator.hpp"
-#include "vtolverify/arkode_integrator.hpp"
-#include "vtolverify/campaign.hpp"
+#include "vtolverify/sim/cvode_integrator.hpp"
+#include "vtolverify/sim/arkode_integrator.hpp"
+#include "vtolverify/campaign/campaign.hpp"
 #include <filesystem>
 #include <unistd.h>
 #include <cmath>
-#include "vtolverify/metrics.hpp"
-#include "vtolverify/report.hpp"
-#include "vtolverify/simulator.hpp"
+#include "vtolverify/analysis/metrics.hpp"
+#include "vtolverify/report/report.hpp"
+#include "vtolverify/sim/simulator.hpp"
 #include <thread>
 
 using namespace vtol;

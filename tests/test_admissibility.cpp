@@ -8,8 +8,8 @@
 #include <set>
 #include <string>
 
-#include "vtolverify/admissibility.hpp"
-#include "vtolverify/simulator.hpp"
+#include "vtolverify/analysis/admissibility.hpp"
+#include "vtolverify/sim/simulator.hpp"
 
 using namespace vtol;
 

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <random>
 
-#include "vtolverify/chattering.hpp"
-#include "vtolverify/held_plant.hpp"
-#include "vtolverify/mismatch.hpp"
-#include "vtolverify/qsm.hpp"
+#include "vtolverify/analysis/chattering.hpp"
+#include "vtolverify/sim/held_plant.hpp"
+#include "vtolverify/analysis/mismatch.hpp"
+#include "vtolverify/analysis/qsm.hpp"
 
 using namespace vtol;
 

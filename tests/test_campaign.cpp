@@ -10,7 +10,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "vtolverify/campaign.hpp"
+#include "vtolverify/campaign/campaign.hpp"
 
 using namespace vtol;
 namespace fs = std::filesystem;

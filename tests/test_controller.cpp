@@ -5,8 +5,8 @@
 #include <cmath>
 #include <limits>
 
-#include "vtolverify/controller.hpp"
-#include "vtolverify/simulator.hpp"
+#include "vtolverify/model/controller.hpp"
+#include "vtolverify/sim/simulator.hpp"
 
 using namespace vtol;
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "vtolverify/design_model.hpp"
+#include "vtolverify/model/design_model.hpp"
 
 using namespace vtol;
 

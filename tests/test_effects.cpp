@@ -6,9 +6,9 @@
 #include <cmath>
 #include <cstring>
 
-#include "vtolverify/qsm.hpp"
-#include "vtolverify/rng.hpp"
-#include "vtolverify/simulator.hpp"
+#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/model/rng.hpp"
+#include "vtolverify/sim/simulator.hpp"
 
 using namespace vtol;
 

@@ -16,13 +16,13 @@
 #include <sstream>
 #include <thread>
 
-#include "campaign_internal.hpp"
-#include "toml_reader.hpp"
-#include "vtolverify/campaign.hpp"
-#include "vtolverify/interrupt.hpp"
-#include "vtolverify/output.hpp"
-#include "vtolverify/scenario.hpp"
-#include "vtolverify/simulator.hpp"
+#include "campaign/campaign_internal.hpp"
+#include "model/toml_reader.hpp"
+#include "vtolverify/campaign/campaign.hpp"
+#include "vtolverify/io/interrupt.hpp"
+#include "vtolverify/output/run_output.hpp"
+#include "vtolverify/model/scenario.hpp"
+#include "vtolverify/sim/simulator.hpp"
 
 using namespace vtol;
 namespace fs = std::filesystem;

@@ -9,7 +9,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "vtolverify/figures.hpp"
+#include "vtolverify/output/figures.hpp"
 
 using namespace vtol;
 namespace fs = std::filesystem;

@@ -7,9 +7,9 @@
 #include <Eigen/Dense>
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "vtolverify/arkode_integrator.hpp"
-#include "vtolverify/cvode_integrator.hpp"
-#include "vtolverify/held_plant.hpp"
+#include "vtolverify/sim/arkode_integrator.hpp"
+#include "vtolverify/sim/cvode_integrator.hpp"
+#include "vtolverify/sim/held_plant.hpp"
 
 using namespace vtol;
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "vtolverify/metrics.hpp"
+#include "vtolverify/analysis/metrics.hpp"
 
 using namespace vtol;
 

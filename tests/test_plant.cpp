@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "vtolverify/plant.hpp"
+#include "vtolverify/model/plant.hpp"
 
 using namespace vtol;
 

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "vtolverify/reference.hpp"
+#include "vtolverify/model/reference.hpp"
 
 using namespace vtol;
 

@@ -8,8 +8,8 @@
 #include <set>
 #include <sstream>
 
-#include "vtolverify/figures.hpp"
-#include "vtolverify/report.hpp"
+#include "vtolverify/output/figures.hpp"
+#include "vtolverify/report/report.hpp"
 
 using namespace vtol;
 namespace fs = std::filesystem;

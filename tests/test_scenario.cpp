@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "vtolverify/scenario.hpp"
+#include "vtolverify/model/scenario.hpp"
 
 using namespace vtol;
 namespace fs = std::filesystem;

@@ -7,8 +7,8 @@
 #include <cstdlib>
 #include <new>
 
-#include "vtolverify/output.hpp"
-#include "vtolverify/simulator.hpp"
+#include "vtolverify/output/run_output.hpp"
+#include "vtolverify/sim/simulator.hpp"
 
 using namespace vtol;
 

@@ -4,7 +4,7 @@
 #include <cstdlib>
 
 #include "fuzz_common.hpp"
-#include "vtolverify/campaign.hpp"
+#include "vtolverify/campaign/campaign.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto path = vtol::fuzz::input_file("campaign.toml", data, size);

@@ -1,0 +1,101 @@
+#include "vtolverify/analysis/qsm.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vtol {
+
+namespace {
+
+double g_map(ControllerType type, double k1, double k2, double t_s, double S) {
+  return k1 * S - t_s * k2 * (type == ControllerType::dtqsmc ? std::tanh(S) : sgn(S));
+}
+
+// sup over 0 < S <= b of |g(S)| (g is odd, so this is the sup over |S| <= b).
+double sup_abs_g(ControllerType type, double k1, double k2, double t_s, double b) {
+  if (type == ControllerType::dtsmc) return std::max(t_s * k2, std::abs(k1 * b - t_s * k2));
+  constexpr int kGrid = 2048;
+  double best = std::abs(g_map(type, k1, k2, t_s, b));
+  int best_i = kGrid;
+  for (int i = 1; i < kGrid; ++i) {
+    const double v = std::abs(g_map(type, k1, k2, t_s, b * i / kGrid));
+    if (v > best) {
+      best = v;
+      best_i = i;
+    }
+  }
+  // Golden-section refinement in the grid cell pair around the maximum.
+  double lo = b * std::max(0, best_i - 1) / kGrid, hi = b * std::min(kGrid, best_i + 1) / kGrid;
+  const double phi = (std::sqrt(5.0) - 1.0) / 2.0;
+  for (int it = 0; it < 60; ++it) {
+    const double m1 = hi - phi * (hi - lo), m2 = lo + phi * (hi - lo);
+    if (std::abs(g_map(type, k1, k2, t_s, m1)) > std::abs(g_map(type, k1, k2, t_s, m2))) {
+      hi = m2;
+    } else {
+      lo = m1;
+    }
+  }
+  return std::max(best, std::abs(g_map(type, k1, k2, t_s, 0.5 * (lo + hi))));
+}
+
+}  // namespace
+
+std::optional<double> sgn_band_closed_form(double k1, double k2, double t_s, double d) {
+  if (!(k1 > -1.0 && k1 < 1.0 && k2 >= d)) return std::nullopt;
+  return t_s * (k2 + d) / (1.0 + std::min(k1, 0.0));
+}
+
+std::optional<double> qsm_band(ControllerType type, double k1, double k2, double t_s, double d) {
+  if (!(std::abs(k1) < 1.0) || !(t_s > 0.0)) return std::nullopt;
+  if (type == ControllerType::dtsmc) {
+    if (auto b = sgn_band_closed_form(k1, k2, t_s, d)) return b;
+  }
+  // Iterate the bound from well above any band of interest; for |k1| < 1 the iteration
+  // contracts at rate ~|k1| for large b.
+  double b = 1e3 * (1.0 + t_s * (std::abs(k2) + d));
+  for (int it = 0; it < 100000; ++it) {
+    const double next = sup_abs_g(type, k1, k2, t_s, b) + t_s * d;
+    if (std::abs(next - b) <= 1e-14 * std::max(b, 1e-300)) return next;
+    b = next;
+  }
+  return b;
+}
+
+QsmResult analyse_qsm(const Trajectory& traj, int ch, std::optional<double> band) {
+  QsmResult r;
+  r.channel = ch;
+  r.band = band;
+  if (!band) {
+    r.verdict = "no band";
+    return r;
+  }
+  // A sample exactly on the band edge counts as inside, with room for round-off in S.
+  const double edge = *band * (1.0 + 1e-9) + 1e-15;
+  const std::size_t n = traj.samples.size();
+  std::size_t first = n;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (std::abs(traj.samples[k].ctrl.S[ch]) <= edge) {
+      first = k;
+      break;
+    }
+  }
+  if (first == n) {
+    r.verdict = "not reached";
+    return r;
+  }
+  r.reaching_step = static_cast<long>(first);
+  std::size_t inside = 0, alternations = 0;
+  for (std::size_t k = first; k < n; ++k) {
+    const double S = traj.samples[k].ctrl.S[ch];
+    r.max_abs_after_reaching = std::max(r.max_abs_after_reaching, std::abs(S));
+    if (std::abs(S) <= edge) ++inside;
+    if (k + 1 < n && S * traj.samples[k + 1].ctrl.S[ch] < 0.0) ++alternations;
+  }
+  const std::size_t count = n - first;
+  r.inside_fraction = static_cast<double>(inside) / static_cast<double>(count);
+  r.sign_alternation_rate = count > 1 ? static_cast<double>(alternations) / static_cast<double>(count - 1) : 0.0;
+  r.verdict = inside == count ? "holds" : "fails";
+  return r;
+}
+
+}  // namespace vtol

@@ -1,0 +1,10 @@
+# Layer 5 (beside report): campaigns over axes, their runs, rows, aggregates and MPI.
+vtolverify_layer(campaign
+  SOURCES campaign.cpp campaign_run.cpp campaign_output.cpp campaign_mpi.cpp
+  PUBLIC vtolverify::output
+  PRIVATE toml11::toml11)
+if(VTOLVERIFY_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  target_link_libraries(vtolverify_campaign PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(vtolverify_campaign PRIVATE VTOLVERIFY_HAVE_MPI)
+endif()

@@ -1,0 +1,407 @@
+// Campaign aggregates and figures: cells.csv, cells.json, campaign.md, DIR/figures.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "vtolverify/campaign/campaign.hpp"
+#include "vtolverify/output/figures.hpp"
+#include "vtolverify/io/interrupt.hpp"
+#include "vtolverify/io/files.hpp"
+#include "vtolverify/version.hpp"
+
+namespace vtol {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string num(const std::optional<double>& v) { return v && std::isfinite(*v) ? format_double(*v) : ""; }
+nlohmann::json jnum(const std::optional<double>& v) {
+  return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+std::string fmt(double v, const char* f) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+std::string fmt(const std::optional<double>& v, const char* f) { return v ? fmt(*v, f) : "–"; }
+
+std::string cells_csv(const std::vector<CellStats>& cells) {
+  std::string s = "cell";
+  for (const char* a : kCampaignAxes) s += std::string(",") + a;
+  s += ",runs,completed,successes,success_rate,success_ci95_lo,success_ci95_hi,fitness_avg_p05_pct,"
+       "fitness_avg_p50_pct,fitness_avg_p95_pct,max_position_error_p50_m,max_position_error_p95_m,"
+       "max_position_error_max_m,worst_run,worst_seed,worst_status,band_hold_rate,S_over_band_p50,"
+       "torque_nyquist_share_p50,reference_diff_max_m,gains_admissible,zoh_radius_max\n";
+  for (const CellStats& c : cells) {
+    s += std::to_string(c.cell);
+    for (const std::string& a : c.axis) s += "," + a;
+    s += "," + std::to_string(c.runs) + "," + std::to_string(c.completed) + "," + std::to_string(c.successes);
+    for (const auto& v : {c.success_rate, c.success_lo, c.success_hi}) s += "," + num(v);
+    for (const auto& v : {c.fitness_p05, c.fitness_p50, c.fitness_p95, c.error_p50, c.error_p95, c.error_max}) s += "," + num(v);
+    s += "," + (c.worst_run >= 0 ? std::to_string(c.worst_run) : std::string()) + "," +
+         (c.worst_run >= 0 ? std::to_string(c.worst_seed) : std::string()) + "," + c.worst_status;
+    s += "," + num(c.band_hold_rate) + "," + num(c.s_over_band_p50) + "," + num(c.nyquist_share_p50) + "," +
+         num(c.reference_diff_max_m) + "," + (c.gains_admissible ? "1" : "0") + "," + num(c.zoh_radius_max) + "\n";
+  }
+  return s;
+}
+
+nlohmann::json cell_json(const CellStats& c) {
+  nlohmann::json axes;
+  for (int a = 0; a < kCampaignAxisCount; ++a) axes[kCampaignAxes[a]] = c.axis[a];
+  return {{"cell", c.cell},
+          {"axes", axes},
+          {"runs", c.runs},
+          {"completed", c.completed},
+          {"successes", c.successes},
+          {"success_rate", jnum(c.success_rate)},
+          {"success_ci95", c.success_lo ? nlohmann::json{*c.success_lo, *c.success_hi} : nlohmann::json(nullptr)},
+          {"fitness_average_pct", {{"p05", jnum(c.fitness_p05)}, {"p50", jnum(c.fitness_p50)}, {"p95", jnum(c.fitness_p95)}}},
+          {"max_position_error_m", {{"p50", jnum(c.error_p50)}, {"p95", jnum(c.error_p95)}, {"max", jnum(c.error_max)}}},
+          {"worst", c.worst_run >= 0 ? nlohmann::json{{"run", c.worst_run}, {"seed", c.worst_seed}, {"status", c.worst_status}}
+                                     : nlohmann::json(nullptr)},
+          {"band_hold_rate", jnum(c.band_hold_rate)},
+          {"S_over_band_p50", jnum(c.s_over_band_p50)},
+          {"torque_nyquist_share_p50", jnum(c.nyquist_share_p50)},
+          {"reference_diff_max_m", jnum(c.reference_diff_max_m)},
+          {"gains_admissible", c.gains_admissible},
+          {"zoh_radius_max", jnum(c.zoh_radius_max)}};
+}
+
+std::string gp_quote(const std::string& s) {
+  std::string o = "\"";
+  for (char ch : s) {
+    if (ch == '"' || ch == '\\') o += '\\';
+    o += ch;
+  }
+  return o + "\"";
+}
+
+std::string tics(const char* which, const Axis& a) {
+  std::string s = std::string("set ") + which + " (";
+  for (std::size_t i = 0; i < a.size(); ++i) s += (i ? ", " : "") + gp_quote(a.labels[i]) + " " + std::to_string(i);
+  return s + ")\n";
+}
+
+// Heat maps of success rate and median average fitness over each pair of varying axes.
+// Other varying axes: one figure per combination of their values when there are at most
+// four combinations, otherwise the runs of all combinations are pooled.
+std::vector<Figure> heat_maps(const Campaign& c, const std::vector<RunRow>& rows, const std::vector<CellStats>& cells) {
+  std::vector<Figure> figs;
+  const std::vector<int> vary = c.varying_axes();
+  for (std::size_t ia = 0; ia < vary.size(); ++ia) {
+    for (std::size_t ib = ia + 1; ib < vary.size(); ++ib) {
+      const int A = vary[ia], B = vary[ib];
+      std::vector<int> others;
+      long combos = 1;
+      for (int o : vary) {
+        if (o != A && o != B) {
+          others.push_back(o);
+          combos *= static_cast<long>(c.axes[o].size());
+        }
+      }
+      const bool sliced = combos <= 4;
+      const long slices = sliced ? combos : 1;
+      for (long sl = 0; sl < slices; ++sl) {
+        // Which values of the other axes this slice holds.
+        std::map<int, std::size_t> fixed;
+        std::string slice_label, slice_stem;
+        if (sliced) {
+          long rem = sl;
+          for (auto it = others.rbegin(); it != others.rend(); ++it) {
+            const long n = static_cast<long>(c.axes[*it].size());
+            fixed[*it] = static_cast<std::size_t>(rem % n);
+            rem /= n;
+          }
+          for (int o : others) {
+            slice_label += (slice_label.empty() ? "" : ", ") + std::string(kCampaignAxes[o]) + " = " + c.axes[o].labels[fixed[o]];
+            slice_stem += "_" + c.axes[o].labels[fixed[o]];
+          }
+        } else if (!others.empty()) {
+          slice_label = "pooled over the other axes";
+        }
+        for (char& ch : slice_stem) {
+          if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-') ch = '_';
+        }
+        const std::size_t na = c.axes[A].size(), nb = c.axes[B].size();
+        std::vector<long> runs(na * nb, 0), succ(na * nb, 0);
+        std::vector<std::vector<double>> fit(na * nb);
+        std::vector<int> inadmissible(na * nb, 0);
+        std::vector<double> radius(na * nb, NAN), chatter(na * nb, NAN);
+        for (const RunRow& r : rows) {
+          const auto ix = c.coords(r.cell);
+          bool in = true;
+          for (const auto& [o, v] : fixed) in = in && ix[o] == v;
+          if (!in) continue;
+          const std::size_t k = ix[A] * nb + ix[B];
+          ++runs[k];
+          succ[k] += r.success;
+          if (r.fitness[5]) fit[k].push_back(*r.fitness[5]);
+        }
+        if (sliced) {
+          for (const CellStats& cs : cells) {
+            const auto ix = c.coords(cs.cell);
+            bool in = true;
+            for (const auto& [o, v] : fixed) in = in && ix[o] == v;
+            if (in && !cs.gains_admissible) inadmissible[ix[A] * nb + ix[B]] = 1;
+            if (in && cs.zoh_radius_max) radius[ix[A] * nb + ix[B]] = *cs.zoh_radius_max;
+            if (in && cs.nyquist_share_p50) chatter[ix[A] * nb + ix[B]] = *cs.nyquist_share_p50;
+          }
+        }
+        // success, fitness, and (one cell per pixel only) the largest ZOH spectral radius
+        // and the torques' chattering.
+        for (int kind = 0; kind < (sliced ? 4 : 2); ++kind) {
+          static const char* const kStem[4] = {"_success", "_fitness", "_zoh_radius", "_chatter"};
+          static const char* const kWhat[4] = {"Success rate", "Median average fitness (85), %",
+                                               "Largest ZOH spectral radius of the sliding loops (< 1: stable)",
+                                               "Torque power share in [0.8, 1] f_Nyquist (median over runs)"};
+          Figure f;
+          f.section = "heat maps";
+          f.name = std::string("heat_") + kCampaignAxes[A] + "_" + kCampaignAxes[B] + slice_stem + kStem[kind];
+          f.caption = std::string(kWhat[kind]) + " over " + kCampaignAxes[A] +
+                      " x " + kCampaignAxes[B] + (slice_label.empty() ? "" : " (" + slice_label + ")") +
+                      (sliced ? "; x: gains fail check-gains (k_z1 as in the proof)" : "");
+          f.width = 1100;
+          f.height = 800;
+          DataBlock grid{"i_" + std::string(kCampaignAxes[A]) + " j_" + kCampaignAxes[B] + " value (undef: no runs)", {}};
+          DataBlock marks{"i j of cells whose gains fail check-gains", {}};
+          for (std::size_t i = 0; i < na; ++i) {
+            for (std::size_t j = 0; j < nb; ++j) {
+              const std::size_t k = i * nb + j;
+              double v = NAN;
+              if (kind == 0 && runs[k] > 0) v = static_cast<double>(succ[k]) / static_cast<double>(runs[k]);
+              if (kind == 2) v = radius[k];
+              if (kind == 3) v = chatter[k];
+              if (kind == 1 && !fit[k].empty()) {
+                std::vector<double> x = fit[k];
+                std::sort(x.begin(), x.end());
+                const std::size_t m = x.size();
+                v = m % 2 ? x[m / 2] : 0.5 * (x[m / 2 - 1] + x[m / 2]);
+              }
+              grid.rows.push_back({static_cast<double>(i), static_cast<double>(j), v});
+              if (inadmissible[k]) marks.rows.push_back({static_cast<double>(i), static_cast<double>(j)});
+            }
+          }
+          if (marks.rows.empty()) marks.rows.push_back({NAN, NAN});
+          f.blocks = {grid, marks};
+          std::string body;
+          const std::string where = std::string(" over ") + kCampaignAxes[A] + " x " + kCampaignAxes[B];
+          const std::string line1 = std::string(kWhat[kind]) + where;
+          const std::string line2 = (slice_label.empty() ? "" : slice_label + "; ") +
+                                    (sliced ? std::string("x: gains fail check-gains (k_z1 as in the proof)") : std::string());
+          body += "set title " + gp_quote(line1) + (line2.empty() ? "" : ".\"\\n\"." + gp_quote(line2)) + " noenhanced\n";
+          body += "set xlabel " + gp_quote(kCampaignAxes[A]) + " noenhanced\nset ylabel " + gp_quote(kCampaignAxes[B]) + " noenhanced\n";
+          body += tics("xtics", c.axes[A]) + tics("ytics", c.axes[B]);
+          body += "set xtics rotate by 45 right noenhanced\nset ytics noenhanced\n";
+          body += "set xrange [-0.5:" + std::to_string(na) + "-0.5]\nset yrange [-0.5:" + std::to_string(nb) + "-0.5]\n";
+          if (kind == 0) {
+            body += "set cbrange [0:1]\nset cblabel 'success rate'\nset palette defined (0 '#b2182b', 0.5 '#f7f7f7', 1 '#2166ac')\n";
+          } else if (kind == 3) {
+            body += "set cbrange [0:1]\nset cblabel 'share of torque power near Nyquist'\n"
+                    "set palette defined (0 '#f7fcf5', 0.5 '#74c476', 1 '#00441b')\n";
+          } else if (kind == 2) {
+            body += "set cbrange [0:2]\nset cblabel 'spectral radius (1 = stability limit)'\n"
+                    "set palette defined (0 '#2166ac', 1 '#f7f7f7', 2 '#b2182b')\n";
+          } else {
+            body += "set cblabel 'median average fitness [%]'\nset palette defined (0 '#fff5eb', 0.5 '#fd8d3c', 1 '#7f2704')\n";
+          }
+          body += "set key off\n";
+          body += "plot data index 0 using 1:2:3 with image, "
+                  "data index 0 using 1:2:(($3==$3) ? sprintf('" + std::string(kind == 1 ? "%.1f" : "%.2f") +
+                  "', $3) : '') with labels font ',9' tc rgb '#777777', "
+                  "data index 1 using ($1+0.32):($2+0.3) with points pt 2 ps 1.2 lw 2 lc rgb 'black'\n";
+          f.body = body;
+          figs.push_back(std::move(f));
+        }
+      }
+    }
+  }
+  return figs;
+}
+
+// Distributions per cell (when cells hold more than one run): the maximum position error
+// and the average fitness of every run, one column of points per cell.
+std::vector<Figure> distributions(const Campaign& c, const std::vector<RunRow>& rows) {
+  std::vector<Figure> figs;
+  if (c.samples < 2 || c.cell_count() > 400) return figs;
+  for (int kind = 0; kind < 2; ++kind) {
+    Figure f;
+    f.section = "distributions";
+    f.name = kind == 0 ? "distribution_position_error" : "distribution_fitness";
+    f.caption = kind == 0 ? "Maximum position error of every completed run, per cell (log scale)"
+                          : "Average fitness (85) of every run, per cell";
+    f.width = 1400;
+    f.height = 700;
+    DataBlock pts{"cell jittered_x value", {}};
+    for (const RunRow& r : rows) {
+      const double x = static_cast<double>(r.cell) +
+                       0.3 * (static_cast<double>(r.sample % 7) / 6.0 - 0.5);  // deterministic spread
+      if (kind == 0 && r.status == "ok" && r.max_position_error_m > 0) pts.rows.push_back({x, r.max_position_error_m});
+      if (kind == 1 && r.fitness[5]) pts.rows.push_back({x, *r.fitness[5]});
+    }
+    if (pts.rows.empty()) pts.rows.push_back({NAN, NAN});
+    f.blocks = {pts};
+    f.body = "set title " + gp_quote(f.caption) + " noenhanced\nset xlabel 'cell (cells.csv)'\n" +
+             std::string(kind == 0 ? "set logscale y\nset ylabel 'max position error [m]'\n" : "set ylabel 'average fitness [%]'\n") +
+             "set key off\nset grid\nplot data index 0 using 1:2 with points pt 7 ps 0.6 lc rgb '#2166ac'\n";
+    figs.push_back(std::move(f));
+  }
+  return figs;
+}
+
+std::string campaign_md(const Campaign& c, const std::vector<RunRow>& rows, const std::vector<CellStats>& cells,
+                        bool complete, const std::vector<FigureResult>& figs) {
+  std::string m = "# Campaign `" + c.name + "`\n\n";
+  m += complete ? "Complete: " : "**Incomplete**: ";
+  m += std::to_string(rows.size()) + " of " + std::to_string(c.run_count()) + " runs recorded (" +
+       std::to_string(c.cell_count()) + " cells x " + std::to_string(c.samples) + " samples), seed " +
+       std::to_string(c.seed) + ". Written by vtolverify " + kVersion + ".\n\n";
+  m += "## Axes\n\n| axis | values |\n|---|---|\n";
+  for (const Axis& a : c.axes) {
+    std::string v;
+    for (const std::string& l : a.labels) v += (v.empty() ? "" : ", ") + l;
+    m += "| " + a.name + " | " + v + " |\n";
+  }
+  long ok = 0, succ = 0;
+  double ref_worst = -1;
+  long ref_cell = -1, ref_count = 0;
+  std::set<std::string> integrators;
+  for (const RunRow& r : rows) {
+    ok += r.status == "ok";
+    succ += r.success;
+    integrators.insert(r.integrator);
+    if (r.reference_diff_m) {
+      ++ref_count;
+      if (*r.reference_diff_m > ref_worst) {
+        ref_worst = *r.reference_diff_m;
+        ref_cell = r.cell;
+      }
+    }
+  }
+  m += "\n## Integrators\n\n";
+  std::string ints;
+  for (const std::string& i : integrators) ints += (ints.empty() ? "" : ", ") + i;
+  m += "Rows were produced by: " + ints + " (column `integrator` of runs.csv). ";
+  if (c.base.sim.integrator == IntegratorKind::arkode || c.integrator == IntegratorKind::arkode) {
+    m += "ARKODE ERKStep: table " + c.base.arkode.table + ", " +
+         (c.base.arkode.adaptive ? "adaptive" : std::to_string(c.base.arkode.steps) + " fixed step(s) per interval") + ". ";
+  }
+  if (ref_count > 0) {
+    m += "The first run of each hybrid cell was re-run with CVODE (rtol " + format_double(c.base.solver.rtol) + ", atol " +
+         format_double(c.base.solver.atol) + "): " + std::to_string(ref_count) +
+         " reference runs; largest position difference " + fmt(ref_worst, "%.3g") + " m (cell " + std::to_string(ref_cell) +
+         "; a large value in a cell whose loops are unstable under ZOH measures the flight's sensitivity, not the "
+         "integrator's error).\n";
+  } else {
+    m += "No CVODE reference runs were made (reference_check off, CVODE itself, or Euler cells only).\n";
+  }
+  m += "\n## Results\n\nSuccess: the flight completes and its maximum position error is at most " +
+       format_double(c.success.max_position_error) + " m" + (c.success.require_band ? " and every channel stays in its band" : "") +
+       (c.success.max_torque_nyquist_share < 1.0
+            ? ", and no torque has more than " + format_double(c.success.max_torque_nyquist_share) +
+                  " of its power in [0.8, 1] f_Nyquist (chattering)"
+            : std::string()) +
+       ". " + std::to_string(ok) + " runs completed, " + std::to_string(succ) + " succeeded.\n\n";
+  m += "| cell |";
+  const std::vector<int> vary = c.varying_axes();
+  for (int a : vary) m += " " + std::string(kCampaignAxes[a]) + " |";
+  m += " runs | success (95 % CI) | fitness p50 [%] | max pos. error p95 [m] | worst run (seed) | band held | gains admissible | ZOH radius |\n|---|";
+  for (std::size_t i = 0; i < vary.size(); ++i) m += "---|";
+  m += "---|---|---|---|---|---|---|---|\n";
+  std::size_t shown = 0;
+  for (const CellStats& s : cells) {
+    if (++shown > 300) {
+      m += "\n(" + std::to_string(cells.size() - 300) + " more cells in cells.csv)\n";
+      break;
+    }
+    m += "| " + std::to_string(s.cell) + " |";
+    for (int a : vary) m += " " + s.axis[a] + " |";
+    m += " " + std::to_string(s.runs) + " | " + fmt(s.success_rate, "%.2f") + " (" + fmt(s.success_lo, "%.2f") + "–" +
+         fmt(s.success_hi, "%.2f") + ") | " + fmt(s.fitness_p50, "%.2f") + " | " + fmt(s.error_p95, "%.3g") + " | " +
+         (s.worst_run >= 0 ? std::to_string(s.worst_run) + " " + s.worst_status + " (" + std::to_string(s.worst_seed) + ")"
+                           : std::string("–")) +
+         " | " + fmt(s.band_hold_rate, "%.2f") + " | " + (s.gains_admissible ? "yes" : "no") + " | " +
+         fmt(s.zoh_radius_max, "%.3f") + " |\n";
+  }
+  m += "\nReplay any run exactly: `vtolverify simulate --replay DIR --run RUN --out OUT`.\n";
+  if (!figs.empty()) {
+    m += "\n## Figures\n\n";
+    for (const FigureResult& f : figs) {
+      if (f.ok) {
+        m += "![" + f.caption + "](figures/" + f.name + ".png)\n\n" + f.caption + "\n\n";
+      } else {
+        m += "- **missing** `figures/" + f.name + ".png` (" + f.caption + "): " + f.error + "\n";
+      }
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+CampaignOutcome finish_campaign(const Campaign& c, const fs::path& dir, bool figures) {
+  std::vector<RunRow> all = read_runs(dir / "runs.csv");
+  std::map<long, RunRow> by_run;  // the first row of each run index counts
+  for (RunRow& r : all) {
+    if (r.run >= 0 && r.run < c.run_count()) by_run.emplace(r.run, std::move(r));
+  }
+  std::vector<RunRow> rows;
+  rows.reserve(by_run.size());
+  for (auto& [k, r] : by_run) rows.push_back(std::move(r));
+  const std::vector<CellStats> cells = aggregate(c, rows);
+
+  CampaignOutcome out;
+  out.total = c.run_count();
+  out.complete = static_cast<long>(rows.size()) == c.run_count();
+  write_file_atomic(dir / "cells.csv", cells_csv(cells));
+  nlohmann::json j;
+  j["campaign"] = c.name;
+  j["complete"] = out.complete;
+  j["runs_recorded"] = rows.size();
+  j["runs_total"] = c.run_count();
+  j["seed"] = c.seed;
+  j["samples_per_cell"] = c.samples;
+  nlohmann::json axes;
+  for (const Axis& a : c.axes) axes[a.name] = a.labels;
+  j["axes"] = axes;
+  j["integrator"] = to_string(c.integrator);
+  j["arkode"] = {{"table", c.base.arkode.table}, {"steps", c.base.arkode.steps}, {"adaptive", c.base.arkode.adaptive}};
+  j["reference_check"] = {{"enabled", c.reference_check}, {"integrator", "cvode"},
+                          {"rtol", c.base.solver.rtol}, {"atol", c.base.solver.atol}};
+  j["success_criteria"] = {{"max_position_error_m", c.success.max_position_error},
+                           {"require_band", c.success.require_band},
+                           {"max_torque_nyquist_share", c.success.max_torque_nyquist_share}};
+  j["cells"] = nlohmann::json::array();
+  for (const CellStats& s : cells) j["cells"].push_back(cell_json(s));
+  j["program"] = {{"name", "vtolverify"}, {"version", kVersion}};
+  write_file_atomic(dir / "cells.json", j.dump(2) + "\n");
+
+  std::vector<FigureResult> results;
+  if (figures && !rows.empty()) {
+    const fs::path fdir = dir / "figures";
+    std::error_code ec;
+    fs::create_directories(fdir, ec);
+    const std::string gnuplot = find_gnuplot();
+    std::vector<Figure> figs = heat_maps(c, rows, cells);
+    for (Figure& f : distributions(c, rows)) figs.push_back(std::move(f));
+    for (const Figure& f : figs) {
+      if (stop_requested()) {  // interrupted while drawing: the rest are named as not drawn
+        out.missing_figures.push_back(f.name + ": not drawn: interrupted");
+        results.push_back(FigureResult{f.section, f.name, f.caption, false, "not drawn: interrupted", f.width, f.height});
+        continue;
+      }
+      FigureResult r = render_figure(f, fdir, gnuplot);
+      if (!r.ok) out.missing_figures.push_back(f.name + ": " + r.error);
+      results.push_back(std::move(r));
+    }
+  }
+  write_file_atomic(dir / "campaign.md", campaign_md(c, rows, cells, out.complete, results));
+  return out;
+}
+
+}  // namespace vtol

@@ -1,0 +1,81 @@
+#include "vtolverify/io/files.hpp"
+
+#include <fcntl.h>
+#include <sys/statvfs.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <charconv>
+#include <cstdio>
+#include <cstring>
+#include <cmath>
+#include <stdexcept>
+#include <system_error>
+
+namespace vtol {
+
+std::string format_double(double v) {
+  if (v == 0.0) return "0";  // also -0: the sign of a zero carries no information here
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+void write_file_atomic(const std::filesystem::path& path, const std::string& content) {
+  namespace fs = std::filesystem;
+  // The temporary sits beside the target (same filesystem, so rename(2) is atomic) under a
+  // name unique to this process and call: threads writing at once never share one.
+  static std::atomic<unsigned long> counter{0};
+  std::string tmp_name(1, '.');  // built by appending: GCC 12 warns falsely (-Wrestrict) on "." + string
+  tmp_name += path.filename().string();
+  tmp_name += ".tmp.";
+  tmp_name += std::to_string(::getpid());
+  tmp_name += '.';
+  tmp_name += std::to_string(counter.fetch_add(1));
+  const fs::path tmp = path.parent_path() / tmp_name;
+  auto fail = [&](const std::string& what, int err) {
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(what + " '" + path.string() + "': " + std::strerror(err) +
+                             (err == ENOSPC || err == EDQUOT ? " (the disk is full)"
+                              : err == EFBIG                 ? " (over the file size limit)"
+                                                             : ""));
+  };
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    const int err = errno;
+    throw std::runtime_error("cannot create '" + tmp.string() + "' (to write '" + path.string() + "'): " + std::strerror(err));
+  }
+  std::size_t done = 0;
+  while (done < content.size()) {
+    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : ENOSPC;
+      ::close(fd);
+      fail("cannot write", err);
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  // fsync before rename: after a crash the name holds the old file or the whole new one.
+  if (::fsync(fd) != 0 && errno != EINVAL) {
+    const int err = errno;
+    ::close(fd);
+    fail("cannot write", err);
+  }
+  if (::close(fd) != 0) fail("cannot write", errno);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot rename the temporary file onto", errno);
+}
+
+void check_free_space(const std::filesystem::path& dir, double bytes, const std::string& what) {
+  struct statvfs st {};
+  if (::statvfs(dir.c_str(), &st) != 0) return;  // unknown: the writes will tell
+  const double avail = static_cast<double>(st.f_bavail) * static_cast<double>(st.f_frsize);
+  if (avail >= bytes) return;
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%.3g MiB free, and %s needs about %.3g MiB", avail / 1048576.0, what.c_str(),
+                bytes / 1048576.0);
+  throw std::runtime_error("not enough space for the output in '" + dir.string() + "': " + buf);
+}
+
+}  // namespace vtol

@@ -1,0 +1,506 @@
+#include "vtolverify/model/scenario.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <initializer_list>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <utility>
+
+#include <nlohmann/json.hpp>
+#include <toml.hpp>
+
+#include "model/toml_reader.hpp"
+
+
+namespace vtol {
+
+long Scenario::sample_count() const { return std::lround(sim.T / sim.t_s); }
+
+namespace {
+using detail::TableReader;
+using detail::type_name;
+using detail::where;
+
+const char* const kStateKeys[kStateDim] = {"x",     "y",     "z",         "phi",
+                                           "theta", "psi",   "x_dot",     "y_dot",
+                                           "z_dot", "phi_dot", "theta_dot", "psi_dot"};
+
+// Gain names as the paper writes them; the pointer selects the field.
+struct GainField {
+  const char* name;
+  double Gains::*scalar;
+  std::array<double, kChannelCount> Gains::*array;
+  int index;
+};
+
+const std::array<GainField, 16>& gain_fields() {
+  static const std::array<GainField, 16> fields = {{
+      {"lambda_x1", &Gains::lambda_x1, nullptr, 0},
+      {"lambda_x2", &Gains::lambda_x2, nullptr, 0},
+      {"lambda_y1", &Gains::lambda_y1, nullptr, 0},
+      {"lambda_y2", &Gains::lambda_y2, nullptr, 0},
+      {"lambda_z", nullptr, &Gains::lambda, kChZ},
+      {"k_z1", nullptr, &Gains::k1, kChZ},
+      {"k_z2", nullptr, &Gains::k2, kChZ},
+      {"lambda_phi", nullptr, &Gains::lambda, kChPhi},
+      {"k_phi1", nullptr, &Gains::k1, kChPhi},
+      {"k_phi2", nullptr, &Gains::k2, kChPhi},
+      {"lambda_theta", nullptr, &Gains::lambda, kChTheta},
+      {"k_theta1", nullptr, &Gains::k1, kChTheta},
+      {"k_theta2", nullptr, &Gains::k2, kChTheta},
+      {"lambda_psi", nullptr, &Gains::lambda, kChPsi},
+      {"k_psi1", nullptr, &Gains::k1, kChPsi},
+      {"k_psi2", nullptr, &Gains::k2, kChPsi},
+  }};
+  return fields;
+}
+
+double& gain_ref(Gains& g, const GainField& f) {
+  return f.scalar ? g.*(f.scalar) : (g.*(f.array))[f.index];
+}
+double gain_value(const Gains& g, const GainField& f) {
+  return f.scalar ? g.*(f.scalar) : (g.*(f.array))[f.index];
+}
+
+void read_segments(const toml::value& arr, const std::string& key, AxisPlan& plan,
+                   KeyOrigins& origins) {
+  if (!arr.is_array()) {
+    throw ScenarioError(where(arr) + ": key '" + key +
+                        "' must be an array of tables [[" + key + "]], got " + type_name(arr));
+  }
+  plan.segments.clear();
+  int i = 0;
+  for (const toml::value& item : arr.as_array()) {
+    TableReader r(item, key + "[" + std::to_string(i) + "]", origins);
+    Segment seg;
+    seg.t_start = std::nan("");
+    seg.t_end = std::nan("");
+    seg.to = std::nan("");
+    r.number("t_start", seg.t_start);
+    r.number("t_end", seg.t_end);
+    r.number("to", seg.to);
+    for (const char* k : {"t_start", "t_end", "to"}) {
+      if (!r.find(k)) {
+        throw ScenarioError(where(item) + ": key '" + r.full(k) + "' is required");
+      }
+    }
+    r.finish();
+    plan.segments.push_back(seg);
+    ++i;
+  }
+}
+
+}  // namespace
+
+void apply_gain_preset(Scenario& s, const std::string& name) {
+  if (name == "paper84") {
+    s.controller.gains = Gains::paper84();
+  } else if (name == "paper86") {
+    s.controller.gains = Gains::paper86();
+  } else {
+    throw ScenarioError("unknown gain set '" + name + "'; expected one of: paper84, paper86");
+  }
+  s.gains_preset = name;
+}
+
+void set_gain(Scenario& s, const std::string& name, double value) {
+  for (const GainField& f : gain_fields()) {
+    if (name == f.name) {
+      gain_ref(s.controller.gains, f) = value;
+      return;
+    }
+  }
+  std::string allowed;
+  for (const GainField& f : gain_fields()) allowed += (allowed.empty() ? "" : ", ") + std::string(f.name);
+  throw ScenarioError("unknown gain '" + name + "'; expected one of: " + allowed);
+}
+
+Scenario load_scenario(const std::string& path, const Scenario& base, KeyOrigins& origins) {
+  const toml::value root = detail::parse_toml_text(detail::read_input_text(path, "scenario file"), path, "scenario file");
+
+  Scenario s = base;
+  TableReader top(root, "", origins);
+
+  if (const toml::value* t = top.table("simulation")) {
+    TableReader r(*t, "simulation", origins);
+    r.number("t_s", s.sim.t_s);
+    r.number("T", s.sim.T);
+    r.number("divergence_limit", s.sim.divergence_limit);
+    r.choice("plant", s.sim.plant, {{"hybrid", PlantKind::hybrid}, {"euler", PlantKind::euler}});
+    r.choice("integrator", s.sim.integrator,
+             {{"cvode", IntegratorKind::cvode}, {"arkode", IntegratorKind::arkode},
+              {"rk4", IntegratorKind::rk4}});
+    long seed = 0;
+    if (const toml::value* v = r.find("seed")) {
+      r.integer("seed", seed);
+      if (seed < 0) throw ScenarioError(where(*v) + ": key 'simulation.seed' must be >= 0, got " + std::to_string(seed));
+      s.seed = static_cast<std::uint64_t>(seed);
+    }
+    r.finish();
+  }
+  if (const toml::value* t = top.table("arkode")) {
+    TableReader r(*t, "arkode", origins);
+    std::string table;
+    if (r.string("table", table)) {
+      if (!arkode_table_known(table)) {
+        throw ScenarioError(where(*r.find("table")) + ": key 'arkode.table' has value '" + table +
+                            "'; expected one of: rk4, zonneveld, dormand-prince, verner");
+      }
+      s.arkode.table = table;
+    }
+    long steps = s.arkode.steps;
+    r.integer("steps", steps);
+    if (steps < 1 || steps > 1000000) {
+      throw ScenarioError(where(*r.find("steps")) + ": key 'arkode.steps' must be in [1, 1000000], got " + std::to_string(steps));
+    }
+    s.arkode.steps = static_cast<int>(steps);
+    r.boolean("adaptive", s.arkode.adaptive);
+    r.number("rtol", s.arkode.rtol);
+    r.number("atol", s.arkode.atol);
+    r.integer("max_steps", s.arkode.max_steps);
+    r.finish();
+  }
+  if (const toml::value* t = top.table("timing")) {
+    TableReader r(*t, "timing", origins);
+    r.number("delay", s.timing.delay);
+    r.number("jitter", s.timing.jitter);
+    r.number("drop_probability", s.timing.drop_probability);
+    r.finish();
+  }
+  if (const toml::value* t = top.table("sensor")) {
+    TableReader r(*t, "sensor", origins);
+    for (int g = 0; g < 4; ++g) {
+      r.number((std::string("noise_") + kSensorGroups[g]).c_str(), s.sensor.noise_std[g]);
+      r.number((std::string("quantum_") + kSensorGroups[g]).c_str(), s.sensor.quantum[g]);
+    }
+    r.finish();
+  }
+  if (const toml::value* t = top.table("controller_model")) {
+    TableReader r(*t, "controller_model", origins);
+    PlantParams m = s.model();
+    r.number("m", m.m);
+    r.number("g", m.g);
+    r.number("I_x", m.I_x);
+    r.number("I_y", m.I_y);
+    r.number("I_z", m.I_z);
+    r.finish();
+    s.controller_model = m;
+  }
+  if (const toml::value* t = top.table("solver")) {
+    TableReader r(*t, "solver", origins);
+    r.number("rtol", s.solver.rtol);
+    r.number("atol", s.solver.atol);
+    r.integer("max_steps", s.solver.max_steps);
+    r.finish();
+  }
+  if (const toml::value* t = top.table("plant")) {
+    TableReader r(*t, "plant", origins);
+    r.number("m", s.plant.m);
+    r.number("g", s.plant.g);
+    r.number("I_x", s.plant.I_x);
+    r.number("I_y", s.plant.I_y);
+    r.number("I_z", s.plant.I_z);
+    r.finish();
+  }
+  if (const toml::value* t = top.table("controller")) {
+    TableReader r(*t, "controller", origins);
+    ControllerConfig& c = s.controller;
+    r.choice("type", c.type,
+             {{"dtqsmc", ControllerType::dtqsmc}, {"dtsmc", ControllerType::dtsmc}});
+    r.choice("feedforward", c.feedforward,
+             {{"as-printed", Feedforward::as_printed}, {"consistent", Feedforward::consistent}});
+    r.choice("velocity_error", c.velocity_error,
+             {{"measured", VelocityError::measured},
+              {"backward-difference", VelocityError::backward_difference}});
+    r.choice("desired_rate", c.desired_rate,
+             {{"backward-difference", DesiredRate::backward_difference},
+              {"zero", DesiredRate::zero}});
+    r.finish();
+  }
+  if (const toml::value* t = top.table("gains")) {
+    TableReader r(*t, "gains", origins);
+    std::string preset;
+    if (r.string("preset", preset)) {
+      try {
+        apply_gain_preset(s, preset);
+      } catch (const ScenarioError& e) {
+        throw ScenarioError(where(*r.find("preset")) + ": key 'gains.preset': " + e.what());
+      }
+    }
+    for (const GainField& f : gain_fields()) {
+      r.number(f.name, gain_ref(s.controller.gains, f));
+    }
+    r.finish();
+  }
+  if (const toml::value* t = top.table("saturation")) {
+    TableReader r(*t, "saturation", origins);
+    Saturation& sat = s.controller.saturation;
+    r.boolean("enabled", sat.enabled);
+    r.number("u_t_min", sat.u_t_min);
+    r.number("u_t_max", sat.u_t_max);
+    r.number("tau_max", sat.tau_max);
+    r.finish();
+  }
+  if (const toml::value* t = top.table("disturbance")) {
+    TableReader r(*t, "disturbance", origins);
+    for (int c = 0; c < kChannelCount; ++c) {
+      const toml::value* ct = r.table(kChannelNames[c]);
+      if (!ct) continue;
+      TableReader rc(*ct, std::string("disturbance.") + kChannelNames[c], origins);
+      ChannelDisturbance& d = s.disturbance.ch[c];
+      rc.choice("kind", d.kind,
+                {{"none", DistKind::none}, {"sin", DistKind::sine},
+                 {"cos", DistKind::cosine}, {"constant", DistKind::constant},
+                 {"random", DistKind::random}, {"worst", DistKind::worst}});
+      rc.number("amplitude", d.amplitude);
+      rc.number("omega", d.omega);
+      rc.finish();
+    }
+    r.finish();
+  }
+  if (const toml::value* t = top.table("initial_state")) {
+    TableReader r(*t, "initial_state", origins);
+    for (int i = 0; i < kStateDim; ++i) r.number(kStateKeys[i], s.initial_state[i]);
+    r.finish();
+  }
+  if (const toml::value* t = top.table("mission")) {
+    TableReader r(*t, "mission", origins);
+    if (const toml::value* init = r.table("initial")) {
+      TableReader ri(*init, "mission.initial", origins);
+      for (int a = 0; a < 3; ++a) ri.number(kAxisNames[a], s.mission.axes[a].initial);
+      ri.finish();
+    }
+    for (int a = 0; a < 3; ++a) {
+      if (const toml::value* arr = r.find(kAxisNames[a])) {
+        read_segments(*arr, std::string("mission.") + kAxisNames[a], s.mission.axes[a], origins);
+      }
+    }
+    r.finish();
+  }
+  top.finish();
+  return s;
+}
+
+void validate(const Scenario& s, const KeyOrigins& origins) {
+  auto fail = [&](const std::string& key, const std::string& what) {
+    const auto it = origins.find(key);
+    const std::string from = it == origins.end() ? "default" : it->second;
+    throw ScenarioError("invalid value for '" + key + "' (set at " + from + "): " + what);
+  };
+  auto num = [](double v) {
+    std::ostringstream os;
+    os.precision(17);
+    os << v;
+    return os.str();
+  };
+  auto positive = [&](const std::string& key, double v, const char* unit) {
+    if (!(std::isfinite(v) && v > 0.0)) fail(key, "must be > 0 " + std::string(unit) + ", got " + num(v));
+  };
+  auto finite = [&](const std::string& key, double v) {
+    if (!std::isfinite(v)) fail(key, "must be finite, got " + num(v));
+  };
+
+  positive("simulation.T", s.sim.T, "s");
+  positive("simulation.t_s", s.sim.t_s, "s");
+  positive("simulation.divergence_limit", s.sim.divergence_limit, "m");
+  if (s.sim.t_s >= s.sim.T) {
+    fail("simulation.t_s", "must be < simulation.T = " + num(s.sim.T) + " s, got " + num(s.sim.t_s));
+  }
+  // The trajectory is held in memory, and so is its CSV text while it is written (at most
+  // 900 B per sample, the size output.cpp reserves): refuse a run whose two would exceed
+  // 4 GiB. Computed in double before any rounding, so a huge T / t_s cannot overflow.
+  const double samples = std::round(s.sim.T / s.sim.t_s);
+  const double bytes = samples * (static_cast<double>(kSampleBytes) + 900.0);
+  constexpr double kMaxBytes = 4.0 * 1024 * 1024 * 1024;
+  if (!(bytes <= kMaxBytes)) {
+    const std::string key = origins.count("simulation.T") && !origins.count("simulation.t_s") ? "simulation.T" : "simulation.t_s";
+    char msg[160];
+    std::snprintf(msg, sizeof msg, "T / t_s = %.3g samples would need about %.3g MiB of memory for the trajectory and its CSV (limit 4096 MiB)",
+                  samples, bytes / 1048576.0);
+    fail(key, msg);
+  }
+  positive("solver.rtol", s.solver.rtol, "");
+  if (!(s.solver.rtol < 1.0)) fail("solver.rtol", "must be < 1 (a relative tolerance of 100 % is none), got " + num(s.solver.rtol));
+  positive("solver.atol", s.solver.atol, "");
+  if (s.solver.max_steps < 1) fail("solver.max_steps", "must be >= 1, got " + std::to_string(s.solver.max_steps));
+
+  if (s.sim.integrator == IntegratorKind::arkode) {
+    if (s.arkode.adaptive) {
+      positive("arkode.rtol", s.arkode.rtol, "");
+      if (!(s.arkode.rtol < 1.0)) fail("arkode.rtol", "must be < 1, got " + num(s.arkode.rtol));
+      positive("arkode.atol", s.arkode.atol, "");
+      if (!arkode_table_embedded(s.arkode.table)) {
+        fail("arkode.table", "adaptive mode needs a table with an embedded error estimate; '" + s.arkode.table +
+                                 "' has none (zonneveld, dormand-prince, verner)");
+      }
+    }
+    if (s.arkode.max_steps < 1) fail("arkode.max_steps", "must be >= 1, got " + std::to_string(s.arkode.max_steps));
+  }
+  const TimingEffects& tm = s.timing;
+  auto fraction = [&](const std::string& key, double v, double hi) {
+    if (!(std::isfinite(v) && v >= 0.0 && v < hi)) fail(key, "must be in [0, " + num(hi) + "), got " + num(v));
+  };
+  fraction("timing.delay", tm.delay, 1.0);
+  fraction("timing.jitter", tm.jitter, 0.5);
+  fraction("timing.drop_probability", tm.drop_probability, 1.0);
+  if (!(tm.delay + 2.0 * tm.jitter < 1.0)) {
+    fail("timing.jitter", "delay + 2 jitter must be < 1 so that each input is applied before the next "
+                          "sample is taken; got delay " + num(tm.delay) + " and jitter " + num(tm.jitter));
+  }
+  if (s.sim.plant == PlantKind::euler && (tm.delay > 0.0 || tm.jitter > 0.0)) {
+    fail(tm.delay > 0.0 ? "timing.delay" : "timing.jitter",
+         "computation delay and sampling jitter need the hybrid plant (the Euler design model has no "
+         "time between samples)");
+  }
+  for (int g = 0; g < 4; ++g) {
+    const std::string n = std::string("sensor.noise_") + kSensorGroups[g];
+    const std::string q = std::string("sensor.quantum_") + kSensorGroups[g];
+    if (!(std::isfinite(s.sensor.noise_std[g]) && s.sensor.noise_std[g] >= 0.0)) fail(n, "must be >= 0, got " + num(s.sensor.noise_std[g]));
+    if (!(std::isfinite(s.sensor.quantum[g]) && s.sensor.quantum[g] >= 0.0)) fail(q, "must be >= 0, got " + num(s.sensor.quantum[g]));
+  }
+  if (s.controller_model) {
+    positive("controller_model.m", s.controller_model->m, "kg");
+    positive("controller_model.I_x", s.controller_model->I_x, "kg*m^2");
+    positive("controller_model.I_y", s.controller_model->I_y, "kg*m^2");
+    positive("controller_model.I_z", s.controller_model->I_z, "kg*m^2");
+    if (!(std::isfinite(s.controller_model->g) && s.controller_model->g >= 0.0)) {
+      fail("controller_model.g", "must be >= 0 m/s^2, got " + num(s.controller_model->g));
+    }
+  }
+
+  positive("plant.m", s.plant.m, "kg");
+  positive("plant.I_x", s.plant.I_x, "kg*m^2");
+  positive("plant.I_y", s.plant.I_y, "kg*m^2");
+  positive("plant.I_z", s.plant.I_z, "kg*m^2");
+  if (!(std::isfinite(s.plant.g) && s.plant.g >= 0.0)) fail("plant.g", "must be >= 0 m/s^2, got " + num(s.plant.g));
+
+  for (const GainField& f : gain_fields()) {
+    finite(std::string("gains.") + f.name, gain_value(s.controller.gains, f));
+  }
+  const Saturation& sat = s.controller.saturation;
+  positive("saturation.u_t_max", sat.u_t_max, "N");
+  positive("saturation.tau_max", sat.tau_max, "N*m");
+  finite("saturation.u_t_min", sat.u_t_min);
+  if (!(sat.u_t_min < sat.u_t_max)) {
+    fail("saturation.u_t_min", "must be < saturation.u_t_max = " + num(sat.u_t_max) + " N, got " + num(sat.u_t_min));
+  }
+  for (int c = 0; c < kChannelCount; ++c) {
+    const std::string key = std::string("disturbance.") + kChannelNames[c];
+    finite(key + ".amplitude", s.disturbance.ch[c].amplitude);
+    if (!(std::isfinite(s.disturbance.ch[c].omega) && s.disturbance.ch[c].omega >= 0.0)) {
+      fail(key + ".omega", "must be >= 0 rad/s, got " + num(s.disturbance.ch[c].omega));
+    }
+  }
+  for (int i = 0; i < kStateDim; ++i) finite(std::string("initial_state.") + kStateKeys[i], s.initial_state[i]);
+  for (int i : {kPhi, kTheta}) {
+    if (std::abs(s.initial_state[i]) >= std::numbers::pi / 2.0) {
+      fail(std::string("initial_state.") + kStateKeys[i], "|angle| must be < pi/2 rad, got " + num(s.initial_state[i]));
+    }
+  }
+  for (int a = 0; a < 3; ++a) {
+    const AxisPlan& plan = s.mission.axes[a];
+    const std::string axis = std::string("mission.") + kAxisNames[a];
+    finite(std::string("mission.initial.") + kAxisNames[a], plan.initial);
+    double prev_end = -INFINITY;
+    for (std::size_t i = 0; i < plan.segments.size(); ++i) {
+      const Segment& seg = plan.segments[i];
+      const std::string key = axis + "[" + std::to_string(i) + "]";
+      finite(key + ".t_start", seg.t_start);
+      finite(key + ".t_end", seg.t_end);
+      finite(key + ".to", seg.to);
+      if (!(seg.t_end > seg.t_start)) {
+        fail(key + ".t_end", "must be > t_start = " + num(seg.t_start) + " s, got " + num(seg.t_end));
+      }
+      if (seg.t_start < prev_end) {
+        fail(key + ".t_start", "segments of an axis must not overlap: starts at " + num(seg.t_start) +
+                                   " s before the previous one ends at " + num(prev_end) + " s");
+      }
+      prev_end = seg.t_end;
+    }
+  }
+}
+
+nlohmann::json to_json(const Scenario& s) {
+  using nlohmann::json;
+  json j;
+  j["simulation"] = {{"t_s", s.sim.t_s}, {"T", s.sim.T}, {"samples", s.sample_count()},
+                     {"divergence_limit", s.sim.divergence_limit},
+                     {"plant", to_string(s.sim.plant)}, {"integrator", to_string(s.sim.integrator)},
+                     {"seed", s.seed}};
+  std::string method;
+  if (s.sim.plant == PlantKind::euler) {
+    method = "none (Euler design model (19)-(24))";
+  } else if (s.sim.integrator == IntegratorKind::rk4) {
+    method = "classical RK4, one step per sample";
+  } else if (s.sim.integrator == IntegratorKind::arkode) {
+    method = "ARKODE ERKStep, table " + s.arkode.table;
+    method.append(s.arkode.adaptive ? ", adaptive" : ", fixed steps");
+  } else {
+    method = "CVODE Adams-Moulton, fixed-point iteration";
+  }
+  j["solver"] = {{"method", method},
+                 {"rtol", s.solver.rtol}, {"atol", s.solver.atol}, {"max_steps", s.solver.max_steps}};
+  j["arkode"] = {{"table", s.arkode.table}, {"steps", s.arkode.steps}, {"adaptive", s.arkode.adaptive},
+                 {"rtol", s.arkode.rtol}, {"atol", s.arkode.atol}, {"max_steps", s.arkode.max_steps}};
+  j["timing"] = {{"delay", s.timing.delay}, {"jitter", s.timing.jitter},
+                 {"drop_probability", s.timing.drop_probability}};
+  json sensor;
+  for (int g = 0; g < 4; ++g) {
+    sensor[std::string("noise_") + kSensorGroups[g]] = s.sensor.noise_std[g];
+    sensor[std::string("quantum_") + kSensorGroups[g]] = s.sensor.quantum[g];
+  }
+  j["sensor"] = sensor;
+  auto params = [](const PlantParams& p) {
+    return json{{"m", p.m}, {"g", p.g}, {"I_x", p.I_x}, {"I_y", p.I_y}, {"I_z", p.I_z}};
+  };
+  j["plant"] = params(s.plant);
+  j["controller_model"] = params(s.model());
+  const ControllerConfig& c = s.controller;
+  j["controller"] = {{"type", to_string(c.type)}, {"feedforward", to_string(c.feedforward)},
+                     {"velocity_error", to_string(c.velocity_error)},
+                     {"desired_rate", to_string(c.desired_rate)}};
+  json g = {{"preset", s.gains_preset}};
+  for (const GainField& f : gain_fields()) g[f.name] = gain_value(c.gains, f);
+  j["gains"] = g;
+  j["saturation"] = {{"enabled", c.saturation.enabled}, {"u_t_min", c.saturation.u_t_min},
+                     {"u_t_max", c.saturation.u_t_max}, {"tau_max", c.saturation.tau_max}};
+  json d;
+  const DistVec bounds = s.disturbance.bounds();
+  for (int ch = 0; ch < kChannelCount; ++ch) {
+    const ChannelDisturbance& cd = s.disturbance.ch[ch];
+    d[kChannelNames[ch]] = {{"kind", to_string(cd.kind)}, {"amplitude", cd.amplitude},
+                            {"omega", cd.omega}, {"bound", bounds[ch]}};
+  }
+  j["disturbance"] = d;
+  json init;
+  for (int i = 0; i < kStateDim; ++i) init[kStateKeys[i]] = s.initial_state[i];
+  j["initial_state"] = init;
+  json m;
+  json initial;
+  for (int a = 0; a < 3; ++a) {
+    initial[kAxisNames[a]] = s.mission.axes[a].initial;
+    json segs = json::array();
+    for (const Segment& seg : s.mission.axes[a].segments) {
+      segs.push_back({{"t_start", seg.t_start}, {"t_end", seg.t_end}, {"to", seg.to}});
+    }
+    m[kAxisNames[a]] = segs;
+  }
+  m["initial"] = initial;
+  j["mission"] = m;
+  return j;
+}
+
+const char* to_string(PlantKind p) { return p == PlantKind::hybrid ? "hybrid" : "euler"; }
+const char* to_string(IntegratorKind i) {
+  switch (i) {
+    case IntegratorKind::cvode: return "cvode";
+    case IntegratorKind::arkode: return "arkode";
+    case IntegratorKind::rk4: return "rk4";
+  }
+  return "?";
+}
+
+}  // namespace vtol

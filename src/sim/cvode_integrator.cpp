@@ -1,0 +1,128 @@
+#include "vtolverify/sim/cvode_integrator.hpp"
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sundials/sundials_config.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <algorithm>
+
+#include "sim/sundials_handles.hpp"
+#include <stdexcept>
+
+namespace vtol {
+
+const char* sundials_version() { return SUNDIALS_VERSION; }
+
+namespace {
+
+using detail::ContextPtr;
+using detail::VectorPtr;
+constexpr auto check = detail::check_sundials;
+
+struct NlsDeleter {
+  void operator()(SUNNonlinearSolver s) const { SUNNonlinSolFree(s); }
+};
+struct CvodeDeleter {
+  void operator()(void* mem) const { CVodeFree(&mem); }
+};
+
+using NlsPtr = std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NlsDeleter>;
+using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
+
+}  // namespace
+
+struct CvodeIntegrator::Impl {
+  // Declaration order is construction order; destruction runs in reverse, so CVODE's
+  // memory goes first and the context last.
+  OdeSystem* sys = nullptr;
+  ContextPtr ctx;
+  VectorPtr y;
+  NlsPtr nls;
+  CvodePtr mem;
+  SolverStats stats;
+  std::string last_error;
+
+  static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    self->sys->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    return 0;
+  }
+  static void on_error(int code, const char* module, const char* function, char* msg,
+                       void* user) {
+    auto* self = static_cast<Impl*>(user);
+    self->last_error = std::string(module) + "/" + function + " (flag " +
+                       std::to_string(code) + "): " + msg;
+  }
+};
+
+CvodeIntegrator::CvodeIntegrator(OdeSystem& sys, const CvodeOptions& opts)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  s.sys = &sys;
+  SUNContext ctx = nullptr;
+  check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
+  s.ctx.reset(ctx);
+  s.y.reset(N_VNew_Serial(sys.dim(), ctx));
+  if (!s.y) throw std::runtime_error("SUNDIALS: N_VNew_Serial failed");
+  N_VConst(0.0, s.y.get());
+  s.mem.reset(CVodeCreate(CV_ADAMS, ctx));
+  if (!s.mem) throw std::runtime_error("SUNDIALS: CVodeCreate failed");
+  void* mem = s.mem.get();
+  check(CVodeSetErrHandlerFn(mem, &Impl::on_error, &s), "CVodeSetErrHandlerFn");
+  check(CVodeInit(mem, &Impl::rhs, 0.0, s.y.get()), "CVodeInit");
+  check(CVodeSetUserData(mem, &s), "CVodeSetUserData");
+  const int tol_flag = CVodeSStolerances(mem, opts.rtol, opts.atol);
+  if (tol_flag < 0) {
+    throw std::runtime_error("CVODE rejected the tolerances rtol=" + std::to_string(opts.rtol) +
+                             ", atol=" + std::to_string(opts.atol) + ": " + s.last_error);
+  }
+  check(CVodeSetMaxNumSteps(mem, opts.max_steps), "CVodeSetMaxNumSteps");
+  s.nls.reset(SUNNonlinSol_FixedPoint(s.y.get(), 0, ctx));
+  if (!s.nls) throw std::runtime_error("SUNDIALS: SUNNonlinSol_FixedPoint failed");
+  check(CVodeSetNonlinearSolver(mem, s.nls.get()), "CVodeSetNonlinearSolver");
+}
+
+CvodeIntegrator::~CvodeIntegrator() = default;
+CvodeIntegrator::CvodeIntegrator(CvodeIntegrator&&) noexcept = default;
+CvodeIntegrator& CvodeIntegrator::operator=(CvodeIntegrator&&) noexcept = default;
+
+int CvodeIntegrator::advance(double t0, double t1, double* x) {
+  Impl& s = *impl_;
+  void* mem = s.mem.get();
+  const int n = s.sys->dim();
+  double* y = N_VGetArrayPointer(s.y.get());
+  std::copy(x, x + n, y);
+  // CVODE chooses h0 afresh at every sample. Passing the previous interval's last step as
+  // CVodeSetInitStep was measured and rejected: CVODE restarts at order 1, where that step
+  // is too long, and the 50-s paper flight at 1 ms then took 1.14 M RHS evaluations and
+  // 196 k error-test failures instead of 0.89 M and 95 k.
+  int flag = CVodeReInit(mem, t0, s.y.get());
+  if (flag < 0) return flag;  // counters were not reset: nothing to add
+  flag = CVodeSetStopTime(mem, t1);
+  sunrealtype t_reached = t0;
+  if (flag >= 0) flag = CVode(mem, t1, s.y.get(), &t_reached, CV_NORMAL);
+
+  // Counters are per re-initialisation: read them now and sum.
+  long v = 0;
+  if (CVodeGetNumSteps(mem, &v) >= 0) s.stats.steps += v;
+  if (CVodeGetNumRhsEvals(mem, &v) >= 0) s.stats.rhs_evals += v;
+  if (CVodeGetNumErrTestFails(mem, &v) >= 0) s.stats.err_test_fails += v;
+  if (CVodeGetNumNonlinSolvIters(mem, &v) >= 0) s.stats.nonlin_iters += v;
+  if (CVodeGetNumNonlinSolvConvFails(mem, &v) >= 0) s.stats.nonlin_conv_fails += v;
+  ++s.stats.intervals;
+
+  if (flag < 0) return flag;
+  if (t_reached != t1) {
+    s.last_error = "CVODE stopped at t=" + std::to_string(t_reached) + " instead of the stop time";
+    return -99;
+  }
+  std::copy(y, y + n, x);
+  return 0;
+}
+
+const SolverStats& CvodeIntegrator::stats() const { return impl_->stats; }
+const std::string& CvodeIntegrator::last_error() const { return impl_->last_error; }
+
+}  // namespace vtol
