@@ -1,0 +1,114 @@
+#pragma once
+// The report's grid: every flight of `vtolverify report` and what is kept of each.
+//
+// The grid: gain sets {paper84, paper86} x t_s {0.001, 0.005, 0.01, 0.0125} x controller
+// {dtqsmc, dtsmc} x feed-forward {as-printed, consistent}; each cell flies the scenario on
+// the hybrid plant (CVODE) and on the Euler model, and repeats
+//   - every hybrid run with tolerances 100x tighter (integrator independence);
+//   - every run with the disturbance amplitudes scaled by (1 + 1e-12) (sensitivity).
+// A run is flagged sensitive when the 1e-12 perturbation moves a position or angle by more
+// than 1e-6 (an amplification beyond 10^6). Each fitness is printed only to the decimals that
+// survive both repeats: p = floor(-log10(2 delta)), delta the largest change, capped at 4.
+// Cells are independent and run on a thread pool (one SUNDIALS context per run).
+#include <array>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "vtolverify/analysis/admissibility.hpp"
+#include "vtolverify/analysis/chattering.hpp"
+#include "vtolverify/analysis/metrics.hpp"
+#include "vtolverify/analysis/mismatch.hpp"
+#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/model/scenario.hpp"
+
+namespace vtol {
+
+inline constexpr const char* kGridGainSets[2] = {"paper84", "paper86"};
+inline constexpr double kGridSampleTimes[4] = {0.001, 0.005, 0.01, 0.0125};  // s
+
+struct RunKey {
+  std::string gains;
+  double ts = 0.0;
+  PlantKind plant = PlantKind::hybrid;
+  ControllerType controller = ControllerType::dtqsmc;
+  Feedforward feedforward = Feedforward::as_printed;
+};
+
+struct RunRecord {
+  RunKey key;
+  RunStatus status = RunStatus::ok;
+  std::string message;
+  long samples = 0;
+  Metrics metrics;
+  std::array<QsmResult, kChannelCount> qsm{};
+  std::array<ChatterResult, kInputDim> chatter{};
+  // Repeats: largest |change| of each fitness (percentage points) and of any position or
+  // angle (m, rad) over the logged samples.
+  std::array<double, kTrackedCount> fitness_delta{};
+  double average_delta = 0.0;
+  std::optional<double> tight_state_change;  // hybrid only
+  double perturbed_state_change = 0.0;
+  bool sensitive = false;
+  std::array<int, kTrackedCount> fitness_decimals{};
+  // Largest changes in the repeats of the other reported values (same units as the values).
+  std::array<double, kChannelCount> qsm_max_delta{};
+  std::array<double, kInputDim> tv_delta{}, reversal_delta{};
+  int average_decimals = 0;
+  double wall_s = 0.0;
+};
+
+// What the figures need of a flight: every `stride`-th sample over the whole flight, and
+// every sample in a short window (where chattering and the band are visible).
+struct RunSeries {
+  RunKey key;
+  long stride = 1;
+  // Columns: t [s], x, y, z, x_d, y_d, z_d [m], phi, theta, psi, phi_d, theta_d [rad],
+  // u_t [N], tau_phi, tau_theta, tau_psi [N*m], S_z [m/s], S_phi, S_theta, S_psi [rad/s].
+  std::vector<std::array<double, 21>> thinned;
+  std::vector<std::array<double, 21>> window;  // same columns, every sample in [t0, t0 + 0.25 s]
+  std::array<std::optional<double>, kChannelCount> band{};
+};
+
+struct CellMismatch {  // hybrid vs Euler of one cell
+  RunKey key;          // plant field unused
+  ClosedLoopMismatch closed_loop;
+  std::optional<OneStepMismatch> one_step;  // at h = t_s, from the hybrid run's states
+};
+
+struct ReportOptions {
+  int jobs = 0;          // 0: all cores
+  bool progress = true;  // on stderr
+};
+
+struct ReportData {
+  Scenario base;
+  std::vector<std::pair<RunKey, std::vector<Condition>>> conditions;  // per gains x ts
+  std::vector<RunRecord> runs;
+  std::vector<CellMismatch> mismatch;
+  std::optional<OneStepMismatch> ladder;  // one-step defect over a ladder of h, states of paper84 / 1 ms
+  std::vector<RunSeries> series;  // one per run, same order as `runs`
+  double wall_s = 0.0;
+  int jobs = 1;
+  // Interruption (interrupt.hpp): the cells that had not finished, and the signal. A cell
+  // is all or nothing: an interrupted one leaves no run, series or mismatch behind.
+  std::size_t cells_planned = 0;
+  std::vector<RunKey> not_run;  // hybrid-keyed cells (both plants of each are missing)
+  int interrupted_by = 0;       // signal number, 0 if the grid finished
+  bool complete() const { return not_run.empty(); }
+};
+
+/// The scenario of one grid cell: `base` with the cell's gains, t_s, plant, controller
+/// and feed-forward.
+Scenario cell_scenario(const Scenario& base, const RunKey& k);
+
+/// Runs the whole grid for `base` (its gains, t_s, plant, controller and feed-forward are
+/// varied; everything else is kept). On SIGINT/SIGTERM it stops within a flight's sample,
+/// keeps the finished cells and lists the others in `not_run`.
+ReportData run_report(const Scenario& base, const ReportOptions& opts);
+
+/// Decimals of a value whose last printed digit must exceed `delta` (see header): in [0, 4].
+int surviving_decimals(double delta);
+
+}  // namespace vtol

@@ -1,0 +1,81 @@
+#pragma once
+// Internal to the report layer: numbers and keys as the report prints them, and lookups
+// into the grid's results. Every value is printed from what an analysis computed; nothing
+// here computes a result.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "vtolverify/report/grid.hpp"
+
+namespace vtol {
+
+inline std::string fmt(double v, const char* spec = "%.4g") {
+  if (!std::isfinite(v)) return "n/a";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, spec, v);
+  return buf;
+}
+
+inline std::string fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+inline std::string opt_fixed(const std::optional<double>& v, int decimals) { return v ? fixed(*v, decimals) : "undefined"; }
+
+inline std::string ts_str(double ts) { return fmt(ts, "%g"); }
+
+// v to the significant digits that survive a change of `delta` in the repeats (1 to 4).
+inline std::string sig(double v, double delta) {
+  int digits = 4;
+  if (delta > 0.0 && v != 0.0) {
+    digits = static_cast<int>(std::clamp(std::floor(std::log10(std::abs(v) / (2.0 * delta))) + 1.0, 1.0, 4.0));
+  }
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
+inline std::string plant_name(PlantKind p) { return to_string(p); }
+
+inline nlohmann::json opt_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+
+inline nlohmann::json key_json(const RunKey& k, bool with_plant = true) {
+  nlohmann::json j = {{"gains", k.gains}, {"ts", k.ts}, {"controller", to_string(k.controller)},
+                      {"feedforward", to_string(k.feedforward)}};
+  if (with_plant) j["plant"] = to_string(k.plant);
+  return j;
+}
+
+inline const RunRecord* find_run(const ReportData& d, const std::string& gains, double ts, PlantKind plant,
+                          ControllerType c, Feedforward ff) {
+  for (const RunRecord& r : d.runs) {
+    if (r.key.gains == gains && r.key.ts == ts && r.key.plant == plant && r.key.controller == c &&
+        r.key.feedforward == ff) {
+      return &r;
+    }
+  }
+  return nullptr;
+}
+
+inline const Condition* find_condition(const std::vector<Condition>& cs, const std::string& ch, const std::string& id) {
+  for (const Condition& c : cs) {
+    if (c.channel == ch && c.id == id) return &c;
+  }
+  return nullptr;
+}
+
+inline std::string join(const std::vector<std::string>& v, const std::string& sep = "; ") {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : sep) + s;
+  return out;
+}
+
+}  // namespace vtol

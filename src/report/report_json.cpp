@@ -1,0 +1,143 @@
+#include "report/report_json.hpp"
+
+#include <string>
+
+#include "report/format.hpp"
+#include "vtolverify/report/paper_tables.hpp"
+#include "vtolverify/sim/cvode_integrator.hpp"
+#include "vtolverify/version.hpp"
+
+namespace vtol {
+
+nlohmann::json report_json(const ReportData& d, const std::vector<Finding>& fs) {
+  using nlohmann::json;
+  json j;
+  j["program"] = {{"name", "vtolverify"}, {"version", kVersion}, {"sundials", sundials_version()}};
+  j["wall_s"] = d.wall_s;
+  j["jobs"] = d.jobs;
+  j["complete"] = d.complete();
+  j["cells_planned"] = d.cells_planned;
+  j["cells_done"] = d.cells_planned - d.not_run.size();
+  j["interrupted_by_signal"] = d.interrupted_by ? json(d.interrupted_by) : json(nullptr);
+  json nr = json::array();
+  for (const RunKey& k : d.not_run) nr.push_back(key_json(k, false));
+  j["not_run"] = nr;
+  j["config"] = to_json(d.base);
+  j["mission_note"] = "the reference mission is a reconstruction from the paper's text (errata E17)";
+  json conds = json::array();
+  for (const auto& [key, cs] : d.conditions) {
+    for (const Condition& c : cs) {
+      json e = to_json(c);
+      e["gains"] = key.gains;
+      e["ts"] = key.ts;
+      conds.push_back(e);
+    }
+  }
+  j["conditions"] = conds;
+  json fit = json::array(), fit_all = json::array(), qsm = json::array(), chat = json::array(), sens = json::array(),
+       runs = json::array();
+  for (const RunRecord& r : d.runs) {
+    json run = key_json(r.key);
+    run["status"] = to_string(r.status);
+    run["message"] = r.message;
+    run["samples"] = r.samples;
+    run["wall_s"] = r.wall_s;
+    runs.push_back(run);
+    for (int s = 0; s <= kTrackedCount; ++s) {
+      const bool avg = s == kTrackedCount;
+      if (!avg && s == kTrPsi) continue;
+      const std::string state = avg ? "average" : kTrackedNames[s];
+      json e = key_json(r.key);
+      e["state"] = state;
+      e["value"] = opt_json(avg ? r.metrics.fitness_average : r.metrics.fitness[s]);
+      e["decimals"] = avg ? r.average_decimals : r.fitness_decimals[s];
+      e["max_change_in_repeats"] = avg ? r.average_delta : r.fitness_delta[s];
+      // `fitness` is Tables 2 and 3 reproduced: the paper's controller and law (DTQSMC, as
+      // printed), one element per {gains, ts, plant, state}; `fitness_all` has every flight.
+      const bool table = r.key.controller == ControllerType::dtqsmc && r.key.feedforward == Feedforward::as_printed;
+      if (table) {
+        json t = e;
+        t["paper"] = opt_json(paper_fitness(r.key.gains, r.key.ts, state));
+        fit.push_back(t);
+      }
+      fit_all.push_back(e);
+    }
+    for (const QsmResult& q : r.qsm) {
+      json e = key_json(r.key);
+      e["channel"] = kChannelNames[q.channel];
+      e["band"] = opt_json(q.band);
+      e["reaching_step"] = q.reaching_step ? json(*q.reaching_step) : json(nullptr);
+      e["max_abs_after_reaching"] = q.max_abs_after_reaching;
+      e["inside_fraction"] = q.inside_fraction;
+      e["sign_alternation_rate"] = q.sign_alternation_rate;
+      e["verdict"] = q.verdict;
+      qsm.push_back(e);
+    }
+    for (const ChatterResult& c : r.chatter) {
+      json e = key_json(r.key);
+      e["input"] = kInputNames[c.input];
+      e["saturation_fraction"] = c.saturation_fraction;
+      e["sign_flip_rate"] = c.sign_flip_rate;
+      e["increment_reversal_rate"] = c.increment_reversal_rate;
+      e["total_variation_per_s"] = c.total_variation_per_s;
+      e["nyquist_power_share"] = c.nyquist_power_share;
+      chat.push_back(e);
+    }
+    json e = key_json(r.key);
+    e["tight_state_change"] = opt_json(r.tight_state_change);
+    e["perturbed_state_change"] = r.perturbed_state_change;
+    e["sensitive"] = r.sensitive;
+    sens.push_back(e);
+  }
+  j["runs"] = runs;
+  j["fitness"] = fit;
+  j["fitness_all"] = fit_all;
+  j["qsm"] = qsm;
+  j["chattering"] = chat;
+  j["sensitivity"] = sens;
+  json one = json::array(), closed = json::array();
+  for (const CellMismatch& m : d.mismatch) {
+    if (m.one_step && !m.one_step->max_abs.empty()) {
+      for (int i = 0; i < kStateDim; ++i) {
+        json e = key_json(m.key, false);
+        e["h"] = m.one_step->h[0];
+        e["state"] = kStateNames[i];
+        e["max_abs"] = m.one_step->max_abs[0][i];
+        e["rms"] = m.one_step->rms[0][i];
+        one.push_back(e);
+      }
+    }
+    json e = key_json(m.key, false);
+    e["samples"] = m.closed_loop.samples;
+    for (int i = 0; i < kStateDim; ++i) {
+      e["max_abs"][kStateNames[i]] = m.closed_loop.max_abs[i];
+      e["rms"][kStateNames[i]] = m.closed_loop.rms[i];
+    }
+    for (int c = 0; c < kChannelCount; ++c) {
+      e["s_next_max_abs"][kChannelNames[c]] = m.closed_loop.s_max[c];
+      e["s_next_rms"][kChannelNames[c]] = m.closed_loop.s_rms[c];
+    }
+    closed.push_back(e);
+  }
+  json ladder = nullptr;  // null: its cell did not finish
+  if (d.ladder) {
+    const OneStepMismatch& L = *d.ladder;
+    ladder = {{"h", L.h}, {"points", L.points}};
+    for (int i = 0; i < kStateDim; ++i) {
+      json col = json::array();
+      for (const auto& row : L.max_abs) col.push_back(row[i]);
+      ladder["max_abs"][kStateNames[i]] = col;
+      ladder["order"][kStateNames[i]] = L.order[i];
+    }
+    for (int g = 0; g < 4; ++g) ladder["group_order"][kStateGroups[g]] = L.group_order[g];
+  }
+  j["mismatch"] = {{"one_step", one}, {"one_step_ladder", ladder}, {"closed_loop", closed}};
+  json fj = json::array();
+  for (const Finding& f : fs) {
+    fj.push_back({{"claim", f.claim}, {"reference", f.reference}, {"verdict", f.verdict}, {"evidence", f.evidence}});
+  }
+  j["findings"] = fj;
+  return j;
+}
+
+}  // namespace vtol

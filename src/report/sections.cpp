@@ -1,0 +1,481 @@
+#include "report/sections.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "report/format.hpp"
+#include "vtolverify/io/files.hpp"
+#include "vtolverify/report/embedded.hpp"
+#include "vtolverify/report/paper_tables.hpp"
+#include "vtolverify/sim/cvode_integrator.hpp"
+#include "vtolverify/version.hpp"
+
+namespace vtol {
+
+namespace {
+
+std::string read_all(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+void DocBuilder::add(Table t) {
+  tables.push_back(t);
+  doc.table(std::move(t));
+}
+
+void DocBuilder::csv_only(Table t) { tables.push_back(std::move(t)); }
+
+void DocBuilder::figures_of(const std::string& section) {
+  for (const FigureResult& f : figs) {
+    if (f.section != section) continue;
+    doc.image(f, f.ok ? base64(read_all(dir / "figures" / (f.name + ".png"))) : std::string());
+  }
+}
+
+namespace {
+
+// Title, the INCOMPLETE note, what was computed.
+void front_matter(DocBuilder& rb, const std::vector<Finding>& fs) {
+  const ReportData& d = rb.d;
+  Document& doc = rb.doc;
+  int n_hold = 0, n_fail = 0, n_na = 0;
+  for (const Finding& f : fs) {
+    n_hold += f.verdict == "holds";
+    n_fail += f.verdict == "fails";
+    n_na += f.verdict == "not testable";
+  }
+
+  const std::size_t cells_done = d.cells_planned - d.not_run.size();
+  doc.h(1, d.complete() ? "vtolverify verification report" : "vtolverify verification report (INCOMPLETE)");
+  if (!d.complete()) {
+    doc.p("INCOMPLETE: interrupted by signal " + std::to_string(d.interrupted_by) + " after " +
+          std::to_string(cells_done) + " of " + std::to_string(d.cells_planned) +
+          " cells. The tables hold the finished cells only (a cell not run shows as undefined or is absent); "
+          "no finding is evaluated, since each needs the whole grid. The cells not run are listed in section 6. "
+          "Run the report again for the complete one.");
+  }
+  doc.p("Paper: Extended Discrete-Time Quasi-Sliding Mode Control for VTOL UAV in the Presence of Uncertain "
+        "Disturbances. Every number below is computed by vtolverify " + std::string(kVersion) +
+        " (SUNDIALS " + sundials_version() + "); the paper's published values appear only in columns labelled "
+        "'paper'. The reference mission is a reconstruction from the paper's text (errata E17).");
+  doc.p(std::to_string(d.runs.size()) + " flights (" + std::to_string(d.runs.size() / 2) +
+        " cells x {hybrid, Euler}), each repeated for integrator independence and sensitivity; " +
+        (d.complete() ? std::to_string(fs.size()) + " claims: " + std::to_string(n_hold) + " hold, " +
+                            std::to_string(n_fail) + " fail, " + std::to_string(n_na) + " not testable"
+                      : std::string("claims not evaluated")) +
+        ". Wall time " + fmt(d.wall_s, "%.1f") + " s on " + std::to_string(d.jobs) + " threads.");
+}
+
+// The findings table (findings.csv even when not evaluated).
+void findings_section(DocBuilder& rb, const std::vector<Finding>& fs) {
+  const ReportData& d = rb.d;
+  Document& doc = rb.doc;
+  doc.h(2, "Findings");
+  Table ft{"findings", "Each claim of the paper with its verdict and the evidence", {"claim", "reference", "verdict", "evidence"}, {}};
+  for (const Finding& f : fs) ft.rows.push_back({f.claim, f.reference, f.verdict, f.evidence});
+  if (d.complete()) {
+    rb.add(ft);
+  } else {
+    doc.p("Not evaluated: the grid is incomplete.");
+    rb.csv_only(ft);  // findings.csv: the header only
+  }
+}
+
+// 1. Gain admissibility: every check-gains condition per gain set and t_s.
+void admissibility_section(DocBuilder& rb) {
+  const ReportData& d = rb.d;
+  Document& doc = rb.doc;
+  doc.h(2, "1. Gain admissibility (check-gains)");
+  doc.p("Every condition of the stability argument, per gain set and sample time, with d = (" +
+        fmt(d.base.disturbance.bounds()[0], "%g") + ", " + fmt(d.base.disturbance.bounds()[1], "%g") + ", " +
+        fmt(d.base.disturbance.bounds()[2], "%g") + ", " + fmt(d.base.disturbance.bounds()[3], "%g") +
+        ") computed from the disturbance model. The spectral radii are those of the sliding law linearised "
+        "about S = 0 on the Euler model and on the double integrator under zero-order hold (derivation in "
+        "include/vtolverify/admissibility.hpp); switching_authority concerns the sgn law (DTSMC) only. All "
+        "conditions with values, limits and margins: conditions.csv.");
+  Table gs{"conditions_summary", "Failing conditions and spectral radii (Euler / ZOH) per channel",
+           {"gains", "t_s [s]", "failing conditions", "z", "phi", "theta", "psi"}, {}};
+  Table all{"conditions", "", {"gains", "t_s [s]", "channel", "id", "reference", "value", "relation", "limit", "margin", "result"}, {}};
+  for (const auto& [key, conds] : d.conditions) {
+    std::vector<std::string> failing;
+    for (const Condition& c : conds) {
+      if (!c.pass) failing.push_back(c.channel + "." + c.id);
+      all.rows.push_back({key.gains, ts_str(key.ts), c.channel, c.id, c.reference, fmt(c.value, "%.6g"), c.relation,
+                          c.limit ? fmt(*c.limit, "%.6g") : "undefined", c.limit ? fmt(c.margin, "%.6g") : "",
+                          c.pass ? "pass" : "FAIL"});
+    }
+    std::vector<std::string> row = {key.gains, ts_str(key.ts), failing.empty() ? "none" : join(failing, ", ")};
+    for (int c = 0; c < kChannelCount; ++c) {
+      const Condition* e = find_condition(conds, kChannelNames[c], "euler_spectral_radius");
+      const Condition* z = find_condition(conds, kChannelNames[c], "zoh_spectral_radius");
+      row.push_back(fmt(e->value, "%.3f") + " / " + fmt(z->value, "%.3f"));
+    }
+    gs.rows.push_back(row);
+  }
+  rb.add(gs);
+  rb.csv_only(all);
+  rb.figures_of("admissibility");
+}
+
+// 2. Tables 2 and 3 beside the published values, and the paper's figures regenerated.
+void tables_section(DocBuilder& rb) {
+  const ReportData& d = rb.d;
+  Document& doc = rb.doc;
+  doc.h(2, "2. Tables 2 and 3 reproduced");
+  doc.p("Fitness (85) of the DTQSMC with the law as printed, on the true sampled-data plant (hybrid) and on the "
+        "Euler design model, beside the published values. Each computed value is printed only to the decimals "
+        "that survive a 100x tighter integrator tolerance and a 1e-12 perturbation of the disturbance. The "
+        "mission is a reconstruction (errata E17), so differences from the paper are expected.");
+  Table fit_all{"fitness", "", {"gains", "t_s [s]", "plant", "controller", "feedforward", "state", "value [%]", "decimals", "paper [%]"}, {}};
+  for (const char* g : kGridGainSets) {
+    Table t{std::string("table_") + (std::string(g) == "paper84" ? "2" : "3"),
+            std::string(std::string(g) == "paper84" ? "Table 2, gains (84)" : "Table 3, gains (86)") + ": fitness [%]",
+            {"state", "t_s [s]", "hybrid", "Euler", "paper", "hybrid - paper", "Euler - paper"}, {}};
+    for (const char* state : {"phi", "theta", "x", "y", "z", "average"}) {
+      for (double ts : kGridSampleTimes) {
+        const RunRecord* h = find_run(d, g, ts, PlantKind::hybrid, ControllerType::dtqsmc, Feedforward::as_printed);
+        const RunRecord* e = find_run(d, g, ts, PlantKind::euler, ControllerType::dtqsmc, Feedforward::as_printed);
+        auto value = [&](const RunRecord* r) -> std::pair<std::optional<double>, int> {
+          if (!r) return {std::nullopt, 0};
+          if (std::string(state) == "average") return {r->metrics.fitness_average, r->average_decimals};
+          for (int s = 0; s < kTrackedCount; ++s) {
+            if (kTrackedNames[s] == std::string(state)) return {r->metrics.fitness[s], r->fitness_decimals[s]};
+          }
+          return {std::nullopt, 0};
+        };
+        const auto [hv, hd] = value(h);
+        const auto [ev, ed] = value(e);
+        const auto p = paper_fitness(g, ts, state);
+        auto diff = [&](const std::optional<double>& v, int dec) {
+          return (v && p) ? fixed(*v - *p, std::min(dec, 3)) : std::string("n/a");
+        };
+        t.rows.push_back({state, ts_str(ts), h ? opt_fixed(hv, hd) : "not run", e ? opt_fixed(ev, ed) : "not run",
+                          p ? fixed(*p, 3) : "n/a", diff(hv, hd), diff(ev, ed)});
+      }
+    }
+    rb.add(t);
+  }
+  for (const RunRecord& r : d.runs) {
+    for (int s = 0; s <= kTrackedCount; ++s) {
+      const bool avg = s == kTrackedCount;
+      if (!avg && s == kTrPsi) continue;
+      const std::string state = avg ? "average" : kTrackedNames[s];
+      const std::optional<double> v = avg ? r.metrics.fitness_average : r.metrics.fitness[s];
+      const auto p = r.key.controller == ControllerType::dtqsmc ? paper_fitness(r.key.gains, r.key.ts, state) : std::nullopt;
+      fit_all.rows.push_back({r.key.gains, ts_str(r.key.ts), plant_name(r.key.plant), to_string(r.key.controller),
+                              to_string(r.key.feedforward), state,
+                              v ? format_double(*v) : "", std::to_string(avg ? r.average_decimals : r.fitness_decimals[s]),
+                              p ? fixed(*p, 3) : ""});
+    }
+  }
+  rb.csv_only(fit_all);
+  rb.figures_of("tables");
+  doc.p("The paper's Figures 2-9 regenerated from the suite's flights (hybrid plant, DTQSMC, law as printed), the four "
+        "sample times overlaid as in the paper.");
+  rb.figures_of("paper");
+}
+
+// 3. The quasi-sliding band, measured.
+void band_section(DocBuilder& rb) {
+  const ReportData& d = rb.d;
+  Document& doc = rb.doc;
+  doc.h(2, "3. Quasi-sliding band, measured");
+  doc.p("For every run and sliding variable: the theoretical band (sgn: t_s (k2 + d) / (1 + min(k1, 0)); tanh: the "
+        "ultimate bound of S -> k1 S - t_s k2 tanh S + t_s delta over |delta| <= d, computed numerically), the "
+        "first sample inside it, the largest |S| afterwards, the share of samples inside and the sign-alternation "
+        "rate. Verdict 'holds' when every sample after reaching is inside. The paper's flight starts at rest on the "
+        "surface (S(0) = 0), so the reaching step is 0 and the reaching phase itself is exercised by the tests "
+        "(tests/test_controller.cpp, from an offset). Values are printed to the digits that survive the repeats. "
+        "Full table: qsm.csv.");
+  Table qs{"qsm_summary", "Channel-runs that stay in the band after reaching, per plant, controller and feed-forward",
+           {"plant", "controller", "feedforward", "holds", "fails", "not reached / no band", "largest max|S| / band"}, {}};
+  Table qall{"qsm", "", {"gains", "t_s [s]", "plant", "controller", "feedforward", "channel", "band", "reaching_step",
+                         "max_abs_after_reaching", "inside_fraction", "sign_alternation_rate", "verdict"}, {}};
+  for (PlantKind plant : {PlantKind::euler, PlantKind::hybrid}) {
+    for (ControllerType c : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
+      for (Feedforward ff : {Feedforward::as_printed, Feedforward::consistent}) {
+        int h = 0, f = 0, other = 0;
+        double ratio = 0.0;
+        for (const RunRecord& r : d.runs) {
+          if (r.key.plant != plant || r.key.controller != c || r.key.feedforward != ff) continue;
+          for (const QsmResult& q : r.qsm) {
+            if (q.verdict == "holds") ++h; else if (q.verdict == "fails") ++f; else ++other;
+            if (q.band && *q.band > 0) ratio = std::max(ratio, q.max_abs_after_reaching / *q.band);
+          }
+        }
+        qs.rows.push_back({plant_name(plant), to_string(c), to_string(ff), std::to_string(h), std::to_string(f),
+                           std::to_string(other), fmt(ratio, "%.3g")});
+      }
+    }
+  }
+  for (const RunRecord& r : d.runs) {
+    for (const QsmResult& q : r.qsm) {
+      qall.rows.push_back({r.key.gains, ts_str(r.key.ts), plant_name(r.key.plant), to_string(r.key.controller),
+                           to_string(r.key.feedforward), kChannelNames[q.channel], q.band ? fmt(*q.band, "%.6g") : "",
+                           q.reaching_step ? std::to_string(*q.reaching_step) : "", fmt(q.max_abs_after_reaching, "%.6g"),
+                           fmt(q.inside_fraction, "%.4f"), fmt(q.sign_alternation_rate, "%.4f"), q.verdict});
+    }
+  }
+  rb.add(qs);
+  Table qd{"qsm_paper84", "Gains (84), law as printed: band and measured max|S| after reaching, per channel",
+           {"t_s [s]", "plant", "controller", "channel", "band", "max|S| after reaching", "inside", "sign alternation", "verdict"}, {}};
+  for (double ts : kGridSampleTimes) {
+    for (PlantKind plant : {PlantKind::euler, PlantKind::hybrid}) {
+      for (ControllerType c : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
+        const RunRecord* r = find_run(d, "paper84", ts, plant, c, Feedforward::as_printed);
+        if (!r) continue;
+        for (const QsmResult& q : r->qsm) {
+          qd.rows.push_back({ts_str(ts), plant_name(plant), to_string(c), kChannelNames[q.channel],
+                             q.band ? fmt(*q.band, "%.3g") : "none", sig(q.max_abs_after_reaching, r->qsm_max_delta[q.channel]),
+                             fmt(q.inside_fraction, "%.3f"), fmt(q.sign_alternation_rate, "%.3f"), q.verdict});
+        }
+      }
+    }
+  }
+  rb.add(qd);
+  rb.csv_only(qall);
+  rb.figures_of("qsm");
+}
+
+// 4. Chattering, measured.
+void chattering_section(DocBuilder& rb) {
+  const ReportData& d = rb.d;
+  Document& doc = rb.doc;
+  doc.h(2, "4. Chattering, measured");
+  doc.p("Fitness (85) cannot see chattering; these measures can. Per applied input: share of samples at "
+        "saturation, sign flips of u between successive samples, reversals of its increments, total variation "
+        "per second and the share of its power in the top fifth of the band below the Nyquist frequency. tanh "
+        "(DTQSMC) beside sgn (DTSMC), law as printed; printed to the digits that survive the repeats. A torque is "
+        "counted as chattering when its increments reverse on more than half of the samples and more than half of "
+        "its power lies in that top band. Full table: chattering.csv.");
+  Table ct{"chattering_paper", "Torques: tanh vs sgn (law as printed), per gain set, t_s and plant",
+           {"gains", "t_s [s]", "plant", "input", "TV/s tanh", "TV/s sgn", "reversals tanh", "reversals sgn",
+            "saturated tanh", "saturated sgn", "HF power tanh", "HF power sgn"}, {}};
+  Table call{"chattering", "", {"gains", "t_s [s]", "plant", "controller", "feedforward", "input", "saturation_fraction",
+                                "sign_flip_rate", "increment_reversal_rate", "total_variation_per_s", "nyquist_power_share"}, {}};
+  for (const char* g : kGridGainSets) {
+    for (double ts : kGridSampleTimes) {
+      for (PlantKind plant : {PlantKind::hybrid, PlantKind::euler}) {
+        const RunRecord* a = find_run(d, g, ts, plant, ControllerType::dtqsmc, Feedforward::as_printed);
+        const RunRecord* b = find_run(d, g, ts, plant, ControllerType::dtsmc, Feedforward::as_printed);
+        if (!a || !b) continue;
+        for (int i = kTauPhi; i <= kTauPsi; ++i) {
+          ct.rows.push_back({g, ts_str(ts), plant_name(plant), kInputNames[i], sig(a->chatter[i].total_variation_per_s, a->tv_delta[i]),
+                             sig(b->chatter[i].total_variation_per_s, b->tv_delta[i]), sig(a->chatter[i].increment_reversal_rate, a->reversal_delta[i]),
+                             sig(b->chatter[i].increment_reversal_rate, b->reversal_delta[i]), fmt(a->chatter[i].saturation_fraction, "%.3f"),
+                             fmt(b->chatter[i].saturation_fraction, "%.3f"), fmt(a->chatter[i].nyquist_power_share, "%.3g"),
+                             fmt(b->chatter[i].nyquist_power_share, "%.3g")});
+        }
+      }
+    }
+  }
+  for (const RunRecord& r : d.runs) {
+    for (const ChatterResult& c : r.chatter) {
+      call.rows.push_back({r.key.gains, ts_str(r.key.ts), plant_name(r.key.plant), to_string(r.key.controller),
+                           to_string(r.key.feedforward), kInputNames[c.input], fmt(c.saturation_fraction, "%.6g"),
+                           fmt(c.sign_flip_rate, "%.6g"), fmt(c.increment_reversal_rate, "%.6g"),
+                           fmt(c.total_variation_per_s, "%.6g"), fmt(c.nyquist_power_share, "%.6g")});
+    }
+  }
+  rb.add(ct);
+  rb.csv_only(call);
+  rb.figures_of("chattering");
+}
+
+// 5. Discretisation mismatch: one step, the ladder, the closed loop.
+void mismatch_section(DocBuilder& rb) {
+  const ReportData& d = rb.d;
+  Document& doc = rb.doc;
+  doc.h(2, "5. Discretisation mismatch");
+  doc.p("One step: from about 200 states along each hybrid run, the true flow over one sample (CVODE at rtol "
+        "1e-13) minus one Euler step (19)-(24) under the same held input. Over a ladder of step sizes (states of "
+        "the gains (84), t_s = 1 ms run) the fitted order of the defect is the slope on log-log axes; forward "
+        "Euler's local error is of order 2.");
+  Table ls{"one_step_ladder", "One-step defect max |D| per state group against the step h, and the fitted order",
+           {"h [s]", "position [m]", "attitude [rad]", "velocity [m/s]", "rate [rad/s]"}, {}};
+  if (d.ladder) {
+    const OneStepMismatch& L = *d.ladder;
+    for (std::size_t i = 0; i < L.h.size(); ++i) {
+      std::vector<std::string> row = {fmt(L.h[i], "%g")};
+      for (int g = 0; g < 4; ++g) {
+        row.push_back(fmt(*std::max_element(L.max_abs[i].begin() + 3 * g, L.max_abs[i].begin() + 3 * g + 3), "%.3e"));
+      }
+      ls.rows.push_back(row);
+    }
+    ls.rows.push_back({"fitted order", fmt(L.group_order[0], "%.3f"), fmt(L.group_order[1], "%.3f"),
+                       fmt(L.group_order[2], "%.3f"), fmt(L.group_order[3], "%.3f")});
+    rb.add(ls);
+  } else {
+    doc.p("The ladder was not run: its cell (gains (84), t_s = 1 ms) did not finish.");
+    rb.csv_only(ls);  // one_step_ladder.csv: the header only
+  }
+  Table os{"one_step", "One-step defect at h = t_s along each run (DTQSMC, law as printed): max and RMS per state",
+           {"gains", "t_s [s]", "state", "max |D|", "RMS D"}, {}};
+  Table osd{"one_step_summary", "One-step defect at h = t_s: max |D| per state group",
+            {"gains", "t_s [s]", "position [m]", "attitude [rad]", "velocity [m/s]", "rate [rad/s]"}, {}};
+  for (const CellMismatch& m : d.mismatch) {
+    if (!m.one_step || m.one_step->max_abs.empty()) continue;
+    const auto& mx = m.one_step->max_abs[0];
+    const auto& rm = m.one_step->rms[0];
+    std::vector<std::string> row = {m.key.gains, ts_str(m.key.ts)};
+    for (int g = 0; g < 4; ++g) row.push_back(fmt(*std::max_element(mx.begin() + 3 * g, mx.begin() + 3 * g + 3), "%.3e"));
+    osd.rows.push_back(row);
+    for (int i = 0; i < kStateDim; ++i) os.rows.push_back({m.key.gains, ts_str(m.key.ts), kStateNames[i], fmt(mx[i], "%.6g"), fmt(rm[i], "%.6g")});
+  }
+  rb.add(osd);
+  rb.csv_only(os);
+  doc.p("Closed loop: the hybrid trajectory minus the Euler trajectory of the same cell, and the mismatch the "
+        "sampled-data plant induces in S(k+1) in one step (true X(k+1) against the Euler prediction from X(k) "
+        "with the same held input). Full table: closed_loop.csv.");
+  Table cl{"closed_loop_summary", "Hybrid - Euler, DTQSMC, law as printed: max |difference| and one-step S(k+1) mismatch",
+           {"gains", "t_s [s]", "samples", "x [m]", "z [m]", "phi [rad]", "theta [rad]", "S_z", "S_phi", "S_theta", "S_psi"}, {}};
+  Table clall{"closed_loop", "", {"gains", "t_s [s]", "controller", "feedforward", "quantity", "max_abs", "rms"}, {}};
+  for (const CellMismatch& m : d.mismatch) {
+    const ClosedLoopMismatch& c = m.closed_loop;
+    for (int i = 0; i < kStateDim; ++i) {
+      clall.rows.push_back({m.key.gains, ts_str(m.key.ts), to_string(m.key.controller), to_string(m.key.feedforward),
+                            kStateNames[i], fmt(c.max_abs[i], "%.6g"), fmt(c.rms[i], "%.6g")});
+    }
+    for (int ch = 0; ch < kChannelCount; ++ch) {
+      clall.rows.push_back({m.key.gains, ts_str(m.key.ts), to_string(m.key.controller), to_string(m.key.feedforward),
+                            std::string("S_") + kChannelNames[ch] + "(k+1)", fmt(c.s_max[ch], "%.6g"), fmt(c.s_rms[ch], "%.6g")});
+    }
+    if (m.key.controller != ControllerType::dtqsmc || m.key.feedforward != Feedforward::as_printed) continue;
+    cl.rows.push_back({m.key.gains, ts_str(m.key.ts), std::to_string(c.samples), fmt(c.max_abs[kX], "%.3g"),
+                       fmt(c.max_abs[kZ], "%.3g"), fmt(c.max_abs[kPhi], "%.3g"), fmt(c.max_abs[kTheta], "%.3g"),
+                       fmt(c.s_max[kChZ], "%.3g"), fmt(c.s_max[kChPhi], "%.3g"), fmt(c.s_max[kChTheta], "%.3g"),
+                       fmt(c.s_max[kChPsi], "%.3g")});
+  }
+  rb.add(cl);
+  rb.csv_only(clall);
+  rb.figures_of("mismatch");
+}
+
+// 5 (continued). Integrator independence and sensitivity.
+void sensitivity_section(DocBuilder& rb) {
+  const ReportData& d = rb.d;
+  Document& doc = rb.doc;
+  doc.p("Integrator independence and sensitivity: every hybrid run repeated with tolerances 100x tighter, every "
+        "run repeated with the disturbance scaled by (1 + 1e-12). A run is sensitive when that perturbation "
+        "moves a position or angle by more than 1e-6 (amplification beyond 10^6) or changes how it ends; its "
+        "fitness is then printed to fewer decimals. Full table: sensitivity.csv.");
+  Table ss{"sensitivity_summary", "Runs flagged sensitive, and the largest changes, per controller and plant",
+           {"controller", "plant", "runs", "sensitive", "largest change, tighter tolerance [m, rad]",
+            "largest change, 1e-12 perturbation [m, rad]", "largest fitness change [points]"}, {}};
+  Table sall{"sensitivity", "", {"gains", "t_s [s]", "plant", "controller", "feedforward", "status", "tight_state_change",
+                                 "perturbed_state_change", "sensitive", "max_fitness_change", "average_decimals"}, {}};
+  for (ControllerType c : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
+    for (PlantKind plant : {PlantKind::hybrid, PlantKind::euler}) {
+      int n = 0, sens = 0;
+      double tight = 0, pert = 0, fdel = 0;
+      for (const RunRecord& r : d.runs) {
+        if (r.key.controller != c || r.key.plant != plant) continue;
+        ++n;
+        sens += r.sensitive;
+        if (r.tight_state_change) tight = std::max(tight, *r.tight_state_change);
+        pert = std::max(pert, r.perturbed_state_change);
+        fdel = std::max(fdel, *std::max_element(r.fitness_delta.begin(), r.fitness_delta.end()));
+      }
+      ss.rows.push_back({to_string(c), plant_name(plant), std::to_string(n), std::to_string(sens),
+                         plant == PlantKind::hybrid ? fmt(tight, "%.2e") : "n/a", fmt(pert, "%.2e"), fmt(fdel, "%.2e")});
+    }
+  }
+  for (const RunRecord& r : d.runs) {
+    sall.rows.push_back({r.key.gains, ts_str(r.key.ts), plant_name(r.key.plant), to_string(r.key.controller),
+                         to_string(r.key.feedforward), to_string(r.status),
+                         r.tight_state_change ? fmt(*r.tight_state_change, "%.3e") : "",
+                         fmt(r.perturbed_state_change, "%.3e"), r.sensitive ? "yes" : "no",
+                         fmt(*std::max_element(r.fitness_delta.begin(), r.fitness_delta.end()), "%.3e"),
+                         std::to_string(r.average_decimals)});
+  }
+  rb.add(ss);
+  rb.csv_only(sall);
+}
+
+// 6. Runs that did not complete, cells not run, figures not drawn.
+void failed_runs_section(DocBuilder& rb) {
+  const ReportData& d = rb.d;
+  Document& doc = rb.doc;
+  const std::vector<FigureResult>& figs = rb.figs;
+  doc.h(2, "6. Runs that did not complete");
+  Table fr{"failed_runs", "Runs stopped by a failure (their metrics cover the samples before it)",
+           {"gains", "t_s [s]", "plant", "controller", "feedforward", "status", "message"}, {}};
+  for (const RunRecord& r : d.runs) {
+    if (r.status == RunStatus::ok) continue;
+    fr.rows.push_back({r.key.gains, ts_str(r.key.ts), plant_name(r.key.plant), to_string(r.key.controller),
+                       to_string(r.key.feedforward), to_string(r.status), r.message});
+  }
+  // Every table's CSV is written on every run, empty ones as a header, so that no CSV of an
+  // earlier report (an interrupted one, say) survives beside this one.
+  if (fr.rows.empty()) {
+    doc.p(d.complete() ? "Every run completed." : "Every finished run completed.");
+    rb.csv_only(fr);
+  } else {
+    rb.add(fr);
+  }
+  Table nr{"not_run", "Cells not run (interrupted): both plants of each are missing from every table",
+           {"gains", "t_s [s]", "controller", "feedforward"}, {}};
+  for (const RunKey& k : d.not_run) {
+    nr.rows.push_back({k.gains, ts_str(k.ts), to_string(k.controller), to_string(k.feedforward)});
+  }
+  if (d.complete()) rb.csv_only(nr);
+  else rb.add(nr);
+
+  std::vector<std::string> missing;
+  for (const FigureResult& f : figs) {
+    if (!f.ok) missing.push_back(f.name + " (" + f.error + ")");
+  }
+  if (!missing.empty()) {
+    doc.h(2, "Figures not drawn");
+    doc.p(std::to_string(missing.size()) + " of " + std::to_string(figs.size()) + " figures are missing: " + join(missing) +
+          ". Their data and scripts are in figures/; the tables above are complete.");
+  }
+}
+
+// 7. The errata ledger.
+void errata_section(DocBuilder& rb) {
+  Document& doc = rb.doc;
+  doc.h(2, "7. Errata ledger");
+  doc.p("How the suite reads each slip of the paper (verification/errata.md, as compiled into this program):");
+  doc.pre(embedded_errata());
+}
+
+// 8. The configuration, program and versions.
+void configuration_section(DocBuilder& rb) {
+  const ReportData& d = rb.d;
+  Document& doc = rb.doc;
+  doc.h(2, "8. Configuration");
+  doc.p("The base scenario (the grid varies its gains, t_s, plant, controller and feed-forward); program "
+        "vtolverify " + std::string(kVersion) + ", SUNDIALS " + sundials_version() + "; wall time " +
+        fmt(d.wall_s, "%.2f") + " s on " + std::to_string(d.jobs) + " threads.");
+  doc.pre(to_json(d.base).dump(2));
+}
+
+}  // namespace
+
+Document build_document(const ReportData& d, const std::vector<Finding>& fs, std::vector<Table>& tables_out,
+                        const std::vector<FigureResult>& figs, const std::filesystem::path& dir) {
+  DocBuilder rb{d, figs, dir, {}, {}};
+  front_matter(rb, fs);
+  findings_section(rb, fs);
+  admissibility_section(rb);
+  tables_section(rb);
+  band_section(rb);
+  chattering_section(rb);
+  mismatch_section(rb);
+  sensitivity_section(rb);
+  failed_runs_section(rb);
+  errata_section(rb);
+  configuration_section(rb);
+  tables_out = std::move(rb.tables);
+  return std::move(rb.doc);
+}
+
+}  // namespace vtol
