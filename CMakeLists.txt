@@ -41,6 +41,8 @@ find_package(CLI11 2.1 REQUIRED)
 # gnuplot-iostream is header-only over Boost.Iostreams; zlib decodes PNGs for the checks.
 find_package(Boost 1.74 REQUIRED COMPONENTS iostreams system filesystem)
 find_package(ZLIB REQUIRED)
+# md4c (GitHub-dialect Markdown) renders the report's Markdown text as HTML.
+find_package(md4c REQUIRED)
 find_path(GNUPLOT_IOSTREAM_INCLUDE_DIR gnuplot-iostream.h REQUIRED)
 
 configure_file(include/vtolverify/version.hpp.in

@@ -226,3 +226,90 @@ BOOST_AUTO_TEST_CASE(closed_loop_matrices_match_the_simulated_loop) {
     }
   }
 }
+
+// admissible_ts: the edges of the admissible t_s intervals against closed forms.
+// Euler model, gains (84): the surface dynamics need |1 - t_s lambda| < 1, i.e. t_s < 2 / lambda
+// (20 ms for phi, 22.2 ms for theta, 21.05 ms for psi, 40 ms for z), and the reaching law
+// |k1 - t_s k2| < 1 holds far beyond (t_s < 0.1 s); every other condition holds for all t_s.
+// The edges are refined to 1e-9 s, so they must agree with 2 / lambda to 2e-9 (two bisection
+// tolerances: the grid point and the edge may each round once).
+BOOST_AUTO_TEST_CASE(admissible_ts_euler_edges_are_two_over_lambda) {
+  Scenario s = with_gains("paper84", 0.001);
+  const auto adm = admissible_ts(s, LoopModel::euler, 0.001, 0.03, 1e-4, 1e-9);
+  BOOST_REQUIRE_EQUAL(adm.size(), 5u);
+  const double lambda[4] = {50.0, 100.0, 90.0, 95.0};
+  for (int c = 0; c < 4; ++c) {
+    BOOST_TEST_CONTEXT("channel " << kChannelNames[c]) {
+      BOOST_REQUIRE_EQUAL(adm[c].admissible.size(), 1u);
+      BOOST_TEST(adm[c].admissible[0].lo == 0.001);
+      const double edge = std::min(2.0 / lambda[c], 0.03);
+      BOOST_TEST(std::abs(adm[c].admissible[0].hi - edge) < 2e-9);
+    }
+  }
+  BOOST_TEST(adm[4].channel == "all");
+  BOOST_REQUIRE_EQUAL(adm[4].admissible.size(), 1u);
+  BOOST_TEST(std::abs(adm[4].admissible[0].hi - 0.02) < 2e-9);
+  BOOST_TEST(adm[4].first_failing == "phi.lambda_convergence");
+  BOOST_TEST(adm[0].first_failing.empty());  // z holds up to t_max
+}
+
+// Under ZOH the edge is where the 2x2 loop leaves the unit disc. A second method: Jury's
+// criterion for z^2 - tr z + det (stable iff |det| < 1 and |tr| < 1 + det), with tr and det of
+// A_zoh written out from the derivation in admissibility.hpp, and the root found by plain
+// bisection here. For (84) phi the radius passes 1 between 1 and 5 ms (1.031 at 5 ms).
+BOOST_AUTO_TEST_CASE(admissible_ts_zoh_edge_matches_jury) {
+  auto jury_stable = [](double k1, double k2, double lam, double t) {
+    const double c = k1 - t * k2;
+    const double a11 = 1.0 + t * lam * (c - 1.0) / 2.0, a12 = t * (1.0 + c - t * lam) / 2.0;
+    const double a21 = lam * (c - 1.0), a22 = c - t * lam;
+    const double tr = a11 + a22, det = a11 * a22 - a12 * a21;
+    return std::abs(det) < 1.0 && std::abs(tr) < 1.0 + det;
+  };
+  Scenario s = with_gains("paper84", 0.001);
+  const auto adm = admissible_ts(s, LoopModel::zoh, 0.001, 0.0125, 1e-5, 1e-10);
+  const Gains G = Gains::paper84();
+  for (int c = 1; c < 4; ++c) {
+    double lo = 0.001, hi = 0.0125;  // stable at 1 ms, unstable at 12.5 ms
+    BOOST_REQUIRE(jury_stable(G.k1[c], G.k2[c], G.lambda[c], lo));
+    BOOST_REQUIRE(!jury_stable(G.k1[c], G.k2[c], G.lambda[c], hi));
+    while (hi - lo > 1e-12) {
+      const double mid = 0.5 * (lo + hi);
+      (jury_stable(G.k1[c], G.k2[c], G.lambda[c], mid) ? lo : hi) = mid;
+    }
+    BOOST_TEST_CONTEXT("channel " << kChannelNames[c] << ", Jury edge " << lo) {
+      BOOST_REQUIRE_EQUAL(adm[c].admissible.size(), 1u);
+      // 1e-10 bisection tolerance plus the eigenvalue solver's rounding near modulus 1.
+      BOOST_TEST(std::abs(adm[c].admissible[0].hi - lo) < 1e-9);
+      BOOST_TEST(adm[c].first_failing == std::string(kChannelNames[c]) + ".zoh_spectral_radius");
+    }
+  }
+  // z stays admissible under ZOH over the whole range (0.590 at 12.5 ms).
+  BOOST_REQUIRE_EQUAL(adm[0].admissible.size(), 1u);
+  BOOST_TEST(adm[0].admissible[0].hi == 0.0125);
+}
+
+// What does not decide admissibility: Theorem 1's k_z1 < -1 as printed, t_s lambda <= 1, the
+// other model's radius, and switching authority for the tanh law (it counts for sgn).
+BOOST_AUTO_TEST_CASE(decides_admissibility_by_role) {
+  Condition c;
+  c.channel = "z";
+  c.id = "k1_theorem";
+  BOOST_TEST(!decides_admissibility(c, ControllerType::dtqsmc, LoopModel::zoh));
+  c.channel = "phi";  // Theorem 2's k1 < 1 counts
+  BOOST_TEST(decides_admissibility(c, ControllerType::dtqsmc, LoopModel::zoh));
+  c.id = "lambda_monotone";
+  BOOST_TEST(!decides_admissibility(c, ControllerType::dtqsmc, LoopModel::euler));
+  c.id = "euler_spectral_radius";
+  BOOST_TEST(decides_admissibility(c, ControllerType::dtqsmc, LoopModel::euler));
+  BOOST_TEST(!decides_admissibility(c, ControllerType::dtqsmc, LoopModel::zoh));
+  c.id = "switching_authority";
+  BOOST_TEST(!decides_admissibility(c, ControllerType::dtqsmc, LoopModel::zoh));
+  BOOST_TEST(decides_admissibility(c, ControllerType::dtsmc, LoopModel::zoh));
+  // With the sgn law, (84)'s phi and theta lack switching authority at every t_s: nothing admissible.
+  Scenario s = with_gains("paper84", 0.001);
+  s.controller.type = ControllerType::dtsmc;
+  const auto adm = admissible_ts(s, LoopModel::euler, 0.001, 0.0125, 1e-4, 1e-9);
+  BOOST_TEST(adm[1].admissible.empty());
+  BOOST_TEST(adm[1].first_failing == "phi.switching_authority");
+  BOOST_TEST(adm[0].admissible.size() == 1u);  // z: m k_z2 within the thrust margin
+}

@@ -1,7 +1,10 @@
 #include "vtolverify/analysis/admissibility.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <optional>
 
 namespace vtol {
 
@@ -127,6 +130,87 @@ nlohmann::json to_json(const Condition& c) {
           {"limit", c.limit ? nlohmann::json(*c.limit) : nlohmann::json(nullptr)},
           {"margin", c.limit ? nlohmann::json(c.margin) : nlohmann::json(nullptr)},
           {"pass", c.pass}, {"note", c.note}};
+}
+
+bool decides_admissibility(const Condition& c, ControllerType controller, LoopModel model) {
+  if (c.id == "k1_theorem" && c.channel == "z") return false;  // as printed; the proof's k1_proof counts
+  if (c.id == "lambda_monotone") return false;
+  if (c.id == "euler_spectral_radius") return model == LoopModel::euler;
+  if (c.id == "zoh_spectral_radius") return model == LoopModel::zoh;
+  if (c.id == "switching_authority") return controller == ControllerType::dtsmc;
+  return true;
+}
+
+namespace {
+
+// Per channel index (0..3 the sliding channels, 4 all): whether every deciding condition
+// holds at t_s, and the first one that does not.
+struct TsCheck {
+  std::array<bool, kChannelCount + 1> pass{};
+  std::array<std::string, kChannelCount + 1> failing;
+};
+
+TsCheck check_at(const Scenario& base, LoopModel model, double t_s) {
+  Scenario s = base;
+  s.sim.t_s = t_s;
+  TsCheck r;
+  r.pass.fill(true);
+  for (const Condition& c : check_gains(s)) {
+    if (c.pass || !decides_admissibility(c, s.controller.type, model)) continue;
+    int ch = 0;
+    while (ch < kChannelCount && c.channel != kChannelNames[ch]) ++ch;
+    for (int i : {ch, static_cast<int>(kChannelCount)}) {  // ch == kChannelCount for x, y: all only
+      if (r.pass[i]) r.failing[i] = c.channel + "." + c.id;
+      r.pass[i] = false;
+    }
+  }
+  return r;
+}
+
+// The edge between t_a (result `at_a` for channel i) and t_b (the other result), to `tol`.
+double bisect_edge(const Scenario& s, LoopModel model, int i, double t_a, double t_b, bool at_a, double tol) {
+  while (t_b - t_a > tol) {
+    const double mid = 0.5 * (t_a + t_b);
+    if (check_at(s, model, mid).pass[i] == at_a) t_a = mid;
+    else t_b = mid;
+  }
+  return at_a ? t_a : t_b;  // the end of the passing side
+}
+
+}  // namespace
+
+std::vector<TsAdmissibility> admissible_ts(const Scenario& s, LoopModel model, double t_min, double t_max,
+                                           double step, double tol) {
+  const long n = std::max<long>(1, static_cast<long>(std::ceil((t_max - t_min) / step - 1e-9)));
+  std::vector<TsAdmissibility> out(kChannelCount + 1);
+  for (int i = 0; i <= kChannelCount; ++i) out[i].channel = i < kChannelCount ? kChannelNames[i] : "all";
+  std::array<std::optional<double>, kChannelCount + 1> open;  // start of the interval being built
+  TsCheck prev;
+  double t_prev = t_min;
+  for (long k = 0; k <= n; ++k) {
+    const double t = k == n ? t_max : t_min + static_cast<double>(k) * step;
+    const TsCheck now = check_at(s, model, t);
+    for (int i = 0; i <= kChannelCount; ++i) {
+      if (k > 0 && now.pass[i] != prev.pass[i]) {
+        const double edge = bisect_edge(s, model, i, t_prev, t, prev.pass[i], tol);
+        if (prev.pass[i]) {
+          out[i].admissible.push_back({*open[i], edge});
+          if (out[i].first_failing.empty()) out[i].first_failing = now.failing[i];
+          open[i].reset();
+        } else {
+          open[i] = edge;
+        }
+      }
+      if (k == 0 && now.pass[i]) open[i] = t;
+      if (k == 0 && !now.pass[i]) out[i].first_failing = now.failing[i];
+    }
+    prev = now;
+    t_prev = t;
+  }
+  for (int i = 0; i <= kChannelCount; ++i) {
+    if (open[i]) out[i].admissible.push_back({*open[i], t_max});
+  }
+  return out;
 }
 
 }  // namespace vtol

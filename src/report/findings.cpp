@@ -18,34 +18,38 @@ using V = FindingVerdict;
 // F1: the gain inequalities (34), (60)-(62).
 V gain_inequalities(const ReportData& d) {
   std::vector<std::string> fails;
+  int total = 0;
   for (const auto& [key, conds] : d.conditions) {
     for (const Condition& c : conds) {
-      if ((c.id == "k2_lower_bound" || c.id == "k2_ts_bound") && !c.pass) {
-        fails.push_back(key.gains + " t_s=" + ts_str(key.ts) + " " + c.channel + "." + c.id);
-      }
+      if (c.id != "k2_lower_bound" && c.id != "k2_ts_bound") continue;
+      ++total;
+      if (!c.pass) fails.push_back(key.gains + " t_s=" + ts_str(key.ts) + " " + c.channel + "." + c.id);
     }
   }
   if (fails.empty()) {
-    return {"holds", "both inequalities hold on every channel for (84) and (86) at t_s = 0.001, 0.005, 0.01, 0.0125 s"};
+    return {"holds", "Both inequalities hold on every channel for (84) and (86) at t_s = 0.001, 0.005, 0.01 and 0.0125 s.", ""};
   }
-  return {"fails", join(fails)};
+  return {"fails", std::to_string(fails.size()) + " of " + std::to_string(total) + " inequalities fail.",
+          "Failing: " + join(fails) + "."};
 }
 
 // F2: Theorem 1's hypothesis on k_z1, met by the paper's gains?
 V theorem1_hypothesis(const ReportData& d) {
   std::vector<std::string> vals;
-  bool all_met = true;
+  bool all_met = true, proof_met = true;
   for (const auto& [key, conds] : d.conditions) {
     if (key.ts != kGridSampleTimes[0]) continue;  // k_z1 does not depend on t_s
     const Condition* c = find_condition(conds, "z", "k1_theorem");
     const Condition* q = find_condition(conds, "z", "k1_proof");
     all_met = all_met && c && c->pass;
-    vals.push_back(key.gains + ": k_z1 = " + fmt(c ? c->value : NAN, "%g") + " (Theorem 1 " +
-                   (c && c->pass ? "met" : "violated") + ", proof's k_z1 < 1 " + (q && q->pass ? "met" : "violated") + ")");
+    proof_met = proof_met && q && q->pass;
+    vals.push_back("k_z1 = " + fmt(c ? c->value : NAN, "%g") + " (" + key.gains + ")");
   }
   return {all_met ? "holds" : "fails",
-          join(vals) + ". Meeting it would make the reaching law unstable (|k_z1 - t_s k_z2| > 1): "
-                       "tests/test_admissibility.cpp, case 'Theorem 1 honoured' (errata E10)"};
+          "Theorem 1 asks for k_z1 < -1; the gains have " + join(vals, ", ") + ": " + (all_met ? "met" : "violated") +
+              ", while the proof's k_z1 < 1 is " + (proof_met ? "met" : "violated") + ".",
+          "Meeting k_z1 < -1 would make the reaching law unstable (|k_z1 - t_s k_z2| > 1): "
+          "tests/test_admissibility.cpp, case 'Theorem 1 honoured' (errata E10)."};
 }
 
 // F3: convergence on S = 0 for any positive lambda: a counterexample at t_s = 2 / lambda_phi.
@@ -54,9 +58,9 @@ V convergence_any_lambda(const ReportData& d) {
   const std::vector<Condition> probe_conds = check_gains(probe);  // held: find_condition points into it
   const Condition* general = find_condition(probe_conds, "phi", "lambda_convergence");
   return {general && !general->pass ? "fails" : "holds",
-          "e(k+2) = (1 - t_s lambda) e(k+1) converges only for 0 < t_s lambda < 2 (errata E15); counterexample: "
-          "gains (84) at t_s = " + fmt(probe.sim.t_s, "%g") + " s give |1 - t_s lambda_phi| = " +
-              fmt(general ? general->value : NAN, "%g") + " (check-gains condition phi.lambda_convergence)"};
+          "e(k+2) = (1 - t_s lambda) e(k+1) converges only for 0 < t_s lambda < 2 (errata E15): gains (84) at t_s = " +
+              fmt(probe.sim.t_s, "%g") + " s give |1 - t_s lambda_phi| = " + fmt(general ? general->value : NAN, "%g") + ".",
+          "The counterexample is check-gains condition phi.lambda_convergence at that t_s."};
 }
 
 // F4: convergence on S = 0 at the paper's gains and sample times.
@@ -70,17 +74,28 @@ V convergence_at_paper_settings(const ReportData& d) {
     }
   }
   return {nonconv.empty() ? "holds" : "fails",
-          (nonconv.empty() ? std::string("|1 - t_s lambda| < 1 on every channel") : "not convergent: " + join(nonconv)) +
-              (alternating.empty() ? std::string("; without sign alternation everywhere")
-                                   : "; alternating in sign: " + join(alternating))};
+          nonconv.empty() ? std::string("|1 - t_s lambda| < 1 on every channel, for both gain sets at all four t_s.")
+                          : "Not convergent at " + std::to_string(nonconv.size()) + " channel-cells: " + join(nonconv) + ".",
+          alternating.empty() ? std::string("No sign alternation anywhere.")
+                              : "Convergent but alternating in sign (t_s lambda > 1): " + join(alternating) + "."};
 }
 
 // F5: stability of the Euler-designed loop on the true sampled-data plant (beyond the paper).
 V zoh_stability(const ReportData& d) {
   std::vector<std::string> unstable;
+  int cells = 0;
+  double worst = 0.0, euler_worst = 0.0;
+  std::string worst_where;
   for (const auto& [key, conds] : d.conditions) {
     for (const Condition& c : conds) {
-      if (c.id != "zoh_spectral_radius" || c.pass) continue;
+      if (c.id == "euler_spectral_radius") euler_worst = std::max(euler_worst, c.value);
+      if (c.id != "zoh_spectral_radius") continue;
+      ++cells;
+      if (c.value > worst) {
+        worst = c.value;
+        worst_where = key.gains + " t_s=" + ts_str(key.ts) + " " + c.channel;
+      }
+      if (c.pass) continue;
       const Condition* e = find_condition(conds, c.channel, "euler_spectral_radius");
       int ch = 0;
       while (ch < kChannelCount && c.channel != kChannelNames[ch]) ++ch;
@@ -92,8 +107,14 @@ V zoh_stability(const ReportData& d) {
                          " of the DTQSMC flight");
     }
   }
-  if (unstable.empty()) return {"holds", "every channel has spectral radius < 1 for both gain sets at all four t_s"};
-  return {"fails", "not < 1: " + join(unstable)};
+  if (unstable.empty()) {
+    return {"holds", "Every channel has spectral radius < 1 for both gain sets at all four t_s (largest " + fmt(worst, "%.4f") + ").", ""};
+  }
+  return {"fails",
+          std::to_string(unstable.size()) + " of " + std::to_string(cells) +
+              " channel-cells are unstable under zero-order hold: spectral radius up to " + fmt(worst, "%.4f") + " (" +
+              worst_where + "), against at most " + fmt(euler_worst, "%.4f") + " on the Euler model.",
+          "Not < 1: " + join(unstable) + "."};
 }
 
 // F6-F11: the quasi-sliding band, per plant, feed-forward and controller. A run that
@@ -123,9 +144,9 @@ V band_holds(const ReportData& d, PlantKind plant, Feedforward ff, ControllerTyp
     }
   }
   return {fails > 0 ? "fails" : (holds > 0 ? "holds" : "not testable"),
-          std::to_string(holds) + " hold, " + std::to_string(fails) + " fail, " + std::to_string(saturated) +
-              " not testable (input saturated on > 50 % of samples)" +
-              (examples.empty() ? std::string() : "; e.g. " + join(examples))};
+          "Of the channel-runs, " + std::to_string(holds) + " hold, " + std::to_string(fails) + " fail and " +
+              std::to_string(saturated) + " are not testable (input saturated on > 50 % of samples).",
+          examples.empty() ? std::string() : "For example: " + join(examples) + "."};
 }
 
 // F12: the crossing property of the sgn law.
@@ -153,10 +174,10 @@ V sgn_crossing(const ReportData& d) {
     }
   }
   return {total == 0 ? "not testable" : (crossing == total ? "holds" : "fails"),
-          "sign-alternation rate >= 0.99 after reaching in " + std::to_string(crossing) + " of " + std::to_string(total) +
-              " unsaturated channel-runs on the design model (consistent feed-forward); lowest " + fmt(lo, "%.3f") +
-              (where.empty() ? "" : " (" + where + ")") + "; " + std::to_string(saturated) +
-              " channel-runs saturated (check-gains switching_authority: I k2 exceeds the torque limit)"};
+          "The sign-alternation rate after reaching is >= 0.99 in " + std::to_string(crossing) + " of " +
+              std::to_string(total) + " unsaturated channel-runs on the design model (consistent feed-forward).",
+          "Lowest " + fmt(lo, "%.3f") + (where.empty() ? "" : " (" + where + ")") + "; " + std::to_string(saturated) +
+              " channel-runs saturated (check-gains switching_authority: I k2 exceeds the torque limit)."};
 }
 
 // F13: tanh removes chattering. A torque chatters when its increments reverse on more than
@@ -182,10 +203,10 @@ V tanh_removes_chattering(const ReportData& d) {
     }
   }
   return {tanh_chatter == 0 ? "holds" : "fails",
-          "of " + std::to_string(pairs) + " torque comparisons (law as printed, both plants): sgn chatters in " +
-              std::to_string(sgn_chatter) + ", tanh in " + std::to_string(tanh_chatter) +
-              "; tanh's total variation is lower beyond the repeats' resolution in " + std::to_string(tv_lower) +
-              (tanh_cells.empty() ? std::string() : ". tanh chatters at: " + join(tanh_cells))};
+          "Of " + std::to_string(pairs) + " torque comparisons (law as printed, both plants), sgn chatters in " +
+              std::to_string(sgn_chatter) + " and tanh in " + std::to_string(tanh_chatter) + ".",
+          "tanh's total variation is lower beyond the repeats' resolution in " + std::to_string(tv_lower) + "." +
+              (tanh_cells.empty() ? std::string() : " tanh chatters at: " + join(tanh_cells) + ".")};
 }
 
 // F14: tracking, cell by cell against the published values.
@@ -215,11 +236,11 @@ V tracking_as_published(const ReportData& d) {
     }
   }
   return {stopped == 0 && at_least == cells ? "holds" : "fails",
-          std::to_string(16 - stopped) + " of 16 flights complete (law as printed); the suite's fitness is >= the "
+          std::to_string(16 - stopped) + " of 16 flights complete (law as printed), and the suite's fitness is at least the "
           "published value of the same cell in " + std::to_string(at_least) + " of " + std::to_string(cells) +
-              " (gains, t_s, plant, state) cells on the reconstructed mission (errata E17); psi (fitness undefined): "
-              "largest max |psi| " + fmt(psi_max, "%.3g") + " rad, RMS " + fmt(psi_rms, "%.3g") + " rad (" + psi_where + ")" +
-              (below.empty() ? std::string() : "; below the published value: " + join(below))};
+              " (gains, t_s, plant, state) cells on the reconstructed mission (errata E17).",
+          "psi (fitness undefined): largest max |psi| " + fmt(psi_max, "%.3g") + " rad, RMS " + fmt(psi_rms, "%.3g") + " rad (" +
+              psi_where + ")." + (below.empty() ? std::string() : " Below the published value: " + join(below) + ".")};
 }
 
 // F15, F16: trends with t_s. A difference smaller than the two values' repeat changes is a
@@ -251,9 +272,14 @@ V fitness_trend(const ReportData& d, const std::string& state, bool decreasing) 
     }
   }
   const std::string verdict = !wrong.empty() ? "fails" : (!unresolved.empty() ? "not testable" : "holds");
-  return {verdict, (wrong.empty() ? std::string() : "against the trend: " + join(wrong) + ". ") +
-                       (unresolved.empty() ? std::string() : "steps within the repeats' resolution: " + join(unresolved) + ". ") +
-                       (verdict == "holds" ? "monotone over t_s = 0.001 ... 0.0125 s for both gain sets on both plants" : "")};
+  const std::string series = " of the 4 (gains, plant) series";
+  const std::string headline =
+      verdict == "holds" ? std::string("Monotone over t_s = 0.001 ... 0.0125 s for both gain sets on both plants.")
+      : verdict == "fails" ? "Against the trend in " + std::to_string(wrong.size()) + series + "."
+                           : "Steps within the repeats' resolution in " + std::to_string(unresolved.size()) + series + ".";
+  return {verdict, headline,
+          (wrong.empty() ? std::string() : "Against the trend: " + join(wrong) + ". ") +
+              (unresolved.empty() ? std::string() : "Steps within the repeats' resolution: " + join(unresolved) + ".")};
 }
 
 // F17: the published digits.
@@ -270,9 +296,10 @@ V published_values(const ReportData& d) {
       }
     }
   }
-  return {"not testable", "the mission is reconstructed from the text (errata E17), so the published digits cannot be "
-                          "reproduced; largest difference " + fmt(worst, "%.3f") + " percentage points (" + where +
-                              "); see the Tables section"};
+  return {"not testable",
+          "The mission is reconstructed from the text (errata E17), so the published digits cannot be reproduced; the "
+          "largest difference is " + fmt(worst, "%.3f") + " percentage points (" + where + ").",
+          "Section 2 shows every value beside the published one."};
 }
 
 // F18: robustness to halving the gains.
@@ -283,8 +310,10 @@ V halved_gains_track(const ReportData& d) {
       bad.push_back(ts_str(r.key.ts) + " " + plant_name(r.key.plant) + " " + to_string(r.key.feedforward));
     }
   }
-  if (bad.empty()) return {"holds", "every DTQSMC flight with (86) completes (both plants, four t_s, both feed-forward forms)"};
-  return {"fails", "failed runs: " + join(bad)};
+  if (bad.empty()) {
+    return {"holds", "Every DTQSMC flight with (86) completes (both plants, four t_s, both feed-forward forms).", ""};
+  }
+  return {"fails", std::to_string(bad.size()) + " DTQSMC flights with (86) do not complete.", "Failed runs: " + join(bad) + "."};
 }
 
 // The cells where the Euler model and the sampled-data plant disagree: in linearised
@@ -321,11 +350,14 @@ V euler_adequate(const ReportData& d) {
     }
   }
   return {disagree.empty() ? "holds" : "fails",
-          (d.ladder ? "one-step defect of order " + fmt(d.ladder->group_order[0], "%.2f") + " (position) and " +
+          disagree.empty() ? std::string("Linearised stability and flight outcomes agree on the two models everywhere.")
+                           : "The two models disagree in " + std::to_string(disagree.size()) +
+                                 " places (linearised stability per channel-cell, or how a flight ends).",
+          (d.ladder ? "One-step defect of order " + fmt(d.ladder->group_order[0], "%.2f") + " (position) and " +
                           fmt(d.ladder->group_order[2], "%.2f") + " (velocity) in t_s; "
-                    : std::string("one-step ladder not run; ")) +
-              "largest |x_hybrid - x_Euler| of a DTQSMC flight " + fmt(x_worst, "%.3g") + " m; " +
-              (disagree.empty() ? std::string("stability and outcomes agree everywhere") : "they disagree on: " + join(disagree))};
+                    : std::string("One-step ladder not run; ")) +
+              "largest |x_hybrid - x_Euler| of a DTQSMC flight " + fmt(x_worst, "%.3g") + " m" +
+              (disagree.empty() ? std::string(".") : "; they disagree on: " + join(disagree) + ".")};
 }
 
 // The six band claims: per controller, the design model with the law as printed and with
@@ -392,7 +424,7 @@ std::vector<Finding> evaluate_findings(const ReportData& d) {
   std::vector<Finding> out;
   for (const FindingRule& rule : finding_rules()) {
     FindingVerdict v = rule.evaluate(d);
-    out.push_back({rule.id, rule.claim, rule.reference, std::move(v.verdict), std::move(v.evidence)});
+    out.push_back({rule.id, rule.claim, rule.reference, std::move(v.verdict), std::move(v.headline), std::move(v.details)});
   }
   return out;
 }

@@ -3,6 +3,7 @@
 // into the grid's results. Every value is printed from what an analysis computed; nothing
 // here computes a result.
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -70,6 +71,20 @@ inline const Condition* find_condition(const std::vector<Condition>& cs, const s
     if (c.channel == ch && c.id == id) return &c;
   }
   return nullptr;
+}
+
+// Computed text in a Markdown paragraph: the characters that would start emphasis, a link,
+// code or an HTML tag are escaped, so the text reads as written (intraword _ is literal in
+// the GitHub dialect and stays as it is).
+inline std::string md_text(const std::string& s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    const bool tag = c == '<' && i + 1 < s.size() && (std::isalpha(static_cast<unsigned char>(s[i + 1])) || s[i + 1] == '/' || s[i + 1] == '!');
+    if (c == '*' || c == '[' || c == ']' || c == '`' || c == '\\' || tag) out += '\\';
+    out += c;
+  }
+  return out;
 }
 
 inline std::string join(const std::vector<std::string>& v, const std::string& sep = "; ") {

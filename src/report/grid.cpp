@@ -188,6 +188,13 @@ ReportData run_report(const Scenario& base, const ReportOptions& opts) {
       }
       d.conditions.push_back({k, conds});
     }
+    for (ControllerType c : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
+      for (LoopModel m : {LoopModel::euler, LoopModel::zoh}) {
+        Scenario s = cell_scenario(base, {g, kAdmissibleTsMin, PlantKind::hybrid, c});
+        d.admissible.push_back(
+            {g, c, m, admissible_ts(s, m, kAdmissibleTsMin, kAdmissibleTsMax, kAdmissibleTsStep, kAdmissibleTsTol)});
+      }
+    }
   }
   std::vector<RunKey> cells;
   for (double ts : kGridSampleTimes) {  // smallest t_s (the longest runs) first, for load balance

@@ -34,6 +34,18 @@ nlohmann::json report_json(const ReportData& d, const std::vector<Finding>& fs) 
     }
   }
   j["conditions"] = conds;
+  json adm = json::array();
+  for (const TsAnswer& a : d.admissible) {
+    for (const TsAdmissibility& ch : a.channels) {
+      json iv = json::array();
+      for (const TsInterval& i : ch.admissible) iv.push_back({i.lo, i.hi});
+      adm.push_back({{"gains", a.gains}, {"controller", to_string(a.controller)},
+                     {"model", a.model == LoopModel::euler ? "euler" : "zoh"}, {"channel", ch.channel},
+                     {"intervals_s", iv}, {"first_failing", ch.first_failing.empty() ? json(nullptr) : json(ch.first_failing)}});
+    }
+  }
+  j["admissible_ts"] = {{"ts_min", kAdmissibleTsMin}, {"ts_max", kAdmissibleTsMax}, {"grid_step", kAdmissibleTsStep},
+                        {"edge_tolerance", kAdmissibleTsTol}, {"answers", adm}};
   json fit = json::array(), fit_all = json::array(), qsm = json::array(), chat = json::array(), sens = json::array(),
        runs = json::array();
   for (const RunRecord& r : d.runs) {
@@ -134,7 +146,7 @@ nlohmann::json report_json(const ReportData& d, const std::vector<Finding>& fs) 
   j["mismatch"] = {{"one_step", one}, {"one_step_ladder", ladder}, {"closed_loop", closed}};
   json fj = json::array();
   for (const Finding& f : fs) {
-    fj.push_back({{"claim", f.claim}, {"reference", f.reference}, {"verdict", f.verdict}, {"evidence", f.evidence}});
+    fj.push_back({{"id", f.id}, {"claim", f.claim}, {"reference", f.reference}, {"verdict", f.verdict}, {"headline", f.headline}, {"details", f.details}, {"evidence", f.evidence()}});
   }
   j["findings"] = fj;
   return j;

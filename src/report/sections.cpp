@@ -27,7 +27,13 @@ std::string read_all(const std::filesystem::path& p) {
 
 void DocBuilder::add(Table t) {
   tables.push_back(t);
+  if (t.rows.size() <= kOpenTableRows) {
+    doc.table(std::move(t));
+    return;
+  }
+  doc.details_begin(t.caption + " (" + std::to_string(t.rows.size()) + " rows)");
   doc.table(std::move(t));
+  doc.details_end();
 }
 
 void DocBuilder::csv_only(Table t) { tables.push_back(std::move(t)); }
@@ -41,7 +47,7 @@ void DocBuilder::figures_of(const std::string& section) {
 
 namespace {
 
-// Title, the INCOMPLETE note, what was computed.
+// Title, the INCOMPLETE note, what was computed, and the table of contents.
 void front_matter(DocBuilder& rb, const std::vector<Finding>& fs) {
   const ReportData& d = rb.d;
   Document& doc = rb.doc;
@@ -51,7 +57,6 @@ void front_matter(DocBuilder& rb, const std::vector<Finding>& fs) {
     n_fail += f.verdict == "fails";
     n_na += f.verdict == "not testable";
   }
-
   const std::size_t cells_done = d.cells_planned - d.not_run.size();
   doc.h(1, d.complete() ? "vtolverify verification report" : "vtolverify verification report (INCOMPLETE)");
   if (!d.complete()) {
@@ -61,8 +66,8 @@ void front_matter(DocBuilder& rb, const std::vector<Finding>& fs) {
           "no finding is evaluated, since each needs the whole grid. The cells not run are listed in section 6. "
           "Run the report again for the complete one.");
   }
-  doc.p("Paper: Extended Discrete-Time Quasi-Sliding Mode Control for VTOL UAV in the Presence of Uncertain "
-        "Disturbances. Every number below is computed by vtolverify " + std::string(kVersion) +
+  doc.p("Paper: *Extended Discrete-Time Quasi-Sliding Mode Control for VTOL UAV in the Presence of Uncertain "
+        "Disturbances*. Every number below is computed by vtolverify " + std::string(kVersion) +
         " (SUNDIALS " + sundials_version() + "); the paper's published values appear only in columns labelled "
         "'paper'. The reference mission is a reconstruction from the paper's text (errata E17).");
   doc.p(std::to_string(d.runs.size()) + " flights (" + std::to_string(d.runs.size() / 2) +
@@ -71,47 +76,144 @@ void front_matter(DocBuilder& rb, const std::vector<Finding>& fs) {
                             std::to_string(n_fail) + " fail, " + std::to_string(n_na) + " not testable"
                       : std::string("claims not evaluated")) +
         ". Wall time " + fmt(d.wall_s, "%.1f") + " s on " + std::to_string(d.jobs) + " threads.");
+  doc.h(2, "Contents");
+  doc.toc();
 }
 
-// The findings table (findings.csv even when not evaluated).
+// "[1, 4.983] ms" for the admissible intervals of one channel; "none" when there is none.
+std::string intervals_ms(const TsAdmissibility& a) {
+  if (a.admissible.empty()) return "none";
+  std::vector<std::string> parts;
+  for (const TsInterval& i : a.admissible) parts.push_back(fmt(i.lo * 1e3, "%.4g") + "\u2013" + fmt(i.hi * 1e3, "%.4g"));
+  return join(parts, ", ");
+}
+
+const TsAnswer* find_answer(const ReportData& d, const std::string& g, ControllerType c, LoopModel m) {
+  for (const TsAnswer& a : d.admissible) {
+    if (a.gains == g && a.controller == c && a.model == m) return &a;
+  }
+  return nullptr;
+}
+
+std::string model_name(LoopModel m) { return m == LoopModel::euler ? "Euler model" : "zero-order hold"; }
+
+// The admissible t_s per gain set, law and model: one row each, a column per channel.
+Table admissible_table(const ReportData& d, const std::vector<ControllerType>& laws, bool with_limit) {
+  Table t{"admissible_ts", "Admissible t_s [ms] within [" + fmt(kAdmissibleTsMin * 1e3, "%g") + ", " +
+                               fmt(kAdmissibleTsMax * 1e3, "%g") + "] ms: every condition that counts holds",
+          {"gains", "law", "model", "z", "phi", "theta", "psi", "all channels"}, {}};
+  if (with_limit) t.header.push_back("first failing above");
+  for (const char* g : kGridGainSets) {
+    for (ControllerType c : laws) {
+      for (LoopModel m : {LoopModel::euler, LoopModel::zoh}) {
+        const TsAnswer* a = find_answer(d, g, c, m);
+        if (!a) continue;
+        std::vector<std::string> row = {std::string(g) == "paper84" ? "(84)" : "(86)",
+                                        c == ControllerType::dtqsmc ? "tanh (DTQSMC)" : "sgn (DTSMC)", model_name(m)};
+        for (const TsAdmissibility& ch : a->channels) row.push_back(intervals_ms(ch));
+        if (with_limit) row.push_back(a->channels.back().first_failing.empty() ? "-" : a->channels.back().first_failing);
+        t.rows.push_back(row);
+      }
+    }
+  }
+  return t;
+}
+
+// What the admissibility answer leaves out, computed: Theorem 1 as printed, sign alternation.
+std::string not_counted_note(const ReportData& d) {
+  std::vector<std::string> k1, mono;
+  for (const auto& [key, conds] : d.conditions) {
+    for (const Condition& c : conds) {
+      if (c.channel == "z" && c.id == "k1_theorem" && key.ts == kGridSampleTimes[0]) {
+        k1.push_back("k_z1 = " + fmt(c.value, "%g") + " for " + key.gains + (c.pass ? " (met)" : " (violated)"));
+      }
+      if (c.id == "lambda_monotone" && !c.pass) mono.push_back(key.gains + " t_s=" + ts_str(key.ts) + " " + c.channel);
+    }
+  }
+  return "Not counted: Theorem 1's sign condition as printed, k_z1 < -1 (" + join(k1, ", ") +
+         "): the proof uses k_z1 < 1, and k_z1 < -1 would make the reaching law unstable (errata E10), so the proof's "
+         "condition counts. t_s lambda <= 1 (no sign alternation of a converging error) is not needed for stability" +
+         (mono.empty() ? std::string(" and holds everywhere on the grid.")
+                       : "; it fails at " + join(mono, ", ") + ".");
+}
+
+// The one screen at the top: every claim's verdict with a link to its evidence, and the
+// admissibility answer.
+void summary_section(DocBuilder& rb, const std::vector<Finding>& fs) {
+  const ReportData& d = rb.d;
+  Document& doc = rb.doc;
+  doc.h(2, "Summary", "summary");
+  if (fs.empty()) {
+    doc.p("The claims are not evaluated: the grid is incomplete.");
+  } else {
+    Table t{"summary", "", {"finding", "verdict", "claim"}, {}};
+    t.markdown_cells = true;
+    for (const Finding& f : fs) t.rows.push_back({"[" + f.id + "](#" + f.id + ")", f.verdict, md_text(f.claim)});
+    doc.table(t);
+  }
+  doc.h(3, "Are the gains admissible at my sample time?");
+  doc.p("The DTQSMC (tanh) with the paper's gains is admissible for t_s in these ranges [ms]: on the Euler model "
+        "the paper designs on, and under zero-order hold, the sampled-data loop a flight computer runs. Details, "
+        "the sgn law and the limiting conditions: [section 1](#admissibility).");
+  Table t = admissible_table(d, {ControllerType::dtqsmc}, false);
+  t.name = "admissible_ts_summary";
+  rb.add(t);
+}
+
+// The findings: each with its verdict, reference and headline; the rest of the evidence
+// collapsed. findings.csv is written even when nothing was evaluated (the header only).
 void findings_section(DocBuilder& rb, const std::vector<Finding>& fs) {
   const ReportData& d = rb.d;
   Document& doc = rb.doc;
-  doc.h(2, "Findings");
-  Table ft{"findings", "Each claim of the paper with its verdict and the evidence", {"claim", "reference", "verdict", "evidence"}, {}};
-  for (const Finding& f : fs) ft.rows.push_back({f.claim, f.reference, f.verdict, f.evidence});
-  if (d.complete()) {
-    rb.add(ft);
-  } else {
+  doc.h(2, "Findings", "findings");
+  Table ft{"findings", "", {"id", "claim", "reference", "verdict", "evidence"}, {}};
+  for (const Finding& f : fs) ft.rows.push_back({f.id, f.claim, f.reference, f.verdict, f.evidence()});
+  rb.csv_only(ft);
+  if (!d.complete()) {
     doc.p("Not evaluated: the grid is incomplete.");
-    rb.csv_only(ft);  // findings.csv: the header only
+    return;
+  }
+  for (const Finding& f : fs) {
+    doc.h(3, f.id + ". " + f.claim, f.id);
+    doc.p("**" + f.verdict + "** (" + md_text(f.reference) + "). " + md_text(f.headline));
+    if (f.details.empty()) continue;
+    doc.details_begin("The evidence in full");
+    doc.p(md_text(f.details));
+    doc.details_end();
   }
 }
 
-// 1. Gain admissibility: every check-gains condition per gain set and t_s.
+// 1. Gain admissibility: the admissible t_s, and every check-gains condition at the grid t_s.
 void admissibility_section(DocBuilder& rb) {
   const ReportData& d = rb.d;
   Document& doc = rb.doc;
-  doc.h(2, "1. Gain admissibility (check-gains)");
-  doc.p("Every condition of the stability argument, per gain set and sample time, with d = (" +
-        fmt(d.base.disturbance.bounds()[0], "%g") + ", " + fmt(d.base.disturbance.bounds()[1], "%g") + ", " +
-        fmt(d.base.disturbance.bounds()[2], "%g") + ", " + fmt(d.base.disturbance.bounds()[3], "%g") +
-        ") computed from the disturbance model. The spectral radii are those of the sliding law linearised "
-        "about S = 0 on the Euler model and on the double integrator under zero-order hold (derivation in "
-        "include/vtolverify/admissibility.hpp); switching_authority concerns the sgn law (DTSMC) only. All "
-        "conditions with values, limits and margins: conditions.csv.");
-  Table gs{"conditions_summary", "Failing conditions and spectral radii (Euler / ZOH) per channel",
-           {"gains", "t_s [s]", "failing conditions", "z", "phi", "theta", "psi"}, {}};
+  const DistVec db = d.base.disturbance.bounds();
+  doc.h(2, "1. Gain admissibility (check-gains)", "admissibility");
+  doc.p("Every condition of the stability argument, with d = (" + fmt(db[0], "%g") + ", " + fmt(db[1], "%g") + ", " +
+        fmt(db[2], "%g") + ", " + fmt(db[3], "%g") + ") from the disturbance model. A gain set is admissible on a "
+        "model when every condition that counts holds: (34), (60)-(62), k1 < 1 as in the proofs, k1 != 0, "
+        "lambda > 0, 0 < t_s lambda < 2, the thrust and torque limits, the outer-loop gains positive, the spectral "
+        "radius < 1 of the sliding law linearised about S = 0 on that model (derivation in "
+        "`include/vtolverify/analysis/admissibility.hpp`), and for the sgn law its switching authority I k2 within "
+        "the actuator limit. The ranges are found on a " + fmt(kAdmissibleTsStep * 1e6, "%g") +
+        " us grid with each edge bisected to " + fmt(kAdmissibleTsTol * 1e9, "%g") +
+        " ns (`vtolverify check-gains --sweep-ts` gives the same per condition).");
+  rb.add(admissible_table(d, {ControllerType::dtqsmc, ControllerType::dtsmc}, true));
+  doc.p(not_counted_note(d));
+  Table gs{"conditions_summary", "At the grid's sample times: the conditions that count and fail (tanh law), and the spectral radii (Euler / ZOH) per channel",
+           {"gains", "t_s [s]", "fail on the Euler model", "fail under ZOH", "z", "phi", "theta", "psi"}, {}};
   Table all{"conditions", "", {"gains", "t_s [s]", "channel", "id", "reference", "value", "relation", "limit", "margin", "result"}, {}};
   for (const auto& [key, conds] : d.conditions) {
-    std::vector<std::string> failing;
+    std::vector<std::string> fail_euler, fail_zoh;
     for (const Condition& c : conds) {
-      if (!c.pass) failing.push_back(c.channel + "." + c.id);
+      if (!c.pass && decides_admissibility(c, ControllerType::dtqsmc, LoopModel::euler)) fail_euler.push_back(c.channel + "." + c.id);
+      if (!c.pass && decides_admissibility(c, ControllerType::dtqsmc, LoopModel::zoh)) fail_zoh.push_back(c.channel + "." + c.id);
       all.rows.push_back({key.gains, ts_str(key.ts), c.channel, c.id, c.reference, fmt(c.value, "%.6g"), c.relation,
                           c.limit ? fmt(*c.limit, "%.6g") : "undefined", c.limit ? fmt(c.margin, "%.6g") : "",
                           c.pass ? "pass" : "FAIL"});
     }
-    std::vector<std::string> row = {key.gains, ts_str(key.ts), failing.empty() ? "none" : join(failing, ", ")};
+    std::vector<std::string> row = {key.gains, ts_str(key.ts), fail_euler.empty() ? "none" : join(fail_euler, ", "),
+                                    fail_zoh.empty() ? "none" : join(fail_zoh, ", ")};
     for (int c = 0; c < kChannelCount; ++c) {
       const Condition* e = find_condition(conds, kChannelNames[c], "euler_spectral_radius");
       const Condition* z = find_condition(conds, kChannelNames[c], "zoh_spectral_radius");
@@ -120,6 +222,7 @@ void admissibility_section(DocBuilder& rb) {
     gs.rows.push_back(row);
   }
   rb.add(gs);
+  doc.p("All conditions with values, limits and margins, including those that do not count: `conditions.csv`.");
   rb.csv_only(all);
   rb.figures_of("admissibility");
 }
@@ -128,7 +231,7 @@ void admissibility_section(DocBuilder& rb) {
 void tables_section(DocBuilder& rb) {
   const ReportData& d = rb.d;
   Document& doc = rb.doc;
-  doc.h(2, "2. Tables 2 and 3 reproduced");
+  doc.h(2, "2. Tables 2 and 3 reproduced", "tables");
   doc.p("Fitness (85) of the DTQSMC with the law as printed, on the true sampled-data plant (hybrid) and on the "
         "Euler design model, beside the published values. Each computed value is printed only to the decimals "
         "that survive a 100x tighter integrator tolerance and a 1e-12 perturbation of the disturbance. The "
@@ -186,7 +289,7 @@ void tables_section(DocBuilder& rb) {
 void band_section(DocBuilder& rb) {
   const ReportData& d = rb.d;
   Document& doc = rb.doc;
-  doc.h(2, "3. Quasi-sliding band, measured");
+  doc.h(2, "3. Quasi-sliding band, measured", "band");
   doc.p("For every run and sliding variable: the theoretical band (sgn: t_s (k2 + d) / (1 + min(k1, 0)); tanh: the "
         "ultimate bound of S -> k1 S - t_s k2 tanh S + t_s delta over |delta| <= d, computed numerically), the "
         "first sample inside it, the largest |S| afterwards, the share of samples inside and the sign-alternation "
@@ -248,7 +351,7 @@ void band_section(DocBuilder& rb) {
 void chattering_section(DocBuilder& rb) {
   const ReportData& d = rb.d;
   Document& doc = rb.doc;
-  doc.h(2, "4. Chattering, measured");
+  doc.h(2, "4. Chattering, measured", "chattering");
   doc.p("Fitness (85) cannot see chattering; these measures can. Per applied input: share of samples at "
         "saturation, sign flips of u between successive samples, reversals of its increments, total variation "
         "per second and the share of its power in the top fifth of the band below the Nyquist frequency. tanh "
@@ -293,7 +396,7 @@ void chattering_section(DocBuilder& rb) {
 void mismatch_section(DocBuilder& rb) {
   const ReportData& d = rb.d;
   Document& doc = rb.doc;
-  doc.h(2, "5. Discretisation mismatch");
+  doc.h(2, "5. Discretisation mismatch and sensitivity", "mismatch");
   doc.p("One step: from about 200 states along each hybrid run, the true flow over one sample (CVODE at rtol "
         "1e-13) minus one Euler step (19)-(24) under the same held input. Over a ladder of step sizes (states of "
         "the gains (84), t_s = 1 ms run) the fitted order of the defect is the slope on log-log axes; forward "
@@ -404,7 +507,7 @@ void failed_runs_section(DocBuilder& rb) {
   const ReportData& d = rb.d;
   Document& doc = rb.doc;
   const std::vector<FigureResult>& figs = rb.figs;
-  doc.h(2, "6. Runs that did not complete");
+  doc.h(2, "6. Runs that did not complete", "failed-runs");
   Table fr{"failed_runs", "Runs stopped by a failure (their metrics cover the samples before it)",
            {"gains", "t_s [s]", "plant", "controller", "feedforward", "status", "message"}, {}};
   for (const RunRecord& r : d.runs) {
@@ -433,29 +536,31 @@ void failed_runs_section(DocBuilder& rb) {
     if (!f.ok) missing.push_back(f.name + " (" + f.error + ")");
   }
   if (!missing.empty()) {
-    doc.h(2, "Figures not drawn");
+    doc.h(2, "Figures not drawn", "figures-missing");
     doc.p(std::to_string(missing.size()) + " of " + std::to_string(figs.size()) + " figures are missing: " + join(missing) +
           ". Their data and scripts are in figures/; the tables above are complete.");
   }
 }
 
-// 7. The errata ledger.
+// 7. The errata ledger, rendered from its Markdown.
 void errata_section(DocBuilder& rb) {
   Document& doc = rb.doc;
-  doc.h(2, "7. Errata ledger");
-  doc.p("How the suite reads each slip of the paper (verification/errata.md, as compiled into this program):");
-  doc.pre(embedded_errata());
+  doc.h(2, "7. Errata ledger", "errata");
+  doc.p("How the suite reads each slip of the paper (`verification/errata.md`, as compiled into this program):");
+  doc.markdown(embedded_errata(), 2);
 }
 
-// 8. The configuration, program and versions.
+// 8. The configuration, program and versions; the scenario collapsed.
 void configuration_section(DocBuilder& rb) {
   const ReportData& d = rb.d;
   Document& doc = rb.doc;
-  doc.h(2, "8. Configuration");
+  doc.h(2, "8. Configuration", "configuration");
   doc.p("The base scenario (the grid varies its gains, t_s, plant, controller and feed-forward); program "
         "vtolverify " + std::string(kVersion) + ", SUNDIALS " + sundials_version() + "; wall time " +
         fmt(d.wall_s, "%.2f") + " s on " + std::to_string(d.jobs) + " threads.");
+  doc.details_begin("The base scenario as JSON");
   doc.pre(to_json(d.base).dump(2));
+  doc.details_end();
 }
 
 }  // namespace
@@ -464,6 +569,7 @@ Document build_document(const ReportData& d, const std::vector<Finding>& fs, std
                         const std::vector<FigureResult>& figs, const std::filesystem::path& dir) {
   DocBuilder rb{d, figs, dir, {}, {}};
   front_matter(rb, fs);
+  summary_section(rb, fs);
   findings_section(rb, fs);
   admissibility_section(rb);
   tables_section(rb);

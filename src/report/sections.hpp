@@ -2,6 +2,7 @@
 // Internal to the report layer: the report as a document, section by section. Each section
 // adds its paragraphs, tables and figures to the document, and every table (shown or not)
 // to the list written as CSV.
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -11,6 +12,9 @@
 #include "vtolverify/report/grid.hpp"
 
 namespace vtol {
+
+// A table with more rows than this is shown collapsed (its caption as the summary).
+inline constexpr std::size_t kOpenTableRows = 24;
 
 struct DocBuilder {
   const ReportData& d;

@@ -69,4 +69,39 @@ std::vector<Condition> check_gains(const Scenario& s);
 /// {channel, id, reference, relation, value, limit, margin, pass, note}; limit null when undefined.
 nlohmann::json to_json(const Condition& c);
 
+// ---- Which sample times are admissible --------------------------------------------------
+// "Admissible on a model" means: every condition that decides stability of the scenario's law
+// holds, with the spectral radius of that model's linearised loop:
+//   counted:      (34), (60)-(62) both inequalities; k1 < 1 as in the proofs (for z the proof
+//                 of Theorem 1, errata E10); k1 != 0; lambda > 0; 0 < t_s lambda < 2; the
+//                 thrust and torque limits; the outer-loop gains positive; the chosen model's
+//                 spectral radius < 1; switching_authority for the sgn law (DTSMC) only;
+//   not counted:  Theorem 1's k_z1 < -1 as printed (errata E10: meeting it destabilises the
+//                 reaching law), t_s lambda <= 1 (sign alternation of a convergent error, not
+//                 instability), the other model's spectral radius, switching_authority for the
+//                 tanh law (DTQSMC).
+enum class LoopModel { euler, zoh };
+
+/// Whether condition `c` decides admissibility of a `controller` law on `model` (see above).
+bool decides_admissibility(const Condition& c, ControllerType controller, LoopModel model);
+
+/// A closed interval of sample times [lo, hi] (s).
+struct TsInterval {
+  double lo = 0.0, hi = 0.0;
+};
+
+struct TsAdmissibility {
+  std::string channel;                 // z, phi, theta, psi, or "all" (every channel, x and y too)
+  std::vector<TsInterval> admissible;  // where every deciding condition holds, in order
+  std::string first_failing;           // "channel.id" failing just above the first interval ("" if none)
+};
+
+/// Where in [t_min, t_max] (s) the scenario's gains are admissible on `model`, per sliding
+/// channel and for all together. The conditions are evaluated on a grid of spacing `step`
+/// (s) from t_min; every edge between a passing and a failing grid point is refined by
+/// bisection to `tol` (s), so an interval's ends are within `tol` of the true edge. A
+/// stretch narrower than `step` between two grid points of the same result can be missed.
+std::vector<TsAdmissibility> admissible_ts(const Scenario& s, LoopModel model, double t_min, double t_max,
+                                           double step, double tol);
+
 }  // namespace vtol

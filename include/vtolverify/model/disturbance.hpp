@@ -6,7 +6,7 @@
 // The continuous plant evaluates a model at the integrator's own time t; the Euler design
 // model evaluates it at t_k (see simulator.hpp).
 //
-// Beyond the paper (campaigns, issue 5), every model stays within its bound d = |amplitude|:
+// Beyond the paper (for campaigns), every model stays within its bound d = |amplitude|:
 //   random: band-limited, delta(t) = sum_i a_i sin(w_i t + p_i), i = 1..8, with w_i uniform
 //           in [0, omega], p_i uniform in [0, 2 pi), a_i = d u_i / sum_j u_j (u_i uniform in
 //           (0, 1]); sum_i |a_i| = d, so |delta(t)| <= d for every t. The draws come from the

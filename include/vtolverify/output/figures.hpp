@@ -35,6 +35,7 @@ struct FigureResult {
   bool ok = false;
   std::string error;        // why it is missing
   int width = 0, height = 0;
+  bool embed = true;        // false: a document links the PNG instead of embedding it
 };
 
 /// The gnuplot executable found (VTOLVERIFY_GNUPLOT or `gnuplot` on PATH), or "" if none.

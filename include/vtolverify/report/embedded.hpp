@@ -1,5 +1,5 @@
 #pragma once
-// Data files of verification/ compiled into the program (see src/embedded.cpp.in).
+// Data files of verification/ compiled into the program (see src/report/embedded.cpp.in).
 namespace vtol {
 /// verification/paper_tables.csv: the paper's published Tables 2 and 3.
 const char* embedded_paper_tables();

@@ -17,7 +17,8 @@ namespace vtol {
 
 struct FindingVerdict {
   std::string verdict;   // holds | fails | not testable
-  std::string evidence;  // the numbers behind it, first the headline, then details after "; "
+  std::string headline;  // one sentence: the numbers that decide the verdict
+  std::string details;   // the rest of the evidence (cells, examples), "" if none
 };
 
 struct FindingRule {
@@ -28,7 +29,9 @@ struct FindingRule {
 };
 
 struct Finding {
-  std::string id, claim, reference, verdict, evidence;
+  std::string id, claim, reference, verdict;
+  std::string headline, details;  // as in FindingVerdict
+  std::string evidence() const { return details.empty() ? headline : headline + " " + details; }
 };
 
 /// Every finding of the report, in order.

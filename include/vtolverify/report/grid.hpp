@@ -77,6 +77,17 @@ struct CellMismatch {  // hybrid vs Euler of one cell
   std::optional<OneStepMismatch> one_step;  // at h = t_s, from the hybrid run's states
 };
 
+// Where in [kAdmissibleTsMin, kAdmissibleTsMax] a gain set is admissible for one law on one
+// model (analysis/admissibility.hpp: admissible_ts), per channel and for all together.
+struct TsAnswer {
+  std::string gains;
+  ControllerType controller = ControllerType::dtqsmc;
+  LoopModel model = LoopModel::euler;
+  std::vector<TsAdmissibility> channels;  // z, phi, theta, psi, all
+};
+inline constexpr double kAdmissibleTsMin = 0.001, kAdmissibleTsMax = 0.0125;  // s
+inline constexpr double kAdmissibleTsStep = 1e-5, kAdmissibleTsTol = 1e-9;    // s: grid, edge bisection
+
 struct ReportOptions {
   int jobs = 0;          // 0: all cores
   bool progress = true;  // on stderr
@@ -85,6 +96,7 @@ struct ReportOptions {
 struct ReportData {
   Scenario base;
   std::vector<std::pair<RunKey, std::vector<Condition>>> conditions;  // per gains x ts
+  std::vector<TsAnswer> admissible;  // per gains x controller x model
   std::vector<RunRecord> runs;
   std::vector<CellMismatch> mismatch;
   std::optional<OneStepMismatch> ladder;  // one-step defect over a ladder of h, states of paper84 / 1 ms
