@@ -247,6 +247,79 @@ BOOST_AUTO_TEST_CASE(paper_figures_overlay_four_sample_times) {
   }
 }
 
+// The report as a document: every internal link lands on an anchor, the summary lists
+// every finding with a link, and Markdown reaches the page rendered, not as raw text.
+BOOST_AUTO_TEST_CASE(report_html_navigates) {
+  const std::string html = slurp(dir / "report.html"), md = slurp(dir / "report.md");
+  std::set<std::string> ids;
+  for (std::size_t p = html.find("id=\""); p != std::string::npos; p = html.find("id=\"", p + 1)) {
+    ids.insert(html.substr(p + 4, html.find('"', p + 4) - p - 4));
+  }
+  std::size_t links = 0;
+  for (std::size_t p = html.find("href=\"#"); p != std::string::npos; p = html.find("href=\"#", p + 1)) {
+    const std::string target = html.substr(p + 7, html.find('"', p + 7) - p - 7);
+    BOOST_TEST(ids.count(target) == 1u, "link to #" << target << " has no anchor");
+    ++links;
+  }
+  BOOST_TEST(links >= j["findings"].size() + 8);  // the summary's findings and the contents
+  for (const auto& f : j["findings"]) {
+    const std::string id = f["id"].get<std::string>();
+    BOOST_TEST(html.find("<a href=\"#" + id + "\">" + id + "</a>") != std::string::npos, id);
+    BOOST_TEST(html.find("<h3 id=\"" + id + "\">") != std::string::npos, id);
+    BOOST_TEST(f["evidence"].get<std::string>().rfind(f["headline"].get<std::string>(), 0) == 0u, id);
+  }
+  BOOST_TEST(html.find("<nav class=\"toc\">") != std::string::npos);
+  BOOST_TEST(html.find("| E10 |") == std::string::npos);  // the errata's table is rendered
+  BOOST_TEST(html.find("**Printed:**") == std::string::npos);
+  BOOST_TEST(html.find("<strong>Printed:</strong>") != std::string::npos);
+  BOOST_TEST(html.find("<details><summary>The base scenario as JSON</summary>") != std::string::npos);
+  BOOST_TEST(md.find("<a id=\"F1\"></a>") != std::string::npos);
+}
+
+// The admissibility answer: "all channels" is the intersection of the channels' ranges (x
+// and y hold for the paper's gains), the tanh law is never failed by switching_authority or
+// by Theorem 1's condition as printed, and the sgn law's lack of switching authority shows.
+BOOST_AUTO_TEST_CASE(admissible_ts_is_consistent) {
+  const auto& answers = j["admissible_ts"]["answers"];
+  BOOST_REQUIRE_EQUAL(answers.size(), 2u * 2u * 2u * 5u);  // gains x law x model x (4 channels + all)
+  for (const char* g : {"paper84", "paper86"}) {
+    for (const char* law : {"dtqsmc", "dtsmc"}) {
+      for (const char* model : {"euler", "zoh"}) {
+        double min_hi = 1.0;
+        bool any_empty = false;
+        nlohmann::json all;
+        for (const auto& a : answers) {
+          if (a["gains"] != g || a["controller"] != law || a["model"] != model) continue;
+          if (a["channel"] == "all") {
+            all = a;
+            continue;
+          }
+          if (a["intervals_s"].empty()) any_empty = true;
+          else min_hi = std::min(min_hi, a["intervals_s"][0][1].get<double>());
+        }
+        BOOST_TEST_CONTEXT(g << " " << law << " " << model) {
+          if (any_empty) {
+            BOOST_TEST(all["intervals_s"].empty());
+          } else {
+            BOOST_REQUIRE(!all["intervals_s"].empty());
+            BOOST_TEST(all["intervals_s"][0][1].get<double>() == min_hi);
+          }
+          if (std::string(law) == "dtqsmc" && !all["first_failing"].is_null()) {
+            const std::string ff = all["first_failing"];
+            BOOST_TEST(ff.find("switching_authority") == std::string::npos);
+            BOOST_TEST(ff.find("k1_theorem") == std::string::npos);
+          }
+          if (std::string(law) == "dtsmc") BOOST_TEST(all["first_failing"] == "phi.switching_authority");
+        }
+      }
+    }
+  }
+  const std::string summary = slurp(dir / "conditions_summary.csv");
+  BOOST_TEST(summary.find("switching_authority") == std::string::npos);
+  BOOST_TEST(summary.find("k1_theorem") == std::string::npos);
+  BOOST_TEST(summary.find("phi.zoh_spectral_radius") != std::string::npos);  // (84) at 5 ms and above
+}
+
 BOOST_AUTO_TEST_SUITE_END()
 
 BOOST_AUTO_TEST_CASE(surviving_decimals_by_hand) {
