@@ -40,6 +40,10 @@
 // Resumption: started again with the same DIR, a campaign reads runs.csv, keeps every
 // complete row, drops a torn last line, and runs only the missing indices. A DIR holding a
 // different campaign (another file, or another base scenario) is refused.
+//
+// The layer in parts: description.hpp (the campaign file, its axes and cells), run.hpp (a
+// run's scenario and result), rows.hpp (runs.csv) and aggregate.hpp (the cells'
+// statistics); this header adds the drivers (threads and MPI) and the final outputs.
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -49,131 +53,13 @@
 #include <string>
 #include <vector>
 
+#include "vtolverify/campaign/aggregate.hpp"
+#include "vtolverify/campaign/description.hpp"
+#include "vtolverify/campaign/rows.hpp"
+#include "vtolverify/campaign/run.hpp"
 #include "vtolverify/model/scenario.hpp"
 
 namespace vtol {
-
-/// Bad campaign input (exit status 2): the message names the key and where it was set.
-class CampaignError : public ScenarioError {
- public:
-  using ScenarioError::ScenarioError;
-};
-
-inline constexpr int kCampaignAxisCount = 12;
-inline constexpr const char* kCampaignAxes[kCampaignAxisCount] = {
-    "t_s",        "gains",   "gain_scale", "controller", "plant",            "feedforward",
-    "disturbance", "mismatch", "delay",     "jitter",     "drop_probability", "noise_scale"};
-
-struct Axis {
-  std::string name;
-  bool numeric = true;
-  std::vector<double> values;        // numeric axes
-  std::vector<std::string> labels;   // the text of every value (numeric: shortest round trip)
-  std::size_t size() const { return labels.size(); }
-};
-
-enum class MismatchMode { random, corners };
-
-struct SuccessCriteria {
-  double max_position_error = 0.5;  // m: a run succeeds when it completes and max|x,y,z error| <= this
-  bool require_band = false;        // and, when true, every channel stays in its QSM band
-  double max_torque_nyquist_share = 1.0;  // and no torque chatters more than this (1: no limit)
-};
-
-struct Campaign {
-  std::string name = "campaign";
-  std::uint64_t seed = 1;
-  long samples = 1;                 // runs per cell
-  IntegratorKind integrator = IntegratorKind::arkode;  // for hybrid-plant cells
-  bool reference_check = true;      // re-run the first run of each hybrid cell with CVODE
-  Scenario base;                    // embedded defaults, or the `scenario` file
-  std::array<double, 4> bound{0.1, 0.1, 0.12, 0.06};  // d (m/s^2, rad/s^2), default the paper's
-  double bandwidth = 5.0;           // rad/s, random model
-  MismatchMode mismatch_mode = MismatchMode::random;
-  SensorEffects sensor;             // noise at noise_scale = 1; quantisation always
-  SuccessCriteria success;
-  std::array<Axis, kCampaignAxisCount> axes;
-  std::string source_text;          // the campaign file as read
-  std::string scenario_text;        // the base scenario file as read ("" for the defaults)
-  std::uint64_t fingerprint = 0;    // of both texts: identifies the campaign in DIR
-
-  long cell_count() const;
-  long run_count() const { return cell_count() * samples; }
-  /// Index of each axis's value in cell c.
-  std::array<std::size_t, kCampaignAxisCount> coords(long cell) const;
-  /// Axes with more than one value.
-  std::vector<int> varying_axes() const;
-};
-
-/// Reads and validates a campaign file; every cell's scenario is built and validated here,
-/// so a bad combination fails before anything runs. `scenario_path` (optional) replaces
-/// the file's `scenario` key (used when re-reading a campaign from its output directory).
-Campaign load_campaign(const std::string& path, const std::string& scenario_path = "");
-
-/// The fully resolved scenario of run r (seed included).
-Scenario run_scenario(const Campaign& c, long run);
-
-// One run's result: a row of runs.csv.
-struct RunRow {
-  long run = 0, cell = 0, sample = 0;
-  std::uint64_t seed = 0;
-  std::array<std::string, kCampaignAxisCount> axis;  // the cell's axis values
-  std::string status;
-  double fail_time_s = 0.0;
-  long samples_planned = 0, samples_logged = 0, dropped = 0;
-  std::array<std::optional<double>, 6> fitness{};  // phi, theta, x, y, z, average (%)
-  std::array<double, 6> max_abs_error{};           // phi, theta, psi (rad), x, y, z (m)
-  double max_position_error_m = 0.0;               // max over x, y, z
-  std::array<std::optional<double>, 4> band{};     // theoretical QSM band per channel
-  std::array<double, 4> max_abs_S{};               // after reaching (units of S)
-  std::array<double, 4> inside_fraction{};
-  bool band_holds = false;                         // every channel: verdict "holds"
-  double torque_nyquist_share = 0.0;               // max over the three torques
-  double torque_variation = 0.0;                   // N*m/s, max over the three torques
-  double saturation_fraction = 0.0;                // max over the four inputs
-  long rhs_evals = 0, steps = 0;
-  std::string integrator;                          // which integrator produced this row
-  std::optional<double> reference_diff_m;          // max position difference to CVODE (first run of a cell)
-  std::string reference_status;                    // CVODE's status on that run
-  bool success = false;                            // SuccessCriteria
-  double wall_s = 0.0;
-};
-
-/// Runs run r of the campaign: the flight, its analyses and (for the first run of a
-/// hybrid cell) the CVODE reference. Never throws for a failing flight: a failure is a
-/// recorded status.
-RunRow execute_run(const Campaign& c, long run);
-
-/// runs.csv header and rows (the last column `check` is the FNV-1a hash of the rest).
-std::string runs_csv_header();
-std::string format_run_row(const RunRow& r);
-/// Parses one line (without its newline); nullopt for a torn, corrupt or foreign line.
-std::optional<RunRow> parse_run_row(const std::string& line);
-
-struct CellStats {
-  long cell = 0;
-  std::array<std::string, kCampaignAxisCount> axis;
-  long runs = 0, completed = 0, successes = 0;
-  // Undefined (empty, null) for a cell with no recorded run (an interrupted campaign).
-  std::optional<double> success_rate, success_lo, success_hi;  // Wilson 95 % interval
-  std::optional<double> fitness_p05, fitness_p50, fitness_p95;   // average fitness (%)
-  std::optional<double> error_p50, error_p95, error_max;          // max position error (m), completed runs
-  long worst_run = -1;
-  std::uint64_t worst_seed = 0;
-  std::string worst_status;
-  std::optional<double> band_hold_rate;
-  std::optional<double> s_over_band_p50;     // median over runs of max_c max|S_c| / band_c
-  std::optional<double> nyquist_share_p50;
-  std::optional<double> reference_diff_max_m;
-  bool gains_admissible = false;             // check-gains, k_z1 as in the proof (errata E10)
-  std::optional<double> zoh_radius_max;      // largest ZOH spectral radius of the four loops (undefined if not finite)
-};
-
-/// Aggregates the rows of each cell (rows of other campaigns must not be passed).
-std::vector<CellStats> aggregate(const Campaign& c, const std::vector<RunRow>& rows);
-
-/// Wilson score interval for k successes in n trials, z = 1.96.
-std::pair<double, double> wilson_interval(long k, long n);
 
 struct CampaignOptions {
   int jobs = 0;           // threads; 0: all cores
@@ -211,13 +97,7 @@ bool campaign_mpi_available();
 CampaignOutcome run_campaign_mpi(const Campaign& c, const std::filesystem::path& dir, const CampaignOptions& opts,
                                  bool& is_root);
 
-/// Reads the complete rows of DIR/runs.csv (empty when absent).
-std::vector<RunRow> read_runs(const std::filesystem::path& runs_csv);
-
 /// Writes cells.csv, cells.json, campaign.md and the figures from the rows in runs.csv.
 CampaignOutcome finish_campaign(const Campaign& c, const std::filesystem::path& dir, bool figures);
-
-/// Loads the campaign recorded in DIR (campaign.toml, and scenario.toml when present).
-Campaign load_campaign_dir(const std::filesystem::path& dir);
 
 }  // namespace vtol

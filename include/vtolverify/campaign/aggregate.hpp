@@ -1,0 +1,40 @@
+#pragma once
+// The statistics of each cell over its recorded runs (cells.csv, cells.json).
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "vtolverify/campaign/description.hpp"
+#include "vtolverify/campaign/run.hpp"
+
+namespace vtol {
+
+struct CellStats {
+  long cell = 0;
+  std::array<std::string, kCampaignAxisCount> axis;
+  long runs = 0, completed = 0, successes = 0;
+  // Undefined (empty, null) for a cell with no recorded run (an interrupted campaign).
+  std::optional<double> success_rate, success_lo, success_hi;  // Wilson 95 % interval
+  std::optional<double> fitness_p05, fitness_p50, fitness_p95;   // average fitness (%)
+  std::optional<double> error_p50, error_p95, error_max;          // max position error (m), completed runs
+  long worst_run = -1;
+  std::uint64_t worst_seed = 0;
+  std::string worst_status;
+  std::optional<double> band_hold_rate;
+  std::optional<double> s_over_band_p50;     // median over runs of max_c max|S_c| / band_c
+  std::optional<double> nyquist_share_p50;
+  std::optional<double> reference_diff_max_m;
+  bool gains_admissible = false;             // check-gains, k_z1 as in the proof (errata E10)
+  std::optional<double> zoh_radius_max;      // largest ZOH spectral radius of the four loops (undefined if not finite)
+};
+
+/// Aggregates the rows of each cell (rows of other campaigns must not be passed).
+std::vector<CellStats> aggregate(const Campaign& c, const std::vector<RunRow>& rows);
+
+/// Wilson score interval for k successes in n trials, z = 1.96.
+std::pair<double, double> wilson_interval(long k, long n);
+
+}  // namespace vtol

@@ -1,0 +1,75 @@
+#pragma once
+// A campaign as its file describes it: the axes, their values and cells, the success
+// criteria, and the reading of the file (the keys and the axes are documented in
+// campaign.hpp and the README).
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "vtolverify/model/scenario.hpp"
+
+namespace vtol {
+
+/// Bad campaign input (exit status 2): the message names the key and where it was set.
+class CampaignError : public ScenarioError {
+ public:
+  using ScenarioError::ScenarioError;
+};
+
+inline constexpr int kCampaignAxisCount = 12;
+inline constexpr const char* kCampaignAxes[kCampaignAxisCount] = {
+    "t_s",        "gains",   "gain_scale", "controller", "plant",            "feedforward",
+    "disturbance", "mismatch", "delay",     "jitter",     "drop_probability", "noise_scale"};
+
+struct Axis {
+  std::string name;
+  bool numeric = true;
+  std::vector<double> values;        // numeric axes
+  std::vector<std::string> labels;   // the text of every value (numeric: shortest round trip)
+  std::size_t size() const { return labels.size(); }
+};
+
+enum class MismatchMode { random, corners };
+
+struct SuccessCriteria {
+  double max_position_error = 0.5;  // m: a run succeeds when it completes and max|x,y,z error| <= this
+  bool require_band = false;        // and, when true, every channel stays in its QSM band
+  double max_torque_nyquist_share = 1.0;  // and no torque chatters more than this (1: no limit)
+};
+
+struct Campaign {
+  std::string name = "campaign";
+  std::uint64_t seed = 1;
+  long samples = 1;                 // runs per cell
+  IntegratorKind integrator = IntegratorKind::arkode;  // for hybrid-plant cells
+  bool reference_check = true;      // re-run the first run of each hybrid cell with CVODE
+  Scenario base;                    // embedded defaults, or the `scenario` file
+  std::array<double, 4> bound{0.1, 0.1, 0.12, 0.06};  // d (m/s^2, rad/s^2), default the paper's
+  double bandwidth = 5.0;           // rad/s, random model
+  MismatchMode mismatch_mode = MismatchMode::random;
+  SensorEffects sensor;             // noise at noise_scale = 1; quantisation always
+  SuccessCriteria success;
+  std::array<Axis, kCampaignAxisCount> axes;
+  std::string source_text;          // the campaign file as read
+  std::string scenario_text;        // the base scenario file as read ("" for the defaults)
+  std::uint64_t fingerprint = 0;    // of both texts: identifies the campaign in DIR
+
+  long cell_count() const;
+  long run_count() const { return cell_count() * samples; }
+  /// Index of each axis's value in cell c.
+  std::array<std::size_t, kCampaignAxisCount> coords(long cell) const;
+  /// Axes with more than one value.
+  std::vector<int> varying_axes() const;
+};
+
+/// Reads and validates a campaign file; every cell's scenario is built and validated here,
+/// so a bad combination fails before anything runs. `scenario_path` (optional) replaces
+/// the file's `scenario` key (used when re-reading a campaign from its output directory).
+Campaign load_campaign(const std::string& path, const std::string& scenario_path = "");
+
+/// Loads the campaign recorded in DIR (campaign.toml, and scenario.toml when present).
+Campaign load_campaign_dir(const std::filesystem::path& dir);
+
+}  // namespace vtol
