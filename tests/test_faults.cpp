@@ -16,7 +16,7 @@
 #include <sstream>
 #include <thread>
 
-#include "campaign/campaign_internal.hpp"
+#include "campaign/internal.hpp"
 #include "model/toml_reader.hpp"
 #include "vtolverify/campaign/campaign.hpp"
 #include "vtolverify/io/interrupt.hpp"

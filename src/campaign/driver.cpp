@@ -15,7 +15,7 @@
 #include <sstream>
 #include <thread>
 
-#include "campaign/campaign_internal.hpp"
+#include "campaign/internal.hpp"
 #include "vtolverify/campaign/campaign.hpp"
 #include "vtolverify/io/interrupt.hpp"
 #include "vtolverify/io/files.hpp"

@@ -12,7 +12,7 @@
 #include <mutex>
 #include <thread>
 
-#include "campaign/campaign_internal.hpp"
+#include "campaign/internal.hpp"
 #include "vtolverify/io/interrupt.hpp"
 
 namespace vtol {
