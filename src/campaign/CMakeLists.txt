@@ -1,6 +1,6 @@
 # Layer 5 (beside report): campaigns over axes, their runs, rows, aggregates and MPI.
 vtolverify_layer(campaign
-  SOURCES campaign.cpp driver.cpp output.cpp mpi.cpp
+  SOURCES reader.cpp run.cpp rows.cpp aggregate.cpp driver.cpp output.cpp mpi.cpp
   PUBLIC vtolverify::output
   PRIVATE toml11::toml11)
 if(VTOLVERIFY_MPI)

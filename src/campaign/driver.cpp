@@ -128,16 +128,6 @@ void close_campaign(const Campaign& c, const fs::path& dir, const CampaignOption
 
 }  // namespace detail
 
-Campaign load_campaign_dir(const fs::path& dir) {
-  const fs::path file = dir / "campaign.toml";
-  std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) {
-    throw CampaignError("'" + dir.string() + "' holds no campaign (no campaign.toml); give the --out directory of a campaign");
-  }
-  const fs::path scen = dir / "scenario.toml";
-  return load_campaign(file.string(), fs::is_regular_file(scen, ec) ? scen.string() : "");
-}
-
 CampaignOutcome run_campaign(const Campaign& c, const fs::path& dir, const CampaignOptions& opts) {
   const auto wall0 = std::chrono::steady_clock::now();
   long already = 0;

@@ -1,12 +1,16 @@
 #pragma once
-// Internal to the campaign driver (threads and MPI): the runs.csv appender, the progress
-// bar, and the preparation of the output directory.
+// Internal to the campaign layer. Shared by the reader, the runs and the rows: the FNV-1a
+// hash (a campaign's fingerprint, a row's checksum) and the models of a disturbance axis
+// value. For the drivers (threads and MPI): the runs.csv appender, the progress bar, and
+// the preparation of the output directory.
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -18,6 +22,18 @@
 namespace vtol::detail {
 
 namespace fs = std::filesystem;
+
+inline std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 0xcbf29ce484222325ULL) {
+  for (unsigned char ch : s) {
+    h ^= ch;
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+/// The model of each channel named by a disturbance axis value (reader.cpp); throws
+/// CampaignError for an unknown model or channel.
+std::array<std::string, kChannelCount> disturbance_models(const std::string& spec);
 
 // A run cut short by SIGINT/SIGTERM (its flight or its CVODE reference) is not a result:
 // it is never written to runs.csv, and a restart runs it again.

@@ -1,0 +1,121 @@
+// Aggregation: the Wilson interval of a success rate, percentiles, and each cell's
+// statistics over its recorded runs.
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+#include <vector>
+
+#include "vtolverify/analysis/admissibility.hpp"
+#include "vtolverify/campaign/aggregate.hpp"
+#include "vtolverify/campaign/run.hpp"
+
+namespace vtol {
+
+std::pair<double, double> wilson_interval(long k, long n) {
+  if (n <= 0) return {0.0, 1.0};
+  const double z = 1.959963984540054;
+  const double nn = static_cast<double>(n), p = static_cast<double>(k) / nn;
+  const double denom = 1.0 + z * z / nn;
+  const double centre = (p + z * z / (2.0 * nn)) / denom;
+  const double half = z * std::sqrt(p * (1.0 - p) / nn + z * z / (4.0 * nn * nn)) / denom;
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+namespace {
+
+// Linear-interpolation percentile (the "type 7" estimator) of finite values; nullopt if none.
+std::optional<double> percentile(std::vector<double> v, double q) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return std::nullopt;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (v[hi] - v[lo]) * (pos - static_cast<double>(lo));
+}
+
+}  // namespace
+
+std::vector<CellStats> aggregate(const Campaign& c, const std::vector<RunRow>& rows) {
+  std::vector<std::vector<const RunRow*>> by_cell(static_cast<std::size_t>(c.cell_count()));
+  for (const RunRow& r : rows) {
+    if (r.cell >= 0 && r.cell < c.cell_count()) by_cell[static_cast<std::size_t>(r.cell)].push_back(&r);
+  }
+  std::vector<CellStats> out;
+  for (long cell = 0; cell < c.cell_count(); ++cell) {
+    CellStats st;
+    st.cell = cell;
+    const auto ix = c.coords(cell);
+    for (int a = 0; a < kCampaignAxisCount; ++a) st.axis[a] = c.axes[a].labels[ix[a]];
+    const auto& rs = by_cell[static_cast<std::size_t>(cell)];
+    st.runs = static_cast<long>(rs.size());
+    std::vector<double> fit, err, ratio, nyq;
+    long holds = 0;
+    const RunRow* worst = nullptr;
+    for (const RunRow* r : rs) {
+      const bool ok = r->status == "ok";
+      st.completed += ok;
+      st.successes += r->success;
+      holds += r->band_holds;
+      if (r->fitness[5]) fit.push_back(*r->fitness[5]);
+      if (ok) err.push_back(r->max_position_error_m);
+      double worst_ratio = 0.0;
+      bool have_ratio = false;
+      for (int ch = 0; ch < kChannelCount; ++ch) {
+        if (r->band[ch] && *r->band[ch] > 0) {
+          worst_ratio = std::max(worst_ratio, r->max_abs_S[ch] / *r->band[ch]);
+          have_ratio = true;
+        }
+      }
+      if (have_ratio && ok) ratio.push_back(worst_ratio);
+      if (ok) nyq.push_back(r->torque_nyquist_share);
+      if (r->reference_diff_m) st.reference_diff_max_m = std::max(st.reference_diff_max_m.value_or(0.0), *r->reference_diff_m);
+      // Worst: a failed run before any completed one, then the largest position error.
+      auto badness = [](const RunRow* x) { return std::make_pair(x->status != "ok", x->max_position_error_m); };
+      if (!worst || badness(r) > badness(worst)) worst = r;
+    }
+    if (st.runs > 0) {
+      st.success_rate = static_cast<double>(st.successes) / static_cast<double>(st.runs);
+      st.band_hold_rate = static_cast<double>(holds) / static_cast<double>(st.runs);
+      std::tie(st.success_lo, st.success_hi) = wilson_interval(st.successes, st.runs);
+    }
+    st.fitness_p05 = percentile(fit, 0.05);
+    st.fitness_p50 = percentile(fit, 0.50);
+    st.fitness_p95 = percentile(fit, 0.95);
+    st.error_p50 = percentile(err, 0.50);
+    st.error_p95 = percentile(err, 0.95);
+    st.error_max = percentile(err, 1.0);
+    st.s_over_band_p50 = percentile(ratio, 0.5);
+    st.nyquist_share_p50 = percentile(nyq, 0.5);
+    if (worst) {
+      st.worst_run = worst->run;
+      st.worst_seed = worst->seed;
+      st.worst_status = worst->status;
+    }
+    // Admissibility of the cell's gains for the nominal plant (the one the controller
+    // believes), not for one run's randomly perturbed plant.
+    Scenario nominal = run_scenario(c, cell * c.samples);
+    nominal.plant = nominal.model();
+    const std::vector<Condition> conds = check_gains(nominal);
+    st.gains_admissible = true;
+    double radius = 0.0;
+    bool radius_defined = true;
+    for (const Condition& cd : conds) {
+      if (cd.channel == "z" && cd.id == "k1_theorem") continue;  // errata E10: the proof's reading counts
+      st.gains_admissible = st.gains_admissible && cd.pass;
+      if (cd.id == "zoh_spectral_radius") {
+        if (std::isfinite(cd.value)) {
+          radius = std::max(radius, cd.value);
+        } else {
+          radius_defined = false;
+          st.gains_admissible = false;
+        }
+      }
+    }
+    if (radius_defined) st.zoh_radius_max = radius;
+    out.push_back(std::move(st));
+  }
+  return out;
+}
+
+}  // namespace vtol

@@ -1,0 +1,193 @@
+// One run of a campaign: its scenario (the cell's axis values and the run's seed), its
+// flight, its analyses and its CVODE reference, recorded as a row.
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <exception>
+#include <new>
+#include <string>
+
+#include "campaign/internal.hpp"
+#include "vtolverify/analysis/chattering.hpp"
+#include "vtolverify/analysis/metrics.hpp"
+#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/campaign/run.hpp"
+#include "vtolverify/model/rng.hpp"
+#include "vtolverify/sim/simulator.hpp"
+
+namespace vtol {
+
+using detail::disturbance_models;
+
+Scenario run_scenario(const Campaign& c, long run) {
+  const long cell = run / c.samples, sample = run % c.samples;
+  const auto ix = c.coords(cell);
+  auto num = [&](int a) { return c.axes[a].values[ix[a]]; };
+  auto label = [&](int a) -> const std::string& { return c.axes[a].labels[ix[a]]; };
+
+  Scenario s = c.base;
+  s.seed = run_seed(c.seed, static_cast<std::uint64_t>(run));
+  s.sim.integrator = c.integrator;
+  s.sim.t_s = num(0);
+  if (label(1) != "scenario") apply_gain_preset(s, label(1));
+  s.controller.gains = s.controller.gains.scaled(num(2));
+  s.controller.type = label(3) == "dtsmc" ? ControllerType::dtsmc : ControllerType::dtqsmc;
+  s.sim.plant = label(4) == "euler" ? PlantKind::euler : PlantKind::hybrid;
+  s.controller.feedforward = label(5) == "consistent" ? Feedforward::consistent : Feedforward::as_printed;
+
+  const CounterRng rng(s.seed);
+  if (label(6) != "scenario") {
+    const auto models = disturbance_models(label(6));
+    const Disturbance paper = Disturbance::paper();
+    for (int ch = 0; ch < kChannelCount; ++ch) {
+      ChannelDisturbance& d = s.disturbance.ch[ch];
+      const double bound = c.bound[ch];
+      d = ChannelDisturbance{};
+      if (models[ch] == "paper") {
+        d.kind = paper.ch[ch].kind;
+        d.amplitude = bound;
+        d.omega = paper.ch[ch].omega;
+      } else if (models[ch] == "random") {
+        d.kind = DistKind::random;
+        d.amplitude = bound;
+        d.omega = c.bandwidth;
+      } else if (models[ch] == "worst") {
+        d.kind = DistKind::worst;
+        d.amplitude = bound;
+      } else if (models[ch] == "constant") {
+        // A constant offset of +d or -d, the sign drawn per run and channel.
+        d.kind = DistKind::constant;
+        const bool negative = rng.uniform(Stream::disturbance, 10000 + static_cast<std::uint64_t>(ch)) < 0.5;
+        d.amplitude = negative ? -bound : bound;
+      } else {
+        d.kind = DistKind::none;
+      }
+    }
+  }
+  const double p = num(7);
+  if (p > 0.0) {
+    const PlantParams nominal = c.base.plant;
+    s.controller_model = c.base.model();
+    double* params[4] = {&s.plant.m, &s.plant.I_x, &s.plant.I_y, &s.plant.I_z};
+    const double nominal_values[4] = {nominal.m, nominal.I_x, nominal.I_y, nominal.I_z};
+    for (int i = 0; i < 4; ++i) {
+      const double e = c.mismatch_mode == MismatchMode::corners
+                           ? ((sample % 16) >> i & 1 ? p : -p)
+                           : p * (2.0 * rng.uniform(Stream::mismatch, static_cast<std::uint64_t>(i)) - 1.0);
+      *params[i] = nominal_values[i] * (1.0 + e);
+    }
+  }
+  s.timing.delay = num(8);
+  s.timing.jitter = num(9);
+  s.timing.drop_probability = num(10);
+  for (int g = 0; g < 4; ++g) s.sensor.noise_std[g] = c.sensor.noise_std[g] * num(11);
+  s.sensor.quantum = c.sensor.quantum;
+  return s;
+}
+
+namespace {
+
+// The identity of run `run`: indices and axis values, every result empty.
+RunRow row_identity(const Campaign& c, long run) {
+  RunRow r;
+  r.run = run;
+  r.cell = run / c.samples;
+  r.sample = run % c.samples;
+  const auto ix = c.coords(r.cell);
+  for (int a = 0; a < kCampaignAxisCount; ++a) r.axis[a] = c.axes[a].labels[ix[a]];
+  r.seed = run_seed(c.seed, static_cast<std::uint64_t>(run));
+  return r;
+}
+
+RunRow execute_run_unguarded(const Campaign& c, long run) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  RunRow r = row_identity(c, run);
+  const Scenario s = run_scenario(c, run);
+  r.seed = s.seed;
+  const bool hybrid = s.sim.plant == PlantKind::hybrid;
+  r.integrator = hybrid ? to_string(s.sim.integrator) : "none (euler)";
+
+  Trajectory t;
+  try {
+    t = simulate(s);
+    r.status = to_string(t.status);
+    r.fail_time_s = t.status == RunStatus::ok ? 0.0 : t.fail_time;
+  } catch (const std::bad_alloc&) {
+    throw;  // recorded as out_of_memory by execute_run
+  } catch (const std::exception& e) {  // e.g. a solver that rejects its settings
+    r.status = "solver_failure";
+  }
+  r.samples_planned = s.sample_count();
+  if (t.status == RunStatus::interrupted) return r;  // not a result: no analyses, no reference
+  r.samples_logged = static_cast<long>(t.samples.size());
+  r.dropped = t.dropped;
+  r.rhs_evals = t.solver.rhs_evals;
+  r.steps = t.solver.steps;
+  if (!t.samples.empty()) {
+    const Metrics m = compute_metrics(t);
+    const int order[6] = {kTrPhi, kTrTheta, kTrX, kTrY, kTrZ, -1};
+    for (int i = 0; i < 5; ++i) r.fitness[i] = m.fitness[order[i]];
+    r.fitness[5] = m.fitness_average;
+    for (int i = 0; i < kTrackedCount; ++i) r.max_abs_error[i] = m.max_abs_error[i];
+    r.max_position_error_m = std::max({m.max_abs_error[kTrX], m.max_abs_error[kTrY], m.max_abs_error[kTrZ]});
+    const DistVec d = s.disturbance.bounds();
+    r.band_holds = true;
+    for (int ch = 0; ch < kChannelCount; ++ch) {
+      r.band[ch] = qsm_band(s.controller.type, s.controller.gains.k1[ch], s.controller.gains.k2[ch], s.sim.t_s, d[ch]);
+      const QsmResult q = analyse_qsm(t, ch, r.band[ch]);
+      r.max_abs_S[ch] = q.max_abs_after_reaching;
+      r.inside_fraction[ch] = q.inside_fraction;
+      r.band_holds = r.band_holds && q.verdict == "holds";
+    }
+    if (t.samples.size() >= 2) {
+      const auto ch = analyse_chattering(t, s.sim.t_s);
+      for (int i = 0; i < kInputDim; ++i) {
+        r.saturation_fraction = std::max(r.saturation_fraction, ch[i].saturation_fraction);
+        if (i == kUt) continue;
+        r.torque_nyquist_share = std::max(r.torque_nyquist_share, ch[i].nyquist_power_share);
+        r.torque_variation = std::max(r.torque_variation, ch[i].total_variation_per_s);
+      }
+    }
+  }
+  if (r.status != "ok") r.band_holds = false;
+  r.success = r.status == "ok" && r.max_position_error_m <= c.success.max_position_error &&
+              (!c.success.require_band || r.band_holds) &&
+              r.torque_nyquist_share <= c.success.max_torque_nyquist_share;
+
+  // The CVODE reference for the first run of each hybrid cell.
+  if (r.sample == 0 && c.reference_check && hybrid && s.sim.integrator != IntegratorKind::cvode) {
+    Scenario ref = s;
+    ref.sim.integrator = IntegratorKind::cvode;
+    try {
+      const Trajectory tr = simulate(ref);
+      r.reference_status = to_string(tr.status);
+      r.reference_diff_m = max_position_difference(tr, t);
+    } catch (const std::exception&) {
+      r.reference_status = "solver_failure";
+    }
+  }
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return r;
+}
+
+}  // namespace
+
+RunRow execute_run(const Campaign& c, long run) {
+  // Whatever goes wrong in one run is that run's recorded failure, never the campaign's:
+  // out_of_memory, or error (an exception from the analyses; a bug, reported in the row).
+  try {
+    return execute_run_unguarded(c, run);
+  } catch (const std::bad_alloc&) {
+    RunRow r = row_identity(c, run);
+    r.status = "out_of_memory";
+    r.samples_planned = run_scenario(c, run).sample_count();
+    return r;
+  } catch (const std::exception&) {
+    RunRow r = row_identity(c, run);
+    r.status = "error";
+    r.samples_planned = run_scenario(c, run).sample_count();
+    return r;
+  }
+}
+
+}  // namespace vtol
