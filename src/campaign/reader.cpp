@@ -87,33 +87,62 @@ double read_number(const toml::value& v, const std::string& key) {
   }
 }
 
+// A numeric range {from, to, count[, log]}: `count` values from `from` to `to`, evenly
+// spaced (on a log scale when `log`).
+void read_range(const toml::value& v, const std::string& key, Axis& axis) {
+  KeyOrigins unused;
+  TableReader r(v, key, unused);
+  double from = NAN, to = NAN;
+  long count = 0;
+  bool log = false;
+  r.number("from", from);
+  r.number("to", to);
+  r.integer("count", count);
+  r.boolean("log", log);
+  r.finish();
+  for (const char* k : {"from", "to", "count"}) {
+    if (!r.find(k)) throw CampaignError(where(v) + ": key '" + key + "." + k + "' is required for a range");
+  }
+  if (count < 1 || count > 100000) {
+    throw CampaignError(where(v) + ": key '" + key + ".count' must be in [1, 100000], got " + std::to_string(count));
+  }
+  if (log && !(from > 0 && to > 0)) throw CampaignError(where(v) + ": key '" + key + "': a log range needs from, to > 0");
+  for (long i = 0; i < count; ++i) {
+    const double f = count == 1 ? 0.0 : static_cast<double>(i) / static_cast<double>(count - 1);
+    axis.values.push_back(log ? from * std::pow(to / from, f) : from + (to - from) * f);
+  }
+}
+
+// One value of a string axis: a non-empty field of runs.csv (no comma, quote or newline),
+// one of `allowed` when given, and on the disturbance axis a valid spec.
+void read_label(const toml::value& e, const std::string& key, Axis& axis, const std::set<std::string>* allowed) {
+  if (!e.is_string()) throw CampaignError(where(e) + ": key '" + key + "' must hold strings, got " + type_name(e));
+  const std::string s = e.as_string().str;
+  if (s.empty() || s.find_first_of(",\"\n\r") != std::string::npos) {
+    throw CampaignError(where(e) + ": key '" + key + "': value '" + s + "' must be non-empty without commas, quotes or newlines");
+  }
+  if (allowed && !allowed->count(s)) {
+    std::string list;
+    for (const std::string& a : *allowed) list += (list.empty() ? "" : ", ") + a;
+    throw CampaignError(where(e) + ": key '" + key + "' has value '" + s + "'; expected one of: " + list);
+  }
+  if (axis.name == "disturbance") {
+    try {
+      disturbance_models(s);
+    } catch (const CampaignError& err) {
+      throw CampaignError(where(e) + ": key '" + key + "': " + err.what());
+    }
+  }
+  axis.labels.push_back(s);
+}
+
 // An axis: a list of values, or {from, to, count[, log]} for a numeric range.
 void read_axis(const toml::value& v, Axis& axis, const std::set<std::string>* allowed) {
   const std::string key = "axes." + axis.name;
   axis.values.clear();
   axis.labels.clear();
   if (axis.numeric && v.is_table()) {
-    KeyOrigins unused;
-    TableReader r(v, key, unused);
-    double from = NAN, to = NAN;
-    long count = 0;
-    bool log = false;
-    r.number("from", from);
-    r.number("to", to);
-    r.integer("count", count);
-    r.boolean("log", log);
-    r.finish();
-    for (const char* k : {"from", "to", "count"}) {
-      if (!r.find(k)) throw CampaignError(where(v) + ": key '" + key + "." + k + "' is required for a range");
-    }
-    if (count < 1 || count > 100000) {
-      throw CampaignError(where(v) + ": key '" + key + ".count' must be in [1, 100000], got " + std::to_string(count));
-    }
-    if (log && !(from > 0 && to > 0)) throw CampaignError(where(v) + ": key '" + key + "': a log range needs from, to > 0");
-    for (long i = 0; i < count; ++i) {
-      const double f = count == 1 ? 0.0 : static_cast<double>(i) / static_cast<double>(count - 1);
-      axis.values.push_back(log ? from * std::pow(to / from, f) : from + (to - from) * f);
-    }
+    read_range(v, key, axis);
   } else if (v.is_array()) {
     if (v.as_array().empty()) throw CampaignError(where(v) + ": key '" + key + "' must not be empty");
     if (v.as_array().size() > 100000) throw CampaignError(where(v) + ": key '" + key + "' has more than 100000 values");
@@ -121,24 +150,7 @@ void read_axis(const toml::value& v, Axis& axis, const std::set<std::string>* al
       if (axis.numeric) {
         axis.values.push_back(read_number(e, key));
       } else {
-        if (!e.is_string()) throw CampaignError(where(e) + ": key '" + key + "' must hold strings, got " + type_name(e));
-        const std::string s = e.as_string().str;
-        if (s.empty() || s.find_first_of(",\"\n\r") != std::string::npos) {
-          throw CampaignError(where(e) + ": key '" + key + "': value '" + s + "' must be non-empty without commas, quotes or newlines");
-        }
-        if (allowed && !allowed->count(s)) {
-          std::string list;
-          for (const std::string& a : *allowed) list += (list.empty() ? "" : ", ") + a;
-          throw CampaignError(where(e) + ": key '" + key + "' has value '" + s + "'; expected one of: " + list);
-        }
-        if (axis.name == "disturbance") {
-          try {
-            disturbance_models(s);
-          } catch (const CampaignError& err) {
-            throw CampaignError(where(e) + ": key '" + key + "': " + err.what());
-          }
-        }
-        axis.labels.push_back(s);
+        read_label(e, key, axis, allowed);
       }
     }
   } else {
@@ -162,60 +174,8 @@ void single(Axis& a, const std::string& label) {
   a.labels = {label};
 }
 
-}  // namespace
-
-long Campaign::cell_count() const {
-  long n = 1;
-  for (const Axis& a : axes) n *= static_cast<long>(a.size());
-  return n;
-}
-
-std::array<std::size_t, kCampaignAxisCount> Campaign::coords(long cell) const {
-  std::array<std::size_t, kCampaignAxisCount> ix{};
-  for (int a = kCampaignAxisCount - 1; a >= 0; --a) {
-    const long n = static_cast<long>(axes[a].size());
-    ix[a] = static_cast<std::size_t>(cell % n);
-    cell /= n;
-  }
-  return ix;
-}
-
-std::vector<int> Campaign::varying_axes() const {
-  std::vector<int> out;
-  for (int a = 0; a < kCampaignAxisCount; ++a) {
-    if (axes[a].size() > 1) out.push_back(a);
-  }
-  return out;
-}
-
-namespace {
-Campaign load_campaign_impl(const std::string& path, const std::string& scenario_path);
-}  // namespace
-
-Campaign load_campaign(const std::string& path, const std::string& scenario_path) {
-  try {
-    return load_campaign_impl(path, scenario_path);
-  } catch (const CampaignError&) {
-    throw;
-  } catch (const ScenarioError& e) {  // from the shared TOML reader
-    throw CampaignError(e.what());
-  }
-}
-
-namespace {
-
-Campaign load_campaign_impl(const std::string& path, const std::string& scenario_path) {
-  Campaign c;
-  c.source_text = read_text(path, "campaign file");
-  toml::value root;
-  try {
-    root = detail::parse_toml_text(c.source_text, path, "campaign file");
-  } catch (const ScenarioError& e) {
-    throw CampaignError(e.what());
-  }
-  KeyOrigins origins;
-  TableReader top(root, "", origins);
-
+// [campaign]: name, seed, samples, integrator, reference_check; returns its `scenario` key.
+std::string read_campaign_table(TableReader& top, KeyOrigins& origins, Campaign& c) {
   std::string scenario_key;
   if (const toml::value* t = top.table("campaign")) {
     TableReader r(*t, "campaign", origins);
@@ -239,6 +199,13 @@ Campaign load_campaign_impl(const std::string& path, const std::string& scenario
     r.string("scenario", scenario_key);
     r.finish();
   }
+  return scenario_key;
+}
+
+// The base scenario (the embedded defaults when neither is given), and the disturbance
+// bounds and sensor, which default to its own.
+void read_base_scenario(Campaign& c, const std::string& path, const std::string& scenario_path,
+                        const std::string& scenario_key) {
   // The base scenario: `scenario` relative to the campaign file, or the override.
   std::string base_path = scenario_path;
   if (base_path.empty() && !scenario_key.empty()) {
@@ -257,7 +224,10 @@ Campaign load_campaign_impl(const std::string& path, const std::string& scenario
   const DistVec base_bounds = c.base.disturbance.bounds();
   for (int ch = 0; ch < kChannelCount; ++ch) c.bound[ch] = base_bounds[ch];
   c.sensor = c.base.sensor;
+}
 
+// [disturbance]: the bound d of each channel, and the random model's bandwidth.
+void read_disturbance_table(TableReader& top, KeyOrigins& origins, Campaign& c) {
   if (const toml::value* t = top.table("disturbance")) {
     TableReader r(*t, "disturbance", origins);
     if (const toml::value* b = r.find("bound")) {
@@ -273,6 +243,10 @@ Campaign load_campaign_impl(const std::string& path, const std::string& scenario
     if (!(c.bandwidth > 0)) throw CampaignError(where(*t) + ": key 'disturbance.bandwidth' must be > 0 rad/s");
     r.finish();
   }
+}
+
+// [mismatch] (the mode) and [sensor] (noise and quantum of each group).
+void read_mismatch_and_sensor_tables(TableReader& top, KeyOrigins& origins, Campaign& c) {
   if (const toml::value* t = top.table("mismatch")) {
     TableReader r(*t, "mismatch", origins);
     r.choice("mode", c.mismatch_mode, {{"random", MismatchMode::random}, {"corners", MismatchMode::corners}});
@@ -286,6 +260,10 @@ Campaign load_campaign_impl(const std::string& path, const std::string& scenario
     }
     r.finish();
   }
+}
+
+// [success]: the criteria of a successful run.
+void read_success_table(TableReader& top, KeyOrigins& origins, Campaign& c) {
   if (const toml::value* t = top.table("success")) {
     TableReader r(*t, "success", origins);
     r.number("max_position_error", c.success.max_position_error);
@@ -297,8 +275,10 @@ Campaign load_campaign_impl(const std::string& path, const std::string& scenario
     }
     r.finish();
   }
+}
 
-  // Axes: defaults from the base scenario, then the file's.
+// Axes: defaults from the base scenario, then the file's.
+void read_axes(TableReader& top, KeyOrigins& origins, Campaign& c) {
   const std::set<std::string> gains_ok = {"paper84", "paper86"}, controller_ok = {"dtqsmc", "dtsmc"},
                               plant_ok = {"hybrid", "euler"}, ff_ok = {"as-printed", "consistent"};
   const std::array<const std::set<std::string>*, kCampaignAxisCount> allowed = {
@@ -327,7 +307,10 @@ Campaign load_campaign_impl(const std::string& path, const std::string& scenario
     }
     r.finish();
   }
-  top.finish();
+}
+
+// The mismatch fractions in [0, 1), and at most kMaxRuns runs.
+void check_mismatch_and_size(const Campaign& c, const std::string& path, const KeyOrigins& origins) {
   for (double p : c.axes[7].values) {
     if (!(p >= 0.0 && p < 1.0)) {
       throw CampaignError("campaign file '" + path + "': key 'axes.mismatch' must hold fractions in [0, 1) (" +
@@ -344,9 +327,11 @@ Campaign load_campaign_impl(const std::string& path, const std::string& scenario
                   path.c_str(), runs, kMaxRuns);
     throw CampaignError(msg);
   }
-  c.fingerprint = fnv1a(c.scenario_text, fnv1a(c.source_text));
+}
 
-  // Every cell's scenario must be valid before anything runs.
+// Every cell's scenario must be valid before anything runs; an error names the cell, its
+// values on the varying axes, and (for an axis that sets a scenario key) where it was set.
+void validate_cells(const Campaign& c, const std::string& path, const KeyOrigins& origins) {
   KeyOrigins cell_origins;
   for (int a = 0; a < kCampaignAxisCount; ++a) {
     const auto it = origins.find(std::string("axes.") + kCampaignAxes[a]);
@@ -368,10 +353,67 @@ Campaign load_campaign_impl(const std::string& path, const std::string& scenario
                           ": " + e.what());
     }
   }
+}
+
+Campaign load_campaign_impl(const std::string& path, const std::string& scenario_path) {
+  Campaign c;
+  c.source_text = read_text(path, "campaign file");
+  toml::value root;
+  try {
+    root = detail::parse_toml_text(c.source_text, path, "campaign file");
+  } catch (const ScenarioError& e) {
+    throw CampaignError(e.what());
+  }
+  KeyOrigins origins;
+  TableReader top(root, "", origins);
+  const std::string scenario_key = read_campaign_table(top, origins, c);
+  read_base_scenario(c, path, scenario_path, scenario_key);
+  read_disturbance_table(top, origins, c);
+  read_mismatch_and_sensor_tables(top, origins, c);
+  read_success_table(top, origins, c);
+  read_axes(top, origins, c);
+  top.finish();
+  check_mismatch_and_size(c, path, origins);
+  c.fingerprint = fnv1a(c.scenario_text, fnv1a(c.source_text));
+  validate_cells(c, path, origins);
   return c;
 }
 
 }  // namespace
+
+long Campaign::cell_count() const {
+  long n = 1;
+  for (const Axis& a : axes) n *= static_cast<long>(a.size());
+  return n;
+}
+
+std::array<std::size_t, kCampaignAxisCount> Campaign::coords(long cell) const {
+  std::array<std::size_t, kCampaignAxisCount> ix{};
+  for (int a = kCampaignAxisCount - 1; a >= 0; --a) {
+    const long n = static_cast<long>(axes[a].size());
+    ix[a] = static_cast<std::size_t>(cell % n);
+    cell /= n;
+  }
+  return ix;
+}
+
+std::vector<int> Campaign::varying_axes() const {
+  std::vector<int> out;
+  for (int a = 0; a < kCampaignAxisCount; ++a) {
+    if (axes[a].size() > 1) out.push_back(a);
+  }
+  return out;
+}
+
+Campaign load_campaign(const std::string& path, const std::string& scenario_path) {
+  try {
+    return load_campaign_impl(path, scenario_path);
+  } catch (const CampaignError&) {
+    throw;
+  } catch (const ScenarioError& e) {  // from the shared TOML reader
+    throw CampaignError(e.what());
+  }
+}
 
 Campaign load_campaign_dir(const fs::path& dir) {
   const fs::path file = dir / "campaign.toml";
