@@ -19,6 +19,56 @@ namespace vtol {
 
 using detail::disturbance_models;
 
+namespace {
+
+// The disturbance axis value `spec`: each channel's model, with the campaign's bound d
+// (and bandwidth, for the random model).
+void apply_disturbance(const Campaign& c, const std::string& spec, const CounterRng& rng, Scenario& s) {
+  const auto models = disturbance_models(spec);
+  const Disturbance paper = Disturbance::paper();
+  for (int ch = 0; ch < kChannelCount; ++ch) {
+    ChannelDisturbance& d = s.disturbance.ch[ch];
+    const double bound = c.bound[ch];
+    d = ChannelDisturbance{};
+    if (models[ch] == "paper") {
+      d.kind = paper.ch[ch].kind;
+      d.amplitude = bound;
+      d.omega = paper.ch[ch].omega;
+    } else if (models[ch] == "random") {
+      d.kind = DistKind::random;
+      d.amplitude = bound;
+      d.omega = c.bandwidth;
+    } else if (models[ch] == "worst") {
+      d.kind = DistKind::worst;
+      d.amplitude = bound;
+    } else if (models[ch] == "constant") {
+      // A constant offset of +d or -d, the sign drawn per run and channel.
+      d.kind = DistKind::constant;
+      const bool negative = rng.uniform(Stream::disturbance, 10000 + static_cast<std::uint64_t>(ch)) < 0.5;
+      d.amplitude = negative ? -bound : bound;
+    } else {
+      d.kind = DistKind::none;
+    }
+  }
+}
+
+// Model mismatch p > 0: the true m, I_x, I_y, I_z are the nominal ones times (1 + e_i);
+// the controller keeps the nominal model.
+void apply_mismatch(const Campaign& c, double p, long sample, const CounterRng& rng, Scenario& s) {
+  const PlantParams nominal = c.base.plant;
+  s.controller_model = c.base.model();
+  double* params[4] = {&s.plant.m, &s.plant.I_x, &s.plant.I_y, &s.plant.I_z};
+  const double nominal_values[4] = {nominal.m, nominal.I_x, nominal.I_y, nominal.I_z};
+  for (int i = 0; i < 4; ++i) {
+    const double e = c.mismatch_mode == MismatchMode::corners
+                         ? ((sample % 16) >> i & 1 ? p : -p)
+                         : p * (2.0 * rng.uniform(Stream::mismatch, static_cast<std::uint64_t>(i)) - 1.0);
+    *params[i] = nominal_values[i] * (1.0 + e);
+  }
+}
+
+}  // namespace
+
 Scenario run_scenario(const Campaign& c, long run) {
   const long cell = run / c.samples, sample = run % c.samples;
   const auto ix = c.coords(cell);
@@ -36,47 +86,9 @@ Scenario run_scenario(const Campaign& c, long run) {
   s.controller.feedforward = label(5) == "consistent" ? Feedforward::consistent : Feedforward::as_printed;
 
   const CounterRng rng(s.seed);
-  if (label(6) != "scenario") {
-    const auto models = disturbance_models(label(6));
-    const Disturbance paper = Disturbance::paper();
-    for (int ch = 0; ch < kChannelCount; ++ch) {
-      ChannelDisturbance& d = s.disturbance.ch[ch];
-      const double bound = c.bound[ch];
-      d = ChannelDisturbance{};
-      if (models[ch] == "paper") {
-        d.kind = paper.ch[ch].kind;
-        d.amplitude = bound;
-        d.omega = paper.ch[ch].omega;
-      } else if (models[ch] == "random") {
-        d.kind = DistKind::random;
-        d.amplitude = bound;
-        d.omega = c.bandwidth;
-      } else if (models[ch] == "worst") {
-        d.kind = DistKind::worst;
-        d.amplitude = bound;
-      } else if (models[ch] == "constant") {
-        // A constant offset of +d or -d, the sign drawn per run and channel.
-        d.kind = DistKind::constant;
-        const bool negative = rng.uniform(Stream::disturbance, 10000 + static_cast<std::uint64_t>(ch)) < 0.5;
-        d.amplitude = negative ? -bound : bound;
-      } else {
-        d.kind = DistKind::none;
-      }
-    }
-  }
+  if (label(6) != "scenario") apply_disturbance(c, label(6), rng, s);
   const double p = num(7);
-  if (p > 0.0) {
-    const PlantParams nominal = c.base.plant;
-    s.controller_model = c.base.model();
-    double* params[4] = {&s.plant.m, &s.plant.I_x, &s.plant.I_y, &s.plant.I_z};
-    const double nominal_values[4] = {nominal.m, nominal.I_x, nominal.I_y, nominal.I_z};
-    for (int i = 0; i < 4; ++i) {
-      const double e = c.mismatch_mode == MismatchMode::corners
-                           ? ((sample % 16) >> i & 1 ? p : -p)
-                           : p * (2.0 * rng.uniform(Stream::mismatch, static_cast<std::uint64_t>(i)) - 1.0);
-      *params[i] = nominal_values[i] * (1.0 + e);
-    }
-  }
+  if (p > 0.0) apply_mismatch(c, p, sample, rng, s);
   s.timing.delay = num(8);
   s.timing.jitter = num(9);
   s.timing.drop_probability = num(10);
@@ -99,14 +111,8 @@ RunRow row_identity(const Campaign& c, long run) {
   return r;
 }
 
-RunRow execute_run_unguarded(const Campaign& c, long run) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  RunRow r = row_identity(c, run);
-  const Scenario s = run_scenario(c, run);
-  r.seed = s.seed;
-  const bool hybrid = s.sim.plant == PlantKind::hybrid;
-  r.integrator = hybrid ? to_string(s.sim.integrator) : "none (euler)";
-
+// The flight, and its status and failure time in the row.
+Trajectory fly(const Scenario& s, RunRow& r) {
   Trajectory t;
   try {
     t = simulate(s);
@@ -117,38 +123,67 @@ RunRow execute_run_unguarded(const Campaign& c, long run) {
   } catch (const std::exception& e) {  // e.g. a solver that rejects its settings
     r.status = "solver_failure";
   }
+  return t;
+}
+
+// The analyses of a flight with logged samples: fitness and tracking errors, each channel's
+// QSM band, and the inputs' chattering and saturation.
+void analyse(const Trajectory& t, const Scenario& s, RunRow& r) {
+  const Metrics m = compute_metrics(t);
+  const int order[6] = {kTrPhi, kTrTheta, kTrX, kTrY, kTrZ, -1};
+  for (int i = 0; i < 5; ++i) r.fitness[i] = m.fitness[order[i]];
+  r.fitness[5] = m.fitness_average;
+  for (int i = 0; i < kTrackedCount; ++i) r.max_abs_error[i] = m.max_abs_error[i];
+  r.max_position_error_m = std::max({m.max_abs_error[kTrX], m.max_abs_error[kTrY], m.max_abs_error[kTrZ]});
+  const DistVec d = s.disturbance.bounds();
+  r.band_holds = true;
+  for (int ch = 0; ch < kChannelCount; ++ch) {
+    r.band[ch] = qsm_band(s.controller.type, s.controller.gains.k1[ch], s.controller.gains.k2[ch], s.sim.t_s, d[ch]);
+    const QsmResult q = analyse_qsm(t, ch, r.band[ch]);
+    r.max_abs_S[ch] = q.max_abs_after_reaching;
+    r.inside_fraction[ch] = q.inside_fraction;
+    r.band_holds = r.band_holds && q.verdict == "holds";
+  }
+  if (t.samples.size() >= 2) {
+    const auto ch = analyse_chattering(t, s.sim.t_s);
+    for (int i = 0; i < kInputDim; ++i) {
+      r.saturation_fraction = std::max(r.saturation_fraction, ch[i].saturation_fraction);
+      if (i == kUt) continue;
+      r.torque_nyquist_share = std::max(r.torque_nyquist_share, ch[i].nyquist_power_share);
+      r.torque_variation = std::max(r.torque_variation, ch[i].total_variation_per_s);
+    }
+  }
+}
+
+// The same flight with CVODE: its status, and its largest position difference to `t`.
+void reference_run(const Scenario& s, const Trajectory& t, RunRow& r) {
+  Scenario ref = s;
+  ref.sim.integrator = IntegratorKind::cvode;
+  try {
+    const Trajectory tr = simulate(ref);
+    r.reference_status = to_string(tr.status);
+    r.reference_diff_m = max_position_difference(tr, t);
+  } catch (const std::exception&) {
+    r.reference_status = "solver_failure";
+  }
+}
+
+RunRow execute_run_unguarded(const Campaign& c, long run) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  RunRow r = row_identity(c, run);
+  const Scenario s = run_scenario(c, run);
+  r.seed = s.seed;
+  const bool hybrid = s.sim.plant == PlantKind::hybrid;
+  r.integrator = hybrid ? to_string(s.sim.integrator) : "none (euler)";
+
+  const Trajectory t = fly(s, r);
   r.samples_planned = s.sample_count();
   if (t.status == RunStatus::interrupted) return r;  // not a result: no analyses, no reference
   r.samples_logged = static_cast<long>(t.samples.size());
   r.dropped = t.dropped;
   r.rhs_evals = t.solver.rhs_evals;
   r.steps = t.solver.steps;
-  if (!t.samples.empty()) {
-    const Metrics m = compute_metrics(t);
-    const int order[6] = {kTrPhi, kTrTheta, kTrX, kTrY, kTrZ, -1};
-    for (int i = 0; i < 5; ++i) r.fitness[i] = m.fitness[order[i]];
-    r.fitness[5] = m.fitness_average;
-    for (int i = 0; i < kTrackedCount; ++i) r.max_abs_error[i] = m.max_abs_error[i];
-    r.max_position_error_m = std::max({m.max_abs_error[kTrX], m.max_abs_error[kTrY], m.max_abs_error[kTrZ]});
-    const DistVec d = s.disturbance.bounds();
-    r.band_holds = true;
-    for (int ch = 0; ch < kChannelCount; ++ch) {
-      r.band[ch] = qsm_band(s.controller.type, s.controller.gains.k1[ch], s.controller.gains.k2[ch], s.sim.t_s, d[ch]);
-      const QsmResult q = analyse_qsm(t, ch, r.band[ch]);
-      r.max_abs_S[ch] = q.max_abs_after_reaching;
-      r.inside_fraction[ch] = q.inside_fraction;
-      r.band_holds = r.band_holds && q.verdict == "holds";
-    }
-    if (t.samples.size() >= 2) {
-      const auto ch = analyse_chattering(t, s.sim.t_s);
-      for (int i = 0; i < kInputDim; ++i) {
-        r.saturation_fraction = std::max(r.saturation_fraction, ch[i].saturation_fraction);
-        if (i == kUt) continue;
-        r.torque_nyquist_share = std::max(r.torque_nyquist_share, ch[i].nyquist_power_share);
-        r.torque_variation = std::max(r.torque_variation, ch[i].total_variation_per_s);
-      }
-    }
-  }
+  if (!t.samples.empty()) analyse(t, s, r);
   if (r.status != "ok") r.band_holds = false;
   r.success = r.status == "ok" && r.max_position_error_m <= c.success.max_position_error &&
               (!c.success.require_band || r.band_holds) &&
@@ -156,15 +191,7 @@ RunRow execute_run_unguarded(const Campaign& c, long run) {
 
   // The CVODE reference for the first run of each hybrid cell.
   if (r.sample == 0 && c.reference_check && hybrid && s.sim.integrator != IntegratorKind::cvode) {
-    Scenario ref = s;
-    ref.sim.integrator = IntegratorKind::cvode;
-    try {
-      const Trajectory tr = simulate(ref);
-      r.reference_status = to_string(tr.status);
-      r.reference_diff_m = max_position_difference(tr, t);
-    } catch (const std::exception&) {
-      r.reference_status = "solver_failure";
-    }
+    reference_run(s, t, r);
   }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
