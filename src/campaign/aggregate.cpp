@@ -34,6 +34,88 @@ std::optional<double> percentile(std::vector<double> v, double q) {
   return v[lo] + (v[hi] - v[lo]) * (pos - static_cast<double>(lo));
 }
 
+// What a cell's percentiles, rates and worst run are computed from.
+struct CellTally {
+  std::vector<double> fit, err, ratio, nyq;
+  long holds = 0;
+  const RunRow* worst = nullptr;
+};
+
+// Goes through a cell's runs: the counts and the largest reference difference into `st`,
+// the values of the statistics into the tally.
+CellTally tally(const std::vector<const RunRow*>& rs, CellStats& st) {
+  CellTally x;
+  for (const RunRow* r : rs) {
+    const bool ok = r->status == "ok";
+    st.completed += ok;
+    st.successes += r->success;
+    x.holds += r->band_holds;
+    if (r->fitness[5]) x.fit.push_back(*r->fitness[5]);
+    if (ok) x.err.push_back(r->max_position_error_m);
+    double worst_ratio = 0.0;
+    bool have_ratio = false;
+    for (int ch = 0; ch < kChannelCount; ++ch) {
+      if (r->band[ch] && *r->band[ch] > 0) {
+        worst_ratio = std::max(worst_ratio, r->max_abs_S[ch] / *r->band[ch]);
+        have_ratio = true;
+      }
+    }
+    if (have_ratio && ok) x.ratio.push_back(worst_ratio);
+    if (ok) x.nyq.push_back(r->torque_nyquist_share);
+    if (r->reference_diff_m) st.reference_diff_max_m = std::max(st.reference_diff_max_m.value_or(0.0), *r->reference_diff_m);
+    // Worst: a failed run before any completed one, then the largest position error.
+    auto badness = [](const RunRow* w) { return std::make_pair(w->status != "ok", w->max_position_error_m); };
+    if (!x.worst || badness(r) > badness(x.worst)) x.worst = r;
+  }
+  return x;
+}
+
+// The rates (with the Wilson interval), the percentiles and the worst run of a cell.
+void summarise(const CellTally& x, CellStats& st) {
+  if (st.runs > 0) {
+    st.success_rate = static_cast<double>(st.successes) / static_cast<double>(st.runs);
+    st.band_hold_rate = static_cast<double>(x.holds) / static_cast<double>(st.runs);
+    std::tie(st.success_lo, st.success_hi) = wilson_interval(st.successes, st.runs);
+  }
+  st.fitness_p05 = percentile(x.fit, 0.05);
+  st.fitness_p50 = percentile(x.fit, 0.50);
+  st.fitness_p95 = percentile(x.fit, 0.95);
+  st.error_p50 = percentile(x.err, 0.50);
+  st.error_p95 = percentile(x.err, 0.95);
+  st.error_max = percentile(x.err, 1.0);
+  st.s_over_band_p50 = percentile(x.ratio, 0.5);
+  st.nyquist_share_p50 = percentile(x.nyq, 0.5);
+  if (x.worst) {
+    st.worst_run = x.worst->run;
+    st.worst_seed = x.worst->seed;
+    st.worst_status = x.worst->status;
+  }
+}
+
+// Admissibility of the cell's gains for the nominal plant (the one the controller
+// believes), not for one run's randomly perturbed plant.
+void check_cell_gains(const Campaign& c, long cell, CellStats& st) {
+  Scenario nominal = run_scenario(c, cell * c.samples);
+  nominal.plant = nominal.model();
+  const std::vector<Condition> conds = check_gains(nominal);
+  st.gains_admissible = true;
+  double radius = 0.0;
+  bool radius_defined = true;
+  for (const Condition& cd : conds) {
+    if (cd.channel == "z" && cd.id == "k1_theorem") continue;  // errata E10: the proof's reading counts
+    st.gains_admissible = st.gains_admissible && cd.pass;
+    if (cd.id == "zoh_spectral_radius") {
+      if (std::isfinite(cd.value)) {
+        radius = std::max(radius, cd.value);
+      } else {
+        radius_defined = false;
+        st.gains_admissible = false;
+      }
+    }
+  }
+  if (radius_defined) st.zoh_radius_max = radius;
+}
+
 }  // namespace
 
 std::vector<CellStats> aggregate(const Campaign& c, const std::vector<RunRow>& rows) {
@@ -49,70 +131,8 @@ std::vector<CellStats> aggregate(const Campaign& c, const std::vector<RunRow>& r
     for (int a = 0; a < kCampaignAxisCount; ++a) st.axis[a] = c.axes[a].labels[ix[a]];
     const auto& rs = by_cell[static_cast<std::size_t>(cell)];
     st.runs = static_cast<long>(rs.size());
-    std::vector<double> fit, err, ratio, nyq;
-    long holds = 0;
-    const RunRow* worst = nullptr;
-    for (const RunRow* r : rs) {
-      const bool ok = r->status == "ok";
-      st.completed += ok;
-      st.successes += r->success;
-      holds += r->band_holds;
-      if (r->fitness[5]) fit.push_back(*r->fitness[5]);
-      if (ok) err.push_back(r->max_position_error_m);
-      double worst_ratio = 0.0;
-      bool have_ratio = false;
-      for (int ch = 0; ch < kChannelCount; ++ch) {
-        if (r->band[ch] && *r->band[ch] > 0) {
-          worst_ratio = std::max(worst_ratio, r->max_abs_S[ch] / *r->band[ch]);
-          have_ratio = true;
-        }
-      }
-      if (have_ratio && ok) ratio.push_back(worst_ratio);
-      if (ok) nyq.push_back(r->torque_nyquist_share);
-      if (r->reference_diff_m) st.reference_diff_max_m = std::max(st.reference_diff_max_m.value_or(0.0), *r->reference_diff_m);
-      // Worst: a failed run before any completed one, then the largest position error.
-      auto badness = [](const RunRow* x) { return std::make_pair(x->status != "ok", x->max_position_error_m); };
-      if (!worst || badness(r) > badness(worst)) worst = r;
-    }
-    if (st.runs > 0) {
-      st.success_rate = static_cast<double>(st.successes) / static_cast<double>(st.runs);
-      st.band_hold_rate = static_cast<double>(holds) / static_cast<double>(st.runs);
-      std::tie(st.success_lo, st.success_hi) = wilson_interval(st.successes, st.runs);
-    }
-    st.fitness_p05 = percentile(fit, 0.05);
-    st.fitness_p50 = percentile(fit, 0.50);
-    st.fitness_p95 = percentile(fit, 0.95);
-    st.error_p50 = percentile(err, 0.50);
-    st.error_p95 = percentile(err, 0.95);
-    st.error_max = percentile(err, 1.0);
-    st.s_over_band_p50 = percentile(ratio, 0.5);
-    st.nyquist_share_p50 = percentile(nyq, 0.5);
-    if (worst) {
-      st.worst_run = worst->run;
-      st.worst_seed = worst->seed;
-      st.worst_status = worst->status;
-    }
-    // Admissibility of the cell's gains for the nominal plant (the one the controller
-    // believes), not for one run's randomly perturbed plant.
-    Scenario nominal = run_scenario(c, cell * c.samples);
-    nominal.plant = nominal.model();
-    const std::vector<Condition> conds = check_gains(nominal);
-    st.gains_admissible = true;
-    double radius = 0.0;
-    bool radius_defined = true;
-    for (const Condition& cd : conds) {
-      if (cd.channel == "z" && cd.id == "k1_theorem") continue;  // errata E10: the proof's reading counts
-      st.gains_admissible = st.gains_admissible && cd.pass;
-      if (cd.id == "zoh_spectral_radius") {
-        if (std::isfinite(cd.value)) {
-          radius = std::max(radius, cd.value);
-        } else {
-          radius_defined = false;
-          st.gains_admissible = false;
-        }
-      }
-    }
-    if (radius_defined) st.zoh_radius_max = radius;
+    summarise(tally(rs, st), st);
+    check_cell_gains(c, cell, st);
     out.push_back(std::move(st));
   }
   return out;
