@@ -33,6 +33,66 @@ std::string slurp(const fs::path& p) {
   return os.str();
 }
 
+// Creates DIR and locks it; then DIR holds this campaign (campaign.toml, and scenario.toml,
+// as given), or is refused for holding another.
+void claim_dir(const Campaign& c, const fs::path& dir, detail::DirLock& lock) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) {
+    const bool file = fs::exists(dir) && !fs::is_directory(dir);
+    throw CampaignError("--out: cannot create directory '" + dir.string() + "': " +
+                        (file ? std::string("a file of that name exists") : ec.message()));
+  }
+  lock.acquire(dir);
+  // The campaign (and its base scenario) as given, or the check that DIR holds this one.
+  const fs::path copy = dir / "campaign.toml";
+  if (fs::exists(copy, ec)) {
+    const std::string scen_copy = fs::exists(dir / "scenario.toml", ec) ? slurp(dir / "scenario.toml") : "";
+    if (slurp(copy) != c.source_text || scen_copy != c.scenario_text) {
+      throw CampaignError("'" + dir.string() + "' holds a different campaign (its campaign.toml" +
+                          (c.scenario_text.empty() ? "" : " or scenario.toml") +
+                          " differs from this one); give another --out, or remove the directory to start afresh");
+    }
+  } else {
+    // scenario.toml first: campaign.toml marks DIR as this campaign's, so a kill between
+    // the two leaves a directory that a restart simply prepares again.
+    if (!c.scenario_text.empty()) write_file_atomic(dir / "scenario.toml", c.scenario_text);
+    write_file_atomic(copy, c.source_text);  // also the first check that DIR is writable
+  }
+}
+
+// Resumption: keep every complete row; rewrite the file without a torn tail. Returns the
+// run indices recorded.
+std::set<long> keep_complete_rows(const Campaign& c, const fs::path& runs_path) {
+  std::error_code ec;
+  std::vector<RunRow> rows = read_runs(runs_path);
+  std::set<long> done;
+  for (const RunRow& r : rows) {
+    if (r.run >= 0 && r.run < c.run_count()) done.insert(r.run);
+  }
+  {
+    // Only this campaign's rows, each run once (the first row of a run index counts).
+    std::string clean = runs_csv_header() + "\n";
+    std::set<long> kept;
+    for (const RunRow& r : rows) {
+      if (r.run >= 0 && r.run < c.run_count() && kept.insert(r.run).second) clean += format_run_row(r) + "\n";
+    }
+    if (!fs::exists(runs_path, ec) || slurp(runs_path) != clean) write_file_atomic(runs_path, clean);
+  }
+  return done;
+}
+
+// About 1 KiB per runs.csv row, 6 MiB per heat map or distribution figure (PNG, SVG and
+// data), and the aggregates: refuse now rather than fail after hours of flights.
+void check_space(const Campaign& c, const fs::path& dir, std::size_t pending) {
+  const double figures = 6.0 * 1048576.0 * static_cast<double>(std::max<std::size_t>(4, c.varying_axes().size() * c.varying_axes().size()));
+  try {
+    check_free_space(dir, 1024.0 * static_cast<double>(pending) + figures, "this campaign");
+  } catch (const std::runtime_error& e) {
+    throw CampaignError(std::string("--out: ") + e.what());
+  }
+}
+
 }  // namespace
 
 namespace detail {
@@ -57,59 +117,13 @@ void DirLock::acquire(const fs::path& dir) {
 }
 
 std::vector<long> prepare_campaign_dir(const Campaign& c, const fs::path& dir, long& already_done, DirLock& lock) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) {
-    const bool file = fs::exists(dir) && !fs::is_directory(dir);
-    throw CampaignError("--out: cannot create directory '" + dir.string() + "': " +
-                        (file ? std::string("a file of that name exists") : ec.message()));
-  }
-  lock.acquire(dir);
-  // The campaign (and its base scenario) as given, or the check that DIR holds this one.
-  const fs::path copy = dir / "campaign.toml";
-  if (fs::exists(copy, ec)) {
-    const std::string scen_copy = fs::exists(dir / "scenario.toml", ec) ? slurp(dir / "scenario.toml") : "";
-    if (slurp(copy) != c.source_text || scen_copy != c.scenario_text) {
-      throw CampaignError("'" + dir.string() + "' holds a different campaign (its campaign.toml" +
-                          (c.scenario_text.empty() ? "" : " or scenario.toml") +
-                          " differs from this one); give another --out, or remove the directory to start afresh");
-    }
-  } else {
-    // scenario.toml first: campaign.toml marks DIR as this campaign's, so a kill between
-    // the two leaves a directory that a restart simply prepares again.
-    if (!c.scenario_text.empty()) write_file_atomic(dir / "scenario.toml", c.scenario_text);
-    write_file_atomic(copy, c.source_text);  // also the first check that DIR is writable
-  }
-
-  // Resumption: keep every complete row; rewrite the file without a torn tail.
-  const fs::path runs_path = dir / "runs.csv";
-  std::vector<RunRow> rows = read_runs(runs_path);
-  std::set<long> done;
-  for (const RunRow& r : rows) {
-    if (r.run >= 0 && r.run < c.run_count()) done.insert(r.run);
-  }
-  {
-    // Only this campaign's rows, each run once (the first row of a run index counts).
-    std::string clean = runs_csv_header() + "\n";
-    std::set<long> kept;
-    for (const RunRow& r : rows) {
-      if (r.run >= 0 && r.run < c.run_count() && kept.insert(r.run).second) clean += format_run_row(r) + "\n";
-    }
-    if (!fs::exists(runs_path, ec) || slurp(runs_path) != clean) write_file_atomic(runs_path, clean);
-  }
+  claim_dir(c, dir, lock);
+  const std::set<long> done = keep_complete_rows(c, dir / "runs.csv");
   std::vector<long> pending;
   for (long r = 0; r < c.run_count(); ++r) {
     if (!done.count(r)) pending.push_back(r);
   }
-  // About 1 KiB per runs.csv row, 6 MiB per heat map or distribution figure (PNG, SVG and
-  // data), and the aggregates: refuse now rather than fail after hours of flights.
-  const double figures = 6.0 * 1048576.0 * static_cast<double>(std::max<std::size_t>(4, c.varying_axes().size() * c.varying_axes().size()));
-  try {
-    check_free_space(dir, 1024.0 * static_cast<double>(pending.size()) + figures, "this campaign");
-  } catch (const std::runtime_error& e) {
-    throw CampaignError(std::string("--out: ") + e.what());
-  }
-
+  check_space(c, dir, pending.size());
   already_done = static_cast<long>(done.size());
   return pending;
 }
@@ -128,6 +142,57 @@ void close_campaign(const Campaign& c, const fs::path& dir, const CampaignOption
 
 }  // namespace detail
 
+namespace {
+
+// Threads for the pending runs: opts.jobs (0: all cores), at most one per run.
+int thread_count(int requested, std::size_t pending) {
+  unsigned hw = std::thread::hardware_concurrency();
+  return std::max(1, std::min<int>(requested > 0 ? requested : static_cast<int>(hw ? hw : 1),
+                                   static_cast<int>(pending)));
+}
+
+// Runs `pending` on the threads, appending each finished row to runs.csv as it finishes;
+// returns whether opts.stop_after stopped them (a simulated kill).
+bool run_pending(const Campaign& c, const std::vector<long>& pending, const fs::path& runs_path,
+                 const CampaignOptions& opts, CampaignOutcome& out) {
+  detail::RowAppender appender(runs_path);
+  const int jobs = thread_count(opts.jobs, pending.size());
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::mutex mu;
+  std::string error;
+  detail::Progress progress(out.total, out.skipped, opts.progress);
+  auto worker = [&]() {
+    while (!stop.load() && !stop_requested()) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= pending.size()) break;
+      try {
+        const RunRow row = execute_run(c, pending[i]);
+        if (!detail::is_result(row)) break;  // interrupted: not recorded, rerun on restart
+        const std::lock_guard<std::mutex> lock(mu);
+        if (stop.load()) break;  // a simulated kill: nothing more is recorded
+        appender.append(format_run_row(row));
+        ++out.ran;
+        out.failed_runs += row.status != "ok";
+        out.samples_simulated += row.samples_logged;
+        progress.tick();
+        if (opts.stop_after >= 0 && out.ran >= opts.stop_after) stop.store(true);
+      } catch (const std::exception& e) {
+        const std::lock_guard<std::mutex> lock(mu);
+        if (error.empty()) error = e.what();
+        stop.store(true);
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
+  for (std::thread& t : pool) t.join();
+  if (!error.empty()) throw std::runtime_error(error);
+  return opts.stop_after >= 0 && stop.load();
+}
+
+}  // namespace
+
 CampaignOutcome run_campaign(const Campaign& c, const fs::path& dir, const CampaignOptions& opts) {
   const auto wall0 = std::chrono::steady_clock::now();
   long already = 0;
@@ -137,46 +202,9 @@ CampaignOutcome run_campaign(const Campaign& c, const fs::path& dir, const Campa
   CampaignOutcome out;
   out.total = c.run_count();
   out.skipped = already;
-  if (!pending.empty()) {
-    detail::RowAppender appender(runs_path);
-    unsigned hw = std::thread::hardware_concurrency();
-    const int jobs = std::max(1, std::min<int>(opts.jobs > 0 ? opts.jobs : static_cast<int>(hw ? hw : 1),
-                                               static_cast<int>(pending.size())));
-    std::atomic<std::size_t> next{0};
-    std::atomic<bool> stop{false};
-    std::mutex mu;
-    std::string error;
-    detail::Progress progress(out.total, out.skipped, opts.progress);
-    auto worker = [&]() {
-      while (!stop.load() && !stop_requested()) {
-        const std::size_t i = next.fetch_add(1);
-        if (i >= pending.size()) break;
-        try {
-          const RunRow row = execute_run(c, pending[i]);
-          if (!detail::is_result(row)) break;  // interrupted: not recorded, rerun on restart
-          const std::lock_guard<std::mutex> lock(mu);
-          if (stop.load()) break;  // a simulated kill: nothing more is recorded
-          appender.append(format_run_row(row));
-          ++out.ran;
-          out.failed_runs += row.status != "ok";
-          out.samples_simulated += row.samples_logged;
-          progress.tick();
-          if (opts.stop_after >= 0 && out.ran >= opts.stop_after) stop.store(true);
-        } catch (const std::exception& e) {
-          const std::lock_guard<std::mutex> lock(mu);
-          if (error.empty()) error = e.what();
-          stop.store(true);
-        }
-      }
-    };
-    std::vector<std::thread> pool;
-    for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
-    for (std::thread& t : pool) t.join();
-    if (!error.empty()) throw std::runtime_error(error);
-    if (opts.stop_after >= 0 && stop.load()) {
-      out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-      return out;  // as if killed: no aggregates
-    }
+  if (!pending.empty() && run_pending(c, pending, runs_path, opts, out)) {
+    out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    return out;  // as if killed: no aggregates
   }
   detail::close_campaign(c, dir, opts, wall0, out);
   return out;
