@@ -41,8 +41,11 @@ std::string cells_csv(const std::vector<CellStats>& cells) {
     s += std::to_string(c.cell);
     for (const std::string& a : c.axis) s += "," + a;
     s += "," + std::to_string(c.runs) + "," + std::to_string(c.completed) + "," + std::to_string(c.successes);
-    for (const auto& v : {c.success_rate, c.success_lo, c.success_hi}) s += "," + num(v);
-    for (const auto& v : {c.fitness_p05, c.fitness_p50, c.fitness_p95, c.error_p50, c.error_p95, c.error_max}) s += "," + num(v);
+    for (const auto& v : {c.success_rate, c.success_lo, c.success_hi, c.fitness_p05, c.fitness_p50, c.fitness_p95,
+                          c.error_p50, c.error_p95, c.error_max}) {
+      s += ',';
+      s += num(v);
+    }
     s += "," + (c.worst_run >= 0 ? std::to_string(c.worst_run) : std::string()) + "," +
          (c.worst_run >= 0 ? std::to_string(c.worst_seed) : std::string()) + "," + c.worst_status;
     s += "," + num(c.band_hold_rate) + "," + num(c.s_over_band_p50) + "," + num(c.nyquist_share_p50) + "," +
@@ -88,6 +91,160 @@ std::string tics(const char* which, const Axis& a) {
   return s + ")\n";
 }
 
+// One slice of the heat maps over two axes: the values of the other varying axes it holds
+// (`fixed`, empty when their runs are pooled), named in its caption and file name.
+struct Slice {
+  bool sliced = false;  // one combination of the other axes' values (when they have at most four)
+  std::map<int, std::size_t> fixed;
+  std::string label, stem;
+};
+
+Slice slice_of(const Campaign& c, const std::vector<int>& others, long sl, bool sliced) {
+  // Which values of the other axes this slice holds.
+  Slice s;
+  s.sliced = sliced;
+  if (sliced) {
+    long rem = sl;
+    for (auto it = others.rbegin(); it != others.rend(); ++it) {
+      const long n = static_cast<long>(c.axes[*it].size());
+      s.fixed[*it] = static_cast<std::size_t>(rem % n);
+      rem /= n;
+    }
+    for (int o : others) {
+      s.label += (s.label.empty() ? "" : ", ") + std::string(kCampaignAxes[o]) + " = " + c.axes[o].labels[s.fixed[o]];
+      s.stem += "_" + c.axes[o].labels[s.fixed[o]];
+    }
+  } else if (!others.empty()) {
+    s.label = "pooled over the other axes";
+  }
+  for (char& ch : s.stem) {
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-') ch = '_';
+  }
+  return s;
+}
+
+// What the heat maps of one slice over axes A (i) x B (j) show, pixel k = i * nb + j.
+struct HeatGrid {
+  std::size_t na = 0, nb = 0;
+  std::vector<long> runs, succ;
+  std::vector<std::vector<double>> fit;
+  std::vector<int> inadmissible;
+  std::vector<double> radius, chatter;
+};
+
+HeatGrid heat_grid(const Campaign& c, const std::vector<RunRow>& rows, const std::vector<CellStats>& cells, int A, int B,
+                   const Slice& slice) {
+  HeatGrid g;
+  g.na = c.axes[A].size();
+  g.nb = c.axes[B].size();
+  const std::size_t na = g.na, nb = g.nb;
+  g.runs.assign(na * nb, 0);
+  g.succ.assign(na * nb, 0);
+  g.fit.resize(na * nb);
+  g.inadmissible.assign(na * nb, 0);
+  g.radius.assign(na * nb, NAN);
+  g.chatter.assign(na * nb, NAN);
+  for (const RunRow& r : rows) {
+    const auto ix = c.coords(r.cell);
+    bool in = true;
+    for (const auto& [o, v] : slice.fixed) in = in && ix[o] == v;
+    if (!in) continue;
+    const std::size_t k = ix[A] * nb + ix[B];
+    ++g.runs[k];
+    g.succ[k] += r.success;
+    if (r.fitness[5]) g.fit[k].push_back(*r.fitness[5]);
+  }
+  if (slice.sliced) {
+    for (const CellStats& cs : cells) {
+      const auto ix = c.coords(cs.cell);
+      bool in = true;
+      for (const auto& [o, v] : slice.fixed) in = in && ix[o] == v;
+      if (in && !cs.gains_admissible) g.inadmissible[ix[A] * nb + ix[B]] = 1;
+      if (in && cs.zoh_radius_max) g.radius[ix[A] * nb + ix[B]] = *cs.zoh_radius_max;
+      if (in && cs.nyquist_share_p50) g.chatter[ix[A] * nb + ix[B]] = *cs.nyquist_share_p50;
+    }
+  }
+  return g;
+}
+
+// The heat maps' kinds: success, fitness, and (one cell per pixel only) the largest ZOH
+// spectral radius and the torques' chattering.
+constexpr const char* kHeatStem[4] = {"_success", "_fitness", "_zoh_radius", "_chatter"};
+constexpr const char* kHeatWhat[4] = {"Success rate", "Median average fitness (85), %",
+                                      "Largest ZOH spectral radius of the sliding loops (< 1: stable)",
+                                      "Torque power share in [0.8, 1] f_Nyquist (median over runs)"};
+
+// Pixel k of a heat map of `kind` (NAN: undefined).
+double heat_value(const HeatGrid& g, std::size_t k, int kind) {
+  double v = NAN;
+  if (kind == 0 && g.runs[k] > 0) v = static_cast<double>(g.succ[k]) / static_cast<double>(g.runs[k]);
+  if (kind == 2) v = g.radius[k];
+  if (kind == 3) v = g.chatter[k];
+  if (kind == 1 && !g.fit[k].empty()) {
+    std::vector<double> x = g.fit[k];
+    std::sort(x.begin(), x.end());
+    const std::size_t m = x.size();
+    v = m % 2 ? x[m / 2] : 0.5 * (x[m / 2 - 1] + x[m / 2]);
+  }
+  return v;
+}
+
+// The gnuplot script of a heat map of `kind` over A x B.
+std::string heat_body(const Campaign& c, int A, int B, const Slice& slice, int kind) {
+  const std::size_t na = c.axes[A].size(), nb = c.axes[B].size();
+  std::string body;
+  const std::string where = std::string(" over ") + kCampaignAxes[A] + " x " + kCampaignAxes[B];
+  const std::string line1 = std::string(kHeatWhat[kind]) + where;
+  const std::string line2 = (slice.label.empty() ? "" : slice.label + "; ") +
+                            (slice.sliced ? std::string("x: gains fail check-gains (k_z1 as in the proof)") : std::string());
+  body += "set title " + gp_quote(line1) + (line2.empty() ? "" : ".\"\\n\"." + gp_quote(line2)) + " noenhanced\n";
+  body += "set xlabel " + gp_quote(kCampaignAxes[A]) + " noenhanced\nset ylabel " + gp_quote(kCampaignAxes[B]) + " noenhanced\n";
+  body += tics("xtics", c.axes[A]) + tics("ytics", c.axes[B]);
+  body += "set xtics rotate by 45 right noenhanced\nset ytics noenhanced\n";
+  body += "set xrange [-0.5:" + std::to_string(na) + "-0.5]\nset yrange [-0.5:" + std::to_string(nb) + "-0.5]\n";
+  if (kind == 0) {
+    body += "set cbrange [0:1]\nset cblabel 'success rate'\nset palette defined (0 '#b2182b', 0.5 '#f7f7f7', 1 '#2166ac')\n";
+  } else if (kind == 3) {
+    body += "set cbrange [0:1]\nset cblabel 'share of torque power near Nyquist'\n"
+            "set palette defined (0 '#f7fcf5', 0.5 '#74c476', 1 '#00441b')\n";
+  } else if (kind == 2) {
+    body += "set cbrange [0:2]\nset cblabel 'spectral radius (1 = stability limit)'\n"
+            "set palette defined (0 '#2166ac', 1 '#f7f7f7', 2 '#b2182b')\n";
+  } else {
+    body += "set cblabel 'median average fitness [%]'\nset palette defined (0 '#fff5eb', 0.5 '#fd8d3c', 1 '#7f2704')\n";
+  }
+  body += "set key off\n";
+  body += "plot data index 0 using 1:2:3 with image, "
+          "data index 0 using 1:2:(($3==$3) ? sprintf('" + std::string(kind == 1 ? "%.1f" : "%.2f") +
+          "', $3) : '') with labels font ',9' tc rgb '#777777', "
+          "data index 1 using ($1+0.32):($2+0.3) with points pt 2 ps 1.2 lw 2 lc rgb 'black'\n";
+  return body;
+}
+
+Figure heat_figure(const Campaign& c, int A, int B, const Slice& slice, const HeatGrid& g, int kind) {
+  Figure f;
+  f.section = "heat maps";
+  f.name = std::string("heat_") + kCampaignAxes[A] + "_" + kCampaignAxes[B] + slice.stem + kHeatStem[kind];
+  f.caption = std::string(kHeatWhat[kind]) + " over " + kCampaignAxes[A] +
+              " x " + kCampaignAxes[B] + (slice.label.empty() ? "" : " (" + slice.label + ")") +
+              (slice.sliced ? "; x: gains fail check-gains (k_z1 as in the proof)" : "");
+  f.width = 1100;
+  f.height = 800;
+  DataBlock grid{"i_" + std::string(kCampaignAxes[A]) + " j_" + kCampaignAxes[B] + " value (undef: no runs)", {}};
+  DataBlock marks{"i j of cells whose gains fail check-gains", {}};
+  for (std::size_t i = 0; i < g.na; ++i) {
+    for (std::size_t j = 0; j < g.nb; ++j) {
+      const std::size_t k = i * g.nb + j;
+      grid.rows.push_back({static_cast<double>(i), static_cast<double>(j), heat_value(g, k, kind)});
+      if (g.inadmissible[k]) marks.rows.push_back({static_cast<double>(i), static_cast<double>(j)});
+    }
+  }
+  if (marks.rows.empty()) marks.rows.push_back({NAN, NAN});
+  f.blocks = {grid, marks};
+  f.body = heat_body(c, A, B, slice, kind);
+  return f;
+}
+
 // Heat maps of success rate and median average fitness over each pair of varying axes.
 // Other varying axes: one figure per combination of their values when there are at most
 // four combinations, otherwise the runs of all combinations are pooled.
@@ -108,116 +265,9 @@ std::vector<Figure> heat_maps(const Campaign& c, const std::vector<RunRow>& rows
       const bool sliced = combos <= 4;
       const long slices = sliced ? combos : 1;
       for (long sl = 0; sl < slices; ++sl) {
-        // Which values of the other axes this slice holds.
-        std::map<int, std::size_t> fixed;
-        std::string slice_label, slice_stem;
-        if (sliced) {
-          long rem = sl;
-          for (auto it = others.rbegin(); it != others.rend(); ++it) {
-            const long n = static_cast<long>(c.axes[*it].size());
-            fixed[*it] = static_cast<std::size_t>(rem % n);
-            rem /= n;
-          }
-          for (int o : others) {
-            slice_label += (slice_label.empty() ? "" : ", ") + std::string(kCampaignAxes[o]) + " = " + c.axes[o].labels[fixed[o]];
-            slice_stem += "_" + c.axes[o].labels[fixed[o]];
-          }
-        } else if (!others.empty()) {
-          slice_label = "pooled over the other axes";
-        }
-        for (char& ch : slice_stem) {
-          if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-') ch = '_';
-        }
-        const std::size_t na = c.axes[A].size(), nb = c.axes[B].size();
-        std::vector<long> runs(na * nb, 0), succ(na * nb, 0);
-        std::vector<std::vector<double>> fit(na * nb);
-        std::vector<int> inadmissible(na * nb, 0);
-        std::vector<double> radius(na * nb, NAN), chatter(na * nb, NAN);
-        for (const RunRow& r : rows) {
-          const auto ix = c.coords(r.cell);
-          bool in = true;
-          for (const auto& [o, v] : fixed) in = in && ix[o] == v;
-          if (!in) continue;
-          const std::size_t k = ix[A] * nb + ix[B];
-          ++runs[k];
-          succ[k] += r.success;
-          if (r.fitness[5]) fit[k].push_back(*r.fitness[5]);
-        }
-        if (sliced) {
-          for (const CellStats& cs : cells) {
-            const auto ix = c.coords(cs.cell);
-            bool in = true;
-            for (const auto& [o, v] : fixed) in = in && ix[o] == v;
-            if (in && !cs.gains_admissible) inadmissible[ix[A] * nb + ix[B]] = 1;
-            if (in && cs.zoh_radius_max) radius[ix[A] * nb + ix[B]] = *cs.zoh_radius_max;
-            if (in && cs.nyquist_share_p50) chatter[ix[A] * nb + ix[B]] = *cs.nyquist_share_p50;
-          }
-        }
-        // success, fitness, and (one cell per pixel only) the largest ZOH spectral radius
-        // and the torques' chattering.
-        for (int kind = 0; kind < (sliced ? 4 : 2); ++kind) {
-          static const char* const kStem[4] = {"_success", "_fitness", "_zoh_radius", "_chatter"};
-          static const char* const kWhat[4] = {"Success rate", "Median average fitness (85), %",
-                                               "Largest ZOH spectral radius of the sliding loops (< 1: stable)",
-                                               "Torque power share in [0.8, 1] f_Nyquist (median over runs)"};
-          Figure f;
-          f.section = "heat maps";
-          f.name = std::string("heat_") + kCampaignAxes[A] + "_" + kCampaignAxes[B] + slice_stem + kStem[kind];
-          f.caption = std::string(kWhat[kind]) + " over " + kCampaignAxes[A] +
-                      " x " + kCampaignAxes[B] + (slice_label.empty() ? "" : " (" + slice_label + ")") +
-                      (sliced ? "; x: gains fail check-gains (k_z1 as in the proof)" : "");
-          f.width = 1100;
-          f.height = 800;
-          DataBlock grid{"i_" + std::string(kCampaignAxes[A]) + " j_" + kCampaignAxes[B] + " value (undef: no runs)", {}};
-          DataBlock marks{"i j of cells whose gains fail check-gains", {}};
-          for (std::size_t i = 0; i < na; ++i) {
-            for (std::size_t j = 0; j < nb; ++j) {
-              const std::size_t k = i * nb + j;
-              double v = NAN;
-              if (kind == 0 && runs[k] > 0) v = static_cast<double>(succ[k]) / static_cast<double>(runs[k]);
-              if (kind == 2) v = radius[k];
-              if (kind == 3) v = chatter[k];
-              if (kind == 1 && !fit[k].empty()) {
-                std::vector<double> x = fit[k];
-                std::sort(x.begin(), x.end());
-                const std::size_t m = x.size();
-                v = m % 2 ? x[m / 2] : 0.5 * (x[m / 2 - 1] + x[m / 2]);
-              }
-              grid.rows.push_back({static_cast<double>(i), static_cast<double>(j), v});
-              if (inadmissible[k]) marks.rows.push_back({static_cast<double>(i), static_cast<double>(j)});
-            }
-          }
-          if (marks.rows.empty()) marks.rows.push_back({NAN, NAN});
-          f.blocks = {grid, marks};
-          std::string body;
-          const std::string where = std::string(" over ") + kCampaignAxes[A] + " x " + kCampaignAxes[B];
-          const std::string line1 = std::string(kWhat[kind]) + where;
-          const std::string line2 = (slice_label.empty() ? "" : slice_label + "; ") +
-                                    (sliced ? std::string("x: gains fail check-gains (k_z1 as in the proof)") : std::string());
-          body += "set title " + gp_quote(line1) + (line2.empty() ? "" : ".\"\\n\"." + gp_quote(line2)) + " noenhanced\n";
-          body += "set xlabel " + gp_quote(kCampaignAxes[A]) + " noenhanced\nset ylabel " + gp_quote(kCampaignAxes[B]) + " noenhanced\n";
-          body += tics("xtics", c.axes[A]) + tics("ytics", c.axes[B]);
-          body += "set xtics rotate by 45 right noenhanced\nset ytics noenhanced\n";
-          body += "set xrange [-0.5:" + std::to_string(na) + "-0.5]\nset yrange [-0.5:" + std::to_string(nb) + "-0.5]\n";
-          if (kind == 0) {
-            body += "set cbrange [0:1]\nset cblabel 'success rate'\nset palette defined (0 '#b2182b', 0.5 '#f7f7f7', 1 '#2166ac')\n";
-          } else if (kind == 3) {
-            body += "set cbrange [0:1]\nset cblabel 'share of torque power near Nyquist'\n"
-                    "set palette defined (0 '#f7fcf5', 0.5 '#74c476', 1 '#00441b')\n";
-          } else if (kind == 2) {
-            body += "set cbrange [0:2]\nset cblabel 'spectral radius (1 = stability limit)'\n"
-                    "set palette defined (0 '#2166ac', 1 '#f7f7f7', 2 '#b2182b')\n";
-          } else {
-            body += "set cblabel 'median average fitness [%]'\nset palette defined (0 '#fff5eb', 0.5 '#fd8d3c', 1 '#7f2704')\n";
-          }
-          body += "set key off\n";
-          body += "plot data index 0 using 1:2:3 with image, "
-                  "data index 0 using 1:2:(($3==$3) ? sprintf('" + std::string(kind == 1 ? "%.1f" : "%.2f") +
-                  "', $3) : '') with labels font ',9' tc rgb '#777777', "
-                  "data index 1 using ($1+0.32):($2+0.3) with points pt 2 ps 1.2 lw 2 lc rgb 'black'\n";
-          f.body = body;
-          figs.push_back(std::move(f));
-        }
+        const Slice slice = slice_of(c, others, sl, sliced);
+        const HeatGrid g = heat_grid(c, rows, cells, A, B, slice);
+        for (int kind = 0; kind < (sliced ? 4 : 2); ++kind) figs.push_back(heat_figure(c, A, B, slice, g, kind));
       }
     }
   }
@@ -254,11 +304,36 @@ std::vector<Figure> distributions(const Campaign& c, const std::vector<RunRow>& 
   return figs;
 }
 
-std::string campaign_md(const Campaign& c, const std::vector<RunRow>& rows, const std::vector<CellStats>& cells,
-                        bool complete, const std::vector<FigureResult>& figs) {
+// What campaign.md says of the rows as a whole.
+struct RowSummary {
+  long ok = 0, succ = 0;
+  double ref_worst = -1;
+  long ref_cell = -1, ref_count = 0;
+  std::set<std::string> integrators;
+};
+
+RowSummary summarise_rows(const std::vector<RunRow>& rows) {
+  RowSummary x;
+  for (const RunRow& r : rows) {
+    x.ok += r.status == "ok";
+    x.succ += r.success;
+    x.integrators.insert(r.integrator);
+    if (r.reference_diff_m) {
+      ++x.ref_count;
+      if (*r.reference_diff_m > x.ref_worst) {
+        x.ref_worst = *r.reference_diff_m;
+        x.ref_cell = r.cell;
+      }
+    }
+  }
+  return x;
+}
+
+// The title, the completeness and the axes.
+std::string md_head(const Campaign& c, std::size_t recorded, bool complete) {
   std::string m = "# Campaign `" + c.name + "`\n\n";
   m += complete ? "Complete: " : "**Incomplete**: ";
-  m += std::to_string(rows.size()) + " of " + std::to_string(c.run_count()) + " runs recorded (" +
+  m += std::to_string(recorded) + " of " + std::to_string(c.run_count()) + " runs recorded (" +
        std::to_string(c.cell_count()) + " cells x " + std::to_string(c.samples) + " samples), seed " +
        std::to_string(c.seed) + ". Written by vtolverify " + kVersion + ".\n\n";
   m += "## Axes\n\n| axis | values |\n|---|---|\n";
@@ -267,46 +342,41 @@ std::string campaign_md(const Campaign& c, const std::vector<RunRow>& rows, cons
     for (const std::string& l : a.labels) v += (v.empty() ? "" : ", ") + l;
     m += "| " + a.name + " | " + v + " |\n";
   }
-  long ok = 0, succ = 0;
-  double ref_worst = -1;
-  long ref_cell = -1, ref_count = 0;
-  std::set<std::string> integrators;
-  for (const RunRow& r : rows) {
-    ok += r.status == "ok";
-    succ += r.success;
-    integrators.insert(r.integrator);
-    if (r.reference_diff_m) {
-      ++ref_count;
-      if (*r.reference_diff_m > ref_worst) {
-        ref_worst = *r.reference_diff_m;
-        ref_cell = r.cell;
-      }
-    }
-  }
-  m += "\n## Integrators\n\n";
+  return m;
+}
+
+// The integrators that produced the rows, and the CVODE reference runs.
+std::string md_integrators(const Campaign& c, const RowSummary& x) {
+  std::string m = "\n## Integrators\n\n";
   std::string ints;
-  for (const std::string& i : integrators) ints += (ints.empty() ? "" : ", ") + i;
+  for (const std::string& i : x.integrators) ints += (ints.empty() ? "" : ", ") + i;
   m += "Rows were produced by: " + ints + " (column `integrator` of runs.csv). ";
   if (c.base.sim.integrator == IntegratorKind::arkode || c.integrator == IntegratorKind::arkode) {
     m += "ARKODE ERKStep: table " + c.base.arkode.table + ", " +
          (c.base.arkode.adaptive ? "adaptive" : std::to_string(c.base.arkode.steps) + " fixed step(s) per interval") + ". ";
   }
-  if (ref_count > 0) {
+  if (x.ref_count > 0) {
     m += "The first run of each hybrid cell was re-run with CVODE (rtol " + format_double(c.base.solver.rtol) + ", atol " +
-         format_double(c.base.solver.atol) + "): " + std::to_string(ref_count) +
-         " reference runs; largest position difference " + fmt(ref_worst, "%.3g") + " m (cell " + std::to_string(ref_cell) +
+         format_double(c.base.solver.atol) + "): " + std::to_string(x.ref_count) +
+         " reference runs; largest position difference " + fmt(x.ref_worst, "%.3g") + " m (cell " + std::to_string(x.ref_cell) +
          "; a large value in a cell whose loops are unstable under ZOH measures the flight's sensitivity, not the "
          "integrator's error).\n";
   } else {
     m += "No CVODE reference runs were made (reference_check off, CVODE itself, or Euler cells only).\n";
   }
-  m += "\n## Results\n\nSuccess: the flight completes and its maximum position error is at most " +
-       format_double(c.success.max_position_error) + " m" + (c.success.require_band ? " and every channel stays in its band" : "") +
-       (c.success.max_torque_nyquist_share < 1.0
-            ? ", and no torque has more than " + format_double(c.success.max_torque_nyquist_share) +
-                  " of its power in [0.8, 1] f_Nyquist (chattering)"
-            : std::string()) +
-       ". " + std::to_string(ok) + " runs completed, " + std::to_string(succ) + " succeeded.\n\n";
+  return m;
+}
+
+// The success criteria, the counts, and a table of the cells (the first 300).
+std::string md_results(const Campaign& c, const RowSummary& x, const std::vector<CellStats>& cells) {
+  std::string m = "\n## Results\n\nSuccess: the flight completes and its maximum position error is at most " +
+                  format_double(c.success.max_position_error) + " m" +
+                  (c.success.require_band ? " and every channel stays in its band" : "") +
+                  (c.success.max_torque_nyquist_share < 1.0
+                       ? ", and no torque has more than " + format_double(c.success.max_torque_nyquist_share) +
+                             " of its power in [0.8, 1] f_Nyquist (chattering)"
+                       : std::string()) +
+                  ". " + std::to_string(x.ok) + " runs completed, " + std::to_string(x.succ) + " succeeded.\n\n";
   m += "| cell |";
   const std::vector<int> vary = c.varying_axes();
   for (int a : vary) m += " " + std::string(kCampaignAxes[a]) + " |";
@@ -329,6 +399,12 @@ std::string campaign_md(const Campaign& c, const std::vector<RunRow>& rows, cons
          fmt(s.zoh_radius_max, "%.3f") + " |\n";
   }
   m += "\nReplay any run exactly: `vtolverify simulate --replay DIR --run RUN --out OUT`.\n";
+  return m;
+}
+
+// The figures drawn, and those missing with the reason.
+std::string md_figures(const std::vector<FigureResult>& figs) {
+  std::string m;
   if (!figs.empty()) {
     m += "\n## Figures\n\n";
     for (const FigureResult& f : figs) {
@@ -342,10 +418,14 @@ std::string campaign_md(const Campaign& c, const std::vector<RunRow>& rows, cons
   return m;
 }
 
-}  // namespace
+std::string campaign_md(const Campaign& c, const std::vector<RunRow>& rows, const std::vector<CellStats>& cells,
+                        bool complete, const std::vector<FigureResult>& figs) {
+  const RowSummary x = summarise_rows(rows);
+  return md_head(c, rows.size(), complete) + md_integrators(c, x) + md_results(c, x, cells) + md_figures(figs);
+}
 
-CampaignOutcome finish_campaign(const Campaign& c, const fs::path& dir, bool figures) {
-  std::vector<RunRow> all = read_runs(dir / "runs.csv");
+// The rows of this campaign in run order, the first row of each run index.
+std::vector<RunRow> recorded_rows(const Campaign& c, std::vector<RunRow> all) {
   std::map<long, RunRow> by_run;  // the first row of each run index counts
   for (RunRow& r : all) {
     if (r.run >= 0 && r.run < c.run_count()) by_run.emplace(r.run, std::move(r));
@@ -353,16 +433,14 @@ CampaignOutcome finish_campaign(const Campaign& c, const fs::path& dir, bool fig
   std::vector<RunRow> rows;
   rows.reserve(by_run.size());
   for (auto& [k, r] : by_run) rows.push_back(std::move(r));
-  const std::vector<CellStats> cells = aggregate(c, rows);
+  return rows;
+}
 
-  CampaignOutcome out;
-  out.total = c.run_count();
-  out.complete = static_cast<long>(rows.size()) == c.run_count();
-  write_file_atomic(dir / "cells.csv", cells_csv(cells));
+nlohmann::json cells_json(const Campaign& c, const std::vector<CellStats>& cells, bool complete, std::size_t recorded) {
   nlohmann::json j;
   j["campaign"] = c.name;
-  j["complete"] = out.complete;
-  j["runs_recorded"] = rows.size();
+  j["complete"] = complete;
+  j["runs_recorded"] = recorded;
   j["runs_total"] = c.run_count();
   j["seed"] = c.seed;
   j["samples_per_cell"] = c.samples;
@@ -379,27 +457,47 @@ CampaignOutcome finish_campaign(const Campaign& c, const fs::path& dir, bool fig
   j["cells"] = nlohmann::json::array();
   for (const CellStats& s : cells) j["cells"].push_back(cell_json(s));
   j["program"] = {{"name", "vtolverify"}, {"version", kVersion}};
-  write_file_atomic(dir / "cells.json", j.dump(2) + "\n");
+  return j;
+}
+
+// Renders the heat maps and distributions into DIR/figures; a figure not drawn (gnuplot
+// missing or failing, or an interruption) is named in `missing`.
+std::vector<FigureResult> draw_figures(const Campaign& c, const fs::path& dir, const std::vector<RunRow>& rows,
+                                       const std::vector<CellStats>& cells, std::vector<std::string>& missing) {
+  std::vector<FigureResult> results;
+  const fs::path fdir = dir / "figures";
+  std::error_code ec;
+  fs::create_directories(fdir, ec);
+  const std::string gnuplot = find_gnuplot();
+  std::vector<Figure> figs = heat_maps(c, rows, cells);
+  for (Figure& f : distributions(c, rows)) figs.push_back(std::move(f));
+  for (const Figure& f : figs) {
+    if (stop_requested()) {  // interrupted while drawing: the rest are named as not drawn
+      missing.push_back(f.name + ": not drawn: interrupted");
+      results.push_back(FigureResult{f.section, f.name, f.caption, false, "not drawn: interrupted", f.width, f.height});
+      continue;
+    }
+    FigureResult r = render_figure(f, fdir, gnuplot);
+    if (!r.ok) missing.push_back(f.name + ": " + r.error);
+    results.push_back(std::move(r));
+  }
+  return results;
+}
+
+}  // namespace
+
+CampaignOutcome finish_campaign(const Campaign& c, const fs::path& dir, bool figures) {
+  const std::vector<RunRow> rows = recorded_rows(c, read_runs(dir / "runs.csv"));
+  const std::vector<CellStats> cells = aggregate(c, rows);
+
+  CampaignOutcome out;
+  out.total = c.run_count();
+  out.complete = static_cast<long>(rows.size()) == c.run_count();
+  write_file_atomic(dir / "cells.csv", cells_csv(cells));
+  write_file_atomic(dir / "cells.json", cells_json(c, cells, out.complete, rows.size()).dump(2) + "\n");
 
   std::vector<FigureResult> results;
-  if (figures && !rows.empty()) {
-    const fs::path fdir = dir / "figures";
-    std::error_code ec;
-    fs::create_directories(fdir, ec);
-    const std::string gnuplot = find_gnuplot();
-    std::vector<Figure> figs = heat_maps(c, rows, cells);
-    for (Figure& f : distributions(c, rows)) figs.push_back(std::move(f));
-    for (const Figure& f : figs) {
-      if (stop_requested()) {  // interrupted while drawing: the rest are named as not drawn
-        out.missing_figures.push_back(f.name + ": not drawn: interrupted");
-        results.push_back(FigureResult{f.section, f.name, f.caption, false, "not drawn: interrupted", f.width, f.height});
-        continue;
-      }
-      FigureResult r = render_figure(f, fdir, gnuplot);
-      if (!r.ok) out.missing_figures.push_back(f.name + ": " + r.error);
-      results.push_back(std::move(r));
-    }
-  }
+  if (figures && !rows.empty()) results = draw_figures(c, dir, rows, cells, out.missing_figures);
   write_file_atomic(dir / "campaign.md", campaign_md(c, rows, cells, out.complete, results));
   return out;
 }
