@@ -24,7 +24,7 @@ enum class Stream : std::uint64_t {
   noise = 2,        // sensor noise, counter = 12 k + state index (two draws each)
   jitter = 3,       // sampling jitter, counter = k
   drop = 4,         // dropped samples, counter = k
-  mismatch = 5,     // model-mismatch factors (campaign.cpp)
+  mismatch = 5,     // model-mismatch factors (campaign/run.cpp)
 };
 
 class CounterRng {
