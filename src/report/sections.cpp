@@ -197,7 +197,7 @@ void admissibility_section(DocBuilder& rb) {
         "`include/vtolverify/analysis/admissibility.hpp`), and for the sgn law its switching authority I k2 within "
         "the actuator limit. The ranges are found on a " + fmt(kAdmissibleTsStep * 1e6, "%g") +
         " us grid with each edge bisected to " + fmt(kAdmissibleTsTol * 1e9, "%g") +
-        " ns (`vtolverify check-gains --sweep-ts` gives the same per condition).");
+        " ns; `vtolverify check-gains --sweep-ts MIN:MAX:COUNT` scans each condition alone on a grid.");
   rb.add(admissible_table(d, {ControllerType::dtqsmc, ControllerType::dtsmc}, true));
   doc.p(not_counted_note(d));
   Table gs{"conditions_summary", "At the grid's sample times: the conditions that count and fail (tanh law), and the spectral radii (Euler / ZOH) per channel",
