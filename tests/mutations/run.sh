@@ -14,11 +14,12 @@ rm -rf "$scratch/src" && mkdir -p "$scratch/src"
 (cd "$root" && git ls-files -z | xargs -0 tar cf -) | tar xf - -C "$scratch/src"  # the tracked files only
 cmake -S "$scratch/src" -B "$scratch/build" -DCMAKE_BUILD_TYPE=Release -DVTOLVERIFY_TESTS=ON -DVTOLVERIFY_BENCH=OFF >/dev/null
 cmake --build "$scratch/build" -j "$(nproc)" >/dev/null
+trim() { local v="$1"; v="${v#"${v%%[![:space:]]*}"}"; printf '%s' "${v%"${v##*[![:space:]]}"}"; }
 killed=0 survived=()
 while IFS= read -r line; do
   [[ -z "$line" || "$line" == \#* ]] && continue
   IFS='|' read -r file text repl tests why <<<"$line"
-  file="$(echo "$file" | xargs)"; tests="$(echo "$tests" | xargs)"; why="$(echo "$why" | xargs)"
+  file="$(trim "$file")"; tests="$(trim "$tests")"; why="$(trim "$why")"
   text="${text# }"; text="${text% }"; repl="${repl# }"; repl="${repl% }"
   # Apply: TEXT must occur exactly once (\n in TEXT and REPLACEMENT is a newline).
   if ! python3 - "$scratch/src/$file" "$text" "$repl" <<'PY'
