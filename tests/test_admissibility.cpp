@@ -283,6 +283,21 @@ BOOST_AUTO_TEST_CASE(admissible_ts_zoh_edge_matches_jury) {
       BOOST_TEST(adm[c].first_failing == std::string(kChannelNames[c]) + ".zoh_spectral_radius");
     }
   }
+  // Every interval is sound: at its upper end every deciding condition holds, and just
+  // beyond it (two tolerances) one fails.
+  for (int c = 1; c < 4; ++c) {
+    const double hi = adm[c].admissible[0].hi;
+    auto holds_at = [&](double t) {
+      Scenario at = s;
+      at.sim.t_s = t;
+      for (const Condition& k : check_gains(at)) {
+        if (k.channel == kChannelNames[c] && !k.pass && decides_admissibility(k, at.controller.type, LoopModel::zoh)) return false;
+      }
+      return true;
+    };
+    BOOST_TEST(holds_at(hi), kChannelNames[c] << " at its edge " << hi);
+    BOOST_TEST(!holds_at(hi + 2e-10), kChannelNames[c] << " beyond its edge " << hi);
+  }
   // z stays admissible under ZOH over the whole range (0.590 at 12.5 ms).
   BOOST_REQUIRE_EQUAL(adm[0].admissible.size(), 1u);
   BOOST_TEST(adm[0].admissible[0].hi == 0.0125);

@@ -111,6 +111,34 @@ BOOST_AUTO_TEST_CASE(qsm_measures_of_a_constructed_sequence) {
   BOOST_TEST(analyse_qsm(t, kChPhi, std::nullopt).verdict == "no band");
 }
 
+// The band near Nyquist is [0.8, 1] x the Nyquist frequency: a sine at 0.7 x Nyquist puts no
+// power there, one at 0.9 x Nyquist all of it (integer periods over the window, so each sits
+// in one FFT bin: 1000 samples, bins 350 and 450 of the 500 below Nyquist).
+BOOST_AUTO_TEST_CASE(nyquist_band_edges) {
+  std::vector<double> low(1000), high(1000);
+  for (int k = 0; k < 1000; ++k) {
+    low[k] = std::sin(2 * M_PI * 350.0 * k / 1000.0);
+    high[k] = std::sin(2 * M_PI * 450.0 * k / 1000.0);
+  }
+  BOOST_TEST(high_frequency_power_share(low, 0.8) < 1e-20);
+  BOOST_TEST(high_frequency_power_share(high, 0.8) > 1 - 1e-12);
+  // A sum with 3 parts of power at 0.7 and 1 part at 0.9 (amplitudes sqrt 3 and 1).
+  std::vector<double> mix(1000);
+  for (int k = 0; k < 1000; ++k) mix[k] = std::sqrt(3.0) * low[k] + high[k];
+  BOOST_TEST(std::abs(high_frequency_power_share(mix, 0.8) - 0.25) < 1e-12);
+  // And the analysis uses that band: a torque at 0.7 x Nyquist does not count as near it.
+  Trajectory t;
+  for (int k = 0; k < 1000; ++k) {
+    Sample smp;
+    smp.ctrl.u_cmd = InputVec(30.0, low[k], high[k], 0.0);
+    smp.ctrl.u_applied = smp.ctrl.u_cmd;
+    t.samples.push_back(smp);
+  }
+  const auto c = analyse_chattering(t, 0.01);
+  BOOST_TEST(c[kTauPhi].nyquist_power_share < 1e-20);
+  BOOST_TEST(c[kTauTheta].nyquist_power_share > 1 - 1e-12);
+}
+
 BOOST_AUTO_TEST_CASE(chattering_of_constructed_inputs) {
   const double t_s = 0.01;
   Trajectory t;

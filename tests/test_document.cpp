@@ -23,7 +23,7 @@ std::size_t count(const std::string& s, const std::string& what) {
 // Every href="#x" of a page names an id="x" of the same page.
 std::set<std::string> dangling_links(const std::string& html) {
   std::set<std::string> ids, out;
-  const std::regex id_re("id=\"([^\"]+)\""), href_re("href=\"#([^\"]+)\"");
+  const std::regex id_re("id=\"([^\"]+)\""), href_re("href=\"#([^\"]*)\"");
   for (auto it = std::sregex_iterator(html.begin(), html.end(), id_re); it != std::sregex_iterator(); ++it) ids.insert((*it)[1]);
   for (auto it = std::sregex_iterator(html.begin(), html.end(), href_re); it != std::sregex_iterator(); ++it) {
     if (!ids.count((*it)[1])) out.insert((*it)[1]);
@@ -52,12 +52,15 @@ BOOST_AUTO_TEST_CASE(headings_anchor_the_table_of_contents) {
   d.p("text");
   d.h(3, "Deeper", "deeper");  // anchored, but below the contents' level
   d.h(2, "Second <b>", "second");
+  d.h(2, "Unanchored");  // not in the contents: there is nothing to link to
   const std::string html = render_html(d, "t");
   BOOST_TEST(html.find("<h2 id=\"first\">First</h2>") != std::string::npos);
   BOOST_TEST(html.find("<h2 id=\"second\">Second &lt;b&gt;</h2>") != std::string::npos);
   BOOST_TEST(html.find("<li><a href=\"#first\">First</a></li>") != std::string::npos);
   BOOST_TEST(html.find("<li><a href=\"#second\">Second &lt;b&gt;</a></li>") != std::string::npos);
   BOOST_TEST(html.find("href=\"#deeper\"") == std::string::npos);
+  BOOST_TEST(html.find("Unanchored</a>") == std::string::npos);
+  BOOST_TEST(html.find("href=\"#\"") == std::string::npos);
   BOOST_TEST(dangling_links(html).empty());
   const std::string md = render_md(d);
   BOOST_TEST(md.find("- [First](#first)\n- [Second <b>](#second)\n") != std::string::npos);
