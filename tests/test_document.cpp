@@ -84,7 +84,8 @@ BOOST_AUTO_TEST_CASE(markdown_blocks_shift_headings_outside_code) {
   const std::string html = render_html(d, "t");
   BOOST_TEST(html.find("<h3>Ledger</h3>") != std::string::npos);
   BOOST_TEST(html.find("<h4>E1 entry</h4>") != std::string::npos);
-  BOOST_TEST(html.find("# not a heading") != std::string::npos);
+  BOOST_TEST(html.find("># not a heading") != std::string::npos);  // the line as written, first in its code block
+  BOOST_TEST(html.find("## not a heading") == std::string::npos);
   BOOST_TEST(html.find("<pre><code") != std::string::npos);  // the fence is code, not a heading
 }
 
