@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Faults through the executable (issue 6): interrupting and killing a running report and
+# Faults through the executable: interrupting and killing a running report and
 # campaign, then restarting; a second SIGINT; an unwritable directory; a full disk (file
 # size limit, and a small tmpfs where this machine lets us mount one); bad input files.
 # Usage: faults_cli.sh VTOLVERIFY_EXE SOURCE_DIR WORK_DIR
@@ -21,7 +21,7 @@ no_nonfinite() {
 }
 json() { python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))" "$@"; }
 # stop_and_check WHAT PID SIGNAL STATUS: sends SIGNAL, checks the exit status and that the
-# process ended within 1 s of the signal (the issue's bound; measured about 25 ms).
+# process ended within 1 s of the signal (the bound the guarantees state; measured about 25 ms).
 stop_and_check() {
   local what="$1" pid="$2" sig="$3" want="$4" t0 rc took
   kill -"$sig" "$pid"

@@ -36,7 +36,7 @@ bool bit_identical(const Trajectory& a, const Trajectory& b) {
 
 }  // namespace
 
-// The accuracy goal of issue 5: the ARKODE path within 1e-8 m of a tight CVODE reference
+// The accuracy goal: the ARKODE path within 1e-8 m of a tight CVODE reference
 // over the paper's 50-s flight at 1 ms. CVODE at rtol = atol = 1e-14 is itself ~2.5e-11 m
 // from converged (its error scales with the tolerance: 2.5e-9 at 1e-12, README); the
 // measured ARKODE difference is 2.3e-11 m.

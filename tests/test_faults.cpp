@@ -1,4 +1,4 @@
-// Faults (issue 6): bad input files, numerical failures with their own status, outputs that
+// Faults: bad input files, numerical failures with their own status, outputs that
 // are written whole or not at all, the campaign directory lock, and interruption.
 #define BOOST_TEST_MODULE faults
 #include <boost/test/unit_test.hpp>
