@@ -615,7 +615,9 @@ int cmd_plot(const std::string& run_dir) {
       return kExitWriteFailed;
     }
     if (r.ok) {
-      std::printf("wrote %s/%s.png (.svg, .gp, .dat)\n", dir.c_str(), f.name.c_str());
+      std::string data;
+      for (const std::string& d : r.data_files) data += ", " + d;
+      std::printf("wrote %s/%s.png (.svg, .gp%s)\n", dir.c_str(), f.name.c_str(), data.c_str());
     } else {
       ++missing;
       std::fprintf(stderr, "vtolverify: figure %s is missing: %s\n", f.name.c_str(), r.error.c_str());

@@ -3,9 +3,13 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstdio>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <set>
 #include <sstream>
 
@@ -42,19 +46,28 @@ std::string shell_quote(const std::string& s) {
   return out + "'";
 }
 
-std::string data_text(const Figure& f) {
-  std::string out = "# vtolverify figure " + f.name + ": " + f.caption + "\n";
-  for (std::size_t b = 0; b < f.blocks.size(); ++b) {
+// Plotting precision: 7 significant digits, the shortest form (%g drops trailing zeros).
+std::string plot_number(double v) {
+  if (!std::isfinite(v)) return "undef";
+  if (v == 0.0) return "0";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.7g", v);
+  return buf;
+}
+
+std::string data_text(const std::string& first_line, const std::vector<DataBlock>& blocks) {
+  std::string out = "# " + first_line + "\n";
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
     if (b) out += "\n\n";
-    out += "# index " + std::to_string(b) + ": " + f.blocks[b].comment + "\n";
-    for (const auto& row : f.blocks[b].rows) {
+    out += "# index " + std::to_string(b) + ": " + blocks[b].comment + "\n";
+    for (const auto& row : blocks[b].rows) {
       if (row.empty()) {
         out += '\n';
         continue;
       }
       for (std::size_t i = 0; i < row.size(); ++i) {
         if (i) out += ' ';
-        out += std::isfinite(row[i]) ? format_double(row[i]) : std::string("undef");
+        out += plot_number(row[i]);
       }
       out += '\n';
     }
@@ -66,22 +79,58 @@ std::string script_text(const Figure& f) {
   const std::string size = std::to_string(f.width) + "," + std::to_string(f.height);
   std::string s = "# vtolverify figure " + f.name + ": " + f.caption + "\n" +
                   "# Re-render from this directory with: gnuplot " + f.name + ".gp\n" +
-                  "data = '" + f.name + ".dat'\n" +
-                  // vtolverify renders into temporaries (out_png, out_svg) and renames them.
-                  "if (!exists('out_png')) out_png = '" + f.name + ".png'\n" +
-                  "if (!exists('out_svg')) out_svg = '" + f.name + ".svg'\n" +
-                  "set terminal pngcairo noenhanced size " + size + " font 'DejaVu Sans,12'\n" +
-                  "set output out_png\n" + f.body + "\nunset multiplot\nset output\n" +
-                  "reset\nset terminal svg noenhanced size " + size + " font 'DejaVu Sans,12'\n" +
-                  "set output out_svg\n" + f.body + "\nunset multiplot\nset output\n";
+                  "load 'style.gp'\n";
+  if (!f.blocks.empty()) s += "data = '" + f.name + ".dat'\n";
+  for (const auto& d : f.shared) s += d->var + " = '" + d->name + "'  # shared with other figures\n";
+  // vtolverify renders into temporaries (out_png, out_svg) and renames them.
+  s += "if (!exists('out_png')) out_png = '" + f.name + ".png'\n" +
+       "if (!exists('out_svg')) out_svg = '" + f.name + ".svg'\n" +
+       "set terminal pngcairo noenhanced size " + size + " font style_font\n" +
+       "set output out_png\n" + f.body + "\nunset multiplot\nset output\n" +
+       // reset clears the style's line styles and settings: load it again for the SVG.
+       "reset\nload 'style.gp'\nset terminal svg noenhanced size " + size + " font style_font\n" +
+       "set output out_svg\n" + f.body + "\nunset multiplot\nset output\n";
   return s;
+}
+
+// What this process has written: style.gp per directory, and each shared file with the
+// DataFile it came from (an expired or different object means the file is written again).
+std::mutex written_mutex;
+std::set<fs::path> styled_dirs;
+std::map<fs::path, std::weak_ptr<const DataFile>> written_files;
+
+fs::path key_of(const fs::path& p) { return fs::absolute(p).lexically_normal(); }
+
+void write_style_and_shared(const Figure& f, const fs::path& dir) {
+  const std::lock_guard<std::mutex> lock(written_mutex);
+  const fs::path style = dir / "style.gp";
+  if (!styled_dirs.count(key_of(dir)) || !fs::exists(style)) {
+    write_file_atomic(style, figure_style());
+    styled_dirs.insert(key_of(dir));
+  }
+  for (const auto& d : f.shared) {
+    const fs::path p = dir / d->name;
+    const auto it = written_files.find(key_of(p));
+    const bool same = it != written_files.end() && !it->second.owner_before(d) && !d.owner_before(it->second);
+    if (same && fs::exists(p)) continue;
+    write_file_atomic(p, data_text("vtolverify data shared by several figures: " + d->comment, d->blocks));
+    written_files[key_of(p)] = d;
+  }
 }
 
 }  // namespace
 
 FigureResult render_figure(const Figure& f, const fs::path& dir, const std::string& gnuplot) {
-  FigureResult r{f.section, f.name, f.caption, false, "", f.width, f.height};
-  write_file_atomic(dir / (f.name + ".dat"), data_text(f));
+  FigureResult r{f.section, f.name, f.caption, false, "", f.width, f.height, f.embed, {}};
+  write_style_and_shared(f, dir);
+  std::error_code ec;
+  if (!f.blocks.empty()) {
+    write_file_atomic(dir / (f.name + ".dat"), data_text("vtolverify figure " + f.name + ": " + f.caption, f.blocks));
+    r.data_files.push_back(f.name + ".dat");
+  } else if (std::none_of(f.shared.begin(), f.shared.end(), [&](const auto& d) { return d->name == f.name + ".dat"; })) {
+    fs::remove(dir / (f.name + ".dat"), ec);  // left by an earlier version of the figure
+  }
+  for (const auto& d : f.shared) r.data_files.push_back(d->name);
   write_file_atomic(dir / (f.name + ".gp"), script_text(f));
   if (gnuplot.empty()) {
     r.error = "gnuplot not found (install gnuplot-nox, or set VTOLVERIFY_GNUPLOT)";
@@ -92,7 +141,6 @@ FigureResult render_figure(const Figure& f, const fs::path& dir, const std::stri
   const std::string pid = std::to_string(::getpid());
   const fs::path png = dir / ("." + f.name + ".png.tmp." + pid), svg = dir / ("." + f.name + ".svg.tmp." + pid);
   const fs::path log = dir / (f.name + ".log");
-  std::error_code ec;
   // The figure as it is now: a failure leaves no picture from an earlier run behind.
   auto drop_all = [&] {
     for (const fs::path& p : {png, svg, final_png, final_svg}) fs::remove(p, ec);

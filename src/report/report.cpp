@@ -275,8 +275,9 @@ std::string render_md(const Document& doc) {
       case Block::image:
         if (b.fig.ok) {
           out += "![" + b.fig.caption + "](figures/" + b.fig.name + ".png)\n\n*Figure " + b.fig.name + ":* " + b.fig.caption +
-                 " ([SVG](figures/" + b.fig.name + ".svg), [script](figures/" + b.fig.name + ".gp), [data](figures/" +
-                 b.fig.name + ".dat))\n\n";
+                 " ([SVG](figures/" + b.fig.name + ".svg), [script](figures/" + b.fig.name + ".gp)";
+          for (const std::string& dat : b.fig.data_files) out += ", [data](figures/" + dat + ")";
+          out += ")\n\n";
         } else {
           out += "*Figure " + b.fig.name + " is missing:* " + b.fig.error + "\n\n";
         }
@@ -349,7 +350,9 @@ std::string render_html(const Document& doc, const std::string& title) {
           out += "<figure><img alt=\"" + html_escape(b.fig.caption) + "\" style=\"max-width:100%\" src=\"data:image/png;base64," +
                  b.png_base64 + "\"><figcaption>Figure " + html_escape(b.fig.name) + ": " + html_escape(b.fig.caption) +
                  " (<a href=\"figures/" + html_escape(b.fig.name) + ".svg\">SVG</a>, <a href=\"figures/" + html_escape(b.fig.name) +
-                 ".gp\">script</a>, <a href=\"figures/" + html_escape(b.fig.name) + ".dat\">data</a>)</figcaption></figure>\n";
+                 ".gp\">script</a>";
+          for (const std::string& dat : b.fig.data_files) out += ", <a href=\"figures/" + html_escape(dat) + "\">data</a>";
+          out += ")</figcaption></figure>\n";
         } else {
           out += "<p class=\"missing\">Figure " + html_escape(b.fig.name) + " is missing: " + html_escape(b.fig.error) + "</p>\n";
         }
@@ -1347,7 +1350,7 @@ std::vector<FigureResult> render_report_figures(const ReportData& d, const std::
     for (std::size_t i = next++; i < figs.size(); i = next++) {
       const Figure& f = figs[i];
       if (stop_requested()) {
-        out[i] = FigureResult{f.section, f.name, f.caption, false, "not drawn: interrupted", f.width, f.height};
+        out[i] = FigureResult{f.section, f.name, f.caption, false, "not drawn: interrupted", f.width, f.height, f.embed, {}};
         continue;
       }
       try {
