@@ -270,6 +270,9 @@ BOOST_AUTO_TEST_CASE(plot_draws_a_simulate_run) {
     BOOST_TEST(fs::exists(d / "figures" / (std::string(f) + ".png")), f);
     BOOST_TEST(fs::exists(d / "figures" / (std::string(f) + ".gp")), f);
   }
+  BOOST_TEST(fs::exists(d / "figures" / "trajectory.dat"));  // one data file for the four
+  BOOST_TEST(fs::exists(d / "figures" / "style.gp"));
+  BOOST_TEST(contains(r.output, "trajectory.dat"), r.output);
   BOOST_TEST(run("plot /nonexistent/run").status == 2);
   std::ofstream(d / "trajectory.csv", std::ios::app) << "1,2,oops\n";
   const Result bad = run("plot " + d.string());
@@ -290,7 +293,8 @@ BOOST_AUTO_TEST_CASE(report_without_gnuplot_completes_and_says_so) {
   BOOST_TEST(contains(md, "Figures not drawn"));
   BOOST_TEST(fs::exists(d / "report.json"));
   BOOST_TEST(fs::exists(d / "figures" / "attitude_paper84.gp"));   // scripts and data are still written
-  BOOST_TEST(fs::exists(d / "figures" / "attitude_paper84.dat"));
+  BOOST_TEST(fs::exists(d / "figures" / "flights_paper84.dat"));  // its data, shared with other figures
+  BOOST_TEST(fs::exists(d / "figures" / "style.gp"));
   BOOST_TEST(!fs::exists(d / "figures" / "attitude_paper84.png"));
 }
 

@@ -3,8 +3,12 @@
 #define BOOST_TEST_MODULE report
 #include <boost/test/unit_test.hpp>
 
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -213,7 +217,7 @@ BOOST_AUTO_TEST_CASE(every_table_has_its_csv_and_the_html_is_self_contained) {
 }
 
 // Every figure the report lists exists, is a PNG of the stated size that is not blank, and
-// the data file beside it holds the rows the figure draws; report.html embeds each one.
+// the data files its script reads hold the rows it draws; report.html shows each one.
 BOOST_AUTO_TEST_CASE(every_figure_exists_is_sized_and_not_blank) {
   BOOST_TEST(figures.size() >= 20u);
   const std::string html = slurp(dir / "report.html"), md = slurp(dir / "report.md");
@@ -225,11 +229,16 @@ BOOST_AUTO_TEST_CASE(every_figure_exists_is_sized_and_not_blank) {
     BOOST_TEST(w == f.width, f.name);
     BOOST_TEST(h == f.height, f.name);
     BOOST_TEST(colours > 16, f.name << ": only " << colours << " colours");
-    for (const char* ext : {".svg", ".gp", ".dat"}) BOOST_TEST(fs::exists(dir / "figures" / (f.name + ext)), f.name << ext);
-    std::ifstream in(dir / "figures" / (f.name + ".dat"));
-    std::string line;
+    for (const char* ext : {".svg", ".gp"}) BOOST_TEST(fs::exists(dir / "figures" / (f.name + ext)), f.name << ext);
+    BOOST_TEST(!f.data_files.empty(), f.name);
     long rows = 0;
-    while (std::getline(in, line)) rows += !line.empty() && line[0] != '#';
+    for (const std::string& dat : f.data_files) {
+      std::ifstream in(dir / "figures" / dat);
+      BOOST_TEST(in.good(), f.name << ": " << dat);
+      std::string line;
+      while (std::getline(in, line)) rows += !line.empty() && line[0] != '#';
+      BOOST_TEST(md.find("figures/" + dat) != std::string::npos, f.name << ": " << dat);
+    }
     BOOST_TEST(rows > 3, f.name << " has " << rows << " data rows");
     BOOST_TEST(md.find("figures/" + f.name + ".png") != std::string::npos, f.name);
     BOOST_TEST(html.find("Figure " + f.name + ":") != std::string::npos, f.name);
@@ -240,11 +249,197 @@ BOOST_AUTO_TEST_CASE(every_figure_exists_is_sized_and_not_blank) {
 // The paper's figures: four sample times in each, as the paper overlays them.
 BOOST_AUTO_TEST_CASE(paper_figures_overlay_four_sample_times) {
   for (const char* name : {"attitude_paper84", "position_paper86", "inputs_paper84", "path3d_paper86"}) {
-    const std::string dat = slurp(dir / "figures" / (std::string(name) + ".dat"));
-    for (const char* ts : {"t_s = 0.001 s", "t_s = 0.005 s", "t_s = 0.01 s", "t_s = 0.0125 s"}) {
-      BOOST_TEST(dat.find(ts) != std::string::npos, name << " lacks " << ts);
+    const std::string gp = slurp(dir / "figures" / (std::string(name) + ".gp"));
+    const std::string dat = slurp(dir / "figures" / (std::string(name).ends_with("86") ? "flights_paper86.dat" : "flights_paper84.dat"));
+    for (const char* ts : {"t_s = 1 ms", "t_s = 5 ms", "t_s = 10 ms", "t_s = 12.5 ms"}) {
+      BOOST_TEST(dat.find(ts) != std::string::npos, name << "'s data lack " << ts);
+      BOOST_TEST(gp.find(std::string("title '") + ts + "'") != std::string::npos, name << "'s key lacks " << ts);
+    }
+    for (int i = 0; i < 4; ++i) BOOST_TEST(gp.find("flights index " + std::to_string(i) + " ") != std::string::npos, name << " " << i);
+  }
+}
+
+namespace {
+
+std::vector<fs::path> files_in(const fs::path& d, const std::string& ext) {
+  std::vector<fs::path> out;
+  for (const auto& e : fs::directory_iterator(d)) {
+    if (e.is_regular_file() && e.path().extension() == ext) out.push_back(e.path());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// The strings of `title '...'` in a gnuplot script (legend entries and panel titles).
+std::vector<std::string> titles_of(const std::string& script) {
+  std::vector<std::string> out;
+  for (std::size_t p = script.find("title '"); p != std::string::npos; p = script.find("title '", p + 1)) {
+    std::string t;
+    std::size_t i = p + 7;
+    for (; i < script.size(); ++i) {  // '' is a quote inside the string
+      if (script[i] == '\'' && i + 1 < script.size() && script[i + 1] == '\'') {
+        t += '\'';
+        ++i;
+      } else if (script[i] == '\'') {
+        break;
+      } else {
+        t += script[i];
+      }
+    }
+    out.push_back(t);
+  }
+  return out;
+}
+
+// Significant digits of each number in `text` (digits of the mantissa without leading
+// zeros; trailing zeros after a decimal point count, as printed).
+std::vector<std::pair<std::string, int>> numbers_in(const std::string& text) {
+  std::vector<std::pair<std::string, int>> out;
+  for (std::size_t i = 0; i < text.size();) {
+    if (!std::isdigit(static_cast<unsigned char>(text[i])) || (i > 0 && (std::isalpha(static_cast<unsigned char>(text[i - 1])) ||
+                                                                         text[i - 1] == '_'))) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    std::string mant;
+    while (j < text.size() && (std::isdigit(static_cast<unsigned char>(text[j])) || text[j] == '.')) mant += text[j++];
+    std::size_t k = j;
+    if (k + 1 < text.size() && (text[k] == 'e' || text[k] == 'E') &&
+        (std::isdigit(static_cast<unsigned char>(text[k + 1])) || text[k + 1] == '-' || text[k + 1] == '+')) {
+      ++k;
+      if (text[k] == '-' || text[k] == '+') ++k;
+      while (k < text.size() && std::isdigit(static_cast<unsigned char>(text[k]))) ++k;
+      j = k;
+    }
+    std::string digits;
+    for (char c : mant) {
+      if (c != '.') digits += c;
+    }
+    const std::size_t first = digits.find_first_not_of('0');
+    out.push_back({text.substr(i, j - i), first == std::string::npos ? 1 : static_cast<int>(digits.size() - first)});
+    i = j;
+  }
+  return out;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(the_title_parser_counts_significant_digits) {
+  BOOST_TEST((titles_of("plot x title 'band 1.01e-3', y title 'it''s 0.0125'") ==
+              std::vector<std::string>{"band 1.01e-3", "it's 0.0125"}));
+  auto digits = [](const std::string& t) {
+    std::vector<int> d;
+    for (const auto& n : numbers_in(t)) d.push_back(n.second);
+    return d;
+  };
+  BOOST_TEST((digits("band 0.00101011") == std::vector<int>{6}));
+  BOOST_TEST((digits("band 1.01e-3, t_s = 12.5 ms, gains (84), S_phi") == std::vector<int>{3, 3, 2}));
+  BOOST_TEST((digits("slope 2.00, 1e-4") == std::vector<int>{3, 1}));
+}
+
+// Every script draws with the shared style, and every number a reader sees in a title or
+// a key has at most three significant digits.
+BOOST_AUTO_TEST_CASE(every_script_loads_the_style_and_rounds_its_titles) {
+  const fs::path fdir = dir / "figures";
+  BOOST_TEST(slurp(fdir / "style.gp") == std::string(figure_style()));
+  const auto scripts = files_in(fdir, ".gp");
+  BOOST_TEST(scripts.size() == figures.size() + 1);  // and style.gp
+  for (const fs::path& p : scripts) {
+    if (p.filename() == "style.gp") continue;
+    const std::string s = slurp(p);
+    std::stringstream ss(s);
+    std::string line;
+    while (std::getline(ss, line) && !line.empty() && line[0] == '#') {
+    }
+    BOOST_TEST(line == "load 'style.gp'", p.filename().string());
+    BOOST_TEST(s.find("font 'DejaVu") == std::string::npos, p.filename().string());  // fonts are the style's
+    std::size_t titles = 0;
+    for (const std::string& t : titles_of(s)) {
+      ++titles;
+      for (const auto& [number, digits] : numbers_in(t)) {
+        BOOST_TEST(digits <= 3, p.filename().string() << ": '" << t << "' prints " << number);
+      }
+    }
+    BOOST_TEST(titles > 0u, p.filename().string());
+    // At most two columns and four rows of panels.
+    for (std::size_t at = s.find("layout "); at != std::string::npos; at = s.find("layout ", at + 1)) {
+      int rows = 0, cols = 0;
+      BOOST_TEST_REQUIRE(std::sscanf(s.c_str() + at, "layout %d,%d", &rows, &cols) == 2);
+      BOOST_TEST(rows <= 4, p.filename().string());
+      BOOST_TEST(cols <= 2, p.filename().string());
     }
   }
+}
+
+// Series that several figures draw are stored once: no data block is in two files, each
+// shared file is named by the scripts that read it, and nothing non-finite is written.
+BOOST_AUTO_TEST_CASE(shared_data_files_are_written_once_and_read_by_their_scripts) {
+  const fs::path fdir = dir / "figures";
+  std::map<std::string, std::vector<std::string>> readers;  // data file -> figures
+  for (const FigureResult& f : figures) {
+    for (const std::string& dat : f.data_files) readers[dat].push_back(f.name);
+  }
+  BOOST_TEST_REQUIRE(readers.count("flights_paper84.dat") == 1u);
+  BOOST_TEST(readers.at("flights_paper84.dat").size() >= 4u);  // position, attitude, inputs, path3d, ...
+  BOOST_TEST_REQUIRE(readers.count("windows_paper86.dat") == 1u);
+  BOOST_TEST(readers.at("windows_paper86.dat").size() >= 2u);
+  for (const auto& [dat, names] : readers) {
+    if (names.size() < 2) continue;
+    for (const std::string& n : names) {
+      const std::string gp = slurp(fdir / (n + ".gp"));
+      BOOST_TEST(gp.find("= '" + dat + "'") != std::string::npos, n << " does not name " << dat);
+      BOOST_TEST((!fs::exists(fdir / (n + ".dat")) || gp.find("data = '" + n + ".dat'") != std::string::npos), n);
+    }
+  }
+  // Each data block (its comment and rows) once in all of figures/.
+  std::map<std::string, std::string> seen;  // block text -> file
+  for (const fs::path& p : files_in(fdir, ".dat")) {
+    BOOST_TEST(readers.count(p.filename().string()) == 1u, p.filename().string() << " is read by no figure");
+    const std::string text = slurp(p);
+    std::stringstream lines(text);
+    for (std::string line; std::getline(lines, line);) {
+      if (line.empty() || line[0] == '#') continue;
+      std::stringstream words(line);
+      for (std::string w; words >> w;) {
+        BOOST_TEST((w.find("nan") == std::string::npos && w.find("inf") == std::string::npos), p.filename().string() << ": " << w);
+      }
+    }
+    std::size_t at = text.find("# index ");
+    while (at != std::string::npos) {
+      const std::size_t next = text.find("\n# index ", at + 1);
+      std::string block = text.substr(at, next == std::string::npos ? std::string::npos : next - at);
+      block = block.substr(block.find(':'));  // the same block under another index is the same block
+      while (!block.empty() && block.back() == '\n') block.pop_back();
+      const bool has_rows = block.find('\n') != std::string::npos;
+      if (has_rows) {
+        const auto [it, fresh] = seen.emplace(block, p.filename().string());
+        BOOST_TEST(fresh, "a block of " << p.filename().string() << " is also in " << it->second);
+      }
+      at = next == std::string::npos ? next : next + 1;
+    }
+  }
+}
+
+// Size budgets of the default report, as regression bounds: all of figures/ at most 20 MB,
+// the PNGs the report embeds at most 2.8 MB (report.html then stays under 4 MB in base64).
+BOOST_AUTO_TEST_CASE(figures_stay_within_their_size_budgets) {
+  std::uintmax_t all = 0, embedded = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir / "figures")) {
+    if (e.is_regular_file()) all += e.file_size();
+  }
+  std::size_t linked = 0;
+  for (const FigureResult& f : figures) {
+    if (f.embed) {
+      embedded += fs::file_size(dir / "figures" / (f.name + ".png"));
+    } else {
+      ++linked;
+    }
+  }
+  BOOST_TEST(all <= 20'000'000u, "figures/ holds " << all << " bytes");
+  BOOST_TEST(embedded <= 2'800'000u, "the embedded PNGs are " << embedded << " bytes");
+  BOOST_TEST(linked > 0u);
+  BOOST_TEST(linked < figures.size() / 2);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

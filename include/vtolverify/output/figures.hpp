@@ -20,8 +20,9 @@
 // reason; nothing else depends on it.
 //
 // Every figure gets an SVG too, worth its size once long series are thinned before they
-// reach a Figure. A figure a reader needs only on demand sets `embed = false`: the report
-// links its PNG instead of embedding it.
+// reach a Figure: the report keeps at most 1000 points per whole-flight curve (finer than a
+// pixel at the page's width), and its largest SVG is under 400 KB. A figure a reader needs
+// only on demand sets `embed = false`: the report links its PNG instead of embedding it.
 #include <filesystem>
 #include <memory>
 #include <string>
