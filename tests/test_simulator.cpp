@@ -4,8 +4,10 @@
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <new>
+#include <vector>
 
 #include "vtolverify/output/run_output.hpp"
 #include "vtolverify/sim/simulator.hpp"
@@ -171,3 +173,15 @@ BOOST_AUTO_TEST_CASE(no_heap_allocation_per_sample) {
   }
 }
 #endif  // VTOLVERIFY_SANITIZED
+
+// Output numbers read back as the doubles computed (shortest round-trip form): awkward
+// values, extremes and a sweep of pseudo-random ones, parsed by strtod, a second reader.
+BOOST_AUTO_TEST_CASE(format_double_reads_back_exactly) {
+  std::vector<double> v = {0.1 + 0.2, 1.0 / 3.0, -2.0 / 7.0, 1e-300, 1.7976931348623157e308, 4.9e-324, 123456789.0123456789};
+  std::uint64_t x = 0x9e3779b97f4a7c15ULL;
+  for (int i = 0; i < 1000; ++i) {
+    x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+    v.push_back(static_cast<double>(x % 2000001) / 1000.0 - 1000.0 + static_cast<double>(x >> 40) * 1e-17);
+  }
+  for (double d : v) BOOST_TEST(std::strtod(format_double(d).c_str(), nullptr) == d, format_double(d));
+}

@@ -82,15 +82,19 @@ std::vector<const Block*> toc_entries(const Document& doc) {
   return out;
 }
 
+// The data files a figure's script reads (NAME.dat first, then files shared with others).
 std::string figure_links_md(const FigureResult& f) {
   const std::string n = "figures/" + f.name;
-  return "([PNG](" + n + ".png), [SVG](" + n + ".svg), [script](" + n + ".gp), [data](" + n + ".dat))";
+  std::string out = "([PNG](" + n + ".png), [SVG](" + n + ".svg), [script](" + n + ".gp)";
+  for (const std::string& dat : f.data_files) out += ", [data](figures/" + dat + ")";
+  return out + ")";
 }
 
 std::string figure_links_html(const FigureResult& f) {
   const std::string n = "figures/" + html_escape(f.name);
-  return "(<a href=\"" + n + ".png\">PNG</a>, <a href=\"" + n + ".svg\">SVG</a>, <a href=\"" + n +
-         ".gp\">script</a>, <a href=\"" + n + ".dat\">data</a>)";
+  std::string out = "(<a href=\"" + n + ".png\">PNG</a>, <a href=\"" + n + ".svg\">SVG</a>, <a href=\"" + n + ".gp\">script</a>";
+  for (const std::string& dat : f.data_files) out += ", <a href=\"figures/" + html_escape(dat) + "\">data</a>";
+  return out + ")";
 }
 
 void table_md(const Table& t, std::string& out) {

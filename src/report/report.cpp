@@ -27,7 +27,7 @@ std::vector<FigureResult> render_report_figures(const ReportData& d, const std::
     for (std::size_t i = next++; i < figs.size(); i = next++) {
       const Figure& f = figs[i];
       if (stop_requested()) {
-        out[i] = FigureResult{f.section, f.name, f.caption, false, "not drawn: interrupted", f.width, f.height};
+        out[i] = FigureResult{f.section, f.name, f.caption, false, "not drawn: interrupted", f.width, f.height, f.embed, {}};
         continue;
       }
       try {

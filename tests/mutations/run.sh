@@ -18,9 +18,12 @@ trim() { local v="$1"; v="${v#"${v%%[![:space:]]*}"}"; printf '%s' "${v%"${v##*[
 killed=0 survived=()
 while IFS= read -r line; do
   [[ -z "$line" || "$line" == \#* ]] && continue
-  IFS='|' read -r file text repl tests why <<<"$line"
+  rest="$line"
+  file="${rest%% @@ *}"; rest="${rest#* @@ }"
+  text="${rest%% @@ *}"; rest="${rest#* @@ }"
+  repl="${rest%% @@ *}"; rest="${rest#* @@ }"
+  tests="${rest%% @@ *}"; why="${rest#* @@ }"
   file="$(trim "$file")"; tests="$(trim "$tests")"; why="$(trim "$why")"
-  text="${text# }"; text="${text% }"; repl="${repl# }"; repl="${repl% }"
   # Apply: TEXT must occur exactly once (\n in TEXT and REPLACEMENT is a newline).
   if ! python3 - "$scratch/src/$file" "$text" "$repl" <<'PY'
 import sys
