@@ -80,7 +80,7 @@ RunSeries make_series(const Scenario& s, const RunKey& key, const Trajectory& t)
   RunSeries r;
   r.key = key;
   const std::size_t n = t.samples.size();
-  r.stride = std::max<long>(1, static_cast<long>(n / 2000));
+  r.stride = std::max<long>(1, static_cast<long>(n / 1000));
   auto row = [](const Sample& m) {
     return std::array<double, 21>{m.t, m.X[kX], m.X[kY], m.X[kZ], m.ref[0].pos, m.ref[1].pos, m.ref[2].pos,
                                   m.X[kPhi], m.X[kTheta], m.X[kPsi], m.ctrl.att_d[0], m.ctrl.att_d[1],
@@ -88,7 +88,34 @@ RunSeries make_series(const Scenario& s, const RunKey& key, const Trajectory& t)
                                   m.ctrl.u_applied[kTauPsi], m.ctrl.S[kChZ], m.ctrl.S[kChPhi], m.ctrl.S[kChTheta],
                                   m.ctrl.S[kChPsi], 0.0};
   };
-  for (std::size_t k = 0; k < n; k += static_cast<std::size_t>(r.stride)) r.thinned.push_back(row(t.samples[k]));
+  // Bins of `stride` samples, each kept as two rows: per column the extreme that comes first
+  // and the one that comes later, so that a signal alternating every sample keeps its
+  // envelope (every k-th sample would alias it to a constant); t is the bin's first and last
+  // sample time.
+  const std::size_t bin = static_cast<std::size_t>(r.stride);
+  for (std::size_t k0 = 0; k0 < n; k0 += bin) {
+    const std::size_t k1 = std::min(n, k0 + bin);
+    std::array<double, 21> first = row(t.samples[k0]), later = first;
+    if (k1 - k0 > 1) {
+      std::array<std::size_t, 21> lo{}, hi{};
+      lo.fill(k0), hi.fill(k0);
+      std::array<double, 21> vlo = first, vhi = first;
+      for (std::size_t k = k0 + 1; k < k1; ++k) {
+        const std::array<double, 21> v = row(t.samples[k]);
+        for (std::size_t c = 1; c < v.size(); ++c) {
+          if (v[c] < vlo[c]) vlo[c] = v[c], lo[c] = k;
+          if (v[c] > vhi[c]) vhi[c] = v[c], hi[c] = k;
+        }
+      }
+      for (std::size_t c = 1; c < first.size(); ++c) {
+        first[c] = lo[c] <= hi[c] ? vlo[c] : vhi[c];
+        later[c] = lo[c] <= hi[c] ? vhi[c] : vlo[c];
+      }
+      later[0] = t.samples[k1 - 1].t;
+      r.thinned.push_back(first);
+    }
+    r.thinned.push_back(later);
+  }
   constexpr double kWindowStart = 20.0, kWindowLength = 0.25;  // s: hover-to-cruise, after reaching
   for (const Sample& m : t.samples) {
     if (m.t >= kWindowStart && m.t < kWindowStart + kWindowLength) r.window.push_back(row(m));

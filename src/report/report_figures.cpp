@@ -149,7 +149,7 @@ DataBlock flight_block(const std::string& what, const RunSeries* s) {
   const DataBlock all = block(what, s->thinned);
   std::size_t bin = 1;
   DataBlock b{all.comment, envelope(all.rows, kFlightPoints, bin)};
-  b.comment = what + ", every " + std::to_string(s->stride) + "th sample" +
+  b.comment = what + ", bins of " + std::to_string(s->stride) + " samples as their earlier and later extremes" +
               (bin > 1 ? " in bins of " + std::to_string(bin) + ", each as the earlier and the later extreme of every column"
                        : std::string()) + "; " + kColumns;
   return b;

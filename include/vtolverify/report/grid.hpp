@@ -59,8 +59,9 @@ struct RunRecord {
   double wall_s = 0.0;
 };
 
-// What the figures need of a flight: every `stride`-th sample over the whole flight, and
-// every sample in a short window (where chattering and the band are visible).
+// What the figures need of a flight: the whole flight in bins of `stride` samples, each bin
+// as two rows holding per column its earlier and its later extreme (so that chattering is
+// not aliased away), and every sample in a short window (where the band is visible).
 struct RunSeries {
   RunKey key;
   long stride = 1;
