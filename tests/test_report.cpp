@@ -439,6 +439,35 @@ BOOST_AUTO_TEST_CASE(admissible_ts_is_consistent) {
       }
     }
   }
+  // The printed ranges lie inside the computed ones, within a microsecond of their ends: the
+  // (84) ZOH row of admissible_ts_summary.csv against the JSON's phi and theta intervals.
+  auto hi_of = [&](const char* ch) {
+    for (const auto& a : answers) {
+      if (a["gains"] == "paper84" && a["controller"] == "dtqsmc" && a["model"] == "zoh" && a["channel"] == ch) {
+        return a["intervals_s"][0][1].get<double>() * 1e3;
+      }
+    }
+    return -1.0;
+  };
+  std::istringstream csv(slurp(dir / "admissible_ts_summary.csv"));
+  std::string line;
+  bool seen = false;
+  while (std::getline(csv, line)) {
+    if (line.rfind("(84),tanh (DTQSMC),zero-order hold,", 0) != 0) continue;
+    seen = true;
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string cell; std::getline(ls, cell, ',');) f.push_back(cell);
+    BOOST_REQUIRE_GE(f.size(), 8u);
+    for (int c : {4, 5}) {  // phi, theta
+      const std::string cell = f[static_cast<std::size_t>(c)];
+      const double printed = std::stod(cell.substr(cell.rfind("\xe2\x80\x93") + 3));  // after the en dash
+      const double computed = hi_of(c == 4 ? "phi" : "theta");
+      BOOST_TEST(printed <= computed, cell << " vs " << computed);
+      BOOST_TEST(printed > computed - 1e-3, cell << " vs " << computed);
+    }
+  }
+  BOOST_TEST(seen);
   const std::string summary = slurp(dir / "conditions_summary.csv");
   BOOST_TEST(summary.find("switching_authority") == std::string::npos);
   BOOST_TEST(summary.find("k1_theorem") == std::string::npos);

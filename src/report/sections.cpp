@@ -80,11 +80,18 @@ void front_matter(DocBuilder& rb, const std::vector<Finding>& fs) {
   doc.toc();
 }
 
-// "[1, 4.983] ms" for the admissible intervals of one channel; "none" when there is none.
+// "1.000-4.761" (ms) for the admissible intervals of one channel, "none" when there is none.
+// Each end is printed inward to the microsecond (the lower one up, the upper one down), so
+// every printed t_s is admissible: a marginal edge such as theta's 5 ms under ZOH with (84),
+// where the radius is 1 and the condition fails, prints as 4.999. The 1e-6 us allowance only
+// keeps an end that is a whole microsecond in binary rounding (0.001 s) from moving a step.
 std::string intervals_ms(const TsAdmissibility& a) {
   if (a.admissible.empty()) return "none";
   std::vector<std::string> parts;
-  for (const TsInterval& i : a.admissible) parts.push_back(fmt(i.lo * 1e3, "%.4g") + "\u2013" + fmt(i.hi * 1e3, "%.4g"));
+  for (const TsInterval& i : a.admissible) {
+    const double lo_us = std::ceil(i.lo * 1e6 - 1e-6), hi_us = std::floor(i.hi * 1e6 + 1e-6);
+    parts.push_back(fmt(lo_us / 1e3, "%.3f") + "\u2013" + fmt(hi_us / 1e3, "%.3f"));
+  }
   return join(parts, ", ");
 }
 
@@ -100,7 +107,7 @@ std::string model_name(LoopModel m) { return m == LoopModel::euler ? "Euler mode
 // The admissible t_s per gain set, law and model: one row each, a column per channel.
 Table admissible_table(const ReportData& d, const std::vector<ControllerType>& laws, bool with_limit) {
   Table t{"admissible_ts", "Admissible t_s [ms] within [" + fmt(kAdmissibleTsMin * 1e3, "%g") + ", " +
-                               fmt(kAdmissibleTsMax * 1e3, "%g") + "] ms: every condition that counts holds",
+                               fmt(kAdmissibleTsMax * 1e3, "%g") + "] ms: every condition that counts holds (ends printed inward to 1 us)",
           {"gains", "law", "model", "z", "phi", "theta", "psi", "all channels"}, {}};
   if (with_limit) t.header.push_back("first failing above");
   for (const char* g : kGridGainSets) {
