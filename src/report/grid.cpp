@@ -199,10 +199,11 @@ int surviving_decimals(double delta) {
   return static_cast<int>(std::clamp(p, 0.0, 4.0));
 }
 
-ReportData run_report(const Scenario& base, const ReportOptions& opts) {
-  const auto start = std::chrono::steady_clock::now();
-  ReportData d;
-  d.base = base;
+namespace {
+
+// check-gains per gain set and t_s (with the sgn law's switching authority added), and
+// the admissible t_s ranges per gain set, law and model.
+void admissibility(const Scenario& base, ReportData& d) {
   for (const char* g : kGridGainSets) {
     for (double ts : kGridSampleTimes) {
       RunKey k{g, ts};
@@ -223,8 +224,12 @@ ReportData run_report(const Scenario& base, const ReportOptions& opts) {
       }
     }
   }
+}
+
+// The grid's cells, hybrid-keyed: smallest t_s (the longest runs) first, for load balance.
+std::vector<RunKey> grid_cells() {
   std::vector<RunKey> cells;
-  for (double ts : kGridSampleTimes) {  // smallest t_s (the longest runs) first, for load balance
+  for (double ts : kGridSampleTimes) {
     for (const char* g : kGridGainSets) {
       for (ControllerType c : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
         for (Feedforward ff : {Feedforward::as_printed, Feedforward::consistent}) {
@@ -233,14 +238,17 @@ ReportData run_report(const Scenario& base, const ReportOptions& opts) {
       }
     }
   }
+  return cells;
+}
+
+// Every cell on `jobs` threads; `finished[i]` says whether cell i completed (a cell stopped
+// by SIGINT/SIGTERM is dropped whole). Rethrows the first failure to set up a flight.
+std::vector<CellResult> run_cells(const Scenario& base, const std::vector<RunKey>& cells, int jobs, bool progress,
+                                  std::vector<char>& finished) {
   std::vector<CellResult> results(cells.size());
-  std::atomic<std::size_t> next{0};
-  std::atomic<std::size_t> done{0};
+  std::atomic<std::size_t> next{0}, done{0};
   std::mutex print_mutex;
-  unsigned hw = std::thread::hardware_concurrency();
-  const int jobs = opts.jobs > 0 ? opts.jobs : static_cast<int>(hw ? hw : 1);
-  d.jobs = jobs;
-  std::vector<char> finished(cells.size(), 0);
+  finished.assign(cells.size(), 0);
   std::string error;
   auto worker = [&] {
     for (std::size_t i = next++; i < cells.size() && !stop_requested(); i = next++) {
@@ -258,7 +266,7 @@ ReportData run_report(const Scenario& base, const ReportOptions& opts) {
       finished[i] = 1;
       const double w = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const std::size_t n = ++done;
-      if (opts.progress) {
+      if (progress) {
         std::lock_guard<std::mutex> lock(print_mutex);
         std::fprintf(stderr, "[%2zu/%zu] %s t_s=%g %s %s: 5 flights in %.1f s\n", n, cells.size(),
                      cells[i].gains.c_str(), cells[i].ts, to_string(cells[i].controller),
@@ -270,6 +278,21 @@ ReportData run_report(const Scenario& base, const ReportOptions& opts) {
   for (int t = 0; t < jobs; ++t) pool.emplace_back(worker);
   for (std::thread& t : pool) t.join();
   if (!error.empty()) throw std::runtime_error(error);
+  return results;
+}
+
+}  // namespace
+
+ReportData run_report(const Scenario& base, const ReportOptions& opts) {
+  const auto start = std::chrono::steady_clock::now();
+  ReportData d;
+  d.base = base;
+  admissibility(base, d);
+  const std::vector<RunKey> cells = grid_cells();
+  const unsigned hw = std::thread::hardware_concurrency();
+  d.jobs = opts.jobs > 0 ? opts.jobs : static_cast<int>(hw ? hw : 1);
+  std::vector<char> finished;
+  std::vector<CellResult> results = run_cells(base, cells, d.jobs, opts.progress, finished);
   d.cells_planned = cells.size();
   for (std::size_t i = 0; i < cells.size(); ++i) {
     if (!finished[i]) {

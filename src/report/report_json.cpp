@@ -9,21 +9,12 @@
 
 namespace vtol {
 
-nlohmann::json report_json(const ReportData& d, const std::vector<Finding>& fs) {
-  using nlohmann::json;
-  json j;
-  j["program"] = {{"name", "vtolverify"}, {"version", kVersion}, {"sundials", sundials_version()}};
-  j["wall_s"] = d.wall_s;
-  j["jobs"] = d.jobs;
-  j["complete"] = d.complete();
-  j["cells_planned"] = d.cells_planned;
-  j["cells_done"] = d.cells_planned - d.not_run.size();
-  j["interrupted_by_signal"] = d.interrupted_by ? json(d.interrupted_by) : json(nullptr);
-  json nr = json::array();
-  for (const RunKey& k : d.not_run) nr.push_back(key_json(k, false));
-  j["not_run"] = nr;
-  j["config"] = to_json(d.base);
-  j["mission_note"] = "the reference mission is a reconstruction from the paper's text (errata E17)";
+namespace {
+
+using nlohmann::json;
+
+// Every check-gains condition, with the gain set and t_s it was evaluated at.
+json conditions_json(const ReportData& d) {
   json conds = json::array();
   for (const auto& [key, cs] : d.conditions) {
     for (const Condition& c : cs) {
@@ -33,7 +24,11 @@ nlohmann::json report_json(const ReportData& d, const std::vector<Finding>& fs) 
       conds.push_back(e);
     }
   }
-  j["conditions"] = conds;
+  return conds;
+}
+
+// The admissible t_s ranges (analysis/admissibility.hpp: admissible_ts).
+json admissible_json(const ReportData& d) {
   json adm = json::array();
   for (const TsAnswer& a : d.admissible) {
     for (const TsAdmissibility& ch : a.channels) {
@@ -44,8 +39,13 @@ nlohmann::json report_json(const ReportData& d, const std::vector<Finding>& fs) 
                      {"intervals_s", iv}, {"first_failing", ch.first_failing.empty() ? json(nullptr) : json(ch.first_failing)}});
     }
   }
-  j["admissible_ts"] = {{"ts_min", kAdmissibleTsMin}, {"ts_max", kAdmissibleTsMax}, {"grid_step", kAdmissibleTsStep},
+  return {{"ts_min", kAdmissibleTsMin}, {"ts_max", kAdmissibleTsMax}, {"grid_step", kAdmissibleTsStep},
                         {"edge_tolerance", kAdmissibleTsTol}, {"answers", adm}};
+}
+
+// Per flight: its status, the fitness (Tables 2-3 and every flight's), the band, chattering
+// and sensitivity, each an array in the report's run order.
+void runs_json(const ReportData& d, json& j) {
   json fit = json::array(), fit_all = json::array(), qsm = json::array(), chat = json::array(), sens = json::array(),
        runs = json::array();
   for (const RunRecord& r : d.runs) {
@@ -107,6 +107,10 @@ nlohmann::json report_json(const ReportData& d, const std::vector<Finding>& fs) 
   j["qsm"] = qsm;
   j["chattering"] = chat;
   j["sensitivity"] = sens;
+}
+
+// The one-step defect per cell, the ladder over step sizes, the closed-loop difference.
+json mismatch_json(const ReportData& d) {
   json one = json::array(), closed = json::array();
   for (const CellMismatch& m : d.mismatch) {
     if (m.one_step && !m.one_step->max_abs.empty()) {
@@ -143,12 +147,39 @@ nlohmann::json report_json(const ReportData& d, const std::vector<Finding>& fs) 
     }
     for (int g = 0; g < 4; ++g) ladder["group_order"][kStateGroups[g]] = L.group_order[g];
   }
-  j["mismatch"] = {{"one_step", one}, {"one_step_ladder", ladder}, {"closed_loop", closed}};
+  return {{"one_step", one}, {"one_step_ladder", ladder}, {"closed_loop", closed}};
+}
+
+json findings_json(const std::vector<Finding>& fs) {
   json fj = json::array();
   for (const Finding& f : fs) {
     fj.push_back({{"id", f.id}, {"claim", f.claim}, {"reference", f.reference}, {"verdict", f.verdict}, {"headline", f.headline}, {"details", f.details}, {"evidence", f.evidence()}});
   }
-  j["findings"] = fj;
+  return fj;
+}
+
+}  // namespace
+
+nlohmann::json report_json(const ReportData& d, const std::vector<Finding>& fs) {
+  using nlohmann::json;
+  json j;
+  j["program"] = {{"name", "vtolverify"}, {"version", kVersion}, {"sundials", sundials_version()}};
+  j["wall_s"] = d.wall_s;
+  j["jobs"] = d.jobs;
+  j["complete"] = d.complete();
+  j["cells_planned"] = d.cells_planned;
+  j["cells_done"] = d.cells_planned - d.not_run.size();
+  j["interrupted_by_signal"] = d.interrupted_by ? json(d.interrupted_by) : json(nullptr);
+  json nr = json::array();
+  for (const RunKey& k : d.not_run) nr.push_back(key_json(k, false));
+  j["not_run"] = nr;
+  j["config"] = to_json(d.base);
+  j["mission_note"] = "the reference mission is a reconstruction from the paper's text (errata E17)";
+  j["conditions"] = conditions_json(d);
+  j["admissible_ts"] = admissible_json(d);
+  runs_json(d, j);
+  j["mismatch"] = mismatch_json(d);
+  j["findings"] = findings_json(fs);
   return j;
 }
 
