@@ -399,7 +399,10 @@ void chattering_section(DocBuilder& rb) {
   rb.figures_of("chattering");
 }
 
-// 5. Discretisation mismatch: one step, the ladder, the closed loop.
+void one_step_tables(DocBuilder& rb);
+void closed_loop_tables(DocBuilder& rb);
+
+// 5. Discretisation mismatch: the ladder, one step, the closed loop.
 void mismatch_section(DocBuilder& rb) {
   const ReportData& d = rb.d;
   Document& doc = rb.doc;
@@ -426,6 +429,13 @@ void mismatch_section(DocBuilder& rb) {
     doc.p("The ladder was not run: its cell (gains (84), t_s = 1 ms) did not finish.");
     rb.csv_only(ls);  // one_step_ladder.csv: the header only
   }
+  one_step_tables(rb);
+  closed_loop_tables(rb);
+}
+
+// 5: the one-step defect at h = t_s along each run.
+void one_step_tables(DocBuilder& rb) {
+  const ReportData& d = rb.d;
   Table os{"one_step", "One-step defect at h = t_s along each run (DTQSMC, law as printed): max and RMS per state",
            {"gains", "t_s [s]", "state", "max |D|", "RMS D"}, {}};
   Table osd{"one_step_summary", "One-step defect at h = t_s: max |D| per state group",
@@ -441,6 +451,12 @@ void mismatch_section(DocBuilder& rb) {
   }
   rb.add(osd);
   rb.csv_only(os);
+}
+
+// 5: the hybrid trajectory against the Euler one, and the induced S(k+1) mismatch.
+void closed_loop_tables(DocBuilder& rb) {
+  const ReportData& d = rb.d;
+  Document& doc = rb.doc;
   doc.p("Closed loop: the hybrid trajectory minus the Euler trajectory of the same cell, and the mismatch the "
         "sampled-data plant induces in S(k+1) in one step (true X(k+1) against the Euler prediction from X(k) "
         "with the same held input). Full table: closed_loop.csv.");
