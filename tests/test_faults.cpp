@@ -3,6 +3,8 @@
 #define BOOST_TEST_MODULE faults
 #include <boost/test/unit_test.hpp>
 
+#include "test_util.hpp"
+
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -41,12 +43,7 @@ fs::path write(const fs::path& p, const std::string& bytes) {
   return p;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
+using vtol::test::slurp;
 
 // The message of the ScenarioError that `f` throws, or "" when it throws none.
 template <class F>

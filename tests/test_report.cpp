@@ -3,6 +3,8 @@
 #define BOOST_TEST_MODULE report
 #include <boost/test/unit_test.hpp>
 
+#include "test_util.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
@@ -20,12 +22,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using vtol::test::slurp;
 
 // The report is computed once (about 15 s on 2 cores) and shared by every test case.
 struct Report {
