@@ -21,8 +21,6 @@ namespace vtol {
 
 namespace {
 
-constexpr const char* kGainSets[2] = {"paper84", "paper86"};
-constexpr double kSampleTimes[4] = {0.001, 0.005, 0.01, 0.0125};
 // Column numbers (1-based, gnuplot) of RunSeries rows.
 enum Col { cT = 1, cX, cY, cZ, cXd, cYd, cZd, cPhi, cTheta, cPsi, cPhid, cThetad, cUt, cTauPhi, cTauTheta, cTauPsi,
            cSz, cSphi, cStheta, cSpsi };
@@ -169,14 +167,14 @@ Shared flights_file(const ReportData& d, const std::string& g) {
   f->comment = "whole flights, " + gains_label(g) + ", law as printed (index i: hybrid, DTQSMC, t_s i; 4 + i: hybrid, "
                "DTSMC; 8: Euler model, DTQSMC, t_s = 12.5 ms)";
   for (bool sgn : {false, true}) {
-    for (double ts : kSampleTimes) {
+    for (double ts : kGridSampleTimes) {
       const ControllerType c = sgn ? ControllerType::dtsmc : ControllerType::dtqsmc;
       f->blocks.push_back(flight_block(gains_label(g) + ", " + ts_label(ts) + ", hybrid plant, " + (sgn ? "DTSMC (sgn)" : "DTQSMC (tanh)"),
                                        series(d, g, ts, PlantKind::hybrid, c, Feedforward::as_printed)));
     }
   }
-  f->blocks.push_back(flight_block(gains_label(g) + ", " + ts_label(kSampleTimes[3]) + ", Euler model, DTQSMC (tanh)",
-                                   series(d, g, kSampleTimes[3], PlantKind::euler, ControllerType::dtqsmc, Feedforward::as_printed)));
+  f->blocks.push_back(flight_block(gains_label(g) + ", " + ts_label(kGridSampleTimes[3]) + ", Euler model, DTQSMC (tanh)",
+                                   series(d, g, kGridSampleTimes[3], PlantKind::euler, ControllerType::dtqsmc, Feedforward::as_printed)));
   return f;
 }
 
@@ -186,7 +184,7 @@ Shared windows_file(const ReportData& d, const std::string& g) {
   f->var = "windows";
   f->comment = "every sample in t = 20 to 20.25 s, " + gains_label(g) + ", law as printed (index 4 i + k: t_s i; k = 0 "
                "hybrid DTQSMC, 1 hybrid DTSMC, 2 Euler DTQSMC, 3 Euler DTSMC)";
-  for (double ts : kSampleTimes) {
+  for (double ts : kGridSampleTimes) {
     for (PlantKind p : {PlantKind::hybrid, PlantKind::euler}) {
       for (ControllerType c : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
         const RunSeries* s = series(d, g, ts, p, c, Feedforward::as_printed);
@@ -216,7 +214,7 @@ std::vector<Figure> paper_figures(const ReportData& d, const std::string& g, con
   };
   auto key = [&](bool desired, bool limits) {
     std::vector<std::string> e;
-    for (int i = 0; i < 4; ++i) e.push_back("lines " + ls(1 + i) + " title " + q(ts_label(kSampleTimes[i])));
+    for (int i = 0; i < 4; ++i) e.push_back("lines " + ls(1 + i) + " title " + q(ts_label(kGridSampleTimes[i])));
     if (desired) e.push_back("lines " + ls(lsDesired) + " title 'desired'");
     if (limits) e.push_back("lines " + ls(lsLimit) + " title 'saturation limits'");
     return key_strip(e);
@@ -257,7 +255,7 @@ std::vector<Figure> paper_figures(const ReportData& d, const std::string& g, con
     Figure f{"paper", "path3d_" + g, "The 3-D flight path with the desired one, four sample times (paper's Fig. " +
                                          fig_no(g, 5) + ")", 1200, 900, "", {}, {flights}};
     std::string p = "splot ";
-    for (int i = 0; i < 4; ++i) p += "NaN with lines " + ls(1 + i) + " title " + q(ts_label(kSampleTimes[i])) + ", ";
+    for (int i = 0; i < 4; ++i) p += "NaN with lines " + ls(1 + i) + " title " + q(ts_label(kGridSampleTimes[i])) + ", ";
     p += "NaN with lines " + ls(lsDesired) + " title 'desired'";
     for (int i = 3; i >= 0; --i) {
       p += ", flights index " + std::to_string(flight_index(i, false)) + " using 2:3:4 with lines " + ls(1 + i) + " notitle";
@@ -272,7 +270,7 @@ std::vector<Figure> paper_figures(const ReportData& d, const std::string& g, con
 
 // The same flight on both plants, and their difference, at the largest sample time.
 Figure hybrid_vs_euler(const ReportData& d, const std::string& g, const Shared& flights) {
-  const double ts = kSampleTimes[3];
+  const double ts = kGridSampleTimes[3];
   const RunSeries* h = series(d, g, ts, PlantKind::hybrid, ControllerType::dtqsmc, Feedforward::as_printed);
   const RunSeries* e = series(d, g, ts, PlantKind::euler, ControllerType::dtqsmc, Feedforward::as_printed);
   Figure f{"mismatch", "hybrid_vs_euler_" + g, "The same flight on the true sampled-data plant and on the Euler model (x, theta), "
@@ -308,7 +306,7 @@ Figure hybrid_vs_euler(const ReportData& d, const std::string& g, const Shared& 
 // Each sliding variable with its band shaded, tanh (left) beside sgn (right): the whole
 // flight, or the 0.25-s window with every sample marked.
 Figure sliding(const ReportData& d, const std::string& g, int i, const Shared& src, bool window) {
-  const double ts = kSampleTimes[i];
+  const double ts = kGridSampleTimes[i];
   const std::string name = "sliding_" + g + "_ts" + num(ts * 1000) + "ms" + (window ? "_window" : "");
   const std::string span = window ? "over the 0.25-s window t = 20 to 20.25 s, every sample marked" : "over the whole flight";
   Figure f{"qsm", name, "Sliding variables S_z, S_phi, S_theta, S_psi " + span + ", with the theoretical band shaded "
@@ -358,7 +356,7 @@ Figure chattering(const std::string& g, const Shared& windows) {
   for (int i = 0; i < 4; ++i) {
     for (bool euler : {false, true}) {
       // sgn first, thin; tanh on top, thick, so both stay visible where they overlap.
-      body += "set title " + q(std::string(euler ? "Euler model" : "hybrid plant") + ", " + ts_label(kSampleTimes[i])) + "\n";
+      body += "set title " + q(std::string(euler ? "Euler model" : "hybrid plant") + ", " + ts_label(kGridSampleTimes[i])) + "\n";
       body += euler ? "unset ylabel\n" : "set ylabel 'tau_phi [N m]'\n";
       body += i == 3 ? "set xlabel 't [s]'\n" : "unset xlabel\n";
       body += "plot windows index " + std::to_string(window_index(i, euler, true)) + " using 1:" + std::to_string(cTauPhi) +
@@ -410,7 +408,7 @@ Figure fitness(const ReportData& d, const std::string& g) {
                      "set offsets graph 0.05, graph 0.05, graph 0.1, graph 0.1\nset xrange [0:0.014]\n";
   for (int s = 0; s < 6; ++s) {
     DataBlock b{std::string(states[s]) + "; columns: t_s [s], hybrid [%], Euler [%], paper [%]", {}};
-    for (double ts : kSampleTimes) {
+    for (double ts : kGridSampleTimes) {
       constexpr double kNone = std::numeric_limits<double>::quiet_NaN();  // no value: gnuplot skips it
       auto value_of = [&](PlantKind plant) {
         for (const RunRecord& r : d.runs) {
@@ -449,7 +447,7 @@ Figure admissibility(const ReportData& d, const std::string& g) {
                                                   "the report's sample times marked (" + gains_label(g) + ")", 1200, 900, "", {}};
   std::string body = grid(2, 2, "Sampled-data stability of the sliding loops: " + gains_label(g), true) +
                      "set yrange [0:2.5]\nset xtics 0.004\n";
-  for (double ts : kSampleTimes) body += "set arrow from " + num(ts) + ", graph 0 to " + num(ts) + ", graph 1 nohead " + ls(lsGuide) + "\n";
+  for (double ts : kGridSampleTimes) body += "set arrow from " + num(ts) + ", graph 0 to " + num(ts) + ", graph 1 nohead " + ls(lsGuide) + "\n";
   Scenario s = d.base;
   apply_gain_preset(s, g);
   const Gains& G = s.controller.gains;
@@ -529,7 +527,7 @@ Figure gain_map(const ReportData& d) {
 
 std::vector<Figure> report_figures(const ReportData& d) {
   std::vector<Figure> out;
-  for (const char* g : kGainSets) {
+  for (const char* g : kGridGainSets) {
     const Shared flights = flights_file(d, g), windows = windows_file(d, g);
     for (Figure& f : paper_figures(d, g, flights)) out.push_back(std::move(f));
     out.push_back(hybrid_vs_euler(d, g, flights));
