@@ -157,8 +157,7 @@ TsCheck check_at(const Scenario& base, LoopModel model, double t_s) {
   r.pass.fill(true);
   for (const Condition& c : check_gains(s)) {
     if (c.pass || !decides_admissibility(c, s.controller.type, model)) continue;
-    int ch = 0;
-    while (ch < kChannelCount && c.channel != kChannelNames[ch]) ++ch;
+    const int ch = channel_index(c.channel);
     for (int i : {ch, static_cast<int>(kChannelCount)}) {  // ch == kChannelCount for x, y: all only
       if (r.pass[i]) r.failing[i] = c.channel + "." + c.id;
       r.pass[i] = false;

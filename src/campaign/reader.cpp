@@ -46,11 +46,8 @@ std::array<std::string, kChannelCount> disturbance_models(const std::string& spe
   while (std::getline(ss, item, ';')) {
     const auto eq = item.find('=');
     const std::string ch = item.substr(0, eq), model = eq == std::string::npos ? "" : item.substr(eq + 1);
-    int idx = -1;
-    for (int c = 0; c < kChannelCount; ++c) {
-      if (ch == kChannelNames[c]) idx = c;
-    }
-    if (idx < 0) throw CampaignError("disturbance spec '" + spec + "': '" + ch + "' is not a channel (z, phi, theta, psi)");
+    const int idx = channel_index(ch);
+    if (idx == kChannelCount) throw CampaignError("disturbance spec '" + spec + "': '" + ch + "' is not a channel (z, phi, theta, psi)");
     if (!kModels.count(model)) {
       throw CampaignError("disturbance spec '" + spec + "': model '" + model +
                           "' is not one of: paper, random, worst, constant, none");

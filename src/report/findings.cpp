@@ -97,8 +97,7 @@ V zoh_stability(const ReportData& d) {
       }
       if (c.pass) continue;
       const Condition* e = find_condition(conds, c.channel, "euler_spectral_radius");
-      int ch = 0;
-      while (ch < kChannelCount && c.channel != kChannelNames[ch]) ++ch;
+      const int ch = channel_index(c.channel);
       const RunRecord* h = find_run(d, key.gains, key.ts, PlantKind::hybrid, ControllerType::dtqsmc, Feedforward::as_printed);
       std::string sat = h && ch < kChannelCount ? fmt(100 * h->chatter[ch].saturation_fraction, "%.0f") + " %" : "n/a";
       unstable.push_back(key.gains + " t_s=" + ts_str(key.ts) + " " + c.channel + ": " + fmt(c.value, "%.4f") +

@@ -9,6 +9,8 @@
 // Disturbance delta (dimension 4), eqs. (3)-(6):
 //   delta = [delta_z, delta_phi, delta_theta, delta_psi]
 //   delta_z in m/s^2, the others in rad/s^2 (they enter as accelerations, not torques).
+#include <string_view>
+
 #include <Eigen/Core>
 
 namespace vtol {
@@ -31,5 +33,13 @@ enum InputIndex : int { kUt = 0, kTauPhi, kTauTheta, kTauPsi, kInputDim };
 enum ChannelIndex : int { kChZ = 0, kChPhi, kChTheta, kChPsi, kChannelCount };
 
 inline constexpr const char* kChannelNames[kChannelCount] = {"z", "phi", "theta", "psi"};
+
+/// The index of sliding channel `name` in kChannelNames, or kChannelCount if it is none
+/// (the outer-loop channels x and y, say).
+inline int channel_index(std::string_view name) {
+  int c = 0;
+  while (c < kChannelCount && name != kChannelNames[c]) ++c;
+  return c;
+}
 
 }  // namespace vtol
