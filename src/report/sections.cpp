@@ -41,7 +41,7 @@ void DocBuilder::csv_only(Table t) { tables.push_back(std::move(t)); }
 void DocBuilder::figures_of(const std::string& section) {
   for (const FigureResult& f : figs) {
     if (f.section != section) continue;
-    doc.image(f, f.ok ? base64(read_all(dir / "figures" / (f.name + ".png"))) : std::string());
+    doc.image(f, f.ok && f.embed ? base64(read_all(dir / "figures" / (f.name + ".png"))) : std::string());
   }
 }
 
