@@ -28,6 +28,7 @@ vtolverify_add_test(effects)
 vtolverify_add_test(campaign)
 vtolverify_add_test(cli)
 vtolverify_add_test(faults)
+vtolverify_add_test(variants)
 # The fault tests reach the library's internal readers and the campaign directory lock.
 target_include_directories(test_faults PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(test_faults PRIVATE toml11::toml11)

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "vtolverify/io/interrupt.hpp"
+#include "vtolverify/report/variants.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
 namespace vtol {
@@ -307,6 +308,7 @@ ReportData run_report(const Scenario& base, const ReportOptions& opts) {
   }
   if (!d.complete()) d.interrupted_by = stop_signal();
   d.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (opts.variants && d.complete()) d.variants = run_variants(base, opts);
   return d;
 }
 

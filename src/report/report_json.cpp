@@ -158,6 +158,17 @@ json findings_json(const std::vector<Finding>& fs) {
   return fj;
 }
 
+json variants_json(const ReportData& d) {
+  json vj = json::array();
+  for (const VariantResult& v : d.variants) {
+    json verdicts = json::array();
+    for (const VariantVerdict& w : v.verdicts) verdicts.push_back({{"id", w.id}, {"verdict", w.verdict}, {"headline", w.headline}});
+    vj.push_back({{"name", v.name}, {"description", v.description},
+                  {"skipped", v.skipped.empty() ? json(nullptr) : json(v.skipped)}, {"wall_s", v.wall_s}, {"findings", verdicts}});
+  }
+  return vj;
+}
+
 }  // namespace
 
 nlohmann::json report_json(const ReportData& d, const std::vector<Finding>& fs) {
@@ -180,6 +191,7 @@ nlohmann::json report_json(const ReportData& d, const std::vector<Finding>& fs) 
   runs_json(d, j);
   j["mismatch"] = mismatch_json(d);
   j["findings"] = findings_json(fs);
+  j["variants"] = variants_json(d);
   return j;
 }
 

@@ -190,6 +190,33 @@ void findings_section(DocBuilder& rb, const std::vector<Finding>& fs) {
   }
 }
 
+// The findings again on each scenario variant (report/variants.hpp): which verdicts change.
+void variants_section(DocBuilder& rb, const std::vector<Finding>& fs) {
+  const ReportData& d = rb.d;
+  Document& doc = rb.doc;
+  for (const VariantResult& v : d.variants) {
+    doc.h(2, "Findings with plausible inertias", "variant-" + v.name);
+    doc.p("The whole grid flown again with " + md_text(v.description) + ".");
+    if (!v.skipped.empty()) {
+      doc.p("Not run: " + md_text(v.skipped) + ".");
+      continue;
+    }
+    Table t{"variant_" + v.name, "Each finding's verdict on Table 1's inertias and on the variant", {"finding", "verdict (Table 1)", "verdict (variant)", "changed", "headline (variant)"}, {}};
+    t.markdown_cells = true;
+    std::vector<std::string> changed;
+    for (std::size_t i = 0; i < v.verdicts.size() && i < fs.size(); ++i) {
+      const VariantVerdict& w = v.verdicts[i];
+      const bool differs = w.verdict != fs[i].verdict;
+      if (differs) changed.push_back("[" + w.id + "](#" + w.id + ") (" + fs[i].verdict + " -> " + w.verdict + ")");
+      t.rows.push_back({"[" + w.id + "](#" + w.id + ")", fs[i].verdict, w.verdict, differs ? "yes" : "no", md_text(w.headline)});
+    }
+    doc.p(std::to_string(changed.size()) + " of " + std::to_string(v.verdicts.size()) + " verdicts change" +
+          (changed.empty() ? std::string(".") : ": " + join(changed) + ".") + " The variant's grid took " +
+          fmt(v.wall_s, "%.1f") + " s.");
+    rb.add(t);
+  }
+}
+
 // 1. Gain admissibility: the admissible t_s, and every check-gains condition at the grid t_s.
 void admissibility_section(DocBuilder& rb) {
   const ReportData& d = rb.d;
@@ -594,6 +621,7 @@ Document build_document(const ReportData& d, const std::vector<Finding>& fs, std
   front_matter(rb, fs);
   summary_section(rb, fs);
   findings_section(rb, fs);
+  variants_section(rb, fs);
   admissibility_section(rb);
   tables_section(rb);
   band_section(rb);

@@ -92,6 +92,19 @@ inline constexpr double kAdmissibleTsStep = 1e-5, kAdmissibleTsTol = 1e-9;    //
 struct ReportOptions {
   int jobs = 0;          // 0: all cores
   bool progress = true;  // on stderr
+  bool variants = true;  // also evaluate the findings on the scenario variants (report/variants.hpp)
+};
+
+// The findings evaluated again on a variant of the base scenario (report/variants.hpp).
+struct VariantVerdict {
+  std::string id, verdict, headline;  // as in Finding
+};
+struct VariantResult {
+  std::string name;         // e.g. "plausible_inertia"
+  std::string description;  // what the variant changes, with its values and units
+  std::string skipped;      // why it was not run; "" when it ran
+  std::vector<VariantVerdict> verdicts;  // every finding, in registry order
+  double wall_s = 0.0;
 };
 
 struct ReportData {
@@ -102,6 +115,7 @@ struct ReportData {
   std::vector<CellMismatch> mismatch;
   std::optional<OneStepMismatch> ladder;  // one-step defect over a ladder of h, states of paper84 / 1 ms
   std::vector<RunSeries> series;  // one per run, same order as `runs`
+  std::vector<VariantResult> variants;  // empty unless ReportOptions::variants and the grid finished
   double wall_s = 0.0;
   int jobs = 1;
   // Interruption (interrupt.hpp): the cells that had not finished, and the signal. A cell
