@@ -9,6 +9,7 @@
 #include "vtolverify/sim/held_plant.hpp"
 #include "vtolverify/analysis/mismatch.hpp"
 #include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/sim/simulator.hpp"
 
 using namespace vtol;
 
@@ -220,4 +221,59 @@ BOOST_AUTO_TEST_CASE(one_step_defect_of_the_plant_at_hover_climb) {
   BOOST_TEST_REQUIRE(euler_defect(plant, cv, 0.0, X.data(), h, D.data()) == 0);
   BOOST_TEST(std::abs(D[kZ] - 0.5 * a * h * h) <= 1e-12);
   BOOST_TEST(std::abs(D[kZDot]) <= 1e-12);
+}
+
+// The hold-term bound and the sampled-data band of z against a hand calculation for the
+// reconstructed mission (qsm.hpp): z_d a quintic 0 -> 10 m over 10 s, so
+// A = 10 * (10 / sqrt 3) / 10^2 = 0.57735 m/s^2 (peak of 60 u - 180 u^2 + 120 u^3 at
+// u = (3 - sqrt 3) / 6) and max |z_d_dddot| = 10 * 60 / 10^3 = 0.6 m/s^3 (at the segment's
+// ends), plus 0.1 m/s^3 from delta_z = 0.1 sin t. Gains (84): lambda_z = 50, k_z1 = -1e-5,
+// k_z2 = 1; t_s = 5 ms, d_z = 0.1.
+BOOST_AUTO_TEST_CASE(z_sampled_data_band_by_hand) {
+  Scenario s;
+  s.sim.t_s = 0.005;
+  const HoldTermBound b = z_hold_term_bound(s);
+  const double A = 10.0 / std::sqrt(3.0) / 10.0, J = 0.6 + 0.1;
+  // Sampling every 0.1 ms misses the peak of A by at most |z_d^(4)| dt^2 / 8 and that of the
+  // jerk by |snap| dt = 0.36 * 1e-4: both below 1e-4 relative.
+  BOOST_TEST(std::abs(b.acc_max - A) <= 1e-4 * A);
+  BOOST_TEST(std::abs(b.jerk_max - J) <= 1e-4 * J);
+  const double eps = 0.005 * 0.005 / 2.0 * (50.0 * A + J);  // 3.6959e-4 m/s
+  BOOST_TEST(std::abs(b.epsilon - eps) <= 1e-4 * eps);
+  BOOST_TEST(std::abs(hold_term_epsilon(50.0, 0.005, A, J) - eps) <= 1e-15);
+  // tanh with tanh S ~ S on a band of 1e-3 (relative error S^2 / 3 < 1e-6):
+  // b = (t_s d + eps) / (1 - |k1| - t_s k2) = 8.7397e-4 m/s.
+  const double hand = (0.005 * 0.1 + eps) / (1.0 - 1e-5 - 0.005 * 1.0);
+  const auto band = sampled_data_band(ControllerType::dtqsmc, -1e-5, 1.0, 0.005, 0.1, b.epsilon);
+  BOOST_TEST_REQUIRE(band.has_value());
+  BOOST_TEST(std::abs(*band - hand) <= 1e-4 * hand);
+  // With epsilon = 0 it is the Euler band.
+  BOOST_TEST(*sampled_data_band(ControllerType::dtqsmc, -1e-5, 1.0, 0.005, 0.1, 0.0) ==
+             *qsm_band(ControllerType::dtqsmc, -1e-5, 1.0, 0.005, 0.1));
+}
+
+// A second method: the climb flown on the true plant with the consistent feed-forward and
+// no disturbance, so the Euler band is 0 and S_z is driven by the hold term alone. Its
+// largest |S_z| must come within the sampled-data band and close to it: the bound adds the
+// peaks of lambda_z |z_d_ddot| (28.87) and |z_d_dddot| (0.6), which the flight meets almost
+// together (the jerk vanishes at the acceleration's peak, so the attained maximum is at
+// least lambda_z A / (lambda_z A + J) = 0.98 of the bound), and the O(t_s^3) remainder is
+// below t_s lambda_z / 3 ~ 8 % of it at 5 ms (measured: 0.970; the floor 0.9 is that
+// remainder and the 2 % jerk share below the measured value).
+BOOST_AUTO_TEST_CASE(z_sampled_data_band_against_a_flight) {
+  Scenario s;
+  s.sim.t_s = 0.005;
+  s.sim.T = 12.0;  // the climb, 0 -> 10 m over [0, 10] s
+  s.sim.plant = PlantKind::hybrid;
+  s.controller.feedforward = Feedforward::consistent;
+  for (auto& ch : s.disturbance.ch) ch.kind = DistKind::none;
+  const Trajectory t = simulate(s);
+  BOOST_TEST_REQUIRE(t.status == RunStatus::ok);
+  double max_s = 0.0;
+  for (const Sample& k : t.samples) max_s = std::max(max_s, std::abs(k.ctrl.S[kChZ]));
+  const HoldTermBound b = z_hold_term_bound(s);
+  const Gains& G = s.controller.gains;
+  const double band = *sampled_data_band(ControllerType::dtqsmc, G.k1[kChZ], G.k2[kChZ], 0.005, 0.0, b.epsilon);
+  BOOST_TEST(max_s <= band, "max|S_z| " << max_s << " vs sampled-data band " << band);
+  BOOST_TEST(max_s >= 0.9 * band, "max|S_z| " << max_s << " vs sampled-data band " << band);
 }

@@ -61,6 +61,44 @@ std::optional<double> qsm_band(ControllerType type, double k1, double k2, double
   return b;
 }
 
+double hold_term_epsilon(double lambda_z, double t_s, double acc_max, double jerk_max) {
+  return 0.5 * t_s * t_s * (lambda_z * acc_max + jerk_max);
+}
+
+namespace {
+
+double disturbance_rate_bound(const ChannelDisturbance& c) {
+  switch (c.kind) {
+    case DistKind::sine:
+    case DistKind::cosine:
+    case DistKind::random: return std::abs(c.amplitude) * std::abs(c.omega);
+    default: return 0.0;  // none, constant, worst (held over each step)
+  }
+}
+
+}  // namespace
+
+HoldTermBound z_hold_term_bound(const Scenario& s) {
+  constexpr double kDt = 1e-4, kH = 1e-5;  // s: sampling of the mission, jerk difference
+  const AxisPlan& z = s.mission.axes[2];
+  const double T = s.sim.t_s * static_cast<double>(s.sample_count());
+  HoldTermBound b;
+  for (double i = 0.0; i * kDt <= T; i += 1.0) {
+    const double t = i * kDt;
+    b.acc_max = std::max(b.acc_max, std::abs(z.at(t).acc));
+    b.jerk_max = std::max(b.jerk_max, std::abs(z.at(t + kH).acc - z.at(t - kH).acc) / (2.0 * kH));
+  }
+  b.jerk_max += disturbance_rate_bound(s.disturbance.ch[kChZ]);
+  b.epsilon = hold_term_epsilon(s.controller.gains.lambda[kChZ], s.sim.t_s, b.acc_max, b.jerk_max);
+  return b;
+}
+
+std::optional<double> sampled_data_band(ControllerType type, double k1, double k2, double t_s, double d,
+                                        double epsilon) {
+  if (!(t_s > 0.0)) return std::nullopt;
+  return qsm_band(type, k1, k2, t_s, d + epsilon / t_s);
+}
+
 QsmResult analyse_qsm(const Trajectory& traj, int ch, std::optional<double> band) {
   QsmResult r;
   r.channel = ch;

@@ -15,10 +15,41 @@
 //         of S -> 0+, which a trajectory inside cannot reach again).
 //   tanh: no closed form; sup |g| is found on a grid of [0, b] refined around the maximum.
 // No band exists when |k1| >= 1 (the map is not contracting for large |S|).
+//
+// The sampled-data band of z. The law is designed on the Euler model (21): with the
+// consistent feed-forward it makes the Euler prediction of S_z(k+1) obey the reaching law
+// exactly. On the true plant z, z_dot evolve in continuous time over [t_k, t_k + t_s] with
+// the thrust held; writing a(t) = z_ddot(t) (= -g + delta_z(t) + cos(phi) cos(theta) u_t / m,
+// phi, theta moving during the step) and tau = t - t_k,
+//   z(k+1)     = z(k) + t_s z_dot(k) + int_0^t_s (t_s - tau) a dtau
+//   z_dot(k+1) = z_dot(k) + int_0^t_s a dtau,
+// while the Euler model has z(k) + t_s z_dot(k) and z_dot(k) + t_s a(t_k). Both S_z(k+1)
+// are formed against the same z_d(k+1), z_d_dot(k+1), so with S_z = lambda_z e_z + e_z_dot
+//   S_true(k+1) - S_euler(k+1) = lambda_z int_0^t_s (t_s - tau) a dtau
+//                                + int_0^t_s (a(tau) - a(t_k)) dtau            (exact)
+//                              = t_s^2 / 2 (lambda_z a(t_k) + a_dot(t_k)) + O(t_s^3).
+// The first part is the hold term (the position integrates the held acceleration over the
+// step); the second is the change of a within the step: the jerk, which takes in the
+// disturbance's rate (the Euler model evaluates delta_z at t_k) and the attitude's motion.
+// With |a| <= A and |a_dot| <= J over the flight, |S_true - S_euler| <= epsilon with
+//   epsilon = t_s^2 / 2 (lambda_z A + J).
+// On the band the error is small, z_ddot = z_d_ddot + e_ddot with e_ddot of the band's size
+// per sample (O(t_s) for a smooth disturbance), so to the order kept
+//   A = max |z_d_ddot|,  J = max |z_d_dddot| + max |delta_z_dot|
+// over the mission. For the reconstructed mission (a quintic 0 -> 10 m over 10 s) by hand:
+// A = 10 (10 / sqrt 3) / 10^2 = 0.5774 m/s^2, J = 10 * 60 / 10^3 = 0.6 m/s^3, plus
+// max |delta_z_dot| = 0.1 * 1 = 0.1 m/s^3 for delta_z = 0.1 sin t.
+// An Euler-consistent feed-forward cannot cancel this term: it is absent from the model
+// the law inverts. The true reaching law is therefore the Euler one with one more bounded
+// input,  S(k+1) = g(S(k)) + t_s delta(k) + eta(k), |eta| <= epsilon, i.e. the same map with
+// d replaced by d + epsilon / t_s, and its ultimate bound (computed as above) is the
+// sampled-data band. For the tanh law with |S| small (tanh S ~ S) and k1 <= 0 it is about
+//   b_sd = (t_s d + epsilon) / (1 - |k1| - t_s k2).
 #include <optional>
 #include <string>
 
 #include "vtolverify/model/controller.hpp"
+#include "vtolverify/model/scenario.hpp"
 #include "vtolverify/sim/trajectory.hpp"
 
 namespace vtol {
@@ -29,6 +60,28 @@ std::optional<double> qsm_band(ControllerType type, double k1, double k2, double
 
 /// The closed form for sgn (see above); nullopt unless -1 < k1 < 1 and k2 >= d.
 std::optional<double> sgn_band_closed_form(double k1, double k2, double t_s, double d);
+
+// The bounds of the hold term over a mission (see above): A, J and epsilon.
+struct HoldTermBound {
+  double acc_max = 0.0;      // A = max |z_d_ddot| (m/s^2)
+  double jerk_max = 0.0;     // max |z_d_dddot| + max |delta_z_dot| (m/s^3)
+  double epsilon = 0.0;      // t_s^2 / 2 (lambda_z A + J) (m/s, units of S_z)
+};
+
+/// epsilon = t_s^2 / 2 (lambda_z A + J): the bound of S_true(k+1) - S_euler(k+1) for z.
+/// \param lambda_z (1/s), t_s (s), acc_max A (m/s^2), jerk_max J (m/s^3).
+double hold_term_epsilon(double lambda_z, double t_s, double acc_max, double jerk_max);
+
+/// A, J and epsilon of the scenario's z channel: z_d_ddot and z_d_dddot sampled over
+/// [0, T] every 0.1 ms (the jerk by central differences of the acceleration), plus the
+/// disturbance model's largest rate (sine, cosine: amplitude * omega; random: d * omega;
+/// constant, none, worst: 0, worst being held over each step as on the Euler model).
+HoldTermBound z_hold_term_bound(const Scenario& s);
+
+/// The sampled-data band of z: the ultimate bound of the reaching law with d replaced by
+/// d + epsilon / t_s; nullopt when none exists.
+std::optional<double> sampled_data_band(ControllerType type, double k1, double k2, double t_s, double d,
+                                        double epsilon);
 
 struct QsmResult {
   int channel = 0;                       // ChannelIndex
