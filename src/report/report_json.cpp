@@ -153,9 +153,40 @@ json mismatch_json(const ReportData& d) {
 json findings_json(const std::vector<Finding>& fs) {
   json fj = json::array();
   for (const Finding& f : fs) {
-    fj.push_back({{"id", f.id}, {"claim", f.claim}, {"reference", f.reference}, {"verdict", f.verdict}, {"headline", f.headline}, {"details", f.details}, {"evidence", f.evidence()}});
+    fj.push_back({{"id", f.id}, {"claim", f.claim}, {"reference", f.reference}, {"verdict", f.verdict}, {"headline", f.headline}, {"details", f.details}, {"rule", f.rule}, {"evidence", f.evidence()}});
   }
   return fj;
+}
+
+// The rules' thresholds with the verdicts that move at 0.8x and 1.2x, the z band on the true
+// plant against both bands, and the design model's one-step adequacy (findings.hpp).
+json verdict_rules_json(const ReportData& d) {
+  const VerdictThresholds th;
+  json thr = json::array();
+  for (const ThresholdSensitivity& s : threshold_sensitivity(d, th)) {
+    thr.push_back({{"name", s.name}, {"value", s.value}, {"change_at_0.8", s.change_low}, {"change_at_1.2", s.change_high}});
+  }
+  json z = json::array();
+  for (ControllerType c : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
+    for (Feedforward ff : {Feedforward::as_printed, Feedforward::consistent}) {
+      for (const BandCase& b : band_cases(d, th, PlantKind::hybrid, ff, c)) {
+        if (b.channel != kChZ) continue;
+        json e = key_json(b.run->key);
+        e["epsilon"] = b.epsilon;
+        e["band"] = opt_json(b.band);
+        e["sampled_data_band"] = opt_json(b.sampled_band);
+        e["max_abs_after_reaching"] = b.max_abs;
+        e["bin"] = b.bin;
+        z.push_back(e);
+      }
+    }
+  }
+  json adequacy = json::array();
+  for (const AdequacyCase& a : adequacy_cases(d)) {
+    adequacy.push_back({{"gains", a.gains}, {"ts", a.ts}, {"channel", kChannelNames[a.channel]}, {"defect", a.defect},
+                        {"band", opt_json(a.band)}, {"ratio", opt_json(a.ratio)}});
+  }
+  return {{"thresholds", thr}, {"z_sampled_data_band", z}, {"design_model_adequacy", adequacy}};
 }
 
 }  // namespace
@@ -180,6 +211,7 @@ nlohmann::json report_json(const ReportData& d, const std::vector<Finding>& fs) 
   runs_json(d, j);
   j["mismatch"] = mismatch_json(d);
   j["findings"] = findings_json(fs);
+  if (!fs.empty()) j["verdict_rules"] = verdict_rules_json(d);
   return j;
 }
 

@@ -51,12 +51,7 @@ namespace {
 void front_matter(DocBuilder& rb, const std::vector<Finding>& fs) {
   const ReportData& d = rb.d;
   Document& doc = rb.doc;
-  int n_hold = 0, n_fail = 0, n_na = 0;
-  for (const Finding& f : fs) {
-    n_hold += f.verdict == "holds";
-    n_fail += f.verdict == "fails";
-    n_na += f.verdict == "not testable";
-  }
+  const VerdictCounts n = count_verdicts(fs);  // an erratum is not a failed claim
   const std::size_t cells_done = d.cells_planned - d.not_run.size();
   doc.h(1, d.complete() ? "vtolverify verification report" : "vtolverify verification report (INCOMPLETE)");
   if (!d.complete()) {
@@ -72,8 +67,10 @@ void front_matter(DocBuilder& rb, const std::vector<Finding>& fs) {
         "'paper'. The reference mission is a reconstruction from the paper's text (errata E17).");
   doc.p(std::to_string(d.runs.size()) + " flights (" + std::to_string(d.runs.size() / 2) +
         " cells x {hybrid, Euler}), each repeated for integrator independence and sensitivity; " +
-        (d.complete() ? std::to_string(fs.size()) + " claims: " + std::to_string(n_hold) + " hold, " +
-                            std::to_string(n_fail) + " fail, " + std::to_string(n_na) + " not testable"
+        (d.complete() ? std::to_string(fs.size()) + " claims: " + std::to_string(n.holds) + " hold, " +
+                            std::to_string(n.fails) + " fail, " + std::to_string(n.not_testable) + " not testable, " +
+                            std::to_string(n.errata) + " erratum (a slip of the paper, listed and not counted as failed; "
+                            "rules: [How verdicts are decided](#verdict-rules))"
                       : std::string("claims not evaluated")) +
         ". Wall time " + fmt(d.wall_s, "%.1f") + " s on " + std::to_string(d.jobs) + " threads.");
   doc.h(2, "Contents");
@@ -167,26 +164,67 @@ void summary_section(DocBuilder& rb, const std::vector<Finding>& fs) {
   rb.add(t);
 }
 
+// How verdicts are decided: the vocabulary, the rules common to several findings, and
+// every threshold with the verdicts that change when it moves by -20 % or +20 %.
+void verdict_rules(DocBuilder& rb) {
+  Document& doc = rb.doc;
+  doc.h(3, "How verdicts are decided", "verdict-rules");
+  const VerdictThresholds th;
+  doc.p("Verdicts: **holds** (the numbers meet the claim under the finding's rule), **fails** (they contradict it), "
+        "**not testable** (the grid cannot decide it anywhere: a comparison with digits of the paper's own mission, "
+        "which the suite does not fly, errata E17; every cell outside the law's validity; or every step of a trend a "
+        "tie), **erratum** (the claim as printed is a slip the paper's own proof contradicts; listed, not counted as "
+        "failed). A claim of several parts fails when a part fails, else is not testable when a part is, else holds. "
+        "Each finding states its rule after its evidence, with the thresholds it uses.");
+  doc.p("Trends: a step of at most " + fmt(th.trend_resolution, "%g") + " percentage points (trend_resolution), or "
+        "within the repeats' changes, is a tie; a claimed trend fails when a series steps against it beyond a tie, "
+        "holds when none does and one steps with it, and is not testable when every step is a tie. The band claims bin "
+        "each channel-run: within the Euler band; within the sampled-data band (z on the true plant: the band of the "
+        "reaching law with the hold term t_s^2/2 (lambda_z A + J) added, derived in "
+        "`include/vtolverify/analysis/qsm.hpp`); beyond but bounded (max|S| < " + fmt(th.bounded_ratio, "%g") +
+        " x the band that applies); far beyond or diverged; a stopped run counts only the channels that left their band. The design "
+        "model is adequate where its one-step S(k+1) defect is below " + fmt(th.adequacy_ratio, "%g") +
+        " of the channel's band.");
+  Table t{"verdict_thresholds", "Thresholds of the rules, and the verdicts that change when one alone is scaled by 0.8 or 1.2",
+          {"threshold", "value", "unit", "meaning", "verdicts that change at 0.8x", "verdicts that change at 1.2x"}, {}};
+  for (const ThresholdSensitivity& s : threshold_sensitivity(rb.d, th)) {
+    const ThresholdInfo* info = nullptr;
+    for (const ThresholdInfo& i : threshold_list()) {
+      if (s.name == i.name) info = &i;
+    }
+    t.rows.push_back({s.name, fmt(s.value, "%g"), info ? info->unit : "", info ? info->meaning : "",
+                      s.change_low.empty() ? "none" : join(s.change_low, ", "),
+                      s.change_high.empty() ? "none" : join(s.change_high, ", ")});
+  }
+  rb.add(t);
+}
+
 // The findings: each with its verdict, reference and headline; the rest of the evidence
 // collapsed. findings.csv is written even when nothing was evaluated (the header only).
 void findings_section(DocBuilder& rb, const std::vector<Finding>& fs) {
   const ReportData& d = rb.d;
   Document& doc = rb.doc;
   doc.h(2, "Findings", "findings");
-  Table ft{"findings", "", {"id", "claim", "reference", "verdict", "evidence"}, {}};
-  for (const Finding& f : fs) ft.rows.push_back({f.id, f.claim, f.reference, f.verdict, f.evidence()});
+  Table ft{"findings", "", {"id", "claim", "reference", "verdict", "evidence", "rule"}, {}};
+  for (const Finding& f : fs) ft.rows.push_back({f.id, f.claim, f.reference, f.verdict, f.evidence(), f.rule});
   rb.csv_only(ft);
   if (!d.complete()) {
     doc.p("Not evaluated: the grid is incomplete.");
+    Table th{"verdict_thresholds", "", {"threshold", "value", "unit", "meaning", "verdicts that change at 0.8x",
+                                        "verdicts that change at 1.2x"}, {}};
+    rb.csv_only(th);
     return;
   }
+  verdict_rules(rb);
   for (const Finding& f : fs) {
     doc.h(3, f.id + ". " + f.claim, f.id);
     doc.p("**" + f.verdict + "** (" + md_text(f.reference) + "). " + md_text(f.headline));
-    if (f.details.empty()) continue;
-    doc.details_begin("The evidence in full");
-    doc.p(md_text(f.details));
-    doc.details_end();
+    if (!f.details.empty()) {
+      doc.details_begin("The evidence in full");
+      doc.p(md_text(f.details));
+      doc.details_end();
+    }
+    if (!f.rule.empty()) doc.p("*Rule:* " + md_text(f.rule));
   }
 }
 
@@ -292,6 +330,32 @@ void tables_section(DocBuilder& rb) {
   rb.figures_of("paper");
 }
 
+// 3: z on the true plant against the Euler band and the sampled-data band (qsm.hpp).
+void z_sampled_data_table(DocBuilder& rb) {
+  const ReportData& d = rb.d;
+  const VerdictThresholds th;
+  rb.doc.p("On the true plant S_z also carries the hold term: one step of the plant moves S_z(k+1) from the Euler "
+           "prediction by at most epsilon = t_s^2/2 (lambda_z A + J), A = max |z_d_ddot|, J = max |z_d_dddot| + "
+           "max |delta_z_dot| over the mission (derivation in `include/vtolverify/analysis/qsm.hpp`); the sampled-data "
+           "band is the reaching law's band with d_z + epsilon / t_s in place of d_z. Bins as in the findings' rules.");
+  Table t{"qsm_z_sampled_data", "z on the true plant: max|S_z| after reaching against the Euler and the sampled-data band",
+          {"gains", "t_s [s]", "controller", "feedforward", "epsilon [m/s]", "Euler band", "sampled-data band",
+           "max|S_z|", "/ Euler band", "/ sampled-data band", "bin"}, {}};
+  for (ControllerType c : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
+    for (Feedforward ff : {Feedforward::as_printed, Feedforward::consistent}) {
+      for (const BandCase& b : band_cases(d, th, PlantKind::hybrid, ff, c)) {
+        if (b.channel != kChZ) continue;
+        const RunKey& k = b.run->key;
+        auto ratio = [&](const std::optional<double>& v) { return v && *v > 0 ? fmt(b.max_abs / *v, "%.3g") : "n/a"; };
+        t.rows.push_back({k.gains, ts_str(k.ts), to_string(c), to_string(ff), fmt(b.epsilon, "%.3g"),
+                          b.band ? fmt(*b.band, "%.4g") : "none", b.sampled_band ? fmt(*b.sampled_band, "%.4g") : "none",
+                          sig(b.max_abs, b.run->qsm_max_delta[kChZ]), ratio(b.band), ratio(b.sampled_band), b.bin});
+      }
+    }
+  }
+  rb.add(t);
+}
+
 // 3. The quasi-sliding band, measured.
 void band_section(DocBuilder& rb) {
   const ReportData& d = rb.d;
@@ -351,6 +415,7 @@ void band_section(DocBuilder& rb) {
   }
   rb.add(qd);
   rb.csv_only(qall);
+  z_sampled_data_table(rb);
   rb.figures_of("qsm");
 }
 
@@ -402,6 +467,22 @@ void chattering_section(DocBuilder& rb) {
 void one_step_tables(DocBuilder& rb);
 void closed_loop_tables(DocBuilder& rb);
 
+// 5: the design model's one-step S(k+1) defect over the band, per cell and channel (F19).
+void adequacy_table(DocBuilder& rb) {
+  const VerdictThresholds th;
+  rb.doc.p("Design-model adequacy (F19): from each state of the true-plant flight (DTQSMC, consistent feed-forward) "
+           "and its held input, the largest change of S(k+1) between the true plant and one Euler step, over the "
+           "channel's band; adequate below " + fmt(th.adequacy_ratio, "%g") + " (adequacy_ratio).");
+  Table t{"design_model_adequacy", "One-step S(k+1) defect of the Euler model over the band, DTQSMC, consistent feed-forward",
+          {"gains", "t_s [s]", "channel", "defect", "band", "defect / band", "adequate"}, {}};
+  for (const AdequacyCase& a : adequacy_cases(rb.d)) {
+    t.rows.push_back({a.gains, ts_str(a.ts), kChannelNames[a.channel], fmt(a.defect, "%.3g"),
+                      a.band ? fmt(*a.band, "%.3g") : "none", a.ratio ? fmt(*a.ratio, "%.3g") : "n/a",
+                      a.ratio && *a.ratio < th.adequacy_ratio ? "yes" : "no"});
+  }
+  rb.add(t);
+}
+
 // 5. Discretisation mismatch: the ladder, one step, the closed loop.
 void mismatch_section(DocBuilder& rb) {
   const ReportData& d = rb.d;
@@ -431,6 +512,7 @@ void mismatch_section(DocBuilder& rb) {
   }
   one_step_tables(rb);
   closed_loop_tables(rb);
+  adequacy_table(rb);
 }
 
 // 5: the one-step defect at h = t_s along each run.
