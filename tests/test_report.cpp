@@ -9,6 +9,7 @@
 #include <cctype>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <set>
@@ -23,6 +24,12 @@ namespace fs = std::filesystem;
 namespace {
 
 using vtol::test::slurp;
+
+std::string join_for_test(const std::vector<std::string>& v) {
+  std::string out;
+  for (const std::string& s : v) out += (out.empty() ? "" : "; ") + s;
+  return out;
+}
 
 // The report is computed once (about 15 s on 2 cores) and shared by every test case.
 struct Report {
@@ -145,8 +152,8 @@ BOOST_AUTO_TEST_CASE(pinned_verdicts) {
   auto evidence = [&](const std::string& start) { return finding(start)["evidence"].get<std::string>(); };
   // test_admissibility: hand values of (34), (60)-(62) for (84), (86).
   BOOST_TEST(verdict("The gains satisfy the inequalities") == "holds");
-  // k_z1 = -1e-5 and -5e-6 are not < -1.
-  BOOST_TEST(verdict("The paper's gains meet Theorem 1") == "fails");
+  // k_z1 = -1e-5 and -5e-6 are not < -1 as printed, but < 1 as the proof needs: an erratum (E10).
+  BOOST_TEST(verdict("The paper's gains meet Theorem 1") == "erratum");
   // |1 - t_s lambda| < 1 everywhere on the grid (largest t_s lambda 1.25).
   BOOST_TEST(verdict("At the paper's gains and sample times the error converges") == "holds");
   BOOST_TEST(verdict("On S = 0 the error converges exponentially for any positive lambda") == "fails");
@@ -162,7 +169,7 @@ BOOST_AUTO_TEST_CASE(pinned_verdicts) {
 }
 
 BOOST_AUTO_TEST_CASE(findings_have_verdicts_and_evidence) {
-  const std::set<std::string> verdicts = {"holds", "fails", "not testable"};
+  const std::set<std::string> verdicts = {"holds", "fails", "not testable", "erratum"};
   BOOST_TEST(j["findings"].size() >= 10u);
   for (const auto& f : j["findings"]) {
     BOOST_TEST(verdicts.count(f["verdict"].get<std::string>()) == 1u);
@@ -559,26 +566,224 @@ BOOST_AUTO_TEST_CASE(surviving_decimals_by_hand) {
   BOOST_TEST(surviving_decimals(30.0) == 0);
 }
 
-// The band findings on a constructed grid: one channel-run outside its band fails the claim,
-// a channel saturated on more than half of its samples is not a test of it.
+namespace {
+
+// The finding whose claim starts with `start`; fails the test when there is none.
+Finding finding_of(const std::vector<Finding>& fs, const std::string& start) {
+  for (const Finding& f : fs) {
+    if (f.claim.rfind(start, 0) == 0) return f;
+  }
+  BOOST_FAIL("no finding starts with: " + start);
+  return {};
+}
+
+RunRecord constructed_run(const std::string& gains, double ts, PlantKind plant, ControllerType c, Feedforward ff) {
+  RunRecord r;
+  r.key = {gains, ts, plant, c, ff};
+  for (int ch = 0; ch < kChannelCount; ++ch) {
+    r.qsm[ch].channel = ch;
+    r.qsm[ch].verdict = "holds";
+    r.qsm[ch].band = 1e-3;
+    r.qsm[ch].max_abs_after_reaching = 5e-4;
+    r.qsm[ch].reaching_step = 0;
+  }
+  return r;
+}
+
+// DTQSMC flights, law as printed, on both gain sets and plants, with the fitness of every
+// tracked state `base` and the average `avg(i)` at the i-th grid t_s.
+ReportData trend_grid(const std::function<double(int)>& avg) {
+  ReportData d;
+  for (const char* g : kGridGainSets) {
+    for (PlantKind p : {PlantKind::hybrid, PlantKind::euler}) {
+      for (int i = 0; i < 4; ++i) {
+        RunRecord r = constructed_run(g, kGridSampleTimes[i], p, ControllerType::dtqsmc, Feedforward::as_printed);
+        for (int s : {kTrPhi, kTrTheta, kTrX, kTrY, kTrZ}) r.metrics.fitness[s] = 99.9;
+        r.metrics.fitness[kTrX] = avg(i);
+        r.metrics.fitness_average = avg(i);
+        d.runs.push_back(r);
+      }
+    }
+  }
+  return d;
+}
+
+}  // namespace
+
+// The band findings on a constructed grid: one channel-run outside its band fails the claim
+// (a ratio of 2 is "beyond, bounded"), a channel saturated on more than half of its samples
+// is not a test of it.
 BOOST_AUTO_TEST_CASE(band_finding_on_a_constructed_grid) {
   ReportData d;
-  RunRecord r;
-  r.key = {"paper84", 0.001, PlantKind::euler, ControllerType::dtqsmc, Feedforward::as_printed};
-  for (int c = 0; c < kChannelCount; ++c) {
-    r.qsm[c].channel = c;
-    r.qsm[c].verdict = c == kChPhi ? "fails" : "holds";
-    r.qsm[c].band = 1e-3;
-    r.qsm[c].max_abs_after_reaching = c == kChPhi ? 2e-3 : 5e-4;
-  }
+  RunRecord r = constructed_run("paper84", 0.001, PlantKind::euler, ControllerType::dtqsmc, Feedforward::as_printed);
+  r.qsm[kChPhi].verdict = "fails";
+  r.qsm[kChPhi].max_abs_after_reaching = 2e-3;
   r.chatter[kChPsi].saturation_fraction = 0.75;  // psi's torque clamped: not testable
   d.runs.push_back(r);
-  for (const Finding& f : evaluate_findings(d)) {
-    if (f.claim.rfind("DTQSMC (tanh): after reaching, S stays in the band", 0) != 0) continue;
-    BOOST_TEST(f.verdict == "fails");
-    BOOST_TEST(f.headline == "Of the channel-runs, 2 hold, 1 fail and 1 are not testable (input saturated on > 50 % of samples).");
-    BOOST_TEST(f.details.find("phi: max|S| 0.002 vs band 0.001") != std::string::npos, f.details);
-    return;
+  const Finding f = finding_of(evaluate_findings(d), "DTQSMC (tanh): after reaching, S stays in the band");
+  BOOST_TEST(f.verdict == "fails");
+  BOOST_TEST(f.headline.find("Of the 4 channel-runs, 2 stay within the Euler band, 1 go beyond but stay bounded") == 0u, f.headline);
+  BOOST_TEST(f.headline.find("0 go far beyond") != std::string::npos, f.headline);
+  BOOST_TEST(f.headline.find("1 are not testable (1 input saturated on > 50 % of samples") != std::string::npos, f.headline);
+  BOOST_TEST(f.details.find("phi: max|S| 0.002 = 2 x Euler band 0.001 [beyond, bounded]") != std::string::npos, f.details);
+  BOOST_TEST(f.rule.find("bounded_ratio = 10") != std::string::npos, f.rule);
+}
+
+// Each channel counted once: a run that stopped with only z out of its band counts one
+// failure; the three channels inside their band when it stopped are not testable.
+BOOST_AUTO_TEST_CASE(a_stopped_run_counts_only_the_channels_out_of_band) {
+  ReportData d;
+  RunRecord r = constructed_run("paper84", 0.0125, PlantKind::euler, ControllerType::dtsmc, Feedforward::consistent);
+  r.status = RunStatus::attitude_singularity;
+  r.qsm[kChZ].verdict = "fails";
+  r.qsm[kChZ].max_abs_after_reaching = 1.5e-3;
+  d.runs.push_back(r);
+  const Finding f = finding_of(evaluate_findings(d), "DTSMC (sgn): the same with the consistent feed-forward");
+  BOOST_TEST(f.verdict == "fails");
+  BOOST_TEST(f.headline.find("Of the 4 channel-runs, 0 stay within the Euler band, 0 go beyond but stay bounded") == 0u, f.headline);
+  BOOST_TEST(f.headline.find("1 go far beyond or diverge") != std::string::npos, f.headline);
+  BOOST_TEST(f.headline.find("3 are not testable (0 input saturated on > 50 % of samples, 3 inside the band when their run stopped)") !=
+                 std::string::npos, f.headline);
+}
+
+// z on the true plant: gains (84), t_s = 5 ms, the reconstructed mission. By hand (qsm.hpp,
+// tests/test_analyses.cpp): Euler band 5.0e-4, epsilon = 3.6959e-4, sampled-data band
+// (5e-4 + 3.6959e-4) / (1 - 1e-5 - 0.005) = 8.7397e-4 m/s. 8.5e-4 lies between the two;
+// 9.0e-4 beyond the second.
+BOOST_AUTO_TEST_CASE(z_on_the_true_plant_is_binned_against_the_sampled_data_band) {
+  for (const double max_s : {8.5e-4, 9.0e-4}) {
+    ReportData d;
+    RunRecord r = constructed_run("paper84", 0.005, PlantKind::hybrid, ControllerType::dtqsmc, Feedforward::consistent);
+    r.qsm[kChZ].band = 5.02518e-4;
+    r.qsm[kChZ].verdict = "fails";
+    r.qsm[kChZ].max_abs_after_reaching = max_s;
+    d.runs.push_back(r);
+    const std::vector<BandCase> cs = band_cases(d, VerdictThresholds{}, PlantKind::hybrid, Feedforward::consistent, ControllerType::dtqsmc);
+    BOOST_TEST_REQUIRE(cs.size() == 4u);
+    BOOST_TEST_REQUIRE(cs[0].sampled_band.has_value());
+    // The hand value uses tanh S ~ S and k1 = -1e-5 (relative error < 1e-5).
+    BOOST_TEST(std::abs(*cs[0].sampled_band - 8.7397e-4) <= 1e-4 * 8.7397e-4, *cs[0].sampled_band);
+    BOOST_TEST(std::abs(cs[0].epsilon - 3.6959e-4) <= 1e-4 * 3.6959e-4, cs[0].epsilon);
+    BOOST_TEST(cs[0].bin == (max_s < 8.7e-4 ? "within the sampled-data band" : "beyond, bounded"));
+    BOOST_TEST(!cs[1].sampled_band.has_value());  // phi: no hold-term band
+    BOOST_TEST(cs[1].bin == "within the Euler band");
   }
-  BOOST_FAIL("no band finding for the DTQSMC on the design model");
+}
+
+// Trends: steps of 1e-5 points are ties (below trend_resolution = 0.01), so a trend made
+// only of them is not testable; one step of -0.02 makes "decreases" hold, one of +0.02 fail.
+BOOST_AUTO_TEST_CASE(a_trend_of_tiny_steps_is_a_tie) {
+  const std::string claim = "The average fitness decreases slightly";
+  const Finding ties = finding_of(evaluate_findings(trend_grid([](int i) { return 99.93 + 1e-5 * i; })), claim);
+  BOOST_TEST(ties.verdict == "not testable");
+  BOOST_TEST(ties.headline.find("0 go with the trend, 0 against it and 4 are ties") != std::string::npos, ties.headline);
+  BOOST_TEST(ties.rule.find("trend_resolution = 0.01") != std::string::npos, ties.rule);
+  const Finding down = finding_of(evaluate_findings(trend_grid([](int i) { return i == 2 ? 99.91 : (i < 2 ? 99.93 : 99.91); })), claim);
+  BOOST_TEST(down.verdict == "holds", down.headline);
+  const Finding up = finding_of(evaluate_findings(trend_grid([](int i) { return i < 2 ? 99.93 : 99.95; })), claim);
+  BOOST_TEST(up.verdict == "fails", up.headline);
+}
+
+// A claim read off a published table of the paper's own mission is not testable, whatever
+// the reconstructed mission's numbers say; they are still shown.
+BOOST_AUTO_TEST_CASE(a_reconstructed_mission_claim_is_not_testable) {
+  const ReportData d = trend_grid([](int i) { return 99.0 + 0.5 * i; });  // x clearly increasing
+  const std::vector<Finding> fs = evaluate_findings(d);
+  const Finding x = finding_of(fs, "The fitness of x increases slightly");
+  BOOST_TEST(x.verdict == "not testable");
+  BOOST_TEST(x.headline.find("the trend rule gives 'holds'") != std::string::npos, x.headline);
+  BOOST_TEST(x.details.find("99, 99.5, 100, 100.5") != std::string::npos, x.details);
+  BOOST_TEST(finding_of(fs, "The fitness values of Tables 2 and 3").verdict == "not testable");
+  // F14: tracking holds on these flights (every fitness >= 95 %, psi 0), the published part
+  // is not testable: not testable. A stopped flight makes the tracking part, and so the
+  // claim, fail.
+  const Finding track = finding_of(fs, "The DTQSMC drives every state");
+  BOOST_TEST(track.verdict == "not testable");
+  BOOST_TEST(track.headline.find("Tracking: holds. 16 of 16 flights complete") == 0u, track.headline);
+  ReportData stopped = d;
+  stopped.runs[3].status = RunStatus::diverged;
+  BOOST_TEST(finding_of(evaluate_findings(stopped), "The DTQSMC drives every state").verdict == "fails");
+}
+
+// Theorem 1's k_z1 < -1 violated while the proof's k_z1 < 1 holds: an erratum, listed and
+// not counted as a failed claim.
+BOOST_AUTO_TEST_CASE(an_erratum_is_not_counted_as_failed) {
+  ReportData d;
+  Condition printed{"z", "k1_theorem", "Theorem 1", "<", -1e-5, -1.0, -1.0 + 1e-5, false, ""};
+  Condition proof{"z", "k1_proof", "proof of Theorem 1", "<", -1e-5, 1.0, 1.0 + 1e-5, true, ""};
+  d.conditions.push_back({RunKey{"paper84", kGridSampleTimes[0]}, {printed, proof}});
+  const std::vector<Finding> fs = evaluate_findings(d);
+  BOOST_TEST(finding_of(fs, "The paper's gains meet Theorem 1").verdict == "erratum");
+  const VerdictCounts n = count_verdicts(fs);
+  BOOST_TEST(n.errata == 1);
+  int fails = 0;
+  for (const Finding& f : fs) fails += f.verdict == "fails";
+  BOOST_TEST(n.fails == fails);  // the erratum is not among them
+  BOOST_TEST(n.holds + n.fails + n.not_testable + n.errata == static_cast<int>(fs.size()));
+  proof.pass = false;  // the proof's own condition violated: a failed claim
+  d.conditions[0].second = {printed, proof};
+  BOOST_TEST(finding_of(evaluate_findings(d), "The paper's gains meet Theorem 1").verdict == "fails");
+}
+
+// The +-20 % table: a sign-alternation rate of 0.85 lies between 0.8 x 0.99 = 0.792 and 0.99,
+// so the crossing property fails at the default and holds at 0.8x; at 1.2x (1.188) it still
+// fails. No other threshold moves any verdict of this grid.
+BOOST_AUTO_TEST_CASE(threshold_table_lists_a_verdict_that_flips) {
+  ReportData d;
+  RunRecord r = constructed_run("paper84", 0.001, PlantKind::euler, ControllerType::dtsmc, Feedforward::consistent);
+  for (QsmResult& q : r.qsm) q.sign_alternation_rate = 0.85;
+  d.runs.push_back(r);
+  BOOST_TEST(finding_of(evaluate_findings(d), "Conventional DTSMC (sgn): S(k) changes sign").verdict == "fails");
+  int rows = 0;
+  for (const ThresholdSensitivity& s : threshold_sensitivity(d)) {
+    ++rows;
+    if (s.name == "crossing_rate") {
+      BOOST_TEST(s.value == 0.99);
+      BOOST_TEST(s.change_low == std::vector<std::string>{"F12 (fails -> holds)"}, join_for_test(s.change_low));
+      BOOST_TEST(s.change_high.empty(), join_for_test(s.change_high));
+    } else {
+      BOOST_TEST(s.change_low.empty(), s.name + ": " + join_for_test(s.change_low));
+      BOOST_TEST(s.change_high.empty(), s.name + ": " + join_for_test(s.change_high));
+    }
+  }
+  BOOST_TEST(rows == static_cast<int>(threshold_list().size()));
+}
+
+// tanh "reduces" chattering: a comparison where tanh's total variation is not lower is
+// excused only on the true plant at a channel-cell F5 finds unstable under ZOH.
+BOOST_AUTO_TEST_CASE(tanh_reduces_chattering_except_at_zoh_unstable_cells) {
+  for (const bool unstable : {true, false}) {
+    ReportData d;
+    RunRecord a = constructed_run("paper84", 0.01, PlantKind::hybrid, ControllerType::dtqsmc, Feedforward::as_printed);
+    RunRecord b = constructed_run("paper84", 0.01, PlantKind::hybrid, ControllerType::dtsmc, Feedforward::as_printed);
+    for (int i = kTauPhi; i <= kTauPsi; ++i) {
+      a.chatter[i].total_variation_per_s = 10.0;
+      b.chatter[i].total_variation_per_s = 100.0;
+    }
+    a.chatter[kTauTheta].total_variation_per_s = 300.0;  // not reduced on theta
+    d.runs = {a, b};
+    Condition zoh{"theta", "zoh_spectral_radius", "sampled-data", "<", unstable ? 1.68 : 0.6, 1.0, 0.0, !unstable, ""};
+    d.conditions.push_back({RunKey{"paper84", 0.01}, {zoh}});
+    const Finding f = finding_of(evaluate_findings(d), "Replacing sgn by tanh reduces");
+    BOOST_TEST(f.verdict == (unstable ? "holds" : "fails"), f.headline);
+    BOOST_TEST(f.headline.find("in 2 of 3 torque comparisons") != std::string::npos, f.headline);
+    if (unstable) BOOST_TEST(f.details.find("at ZOH-unstable channel-cells: paper84 t_s=0.01 hybrid tau_theta") != std::string::npos, f.details);
+  }
+}
+
+// Design-model adequacy: the one-step S(k+1) defect over the band, against 0.1.
+BOOST_AUTO_TEST_CASE(design_model_adequacy_by_the_defect_over_the_band) {
+  for (const double defect : {5e-5, 2e-4}) {  // 0.05 and 0.2 of the band 1e-3
+    ReportData d;
+    d.runs.push_back(constructed_run("paper84", 0.001, PlantKind::hybrid, ControllerType::dtqsmc, Feedforward::consistent));
+    CellMismatch m;
+    m.key = {"paper84", 0.001, PlantKind::hybrid, ControllerType::dtqsmc, Feedforward::consistent};
+    m.closed_loop.s_max = {defect, 1e-5, 1e-5, 1e-5};
+    d.mismatch.push_back(m);
+    const std::vector<AdequacyCase> cs = adequacy_cases(d);
+    BOOST_TEST_REQUIRE(cs.size() == 4u);
+    BOOST_TEST(std::abs(*cs[0].ratio - defect / 1e-3) <= 1e-15);
+    const Finding f = finding_of(evaluate_findings(d), "The forward-Euler model (19)-(24) is an adequate");
+    BOOST_TEST(f.verdict == (defect < 1e-4 ? "holds" : "fails"), f.headline);
+  }
 }
