@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "vtolverify/output/figures.hpp"
+#include "vtolverify/report/findings.hpp"
 #include "vtolverify/report/report.hpp"
 
 using namespace vtol;
@@ -166,6 +167,30 @@ BOOST_AUTO_TEST_CASE(pinned_verdicts) {
   // As printed, S_z ~ -z_dd_d ~ 0.58 >> band 1e-4 (test_controller, as-printed residual).
   BOOST_TEST(verdict("DTQSMC (tanh): after reaching") == "fails");
   BOOST_TEST(verdict("The fitness values of Tables 2 and 3") == "not testable");
+  // Claims on the published mission are not testable on its reconstruction (errata E17),
+  // whatever the numbers; F14's tracking part is reported beside.
+  BOOST_TEST(verdict("The fitness of x increases slightly") == "not testable");
+  BOOST_TEST(verdict("The DTQSMC drives every state") != "holds");
+  BOOST_TEST(evidence("The DTQSMC drives every state").find("Tracking: ") == 0u);
+}
+
+// The hold term explains z on the true plant (test_analyses: the closed form by hand, and a
+// disturbance-free flight reaching 0.97 of it): with the consistent feed-forward the DTQSMC's
+// max|S_z| lies beyond the Euler band and within the sampled-data band at every cell.
+BOOST_AUTO_TEST_CASE(z_on_the_true_plant_within_the_sampled_data_band) {
+  BOOST_TEST_REQUIRE(j.contains("verdict_rules"));
+  int cells = 0;
+  for (const auto& e : j["verdict_rules"]["z_sampled_data_band"]) {
+    if (e["controller"] != "dtqsmc" || e["feedforward"] != "consistent") continue;
+    ++cells;
+    const double m = e["max_abs_after_reaching"].get<double>();
+    BOOST_TEST(m > e["band"].get<double>(), e.dump());
+    BOOST_TEST(m <= e["sampled_data_band"].get<double>(), e.dump());
+    BOOST_TEST(e["bin"] == "within the sampled-data band");
+  }
+  BOOST_TEST(cells == 8);
+  BOOST_TEST(j["verdict_rules"]["thresholds"].size() == threshold_list().size());
+  BOOST_TEST(j["verdict_rules"]["design_model_adequacy"].size() == 32u);  // 8 cells x 4 channels
 }
 
 BOOST_AUTO_TEST_CASE(findings_have_verdicts_and_evidence) {
