@@ -45,6 +45,13 @@
 // d replaced by d + epsilon / t_s, and its ultimate bound (computed as above) is the
 // sampled-data band. For the tanh law with |S| small (tanh S ~ S) and k1 <= 0 it is about
 //   b_sd = (t_s d + epsilon) / (1 - |k1| - t_s k2).
+// This is an estimate to the order kept, not a proven bound, for two reasons: A and J are the
+// reference's, not the flown acceleration's; and on the true plant S_z(k+1) also depends on
+// e_z through the hold term, so the loop near the band is of second order, not the scalar
+// map above. An independent review found the disturbance part alone, for delta_z switching
+// sign every sample, reaching 3.45e-3 m/s at (84), 12.5 ms, against t_s d / (1 - |c|) =
+// 1.27e-3. The report uses b_sd to tell a hold-term overshoot from a divergence (its bins),
+// never as a certificate.
 #include <optional>
 #include <string>
 
