@@ -305,6 +305,7 @@ ReportData run_report(const Scenario& base, const ReportOptions& opts) {
     d.mismatch.push_back(std::move(r.mismatch));
     if (r.ladder) d.ladder = std::move(*r.ladder);
   }
+  if (d.complete() && !stop_requested()) d.robustness = run_robustness(base, opts.robustness, d.jobs, opts.progress);
   if (!d.complete()) d.interrupted_by = stop_signal();
   d.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return d;

@@ -22,6 +22,7 @@
 #include "vtolverify/analysis/mismatch.hpp"
 #include "vtolverify/analysis/qsm.hpp"
 #include "vtolverify/model/scenario.hpp"
+#include "vtolverify/report/robustness.hpp"
 
 namespace vtol {
 
@@ -92,6 +93,7 @@ inline constexpr double kAdmissibleTsStep = 1e-5, kAdmissibleTsTol = 1e-9;    //
 struct ReportOptions {
   int jobs = 0;          // 0: all cores
   bool progress = true;  // on stderr
+  RobustnessOptions robustness = RobustnessOptions{};  // the region-of-attraction searches (robustness.hpp)
 };
 
 struct ReportData {
@@ -109,7 +111,8 @@ struct ReportData {
   std::size_t cells_planned = 0;
   std::vector<RunKey> not_run;  // hybrid-keyed cells (both plants of each are missing)
   int interrupted_by = 0;       // signal number, 0 if the grid finished
-  bool complete() const { return not_run.empty(); }
+  RobustnessData robustness;    // run after the grid (robustness.hpp); absent if it was interrupted
+  bool complete() const { return not_run.empty() && !robustness.interrupted; }
 };
 
 /// The scenario of one grid cell: `base` with the cell's gains, t_s, plant, controller

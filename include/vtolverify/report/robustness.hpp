@@ -1,0 +1,169 @@
+#pragma once
+// Robustness of the closed loop: how far from the paper's gentle flight each gain set still
+// brings the vehicle to its reference, on the true plant and on the Euler model.
+//
+// Why: with gains (84)/(86), lambda_x2 = lambda_y2 = 1e-4, the linearised cascade
+// x -> theta_d (25) -> theta is an oscillator of about sqrt(g lambda_x1) rad/s with a damping
+// ratio of order 1e-4, and the torque limit (tau_max = 2 N m against I_y = 3.0671 kg m^2)
+// bounds theta's acceleration to 0.65 rad/s^2. Its region of attraction is therefore small;
+// Theorems 1-2 treat the sliding channels (z, phi, theta, psi) only, not this outer loop.
+//
+// Survival. A flight survives when
+//   (1) simulate() ends with status ok (no attitude_singularity, divergence, solver failure
+//       or non-finite state), and
+//   (2) over its last window_s (default 2.5 s, more than one period 2 pi / sqrt(g lambda_x1)
+//       = 2.0 s of the outer oscillation, so the test does not depend on the oscillation's
+//       phase at the end), including the final state at t_N, the position errors
+//       |x - x_d|, |y - y_d|, |z - z_d| all stay below tolerance_m (default 0.1 m: 2 % of the
+//       5 m horizontal move; a flight still that far off has not been driven to its
+//       trajectory, whatever its status).
+// The flights use the DTQSMC (tanh) with the base scenario's feed-forward, the gain set and
+// t_s of the search, on the hybrid plant (the scenario's integrator, CVODE by default) or on
+// the Euler model (19)-(24); disturbances and everything else as in the base scenario.
+//
+// Quantities searched (per gain set, plant and t_s):
+//   - an initial offset added to one state of the base scenario's initial state: x, y (m),
+//     x_dot, y_dot (m/s), theta, phi (rad); positive offsets only (the disturbances are not
+//     symmetric, so the negative side may differ). The flight lasts flight_s (default 10 s,
+//     five periods of the ~2 s outer oscillation: offsets beyond the edge end in an
+//     attitude singularity within 4-7 s, measured);
+//   - the duration D of the x move: every segment of the mission's x axis is scaled in time
+//     about the first segment's start t0 by D / D0 (D0 the first segment's duration, 27 s on
+//     the paper's mission), so the first move takes D; the flight lasts until the scaled x
+//     plan ends plus settle_s (default 10 s). The other axes keep their timing.
+//
+// Search (find_edge). A predicate survives(v) is evaluated at a `good` end and a `bad` end of
+// a bracket (for offsets good < bad, for durations good > bad). Both ends are flown first: if
+// the good end fails the whole bracket fails (all_fail), if the bad end survives it all
+// survives (all_survive); no edge is reported then. Otherwise the bracket [g, b], g survived
+// and b failed, is halved on a log scale (the geometric mean) until max(g,b)/min(g,b) <=
+// 1 + resolution; the result is the final pair (survived edge, failed edge). Bisection assumes
+// survival is monotone in v; the assumption is checked at three points between the good end
+// and the survived edge, v = good + f (survived - good), f = 0.25, 0.5, 0.75: a failure there
+// marks the search "not monotone" (the reported edge is then only the edge of the bracket
+// followed, not the edge of the region). Within the final bracket survival may alternate at
+// a finer scale than the resolution (measured, (84) on the hybrid plant: theta(0) = 0.0228 rad
+// fails, 0.02285 survives, 0.0229 fails): the reported pair are two flights, one of each
+// outcome, and the edge is known to the resolution only.
+//
+// Cost: a search takes 2 + ceil(log2(ln(bad/good) / ln(1 + resolution))) + 3 flights (12 for
+// a bracket of 1000 at 10 %). The searches are independent and run on the report's threads.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "vtolverify/model/scenario.hpp"
+#include "vtolverify/sim/trajectory.hpp"
+
+namespace vtol {
+
+struct ReportData;
+
+// ---- The search, independent of what is flown -------------------------------------------
+
+struct Probe {
+  bool survived = false;
+  std::string status;  // how the flight ended: "ok", or why it did not survive
+};
+
+enum class EdgeOutcome { bracketed, all_survive, all_fail };
+const char* to_string(EdgeOutcome o);
+
+struct EdgeCheck {
+  double value = 0.0;
+  Probe probe;
+};
+
+struct EdgeSearch {
+  EdgeOutcome outcome = EdgeOutcome::all_fail;
+  double good = 0.0, bad = 0.0;  // the bracket's ends as given
+  double resolution = 0.0;       // relative: the final |failed / survived - 1| is at most this
+  double survived = 0.0;         // bracketed: the survived edge; all_survive: `bad`; all_fail: unset (NaN)
+  double failed = 0.0;           // bracketed: the failed edge; all_fail: `good`; all_survive: unset (NaN)
+  std::string failed_status;     // how the flight at `failed` ended ("" if none failed)
+  std::vector<EdgeCheck> checks; // the monotonicity checks (bracketed only)
+  bool monotone = true;          // every check survived
+  int flights = 0;               // evaluations of the predicate
+};
+
+/// Bisects `survives` between `good` and `bad` (both > 0, distinct) to a relative
+/// `resolution` (> 0) as the header describes. Throws std::invalid_argument on a bad bracket.
+EdgeSearch find_edge(const std::function<Probe(double)>& survives, double good, double bad, double resolution);
+
+// ---- What is flown ----------------------------------------------------------------------
+
+enum class RobustQuantity { x, x_dot, theta, y, y_dot, phi, x_move };
+inline constexpr RobustQuantity kRobustQuantities[] = {RobustQuantity::x,     RobustQuantity::x_dot,
+                                                       RobustQuantity::theta, RobustQuantity::y,
+                                                       RobustQuantity::y_dot, RobustQuantity::phi,
+                                                       RobustQuantity::x_move};
+
+struct RobustQuantityInfo {
+  const char* name;     // "x", ..., "x_move"
+  const char* unit;     // m, m/s, rad, s
+  const char* meaning;  // for the report
+  int state = -1;       // index into StateVec of the offset; -1 for x_move
+  double good, bad;     // the default bracket (x_move: good is replaced by the mission's D0)
+};
+const RobustQuantityInfo& info(RobustQuantity q);
+
+/// A physically small disturbance of quantity q, the threshold of the whole-loop stability
+/// finding: 0.1 m (below a satellite fix's error), 0.1 m/s (a light gust's push), 0.05 rad
+/// (about 3 degrees, a level-sensor's error); 0 for x_move (no threshold).
+double small_disturbance(RobustQuantity q);
+
+struct RobustnessOptions {
+  bool enabled = true;
+  std::vector<double> ts = {0.001};  // s: the sample times searched
+  double resolution = 0.1;           // relative width of the final bracket
+  double flight_s = 10.0;            // s: length of an offset flight
+  double settle_s = 10.0;            // s: flown after the end of the scaled x move
+  double tolerance_m = 0.1;          // m: largest position error of a surviving flight ...
+  double window_s = 2.5;             // s: ... over its last window_s
+  double move_bad_s = 0.5;           // s: the bracket's short end for the x move
+};
+
+/// How a finished flight ends against the survival definition (header): `t` flown on `s`.
+Probe judge_flight(const Scenario& s, const Trajectory& t, const RobustnessOptions& o);
+
+/// The flight of one probe: `cell` (gains, t_s, plant already set) with offset `v` added to
+/// the initial state (offset quantities) or with the x move lasting `v` s (x_move), and its T.
+Scenario robust_scenario(const Scenario& cell, RobustQuantity q, double v, const RobustnessOptions& o);
+
+/// Duration of the first x segment of `s`'s mission (s), 0 if the x axis never moves.
+double x_move_duration(const Scenario& s);
+
+struct RobustEdge {
+  std::string gains;
+  double ts = 0.0;
+  PlantKind plant = PlantKind::hybrid;
+  RobustQuantity quantity = RobustQuantity::x;
+  EdgeSearch search;
+  double wall_s = 0.0;
+};
+
+struct RobustnessData {
+  RobustnessOptions options;
+  std::vector<RobustEdge> edges;  // the finished searches, in plan order
+  std::size_t planned = 0;
+  bool interrupted = false;       // a search was stopped by SIGINT/SIGTERM (dropped whole)
+  double wall_s = 0.0;
+};
+
+/// Every search for `base` over {paper84, paper86} x {hybrid, euler} x options.ts x the
+/// quantities, on `jobs` threads. Stops handing out searches on SIGINT/SIGTERM.
+RobustnessData run_robustness(const Scenario& base, const RobustnessOptions& o, int jobs, bool progress);
+
+/// The finished search of one key, or nullptr.
+const RobustEdge* find_edge_result(const RobustnessData& r, const std::string& gains, double ts, PlantKind plant,
+                                   RobustQuantity q);
+
+/// The survival definition as one paragraph of text (report and report.json).
+std::string survival_definition(const RobustnessOptions& o);
+
+/// One sentence for the tracking findings: what "tracks" covers for `gains` at the smallest
+/// searched t_s, e.g. "... only within the measured region: initial offsets up to 1.4 cm in
+/// x, ..., x moves no faster than 9.3 s (hybrid) ...". Every number from `d.robustness`.
+std::string tracking_scope(const ReportData& d, const std::string& gains);
+
+}  // namespace vtol
