@@ -8,6 +8,7 @@
 
 #include "report/format.hpp"
 #include "vtolverify/report/paper_tables.hpp"
+#include "vtolverify/report/robustness.hpp"
 
 namespace vtol {
 
@@ -378,6 +379,63 @@ std::vector<FindingRule> band_rules() {
   return out;
 }
 
+// Last entry: the whole closed loop, judged on the robustness searches (robustness.hpp) at
+// the smallest searched t_s. "fails" when some gain set on some plant does not survive a
+// physically small initial offset (small_disturbance: 0.1 m, 0.1 m/s, 0.05 rad): a search
+// whose failed edge is at or below it, or whose whole bracket fails; "holds" when every
+// search survives its threshold (monotone); "not testable" otherwise (a threshold inside a
+// final bracket, or no searches).
+V whole_loop_stability(const ReportData& d) {
+  const RobustnessData& r = d.robustness;
+  if (!r.options.enabled || r.options.ts.empty() || r.edges.empty()) {
+    return {"not testable", "The robustness searches were not run.", ""};
+  }
+  const double ts = *std::min_element(r.options.ts.begin(), r.options.ts.end());
+  int searches = 0, small_fail = 0, undecided = 0;
+  std::vector<std::string> failing, region;
+  for (RobustQuantity q : kRobustQuantities) {
+    const RobustQuantityInfo& qi = info(q);
+    double common = INFINITY;  // the edge every (gains, plant) survives: smallest offset, longest move
+    if (q == RobustQuantity::x_move) common = 0.0;
+    bool any = false;
+    for (const RobustEdge& e : r.edges) {
+      if (e.quantity != q || e.ts != ts) continue;
+      const EdgeSearch& s = e.search;
+      const double edge = s.outcome == EdgeOutcome::all_fail ? NAN : s.survived;
+      any = true;
+      common = q == RobustQuantity::x_move ? std::max(common, edge) : std::min(common, edge);
+      if (q == RobustQuantity::x_move) continue;
+      const double thr = small_disturbance(q);
+      ++searches;
+      const bool fails = s.outcome == EdgeOutcome::all_fail || (s.outcome == EdgeOutcome::bracketed && s.failed <= thr);
+      const bool survives = (s.outcome == EdgeOutcome::all_survive && s.bad >= thr) ||
+                            (s.outcome == EdgeOutcome::bracketed && s.survived >= thr && s.monotone);
+      if (fails) {
+        ++small_fail;
+        failing.push_back(e.gains + " " + plant_name(e.plant) + " " + qi.name + " " + fmt(s.failed, "%.3g") + " " + qi.unit +
+                          " (" + s.failed_status + ")");
+      } else if (!survives) {
+        ++undecided;
+      }
+    }
+    if (any) {
+      region.push_back(q == RobustQuantity::x_move ? "x moves no faster than " + fmt(common, "%.3g") + " s"
+                                                   : std::string(qi.name) + " " + fmt(common, "%.3g") + " " + qi.unit);
+    }
+  }
+  std::string scope;
+  for (const char* g : kGridGainSets) scope += " " + tracking_scope(d, g);
+  const std::string verdict = small_fail > 0 ? "fails" : (undecided > 0 || searches == 0 ? "not testable" : "holds");
+  return {verdict,
+          "Of " + std::to_string(searches) + " initial-offset searches at t_s = " + ts_str(ts) + " s (gains x plant x " +
+              "x, x_dot, theta, y, y_dot, phi), " + std::to_string(small_fail) + " fail at or below a physically small " +
+              "offset (" + fmt(small_disturbance(RobustQuantity::x), "%g") + " m, " +
+              fmt(small_disturbance(RobustQuantity::x_dot), "%g") + " m/s, " +
+              fmt(small_disturbance(RobustQuantity::theta), "%g") + " rad); every gain set survives on both plants "
+              "only up to " + join(region, ", ") + ": the stability claimed holds only within this region.",
+          (failing.empty() ? std::string() : "Failing: " + join(failing) + ".") + scope};
+}
+
 std::vector<FindingRule> make_rules() {
   std::vector<FindingRule> r = {
       {"", "The gains satisfy the inequalities (34), (60)-(62) for the disturbance bounds d", "(34), (60)-(62)",
@@ -408,6 +466,8 @@ std::vector<FindingRule> make_rules() {
        euler_adequate},
   };
   r.insert(r.end(), rest.begin(), rest.end());
+  r.push_back({"", "The entire closed-loop system is stable, the outer position loop included", "Theorems 1-2, section III",
+               whole_loop_stability});
   for (std::size_t i = 0; i < r.size(); ++i) r[i].id = "F" + std::to_string(i + 1);
   return r;
 }

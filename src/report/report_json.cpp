@@ -1,5 +1,6 @@
 #include "report/report_json.hpp"
 
+#include <cmath>
 #include <string>
 
 #include "report/format.hpp"
@@ -150,6 +151,31 @@ json mismatch_json(const ReportData& d) {
   return {{"one_step", one}, {"one_step_ladder", ladder}, {"closed_loop", closed}};
 }
 
+// The region-of-attraction searches (robustness.hpp); an unset edge is null.
+json robustness_json(const ReportData& d) {
+  const RobustnessData& r = d.robustness;
+  const RobustnessOptions& o = r.options;
+  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  json edges = json::array();
+  for (const RobustEdge& e : r.edges) {
+    const EdgeSearch& s = e.search;
+    json checks = json::array();
+    for (const EdgeCheck& c : s.checks) {
+      checks.push_back({{"value", c.value}, {"survived", c.probe.survived}, {"status", c.probe.status}});
+    }
+    edges.push_back({{"gains", e.gains}, {"ts", e.ts}, {"plant", to_string(e.plant)},
+                     {"quantity", info(e.quantity).name}, {"unit", info(e.quantity).unit},
+                     {"bracket", {s.good, s.bad}}, {"outcome", to_string(s.outcome)},
+                     {"survived_edge", num(s.survived)}, {"failed_edge", num(s.failed)},
+                     {"failed_status", s.failed_status}, {"resolution", s.resolution}, {"monotone", s.monotone},
+                     {"checks", checks}, {"flights", s.flights}, {"wall_s", e.wall_s}});
+  }
+  return {{"enabled", o.enabled}, {"ts", o.ts}, {"resolution", o.resolution}, {"flight_s", o.flight_s},
+          {"settle_s", o.settle_s}, {"tolerance_m", o.tolerance_m}, {"window_s", o.window_s},
+          {"move_bad_s", o.move_bad_s}, {"survival", survival_definition(o)}, {"searches_planned", r.planned},
+          {"interrupted", r.interrupted}, {"wall_s", r.wall_s}, {"edges", edges}};
+}
+
 json findings_json(const std::vector<Finding>& fs) {
   json fj = json::array();
   for (const Finding& f : fs) {
@@ -179,6 +205,7 @@ nlohmann::json report_json(const ReportData& d, const std::vector<Finding>& fs) 
   j["admissible_ts"] = admissible_json(d);
   runs_json(d, j);
   j["mismatch"] = mismatch_json(d);
+  j["robustness"] = robustness_json(d);
   j["findings"] = findings_json(fs);
   return j;
 }

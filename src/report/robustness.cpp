@@ -110,6 +110,7 @@ Probe judge_flight(const Scenario& s, const Trajectory& t, const RobustnessOptio
   auto consider = [&](const StateVec& X, const std::array<AxisSample, 3>& ref) {
     for (int a = 0; a < 3; ++a) {
       const double e = std::abs(X[kX + a] - ref[a].pos);
+      if (std::isnan(e_worst)) return;              // a NaN error stays the worst
       if (!(e <= e_worst)) e_worst = e, worst = a;  // NaN counts as the worst
     }
   };
@@ -198,11 +199,14 @@ RobustnessData run_robustness(const Scenario& base, const RobustnessOptions& o, 
   }
   // Longest flights first (hybrid, x move), for load balance.
   std::vector<Plan> plan;
-  for (PlantKind plant : {PlantKind::hybrid, PlantKind::euler}) {
-    for (RobustQuantity q : {RobustQuantity::x_move, RobustQuantity::x, RobustQuantity::x_dot, RobustQuantity::theta,
-                             RobustQuantity::y, RobustQuantity::y_dot, RobustQuantity::phi}) {
+  std::vector<RobustQuantity> quantities = o.quantities;  // the x move first: its flights are the longest
+  std::stable_partition(quantities.begin(), quantities.end(), [](RobustQuantity q) { return q == RobustQuantity::x_move; });
+  std::vector<PlantKind> plants = o.plants;  // the hybrid plant first: its flights cost the most
+  std::stable_partition(plants.begin(), plants.end(), [](PlantKind p) { return p == PlantKind::hybrid; });
+  for (PlantKind plant : plants) {
+    for (RobustQuantity q : quantities) {
       for (double ts : o.ts) {
-        for (const char* g : kGridGainSets) {
+        for (const std::string& g : o.gains) {
           Plan p;
           p.cell = cell_scenario(base, {g, ts, plant, ControllerType::dtqsmc, base.controller.feedforward});
           p.edge.gains = g, p.edge.ts = ts, p.edge.plant = plant, p.edge.quantity = q;
@@ -317,6 +321,7 @@ std::string tracking_scope(const ReportData& d, const std::string& gains) {
     parts.push_back(std::string(plant == PlantKind::hybrid ? "on the true plant (hybrid)" : "on the Euler model") +
                     ", initial offsets up to " + join(offsets, ", ") + (moves.empty() ? "" : "; " + join(moves, ", ")));
   }
+  if (parts.empty()) return "No robustness search was run for " + gains + ".";
   return "With " + gains + " at t_s = " + ts_str(ts) + " s the DTQSMC reaches its trajectory only within the measured "
          "region (survival: status ok and every position error below " + fmt(r.options.tolerance_m, "%g") +
          " m over the last " + fmt(r.options.window_s, "%g") + " s; the mission's own x move takes " + fmt(x_move_duration(d.base), "%g") + " s): " +

@@ -525,6 +525,43 @@ void sensitivity_section(DocBuilder& rb) {
   rb.csv_only(sall);
 }
 
+// 5b. The region each gain set survives (robustness.hpp).
+void robustness_section(DocBuilder& rb) {
+  const ReportData& d = rb.d;
+  const RobustnessData& r = d.robustness;
+  Document& doc = rb.doc;
+  doc.h(2, "5b. Robustness: the initial offsets and the x moves each gain set survives", "robustness");
+  Table t{"robustness",
+          "Per gain set, t_s, plant and quantity: the bisected edge of survival (for the x move, the duration of the move)",
+          {"gains", "t_s [s]", "plant", "quantity", "unit", "outcome", "survived", "failed", "resolution [%]", "monotone",
+           "how the failed flight ended", "flights"},
+          {}};
+  for (const RobustEdge& e : r.edges) {
+    const EdgeSearch& s = e.search;
+    t.rows.push_back({e.gains, ts_str(e.ts), plant_name(e.plant), info(e.quantity).name, info(e.quantity).unit,
+                      to_string(s.outcome), fmt(s.survived, "%.4g"), fmt(s.failed, "%.4g"),
+                      fmt(100.0 * s.resolution, "%g"), s.outcome != EdgeOutcome::bracketed ? "n/a" : (s.monotone ? "yes" : "no"),
+                      s.failed_status, std::to_string(s.flights)});
+  }
+  if (!r.options.enabled) {
+    doc.p("Not run (disabled).");
+    rb.csv_only(t);
+    return;
+  }
+  doc.p(md_text("Theorems 1-2 treat the sliding channels; the outer loop x -> theta_d (25) -> theta (and y -> phi_d "
+                "(26) -> phi), with lambda_x2 = lambda_y2 = 1e-4, is a lightly damped oscillator of about "
+                "sqrt(g lambda_x1) rad/s whose torque is limited to tau_max. This section measures, by flying, how far "
+                "from the paper's gentle flight each gain set still reaches its trajectory. " +
+                survival_definition(r.options) + " 'survived' is the largest offset (for x_move: the shortest move) "
+                "flown that survived, 'failed' the nearest one that did not; 'all_survive' / 'all_fail' mean the "
+                "whole bracket did, and no edge is claimed. Edges are known to the resolution only: near an edge "
+                "survival may alternate at a finer scale."));
+  for (const char* g : kGridGainSets) doc.p(md_text(tracking_scope(d, g)));
+  doc.p(md_text(std::to_string(r.edges.size()) + " of " + std::to_string(r.planned) + " searches finished, " +
+                fmt(r.wall_s, "%.1f") + " s wall time on the report's threads."));
+  rb.add(t);
+}
+
 // 6. Runs that did not complete, cells not run, figures not drawn.
 void failed_runs_section(DocBuilder& rb) {
   const ReportData& d = rb.d;
@@ -600,6 +637,7 @@ Document build_document(const ReportData& d, const std::vector<Finding>& fs, std
   chattering_section(rb);
   mismatch_section(rb);
   sensitivity_section(rb);
+  robustness_section(rb);
   failed_runs_section(rb);
   errata_section(rb);
   configuration_section(rb);

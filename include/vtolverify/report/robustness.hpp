@@ -49,6 +49,8 @@
 // Cost: a search takes 2 + ceil(log2(ln(bad/good) / ln(1 + resolution))) + 3 flights (12 for
 // a bracket of 1000 at 10 %). The searches are independent and run on the report's threads.
 #include <functional>
+#include <iterator>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -68,6 +70,7 @@ struct Probe {
 
 enum class EdgeOutcome { bracketed, all_survive, all_fail };
 const char* to_string(EdgeOutcome o);
+inline std::ostream& operator<<(std::ostream& os, EdgeOutcome o) { return os << to_string(o); }
 
 struct EdgeCheck {
   double value = 0.0;
@@ -114,6 +117,9 @@ double small_disturbance(RobustQuantity q);
 
 struct RobustnessOptions {
   bool enabled = true;
+  std::vector<std::string> gains = {"paper84", "paper86"};  // presets searched
+  std::vector<PlantKind> plants = {PlantKind::hybrid, PlantKind::euler};
+  std::vector<RobustQuantity> quantities = {std::begin(kRobustQuantities), std::end(kRobustQuantities)};
   std::vector<double> ts = {0.001};  // s: the sample times searched
   double resolution = 0.1;           // relative width of the final bracket
   double flight_s = 10.0;            // s: length of an offset flight
@@ -150,8 +156,8 @@ struct RobustnessData {
   double wall_s = 0.0;
 };
 
-/// Every search for `base` over {paper84, paper86} x {hybrid, euler} x options.ts x the
-/// quantities, on `jobs` threads. Stops handing out searches on SIGINT/SIGTERM.
+/// Every search for `base` over options.gains x plants x ts x quantities (by default
+/// {paper84, paper86} x {hybrid, euler} x {0.001 s} x all seven), on `jobs` threads. Stops handing out searches on SIGINT/SIGTERM.
 RobustnessData run_robustness(const Scenario& base, const RobustnessOptions& o, int jobs, bool progress);
 
 /// The finished search of one key, or nullptr.

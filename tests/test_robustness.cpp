@@ -1,0 +1,265 @@
+// The robustness searches: the bisection on survival predicates with a known edge (the
+// final bracket predicted in closed form), the survival judgement, the probe scenarios, and
+// on real flights that each reported edge flight ends as reported when flown again from a
+// scenario built here by hand.
+#define BOOST_TEST_MODULE robustness
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "vtolverify/report/grid.hpp"
+#include "vtolverify/report/robustness.hpp"
+#include "vtolverify/sim/simulator.hpp"
+
+using namespace vtol;
+
+namespace {
+
+// The log-grid point j of 2^n between a and b: a (b/a)^(j/2^n). Geometric bisection of
+// [a, b] visits only such points, so after n halvings the bracket is the pair of
+// neighbours (j, j+1) around the edge.
+double grid_point(double a, double b, int n, long j) {
+  return a * std::pow(b / a, static_cast<double>(j) / std::ldexp(1.0, n));
+}
+
+// Halvings needed to bring a ratio r down to 1 + res: the least n with r^(1/2^n) <= 1 + res.
+int halvings(double r, double res) {
+  int n = 0;
+  while (std::pow(r, 1.0 / std::ldexp(1.0, n)) > 1.0 + res) ++n;
+  return n;
+}
+
+// Relative agreement of two doubles built by different sequences of sqrt / pow: a few
+// ulps per operation over <= 8 operations, so 1e-12 is far above what rounding gives
+// (measured < 1e-15) and far below a grid step (>= 1e-3 relative).
+bool close(double a, double b) { return std::abs(a - b) <= 1e-12 * std::abs(b); }
+
+Probe below(double v, double edge) { return {v < edge, v < edge ? "ok" : "beyond"}; }
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(bisection_brackets_a_known_edge_exactly) {
+  const double edge = 0.0314159, a = 1e-3, b = 1.0, res = 0.1;
+  int calls = 0;
+  const EdgeSearch s = find_edge([&](double v) { ++calls; return below(v, edge); }, a, b, res);
+  const int n = halvings(b / a, res);
+  BOOST_TEST(n == 7);  // 1000^(1/64) = 1.114 > 1.1 >= 1000^(1/128) = 1.055
+  const long j = static_cast<long>(std::floor(std::log(edge / a) / std::log(b / a) * std::ldexp(1.0, n)));
+  BOOST_TEST(s.outcome == EdgeOutcome::bracketed);
+  BOOST_TEST(close(s.survived, grid_point(a, b, n, j)));
+  BOOST_TEST(close(s.failed, grid_point(a, b, n, j + 1)));
+  BOOST_TEST(s.survived < edge);
+  BOOST_TEST(s.failed >= edge);
+  BOOST_TEST(s.failed / s.survived <= 1.0 + res);
+  BOOST_TEST(s.failed_status == "beyond");
+  BOOST_TEST(s.monotone);
+  BOOST_TEST(s.checks.size() == 3u);
+  BOOST_TEST(close(s.checks[1].value, a + 0.5 * (s.survived - a)));
+  BOOST_TEST(s.flights == 2 + n + 3);
+  BOOST_TEST(calls == s.flights);
+}
+
+BOOST_AUTO_TEST_CASE(bisection_downwards_for_durations) {
+  // Survives when the move lasts more than 5.5 s; bracket from the mission's 27 s to 0.5 s.
+  const double edge = 5.5, a = 27.0, b = 0.5, res = 0.1;
+  const EdgeSearch s = find_edge([&](double v) { return Probe{v > edge, v > edge ? "ok" : "too fast"}; }, a, b, res);
+  const int n = halvings(a / b, res);
+  BOOST_TEST(n == 6);  // 54^(1/32) = 1.133 > 1.1 >= 54^(1/64) = 1.064
+  const long j = static_cast<long>(std::floor(std::log(edge / a) / std::log(b / a) * std::ldexp(1.0, n)));
+  BOOST_TEST(s.outcome == EdgeOutcome::bracketed);
+  BOOST_TEST(close(s.survived, grid_point(a, b, n, j)));
+  BOOST_TEST(close(s.failed, grid_point(a, b, n, j + 1)));
+  BOOST_TEST(s.survived > edge);
+  BOOST_TEST(s.failed <= edge);
+  // The checks lie between the good end (27 s) and the survived edge.
+  for (const EdgeCheck& c : s.checks) BOOST_TEST((c.value > s.survived && c.value < a));
+}
+
+BOOST_AUTO_TEST_CASE(resolution_is_honoured) {
+  for (double res : {0.5, 0.1, 0.01, 0.001}) {
+    const EdgeSearch s = find_edge([](double v) { return below(v, 0.2); }, 1e-3, 1.0, res);
+    BOOST_TEST(s.failed / s.survived <= 1.0 + res);
+    // Not finer than needed: one halving fewer would leave the bracket wider than res.
+    const int n = halvings(1000.0, res);
+    BOOST_TEST(std::pow(1000.0, 1.0 / std::ldexp(1.0, n - 1)) > 1.0 + res);
+    BOOST_TEST(s.flights == 2 + n + 3);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(a_hole_below_the_edge_is_reported_not_monotone) {
+  // Survives below 0.1 except on [0.04, 0.06], which holds the check at half the edge.
+  const auto hole = [](double v) { return Probe{v < 0.1 && !(v >= 0.04 && v <= 0.06), "x"}; };
+  const EdgeSearch s = find_edge(hole, 1e-3, 1.0, 0.1);
+  BOOST_TEST(s.outcome == EdgeOutcome::bracketed);
+  BOOST_TEST(!s.monotone);
+  BOOST_TEST(s.checks[0].probe.survived);
+  BOOST_TEST(!s.checks[1].probe.survived);
+  BOOST_TEST(s.checks[2].probe.survived);
+  // The same predicate without the hole is monotone.
+  BOOST_TEST(find_edge([](double v) { return below(v, 0.1); }, 1e-3, 1.0, 0.1).monotone);
+}
+
+BOOST_AUTO_TEST_CASE(whole_bracket_survives_or_fails) {
+  const EdgeSearch all = find_edge([](double) { return Probe{true, "ok"}; }, 1e-3, 1.0, 0.1);
+  BOOST_TEST(all.outcome == EdgeOutcome::all_survive);
+  BOOST_TEST(all.survived == 1.0);
+  BOOST_TEST(std::isnan(all.failed));
+  BOOST_TEST(all.flights == 2);
+  BOOST_TEST(all.checks.empty());
+  const EdgeSearch none = find_edge([](double) { return Probe{false, "diverged"}; }, 1e-3, 1.0, 0.1);
+  BOOST_TEST(none.outcome == EdgeOutcome::all_fail);
+  BOOST_TEST(none.failed == 1e-3);
+  BOOST_TEST(std::isnan(none.survived));
+  BOOST_TEST(none.failed_status == "diverged");
+  BOOST_TEST(none.flights == 1);
+}
+
+BOOST_AUTO_TEST_CASE(bad_brackets_are_refused) {
+  const auto f = [](double v) { return below(v, 0.5); };
+  BOOST_CHECK_THROW(find_edge(f, 1.0, 1.0, 0.1), std::invalid_argument);
+  BOOST_CHECK_THROW(find_edge(f, -1.0, 1.0, 0.1), std::invalid_argument);
+  BOOST_CHECK_THROW(find_edge(f, 0.0, 1.0, 0.1), std::invalid_argument);
+  BOOST_CHECK_THROW(find_edge(f, 1e-3, INFINITY, 0.1), std::invalid_argument);
+  BOOST_CHECK_THROW(find_edge(f, 1e-3, 1.0, 0.0), std::invalid_argument);
+  BOOST_CHECK_THROW(find_edge(f, 1e-3, 1.0, NAN), std::invalid_argument);
+}
+
+// The survival judgement on hand-made trajectories of a 3-s hover at the origin's mission
+// start (x_d = y_d = 0, z_d from the climb).
+BOOST_AUTO_TEST_CASE(survival_needs_ok_and_small_errors_over_the_window) {
+  Scenario s;
+  s.sim.t_s = 0.5;
+  RobustnessOptions o;  // 0.1 m over the last 2.5 s
+  Trajectory t;
+  t.planned = 6;  // t_N = 3 s
+  for (long k = 0; k < t.planned; ++k) {
+    Sample m;
+    m.k = k;
+    m.t = 0.5 * static_cast<double>(k);
+    m.ref = s.mission.at(m.t);
+    m.X[kZ] = m.ref[2].pos;
+    t.samples.push_back(m);
+  }
+  t.final_state[kZ] = s.mission.at(3.0)[2].pos;
+  BOOST_TEST(judge_flight(s, t, o).survived);
+  // An error of 0.2 m at t = 0 s lies before the window [0.5, 3] s: still survived.
+  t.samples[0].X[kX] = 0.2;
+  BOOST_TEST(judge_flight(s, t, o).survived);
+  // The same error at t = 1 s, inside it: not survived, and the status names the axis.
+  t.samples[2].X[kY] = -0.2;
+  const Probe p = judge_flight(s, t, o);
+  BOOST_TEST(!p.survived);
+  BOOST_TEST(p.status.find("|e_y| = 0.2 m") != std::string::npos);
+  t.samples[2].X[kY] = -0.099;  // just inside the tolerance
+  BOOST_TEST(judge_flight(s, t, o).survived);
+  t.final_state[kX] = 0.1;  // the final state counts: exactly the tolerance is not below it
+  BOOST_TEST(!judge_flight(s, t, o).survived);
+  t.final_state[kX] = NAN;
+  BOOST_TEST(!judge_flight(s, t, o).survived);
+  t.final_state[kX] = 0.0;
+  t.status = RunStatus::attitude_singularity;
+  t.fail_time = 2.25;
+  const Probe q = judge_flight(s, t, o);
+  BOOST_TEST(!q.survived);
+  BOOST_TEST(q.status == "attitude_singularity at 2.25 s");
+}
+
+BOOST_AUTO_TEST_CASE(probe_scenarios) {
+  Scenario base;
+  base.initial_state[kTheta] = 0.01;
+  RobustnessOptions o;
+  const Scenario off = robust_scenario(base, RobustQuantity::theta, 0.02, o);
+  BOOST_TEST(off.initial_state[kTheta] == 0.03);  // added to the scenario's own initial state
+  BOOST_TEST(off.sim.T == o.flight_s);
+  BOOST_TEST(off.initial_state[kX] == 0.0);
+  // The paper's x move [13, 40] s done in 9 s: [13, 22] s, flown to 22 + settle_s; y keeps
+  // its [13, 40] s.
+  BOOST_TEST(x_move_duration(base) == 27.0);
+  const Scenario mv = robust_scenario(base, RobustQuantity::x_move, 9.0, o);
+  BOOST_TEST(mv.mission.axes[0].segments.size() == 1u);
+  BOOST_TEST(mv.mission.axes[0].segments[0].t_start == 13.0);
+  BOOST_TEST(std::abs(mv.mission.axes[0].segments[0].t_end - 22.0) < 1e-12);
+  BOOST_TEST(mv.mission.axes[0].segments[0].to == 5.0);
+  BOOST_TEST(mv.mission.axes[1].segments[0].t_end == 40.0);
+  BOOST_TEST(std::abs(mv.sim.T - (22.0 + o.settle_s)) < 1e-12);
+  // A second segment is scaled about the first one's start: [40, 49] -> [13 + 27/3, 13 + 36/3].
+  Scenario two = base;
+  two.mission.axes[0].segments.push_back({40.0, 49.0, 0.0});
+  const Scenario mv2 = robust_scenario(two, RobustQuantity::x_move, 9.0, o);
+  BOOST_TEST(std::abs(mv2.mission.axes[0].segments[1].t_start - 22.0) < 1e-12);
+  BOOST_TEST(std::abs(mv2.mission.axes[0].segments[1].t_end - 25.0) < 1e-12);
+  Scenario still = base;
+  still.mission.axes[0].segments.clear();
+  BOOST_CHECK_THROW(robust_scenario(still, RobustQuantity::x_move, 9.0, o), std::invalid_argument);
+}
+
+namespace {
+
+// A flight built here from the paper's scenario, independently of robust_scenario, and
+// judged here: status ok and every position error below 0.1 m over the last 2.5 s.
+bool flies(const std::string& gains, PlantKind plant, RobustQuantity q, double v) {
+  Scenario s;
+  apply_gain_preset(s, gains);
+  s.sim.plant = plant;
+  if (q == RobustQuantity::x_move) {
+    s.mission.axes[0].segments = {Segment{13.0, 13.0 + v, 5.0}};
+    s.sim.T = 13.0 + v + 10.0;
+  } else {
+    const int idx[] = {kX, kXDot, kTheta, kY, kYDot, kPhi};
+    s.initial_state[idx[static_cast<int>(q)]] = v;
+    s.sim.T = 10.0;
+  }
+  const Trajectory t = simulate(s);
+  if (t.status != RunStatus::ok) return false;
+  double worst = 0.0;
+  for (const Sample& m : t.samples) {
+    if (m.t < s.sim.T - 2.5) continue;
+    for (int a = 0; a < 3; ++a) worst = std::max(worst, std::abs(m.X[kX + a] - m.ref[a].pos));
+  }
+  return worst < 0.1;
+}
+
+}  // namespace
+
+// Every reported edge on the Euler model (cheap), and x and the x move on the hybrid plant
+// for (84): the survived edge survives and the failed edge fails when flown again.
+BOOST_AUTO_TEST_CASE(reported_edges_fly_as_reported) {
+  RobustnessOptions o;
+  o.gains = {"paper84"};
+  o.plants = {PlantKind::euler};
+  const RobustnessData eu = run_robustness(Scenario{}, o, 2, false);
+  o.plants = {PlantKind::hybrid};
+  o.quantities = {RobustQuantity::x, RobustQuantity::x_move};
+  const RobustnessData hy = run_robustness(Scenario{}, o, 2, false);
+  BOOST_TEST(eu.edges.size() == 7u);
+  BOOST_TEST(hy.edges.size() == 2u);
+  BOOST_TEST(!eu.interrupted);
+  for (const RobustnessData* r : {&eu, &hy}) {
+    for (const RobustEdge& e : r->edges) {
+      BOOST_TEST_CONTEXT(to_string(e.plant) << " " << info(e.quantity).name) {
+        BOOST_TEST(e.search.outcome == EdgeOutcome::bracketed);
+        BOOST_TEST(flies(e.gains, e.plant, e.quantity, e.search.survived));
+        BOOST_TEST(!flies(e.gains, e.plant, e.quantity, e.search.failed));
+        BOOST_TEST(std::max(e.search.survived, e.search.failed) / std::min(e.search.survived, e.search.failed) <= 1.1);
+      }
+    }
+  }
+  // The loop's region is small: (84) on the true plant does not survive a 5 cm offset in x,
+  // nor the x move in 2 s, and survives 5 mm and the mission's own 27 s.
+  const RobustEdge* x = find_edge_result(hy, "paper84", 0.001, PlantKind::hybrid, RobustQuantity::x);
+  BOOST_REQUIRE(x);
+  BOOST_TEST(x->search.failed < 0.05);
+  BOOST_TEST(x->search.survived > 0.005);
+  BOOST_TEST(flies("paper84", PlantKind::hybrid, RobustQuantity::x_move, 27.0));
+  BOOST_TEST(!flies("paper84", PlantKind::hybrid, RobustQuantity::x_move, 2.0));
+}
+
+BOOST_AUTO_TEST_CASE(disabled_runs_nothing) {
+  RobustnessOptions o;
+  o.enabled = false;
+  const RobustnessData r = run_robustness(Scenario{}, o, 1, false);
+  BOOST_TEST(r.edges.empty());
+  BOOST_TEST(r.planned == 0u);
+  BOOST_TEST(!r.interrupted);
+}
