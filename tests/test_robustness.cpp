@@ -8,6 +8,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "vtolverify/report/findings.hpp"
 #include "vtolverify/report/grid.hpp"
 #include "vtolverify/report/robustness.hpp"
 #include "vtolverify/sim/simulator.hpp"
@@ -262,4 +263,80 @@ BOOST_AUTO_TEST_CASE(disabled_runs_nothing) {
   BOOST_TEST(r.edges.empty());
   BOOST_TEST(r.planned == 0u);
   BOOST_TEST(!r.interrupted);
+}
+
+namespace {
+
+// Report data holding only robustness results: every offset search of paper84 on the
+// hybrid plant bracketed at [v, 1.05 v], with v = `edge` times the quantity's threshold.
+ReportData synthetic(double edge) {
+  ReportData d;
+  for (RobustQuantity q : kRobustQuantities) {
+    if (q == RobustQuantity::x_move) continue;
+    RobustEdge e;
+    e.gains = "paper84", e.ts = 0.001, e.plant = PlantKind::hybrid, e.quantity = q;
+    e.search.outcome = EdgeOutcome::bracketed;
+    e.search.survived = edge * small_disturbance(q);
+    e.search.failed = 1.05 * e.search.survived;
+    e.search.failed_status = "attitude_singularity at 5 s";
+    d.robustness.edges.push_back(e);
+  }
+  d.robustness.planned = d.robustness.edges.size();
+  return d;
+}
+
+// The registry's last entry, evaluated alone (the other rules need a whole grid).
+FindingVerdict whole_loop(const ReportData& d) {
+  const FindingRule& rule = finding_rules().back();
+  BOOST_TEST(rule.claim.find("entire closed-loop system is stable") != std::string::npos);
+  return rule.evaluate(d);
+}
+
+}  // namespace
+
+// The whole-loop finding's rule: fails when a search fails at or below the small
+// disturbance (0.1 m, 0.1 m/s, 0.05 rad), holds when all survive it, else not testable.
+BOOST_AUTO_TEST_CASE(whole_loop_finding_rule) {
+  BOOST_TEST(small_disturbance(RobustQuantity::x) == 0.1);
+  BOOST_TEST(small_disturbance(RobustQuantity::y_dot) == 0.1);
+  BOOST_TEST(small_disturbance(RobustQuantity::phi) == 0.05);
+  BOOST_TEST(whole_loop(synthetic(2.0)).verdict == "holds");
+  // Every edge at 0.5 of its threshold: all six fail at or below it.
+  const FindingVerdict f = whole_loop(synthetic(0.5));
+  BOOST_TEST(f.verdict == "fails");
+  BOOST_TEST(f.headline.find("Of 6 initial-offset searches") != std::string::npos);
+  BOOST_TEST(f.headline.find("6 fail at or below") != std::string::npos);
+  BOOST_TEST(f.headline.find("x(0) up to 0.05 m") != std::string::npos);
+  BOOST_TEST(f.headline.find("theta(0) up to 0.025 rad") != std::string::npos);
+  // One search failing exactly at its threshold is enough.
+  ReportData d = synthetic(2.0);
+  d.robustness.edges[0].search.survived = 0.095, d.robustness.edges[0].search.failed = 0.1;
+  BOOST_TEST(whole_loop(d).verdict == "fails");
+  // The threshold inside a final bracket: undecided.
+  d.robustness.edges[0].search.failed = 0.105;
+  BOOST_TEST(whole_loop(d).verdict == "not testable");
+  // A whole bracket that fails; and one that survives to beyond the threshold.
+  d = synthetic(2.0);
+  d.robustness.edges[2].search.outcome = EdgeOutcome::all_fail;
+  BOOST_TEST(whole_loop(d).verdict == "fails");
+  d.robustness.edges[2].search.outcome = EdgeOutcome::all_survive;
+  d.robustness.edges[2].search.bad = 1.0;
+  BOOST_TEST(whole_loop(d).verdict == "holds");
+  // A non-monotone search above the threshold does not establish it.
+  d.robustness.edges[2].search.outcome = EdgeOutcome::bracketed;
+  d.robustness.edges[2].search.monotone = false;
+  BOOST_TEST(whole_loop(d).verdict == "not testable");
+  // Without searches nothing is claimed.
+  BOOST_TEST(whole_loop(ReportData{}).verdict == "not testable");
+}
+
+BOOST_AUTO_TEST_CASE(tracking_scope_sentence) {
+  const ReportData d = synthetic(0.5);
+  const std::string s = tracking_scope(d, "paper84");
+  BOOST_TEST(s.find("With paper84 at t_s = 0.001 s") != std::string::npos);
+  BOOST_TEST(s.find("0.05 m in x (0.0525 fails)") != std::string::npos);
+  BOOST_TEST(s.find("0.025 rad in theta") != std::string::npos);
+  BOOST_TEST(s.find("Euler") == std::string::npos);  // no search on it
+  BOOST_TEST(tracking_scope(d, "paper86") == "No robustness search was run for paper86.");
+  BOOST_TEST(tracking_scope(ReportData{}, "paper84") == "The robustness searches were not run.");
 }

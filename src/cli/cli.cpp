@@ -515,7 +515,7 @@ int cmd_check_gains(const ScenarioArgs& a, const CheckGainsArgs& cg, const CLI::
   return all ? kExitOk : kExitRunFailed;
 }
 
-int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, const CLI::App& cmd) {
+int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, bool no_robustness, const CLI::App& cmd) {
   KeyOrigins origins;
   Scenario s;
   try {
@@ -537,7 +537,9 @@ int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, cons
   }
   ReportData data;
   try {
-    data = run_report(s, ReportOptions{jobs, true});
+    ReportOptions ro{jobs, true};
+    ro.robustness.enabled = !no_robustness;
+    data = run_report(s, ro);
   } catch (const std::exception& e) {
     std::cerr << "vtolverify: error: the report could not be computed: " << e.what() << "\n";
     return kExitRunFailed;
@@ -659,6 +661,9 @@ int run_cli(int argc, const char* const* argv) {
   add_scenario_options(rep, rep_args);
   rep->add_option("--out", rep_out, "Output directory")->required();
   rep->add_option("--jobs", rep_jobs, "Threads (default 0: all cores)");
+  bool rep_no_robustness = false;
+  rep->add_flag("--no-robustness", rep_no_robustness,
+                "Skip the robustness searches (section 5b; about 350 flights, the offsets and x moves survived)");
 
   std::string plot_dir;
   CLI::App* plt = app.add_subcommand("plot", "Draw the figures of one simulate run from RUN_DIR/trajectory.csv into RUN_DIR/figures");
@@ -694,7 +699,7 @@ int run_cli(int argc, const char* const* argv) {
   }
   if (sim->parsed()) return cmd_simulate(sim_args, sim_out, *sim);
   if (cmp->parsed()) return cmd_campaign(camp);
-  if (rep->parsed()) return cmd_report(rep_args, rep_out, rep_jobs, *rep);
+  if (rep->parsed()) return cmd_report(rep_args, rep_out, rep_jobs, rep_no_robustness, *rep);
   if (plt->parsed()) return cmd_plot(plot_dir);
   if (chk->parsed()) return cmd_check_gains(cg_args, cg, *chk);
   return kExitBadInput;

@@ -419,8 +419,8 @@ V whole_loop_stability(const ReportData& d) {
       }
     }
     if (any) {
-      region.push_back(q == RobustQuantity::x_move ? "x moves no faster than " + fmt(common, "%.3g") + " s"
-                                                   : std::string(qi.name) + " " + fmt(common, "%.3g") + " " + qi.unit);
+      region.push_back(q == RobustQuantity::x_move ? "x moves of " + fmt(common, "%.3g") + " s or slower"
+                                                   : std::string(qi.name) + "(0) up to " + fmt(common, "%.3g") + " " + qi.unit);
     }
   }
   std::string scope;
@@ -431,8 +431,8 @@ V whole_loop_stability(const ReportData& d) {
               "x, x_dot, theta, y, y_dot, phi), " + std::to_string(small_fail) + " fail at or below a physically small " +
               "offset (" + fmt(small_disturbance(RobustQuantity::x), "%g") + " m, " +
               fmt(small_disturbance(RobustQuantity::x_dot), "%g") + " m/s, " +
-              fmt(small_disturbance(RobustQuantity::theta), "%g") + " rad); every gain set survives on both plants "
-              "only up to " + join(region, ", ") + ": the stability claimed holds only within this region.",
+              fmt(small_disturbance(RobustQuantity::theta), "%g") + " rad). The region both gain sets survive on "
+              "both plants: " + join(region, ", ") + "; the stability claimed holds only within it.",
           (failing.empty() ? std::string() : "Failing: " + join(failing) + ".") + scope};
 }
 
