@@ -40,7 +40,7 @@ struct Report {
   Report() {
     fs::remove_all(dir);
     fs::create_directories(dir);
-    const ReportData d = run_report(Scenario{}, ReportOptions{0, false});
+    const ReportData d = run_report(Scenario{}, ReportOptions{0, false, false});  // variants: test_variants
     figures = render_report_figures(d, dir, 2);
     write_report(d, dir, figures);
     j = nlohmann::json::parse(slurp(dir / "report.json"));
