@@ -569,10 +569,18 @@ std::vector<FindingRule> band_rules() {
 // whose failed edge is at or below it, or whose whole bracket fails; "holds" when every
 // search survives its threshold (monotone); "not testable" otherwise (a threshold inside a
 // final bracket, or no searches).
+std::string whole_loop_rule() {
+  return "fails when some gain set on some plant fails at or below a physically small initial offset (" +
+         fmt(small_disturbance(RobustQuantity::x), "%g") + " m, " + fmt(small_disturbance(RobustQuantity::x_dot), "%g") +
+         " m/s, " + fmt(small_disturbance(RobustQuantity::theta), "%g") +
+         " rad) or survives no offset of its bracket; holds when every search survives its threshold and is "
+         "monotone; not testable otherwise";
+}
+
 V whole_loop_stability(const ReportData& d) {
   const RobustnessData& r = d.robustness;
   if (!r.options.enabled || r.options.ts.empty() || r.edges.empty()) {
-    return {"not testable", "The robustness searches were not run.", ""};
+    return {"not testable", "The robustness searches were not run.", "", whole_loop_rule()};
   }
   const double ts = *std::min_element(r.options.ts.begin(), r.options.ts.end());
   int searches = 0, small_fail = 0, undecided = 0;
@@ -581,13 +589,16 @@ V whole_loop_stability(const ReportData& d) {
     const RobustQuantityInfo& qi = info(q);
     double common = INFINITY;  // the edge every (gains, plant) survives: smallest offset, longest move
     if (q == RobustQuantity::x_move) common = 0.0;
-    bool any = false;
+    bool any = false, none = false;  // none: some (gains, plant) survives no value of the bracket
     for (const RobustEdge& e : r.edges) {
       if (e.quantity != q || e.ts != ts) continue;
       const EdgeSearch& s = e.search;
-      const double edge = s.outcome == EdgeOutcome::all_fail ? NAN : s.survived;
       any = true;
-      common = q == RobustQuantity::x_move ? std::max(common, edge) : std::min(common, edge);
+      if (s.outcome == EdgeOutcome::all_fail) {
+        none = true;
+      } else {
+        common = q == RobustQuantity::x_move ? std::max(common, s.survived) : std::min(common, s.survived);
+      }
       if (q == RobustQuantity::x_move) continue;
       const double thr = small_disturbance(q);
       ++searches;
@@ -602,7 +613,9 @@ V whole_loop_stability(const ReportData& d) {
         ++undecided;
       }
     }
-    if (any) {
+    if (any && none) {
+      region.push_back(q == RobustQuantity::x_move ? std::string("no x move") : std::string("no ") + qi.name + "(0) offset");
+    } else if (any) {
       region.push_back(q == RobustQuantity::x_move ? "x moves of " + fmt(common, "%.3g") + " s or slower"
                                                    : std::string(qi.name) + "(0) up to " + fmt(common, "%.3g") + " " + qi.unit);
     }
@@ -617,7 +630,7 @@ V whole_loop_stability(const ReportData& d) {
               fmt(small_disturbance(RobustQuantity::x_dot), "%g") + " m/s, " +
               fmt(small_disturbance(RobustQuantity::theta), "%g") + " rad). The region both gain sets survive on "
               "both plants: " + join(region, ", ") + "; the stability claimed holds only within it.",
-          (failing.empty() ? std::string() : "Failing: " + join(failing) + ".") + scope};
+          (failing.empty() ? std::string() : "Failing: " + join(failing) + ".") + scope, whole_loop_rule()};
 }
 
 std::vector<FindingRule> make_rules() {
