@@ -2,6 +2,7 @@
 #define BOOST_TEST_MODULE controller
 #include <boost/test/unit_test.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -40,6 +41,20 @@ double roundoff_tol(double lambda) {
   return 64 * std::numeric_limits<double>::epsilon() * lambda * 16.0;
 }
 
+// The paper's disturbances of section IV at time t (m/s^2, rad/s^2), written from the text:
+// delta_z = 0.1 sin t, delta_phi = 0.1 sin t, delta_theta = 0.12 cos t, delta_psi = 0.06 cos t.
+double paper_delta(int c, double t) {
+  switch (c) {
+    case kChZ: return 0.1 * std::sin(t);
+    case kChPhi: return 0.1 * std::sin(t);
+    case kChTheta: return 0.12 * std::cos(t);
+    default: return 0.06 * std::cos(t);
+  }
+}
+
+// S(k+1) against the reaching law with delta(k) evaluated by the test at t_k = k t_s from the
+// paper's formulas (not the logged value: a disturbance taken at the wrong time by the
+// simulator would be logged and used alike).
 void check_identity(const Scenario& s, std::initializer_list<int> channels) {
   const Trajectory traj = simulate(s);
   BOOST_TEST_REQUIRE(traj.status == RunStatus::ok);
@@ -48,8 +63,9 @@ void check_identity(const Scenario& s, std::initializer_list<int> channels) {
     double worst = 0.0;
     for (std::size_t k = 0; k + 1 < traj.samples.size(); ++k) {
       const Sample& a = traj.samples[k];
+      const double t_k = static_cast<double>(k) * s.sim.t_s;
       const double predicted = reaching_law(s.controller.type, G.k1[c], G.k2[c], s.sim.t_s,
-                                            a.ctrl.S[c], a.delta[c]);
+                                            a.ctrl.S[c], paper_delta(c, t_k));
       worst = std::max(worst, std::abs(traj.samples[k + 1].ctrl.S[c] - predicted));
     }
     BOOST_TEST(worst <= roundoff_tol(G.lambda[c]),
@@ -256,4 +272,76 @@ BOOST_AUTO_TEST_CASE(backward_difference_velocity_error_and_zero_desired_rate) {
   BOOST_TEST(worst_z <= 1e-10);
   BOOST_TEST(worst_phi <= 1e-10);
   BOOST_TEST(t.samples[0].ctrl.S[kChZ] == 0.0);  // e(0) = 0 and e_dot(0) = 0
+}
+
+// VelocityError::backward_difference on a hand-built two-sample state history (no
+// simulator): e_dot(0) = 0 for every channel and for x, y; e_dot(1) = (e(1) - e(0)) / t_s
+// with each error's own memory. The reference is at rest: x_d = y_d = 0, z_d = 0.5 m.
+//   k = 0: x = 0.3, y = -0.2, z = 0.1, phi = 0.02, theta = -0.01, psi = 0.03 (rates 0)
+//     (25) phi_d = 1 * (-0.2) = -0.2; (26) theta_d = -1 * 0.3 = -0.3
+//     S_z = 50 (0.1 - 0.5) = -20; S_phi = 100 (0.02 + 0.2) = 22; S_theta = 90 (-0.01 + 0.3) = 26.1;
+//     S_psi = 95 * 0.03 = 2.85
+//   k = 1: x = 0.31, y = -0.15, z = 0.12, phi = 0.025, theta = -0.012, psi = 0.031
+//     e_x_dot = 0.01 / 0.001 = 10, e_y_dot = 0.05 / 0.001 = 50
+//     phi_d = -0.15 + 1e-4 * 50 = -0.145; theta_d = -0.31 - 1e-4 * 10 = -0.311
+//     phi_d_dot = (-0.145 + 0.2) / 0.001 = 55; theta_d_dot = (-0.311 + 0.3) / 0.001 = -11
+//     S_z = 50 (-0.38) + (-0.38 + 0.4) / 0.001 = -19 + 20 = 1
+//     S_phi: e = 0.025 + 0.145 = 0.17, e_dot = (0.17 - 0.22) / 0.001 = -50: 17 - 50 = -33
+//     S_theta: e = -0.012 + 0.311 = 0.299, e_dot = (0.299 - 0.29) / 0.001 = 9: 26.91 + 9 = 35.91
+//     S_psi: e = 0.031, e_dot = 1: 2.945 + 1 = 3.945
+BOOST_AUTO_TEST_CASE(backward_difference_on_a_hand_built_history) {
+  PlantParams p;
+  ControllerConfig cfg;  // paper84, tanh, as-printed, desired rate by backward difference
+  cfg.velocity_error = VelocityError::backward_difference;
+  cfg.saturation.enabled = false;
+  Controller c(cfg, p, 0.001);
+  std::array<AxisSample, 3> ref{};
+  ref[2].pos = 0.5;
+  StateVec X = StateVec::Zero();
+  X[kX] = 0.3, X[kY] = -0.2, X[kZ] = 0.1, X[kPhi] = 0.02, X[kTheta] = -0.01, X[kPsi] = 0.03;
+  const ControlOutput o0 = c.step(X, ref, ref);
+  X[kX] = 0.31, X[kY] = -0.15, X[kZ] = 0.12, X[kPhi] = 0.025, X[kTheta] = -0.012, X[kPsi] = 0.031;
+  const ControlOutput o1 = c.step(X, ref, ref);
+  // The differences (e(1) - e(0)) / t_s divide a rounding of the errors (|e| <= 0.5,
+  // ulp 5.6e-17) by 1e-3, and lambda <= 100 multiplies e: measured 1.8e-14; bound 1e-13.
+  const double tol = 1e-13;
+  const double want0[] = {-20.0, 22.0, 26.1, 2.85}, want1[] = {1.0, -33.0, 35.91, 3.945};
+  double worst = 0.0;
+  for (int ch = 0; ch < kChannelCount; ++ch) {
+    worst = std::max({worst, std::abs(o0.S[ch] - want0[ch]), std::abs(o1.S[ch] - want1[ch])});
+  }
+  BOOST_TEST_MESSAGE("backward-difference S: worst deviation from the hand values " << worst);
+  for (int ch = 0; ch < kChannelCount; ++ch) {
+    BOOST_TEST(std::abs(o0.S[ch] - want0[ch]) <= tol, kChannelNames[ch] << " S(0) = " << o0.S[ch]);
+    BOOST_TEST(std::abs(o1.S[ch] - want1[ch]) <= tol, kChannelNames[ch] << " S(1) = " << o1.S[ch]);
+  }
+  BOOST_TEST(std::abs(o0.att_d[0] + 0.2) <= tol);
+  BOOST_TEST(std::abs(o0.att_d[1] + 0.3) <= tol);
+  BOOST_TEST(std::abs(o1.att_d[0] + 0.145) <= tol);
+  BOOST_TEST(std::abs(o1.att_d[1] + 0.311) <= tol);
+  // A difference of 0.2-sized values over 1e-3: ulp(0.2) / 1e-3 = 2.8e-14 per rounding.
+  BOOST_TEST(std::abs(o1.att_d_dot[0] - 55.0) <= 2e-13);
+  BOOST_TEST(std::abs(o1.att_d_dot[1] + 11.0) <= 2e-13);
+}
+
+// The lower thrust limit: a command below u_t_min is held at u_t_min, whatever its value,
+// and one between the limits passes unchanged. Through the law: 5 m above z_d the thrust
+// law commands far below -60 N.
+BOOST_AUTO_TEST_CASE(lower_thrust_limit_is_applied) {
+  Saturation sat;
+  sat.u_t_min = 5.0;
+  sat.u_t_max = 60.0;
+  BOOST_TEST(sat.apply(InputVec(2.0, 0.0, 0.0, 0.0))[kUt] == 5.0);
+  BOOST_TEST(sat.apply(InputVec(-100.0, 0.0, 0.0, 0.0))[kUt] == 5.0);
+  BOOST_TEST(sat.apply(InputVec(7.5, 0.0, 0.0, 0.0))[kUt] == 7.5);
+  BOOST_TEST(sat.apply(InputVec(99.0, 0.0, 0.0, 0.0))[kUt] == 60.0);
+  PlantParams p;
+  ControllerConfig cfg;  // u_t in [-60, 60] N
+  Controller c(cfg, p, 0.001);
+  StateVec X = StateVec::Zero();
+  X[kZ] = 5.0;
+  std::array<AxisSample, 3> r{};
+  const ControlOutput out = c.step(X, r, r);
+  BOOST_TEST(out.u_cmd[kUt] < -60.0);
+  BOOST_TEST(out.u_applied[kUt] == -60.0);
 }
