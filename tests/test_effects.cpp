@@ -10,7 +10,6 @@
 #include <utility>
 #include <vector>
 
-#include "vtolverify/analysis/qsm.hpp"
 #include "vtolverify/model/rng.hpp"
 #include "vtolverify/sim/simulator.hpp"
 

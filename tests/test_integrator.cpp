@@ -21,12 +21,14 @@ class LinearSystem final : public OdeSystem {
   Eigen::Matrix2d A;
   Eigen::Vector2d B;
   double u = 0.0;
+  long calls = 0;  // evaluations of the right-hand side, counted here
   LinearSystem() {
     A << 0.0, 1.0, -9.0, -1.2;
     B << 0.0, 1.0;
   }
   int dim() const override { return 2; }
   void rhs(double, const double* x, double* xdot) override {
+    ++calls;
     Eigen::Map<const Eigen::Vector2d> X(x);
     Eigen::Map<Eigen::Vector2d> dX(xdot);
     dX = A * X + B * u;
@@ -62,7 +64,10 @@ BOOST_AUTO_TEST_CASE(linear_system_matches_matrix_exponential_zoh) {
   // 300 intervals accumulate at most ~300 * 1e-11 = 3e-9 (measured 2.2e-10).
   BOOST_TEST(worst <= 3e-9, "worst error " << worst);
   BOOST_TEST(cv.stats().intervals == 300);
-  BOOST_TEST(cv.stats().rhs_evals > 300);
+  // The evaluations CVODE reports, summed over its 300 re-initialisations, are those the
+  // system saw.
+  BOOST_TEST(cv.stats().rhs_evals == sys.calls);
+  BOOST_TEST(sys.calls > 2 * 300);  // at least two per interval: the count is not trivially small
 }
 
 // The true plant with zero angles and constant thrust is a constant-input double integrator

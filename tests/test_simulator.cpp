@@ -185,3 +185,47 @@ BOOST_AUTO_TEST_CASE(format_double_reads_back_exactly) {
   }
   for (double d : v) BOOST_TEST(std::strtod(format_double(d).c_str(), nullptr) == d, format_double(d));
 }
+
+// [controller_model]: the controller computes its law with the m, g and I it believes, the
+// plant flies with the true ones. The laws b_c u_c = -B_c / t_s (controller.hpp) make the
+// commanded inputs, at a state with zero body rates (so the gyroscopic drift, which depends
+// on the believed I, is zero) and B_z containing t_s (-g):
+//   u_t = m (g + L) / (cos phi cos theta),   tau_c = I_c L_c
+// with L, L_c independent of m, g and I. So with believed m' = 1.5 m, g' = g + 0.5,
+// I' = (2 I_x, 3 I_y, 0.5 I_z) the first sample commands
+//   u_t' = 1.5 u_t + m' (g' - g) / (cos phi cos theta),   tau' = (2, 3, 0.5) tau.
+BOOST_AUTO_TEST_CASE(controller_model_is_what_the_law_uses) {
+  Scenario s;
+  s.sim.T = 0.002;
+  s.controller.saturation.enabled = false;
+  s.initial_state[kPhi] = 0.05;
+  s.initial_state[kTheta] = -0.04;
+  s.initial_state[kPsi] = 0.03;
+  s.initial_state[kZ] = -0.2;
+  Scenario b = s;
+  PlantParams believed = s.plant;
+  believed.m *= 1.5;
+  believed.g += 0.5;
+  believed.I_x *= 2.0;
+  believed.I_y *= 3.0;
+  believed.I_z *= 0.5;
+  b.controller_model = believed;
+  const Trajectory ta = simulate(s), tb = simulate(b);
+  BOOST_TEST_REQUIRE(ta.status == RunStatus::ok);
+  BOOST_TEST_REQUIRE(tb.status == RunStatus::ok);
+  const InputVec& ua = ta.samples[0].ctrl.u_cmd;
+  const InputVec& ub = tb.samples[0].ctrl.u_cmd;
+  const double cc = std::cos(0.05) * std::cos(-0.04);
+  const double ut = 1.5 * ua[kUt] + believed.m * 0.5 / cc;
+  // Each side is a product or sum of a few roundings: measured relative 1.6e-16 (thrust) and
+  // 0 (torques, scaled by powers of two or 3); bound 1e-15.
+  BOOST_TEST(std::abs(ub[kUt] - ut) <= 1e-15 * std::abs(ut), ub[kUt] << " vs " << ut);
+  const double f[] = {2.0, 3.0, 0.5};
+  BOOST_TEST_MESSAGE("controller_model: relative deviations " << (ub[kUt] - ut) / ut << " "
+                     << (ub[kTauPhi] - 2 * ua[kTauPhi]) / ub[kTauPhi] << " " << (ub[kTauTheta] - 3 * ua[kTauTheta]) / ub[kTauTheta]
+                     << " " << (ub[kTauPsi] - 0.5 * ua[kTauPsi]) / ub[kTauPsi]);
+  for (int i = 0; i < 3; ++i) {
+    BOOST_TEST_REQUIRE(std::abs(ua[kTauPhi + i]) > 1.0);  // the torques are not trivially zero
+    BOOST_TEST(std::abs(ub[kTauPhi + i] - f[i] * ua[kTauPhi + i]) <= 1e-15 * std::abs(ub[kTauPhi + i]));
+  }
+}
