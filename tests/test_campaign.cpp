@@ -186,6 +186,14 @@ BOOST_AUTO_TEST_CASE(wilson_interval_matches_hand_calculation) {
   std::tie(lo, hi) = wilson_interval(0, 4);
   BOOST_TEST(lo == 0.0);
   BOOST_TEST(std::abs(hi - 3.8416 / 7.8416) < 1e-4);  // z^2 / (n + z^2)
+  // An asymmetric case, k = 3, n = 20 (p = 0.15), z = 1.959964 (z^2 = 3.841459):
+  //   centre = (0.15 + 3.841459 / 40) / (1 + 3.841459 / 20) = 0.2460365 / 1.1920729 = 0.2063938
+  //   half   = z sqrt(0.15 * 0.85 / 20 + 3.841459 / 1600) / 1.1920729
+  //          = 1.959964 * sqrt(0.006375 + 0.0024009) / 1.1920729 = 0.1540251
+  // so [0.0523687, 0.3604189]. The hand values carry 7 digits: bound 2e-7.
+  std::tie(lo, hi) = wilson_interval(3, 20);
+  BOOST_TEST(std::abs(lo - 0.0523687) < 2e-7, lo);
+  BOOST_TEST(std::abs(hi - 0.3604189) < 2e-7, hi);
 }
 
 BOOST_AUTO_TEST_CASE(aggregates_count_what_the_rows_say) {
@@ -250,4 +258,119 @@ BOOST_AUTO_TEST_CASE(bad_campaign_files_name_the_problem) {
   expect("[disturbance]\nbound = [0.1, 0.1]\n", "disturbance.bound");
   expect("[axes]\nmismatch = [0.1, 1.2]\n", "axes.mismatch");  // a negative mass could be drawn
   BOOST_CHECK_THROW(load_campaign((root / "missing.toml").string()), CampaignError);
+}
+
+// The cells' statistics from constructed rows of cell 1 (runs 3, 4, 5), by hand:
+//   average fitness 90, 80, 95 -> sorted 80, 90, 95; type-7 percentiles at q (n - 1) = 2q:
+//     p05 = 80 + 0.1 (90 - 80) = 81, p50 = 90, p95 = 90 + 0.9 (95 - 90) = 94.5
+//   max position error 0.1, 0.3, 0.2 m -> p50 0.2, p95 0.2 + 0.9 * 0.1 = 0.29, max 0.3
+//   band held in runs 3 and 5: rate 2/3; success only in run 5: rate 1/3
+BOOST_AUTO_TEST_CASE(cell_percentiles_and_rates_by_hand) {
+  const fs::path root = scratch("cellstats");
+  const Campaign c = small_campaign(root, 0.5);
+  std::vector<RunRow> rows;
+  const double fit[] = {90, 80, 95}, err[] = {0.1, 0.3, 0.2};
+  const bool holds[] = {true, false, true}, success[] = {false, false, true};
+  for (int i = 0; i < 3; ++i) {
+    RunRow r;
+    r.run = 3 + i;
+    r.cell = 1;
+    r.sample = i;
+    r.status = "ok";
+    r.fitness[5] = fit[i];
+    r.max_position_error_m = err[i];
+    r.band_holds = holds[i];
+    r.success = success[i];
+    rows.push_back(r);
+  }
+  const auto cells = aggregate(c, rows);
+  BOOST_TEST_REQUIRE(cells.size() == static_cast<std::size_t>(c.cell_count()));
+  const CellStats& st = cells[1];
+  BOOST_TEST(st.runs == 3);
+  BOOST_TEST(st.completed == 3);
+  BOOST_TEST(st.successes == 1);
+  // Interpolations of values <= 95: a few ulps (1.4e-14 each); bound 1e-13.
+  const double tol = 1e-13;
+  BOOST_TEST_REQUIRE(st.fitness_p05.has_value());
+  BOOST_TEST(std::abs(*st.fitness_p05 - 81.0) <= tol, *st.fitness_p05);
+  BOOST_TEST(std::abs(*st.fitness_p50 - 90.0) <= tol);
+  BOOST_TEST(std::abs(*st.fitness_p95 - 94.5) <= tol, *st.fitness_p95);
+  BOOST_TEST_REQUIRE(st.error_p95.has_value());
+  BOOST_TEST(std::abs(*st.error_p50 - 0.2) <= 1e-16);
+  BOOST_TEST(std::abs(*st.error_p95 - 0.29) <= 1e-16, *st.error_p95);
+  BOOST_TEST(*st.error_max == 0.3);
+  BOOST_TEST_REQUIRE(st.band_hold_rate.has_value());
+  BOOST_TEST(*st.band_hold_rate == 2.0 / 3.0);
+  BOOST_TEST(*st.success_rate == 1.0 / 3.0);
+  BOOST_TEST(st.worst_run == 4);  // the largest error among completed runs
+  BOOST_TEST(!cells[0].success_rate.has_value());  // a cell without rows has no rates
+}
+
+// noise_scale multiplies each [sensor] noise standard deviation; the quanta are unscaled.
+BOOST_AUTO_TEST_CASE(noise_scale_multiplies_the_sensor_noise) {
+  const fs::path root = scratch("noisescale");
+  std::string text = kSmall;
+  text.replace(text.find("noise_scale = [1.0]"), 19, "noise_scale = [0.0, 2.5]");
+  const Campaign c = load_campaign(write(root / "c.toml", text).string());
+  BOOST_TEST_REQUIRE(c.cell_count() == 12);
+  long scaled = 0;
+  for (long run = 0; run < c.run_count(); ++run) {
+    const Scenario s = run_scenario(c, run);
+    const auto ix = c.coords(run / c.samples);
+    const std::string& label = c.axes[11].labels[ix[11]];
+    // 2.5 x (1e-4, 1e-5, 0, 0): a product, one rounding (relative 1.1e-16); bound 2e-16.
+    const double f = label == "0" ? 0.0 : 2.5;
+    const double want[4] = {f * 1e-4, f * 1e-5, 0.0, 0.0};
+    if (f > 0) ++scaled;
+    for (int g = 0; g < 4; ++g) {
+      BOOST_TEST(std::abs(s.sensor.noise_std[g] - want[g]) <= 2e-16 * want[g], "run " << run << " label " << label);
+    }
+    BOOST_TEST(s.sensor.quantum[3] == 1e-6);
+  }
+  BOOST_TEST(scaled == c.run_count() / 2);
+}
+
+// The success rule (README): a run succeeds when it completed, its largest position error is
+// within success.max_position_error, every channel held its band (require_band) and no torque
+// put more than success.max_torque_nyquist_share of its power near Nyquist. Checked on every
+// row from the row's own columns, with thresholds at which each clause alone decides some
+// row (1 s flights: errors 2e-7 .. 3e-4 m, shares 0.03 .. 0.9997).
+BOOST_AUTO_TEST_CASE(success_rule_combines_its_criteria) {
+  const fs::path root = scratch("success");
+  write(root / "base.toml", "[simulation]\nT = 1.0\n");
+  const Campaign c = load_campaign(write(root / "campaign.toml", R"(
+[campaign]
+name = "success"
+scenario = "base.toml"
+seed = 3
+samples = 1
+[axes]
+t_s = [0.001, 0.005]
+plant = ["euler", "hybrid"]
+feedforward = ["consistent"]
+disturbance = ["paper", "worst"]
+mismatch = [0.0, 0.3]
+[mismatch]
+mode = "corners"
+[success]
+max_position_error = 1e-5
+require_band = true
+max_torque_nyquist_share = 0.9995
+)").string());
+  long decided_by_band = 0, decided_by_error = 0, decided_by_share = 0, successes = 0;
+  for (long run = 0; run < c.run_count(); ++run) {
+    const RunRow r = execute_run(c, run);
+    const bool ok = r.status == "ok", err = r.max_position_error_m <= 1e-5, share = r.torque_nyquist_share <= 0.9995;
+    BOOST_TEST(r.success == (ok && err && r.band_holds && share), "run " << run);
+    decided_by_band += ok && err && share && !r.band_holds;
+    decided_by_error += ok && !err && share && r.band_holds;
+    decided_by_share += ok && err && !share && r.band_holds;
+    successes += r.success;
+  }
+  BOOST_TEST_MESSAGE("success rule: " << successes << " successes; decided by band " << decided_by_band
+                     << ", error " << decided_by_error << ", share " << decided_by_share);
+  BOOST_TEST(successes > 0);
+  BOOST_TEST(decided_by_band > 0);
+  BOOST_TEST(decided_by_error > 0);
+  BOOST_TEST(decided_by_share > 0);
 }
