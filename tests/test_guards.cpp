@@ -43,7 +43,7 @@ BOOST_AUTO_TEST_CASE(nyquist_share_of_a_mixed_torque) {
 //   b = c tanh S_p - k1 S_p + t_s d,
 // a band whose edge is not where |g| peaks (there |g(b)| = 2.9). The closed form is exact;
 // the band's grid search and golden-section refinement meet it (measured 1.1e-16 relative);
-// bound 1e-12, the convergence test of the iteration (1e-14) with the refinement's margin.
+// bound 2e-14, twice the iteration's stopping test (a relative step of 1e-14).
 BOOST_AUTO_TEST_CASE(tanh_band_with_the_peak_inside) {
   const double k1 = 0.9, k2 = 1000.0, t_s = 0.01, d = 0.1, c = t_s * k2;
   const double S_p = std::acosh(std::sqrt(c / k1));
@@ -53,7 +53,7 @@ BOOST_AUTO_TEST_CASE(tanh_band_with_the_peak_inside) {
   const auto b = qsm_band(ControllerType::dtqsmc, k1, k2, t_s, d);
   BOOST_TEST_REQUIRE(b.has_value());
   BOOST_TEST_MESSAGE("interior-peak band " << *b << " closed form " << band << " relative " << (*b - band) / band);
-  BOOST_TEST(std::abs(*b - band) <= 1e-12 * band);
+  BOOST_TEST(std::abs(*b - band) <= 2e-14 * band);
 }
 
 namespace {

@@ -12,7 +12,10 @@ scratch="$root/build-mutants"
 mkdir -p "$scratch"
 rm -rf "$scratch/src" && mkdir -p "$scratch/src"
 (cd "$root" && git ls-files -z | xargs -0 tar cf -) | tar xf - -C "$scratch/src"  # the tracked files only
-cmake -S "$scratch/src" -B "$scratch/build" -DCMAKE_BUILD_TYPE=Release -DVTOLVERIFY_TESTS=ON -DVTOLVERIFY_BENCH=OFF >/dev/null
+launcher=()  # ccache, when present, makes the first build of the copy mostly hits
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+cmake -S "$scratch/src" -B "$scratch/build" -DCMAKE_BUILD_TYPE=Release -DVTOLVERIFY_TESTS=ON -DVTOLVERIFY_BENCH=OFF \
+  "${launcher[@]}" >/dev/null
 cmake --build "$scratch/build" -j "$(nproc)" >/dev/null
 trim() { local v="$1"; v="${v#"${v%%[![:space:]]*}"}"; printf '%s' "${v%"${v##*[![:space:]]}"}"; }
 killed=0 survived=()
