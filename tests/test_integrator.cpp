@@ -61,8 +61,9 @@ BOOST_AUTO_TEST_CASE(linear_system_matches_matrix_exponential_zoh) {
   }
   // Per interval CVODE keeps the local error near rtol*|x| + atol ~ 2e-12 (|x| <= 1), with
   // its usual safety factor of ~10 in practice; the damped system does not amplify it, so
-  // 300 intervals accumulate at most ~300 * 1e-11 = 3e-9 (measured 2.2e-10).
-  BOOST_TEST(worst <= 3e-9, "worst error " << worst);
+  // 300 intervals accumulate at most ~300 * 1e-11 = 3e-9. Measured 2.2e-10; bound 1e-9.
+  BOOST_TEST_MESSAGE("linear ZOH: worst " << worst);
+  BOOST_TEST(worst <= 1e-9, "worst error " << worst);
   BOOST_TEST(cv.stats().intervals == 300);
   // The evaluations CVODE reports, summed over its 300 re-initialisations, are those the
   // system saw.
@@ -97,12 +98,13 @@ BOOST_AUTO_TEST_CASE(plant_under_hold_matches_closed_forms) {
   BOOST_TEST(X[kPsi] == 0.0);
   // z: the thrust tilts by cos(phi(t)) ~ 1 - phi^2/2 inside the interval; that changes
   // z_dot by at most a * phi^2 / 2 * h ~ 5e-13 and z by less. With rtol = 1e-12 on |z| ~ 2 m,
-  // a bound of 1e-11 covers both (measured residuals 6.5e-13 in z, 1.9e-12 in z_dot).
+  // measured residuals 6.5e-13 in z, 1.9e-12 in z_dot: bounds 3e-12 and 1e-11.
   const double w = 2.0, A = 0.4, t1 = t0 + h;
   const double z_exact = X0[kZ] + X0[kZDot] * h + 0.5 * a_thrust * h * h +
                          (A / w) * std::cos(w * t0) * h - (A / (w * w)) * (std::sin(w * t1) - std::sin(w * t0));
   const double zd_exact = X0[kZDot] + a_thrust * h + (A / w) * (std::cos(w * t0) - std::cos(w * t1));
-  BOOST_TEST(std::abs(X[kZ] - z_exact) <= 1e-11);
+  BOOST_TEST_MESSAGE("closed forms: z " << std::abs(X[kZ] - z_exact) << " z_dot " << std::abs(X[kZDot] - zd_exact));
+  BOOST_TEST(std::abs(X[kZ] - z_exact) <= 3e-12);
   BOOST_TEST(std::abs(X[kZDot] - zd_exact) <= 1e-11);
   // Had the disturbance been frozen at t0 (Euler's reading), z_dot would differ by
   // about A w cos(w t0) h^2 / 2 = 3e-5: the test can tell the two apart.
@@ -131,7 +133,8 @@ BOOST_AUTO_TEST_CASE(plant_over_many_held_inputs_matches_piecewise_closed_form) 
     zd += a * h + (A / w) * (std::sin(w * t1) - std::sin(w * t0));
     worst = std::max({worst, std::abs(X[kZ] - z), std::abs(X[kZDot] - zd)});
   }
-  // 200 intervals of local error ~1e-12 (|z| <= 1 m): at most ~2e-10.
+  // 200 intervals of local error ~1e-12 (|z| <= 1 m): at most ~2e-10 (measured 3.2e-11).
+  BOOST_TEST_MESSAGE("piecewise CVODE: worst " << worst);
   BOOST_TEST(worst <= 2e-10, "worst " << worst);
   BOOST_TEST(cv.stats().intervals == 200);
 }
@@ -191,7 +194,10 @@ BOOST_AUTO_TEST_CASE(arkode_matches_the_piecewise_closed_form) {
       zd += a * h + (A / w) * (std::sin(w * t1) - std::sin(w * t0));
       worst = std::max({worst, std::abs(X[kZ] - z), std::abs(X[kZDot] - zd)});
     }
-    BOOST_TEST(worst <= 2e-10, "adaptive=" << adaptive << " worst " << worst);
+    BOOST_TEST_MESSAGE("piecewise ARKODE adaptive=" << adaptive << ": worst " << worst);
+    // Fixed RK4 steps of 10 ms: measured 4.7e-11, bound 2e-10; adaptive to its tolerance:
+    // measured 6.4e-15, bound 5e-14.
+    BOOST_TEST(worst <= (adaptive ? 5e-14 : 2e-10), "adaptive=" << adaptive << " worst " << worst);
     BOOST_TEST(ark.stats().intervals == 200);
     if (!adaptive) {
       BOOST_TEST(ark.stats().steps == 200);
@@ -203,7 +209,8 @@ BOOST_AUTO_TEST_CASE(arkode_matches_the_piecewise_closed_form) {
 // Two implementations of classical RK4 (ERKStep with the tableau built in
 // arkode_integrator.cpp, and rk4_step) must agree to round-off on a nonlinear state: a
 // tilted, spinning body under thrust and torques. A wrong tableau entry would show at
-// the h^2..h^4 level (>= 1e-10 here); operation order alone gives ~1e-16 per step.
+// the h^2..h^4 level (>= 1e-10 here); operation order alone gives ~1e-16 per step
+// (measured 3.6e-15 after 100 steps; bound 2e-14).
 BOOST_AUTO_TEST_CASE(arkode_rk4_table_is_classical_rk4) {
   PlantParams p;
   HeldPlant plant(p, Disturbance::paper());
@@ -222,9 +229,10 @@ BOOST_AUTO_TEST_CASE(arkode_rk4_table_is_classical_rk4) {
     BOOST_TEST_REQUIRE(ark.advance(k * h, (k + 1) * h, Xa.data()) == 0);
     rk4_step(plant, k * h, h, Xr.data(), work);
   }
-  BOOST_TEST((Xa - Xr).cwiseAbs().maxCoeff() <= 1e-12);
+  BOOST_TEST_MESSAGE("ERKStep RK4 vs rk4_step: " << (Xa - Xr).cwiseAbs().maxCoeff());
+  BOOST_TEST((Xa - Xr).cwiseAbs().maxCoeff() <= 2e-14);
   // And the comparison is sensitive: two steps of h/2 per interval (a different
-  // truncation error, ~h^5 per step) are told apart.
+  // truncation error, ~h^5 per step) are told apart: measured 8.2e-8.
   ArkodeOptions two;
   two.steps = 2;
   ArkodeIntegrator ark2(plant, two);
@@ -238,7 +246,8 @@ BOOST_AUTO_TEST_CASE(arkode_rk4_table_is_classical_rk4) {
     plant.hold(InputVec(35.0 + k * 0.1, 0.5, -0.3, 0.01));
     BOOST_TEST_REQUIRE(ark2.advance(k * h, (k + 1) * h, X2.data()) == 0);
   }
-  BOOST_TEST((X2 - Xr).cwiseAbs().maxCoeff() > 1e-12);
+  BOOST_TEST_MESSAGE("two half steps vs one: " << (X2 - Xr).cwiseAbs().maxCoeff());
+  BOOST_TEST((X2 - Xr).cwiseAbs().maxCoeff() > 1e-9);
 }
 
 BOOST_AUTO_TEST_CASE(arkode_rejects_bad_settings) {

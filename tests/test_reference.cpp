@@ -2,6 +2,7 @@
 #define BOOST_TEST_MODULE reference
 #include <boost/test/unit_test.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include "vtolverify/model/reference.hpp"
@@ -30,14 +31,19 @@ BOOST_AUTO_TEST_CASE(paper_mission_endpoints_and_holds) {
 BOOST_AUTO_TEST_CASE(rates_match_central_differences) {
   const Mission m = Mission::paper();
   const double h = 1e-5;
+  double worst_v = 0.0, worst_a = 0.0;
   for (double t : {1.0, 3.3, 7.7, 14.0, 20.0, 33.3, 39.9, 42.0, 47.5}) {
     for (int a = 0; a < 3; ++a) {
       const double fd_v = (m.at(t + h)[a].pos - m.at(t - h)[a].pos) / (2 * h);
       const double fd_a = (m.at(t + h)[a].vel - m.at(t - h)[a].vel) / (2 * h);
       // Central-difference truncation h^2/6 |p'''| (< 1e-10 here) plus round-off
-      // eps*|p|/h (~2e-10 for |p| <= 10 m): 1e-8 covers both with margin.
-      BOOST_TEST(std::abs(fd_v - m.at(t)[a].vel) <= 1e-8, "axis " << a << " t=" << t);
-      BOOST_TEST(std::abs(fd_a - m.at(t)[a].acc) <= 1e-8, "axis " << a << " t=" << t);
+      // eps*|p|/h (~2e-10 for |p| <= 10 m): measured 6.4e-10 (velocity) and 2.0e-10
+      // (acceleration); bounds 3e-9 and 1e-9.
+      worst_v = std::max(worst_v, std::abs(fd_v - m.at(t)[a].vel));
+      worst_a = std::max(worst_a, std::abs(fd_a - m.at(t)[a].acc));
+      BOOST_TEST(std::abs(fd_v - m.at(t)[a].vel) <= 3e-9, "axis " << a << " t=" << t);
+      BOOST_TEST(std::abs(fd_a - m.at(t)[a].acc) <= 1e-9, "axis " << a << " t=" << t);
     }
   }
+  BOOST_TEST_MESSAGE("central differences: velocity " << worst_v << ", acceleration " << worst_a);
 }
