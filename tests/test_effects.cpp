@@ -39,11 +39,12 @@ bool bit_identical(const Trajectory& a, const Trajectory& b) {
 
 }  // namespace
 
-// The accuracy goal: the ARKODE path within 1e-8 m of a tight CVODE reference
-// over the paper's 50-s flight at 1 ms. CVODE at rtol = atol = 1e-14 is itself ~2.5e-11 m
-// from converged (its error scales with the tolerance: 2.5e-9 at 1e-12, README); the
-// measured ARKODE difference is 2.3e-11 m.
-BOOST_AUTO_TEST_CASE(arkode_meets_1e8_m_against_tight_cvode) {
+// The ARKODE path (one RK4 step per sample) against a tight CVODE reference over the
+// paper's 50-s flight at 1 ms. CVODE at rtol = atol = 1e-14 is itself ~2.5e-11 m from
+// converged (its error scales with the tolerance: 2.5e-9 at 1e-12, README); the measured
+// difference is 2.3e-11 m: bound 1e-10. (docs/benchmark.md reports this difference for
+// every integrator and sample time.)
+BOOST_AUTO_TEST_CASE(arkode_agrees_with_tight_cvode) {
   Scenario ref;
   ref.solver.rtol = ref.solver.atol = 1e-14;
   Scenario ark;
@@ -54,7 +55,7 @@ BOOST_AUTO_TEST_CASE(arkode_meets_1e8_m_against_tight_cvode) {
   BOOST_TEST_REQUIRE(a.samples.size() == 50000u);
   const double d = max_position_diff(a, r);
   BOOST_TEST_MESSAGE("ARKODE rk4x1 vs CVODE 1e-14: " << d << " m");
-  BOOST_TEST(d <= 1e-8);
+  BOOST_TEST(d <= 1e-10);
   BOOST_TEST(a.solver.rhs_evals == 4 * 50000);
 }
 
@@ -89,9 +90,10 @@ BOOST_AUTO_TEST_CASE(delay_is_integrated_alike_by_cvode_and_arkode) {
   BOOST_TEST_REQUIRE(ta.status == RunStatus::ok);
   // 2 segments per interval: ARKODE takes exactly two RK4 steps (8 evaluations) each.
   BOOST_TEST(ta.solver.steps == 2 * 5000);
-  // RK4 over half-intervals of 1 ms: local error ~1e-13 m, so the two agree far inside
-  // the 1e-8 m accuracy goal; bound 1e-8.
-  BOOST_TEST(max_position_diff(tc, ta) <= 1e-8);
+  // RK4 over half-intervals of 1 ms against CVODE at its default 1e-12 tolerances:
+  // measured 1.5e-10 m; bound 1e-9.
+  BOOST_TEST_MESSAGE("delay: CVODE vs ARKODE " << max_position_diff(tc, ta) << " m");
+  BOOST_TEST(max_position_diff(tc, ta) <= 1e-9);
   // The delay changes the flight (by far more than that bound).
   Scenario nodelay = a;
   nodelay.timing.delay = 0.0;

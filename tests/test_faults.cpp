@@ -197,7 +197,9 @@ BOOST_AUTO_TEST_CASE(an_unstable_gain_is_diverged_before_the_limit_is_logged) {
   // one more Euler step from the last one (the state the run stopped at) is beyond it.
   for (const Sample& smp : t.samples) BOOST_TEST_REQUIRE(std::abs(smp.X[kZ] - smp.ref[2].pos) <= 0.5);
   BOOST_TEST(t.samples.size() < static_cast<std::size_t>(t.planned));
-  BOOST_TEST(t.fail_time == static_cast<double>(t.samples.size()) * s.sim.t_s, boost::test_tools::tolerance(1e-12));
+  // The run stops at the instant k t_s of the first sample not logged: one product, the
+  // same one the loop forms, so exactly equal (no jitter here).
+  BOOST_TEST(t.fail_time == static_cast<double>(t.samples.size()) * s.sim.t_s);
 }
 
 BOOST_AUTO_TEST_CASE(attitude_reaching_half_pi_is_its_own_status) {

@@ -72,8 +72,8 @@ BOOST_AUTO_TEST_CASE(repeated_runs_are_bit_identical) {
 
 // One RK4 step per sample against CVODE at t_s = 1 ms. RK4's local error is
 // O(t_s^5 |x^(5)|); with the held input the state is smooth within a sample, so the global
-// difference stays small; measured 2e-9 m / rad on the paper's flight. 1e-7 leaves margin
-// while still far below the hybrid-vs-Euler difference the suite measures (~1e-3).
+// difference stays small; measured 2.5e-9 m / rad on the paper's flight: bound 1e-8, far
+// below the hybrid-vs-Euler difference the suite measures (~1e-3).
 BOOST_AUTO_TEST_CASE(rk4_floor_agrees_with_cvode_at_1ms) {
   Scenario s;
   Scenario r = s;
@@ -82,7 +82,7 @@ BOOST_AUTO_TEST_CASE(rk4_floor_agrees_with_cvode_at_1ms) {
   BOOST_TEST_REQUIRE(b.status == RunStatus::ok);
   const double d = max_state_diff(a, b, kX, kPsi);
   BOOST_TEST_MESSAGE("RK4 vs CVODE: " << d);
-  BOOST_TEST(d < 1e-7);
+  BOOST_TEST(d < 1e-8);
   BOOST_TEST(b.solver.rhs_evals == 4 * 50000);
 }
 
