@@ -8,7 +8,9 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
+#include <vector>
 
 #include "vtolverify/campaign/campaign.hpp"
 
@@ -373,4 +375,103 @@ max_torque_nyquist_share = 0.9995
   BOOST_TEST(decided_by_band > 0);
   BOOST_TEST(decided_by_error > 0);
   BOOST_TEST(decided_by_share > 0);
+}
+
+namespace {
+
+// A CSV file as rows of named fields (no field of these files holds a comma).
+std::vector<std::map<std::string, std::string>> read_csv(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  std::vector<std::string> head;
+  std::vector<std::map<std::string, std::string>> out;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> f;
+    std::stringstream ss(l);
+    std::string x;
+    while (std::getline(ss, x, ',')) f.push_back(x);
+    if (!l.empty() && l.back() == ',') f.emplace_back();
+    return f;
+  };
+  if (std::getline(in, line)) head = split(line);
+  while (std::getline(in, line)) {
+    const auto f = split(line);
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; i < head.size() && i < f.size(); ++i) row[head[i]] = f[i];
+    out.push_back(row);
+  }
+  return out;
+}
+
+// The type-7 percentile (linear interpolation between order statistics), written here.
+double type7(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  const double h = (static_cast<double>(v.size()) - 1.0) * q;
+  const auto j = static_cast<std::size_t>(h);
+  return j + 1 < v.size() ? v[j] + (h - static_cast<double>(j)) * (v[j + 1] - v[j]) : v[j];
+}
+
+}  // namespace
+
+// cells.csv against a computation from runs.csv by the test: each cell's fitness and error
+// percentiles, band-hold and success rates. Euler cells hold their bands (the reaching law
+// is exact there), hybrid ones at 5 ms do not; the error threshold lies between the cells'
+// errors (Euler 5.30e-3 m, hybrid 5.24e-3 m) so that success and band-hold differ in every run.
+BOOST_AUTO_TEST_CASE(cells_csv_matches_a_computation_from_runs_csv) {
+  const fs::path root = scratch("cellscsv");
+  // x and y move from the start, so that every fitness of the average is defined in 1 s.
+  write(root / "base.toml", "[simulation]\nT = 1.0\n[[mission.x]]\nt_start = 0.0\nt_end = 1.0\nto = 0.01\n"
+                            "[[mission.y]]\nt_start = 0.0\nt_end = 1.0\nto = -0.01\n");
+  const Campaign c = load_campaign(write(root / "campaign.toml", R"(
+[campaign]
+name = "cells"
+scenario = "base.toml"
+seed = 5
+samples = 5
+[axes]
+t_s = [0.005]
+plant = ["euler", "hybrid"]
+feedforward = ["consistent"]
+disturbance = ["random"]
+[success]
+max_position_error = 5.27e-3
+)").string());
+  CampaignOptions opts;
+  opts.progress = false;
+  opts.figures = false;
+  opts.jobs = 1;
+  BOOST_TEST_REQUIRE(run_campaign(c, root / "out", opts).complete);
+  const auto runs = read_csv(root / "out" / "runs.csv"), cells = read_csv(root / "out" / "cells.csv");
+  BOOST_TEST_REQUIRE(runs.size() == 10u);
+  BOOST_TEST_REQUIRE(cells.size() == 2u);
+  long holds_differ_from_success = 0;
+  for (const auto& cell : cells) {
+    std::vector<double> fit, err;
+    double holds = 0, succ = 0, n = 0;
+    for (const auto& r : runs) {
+      if (r.at("cell") != cell.at("cell")) continue;
+      fit.push_back(std::stod(r.at("fitness_average_pct")));
+      err.push_back(std::stod(r.at("max_position_error_m")));
+      holds += r.at("band_holds") == "1";
+      succ += r.at("success") == "1";
+      holds_differ_from_success += r.at("band_holds") != r.at("success");
+      ++n;
+    }
+    BOOST_TEST_REQUIRE(n == 5.0);
+    BOOST_TEST_MESSAGE("cell " << cell.at("cell") << ": band holds " << holds << ", successes " << succ);
+    // Both sides read the shortest round-trip decimals; the test's interpolation may round
+    // differently from the suite's by an ulp or two of values <= 100: relative 1e-15.
+    auto near = [](const std::string& got, double want) {
+      return std::abs(std::stod(got) - want) <= 1e-15 * std::max(1.0, std::abs(want));
+    };
+    BOOST_TEST(near(cell.at("fitness_avg_p05_pct"), type7(fit, 0.05)), cell.at("fitness_avg_p05_pct"));
+    BOOST_TEST(near(cell.at("fitness_avg_p50_pct"), type7(fit, 0.50)));
+    BOOST_TEST(near(cell.at("fitness_avg_p95_pct"), type7(fit, 0.95)));
+    BOOST_TEST(near(cell.at("max_position_error_p50_m"), type7(err, 0.50)));
+    BOOST_TEST(near(cell.at("max_position_error_p95_m"), type7(err, 0.95)));
+    BOOST_TEST(near(cell.at("max_position_error_max_m"), *std::max_element(err.begin(), err.end())));
+    BOOST_TEST(std::stod(cell.at("band_hold_rate")) == holds / n);
+    BOOST_TEST(std::stod(cell.at("success_rate")) == succ / n);
+  }
+  BOOST_TEST(holds_differ_from_success > 0);
 }
