@@ -170,8 +170,11 @@ BOOST_AUTO_TEST_CASE(pinned_verdicts) {
   // Claims on the published mission are not testable on its reconstruction (errata E17),
   // whatever the numbers; F14's tracking part is reported beside.
   BOOST_TEST(verdict("The fitness of x increases slightly") == "not testable");
-  BOOST_TEST(verdict("The DTQSMC drives every state") != "holds");
-  BOOST_TEST(evidence("The DTQSMC drives every state").find("Tracking: ") == 0u);
+  // The searches find (84) failing from a centimetre-sized offset (test_robustness flies the
+  // edges again), so neither tracking claim holds beyond the one mission.
+  BOOST_TEST(verdict("The DTQSMC drives every state") == "fails");
+  BOOST_TEST(evidence("The DTQSMC drives every state").find("Tracking: fails. On the mission: holds.") == 0u);
+  BOOST_TEST(verdict("The entire closed-loop system is stable") == "fails");
 }
 
 // The hold term explains z on the true plant (test_analyses: the closed form by hand, and a
@@ -719,12 +722,12 @@ BOOST_AUTO_TEST_CASE(a_reconstructed_mission_claim_is_not_testable) {
   BOOST_TEST(x.headline.find("the trend rule gives 'holds'") != std::string::npos, x.headline);
   BOOST_TEST(x.details.find("99, 99.5, 100, 100.5") != std::string::npos, x.details);
   BOOST_TEST(finding_of(fs, "The fitness values of Tables 2 and 3").verdict == "not testable");
-  // F14: tracking holds on these flights (every fitness >= 95 %, psi 0), the published part
-  // is not testable: not testable. A stopped flight makes the tracking part, and so the
+  // F14: tracking holds on these flights (every fitness >= 95 %, psi 0; no robustness
+  // search, so that part is not testable), the published part is not testable: not testable. A stopped flight makes the tracking part, and so the
   // claim, fail.
   const Finding track = finding_of(fs, "The DTQSMC drives every state");
   BOOST_TEST(track.verdict == "not testable");
-  BOOST_TEST(track.headline.find("Tracking: holds. 16 of 16 flights complete") == 0u, track.headline);
+  BOOST_TEST(track.headline.find("On the mission: holds. 16 of 16 flights complete") != std::string::npos, track.headline);
   ReportData stopped = d;
   stopped.runs[3].status = RunStatus::diverged;
   BOOST_TEST(finding_of(evaluate_findings(stopped), "The DTQSMC drives every state").verdict == "fails");

@@ -340,3 +340,21 @@ BOOST_AUTO_TEST_CASE(tracking_scope_sentence) {
   BOOST_TEST(tracking_scope(d, "paper86") == "No robustness search was run for paper86.");
   BOOST_TEST(tracking_scope(ReportData{}, "paper84") == "The robustness searches were not run.");
 }
+
+// The tracking claims rest on the searches: paper84 failing below every small offset makes
+// F14 ("drives every state to its desired trajectory") fail even with no mission flown, and
+// does not touch F18 (gains (86)), which has no search of its own here.
+BOOST_AUTO_TEST_CASE(tracking_claims_rest_on_the_searches) {
+  auto verdict_of = [](const ReportData& d, const std::string& start) {
+    for (const Finding& f : evaluate_findings(d)) {
+      if (f.claim.rfind(start, 0) == 0) return f;
+    }
+    return Finding{};
+  };
+  const Finding f14 = verdict_of(synthetic(0.5), "The DTQSMC drives every state");
+  BOOST_TEST(f14.verdict == "fails");
+  BOOST_TEST(f14.headline.find("From nearby initial states: fails.") != std::string::npos, f14.headline);
+  BOOST_TEST(verdict_of(synthetic(0.5), "With the gains halved (86)").verdict == "not testable");
+  // Surviving twice every threshold, the searches let the mission decide (none flown here).
+  BOOST_TEST(verdict_of(synthetic(2.0), "The DTQSMC drives every state").verdict == "not testable");
+}

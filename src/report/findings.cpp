@@ -293,7 +293,30 @@ V tanh_reduces_chattering(const ReportData& d, const VerdictThresholds& th) {
 // DTQSMC flights with the law as printed (of gain set `gains`, or both when empty). Holds
 // when every flight completes, every fitness (85) of phi, theta, x, y, z is at least
 // 100 - tracking_error_share, and max |psi| <= psi_error_max.
+V whole_loop(const ReportData& d, const std::string& gains);  // F20, below
+
+// The tracking claims (F14, F18) in two parts: the mission flown (every flight completes,
+// every state tracks) and, beyond the one mission, the robustness searches of the same gain
+// sets (whole_loop: a physically small initial offset must be survived). Fails when a part
+// fails, not testable when a part is and none fails.
+V mission_tracking(const ReportData& d, const VerdictThresholds& th, const std::string& gains);
+
 V tracking_part(const ReportData& d, const VerdictThresholds& th, const std::string& gains) {
+  const V mission = mission_tracking(d, th, gains);
+  const V region = whole_loop(d, gains);
+  const auto combined = [](const std::string& a, const std::string& b) {
+    if (a == "fails" || b == "fails") return std::string("fails");
+    return a == "holds" && b == "holds" ? std::string("holds") : std::string("not testable");
+  };
+  return {combined(mission.verdict, region.verdict),
+          "On the mission: " + mission.verdict + ". " + mission.headline + " From nearby initial states: " + region.verdict +
+              ". " + region.headline,
+          mission.details + (mission.details.empty() || region.details.empty() ? "" : " ") + region.details,
+          "two parts (fails when a part fails). The mission: " + mission.rule + " Nearby initial states: " + region.rule +
+              "."};
+}
+
+V mission_tracking(const ReportData& d, const VerdictThresholds& th, const std::string& gains) {
   int flights = 0, stopped = 0, states = 0, tracked = 0;
   double lowest = 101.0, psi_max = 0.0;
   std::string lowest_where, psi_where;
@@ -577,7 +600,7 @@ std::string whole_loop_rule() {
          "monotone; not testable otherwise";
 }
 
-V whole_loop_stability(const ReportData& d) {
+V whole_loop(const ReportData& d, const std::string& gains) {
   const RobustnessData& r = d.robustness;
   if (!r.options.enabled || r.options.ts.empty() || r.edges.empty()) {
     return {"not testable", "The robustness searches were not run.", "", whole_loop_rule()};
@@ -591,7 +614,7 @@ V whole_loop_stability(const ReportData& d) {
     if (q == RobustQuantity::x_move) common = 0.0;
     bool any = false, none = false;  // none: some (gains, plant) survives no value of the bracket
     for (const RobustEdge& e : r.edges) {
-      if (e.quantity != q || e.ts != ts) continue;
+      if (e.quantity != q || e.ts != ts || (!gains.empty() && e.gains != gains)) continue;
       const EdgeSearch& s = e.search;
       any = true;
       if (s.outcome == EdgeOutcome::all_fail) {
@@ -621,15 +644,19 @@ V whole_loop_stability(const ReportData& d) {
     }
   }
   std::string scope;
-  for (const char* g : kGridGainSets) scope += " " + tracking_scope(d, g);
+  for (const char* g : kGridGainSets) {
+    if (gains.empty() || gains == g) scope += " " + tracking_scope(d, g);
+  }
   const std::string verdict = small_fail > 0 ? "fails" : (undecided > 0 || searches == 0 ? "not testable" : "holds");
+  const std::string who = gains.empty() ? std::string("both gain sets survive") : gains + " survives";
   return {verdict,
-          "Of " + std::to_string(searches) + " initial-offset searches at t_s = " + ts_str(ts) + " s (gains x plant x " +
-              "x, x_dot, theta, y, y_dot, phi), " + std::to_string(small_fail) + " fail at or below a physically small " +
-              "offset (" + fmt(small_disturbance(RobustQuantity::x), "%g") + " m, " +
+          "Of " + std::to_string(searches) + " initial-offset searches at t_s = " + ts_str(ts) + " s (" +
+              (gains.empty() ? std::string("gains x ") : gains + ", ") + "plant x x, x_dot, theta, y, y_dot, phi), " +
+              std::to_string(small_fail) + " fail at or below a physically small offset (" +
+              fmt(small_disturbance(RobustQuantity::x), "%g") + " m, " +
               fmt(small_disturbance(RobustQuantity::x_dot), "%g") + " m/s, " +
-              fmt(small_disturbance(RobustQuantity::theta), "%g") + " rad). The region both gain sets survive on "
-              "both plants: " + join(region, ", ") + "; the stability claimed holds only within it.",
+              fmt(small_disturbance(RobustQuantity::theta), "%g") + " rad). The region " + who +
+              " on both plants: " + join(region, ", ") + "; the stability claimed holds only within it.",
           (failing.empty() ? std::string() : "Failing: " + join(failing) + ".") + scope, whole_loop_rule()};
 }
 
@@ -665,7 +692,7 @@ std::vector<FindingRule> make_rules() {
   };
   r.insert(r.end(), rest.begin(), rest.end());
   r.push_back({"", "The entire closed-loop system is stable, the outer position loop included", "Theorems 1-2, section III",
-               whole_loop_stability});
+               [](const ReportData& d) { return whole_loop(d, ""); }});
   for (std::size_t i = 0; i < r.size(); ++i) r[i].id = "F" + std::to_string(i + 1);
   return r;
 }
