@@ -1,5 +1,5 @@
 # Layer 3: what is computed from trajectories and gains: fitness (85), gain admissibility,
 # the quasi-sliding band, chattering, discretisation mismatch.
 vtolverify_layer(analysis
-  SOURCES metrics.cpp admissibility.cpp qsm.cpp chattering.cpp mismatch.cpp
+  SOURCES metrics.cpp admissibility.cpp qsm.cpp chattering.cpp mismatch.cpp outer_loop.cpp
   PUBLIC vtolverify::sim)
