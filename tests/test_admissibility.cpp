@@ -31,6 +31,17 @@ std::set<std::string> failing(const Scenario& s) {
   return out;
 }
 
+// What fails for the paper's gains at any of its sample times: Theorem 1's k_z1 < -1 as
+// printed, and the cascade on the Euler model, which grows at every t_s above
+// lambda_x2 / lambda_x1 = 0.1 ms (test_outer_loop.cpp).
+const std::set<std::string> kBaseline = {"z.k1_theorem", "x.cascade_euler_spectral_radius",
+                                         "y.cascade_euler_spectral_radius"};
+
+std::set<std::string> with_baseline(std::set<std::string> extra) {
+  extra.insert(kBaseline.begin(), kBaseline.end());
+  return extra;
+}
+
 Scenario with_gains(const std::string& preset, double t_s) {
   Scenario s;
   apply_gain_preset(s, preset);
@@ -94,13 +105,14 @@ BOOST_AUTO_TEST_CASE(paper86_is_paper84_halved_and_by_hand) {
     BOOST_TEST(std::abs(find(cs, "phi", "k2_ts_bound").value - (2.5 + 0.25 / ts[i])) <= 1e-12 * 300);
     BOOST_TEST(find(cs, "phi", "lambda_monotone").pass);  // 50 t_s <= 0.625
     BOOST_TEST(std::abs(*find(cs, "phi", "k2_lower_bound").limit - 0.1 * 0.75 / 1.25) <= 1e-15);
-    // Everything but Theorem 1's sign condition holds for (86) at the paper's sample times.
-    BOOST_TEST((failing(with_gains("paper86", ts[i])) == std::set<std::string>{"z.k1_theorem"}));
+    // Everything but Theorem 1's sign condition and the Euler cascade holds for (86) at the
+    // paper's sample times.
+    BOOST_TEST((failing(with_gains("paper86", ts[i])) == kBaseline));
   }
 }
 
-// Each crafted gain set breaks one condition on top of the baseline's only failure,
-// z.k1_theorem; where a condition cannot break alone, the expected companions are derived
+// Each crafted gain set breaks one condition on top of the baseline's failures (kBaseline);
+// where a condition cannot break alone, the expected companions are derived
 // in the comment.
 BOOST_AUTO_TEST_CASE(crafted_violations_fail_exactly_the_expected_conditions) {
   struct Case {
@@ -111,48 +123,57 @@ BOOST_AUTO_TEST_CASE(crafted_violations_fail_exactly_the_expected_conditions) {
   const Case cases[] = {
       // d (1 + k1)/(1 - k1) = 0.1 * 0.1 / 1.9 = 0.00526 > 0.004; (t_s k2 - k1)/t_s = 900.004
       {"k2 below (34)", [](Scenario& s) { s.controller.gains.k1[kChZ] = -0.9; s.controller.gains.k2[kChZ] = 0.004; },
-       {"z.k1_theorem", "z.k2_lower_bound"}},
+       with_baseline({"z.k2_lower_bound", "z.k2_crossing"})},  // k2 = 0.004 < d too
       // lower bound 0.1 * 1.5 / 0.5 = 0.3 < 0.35; (0.00035 - 0.5)/0.001 = -499.65 < 0.1
       {"k2 t_s bound", [](Scenario& s) { s.controller.gains.k1[kChZ] = 0.5; s.controller.gains.k2[kChZ] = 0.35; },
-       {"z.k1_theorem", "z.k2_ts_bound"}},
-      {"k1 = 0", [](Scenario& s) { s.controller.gains.k1[kChZ] = 0.0; }, {"z.k1_theorem", "z.k1_nonzero"}},
+       with_baseline({"z.k2_ts_bound"})},  // crossing: 0.35 > 0.1 * max(1, 3) = 0.3
+      {"k1 = 0", [](Scenario& s) { s.controller.gains.k1[kChZ] = 0.0; }, with_baseline({"z.k1_nonzero"})},
       // (60): d (1 + k1)/(1 - k1) = 0.1 * 0.5 / 1.5 = 0.0333 > 0.03; (t_s k2 - k1)/t_s = 500.03
       {"k_phi2 below (60)", [](Scenario& s) { s.controller.gains.k2[kChPhi] = 0.03; },
-       {"z.k1_theorem", "phi.k2_lower_bound"}},
+       with_baseline({"phi.k2_lower_bound", "phi.k2_crossing"})},
       // (62): lower bound 0.06 * 1.5 / 0.5 = 0.18 < 0.2; (0.0002 - 0.5)/0.001 = -499.8 < 0.06
       {"(62) t_s bound", [](Scenario& s) { s.controller.gains.k1[kChPsi] = 0.5; s.controller.gains.k2[kChPsi] = 0.2; },
-       {"z.k1_theorem", "psi.k2_ts_bound"}},
+       with_baseline({"psi.k2_ts_bound"})},  // crossing: 0.2 > 0.06 * 3 = 0.18
       // k1 = 1: the lower bound is undefined and (t_s - 1)/t_s < d, so they fail with it;
-      // c = 1 - t_s k2 = 0.999 keeps both spectral radii below 1.
+      // c = 1 - t_s k2 = 0.999 keeps both spectral radii below 1; k2_crossing is undefined.
       {"k1 = 1", [](Scenario& s) { s.controller.gains.k1[kChZ] = 1.0; },
-       {"z.k1_theorem", "z.k1_proof", "z.k2_lower_bound", "z.k2_ts_bound"}},
-      // Theorem 1 satisfied (k_z1 < -1) -> |c| = 1.501 > 1: both spectral radii fail.
+       with_baseline({"z.k1_proof", "z.k2_lower_bound", "z.k2_ts_bound", "z.k2_crossing"})},
+      // Theorem 1 satisfied (k_z1 < -1) -> |c| = 1.501 > 1: both spectral radii fail, and
+      // the tanh law's linear band is undefined.
       {"Theorem 1 honoured", [](Scenario& s) { s.controller.gains.k1[kChZ] = -1.5; },
-       {"z.euler_spectral_radius", "z.zoh_spectral_radius"}},
+       {"z.euler_spectral_radius", "z.zoh_spectral_radius", "z.tanh_linear_band", "x.cascade_euler_spectral_radius",
+        "y.cascade_euler_spectral_radius"}},
       // t_s lambda = 1.2: |1 - 1.2| = 0.2 converges but alternates; the ZOH loop does not
-      // converge (radius 2.0, see the next test for the mechanism).
+      // converge (radius 2.0, see the next test for the mechanism), and the y cascade, which
+      // contains the phi loop, with it.
       {"t_s lambda in (1, 2)", [](Scenario& s) { s.controller.gains.lambda[kChPhi] = 1200; },
-       {"z.k1_theorem", "phi.lambda_monotone", "phi.zoh_spectral_radius"}},
-      // c = -0.995: stable on the Euler model, unstable under zero-order hold.
+       with_baseline({"phi.lambda_monotone", "phi.zoh_spectral_radius", "y.cascade_zoh_spectral_radius"})},
+      // c = -0.995: stable on the Euler model, unstable under zero-order hold (so is the y cascade).
       {"Euler-only stability", [](Scenario& s) { s.controller.gains.k1[kChPhi] = -0.99; },
-       {"z.k1_theorem", "phi.zoh_spectral_radius"}},
+       with_baseline({"phi.zoh_spectral_radius", "y.cascade_zoh_spectral_radius"})},
       // lambda = 0: |1 - 0| = 1 and an eigenvalue 1 follow, so four fail together.
       {"lambda = 0", [](Scenario& s) { s.controller.gains.lambda[kChPsi] = 0.0; },
-       {"z.k1_theorem", "psi.lambda_positive", "psi.lambda_convergence", "psi.euler_spectral_radius", "psi.zoh_spectral_radius"}},
+       with_baseline({"psi.lambda_positive", "psi.lambda_convergence", "psi.euler_spectral_radius", "psi.zoh_spectral_radius"})},
       // m (g + d_z) = 29.73 > 29.5 >= m g = 29.43
       {"thrust authority", [](Scenario& s) { s.controller.saturation.u_t_max = 29.5; },
-       {"z.k1_theorem", "z.disturbance_thrust"}},
+       with_baseline({"z.disturbance_thrust"})},
       {"hover thrust", [](Scenario& s) { s.controller.saturation.u_t_max = 29.0; },
-       {"z.k1_theorem", "z.disturbance_thrust", "z.hover_thrust"}},
+       with_baseline({"z.disturbance_thrust", "z.hover_thrust"})},
       // I_y d_theta = 0.368 > 0.35 > I_x d_phi = 0.307
       {"torque authority", [](Scenario& s) { s.controller.saturation.tau_max = 0.35; },
-       {"z.k1_theorem", "theta.torque_authority"}},
-      {"lambda_x1", [](Scenario& s) { s.controller.gains.lambda_x1 = 0.0; }, {"z.k1_theorem", "x.lambda_x1_positive"}},
-      {"lambda_x2", [](Scenario& s) { s.controller.gains.lambda_x2 = -1e-4; }, {"z.k1_theorem", "x.lambda_x2_positive"}},
-      {"lambda_y1", [](Scenario& s) { s.controller.gains.lambda_y1 = -1.0; }, {"z.k1_theorem", "y.lambda_y1_positive"}},
-      {"lambda_y2", [](Scenario& s) { s.controller.gains.lambda_y2 = 0.0; }, {"z.k1_theorem", "y.lambda_y2_positive"}},
+       with_baseline({"theta.torque_authority"})},
+      // An outer gain of zero or below: the cascade's x (y) integrator no longer closes, an
+      // eigenvalue at or beyond 1, so its radii fail on both models and its damping is <= 0.
+      {"lambda_x1", [](Scenario& s) { s.controller.gains.lambda_x1 = 0.0; },
+       with_baseline({"x.lambda_x1_positive", "x.cascade_zoh_spectral_radius", "x.cascade_damping_ratio"})},
+      {"lambda_x2", [](Scenario& s) { s.controller.gains.lambda_x2 = -1e-4; },
+       with_baseline({"x.lambda_x2_positive", "x.cascade_zoh_spectral_radius", "x.cascade_damping_ratio"})},
+      {"lambda_y1", [](Scenario& s) { s.controller.gains.lambda_y1 = -1.0; },
+       with_baseline({"y.lambda_y1_positive", "y.cascade_zoh_spectral_radius", "y.cascade_damping_ratio"})},
+      {"lambda_y2", [](Scenario& s) { s.controller.gains.lambda_y2 = 0.0; },
+       with_baseline({"y.lambda_y2_positive", "y.cascade_zoh_spectral_radius", "y.cascade_damping_ratio"})},
   };
-  BOOST_TEST((failing(Scenario{}) == std::set<std::string>{"z.k1_theorem"}));
+  BOOST_TEST((failing(Scenario{}) == kBaseline));
   for (const Case& c : cases) {
     Scenario s;
     c.edit(s);
@@ -318,6 +339,8 @@ BOOST_AUTO_TEST_CASE(decides_admissibility_by_role) {
   BOOST_TEST(decides_admissibility(c, ControllerType::dtqsmc, LoopModel::euler));
   BOOST_TEST(!decides_admissibility(c, ControllerType::dtqsmc, LoopModel::zoh));
   c.id = "switching_authority";
+  c.laws = condition_laws(c.id);
+  BOOST_TEST(c.laws == "sgn");
   BOOST_TEST(!decides_admissibility(c, ControllerType::dtqsmc, LoopModel::zoh));
   BOOST_TEST(decides_admissibility(c, ControllerType::dtsmc, LoopModel::zoh));
   // With the sgn law, (84)'s phi and theta lack switching authority at every t_s: nothing admissible.

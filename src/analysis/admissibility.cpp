@@ -4,7 +4,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <optional>
+
+#include "vtolverify/analysis/outer_loop.hpp"
+#include "vtolverify/analysis/qsm.hpp"
 
 namespace vtol {
 
@@ -46,7 +50,65 @@ Condition make(const std::string& channel, const std::string& id, const std::str
   return c;
 }
 
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+// A spectral-radius condition rho < 1, with the note saying when rounding decides it.
+Condition radius_condition(const std::string& channel, const std::string& id, const std::string& ref,
+                           double rho, const std::string& note) {
+  const bool marginal = std::abs(rho - 1.0) <= kMarginalRadius;
+  return make(channel, id, ref, "<", rho, 1.0,
+              marginal ? note + "; marginal: |lambda| = 1 within rounding (" + fmt(rho - 1.0) +
+                             "), so rounding decides the verdict"
+                       : note);
+}
+
+// The cascade's conditions for one outer axis: the radius on each model and the ZOH damping.
+void add_cascade(const Scenario& s, CascadeAxis axis, std::vector<Condition>& out) {
+  const std::string ch = axis == CascadeAxis::x ? "x" : "y";
+  const std::string ref = axis == CascadeAxis::x ? "(26), sampled-data" : "(25), sampled-data";
+  const double t_s = s.sim.t_s;
+  const CascadeModes eu = cascade_modes(cascade_map(s, axis, LoopModel::euler).A, t_s);
+  const CascadeModes zo = cascade_modes(cascade_map(s, axis, LoopModel::zoh).A, t_s);
+  auto pair_note = [](const CascadeModes& m) {
+    return m.outer_found ? "outer pair Re(s) = " + fmt(m.decay_rate) + " 1/s, |s| = " + fmt(m.frequency) + " rad/s"
+                         : std::string("no complex outer pair");
+  };
+  out.push_back(radius_condition(ch, "cascade_euler_spectral_radius", ref, eu.spectral_radius,
+                                 "outer loop through the inner sliding loop on the Euler model; " + pair_note(eu)));
+  out.push_back(radius_condition(ch, "cascade_zoh_spectral_radius", ref, zo.spectral_radius,
+                                 "outer loop through the inner sliding loop under zero-order hold; " + pair_note(zo)));
+  Condition d = make(ch, "cascade_damping_ratio", ref, ">", zo.damping_ratio, 0.0,
+                     "information: zeta = -Re(s) / |s| of the outer pair under ZOH; " + pair_note(zo) +
+                         (zo.outer_found ? ", amplitude x" + fmt(std::exp(zo.decay_rate)) + " per second" : ""));
+  if (!zo.outer_found) {
+    d.limit.reset();
+    d.margin = 0.0;
+    d.pass = false;
+  }
+  out.push_back(d);
+}
+
 }  // namespace
+
+std::string condition_laws(const std::string& id) {
+  for (const char* sgn_only : {"k2_lower_bound", "k2_ts_bound", "k2_crossing", "switching_authority"}) {
+    if (id == sgn_only) return "sgn";
+  }
+  for (const char* tanh_only : {"euler_spectral_radius", "zoh_spectral_radius", "tanh_linear_band",
+                                "cascade_euler_spectral_radius", "cascade_zoh_spectral_radius", "cascade_damping_ratio"}) {
+    if (id == tanh_only) return "tanh";
+  }
+  return "both";
+}
+
+bool bears_on(const std::string& laws, ControllerType controller) {
+  if (laws == "both") return true;
+  return laws == (controller == ControllerType::dtsmc ? "sgn" : "tanh");
+}
 
 std::vector<Condition> check_gains(const Scenario& s) {
   std::vector<Condition> out;
@@ -71,6 +133,15 @@ std::vector<Condition> check_gains(const Scenario& s) {
     }
     out.push_back(make(ch, "k2_ts_bound", eq_k[c], ">", (t_s * k2 - k1) / t_s, d[c],
                        "worst case of S(k+1), (41)/(81)-(83)"));
+    const std::string eq_cross = c == kChZ ? "(40); errata E23" : "(78)-(80); errata E23";
+    if (k1 < 1.0) {
+      out.push_back(make(ch, "k2_crossing", eq_cross, ">", k2, d[c] * std::max(1.0, (1.0 + k1) / (1.0 - k1)),
+                         k1 < 0.0 ? "from S -> 0+ with delta = +d: S(k+2) = t_s (1 - k1)(k2 - d), crossing needs k2 > d"
+                                  : "from the band edge t_s (k2 + d): crossing needs k2 > d (1 + k1) / (1 - k1)"));
+    } else {
+      out.push_back(Condition{ch, "k2_crossing", eq_cross, ">", k2, std::nullopt, 0.0, false,
+                              "undefined: no band for k1 >= 1"});
+    }
     if (c == kChZ) {
       out.push_back(make(ch, "k1_theorem", "Theorem 1", "<", k1, -1.0, "as stated in Theorem 1 (errata E10)"));
       out.push_back(make(ch, "k1_proof", "proof of Theorem 1", "<", k1, 1.0, "as used in the proof (errata E10)"));
@@ -89,22 +160,35 @@ std::vector<Condition> check_gains(const Scenario& s) {
       m.pass = t_s * lam <= 1.0 + 1e-12;
       out.push_back(m);
     }
-    out.push_back(make(ch, "euler_spectral_radius", "sampled-data", "<",
-                       spectral_radius(euler_closed_loop(k1, k2, lam, t_s)), 1.0,
-                       "linearised law on the Euler model"));
-    out.push_back(make(ch, "zoh_spectral_radius", "sampled-data", "<",
-                       spectral_radius(zoh_closed_loop(k1, k2, lam, t_s)), 1.0,
-                       "linearised law on the double integrator under zero-order hold"));
-    // The sgn law (35), (63)-(65) switches its input by b^-1 k2 every step; where that
-    // exceeds the actuator limit the reaching law (36), (66)-(68) is never in force.
-    // Evaluated for the conventional DTSMC only (tanh S is small near the surface).
+    out.push_back(radius_condition(ch, "euler_spectral_radius", "sampled-data",
+                                   spectral_radius(euler_closed_loop(k1, k2, lam, t_s)),
+                                   "linearised law on the Euler model"));
+    out.push_back(radius_condition(ch, "zoh_spectral_radius", "sampled-data",
+                                   spectral_radius(zoh_closed_loop(k1, k2, lam, t_s)),
+                                   "linearised law on the double integrator under zero-order hold"));
+    // The tanh law's band where tanh S ~ S: the fixed point of b = |c| b + t_s d (errata E24).
+    {
+      const double cc = std::abs(k1 - t_s * k2);
+      const std::optional<double> q = qsm_band(ControllerType::dtqsmc, k1, k2, t_s, d[c]);
+      const std::string qn = q ? ", nonlinear map's band " + fmt(*q) : ", the nonlinear map has no band";
+      Condition b = cc < 1.0 ? make(ch, "tanh_linear_band", "(36), (66)-(68); errata E24", "<", t_s * d[c] / (1.0 - cc),
+                                    0.1, "information: t_s d / (1 - |k1 - t_s k2|) within tanh's linear range" + qn)
+                             : Condition{ch, "tanh_linear_band", "(36), (66)-(68); errata E24", "<", cc, std::nullopt,
+                                         0.0, false, "undefined: |k1 - t_s k2| >= 1, no band"};
+      b.informational = true;
+      out.push_back(b);
+    }
+    // The sgn law (35), (63)-(65): one flip of sgn S steps the input by 2 b^-1 k2 (errata
+    // E22); where that exceeds the actuator range the reaching law (36), (66)-(68) is never
+    // in force. Evaluated for the conventional DTSMC only (tanh S is small near the surface).
     if (s.controller.type == ControllerType::dtsmc) {
-      const double need = c == kChZ ? s.plant.m * k2 : inertia[c] * k2;
-      const double have = c == kChZ ? s.controller.saturation.u_t_max - s.plant.m * s.plant.g
-                                    : s.controller.saturation.tau_max;
-      out.push_back(make(ch, "switching_authority", "(35), (63)-(65)", "<=", need, have,
-                         c == kChZ ? "m k_z2: thrust switching step within the margin above hover"
-                                   : "I k2: torque switching step within the torque limit"));
+      const double m = s.plant.m, mg = s.plant.m * s.plant.g;
+      const Saturation& sat = s.controller.saturation;
+      const double step = c == kChZ ? 2.0 * m * k2 : 2.0 * inertia[c] * k2;
+      const double range = c == kChZ ? 2.0 * std::min(sat.u_t_max - mg, mg - sat.u_t_min) : 2.0 * sat.tau_max;
+      out.push_back(make(ch, "switching_authority", "(35), (63)-(65); errata E22", "<=", step, range,
+                         c == kChZ ? "2 m k_z2: one sgn flip steps the thrust by 2 m k_z2, within 2 min(u_t_max - m g, m g - u_t_min)"
+                                   : "2 I k2: one sgn flip steps the torque from +I k2 to -I k2, within the range 2 tau_max"));
     }
     if (c == kChZ) {
       const double umax = s.controller.saturation.u_t_max;
@@ -121,6 +205,10 @@ std::vector<Condition> check_gains(const Scenario& s) {
   out.push_back(make("x", "lambda_x2_positive", "(26)", ">", G.lambda_x2, 0.0));
   out.push_back(make("y", "lambda_y1_positive", "(25)", ">", G.lambda_y1, 0.0));
   out.push_back(make("y", "lambda_y2_positive", "(25)", ">", G.lambda_y2, 0.0));
+  add_cascade(s, CascadeAxis::x, out);
+  add_cascade(s, CascadeAxis::y, out);
+  for (Condition& c : out) c.laws = condition_laws(c.id);
+  for (Condition& c : out) c.informational = c.informational || c.id == "cascade_damping_ratio";
   return out;
 }
 
@@ -129,15 +217,17 @@ nlohmann::json to_json(const Condition& c) {
           {"relation", c.relation}, {"value", c.value},
           {"limit", c.limit ? nlohmann::json(*c.limit) : nlohmann::json(nullptr)},
           {"margin", c.limit ? nlohmann::json(c.margin) : nlohmann::json(nullptr)},
-          {"pass", c.pass}, {"note", c.note}};
+          {"pass", c.pass}, {"note", c.note}, {"laws", c.laws}, {"informational", c.informational}};
 }
 
-bool decides_admissibility(const Condition& c, ControllerType controller, LoopModel model) {
+bool decides_admissibility(const Condition& c, ControllerType controller, LoopModel model, AdmissibilityScope scope) {
+  if (c.informational || !bears_on(c.laws, controller)) return false;
   if (c.id == "k1_theorem" && c.channel == "z") return false;  // as printed; the proof's k1_proof counts
   if (c.id == "lambda_monotone") return false;
   if (c.id == "euler_spectral_radius") return model == LoopModel::euler;
   if (c.id == "zoh_spectral_radius") return model == LoopModel::zoh;
-  if (c.id == "switching_authority") return controller == ControllerType::dtsmc;
+  if (c.id == "cascade_euler_spectral_radius") return scope == AdmissibilityScope::whole_loop && model == LoopModel::euler;
+  if (c.id == "cascade_zoh_spectral_radius") return scope == AdmissibilityScope::whole_loop && model == LoopModel::zoh;
   return true;
 }
 
@@ -150,13 +240,13 @@ struct TsCheck {
   std::array<std::string, kChannelCount + 1> failing;
 };
 
-TsCheck check_at(const Scenario& base, LoopModel model, double t_s) {
+TsCheck check_at(const Scenario& base, LoopModel model, AdmissibilityScope scope, double t_s) {
   Scenario s = base;
   s.sim.t_s = t_s;
   TsCheck r;
   r.pass.fill(true);
   for (const Condition& c : check_gains(s)) {
-    if (c.pass || !decides_admissibility(c, s.controller.type, model)) continue;
+    if (c.pass || !decides_admissibility(c, s.controller.type, model, scope)) continue;
     const int ch = channel_index(c.channel);
     for (int i : {ch, static_cast<int>(kChannelCount)}) {  // ch == kChannelCount for x, y: all only
       if (r.pass[i]) r.failing[i] = c.channel + "." + c.id;
@@ -167,10 +257,11 @@ TsCheck check_at(const Scenario& base, LoopModel model, double t_s) {
 }
 
 // The edge between t_a (result `at_a` for channel i) and t_b (the other result), to `tol`.
-double bisect_edge(const Scenario& s, LoopModel model, int i, double t_a, double t_b, bool at_a, double tol) {
+double bisect_edge(const Scenario& s, LoopModel model, AdmissibilityScope scope, int i, double t_a, double t_b,
+                   bool at_a, double tol) {
   while (t_b - t_a > tol) {
     const double mid = 0.5 * (t_a + t_b);
-    if (check_at(s, model, mid).pass[i] == at_a) t_a = mid;
+    if (check_at(s, model, scope, mid).pass[i] == at_a) t_a = mid;
     else t_b = mid;
   }
   return at_a ? t_a : t_b;  // the end of the passing side
@@ -179,7 +270,7 @@ double bisect_edge(const Scenario& s, LoopModel model, int i, double t_a, double
 }  // namespace
 
 std::vector<TsAdmissibility> admissible_ts(const Scenario& s, LoopModel model, double t_min, double t_max,
-                                           double step, double tol) {
+                                           double step, double tol, AdmissibilityScope scope) {
   const long n = std::max<long>(1, static_cast<long>(std::ceil((t_max - t_min) / step - 1e-9)));
   std::vector<TsAdmissibility> out(kChannelCount + 1);
   for (int i = 0; i <= kChannelCount; ++i) out[i].channel = i < kChannelCount ? kChannelNames[i] : "all";
@@ -188,10 +279,10 @@ std::vector<TsAdmissibility> admissible_ts(const Scenario& s, LoopModel model, d
   double t_prev = t_min;
   for (long k = 0; k <= n; ++k) {
     const double t = k == n ? t_max : t_min + static_cast<double>(k) * step;
-    const TsCheck now = check_at(s, model, t);
+    const TsCheck now = check_at(s, model, scope, t);
     for (int i = 0; i <= kChannelCount; ++i) {
       if (k > 0 && now.pass[i] != prev.pass[i]) {
-        const double edge = bisect_edge(s, model, i, t_prev, t, prev.pass[i], tol);
+        const double edge = bisect_edge(s, model, scope, i, t_prev, t, prev.pass[i], tol);
         if (prev.pass[i]) {
           out[i].admissible.push_back({*open[i], edge});
           if (out[i].first_failing.empty()) out[i].first_failing = now.failing[i];

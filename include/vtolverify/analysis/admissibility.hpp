@@ -3,26 +3,72 @@
 // scenario's gains, sample time, disturbance bounds and limits (`vtolverify check-gains`).
 //
 // Per sliding channel c in {z, phi, theta, psi} with gains k1, k2, lambda, sample time t_s
-// and disturbance bound d (computed from the scenario's disturbance model):
-//   k2_lower_bound   k2 > d (1 + k1) / (1 - k1)          (34), (60)-(62); needs k1 < 1
-//   k2_ts_bound      (t_s k2 - k1) / t_s > d             (34), (60)-(62)
-//   k1_theorem       k_z1 < -1 (Theorem 1) | k_c1 < 1 (Theorem 2)
-//   k1_proof         k_z1 < 1  (proof of Theorem 1; errata E10)          [z only]
-//   k1_nonzero       k1 != 0                              (34), (62)
-//   lambda_positive  lambda > 0                           (34), (60)-(62)
+// and disturbance bound d (computed from the scenario's disturbance model); [laws] names
+// the law a condition bears on (below):
+//   k2_lower_bound   k2 > d (1 + k1) / (1 - k1)          (34), (60)-(62); needs k1 < 1   [sgn]
+//   k2_ts_bound      (t_s k2 - k1) / t_s > d             (34), (60)-(62)                 [sgn]
+//   k2_crossing      k2 > d max(1, (1 + k1) / (1 - k1))  (40), (78)-(80); errata E23     [sgn]
+//   k1_theorem       k_z1 < -1 (Theorem 1) | k_c1 < 1 (Theorem 2)                        [both]
+//   k1_proof         k_z1 < 1  (proof of Theorem 1; errata E10)          [z only]        [both]
+//   k1_nonzero       k1 != 0                              (34), (62)                      [both]
+//   lambda_positive  lambda > 0                           (34), (60)-(62)                 [both]
 //   lambda_convergence  0 < t_s lambda < 2                (31), (51)-(53): |1 - t_s lambda| < 1
 //   lambda_monotone     t_s lambda <= 1                   (31), (51)-(53): no sign alternation
-//                                                         (t_s lambda = 1 is deadbeat)
-//   switching_authority b^-1 k2 within the actuator limit [DTSMC only]: the sgn law steps its
-//                    input by m k_z2 or I k2 every sample (margin above hover for z)
-//   euler_spectral_radius, zoh_spectral_radius < 1        sampled-data (derived below)
+//                                                         (t_s lambda = 1 is deadbeat)  [both]
+//   switching_authority 2 b^-1 k2 within the actuator range (errata E22, below)          [sgn]
+//   euler_spectral_radius, zoh_spectral_radius < 1        sampled-data (derived below)   [tanh]
+//   tanh_linear_band t_s d / (1 - |c|) < 0.1              the tanh law's band (below)    [tanh]
 // and, for the limits: hover_thrust m g <= u_t_max, disturbance_thrust m (g + d_z) <= u_t_max
 // (z); torque_authority I d <= tau_max (phi, theta, psi); for the outer loop (x, y):
-// lambda_x1, lambda_x2 > 0 and lambda_y1, lambda_y2 > 0 ((25), (26)).
+// lambda_x1, lambda_x2 > 0 and lambda_y1, lambda_y2 > 0 ((25), (26)); and the cascade
+// (analysis/outer_loop.hpp) on the Euler model and under ZOH:
+//   cascade_euler_spectral_radius, cascade_zoh_spectral_radius < 1                       [tanh]
+//   cascade_damping_ratio  zeta of the outer pair under ZOH > 0 (information; the decay
+//                          rate Re(s) and the frequency in the note)                     [tanh]
+//
+// Crossing (errata E23). From S(k) -> 0+ the sgn reaching law (36) gives
+//   S(k+1) = k1 S(k) - t_s k2 + t_s delta(k) -> -t_s (k2 - delta(k)),
+// and the disturbance that keeps S from crossing zero is delta(k) = +d, not -d as (40) and
+// (78)-(80) take it: S(k+1) -> -t_s (k2 - d). Crossing back needs, with delta(k+1) = -d
+// (which now opposes it) and sgn S(k+1) = -1,
+//   S(k+2) = k1 S(k+1) + t_s k2 - t_s d = -k1 t_s (k2 - d) + t_s (k2 - d) = t_s (1 - k1)(k2 - d),
+// positive iff k2 > d (1 - k1 > 0). So for k1 < 0 the trajectory crosses in the limit
+// S -> 0+ only if k2 > d; there k1 S(k) < 0 helps crossing, so S -> 0+ is the worst start.
+// (34) and (60)-(62) do not imply it: at k1 = -0.5 their first inequality asks k2 > d / 3,
+// the second (t_s k2 - k1) / t_s > d is k2 > d + k1 / t_s, vacuous. For 0 <= k1 < 1,
+// k1 S(k) >= 0 opposes crossing and the worst start is the band's edge S = t_s (k2 + d)
+// (qsm.hpp); from there S(k+1) = k1 t_s (k2 + d) - t_s (k2 - d) < 0 iff
+// k2 > d (1 + k1) / (1 - k1), which is (34)'s first inequality and is >= d. Together:
+// k2 > d max(1, (1 + k1) / (1 - k1)); undefined for k1 >= 1.
+//
+// Which law a condition bears on (errata E24). Theorems 1-2 state the tanh law, their
+// proofs treat sgn. S carries units (m/s, rad/s), so tanh's boundary layer |S| ~ 1 is far
+// wider than the bands (1e-4..1e-3): near the band tanh S ~ S and the law is linear,
+//   S(k+1) ~ (k1 - t_s k2) S + t_s delta = c S + t_s delta,
+// which never forces a crossing; its band is b_lin = t_s d / (1 - |c|) (the fixed point of
+// b = |c| b + t_s d), which grows with k2 when k1 < 0 (|c| = |k1| + t_s k2). The k2 bounds
+// of (34), (60)-(62), k2_crossing and switching_authority therefore bear on the sgn law
+// only; the linearised loops (spectral radii, the cascade) and tanh_linear_band on tanh
+// only (sgn has no linearisation); the rest on both. tanh_linear_band is information: its
+// value is b_lin, its limit 0.1 (tanh S / S > 0.9967 for |S| < 0.1, so b_lin is the band
+// to 0.4 %); the note gives the band of the nonlinear map from qsm_band for comparison.
+//
+// Switching authority (errata E22). The sgn law's torque is I (tau_eq / I - k2 sgn S): one
+// flip of sgn S steps it by 2 I k2. Both I (tau_eq / I +- k2) lie in [-tau_max, tau_max]
+// only if 2 I k2 <= 2 tau_max - 2 |tau_eq|; at best (tau_eq = 0) 2 I k2 <= 2 tau_max, the
+// comparison made (value 2 I k2, limit 2 tau_max). For z the step 2 m k_z2 about hover
+// thrust m g must fit in 2 min(u_t_max - m g, m g - u_t_min).
+//
+// Marginal radii. Where |rho - 1| <= kMarginalRadius (1e-12, some 4500 rounding units of an
+// eigenvalue of a 2x2 with entries of order 1) the note says the radius is 1 to rounding,
+// so rounding decides pass or fail. (84)'s theta at t_s = 5 ms is such a case: the
+// characteristic polynomial p(z) = z^2 - tr A_zoh z + det A_zoh has
+//   p(-1) = 2 (1 + c - t_s lambda)   (tr = 1 + c - u + u (c - 1) / 2, det = c (1 - u / 2) - u / 2,
+//                                     u = t_s lambda)
+// and 1 + k1 - t_s (k2 + lambda) = 1 - 0.5 - 0.005 (10 + 90) = 0: z = -1 is an eigenvalue.
 //
 // Sampled-data spectral radius. Linearise one channel about its sliding surface: tanh S ~ S
-// (sgn has no linearisation; the same matrices are reported for both), disturbance and
-// saturation left out, the drift a0 and the reference cancelled exactly. In error
+// (sgn has no linearisation), disturbance and the drift a0 and the reference cancelled exactly. In error
 // coordinates (e, e_dot), with w the error acceleration held over [t_k, t_{k+1}] and
 // c = k1 - t_s k2, the law (33)/(57)-(59) sets
 //   t_s w = -lambda e - (1 + t_s lambda) e_dot + c S,   S = lambda e + e_dot,
@@ -55,7 +101,17 @@ struct Condition {
   double margin = 0.0;    // signed distance to the limit, positive when it holds
   bool pass = false;
   std::string note;       // why a limit is undefined, or what the condition means
+  std::string laws = "both";   // the law it bears on: "sgn", "tanh" or "both" (errata E24)
+  bool informational = false;  // shown, never decides admissibility or an exit status
 };
+
+/// The laws condition `id` bears on (header): "sgn", "tanh" or "both".
+std::string condition_laws(const std::string& id);
+/// Whether a condition bearing on `laws` bears on `controller`'s law.
+bool bears_on(const std::string& laws, ControllerType controller);
+
+/// |rho - 1| at or below this counts as a radius of 1 to rounding (header).
+inline constexpr double kMarginalRadius = 1e-12;
 
 /// The 2x2 linearised closed loops of the derivation above.
 Eigen::Matrix2d euler_closed_loop(double k1, double k2, double lambda, double t_s);
@@ -66,24 +122,37 @@ double spectral_radius(const Eigen::Matrix2d& A);
 /// Every condition for the scenario's gains at its sample time.
 std::vector<Condition> check_gains(const Scenario& s);
 
-/// {channel, id, reference, relation, value, limit, margin, pass, note}; limit null when undefined.
+/// {channel, id, reference, relation, value, limit, margin, pass, note, laws, informational};
+/// limit null when undefined.
 nlohmann::json to_json(const Condition& c);
 
 // ---- Which sample times are admissible --------------------------------------------------
 // "Admissible on a model" means: every condition that decides stability of the scenario's law
 // holds, with the spectral radius of that model's linearised loop:
-//   counted:      (34), (60)-(62) both inequalities; k1 < 1 as in the proofs (for z the proof
-//                 of Theorem 1, errata E10); k1 != 0; lambda > 0; 0 < t_s lambda < 2; the
-//                 thrust and torque limits; the outer-loop gains positive; the chosen model's
-//                 spectral radius < 1; switching_authority for the sgn law (DTSMC) only;
+//   counted:      the conditions bearing on the law (laws above): for sgn (DTSMC) (34),
+//                 (60)-(62) both inequalities, k2_crossing and switching_authority; for tanh
+//                 (DTQSMC) the chosen model's spectral radius < 1; for both k1 < 1 as in the
+//                 proofs (for z the proof of Theorem 1, errata E10); k1 != 0; lambda > 0;
+//                 0 < t_s lambda < 2; the thrust and torque limits; the outer-loop gains
+//                 positive;
 //   not counted:  Theorem 1's k_z1 < -1 as printed (errata E10: meeting it destabilises the
 //                 reaching law), t_s lambda <= 1 (sign alternation of a convergent error, not
-//                 instability), the other model's spectral radius, switching_authority for the
-//                 tanh law (DTQSMC).
+//                 instability), the other model's spectral radius, informational conditions,
+//                 those bearing on the other law only.
+// The cascade's radius is whole-loop stability, not a property of a sliding channel: it
+// never counts for the per-channel answers z, phi, theta, psi. For the answer "all" it
+// counts (the chosen model's cascade_*_spectral_radius, tanh law) in the whole-loop scope;
+// in the sliding-loop scope "all" is the intersection of the four sliding channels and the
+// outer gains' signs, as before the cascade was analysed. On (84) and (86) the Euler cascade
+// grows at every t_s (Re(s) ~ -g lambda_x2 / 2 + t_s g lambda_x1 / 2 > 0 once
+// t_s > lambda_x2 / lambda_x1 = 0.1 ms), so the whole-loop Euler answer "all" is empty;
+// under ZOH the cascade decays wherever the sliding loops are stable (tests).
 enum class LoopModel { euler, zoh };
+enum class AdmissibilityScope { sliding_loops, whole_loop };
 
 /// Whether condition `c` decides admissibility of a `controller` law on `model` (see above).
-bool decides_admissibility(const Condition& c, ControllerType controller, LoopModel model);
+bool decides_admissibility(const Condition& c, ControllerType controller, LoopModel model,
+                           AdmissibilityScope scope = AdmissibilityScope::sliding_loops);
 
 /// A closed interval of sample times [lo, hi] (s).
 struct TsInterval {
@@ -102,6 +171,7 @@ struct TsAdmissibility {
 /// bisection to `tol` (s), so an interval's ends are within `tol` of the true edge. A
 /// stretch narrower than `step` between two grid points of the same result can be missed.
 std::vector<TsAdmissibility> admissible_ts(const Scenario& s, LoopModel model, double t_min, double t_max,
-                                           double step, double tol);
+                                           double step, double tol,
+                                           AdmissibilityScope scope = AdmissibilityScope::sliding_loops);
 
 }  // namespace vtol
