@@ -9,6 +9,7 @@
 #include <string>
 
 #include "vtolverify/analysis/admissibility.hpp"
+#include "vtolverify/analysis/qsm.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
 using namespace vtol;
@@ -350,4 +351,222 @@ BOOST_AUTO_TEST_CASE(decides_admissibility_by_role) {
   BOOST_TEST(adm[1].admissible.empty());
   BOOST_TEST(adm[1].first_failing == "phi.switching_authority");
   BOOST_TEST(adm[0].admissible.size() == 1u);  // z: m k_z2 within the thrust margin
+}
+
+// The whole-loop scope: the cascade counts for "all" only. On the Euler model it grows at
+// every t_s for (84) and (86), so nothing is admissible for the whole loop; under ZOH the
+// cascade decays wherever the four sliding loops are stable, so "all" is unchanged (phi's
+// edge, 4.76 ms for (84), 14.3 ms for (86)). Per channel nothing changes.
+BOOST_AUTO_TEST_CASE(whole_loop_scope_counts_the_cascade_for_all_only) {
+  for (const char* g : {"paper84", "paper86"}) {
+    BOOST_TEST_CONTEXT(g) {
+      const Scenario s = with_gains(g, 0.001);
+      for (LoopModel m : {LoopModel::euler, LoopModel::zoh}) {
+        const auto a = admissible_ts(s, m, 0.001, 0.03, 1e-4, 1e-9, AdmissibilityScope::sliding_loops);
+        const auto b = admissible_ts(s, m, 0.001, 0.03, 1e-4, 1e-9, AdmissibilityScope::whole_loop);
+        for (int c = 0; c < kChannelCount; ++c) {
+          BOOST_REQUIRE_EQUAL(a[c].admissible.size(), b[c].admissible.size());
+          for (std::size_t i = 0; i < a[c].admissible.size(); ++i) BOOST_TEST(a[c].admissible[i].hi == b[c].admissible[i].hi);
+        }
+        if (m == LoopModel::euler) {
+          BOOST_TEST(!a[4].admissible.empty());
+          BOOST_TEST(b[4].admissible.empty());
+          BOOST_TEST(b[4].first_failing == "x.cascade_euler_spectral_radius");
+        } else {
+          BOOST_REQUIRE_EQUAL(b[4].admissible.size(), 1u);
+          BOOST_TEST(b[4].admissible[0].hi == a[4].admissible[0].hi);
+          BOOST_TEST(b[4].first_failing == "phi.zoh_spectral_radius");
+        }
+      }
+    }
+  }
+  // The scope decides only the cascade's radii, and only for the chosen model.
+  Condition c;
+  c.channel = "x";
+  c.id = "cascade_zoh_spectral_radius";
+  c.laws = condition_laws(c.id);
+  BOOST_TEST(!decides_admissibility(c, ControllerType::dtqsmc, LoopModel::zoh));
+  BOOST_TEST(decides_admissibility(c, ControllerType::dtqsmc, LoopModel::zoh, AdmissibilityScope::whole_loop));
+  BOOST_TEST(!decides_admissibility(c, ControllerType::dtqsmc, LoopModel::euler, AdmissibilityScope::whole_loop));
+  BOOST_TEST(!decides_admissibility(c, ControllerType::dtsmc, LoopModel::zoh, AdmissibilityScope::whole_loop));
+}
+
+// Errata E23: k_phi2 = 0.05 lies in (d/3, d) for d_phi = 0.1 (delta_phi = 0.1 sin t in the
+// paper's disturbance model: sup |0.1 sin t| = 0.1), k_phi1 = -0.5. (60)'s first
+// inequality asks k2 > 0.1 * 0.5 / 1.5 = 0.0333, the second 0.05 + 0.5 / 0.001 = 500.05 >
+// 0.1: both pass, and so does every other phi condition, while the crossing needs k2 > 0.1.
+BOOST_AUTO_TEST_CASE(k2_between_d_over_3_and_d_passes_60_but_not_the_crossing) {
+  for (ControllerType law : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
+    Scenario s;
+    s.controller.type = law;
+    set_gain(s, "k_phi2", 0.05);
+    const auto cs = check_gains(s);
+    BOOST_TEST(s.disturbance.bounds()[kChPhi] == 0.1);
+    const Condition& k = find(cs, "phi", "k2_crossing");
+    BOOST_TEST(!k.pass);
+    BOOST_TEST(*k.limit == 0.1);  // d * max(1, 1/3)
+    BOOST_TEST(k.laws == "sgn");
+    BOOST_TEST(k.reference.find("E23") != std::string::npos);
+    std::set<std::string> phi_failing;
+    for (const Condition& c : cs) {
+      if (c.channel == "phi" && !c.pass) phi_failing.insert(c.id);
+    }
+    BOOST_TEST((phi_failing == std::set<std::string>{"k2_crossing"}));
+    BOOST_TEST(std::abs(*find(cs, "phi", "k2_lower_bound").limit - 0.1 / 3.0) < 1e-15);
+    // Bears on sgn only: decides for DTSMC, not for DTQSMC.
+    BOOST_TEST(decides_admissibility(k, ControllerType::dtsmc, LoopModel::zoh));
+    BOOST_TEST(!decides_admissibility(k, ControllerType::dtqsmc, LoopModel::zoh));
+  }
+  // k1 >= 0: the limit is (34)'s d (1 + k1) / (1 - k1) = 0.1 * 1.5 / 0.5 = 0.3 for k1 = 0.5.
+  Scenario s;
+  set_gain(s, "k_phi1", 0.5);
+  const auto cs = check_gains(s);
+  BOOST_TEST(std::abs(*find(cs, "phi", "k2_crossing").limit - 0.3) < 1e-15);
+}
+
+// The crossing on the Euler model with the sgn law and a constant delta_phi = +d = 0.1: the
+// reaching law is exact there, S(k+1) = k1 S - t_s k2 sgn S + t_s d (outer loop off, so
+// phi_d = 0 and the feed-forward vanishes). From S -> 0+ (here S(0) = 1e-5 rad/s):
+//   k2 < d: S(1) = k1 S(0) + t_s (d - k2) > 0 and S converges to the positive fixed point
+//           S* = t_s (d - k2) / (1 - k1) without ever crossing (|S - S*| shrinks by |k1|
+//           from below S*);
+//   k2 > d: no positive fixed point; S settles on the 2-cycle
+//           S+ = t_s ((1 - k1) k2 + (1 + k1) d) / (1 - k1^2),  S- = k1 S+ - t_s (k2 - d),
+//           crossing every sample.
+// With k1 < 0 the same 2-cycle also exists for k2 < d when S+ > t_s (d - k2) / |k1|
+// (here 1.667e-4 > 1e-4): a start far out (S(0) = -0.01) lands on it. k2 > d removes the
+// one-signed fixed point; it is k1 < 0 that makes S alternate.
+BOOST_AUTO_TEST_CASE(sgn_law_crosses_only_when_k2_exceeds_d) {
+  const double d = 0.1, k1 = -0.5, t_s = 0.001;
+  auto run = [&](double k2, double phi0) {
+    Scenario s;
+    s.sim.plant = PlantKind::euler;
+    s.sim.T = 0.2;
+    s.controller.type = ControllerType::dtsmc;
+    s.controller.saturation.enabled = false;
+    s.controller.gains.lambda_y1 = s.controller.gains.lambda_y2 = 0.0;
+    s.controller.gains.lambda_x1 = s.controller.gains.lambda_x2 = 0.0;
+    s.controller.gains.k2[kChPhi] = k2;
+    for (auto& ch : s.disturbance.ch) ch = ChannelDisturbance{};
+    s.disturbance.ch[kChPhi].kind = DistKind::constant;
+    s.disturbance.ch[kChPhi].amplitude = d;
+    for (auto& axis : s.mission.axes) axis.segments.clear();
+    s.initial_state[kPhi] = phi0;  // S(0) = lambda_phi phi0 = 100 phi0
+    const Trajectory t = simulate(s);
+    BOOST_REQUIRE(t.status == RunStatus::ok);
+    std::vector<double> S;
+    for (const Sample& k : t.samples) S.push_back(k.ctrl.S[kChPhi]);
+    return S;
+  };
+  auto crossings = [](const std::vector<double>& S) {
+    long n = 0;
+    for (std::size_t k = 0; k + 1 < S.size(); ++k) n += S[k] * S[k + 1] < 0.0;
+    return n;
+  };
+  // The values are reached to round-off (|k1|^100 ~ 1e-30 after 100 of the 200 samples);
+  // 1e-9 relative is far above the rounding of a few hundred steps of size 1e-4.
+  auto cycle_ok = [&](const std::vector<double>& S, double k2) {
+    const double S_plus = t_s * ((1.0 - k1) * k2 + (1.0 + k1) * d) / (1.0 - k1 * k1);
+    const double S_minus = k1 * S_plus - t_s * (k2 - d);
+    const double a = S[S.size() - 1], b = S[S.size() - 2];
+    return std::abs(std::max(a, b) - S_plus) < 1e-9 * S_plus && std::abs(std::min(a, b) - S_minus) < 1e-9 * std::abs(S_minus);
+  };
+  const std::vector<double> below = run(0.05, 1e-7), above = run(0.15, 1e-7);
+  BOOST_TEST(crossings(below) == 0);
+  for (double v : below) BOOST_TEST_REQUIRE(v > 0.0);
+  BOOST_TEST(std::abs(below.back() - t_s * (d - 0.05) / (1.0 - k1)) < 1e-9 * 3.3e-5);
+  const std::vector<double> tail(above.begin() + 100, above.end());
+  BOOST_TEST(crossings(tail) == static_cast<long>(tail.size() - 1));
+  BOOST_TEST(cycle_ok(above, 0.15));
+  // k2 < d from far out: the crossing 2-cycle S+ = 1.667e-4, S- = -3.333e-5.
+  const std::vector<double> far = run(0.05, -1e-4);
+  BOOST_TEST(cycle_ok(far, 0.05));
+  BOOST_TEST(std::abs(far.back() * far[far.size() - 2] + 1.6667e-4 * 3.3333e-5) < 1e-12);
+}
+
+// Errata E24: near the band tanh S ~ S, so the tanh law's band is the linear fixed point
+// t_s d / (1 - |c|): for (84) phi at 1 ms, c = -0.5 - 0.001 * 5 = -0.505 and
+// b = 1e-4 / 0.495 = 2.0202e-4 rad/s. It grows with k2 (k1 < 0): k_phi2 = 50 gives
+// c = -0.55, b = 1e-4 / 0.45. The nonlinear map's band (qsm_band, iterated) agrees to
+// tanh's cubic term, relative b^2 / 3 ~ 1e-8; allowed 1e-6.
+BOOST_AUTO_TEST_CASE(tanh_linear_band_by_hand_and_against_qsm) {
+  Scenario s;
+  const auto cs = check_gains(s);
+  const Condition& b = find(cs, "phi", "tanh_linear_band");
+  BOOST_TEST(std::abs(b.value - 1e-4 / 0.495) < 1e-15);
+  BOOST_TEST(b.laws == "tanh");
+  BOOST_TEST(b.informational);
+  BOOST_TEST(b.pass);
+  const double q = *qsm_band(ControllerType::dtqsmc, -0.5, 5.0, 0.001, 0.1);
+  BOOST_TEST(std::abs(q - b.value) < 1e-6 * b.value);
+  set_gain(s, "k_phi2", 50.0);
+  const auto cs2 = check_gains(s);
+  const Condition& b2 = find(cs2, "phi", "tanh_linear_band");
+  BOOST_TEST(std::abs(b2.value - 1e-4 / 0.45) < 1e-15);
+  BOOST_TEST(b2.value > b.value);
+  BOOST_TEST(!decides_admissibility(b2, ControllerType::dtqsmc, LoopModel::zoh));
+}
+
+// Errata E22: one sgn flip steps the torque by 2 I k2. (84) phi: 2 * 3.0671 * 5 = 30.671 N m
+// against 2 tau_max = 4 N m; psi: 2 I_z k2 with I_z = 0.00075474 / 0.06 (torque_authority
+// I_z d_psi = 7.5474e-4 N m above) and k2 = 7. z: 2 m k_z2 = 6 N within
+// 2 min(60 - 29.43, 29.43 + 60) = 61.14 N.
+BOOST_AUTO_TEST_CASE(switching_authority_is_the_two_sided_step) {
+  Scenario s;
+  s.controller.type = ControllerType::dtsmc;
+  const auto cs = check_gains(s);
+  const Condition& phi = find(cs, "phi", "switching_authority");
+  BOOST_TEST(std::abs(phi.value - 30.671) < 1e-12);
+  BOOST_TEST(*phi.limit == 4.0);
+  BOOST_TEST(!phi.pass);
+  BOOST_TEST(phi.note.find("2 I k2") != std::string::npos);
+  const Condition& psi = find(cs, "psi", "switching_authority");
+  BOOST_TEST(std::abs(psi.value - 2.0 * 7.0 * 0.00075474 / 0.06) < 1e-12);
+  const Condition& z = find(cs, "z", "switching_authority");
+  BOOST_TEST(std::abs(z.value - 6.0) < 1e-12);
+  BOOST_TEST(std::abs(*z.limit - 61.14) < 1e-12);
+  // At I k2 = tau_max exactly the step 2 I k2 fills the range: <= holds.
+  set_gain(s, "k_phi2", 2.0 / 3.0671);
+  const auto cs_edge = check_gains(s);
+  const Condition& edge = find(cs_edge, "phi", "switching_authority");
+  BOOST_TEST(std::abs(edge.value - 4.0) < 1e-12);
+}
+
+// (84) theta at 5 ms under ZOH: p(-1) = 2 (1 + c - t_s lambda) with c = -0.5 - 0.05 and
+// t_s lambda = 0.45 is exactly 0, so |lambda| = 1 analytically; check-gains says rounding
+// decides. det(A + I) = p(-1) (p(z) = det(z I - A), so p(-1) = det(A + I) for a 2x2).
+// At 1 ms the radius is 0.914 and no such note appears.
+BOOST_AUTO_TEST_CASE(theta_at_5_ms_under_zoh_is_marginal) {
+  const Eigen::Matrix2d A = zoh_closed_loop(-0.5, 10.0, 90.0, 0.005);
+  const double c = -0.5 - 0.005 * 10.0;
+  BOOST_TEST(std::abs(2.0 * (1.0 + c - 0.005 * 90.0)) < 1e-15);
+  BOOST_TEST(std::abs((A + Eigen::Matrix2d::Identity()).determinant()) < 1e-14);
+  const auto c5 = check_gains(with_gains("paper84", 0.005)), c1 = check_gains(with_gains("paper84", 0.001));
+  const Condition& r = find(c5, "theta", "zoh_spectral_radius");
+  BOOST_TEST(std::abs(r.value - 1.0) <= kMarginalRadius);
+  BOOST_TEST(r.note.find("marginal: |lambda| = 1 within rounding") != std::string::npos, r.note);
+  const Condition& r1 = find(c1, "theta", "zoh_spectral_radius");
+  BOOST_TEST(r1.note.find("marginal") == std::string::npos);
+}
+
+// Every condition names its laws, and decides_admissibility follows them: the sgn-only ones
+// never decide for tanh, the tanh-only ones never for sgn.
+BOOST_AUTO_TEST_CASE(every_condition_names_its_laws) {
+  for (ControllerType law : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
+    Scenario s;
+    s.controller.type = law;
+    for (const Condition& c : check_gains(s)) {
+      BOOST_TEST((c.laws == "sgn" || c.laws == "tanh" || c.laws == "both"), c.id);
+      BOOST_TEST(c.laws == condition_laws(c.id));
+      if (!bears_on(c.laws, law)) {
+        for (LoopModel m : {LoopModel::euler, LoopModel::zoh}) BOOST_TEST(!decides_admissibility(c, law, m), c.id);
+      }
+    }
+  }
+  BOOST_TEST(condition_laws("k2_lower_bound") == "sgn");
+  BOOST_TEST(condition_laws("k2_ts_bound") == "sgn");
+  BOOST_TEST(condition_laws("k2_crossing") == "sgn");
+  BOOST_TEST(condition_laws("zoh_spectral_radius") == "tanh");
+  BOOST_TEST(condition_laws("cascade_euler_spectral_radius") == "tanh");
+  BOOST_TEST(condition_laws("lambda_convergence") == "both");
 }
