@@ -211,14 +211,85 @@ BOOST_AUTO_TEST_CASE(check_gains_table_json_and_exit_status) {
     }
   }
   BOOST_TEST(zoh == 4);
-  // With the proof's reading every condition holds at 1 ms (exit 0) but not at 5 ms, where
-  // the ZOH spectral radius of phi is 1.03 (exit 1).
-  BOOST_TEST(run("check-gains --k1-sign proof").status == 0);
-  r = run("check-gains --k1-sign proof --ts 0.005");
+  // With the proof's reading every sliding-loop condition holds at 1 ms, but the cascade
+  // grows on the Euler model (Re(s) ~ -g lambda_x2 / 2 + t_s g lambda_x1 / 2 > 0): exit 1.
+  // With lambda_x2 = lambda_y2 = 0.01, Re(s) ~ -0.049 + 0.0049 < 0 and everything holds.
+  r = run("check-gains --k1-sign proof");
+  BOOST_TEST(r.status == 1);
+  BOOST_TEST(contains(r.output, "cascade_euler_spectral_radius"));
+  BOOST_TEST(run("check-gains --k1-sign proof --gain lambda_x2=0.01 --gain lambda_y2=0.01").status == 0);
+  // At 5 ms the ZOH spectral radius of phi is 1.03 (exit 1) even so.
+  r = run("check-gains --k1-sign proof --ts 0.005 --gain lambda_x2=0.01 --gain lambda_y2=0.01");
   BOOST_TEST(r.status == 1);
   BOOST_TEST(contains(r.output, "zoh_spectral_radius"));
   // (86) at 12.5 ms: t_s lambda_phi = 0.625 and the ZOH loop is stable.
-  BOOST_TEST(run("check-gains --k1-sign proof --gains paper86 --ts 0.0125").status == 0);
+  BOOST_TEST(run("check-gains --k1-sign proof --gains paper86 --ts 0.0125 --gain lambda_x2=0.01 --gain lambda_y2=0.01").status == 0);
+}
+
+// The cascade's conditions in text and JSON: every condition names its laws; the ZOH
+// damping ratio of (84) at 1 ms against the continuous-time value
+// g lambda_x2 / (2 sqrt(g lambda_x1)) = 9.81e-4 / (2 sqrt(9.81)) = 1.566e-4 (measured 1.5 %
+// below it, the O(t_s) shift of the inner loop and hold; 3 %); the Euler radius above 1 and
+// the ZOH radius below, the text showing the decay rate.
+BOOST_AUTO_TEST_CASE(check_gains_cascade_and_laws) {
+  const fs::path d = fresh_dir("cascade");
+  fs::create_directories(d);
+  const Result r = run("check-gains --json " + (d / "c.json").string());
+  BOOST_TEST(contains(r.output, "cascade_zoh_spectral_radius"));
+  BOOST_TEST(contains(r.output, "cascade_damping_ratio"));
+  BOOST_TEST(contains(r.output, "Re(s) = "));
+  BOOST_TEST(contains(r.output, " laws "));
+  const auto j = nlohmann::json::parse(slurp(d / "c.json"));
+  BOOST_TEST(j["controller"] == "dtqsmc");
+  int cascade = 0;
+  const double zeta0 = 9.81 * 1e-4 / (2.0 * std::sqrt(9.81));
+  for (const auto& c : j["conditions"]) {
+    const std::string laws = c["laws"];
+    BOOST_TEST((laws == "sgn" || laws == "tanh" || laws == "both"));
+    const std::string id = c["id"];
+    if (id == "k2_lower_bound" || id == "k2_ts_bound" || id == "k2_crossing") {
+      BOOST_TEST(laws == "sgn");
+      BOOST_TEST(c["counts_for_exit_status"] == false);  // the tanh law flies
+    }
+    if (id.rfind("cascade_", 0) != 0) continue;
+    ++cascade;
+    BOOST_TEST((c["channel"] == "x" || c["channel"] == "y"));
+    if (id == "cascade_euler_spectral_radius") BOOST_TEST(c["value"].get<double>() > 1.0);
+    if (id == "cascade_zoh_spectral_radius") BOOST_TEST(c["value"].get<double>() < 1.0);
+    if (id == "cascade_damping_ratio") {
+      BOOST_TEST(std::abs(c["value"].get<double>() - zeta0) < 0.03 * zeta0);
+      BOOST_TEST(c["informational"] == true);
+      BOOST_TEST(c["counts_for_exit_status"] == false);
+    }
+  }
+  BOOST_TEST(cascade == 6);
+}
+
+// Errata E23 through the CLI: k_phi2 = 0.05 in (d/3, d) for d_phi = 0.1. With the sgn law
+// every phi condition passes but k2_crossing (exit 1, the crossing counts); with the tanh
+// law the crossing is shown as information. Errata E22: the switching step reads 2 I k2.
+// The marginal theta radius at 5 ms is called so.
+BOOST_AUTO_TEST_CASE(check_gains_crossing_switching_and_marginal) {
+  const fs::path d = fresh_dir("crossing");
+  fs::create_directories(d);
+  Result r = run("check-gains --controller dtsmc --gain k_phi2=0.05 --json " + (d / "c.json").string());
+  BOOST_TEST(r.status == 1);
+  const auto j = nlohmann::json::parse(slurp(d / "c.json"));
+  std::set<std::string> phi_failing;
+  for (const auto& c : j["conditions"]) {
+    if (c["channel"] == "phi" && c["pass"] == false) phi_failing.insert(c["id"].get<std::string>());
+    if (c["channel"] == "phi" && c["id"] == "k2_crossing") {
+      BOOST_TEST(c["limit"].get<double>() == 0.1);
+      BOOST_TEST(c["counts_for_exit_status"] == true);
+    }
+  }
+  BOOST_TEST((phi_failing == std::set<std::string>{"k2_crossing"}));
+  BOOST_TEST(contains(r.output, "2 I k2"));
+  r = run("check-gains --gain k_phi2=0.05");
+  BOOST_TEST(contains(r.output, "fail (info)"));
+  r = run("check-gains --ts 0.005");
+  BOOST_TEST(contains(r.output, "theta.zoh_spectral_radius: linearised law on the double integrator under zero-order hold; "
+                                "marginal: |lambda| = 1 within rounding"));
 }
 
 BOOST_AUTO_TEST_CASE(check_gains_sweep_by_hand) {

@@ -397,9 +397,11 @@ struct CheckGainsArgs {
   std::string k1_sign = "theorem";  // which reading of the k_z1 sign condition counts (errata E10)
 };
 
-// Whether a condition counts toward the exit status: of the two readings of the k_z1 sign
-// condition only the selected one does; the other is shown as information.
-bool counts(const Condition& c, const std::string& k1_sign) {
+// Whether a condition counts toward the exit status: not if it is information or bears only
+// on the other law (errata E24); of the two readings of the k_z1 sign condition only the
+// selected one does; the rest is shown as information.
+bool counts(const Condition& c, const std::string& k1_sign, ControllerType law) {
+  if (c.informational || !bears_on(c.laws, law)) return false;
   if (c.channel != "z") return true;
   if (c.id == "k1_theorem") return k1_sign == "theorem";
   if (c.id == "k1_proof") return k1_sign == "proof";
@@ -412,15 +414,33 @@ std::string fmt_num(double v) {
   return buf;
 }
 
-void print_conditions(const std::vector<Condition>& conds, const std::string& k1_sign) {
-  std::printf("%-6s %-22s %-19s %13s %3s %13s %13s  %s\n", "chan", "condition", "reference", "value",
+// A radius within 1e-5 of 1 needs ten digits to show on which side of 1 it lies.
+std::string fmt_value(const Condition& c, double v) {
+  if (c.id.find("spectral_radius") == std::string::npos || std::abs(c.value - 1.0) > 1e-5) return fmt_num(v);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+// The table, then the notes that carry a number or a warning: the cascade's decay rates,
+// radii equal to 1 within rounding, and every failing condition's meaning.
+void print_conditions(const std::vector<Condition>& conds, const std::string& k1_sign, ControllerType law) {
+  std::printf("%-6s %-29s %-27s %5s %13s %3s %13s %13s  %s\n", "chan", "condition", "reference", "laws", "value",
               "", "limit", "margin", "result");
   for (const Condition& c : conds) {
-    std::printf("%-6s %-22s %-19s %13s %3s %13s %13s  %s\n", c.channel.c_str(), c.id.c_str(),
-                c.reference.c_str(), fmt_num(c.value).c_str(), c.relation.c_str(),
+    std::printf("%-6s %-29s %-27s %5s %13s %3s %13s %13s  %s\n", c.channel.c_str(), c.id.c_str(),
+                c.reference.c_str(), c.laws.c_str(), fmt_value(c, c.value).c_str(), c.relation.c_str(),
                 c.limit ? fmt_num(*c.limit).c_str() : "undefined",
                 c.limit ? fmt_num(c.margin).c_str() : "-",
-                !counts(c, k1_sign) ? (c.pass ? "pass (info)" : "fail (info)") : (c.pass ? "pass" : "FAIL"));
+                !counts(c, k1_sign, law) ? (c.pass ? "pass (info)" : "fail (info)") : (c.pass ? "pass" : "FAIL"));
+  }
+  std::printf("\nlaws: the law a condition bears on (sgn: DTSMC (35), (63)-(65); tanh: DTQSMC (33), (57)-(59); "
+              "errata E24); this scenario flies %s\n",
+              law == ControllerType::dtsmc ? "sgn (dtsmc)" : "tanh (dtqsmc)");
+  for (const Condition& c : conds) {
+    const bool show = c.id.rfind("cascade_", 0) == 0 || c.note.find("marginal") != std::string::npos ||
+                      (!c.pass && !c.note.empty());
+    if (show) std::printf("  %s.%s: %s\n", c.channel.c_str(), c.id.c_str(), c.note.c_str());
   }
 }
 
@@ -476,12 +496,13 @@ int cmd_check_gains(const ScenarioArgs& a, const CheckGainsArgs& cg, const CLI::
   std::printf("vtolverify check-gains: gains=%s t_s=%g s, d = (%g, %g, %g, %g) from the disturbance model\n",
               s.gains_preset.c_str(), s.sim.t_s, s.disturbance.bounds()[0], s.disturbance.bounds()[1],
               s.disturbance.bounds()[2], s.disturbance.bounds()[3]);
-  print_conditions(conds, cg.k1_sign);
+  const ControllerType law = s.controller.type;
+  print_conditions(conds, cg.k1_sign, law);
   bool all = true;
-  for (const Condition& c : conds) all = all && (c.pass || !counts(c, cg.k1_sign));
+  for (const Condition& c : conds) all = all && (c.pass || !counts(c, cg.k1_sign, law));
   nlohmann::json arr = conditions_json(conds);
-  for (std::size_t i = 0; i < conds.size(); ++i) arr[i]["counts_for_exit_status"] = counts(conds[i], cg.k1_sign);
-  nlohmann::json j = {{"gains", s.gains_preset}, {"ts", s.sim.t_s}, {"k1_sign", cg.k1_sign},
+  for (std::size_t i = 0; i < conds.size(); ++i) arr[i]["counts_for_exit_status"] = counts(conds[i], cg.k1_sign, law);
+  nlohmann::json j = {{"gains", s.gains_preset}, {"ts", s.sim.t_s}, {"k1_sign", cg.k1_sign}, {"controller", to_string(law)},
                       {"all_pass", all}, {"conditions", arr}};
   if (!grid.empty()) {
     std::printf("\nLargest t_s in [%g, %g] (%zu points) up to which each condition holds:\n", grid.front(),
@@ -496,7 +517,7 @@ int cmd_check_gains(const ScenarioArgs& a, const CheckGainsArgs& cg, const CLI::
         if (!check_gains(st)[i].pass) break;
         best = t;
       }
-      std::printf("%-6s %-22s %s\n", conds[i].channel.c_str(), conds[i].id.c_str(),
+      std::printf("%-6s %-29s %s\n", conds[i].channel.c_str(), conds[i].id.c_str(),
                   best ? fmt_num(*best).c_str() : "none");
       sweep.push_back({{"channel", conds[i].channel}, {"id", conds[i].id},
                        {"largest_ts", best ? nlohmann::json(*best) : nlohmann::json(nullptr)}});
