@@ -570,3 +570,51 @@ BOOST_AUTO_TEST_CASE(every_condition_names_its_laws) {
   BOOST_TEST(condition_laws("cascade_euler_spectral_radius") == "tanh");
   BOOST_TEST(condition_laws("lambda_convergence") == "both");
 }
+
+// The loop as flown with a computation delay and a backward-difference velocity error,
+// against the simulated loop: phi on the hybrid plant (CVODE), outer loop off, delay 0.5 t_s,
+// e_dot read as (e - e(k-1)) / t_s. The state (phi, phi_dot, tau(k-1) / I_x, phi(k-1)) is
+// read from the log (the previous input is what the actuators hold for the first half of
+// the interval) and the map identified by least squares from samples 1..9 (sample 0 has
+// no previous error). Without delay and backward difference the map is zoh_closed_loop.
+BOOST_AUTO_TEST_CASE(flown_zoh_loop_matches_the_simulated_loop) {
+  const Gains G = Gains::paper84();
+  const double t_s = 0.002;
+  const Eigen::MatrixXd plain = zoh_closed_loop_flown(G.k1[kChPhi], G.k2[kChPhi], G.lambda[kChPhi], t_s, 0.0, false);
+  const Eigen::Matrix2d ref = zoh_closed_loop(G.k1[kChPhi], G.k2[kChPhi], G.lambda[kChPhi], t_s);
+  BOOST_TEST((plain - Eigen::MatrixXd(ref)).norm() < 1e-14 * ref.norm());
+  Scenario s;
+  s.sim.t_s = t_s;
+  s.sim.T = 12 * t_s;
+  s.timing.delay = 0.5;
+  s.controller.velocity_error = VelocityError::backward_difference;
+  s.controller.saturation.enabled = false;
+  s.controller.gains.lambda_x1 = s.controller.gains.lambda_x2 = 0.0;
+  s.controller.gains.lambda_y1 = s.controller.gains.lambda_y2 = 0.0;
+  for (auto& ch : s.disturbance.ch) ch.kind = DistKind::none;
+  for (auto& axis : s.mission.axes) axis.segments.clear();
+  s.initial_state[kPhi] = 1e-5;
+  s.initial_state[kPhiDot] = -3e-4;  // a second direction, so the four states are excited
+  const Trajectory t = simulate(s);
+  BOOST_REQUIRE(t.status == RunStatus::ok);
+  auto state = [&](std::size_t k) {
+    Eigen::Vector4d v;
+    const Sample& a = t.samples[k];
+    v << a.X[kPhi], a.X[kPhiDot], t.samples[k - 1].ctrl.u_applied[kTauPhi] / s.plant.I_x, t.samples[k - 1].X[kPhi];
+    return v;
+  };
+  Eigen::Matrix<double, 4, 9> X, Y;
+  for (int k = 0; k < 9; ++k) {
+    X.col(k) = state(static_cast<std::size_t>(k + 1));
+    Y.col(k) = state(static_cast<std::size_t>(k + 2));
+  }
+  const Eigen::Matrix4d A_sim = Y * X.transpose() * (X * X.transpose()).inverse();
+  const Eigen::MatrixXd A = zoh_closed_loop_flown(G.k1[kChPhi], G.k2[kChPhi], G.lambda[kChPhi], t_s, 0.5, true);
+  BOOST_REQUIRE_EQUAL(A.rows(), 4);
+  // Relative to the matrix norm: measured 5.4e-7 (tanh S - S ~ S^3 / 3 with S <= 1e-2,
+  // CVODE's 1e-12 on states >= 1e-7); allowed 5e-6.
+  const double err = (A_sim - A).norm() / A.norm();
+  BOOST_TEST(err < 5e-6, A_sim << "\nvs\n" << A);
+  // And it differs from the loop without delay and backward difference by far more.
+  BOOST_TEST(std::abs(spectral_radius(A) - spectral_radius(ref)) > 1e-2);
+}

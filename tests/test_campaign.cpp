@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "vtolverify/analysis/admissibility.hpp"
 #include "vtolverify/campaign/campaign.hpp"
 
 using namespace vtol;
@@ -250,4 +251,45 @@ BOOST_AUTO_TEST_CASE(bad_campaign_files_name_the_problem) {
   expect("[disturbance]\nbound = [0.1, 0.1]\n", "disturbance.bound");
   expect("[axes]\nmismatch = [0.1, 1.2]\n", "axes.mismatch");  // a negative mass could be drawn
   BOOST_CHECK_THROW(load_campaign((root / "missing.toml").string()), CampaignError);
+}
+
+// The ZOH radius of a cell is that of the loop it flies: a delay adds the held input, the
+// backward-difference velocity error the previous error (admissibility.hpp:
+// zoh_closed_loop_flown, tested against a simulated loop in test_admissibility.cpp);
+// jittered cells have no fixed map and say so, with no number. Without delay and with the
+// measured velocity the radius is the 2x2 ZOH radius of check-gains.
+BOOST_AUTO_TEST_CASE(cell_radius_is_that_of_the_loop_flown) {
+  const fs::path root = scratch("radius");
+  for (const char* ve : {"measured", "backward-difference"}) {
+    const fs::path scen = write(root / ve / "base.toml", std::string("[controller]\nvelocity_error = \"") + ve + "\"\n");
+    const std::string text = "[campaign]\nname = \"radius\"\nseed = 1\nsamples = 1\nscenario = \"base.toml\"\n"
+                             "[axes]\nt_s = [0.002]\ndelay = [0.0, 0.5]\njitter = [0.0, 0.1]\n";
+    const Campaign c = load_campaign(write(root / ve / "c.toml", text).string());
+    const auto cells = aggregate(c, {});
+    BOOST_REQUIRE_EQUAL(cells.size(), 4u);
+    const bool bd = std::string(ve) == "backward-difference";
+    const Gains G = Gains::paper84();
+    for (const CellStats& st : cells) {
+      const Scenario s = run_scenario(c, st.cell * c.samples);
+      BOOST_TEST_CONTEXT(ve << " delay " << s.timing.delay << " jitter " << s.timing.jitter) {
+        if (s.timing.jitter > 0.0) {
+          BOOST_TEST(!st.zoh_radius_max.has_value());
+          BOOST_TEST(st.zoh_radius_status == "not applicable: jitter makes the sampling instants random");
+          continue;
+        }
+        BOOST_REQUIRE(st.zoh_radius_max.has_value());
+        BOOST_TEST(st.zoh_radius_status.empty());
+        double flown = 0.0, plain = 0.0;
+        for (int ch = 0; ch < kChannelCount; ++ch) {
+          flown = std::max(flown, spectral_radius(zoh_closed_loop_flown(G.k1[ch], G.k2[ch], G.lambda[ch], 0.002,
+                                                                        s.timing.delay, bd)));
+          plain = std::max(plain, spectral_radius(zoh_closed_loop(G.k1[ch], G.k2[ch], G.lambda[ch], 0.002)));
+        }
+        BOOST_TEST(*st.zoh_radius_max == flown);
+        if (s.timing.delay == 0.0 && !bd) BOOST_TEST(std::abs(*st.zoh_radius_max - plain) < 1e-14);
+        // A half-sample delay or a backward difference moves the radius by more than 1e-3.
+        if (s.timing.delay > 0.0 || bd) BOOST_TEST(std::abs(*st.zoh_radius_max - plain) > 1e-3);
+      }
+    }
+  }
 }

@@ -31,6 +31,33 @@ double spectral_radius(const Eigen::Matrix2d& A) {
   return Eigen::EigenSolver<Eigen::Matrix2d>(A, false).eigenvalues().cwiseAbs().maxCoeff();
 }
 
+Eigen::MatrixXd zoh_closed_loop_flown(double k1, double k2, double lambda, double t_s, double delay,
+                                      bool backward_difference) {
+  const int n = 2 + (delay > 0.0 ? 1 : 0) + (backward_difference ? 1 : 0);
+  const int i_w = delay > 0.0 ? 2 : -1, i_ep = backward_difference ? n - 1 : -1;
+  using Row = Eigen::RowVectorXd;
+  auto unit = [n](int i) {
+    Row r = Row::Zero(n);
+    r[i] = 1.0;
+    return r;
+  };
+  const double c = k1 - t_s * k2, D = delay * t_s, r = t_s - D;
+  const Row e = unit(0), e_dot = unit(1);
+  const Row e_hat_dot = backward_difference ? Row((e - unit(i_ep)) / t_s) : e_dot;
+  const Row w = (lambda * (c - 1.0) * e + (c - 1.0 - t_s * lambda) * e_hat_dot) / t_s;
+  const Row w_prev = delay > 0.0 ? unit(i_w) : Row::Zero(n);
+  Eigen::MatrixXd A(n, n);
+  A.row(0) = e + t_s * e_dot + (D * D / 2.0 + D * r) * w_prev + r * r / 2.0 * w;
+  A.row(1) = e_dot + D * w_prev + r * w;
+  if (delay > 0.0) A.row(i_w) = w;
+  if (backward_difference) A.row(i_ep) = e;
+  return A;
+}
+
+double spectral_radius(const Eigen::MatrixXd& A) {
+  return Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues().cwiseAbs().maxCoeff();
+}
+
 namespace {
 
 // Builds a condition "value RELATION limit" and its signed margin.

@@ -92,28 +92,44 @@ void summarise(const CellTally& x, CellStats& st) {
   }
 }
 
+// Why a cell's loop has no fixed one-sample map ("" if it has one): jittered sampling
+// instants and dropped samples switch the loop at random from sample to sample.
+std::string radius_not_applicable(const Scenario& s) {
+  if (s.timing.jitter > 0.0) return "not applicable: jitter makes the sampling instants random";
+  if (s.timing.drop_probability > 0.0) return "not applicable: dropped samples switch the loop at random";
+  return "";
+}
+
 // Admissibility of the cell's gains for the nominal plant (the one the controller
-// believes), not for one run's randomly perturbed plant.
+// believes), not for one run's randomly perturbed plant; the ZOH radius of the loop the
+// cell flies (delay, velocity error), or why there is none.
 void check_cell_gains(const Campaign& c, long cell, CellStats& st) {
   Scenario nominal = run_scenario(c, cell * c.samples);
   nominal.plant = nominal.model();
   const std::vector<Condition> conds = check_gains(nominal);
   st.gains_admissible = true;
-  double radius = 0.0;
-  bool radius_defined = true;
   for (const Condition& cd : conds) {
     if (cd.channel == "z" && cd.id == "k1_theorem") continue;  // errata E10: the proof's reading counts
+    if (cd.informational || !bears_on(cd.laws, nominal.controller.type)) continue;  // errata E24
+    if (cd.id.rfind("cascade_", 0) == 0) continue;  // whole-loop stability, not the gains' admissibility
     st.gains_admissible = st.gains_admissible && cd.pass;
-    if (cd.id == "zoh_spectral_radius") {
-      if (std::isfinite(cd.value)) {
-        radius = std::max(radius, cd.value);
-      } else {
-        radius_defined = false;
-        st.gains_admissible = false;
-      }
-    }
+    if (cd.id == "zoh_spectral_radius" && !std::isfinite(cd.value)) st.gains_admissible = false;
   }
-  if (radius_defined) st.zoh_radius_max = radius;
+  st.zoh_radius_status = radius_not_applicable(nominal);
+  if (!st.zoh_radius_status.empty()) return;
+  const Gains& G = nominal.controller.gains;
+  const bool bd = nominal.controller.velocity_error == VelocityError::backward_difference;
+  double radius = 0.0;
+  for (int ch = 0; ch < kChannelCount; ++ch) {
+    const double r = spectral_radius(
+        zoh_closed_loop_flown(G.k1[ch], G.k2[ch], G.lambda[ch], nominal.sim.t_s, nominal.timing.delay, bd));
+    if (!std::isfinite(r)) {
+      st.zoh_radius_status = "not applicable: the radius is not finite";
+      return;
+    }
+    radius = std::max(radius, r);
+  }
+  st.zoh_radius_max = radius;
 }
 
 }  // namespace

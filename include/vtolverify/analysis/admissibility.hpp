@@ -119,6 +119,20 @@ Eigen::Matrix2d zoh_closed_loop(double k1, double k2, double lambda, double t_s)
 /// Largest eigenvalue modulus of a 2x2 matrix.
 double spectral_radius(const Eigen::Matrix2d& A);
 
+// The ZOH loop as flown with a computation delay or a backward-difference velocity error
+// (simulator.hpp, controller.hpp). State (e, e_dot[, w_prev][, e_prev]):
+//   delay D = delay t_s (0 <= delay < 1): the previous input's acceleration w_prev stays on
+//     for D, the new one w for the rest r = t_s - D of the interval, so
+//       e'     = e + t_s e_dot + w_prev (D^2 / 2 + D r) + w r^2 / 2,
+//       e_dot' = e_dot + w_prev D + w r,            w_prev' = w;
+//   backward difference: the law reads e_hat_dot = (e - e_prev) / t_s instead of e_dot, so
+//       t_s w = lambda (c - 1) e + (c - 1 - t_s lambda) e_hat_dot,   e_prev' = e.
+// With delay 0 and the measured velocity it is zoh_closed_loop.
+Eigen::MatrixXd zoh_closed_loop_flown(double k1, double k2, double lambda, double t_s, double delay,
+                                      bool backward_difference);
+/// Largest eigenvalue modulus of a square matrix.
+double spectral_radius(const Eigen::MatrixXd& A);
+
 /// Every condition for the scenario's gains at its sample time.
 std::vector<Condition> check_gains(const Scenario& s);
 

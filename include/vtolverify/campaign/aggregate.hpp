@@ -28,7 +28,11 @@ struct CellStats {
   std::optional<double> nyquist_share_p50;
   std::optional<double> reference_diff_max_m;
   bool gains_admissible = false;             // check-gains, k_z1 as in the proof (errata E10)
-  std::optional<double> zoh_radius_max;      // largest ZOH spectral radius of the four loops (undefined if not finite)
+  // Largest ZOH spectral radius of the four sliding loops as the cell flies them (a delay
+  // and a backward-difference velocity error included, admissibility.hpp:
+  // zoh_closed_loop_flown); undefined if not finite or not applicable.
+  std::optional<double> zoh_radius_max;
+  std::string zoh_radius_status;             // "" when computed, else "not applicable: <reason>"
 };
 
 /// Aggregates the rows of each cell (rows of other campaigns must not be passed).
