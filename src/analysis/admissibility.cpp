@@ -8,7 +8,6 @@
 #include <optional>
 
 #include "vtolverify/analysis/outer_loop.hpp"
-#include "vtolverify/analysis/qsm.hpp"
 
 namespace vtol {
 
@@ -196,10 +195,8 @@ std::vector<Condition> check_gains(const Scenario& s) {
     // The tanh law's band where tanh S ~ S: the fixed point of b = |c| b + t_s d (errata E24).
     {
       const double cc = std::abs(k1 - t_s * k2);
-      const std::optional<double> q = qsm_band(ControllerType::dtqsmc, k1, k2, t_s, d[c]);
-      const std::string qn = q ? ", nonlinear map's band " + fmt(*q) : ", the nonlinear map has no band";
       Condition b = cc < 1.0 ? make(ch, "tanh_linear_band", "(36), (66)-(68); errata E24", "<", t_s * d[c] / (1.0 - cc),
-                                    0.1, "information: t_s d / (1 - |k1 - t_s k2|) within tanh's linear range" + qn)
+                                    0.1, "information: t_s d / (1 - |k1 - t_s k2|) within tanh's linear range (qsm_band iterates the nonlinear map)")
                              : Condition{ch, "tanh_linear_band", "(36), (66)-(68); errata E24", "<", cc, std::nullopt,
                                          0.0, false, "undefined: |k1 - t_s k2| >= 1, no band"};
       b.informational = true;

@@ -51,7 +51,8 @@
 // only; the linearised loops (spectral radii, the cascade) and tanh_linear_band on tanh
 // only (sgn has no linearisation); the rest on both. tanh_linear_band is information: its
 // value is b_lin, its limit 0.1 (tanh S / S > 0.9967 for |S| < 0.1, so b_lin is the band
-// to 0.4 %); the note gives the band of the nonlinear map from qsm_band for comparison.
+// to 0.4 %); qsm_band (qsm.hpp) iterates the nonlinear map (too costly to evaluate here,
+// where admissible_ts calls check_gains thousands of times; the tests compare the two).
 //
 // Switching authority (errata E22). The sgn law's torque is I (tau_eq / I - k2 sgn S): one
 // flip of sgn S steps it by 2 I k2. Both I (tau_eq / I +- k2) lie in [-tau_max, tau_max]
