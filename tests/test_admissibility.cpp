@@ -612,9 +612,15 @@ BOOST_AUTO_TEST_CASE(flown_zoh_loop_matches_the_simulated_loop) {
   const Eigen::MatrixXd A = zoh_closed_loop_flown(G.k1[kChPhi], G.k2[kChPhi], G.lambda[kChPhi], t_s, 0.5, true);
   BOOST_REQUIRE_EQUAL(A.rows(), 4);
   // Relative to the matrix norm: measured 5.4e-7 (tanh S - S ~ S^3 / 3 with S <= 1e-2,
-  // CVODE's 1e-12 on states >= 1e-7); allowed 5e-6.
+  // CVODE's 1e-12 on states >= 1e-7); allowed 5e-6. The norm is that of the input row
+  // (~7e5), so the held input's column, which the delay creates, is checked on its own:
+  // entrywise within 1e-6 (measured <= 3.6e-7, in the input row's zero), against entries
+  // D^2 / 2 + D r = 1.5e-6 and D = 1e-3 in the kinematic rows. (The e and e(k-1) columns are
+  // nearly collinear along one trajectory, so their entries are identified less sharply.)
   const double err = (A_sim - A).norm() / A.norm();
   BOOST_TEST(err < 5e-6, A_sim << "\nvs\n" << A);
+  for (int i = 0; i < 4; ++i) BOOST_TEST(std::abs(A_sim(i, 2) - A(i, 2)) < 1e-6, "row " << i);
+  BOOST_TEST(A(1, 2) == 0.001);
   // And it differs from the loop without delay and backward difference by far more.
   BOOST_TEST(std::abs(spectral_radius(A) - spectral_radius(ref)) > 1e-2);
 }
