@@ -9,6 +9,7 @@
 #include <string>
 
 #include "vtolverify/analysis/admissibility.hpp"
+#include "vtolverify/analysis/qsm.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
 using namespace vtol;
@@ -29,6 +30,17 @@ std::set<std::string> failing(const Scenario& s) {
     if (!c.pass) out.insert(c.channel + "." + c.id);
   }
   return out;
+}
+
+// What fails for the paper's gains at any of its sample times: Theorem 1's k_z1 < -1 as
+// printed, and the cascade on the Euler model, which grows at every t_s above
+// lambda_x2 / lambda_x1 = 0.1 ms (test_outer_loop.cpp).
+const std::set<std::string> kBaseline = {"z.k1_theorem", "x.cascade_euler_spectral_radius",
+                                         "y.cascade_euler_spectral_radius"};
+
+std::set<std::string> with_baseline(std::set<std::string> extra) {
+  extra.insert(kBaseline.begin(), kBaseline.end());
+  return extra;
 }
 
 Scenario with_gains(const std::string& preset, double t_s) {
@@ -94,13 +106,14 @@ BOOST_AUTO_TEST_CASE(paper86_is_paper84_halved_and_by_hand) {
     BOOST_TEST(std::abs(find(cs, "phi", "k2_ts_bound").value - (2.5 + 0.25 / ts[i])) <= 1e-12 * 300);
     BOOST_TEST(find(cs, "phi", "lambda_monotone").pass);  // 50 t_s <= 0.625
     BOOST_TEST(std::abs(*find(cs, "phi", "k2_lower_bound").limit - 0.1 * 0.75 / 1.25) <= 1e-15);
-    // Everything but Theorem 1's sign condition holds for (86) at the paper's sample times.
-    BOOST_TEST((failing(with_gains("paper86", ts[i])) == std::set<std::string>{"z.k1_theorem"}));
+    // Everything but Theorem 1's sign condition and the Euler cascade holds for (86) at the
+    // paper's sample times.
+    BOOST_TEST((failing(with_gains("paper86", ts[i])) == kBaseline));
   }
 }
 
-// Each crafted gain set breaks one condition on top of the baseline's only failure,
-// z.k1_theorem; where a condition cannot break alone, the expected companions are derived
+// Each crafted gain set breaks one condition on top of the baseline's failures (kBaseline);
+// where a condition cannot break alone, the expected companions are derived
 // in the comment.
 BOOST_AUTO_TEST_CASE(crafted_violations_fail_exactly_the_expected_conditions) {
   struct Case {
@@ -111,48 +124,57 @@ BOOST_AUTO_TEST_CASE(crafted_violations_fail_exactly_the_expected_conditions) {
   const Case cases[] = {
       // d (1 + k1)/(1 - k1) = 0.1 * 0.1 / 1.9 = 0.00526 > 0.004; (t_s k2 - k1)/t_s = 900.004
       {"k2 below (34)", [](Scenario& s) { s.controller.gains.k1[kChZ] = -0.9; s.controller.gains.k2[kChZ] = 0.004; },
-       {"z.k1_theorem", "z.k2_lower_bound"}},
+       with_baseline({"z.k2_lower_bound", "z.k2_crossing"})},  // k2 = 0.004 < d too
       // lower bound 0.1 * 1.5 / 0.5 = 0.3 < 0.35; (0.00035 - 0.5)/0.001 = -499.65 < 0.1
       {"k2 t_s bound", [](Scenario& s) { s.controller.gains.k1[kChZ] = 0.5; s.controller.gains.k2[kChZ] = 0.35; },
-       {"z.k1_theorem", "z.k2_ts_bound"}},
-      {"k1 = 0", [](Scenario& s) { s.controller.gains.k1[kChZ] = 0.0; }, {"z.k1_theorem", "z.k1_nonzero"}},
+       with_baseline({"z.k2_ts_bound"})},  // crossing: 0.35 > 0.1 * max(1, 3) = 0.3
+      {"k1 = 0", [](Scenario& s) { s.controller.gains.k1[kChZ] = 0.0; }, with_baseline({"z.k1_nonzero"})},
       // (60): d (1 + k1)/(1 - k1) = 0.1 * 0.5 / 1.5 = 0.0333 > 0.03; (t_s k2 - k1)/t_s = 500.03
       {"k_phi2 below (60)", [](Scenario& s) { s.controller.gains.k2[kChPhi] = 0.03; },
-       {"z.k1_theorem", "phi.k2_lower_bound"}},
+       with_baseline({"phi.k2_lower_bound", "phi.k2_crossing"})},
       // (62): lower bound 0.06 * 1.5 / 0.5 = 0.18 < 0.2; (0.0002 - 0.5)/0.001 = -499.8 < 0.06
       {"(62) t_s bound", [](Scenario& s) { s.controller.gains.k1[kChPsi] = 0.5; s.controller.gains.k2[kChPsi] = 0.2; },
-       {"z.k1_theorem", "psi.k2_ts_bound"}},
+       with_baseline({"psi.k2_ts_bound"})},  // crossing: 0.2 > 0.06 * 3 = 0.18
       // k1 = 1: the lower bound is undefined and (t_s - 1)/t_s < d, so they fail with it;
-      // c = 1 - t_s k2 = 0.999 keeps both spectral radii below 1.
+      // c = 1 - t_s k2 = 0.999 keeps both spectral radii below 1; k2_crossing is undefined.
       {"k1 = 1", [](Scenario& s) { s.controller.gains.k1[kChZ] = 1.0; },
-       {"z.k1_theorem", "z.k1_proof", "z.k2_lower_bound", "z.k2_ts_bound"}},
-      // Theorem 1 satisfied (k_z1 < -1) -> |c| = 1.501 > 1: both spectral radii fail.
+       with_baseline({"z.k1_proof", "z.k2_lower_bound", "z.k2_ts_bound", "z.k2_crossing"})},
+      // Theorem 1 satisfied (k_z1 < -1) -> |c| = 1.501 > 1: both spectral radii fail, and
+      // the tanh law's linear band is undefined.
       {"Theorem 1 honoured", [](Scenario& s) { s.controller.gains.k1[kChZ] = -1.5; },
-       {"z.euler_spectral_radius", "z.zoh_spectral_radius"}},
+       {"z.euler_spectral_radius", "z.zoh_spectral_radius", "z.tanh_linear_band", "x.cascade_euler_spectral_radius",
+        "y.cascade_euler_spectral_radius"}},
       // t_s lambda = 1.2: |1 - 1.2| = 0.2 converges but alternates; the ZOH loop does not
-      // converge (radius 2.0, see the next test for the mechanism).
+      // converge (radius 2.0, see the next test for the mechanism), and the y cascade, which
+      // contains the phi loop, with it.
       {"t_s lambda in (1, 2)", [](Scenario& s) { s.controller.gains.lambda[kChPhi] = 1200; },
-       {"z.k1_theorem", "phi.lambda_monotone", "phi.zoh_spectral_radius"}},
-      // c = -0.995: stable on the Euler model, unstable under zero-order hold.
+       with_baseline({"phi.lambda_monotone", "phi.zoh_spectral_radius", "y.cascade_zoh_spectral_radius"})},
+      // c = -0.995: stable on the Euler model, unstable under zero-order hold (so is the y cascade).
       {"Euler-only stability", [](Scenario& s) { s.controller.gains.k1[kChPhi] = -0.99; },
-       {"z.k1_theorem", "phi.zoh_spectral_radius"}},
+       with_baseline({"phi.zoh_spectral_radius", "y.cascade_zoh_spectral_radius"})},
       // lambda = 0: |1 - 0| = 1 and an eigenvalue 1 follow, so four fail together.
       {"lambda = 0", [](Scenario& s) { s.controller.gains.lambda[kChPsi] = 0.0; },
-       {"z.k1_theorem", "psi.lambda_positive", "psi.lambda_convergence", "psi.euler_spectral_radius", "psi.zoh_spectral_radius"}},
+       with_baseline({"psi.lambda_positive", "psi.lambda_convergence", "psi.euler_spectral_radius", "psi.zoh_spectral_radius"})},
       // m (g + d_z) = 29.73 > 29.5 >= m g = 29.43
       {"thrust authority", [](Scenario& s) { s.controller.saturation.u_t_max = 29.5; },
-       {"z.k1_theorem", "z.disturbance_thrust"}},
+       with_baseline({"z.disturbance_thrust"})},
       {"hover thrust", [](Scenario& s) { s.controller.saturation.u_t_max = 29.0; },
-       {"z.k1_theorem", "z.disturbance_thrust", "z.hover_thrust"}},
+       with_baseline({"z.disturbance_thrust", "z.hover_thrust"})},
       // I_y d_theta = 0.368 > 0.35 > I_x d_phi = 0.307
       {"torque authority", [](Scenario& s) { s.controller.saturation.tau_max = 0.35; },
-       {"z.k1_theorem", "theta.torque_authority"}},
-      {"lambda_x1", [](Scenario& s) { s.controller.gains.lambda_x1 = 0.0; }, {"z.k1_theorem", "x.lambda_x1_positive"}},
-      {"lambda_x2", [](Scenario& s) { s.controller.gains.lambda_x2 = -1e-4; }, {"z.k1_theorem", "x.lambda_x2_positive"}},
-      {"lambda_y1", [](Scenario& s) { s.controller.gains.lambda_y1 = -1.0; }, {"z.k1_theorem", "y.lambda_y1_positive"}},
-      {"lambda_y2", [](Scenario& s) { s.controller.gains.lambda_y2 = 0.0; }, {"z.k1_theorem", "y.lambda_y2_positive"}},
+       with_baseline({"theta.torque_authority"})},
+      // An outer gain of zero or below: the cascade's x (y) integrator no longer closes, an
+      // eigenvalue at or beyond 1, so its radii fail on both models and its damping is <= 0.
+      {"lambda_x1", [](Scenario& s) { s.controller.gains.lambda_x1 = 0.0; },
+       with_baseline({"x.lambda_x1_positive", "x.cascade_zoh_spectral_radius", "x.cascade_damping_ratio"})},
+      {"lambda_x2", [](Scenario& s) { s.controller.gains.lambda_x2 = -1e-4; },
+       with_baseline({"x.lambda_x2_positive", "x.cascade_zoh_spectral_radius", "x.cascade_damping_ratio"})},
+      {"lambda_y1", [](Scenario& s) { s.controller.gains.lambda_y1 = -1.0; },
+       with_baseline({"y.lambda_y1_positive", "y.cascade_zoh_spectral_radius", "y.cascade_damping_ratio"})},
+      {"lambda_y2", [](Scenario& s) { s.controller.gains.lambda_y2 = 0.0; },
+       with_baseline({"y.lambda_y2_positive", "y.cascade_zoh_spectral_radius", "y.cascade_damping_ratio"})},
   };
-  BOOST_TEST((failing(Scenario{}) == std::set<std::string>{"z.k1_theorem"}));
+  BOOST_TEST((failing(Scenario{}) == kBaseline));
   for (const Case& c : cases) {
     Scenario s;
     c.edit(s);
@@ -318,6 +340,8 @@ BOOST_AUTO_TEST_CASE(decides_admissibility_by_role) {
   BOOST_TEST(decides_admissibility(c, ControllerType::dtqsmc, LoopModel::euler));
   BOOST_TEST(!decides_admissibility(c, ControllerType::dtqsmc, LoopModel::zoh));
   c.id = "switching_authority";
+  c.laws = condition_laws(c.id);
+  BOOST_TEST(c.laws == "sgn");
   BOOST_TEST(!decides_admissibility(c, ControllerType::dtqsmc, LoopModel::zoh));
   BOOST_TEST(decides_admissibility(c, ControllerType::dtsmc, LoopModel::zoh));
   // With the sgn law, (84)'s phi and theta lack switching authority at every t_s: nothing admissible.
@@ -327,4 +351,276 @@ BOOST_AUTO_TEST_CASE(decides_admissibility_by_role) {
   BOOST_TEST(adm[1].admissible.empty());
   BOOST_TEST(adm[1].first_failing == "phi.switching_authority");
   BOOST_TEST(adm[0].admissible.size() == 1u);  // z: m k_z2 within the thrust margin
+}
+
+// The whole-loop scope: the cascade counts for "all" only. On the Euler model it grows at
+// every t_s for (84) and (86), so nothing is admissible for the whole loop; under ZOH the
+// cascade decays wherever the four sliding loops are stable, so "all" is unchanged (phi's
+// edge, 4.76 ms for (84), 14.3 ms for (86)). Per channel nothing changes.
+BOOST_AUTO_TEST_CASE(whole_loop_scope_counts_the_cascade_for_all_only) {
+  for (const char* g : {"paper84", "paper86"}) {
+    BOOST_TEST_CONTEXT(g) {
+      const Scenario s = with_gains(g, 0.001);
+      for (LoopModel m : {LoopModel::euler, LoopModel::zoh}) {
+        const auto a = admissible_ts(s, m, 0.001, 0.03, 1e-4, 1e-9, AdmissibilityScope::sliding_loops);
+        const auto b = admissible_ts(s, m, 0.001, 0.03, 1e-4, 1e-9, AdmissibilityScope::whole_loop);
+        for (int c = 0; c < kChannelCount; ++c) {
+          BOOST_REQUIRE_EQUAL(a[c].admissible.size(), b[c].admissible.size());
+          for (std::size_t i = 0; i < a[c].admissible.size(); ++i) BOOST_TEST(a[c].admissible[i].hi == b[c].admissible[i].hi);
+        }
+        if (m == LoopModel::euler) {
+          BOOST_TEST(!a[4].admissible.empty());
+          BOOST_TEST(b[4].admissible.empty());
+          BOOST_TEST(b[4].first_failing == "x.cascade_euler_spectral_radius");
+        } else {
+          BOOST_REQUIRE_EQUAL(b[4].admissible.size(), 1u);
+          BOOST_TEST(b[4].admissible[0].hi == a[4].admissible[0].hi);
+          BOOST_TEST(b[4].first_failing == "phi.zoh_spectral_radius");
+        }
+      }
+    }
+  }
+  // The scope decides only the cascade's radii, and only for the chosen model.
+  Condition c;
+  c.channel = "x";
+  c.id = "cascade_zoh_spectral_radius";
+  c.laws = condition_laws(c.id);
+  BOOST_TEST(!decides_admissibility(c, ControllerType::dtqsmc, LoopModel::zoh));
+  BOOST_TEST(decides_admissibility(c, ControllerType::dtqsmc, LoopModel::zoh, AdmissibilityScope::whole_loop));
+  BOOST_TEST(!decides_admissibility(c, ControllerType::dtqsmc, LoopModel::euler, AdmissibilityScope::whole_loop));
+  BOOST_TEST(!decides_admissibility(c, ControllerType::dtsmc, LoopModel::zoh, AdmissibilityScope::whole_loop));
+}
+
+// Errata E23: k_phi2 = 0.05 lies in (d/3, d) for d_phi = 0.1 (delta_phi = 0.1 sin t in the
+// paper's disturbance model: sup |0.1 sin t| = 0.1), k_phi1 = -0.5. (60)'s first
+// inequality asks k2 > 0.1 * 0.5 / 1.5 = 0.0333, the second 0.05 + 0.5 / 0.001 = 500.05 >
+// 0.1: both pass, and so does every other phi condition, while the crossing needs k2 > 0.1.
+BOOST_AUTO_TEST_CASE(k2_between_d_over_3_and_d_passes_60_but_not_the_crossing) {
+  for (ControllerType law : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
+    Scenario s;
+    s.controller.type = law;
+    set_gain(s, "k_phi2", 0.05);
+    const auto cs = check_gains(s);
+    BOOST_TEST(s.disturbance.bounds()[kChPhi] == 0.1);
+    const Condition& k = find(cs, "phi", "k2_crossing");
+    BOOST_TEST(!k.pass);
+    BOOST_TEST(*k.limit == 0.1);  // d * max(1, 1/3)
+    BOOST_TEST(k.laws == "sgn");
+    BOOST_TEST(k.reference.find("E23") != std::string::npos);
+    std::set<std::string> phi_failing;
+    for (const Condition& c : cs) {
+      if (c.channel == "phi" && !c.pass) phi_failing.insert(c.id);
+    }
+    BOOST_TEST((phi_failing == std::set<std::string>{"k2_crossing"}));
+    BOOST_TEST(std::abs(*find(cs, "phi", "k2_lower_bound").limit - 0.1 / 3.0) < 1e-15);
+    // Bears on sgn only: decides for DTSMC, not for DTQSMC.
+    BOOST_TEST(decides_admissibility(k, ControllerType::dtsmc, LoopModel::zoh));
+    BOOST_TEST(!decides_admissibility(k, ControllerType::dtqsmc, LoopModel::zoh));
+  }
+  // k1 >= 0: the limit is (34)'s d (1 + k1) / (1 - k1) = 0.1 * 1.5 / 0.5 = 0.3 for k1 = 0.5.
+  Scenario s;
+  set_gain(s, "k_phi1", 0.5);
+  const auto cs = check_gains(s);
+  BOOST_TEST(std::abs(*find(cs, "phi", "k2_crossing").limit - 0.3) < 1e-15);
+}
+
+// The crossing on the Euler model with the sgn law and a constant delta_phi = +d = 0.1: the
+// reaching law is exact there, S(k+1) = k1 S - t_s k2 sgn S + t_s d (outer loop off, so
+// phi_d = 0 and the feed-forward vanishes). From S -> 0+ (here S(0) = 1e-5 rad/s):
+//   k2 < d: S(1) = k1 S(0) + t_s (d - k2) > 0 and S converges to the positive fixed point
+//           S* = t_s (d - k2) / (1 - k1) without ever crossing (|S - S*| shrinks by |k1|
+//           from below S*);
+//   k2 > d: no positive fixed point; S settles on the 2-cycle
+//           S+ = t_s ((1 - k1) k2 + (1 + k1) d) / (1 - k1^2),  S- = k1 S+ - t_s (k2 - d),
+//           crossing every sample.
+// With k1 < 0 the same 2-cycle also exists for k2 < d when S+ > t_s (d - k2) / |k1|
+// (here 1.667e-4 > 1e-4): a start far out (S(0) = -0.01) lands on it. k2 > d removes the
+// one-signed fixed point; it is k1 < 0 that makes S alternate.
+BOOST_AUTO_TEST_CASE(sgn_law_crosses_only_when_k2_exceeds_d) {
+  const double d = 0.1, k1 = -0.5, t_s = 0.001;
+  auto run = [&](double k2, double phi0) {
+    Scenario s;
+    s.sim.plant = PlantKind::euler;
+    s.sim.T = 0.2;
+    s.controller.type = ControllerType::dtsmc;
+    s.controller.saturation.enabled = false;
+    s.controller.gains.lambda_y1 = s.controller.gains.lambda_y2 = 0.0;
+    s.controller.gains.lambda_x1 = s.controller.gains.lambda_x2 = 0.0;
+    s.controller.gains.k2[kChPhi] = k2;
+    for (auto& ch : s.disturbance.ch) ch = ChannelDisturbance{};
+    s.disturbance.ch[kChPhi].kind = DistKind::constant;
+    s.disturbance.ch[kChPhi].amplitude = d;
+    for (auto& axis : s.mission.axes) axis.segments.clear();
+    s.initial_state[kPhi] = phi0;  // S(0) = lambda_phi phi0 = 100 phi0
+    const Trajectory t = simulate(s);
+    BOOST_REQUIRE(t.status == RunStatus::ok);
+    std::vector<double> S;
+    for (const Sample& k : t.samples) S.push_back(k.ctrl.S[kChPhi]);
+    return S;
+  };
+  auto crossings = [](const std::vector<double>& S) {
+    long n = 0;
+    for (std::size_t k = 0; k + 1 < S.size(); ++k) n += S[k] * S[k + 1] < 0.0;
+    return n;
+  };
+  // The values are reached to round-off (|k1|^100 ~ 1e-30 after 100 of the 200 samples);
+  // 1e-9 relative is far above the rounding of a few hundred steps of size 1e-4.
+  auto cycle_ok = [&](const std::vector<double>& S, double k2) {
+    const double S_plus = t_s * ((1.0 - k1) * k2 + (1.0 + k1) * d) / (1.0 - k1 * k1);
+    const double S_minus = k1 * S_plus - t_s * (k2 - d);
+    const double a = S[S.size() - 1], b = S[S.size() - 2];
+    return std::abs(std::max(a, b) - S_plus) < 1e-9 * S_plus && std::abs(std::min(a, b) - S_minus) < 1e-9 * std::abs(S_minus);
+  };
+  const std::vector<double> below = run(0.05, 1e-7), above = run(0.15, 1e-7);
+  BOOST_TEST(crossings(below) == 0);
+  for (double v : below) BOOST_TEST_REQUIRE(v > 0.0);
+  BOOST_TEST(std::abs(below.back() - t_s * (d - 0.05) / (1.0 - k1)) < 1e-9 * 3.3e-5);
+  const std::vector<double> tail(above.begin() + 100, above.end());
+  BOOST_TEST(crossings(tail) == static_cast<long>(tail.size() - 1));
+  BOOST_TEST(cycle_ok(above, 0.15));
+  // k2 < d from far out: the crossing 2-cycle S+ = 1.667e-4, S- = -3.333e-5.
+  const std::vector<double> far = run(0.05, -1e-4);
+  BOOST_TEST(cycle_ok(far, 0.05));
+  BOOST_TEST(std::abs(far.back() * far[far.size() - 2] + 1.6667e-4 * 3.3333e-5) < 1e-12);
+}
+
+// Errata E24: near the band tanh S ~ S, so the tanh law's band is the linear fixed point
+// t_s d / (1 - |c|): for (84) phi at 1 ms, c = -0.5 - 0.001 * 5 = -0.505 and
+// b = 1e-4 / 0.495 = 2.0202e-4 rad/s. It grows with k2 (k1 < 0): k_phi2 = 50 gives
+// c = -0.55, b = 1e-4 / 0.45. The nonlinear map's band (qsm_band, iterated) agrees to
+// tanh's cubic term, relative b^2 / 3 ~ 1e-8; allowed 1e-6.
+BOOST_AUTO_TEST_CASE(tanh_linear_band_by_hand_and_against_qsm) {
+  Scenario s;
+  const auto cs = check_gains(s);
+  const Condition& b = find(cs, "phi", "tanh_linear_band");
+  BOOST_TEST(std::abs(b.value - 1e-4 / 0.495) < 1e-15);
+  BOOST_TEST(b.laws == "tanh");
+  BOOST_TEST(b.informational);
+  BOOST_TEST(b.pass);
+  const double q = *qsm_band(ControllerType::dtqsmc, -0.5, 5.0, 0.001, 0.1);
+  BOOST_TEST(std::abs(q - b.value) < 1e-6 * b.value);
+  set_gain(s, "k_phi2", 50.0);
+  const auto cs2 = check_gains(s);
+  const Condition& b2 = find(cs2, "phi", "tanh_linear_band");
+  BOOST_TEST(std::abs(b2.value - 1e-4 / 0.45) < 1e-15);
+  BOOST_TEST(b2.value > b.value);
+  BOOST_TEST(!decides_admissibility(b2, ControllerType::dtqsmc, LoopModel::zoh));
+}
+
+// Errata E22: one sgn flip steps the torque by 2 I k2. (84) phi: 2 * 3.0671 * 5 = 30.671 N m
+// against 2 tau_max = 4 N m; psi: 2 I_z k2 with I_z = 0.00075474 / 0.06 (torque_authority
+// I_z d_psi = 7.5474e-4 N m above) and k2 = 7. z: 2 m k_z2 = 6 N within
+// 2 min(60 - 29.43, 29.43 + 60) = 61.14 N.
+BOOST_AUTO_TEST_CASE(switching_authority_is_the_two_sided_step) {
+  Scenario s;
+  s.controller.type = ControllerType::dtsmc;
+  const auto cs = check_gains(s);
+  const Condition& phi = find(cs, "phi", "switching_authority");
+  BOOST_TEST(std::abs(phi.value - 30.671) < 1e-12);
+  BOOST_TEST(*phi.limit == 4.0);
+  BOOST_TEST(!phi.pass);
+  BOOST_TEST(phi.note.find("2 I k2") != std::string::npos);
+  const Condition& psi = find(cs, "psi", "switching_authority");
+  BOOST_TEST(std::abs(psi.value - 2.0 * 7.0 * 0.00075474 / 0.06) < 1e-12);
+  const Condition& z = find(cs, "z", "switching_authority");
+  BOOST_TEST(std::abs(z.value - 6.0) < 1e-12);
+  BOOST_TEST(std::abs(*z.limit - 61.14) < 1e-12);
+  // At I k2 = tau_max exactly the step 2 I k2 fills the range: <= holds.
+  set_gain(s, "k_phi2", 2.0 / 3.0671);
+  const auto cs_edge = check_gains(s);
+  const Condition& edge = find(cs_edge, "phi", "switching_authority");
+  BOOST_TEST(std::abs(edge.value - 4.0) < 1e-12);
+}
+
+// (84) theta at 5 ms under ZOH: p(-1) = 2 (1 + c - t_s lambda) with c = -0.5 - 0.05 and
+// t_s lambda = 0.45 is exactly 0, so |lambda| = 1 analytically; check-gains says rounding
+// decides. det(A + I) = p(-1) (p(z) = det(z I - A), so p(-1) = det(A + I) for a 2x2).
+// At 1 ms the radius is 0.914 and no such note appears.
+BOOST_AUTO_TEST_CASE(theta_at_5_ms_under_zoh_is_marginal) {
+  const Eigen::Matrix2d A = zoh_closed_loop(-0.5, 10.0, 90.0, 0.005);
+  const double c = -0.5 - 0.005 * 10.0;
+  BOOST_TEST(std::abs(2.0 * (1.0 + c - 0.005 * 90.0)) < 1e-15);
+  BOOST_TEST(std::abs((A + Eigen::Matrix2d::Identity()).determinant()) < 1e-14);
+  const auto c5 = check_gains(with_gains("paper84", 0.005)), c1 = check_gains(with_gains("paper84", 0.001));
+  const Condition& r = find(c5, "theta", "zoh_spectral_radius");
+  BOOST_TEST(std::abs(r.value - 1.0) <= kMarginalRadius);
+  BOOST_TEST(r.note.find("marginal: |lambda| = 1 within rounding") != std::string::npos, r.note);
+  const Condition& r1 = find(c1, "theta", "zoh_spectral_radius");
+  BOOST_TEST(r1.note.find("marginal") == std::string::npos);
+}
+
+// Every condition names its laws, and decides_admissibility follows them: the sgn-only ones
+// never decide for tanh, the tanh-only ones never for sgn.
+BOOST_AUTO_TEST_CASE(every_condition_names_its_laws) {
+  for (ControllerType law : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
+    Scenario s;
+    s.controller.type = law;
+    for (const Condition& c : check_gains(s)) {
+      BOOST_TEST((c.laws == "sgn" || c.laws == "tanh" || c.laws == "both"), c.id);
+      BOOST_TEST(c.laws == condition_laws(c.id));
+      if (!bears_on(c.laws, law)) {
+        for (LoopModel m : {LoopModel::euler, LoopModel::zoh}) BOOST_TEST(!decides_admissibility(c, law, m), c.id);
+      }
+    }
+  }
+  BOOST_TEST(condition_laws("k2_lower_bound") == "sgn");
+  BOOST_TEST(condition_laws("k2_ts_bound") == "sgn");
+  BOOST_TEST(condition_laws("k2_crossing") == "sgn");
+  BOOST_TEST(condition_laws("zoh_spectral_radius") == "tanh");
+  BOOST_TEST(condition_laws("cascade_euler_spectral_radius") == "tanh");
+  BOOST_TEST(condition_laws("lambda_convergence") == "both");
+}
+
+// The loop as flown with a computation delay and a backward-difference velocity error,
+// against the simulated loop: phi on the hybrid plant (CVODE), outer loop off, delay 0.5 t_s,
+// e_dot read as (e - e(k-1)) / t_s. The state (phi, phi_dot, tau(k-1) / I_x, phi(k-1)) is
+// read from the log (the previous input is what the actuators hold for the first half of
+// the interval) and the map identified by least squares from samples 1..9 (sample 0 has
+// no previous error). Without delay and backward difference the map is zoh_closed_loop.
+BOOST_AUTO_TEST_CASE(flown_zoh_loop_matches_the_simulated_loop) {
+  const Gains G = Gains::paper84();
+  const double t_s = 0.002;
+  const Eigen::MatrixXd plain = zoh_closed_loop_flown(G.k1[kChPhi], G.k2[kChPhi], G.lambda[kChPhi], t_s, 0.0, false);
+  const Eigen::Matrix2d ref = zoh_closed_loop(G.k1[kChPhi], G.k2[kChPhi], G.lambda[kChPhi], t_s);
+  BOOST_TEST((plain - Eigen::MatrixXd(ref)).norm() < 1e-14 * ref.norm());
+  Scenario s;
+  s.sim.t_s = t_s;
+  s.sim.T = 12 * t_s;
+  s.timing.delay = 0.5;
+  s.controller.velocity_error = VelocityError::backward_difference;
+  s.controller.saturation.enabled = false;
+  s.controller.gains.lambda_x1 = s.controller.gains.lambda_x2 = 0.0;
+  s.controller.gains.lambda_y1 = s.controller.gains.lambda_y2 = 0.0;
+  for (auto& ch : s.disturbance.ch) ch.kind = DistKind::none;
+  for (auto& axis : s.mission.axes) axis.segments.clear();
+  s.initial_state[kPhi] = 1e-5;
+  s.initial_state[kPhiDot] = -3e-4;  // a second direction, so the four states are excited
+  const Trajectory t = simulate(s);
+  BOOST_REQUIRE(t.status == RunStatus::ok);
+  auto state = [&](std::size_t k) {
+    Eigen::Vector4d v;
+    const Sample& a = t.samples[k];
+    v << a.X[kPhi], a.X[kPhiDot], t.samples[k - 1].ctrl.u_applied[kTauPhi] / s.plant.I_x, t.samples[k - 1].X[kPhi];
+    return v;
+  };
+  Eigen::Matrix<double, 4, 9> X, Y;
+  for (int k = 0; k < 9; ++k) {
+    X.col(k) = state(static_cast<std::size_t>(k + 1));
+    Y.col(k) = state(static_cast<std::size_t>(k + 2));
+  }
+  const Eigen::Matrix4d A_sim = Y * X.transpose() * (X * X.transpose()).inverse();
+  const Eigen::MatrixXd A = zoh_closed_loop_flown(G.k1[kChPhi], G.k2[kChPhi], G.lambda[kChPhi], t_s, 0.5, true);
+  BOOST_REQUIRE_EQUAL(A.rows(), 4);
+  // Relative to the matrix norm: measured 5.4e-7 (tanh S - S ~ S^3 / 3 with S <= 1e-2,
+  // CVODE's 1e-12 on states >= 1e-7); allowed 5e-6. The norm is that of the input row
+  // (~7e5), so the held input's column, which the delay creates, is checked on its own:
+  // entrywise within 1e-6 (measured <= 3.6e-7, in the input row's zero), against entries
+  // D^2 / 2 + D r = 1.5e-6 and D = 1e-3 in the kinematic rows. (The e and e(k-1) columns are
+  // nearly collinear along one trajectory, so their entries are identified less sharply.)
+  const double err = (A_sim - A).norm() / A.norm();
+  BOOST_TEST(err < 5e-6, A_sim << "\nvs\n" << A);
+  for (int i = 0; i < 4; ++i) BOOST_TEST(std::abs(A_sim(i, 2) - A(i, 2)) < 1e-6, "row " << i);
+  BOOST_TEST(A(1, 2) == 0.001);
+  // And it differs from the loop without delay and backward difference by far more.
+  BOOST_TEST(std::abs(spectral_radius(A) - spectral_radius(ref)) > 1e-2);
 }
