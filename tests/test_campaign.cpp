@@ -475,6 +475,7 @@ max_position_error = 5.27e-3
     BOOST_TEST(std::stod(cell.at("success_rate")) == succ / n);
   }
   BOOST_TEST(holds_differ_from_success > 0);
+}
 
 // The ZOH radius of a cell is that of the loop it flies: a delay adds the held input, the
 // backward-difference velocity error the previous error (admissibility.hpp:
