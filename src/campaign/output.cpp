@@ -73,7 +73,8 @@ nlohmann::json cell_json(const CellStats& c) {
           {"torque_nyquist_share_p50", jnum(c.nyquist_share_p50)},
           {"reference_diff_max_m", jnum(c.reference_diff_max_m)},
           {"gains_admissible", c.gains_admissible},
-          {"zoh_radius_max", jnum(c.zoh_radius_max)}};
+          {"zoh_radius_max", jnum(c.zoh_radius_max)},
+          {"zoh_radius_status", c.zoh_radius_status.empty() ? nlohmann::json(nullptr) : nlohmann::json(c.zoh_radius_status)}};
 }
 
 std::string gp_quote(const std::string& s) {
@@ -396,8 +397,15 @@ std::string md_results(const Campaign& c, const RowSummary& x, const std::vector
          (s.worst_run >= 0 ? std::to_string(s.worst_run) + " " + s.worst_status + " (" + std::to_string(s.worst_seed) + ")"
                            : std::string("–")) +
          " | " + fmt(s.band_hold_rate, "%.2f") + " | " + (s.gains_admissible ? "yes" : "no") + " | " +
-         fmt(s.zoh_radius_max, "%.3f") + " |\n";
+         (s.zoh_radius_status.empty() ? fmt(s.zoh_radius_max, "%.3f") : std::string("n/a")) + " |\n";
   }
+  std::vector<std::string> reasons;  // why a cell's radius is n/a, each reason once
+  for (const CellStats& s : cells) {
+    if (!s.zoh_radius_status.empty() && std::find(reasons.begin(), reasons.end(), s.zoh_radius_status) == reasons.end()) {
+      reasons.push_back(s.zoh_radius_status);
+    }
+  }
+  for (const std::string& r : reasons) m += "\nZOH radius n/a: " + r + ".\n";
   m += "\nReplay any run exactly: `vtolverify simulate --replay DIR --run RUN --out OUT`.\n";
   return m;
 }

@@ -226,7 +226,7 @@ V sgn_crossing(const ReportData& d, const VerdictThresholds& th) {
           "The sign-alternation rate after reaching is >= " + fmt(th.crossing_rate, "%g") + " in " + std::to_string(crossing) +
               " of " + std::to_string(total) + " unsaturated channel-runs on the design model (consistent feed-forward).",
           "Lowest " + fmt(lo, "%.3f") + (where.empty() ? "" : " (" + where + ")") + "; " + std::to_string(saturated) +
-              " channel-runs saturated (check-gains switching_authority: I k2 exceeds the torque limit).",
+              " channel-runs saturated (check-gains switching_authority: the switching step 2 I k2 exceeds the torque range 2 tau_max, errata E22).",
           "holds when every channel-run with its input clamped on at most " + th_str("saturation_share", th.saturation_share) +
               " of samples alternates in sign at a rate >= " + th_str("crossing_rate", th.crossing_rate) +
               "; not testable when none is unsaturated."};

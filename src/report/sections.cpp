@@ -263,11 +263,15 @@ void admissibility_section(DocBuilder& rb) {
   doc.h(2, "1. Gain admissibility (check-gains)", "admissibility");
   doc.p("Every condition of the stability argument, with d = (" + fmt(db[0], "%g") + ", " + fmt(db[1], "%g") + ", " +
         fmt(db[2], "%g") + ", " + fmt(db[3], "%g") + ") from the disturbance model. A gain set is admissible on a "
-        "model when every condition that counts holds: (34), (60)-(62), k1 < 1 as in the proofs, k1 != 0, "
-        "lambda > 0, 0 < t_s lambda < 2, the thrust and torque limits, the outer-loop gains positive, the spectral "
-        "radius < 1 of the sliding law linearised about S = 0 on that model (derivation in "
-        "`include/vtolverify/analysis/admissibility.hpp`), and for the sgn law its switching authority I k2 within "
-        "the actuator limit. The ranges are found on a " + fmt(kAdmissibleTsStep * 1e6, "%g") +
+        "model when every condition that bears on its law holds (errata E24; check-gains prints each condition's "
+        "laws). For both laws: k1 < 1 as in the proofs, k1 != 0, lambda > 0, 0 < t_s lambda < 2, the thrust and "
+        "torque limits, the outer-loop gains positive. For the tanh law: the spectral radius < 1 of the sliding "
+        "law linearised about S = 0 on that model (derivation in "
+        "`include/vtolverify/analysis/admissibility.hpp`). For the sgn law: (34), (60)-(62), the crossing "
+        "condition k2 > d (errata E23) and its switching step 2 I k2 within the actuator range 2 tau_max "
+        "(errata E22). The outer loop (25), (26) closed through the sliding loop (channels x and y in the "
+        "tables, `include/vtolverify/analysis/outer_loop.hpp`) is shown but not counted here: on the Euler model "
+        "it grows at every t_s of the grid (finding F20 and section 5b measure what that means in flight). The ranges are found on a " + fmt(kAdmissibleTsStep * 1e6, "%g") +
         " us grid with each edge bisected to " + fmt(kAdmissibleTsTol * 1e9, "%g") +
         " ns; `vtolverify check-gains --sweep-ts MIN:MAX:COUNT` scans each condition alone on a grid.");
   rb.add(admissible_table(d, {ControllerType::dtqsmc, ControllerType::dtsmc}, true));
