@@ -60,7 +60,9 @@ BOOST_AUTO_TEST_CASE(a_vehicle_of_its_own_is_not_replaced) {
 BOOST_AUTO_TEST_CASE(report_lists_exactly_the_changed_verdicts) {
   Scenario s;
   s.sim.T = 3.0;
-  const ReportData d = run_report(s, ReportOptions{0, false, true});
+  ReportOptions o{0, false, true};
+  o.robustness.enabled = false;  // the searches are test_robustness's; here only the variant matters
+  const ReportData d = run_report(s, o);
   BOOST_TEST_REQUIRE(d.variants.size() == 1u);
   const VariantResult& v = d.variants[0];
   BOOST_TEST_REQUIRE(v.skipped.empty());
