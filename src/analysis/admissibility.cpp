@@ -110,6 +110,7 @@ void add_cascade(const Scenario& s, CascadeAxis axis, std::vector<Condition>& ou
   Condition d = make(ch, "cascade_damping_ratio", ref, ">", zo.damping_ratio, 0.0,
                      "information: zeta = -Re(s) / |s| of the outer pair under ZOH; " + pair_note(zo) +
                          (zo.outer_found ? ", amplitude x" + fmt(std::exp(zo.decay_rate)) + " per second" : ""));
+  d.informational = true;
   if (!zo.outer_found) {
     d.limit.reset();
     d.margin = 0.0;
@@ -232,7 +233,6 @@ std::vector<Condition> check_gains(const Scenario& s) {
   add_cascade(s, CascadeAxis::x, out);
   add_cascade(s, CascadeAxis::y, out);
   for (Condition& c : out) c.laws = condition_laws(c.id);
-  for (Condition& c : out) c.informational = c.informational || c.id == "cascade_damping_ratio";
   return out;
 }
 
