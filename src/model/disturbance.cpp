@@ -19,6 +19,7 @@ double ChannelDisturbance::value(double t) const {
       return v;
     }
     case DistKind::worst: return std::abs(amplitude) * held_sign;
+    case DistKind::table: return held_value;
   }
   return 0.0;
 }
@@ -84,6 +85,7 @@ const char* to_string(DistKind k) {
     case DistKind::constant: return "constant";
     case DistKind::random: return "random";
     case DistKind::worst: return "worst";
+    case DistKind::table: return "table";
   }
   return "?";
 }

@@ -88,6 +88,7 @@ Trajectory simulate(const Scenario& s) {
   Disturbance& dist = held.disturbance();  // the one copy both plants read
   dist.realise(s.seed);
   const bool worst = dist.has(DistKind::worst);
+  const bool table = dist.has(DistKind::table) && dist.table;
   const CounterRng rng(s.seed);
   const bool sensed = s.sensor.any();
 
@@ -176,6 +177,11 @@ Trajectory simulate(const Scenario& s) {
         if (dist.ch[c].kind == DistKind::worst) {
           dist.ch[c].held_sign = worst_sign(s.controller, c, smp.ctrl.S[c], t_s);
         }
+      }
+    }
+    if (table) {
+      for (int c = 0; c < kChannelCount; ++c) {
+        if (dist.ch[c].kind == DistKind::table) dist.ch[c].held_value = dist.table->at(k, c);
       }
     }
     smp.delta = dist.at(t_k);

@@ -16,17 +16,25 @@
 //           S(k+1) = g(S(k)) + t_s delta(k), g(S) = k1 S - t_s k2 sigma(S), the choice
 //           delta(k) = d sgn(g(S(k))) (+d when g = 0) maximises |S(k+1)| for every S(k).
 //           The simulator sets the sign each sample (held_sign).
+//   table:  piecewise constant per sample, read from a CSV file (disturbance_table.hpp):
+//           delta(t) = v_k on [t_k, t_{k+1}), v_k the table's row k, 0 after its last row.
+//           The simulator sets the value each sample (held_value). The channel's amplitude
+//           is its bound d; the file is refused if a value exceeds it. A witness of the
+//           falsifier is such a table, so `simulate` replays it.
 #include <array>
 #include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
 
 #include "vtolverify/model/types.hpp"
 
 namespace vtol {
 
-enum class DistKind { none, sine, cosine, constant, random, worst };
+enum class DistKind { none, sine, cosine, constant, random, worst, table };
 
 // delta(t) = amplitude * sin(omega t) | amplitude * cos(omega t) | amplitude | 0 |
-//            random (omega = bandwidth) | worst (+-|amplitude|).
+//            random (omega = bandwidth) | worst (+-|amplitude|) | table (held_value).
 struct ChannelDisturbance {
   static constexpr int kComponents = 8;  // sinusoids of the random model
   DistKind kind = DistKind::none;
@@ -36,13 +44,29 @@ struct ChannelDisturbance {
   std::array<double, kComponents> a{}, w{}, phase{};
   // worst: the sign held over the current sample interval, set by the simulator.
   double held_sign = 1.0;
+  // table: the value held over the current sample interval, set by the simulator.
+  double held_value = 0.0;
   double value(double t) const;
   /// The bound d of Assumption 1 implied by this model: sup_t |delta(t)|.
   double bound() const;
 };
 
+// Per-sample values of a `table` disturbance: row k holds delta(t) on [t_k, t_{k+1}) for
+// the four channels (z in m/s^2, the others in rad/s^2); samples at k t_s, t_s in s.
+struct DisturbanceTable {
+  double t_s = 0.0;                            // s, the sample time the rows are spaced by
+  std::vector<std::array<double, 4>> rows;     // rows[k][c], ChannelIndex c
+  std::string source;                          // the file it was read from, for messages
+  /// Row k's value for channel c; 0 beyond the last row.
+  double at(long k, int c) const {
+    return k >= 0 && static_cast<std::size_t>(k) < rows.size() ? rows[static_cast<std::size_t>(k)][c] : 0.0;
+  }
+};
+
 struct Disturbance {
   std::array<ChannelDisturbance, kChannelCount> ch;
+  // The values of every channel of kind table (shared: copies of a scenario share it).
+  std::shared_ptr<const DisturbanceTable> table;
   /// delta(t); equal, value for value, to ch[i].value(t) (sin and cos of a shared omega t
   /// are computed once: the paper's four channels share omega = 1 rad/s).
   DistVec at(double t) const;
