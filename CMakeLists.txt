@@ -44,6 +44,13 @@ find_package(ZLIB REQUIRED)
 # md4c (GitHub-dialect Markdown) renders the report's Markdown text as HTML.
 find_package(md4c REQUIRED)
 find_path(GNUPLOT_IOSTREAM_INCLUDE_DIR gnuplot-iostream.h REQUIRED)
+# Arb (FLINT's ball arithmetic; libflint-arb-dev) for the certificates' outward rounding.
+find_path(ARB_INCLUDE_DIR arb.h REQUIRED)
+find_library(ARB_LIBRARY NAMES flint-arb arb REQUIRED)
+find_library(FLINT_LIBRARY NAMES flint REQUIRED)
+add_library(vtolverify_arb INTERFACE)
+target_include_directories(vtolverify_arb INTERFACE ${ARB_INCLUDE_DIR})
+target_link_libraries(vtolverify_arb INTERFACE ${ARB_LIBRARY} ${FLINT_LIBRARY})
 
 configure_file(include/vtolverify/version.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/vtolverify/version.hpp @ONLY)

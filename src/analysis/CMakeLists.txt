@@ -2,4 +2,6 @@
 # the quasi-sliding band, chattering, discretisation mismatch.
 vtolverify_layer(analysis
   SOURCES metrics.cpp admissibility.cpp qsm.cpp chattering.cpp mismatch.cpp outer_loop.cpp
-  PUBLIC vtolverify::sim)
+          interval.cpp certificate.cpp
+  PUBLIC vtolverify::sim
+  PRIVATE vtolverify_arb)

@@ -48,6 +48,26 @@ InputVec Saturation::apply(const InputVec& u) const {
   return out;
 }
 
+std::array<double, 2> predict_attitude_reference(const Gains& G, const PlantParams& model,
+                                                 VelocityError velocity_error, double t_s,
+                                                 const StateVec& X, double u_t,
+                                                 const AxisSample& x_ref_k1,
+                                                 const AxisSample& y_ref_k1, double e_x,
+                                                 double e_y) {
+  const double c_phi = std::cos(X[kPhi]), s_phi = std::sin(X[kPhi]);
+  const double s_theta = std::sin(X[kTheta]);
+  const double c_psi = std::cos(X[kPsi]), s_psi = std::sin(X[kPsi]);
+  const double x1 = X[kX] + t_s * X[kXDot], y1 = X[kY] + t_s * X[kYDot];  // (19), (20)
+  const double xd1 = X[kXDot] + t_s * (c_phi * s_theta * c_psi + s_phi * s_psi) * u_t / model.m;
+  const double yd1 = X[kYDot] + t_s * (c_phi * s_theta * s_psi - s_phi * c_psi) * u_t / model.m;
+  const double ex1 = x1 - x_ref_k1.pos, ey1 = y1 - y_ref_k1.pos;
+  const bool measured = velocity_error == VelocityError::measured;
+  const double ex1_dot = measured ? xd1 - x_ref_k1.vel : (ex1 - e_x) / t_s;
+  const double ey1_dot = measured ? yd1 - y_ref_k1.vel : (ey1 - e_y) / t_s;
+  return {G.lambda_y1 * ey1 + G.lambda_y2 * ey1_dot,      // (25) at k+1
+          -G.lambda_x1 * ex1 - G.lambda_x2 * ex1_dot};    // (26) at k+1
+}
+
 double sgn(double s) { return s > 0.0 ? 1.0 : (s < 0.0 ? -1.0 : 0.0); }
 
 Controller::Controller(const ControllerConfig& cfg, const PlantParams& model, double t_s)
@@ -144,17 +164,10 @@ ControlOutput Controller::step(const StateVec& X, const std::array<AxisSample, 3
     r_dot_k1[c] = r_dot_k[c];
   }
   if (cfg_.feedforward == Feedforward::consistent) {
-    const double c_phi = std::cos(X[kPhi]), s_phi = std::sin(X[kPhi]);
-    const double s_theta = std::sin(X[kTheta]);
-    const double c_psi = std::cos(X[kPsi]), s_psi = std::sin(X[kPsi]);
-    const double x1 = X[kX] + t_s_ * X[kXDot], y1 = X[kY] + t_s_ * X[kYDot];
-    const double xd1 = X[kXDot] + t_s_ * (c_phi * s_theta * c_psi + s_phi * s_psi) * u_t / model_.m;
-    const double yd1 = X[kYDot] + t_s_ * (c_phi * s_theta * s_psi - s_phi * c_psi) * u_t / model_.m;
-    const double ex1 = x1 - ref_k1[0].pos, ey1 = y1 - ref_k1[1].pos;
-    const double ex1_dot = cfg_.velocity_error == VelocityError::measured ? xd1 - ref_k1[0].vel : (ex1 - e_x) / t_s_;
-    const double ey1_dot = cfg_.velocity_error == VelocityError::measured ? yd1 - ref_k1[1].vel : (ey1 - e_y) / t_s_;
-    r_k1[kChPhi] = G.lambda_y1 * ey1 + G.lambda_y2 * ey1_dot;     // (25) at k+1
-    r_k1[kChTheta] = -G.lambda_x1 * ex1 - G.lambda_x2 * ex1_dot;  // (26) at k+1
+    const std::array<double, 2> next = predict_attitude_reference(
+        G, model_, cfg_.velocity_error, t_s_, X, u_t, ref_k1[0], ref_k1[1], e_x, e_y);
+    r_k1[kChPhi] = next[0];
+    r_k1[kChTheta] = next[1];
     for (int c : {kChPhi, kChTheta}) {
       r_dot_k1[c] = cfg_.desired_rate == DesiredRate::backward_difference ? (r_k1[c] - r_k[c]) / t_s_ : 0.0;
     }

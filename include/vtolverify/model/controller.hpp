@@ -97,6 +97,17 @@ struct ControlOutput {
   InputVec u_applied = InputVec::Zero();  // after saturation
 };
 
+/// The consistent reading's prediction of phi_d(k+1), theta_d(k+1) (errata E5): x, y and
+/// their rates at k+1 from the design model (19), (20) with X(k) and the saturated thrust
+/// u_t (N), then (25), (26). e_x, e_y are the position errors at k (m), for the
+/// backward-difference velocity error. Returns {phi_d(k+1), theta_d(k+1)} (rad).
+std::array<double, 2> predict_attitude_reference(const Gains& G, const PlantParams& model,
+                                                 VelocityError velocity_error, double t_s,
+                                                 const StateVec& X, double u_t,
+                                                 const AxisSample& x_ref_k1,
+                                                 const AxisSample& y_ref_k1, double e_x,
+                                                 double e_y);
+
 /// sgn as the reaching law (36) needs it: +1 for s > 0, -1 for s < 0, 0 at 0 (errata E8).
 double sgn(double s);
 

@@ -1,0 +1,204 @@
+#pragma once
+// Certificates: a band on |S_c(k)| proven for every disturbance allowed by Assumption 1
+// (any measurable delta_c(t) with |delta_c(t)| <= d_c), on the plant the scenario flies.
+// All arithmetic of the proof is outward rounded (interval.hpp, Arb); the derivation is
+// below, and docs/guarantees.md states what is and is not covered.
+//
+// One sliding channel c (z, phi, theta, psi) over one sample [t_k, t_k + t_s], tau = t - t_k.
+// The channel's coordinate q (z, phi, theta or psi) obeys q_ddot = a(tau) + delta(tau) with
+// a the non-disturbance acceleration: -g + cos(phi) cos(theta) u_t / m for z, w f + tau_c / I
+// for the attitude (1)-(6). With the controller's model equal to the plant and no actuator
+// saturating, a(0) is exactly the acceleration v the law (33), (57)-(59) commands:
+//   t_s v = G(S) - S - lambda t_s e_dot - FF,   G(S) = k1 S - t_s k2 sigma(S),
+// (B_c of controller.hpp, with S = lambda e + e_dot). Write Da(tau) = a(tau) - a(0): the
+// change of the drift w f and of cos(phi) cos(theta) within the sample. Integrating exactly,
+//   q(k+1)     = q + t_s q_dot + t_s^2 v / 2 + int (t_s - tau) (delta + Da)
+//   q_dot(k+1) = q_dot + t_s v + int (delta + Da).
+// Against the references r(k), r_dot(k) and r1 = r(k+1), r1_dot = r_dot(k+1) that the next
+// sample uses, e(k+1) = q(k+1) - r1 and e_dot(k+1) = q_dot(k+1) - r1_dot give (exact):
+//   S(k+1) = G(S) + (lambda t_s / 2) (G(S) - S - lambda t_s e_dot) + mu + D + R
+//   e(k+1) = e + t_s e_dot + (t_s / 2) (G(S) - S - lambda t_s e_dot) + q_ref + E + E_R
+// with
+//   D   = int_0^t_s (1 + lambda s) delta ds,   E   = int_0^t_s s delta ds     (s = t_s - tau)
+//   R   = int_0^t_s (1 + lambda s) Da ds,      E_R = int_0^t_s s Da ds
+//   rho = lambda (r + t_s r_dot - r1) + (r_dot - r1_dot)     (the consistent FF, true r1)
+//   mu  = rho - (1 + lambda t_s / 2) FF,       q_ref = (r + t_s r_dot - r1) - (t_s / 2) FF.
+// On the Euler model (19)-(24) the same steps give S(k+1) = G(S) + t_s delta(k) + rho - FF:
+// with the consistent FF the reaching law (36) exactly, which is how the law was designed.
+//
+// Linear part. sigma = tanh: G(S) = kappa S + n(S), kappa = k1 - t_s k2,
+// n(S) = t_s k2 (S - tanh S), |n| <= t_s k2 (b - tanh b) for |S| <= b (S - tanh S is odd and
+// increasing). sigma = sgn: kappa = k1, n = -t_s k2 sgn(S), |n| <= t_s k2. With
+// e_dot = S - lambda e the state x = (S, e) obeys x(k+1) = A x(k) + inputs,
+//   A = [ kappa + (lambda t_s / 2)(kappa - 1 - lambda t_s)    lambda^3 t_s^2 / 2             ]
+//       [ (t_s / 2)(1 + kappa - lambda t_s)                   1 - lambda t_s + lambda^2 t_s^2 / 2 ]
+// (similar to admissibility.hpp's A_zoh in (e, e_dot): the tests compare the eigenvalues),
+// and the inputs enter as n (1 + lambda t_s / 2, t_s / 2), mu (1, 0), q_ref (0, 1),
+// delta through (D, E) and Da through (R, E_R).
+//
+// The band. From x(0) = 0 (the scenario starts on the reference: checked),
+// x(k) = sum_j A^j w(k-1-j), so for a row vector l, l x(k) <= sum_{j>=0} h(l A^j), h the
+// support function of one sample's inputs. With (m1, m2) = l A^j:
+//   delta: d int_0^t_s |m1 + (lambda m1 + m2) s| ds   (closed form; the sup over |delta| <= d
+//          of any measurable signal: attained by delta = d sgn(m1 + (lambda m1 + m2) s))
+//   Da:    |Da(tau)| <= J tau, so J (|m1| (t_s^2/2 + lambda t_s^3/6) + |m2| t_s^3/6)
+//   n, mu, q_ref: |l A^j g| times the input's bound.
+// The sum is taken to M terms, M the first with ||A^M||_inf <= tail_tolerance; the rest is
+// bounded by ||l A^M||_1 X / (1 - ||A^M||_inf), X the same sums' largest over l = e_S, e_e
+// (a reachable state's sup norm). Every term is a Ball; b_cert is the upper end.
+// The linear part is exact: with only delta acting, the bound is the supremum (no
+// over-approximation beyond rounding), which is why the witness can come close to it.
+//
+// The envelope (assume-guarantee). J, mu, q_ref, n and the saturation check need bounds on
+// the flight: each channel's |S|, |e| (its own certificate), the attitude's angles, rates and
+// accelerations, the thrust. Given bounds B = (|S_c| <= b_c, |e_c| <= be_c) at the samples:
+//   |e_dot| <= b + lambda be;  |v| <= (|kappa - 1 - lambda t_s| b + lambda^2 t_s be + n + |FF|) / t_s
+//   at a sample: |angle| <= |r| + be, |rate| <= |r_dot| + |e_dot|;
+//   within it:   |accel| <= alpha = |v| + |w| Om Om' (the drift) + J t_s + d,
+//                |rate| <= Om = sample rate + t_s alpha, |angle| <= sample angle + t_s Om;
+//   J_z = (u_t / m)(sin Phi Om_phi + sin Theta Om_theta),  u_t <= m (g + |v_z|) / (cos Phi cos Theta);
+//   J_phi = |w_phi| (alpha_theta Om_psi + Om_theta alpha_psi), and cyclically;
+//   saturation inactive: u_t within [u_t_min, u_t_max], I_c (|v_c| + |w_c| Om Om') <= tau_max.
+// The map B -> B' (every channel's certificate with these inputs) is monotone. It is iterated
+// from the bounds with delta alone; when a candidate C (the iterate, enlarged by a small
+// factor tried in turn: a search, not a bound) satisfies B'(C) <= C componentwise, checked in
+// ball arithmetic, C is invariant: if the flight is inside C up to sample k, it is inside at
+// k + 1 (the inputs of step k are bounded by C's), so by induction at every sample. The band
+// reported is B'(C). Otherwise the channel is undecided ("did not close after N iterations").
+//
+// References. z: the mission's quintic segments, |z_d_ddot| <= (10 / sqrt 3) |Delta z| / T^2
+// per segment (exact maximum), so |rho| <= A (t_s + lambda t_s^2 / 2) and, with the
+// consistent FF, |mu| <= (lambda t_s / 2) A (t_s + lambda t_s^2 / 2),
+// |q_ref| <= A (t_s^2 / 4 + lambda t_s^3 / 4); as printed FF = (r1_dot - r_dot) / t_s:
+// |mu| <= A (t_s + lambda t_s^2 / 2) + (1 + lambda t_s / 2) A, |q_ref| <= A (t_s^2 + t_s) / 2.
+// psi: psi_d = 0, so rho = FF = mu = q_ref = 0.
+// phi, theta: phi_d, theta_d come from the outer loop (25), (26) at every sample, their rates
+// by backward difference. With D2 = (r1_dot - r_dot) / t_s and the consistent FF's prediction
+// error P = r1 - r1_pred (the design model's x(k+1) against the flown one):
+//   rho = -(lambda t_s^2 + t_s) D2,   FF = rho + (lambda + 1 / t_s) P,
+//   mu = (lambda t_s / 2)(lambda t_s^2 + t_s) D2 - (1 + lambda t_s / 2)(lambda + 1 / t_s) P,
+//   q_ref = -(t_s^2 / 2)(1 - lambda t_s) D2 - ((1 + lambda t_s) / 2) P;
+// as printed (r1_pred = r + t_s r_dot, FF = 0): mu = rho, q_ref = -t_s^2 D2.
+// THE OUTER-LOOP HYPOTHESIS. Bounds on |r|, |r_dot|, |D2| and |P| of phi_d and theta_d along
+// the flight are not proven here: they are taken as `outer_envelope_factor` times their
+// largest values on the scenario's own flight (CVODE), stated in the output, and checked on
+// every flight the suite flies against the certificate (outer_hypothesis_ratio). A channel
+// whose bound uses them (phi, theta; z through the attitude; psi unless w_psi = 0) is
+// "certified under the outer-loop hypothesis"; one that does not is "certified".
+//
+// Stated restrictions, each checked (a violation makes the channel undecided, with the
+// reason): the hybrid or the Euler plant; no delay, jitter, drops or sensor effects; the
+// controller's model equal to the plant; the measured velocity error; backward-difference
+// desired rates; the initial state on the reference (S = e = 0 on every channel); the
+// actuators never saturating (proven from the envelope, or saturation disabled); the
+// spectral radius of A below 1. Not modelled: the floating-point rounding of the controller
+// and of the integrator (of the order of 1e-16 relative per operation), and the integrator's
+// truncation error in the flights compared against the bound.
+// The bound holds at every sample k >= 0 of the flight (the reaching step is 0: the flight
+// starts on the surface), for all time where the outer-loop hypothesis holds; between samples
+// it is not given.
+#include <array>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vtolverify/model/scenario.hpp"
+#include "vtolverify/sim/trajectory.hpp"
+
+namespace vtol {
+
+struct CertifyOptions {
+  // The outer-loop hypothesis: this times the nominal flight's maxima (header). The
+  // disturbance moves the outer loop's outputs by parts in 1e4 (the attitude errors are
+  // 1e-6 rad), so 10 % covers every flight compared against the certificate; each one's
+  // ratio is checked (outer_hypothesis_ratio).
+  double outer_envelope_factor = 1.1;
+  double tail_tolerance = 1e-12;       // ||A^M||_inf at which the sum is cut (its tail bounded)
+  long max_terms = 200000;             // M at most; beyond it the channel is undecided
+  int max_iterations = 60;             // of the envelope's fixed point
+};
+
+// Bounds of the outer loop's outputs for phi (index 0) and theta (1), rad and s.
+struct OuterEnvelope {
+  std::array<double, 2> r{};       // |phi_d|, |theta_d| (rad)
+  std::array<double, 2> r_dot{};   // their backward-difference rates (rad/s)
+  std::array<double, 2> d2{};      // (r_dot(k+1) - r_dot(k)) / t_s (rad/s^2)
+  std::array<double, 2> p{};       // |r(k+1) - r_pred(k+1)|, the consistent FF's prediction error (rad)
+};
+
+/// The outer loop's outputs measured on a flight (the maxima over its samples).
+OuterEnvelope measure_outer_envelope(const Trajectory& traj, const Scenario& s);
+/// The largest ratio measured / hypothesis over the eight quantities (<= 1: the flight
+/// satisfies the hypothesis). 0 / 0 counts as 0; measured > 0 against 0 as +inf.
+double outer_hypothesis_ratio(const OuterEnvelope& measured, const OuterEnvelope& hypothesis);
+
+// One assumption of the proof: what it is, its value, and how it stands.
+struct Assumption {
+  std::string name;
+  std::string value;     // with its unit
+  std::string status;    // proven | checked | hypothesis | violated
+  std::string detail;
+};
+
+// The exact sampled-data map's linear part and one channel's sums (header).
+struct ChannelSums {
+  std::array<double, 4> A{};   // row-major 2x2 (S, e), rounded to nearest (for display)
+  double spectral_radius = 0;  // of A (floating point, for display and the first check)
+  long terms = 0;              // M
+  bool converged = false;      // ||A^M||_inf <= tail_tolerance within max_terms
+  // Upper bounds of the unit-input sums for the directions l = e_S (index 0), e_e (1),
+  // l_v = (kappa - 1 - lambda t_s, lambda^2 t_s) (2: t_s v less n and FF) and
+  // l_edot = (1, -lambda) (3: e_dot): delta, Da (J), n, mu, q_ref; and the tail factors
+  // ||l A^M||_1 and c = ||A^M||_inf.
+  std::array<std::array<double, 5>, 4> coef{};
+  std::array<double, 4> tail{};
+  double c = 0;
+};
+/// The sums for one channel on the true plant (hybrid). sigma = tanh unless `sgn`.
+ChannelSums channel_sums(double lambda, double k1, double k2, double t_s, bool sgn,
+                         const CertifyOptions& o);
+/// Upper bound of |l x| over every reachable state, inputs bounded by
+/// w = (d, J, n, mu, q_ref), for the four directions of ChannelSums: |S|, |e|, |l_v x|, |e_dot|.
+std::array<double, 4> channel_bound(const ChannelSums& cs, const std::array<double, 5>& w);
+
+/// The Euler model's certified band: the least b with sup_{|S|<=b} |G(S)| + t_s d <= b,
+/// verified in ball arithmetic; nullopt when none exists (|k1| >= 1) or none verified.
+std::optional<double> euler_certified_band(double k1, double k2, double t_s, double d, bool sgn);
+
+/// The largest |z_d_ddot| of the mission's z axis (m/s^2), an upper bound (exact maximum of
+/// each quintic segment, rounded up).
+double mission_acc_bound(const AxisPlan& axis);
+
+struct ChannelCertificate {
+  int channel = 0;
+  std::string status;          // certified | certified under the outer-loop hypothesis | undecided
+  std::optional<double> band;  // b_cert (units of S: m/s for z, rad/s otherwise)
+  std::optional<double> e_bound;  // |e_c| at the samples (m or rad)
+  std::string reason;          // why undecided
+  bool uses_outer_hypothesis = false;
+  double spectral_radius = 0;
+  long terms = 0;
+  // b_cert's parts: the disturbance alone, and the rest (hold, coupling, reference, tanh).
+  double disturbance_part = 0, remainder_part = 0;
+  std::array<double, 5> inputs{};  // the final d, J, n, mu, q_ref bounds
+};
+
+struct Certificate {
+  std::vector<ChannelCertificate> channels;
+  std::vector<Assumption> assumptions;
+  OuterEnvelope nominal_outer, outer_hypothesis;
+  std::array<double, 4> nominal_max_abs_S{};  // the scenario's own flight, every sample
+  int iterations = 0;
+  std::string horizon;
+  double seconds = 0;
+};
+
+/// Certifies `channels` (ChannelIndex) of the scenario. Flies the scenario once (CVODE) for
+/// the nominal max|S| and the outer loop's outputs. Never throws on a case it cannot
+/// prove: the channel is undecided with the reason.
+Certificate certify(const Scenario& s, const std::vector<int>& channels, const CertifyOptions& o = {});
+
+nlohmann::json to_json(const Certificate& c);
+
+}  // namespace vtol

@@ -1,0 +1,340 @@
+// Certificates (analysis/certificate.hpp): soundness and tightness against independent
+// computations: the Euler model's analytic band (qsm.hpp), the ZOH matrix of
+// admissibility.hpp, long-double elementary functions, the flown one-step map, and flights.
+#define BOOST_TEST_MODULE certificate
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+#include <complex>
+#include <memory>
+#include <random>
+
+#include "vtolverify/analysis/admissibility.hpp"
+#include "vtolverify/analysis/certificate.hpp"
+#include "vtolverify/analysis/interval.hpp"
+#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/model/scenario.hpp"
+#include "vtolverify/sim/simulator.hpp"
+
+using namespace vtol;
+
+namespace {
+
+Scenario paper(const char* gains, double t_s, bool consistent = true) {
+  Scenario s;
+  apply_gain_preset(s, gains);
+  s.sim.t_s = t_s;
+  if (consistent) s.controller.feedforward = Feedforward::consistent;
+  return s;
+}
+
+// A flight whose every channel holds the given per-sample values (kind table).
+Scenario with_table(Scenario s, std::vector<std::array<double, 4>> rows) {
+  auto t = std::make_shared<DisturbanceTable>();
+  t->t_s = s.sim.t_s;
+  t->rows = std::move(rows);
+  for (int c = 0; c < 4; ++c) s.disturbance.ch[c].kind = DistKind::table;
+  s.disturbance.table = t;
+  return s;
+}
+
+std::array<double, 2> eig_moduli(double a, double b, double c, double d) {
+  const std::complex<double> disc = std::sqrt(std::complex<double>((a - d) * (a - d) / 4 + b * c));
+  const std::complex<double> m((a + d) / 2);
+  double x = std::abs(m + disc), y = std::abs(m - disc);
+  if (x < y) std::swap(x, y);
+  return {x, y};
+}
+
+}  // namespace
+
+// Arb's enclosures against long double. A ball's ends, rounded outward to double, bracket the
+// exact value; long double's sinl, cosl, tanhl err by up to a few of its own units (2^-63
+// relative), which can cross a double end when the exact value lies that close to it (a
+// chance near 2^-11 per call): the check allows 8 long-double units, 1e-18 relative, far
+// below any error of the arithmetic it tests.
+BOOST_AUTO_TEST_CASE(elementary_functions_contain_point_values) {
+  std::mt19937_64 rng(20261217);
+  std::uniform_real_distribution<double> U(-4.0, 4.0), W(0.0, 1e-3);
+  long misses = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const double x = U(rng), y = U(rng);
+    const long double lx = x, ly = y;
+    auto in = [&](const Ball& b, long double v) {
+      const long double slack = 8.0L * fabsl(v) * 1.0842021724855044e-19L;  // 8 x 2^-63
+      if (!(b.lower() - slack <= v && v <= b.upper() + slack)) ++misses;
+    };
+    const Ball X(x), Y(y);
+    in(sin(X), sinl(lx));
+    in(cos(X), cosl(lx));
+    in(tanh(X), tanhl(lx));
+    in(sqrt(abs(X)), sqrtl(fabsl(lx)));
+    in(X * Y, lx * ly);
+    in(X / Y, lx / ly);
+    in(X + Y, lx + ly);
+    // An interval input: the image must contain the value at any point inside.
+    const double w = W(rng);
+    const Ball I = Ball::interval(x - w, x + w);
+    const double inner = x + w * (2.0 * (static_cast<double>(i % 1000) / 1000.0) - 1.0);
+    in(sin(I), sinl(static_cast<long double>(inner)));
+    in(tanh(I) * I, tanhl(static_cast<long double>(inner)) * inner);
+  }
+  BOOST_TEST(misses == 0);
+}
+
+// On the Euler model the certificate is the reaching law's band: never below qsm_band,
+// within 1e-9 relative (qsm refines its grid to about 1e-12 for tanh; sgn is closed form).
+// "Never below" up to qsm's own stopping rule: it iterates down from above and stops at a
+// relative change of 1e-14, so with a contraction of at most 0.6 (|k1| + t_s k2 here) it
+// may stop up to 2.5e-14 above the fixed point: 1e-12 relative covers it.
+BOOST_AUTO_TEST_CASE(euler_certificate_reproduces_the_analytic_band) {
+  for (const char* g : {"paper84", "paper86"}) {
+    for (double t_s : {0.001, 0.005, 0.01, 0.0125}) {
+      for (ControllerType type : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
+        Scenario s = paper(g, t_s);
+        for (int c = 0; c < 4; ++c) {
+          const double k1 = s.controller.gains.k1[c], k2 = s.controller.gains.k2[c];
+          const double d = s.disturbance.ch[c].bound();
+          const auto cert = euler_certified_band(k1, k2, t_s, d, type == ControllerType::dtsmc);
+          const auto band = qsm_band(type, k1, k2, t_s, d);
+          BOOST_REQUIRE(cert && band);
+          BOOST_TEST(*cert >= *band * (1.0 - 1e-12));
+          BOOST_TEST(*cert <= *band * (1.0 + 1e-9));
+        }
+      }
+    }
+  }
+  BOOST_TEST(!euler_certified_band(1.0, 1.0, 0.001, 0.1, false));  // no band for |k1| >= 1
+}
+
+// The whole certificate on the Euler plant: every channel certified at the same band.
+BOOST_AUTO_TEST_CASE(certify_on_the_euler_plant) {
+  Scenario s = paper("paper86", 0.005);
+  s.sim.plant = PlantKind::euler;
+  s.sim.T = 5.0;
+  const Certificate cert = certify(s, {0, 1, 2, 3});
+  for (const ChannelCertificate& cc : cert.channels) {
+    BOOST_TEST_CONTEXT(kChannelNames[cc.channel]) {
+      BOOST_REQUIRE(cc.band.has_value());
+      const double band = *qsm_band(s.controller.type, s.controller.gains.k1[cc.channel],
+                                    s.controller.gains.k2[cc.channel], s.sim.t_s, s.disturbance.ch[cc.channel].bound());
+      BOOST_TEST(*cc.band >= band * (1.0 - 1e-12));  // qsm's stopping rule, as above
+      BOOST_TEST(*cc.band <= band * (1.0 + 1e-9));
+    }
+  }
+}
+
+// A in (S, e) is similar to admissibility.hpp's A_zoh in (e, e_dot): equal eigenvalues
+// (to 1e-12, rounding of 2x2 products of order 1).
+BOOST_AUTO_TEST_CASE(linear_part_matches_the_zoh_closed_loop) {
+  for (const char* g : {"paper84", "paper86"}) {
+    for (double t_s : {0.001, 0.005, 0.0125}) {
+      const Gains G = g[5] == '8' && g[6] == '4' ? Gains::paper84() : Gains::paper86();
+      for (int c = 0; c < 4; ++c) {
+        const ChannelSums cs = channel_sums(G.lambda[c], G.k1[c], G.k2[c], t_s, false, CertifyOptions{});
+        const Eigen::Matrix2d Z = zoh_closed_loop(G.k1[c], G.k2[c], G.lambda[c], t_s);
+        const auto a = eig_moduli(cs.A[0], cs.A[1], cs.A[2], cs.A[3]);
+        const auto b = eig_moduli(Z(0, 0), Z(0, 1), Z(1, 0), Z(1, 1));
+        BOOST_TEST(std::abs(a[0] - b[0]) < 1e-12);
+        BOOST_TEST(std::abs(a[1] - b[1]) < 1e-12);
+        BOOST_TEST(std::abs(cs.spectral_radius - spectral_radius(Z)) < 1e-12);
+      }
+    }
+  }
+}
+
+// The support function of the disturbance is attained: the bang-bang signal
+// delta(s) = d sgn(m1 + (lambda m1 + m2) s) over sample k*-1-j, propagated through A by
+// direct iteration (not through the sums), reaches the disturbance part of the band.
+BOOST_AUTO_TEST_CASE(disturbance_part_is_attained_by_bang_bang) {
+  const Gains G = Gains::paper86();
+  for (double t_s : {0.001, 0.0125}) {
+    const int c = kChPsi;
+    const double L = G.lambda[c], d = 0.06;
+    const ChannelSums cs = channel_sums(L, G.k1[c], G.k2[c], t_s, false, CertifyOptions{});
+    const double bound = channel_bound(cs, {d, 0, 0, 0, 0})[0];
+    // Rows e_S A^j in floating point, then the optimal (D, E) of each sample.
+    const int M = static_cast<int>(cs.terms);
+    std::vector<std::array<double, 2>> rows(M);
+    std::array<double, 2> m = {1.0, 0.0};
+    for (int j = 0; j < M; ++j) {
+      rows[j] = m;
+      m = {m[0] * cs.A[0] + m[1] * cs.A[2], m[0] * cs.A[1] + m[1] * cs.A[3]};
+    }
+    // x(k*) = sum_j A^j w_{k*-1-j}: iterate x <- A x + w from the oldest sample.
+    std::array<double, 2> x = {0.0, 0.0};
+    for (int j = M - 1; j >= 0; --j) {
+      const double p = rows[j][0], r = L * rows[j][0] + rows[j][1];
+      // delta = d sgn(p + r s) on [0, t_s]; D = int (1 + L s) delta, E = int s delta.
+      const double s0 = r != 0.0 ? std::clamp(-p / r, 0.0, t_s) : t_s;
+      auto piece = [&](double a, double b, double sg) {
+        return std::array<double, 2>{sg * d * ((b - a) + L * (b * b - a * a) / 2), sg * d * (b * b - a * a) / 2};
+      };
+      const double sg0 = (p + r * s0 / 2) >= 0 ? 1.0 : -1.0;  // sign on [0, s0)
+      const double sg1 = (p + r * (s0 + t_s) / 2) >= 0 ? 1.0 : -1.0;
+      const auto w0 = piece(0.0, s0, sg0), w1 = piece(s0, t_s, sg1);
+      const std::array<double, 2> w = {w0[0] + w1[0], w0[1] + w1[1]};
+      x = {cs.A[0] * x[0] + cs.A[1] * x[1] + w[0], cs.A[2] * x[0] + cs.A[3] * x[1] + w[1]};
+    }
+    BOOST_TEST(x[0] <= bound);                  // the bound is an upper bound ...
+    BOOST_TEST(x[0] >= bound * (1.0 - 1e-9));   // ... and attained (tail below 1e-12)
+  }
+}
+
+// The one-step relation on the flown loop (CVODE, table disturbance constant per sample):
+// for psi (w_psi = 0, psi_d = 0) mu = q_ref = Da = 0, so
+//   S(k+1) = a11 S + a12 e + (1 + L t_s / 2) n(S) + (t_s + L t_s^2 / 2) delta_k,
+//   e(k+1) = a21 S + a22 e + (t_s / 2) n(S) + (t_s^2 / 2) delta_k
+// exactly; the residual is CVODE's error: its tolerance 1e-12 on psi and psi_dot, amplified
+// by S = lambda e + e_dot (lambda = 95) and summed over a few steps per sample, about 2e-10
+// (measured 1.6e-10): bound 5e-10. A missing or wrong entry of A (a12 e is about 4e-7
+// here) is caught.
+BOOST_AUTO_TEST_CASE(one_step_map_is_exact_on_the_true_plant) {
+  Scenario s = paper("paper84", 0.001);
+  s.sim.T = 0.6;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  std::vector<std::array<double, 4>> rows(600);
+  for (auto& r : rows) r = {0.1 * U(rng), 0.1 * U(rng), 0.12 * U(rng), 0.06 * U(rng)};
+  const Trajectory tr = simulate(with_table(s, rows));
+  BOOST_REQUIRE(tr.status == RunStatus::ok);
+  const Gains& G = s.controller.gains;
+  const int c = kChPsi;
+  const double L = G.lambda[c], t_s = s.sim.t_s;
+  const ChannelSums cs = channel_sums(L, G.k1[c], G.k2[c], t_s, false, CertifyOptions{});
+  double worst_S = 0, worst_e = 0;
+  for (std::size_t k = 0; k + 1 < tr.samples.size(); ++k) {
+    const double S = tr.samples[k].ctrl.S[c], e = tr.samples[k].X[kPsi];
+    const double n = t_s * G.k2[c] * (S - std::tanh(S)), dk = rows[k][c];
+    const double S1 = cs.A[0] * S + cs.A[1] * e + (1 + L * t_s / 2) * n + (t_s + L * t_s * t_s / 2) * dk;
+    const double e1 = cs.A[2] * S + cs.A[3] * e + t_s / 2 * n + t_s * t_s / 2 * dk;
+    worst_S = std::max(worst_S, std::abs(tr.samples[k + 1].ctrl.S[c] - S1));
+    worst_e = std::max(worst_e, std::abs(tr.samples[k + 1].X[kPsi] - e1));
+  }
+  BOOST_TEST(worst_S < 5e-10);
+  BOOST_TEST(worst_e < 5e-12);  // e is psi itself: CVODE's absolute tolerance
+}
+
+// The same relation for z and theta, where mu and Da act: the residual stays within the
+// certificate's bounds of mu and of Da's part, (t_s^2/2 + L t_s^3/6) J (plus CVODE's 5e-10,
+// as above). On z the hold term of the mission's climb (0 -> 10 m over the first 10 s) acts
+// in these 3 s, so the residual must reach a fair share of the bound; theta's mu comes from
+// the x move, which starts at 13 s: there only the upper bound is tested.
+BOOST_AUTO_TEST_CASE(one_step_residual_within_the_certified_inputs) {
+  Scenario s = paper("paper86", 0.001);
+  const Certificate cert = certify(s, {kChZ, kChTheta});
+  s.sim.T = 3.0;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  std::vector<std::array<double, 4>> rows(3000);
+  for (auto& r : rows) r = {0.1 * U(rng), 0.1 * U(rng), 0.12 * U(rng), 0.06 * U(rng)};
+  const Trajectory tr = simulate(with_table(s, rows));
+  BOOST_REQUIRE(tr.status == RunStatus::ok);
+  const Gains& G = s.controller.gains;
+  const double t_s = s.sim.t_s;
+  for (const ChannelCertificate& cc : cert.channels) {
+    const int c = cc.channel;
+    BOOST_REQUIRE(cc.band.has_value());
+    const double L = G.lambda[c];
+    const ChannelSums cs = channel_sums(L, G.k1[c], G.k2[c], t_s, false, CertifyOptions{});
+    const double allowed = cc.inputs[3] + (t_s * t_s / 2 + L * t_s * t_s * t_s / 6) * cc.inputs[1] + 5e-10;
+    double worst = 0;
+    for (std::size_t k = 0; k + 1 < tr.samples.size(); ++k) {
+      const Sample& a = tr.samples[k];
+      const double e = c == kChZ ? a.X[kZ] - a.ref[2].pos : a.X[kTheta] - a.ctrl.att_d[1];
+      const double S = a.ctrl.S[c];
+      const double n = t_s * G.k2[c] * (S - std::tanh(S));
+      const double S1 = cs.A[0] * S + cs.A[1] * e + (1 + L * t_s / 2) * n + (t_s + L * t_s * t_s / 2) * rows[k][c];
+      worst = std::max(worst, std::abs(tr.samples[k + 1].ctrl.S[c] - S1));
+    }
+    BOOST_TEST_CONTEXT(kChannelNames[c]) {
+      BOOST_TEST(worst <= allowed);
+      if (c == kChZ) BOOST_TEST(worst > 0.5 * allowed);  // mu is not vacuous: the hold term
+    }
+  }
+}
+
+// Flights never leave the certified band: random, worst, constant and the paper's
+// disturbances and random bang-bang tables, gains (86) at 1 and 5 ms, (84) at 1 ms,
+// 2 s each on ARKODE (its error, below 1e-9 of S here, is far inside the margins seen).
+BOOST_AUTO_TEST_CASE(flights_stay_inside_the_certified_band) {
+  int flights = 0;
+  double worst_ratio = 0.0;
+  for (auto [g, t_s] : {std::pair{"paper86", 0.001}, std::pair{"paper86", 0.005}, std::pair{"paper84", 0.001}}) {
+    const Scenario base = paper(g, t_s);
+    const Certificate cert = certify(base, {0, 1, 2, 3});
+    for (const ChannelCertificate& cc : cert.channels) BOOST_REQUIRE(cc.band.has_value());
+    for (int kind = 0; kind < 5; ++kind) {
+      for (std::uint64_t seed = 0; seed < 12; ++seed) {
+        Scenario s = base;
+        s.sim.T = 2.0;
+        s.sim.integrator = IntegratorKind::arkode;
+        s.seed = seed;
+        const DistKind kinds[4] = {DistKind::random, DistKind::worst, DistKind::constant, DistKind::sine};
+        if (kind < 4) {
+          for (int c = 0; c < 4; ++c) {
+            s.disturbance.ch[c].kind = kinds[kind];
+            s.disturbance.ch[c].omega = kind == 0 ? 50.0 : 1.0;
+            if (kind == 2 && seed % 2) s.disturbance.ch[c].amplitude = -s.disturbance.ch[c].amplitude;
+          }
+        } else {
+          std::mt19937_64 rng(seed);
+          std::vector<std::array<double, 4>> rows(static_cast<std::size_t>(s.sim.T / t_s));
+          for (auto& r : rows) {
+            for (int c = 0; c < 4; ++c) r[c] = (rng() % 2 ? 1.0 : -1.0) * base.disturbance.ch[c].bound();
+          }
+          s = with_table(s, rows);
+        }
+        const Trajectory tr = simulate(s);
+        BOOST_REQUIRE(tr.status == RunStatus::ok);
+        BOOST_TEST(outer_hypothesis_ratio(measure_outer_envelope(tr, s), cert.outer_hypothesis) <= 1.0);
+        for (const Sample& smp : tr.samples) {
+          for (const ChannelCertificate& cc : cert.channels) {
+            worst_ratio = std::max(worst_ratio, std::abs(smp.ctrl.S[cc.channel]) / *cc.band);
+          }
+        }
+        ++flights;
+      }
+    }
+  }
+  BOOST_TEST_MESSAGE(flights << " flights, largest max|S| / b_cert = " << worst_ratio);
+  BOOST_TEST(worst_ratio <= 1.0);
+  BOOST_TEST(worst_ratio > 0.3);  // the flights reach the band's scale: the check has teeth
+}
+
+// Undecided, with the reason, where the proof does not apply.
+BOOST_AUTO_TEST_CASE(undecided_with_reasons) {
+  {
+    const Certificate c = certify(paper("paper84", 0.005), {kChPhi, kChTheta, kChZ});
+    BOOST_TEST(c.channels[0].status == "undecided");
+    BOOST_TEST(c.channels[0].reason.find("spectral radius is 1.03") != std::string::npos);
+    BOOST_TEST(c.channels[2].reason.find("needs") != std::string::npos);  // z reads phi's envelope
+  }
+  {
+    Scenario s = paper("paper86", 0.001);
+    s.sim.T = 1.0;
+    s.timing.delay = 0.2;
+    const Certificate c = certify(s, {kChPsi});
+    BOOST_TEST(c.channels[0].status == "undecided");
+    BOOST_TEST(c.channels[0].reason.find("timing effects") != std::string::npos);
+  }
+  {
+    Scenario s = paper("paper86", 0.001);
+    s.sim.T = 1.0;
+    s.initial_state[kPsi] = 0.01;
+    const Certificate c = certify(s, {kChPsi});
+    BOOST_TEST(c.channels[0].reason.find("initial state") != std::string::npos);
+  }
+}
+
+// The mission's z acceleration bound: at least every sampled |z_d_ddot|, within 1e-12 of
+// the largest on a fine grid (the maximum is interior: the grid misses it by O(h^2)).
+BOOST_AUTO_TEST_CASE(mission_acceleration_bound) {
+  const Mission m = Mission::paper();
+  const double A = mission_acc_bound(m.axes[2]);
+  double seen = 0;
+  for (int i = 0; i <= 500000; ++i) seen = std::max(seen, std::abs(m.axes[2].at(50.0 * i / 500000).acc));
+  BOOST_TEST(seen <= A);
+  BOOST_TEST(seen >= A * (1 - 1e-9));
+  BOOST_TEST(std::abs(A - 10.0 / std::sqrt(3.0) * 10.0 / 100.0) < 1e-12);  // by hand, the 0 -> 10 m segment
+}
