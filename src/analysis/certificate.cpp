@@ -198,7 +198,7 @@ namespace {
 
 // What the envelope of one channel depends on, fixed for the scenario.
 struct ChannelData {
-  double lambda = 0, k1 = 0, k2 = 0, kappa = 0, d = 0;
+  double lambda = 0, k1 = 0, k2 = 0, d = 0;
   double w = 0;        // w_phi, w_theta, w_psi (0 for z)
   double inertia = 0;  // I_x, I_y, I_z (kg m^2); m for z
   double ff = 0, mu = 0, q = 0;  // bounds of |FF|, |mu|, |q_ref| (header)
@@ -253,7 +253,8 @@ Step envelope_step(const Env& X, const std::array<ChannelData, 4>& ch, const Sce
   for (int c = 0; c < 4; ++c) {
     const ChannelData& d = ch[c];
     const Ball bS(X.S[c]);
-    n[c] = sgn ? T * Ball(d.k2) : T * Ball(d.k2) * (bS - tanh(bS));
+    const Ball k2 = abs(Ball(d.k2));  // |n| <= t_s |k2| (...): sound for either sign of k2
+    n[c] = sgn ? T * k2 : T * k2 * (bS - tanh(bS));
     V[c] = (Ball(X.v[c]) + n[c] + Ball(d.ff)) / T;
     ang_k[c] = Ball(d.r) + Ball(X.e[c]);
     rate_k[c] = Ball(d.r_dot) + Ball(X.edot[c]);
@@ -408,7 +409,6 @@ std::array<ChannelData, 4> channel_data(const Scenario& s) {
     d.lambda = G.lambda[c];
     d.k1 = G.k1[c];
     d.k2 = G.k2[c];
-    d.kappa = sgn ? d.k1 : d.k1 - s.sim.t_s * d.k2;
     d.d = s.disturbance.ch[c].bound();
     d.w = w[c];
     d.inertia = inertia[c];
@@ -458,14 +458,14 @@ void euler_bounds(const std::array<ChannelData, 4>& ch, const Scenario& s, const
       qE = T * T * D2;
     }
     const std::optional<double> b = euler_certified_band(d.k1, d.k2, s.sim.t_s, (Ball(d.d) + extra / T).upper(), sgn);
-    const double contraction = std::abs(1.0 - d.lambda * s.sim.t_s);
+    const Ball contraction = abs(Ball(1.0) - L * T);
     if (!b) {
       undecided[c] = "no invariant band of the reaching law (|k1| >= 1)";
-    } else if (!(contraction < 1.0)) {
+    } else if (!(contraction.upper() < 1.0)) {
       undecided[c] = "|1 - lambda t_s| >= 1: e is unbounded";
     } else {
       S[c] = *b;
-      e[c] = ((T * Ball(*b) + qE) / (Ball(1.0) - Ball(contraction))).upper();
+      e[c] = ((T * Ball(*b) + qE) / (Ball(1.0) - contraction)).upper();
     }
   }
 }
@@ -552,7 +552,8 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
           const ChannelData& d = ch[c];
           st.next.S[c] = euler_S[c];
           st.next.e[c] = euler_e[c];
-          st.next.v[c] = (abs(Ball(d.kappa) - Ball(1.0) - Ball(d.lambda) * Ball(s.sim.t_s)) * Ball(euler_S[c]) +
+          const Ball kappa = sgn ? Ball(d.k1) : Ball(d.k1) - Ball(s.sim.t_s) * Ball(d.k2);
+          st.next.v[c] = (abs(kappa - Ball(1.0) - Ball(d.lambda) * Ball(s.sim.t_s)) * Ball(euler_S[c]) +
                           Ball(d.lambda) * Ball(d.lambda) * Ball(s.sim.t_s) * Ball(euler_e[c])).upper();
           st.next.edot[c] = (Ball(euler_S[c]) + Ball(d.lambda) * Ball(euler_e[c])).upper();
         }

@@ -24,7 +24,9 @@
 //   rho = lambda (r + t_s r_dot - r1) + (r_dot - r1_dot)     (the consistent FF, true r1)
 //   mu  = rho - (1 + lambda t_s / 2) FF,       q_ref = (r + t_s r_dot - r1) - (t_s / 2) FF.
 // On the Euler model (19)-(24) the same steps give S(k+1) = G(S) + t_s delta(k) + rho - FF:
-// with the consistent FF the reaching law (36) exactly, which is how the law was designed.
+// with the consistent FF the reaching law (36) exactly, which is how the law was designed
+// (for phi, theta because the FF's prediction of phi_d(k+1) is the Euler step itself, P = 0,
+// to the rounding the header's last paragraph sets aside).
 //
 // Linear part. sigma = tanh: G(S) = kappa S + n(S), kappa = k1 - t_s k2,
 // n(S) = t_s k2 (S - tanh S), |n| <= t_s k2 (b - tanh b) for |S| <= b (S - tanh S is odd and
@@ -53,18 +55,26 @@
 // the flight: each channel's |S|, |e| (its own certificate), the attitude's angles, rates and
 // accelerations, the thrust. Given bounds B = (|S_c| <= b_c, |e_c| <= be_c) at the samples:
 //   |e_dot| <= b + lambda be;  |v| <= (|kappa - 1 - lambda t_s| b + lambda^2 t_s be + n + |FF|) / t_s
-//   at a sample: |angle| <= |r| + be, |rate| <= |r_dot| + |e_dot|;
-//   within it:   |accel| <= alpha = |v| + |w| Om Om' (the drift) + J t_s + d,
+//   at a sample: |angle| <= |r| + be, |rate| <= |r_dot| + |e_dot| (e_dot and l_v x bounded by
+//                their own directions of the sums, not by |S| and |e| separately);
+//   within it:   |accel| <= alpha = |v| + J t_s + d (v = a(0) already holds the drift),
 //                |rate| <= Om = sample rate + t_s alpha, |angle| <= sample angle + t_s Om;
-//   J_z = (u_t / m)(sin Phi Om_phi + sin Theta Om_theta),  u_t <= m (g + |v_z|) / (cos Phi cos Theta);
+//   J_z = (u_t / m)(sin Phi Om_phi + sin Theta Om_theta),  u_t <= m (g + |v_z|) / (cos Phi cos Theta)
+//   (Phi, Theta the sample's angle bounds in the thrust, the sample's plus t_s Om in the sines);
 //   J_phi = |w_phi| (alpha_theta Om_psi + Om_theta alpha_psi), and cyclically;
-//   saturation inactive: u_t within [u_t_min, u_t_max], I_c (|v_c| + |w_c| Om Om') <= tau_max.
+//   saturation inactive: u_t within [u_t_min, u_t_max], I_c (|v_c| + |w_c| r_i r_j) <= tau_max
+//   with r_i, r_j the other two channels' rate bounds at the sample.
 // The map B -> B' (every channel's certificate with these inputs) is monotone. It is iterated
 // from the bounds with delta alone; when a candidate C (the iterate, enlarged by a small
 // factor tried in turn: a search, not a bound) satisfies B'(C) <= C componentwise, checked in
 // ball arithmetic, C is invariant: if the flight is inside C up to sample k, it is inside at
 // k + 1 (the inputs of step k are bounded by C's), so by induction at every sample. The band
 // reported is B'(C). Otherwise the channel is undecided ("did not close after N iterations").
+// Within a sample the bounds are mutually dependent (J_phi needs alpha_theta and the reverse);
+// a continuous induction closes it: the set of tau in [0, t_s] up to which every rate is
+// <= Om_C and every |Da| <= J_C tau holds contains 0 and is closed, and it is open in
+// [0, t_s) because up to such a tau each bound is met with the value B'(C) <= C computes,
+// which the flow cannot exceed in an instant; so it is all of [0, t_s].
 //
 // References. z: the mission's quintic segments, |z_d_ddot| <= (10 / sqrt 3) |Delta z| / T^2
 // per segment (exact maximum), so |rho| <= A (t_s + lambda t_s^2 / 2) and, with the
