@@ -1,7 +1,7 @@
 # Layer 1: the plant (1)-(6), the design model (19)-(24), the controller, the mission and
 # disturbances, and the scenario that configures them (read from TOML). No solver type.
 vtolverify_layer(model
-  SOURCES plant.cpp design_model.cpp reference.cpp disturbance.cpp controller.cpp
-          solver_settings.cpp scenario.cpp
+  SOURCES plant.cpp design_model.cpp reference.cpp disturbance.cpp disturbance_table.cpp
+          controller.cpp solver_settings.cpp scenario.cpp
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json vtolverify::io
   PRIVATE toml11::toml11)
