@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <initializer_list>
+#include <memory>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -13,6 +14,7 @@
 #include <toml.hpp>
 
 #include "model/toml_reader.hpp"
+#include "vtolverify/model/disturbance_table.hpp"
 
 
 namespace vtol {
@@ -90,6 +92,36 @@ void read_segments(const toml::value& arr, const std::string& key, AxisPlan& pla
     r.finish();
     plan.segments.push_back(seg);
     ++i;
+  }
+}
+
+// After [disturbance] is read (the channels' kinds and amplitudes known): the file of
+// `disturbance.table` (value `key`, nullptr when absent), relative to the scenario file's
+// directory, read into s.disturbance.table; a table without a channel of kind table, or a
+// channel of kind table without a table, is refused naming the key.
+void read_table_key(const std::string& scenario_path, const toml::value* key, const std::string& file,
+                    Scenario& s, const KeyOrigins& origins) {
+  if (key) {
+    if (!s.disturbance.has(DistKind::table)) {
+      throw ScenarioError(where(*key) + ": key 'disturbance.table' names a file, but no channel has "
+                          "kind = \"table\" to take its values");
+    }
+    const std::filesystem::path p(file);
+    const std::string resolved = (p.is_absolute() ? p : std::filesystem::path(scenario_path).parent_path() / p).string();
+    try {
+      s.disturbance.table = std::make_shared<const DisturbanceTable>(read_disturbance_table(resolved, s.sim.t_s, s.disturbance));
+    } catch (const ScenarioError& e) {
+      throw ScenarioError(where(*key) + ": key 'disturbance.table': " + e.what());
+    }
+    return;
+  }
+  if (s.disturbance.table) return;  // from the base scenario
+  for (int c = 0; c < kChannelCount; ++c) {
+    if (s.disturbance.ch[c].kind != DistKind::table) continue;
+    const std::string kind_key = std::string("disturbance.") + kChannelNames[c] + ".kind";
+    const auto it = origins.find(kind_key);
+    throw ScenarioError((it == origins.end() ? scenario_path : it->second) + ": key '" + kind_key +
+                        "' is \"table\", but [disturbance] has no key 'table' naming the file of its values");
   }
 }
 
@@ -246,6 +278,8 @@ Scenario load_scenario(const std::string& path, const Scenario& base, KeyOrigins
   }
   if (const toml::value* t = top.table("disturbance")) {
     TableReader r(*t, "disturbance", origins);
+    std::string table_file;
+    const bool has_table_file = r.string("table", table_file);
     for (int c = 0; c < kChannelCount; ++c) {
       const toml::value* ct = r.table(kChannelNames[c]);
       if (!ct) continue;
@@ -254,12 +288,14 @@ Scenario load_scenario(const std::string& path, const Scenario& base, KeyOrigins
       rc.choice("kind", d.kind,
                 {{"none", DistKind::none}, {"sin", DistKind::sine},
                  {"cos", DistKind::cosine}, {"constant", DistKind::constant},
-                 {"random", DistKind::random}, {"worst", DistKind::worst}});
+                 {"random", DistKind::random}, {"worst", DistKind::worst},
+                 {"table", DistKind::table}});
       rc.number("amplitude", d.amplitude);
       rc.number("omega", d.omega);
       rc.finish();
     }
     r.finish();
+    read_table_key(path, has_table_file ? r.find("table") : nullptr, table_file, s, origins);
   }
   if (const toml::value* t = top.table("initial_state")) {
     TableReader r(*t, "initial_state", origins);
@@ -283,6 +319,42 @@ Scenario load_scenario(const std::string& path, const Scenario& base, KeyOrigins
   top.finish();
   return s;
 }
+
+namespace {
+
+// The table disturbance of the resolved scenario: every channel of kind table has a table,
+// whose rows are spaced by simulation.t_s (within 1e-9 relative: flags may have changed t_s
+// since the file was read) and whose values lie within the channels' final bounds d.
+template <class Fail, class Num>
+void validate_table(const Scenario& s, const KeyOrigins& origins, const Fail& fail, const Num& num) {
+  const std::shared_ptr<const DisturbanceTable>& table = s.disturbance.table;
+  for (int c = 0; c < kChannelCount; ++c) {
+    if (s.disturbance.ch[c].kind == DistKind::table && !table) {
+      fail(std::string("disturbance.") + kChannelNames[c] + ".kind",
+           "kind \"table\" needs the key 'disturbance.table' naming the file of its values");
+    }
+  }
+  if (!table || !s.disturbance.has(DistKind::table)) return;
+  if (!(std::abs(table->t_s - s.sim.t_s) <= 1e-9 * s.sim.t_s)) {
+    const auto it = origins.find("simulation.t_s");
+    fail("disturbance.table", "the rows of '" + table->source + "' are spaced by t_s = " + num(table->t_s) +
+                                  " s, but simulation.t_s = " + num(s.sim.t_s) + " s (set at " +
+                                  (it == origins.end() ? std::string("default") : it->second) + ")");
+  }
+  for (int c = 0; c < kChannelCount; ++c) {
+    const ChannelDisturbance& ch = s.disturbance.ch[c];
+    if (ch.kind != DistKind::table) continue;
+    for (std::size_t k = 0; k < table->rows.size(); ++k) {
+      if (!(std::abs(table->rows[k][c]) <= std::abs(ch.amplitude))) {  // Assumption 1
+        fail("disturbance.table", "'" + table->source + "' line " + std::to_string(k + 2) + ": delta_" +
+                                      kChannelNames[c] + " = " + num(table->rows[k][c]) + " is beyond the bound d = " +
+                                      num(std::abs(ch.amplitude)) + " (|disturbance." + kChannelNames[c] + ".amplitude|)");
+      }
+    }
+  }
+}
+
+}  // namespace
 
 void validate(const Scenario& s, const KeyOrigins& origins) {
   auto fail = [&](const std::string& key, const std::string& what) {
@@ -394,6 +466,7 @@ void validate(const Scenario& s, const KeyOrigins& origins) {
       fail(key + ".omega", "must be >= 0 rad/s, got " + num(s.disturbance.ch[c].omega));
     }
   }
+  validate_table(s, origins, fail, num);
   for (int i = 0; i < kStateDim; ++i) finite(std::string("initial_state.") + kStateKeys[i], s.initial_state[i]);
   for (int i : {kPhi, kTheta}) {
     if (std::abs(s.initial_state[i]) >= std::numbers::pi / 2.0) {
@@ -473,6 +546,9 @@ nlohmann::json to_json(const Scenario& s) {
     const ChannelDisturbance& cd = s.disturbance.ch[ch];
     d[kChannelNames[ch]] = {{"kind", to_string(cd.kind)}, {"amplitude", cd.amplitude},
                             {"omega", cd.omega}, {"bound", bounds[ch]}};
+  }
+  if (const auto& table = s.disturbance.table) {  // the file and its length, not its rows
+    d["table"] = {{"source", table->source}, {"rows", table->rows.size()}, {"t_s", table->t_s}};
   }
   j["disturbance"] = d;
   json init;
