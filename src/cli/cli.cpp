@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iterator>
+#include <memory>
 #include <new>
 #include <optional>
 #include <filesystem>
@@ -22,6 +23,7 @@
 #include "vtolverify/analysis/metrics.hpp"
 #include "vtolverify/output/run_output.hpp"
 #include "vtolverify/report/report.hpp"
+#include "vtolverify/model/disturbance_table.hpp"
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/sim/simulator.hpp"
 #include "vtolverify/version.hpp"
@@ -39,6 +41,7 @@ struct ScenarioArgs {
   std::string config, plant, integrator, controller, gains, feedforward;
   double ts = 0.0, flight_time = 0.0, rtol = 0.0, atol = 0.0;
   std::vector<std::string> gain_overrides;  // NAME=VALUE
+  std::string disturbance_table;            // simulate only: --disturbance-table FILE
 };
 
 void add_scenario_options(CLI::App* cmd, ScenarioArgs& a) {
@@ -64,6 +67,24 @@ E parse_choice(const std::string& flag, const std::string& v,
     allowed += (allowed.empty() ? "" : ", ") + std::string(name);
   }
   throw ScenarioError(flag + ": '" + v + "' is not one of: " + allowed);
+}
+
+// --disturbance-table FILE: every channel of kind table, its values read from FILE
+// (relative to the working directory) for the final t_s, each bounded by its channel's
+// |amplitude|. With a t_s that is not > 0 nothing is read: validate() names t_s.
+void apply_disturbance_table_flag(const std::string& file, Scenario& s, KeyOrigins& origins) {
+  for (int c = 0; c < kChannelCount; ++c) {
+    s.disturbance.ch[c].kind = DistKind::table;
+    origins[std::string("disturbance.") + kChannelNames[c] + ".kind"] = "--disturbance-table";
+  }
+  origins["disturbance.table"] = "--disturbance-table";
+  s.disturbance.table.reset();
+  if (!(std::isfinite(s.sim.t_s) && s.sim.t_s > 0.0)) return;
+  try {
+    s.disturbance.table = std::make_shared<const DisturbanceTable>(read_disturbance_table(file, s.sim.t_s, s.disturbance));
+  } catch (const ScenarioError& e) {
+    throw ScenarioError(std::string("--disturbance-table: ") + e.what());
+  }
 }
 
 // Resolves the scenario: embedded defaults, then the file, then the flags.
@@ -145,6 +166,9 @@ Scenario resolve(const ScenarioArgs& a, const CLI::App& cmd, KeyOrigins& origins
     }
     *n.field = n.value;
     origins[n.key] = n.flag;
+  }
+  if (const CLI::Option* o = cmd.get_option_no_throw("--disturbance-table"); o && o->count() > 0) {
+    apply_disturbance_table_flag(a.disturbance_table, s, origins);
   }
   validate(s, origins);
   return s;
@@ -660,6 +684,9 @@ int run_cli(int argc, const char* const* argv) {
   std::string sim_out;
   CLI::App* sim = app.add_subcommand("simulate", "Run one flight and write trajectory.csv and summary.json");
   add_scenario_options(sim, sim_args);
+  sim->add_option("--disturbance-table", sim_args.disturbance_table,
+                  "CSV of per-sample disturbance values (k,t,delta_z,delta_phi,delta_theta,delta_psi; "
+                  "docs/files.md): every channel of kind table, bounded by its amplitude");
   sim->add_option("--out", sim_out, "Output directory")->required();
   ReplayArgs replay;
   sim->add_option("--replay", replay.dir, "Re-run one run of the campaign in DIR exactly (with --run)");
