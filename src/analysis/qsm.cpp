@@ -72,8 +72,13 @@ double disturbance_rate_bound(const ChannelDisturbance& c) {
     case DistKind::sine:
     case DistKind::cosine:
     case DistKind::random: return std::abs(c.amplitude) * std::abs(c.omega);
-    default: return 0.0;  // none, constant, worst (held over each step)
+    // Held over each step (the value at t_k, as on the Euler model): no rate within it.
+    case DistKind::worst:
+    case DistKind::table: return 0.0;
+    case DistKind::none:
+    case DistKind::constant: return 0.0;
   }
+  return 0.0;
 }
 
 }  // namespace

@@ -82,7 +82,8 @@ double hold_term_epsilon(double lambda_z, double t_s, double acc_max, double jer
 /// A, J and epsilon of the scenario's z channel: z_d_ddot and z_d_dddot sampled over
 /// [0, T] every 0.1 ms (the jerk by central differences of the acceleration), plus the
 /// disturbance model's largest rate (sine, cosine: amplitude * omega; random: d * omega;
-/// constant, none, worst: 0, worst being held over each step as on the Euler model).
+/// constant, none, worst, table: 0, worst and table being held over each step as on the
+/// Euler model).
 HoldTermBound z_hold_term_bound(const Scenario& s);
 
 /// The sampled-data band of z: the ultimate bound of the reaching law with d replaced by
