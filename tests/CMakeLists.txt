@@ -33,6 +33,7 @@ vtolverify_add_test(faults)
 vtolverify_add_test(variants)
 vtolverify_add_test(guards)
 vtolverify_add_test(replay)
+vtolverify_add_test(table)
 # The fault tests reach the library's internal readers and the campaign directory lock.
 target_include_directories(test_faults PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(test_faults PRIVATE toml11::toml11)
@@ -40,9 +41,10 @@ target_link_libraries(test_faults PRIVATE toml11::toml11)
 add_test(NAME faults_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/faults_cli.sh $<TARGET_FILE:vtolverify> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/faults_cli)
-# The CLI and replay tests run the executable.
+# The CLI, replay and table tests run the executable.
 add_dependencies(test_cli vtolverify)
 add_dependencies(test_replay vtolverify)
+add_dependencies(test_table vtolverify)
 # CI: the campaign under `mpirun -np 2` against the threaded result (needs VTOLVERIFY_MPI).
 if(VTOLVERIFY_MPI)
   add_test(NAME campaign_mpi
