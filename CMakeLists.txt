@@ -43,6 +43,8 @@ find_package(Boost 1.74 REQUIRED COMPONENTS iostreams system filesystem)
 find_package(ZLIB REQUIRED)
 # md4c (GitHub-dialect Markdown) renders the report's Markdown text as HTML.
 find_package(md4c REQUIRED)
+# pagmo2 (CMA-ES) drives the falsifier's search (analysis/falsifier.hpp).
+find_package(pagmo REQUIRED)
 find_path(GNUPLOT_IOSTREAM_INCLUDE_DIR gnuplot-iostream.h REQUIRED)
 
 configure_file(include/vtolverify/version.hpp.in

@@ -12,6 +12,7 @@ VTV_PACKAGES=(
   libgnuplot-iostream-dev libboost-iostreams-dev libboost-system-dev libboost-filesystem-dev
   zlib1g-dev gnuplot-nox
   libmd4c-dev libmd4c-html0-dev  # Markdown to HTML for the report
+  libpagmo-dev  # CMA-ES for the falsifier (analysis/falsifier.hpp)
   libopenmpi-dev openmpi-bin
   python3 util-linux  # tests/faults_cli.sh: JSON and CSV checks; setsid for gnuplot, setpriv
 )

@@ -33,6 +33,7 @@ vtolverify_add_test(faults)
 vtolverify_add_test(variants)
 vtolverify_add_test(guards)
 vtolverify_add_test(replay)
+vtolverify_add_test(falsifier)
 # The fault tests reach the library's internal readers and the campaign directory lock.
 target_include_directories(test_faults PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(test_faults PRIVATE toml11::toml11)

@@ -1,5 +1,6 @@
 # Layer 3: what is computed from trajectories and gains: fitness (85), gain admissibility,
-# the quasi-sliding band, chattering, discretisation mismatch.
+# the quasi-sliding band, chattering, discretisation mismatch, the falsifier (CMA-ES, pagmo2).
 vtolverify_layer(analysis
-  SOURCES metrics.cpp admissibility.cpp qsm.cpp chattering.cpp mismatch.cpp outer_loop.cpp
-  PUBLIC vtolverify::sim)
+  SOURCES metrics.cpp admissibility.cpp qsm.cpp chattering.cpp mismatch.cpp outer_loop.cpp falsifier.cpp
+  PUBLIC vtolverify::sim
+  PRIVATE Pagmo::pagmo)

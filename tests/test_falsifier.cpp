@@ -1,0 +1,213 @@
+// The falsifier (analysis/falsifier.hpp) against suprema derived by hand: on the Euler plant
+// the reaching law is the scalar map S(k+1) = g(S(k)) + t_s delta(k), whose largest |S(k*)|
+// over |delta| <= d from S = 0 is t_s d sum_{j<W} |kappa|^j (linear part); on the true plant
+// under ZOH the same sum over the 2x2 loop's impulse response. Budgets are small: the seeds
+// of the initial population carry the seeded cases, and the one unseeded case is the search
+// alone.
+#define BOOST_TEST_MODULE falsifier
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Core>
+
+#include "vtolverify/analysis/admissibility.hpp"
+#include "vtolverify/analysis/falsifier.hpp"
+#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/sim/simulator.hpp"
+
+using namespace vtol;
+
+namespace {
+
+// t_s d sum_{j<W} |kappa|^j, kappa = k1 - t_s k2: the linearised law's supremum from rest.
+double euler_sup(const Scenario& s, int c, int W) {
+  const Gains& g = s.controller.gains;
+  const double kappa = std::abs(g.k1[c] - s.sim.t_s * g.k2[c]);
+  double sum = 0.0, p = 1.0;
+  for (int j = 0; j < W; ++j, p *= kappa) sum += p;
+  return s.sim.t_s * s.disturbance.ch[c].bound() * sum;
+}
+
+// d sum_{j<W} |h A^j b| for the ZOH loop: A the closed loop (admissibility.hpp, derived
+// there), b = [t_s^2 / 2, t_s] (a held acceleration over one step), h = [lambda, 1].
+double zoh_sup(const Scenario& s, int c, int W) {
+  const Gains& g = s.controller.gains;
+  const double t_s = s.sim.t_s;
+  const Eigen::Matrix2d A = zoh_closed_loop(g.k1[c], g.k2[c], g.lambda[c], t_s);
+  Eigen::Vector2d b(t_s * t_s / 2.0, t_s);
+  double sum = 0.0;
+  for (int j = 0; j < W; ++j, b = A * b) sum += std::abs(g.lambda[c] * b[0] + b[1]);
+  return s.disturbance.ch[c].bound() * sum;
+}
+
+// max |S_c(k)| over k* - W <= k <= k*, by hand from the samples.
+double peak(const Trajectory& t, int c, long k_star, int W) {
+  double m = 0.0;
+  for (long k = k_star - W; k <= k_star; ++k) m = std::max(m, std::abs(t.samples.at(static_cast<std::size_t>(k)).ctrl.S[c]));
+  return m;
+}
+
+Scenario euler_scenario() {
+  Scenario s;
+  s.sim.plant = PlantKind::euler;
+  // The consistent feed-forward makes the Euler S(k+1) obey the reaching law exactly
+  // (controller.hpp), the outer loop included.
+  s.controller.feedforward = Feedforward::consistent;
+  return s;
+}
+
+}  // namespace
+
+// Soundness and the seed (a). With k1 < 0, S and tanh S share their sign, so
+// |g(S)| = |k1| |S| + t_s k2 |tanh S| <= |kappa| |S|: the true supremum is at most the linear
+// one (above it only by round-off, 1e-15 relative: hence 1e-12). The bang-bang seed reaches
+// it but for t_s k2 (S - tanh S) ~ t_s k2 S^3 / 3, relative to |kappa| S at most
+// t_s k2 S^2 / (3 |kappa|) < 1e-9 at |S| <= 3e-4: hence 1 - 1e-6. k* = W + 16 = 64: from rest
+// S is 0 before the window (round-off aside) on every channel. Unthresholded trials spend the
+// budget exactly.
+BOOST_AUTO_TEST_CASE(euler_plant_reaches_the_hand_supremum_and_never_exceeds_it) {
+  const Scenario s = euler_scenario();
+  FalsifierOptions o;
+  o.budget = 30;
+  o.trials = 1;
+  for (int c = 0; c < kChannelCount; ++c) {
+    const FalsifierResult r = falsify(s, c, o);
+    const double sup = euler_sup(s, c, o.window);
+    BOOST_TEST(r.target_k == 64, kChannelNames[c]);
+    BOOST_TEST(r.witness_band_search <= sup * (1.0 + 1e-12), kChannelNames[c]);
+    BOOST_TEST(r.witness_band_search >= sup * (1.0 - 1e-6), kChannelNames[c]);
+    // The Euler plant takes no integrator: the confirmation is the same flight.
+    BOOST_TEST(r.witness_band == r.witness_band_search, kChannelNames[c]);
+    BOOST_TEST(r.trials.at(0).simulations == o.budget, kChannelNames[c]);
+    BOOST_TEST(!r.trials.at(0).simulations_to_falsify.has_value());
+    BOOST_TEST(r.falsification_rate == 0.0);
+  }
+}
+
+// The search alone: all random, a uniform point of [-1, 1]^48 gives S(k*) with standard
+// deviation t_s d (sum kappa^2j / 3)^(1/2) = 0.67 t_s d against the supremum 2.02 t_s d, so
+// the best of the 15 initial points is near 0.66 of it; 1500 flights of CMA-ES climb above
+// 0.98 (0.993 measured), what the random start alone does not reach.
+BOOST_AUTO_TEST_CASE(the_unseeded_search_climbs_toward_the_supremum) {
+  const Scenario s = euler_scenario();
+  FalsifierOptions o;
+  o.trials = 1;
+  o.seeded = false;
+  const FalsifierResult r = falsify(s, kChPhi, o);
+  const double sup = euler_sup(s, kChPhi, o.window);
+  BOOST_TEST(r.witness_band_search >= 0.98 * sup);
+  BOOST_TEST(r.witness_band_search <= sup * (1.0 + 1e-12));
+}
+
+// On the true plant (CVODE) at 1 ms the sampled-data loop is the ZOH 2x2 loop; the witness is
+// its supremum d sum |h A^j b| but for the outer loop's coupling and tanh (1.4e-6 relative
+// measured; 1e-4 allowed), and it is above the Euler band (qsm_band): the paper's band fails
+// on the true plant by a quarter on phi, theta, psi.
+BOOST_AUTO_TEST_CASE(true_plant_witness_is_the_zoh_supremum_and_breaks_the_euler_band) {
+  Scenario s;
+  FalsifierOptions o;
+  o.budget = 30;
+  o.trials = 1;
+  for (int c : {kChPhi, kChTheta, kChPsi}) {
+    const FalsifierResult r = falsify(s, c, o);
+    const double sup = zoh_sup(s, c, o.window);
+    BOOST_TEST(std::abs(r.witness_band / sup - 1.0) < 1e-4, kChannelNames[c] << ": " << r.witness_band << " vs " << sup);
+    const Gains& g = s.controller.gains;
+    const double band = *qsm_band(s.controller.type, g.k1[c], g.k2[c], s.sim.t_s, s.disturbance.ch[c].bound());
+    BOOST_TEST(r.witness_band > 1.2 * band, kChannelNames[c]);
+  }
+}
+
+// (84) at 5 ms on phi: the ZOH loop's characteristic polynomial is z^2 + 0.40625 z - 0.64375
+// (by hand from admissibility.hpp's A: c = -0.525, t_s lambda = 0.5), with the root
+// (-0.40625 - sqrt(0.40625^2 + 4 * 0.64375)) / 2 = -1.0308: unstable. The alternating seed
+// excites that mode, so every trial falsifies the Euler band at once and stops there.
+BOOST_AUTO_TEST_CASE(phi_at_5_ms_unstable_under_zoh_is_falsified_in_every_trial) {
+  Scenario s;
+  s.sim.t_s = 0.005;
+  const Gains& g = s.controller.gains;
+  BOOST_TEST(spectral_radius(zoh_closed_loop(g.k1[kChPhi], g.k2[kChPhi], g.lambda[kChPhi], 0.005)) > 1.03);
+  FalsifierOptions o;
+  o.budget = 200;
+  o.trials = 3;
+  o.threshold = qsm_band(s.controller.type, g.k1[kChPhi], g.k2[kChPhi], 0.005, s.disturbance.ch[kChPhi].bound());
+  const FalsifierResult r = falsify(s, kChPhi, o);
+  BOOST_TEST(r.falsification_rate == 1.0);
+  BOOST_TEST_REQUIRE(r.median_simulations_to_falsify.has_value());
+  BOOST_TEST(*r.median_simulations_to_falsify <= 6.0);  // within the six seeds
+  for (const FalsifierTrial& t : r.trials) {
+    BOOST_TEST_REQUIRE(t.simulations_to_falsify.has_value());
+    BOOST_TEST(t.simulations == *t.simulations_to_falsify);  // stopped at the first
+  }
+  BOOST_TEST(r.witness_band > *o.threshold);  // confirmed on CVODE
+}
+
+// Replay and admissibility: simulate(replay) is the witness flight; the table holds values
+// within [-d, d] in the window of channel c and zeros everywhere else.
+BOOST_AUTO_TEST_CASE(the_replay_reproduces_the_witness_and_the_signal_is_admissible) {
+  Scenario s;
+  s.sim.t_s = 0.002;
+  FalsifierOptions o;
+  o.budget = 40;
+  o.trials = 2;
+  o.window = 20;
+  const FalsifierResult r = falsify(s, kChTheta, o);
+  const Trajectory t = simulate(r.replay);
+  BOOST_TEST_REQUIRE(t.status == RunStatus::ok);
+  BOOST_TEST(static_cast<long>(t.samples.size()) == r.target_k + 1);
+  BOOST_TEST((r.replay.sim.integrator == IntegratorKind::cvode));
+  BOOST_TEST(std::abs(peak(t, kChTheta, r.target_k, o.window) / r.witness_band - 1.0) <= 1e-12);
+  BOOST_TEST(r.target_k == o.window + 16);
+
+  const double d = s.disturbance.ch[kChTheta].bound();
+  BOOST_TEST_REQUIRE(static_cast<long>(r.witness.rows.size()) == r.target_k);
+  BOOST_TEST(r.witness.t_s == s.sim.t_s);
+  int nonzero = 0;
+  for (long k = 0; k < r.target_k; ++k) {
+    for (int c = 0; c < kChannelCount; ++c) {
+      const double v = r.witness.at(k, c);
+      const bool in_window = c == kChTheta && k >= r.target_k - o.window;
+      if (!in_window) BOOST_TEST(v == 0.0, "k=" << k << " c=" << c);
+      BOOST_TEST(std::abs(v) <= d);
+      nonzero += v != 0.0;
+    }
+  }
+  BOOST_TEST(nonzero > 0);
+  for (int c = 0; c < kChannelCount; ++c) {
+    BOOST_TEST((r.replay.disturbance.ch[c].kind == DistKind::table));
+    BOOST_TEST(r.replay.disturbance.ch[c].bound() == s.disturbance.ch[c].bound());
+  }
+}
+
+BOOST_AUTO_TEST_CASE(target_time_and_bad_input) {
+  Scenario s;
+  FalsifierOptions o;
+  o.target_t = 0.5;
+  BOOST_TEST(falsifier_target_k(s, kChPhi, o) == 500);  // 0.5 s / 1 ms
+  auto refused = [&](const Scenario& sc, int c, const FalsifierOptions& op) {
+    try {
+      falsify(sc, c, op);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what()).find("falsifier: ") == 0;
+    }
+    return false;
+  };
+  FalsifierOptions small;
+  small.budget = 20;
+  small.trials = 1;
+  BOOST_TEST(refused(s, kChannelCount, small));
+  Scenario calm = s;
+  calm.disturbance.ch[kChPsi] = ChannelDisturbance{};
+  BOOST_TEST(refused(calm, kChPsi, small));
+  FalsifierOptions tiny = small;
+  tiny.budget = 5;  // below the population of 15
+  BOOST_TEST(refused(s, kChPhi, tiny));
+  FalsifierOptions early = small;
+  early.target_t = 0.01;  // k* = 10 < W = 48
+  BOOST_TEST(refused(s, kChPhi, early));
+  FalsifierOptions late = small;
+  late.target_t = 60.0;  // beyond T = 50 s
+  BOOST_TEST(refused(s, kChPhi, late));
+}
