@@ -211,3 +211,26 @@ BOOST_AUTO_TEST_CASE(target_time_and_bad_input) {
   late.target_t = 60.0;  // beyond T = 50 s
   BOOST_TEST(refused(s, kChPhi, late));
 }
+
+// The warm start (z at 1 ms, as printed). k*: with the printed feed-forward S_z follows the
+// reference's acceleration, whose peak is at tau = (3 - sqrt 3) / 6 of the 10 s climb, i.e.
+// t = 2.1132 s, k = 2113 (the law sees it one sample late: 2 allowed). Starting the search's
+// flights at k* - W - 16 from the calm flight's state changes only the last bits of the
+// mission's time (t - t_start formed from shifted operands): J agrees to 1e-9 relative
+// (2.7e-13 measured), while each flight costs 65 samples instead of 2115.
+BOOST_AUTO_TEST_CASE(the_warm_start_flies_the_same_signal_to_the_same_peak) {
+  Scenario s;
+  FalsifierOptions o;
+  o.budget = 20;
+  o.trials = 1;
+  const FalsifierResult warm = falsify(s, kChZ, o);
+  o.warm_start = false;
+  const FalsifierResult cold = falsify(s, kChZ, o);
+  BOOST_TEST(std::abs(warm.target_k - 2113) <= 2, warm.target_k);
+  BOOST_TEST(warm.target_k == cold.target_k);
+  BOOST_TEST(std::abs(warm.trials.at(0).best / cold.trials.at(0).best - 1.0) < 1e-9);
+  BOOST_TEST(std::abs(warm.witness_band_search / cold.witness_band_search - 1.0) < 1e-9);
+  BOOST_TEST(std::abs(warm.witness_band / cold.witness_band - 1.0) < 1e-9);
+  // Both confirmations fly from t = 0: the replay is as long as the flight from rest.
+  BOOST_TEST(static_cast<long>(simulate(warm.replay).samples.size()) == warm.target_k + 1);
+}

@@ -171,24 +171,49 @@ void check(bool ok, const std::string& what) {
 
 }  // namespace
 
-long falsifier_target_k(const Scenario& s, int channel, const FalsifierOptions& o) {
-  const double t_s = s.sim.t_s;
-  if (o.target_t >= 0.0) return std::lround(o.target_t / t_s);
+namespace {
+
+// The flight the search perturbs, unperturbed: every disturbance zero, over [0, T_end].
+Trajectory calm_flight(const Scenario& s, double T_end) {
   Scenario calm = s;
   for (ChannelDisturbance& c : calm.disturbance.ch) c = ChannelDisturbance{};
   calm.disturbance.table.reset();
-  calm.sim.T = std::min(s.sim.T, 5.0);
-  const Trajectory traj = simulate(calm);
+  calm.sim.T = std::min(s.sim.T, T_end);
+  return simulate(calm);
+}
+
+long target_from(const Trajectory& calm, const Scenario& s, int channel, int window) {
   double peak = 0.0;
-  for (const Sample& smp : traj.samples) peak = std::max(peak, std::abs(smp.ctrl.S[channel]));
+  for (const Sample& smp : calm.samples) peak = std::max(peak, std::abs(smp.ctrl.S[channel]));
   // The first k within 1e-9 t_s d of the peak: round-off (S exactly 0 but for it) moves no k*.
-  const double slack = 1e-9 * t_s * s.disturbance.ch[channel].bound();
+  const double slack = 1e-9 * s.sim.t_s * s.disturbance.ch[channel].bound();
   long arg = 0;
-  while (arg < static_cast<long>(traj.samples.size()) &&
-         std::abs(traj.samples[static_cast<std::size_t>(arg)].ctrl.S[channel]) < peak - slack) {
+  while (arg < static_cast<long>(calm.samples.size()) &&
+         std::abs(calm.samples[static_cast<std::size_t>(arg)].ctrl.S[channel]) < peak - slack) {
     ++arg;
   }
-  return std::max<long>(o.window + 16, arg);
+  return std::max<long>(window + 16, arg);
+}
+
+// `s` started at sample k0 of its calm flight: that state, the mission k0 t_s earlier.
+Scenario warm_started(const Scenario& s, const Trajectory& calm, long k0) {
+  Scenario w = s;
+  const double t0 = static_cast<double>(k0) * s.sim.t_s;
+  w.initial_state = calm.samples[static_cast<std::size_t>(k0)].X;
+  for (AxisPlan& axis : w.mission.axes) {
+    for (Segment& seg : axis.segments) {
+      seg.t_start -= t0;
+      seg.t_end -= t0;
+    }
+  }
+  return w;
+}
+
+}  // namespace
+
+long falsifier_target_k(const Scenario& s, int channel, const FalsifierOptions& o) {
+  if (o.target_t >= 0.0) return std::lround(o.target_t / s.sim.t_s);
+  return target_from(calm_flight(s, 5.0), s, channel, o.window);
 }
 
 Scenario falsifier_flight(const Scenario& s, int channel, long target_k, const std::vector<double>& v,
@@ -232,15 +257,23 @@ FalsifierResult falsify(const Scenario& s, int channel, const FalsifierOptions& 
   check(pop_size >= 5, "CMA-ES needs a population of at least 5, got " + std::to_string(pop_size));
   check(o.budget >= pop_size, "the budget (" + std::to_string(o.budget) + ") is below the population (" +
                                   std::to_string(pop_size) + ")");
+  const long k_star = falsifier_target_k(s, channel, o);
+  check(k_star >= o.window, "k* = " + std::to_string(k_star) + " leaves no room for a window of " +
+                                std::to_string(o.window) + " samples");
+  check(k_star < s.sample_count(), "k* = " + std::to_string(k_star) + " is beyond the flight's last sample " +
+                                       std::to_string(s.sample_count() - 1));
   auto ctx = std::make_shared<Context>();
   ctx->s = s;
+  ctx->target_k = k_star;
+  const long k0 = k_star - o.window - 16;
+  if (o.warm_start && k0 > 0) {
+    const Trajectory calm = calm_flight(s, static_cast<double>(k0 + 1) * s.sim.t_s);
+    if (calm.status == RunStatus::ok && static_cast<long>(calm.samples.size()) > k0) {
+      ctx->s = warm_started(s, calm, k0);
+      ctx->target_k = k_star - k0;
+    }
+  }
   ctx->channel = channel;
-  ctx->target_k = falsifier_target_k(s, channel, o);
-  check(ctx->target_k >= o.window, "k* = " + std::to_string(ctx->target_k) + " leaves no room for a window of " +
-                                       std::to_string(o.window) + " samples");
-  check(ctx->target_k < s.sample_count(), "k* = " + std::to_string(ctx->target_k) +
-                                              " is beyond the flight's last sample " +
-                                              std::to_string(s.sample_count() - 1));
   ctx->window = o.window;
   ctx->d = d;
   ctx->scale = s.sim.t_s * d;
@@ -250,7 +283,7 @@ FalsifierResult falsify(const Scenario& s, int channel, const FalsifierOptions& 
 
   FalsifierResult r;
   r.channel = channel;
-  r.target_k = ctx->target_k;
+  r.target_k = k_star;
   r.window = o.window;
   r.trials.resize(static_cast<std::size_t>(o.trials));
   std::vector<std::vector<double>> best_x(r.trials.size());
@@ -275,16 +308,17 @@ FalsifierResult falsify(const Scenario& s, int channel, const FalsifierOptions& 
   }
   r.falsification_rate = static_cast<double>(counts.size()) / static_cast<double>(o.trials);
   if (!counts.empty()) r.median_simulations_to_falsify = median(counts);
-  r.witness_band_search = r.trials[best].best;
 
   // No flight at all (stopped by a signal before the first): the zero signal.
   if (best_x[best].empty()) best_x[best].assign(static_cast<std::size_t>(o.window), 0.0);
   const std::vector<double> v = values(*ctx, best_x[best]);
-  r.replay = falsifier_flight(s, channel, ctx->target_k, v, IntegratorKind::cvode);
+  // Both confirmations fly from t = 0, warm start or not.
+  r.witness_band_search = window_peak(simulate(falsifier_flight(s, channel, k_star, v, o.search)), channel, k_star, o.window);
+  r.replay = falsifier_flight(s, channel, k_star, v, IntegratorKind::cvode);
   r.witness = *r.replay.disturbance.table;
   const Trajectory witness = simulate(r.replay);
   r.witness_status = witness.status;
-  r.witness_band = window_peak(witness, channel, ctx->target_k, o.window);
+  r.witness_band = window_peak(witness, channel, k_star, o.window);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return r;
 }

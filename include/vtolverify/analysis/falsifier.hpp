@@ -64,6 +64,18 @@
 // budget. falsification_rate = falsified trials / trials; median_simulations_to_falsify is
 // the median of those counts over the falsified trials.
 //
+// Warm start (cost). A flight from t = 0 costs k* + 1 samples, and for z k* is where the
+// reference's acceleration peaks (2.1 s: 2114 samples at 1 ms, 47 s for 10 x 1500 flights on
+// one core). With warm_start the search's flights start instead at k0 = k* - W - 16 from the
+// state the calm flight (every disturbance zero) reached there, with the mission shifted by
+// k0 t_s: before the window the signal is zero, so the search's flight is the calm flight's
+// tail. Two things differ from the flight from rest, both confined to the 16 samples before
+// the window: the controller starts without memory (its desired-attitude rates and
+// backward-difference errors start at 0, as at t = 0), and jitter, drops and sensor noise
+// are drawn for the shifted sample numbers. The search's J (FalsifierTrial::best, the
+// threshold test) is on these flights; witness_band_search and witness_band fly the best
+// signal again from t = 0. With k0 <= 0 (the attitude channels' k* = W + 16) nothing changes.
+//
 // The witness: the best signal over all trials, flown again on CVODE with the scenario's
 // solver settings (witness_band); `replay` is that flight's scenario, so simulate(replay)
 // reproduces witness_band bit for bit. The caller writes `witness` to a file
@@ -90,20 +102,21 @@ struct FalsifierOptions {
   std::optional<double> threshold;  // the band to break (units of S_c); falsified when J > it
   int threads = 1;            // trials run on this many threads (each its own problem)
   bool seeded = true;         // false: the whole initial population uniform (the search alone)
+  bool warm_start = true;     // the search's flights start at k* - W - 16 (see above)
 };
 
 struct FalsifierTrial {
   std::uint64_t seed = 0;
   int simulations = 0;                        // objective evaluations spent
   std::optional<int> simulations_to_falsify;  // the count at the first falsifying one
-  double best = 0.0;                          // largest J found (units of S_c)
+  double best = 0.0;                          // largest J found on the search's flights (units of S_c)
   bool flight_failed = false;                 // its best signal made the flight fail
 };
 
 struct FalsifierResult {
   int channel = 0;                 // ChannelIndex
   double witness_band = 0.0;       // J of the best signal on CVODE (units of S_c)
-  double witness_band_search = 0.0;  // J of the best signal on the search integrator
+  double witness_band_search = 0.0;  // J of the best signal on the search integrator, from t = 0
   RunStatus witness_status = RunStatus::ok;  // of the CVODE flight; not ok: J over its logged samples
   long target_k = 0;               // k*
   int window = 0;                  // W
