@@ -122,15 +122,16 @@ FalsifierTrial run_trial(const std::shared_ptr<const Context>& ctx, int pop_size
   const pagmo::problem prob{SignalProblem{ctx, st}};
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> box(-1.0, 1.0);
+  auto uniform_point = [&] {
+    std::vector<double> x(static_cast<std::size_t>(ctx->window));
+    for (double& xi : x) xi = box(rng);
+    return x;
+  };
   try {
     pagmo::population pop(prob, 0u, static_cast<unsigned>(seed));
     std::vector<std::vector<double>> init = seeded ? seeds(*ctx) : std::vector<std::vector<double>>{};
     init.resize(std::min<std::size_t>(init.size(), static_cast<std::size_t>(pop_size)));
-    while (init.size() < static_cast<std::size_t>(pop_size)) {
-      std::vector<double> x(static_cast<std::size_t>(ctx->window));
-      for (double& xi : x) xi = box(rng);
-      init.push_back(std::move(x));
-    }
+    while (init.size() < static_cast<std::size_t>(pop_size)) init.push_back(uniform_point());
     for (const auto& x : init) pop.push_back(x);
     for (unsigned restart = 0;; ++restart) {
       const int left = ctx->budget - st->count;
@@ -146,10 +147,7 @@ FalsifierTrial run_trial(const std::shared_ptr<const Context>& ctx, int pop_size
         // beside the best, so that every restart spends budget.
         const auto keep = pop.best_idx();
         for (pagmo::population::size_type i = 0; i < pop.size(); ++i) {
-          if (i == keep) continue;
-          std::vector<double> x(static_cast<std::size_t>(ctx->window));
-          for (double& xi : x) xi = box(rng);
-          pop.set_x(i, x);
+          if (i != keep) pop.set_x(i, uniform_point());
         }
       }
     }
@@ -168,10 +166,6 @@ double median(std::vector<int> v) {
 void check(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("falsifier: " + what);
 }
-
-}  // namespace
-
-namespace {
 
 // The flight the search perturbs, unperturbed: every disturbance zero, over [0, T_end].
 Trajectory calm_flight(const Scenario& s, double T_end) {
