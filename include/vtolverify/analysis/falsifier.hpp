@@ -27,18 +27,19 @@
 // nothing to gain there. z is nearly deadbeat (k_z1 = -1e-5, |kappa| = 1e-5 + t_s k_z2),
 // a window of one sample would do. Under ZOH the loop is second order and its slowest mode
 // decides (admissibility.hpp, zoh_closed_loop); where that mode is unstable (radius > 1) a
-// longer window grows the witness, but the point is then made already: the flight diverges.
+// longer window grows the witness, but the point is then made already (the Euler band fails
+// within the first seed's flight: 2.1 times over on phi at (84), 5 ms).
 //
 // k*. With target_t >= 0, k* = round(target_t / t_s) (it must be >= W). Otherwise k* is
-// max(W + 16, argmax_k |S_c(k)|) over k <= 5 s / t_s of the flight the search perturbs (the
-// first k within 1e-9 t_s d_c of the maximum, so that round-off in an S that is 0 in exact
-// arithmetic does not move k* to a random late sample): the
-// scenario with every disturbance set to zero (the signal is zero outside the window, so this
-// is the flight the window's disturbance rides on; the scenario's own disturbance is not
-// flown). There the mission loads the channel most (for z the hold term of the reference's
-// acceleration, qsm.hpp); on the attitude channels before the x, y motion starts S is exactly
-// 0, the first maximum is k = 0 and k* = W + 16. The 16 samples let the first samples'
-// transient of the controller's memory (desired-rate differences) die out.
+// max(W + 16, argmax_k |S_c(k)|) over k <= 5 s / t_s of the calm flight: the scenario with
+// every disturbance set to zero. The signal is zero outside the window, so this is the flight
+// the window's disturbance rides on (the scenario's own disturbance is not flown), and its
+// largest |S_c| is where the mission loads the channel most (for z the reference's
+// acceleration, through the hold term and the printed feed-forward, qsm.hpp). The argmax is
+// the first k within 1e-9 t_s d_c of the maximum, so that round-off in an S that is 0 in
+// exact arithmetic does not move k* to a random late sample: on the attitude channels before
+// the x, y motion S is exactly 0, the first maximum is k = 0 and k* = W + 16. The 16 samples
+// let the transient of the controller's memory at t = 0 (desired-rate differences) die out.
 //
 // The initial population (before CMA-ES's first generation; pagmo starts its mean at the
 // best of it):
@@ -69,10 +70,11 @@
 // one core). With warm_start the search's flights start instead at k0 = k* - W - 16 from the
 // state the calm flight (every disturbance zero) reached there, with the mission shifted by
 // k0 t_s: before the window the signal is zero, so the search's flight is the calm flight's
-// tail. Two things differ from the flight from rest, both confined to the 16 samples before
-// the window: the controller starts without memory (its desired-attitude rates and
-// backward-difference errors start at 0, as at t = 0), and jitter, drops and sensor noise
-// are drawn for the shifted sample numbers. The search's J (FalsifierTrial::best, the
+// tail. What differs from the flight from rest: the controller starts without memory (its
+// desired-attitude rates and backward-difference errors start at 0, as at t = 0; 16 samples
+// before the window), the mission's times are formed from shifted operands (last bits), and
+// jitter, drops and sensor noise, where the scenario has them, are drawn for the shifted
+// sample numbers. The search's J (FalsifierTrial::best, the
 // threshold test) is on these flights; witness_band_search and witness_band fly the best
 // signal again from t = 0. With k0 <= 0 (the attitude channels' k* = W + 16) nothing changes.
 //
