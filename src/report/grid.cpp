@@ -307,6 +307,9 @@ ReportData run_report(const Scenario& base, const ReportOptions& opts) {
     if (r.ladder) d.ladder = std::move(*r.ladder);
   }
   if (d.complete() && !stop_requested()) d.robustness = run_robustness(base, opts.robustness, d.jobs, opts.progress);
+  if (d.complete() && !stop_requested()) {
+    d.certificates = run_certificates(base, opts.certificates, d.jobs, opts.progress);
+  }
   if (!d.complete()) d.interrupted_by = stop_signal();
   d.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (opts.variants && d.complete()) d.variants = run_variants(base, opts);

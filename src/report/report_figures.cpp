@@ -525,6 +525,50 @@ Figure gain_map(const ReportData& d) {
 
 }  // namespace
 
+// Per gain set: Euler band, certified band, witness and nominal max|S| against t_s, log-log,
+// one panel per channel, with the fitted slopes in the key (certificates.hpp).
+Figure certificates_figure(const ReportData& d, const std::string& g) {
+  Figure f{"certificates", "certificates_" + g, "Gains " + g + ": the Euler band, the certified band, the witness and the "
+           "nominal max|S| against t_s, log-log, per channel, with the fitted slopes", 1200, 850, "", {}};
+  std::string body = "set multiplot layout 2,2\nset logscale xy\nset format x '%g'\nset format y '%.0e'\n"
+                     "set xlabel 't_s [s]'\nset key top left font ',9'\n";
+  for (int c = 0; c < 4; ++c) {
+    DataBlock b{std::string("columns: t_s [s], Euler band, certified, witness, nominal max|S| (") +
+                    (c == 0 ? "m/s" : "rad/s") + "; 0: none), channel " + kChannelNames[c],
+                {}};
+    std::vector<double> ts;
+    std::array<std::vector<std::optional<double>>, 4> y;
+    for (const CertificateCell& cell : d.certificates.cells) {
+      if (cell.gains != g) continue;
+      for (const ChannelVerdict& v : cell.run.channels) {
+        if (v.channel != c) continue;
+        ts.push_back(cell.ts);
+        y[0].push_back(v.euler_band);
+        y[1].push_back(v.certificate.band);
+        y[2].push_back(v.falsifier ? std::optional<double>(v.falsifier->witness_band) : std::nullopt);
+        y[3].push_back(v.nominal_max);
+        b.rows.push_back({cell.ts, v.euler_band.value_or(0.0), v.certificate.band.value_or(0.0),
+                          v.falsifier ? v.falsifier->witness_band : 0.0, v.nominal_max});
+      }
+    }
+    f.blocks.push_back(b);
+    const char* names[4] = {"Euler band", "certified", "witness", "nominal"};
+    body += std::string("set title '") + kChannelNames[c] + "'\nset ylabel '|S| [" + (c == 0 ? "m/s" : "rad/s") + "]'\nplot ";
+    for (int k = 0; k < 4; ++k) {
+      const std::optional<double> slope = loglog_slope(ts, y[static_cast<std::size_t>(k)]);
+      char key[64];
+      if (slope) std::snprintf(key, sizeof key, "%s, slope %.2f", names[k], *slope);
+      else std::snprintf(key, sizeof key, "%s", names[k]);
+      body += std::string(k ? ", " : "") + "data index " + std::to_string(c) + " using 1:($" + std::to_string(k + 2) +
+              " > 0 ? $" + std::to_string(k + 2) + " : 1/0) with linespoints " + ls(1 + k) + " dt " + std::to_string(1 + k) +
+              " title " + q(key);
+    }
+    body += "\n";
+  }
+  f.body = body + "unset multiplot\n";
+  return f;
+}
+
 std::vector<Figure> report_figures(const ReportData& d) {
   std::vector<Figure> out;
   for (const char* g : kGridGainSets) {
@@ -540,6 +584,9 @@ std::vector<Figure> report_figures(const ReportData& d) {
     out.push_back(admissibility(d, g));
   }
   if (d.ladder) out.push_back(one_step(d));
+  if (!d.certificates.cells.empty()) {
+    for (const char* g : kGridGainSets) out.push_back(certificates_figure(d, g));
+  }
   out.push_back(gain_map(d));
   return out;
 }

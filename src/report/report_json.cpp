@@ -248,6 +248,20 @@ nlohmann::json report_json(const ReportData& d, const std::vector<Finding>& fs) 
   runs_json(d, j);
   j["mismatch"] = mismatch_json(d);
   j["robustness"] = robustness_json(d);
+  {
+    json cells = json::array();
+    for (const CertificateCell& c : d.certificates.cells) {
+      json cell = to_json(c.run);
+      cell["gains"] = c.gains;
+      cell["t_s"] = c.ts;
+      cells.push_back(std::move(cell));
+    }
+    j["certificates"] = {{"enabled", d.certificates.options.enabled},
+                         {"falsifier_trials", d.certificates.options.trials},
+                         {"falsifier_budget", d.certificates.options.budget},
+                         {"wall_s", d.certificates.wall_s},
+                         {"cells", cells}};
+  }
   j["findings"] = findings_json(fs);
   j["variants"] = variants_json(d);
   if (!fs.empty()) j["verdict_rules"] = verdict_rules_json(d);

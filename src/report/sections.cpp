@@ -675,6 +675,67 @@ void robustness_section(DocBuilder& rb) {
   rb.add(t);
 }
 
+// 5c. Certificates and witnesses of the band on the true plant (certificates.hpp).
+void certificates_section(DocBuilder& rb) {
+  const ReportData& d = rb.d;
+  const CertificatesData& cd = d.certificates;
+  Document& doc = rb.doc;
+  doc.h(2, "5c. Certificates: the band proven and refuted for every admissible disturbance", "certificates");
+  Table t{"certificates",
+          "Per gain set, t_s and channel (DTQSMC, consistent feed-forward, true plant): the Euler band the paper's "
+          "proof gives, the scenario's own max|S|, the falsifier's witness and the certified band (units of S)",
+          {"gains", "t_s [s]", "channel", "Euler band", "nominal max|S|", "witness", "certified", "certified / witness",
+           "verdict", "certificate", "why undecided", "falsified", "witness / certified"},
+          {}};
+  for (const CertificateCell& c : cd.cells) {
+    for (const ChannelVerdict& v : c.run.channels) {
+      const FalsifierResult* f = v.falsifier ? &*v.falsifier : nullptr;
+      t.rows.push_back({c.gains, ts_str(c.ts), kChannelNames[v.channel], v.euler_band ? fmt(*v.euler_band, "%.4g") : "",
+                        fmt(v.nominal_max, "%.4g"), f ? fmt(f->witness_band, "%.4g") : "",
+                        v.certificate.band ? fmt(*v.certificate.band, "%.4g") : "",
+                        v.tightness ? fmt(*v.tightness, "%.3f") : "", v.verdict, v.certificate.status, v.certificate.reason,
+                        f ? fmt(f->falsification_rate, "%.2g") : "",
+                        f && v.certificate.band ? fmt(f->witness_band / *v.certificate.band, "%.4f") : ""});
+    }
+  }
+  if (!cd.options.enabled) {
+    doc.p("Not run (disabled).");
+    rb.csv_only(t);
+    return;
+  }
+  int held = 0, failed = 0, undecided = 0, contradictions = 0;
+  double worst_tight = 0.0;
+  for (const CertificateCell& c : cd.cells) {
+    for (const ChannelVerdict& v : c.run.channels) {
+      if (v.verdict.rfind("holds", 0) == 0) ++held;
+      else if (v.verdict.rfind("fails", 0) == 0) ++failed;
+      else ++undecided;
+      if (v.contradiction) ++contradictions;
+      if (v.tightness) worst_tight = std::max(worst_tight, *v.tightness);
+    }
+  }
+  doc.p(md_text(
+      "For every disturbance with |delta_c(t)| <= d_c (any measurable signal, not only the paper's sinusoids), the "
+      "certificate proves an upper bound on |S_c| at every sample of the true sampled-data loop, in outward-rounded "
+      "ball arithmetic; the falsifier (CMA-ES over per-sample values on a window, " +
+      std::to_string(cd.options.trials) + " seeded trial(s) of " + std::to_string(cd.options.budget) +
+      " simulations per channel here) gives a lower bound, a replayable signal confirmed on CVODE. So witness <= "
+      "sup max|S| <= certified. The paper's claim is that S stays in the Euler band: 'holds' when the certified "
+      "band is within it, 'fails' when a witness leaves it. Of " + std::to_string(held + failed + undecided) +
+      " channel-cells: " + std::to_string(held) + " hold, " + std::to_string(failed) + " fail, " +
+      std::to_string(undecided) + " undecided; the largest certified / witness is " + fmt(worst_tight, "%.3f") +
+      (contradictions ? "; " + std::to_string(contradictions) + " witnesses exceed their certificate (a CONTRADICTION)"
+                      : "; no witness exceeds its certificate") + "."));
+  doc.p(md_text("Restriction: phi, theta and z are certified under the outer-loop hypothesis (the desired attitude of "
+                "(25), (26), its rate, second difference and one-step prediction error stay within 1.1 x the "
+                "scenario's own flight; not proven, checked on every witness flight). psi needs no hypothesis: with "
+                "I_x = I_y its drift is zero and psi_d = 0. docs/certificates.md states every assumption."));
+  rb.add(t);
+  rb.figures_of("certificates");
+  doc.p(md_text(std::to_string(cd.cells.size()) + " of " + std::to_string(cd.planned) + " cells, " +
+                fmt(cd.wall_s, "%.1f") + " s wall time on the report's threads."));
+}
+
 // 6. Runs that did not complete, cells not run, figures not drawn.
 void failed_runs_section(DocBuilder& rb) {
   const ReportData& d = rb.d;
@@ -752,6 +813,7 @@ Document build_document(const ReportData& d, const std::vector<Finding>& fs, std
   mismatch_section(rb);
   sensitivity_section(rb);
   robustness_section(rb);
+  certificates_section(rb);
   failed_runs_section(rb);
   errata_section(rb);
   configuration_section(rb);

@@ -22,6 +22,7 @@
 #include "vtolverify/analysis/mismatch.hpp"
 #include "vtolverify/analysis/qsm.hpp"
 #include "vtolverify/model/scenario.hpp"
+#include "vtolverify/report/certificates.hpp"
 #include "vtolverify/report/robustness.hpp"
 
 namespace vtol {
@@ -95,6 +96,7 @@ struct ReportOptions {
   bool progress = true;  // on stderr
   bool variants = true;  // also evaluate the findings on the scenario variants (report/variants.hpp)
   RobustnessOptions robustness = RobustnessOptions{};  // the region-of-attraction searches (robustness.hpp)
+  CertificatesOptions certificates = CertificatesOptions{};  // section 5c (certificates.hpp)
 };
 
 // The findings evaluated again on a variant of the base scenario (report/variants.hpp).
@@ -126,7 +128,8 @@ struct ReportData {
   std::vector<RunKey> not_run;  // hybrid-keyed cells (both plants of each are missing)
   int interrupted_by = 0;       // signal number, 0 if the grid finished
   RobustnessData robustness;    // run after the grid (robustness.hpp); absent if it was interrupted
-  bool complete() const { return not_run.empty() && !robustness.interrupted; }
+  CertificatesData certificates;  // run after the robustness searches (certificates.hpp)
+  bool complete() const { return not_run.empty() && !robustness.interrupted && !certificates.interrupted; }
 };
 
 /// The scenario of one grid cell: `base` with the cell's gains, t_s, plant, controller

@@ -1,0 +1,214 @@
+// Benchmark of the certificates and the falsifier (docs/benchmark.md, "Certificates").
+//   1. Time: certify() on the report's 8 cells (gains (84), (86) x t_s = 1, 5, 10, 12.5 ms),
+//      four channels each, DTQSMC, consistent feed-forward, the paper's d; the median of
+//      --repeats runs, on 1 thread (certify is sequential; the nominal CVODE flight is part).
+//   2. Falsification with the ARCH-COMP protocol (10 seeded trials x 1500 simulations):
+//      refutation of the Euler band for (84) at 5, 10, 12.5 ms on phi, theta, psi (rate and
+//      median simulations), and the witnesses of the certified cells for certified / witness.
+//   3. Soundness at scale: --flights flights (default 10^4) of 2 s on ARKODE over the
+//      certified cells, disturbances random, worst, constant, the paper's and random
+//      bang-bang tables, plus every witness; the largest max|S| / b_cert and the largest
+//      outer-loop hypothesis ratio seen.
+// Output: Markdown on stdout. Usage: vtolverify_bench_certify [--repeats N] [--flights N]
+//   [--trials N] [--budget N] [--quick]
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <mutex>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "vtolverify/analysis/certificate.hpp"
+#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/report/certificates.hpp"
+#include "vtolverify/report/certify.hpp"
+#include "vtolverify/report/grid.hpp"
+#include "vtolverify/sim/simulator.hpp"
+
+using namespace vtol;
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+Scenario cell(const char* g, double ts) { return certificate_scenario(Scenario{}, g, ts); }
+
+void time_certificates(int repeats) {
+  std::printf("## Certification time (8 cells x 4 channels, 1 thread)\n\n| run | seconds |\n|---|---|\n");
+  std::vector<double> times;
+  for (int r = 0; r < repeats; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (const char* g : kGridGainSets) {
+      for (double ts : kGridSampleTimes) (void)certify(cell(g, ts), {0, 1, 2, 3});
+    }
+    times.push_back(seconds_since(t0));
+    std::printf("| %d | %.2f |\n", r + 1, times.back());
+  }
+  std::printf("\nmedian %.2f s (goal: 60 s)\n\n", median(times));
+}
+
+struct Flight {
+  Scenario s;
+  int cell = 0;
+};
+
+// Flights of 2 s over the certified cells, every disturbance kind, on `jobs` threads.
+void soundness(const std::vector<std::pair<Scenario, Certificate>>& cells, long flights, int jobs,
+               const std::vector<Scenario>& witnesses, const std::vector<int>& witness_cell) {
+  std::vector<Flight> plan;
+  for (long i = 0; i < flights; ++i) {
+    const int c = static_cast<int>(i % static_cast<long>(cells.size()));
+    Scenario s = cells[static_cast<std::size_t>(c)].first;
+    s.sim.T = 2.0;
+    s.sim.integrator = IntegratorKind::arkode;
+    s.seed = static_cast<std::uint64_t>(i);
+    const int kind = static_cast<int>((i / static_cast<long>(cells.size())) % 5);
+    const DistKind kinds[4] = {DistKind::random, DistKind::worst, DistKind::constant, DistKind::sine};
+    if (kind < 4) {
+      for (int ch = 0; ch < 4; ++ch) {
+        ChannelDisturbance& d = s.disturbance.ch[ch];
+        d.kind = kinds[kind];
+        d.omega = kind == 0 ? 10.0 + 490.0 * static_cast<double>((i * 7919) % 1000) / 1000.0 : 1.0;
+        if (kind == 2 && (i / 2) % 2) d.amplitude = -d.amplitude;
+      }
+    } else {
+      std::mt19937_64 rng(static_cast<std::uint64_t>(i));
+      auto t = std::make_shared<DisturbanceTable>();
+      t->t_s = s.sim.t_s;
+      t->rows.resize(static_cast<std::size_t>(std::lround(s.sim.T / s.sim.t_s)));
+      for (auto& r : t->rows) {
+        for (int ch = 0; ch < 4; ++ch) r[ch] = (rng() % 2 ? 1.0 : -1.0) * s.disturbance.ch[ch].bound();
+      }
+      for (int ch = 0; ch < 4; ++ch) s.disturbance.ch[ch].kind = DistKind::table;
+      s.disturbance.table = t;
+    }
+    plan.push_back({s, c});
+  }
+  for (std::size_t w = 0; w < witnesses.size(); ++w) plan.push_back({witnesses[w], witness_cell[w]});
+  std::atomic<std::size_t> next{0};
+  std::mutex mu;
+  double worst_ratio = 0, worst_outer = 0;
+  long failed = 0;
+  std::string worst_what;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto worker = [&] {
+    for (std::size_t i = next++; i < plan.size(); i = next++) {
+      const Trajectory tr = simulate(plan[i].s);
+      const Certificate& cert = cells[static_cast<std::size_t>(plan[i].cell)].second;
+      double r = 0;
+      int rc = 0;
+      for (const Sample& smp : tr.samples) {
+        for (const ChannelCertificate& cc : cert.channels) {
+          if (!cc.band) continue;
+          const double x = std::abs(smp.ctrl.S[cc.channel]) / *cc.band;
+          if (x > r) {
+            r = x;
+            rc = cc.channel;
+          }
+        }
+      }
+      const double o = outer_hypothesis_ratio(measure_outer_envelope(tr, plan[i].s), cert.outer_hypothesis);
+      const std::lock_guard<std::mutex> lock(mu);
+      if (tr.status != RunStatus::ok) ++failed;
+      worst_outer = std::max(worst_outer, o);
+      if (r > worst_ratio) {
+        worst_ratio = r;
+        char b[128];
+        std::snprintf(b, sizeof b, "flight %zu (cell %d, channel %s)", i, plan[i].cell, kChannelNames[rc]);
+        worst_what = b;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < jobs; ++t) pool.emplace_back(worker);
+  for (std::thread& t : pool) t.join();
+  std::printf("## Soundness at scale\n\n%zu flights (%ld of 2 s on ARKODE over %zu certified cells, %zu witnesses on CVODE) "
+              "in %.1f s on %d threads; %ld did not end ok.\n\nLargest max|S| / b_cert: **%.6f** (%s). Largest outer-loop "
+              "hypothesis ratio: %.4f.\n\n",
+              plan.size(), flights, cells.size(), witnesses.size(), seconds_since(t0), jobs, failed, worst_ratio,
+              worst_what.c_str(), worst_outer);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int repeats = 3, trials = 10, budget = 1500;
+  long flights = 10000;
+  bool quick = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&] { return i + 1 < argc ? std::atol(argv[++i]) : 0L; };
+    if (a == "--repeats") repeats = static_cast<int>(next());
+    else if (a == "--flights") flights = next();
+    else if (a == "--trials") trials = static_cast<int>(next());
+    else if (a == "--budget") budget = static_cast<int>(next());
+    else if (a == "--quick") quick = true;
+    else {
+      std::fprintf(stderr, "usage: vtolverify_bench_certify [--repeats N] [--flights N] [--trials N] [--budget N] [--quick]\n");
+      return 2;
+    }
+  }
+  if (quick) {
+    repeats = 1;
+    flights = 200;
+    trials = 2;
+    budget = 200;
+  }
+  const int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  time_certificates(repeats);
+
+  std::printf("## Falsification (ARCH-COMP: %d trials x %d simulations) and tightness\n\n", trials, budget);
+  std::printf("| gains | t_s [s] | channel | Euler band | witness | certified | certified / witness | verdict | "
+              "falsification rate | median simulations | seconds |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::vector<std::pair<Scenario, Certificate>> certified;
+  std::vector<Scenario> witnesses;
+  std::vector<int> witness_cell;
+  const std::pair<const char*, double> cells[] = {{"paper84", 0.001},  {"paper84", 0.005}, {"paper84", 0.01},
+                                                  {"paper84", 0.0125}, {"paper86", 0.001}, {"paper86", 0.005},
+                                                  {"paper86", 0.01},   {"paper86", 0.0125}};
+  for (const auto& [g, ts] : cells) {
+    CertifyRunOptions o;
+    o.falsifier.trials = trials;
+    o.falsifier.budget = budget;
+    o.falsifier.threads = jobs;
+    const CertifyRun run = run_certify(cell(g, ts), o);
+    bool any = false;
+    for (const ChannelVerdict& v : run.channels) {
+      const FalsifierResult& f = *v.falsifier;
+      std::printf("| %s | %g | %s | %.4g | %.4g | %s | %s | %s | %.2f | %s | %.1f |\n", g, ts, kChannelNames[v.channel],
+                  v.euler_band.value_or(0.0), f.witness_band,
+                  v.certificate.band ? std::to_string(*v.certificate.band).c_str() : "undecided",
+                  v.tightness ? std::to_string(*v.tightness).c_str() : "-", v.verdict.c_str(), f.falsification_rate,
+                  f.median_simulations_to_falsify ? std::to_string(*f.median_simulations_to_falsify).c_str() : "-",
+                  f.seconds);
+      any = any || v.certificate.band.has_value();
+    }
+    if (any) {
+      certified.push_back({run.scenario, run.certificate});
+      for (const ChannelVerdict& v : run.channels) {
+        if (v.certificate.band) {
+          witnesses.push_back(v.falsifier->replay);
+          witness_cell.push_back(static_cast<int>(certified.size() - 1));
+        }
+      }
+    }
+    std::fflush(stdout);
+  }
+  std::printf("\n");
+  soundness(certified, flights, jobs, witnesses, witness_cell);
+  return 0;
+}

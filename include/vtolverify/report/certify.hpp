@@ -1,0 +1,71 @@
+#pragma once
+// `vtolverify certify` and the report's "Certificates" section: for each sliding channel of
+// a scenario, the sandwich
+//   witness_band <= sup over admissible disturbances of max_k |S_c(k)| <= certified_band
+// and the verdict on the paper's claim that S_c stays in the Euler-model band (qsm.hpp) on
+// the true plant:
+//   holds (certified)   the certified band is within the Euler band (with the words "under
+//                       the outer-loop hypothesis" where the proof uses it: certificate.hpp);
+//   fails (witness)     the falsifier found an admissible signal that leaves the Euler band;
+//   undecided           neither, with the certificate's reason.
+// The lower bound comes from falsifier.hpp (CMA-ES over per-sample values on a window, the
+// ARCH-COMP protocol), the upper from certificate.hpp. The witness is confirmed on CVODE and
+// saved as a disturbance table that `simulate --disturbance-table` replays.
+// A witness above its certified band would be a wrong proof or a flight outside the
+// hypothesis: both are reported (`contradiction`), never hidden.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "vtolverify/analysis/certificate.hpp"
+#include "vtolverify/analysis/falsifier.hpp"
+#include "vtolverify/model/scenario.hpp"
+
+namespace vtol {
+
+struct CertifyRunOptions {
+  std::vector<int> channels = {kChZ, kChPhi, kChTheta, kChPsi};
+  CertifyOptions certificate;
+  FalsifierOptions falsifier;
+  bool falsify = true;
+};
+
+struct ChannelVerdict {
+  int channel = 0;
+  std::optional<double> euler_band;     // the paper's claim (units of S_c)
+  ChannelCertificate certificate;
+  std::optional<FalsifierResult> falsifier;
+  double nominal_max = 0.0;             // the scenario's own flight, every sample
+  std::string verdict;                  // holds (certified ...) | fails (witness) | undecided
+  std::optional<double> tightness;      // certified / witness
+  std::optional<double> witness_outer_ratio;  // the witness flight against the hypothesis
+  bool contradiction = false;           // witness above the certified band
+};
+
+struct CertifyRun {
+  Scenario scenario;
+  Certificate certificate;
+  std::vector<ChannelVerdict> channels;
+  double seconds = 0.0;
+};
+
+/// Certifies and falsifies the scenario's channels. The falsifier's threshold is the Euler
+/// band. Throws std::runtime_error only on a failure of the machinery (not on undecided).
+CertifyRun run_certify(const Scenario& s, const CertifyRunOptions& o);
+
+/// The verdict rule of the header, from its three inputs.
+std::string certify_verdict(const std::optional<double>& euler_band, const ChannelCertificate& cert,
+                            const std::optional<double>& witness);
+
+nlohmann::json to_json(const CertifyRun& run);
+/// certify.md: the sandwich table, the assumptions, the falsifier's protocol and the replay.
+std::string certify_markdown(const CertifyRun& run, const std::string& replay_prefix);
+/// Writes certify.json, certify.md and witness_<channel>.csv (one per falsified channel)
+/// into `dir`. `replay_prefix` is the `vtolverify simulate ...` command that reproduces the
+/// scenario; the witness file and its flight time are appended per channel.
+void write_certify(const CertifyRun& run, const std::filesystem::path& dir, const std::string& replay_prefix);
+
+}  // namespace vtol

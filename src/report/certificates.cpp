@@ -1,0 +1,94 @@
+#include "vtolverify/report/certificates.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "vtolverify/io/interrupt.hpp"
+#include "vtolverify/report/grid.hpp"
+
+namespace vtol {
+
+Scenario certificate_scenario(const Scenario& base, const std::string& gains, double ts) {
+  Scenario s = base;
+  apply_gain_preset(s, gains);
+  s.sim.t_s = ts;
+  s.sim.plant = PlantKind::hybrid;
+  s.sim.integrator = IntegratorKind::cvode;
+  s.controller.type = ControllerType::dtqsmc;
+  s.controller.feedforward = Feedforward::consistent;
+  return s;
+}
+
+CertificatesData run_certificates(const Scenario& base, const CertificatesOptions& o, int jobs, bool progress) {
+  const auto start = std::chrono::steady_clock::now();
+  CertificatesData out;
+  out.options = o;
+  if (!o.enabled) return out;
+  std::vector<CertificateCell> plan;
+  for (const char* g : kGridGainSets) {
+    for (double ts : kGridSampleTimes) plan.push_back({g, ts, {}});
+  }
+  out.planned = plan.size();
+  std::vector<char> finished(plan.size(), 0);
+  std::atomic<std::size_t> next{0}, done{0};
+  std::mutex mu;
+  std::string error;
+  auto worker = [&] {
+    for (std::size_t i = next++; i < plan.size(); i = next++) {
+      if (stop_requested()) break;
+      CertifyRunOptions ro;
+      ro.falsifier.trials = o.trials;
+      ro.falsifier.budget = o.budget;
+      try {
+        plan[i].run = run_certify(certificate_scenario(base, plan[i].gains, plan[i].ts), ro);
+      } catch (const std::exception& e) {
+        const std::lock_guard<std::mutex> lock(mu);
+        if (error.empty()) error = e.what();
+        next.store(plan.size());
+        break;
+      }
+      finished[i] = 1;
+      const std::size_t n = ++done;
+      if (progress) {
+        const std::lock_guard<std::mutex> lock(mu);
+        std::fprintf(stderr, "[%zu/%zu] certificates %s t_s=%g in %.1f s\n", n, plan.size(), plan[i].gains.c_str(),
+                     plan[i].ts, plan[i].run.seconds);
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::max(1, jobs); ++t) pool.emplace_back(worker);
+  for (std::thread& t : pool) t.join();
+  if (!error.empty()) throw std::runtime_error("certificates: " + error);
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    if (finished[i]) out.cells.push_back(std::move(plan[i]));
+  }
+  out.interrupted = out.cells.size() < out.planned;
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+std::optional<double> loglog_slope(const std::vector<double>& ts, const std::vector<std::optional<double>>& y) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < ts.size() && i < y.size(); ++i) {
+    if (!y[i] || !(*y[i] > 0.0) || !(ts[i] > 0.0)) continue;
+    const double x = std::log(ts[i]), v = std::log(*y[i]);
+    sx += x;
+    sy += v;
+    sxx += x * x;
+    sxy += x * v;
+    ++n;
+  }
+  if (n < 2) return std::nullopt;
+  const double den = n * sxx - sx * sx;
+  if (den == 0.0) return std::nullopt;
+  return (n * sxy - sx * sy) / den;
+}
+
+}  // namespace vtol

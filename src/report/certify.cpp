@@ -1,0 +1,187 @@
+#include "vtolverify/report/certify.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/io/files.hpp"
+#include "vtolverify/model/disturbance_table.hpp"
+#include "vtolverify/sim/simulator.hpp"
+
+namespace vtol {
+
+namespace {
+
+std::string g6(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+std::string g4(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+const char* unit_of(int c) { return c == kChZ ? "m/s" : "rad/s"; }
+
+}  // namespace
+
+std::string certify_verdict(const std::optional<double>& euler_band, const ChannelCertificate& cert,
+                            const std::optional<double>& witness) {
+  if (!euler_band) return "undecided";  // no band is claimed (|k1| >= 1)
+  if (cert.band && *cert.band <= *euler_band) {
+    return cert.uses_outer_hypothesis ? "holds (certified under the outer-loop hypothesis)" : "holds (certified)";
+  }
+  if (witness && *witness > *euler_band) return "fails (witness)";
+  return "undecided";
+}
+
+CertifyRun run_certify(const Scenario& s, const CertifyRunOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  CertifyRun run;
+  run.scenario = s;
+  run.certificate = certify(s, o.channels, o.certificate);
+  for (std::size_t i = 0; i < o.channels.size(); ++i) {
+    const int c = o.channels[i];
+    ChannelVerdict v;
+    v.channel = c;
+    v.certificate = run.certificate.channels[i];
+    v.nominal_max = run.certificate.nominal_max_abs_S[c];
+    v.euler_band = qsm_band(s.controller.type, s.controller.gains.k1[c], s.controller.gains.k2[c], s.sim.t_s,
+                            s.disturbance.ch[c].bound());
+    std::optional<double> witness;
+    if (o.falsify && s.sim.plant == PlantKind::hybrid) {
+      FalsifierOptions fo = o.falsifier;
+      fo.threshold = v.euler_band;
+      v.falsifier = falsify(s, c, fo);
+      witness = v.falsifier->witness_band;
+      const Trajectory tr = simulate(v.falsifier->replay);
+      v.witness_outer_ratio =
+          outer_hypothesis_ratio(measure_outer_envelope(tr, v.falsifier->replay), run.certificate.outer_hypothesis);
+      if (v.certificate.band) {
+        v.contradiction = *witness > *v.certificate.band;
+        if (*witness > 0.0) v.tightness = *v.certificate.band / *witness;
+      }
+    }
+    v.verdict = certify_verdict(v.euler_band, v.certificate, witness);
+    run.channels.push_back(std::move(v));
+  }
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return run;
+}
+
+nlohmann::json to_json(const CertifyRun& run) {
+  nlohmann::json j = to_json(run.certificate);
+  auto opt = [](const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); };
+  j["verdicts"] = nlohmann::json::array();
+  for (const ChannelVerdict& v : run.channels) {
+    nlohmann::json w = {{"channel", kChannelNames[v.channel]},
+                        {"unit", unit_of(v.channel)},
+                        {"euler_band", opt(v.euler_band)},
+                        {"certified_band", opt(v.certificate.band)},
+                        {"certificate_status", v.certificate.status},
+                        {"certificate_reason", v.certificate.reason},
+                        {"nominal_max_abs_S", v.nominal_max},
+                        {"verdict", v.verdict},
+                        {"tightness", opt(v.tightness)},
+                        {"contradiction", v.contradiction},
+                        {"witness_outer_ratio", opt(v.witness_outer_ratio)}};
+    if (v.falsifier) {
+      const FalsifierResult& f = *v.falsifier;
+      nlohmann::json trials = nlohmann::json::array();
+      for (const FalsifierTrial& t : f.trials) {
+        trials.push_back({{"seed", t.seed},
+                          {"simulations", t.simulations},
+                          {"simulations_to_falsify", t.simulations_to_falsify ? nlohmann::json(*t.simulations_to_falsify)
+                                                                              : nlohmann::json(nullptr)},
+                          {"best", t.best}});
+      }
+      w["witness_band"] = f.witness_band;
+      w["witness_band_search"] = f.witness_band_search;
+      w["witness_status"] = to_string(f.witness_status);
+      w["target_k"] = f.target_k;
+      w["window"] = f.window;
+      w["falsification_rate"] = f.falsification_rate;
+      w["median_simulations_to_falsify"] = opt(f.median_simulations_to_falsify);
+      w["trials"] = trials;
+      w["falsifier_seconds"] = f.seconds;
+      w["witness_file"] = std::string("witness_") + kChannelNames[v.channel] + ".csv";
+      w["witness_flight_time_s"] = f.replay.sim.T;
+    } else {
+      w["witness_band"] = nullptr;
+    }
+    j["verdicts"].push_back(w);
+  }
+  j["seconds_total"] = run.seconds;
+  return j;
+}
+
+std::string certify_markdown(const CertifyRun& run, const std::string& replay_prefix) {
+  const Scenario& s = run.scenario;
+  std::string md = "# Certificates of the quasi-sliding band\n\n";
+  md += "Scenario: t_s = " + g6(s.sim.t_s) + " s, " + to_string(s.controller.type) + ", feed-forward " +
+        to_string(s.controller.feedforward) + ", plant " + to_string(s.sim.plant) + ". ";
+  md += "For every disturbance with |delta_c(t)| <= d_c (any measurable signal), at every sample:\n\n";
+  md += "witness <= sup max|S| <= certified. Verdicts on the paper's claim that S stays in the Euler band "
+        "on this plant.\n\n";
+  md += "| channel | unit | Euler band | nominal max|S| | witness | certified | certified / witness | verdict |\n";
+  md += "|---|---|---|---|---|---|---|---|\n";
+  for (const ChannelVerdict& v : run.channels) {
+    md += std::string("| ") + kChannelNames[v.channel] + " | " + unit_of(v.channel) + " | " +
+          (v.euler_band ? g4(*v.euler_band) : "none") + " | " + g4(v.nominal_max) + " | " +
+          (v.falsifier ? g4(v.falsifier->witness_band) : "not searched") + " | " +
+          (v.certificate.band ? g4(*v.certificate.band) : "undecided") + " | " +
+          (v.tightness ? g4(*v.tightness) : "-") + " | " + v.verdict + (v.contradiction ? " **CONTRADICTION**" : "") +
+          " |\n";
+  }
+  md += "\n## Certificates\n\n";
+  for (const ChannelVerdict& v : run.channels) {
+    const ChannelCertificate& c = v.certificate;
+    md += std::string("- **") + kChannelNames[v.channel] + "**: " + c.status;
+    if (!c.reason.empty()) md += " (" + c.reason + ")";
+    if (c.band) {
+      md += "; b_cert = " + g6(*c.band) + " " + unit_of(v.channel) + ", of which the disturbance alone " +
+            g6(c.disturbance_part) + "; |e| <= " + g6(c.e_bound.value_or(0.0)) + "; inputs J = " + g4(c.inputs[1]) +
+            ", n = " + g4(c.inputs[2]) + ", mu = " + g4(c.inputs[3]) + ", q_ref = " + g4(c.inputs[4]);
+    }
+    md += "; sampled-data spectral radius " + g6(c.spectral_radius) + ", " + std::to_string(c.terms) + " terms.\n";
+  }
+  md += "\nHorizon: " + run.certificate.horizon + ".\n\n## Assumptions\n\n| assumption | value | status | detail |\n|---|---|---|---|\n";
+  for (const Assumption& a : run.certificate.assumptions) {
+    md += "| " + a.name + " | " + a.value + " | " + a.status + " | " + a.detail + " |\n";
+  }
+  md += "\n## Falsifier\n\n";
+  for (const ChannelVerdict& v : run.channels) {
+    if (!v.falsifier) continue;
+    const FalsifierResult& f = *v.falsifier;
+    md += std::string("- **") + kChannelNames[v.channel] + "**: " + std::to_string(f.trials.size()) + " trials of " +
+          std::to_string(f.trials.empty() ? 0 : f.trials[0].simulations) + "+ simulations, window " +
+          std::to_string(f.window) + " samples before k* = " + std::to_string(f.target_k) +
+          "; falsification rate " + g4(f.falsification_rate) +
+          (f.median_simulations_to_falsify ? ", median " + g4(*f.median_simulations_to_falsify) + " simulations" : "") +
+          "; witness " + g6(f.witness_band) + " on CVODE (" + g6(f.witness_band_search) + " on the search integrator), " +
+          "its outer-loop ratio " + (v.witness_outer_ratio ? g4(*v.witness_outer_ratio) : "-") + "; " + g4(f.seconds) +
+          " s.\n  Replay: `" + replay_prefix + " --disturbance-table witness_" + kChannelNames[v.channel] +
+          ".csv --T " + g6(f.replay.sim.T) + " --integrator cvode --out replay_" + kChannelNames[v.channel] + "`\n";
+  }
+  md += "\nComputed in " + g4(run.seconds) + " s.\n";
+  return md;
+}
+
+void write_certify(const CertifyRun& run, const std::filesystem::path& dir, const std::string& replay_prefix) {
+  for (const ChannelVerdict& v : run.channels) {
+    if (v.falsifier) {
+      write_disturbance_table((dir / (std::string("witness_") + kChannelNames[v.channel] + ".csv")).string(),
+                              v.falsifier->witness);
+    }
+  }
+  write_file_atomic(dir / "certify.json", to_json(run).dump(2) + "\n");
+  write_file_atomic(dir / "certify.md", certify_markdown(run, replay_prefix));
+}
+
+}  // namespace vtol
