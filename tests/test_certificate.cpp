@@ -319,6 +319,16 @@ BOOST_AUTO_TEST_CASE(undecided_with_reasons) {
     BOOST_TEST(c.channels[0].reason.find("timing effects") != std::string::npos);
   }
   {
+    // tau_max at 0.3 N m: the worst disturbance on phi needs about 0.7 N m (I_x (|v| + ...)).
+    Scenario s = paper("paper86", 0.001);
+    s.sim.T = 1.0;
+    s.controller.saturation.tau_max = 0.3;
+    const Certificate c = certify(s, {kChPhi, kChPsi});
+    BOOST_TEST(c.channels[0].status == "undecided");
+    BOOST_TEST(c.channels[0].reason.find("torque of phi may saturate") != std::string::npos, c.channels[0].reason);
+    BOOST_TEST(c.channels[1].band.has_value());  // psi (I_z tiny) is unaffected
+  }
+  {
     Scenario s = paper("paper86", 0.001);
     s.sim.T = 1.0;
     s.initial_state[kPsi] = 0.01;

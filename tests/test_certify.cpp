@@ -1,0 +1,160 @@
+// `vtolverify certify` (report/certify.hpp): the sandwich witness <= certified on the true
+// plant, the verdict rule, the witness's replay through `simulate`, and bad input.
+#define BOOST_TEST_MODULE certify
+#include <boost/test/unit_test.hpp>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "test_util.hpp"
+#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/report/certificates.hpp"
+#include "vtolverify/report/certify.hpp"
+
+using namespace vtol;
+namespace fs = std::filesystem;
+
+namespace {
+
+int run(const std::string& args, std::string* out = nullptr) {
+  const std::string cmd = std::string(VTOLVERIFY_EXE) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  BOOST_TEST_REQUIRE(p != nullptr);
+  std::array<char, 4096> buf{};
+  std::string o;
+  for (std::size_t n; (n = fread(buf.data(), 1, buf.size(), p)) > 0;) o.append(buf.data(), n);
+  const int raw = pclose(p);
+  if (out) *out = o;
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+fs::path fresh(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / "vtolverify_test_certify" / name;
+  fs::remove_all(d);
+  fs::create_directories(d.parent_path());
+  return d;
+}
+
+// The largest |S| of one channel in a simulate run's trajectory.csv (column by header).
+double max_abs_S(const fs::path& csv, const std::string& channel) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::stringstream hs(line);
+  int col = -1, i = 0;
+  for (std::string h; std::getline(hs, h, ','); ++i) {
+    if (h.rfind("S_" + channel + " ", 0) == 0) col = i;
+  }
+  BOOST_TEST_REQUIRE(col >= 0);
+  double m = 0;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::string v;
+    for (int j = 0; j <= col; ++j) std::getline(ls, v, ',');
+    m = std::max(m, std::abs(std::stod(v)));
+  }
+  return m;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(verdict_rule) {
+  ChannelCertificate c;
+  c.band = 1.0;
+  c.uses_outer_hypothesis = false;
+  BOOST_TEST(certify_verdict(1.0, c, 0.5) == "holds (certified)");
+  c.uses_outer_hypothesis = true;
+  BOOST_TEST(certify_verdict(1.5, c, 0.5) == "holds (certified under the outer-loop hypothesis)");
+  BOOST_TEST(certify_verdict(0.9, c, 0.95) == "fails (witness)");
+  BOOST_TEST(certify_verdict(0.9, c, 0.85) == "undecided");
+  c.band.reset();
+  BOOST_TEST(certify_verdict(0.9, c, std::nullopt) == "undecided");
+  BOOST_TEST(certify_verdict(std::nullopt, c, 5.0) == "undecided");
+}
+
+// Gains (86) at 1 ms: every channel certified, every witness inside its certificate (a wrong
+// proof that claims the Euler band on the true plant is caught here: the witnesses exceed the
+// Euler band, by 2.6 % to 7.2 %), and the two within the measured tightness (largest
+// certified / witness 1.14, measured: bound 1.25).
+BOOST_AUTO_TEST_CASE(sandwich_on_the_true_plant) {
+  CertifyRunOptions o;
+  o.falsifier.trials = 2;
+  o.falsifier.budget = 60;
+  const CertifyRun run = run_certify(certificate_scenario(Scenario{}, "paper86", 0.001), o);
+  BOOST_REQUIRE(run.channels.size() == 4u);
+  for (const ChannelVerdict& v : run.channels) {
+    BOOST_TEST_CONTEXT(kChannelNames[v.channel]) {
+      BOOST_REQUIRE(v.certificate.band.has_value());
+      BOOST_REQUIRE(v.falsifier.has_value());
+      BOOST_TEST(v.falsifier->witness_band <= *v.certificate.band);
+      BOOST_TEST(!v.contradiction);
+      BOOST_TEST(*v.tightness <= 1.25);
+      BOOST_TEST(*v.witness_outer_ratio <= 1.0);
+      BOOST_TEST(v.falsifier->witness_band > *v.euler_band);  // the paper's band fails on the true plant
+      BOOST_TEST(v.verdict == "fails (witness)");
+    }
+  }
+  BOOST_TEST(run.channels[3].certificate.status == "certified");  // psi: no hypothesis
+}
+
+// Gains (84) at 5 ms: phi and psi under ZOH have a spectral radius above 1 (theta exactly 1):
+// undecided, and the falsifier breaks the Euler band in every trial at once (seeded).
+BOOST_AUTO_TEST_CASE(refuted_where_the_zoh_loop_is_unstable) {
+  CertifyRunOptions o;
+  o.channels = {kChPhi, kChTheta, kChPsi};
+  o.falsifier.trials = 3;
+  o.falsifier.budget = 100;
+  const CertifyRun run = run_certify(certificate_scenario(Scenario{}, "paper84", 0.005), o);
+  for (const ChannelVerdict& v : run.channels) {
+    BOOST_TEST_CONTEXT(kChannelNames[v.channel]) {
+      BOOST_TEST(v.certificate.status == "undecided");
+      BOOST_TEST(v.verdict == "fails (witness)");
+      BOOST_TEST(v.falsifier->falsification_rate == 1.0);
+      BOOST_TEST(*v.falsifier->median_simulations_to_falsify <= 10.0);
+    }
+  }
+}
+
+// Through the executable: the witness file replays with `simulate --disturbance-table` to
+// the witness band, 1e-9 relative (the same computation: measured equal to the last bit).
+BOOST_AUTO_TEST_CASE(witness_replays_through_simulate) {
+  const fs::path d = fresh("psi");
+  std::string out;
+  const int rc = run("certify --gains paper86 --feedforward consistent --channels psi,z --trials 1 --budget 20 --out " +
+                         d.string(), &out);
+  BOOST_TEST_REQUIRE(rc == 0, out);
+  const nlohmann::json j = nlohmann::json::parse(vtol::test::slurp(d / "certify.json"));
+  for (const auto& v : j["verdicts"]) {
+    const std::string ch = v["channel"];
+    const fs::path replay = d / ("replay_" + ch);
+    const std::string args = "simulate --gains paper86 --feedforward consistent --disturbance-table " +
+                             (d / v["witness_file"].get<std::string>()).string() + " --T " +
+                             std::to_string(v["witness_flight_time_s"].get<double>()) +
+                             " --integrator cvode --out " + replay.string();
+    BOOST_TEST_REQUIRE(run(args, &out) == 0, out);
+    const double w = v["witness_band"];
+    BOOST_TEST(std::abs(max_abs_S(replay / "trajectory.csv", ch) - w) <= 1e-9 * w);
+    BOOST_TEST(v["certified_band"].get<double>() >= w);
+  }
+  BOOST_TEST(vtol::test::slurp(d / "certify.md").find("--disturbance-table witness_psi.csv") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(bad_input_exits_2) {
+  const fs::path d = fresh("bad");
+  std::string out;
+  BOOST_TEST(run("certify --channels z,foo --out " + d.string(), &out) == 2);
+  BOOST_TEST(out.find("'foo' is not one of") != std::string::npos, out);
+  BOOST_TEST(run("certify --outer-factor 0.5 --out " + d.string(), &out) == 2);
+  BOOST_TEST(out.find("--outer-factor") != std::string::npos, out);
+  BOOST_TEST(run("certify --budget 1 --out " + d.string(), &out) == 2);
+  BOOST_TEST(run("certify --ts -1 --out " + d.string(), &out) == 2);
+  BOOST_TEST(!fs::exists(d / "certify.json"));
+}
