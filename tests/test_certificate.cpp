@@ -265,7 +265,7 @@ BOOST_AUTO_TEST_CASE(flights_stay_inside_the_certified_band) {
     const Certificate cert = certify(base, {0, 1, 2, 3});
     for (const ChannelCertificate& cc : cert.channels) BOOST_REQUIRE(cc.band.has_value());
     for (int kind = 0; kind < 5; ++kind) {
-      for (std::uint64_t seed = 0; seed < 12; ++seed) {
+      for (std::uint64_t seed = 0; seed < 20; ++seed) {
         Scenario s = base;
         s.sim.T = 2.0;
         s.sim.integrator = IntegratorKind::arkode;

@@ -147,6 +147,18 @@ BOOST_AUTO_TEST_CASE(witness_replays_through_simulate) {
   BOOST_TEST(vtol::test::slurp(d / "certify.md").find("--disturbance-table witness_psi.csv") != std::string::npos);
 }
 
+// On the Euler plant the certificate is the band itself: every channel holds, certified.
+BOOST_AUTO_TEST_CASE(euler_plant_holds_certified) {
+  Scenario s = certificate_scenario(Scenario{}, "paper86", 0.005);
+  s.sim.plant = PlantKind::euler;
+  s.sim.T = 5.0;
+  const CertifyRun run = run_certify(s, CertifyRunOptions{});
+  for (const ChannelVerdict& v : run.channels) {
+    BOOST_TEST(!v.falsifier.has_value());  // the falsifier searches the true plant only
+    BOOST_TEST(v.verdict.rfind("holds (certified", 0) == 0, kChannelNames[v.channel] << ": " << v.verdict);
+  }
+}
+
 BOOST_AUTO_TEST_CASE(bad_input_exits_2) {
   const fs::path d = fresh("bad");
   std::string out;

@@ -400,7 +400,6 @@ std::vector<Assumption> restrictions(const Scenario& s, std::string& violated) {
 std::array<ChannelData, 4> channel_data(const Scenario& s) {
   std::array<ChannelData, 4> ch;
   const Gains& G = s.controller.gains;
-  const bool sgn = s.controller.type == ControllerType::dtsmc;
   const PlantParams& p = s.plant;
   const std::array<double, 4> w = {0.0, p.w_phi(), p.w_theta(), p.w_psi()};
   const std::array<double, 4> inertia = {p.m, p.I_x, p.I_y, p.I_z};

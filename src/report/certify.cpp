@@ -52,8 +52,14 @@ CertifyRun run_certify(const Scenario& s, const CertifyRunOptions& o) {
     v.channel = c;
     v.certificate = run.certificate.channels[i];
     v.nominal_max = run.certificate.nominal_max_abs_S[c];
-    v.euler_band = qsm_band(s.controller.type, s.controller.gains.k1[c], s.controller.gains.k2[c], s.sim.t_s,
-                            s.disturbance.ch[c].bound());
+    // The Euler band: where the reaching law's image is exact (k1 <= 0 <= k2, header of
+    // certificate.hpp) the least verified invariant interval, equal to qsm_band to its
+    // stopping rule (1e-14) and comparable with a certificate bit for bit on the Euler plant;
+    // elsewhere qsm_band.
+    const double k1 = s.controller.gains.k1[c], k2 = s.controller.gains.k2[c], d = s.disturbance.ch[c].bound();
+    v.euler_band = k1 <= 0.0 && k2 >= 0.0
+                       ? euler_certified_band(k1, k2, s.sim.t_s, d, s.controller.type == ControllerType::dtsmc)
+                       : qsm_band(s.controller.type, k1, k2, s.sim.t_s, d);
     std::optional<double> witness;
     if (o.falsify && s.sim.plant == PlantKind::hybrid) {
       FalsifierOptions fo = o.falsifier;

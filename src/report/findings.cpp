@@ -660,6 +660,50 @@ V whole_loop(const ReportData& d, const std::string& gains) {
           (failing.empty() ? std::string() : "Failing: " + join(failing) + ".") + scope, whole_loop_rule()};
 }
 
+// F21: the band of the reaching law on the true plant, for every admissible disturbance
+// (certificates.hpp): fails when a witness leaves the Euler band in any cell, holds when
+// every cell's certified band is within it, not testable otherwise.
+V band_for_every_disturbance(const ReportData& d) {
+  const CertificatesData& cd = d.certificates;
+  const std::string rule =
+      "per cell of the grid and sliding channel (DTQSMC, consistent feed-forward, true plant): holds when the certified "
+      "band is within the Euler band in every one, fails when a falsifier's witness exceeds it in any, not testable "
+      "otherwise";
+  if (!cd.options.enabled || cd.cells.empty()) return {"not testable", "The certificates were not run.", "", rule};
+  int held = 0, failed = 0, undecided = 0;
+  double worst = 0.0, least = INFINITY;
+  std::string worst_where, least_where;
+  for (const CertificateCell& c : cd.cells) {
+    for (const ChannelVerdict& v : c.run.channels) {
+      if (v.verdict.rfind("holds", 0) == 0) ++held;
+      else if (v.verdict.rfind("fails", 0) == 0) ++failed;
+      else ++undecided;
+      if (!v.falsifier || !v.euler_band) continue;
+      const double ratio = v.falsifier->witness_band / *v.euler_band;
+      const std::string where = c.gains + " t_s = " + ts_str(c.ts) + " s " + kChannelNames[v.channel];
+      if (ratio > worst) {
+        worst = ratio;
+        worst_where = where;
+      }
+      if (v.verdict.rfind("fails", 0) == 0 && ratio < least) {
+        least = ratio;
+        least_where = where;
+      }
+    }
+  }
+  const std::string verdict = failed > 0 ? "fails" : (undecided > 0 ? "not testable" : "holds");
+  std::string headline = "Of " + std::to_string(held + failed + undecided) + " channel-cells, " + std::to_string(held) +
+                         " certified within the Euler band, " + std::to_string(failed) + " refuted by a replayable " +
+                         "witness, " + std::to_string(undecided) + " undecided.";
+  if (failed > 0) {
+    headline += " The smallest excess is " + fmt(100.0 * (least - 1.0), "%.1f") + " % (" + least_where +
+                "), the largest witness " + fmt(worst, "%.3g") + " times the band (" + worst_where +
+                "): under the hold the disturbance enters the position too, int (1 + lambda s) delta, which the Euler "
+                "model leaves out.";
+  }
+  return {verdict, headline, "Section 5c has every cell, the certified bands and the witnesses.", rule};
+}
+
 std::vector<FindingRule> make_rules() {
   std::vector<FindingRule> r = {
       {"", "The gains satisfy the inequalities (34), (60)-(62) for the disturbance bounds d", "(34), (60)-(62)",
@@ -693,6 +737,8 @@ std::vector<FindingRule> make_rules() {
   r.insert(r.end(), rest.begin(), rest.end());
   r.push_back({"", "The entire closed-loop system is stable, the outer position loop included", "Theorems 1-2, section III",
                [](const ReportData& d) { return whole_loop(d, ""); }});
+  r.push_back({"", "The quasi-sliding band holds on the true plant for every disturbance of Assumption 1",
+               "Theorems 1-2, (36), (66)-(68), Assumption 1", band_for_every_disturbance});
   for (std::size_t i = 0; i < r.size(); ++i) r[i].id = "F" + std::to_string(i + 1);
   return r;
 }

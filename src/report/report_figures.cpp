@@ -530,8 +530,10 @@ Figure gain_map(const ReportData& d) {
 Figure certificates_figure(const ReportData& d, const std::string& g) {
   Figure f{"certificates", "certificates_" + g, "Gains " + g + ": the Euler band, the certified band, the witness and the "
            "nominal max|S| against t_s, log-log, per channel, with the fitted slopes", 1200, 850, "", {}};
+  char range[64];
+  std::snprintf(range, sizeof range, "set xrange [%g:%g]\n", 0.8 * kGridSampleTimes[0], 1.25 * kGridSampleTimes[3]);
   std::string body = "set multiplot layout 2,2\nset logscale xy\nset format x '%g'\nset format y '%.0e'\n"
-                     "set xlabel 't_s [s]'\nset key top left font ',9'\n";
+                     "set xlabel 't_s [s]'\nset key top left font ',9'\n" + std::string(range);
   for (int c = 0; c < 4; ++c) {
     DataBlock b{std::string("columns: t_s [s], Euler band, certified, witness, nominal max|S| (") +
                     (c == 0 ? "m/s" : "rad/s") + "; 0: none), channel " + kChannelNames[c],
