@@ -64,7 +64,10 @@ Scenario euler_scenario() {
 // |g(S)| = |k1| |S| + t_s k2 |tanh S| <= |kappa| |S|: the true supremum is at most the linear
 // one (above it only by round-off, 1e-15 relative: hence 1e-12). The bang-bang seed reaches
 // it but for t_s k2 (S - tanh S) ~ t_s k2 S^3 / 3, relative to |kappa| S at most
-// t_s k2 S^2 / (3 |kappa|) < 1e-9 at |S| <= 3e-4: hence 1 - 1e-6. k* = W + 16 = 64: from rest
+// t_s k2 S^2 / (3 |kappa|): 3.3e-9 on z (|S| <= 1e-4, |kappa| = 1e-3), 4e-10 on theta
+// (|S| <= 2.5e-4): hence 1 - 1e-8. That is tight enough to tell seed (a) from the ZOH seed
+// (c), whose signs first differ at j = 21 on phi, theta, psi (a loss of 7.9e-7 relative on
+// the Euler plant). k* = W + 16 = 64: from rest
 // S is 0 before the window (round-off aside) on every channel. Unthresholded trials spend the
 // budget exactly.
 BOOST_AUTO_TEST_CASE(euler_plant_reaches_the_hand_supremum_and_never_exceeds_it) {
@@ -77,7 +80,7 @@ BOOST_AUTO_TEST_CASE(euler_plant_reaches_the_hand_supremum_and_never_exceeds_it)
     const double sup = euler_sup(s, c, o.window);
     BOOST_TEST(r.target_k == 64, kChannelNames[c]);
     BOOST_TEST(r.witness_band_search <= sup * (1.0 + 1e-12), kChannelNames[c]);
-    BOOST_TEST(r.witness_band_search >= sup * (1.0 - 1e-6), kChannelNames[c]);
+    BOOST_TEST(r.witness_band_search >= sup * (1.0 - 1e-8), kChannelNames[c]);
     // The Euler plant takes no integrator: the confirmation is the same flight.
     BOOST_TEST(r.witness_band == r.witness_band_search, kChannelNames[c]);
     BOOST_TEST(r.trials.at(0).simulations == o.budget, kChannelNames[c]);
