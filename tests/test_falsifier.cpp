@@ -237,3 +237,25 @@ BOOST_AUTO_TEST_CASE(the_warm_start_flies_the_same_signal_to_the_same_peak) {
   // Both confirmations fly from t = 0: the replay is as long as the flight from rest.
   BOOST_TEST(static_cast<long>(simulate(warm.replay).samples.size()) == warm.target_k + 1);
 }
+
+// A flight that fails is a falsification even without a threshold, and ends its trial at
+// once: with a divergence limit of 1 nm the z error of the climb (z_d = 1e-4 m at 0.1 s)
+// stops every flight as diverged before k* = 100.
+BOOST_AUTO_TEST_CASE(a_failed_flight_falsifies_and_ends_the_trial) {
+  Scenario s;
+  s.sim.divergence_limit = 1e-9;
+  FalsifierOptions o;
+  o.budget = 20;
+  o.trials = 2;
+  o.target_t = 0.1;
+  const FalsifierResult r = falsify(s, kChPhi, o);
+  BOOST_TEST(r.falsification_rate == 1.0);
+  for (const FalsifierTrial& t : r.trials) {
+    BOOST_TEST(t.flight_failed);
+    BOOST_TEST(t.simulations == 1);
+    BOOST_TEST(t.simulations_to_falsify.value_or(0) == 1);
+    BOOST_TEST(std::isfinite(t.best));
+  }
+  BOOST_TEST((r.witness_status == RunStatus::diverged));
+  BOOST_TEST(std::isfinite(r.witness_band));
+}
