@@ -64,7 +64,10 @@ Scenario euler_scenario() {
 // |g(S)| = |k1| |S| + t_s k2 |tanh S| <= |kappa| |S|: the true supremum is at most the linear
 // one (above it only by round-off, 1e-15 relative: hence 1e-12). The bang-bang seed reaches
 // it but for t_s k2 (S - tanh S) ~ t_s k2 S^3 / 3, relative to |kappa| S at most
-// t_s k2 S^2 / (3 |kappa|) < 1e-9 at |S| <= 3e-4: hence 1 - 1e-6. k* = W + 16 = 64: from rest
+// t_s k2 S^2 / (3 |kappa|): 3.3e-9 on z (|S| <= 1e-4, |kappa| = 1e-3), 4e-10 on theta
+// (|S| <= 2.5e-4): hence 1 - 1e-8. That is tight enough to tell seed (a) from the ZOH seed
+// (c), whose signs first differ at j = 21 on phi, theta, psi (a loss of 7.9e-7 relative on
+// the Euler plant). k* = W + 16 = 64: from rest
 // S is 0 before the window (round-off aside) on every channel. Unthresholded trials spend the
 // budget exactly.
 BOOST_AUTO_TEST_CASE(euler_plant_reaches_the_hand_supremum_and_never_exceeds_it) {
@@ -77,7 +80,7 @@ BOOST_AUTO_TEST_CASE(euler_plant_reaches_the_hand_supremum_and_never_exceeds_it)
     const double sup = euler_sup(s, c, o.window);
     BOOST_TEST(r.target_k == 64, kChannelNames[c]);
     BOOST_TEST(r.witness_band_search <= sup * (1.0 + 1e-12), kChannelNames[c]);
-    BOOST_TEST(r.witness_band_search >= sup * (1.0 - 1e-6), kChannelNames[c]);
+    BOOST_TEST(r.witness_band_search >= sup * (1.0 - 1e-8), kChannelNames[c]);
     // The Euler plant takes no integrator: the confirmation is the same flight.
     BOOST_TEST(r.witness_band == r.witness_band_search, kChannelNames[c]);
     BOOST_TEST(r.trials.at(0).simulations == o.budget, kChannelNames[c]);
@@ -233,4 +236,26 @@ BOOST_AUTO_TEST_CASE(the_warm_start_flies_the_same_signal_to_the_same_peak) {
   BOOST_TEST(std::abs(warm.witness_band / cold.witness_band - 1.0) < 1e-9);
   // Both confirmations fly from t = 0: the replay is as long as the flight from rest.
   BOOST_TEST(static_cast<long>(simulate(warm.replay).samples.size()) == warm.target_k + 1);
+}
+
+// A flight that fails is a falsification even without a threshold, and ends its trial at
+// once: with a divergence limit of 1 nm the z error of the climb (z_d = 1e-4 m at 0.1 s)
+// stops every flight as diverged before k* = 100.
+BOOST_AUTO_TEST_CASE(a_failed_flight_falsifies_and_ends_the_trial) {
+  Scenario s;
+  s.sim.divergence_limit = 1e-9;
+  FalsifierOptions o;
+  o.budget = 20;
+  o.trials = 2;
+  o.target_t = 0.1;
+  const FalsifierResult r = falsify(s, kChPhi, o);
+  BOOST_TEST(r.falsification_rate == 1.0);
+  for (const FalsifierTrial& t : r.trials) {
+    BOOST_TEST(t.flight_failed);
+    BOOST_TEST(t.simulations == 1);
+    BOOST_TEST(t.simulations_to_falsify.value_or(0) == 1);
+    BOOST_TEST(std::isfinite(t.best));
+  }
+  BOOST_TEST((r.witness_status == RunStatus::diverged));
+  BOOST_TEST(std::isfinite(r.witness_band));
 }
