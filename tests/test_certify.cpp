@@ -82,7 +82,7 @@ BOOST_AUTO_TEST_CASE(verdict_rule) {
 
 // Gains (86) at 1 ms: every channel certified, every witness inside its certificate (a wrong
 // proof that claims the Euler band on the true plant is caught here: the witnesses exceed the
-// Euler band, by 2.6 % to 7.2 %), and the two within the measured tightness (largest
+// Euler band, by 6.4 % to 9.8 %), and the two within the measured tightness (largest
 // certified / witness 1.14, measured: bound 1.25).
 BOOST_AUTO_TEST_CASE(sandwich_on_the_true_plant) {
   CertifyRunOptions o;
