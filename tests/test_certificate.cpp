@@ -348,3 +348,35 @@ BOOST_AUTO_TEST_CASE(mission_acceleration_bound) {
   BOOST_TEST(seen >= A * (1 - 1e-9));
   BOOST_TEST(std::abs(A - 10.0 / std::sqrt(3.0) * 10.0 / 100.0) < 1e-12);  // by hand, the 0 -> 10 m segment
 }
+
+// The outer loop's outputs measured on a flight, against a hand computation from the logged
+// samples: theta_d(k+1) against the design model's prediction from X(k) and the applied
+// thrust, (19), (20) then (26), and the backward-difference rate's change. 20 s: the x move
+// starts at 13 s. Same operations in another order: 1e-9 relative.
+BOOST_AUTO_TEST_CASE(outer_envelope_by_hand) {
+  Scenario s = paper("paper86", 0.001);
+  s.sim.T = 20.0;
+  const Trajectory tr = simulate(s);
+  BOOST_REQUIRE(tr.status == RunStatus::ok);
+  const OuterEnvelope m = measure_outer_envelope(tr, s);
+  const Gains& G = s.controller.gains;
+  const double t_s = s.sim.t_s, mass = s.plant.m;
+  double p = 0, d2 = 0, r = 0;
+  for (std::size_t k = 0; k + 1 < tr.samples.size(); ++k) {
+    const Sample& a = tr.samples[k];
+    const Sample& b = tr.samples[k + 1];
+    const StateVec& X = a.X;
+    const double ax = (std::cos(X[kPhi]) * std::sin(X[kTheta]) * std::cos(X[kPsi]) + std::sin(X[kPhi]) * std::sin(X[kPsi])) *
+                      a.ctrl.u_applied[kUt] / mass;
+    const double x1 = X[kX] + t_s * X[kXDot], xd1 = X[kXDot] + t_s * ax;
+    const double pred = -G.lambda_x1 * (x1 - b.ref[0].pos) - G.lambda_x2 * (xd1 - b.ref[0].vel);
+    p = std::max(p, std::abs(b.ctrl.att_d[1] - pred));
+    d2 = std::max(d2, std::abs(b.ctrl.att_d_dot[1] - a.ctrl.att_d_dot[1]) / t_s);
+    r = std::max(r, std::abs(a.ctrl.att_d[1]));
+  }
+  BOOST_TEST(p > 1e-10);  // the x move makes it act
+  BOOST_TEST(std::abs(m.p[1] - p) <= 1e-9 * p);
+  BOOST_TEST(std::abs(m.d2[1] - d2) <= 1e-9 * d2);
+  BOOST_TEST(m.r[1] >= r);
+  BOOST_TEST(m.r[1] <= r * (1 + 1e-12) + 1e-300);
+}
