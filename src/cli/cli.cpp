@@ -759,6 +759,10 @@ int cmd_certify(const ScenarioArgs& a, const CertifyArgs& ca, const CLI::App& cm
     contradiction = contradiction || v.contradiction;
   }
   std::printf("wrote %s/certify.md, certify.json and the witnesses in %.1f s\n", ca.out.c_str(), run.seconds);
+  if (run.interrupted) {
+    std::printf("interrupted: the falsifier's trials were cut short (certify.md says INCOMPLETE); run it again\n");
+    return interrupted_exit_status(stop_signal());
+  }
   if (contradiction) {
     std::fprintf(stderr, "vtolverify: a witness exceeds its certified band: the proof or the flight is wrong (see certify.md)\n");
     return kExitRunFailed;

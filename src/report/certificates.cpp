@@ -52,6 +52,7 @@ CertificatesData run_certificates(const Scenario& base, const CertificatesOption
         next.store(plan.size());
         break;
       }
+      if (plan[i].run.interrupted) break;  // cut short: the cell is not finished
       finished[i] = 1;
       const std::size_t n = ++done;
       if (progress) {

@@ -8,6 +8,7 @@
 
 #include "vtolverify/analysis/qsm.hpp"
 #include "vtolverify/io/files.hpp"
+#include "vtolverify/io/interrupt.hpp"
 #include "vtolverify/model/disturbance_table.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
@@ -77,6 +78,7 @@ CertifyRun run_certify(const Scenario& s, const CertifyRunOptions& o) {
     v.verdict = certify_verdict(v.euler_band, v.certificate, witness);
     run.channels.push_back(std::move(v));
   }
+  run.interrupted = stop_requested();
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return run;
 }
@@ -124,12 +126,15 @@ nlohmann::json to_json(const CertifyRun& run) {
     j["verdicts"].push_back(w);
   }
   j["seconds_total"] = run.seconds;
+  j["complete"] = !run.interrupted;
   return j;
 }
 
 std::string certify_markdown(const CertifyRun& run, const std::string& replay_prefix) {
   const Scenario& s = run.scenario;
-  std::string md = "# Certificates of the quasi-sliding band\n\n";
+  std::string md = run.interrupted ? "# Certificates of the quasi-sliding band (INCOMPLETE: interrupted; the "
+                                     "falsifier's trials were cut short)\n\n"
+                                   : "# Certificates of the quasi-sliding band\n\n";
   md += "Scenario: t_s = " + g6(s.sim.t_s) + " s, " + to_string(s.controller.type) + ", feed-forward " +
         to_string(s.controller.feedforward) + ", plant " + to_string(s.sim.plant) + ". ";
   md += "For every disturbance with |delta_c(t)| <= d_c (any measurable signal), at every sample:\n\n";

@@ -50,6 +50,7 @@ struct CertifyRun {
   Certificate certificate;
   std::vector<ChannelVerdict> channels;
   double seconds = 0.0;
+  bool interrupted = false;  // a stop request cut the falsifier's trials short (its results are partial)
 };
 
 /// Certifies and falsifies the scenario's channels. The falsifier's threshold is the Euler
