@@ -25,15 +25,9 @@ namespace fs = std::filesystem;
 namespace {
 
 int run(const std::string& args, std::string* out = nullptr) {
-  const std::string cmd = std::string(VTOLVERIFY_EXE) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  BOOST_TEST_REQUIRE(p != nullptr);
-  std::array<char, 4096> buf{};
-  std::string o;
-  for (std::size_t n; (n = fread(buf.data(), 1, buf.size(), p)) > 0;) o.append(buf.data(), n);
-  const int raw = pclose(p);
-  if (out) *out = o;
-  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  const vtol::test::ShellResult r = vtol::test::run_shell(std::string(VTOLVERIFY_EXE) + " " + args + " 2>&1");
+  if (out) *out = r.output;
+  return r.status;
 }
 
 fs::path fresh(const std::string& name) {

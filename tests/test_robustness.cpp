@@ -285,11 +285,14 @@ ReportData synthetic(double edge) {
   return d;
 }
 
-// The registry's last entry, evaluated alone (the other rules need a whole grid).
+// The whole-loop rule (F20), found by its claim and evaluated alone (the other rules need a
+// whole grid).
 FindingVerdict whole_loop(const ReportData& d) {
-  const FindingRule& rule = finding_rules().back();
-  BOOST_TEST(rule.claim.find("entire closed-loop system is stable") != std::string::npos);
-  return rule.evaluate(d);
+  for (const FindingRule& rule : finding_rules()) {
+    if (rule.claim.find("entire closed-loop system is stable") != std::string::npos) return rule.evaluate(d);
+  }
+  BOOST_FAIL("no whole-loop rule in the registry");
+  return {};
 }
 
 }  // namespace

@@ -1,5 +1,9 @@
 #pragma once
 // Helpers shared by the test executables.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -13,6 +17,23 @@ inline std::string slurp(const std::filesystem::path& p) {
   std::ostringstream os;
   os << in.rdbuf();
   return os.str();
+}
+
+struct ShellResult {
+  int status = -1;     // the exit status; -1 when the command could not run or was killed
+  std::string output;  // what it wrote (the caller redirects stderr with 2>&1)
+};
+
+/// Runs `cmd` through the shell and reads its standard output to the end.
+inline ShellResult run_shell(const std::string& cmd) {
+  ShellResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  for (std::size_t n; (n = fread(buf.data(), 1, buf.size(), p)) > 0;) r.output.append(buf.data(), n);
+  const int raw = pclose(p);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
 }
 
 }  // namespace vtol::test

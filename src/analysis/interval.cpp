@@ -58,30 +58,21 @@ Ball Ball::interval(double lo, double hi) {
   return b;
 }
 
-double Ball::upper() const {
+namespace {
+// One end of a ball, from Arb's bound `get` rounded to a double in direction `rnd`.
+double end_of(arb_srcptr x, void (*get)(arf_t, const arb_t, slong), arf_rnd_t rnd) {
   arf_t u;
   arf_init(u);
-  arb_get_ubound_arf(u, A(raw()), kPrec);
-  const double d = arf_get_d(u, ARF_RND_CEIL);
+  get(u, x, Ball::kPrec);
+  const double d = arf_get_d(u, rnd);
   arf_clear(u);
   return d;
 }
-double Ball::lower() const {
-  arf_t l;
-  arf_init(l);
-  arb_get_lbound_arf(l, A(raw()), kPrec);
-  const double d = arf_get_d(l, ARF_RND_FLOOR);
-  arf_clear(l);
-  return d;
-}
-double Ball::mag() const {
-  arf_t u;
-  arf_init(u);
-  arb_get_abs_ubound_arf(u, A(raw()), kPrec);
-  const double d = arf_get_d(u, ARF_RND_CEIL);
-  arf_clear(u);
-  return d;
-}
+}  // namespace
+
+double Ball::upper() const { return end_of(A(raw()), arb_get_ubound_arf, ARF_RND_CEIL); }
+double Ball::lower() const { return end_of(A(raw()), arb_get_lbound_arf, ARF_RND_FLOOR); }
+double Ball::mag() const { return end_of(A(raw()), arb_get_abs_ubound_arf, ARF_RND_CEIL); }
 bool Ball::contains(double v) const {
   arf_t x;
   arf_init(x);
