@@ -1,14 +1,10 @@
 #include "vtolverify/report/certificates.hpp"
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <mutex>
-#include <stdexcept>
-#include <thread>
 
-#include "vtolverify/io/interrupt.hpp"
+#include "report/parallel.hpp"
 #include "vtolverify/report/grid.hpp"
 
 namespace vtol {
@@ -34,38 +30,21 @@ CertificatesData run_certificates(const Scenario& base, const CertificatesOption
     for (double ts : kGridSampleTimes) plan.push_back({g, ts, {}});
   }
   out.planned = plan.size();
-  std::vector<char> finished(plan.size(), 0);
-  std::atomic<std::size_t> next{0}, done{0};
-  std::mutex mu;
-  std::string error;
-  auto worker = [&] {
-    for (std::size_t i = next++; i < plan.size(); i = next++) {
-      if (stop_requested()) break;
-      CertifyRunOptions ro;
-      ro.falsifier.trials = o.trials;
-      ro.falsifier.budget = o.budget;
-      try {
+  const std::vector<char> finished = run_parallel(
+      plan.size(), jobs,
+      [&](std::size_t i) {
+        CertifyRunOptions ro;
+        ro.falsifier.trials = o.trials;
+        ro.falsifier.budget = o.budget;
         plan[i].run = run_certify(certificate_scenario(base, plan[i].gains, plan[i].ts), ro);
-      } catch (const std::exception& e) {
-        const std::lock_guard<std::mutex> lock(mu);
-        if (error.empty()) error = e.what();
-        next.store(plan.size());
-        break;
-      }
-      if (plan[i].run.interrupted) break;  // cut short: the cell is not finished
-      finished[i] = 1;
-      const std::size_t n = ++done;
-      if (progress) {
-        const std::lock_guard<std::mutex> lock(mu);
-        std::fprintf(stderr, "[%zu/%zu] certificates %s t_s=%g in %.1f s\n", n, plan.size(), plan[i].gains.c_str(),
-                     plan[i].ts, plan[i].run.seconds);
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < std::max(1, jobs); ++t) pool.emplace_back(worker);
-  for (std::thread& t : pool) t.join();
-  if (!error.empty()) throw std::runtime_error("certificates: " + error);
+        return !plan[i].run.interrupted;  // cut short: the cell is not finished
+      },
+      [&](std::size_t i, std::size_t n) {
+        if (progress) {
+          std::fprintf(stderr, "[%zu/%zu] certificates %s t_s=%g in %.1f s\n", n, plan.size(), plan[i].gains.c_str(),
+                       plan[i].ts, plan[i].run.seconds);
+        }
+      });
   for (std::size_t i = 0; i < plan.size(); ++i) {
     if (finished[i]) out.cells.push_back(std::move(plan[i]));
   }

@@ -1,5 +1,7 @@
 #include "vtolverify/report/robustness.hpp"
 
+#include "report/parallel.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -222,37 +224,23 @@ RobustnessData run_robustness(const Scenario& base, const RobustnessOptions& o, 
     }
   }
   out.planned = plan.size();
-  std::vector<char> finished(plan.size(), 0);
-  std::atomic<std::size_t> next{0}, done{0};
-  std::mutex mu;
-  std::string error;
-  auto worker = [&] {
-    for (std::size_t i = next++; i < plan.size() && !stop_requested(); i = next++) {
-      try {
-        run(plan[i], o);
-      } catch (const Stopped&) {
-        break;
-      } catch (const std::exception& e) {
-        const std::lock_guard<std::mutex> lock(mu);
-        if (error.empty()) error = e.what();
-        next.store(plan.size());
-        break;
-      }
-      finished[i] = 1;
-      const std::size_t n = ++done;
-      if (progress) {
+  const std::vector<char> finished = run_parallel(
+      plan.size(), jobs,
+      [&](std::size_t i) {
+        try {
+          run(plan[i], o);
+        } catch (const Stopped&) {
+          return false;
+        }
+        return true;
+      },
+      [&](std::size_t i, std::size_t n) {
+        if (!progress) return;
         const RobustEdge& r = plan[i].edge;
-        const std::lock_guard<std::mutex> lock(mu);
         std::fprintf(stderr, "[%2zu/%zu] robustness %s t_s=%g %s %s: %s (%d flights in %.1f s)\n", n, plan.size(),
                      r.gains.c_str(), r.ts, to_string(r.plant), info(r.quantity).name,
                      edge_text(r.search, info(r.quantity).unit).c_str(), r.search.flights, r.wall_s);
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < std::max(1, jobs); ++t) pool.emplace_back(worker);
-  for (std::thread& t : pool) t.join();
-  if (!error.empty()) throw std::runtime_error(error);
+      });
   for (std::size_t i = 0; i < plan.size(); ++i) {
     if (finished[i]) out.edges.push_back(std::move(plan[i].edge));
   }
