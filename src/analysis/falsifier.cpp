@@ -25,7 +25,6 @@ namespace vtol {
 
 namespace {
 
-constexpr double kFailedFitness = -1e6;  // a failed flight: far below any -J / (t_s d)
 
 // Thrown out of the fitness to end a trial (pagmo passes exceptions through evolve).
 struct TrialOver {};

@@ -16,8 +16,8 @@
 //   J(x) = max_{k* - W <= k <= k*} |S_c(k)|
 // (pagmo minimises -J / (t_s d_c): O(1) values, so its flatness tolerances mean the same on
 // every channel). A flight that fails (diverged, attitude singularity, solver failure) is a
-// falsification outright: its fitness is -1e6 (finite; pagmo never sees NaN) and the trial
-// stops there.
+// falsification outright: the trial stops there, before pagmo is given a value for it (so
+// pagmo never sees a NaN), and the failed signal outranks every flown one as the trial's best.
 //
 // Why a short window suffices. Linearised about S = 0 (tanh S ~ S), the reaching law is
 // S(k+1) = kappa S(k) + t_s delta(k), kappa = k1 - t_s k2, so
