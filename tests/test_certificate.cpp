@@ -38,6 +38,24 @@ Scenario with_table(Scenario s, std::vector<std::array<double, 4>> rows) {
   return s;
 }
 
+// Per-sample values uniform in [-d_c, d_c] on every channel, from `seed` (the paper's d).
+std::vector<std::array<double, 4>> uniform_rows(std::size_t n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  std::vector<std::array<double, 4>> rows(n);
+  for (auto& r : rows) r = {0.1 * U(rng), 0.1 * U(rng), 0.12 * U(rng), 0.06 * U(rng)};
+  return rows;
+}
+
+// The one-step map of the header without mu, q_ref and Da, for a disturbance held at
+// `delta` over the sample: {S(k+1), e(k+1)} from S(k), e(k) (tanh law).
+std::array<double, 2> linear_step(const ChannelSums& cs, double L, double k2, double t_s, double S, double e,
+                                  double delta) {
+  const double n = t_s * k2 * (S - std::tanh(S));
+  return {cs.A[0] * S + cs.A[1] * e + (1 + L * t_s / 2) * n + (t_s + L * t_s * t_s / 2) * delta,
+          cs.A[2] * S + cs.A[3] * e + t_s / 2 * n + t_s * t_s / 2 * delta};
+}
+
 std::array<double, 2> eig_moduli(double a, double b, double c, double d) {
   const std::complex<double> disc = std::sqrt(std::complex<double>((a - d) * (a - d) / 4 + b * c));
   const std::complex<double> m((a + d) / 2);
@@ -192,10 +210,7 @@ BOOST_AUTO_TEST_CASE(disturbance_part_is_attained_by_bang_bang) {
 BOOST_AUTO_TEST_CASE(one_step_map_is_exact_on_the_true_plant) {
   Scenario s = paper("paper84", 0.001);
   s.sim.T = 0.6;
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
-  std::vector<std::array<double, 4>> rows(600);
-  for (auto& r : rows) r = {0.1 * U(rng), 0.1 * U(rng), 0.12 * U(rng), 0.06 * U(rng)};
+  const std::vector<std::array<double, 4>> rows = uniform_rows(600, 7);
   const Trajectory tr = simulate(with_table(s, rows));
   BOOST_REQUIRE(tr.status == RunStatus::ok);
   const Gains& G = s.controller.gains;
@@ -205,11 +220,9 @@ BOOST_AUTO_TEST_CASE(one_step_map_is_exact_on_the_true_plant) {
   double worst_S = 0, worst_e = 0;
   for (std::size_t k = 0; k + 1 < tr.samples.size(); ++k) {
     const double S = tr.samples[k].ctrl.S[c], e = tr.samples[k].X[kPsi];
-    const double n = t_s * G.k2[c] * (S - std::tanh(S)), dk = rows[k][c];
-    const double S1 = cs.A[0] * S + cs.A[1] * e + (1 + L * t_s / 2) * n + (t_s + L * t_s * t_s / 2) * dk;
-    const double e1 = cs.A[2] * S + cs.A[3] * e + t_s / 2 * n + t_s * t_s / 2 * dk;
-    worst_S = std::max(worst_S, std::abs(tr.samples[k + 1].ctrl.S[c] - S1));
-    worst_e = std::max(worst_e, std::abs(tr.samples[k + 1].X[kPsi] - e1));
+    const std::array<double, 2> next = linear_step(cs, L, G.k2[c], t_s, S, e, rows[k][c]);
+    worst_S = std::max(worst_S, std::abs(tr.samples[k + 1].ctrl.S[c] - next[0]));
+    worst_e = std::max(worst_e, std::abs(tr.samples[k + 1].X[kPsi] - next[1]));
   }
   BOOST_TEST(worst_S < 5e-10);
   BOOST_TEST(worst_e < 5e-12);  // e is psi itself: CVODE's absolute tolerance
@@ -224,10 +237,7 @@ BOOST_AUTO_TEST_CASE(one_step_residual_within_the_certified_inputs) {
   Scenario s = paper("paper86", 0.001);
   const Certificate cert = certify(s, {kChZ, kChTheta});
   s.sim.T = 3.0;
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
-  std::vector<std::array<double, 4>> rows(3000);
-  for (auto& r : rows) r = {0.1 * U(rng), 0.1 * U(rng), 0.12 * U(rng), 0.06 * U(rng)};
+  const std::vector<std::array<double, 4>> rows = uniform_rows(3000, 11);
   const Trajectory tr = simulate(with_table(s, rows));
   BOOST_REQUIRE(tr.status == RunStatus::ok);
   const Gains& G = s.controller.gains;
@@ -242,9 +252,7 @@ BOOST_AUTO_TEST_CASE(one_step_residual_within_the_certified_inputs) {
     for (std::size_t k = 0; k + 1 < tr.samples.size(); ++k) {
       const Sample& a = tr.samples[k];
       const double e = c == kChZ ? a.X[kZ] - a.ref[2].pos : a.X[kTheta] - a.ctrl.att_d[1];
-      const double S = a.ctrl.S[c];
-      const double n = t_s * G.k2[c] * (S - std::tanh(S));
-      const double S1 = cs.A[0] * S + cs.A[1] * e + (1 + L * t_s / 2) * n + (t_s + L * t_s * t_s / 2) * rows[k][c];
+      const double S1 = linear_step(cs, L, G.k2[c], t_s, a.ctrl.S[c], e, rows[k][c])[0];
       worst = std::max(worst, std::abs(tr.samples[k + 1].ctrl.S[c] - S1));
     }
     BOOST_TEST_CONTEXT(kChannelNames[c]) {

@@ -203,7 +203,6 @@ struct ChannelData {
   double inertia = 0;  // I_x, I_y, I_z (kg m^2); m for z
   double ff = 0, mu = 0, q = 0;  // bounds of |FF|, |mu|, |q_ref| (header)
   double r = 0, r_dot = 0;       // bounds of the reference's value and rate (attitude)
-  bool hypothesis = false;       // ff, mu, q, r, r_dot come from the outer-loop hypothesis
   ChannelSums sums;
 };
 
@@ -342,7 +341,6 @@ void reference_bounds(std::array<ChannelData, 4>& ch, const Scenario& s, const O
     const Ball lt2 = L * T * T + T;
     c.r = H.r[i];
     c.r_dot = H.r_dot[i];
-    c.hypothesis = true;
     if (consistent) {
       c.ff = (lt2 * D2 + (L + one / T) * P).upper();
       c.mu = (L * T / two * lt2 * D2 + (one + L * T / two) * (L + one / T) * P).upper();

@@ -72,11 +72,10 @@ double disturbance_rate_bound(const ChannelDisturbance& c) {
     case DistKind::sine:
     case DistKind::cosine:
     case DistKind::random: return std::abs(c.amplitude) * std::abs(c.omega);
-    // Held over each step (the value at t_k, as on the Euler model): no rate within it.
-    case DistKind::worst:
-    case DistKind::table: return 0.0;
+    case DistKind::worst:  // held over each step (the value at t_k, as on the Euler model)
+    case DistKind::table:  // likewise
     case DistKind::none:
-    case DistKind::constant: return 0.0;
+    case DistKind::constant: return 0.0;  // no rate within a step
   }
   return 0.0;
 }

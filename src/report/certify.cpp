@@ -12,21 +12,13 @@
 #include "vtolverify/model/disturbance_table.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
+#include "report/format.hpp"
+
 namespace vtol {
 
 namespace {
 
-std::string g6(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
-
-std::string g4(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
+std::string fmt6(double v) { return fmt(v, "%.6g"); }
 
 const char* unit_of(int c) { return c == kChZ ? "m/s" : "rad/s"; }
 
@@ -85,20 +77,19 @@ CertifyRun run_certify(const Scenario& s, const CertifyRunOptions& o) {
 
 nlohmann::json to_json(const CertifyRun& run) {
   nlohmann::json j = to_json(run.certificate);
-  auto opt = [](const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); };
   j["verdicts"] = nlohmann::json::array();
   for (const ChannelVerdict& v : run.channels) {
     nlohmann::json w = {{"channel", kChannelNames[v.channel]},
                         {"unit", unit_of(v.channel)},
-                        {"euler_band", opt(v.euler_band)},
-                        {"certified_band", opt(v.certificate.band)},
+                        {"euler_band", opt_json(v.euler_band)},
+                        {"certified_band", opt_json(v.certificate.band)},
                         {"certificate_status", v.certificate.status},
                         {"certificate_reason", v.certificate.reason},
                         {"nominal_max_abs_S", v.nominal_max},
                         {"verdict", v.verdict},
-                        {"tightness", opt(v.tightness)},
+                        {"tightness", opt_json(v.tightness)},
                         {"contradiction", v.contradiction},
-                        {"witness_outer_ratio", opt(v.witness_outer_ratio)}};
+                        {"witness_outer_ratio", opt_json(v.witness_outer_ratio)}};
     if (v.falsifier) {
       const FalsifierResult& f = *v.falsifier;
       nlohmann::json trials = nlohmann::json::array();
@@ -115,7 +106,7 @@ nlohmann::json to_json(const CertifyRun& run) {
       w["target_k"] = f.target_k;
       w["window"] = f.window;
       w["falsification_rate"] = f.falsification_rate;
-      w["median_simulations_to_falsify"] = opt(f.median_simulations_to_falsify);
+      w["median_simulations_to_falsify"] = opt_json(f.median_simulations_to_falsify);
       w["trials"] = trials;
       w["falsifier_seconds"] = f.seconds;
       w["witness_file"] = std::string("witness_") + kChannelNames[v.channel] + ".csv";
@@ -135,7 +126,7 @@ std::string certify_markdown(const CertifyRun& run, const std::string& replay_pr
   std::string md = run.interrupted ? "# Certificates of the quasi-sliding band (INCOMPLETE: interrupted; the "
                                      "falsifier's trials were cut short)\n\n"
                                    : "# Certificates of the quasi-sliding band\n\n";
-  md += "Scenario: t_s = " + g6(s.sim.t_s) + " s, " + to_string(s.controller.type) + ", feed-forward " +
+  md += "Scenario: t_s = " + fmt6(s.sim.t_s) + " s, " + to_string(s.controller.type) + ", feed-forward " +
         to_string(s.controller.feedforward) + ", plant " + to_string(s.sim.plant) + ". ";
   md += "For every disturbance with |delta_c(t)| <= d_c (any measurable signal), at every sample:\n\n";
   md += "witness <= sup max|S| <= certified. Verdicts on the paper's claim that S stays in the Euler band "
@@ -144,10 +135,10 @@ std::string certify_markdown(const CertifyRun& run, const std::string& replay_pr
   md += "|---|---|---|---|---|---|---|---|\n";
   for (const ChannelVerdict& v : run.channels) {
     md += std::string("| ") + kChannelNames[v.channel] + " | " + unit_of(v.channel) + " | " +
-          (v.euler_band ? g4(*v.euler_band) : "none") + " | " + g4(v.nominal_max) + " | " +
-          (v.falsifier ? g4(v.falsifier->witness_band) : "not searched") + " | " +
-          (v.certificate.band ? g4(*v.certificate.band) : "undecided") + " | " +
-          (v.tightness ? g4(*v.tightness) : "-") + " | " + v.verdict + (v.contradiction ? " **CONTRADICTION**" : "") +
+          (v.euler_band ? fmt(*v.euler_band) : "none") + " | " + fmt(v.nominal_max) + " | " +
+          (v.falsifier ? fmt(v.falsifier->witness_band) : "not searched") + " | " +
+          (v.certificate.band ? fmt(*v.certificate.band) : "undecided") + " | " +
+          (v.tightness ? fmt(*v.tightness) : "-") + " | " + v.verdict + (v.contradiction ? " **CONTRADICTION**" : "") +
           " |\n";
   }
   md += "\n## Certificates\n\n";
@@ -156,11 +147,11 @@ std::string certify_markdown(const CertifyRun& run, const std::string& replay_pr
     md += std::string("- **") + kChannelNames[v.channel] + "**: " + c.status;
     if (!c.reason.empty()) md += " (" + c.reason + ")";
     if (c.band) {
-      md += "; b_cert = " + g6(*c.band) + " " + unit_of(v.channel) + ", of which the disturbance alone " +
-            g6(c.disturbance_part) + "; |e| <= " + g6(c.e_bound.value_or(0.0)) + "; inputs J = " + g4(c.inputs[1]) +
-            ", n = " + g4(c.inputs[2]) + ", mu = " + g4(c.inputs[3]) + ", q_ref = " + g4(c.inputs[4]);
+      md += "; b_cert = " + fmt6(*c.band) + " " + unit_of(v.channel) + ", of which the disturbance alone " +
+            fmt6(c.disturbance_part) + "; |e| <= " + fmt6(c.e_bound.value_or(0.0)) + "; inputs J = " + fmt(c.inputs[1]) +
+            ", n = " + fmt(c.inputs[2]) + ", mu = " + fmt(c.inputs[3]) + ", q_ref = " + fmt(c.inputs[4]);
     }
-    md += "; sampled-data spectral radius " + g6(c.spectral_radius) + ", " + std::to_string(c.terms) + " terms.\n";
+    md += "; sampled-data spectral radius " + fmt6(c.spectral_radius) + ", " + std::to_string(c.terms) + " terms.\n";
   }
   md += "\nHorizon: " + run.certificate.horizon + ".\n\n## Assumptions\n\n| assumption | value | status | detail |\n|---|---|---|---|\n";
   for (const Assumption& a : run.certificate.assumptions) {
@@ -173,14 +164,14 @@ std::string certify_markdown(const CertifyRun& run, const std::string& replay_pr
     md += std::string("- **") + kChannelNames[v.channel] + "**: " + std::to_string(f.trials.size()) + " trials of " +
           std::to_string(f.trials.empty() ? 0 : f.trials[0].simulations) + "+ simulations, window " +
           std::to_string(f.window) + " samples before k* = " + std::to_string(f.target_k) +
-          "; falsification rate " + g4(f.falsification_rate) +
-          (f.median_simulations_to_falsify ? ", median " + g4(*f.median_simulations_to_falsify) + " simulations" : "") +
-          "; witness " + g6(f.witness_band) + " on CVODE (" + g6(f.witness_band_search) + " on the search integrator), " +
-          "its outer-loop ratio " + (v.witness_outer_ratio ? g4(*v.witness_outer_ratio) : "-") + "; " + g4(f.seconds) +
+          "; falsification rate " + fmt(f.falsification_rate) +
+          (f.median_simulations_to_falsify ? ", median " + fmt(*f.median_simulations_to_falsify) + " simulations" : "") +
+          "; witness " + fmt6(f.witness_band) + " on CVODE (" + fmt6(f.witness_band_search) + " on the search integrator), " +
+          "its outer-loop ratio " + (v.witness_outer_ratio ? fmt(*v.witness_outer_ratio) : "-") + "; " + fmt(f.seconds) +
           " s.\n  Replay: `" + replay_prefix + " --disturbance-table witness_" + kChannelNames[v.channel] +
-          ".csv --T " + g6(f.replay.sim.T) + " --integrator cvode --out replay_" + kChannelNames[v.channel] + "`\n";
+          ".csv --T " + fmt6(f.replay.sim.T) + " --integrator cvode --out replay_" + kChannelNames[v.channel] + "`\n";
   }
-  md += "\nComputed in " + g4(run.seconds) + " s.\n";
+  md += "\nComputed in " + fmt(run.seconds) + " s.\n";
   return md;
 }
 
