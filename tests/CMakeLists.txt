@@ -35,6 +35,7 @@ vtolverify_add_test(guards)
 vtolverify_add_test(replay)
 vtolverify_add_test(table)
 vtolverify_add_test(falsifier)
+vtolverify_add_test(zoh_design)
 # The fault tests reach the library's internal readers and the campaign directory lock.
 target_include_directories(test_faults PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(test_faults PRIVATE toml11::toml11)

@@ -11,18 +11,29 @@
 
 namespace vtol {
 
-Eigen::Matrix2d euler_closed_loop(double k1, double k2, double lambda, double t_s) {
+Eigen::Matrix2d euler_closed_loop(double k1, double k2, double lambda, double t_s, DesignModel design) {
   const double c = k1 - t_s * k2;
   Eigen::Matrix2d A;
-  A << 1.0, t_s, lambda * (c - 1.0), c - t_s * lambda;
+  if (design == DesignModel::euler) {
+    A << 1.0, t_s, lambda * (c - 1.0), c - t_s * lambda;
+    return A;
+  }
+  const double g = 1.0 / design_factor(design, lambda, t_s);  // gamma (header)
+  A << 1.0, t_s, g * lambda * (c - 1.0), 1.0 + g * (c - 1.0 - t_s * lambda);
   return A;
 }
 
-Eigen::Matrix2d zoh_closed_loop(double k1, double k2, double lambda, double t_s) {
+Eigen::Matrix2d zoh_closed_loop(double k1, double k2, double lambda, double t_s, DesignModel design) {
   const double c = k1 - t_s * k2;
   Eigen::Matrix2d A;
-  A << 1.0 + t_s * lambda * (c - 1.0) / 2.0, t_s * (1.0 + c - t_s * lambda) / 2.0,
-      lambda * (c - 1.0), c - t_s * lambda;
+  if (design == DesignModel::euler) {
+    A << 1.0 + t_s * lambda * (c - 1.0) / 2.0, t_s * (1.0 + c - t_s * lambda) / 2.0,
+        lambda * (c - 1.0), c - t_s * lambda;
+    return A;
+  }
+  const double g = 1.0 / design_factor(design, lambda, t_s);
+  A << 1.0 + g * t_s * lambda * (c - 1.0) / 2.0, t_s + g * t_s * (c - 1.0 - t_s * lambda) / 2.0,
+      g * lambda * (c - 1.0), 1.0 + g * (c - 1.0 - t_s * lambda);
   return A;
 }
 
@@ -31,7 +42,7 @@ double spectral_radius(const Eigen::Matrix2d& A) {
 }
 
 Eigen::MatrixXd zoh_closed_loop_flown(double k1, double k2, double lambda, double t_s, double delay,
-                                      bool backward_difference) {
+                                      bool backward_difference, DesignModel design) {
   const int n = 2 + (delay > 0.0 ? 1 : 0) + (backward_difference ? 1 : 0);
   const int i_w = delay > 0.0 ? 2 : -1, i_ep = backward_difference ? n - 1 : -1;
   using Row = Eigen::RowVectorXd;
@@ -43,7 +54,8 @@ Eigen::MatrixXd zoh_closed_loop_flown(double k1, double k2, double lambda, doubl
   const double c = k1 - t_s * k2, D = delay * t_s, r = t_s - D;
   const Row e = unit(0), e_dot = unit(1);
   const Row e_hat_dot = backward_difference ? Row((e - unit(i_ep)) / t_s) : e_dot;
-  const Row w = (lambda * (c - 1.0) * e + (c - 1.0 - t_s * lambda) * e_hat_dot) / t_s;
+  const Row w = (lambda * (c - 1.0) * e + (c - 1.0 - t_s * lambda) * e_hat_dot) /
+                (t_s * design_factor(design, lambda, t_s));
   const Row w_prev = delay > 0.0 ? unit(i_w) : Row::Zero(n);
   Eigen::MatrixXd A(n, n);
   A.row(0) = e + t_s * e_dot + (D * D / 2.0 + D * r) * w_prev + r * r / 2.0 * w;
@@ -141,6 +153,7 @@ std::vector<Condition> check_gains(const Scenario& s) {
   std::vector<Condition> out;
   const Gains& G = s.controller.gains;
   const double t_s = s.sim.t_s;
+  const DesignModel dm = s.controller.design_model;
   const DistVec d = s.disturbance.bounds();
   const char* const eq_k[kChannelCount] = {"(34)", "(60)", "(61)", "(62)"};
   const char* const eq_lambda[kChannelCount] = {"(31)", "(51)", "(52)", "(53)"};
@@ -188,11 +201,12 @@ std::vector<Condition> check_gains(const Scenario& s) {
       out.push_back(m);
     }
     out.push_back(radius_condition(ch, "euler_spectral_radius", "sampled-data",
-                                   spectral_radius(euler_closed_loop(k1, k2, lam, t_s)),
-                                   "linearised law on the Euler model"));
+                                   spectral_radius(euler_closed_loop(k1, k2, lam, t_s, dm)),
+                                   std::string("linearised ") + to_string(dm) + "-designed law on the Euler model"));
     out.push_back(radius_condition(ch, "zoh_spectral_radius", "sampled-data",
-                                   spectral_radius(zoh_closed_loop(k1, k2, lam, t_s)),
-                                   "linearised law on the double integrator under zero-order hold"));
+                                   spectral_radius(zoh_closed_loop(k1, k2, lam, t_s, dm)),
+                                   std::string("linearised ") + to_string(dm) +
+                                       "-designed law on the double integrator under zero-order hold"));
     // The tanh law's band where tanh S ~ S: the fixed point of b = |c| b + t_s d (errata E24).
     {
       const double cc = std::abs(k1 - t_s * k2);

@@ -38,16 +38,18 @@ Ball abs_linear_integral(const Ball& p, const Ball& r, const Ball& T) {
 }  // namespace
 
 ChannelSums channel_sums(double lambda, double k1, double k2, double t_s, bool sgn,
-                         const CertifyOptions& o) {
+                         const CertifyOptions& o, DesignModel design) {
   ChannelSums cs;
   const Ball L(lambda), T(t_s), two(2.0), one(1.0);
   const Ball kappa = sgn ? Ball(k1) : Ball(k1) - T * Ball(k2);
   const Ball u = L * T;
-  // A in (S, e), header.
-  const Ball a11 = kappa + u / two * (kappa - one - u);
-  const Ball a12 = L * L * L * T * T / two;
-  const Ball a21 = T / two * (one + kappa - u);
-  const Ball a22 = one - u + u * u / two;
+  const bool zoh = design == DesignModel::zoh;
+  const Ball gamma = zoh ? one / (one + u / two) : one;  // header: 1 / beta for zoh
+  // A in (S, e), header; for zoh with beta gamma = 1.
+  const Ball a11 = zoh ? kappa : kappa + u / two * (kappa - one - u);
+  const Ball a12 = zoh ? Ball() : L * L * L * T * T / two;
+  const Ball a21 = zoh ? T + T * gamma / two * (kappa - one - u) : T / two * (one + kappa - u);
+  const Ball a22 = zoh ? one - u + gamma * u * u / two : one - u + u * u / two;
   cs.A = {a11.upper() / 2 + a11.lower() / 2, a12.upper() / 2 + a12.lower() / 2,
           a21.upper() / 2 + a21.lower() / 2, a22.upper() / 2 + a22.lower() / 2};
   {
@@ -56,7 +58,7 @@ ChannelSums channel_sums(double lambda, double k1, double k2, double t_s, bool s
     cs.spectral_radius = std::max(std::abs(tr / 2 + disc), std::abs(tr / 2 - disc));
   }
   const Ball jS = T * T / two + L * T * T * T / Ball(6.0), je = T * T * T / Ball(6.0);
-  const Ball gn1 = one + u / two, gn2 = T / two;
+  const Ball gn1 = zoh ? one : one + u / two, gn2 = T * gamma / two;
   // Rows l A^j for l = e_S, e_e: together they are A^j. The other directions are their
   // combinations: l_v = (kappa - 1 - lambda t_s, lambda^2 t_s) (t_s v without n and FF) and
   // l_edot = (1, -lambda) (e_dot = S - lambda e).
@@ -167,7 +169,8 @@ OuterEnvelope measure_outer_envelope(const Trajectory& traj, const Scenario& s) 
     const Sample& b = smp[k + 1];
     std::array<double, 2> pred = {0.0, 0.0};
     if (consistent) {
-      pred = predict_attitude_reference(s.controller.gains, s.model(), s.controller.velocity_error, t_s, a.X,
+      pred = predict_attitude_reference(s.controller.gains, s.model(), s.controller.velocity_error,
+                                        s.controller.design_model, t_s, a.X,
                                         a.ctrl.u_applied[kUt], b.ref[0], b.ref[1],
                                         a.X[kX] - a.ref[0].pos, a.X[kY] - a.ref[1].pos);
     }
@@ -202,6 +205,7 @@ struct ChannelData {
   double w = 0;        // w_phi, w_theta, w_psi (0 for z)
   double inertia = 0;  // I_x, I_y, I_z (kg m^2); m for z
   double ff = 0, mu = 0, q = 0;  // bounds of |FF|, |mu|, |q_ref| (header)
+  Ball gamma{1.0};               // t_s v = gamma (...): 1 / beta for the zoh design, 1 for Euler
   double r = 0, r_dot = 0;       // bounds of the reference's value and rate (attitude)
   ChannelSums sums;
 };
@@ -254,7 +258,7 @@ Step envelope_step(const Env& X, const std::array<ChannelData, 4>& ch, const Sce
     const Ball bS(X.S[c]);
     const Ball k2 = abs(Ball(d.k2));  // |n| <= t_s |k2| (...): sound for either sign of k2
     n[c] = sgn ? T * k2 : T * k2 * (bS - tanh(bS));
-    V[c] = (Ball(X.v[c]) + n[c] + Ball(d.ff)) / T;
+    V[c] = d.gamma * (Ball(X.v[c]) + n[c] + Ball(d.ff)) / T;
     ang_k[c] = Ball(d.r) + Ball(X.e[c]);
     rate_k[c] = Ball(d.r_dot) + Ball(X.edot[c]);
     ang[c] = ang_k[c] + T * Ball(X.Om[c]);
@@ -321,11 +325,20 @@ Step envelope_step(const Env& X, const std::array<ChannelData, 4>& ch, const Sce
 void reference_bounds(std::array<ChannelData, 4>& ch, const Scenario& s, const OuterEnvelope& H) {
   const Ball T(s.sim.t_s), two(2.0), one(1.0);
   const bool consistent = s.controller.feedforward == Feedforward::consistent;
+  const bool zoh = s.controller.design_model == DesignModel::zoh;
   {
     ChannelData& z = ch[kChZ];
     const Ball A(mission_acc_bound(s.mission.axes[2])), L(z.lambda);
     const Ball rho = A * (T + L * T * T / two);
-    if (consistent) {
+    if (zoh && consistent) {  // mu = 0; q_ref = int_0^t_s ((t_s gamma / 2)(1 + lambda s) - s) z_d_ddot
+      z.ff = rho.upper();
+      z.mu = 0.0;
+      z.q = (A * abs_linear_integral(T * z.gamma / two, T * z.gamma * L / two - one, T)).upper();
+    } else if (zoh) {  // FF = beta FF_printed: mu and q_ref as on Euler
+      z.ff = ((one + L * T / two) * A).upper();
+      z.mu = (rho + (one + L * T / two) * A).upper();
+      z.q = (A * (T * T + T) / two).upper();
+    } else if (consistent) {
       z.ff = rho.upper();
       z.mu = (L * T / two * rho).upper();
       z.q = (A * (T * T / Ball(4.0) + L * T * T * T / Ball(4.0))).upper();
@@ -341,7 +354,11 @@ void reference_bounds(std::array<ChannelData, 4>& ch, const Scenario& s, const O
     const Ball lt2 = L * T * T + T;
     c.r = H.r[i];
     c.r_dot = H.r_dot[i];
-    if (consistent) {
+    if (zoh && consistent) {
+      c.ff = (lt2 * D2 + (L + one / T) * P).upper();
+      c.mu = ((L + one / T) * P).upper();
+      c.q = (T * T / (two + L * T) * D2 + (one + L * T) / (two + L * T) * P).upper();
+    } else if (consistent) {
       c.ff = (lt2 * D2 + (L + one / T) * P).upper();
       c.mu = (L * T / two * lt2 * D2 + (one + L * T / two) * (L + one / T) * P).upper();
       c.q = (T * T / two * abs(one - L * T) * D2 + (one + L * T) / two * P).upper();
@@ -376,6 +393,10 @@ std::vector<Assumption> restrictions(const Scenario& s, std::string& violated) {
   const bool measured = s.controller.velocity_error == VelocityError::measured;
   add("velocity error", to_string(s.controller.velocity_error), measured, "the derivation uses the measured rate");
   const bool bd = s.controller.desired_rate == DesiredRate::backward_difference;
+  const bool zoh_on_euler = s.sim.plant == PlantKind::euler && s.controller.design_model == DesignModel::zoh;
+  add("design model", to_string(s.controller.design_model), !zoh_on_euler,
+      zoh_on_euler ? "the zoh design on the Euler plant: its band there is not derived"
+                   : "the law's discrete model (controller.hpp); the derivation covers both on the hybrid plant");
   add("desired rate", to_string(s.controller.desired_rate), bd,
       "the attitude references' rates are backward differences in the derivation");
   // The initial state on the reference: S = e = 0 on every channel at k = 0.
@@ -409,6 +430,9 @@ std::array<ChannelData, 4> channel_data(const Scenario& s) {
     d.d = s.disturbance.ch[c].bound();
     d.w = w[c];
     d.inertia = inertia[c];
+    if (s.controller.design_model == DesignModel::zoh) {
+      d.gamma = Ball(1.0) / (Ball(1.0) + Ball(d.lambda) * Ball(s.sim.t_s) / Ball(2.0));
+    }
   }
   return ch;
 }
@@ -513,7 +537,7 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
       continue;
     }
     if (euler) continue;
-    ch[c].sums = channel_sums(ch[c].lambda, ch[c].k1, ch[c].k2, s.sim.t_s, sgn, o);
+    ch[c].sums = channel_sums(ch[c].lambda, ch[c].k1, ch[c].k2, s.sim.t_s, sgn, o, s.controller.design_model);
     if (!ch[c].sums.converged) {
       char buf[160];
       std::snprintf(buf, sizeof buf, "the sampled-data spectral radius is %.6g%s", ch[c].sums.spectral_radius,

@@ -92,7 +92,7 @@ std::vector<std::vector<double>> seeds(const Context& c) {
   const Gains& g = c.s.controller.gains;
   const int ch = c.channel, W = c.window;
   const double t_s = c.s.sim.t_s, kappa = g.k1[ch] - t_s * g.k2[ch];
-  const Eigen::Matrix2d A = zoh_closed_loop(g.k1[ch], g.k2[ch], g.lambda[ch], t_s);
+  const Eigen::Matrix2d A = zoh_closed_loop(g.k1[ch], g.k2[ch], g.lambda[ch], t_s, c.s.controller.design_model);
   const Eigen::RowVector2d h(g.lambda[ch], 1.0);
   Eigen::Vector2d Ajb(t_s * t_s / 2.0, t_s);  // A^j b, j = 0 first
   std::vector<double> a(W), zoh(W);

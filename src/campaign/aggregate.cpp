@@ -122,7 +122,8 @@ void check_cell_gains(const Campaign& c, long cell, CellStats& st) {
   double radius = 0.0;
   for (int ch = 0; ch < kChannelCount; ++ch) {
     const double r = spectral_radius(
-        zoh_closed_loop_flown(G.k1[ch], G.k2[ch], G.lambda[ch], nominal.sim.t_s, nominal.timing.delay, bd));
+        zoh_closed_loop_flown(G.k1[ch], G.k2[ch], G.lambda[ch], nominal.sim.t_s, nominal.timing.delay, bd,
+                              nominal.controller.design_model));
     if (!std::isfinite(r)) {
       st.zoh_radius_status = "not applicable: the radius is not finite";
       return;

@@ -41,7 +41,7 @@ bool g_dry_run = false;
 
 // The scenario flags every subcommand accepts (defaults, then --config, then these).
 struct ScenarioArgs {
-  std::string config, plant, integrator, controller, gains, feedforward;
+  std::string config, plant, integrator, controller, gains, feedforward, design_model;
   double ts = 0.0, flight_time = 0.0, rtol = 0.0, atol = 0.0;
   std::vector<std::string> gain_overrides;  // NAME=VALUE
   std::string disturbance_table;            // simulate only: --disturbance-table FILE
@@ -57,6 +57,8 @@ void add_scenario_options(CLI::App* cmd, ScenarioArgs& a) {
   cmd->add_option("--ts", a.ts, "Sample time t_s (s)");
   cmd->add_option("--T", a.flight_time, "Flight time T (s)");
   cmd->add_option("--feedforward", a.feedforward, "as-printed | consistent (errata E6)");
+  cmd->add_option("--design-model", a.design_model,
+                  "euler (the paper's law) | zoh (derived on the exact zero-order-hold model; errata E28)");
   cmd->add_option("--rtol", a.rtol, "CVODE relative tolerance");
   cmd->add_option("--atol", a.atol, "CVODE absolute tolerance (state units)");
 }
@@ -115,6 +117,11 @@ Scenario resolve(const ScenarioArgs& a, const CLI::App& cmd, KeyOrigins& origins
         "--feedforward", a.feedforward,
         {{"as-printed", Feedforward::as_printed}, {"consistent", Feedforward::consistent}});
     origins["controller.feedforward"] = "--feedforward";
+  }
+  if (given("--design-model")) {
+    s.controller.design_model = parse_choice<DesignModel>(
+        "--design-model", a.design_model, {{"euler", DesignModel::euler}, {"zoh", DesignModel::zoh}});
+    origins["controller.design_model"] = "--design-model";
   }
   if (given("--gains")) {
     // A preset replaces every gain, including those the file set one by one; --gain
@@ -227,9 +234,9 @@ int write_run(const std::filesystem::path& dir, const Trajectory& traj, const nl
 
 void print_summary(const Scenario& s, const Trajectory& traj, const Metrics& m,
                    const std::string& out) {
-  std::printf("vtolverify simulate: plant=%s controller=%s gains=%s t_s=%g s feedforward=%s\n",
+  std::printf("vtolverify simulate: plant=%s controller=%s gains=%s t_s=%g s feedforward=%s design-model=%s\n",
               to_string(s.sim.plant), to_string(s.controller.type), s.gains_preset.c_str(),
-              s.sim.t_s, to_string(s.controller.feedforward));
+              s.sim.t_s, to_string(s.controller.feedforward), to_string(s.controller.design_model));
   std::printf("status: %s%s%s\n", to_string(traj.status), traj.message.empty() ? "" : " -- ",
               traj.message.c_str());
   std::printf("%-8s %14s %14s %14s\n", "state", "fitness [%]", "rms error", "max |error|");
@@ -571,9 +578,10 @@ int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, bool
     // The report's grid sets these itself; refuse them rather than silently override.
     for (const auto& [key, from] : origins) {
       if (key.rfind("gains.", 0) == 0 || key == "simulation.t_s" || key == "simulation.plant" ||
-          key == "controller.type" || key == "controller.feedforward") {
+          key == "controller.type" || key == "controller.feedforward" || key == "controller.design_model") {
         throw ScenarioError("'" + key + "' (set at " + from + ") is varied by the report's grid "
-                            "(gain sets, t_s, plant, controller, feed-forward); use simulate or check-gains for it");
+                            "(gain sets, t_s, plant, controller, feed-forward, design model in the Repair section); "
+                            "use simulate or check-gains for it");
       }
     }
     if (jobs < 0) throw ScenarioError("--jobs: must be >= 0 (0: all cores), got " + std::to_string(jobs));
@@ -696,6 +704,7 @@ std::string replay_prefix(const ScenarioArgs& a) {
   for (const std::string& g : a.gain_overrides) opt("--gain", g);
   if (a.ts > 0) opt("--ts", format_double(a.ts));
   opt("--feedforward", a.feedforward);
+  opt("--design-model", a.design_model);
   if (a.rtol > 0) opt("--rtol", format_double(a.rtol));
   if (a.atol > 0) opt("--atol", format_double(a.atol));
   return cmd;

@@ -49,7 +49,8 @@ InputVec Saturation::apply(const InputVec& u) const {
 }
 
 std::array<double, 2> predict_attitude_reference(const Gains& G, const PlantParams& model,
-                                                 VelocityError velocity_error, double t_s,
+                                                 VelocityError velocity_error, DesignModel design,
+                                                 double t_s,
                                                  const StateVec& X, double u_t,
                                                  const AxisSample& x_ref_k1,
                                                  const AxisSample& y_ref_k1, double e_x,
@@ -57,15 +58,22 @@ std::array<double, 2> predict_attitude_reference(const Gains& G, const PlantPara
   const double c_phi = std::cos(X[kPhi]), s_phi = std::sin(X[kPhi]);
   const double s_theta = std::sin(X[kTheta]);
   const double c_psi = std::cos(X[kPsi]), s_psi = std::sin(X[kPsi]);
-  const double x1 = X[kX] + t_s * X[kXDot], y1 = X[kY] + t_s * X[kYDot];  // (19), (20)
-  const double xd1 = X[kXDot] + t_s * (c_phi * s_theta * c_psi + s_phi * s_psi) * u_t / model.m;
-  const double yd1 = X[kYDot] + t_s * (c_phi * s_theta * s_psi - s_phi * c_psi) * u_t / model.m;
+  const double x_dd = (c_phi * s_theta * c_psi + s_phi * s_psi) * u_t / model.m;  // (1)
+  const double y_dd = (c_phi * s_theta * s_psi - s_phi * c_psi) * u_t / model.m;  // (2)
+  const double h = design == DesignModel::zoh ? t_s * t_s / 2.0 : 0.0;  // header of controller.hpp
+  const double x1 = X[kX] + t_s * X[kXDot] + h * x_dd, y1 = X[kY] + t_s * X[kYDot] + h * y_dd;  // (19), (20)
+  const double xd1 = X[kXDot] + t_s * x_dd;
+  const double yd1 = X[kYDot] + t_s * y_dd;
   const double ex1 = x1 - x_ref_k1.pos, ey1 = y1 - y_ref_k1.pos;
   const bool measured = velocity_error == VelocityError::measured;
   const double ex1_dot = measured ? xd1 - x_ref_k1.vel : (ex1 - e_x) / t_s;
   const double ey1_dot = measured ? yd1 - y_ref_k1.vel : (ey1 - e_y) / t_s;
   return {G.lambda_y1 * ey1 + G.lambda_y2 * ey1_dot,      // (25) at k+1
           -G.lambda_x1 * ex1 - G.lambda_x2 * ex1_dot};    // (26) at k+1
+}
+
+double design_factor(DesignModel dm, double lambda, double t_s) {
+  return dm == DesignModel::zoh ? 1.0 + lambda * t_s / 2.0 : 1.0;
 }
 
 double sgn(double s) { return s > 0.0 ? 1.0 : (s < 0.0 ? -1.0 : 0.0); }
@@ -93,7 +101,8 @@ double Controller::velocity_error(int slot, double e, double measured_rate_error
 double Controller::feedforward(int ch, double r_k, double r_dot_k, double r_k1,
                                double r_dot_k1) const {
   if (cfg_.feedforward == Feedforward::as_printed) {
-    return (r_dot_k1 - r_dot_k) / t_s_;  // as printed in (29), (32), (33), (45)-(59)
+    // As printed in (29), (32), (33), (45)-(59); for zoh with the held acceleration's factor.
+    return design_factor(cfg_.design_model, cfg_.gains.lambda[ch], t_s_) * (r_dot_k1 - r_dot_k) / t_s_;
   }
   // Derived in the header: makes S(k+1) equal the reaching law on the Euler model.
   return cfg_.gains.lambda[ch] * (r_k + t_s_ * r_dot_k - r_k1) - (r_dot_k1 - r_dot_k);
@@ -141,12 +150,13 @@ ControlOutput Controller::step(const StateVec& X, const std::array<AxisSample, 3
     const double e = meas[c] - r_k[c];                                        // (27)
     const double e_dot = velocity_error(c, e, meas_dot[c] - r_dot_k[c]);
     const double lam = G.lambda[c];
+    const double beta = design_factor(cfg_.design_model, lam, t_s_);  // 1 on Euler
     const double S = lam * e + e_dot;
     const double B = lam * e + (t_s_ * lam + 1.0) * e_dot +
                      feedforward(c, r_k[c], r_dot_k[c], r_k1[c], r_dot_k1[c]) +
-                     t_s_ * (a0[c] - (G.k1[c] / t_s_) * S + G.k2[c] * switching(S));
+                     t_s_ * (beta * a0[c] - (G.k1[c] / t_s_) * S + G.k2[c] * switching(S));
     out.S[c] = S;
-    return -B / t_s_;
+    return -B / (t_s_ * beta);
   };
 
   // (33)/(35): u_t = -m / (t_s cos(phi) cos(theta)) * B_z.
@@ -165,7 +175,7 @@ ControlOutput Controller::step(const StateVec& X, const std::array<AxisSample, 3
   }
   if (cfg_.feedforward == Feedforward::consistent) {
     const std::array<double, 2> next = predict_attitude_reference(
-        G, model_, cfg_.velocity_error, t_s_, X, u_t, ref_k1[0], ref_k1[1], e_x, e_y);
+        G, model_, cfg_.velocity_error, cfg_.design_model, t_s_, X, u_t, ref_k1[0], ref_k1[1], e_x, e_y);
     r_k1[kChPhi] = next[0];
     r_k1[kChTheta] = next[1];
     for (int c : {kChPhi, kChTheta}) {
@@ -192,5 +202,7 @@ const char* to_string(VelocityError v) {
 const char* to_string(DesiredRate d) {
   return d == DesiredRate::backward_difference ? "backward-difference" : "zero";
 }
+
+const char* to_string(DesignModel d) { return d == DesignModel::euler ? "euler" : "zoh"; }
 
 }  // namespace vtol

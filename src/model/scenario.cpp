@@ -250,6 +250,7 @@ Scenario load_scenario(const std::string& path, const Scenario& base, KeyOrigins
     r.choice("desired_rate", c.desired_rate,
              {{"backward-difference", DesiredRate::backward_difference},
               {"zero", DesiredRate::zero}});
+    r.choice("design_model", c.design_model, {{"euler", DesignModel::euler}, {"zoh", DesignModel::zoh}});
     r.finish();
   }
   if (const toml::value* t = top.table("gains")) {
@@ -534,7 +535,8 @@ nlohmann::json to_json(const Scenario& s) {
   const ControllerConfig& c = s.controller;
   j["controller"] = {{"type", to_string(c.type)}, {"feedforward", to_string(c.feedforward)},
                      {"velocity_error", to_string(c.velocity_error)},
-                     {"desired_rate", to_string(c.desired_rate)}};
+                     {"desired_rate", to_string(c.desired_rate)},
+                     {"design_model", to_string(c.design_model)}};
   json g = {{"preset", s.gains_preset}};
   for (const GainField& f : gain_fields()) g[f.name] = gain_value(c.gains, f);
   j["gains"] = g;

@@ -82,6 +82,16 @@
 //   A_zoh = [ 1 + t_s lambda (c - 1) / 2     t_s (1 + c - t_s lambda) / 2 ]
 //           [ lambda (c - 1)                 c - t_s lambda               ]
 // The law is designed for (a); (b) is what it meets on a flight computer.
+// The zoh design (controller.hpp, errata E28) divides the commanded acceleration by
+// beta = 1 + t_s lambda / 2: with gamma = 1 / beta,
+//   t_s w = gamma (lambda (c - 1) e + (c - 1 - t_s lambda) e_dot),
+// and (a), (b) with this w. On the ZOH model its eigenvalues are c (S(k+1) = c S exactly) and
+// (2 - t_s lambda) / (2 + t_s lambda) (the surface: S = 0 at both ends of a sample). So the
+// reaching mode is the Euler design's on the Euler model, while the surface mode is the
+// bilinear image of -lambda, not 1 - t_s lambda: the two radii agree where |c| dominates.
+// Every radius condition below is of the scenario's design model (controller.design_model);
+// lambda_convergence stays (31)'s |1 - t_s lambda| < 1 for either design (for zoh the
+// surface is stable for every t_s lambda > 0, and 0 < t_s lambda < 2 keeps it monotone).
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -114,9 +124,11 @@ bool bears_on(const std::string& laws, ControllerType controller);
 /// |rho - 1| at or below this counts as a radius of 1 to rounding (header).
 inline constexpr double kMarginalRadius = 1e-12;
 
-/// The 2x2 linearised closed loops of the derivation above.
-Eigen::Matrix2d euler_closed_loop(double k1, double k2, double lambda, double t_s);
-Eigen::Matrix2d zoh_closed_loop(double k1, double k2, double lambda, double t_s);
+/// The 2x2 linearised closed loops of the derivation above, for the law derived on `design`.
+Eigen::Matrix2d euler_closed_loop(double k1, double k2, double lambda, double t_s,
+                                  DesignModel design = DesignModel::euler);
+Eigen::Matrix2d zoh_closed_loop(double k1, double k2, double lambda, double t_s,
+                                DesignModel design = DesignModel::euler);
 /// Largest eigenvalue modulus of a 2x2 matrix.
 double spectral_radius(const Eigen::Matrix2d& A);
 
@@ -130,7 +142,7 @@ double spectral_radius(const Eigen::Matrix2d& A);
 //       t_s w = lambda (c - 1) e + (c - 1 - t_s lambda) e_hat_dot,   e_prev' = e.
 // With delay 0 and the measured velocity it is zoh_closed_loop.
 Eigen::MatrixXd zoh_closed_loop_flown(double k1, double k2, double lambda, double t_s, double delay,
-                                      bool backward_difference);
+                                      bool backward_difference, DesignModel design = DesignModel::euler);
 /// Largest eigenvalue modulus of a square matrix.
 double spectral_radius(const Eigen::MatrixXd& A);
 

@@ -28,6 +28,15 @@
 // (for phi, theta because the FF's prediction of phi_d(k+1) is the Euler step itself, P = 0,
 // to the rounding the header's last paragraph sets aside).
 //
+// The zoh design (controller.hpp, DesignModel::zoh) commands t_s beta v = G(S) - S -
+// lambda t_s e_dot - FF, beta = 1 + lambda t_s / 2. Write gamma = 1 / beta (gamma = 1 for the
+// Euler design); then in general
+//   S(k+1) = S + lambda t_s e_dot + beta gamma (G(S) - S - lambda t_s e_dot) + mu + D + R
+//   e(k+1) = e + t_s e_dot + (t_s gamma / 2)(G(S) - S - lambda t_s e_dot) + q_ref + E + E_R
+//   mu = rho - beta gamma FF,   q_ref = (r + t_s r_dot - r1) - (t_s gamma / 2) FF,
+// and for zoh (beta gamma = 1) S(k+1) = G(S) + mu + D + R: the reaching law up to the
+// disturbance, the drift's change and the references' residue.
+//
 // Linear part. sigma = tanh: G(S) = kappa S + n(S), kappa = k1 - t_s k2,
 // n(S) = t_s k2 (S - tanh S), |n| <= t_s k2 (b - tanh b) for |S| <= b (S - tanh S is odd and
 // increasing). sigma = sgn: kappa = k1, n = -t_s k2 sgn(S), |n| <= t_s k2. With
@@ -36,7 +45,10 @@
 //       [ (t_s / 2)(1 + kappa - lambda t_s)                   1 - lambda t_s + lambda^2 t_s^2 / 2 ]
 // (similar to admissibility.hpp's A_zoh in (e, e_dot): the tests compare the eigenvalues),
 // and the inputs enter as n (1 + lambda t_s / 2, t_s / 2), mu (1, 0), q_ref (0, 1),
-// delta through (D, E) and Da through (R, E_R).
+// delta through (D, E) and Da through (R, E_R). For the zoh design
+//   A = [ kappa                                  0                                  ]
+//       [ t_s + (t_s gamma / 2)(kappa - 1 - lambda t_s)   1 - lambda t_s + gamma lambda^2 t_s^2 / 2 ]
+// (eigenvalues kappa and (2 - lambda t_s) / (2 + lambda t_s)), n enters as (1, t_s gamma / 2).
 //
 // The band. From x(0) = 0 (the scenario starts on the reference: checked),
 // x(k) = sum_j A^j w(k-1-j), so for a row vector l, l x(k) <= sum_{j>=0} h(l A^j), h the
@@ -54,7 +66,7 @@
 // The envelope (assume-guarantee). J, mu, q_ref, n and the saturation check need bounds on
 // the flight: each channel's |S|, |e| (its own certificate), the attitude's angles, rates and
 // accelerations, the thrust. Given bounds B = (|S_c| <= b_c, |e_c| <= be_c) at the samples:
-//   |e_dot| <= b + lambda be;  |v| <= (|kappa - 1 - lambda t_s| b + lambda^2 t_s be + n + |FF|) / t_s
+//   |e_dot| <= b + lambda be;  |v| <= gamma (|kappa - 1 - lambda t_s| b + lambda^2 t_s be + n + |FF|) / t_s
 //   at a sample: |angle| <= |r| + be, |rate| <= |r_dot| + |e_dot| (e_dot and l_v x bounded by
 //                their own directions of the sums, not by |S| and |e| separately);
 //   within it:   |accel| <= alpha = |v| + J t_s + d (v = a(0) already holds the drift),
@@ -81,6 +93,9 @@
 // consistent FF, |mu| <= (lambda t_s / 2) A (t_s + lambda t_s^2 / 2),
 // |q_ref| <= A (t_s^2 / 4 + lambda t_s^3 / 4); as printed FF = (r1_dot - r_dot) / t_s:
 // |mu| <= A (t_s + lambda t_s^2 / 2) + (1 + lambda t_s / 2) A, |q_ref| <= A (t_s^2 + t_s) / 2.
+// zoh design: consistent, FF = rho, mu = 0, q_ref = int_0^t_s ((t_s gamma / 2)(1 + lambda s) - s)
+// z_d_ddot(t_k+1 - s) ds, bounded by A times the integral of the absolute value (closed form);
+// as printed FF = beta (r1_dot - r_dot) / t_s, so mu and q_ref are those of the Euler design.
 // psi: psi_d = 0, so rho = FF = mu = q_ref = 0.
 // phi, theta: phi_d, theta_d come from the outer loop (25), (26) at every sample, their rates
 // by backward difference. With D2 = (r1_dot - r_dot) / t_s and the consistent FF's prediction
@@ -89,6 +104,9 @@
 //   mu = (lambda t_s / 2)(lambda t_s^2 + t_s) D2 - (1 + lambda t_s / 2)(lambda + 1 / t_s) P,
 //   q_ref = -(t_s^2 / 2)(1 - lambda t_s) D2 - ((1 + lambda t_s) / 2) P;
 // as printed (r1_pred = r + t_s r_dot, FF = 0): mu = rho, q_ref = -t_s^2 D2.
+// zoh design, consistent (r1_pred from the zoh prediction): mu = -(lambda + 1 / t_s) P,
+//   q_ref = -t_s^2 D2 / (2 + lambda t_s) - ((1 + lambda t_s) / (2 + lambda t_s)) P;
+// as printed: as for the Euler design (FF = 0).
 // THE OUTER-LOOP HYPOTHESIS. Bounds on |r|, |r_dot|, |D2| and |P| of phi_d and theta_d along
 // the flight are not proven here: they are taken as `outer_envelope_factor` times their
 // largest values on the scenario's own flight (CVODE), stated in the output, and checked on
@@ -98,7 +116,8 @@
 //
 // Stated restrictions, each checked (a violation makes the channel undecided, with the
 // reason): the hybrid or the Euler plant; no delay, jitter, drops or sensor effects; the
-// controller's model equal to the plant; the measured velocity error; backward-difference
+// controller's model equal to the plant; the measured velocity error; not the zoh design on
+// the Euler plant; backward-difference
 // desired rates; the initial state on the reference (S = e = 0 on every channel); the
 // actuators never saturating (proven from the envelope, or saturation disabled); the
 // spectral radius of A below 1. Not modelled: the floating-point rounding of the controller
@@ -167,7 +186,7 @@ struct ChannelSums {
 };
 /// The sums for one channel on the true plant (hybrid). sigma = tanh unless `sgn`.
 ChannelSums channel_sums(double lambda, double k1, double k2, double t_s, bool sgn,
-                         const CertifyOptions& o);
+                         const CertifyOptions& o, DesignModel design = DesignModel::euler);
 /// Upper bound of |l x| over every reachable state, inputs bounded by
 /// w = (d, J, n, mu, q_ref), for the four directions of ChannelSums: |S|, |e|, |l_v x|, |e_dot|.
 std::array<double, 4> channel_bound(const ChannelSums& cs, const std::array<double, 5>& w);

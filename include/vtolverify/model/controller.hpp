@@ -39,6 +39,30 @@
 //               next sample computes, so S_phi(k+1), S_theta(k+1) obey (66), (67) to
 //               round-off with the outer loop running (tests/test_controller.cpp).
 //
+// Design model (errata E28; an extension beyond the paper). The paper derives (33),
+// (57)-(59) on the forward-Euler model (19)-(24), where the position advances by t_s e_dot
+// alone. DesignModel::zoh derives the same law on the exact zero-order-hold discretisation
+// of each channel's double integrator under the held input: with the acceleration a(k)
+// held over [t_k, t_k + t_s],
+//   q(k+1) = q(k) + t_s q_dot(k) + (t_s^2 / 2) a(k),   q_dot(k+1) = q_dot(k) + t_s a(k),
+// so, against the references r1 = r(k+1), r1_dot = r_dot(k+1),
+//   S(k+1) = lambda e + (1 + t_s lambda) e_dot + t_s beta a(k) + rho,
+//   beta = 1 + lambda t_s / 2,  rho = lambda (r + t_s r_dot - r1) - (r1_dot - r_dot).
+// Asking for the reaching law S(k+1) = k1 S - t_s k2 sigma(S) as the paper does gives
+//   B_c = lambda e + (t_s lambda + 1) e_dot + FF_c + t_s (beta a0_c - (k1 / t_s) S + k2 sigma(S)),
+//   b_c u_c = -B_c / (t_s beta),
+// which is the Euler law with beta = 1. The feed-forward: `consistent` is the bracket rho
+// with the references' own r1 (the same as on Euler: it uses no model); `as-printed`
+// carries the printed term over with the factor the acceleration now has,
+// FF_c = beta (r1_dot - r_dot) / t_s (on Euler, beta = 1: unchanged). The consistent reading's
+// prediction of phi_d(k+1), theta_d(k+1) (E5) uses the same discretisation for x, y:
+// x(k+1) = x + t_s x_dot + (t_s^2 / 2) x_ddot. With coupling, disturbance and the drift's
+// change within the sample removed, the zoh law makes S(k+1) obey the reaching law exactly
+// on the true plant (tests/test_controller.cpp); its linearised loop there has the
+// eigenvalues k1 - t_s k2 (the reaching law) and (2 - t_s lambda) / (2 + t_s lambda) (the
+// surface, S = 0 at both ends of the sample), where the Euler design on the Euler model has
+// k1 - t_s k2 and 1 - t_s lambda (admissibility.hpp).
+//
 // Velocity errors (errata E4): (28) defines e_dot(k) by a forward difference, which needs
 // x(k+1). VelocityError::measured uses the measured rate minus the desired rate;
 // VelocityError::backward_difference uses (e(k) - e(k-1)) / t_s with e_dot(0) = 0, as a
@@ -55,6 +79,11 @@ enum class ControllerType { dtqsmc, dtsmc };  // tanh (33),(57)-(59) | sgn (35),
 enum class Feedforward { as_printed, consistent };
 enum class VelocityError { measured, backward_difference };
 enum class DesiredRate { backward_difference, zero };
+enum class DesignModel { euler, zoh };  // the discrete model the law is derived on (above)
+
+/// beta = 1 + lambda t_s / 2 for DesignModel::zoh, 1 for euler (header): the factor of the
+/// held acceleration in S(k+1). lambda in 1/s, t_s in s.
+double design_factor(DesignModel dm, double lambda, double t_s);
 
 // Controller gains; names follow the paper's symbols. Indexing of the per-channel arrays
 // is ChannelIndex (z, phi, theta, psi).
@@ -85,6 +114,7 @@ struct ControllerConfig {
   Feedforward feedforward = Feedforward::as_printed;
   VelocityError velocity_error = VelocityError::measured;
   DesiredRate desired_rate = DesiredRate::backward_difference;
+  DesignModel design_model = DesignModel::euler;
   Saturation saturation;
 };
 
@@ -98,11 +128,12 @@ struct ControlOutput {
 };
 
 /// The consistent reading's prediction of phi_d(k+1), theta_d(k+1) (errata E5): x, y and
-/// their rates at k+1 from the design model (19), (20) with X(k) and the saturated thrust
-/// u_t (N), then (25), (26). e_x, e_y are the position errors at k (m), for the
+/// their rates at k+1 from the design model, (19), (20) for euler or their zero-order-hold
+/// form for zoh, with X(k) and the saturated thrust u_t (N), then (25), (26). e_x, e_y are the position errors at k (m), for the
 /// backward-difference velocity error. Returns {phi_d(k+1), theta_d(k+1)} (rad).
 std::array<double, 2> predict_attitude_reference(const Gains& G, const PlantParams& model,
-                                                 VelocityError velocity_error, double t_s,
+                                                 VelocityError velocity_error, DesignModel design,
+                                                 double t_s,
                                                  const StateVec& X, double u_t,
                                                  const AxisSample& x_ref_k1,
                                                  const AxisSample& y_ref_k1, double e_x,
@@ -150,5 +181,6 @@ const char* to_string(ControllerType t);
 const char* to_string(Feedforward f);
 const char* to_string(VelocityError v);
 const char* to_string(DesiredRate d);
+const char* to_string(DesignModel d);
 
 }  // namespace vtol

@@ -1,0 +1,60 @@
+#pragma once
+// Gain synthesis for a given sample time (`vtolverify tune`): an extension beyond the paper.
+//
+// Per sliding channel c (z, phi, theta, psi) the search chooses (lambda_c, k_c1, k_c2) for the
+// scenario's law (tanh or sgn), design model (controller.design_model) and sample time, such
+// that every condition that decides admissibility holds (admissibility.hpp,
+// decides_admissibility with LoopModel::zoh, sliding-loop scope): (34), (60)-(62) with the
+// proofs' k1 < 1 (errata E10), 0 < t_s lambda < 2, the chosen design's ZOH spectral radius
+// < 1, hover thrust and torque authority, and for sgn switching authority and k2_crossing.
+// For sgn, whose law has no linearisation, the certificate's linear part (kappa = k1,
+// certificate.hpp) must also have radius < 1. The outer-loop gains are kept.
+//
+// Objectives:
+//   band    the smallest band on |S_c| the certificate's linear part proves for the
+//           disturbance bound d_c and the switching term n (certificate.hpp: channel_bound
+//           with inputs (d, 0, n(b), 0, 0), n(b) = t_s k2 (b - tanh b) for tanh, t_s k2 for
+//           sgn, iterated to its fixed point in b). The coupling, the drift's change and the
+//           references (J, mu, q_ref) are left to the full certificate of the result, which
+//           `tune` computes once at the end; the search's value is a lower bound of it.
+//   margin  the largest 1 - rho, rho the chosen design's ZOH spectral radius.
+// lambda is held at the scenario's value unless free_lambda: then it is searched in
+// [lambda_0 / 2, min(2 lambda_0, 1.99 / t_s)] (the band of S = lambda e + e_dot is in units
+// that depend on lambda; holding it keeps bands comparable with the scenario's).
+#include <string>
+#include <vector>
+
+#include "vtolverify/analysis/admissibility.hpp"
+#include "vtolverify/model/scenario.hpp"
+
+namespace vtol {
+
+enum class TuneObjective { band, margin };
+
+struct TuneOptions {
+  TuneObjective objective = TuneObjective::band;
+  bool free_lambda = false;  // search lambda too (header)
+  int budget = 2000;         // objective evaluations per channel
+  unsigned seed = 1;         // of the search (the result is reproducible for a seed)
+};
+
+struct ChannelTune {
+  int channel = 0;                 // ChannelIndex
+  bool feasible = false;
+  double lambda = 0, k1 = 0, k2 = 0;  // 1/s, -, units of S / s (m/s^2 or rad/s^2)
+  double objective = 0;            // the search's band (units of S) or 1 - rho
+  std::string reason;              // why infeasible: the first condition no gains can meet
+};
+
+struct TuneResult {
+  Scenario tuned;                      // the input scenario with the chosen gains
+  std::vector<ChannelTune> channels;   // z, phi, theta, psi
+  std::vector<Condition> conditions;   // check_gains(tuned)
+  bool feasible = false;               // every channel feasible
+};
+
+/// Searches gains for `s` at its sample time (s.sim.t_s). Never throws on an infeasible
+/// request: the channel says why.
+TuneResult tune(const Scenario& s, const TuneOptions& o = {});
+
+}  // namespace vtol
