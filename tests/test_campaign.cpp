@@ -477,6 +477,40 @@ max_position_error = 5.27e-3
   BOOST_TEST(holds_differ_from_success > 0);
 }
 
+// The design_model axis (errata E28): each cell flies the law of its design, and its ZOH
+// radius is that design's, here against the closed form of the zoh design's eigenvalues,
+// max(|k1 - t_s k2|, (2 - t_s lambda) / (2 + t_s lambda)), written from the derivation.
+// (84) at 5 ms: the Euler design's radius exceeds 1 (1.03 for phi), the zoh design's is 0.78
+// (the surface mode of z, lambda = 50).
+BOOST_AUTO_TEST_CASE(design_model_axis_sets_the_law_and_its_radius) {
+  const fs::path root = scratch("design");
+  const std::string text = "[campaign]\nname = \"design\"\nseed = 1\nsamples = 1\n"
+                           "[axes]\nt_s = [0.005]\ndesign_model = [\"euler\", \"zoh\"]\n";
+  const Campaign c = load_campaign(write(root / "c.toml", text).string());
+  const auto cells = aggregate(c, {});
+  BOOST_REQUIRE_EQUAL(cells.size(), 2u);
+  const Gains G = Gains::paper84();
+  for (const CellStats& st : cells) {
+    const Scenario s = run_scenario(c, st.cell * c.samples);
+    BOOST_REQUIRE(st.zoh_radius_max.has_value());
+    if (s.controller.design_model == DesignModel::euler) {
+      BOOST_TEST(st.axis[12] == "euler");
+      BOOST_TEST(*st.zoh_radius_max > 1.02);
+      continue;
+    }
+    BOOST_TEST(st.axis[12] == "zoh");
+    double closed = 0.0;
+    for (int ch = 0; ch < kChannelCount; ++ch) {
+      const double u = 0.005 * G.lambda[ch];
+      closed = std::max({closed, std::abs(G.k1[ch] - 0.005 * G.k2[ch]), (2.0 - u) / (2.0 + u)});
+    }
+    // Eigenvalues of a 2x2 with entries of order 1..lambda: 1e-12 (as test_zoh_design.cpp).
+    BOOST_TEST(std::abs(*st.zoh_radius_max - closed) <= 1e-12);
+  }
+  BOOST_CHECK_THROW(load_campaign(write(root / "bad.toml", "[axes]\ndesign_model = [\"tustin\"]\n").string()),
+                    CampaignError);
+}
+
 // The ZOH radius of a cell is that of the loop it flies: a delay adds the held input, the
 // backward-difference velocity error the previous error (admissibility.hpp:
 // zoh_closed_loop_flown, tested against a simulated loop in test_admissibility.cpp);

@@ -288,7 +288,7 @@ BOOST_AUTO_TEST_CASE(check_gains_crossing_switching_and_marginal) {
   r = run("check-gains --gain k_phi2=0.05");
   BOOST_TEST(contains(r.output, "fail (info)"));
   r = run("check-gains --ts 0.005");
-  BOOST_TEST(contains(r.output, "theta.zoh_spectral_radius: linearised law on the double integrator under zero-order hold; "
+  BOOST_TEST(contains(r.output, "theta.zoh_spectral_radius: linearised euler-designed law on the double integrator under zero-order hold; "
                                 "marginal: |lambda| = 1 within rounding"));
 }
 

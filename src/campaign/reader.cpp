@@ -277,9 +277,11 @@ void read_success_table(TableReader& top, KeyOrigins& origins, Campaign& c) {
 // Axes: defaults from the base scenario, then the file's.
 void read_axes(TableReader& top, KeyOrigins& origins, Campaign& c) {
   const std::set<std::string> gains_ok = {"paper84", "paper86"}, controller_ok = {"dtqsmc", "dtsmc"},
-                              plant_ok = {"hybrid", "euler"}, ff_ok = {"as-printed", "consistent"};
+                              plant_ok = {"hybrid", "euler"}, ff_ok = {"as-printed", "consistent"},
+                              design_ok = {"euler", "zoh"};
   const std::array<const std::set<std::string>*, kCampaignAxisCount> allowed = {
-      nullptr, &gains_ok, nullptr, &controller_ok, &plant_ok, &ff_ok, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};
+      nullptr, &gains_ok, nullptr, &controller_ok, &plant_ok, &ff_ok, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr,
+      &design_ok};
   for (int a = 0; a < kCampaignAxisCount; ++a) {
     c.axes[a].name = kCampaignAxes[a];
     c.axes[a].numeric = allowed[a] == nullptr && a != 6;
@@ -297,6 +299,7 @@ void read_axes(TableReader& top, KeyOrigins& origins, Campaign& c) {
   single(c.axes[9], b.timing.jitter);
   single(c.axes[10], b.timing.drop_probability);
   single(c.axes[11], 1.0);
+  single(c.axes[12], to_string(b.controller.design_model));
   if (const toml::value* t = top.table("axes")) {
     TableReader r(*t, "axes", origins);
     for (int a = 0; a < kCampaignAxisCount; ++a) {

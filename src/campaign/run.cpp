@@ -84,6 +84,7 @@ Scenario run_scenario(const Campaign& c, long run) {
   s.controller.type = label(3) == "dtsmc" ? ControllerType::dtsmc : ControllerType::dtqsmc;
   s.sim.plant = label(4) == "euler" ? PlantKind::euler : PlantKind::hybrid;
   s.controller.feedforward = label(5) == "consistent" ? Feedforward::consistent : Feedforward::as_printed;
+  s.controller.design_model = label(12) == "zoh" ? DesignModel::zoh : DesignModel::euler;  // errata E28
 
   const CounterRng rng(s.seed);
   if (label(6) != "scenario") apply_disturbance(c, label(6), rng, s);

@@ -29,6 +29,8 @@
 //                corner (sample mod 16) (mode "corners"); the controller keeps the nominal
 //   delay, jitter, drop_probability   timing effects (scenario.hpp TimingEffects)
 //   noise_scale  multiplies the [sensor] noise standard deviations
+//   design_model euler | zoh: the discrete model the law is derived on (controller.hpp;
+//                errata E28, an extension beyond the paper)
 // Axes not given hold one value: the base scenario's (embedded defaults, or `scenario`).
 //
 // Outputs in DIR: runs.csv (one row per finished run, appended as it finishes; the last

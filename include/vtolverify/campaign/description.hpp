@@ -18,10 +18,11 @@ class CampaignError : public ScenarioError {
   using ScenarioError::ScenarioError;
 };
 
-inline constexpr int kCampaignAxisCount = 12;
+inline constexpr int kCampaignAxisCount = 13;
 inline constexpr const char* kCampaignAxes[kCampaignAxisCount] = {
     "t_s",        "gains",   "gain_scale", "controller", "plant",            "feedforward",
-    "disturbance", "mismatch", "delay",     "jitter",     "drop_probability", "noise_scale"};
+    "disturbance", "mismatch", "delay",     "jitter",     "drop_probability", "noise_scale",
+    "design_model"};
 
 struct Axis {
   std::string name;
