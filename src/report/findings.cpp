@@ -704,6 +704,88 @@ V band_for_every_disturbance(const ReportData& d) {
   return {verdict, headline, "Section 5c has every cell, the certified bands and the witnesses.", rule};
 }
 
+// F22: the repair of (84) by the law derived on the exact ZOH model (repair.hpp): holds when,
+// at every grid t_s >= 5 ms and on every channel, nothing saturates, no torque flips sign in
+// more than 5 % of the samples and max|S| stays within the Euler-model band.
+constexpr double kRepairFlipRate = 0.05;
+
+V zoh_design_repairs_84(const ReportData& d) {
+  const std::string rule = "gains (84), zoh design, t_s = 5, 10, 12.5 ms, every channel: holds when no input saturates, "
+                           "no torque flips sign in more than 5 % of the samples and max|S| <= the Euler band; fails "
+                           "when any does; not testable when the repair was not run";
+  const RepairData& r = d.repair;
+  if (!r.options.enabled || r.cells.empty()) return {"not testable", "The repair was not run.", "", rule};
+  int checked = 0;
+  std::vector<std::string> bad;
+  double worst_cert = 0.0, base_sat = 0.0;
+  for (const RepairCell& c : r.cells) {
+    if (c.gains != "paper84" || c.ts < 0.005 - 1e-12) continue;
+    for (int ch = 0; ch < 4; ++ch) {
+      const RepairChannel& x = c.ch[static_cast<std::size_t>(ch)];
+      if (c.design == DesignModel::euler) {
+        base_sat = std::max(base_sat, x.saturation_share);
+        continue;
+      }
+      ++checked;
+      const std::string where = ts_str(c.ts) + " s " + kChannelNames[ch];
+      if (x.saturation_share > 0.0) bad.push_back(where + " saturates " + fmt(100.0 * x.saturation_share, "%.2g") + " %");
+      if (ch != kChZ && x.sign_flip_rate > kRepairFlipRate) {
+        bad.push_back(where + " flips sign in " + fmt(100.0 * x.sign_flip_rate, "%.2g") + " %");
+      }
+      if (!x.euler_band || x.max_abs_S > *x.euler_band) bad.push_back(where + " leaves the Euler band");
+      if (x.certified && x.euler_band) worst_cert = std::max(worst_cert, *x.certified / *x.euler_band);
+    }
+  }
+  if (checked == 0) return {"not testable", "No cell of (84) with the zoh design at t_s >= 5 ms finished.", "", rule};
+  const std::string verdict = bad.empty() ? "holds" : "fails";
+  std::string headline = "Of " + std::to_string(checked) + " channel-cells of (84) with the zoh design at t_s >= 5 ms, " +
+                         std::to_string(checked - static_cast<int>(bad.size())) + " meet every criterion" +
+                         (bad.empty() ? "" : "; failing: " + join(bad)) + ". As the paper designs it, (84) saturates " +
+                         "up to " + fmt(100.0 * base_sat, "%.3g") + " % of the samples there.";
+  if (worst_cert > 0.0) headline += " The largest certified band is " + fmt(worst_cert, "%.3g") + " times the Euler band.";
+  return {verdict, headline, "Section 5d has every cell.", rule};
+}
+
+// F23: the tuned gains against the better of (84), (86) with the same (zoh) design.
+V tuned_gains_beat_the_paper(const ReportData& d) {
+  const std::string rule = "per grid t_s and channel, zoh design: holds when the tuned gains' certified band is no larger "
+                           "than the smaller certified band of (84) and (86) (or when neither is certified) everywhere, "
+                           "fails when it is larger anywhere, not testable when a tuned channel is undecided";
+  const RepairData& r = d.repair;
+  if (!r.options.enabled || r.cells.empty()) return {"not testable", "The repair was not run.", "", rule};
+  int better = 0, worse = 0, undecided = 0;
+  std::vector<std::string> factors;
+  for (double ts : kGridSampleTimes) {
+    const RepairCell *tuned = nullptr, *p84 = nullptr, *p86 = nullptr;
+    for (const RepairCell& c : r.cells) {
+      if (c.ts != ts || c.design != DesignModel::zoh) continue;
+      (c.gains == "tuned" ? tuned : c.gains == "paper84" ? p84 : p86) = &c;
+    }
+    if (!tuned || !p84 || !p86) continue;
+    double worst = 0.0;
+    for (int ch = 0; ch < 4; ++ch) {
+      const auto& t = tuned->ch[static_cast<std::size_t>(ch)].certified;
+      const auto& a = p84->ch[static_cast<std::size_t>(ch)].certified;
+      const auto& b = p86->ch[static_cast<std::size_t>(ch)].certified;
+      if (!t) {
+        ++undecided;
+        continue;
+      }
+      const std::optional<double> best = a && b ? std::min(*a, *b) : (a ? a : b);
+      if (!best || *t <= *best) ++better;
+      else ++worse;
+      if (best) worst = std::max(worst, *t / *best);
+    }
+    factors.push_back(ts_str(ts) + " s: " + fmt(worst, "%.3g"));
+  }
+  const std::string verdict = worse > 0 ? "fails" : (undecided > 0 || better == 0 ? "not testable" : "holds");
+  return {verdict,
+          "Of " + std::to_string(better + worse + undecided) + " channel-cells, the tuned band is no larger in " +
+              std::to_string(better) + ", larger in " + std::to_string(worse) + ", undecided in " +
+              std::to_string(undecided) + ". Largest tuned / better-of-(84),(86) per t_s: " + join(factors) + ".",
+          "Section 5d has the gains and every band.", rule};
+}
+
 std::vector<FindingRule> make_rules() {
   std::vector<FindingRule> r = {
       {"", "The gains satisfy the inequalities (34), (60)-(62) for the disturbance bounds d", "(34), (60)-(62)",
@@ -739,6 +821,11 @@ std::vector<FindingRule> make_rules() {
                [](const ReportData& d) { return whole_loop(d, ""); }});
   r.push_back({"", "The quasi-sliding band holds on the true plant for every disturbance of Assumption 1",
                "Theorems 1-2, (36), (66)-(68), Assumption 1", band_for_every_disturbance});
+  r.push_back({"", "Derived on the exact zero-order-hold model, the law with gains (84) flies t_s = 5-12.5 ms without "
+                   "saturation or torque chatter, within the Euler band",
+               "extension beyond the paper (errata E28)", zoh_design_repairs_84});
+  r.push_back({"", "Gains tuned for each t_s are certified with a band no larger than the better of (84) and (86)",
+               "extension beyond the paper (tune)", tuned_gains_beat_the_paper});
   for (std::size_t i = 0; i < r.size(); ++i) r[i].id = "F" + std::to_string(i + 1);
   return r;
 }

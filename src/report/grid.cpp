@@ -310,6 +310,7 @@ ReportData run_report(const Scenario& base, const ReportOptions& opts) {
   if (d.complete() && !stop_requested()) {
     d.certificates = run_certificates(base, opts.certificates, d.jobs, opts.progress);
   }
+  if (d.complete() && !stop_requested()) d.repair = run_repair(base, opts.repair, d.jobs, opts.progress);
   if (!d.complete()) d.interrupted_by = stop_signal();
   d.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (opts.variants && d.complete()) d.variants = run_variants(base, opts);

@@ -571,6 +571,43 @@ Figure certificates_figure(const ReportData& d, const std::string& g) {
   return f;
 }
 
+// The repair (repair.hpp): per channel the certified band against t_s, log-log, of (84) with
+// the Euler design, (84) and (86) with the zoh design and the tuned gains, beside (84)'s Euler
+// band; a design whose certificate is undecided has no point there.
+Figure repair_figure(const ReportData& d) {
+  Figure f{"repair", "repair_bands", "The certified band against t_s per channel: (84) as designed (Euler), (84), (86) "
+           "and the tuned gains with the law derived on the exact ZOH model, and (84)'s Euler band", 1200, 850, "", {}};
+  char range[64];
+  std::snprintf(range, sizeof range, "set xrange [%g:%g]\n", 0.8 * kGridSampleTimes[0], 1.25 * kGridSampleTimes[3]);
+  std::string body = "set multiplot layout 2,2\nset logscale xy\nset format x '%g'\nset format y '%.0e'\n"
+                     "set xlabel 't_s [s]'\nset key top left font ',9'\n" + std::string(range);
+  const char* names[5] = {"(84) Euler design", "(84) zoh design", "(86) zoh design", "tuned, zoh design", "(84) Euler band"};
+  for (int c = 0; c < 4; ++c) {
+    DataBlock b{std::string("columns: t_s [s], certified band of (84) euler, (84) zoh, (86) zoh, tuned zoh, the Euler "
+                            "band of (84) (") + (c == 0 ? "m/s" : "rad/s") + "; 0: none), channel " + kChannelNames[c], {}};
+    for (double ts : kGridSampleTimes) {
+      std::vector<double> row = {ts, 0, 0, 0, 0, 0};
+      for (const RepairCell& cell : d.repair.cells) {
+        if (cell.ts != ts) continue;
+        const int k = cell.gains == "tuned" ? 3 : cell.gains == "paper86" ? 2 : cell.design == DesignModel::zoh ? 1 : 0;
+        row[static_cast<std::size_t>(k + 1)] = cell.ch[c].certified.value_or(0.0);
+        if (k == 0) row[5] = cell.ch[c].euler_band.value_or(0.0);
+      }
+      b.rows.push_back(row);
+    }
+    f.blocks.push_back(b);
+    body += std::string("set title '") + kChannelNames[c] + "'\nset ylabel '|S| [" + (c == 0 ? "m/s" : "rad/s") + "]'\nplot ";
+    for (int k = 0; k < 5; ++k) {
+      body += std::string(k ? ", " : "") + "data index " + std::to_string(c) + " using 1:($" + std::to_string(k + 2) +
+              " > 0 ? $" + std::to_string(k + 2) + " : 1/0) with linespoints " + ls(1 + k) + " dt " + std::to_string(1 + k) +
+              " title " + q(names[k]);
+    }
+    body += "\n";
+  }
+  f.body = body + "unset multiplot\n";
+  return f;
+}
+
 std::vector<Figure> report_figures(const ReportData& d) {
   std::vector<Figure> out;
   for (const char* g : kGridGainSets) {
@@ -589,6 +626,7 @@ std::vector<Figure> report_figures(const ReportData& d) {
   if (!d.certificates.cells.empty()) {
     for (const char* g : kGridGainSets) out.push_back(certificates_figure(d, g));
   }
+  if (!d.repair.cells.empty()) out.push_back(repair_figure(d));
   out.push_back(gain_map(d));
   return out;
 }

@@ -152,6 +152,34 @@ json mismatch_json(const ReportData& d) {
 }
 
 // The region-of-attraction searches (robustness.hpp); an unset edge is null.
+// Section 5d (repair.hpp): every cell per channel, and the tuned gains per t_s.
+json repair_json(const ReportData& d) {
+  const RepairData& r = d.repair;
+  json cells = json::array(), tuned = json::array();
+  for (const RepairCell& c : r.cells) {
+    json ch = json::array();
+    for (int k = 0; k < 4; ++k) {
+      const RepairChannel& x = c.ch[static_cast<std::size_t>(k)];
+      ch.push_back({{"channel", kChannelNames[k]}, {"max_abs_S", x.max_abs_S}, {"euler_band", opt_json(x.euler_band)},
+                    {"saturation_share", x.saturation_share}, {"sign_flip_rate", x.sign_flip_rate},
+                    {"certified_band", opt_json(x.certified)}, {"certificate", x.certificate_status},
+                    {"reason", x.reason}});
+    }
+    cells.push_back({{"gains", c.gains}, {"t_s", c.ts}, {"design_model", to_string(c.design)}, {"flight", c.status},
+                     {"channels", ch}});
+  }
+  for (std::size_t i = 0; i < r.tuned.size() && i < std::size(kGridSampleTimes); ++i) {
+    for (const ChannelTune& t : r.tuned[i].channels) {
+      tuned.push_back({{"t_s", kGridSampleTimes[i]}, {"channel", kChannelNames[t.channel]}, {"feasible", t.feasible},
+                       {"lambda", t.lambda}, {"k1", t.k1}, {"k2", t.k2},
+                       {"objective", t.feasible && std::isfinite(t.objective) ? json(t.objective) : json(nullptr)},
+                       {"reason", t.reason}});
+    }
+  }
+  return {{"enabled", r.options.enabled}, {"tune_budget", r.options.tune_budget}, {"wall_s", r.wall_s},
+          {"cells", cells}, {"tuned", tuned}};
+}
+
 json robustness_json(const ReportData& d) {
   const RobustnessData& r = d.robustness;
   const RobustnessOptions& o = r.options;
@@ -262,6 +290,7 @@ nlohmann::json report_json(const ReportData& d, const std::vector<Finding>& fs) 
                          {"wall_s", d.certificates.wall_s},
                          {"cells", cells}};
   }
+  j["repair"] = repair_json(d);
   j["findings"] = findings_json(fs);
   j["variants"] = variants_json(d);
   if (!fs.empty()) j["verdict_rules"] = verdict_rules_json(d);

@@ -814,6 +814,7 @@ Document build_document(const ReportData& d, const std::vector<Finding>& fs, std
   sensitivity_section(rb);
   robustness_section(rb);
   certificates_section(rb);
+  repair_section(rb);
   failed_runs_section(rb);
   errata_section(rb);
   configuration_section(rb);

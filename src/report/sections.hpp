@@ -28,6 +28,9 @@ struct DocBuilder {
   void figures_of(const std::string& section);    // the figures of `section`, in order
 };
 
+/// 5d. The repair (repair_section.cpp).
+void repair_section(DocBuilder& rb);
+
 /// The whole report: `fs` are the evaluated findings (empty on an incomplete grid);
 /// `tables_out` receives every table for its CSV.
 Document build_document(const ReportData& d, const std::vector<Finding>& fs, std::vector<Table>& tables_out,

@@ -23,6 +23,7 @@
 #include "vtolverify/analysis/qsm.hpp"
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/report/certificates.hpp"
+#include "vtolverify/report/repair.hpp"
 #include "vtolverify/report/robustness.hpp"
 
 namespace vtol {
@@ -97,6 +98,7 @@ struct ReportOptions {
   bool variants = true;  // also evaluate the findings on the scenario variants (report/variants.hpp)
   RobustnessOptions robustness = RobustnessOptions{};  // the region-of-attraction searches (robustness.hpp)
   CertificatesOptions certificates = CertificatesOptions{};  // section 5c (certificates.hpp)
+  RepairOptions repair = RepairOptions{};                    // section 5d (repair.hpp)
 };
 
 // The findings evaluated again on a variant of the base scenario (report/variants.hpp).
@@ -129,7 +131,10 @@ struct ReportData {
   int interrupted_by = 0;       // signal number, 0 if the grid finished
   RobustnessData robustness;    // run after the grid (robustness.hpp); absent if it was interrupted
   CertificatesData certificates;  // run after the robustness searches (certificates.hpp)
-  bool complete() const { return not_run.empty() && !robustness.interrupted && !certificates.interrupted; }
+  RepairData repair;              // run after the certificates (repair.hpp)
+  bool complete() const {
+    return not_run.empty() && !robustness.interrupted && !certificates.interrupted && !repair.interrupted;
+  }
 };
 
 /// The scenario of one grid cell: `base` with the cell's gains, t_s, plant, controller
