@@ -61,6 +61,7 @@ const std::set<std::string> kPlants = {"hybrid", "euler"};
 const std::set<std::string> kControllers = {"dtqsmc", "dtsmc"};
 const std::set<std::string> kChannels = {"z", "phi", "theta", "psi"};
 const std::set<std::string> kInputs = {"u_t", "tau_phi", "tau_theta", "tau_psi"};
+const char* const kInputs_ordered[4] = {"u_t", "tau_phi", "tau_theta", "tau_psi"};
 const std::set<double> kTs = {0.001, 0.005, 0.01, 0.0125};
 
 void check_key(const nlohmann::json& e, bool plant = true) {
@@ -194,6 +195,59 @@ BOOST_AUTO_TEST_CASE(z_on_the_true_plant_within_the_sampled_data_band) {
   BOOST_TEST(cells == 8);
   BOOST_TEST(j["verdict_rules"]["thresholds"].size() == threshold_list().size());
   BOOST_TEST(j["verdict_rules"]["design_model_adequacy"].size() == 32u);  // 8 cells x 4 channels
+}
+
+// Section 5d (repair.hpp) against values computed elsewhere:
+//  - (84) with the Euler design is exactly the grid's DTQSMC / consistent / hybrid run, so its
+//    saturation shares are that run's (two code paths, one flight);
+//  - every certified band is >= the flight's own max|S| (soundness on the nominal flight) and
+//    >= d t_s (1 + lambda t_s / 2), the supremum of one sample's disturbance term D alone
+//    (certificate.hpp: the j = 0 term of the sum, for the zoh design's S(k+1) = G + D + ...);
+//  - F22's verdict is what its rule gives on the cells as written to the JSON.
+BOOST_AUTO_TEST_CASE(repair_section_agrees_with_the_grid_and_the_certificate) {
+  BOOST_TEST_REQUIRE(j.contains("repair"));
+  const auto& r = j["repair"];
+  BOOST_TEST(r["cells"].size() == 16u);
+  BOOST_TEST(r["tuned"].size() == 16u);
+  const std::array<double, 4> d = {0.1, 0.1, 0.12, 0.06};
+  const Gains g84 = Gains::paper84(), g86 = Gains::paper86();
+  bool f22 = true;
+  int compared = 0;
+  for (const auto& c : r["cells"]) {
+    const double ts = c["t_s"].get<double>();
+    const std::string gains = c["gains"].get<std::string>();
+    const bool zoh = c["design_model"] == "zoh";
+    for (int ch = 0; ch < 4; ++ch) {
+      const auto& x = c["channels"][static_cast<std::size_t>(ch)];
+      if (!x["certified_band"].is_null()) {
+        BOOST_TEST(x["certified_band"].get<double>() >= x["max_abs_S"].get<double>(), c.dump());
+        const double lam = gains == "paper86" ? g86.lambda[ch] : gains == "paper84" ? g84.lambda[ch] : 0.0;
+        if (zoh && lam > 0.0) {
+          BOOST_TEST(x["certified_band"].get<double>() >= d[ch] * ts * (1.0 + lam * ts / 2.0) * (1.0 - 1e-12));
+        }
+      }
+      if (gains == "paper84" && !zoh) {
+        for (const auto& e : j["chattering"]) {
+          if (e["gains"] == "paper84" && e["ts"] == ts && e["plant"] == "hybrid" && e["controller"] == "dtqsmc" &&
+              e["feedforward"] == "consistent" && e["input"] == kInputs_ordered[ch]) {
+            BOOST_TEST(e["saturation_fraction"].get<double>() == x["saturation_share"].get<double>());
+            ++compared;
+          }
+        }
+      }
+      if (gains == "paper84" && zoh && ts >= 0.005) {
+        const bool ok = x["saturation_share"].get<double>() == 0.0 &&
+                        (ch == 0 || x["sign_flip_rate"].get<double>() <= 0.05) && !x["euler_band"].is_null() &&
+                        x["max_abs_S"].get<double>() <= x["euler_band"].get<double>();
+        f22 = f22 && ok;
+      }
+    }
+  }
+  BOOST_TEST(compared == 16);  // 4 t_s x 4 inputs
+  for (const auto& f : j["findings"]) {
+    if (f["claim"].get<std::string>().rfind("Derived on the exact zero-order-hold model", 0) != 0) continue;
+    BOOST_TEST(f["verdict"] == (f22 ? "holds" : "fails"));
+  }
 }
 
 BOOST_AUTO_TEST_CASE(findings_have_verdicts_and_evidence) {

@@ -7,6 +7,10 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <unistd.h>
 
 #include "vtolverify/analysis/admissibility.hpp"
 #include "vtolverify/analysis/certificate.hpp"
@@ -216,5 +220,97 @@ BOOST_AUTO_TEST_CASE(zoh_design_loop_against_its_simulation) {
     // After 400 steps the dominant mode leads the other by (rho2 / rho)^400 < 1e-6 here,
     // except where the two are close; 1e-3 relative covers the transient.
     BOOST_TEST(std::abs(now / prev - rho) <= 1e-3 * rho, kChannelNames[c] << ": " << now / prev << " vs " << rho);
+  }
+}
+
+// The zoh design's consistent prediction of the attitude references (controller.hpp): x, y
+// advance as the double integrator under the held thrust, x + t_s x_dot + t_s^2 x_ddot / 2,
+// with x_ddot, y_ddot from (1), (2) at the sample; then (25), (26). Evaluated here by hand.
+BOOST_AUTO_TEST_CASE(zoh_prediction_of_the_attitude_reference) {
+  const Gains G = Gains::paper84();
+  const PlantParams p;
+  StateVec X = StateVec::Zero();
+  X[kX] = 1.0;
+  X[kXDot] = 0.5;
+  X[kY] = -1.0;
+  X[kYDot] = 0.2;
+  X[kPhi] = 0.1;
+  X[kTheta] = -0.05;
+  X[kPsi] = 0.2;
+  const double t_s = 0.01, u_t = 30.0;
+  const AxisSample xr{1.2, 0.4, 0.0}, yr{-0.9, 0.1, 0.0};
+  const double xdd = (std::cos(0.1) * std::sin(-0.05) * std::cos(0.2) + std::sin(0.1) * std::sin(0.2)) * u_t / p.m;
+  const double ydd = (std::cos(0.1) * std::sin(-0.05) * std::sin(0.2) - std::sin(0.1) * std::cos(0.2)) * u_t / p.m;
+  const double ex1 = 1.0 + t_s * 0.5 + t_s * t_s * xdd / 2.0 - 1.2, exd1 = 0.5 + t_s * xdd - 0.4;
+  const double ey1 = -1.0 + t_s * 0.2 + t_s * t_s * ydd / 2.0 + 0.9, eyd1 = 0.2 + t_s * ydd - 0.1;
+  const std::array<double, 2> zoh = predict_attitude_reference(G, p, VelocityError::measured, DesignModel::zoh, t_s, X,
+                                                               u_t, xr, yr, 0.0, 0.0);
+  // A handful of operations on values of order 1: 1e-15.
+  BOOST_TEST(std::abs(zoh[0] - (G.lambda_y1 * ey1 + G.lambda_y2 * eyd1)) <= 1e-15);
+  BOOST_TEST(std::abs(zoh[1] - (-G.lambda_x1 * ex1 - G.lambda_x2 * exd1)) <= 1e-15);
+  // The Euler prediction differs by lambda_x1 t_s^2 x_ddot / 2 (here about 2e-4 rad).
+  const std::array<double, 2> eu = predict_attitude_reference(G, p, VelocityError::measured, DesignModel::euler, t_s,
+                                                              X, u_t, xr, yr, 0.0, 0.0);
+  BOOST_TEST(std::abs((zoh[1] - eu[1]) - (-G.lambda_x1 * t_s * t_s * xdd / 2.0)) <= 1e-15);
+}
+
+// The certificate of the zoh design on psi (I_x = I_y: no drift; psi_d = 0: no reference
+// inputs) is a closed form: the map is S(k+1) = kappa S + n(S) + D with
+// D = int_0^t_s (1 + lambda s) delta, so the band is (d t_s beta + n) / (1 - |kappa|),
+// n = t_s k2 (b - tanh b) at the band b (certificate.hpp). A bang-bang disturbance
+// delta(k) = d sgn(kappa^(K-1-k)) attains it at sample K to |kappa|^K; the flight never
+// exceeds the certificate.
+BOOST_AUTO_TEST_CASE(zoh_certificate_on_psi_is_the_closed_form_and_attained) {
+  Scenario s;
+  s.sim.t_s = 0.005;
+  s.sim.T = 1.0;
+  s.controller.design_model = DesignModel::zoh;
+  s.controller.feedforward = Feedforward::consistent;
+  const Gains G = s.controller.gains;
+  const double t_s = s.sim.t_s, d = s.disturbance.ch[kChPsi].amplitude, lam = G.lambda[kChPsi];
+  const double kappa = G.k1[kChPsi] - t_s * G.k2[kChPsi], beta = 1.0 + lam * t_s / 2.0;
+  const long K = 120;
+  auto table = std::make_shared<DisturbanceTable>();
+  table->t_s = t_s;
+  for (long k = 0; k < K; ++k) {
+    const double sign = (K - 1 - k) % 2 == 0 || kappa > 0 ? 1.0 : -1.0;  // sgn(kappa^(K-1-k))
+    table->rows.push_back({0.0, 0.0, 0.0, d * sign});
+  }
+  s.disturbance.table = table;
+  s.disturbance.ch[kChPsi].kind = DistKind::table;
+  double b = d * t_s * beta / (1.0 - std::abs(kappa));
+  for (int i = 0; i < 3; ++i) b = (d * t_s * beta + t_s * G.k2[kChPsi] * (b - std::tanh(b))) / (1.0 - std::abs(kappa));
+  const Certificate cert = certify(s, {kChPsi});
+  BOOST_TEST_REQUIRE(cert.channels.size() == 1u);
+  BOOST_TEST_REQUIRE(cert.channels[0].status == "certified", cert.channels[0].reason);
+  // The tail (||A^M|| <= 1e-12) and the outward rounding: 1e-10 relative.
+  BOOST_TEST(std::abs(*cert.channels[0].band - b) <= 1e-10 * b, *cert.channels[0].band << " vs " << b);
+  const Trajectory traj = simulate(s);
+  BOOST_TEST_REQUIRE(traj.status == RunStatus::ok);
+  double worst = 0.0;
+  for (const Sample& smp : traj.samples) worst = std::max(worst, std::abs(smp.ctrl.S[kChPsi]));
+  BOOST_TEST(worst <= *cert.channels[0].band);
+  // Attained at K: 1 - |kappa|^K ~ 1 - 1e-33, less the integrator's 1e-10 (above): 1e-6.
+  BOOST_TEST(std::abs(traj.samples[static_cast<std::size_t>(K)].ctrl.S[kChPsi]) >= (1.0 - 1e-6) * b);
+}
+
+// The scenario key controller.design_model: "zoh" and "euler" are read, anything else is
+// bad input naming the key.
+BOOST_AUTO_TEST_CASE(scenario_key_design_model) {
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  auto load = [&](const std::string& value) {
+    const std::string path = dir + "/vtolverify-zoh-design-" + std::to_string(::getpid()) + ".toml";
+    std::ofstream(path) << "[controller]\ndesign_model = \"" << value << "\"\n";
+    KeyOrigins origins;
+    return load_scenario(path, Scenario{}, origins);
+  };
+  BOOST_TEST((load("zoh").controller.design_model == DesignModel::zoh));
+  BOOST_TEST((load("euler").controller.design_model == DesignModel::euler));
+  BOOST_TEST((Scenario{}.controller.design_model == DesignModel::euler));  // the paper's law by default
+  try {
+    load("tustin");
+    BOOST_ERROR("a bad design_model was accepted");
+  } catch (const ScenarioError& e) {
+    BOOST_TEST(std::string(e.what()).find("design_model") != std::string::npos, e.what());
   }
 }
