@@ -26,6 +26,7 @@
 #include "vtolverify/output/run_output.hpp"
 #include "vtolverify/report/certify.hpp"
 #include "vtolverify/report/report.hpp"
+#include "vtolverify/report/tune.hpp"
 #include "vtolverify/model/disturbance_table.hpp"
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/sim/simulator.hpp"
@@ -429,6 +430,7 @@ std::string slurp_file(const std::filesystem::path& p) {
 struct CheckGainsArgs {
   std::string json, sweep;
   std::string k1_sign = "theorem";  // which reading of the k_z1 sign condition counts (errata E10)
+  bool max_ts = false;
 };
 
 // Whether a condition counts toward the exit status: not if it is information or bears only
@@ -507,6 +509,45 @@ std::vector<double> parse_sweep(const std::string& spec) {
   return grid;
 }
 
+// --max-ts: the range searched, the grid's spacing and the edges' tolerance (s). From 10 us
+// (below every t_s a flight computer runs) to 100 ms (beyond every admissible t_s of (84),
+// (86): t_s lambda < 2 ends them by 40 ms); a grid step of 0.1 ms, edges bisected to 0.1 us.
+constexpr double kMaxTsMin = 1e-5, kMaxTsMax = 0.1, kMaxTsStep = 1e-4, kMaxTsTol = 1e-7;
+
+// The end of the admissible interval that starts at kMaxTsMin, per channel, for the law
+// derived on `dm`, on the ZOH model; "none" when kMaxTsMin is not admissible.
+nlohmann::json max_ts_of(const Scenario& base, DesignModel dm) {
+  Scenario s = base;
+  s.controller.design_model = dm;
+  nlohmann::json out = nlohmann::json::object();
+  for (const TsAdmissibility& a : admissible_ts(s, LoopModel::zoh, kMaxTsMin, kMaxTsMax, kMaxTsStep, kMaxTsTol)) {
+    if (a.channel == "all") continue;
+    const bool none = a.admissible.empty() || a.admissible.front().lo > kMaxTsMin;
+    const bool open_end = !none && a.admissible.front().hi >= kMaxTsMax;
+    out[a.channel] = {{"largest_ts", none ? nlohmann::json(nullptr) : nlohmann::json(a.admissible.front().hi)},
+                      {"result", none ? "none" : (open_end ? "at_least_t_max" : "edge")},
+                      {"first_failing", a.first_failing}};
+  }
+  return out;
+}
+
+nlohmann::json print_max_ts(const Scenario& s) {
+  const nlohmann::json eu = max_ts_of(s, DesignModel::euler), zo = max_ts_of(s, DesignModel::zoh);
+  std::printf("\nLargest t_s up to which the gains stay admissible on the ZOH model, from %g s, searched to %g s "
+              "(grid %g s, edges to %g s):\n%-6s %-16s %-16s %s\n", kMaxTsMin, kMaxTsMax, kMaxTsStep, kMaxTsTol, "chan",
+              "euler design", "zoh design", "first failing (euler | zoh)");
+  auto cell = [](const nlohmann::json& c) {
+    const std::string r = c["result"];
+    return r == "none" ? std::string("none") : r == "at_least_t_max" ? ">= " + fmt_num(kMaxTsMax) : fmt_num(c["largest_ts"]);
+  };
+  for (const char* ch : kChannelNames) {
+    std::printf("%-6s %-16s %-16s %s | %s\n", ch, cell(eu[ch]).c_str(), cell(zo[ch]).c_str(),
+                eu[ch]["first_failing"].get<std::string>().c_str(), zo[ch]["first_failing"].get<std::string>().c_str());
+  }
+  return {{"t_min", kMaxTsMin}, {"t_max", kMaxTsMax}, {"step", kMaxTsStep}, {"tol", kMaxTsTol}, {"model", "zoh"},
+          {"euler", eu}, {"zoh", zo}};
+}
+
 int cmd_check_gains(const ScenarioArgs& a, const CheckGainsArgs& cg, const CLI::App& cmd) {
   KeyOrigins origins;
   Scenario s;
@@ -558,6 +599,7 @@ int cmd_check_gains(const ScenarioArgs& a, const CheckGainsArgs& cg, const CLI::
     }
     j["sweep_ts"] = sweep;
   }
+  if (cg.max_ts) j["max_ts"] = print_max_ts(s);
   if (!cg.json.empty()) {
     try {
       write_file_atomic(cg.json, j.dump(2) + "\n");
@@ -779,6 +821,78 @@ int cmd_certify(const ScenarioArgs& a, const CertifyArgs& ca, const CLI::App& cm
   return kExitOk;
 }
 
+struct TuneArgs {
+  std::string out, objective = "band";
+  bool free_lambda = false, no_certify = false;
+  int budget = 2000;
+  unsigned seed = 1;
+};
+
+// The search's options from the flags; throws ScenarioError on bad ones.
+TuneRunOptions tune_options(const TuneArgs& ta) {
+  TuneRunOptions o;
+  o.search.objective = parse_choice<TuneObjective>("--objective", ta.objective,
+                                                   {{"band", TuneObjective::band}, {"margin", TuneObjective::margin}});
+  if (ta.budget < 1) throw ScenarioError("--budget: must be >= 1 evaluation per channel, got " + std::to_string(ta.budget));
+  o.search.budget = ta.budget;
+  o.search.seed = ta.seed;
+  o.search.free_lambda = ta.free_lambda;
+  o.certify = !ta.no_certify;
+  return o;
+}
+
+void print_tune(const TuneRun& run) {
+  std::printf("%-6s %-9s %13s %13s %13s %13s\n", "chan", "feasible", "lambda", "k1", "k2", "objective");
+  for (const ChannelTune& c : run.result.channels) {
+    const Gains& g = run.result.tuned.controller.gains;
+    std::printf("%-6s %-9s %13s %13s %13s %13s\n", kChannelNames[c.channel], c.feasible ? "yes" : "NO",
+                fmt_num(g.lambda[c.channel]).c_str(), fmt_num(g.k1[c.channel]).c_str(), fmt_num(g.k2[c.channel]).c_str(),
+                c.feasible ? fmt_num(c.objective).c_str() : "-");
+  }
+}
+
+int cmd_tune(const ScenarioArgs& a, const TuneArgs& ta, const CLI::App& cmd) {
+  KeyOrigins origins;
+  Scenario s;
+  TuneRunOptions o;
+  try {
+    s = resolve(a, cmd, origins);
+    o = tune_options(ta);
+    if (g_dry_run) return kExitOk;
+    prepare_out_dir(ta.out, kReportBytes, "tune");
+  } catch (const ScenarioError& e) {
+    std::cerr << "vtolverify: error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  TuneRun run;
+  std::vector<FigureResult> figs;
+  try {
+    run = run_tune(s, o);
+  } catch (const std::exception& e) {
+    std::cerr << "vtolverify: error: the tuning could not be computed: " << e.what() << "\n";
+    return kExitRunFailed;
+  }
+  try {
+    figs = write_tune(run, ta.out);
+  } catch (const std::exception& e) {
+    std::cerr << "vtolverify: error: " << e.what() << "\n";
+    return kExitWriteFailed;
+  }
+  print_tune(run);
+  for (const FigureResult& f : figs) {
+    if (!f.ok) std::fprintf(stderr, "vtolverify: figure %s is missing: %s\n", f.name.c_str(), f.error.c_str());
+  }
+  std::printf("wrote %s/tuned.toml, tune.md, tune.json and figures/ in %.1f s\n", ta.out.c_str(), run.seconds);
+  if (run.interrupted) {
+    std::printf("interrupted: the search or the certificates were cut short (tune.md says INCOMPLETE)\n");
+    return interrupted_exit_status(stop_signal());
+  }
+  for (const ChannelTune& c : run.result.channels) {
+    if (!c.feasible) std::fprintf(stderr, "tune: no admissible gains for %s: %s\n", kChannelNames[c.channel], c.reason.c_str());
+  }
+  return run.result.feasible ? kExitOk : kExitRunFailed;
+}
+
 }  // namespace
 
 int run_cli(int argc, const char* const* argv) {
@@ -831,6 +945,8 @@ int run_cli(int argc, const char* const* argv) {
   chk->add_option("--k1-sign", cg.k1_sign,
                   "Which k_z1 sign condition counts for the exit status: theorem (k_z1 < -1, as printed) | "
                   "proof (k_z1 < 1); both are always shown (errata E10)");
+  chk->add_flag("--max-ts", cg.max_ts, "Per channel and design model (euler, zoh): the largest t_s up to which the gains "
+                                      "stay admissible on the ZOH model, searched in [1e-5, 0.1] s to 1e-7 s");
   chk->add_option("--sweep-ts", cg.sweep, "MIN:MAX:COUNT: per condition, the largest grid t_s up to which it holds from MIN");
 
   ScenarioArgs cert_args;
@@ -847,6 +963,18 @@ int run_cli(int argc, const char* const* argv) {
   crt->add_option("--outer-factor", cert.outer_factor,
                   "The outer-loop hypothesis: this times the nominal flight's maxima (default 1.1)");
   crt->add_flag("--no-falsify", cert.no_falsify, "Certificates only");
+
+  ScenarioArgs tune_args;
+  TuneArgs tn;
+  CLI::App* tun = app.add_subcommand("tune", "Search per channel the gains (k1, k2[, lambda]) admissible on the ZOH model "
+                                             "with the smallest certified linear-part band or the largest stability margin");
+  add_scenario_options(tun, tune_args);
+  tun->add_option("--out", tn.out, "Output directory")->required();
+  tun->add_option("--objective", tn.objective, "band (smallest band on |S|, default) | margin (largest 1 - rho)");
+  tun->add_flag("--free-lambda", tn.free_lambda, "Search lambda too, in [lambda / 2, min(2 lambda, 1.99 / t_s)]");
+  tun->add_option("--budget", tn.budget, "Objective evaluations per channel (default 2000)");
+  tun->add_option("--seed", tn.seed, "Seed of the search (default 1)");
+  tun->add_flag("--no-certify", tn.no_certify, "Skip the certificates and the flight of the result");
 
   try {
     app.parse(argc, argv);
@@ -872,6 +1000,7 @@ int run_cli(int argc, const char* const* argv) {
   if (plt->parsed()) return cmd_plot(plot_dir);
   if (chk->parsed()) return cmd_check_gains(cg_args, cg, *chk);
   if (crt->parsed()) return cmd_certify(cert_args, cert, *crt);
+  if (tun->parsed()) return cmd_tune(tune_args, tn, *tun);
   return kExitBadInput;
 }
 

@@ -57,4 +57,34 @@ struct TuneResult {
 /// request: the channel says why.
 TuneResult tune(const Scenario& s, const TuneOptions& o = {});
 
+// The search's pieces, for the figure of the admissible region and the tests.
+//
+// The box. k1 in (-1, 1) without |k1| < 1e-6; log10 k2 in [log10 k2_max - 7, log10 k2_max]
+// (k2 spans decades: the sgn bounds sit near d, the tanh optimum near k1 / t_s), with
+//   sgn:  k2_max = tau_max / I_c, z: min(u_t_max - m g, m g - u_t_min) / m: the switching
+//         authority 2 I k2 <= 2 tau_max (errata E22) at tau_eq = 0, a hard ceiling;
+//   tanh: k2_max = 4 / t_s: every admissible point has |k1 - t_s k2| < 1 (the reaching
+//         mode of either design's ZOH loop, to within the Euler design's coupling), so
+//         t_s k2 < 2 with |k1| < 1; the box holds twice that.
+// The margin objective's rho for sgn (no linearisation) is the radius of the certificate's
+// linear part (kappa = k1), the loop channel_sums proves the band on.
+
+/// The k2 ceiling of the box for `channel` (units of S / s: m/s^2 for z, rad/s^2 otherwise).
+double tune_k2_max(const Scenario& s, int channel);
+
+/// The band objective of the header for one channel's gains (lambda 1/s, k2 units of S / s,
+/// t_s s, d the disturbance bound): units of S; +inf when the certificate's sums do not
+/// converge or the fixed point in b is not reached.
+double tune_band(double lambda, double k1, double k2, double t_s, double d, bool sgn, DesignModel design);
+
+struct TunePoint {
+  bool feasible = false;
+  double objective = 0;      // band (units of S) or 1 - rho, when feasible
+  double violation = 0;      // sum of the failing conditions' relative distances (0 when feasible)
+  std::string failing;       // the first failing condition, "channel.id (value REL limit)"
+};
+
+/// Feasibility (header) and the objective of (lambda, k1, k2) for `channel` of `s`.
+TunePoint tune_point(const Scenario& s, int channel, double lambda, double k1, double k2, TuneObjective objective);
+
 }  // namespace vtol

@@ -1,0 +1,69 @@
+#pragma once
+// `vtolverify tune`: the gain search of analysis/tuning.hpp, then what the result is worth:
+// every counted condition for the tuned gains beside (84) and (86) at the same t_s, law and
+// design model; unless told not to, the certificate (certificate.hpp) of all four channels
+// for the tuned scenario and for (84), (86) (the factor tuned / better of the two), and one
+// hybrid flight of the tuned scenario (max|S| per channel after the first second, the
+// share of samples each input saturated). Written as tuned.toml (a scenario file the
+// reader accepts), tune.md, tune.json and figures/admissible_<channel>.png.
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "vtolverify/analysis/certificate.hpp"
+#include "vtolverify/analysis/tuning.hpp"
+#include "vtolverify/model/scenario.hpp"
+#include "vtolverify/output/figures.hpp"
+
+namespace vtol {
+
+struct TuneRunOptions {
+  TuneOptions search;
+  bool certify = true;  // the certificates and the flight (header)
+};
+
+// One gain set at the tuned scenario's t_s, law and design model.
+struct TuneCompared {
+  std::string name;                  // tuned | paper84 | paper86
+  Scenario scenario;
+  std::vector<Condition> conditions;  // check_gains(scenario)
+  std::optional<Certificate> certificate;
+};
+
+struct TuneRun {
+  Scenario input;
+  TuneRunOptions options;
+  TuneResult result;
+  std::vector<TuneCompared> sets;    // tuned, paper84, paper86
+  bool flown = false;
+  std::string flight_status;
+  std::array<double, kChannelCount> flight_max_S{};  // after t = 1 s (units of S)
+  std::array<double, kInputDim> saturation_fraction{};
+  double seconds = 0;
+  bool interrupted = false;          // a stop request cut the search or the certificates short
+};
+
+/// Searches, then certifies and flies the result (header). Throws std::runtime_error only
+/// on a failure of the machinery.
+TuneRun run_tune(const Scenario& s, const TuneRunOptions& o);
+
+/// Whether a set's counted conditions (decides_admissibility on zoh, sliding channels) hold.
+bool tune_admissible(const TuneCompared& set);
+
+/// The scenario as a TOML file the scenario reader accepts: every key it resolves, the
+/// gains written one by one (a disturbance table by its absolute path).
+std::string scenario_toml(const Scenario& s);
+
+nlohmann::json to_json(const TuneRun& run);
+std::string tune_markdown(const TuneRun& run);
+/// The admissible region of each channel in the (k1, log10 k2) plane at the chosen lambda,
+/// coloured by the ZOH margin 1 - rho.
+std::vector<Figure> admissible_figures(const TuneRun& run);
+/// Writes tuned.toml, tune.md, tune.json and the figures into `dir` (figures in dir/figures).
+std::vector<FigureResult> write_tune(const TuneRun& run, const std::filesystem::path& dir);
+
+}  // namespace vtol

@@ -1,0 +1,362 @@
+#include "vtolverify/report/tune.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+#include "vtolverify/analysis/chattering.hpp"
+#include "vtolverify/io/files.hpp"
+#include "vtolverify/io/interrupt.hpp"
+#include "vtolverify/sim/simulator.hpp"
+
+#include "report/format.hpp"
+
+namespace vtol {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kGrid = 81;  // points per axis of the admissible-region figure
+// The [initial_state] keys of the scenario reader, in StateIndex order.
+const char* const kInitialKeys[kStateDim] = {"x", "y", "z", "phi", "theta", "psi",
+                                             "x_dot", "y_dot", "z_dot", "phi_dot", "theta_dot", "psi_dot"};
+
+std::string fmt6(double v) { return fmt(v, "%.6g"); }
+const char* unit_of(int c) { return c == kChZ ? "m/s" : "rad/s"; }
+const char* k2_unit(int c) { return c == kChZ ? "m/s^2" : "rad/s^2"; }
+
+bool sliding(const Condition& c) { return channel_index(c.channel) < kChannelCount; }
+
+bool counted(const Condition& c, ControllerType law) {
+  return sliding(c) && decides_admissibility(c, law, LoopModel::zoh);
+}
+
+TuneCompared make_set(const std::string& name, const Scenario& s) {
+  return {name, s, check_gains(s), std::nullopt};
+}
+
+Scenario with_preset(const Scenario& s, const std::string& preset) {
+  Scenario p = s;
+  apply_gain_preset(p, preset);
+  return p;
+}
+
+// The tuned scenario's flight: max|S| per channel after the first second, saturation shares.
+void fly(TuneRun& run) {
+  const Scenario& s = run.sets[0].scenario;
+  const Trajectory tr = simulate(s);
+  run.flown = true;
+  run.flight_status = to_string(tr.status);
+  for (const Sample& smp : tr.samples) {
+    if (smp.t < 1.0) continue;
+    for (int c = 0; c < kChannelCount; ++c) run.flight_max_S[c] = std::max(run.flight_max_S[c], std::abs(smp.ctrl.S[c]));
+  }
+  const auto chat = analyse_chattering(tr, s.sim.t_s);
+  for (int i = 0; i < kInputDim; ++i) run.saturation_fraction[i] = chat[i].saturation_fraction;
+}
+
+std::optional<double> band_of(const TuneCompared& set, int c) {
+  if (!set.certificate) return std::nullopt;
+  for (const ChannelCertificate& cc : set.certificate->channels) {
+    if (cc.channel == c) return cc.band;
+  }
+  return std::nullopt;
+}
+
+// tuned band / the better of (84)'s and (86)'s, where all are certified.
+std::optional<double> factor(const TuneRun& run, int c) {
+  const std::optional<double> t = band_of(run.sets[0], c), a = band_of(run.sets[1], c), b = band_of(run.sets[2], c);
+  if (!t || (!a && !b)) return std::nullopt;
+  const double best = a && b ? std::min(*a, *b) : (a ? *a : *b);
+  return best > 0.0 ? std::optional<double>(*t / best) : std::nullopt;
+}
+
+const Condition* find(const std::vector<Condition>& conds, const Condition& like) {
+  for (const Condition& c : conds) {
+    if (c.channel == like.channel && c.id == like.id) return &c;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+TuneRun run_tune(const Scenario& s, const TuneRunOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  TuneRun run;
+  run.input = s;
+  run.options = o;
+  run.result = tune(s, o.search);
+  run.sets = {make_set("tuned", run.result.tuned), make_set("paper84", with_preset(s, "paper84")),
+              make_set("paper86", with_preset(s, "paper86"))};
+  if (o.certify && !stop_requested()) {
+    for (TuneCompared& set : run.sets) {
+      if (!stop_requested()) set.certificate = certify(set.scenario, {kChZ, kChPhi, kChTheta, kChPsi}, CertifyOptions{});
+    }
+    if (!stop_requested()) fly(run);
+  }
+  run.interrupted = stop_requested();
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return run;
+}
+
+bool tune_admissible(const TuneCompared& set) {
+  for (const Condition& c : set.conditions) {
+    if (counted(c, set.scenario.controller.type) && !c.pass) return false;
+  }
+  return true;
+}
+
+std::string scenario_toml(const Scenario& s) {
+  auto d = [](double v) { return format_double(v); };
+  auto str = [](const std::string& v) { return "\"" + v + "\""; };
+  std::ostringstream t;
+  t << "# Written by `vtolverify tune`: the resolved scenario with the tuned gains (units SI).\n\n";
+  t << "[simulation]\nt_s = " << d(s.sim.t_s) << "\nT = " << d(s.sim.T) << "\nplant = " << str(to_string(s.sim.plant))
+    << "\nintegrator = " << str(to_string(s.sim.integrator)) << "\nseed = " << s.seed
+    << "\ndivergence_limit = " << d(s.sim.divergence_limit) << "\n\n";
+  t << "[solver]\nrtol = " << d(s.solver.rtol) << "\natol = " << d(s.solver.atol) << "\nmax_steps = " << s.solver.max_steps
+    << "\n\n[arkode]\ntable = " << str(s.arkode.table) << "\nsteps = " << s.arkode.steps
+    << "\nadaptive = " << (s.arkode.adaptive ? "true" : "false") << "\nrtol = " << d(s.arkode.rtol)
+    << "\natol = " << d(s.arkode.atol) << "\nmax_steps = " << s.arkode.max_steps << "\n\n";
+  t << "[timing]\ndelay = " << d(s.timing.delay) << "\njitter = " << d(s.timing.jitter)
+    << "\ndrop_probability = " << d(s.timing.drop_probability) << "\n\n[sensor]\n";
+  for (int g = 0; g < 4; ++g) {
+    t << "noise_" << kSensorGroups[g] << " = " << d(s.sensor.noise_std[g]) << "\nquantum_" << kSensorGroups[g] << " = "
+      << d(s.sensor.quantum[g]) << "\n";
+  }
+  auto params = [&](const char* table, const PlantParams& p) {
+    t << "\n[" << table << "]\nm = " << d(p.m) << "\ng = " << d(p.g) << "\nI_x = " << d(p.I_x) << "\nI_y = " << d(p.I_y)
+      << "\nI_z = " << d(p.I_z) << "\n";
+  };
+  params("plant", s.plant);
+  if (s.controller_model) params("controller_model", *s.controller_model);
+  const ControllerConfig& c = s.controller;
+  t << "\n[controller]\ntype = " << str(to_string(c.type)) << "\nfeedforward = " << str(to_string(c.feedforward))
+    << "\nvelocity_error = " << str(to_string(c.velocity_error)) << "\ndesired_rate = " << str(to_string(c.desired_rate))
+    << "\ndesign_model = " << str(to_string(c.design_model)) << "\n\n[gains]\n";
+  const Gains& g = c.gains;
+  t << "lambda_x1 = " << d(g.lambda_x1) << "\nlambda_x2 = " << d(g.lambda_x2) << "\nlambda_y1 = " << d(g.lambda_y1)
+    << "\nlambda_y2 = " << d(g.lambda_y2) << "\n";
+  for (int ch = 0; ch < kChannelCount; ++ch) {
+    const std::string n = kChannelNames[ch];
+    t << "lambda_" << n << " = " << d(g.lambda[ch]) << "\nk_" << n << "1 = " << d(g.k1[ch]) << "\nk_" << n
+      << "2 = " << d(g.k2[ch]) << "\n";
+  }
+  t << "\n[saturation]\nenabled = " << (c.saturation.enabled ? "true" : "false") << "\nu_t_min = " << d(c.saturation.u_t_min)
+    << "\nu_t_max = " << d(c.saturation.u_t_max) << "\ntau_max = " << d(c.saturation.tau_max) << "\n\n[disturbance]\n";
+  if (s.disturbance.table) t << "table = " << str(std::filesystem::absolute(s.disturbance.table->source).string()) << "\n";
+  for (int ch = 0; ch < kChannelCount; ++ch) {
+    const ChannelDisturbance& cd = s.disturbance.ch[ch];
+    t << "[disturbance." << kChannelNames[ch] << "]\nkind = " << str(to_string(cd.kind)) << "\namplitude = "
+      << d(cd.amplitude) << "\nomega = " << d(cd.omega) << "\n";
+  }
+  t << "\n[initial_state]\n";
+  for (int i = 0; i < kStateDim; ++i) t << kInitialKeys[i] << " = " << d(s.initial_state[i]) << "\n";
+  t << "\n[mission]\ninitial = { x = " << d(s.mission.axes[0].initial) << ", y = " << d(s.mission.axes[1].initial)
+    << ", z = " << d(s.mission.axes[2].initial) << " }\n";
+  for (int a = 0; a < 3; ++a) {
+    for (const Segment& seg : s.mission.axes[a].segments) {
+      t << "\n[[mission." << kAxisNames[a] << "]]\nt_start = " << d(seg.t_start) << "\nt_end = " << d(seg.t_end)
+        << "\nto = " << d(seg.to) << "\n";
+    }
+  }
+  return t.str();
+}
+
+namespace {
+
+nlohmann::json gains_json(const Gains& g, int c) { return {{"lambda", g.lambda[c]}, {"k1", g.k1[c]}, {"k2", g.k2[c]}}; }
+
+nlohmann::json channel_json(const TuneRun& run, int c) {
+  const ChannelTune& t = run.result.channels[c];
+  nlohmann::json conds = nlohmann::json::array();
+  for (const Condition& k : run.sets[0].conditions) {
+    if (channel_index(k.channel) != c || !counted(k, run.input.controller.type)) continue;
+    nlohmann::json j = to_json(k);
+    for (std::size_t i = 1; i < 3; ++i) {
+      const Condition* other = find(run.sets[i].conditions, k);
+      j["pass_" + run.sets[i].name] = other ? nlohmann::json(other->pass) : nlohmann::json(nullptr);
+    }
+    conds.push_back(j);
+  }
+  nlohmann::json j = {{"channel", kChannelNames[c]}, {"feasible", t.feasible}, {"reason", t.reason},
+                      {"tuned", gains_json(run.result.tuned.controller.gains, c)},
+                      {"paper84", gains_json(Gains::paper84(), c)}, {"paper86", gains_json(Gains::paper86(), c)},
+                      {"k2_max", tune_k2_max(run.input, c)}, {"conditions", conds},
+                      {"factor_tuned_over_better_paper", opt_json(factor(run, c))}};
+  j["objective"] = t.feasible ? nlohmann::json(t.objective) : nlohmann::json(nullptr);
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json to_json(const TuneRun& run) {
+  const Scenario& s = run.input;
+  nlohmann::json j = {{"ts", s.sim.t_s}, {"controller", to_string(s.controller.type)},
+                      {"design_model", to_string(s.controller.design_model)},
+                      {"objective", run.options.search.objective == TuneObjective::band ? "band" : "margin"},
+                      {"free_lambda", run.options.search.free_lambda}, {"budget", run.options.search.budget},
+                      {"seed", run.options.search.seed}, {"feasible", run.result.feasible},
+                      {"interrupted", run.interrupted}, {"seconds", run.seconds}};
+  j["channels"] = nlohmann::json::array();
+  for (int c = 0; c < kChannelCount; ++c) j["channels"].push_back(channel_json(run, c));
+  j["sets"] = nlohmann::json::array();
+  for (const TuneCompared& set : run.sets) {
+    j["sets"].push_back({{"name", set.name}, {"admissible", tune_admissible(set)},
+                         {"certificate", set.certificate ? to_json(*set.certificate) : nlohmann::json(nullptr)}});
+  }
+  if (run.flown) {
+    j["flight"] = {{"status", run.flight_status}, {"max_abs_S_after_1s", run.flight_max_S},
+                   {"saturation_fraction", run.saturation_fraction}};
+  }
+  return j;
+}
+
+namespace {
+
+std::string gains_cell(const Gains& g, int c) { return fmt6(g.lambda[c]) + ", " + fmt6(g.k1[c]) + ", " + fmt6(g.k2[c]); }
+
+std::string channel_markdown(const TuneRun& run, int c) {
+  const ChannelTune& t = run.result.channels[c];
+  const bool band = run.options.search.objective == TuneObjective::band;
+  std::string md = std::string("\n## ") + kChannelNames[c] + "\n\n";
+  if (!t.feasible) return md + "**No admissible gains**: " + t.reason + ". The scenario's own gains are kept.\n";
+  md += "| gains | (lambda [1/s], k1, k2 [" + std::string(k2_unit(c)) + "]) |\n|---|---|\n";
+  md += "| tuned | " + gains_cell(run.result.tuned.controller.gains, c) + " |\n";
+  md += "| (84) | " + gains_cell(Gains::paper84(), c) + " |\n| (86) | " + gains_cell(Gains::paper86(), c) + " |\n\n";
+  md += "Search objective: " + (band ? "band " + fmt6(t.objective) + " " + unit_of(c) + " (linear part, d and n only)"
+                                     : "1 - rho = " + fmt6(t.objective)) + "; k2 box ceiling " +
+        fmt6(tune_k2_max(run.input, c)) + " " + k2_unit(c) + ".\n\n";
+  md += "| condition | reference | value | rel | limit | margin | tuned | (84) | (86) |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const Condition& k : run.sets[0].conditions) {
+    if (channel_index(k.channel) != c || !counted(k, run.input.controller.type)) continue;
+    auto pf = [&](std::size_t i) {
+      const Condition* o = find(run.sets[i].conditions, k);
+      return o ? (o->pass ? "pass" : "FAIL") : "-";
+    };
+    md += "| " + k.id + " | " + k.reference + " | " + fmt6(k.value) + " | " + k.relation + " | " +
+          (k.limit ? fmt6(*k.limit) : std::string("undefined")) + " | " + (k.limit ? fmt6(k.margin) : "-") + " | " +
+          pf(0) + " | " + pf(1) + " | " + pf(2) + " |\n";
+  }
+  return md;
+}
+
+std::string certificates_markdown(const TuneRun& run) {
+  std::string md = "\n## Certificates (all four channels, certificate.hpp) and the flight\n\n";
+  if (!run.sets[0].certificate) return md + "Not computed (--no-certify" + (run.interrupted ? ", or interrupted" : "") + ").\n";
+  md += "| channel | unit | tuned: status | tuned band | (84) band | (86) band | tuned / better |\n|---|---|---|---|---|---|---|\n";
+  auto cell = [](const std::optional<double>& v) { return v ? fmt6(*v) : std::string("-"); };
+  for (int c = 0; c < kChannelCount; ++c) {
+    std::string status = "-";
+    for (const ChannelCertificate& cc : run.sets[0].certificate->channels) {
+      if (cc.channel == c) status = cc.status + (cc.reason.empty() ? "" : " (" + cc.reason + ")");
+    }
+    md += std::string("| ") + kChannelNames[c] + " | " + unit_of(c) + " | " + status + " | " + cell(band_of(run.sets[0], c)) +
+          " | " + cell(band_of(run.sets[1], c)) + " | " + cell(band_of(run.sets[2], c)) + " | " + cell(factor(run, c)) + " |\n";
+  }
+  if (!run.flown) return md;
+  md += "\nHybrid flight of the tuned scenario (CVODE): status " + run.flight_status + "; max|S| after t = 1 s: ";
+  for (int c = 0; c < kChannelCount; ++c) md += std::string(c ? ", " : "") + kChannelNames[c] + " " + fmt6(run.flight_max_S[c]);
+  md += "; share of samples saturated: ";
+  for (int i = 0; i < kInputDim; ++i) md += std::string(i ? ", " : "") + kInputNames[i] + " " + fmt6(run.saturation_fraction[i]);
+  return md + ".\n";
+}
+
+}  // namespace
+
+std::string tune_markdown(const TuneRun& run) {
+  const Scenario& s = run.input;
+  std::string md = run.interrupted ? "# Gain synthesis (INCOMPLETE: interrupted)\n\n" : "# Gain synthesis\n\n";
+  md += "Scenario: t_s = " + fmt6(s.sim.t_s) + " s, " + to_string(s.controller.type) + ", design model " +
+        to_string(s.controller.design_model) + "; objective " +
+        (run.options.search.objective == TuneObjective::band ? "band" : "margin") +
+        (run.options.search.free_lambda ? ", lambda searched" : ", lambda held") + "; CMA-ES, " +
+        std::to_string(run.options.search.budget) + " evaluations per channel, seed " +
+        std::to_string(run.options.search.seed) + ".\n\n";
+  md += run.result.feasible ? "Every channel has admissible gains.\n"
+                            : "**Some channel has no admissible gains** (below).\n";
+  md += "Counted conditions: those deciding admissibility on the ZOH model (admissibility.hpp); (84), (86) are "
+        "judged at the same t_s, law and design model: (84) " +
+        std::string(tune_admissible(run.sets[1]) ? "admissible" : "NOT admissible") + ", (86) " +
+        (tune_admissible(run.sets[2]) ? "admissible" : "NOT admissible") + ".\n";
+  for (int c = 0; c < kChannelCount; ++c) md += channel_markdown(run, c);
+  md += certificates_markdown(run);
+  return md + "\nComputed in " + fmt(run.seconds) + " s.\n";
+}
+
+namespace {
+
+std::string gq(const std::string& s) {  // a gnuplot single-quoted string
+  std::string out = "'";
+  for (char ch : s) out += ch == '\'' ? std::string("''") : std::string(1, ch);
+  return out + "'";
+}
+
+// The grid: log10 k2 over the search box; the value is the ZOH margin 1 - rho where
+// admissible (for either objective: the band's sums cost milliseconds a point), undef where not.
+DataBlock region_block(const TuneRun& run, int c, double lambda) {
+  const double hi = std::log10(tune_k2_max(run.input, c)), lo = hi - 7.0;
+  DataBlock b{std::string("columns: k1, log10 k2 [") + k2_unit(c) +
+                  "], 1 - rho where admissible (undef: not); blank lines separate grid rows",
+              {}};
+  for (int j = 0; j < kGrid; ++j) {
+    for (int i = 0; i < kGrid; ++i) {
+      const double k1 = -1.0 + 2.0 * (i + 0.5) / kGrid, lk2 = lo + (hi - lo) * j / (kGrid - 1.0);
+      const TunePoint p = tune_point(run.input, c, lambda, k1, std::pow(10.0, lk2), TuneObjective::margin);
+      b.rows.push_back({k1, lk2, p.feasible ? p.objective : kNaN});
+    }
+    b.rows.push_back({});
+  }
+  return b;
+}
+
+DataBlock mark(const std::string& what, const Gains& g, int c) {
+  return {"columns: k1, log10 k2 of " + what, {{g.k1[c], g.k2[c] > 0.0 ? std::log10(g.k2[c]) : kNaN}}};
+}
+
+}  // namespace
+
+std::vector<Figure> admissible_figures(const TuneRun& run) {
+  std::vector<Figure> out;
+  for (int c = 0; c < kChannelCount; ++c) {
+    const std::string ch = kChannelNames[c];
+    const double lambda = run.result.tuned.controller.gains.lambda[c];
+    Figure f{"tune", "admissible_" + ch, "Admissible (k1, k2) of the " + ch + " channel at lambda = " + fmt6(lambda) + " 1/s",
+             1100, 850, "", {}};
+    f.blocks = {region_block(run, c, lambda), mark("the tuned gains", run.result.tuned.controller.gains, c),
+                mark("(84)", Gains::paper84(), c), mark("(86)", Gains::paper86(), c)};
+    const std::string title = ch + " channel, t_s = " + fmt6(run.input.sim.t_s) + " s, lambda = " + fmt6(lambda) +
+                              " 1/s (the tuned; (84) has " + fmt6(Gains::paper84().lambda[c]) + ", (86) " +
+                              fmt6(Gains::paper86().lambda[c]) + "): coloured = admissible on the ZOH model";
+    f.body = "set xlabel 'k1 (dimensionless)'\nset ylabel " + gq(std::string("log10 k2 [") + k2_unit(c) + "]") +
+             "\nset cblabel '1 - rho (ZOH margin)'" + "\nset yrange [" + fmt6(std::log10(tune_k2_max(run.input, c)) - 7.0) +
+             ":" + fmt6(std::log10(tune_k2_max(run.input, c))) + "]" +
+             "\nset xrange [-1:1]\nunset grid\nset key outside bottom center horizontal\n"
+             "set object 1 rectangle from graph 0, graph 0 to graph 1, graph 1 behind fillcolor rgb '#DDDDDD' fillstyle solid noborder\n"
+             "set title " + gq(title) + " font ',10'\n"
+             "plot data index 0 using 1:2:3 with points pt 5 ps 1.2 lc palette notitle, "
+             "data index 1 using 1:2 with points pt 7 ps 2 lc rgb '#D55E00' title 'tuned', "
+             "data index 2 using 1:2 with points pt 5 ps 1.5 lc rgb '#000000' title '(84), its own lambda', "
+             "data index 3 using 1:2 with points pt 9 ps 1.8 lc rgb '#0072B2' title '(86), its own lambda'\n";
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+std::vector<FigureResult> write_tune(const TuneRun& run, const std::filesystem::path& dir) {
+  write_file_atomic(dir / "tuned.toml", scenario_toml(run.result.tuned));
+  write_file_atomic(dir / "tune.json", to_json(run).dump(2) + "\n");
+  write_file_atomic(dir / "tune.md", tune_markdown(run));
+  std::vector<FigureResult> figs;
+  if (run.interrupted) return figs;
+  const std::filesystem::path fd = dir / "figures";
+  std::filesystem::create_directories(fd);
+  const std::string gnuplot = find_gnuplot();
+  for (const Figure& f : admissible_figures(run)) figs.push_back(render_figure(f, fd, gnuplot));
+  return figs;
+}
+
+}  // namespace vtol

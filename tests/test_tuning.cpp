@@ -1,0 +1,253 @@
+// Gain synthesis (analysis/tuning.hpp) and `vtolverify tune`, `check-gains --max-ts`.
+#define BOOST_TEST_MODULE tuning
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "test_util.hpp"
+#include "vtolverify/analysis/admissibility.hpp"
+#include "vtolverify/analysis/certificate.hpp"
+#include "vtolverify/analysis/tuning.hpp"
+#include "vtolverify/model/scenario.hpp"
+
+using namespace vtol;
+namespace fs = std::filesystem;
+
+namespace {
+
+// (86) at 5 ms, tanh, the law derived on the ZOH model: every channel admissible.
+Scenario paper86_zoh() {
+  Scenario s;
+  apply_gain_preset(s, "paper86");
+  s.sim.t_s = 0.005;
+  s.controller.design_model = DesignModel::zoh;
+  return s;
+}
+
+// Every condition that counts for channel c holds in `conds`.
+void check_counted(const std::vector<Condition>& conds, ControllerType law, int c) {
+  int counted = 0;
+  for (const Condition& k : conds) {
+    if (k.channel != kChannelNames[c] || !decides_admissibility(k, law, LoopModel::zoh)) continue;
+    ++counted;
+    BOOST_TEST(k.pass, k.channel << "." << k.id << " = " << k.value);
+  }
+  BOOST_TEST(counted >= 5);  // k1, k1 != 0, lambda > 0, t_s lambda, the radius or k2 bounds, limits
+}
+
+const TuneResult& band86() {
+  static const TuneResult r = tune(paper86_zoh(), TuneOptions{TuneObjective::band, false, 300, 3});
+  return r;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(tuned_gains_pass_every_counted_condition) {
+  const TuneResult& r = band86();
+  BOOST_TEST(r.feasible);
+  const std::vector<Condition> again = check_gains(r.tuned);  // recomputed, not r.conditions
+  for (int c = 0; c < kChannelCount; ++c) {
+    const ChannelTune& t = r.channels[c];
+    BOOST_TEST(t.feasible);
+    BOOST_TEST(r.tuned.controller.gains.k1[c] == t.k1);
+    BOOST_TEST(r.tuned.controller.gains.k2[c] == t.k2);
+    BOOST_TEST(r.tuned.controller.gains.lambda[c] == paper86_zoh().controller.gains.lambda[c]);  // held
+    check_counted(again, ControllerType::dtqsmc, c);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(band_optimum_no_worse_than_the_scenario_gains) {
+  const Scenario s = paper86_zoh();
+  const Gains& g = s.controller.gains;
+  for (int c = 0; c < kChannelCount; ++c) {
+    // The seed's own value, through channel_bound directly (tanh: the fixed point in b by
+    // hand, n(b) = t_s k2 (b - tanh b)).
+    const double d = s.disturbance.bounds()[c], t_s = s.sim.t_s;
+    const ChannelSums cs = channel_sums(g.lambda[c], g.k1[c], g.k2[c], t_s, false, CertifyOptions{}, DesignModel::zoh);
+    double b = 0.0;
+    for (int i = 0; i < 50; ++i) b = channel_bound(cs, {d, 0.0, t_s * g.k2[c] * (b - std::tanh(b)), 0.0, 0.0})[0];
+    BOOST_TEST(band86().channels[c].objective <= b);
+  }
+}
+
+// For the zoh design A = [[kappa, 0], [., .]]: S(k+1) = kappa S(k) + D + n, so with kappa = 0
+// and only delta acting |S| <= sup |D| = d int_0^t_s (1 + lambda s) ds = d t_s (1 + lambda t_s / 2),
+// attained by delta = d. channel_bound computes it from the sums and their tail in ball
+// arithmetic: equal to rounding (1e-12 relative: a few hundred operations of 1e-16 each).
+BOOST_AUTO_TEST_CASE(kappa_zero_band_is_one_sample_of_disturbance) {
+  const double t_s = 0.005, lambda = 50.0, d = 0.1, k1 = 0.3, k2 = k1 / t_s;  // kappa = k1 - t_s k2 = 0
+  const ChannelSums cs = channel_sums(lambda, k1, k2, t_s, false, CertifyOptions{}, DesignModel::zoh);
+  const double closed = d * t_s * (1.0 + lambda * t_s / 2.0);
+  BOOST_TEST(channel_bound(cs, {d, 0.0, 0.0, 0.0, 0.0})[0] == closed, boost::test_tools::tolerance(1e-12));
+  // The search's band is that of some (k1, k2): d t_s (1 + lambda t_s / 2) / (1 - |kappa|) plus
+  // the tanh term, so never below the closed form; with kappa = 0 admissible it comes within 1 %.
+  const Scenario s = paper86_zoh();
+  const TuneResult& r = band86();
+  for (int c = 0; c < kChannelCount; ++c) {
+    const double lam = s.controller.gains.lambda[c], dc = s.disturbance.bounds()[c];
+    const double floor = dc * t_s * (1.0 + lam * t_s / 2.0);
+    BOOST_TEST(r.channels[c].objective >= floor * (1.0 - 1e-12));
+    BOOST_TEST(r.channels[c].objective <= 1.01 * floor);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(sgn_tuned_gains_admissible_and_linear_part_stable) {
+  Scenario s = paper86_zoh();
+  s.controller.type = ControllerType::dtsmc;
+  const TuneResult r = tune(s, TuneOptions{TuneObjective::band, false, 200, 5});
+  BOOST_TEST(r.feasible);
+  for (int c = 0; c < kChannelCount; ++c) {
+    const ChannelTune& t = r.channels[c];
+    check_counted(check_gains(r.tuned), ControllerType::dtsmc, c);
+    // The switching authority by hand: 2 I k2 <= 2 tau_max (z: 2 m k2 within the thrust range).
+    const double I[4] = {s.plant.m, s.plant.I_x, s.plant.I_y, s.plant.I_z};
+    const double range = c == kChZ ? std::min(60.0 - 3.0 * 9.81, 3.0 * 9.81 + 60.0) : 2.0;
+    BOOST_TEST(I[c] * t.k2 <= range);
+    // The linear part with kappa = k1 for the zoh design: eigenvalues k1 and (2 - u) / (2 + u).
+    const double u = t.lambda * s.sim.t_s;
+    BOOST_TEST(std::max(std::abs(t.k1), (2.0 - u) / (2.0 + u)) < 1.0);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(margin_objective_is_one_minus_the_zoh_radius) {
+  const Scenario s = paper86_zoh();
+  const TuneResult r = tune(s, TuneOptions{TuneObjective::margin, false, 150, 2});
+  for (int c = 0; c < kChannelCount; ++c) {
+    const ChannelTune& t = r.channels[c];
+    BOOST_TEST(t.feasible);
+    // For the zoh design the radius is max(|k1 - t_s k2|, (2 - u) / (2 + u)) (admissibility.hpp),
+    // so 1 - rho can never exceed 1 - (2 - u) / (2 + u) = 2 u / (2 + u) at the held lambda.
+    const double u = t.lambda * s.sim.t_s, kappa = t.k1 - s.sim.t_s * t.k2;
+    BOOST_TEST(t.objective == 1.0 - std::max(std::abs(kappa), (2.0 - u) / (2.0 + u)), boost::test_tools::tolerance(1e-9));
+    BOOST_TEST(t.objective <= 2.0 * u / (2.0 + u) * (1.0 + 1e-12));
+  }
+}
+
+BOOST_AUTO_TEST_CASE(torque_authority_makes_a_channel_infeasible) {
+  Scenario s = paper86_zoh();
+  s.controller.saturation.tau_max = 0.1;  // I_x d_phi = 3.0671 * 0.1 = 0.30671 N m > 0.1
+  const TuneResult r = tune(s, TuneOptions{TuneObjective::band, false, 50, 1});
+  BOOST_TEST(!r.feasible);
+  BOOST_TEST(!r.channels[kChPhi].feasible);
+  BOOST_TEST(r.channels[kChPhi].reason.find("torque_authority") != std::string::npos, r.channels[kChPhi].reason);
+}
+
+BOOST_AUTO_TEST_CASE(search_is_deterministic_for_a_seed) {
+  const TuneOptions o{TuneObjective::band, true, 120, 9};
+  const TuneResult a = tune(paper86_zoh(), o), b = tune(paper86_zoh(), o);
+  for (int c = 0; c < kChannelCount; ++c) {
+    BOOST_TEST(a.channels[c].k1 == b.channels[c].k1);
+    BOOST_TEST(a.channels[c].k2 == b.channels[c].k2);
+    BOOST_TEST(a.channels[c].lambda == b.channels[c].lambda);
+    const double lam0 = paper86_zoh().controller.gains.lambda[c];
+    BOOST_TEST(a.channels[c].lambda >= lam0 / 2.0);  // the free lambda's box (header)
+    BOOST_TEST(a.channels[c].lambda <= std::min(2.0 * lam0, 1.99 / 0.005));
+  }
+}
+
+// ---- The command line -----------------------------------------------------------------
+
+namespace {
+
+const std::string kExe = VTOLVERIFY_EXE;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("vtolverify_tuning_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(cli_tune_writes_a_scenario_the_reader_accepts) {
+  const fs::path d = fresh_dir("cli");
+  const std::string flags = " --gains paper86 --ts 0.005 --design-model zoh --T 3";
+  const auto r = test::run_shell(kExe + " tune" + flags + " --objective band --budget 60 --seed 4 --out " +
+                                 (d / "out").string() + " 2>&1");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  // Read back through the scenario reader: the gains are the search's (deterministic for a seed).
+  Scenario base;
+  KeyOrigins origins;
+  const Scenario back = load_scenario((d / "out" / "tuned.toml").string(), base, origins);
+  validate(back, origins);
+  Scenario s = paper86_zoh();
+  s.sim.T = 3.0;
+  const TuneResult direct = tune(s, TuneOptions{TuneObjective::band, false, 60, 4});
+  for (int c = 0; c < kChannelCount; ++c) {
+    BOOST_TEST(back.controller.gains.k1[c] == direct.channels[c].k1);
+    BOOST_TEST(back.controller.gains.k2[c] == direct.channels[c].k2);
+    BOOST_TEST(back.controller.gains.lambda[c] == direct.channels[c].lambda);
+    check_counted(check_gains(back), ControllerType::dtqsmc, c);  // counted conditions, recomputed from the file
+  }
+  BOOST_TEST(back.sim.t_s == 0.005);
+  BOOST_TEST(back.sim.T == 3.0);
+  BOOST_TEST((back.controller.design_model == DesignModel::zoh));
+  BOOST_TEST(back.disturbance.bounds()[kChTheta] == 0.12);
+  const nlohmann::json j = nlohmann::json::parse(test::slurp(d / "out" / "tune.json"));
+  BOOST_TEST(j["feasible"].get<bool>());
+  for (const auto& set : j["sets"]) BOOST_TEST(!set["certificate"].is_null());
+  BOOST_TEST(j["flight"]["status"].get<std::string>() == "ok");
+  BOOST_TEST(fs::exists(d / "out" / "tune.md"));
+  BOOST_TEST(fs::exists(d / "out" / "figures" / "admissible_phi.gp"));
+  // The file flies and is checked as any scenario file.
+  const auto sim = test::run_shell(kExe + " simulate --config " + (d / "out" / "tuned.toml").string() + " --out " +
+                                   (d / "sim").string() + " 2>&1");
+  BOOST_TEST(sim.status == 0, sim.output);
+  const auto chk = test::run_shell(kExe + " check-gains --k1-sign proof --config " + (d / "out" / "tuned.toml").string() +
+                                   " 2>&1");
+  BOOST_TEST((chk.status == 0 || chk.status == 1), chk.output);  // 1 when an Euler-model radius fails: not counted here
+}
+
+BOOST_AUTO_TEST_CASE(cli_tune_infeasible_and_bad_input) {
+  const fs::path d = fresh_dir("infeasible");
+  {
+    std::ofstream f(d / "weak.toml");
+    f << "[saturation]\ntau_max = 0.1\n[disturbance.phi]\nkind = \"sin\"\namplitude = 0.1\n[plant]\nI_x = 3.0671\n";
+  }
+  const auto r = test::run_shell(kExe + " tune --config " + (d / "weak.toml").string() +
+                                 " --budget 20 --no-certify --out " + (d / "out").string() + " 2>&1");
+  BOOST_TEST(r.status == 1, r.output);
+  BOOST_TEST(r.output.find("tune: no admissible gains for phi") != std::string::npos, r.output);
+  BOOST_TEST(r.output.find("torque_authority") != std::string::npos, r.output);
+  BOOST_TEST(test::slurp(d / "out" / "tune.md").find("No admissible gains") != std::string::npos);
+  for (const std::string bad : {" --ts 0", " --ts -0.001", " --objective fastest", " --budget 0"}) {
+    const auto b = test::run_shell(kExe + " tune" + bad + " --out " + (d / "bad").string() + " 2>&1");
+    BOOST_TEST(b.status == 2, bad << ": " << b.output);
+  }
+}
+
+// --max-ts against a bisection of the ZOH radius done here: the counted conditions of a
+// tanh channel that depend on t_s are the radius of the design's ZOH loop and
+// 0 < t_s lambda < 2, so the answer is min(2 / lambda, the first t_s with rho >= 1),
+// scanned on a 1e-6 s grid and bisected to 1e-10 s. Tolerance: the CLI's edges are within
+// its documented 1e-7 s, and it prints 6 significant digits (5e-9 s at 10 ms): 2e-7 s.
+BOOST_AUTO_TEST_CASE(cli_max_ts_matches_a_radius_bisection) {
+  const fs::path d = fresh_dir("maxts");
+  const auto r = test::run_shell(kExe + " check-gains --gains paper84 --max-ts --json " + (d / "g.json").string() + " 2>&1");
+  BOOST_TEST_REQUIRE((r.status == 0 || r.status == 1), r.output);
+  const nlohmann::json j = nlohmann::json::parse(test::slurp(d / "g.json"))["max_ts"];
+  const Gains g = Gains::paper84();
+  for (const DesignModel dm : {DesignModel::euler, DesignModel::zoh}) {
+    for (int c = 0; c < kChannelCount; ++c) {
+      auto unstable = [&](double t) { return !(spectral_radius(zoh_closed_loop(g.k1[c], g.k2[c], g.lambda[c], t, dm)) < 1.0); };
+      double edge = 2.0 / g.lambda[c];
+      for (double t = 1e-5; t < edge; t += 1e-6) {
+        if (!unstable(t)) continue;
+        double lo = t - 1e-6, hi = t;
+        while (hi - lo > 1e-10) (unstable(0.5 * (lo + hi)) ? hi : lo) = 0.5 * (lo + hi);
+        edge = std::min(edge, lo);
+        break;
+      }
+      const nlohmann::json& e = j[dm == DesignModel::euler ? "euler" : "zoh"][kChannelNames[c]];
+      BOOST_TEST_REQUIRE(e["result"].get<std::string>() == "edge", kChannelNames[c]);
+      BOOST_TEST(std::abs(e["largest_ts"].get<double>() - edge) <= 2e-7,
+                 kChannelNames[c] << " " << e["largest_ts"].get<double>() << " vs " << edge);
+    }
+  }
+}
