@@ -149,7 +149,7 @@ struct Context {
     auto unit = [](double v) { return std::clamp(v, 0.0, 1.0); };
     pagmo::vector_double x = {unit((k1 + 1.0) / 2.0),
                               unit(k2 > 0.0 ? (std::log10(k2) - log_k2_hi + kK2Decades) / kK2Decades : 0.0)};
-    if (o.free_lambda) x.push_back(unit((lambda - lambda_lo) / (lambda_hi - lambda_lo)));
+    if (o.free_lambda) x.push_back(lambda_hi > lambda_lo ? unit((lambda - lambda_lo) / (lambda_hi - lambda_lo)) : 0.0);
     return x;
   }
 };
@@ -203,7 +203,7 @@ std::shared_ptr<const Context> make_context(const Scenario& s, int ch, const Tun
   c->log_k2_hi = std::log10(tune_k2_max(s, ch));
   c->lambda0 = s.controller.gains.lambda[ch];
   c->lambda_lo = c->lambda0 / 2.0;
-  c->lambda_hi = std::min(2.0 * c->lambda0, 1.99 / s.sim.t_s);
+  c->lambda_hi = std::max(c->lambda_lo, std::min(2.0 * c->lambda0, 1.99 / s.sim.t_s));  // an empty range: lambda_0 / 2
   const double d = s.disturbance.bounds()[ch];
   c->scale = s.sim.t_s * (d > 0.0 ? d : 1.0);
   return c;
