@@ -14,6 +14,7 @@
 #include "vtolverify/analysis/certificate.hpp"
 #include "vtolverify/analysis/tuning.hpp"
 #include "vtolverify/model/scenario.hpp"
+#include "vtolverify/report/tune.hpp"
 
 using namespace vtol;
 namespace fs = std::filesystem;
@@ -150,6 +151,33 @@ BOOST_AUTO_TEST_CASE(search_is_deterministic_for_a_seed) {
   }
 }
 
+// The writer against the reader: every resolved key of a scenario far from the defaults
+// survives scenario_toml -> load_scenario (compared through to_json, the full resolved
+// scenario; the preset's name is not a key the file can carry for tuned gains).
+BOOST_AUTO_TEST_CASE(scenario_toml_round_trips_through_the_reader) {
+  Scenario s = paper86_zoh();
+  s.controller.type = ControllerType::dtsmc;
+  s.controller.feedforward = Feedforward::consistent;
+  s.controller.velocity_error = VelocityError::backward_difference;
+  s.controller.gains.k2[kChPhi] = 0.1 + 1.0 / 3.0;  // not a short decimal
+  s.controller_model = s.plant;
+  s.controller_model->m = 3.3;
+  s.timing.delay = 0.25;
+  s.sensor.noise_std[2] = 1e-3;
+  s.controller.saturation.tau_max = 1.5;
+  s.disturbance.ch[kChPsi].kind = DistKind::constant;
+  s.initial_state[kZ] = 0.5;
+  s.seed = 7;
+  s.sim.integrator = IntegratorKind::rk4;
+  const fs::path d = fs::temp_directory_path() / "vtolverify_tuning_roundtrip.toml";
+  { std::ofstream(d) << scenario_toml(s); }
+  KeyOrigins origins;
+  Scenario back = load_scenario(d.string(), Scenario{}, origins);
+  validate(back, origins);
+  back.gains_preset = s.gains_preset;
+  BOOST_TEST(to_json(back).dump() == to_json(s).dump());
+}
+
 // ---- The command line -----------------------------------------------------------------
 
 namespace {
@@ -226,7 +254,8 @@ BOOST_AUTO_TEST_CASE(cli_tune_infeasible_and_bad_input) {
 // tanh channel that depend on t_s are the radius of the design's ZOH loop and
 // 0 < t_s lambda < 2, so the answer is min(2 / lambda, the first t_s with rho >= 1),
 // scanned on a 1e-6 s grid and bisected to 1e-10 s. Tolerance: the CLI's edges are within
-// its documented 1e-7 s, and it prints 6 significant digits (5e-9 s at 10 ms): 2e-7 s.
+// its documented 1e-7 s of the true edge (the JSON holds the double), the test's within
+// 1e-10 s: 2e-7 s.
 BOOST_AUTO_TEST_CASE(cli_max_ts_matches_a_radius_bisection) {
   const fs::path d = fresh_dir("maxts");
   const auto r = test::run_shell(kExe + " check-gains --gains paper84 --max-ts --json " + (d / "g.json").string() + " 2>&1");

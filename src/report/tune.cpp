@@ -109,16 +109,19 @@ bool tune_admissible(const TuneCompared& set) {
   return true;
 }
 
-std::string scenario_toml(const Scenario& s) {
-  auto d = [](double v) { return format_double(v); };
-  auto str = [](const std::string& v) { return "\"" + v + "\""; };
-  std::ostringstream t;
-  t << "# Written by `vtolverify tune`: the resolved scenario with the tuned gains (units SI).\n\n";
-  t << "[simulation]\nt_s = " << d(s.sim.t_s) << "\nT = " << d(s.sim.T) << "\nplant = " << str(to_string(s.sim.plant))
-    << "\nintegrator = " << str(to_string(s.sim.integrator)) << "\nseed = " << s.seed
+namespace {
+
+std::string toml_num(double v) { return format_double(v); }
+std::string toml_str(const std::string& v) { return "\"" + v + "\""; }
+
+// [simulation], [solver], [arkode], [timing], [sensor], [plant], [controller_model].
+void toml_run(std::ostringstream& t, const Scenario& s) {
+  const auto d = toml_num;
+  t << "[simulation]\nt_s = " << d(s.sim.t_s) << "\nT = " << d(s.sim.T) << "\nplant = " << toml_str(to_string(s.sim.plant))
+    << "\nintegrator = " << toml_str(to_string(s.sim.integrator)) << "\nseed = " << s.seed
     << "\ndivergence_limit = " << d(s.sim.divergence_limit) << "\n\n";
   t << "[solver]\nrtol = " << d(s.solver.rtol) << "\natol = " << d(s.solver.atol) << "\nmax_steps = " << s.solver.max_steps
-    << "\n\n[arkode]\ntable = " << str(s.arkode.table) << "\nsteps = " << s.arkode.steps
+    << "\n\n[arkode]\ntable = " << toml_str(s.arkode.table) << "\nsteps = " << s.arkode.steps
     << "\nadaptive = " << (s.arkode.adaptive ? "true" : "false") << "\nrtol = " << d(s.arkode.rtol)
     << "\natol = " << d(s.arkode.atol) << "\nmax_steps = " << s.arkode.max_steps << "\n\n";
   t << "[timing]\ndelay = " << d(s.timing.delay) << "\njitter = " << d(s.timing.jitter)
@@ -133,10 +136,15 @@ std::string scenario_toml(const Scenario& s) {
   };
   params("plant", s.plant);
   if (s.controller_model) params("controller_model", *s.controller_model);
-  const ControllerConfig& c = s.controller;
-  t << "\n[controller]\ntype = " << str(to_string(c.type)) << "\nfeedforward = " << str(to_string(c.feedforward))
-    << "\nvelocity_error = " << str(to_string(c.velocity_error)) << "\ndesired_rate = " << str(to_string(c.desired_rate))
-    << "\ndesign_model = " << str(to_string(c.design_model)) << "\n\n[gains]\n";
+}
+
+// [controller], [gains] (every gain by name), [saturation].
+void toml_controller(std::ostringstream& t, const ControllerConfig& c) {
+  const auto d = toml_num;
+  t << "\n[controller]\ntype = " << toml_str(to_string(c.type)) << "\nfeedforward = " << toml_str(to_string(c.feedforward))
+    << "\nvelocity_error = " << toml_str(to_string(c.velocity_error))
+    << "\ndesired_rate = " << toml_str(to_string(c.desired_rate))
+    << "\ndesign_model = " << toml_str(to_string(c.design_model)) << "\n\n[gains]\n";
   const Gains& g = c.gains;
   t << "lambda_x1 = " << d(g.lambda_x1) << "\nlambda_x2 = " << d(g.lambda_x2) << "\nlambda_y1 = " << d(g.lambda_y1)
     << "\nlambda_y2 = " << d(g.lambda_y2) << "\n";
@@ -146,11 +154,19 @@ std::string scenario_toml(const Scenario& s) {
       << "2 = " << d(g.k2[ch]) << "\n";
   }
   t << "\n[saturation]\nenabled = " << (c.saturation.enabled ? "true" : "false") << "\nu_t_min = " << d(c.saturation.u_t_min)
-    << "\nu_t_max = " << d(c.saturation.u_t_max) << "\ntau_max = " << d(c.saturation.tau_max) << "\n\n[disturbance]\n";
-  if (s.disturbance.table) t << "table = " << str(std::filesystem::absolute(s.disturbance.table->source).string()) << "\n";
+    << "\nu_t_max = " << d(c.saturation.u_t_max) << "\ntau_max = " << d(c.saturation.tau_max) << "\n";
+}
+
+// [disturbance] (a table by its absolute path), [initial_state], [mission].
+void toml_world(std::ostringstream& t, const Scenario& s) {
+  const auto d = toml_num;
+  t << "\n[disturbance]\n";
+  if (s.disturbance.table) {
+    t << "table = " << toml_str(std::filesystem::absolute(s.disturbance.table->source).string()) << "\n";
+  }
   for (int ch = 0; ch < kChannelCount; ++ch) {
     const ChannelDisturbance& cd = s.disturbance.ch[ch];
-    t << "[disturbance." << kChannelNames[ch] << "]\nkind = " << str(to_string(cd.kind)) << "\namplitude = "
+    t << "[disturbance." << kChannelNames[ch] << "]\nkind = " << toml_str(to_string(cd.kind)) << "\namplitude = "
       << d(cd.amplitude) << "\nomega = " << d(cd.omega) << "\n";
   }
   t << "\n[initial_state]\n";
@@ -163,6 +179,16 @@ std::string scenario_toml(const Scenario& s) {
         << "\nto = " << d(seg.to) << "\n";
     }
   }
+}
+
+}  // namespace
+
+std::string scenario_toml(const Scenario& s) {
+  std::ostringstream t;
+  t << "# Written by `vtolverify tune`: the resolved scenario with the tuned gains (units SI).\n\n";
+  toml_run(t, s);
+  toml_controller(t, s.controller);
+  toml_world(t, s);
   return t.str();
 }
 
