@@ -32,6 +32,16 @@ std::string join_for_test(const std::vector<std::string>& v) {
   return out;
 }
 
+// A case of its own: (86) with the zoh design at 4 ms, sgn law, consistent feed-forward.
+Scenario own_case() {
+  Scenario s;
+  apply_gain_preset(s, "paper86");
+  s.sim.t_s = 0.004;
+  s.controller.design_model = DesignModel::zoh;
+  s.controller.feedforward = Feedforward::consistent;
+  return s;
+}
+
 // The report is computed once (about 15 s on 2 cores) and shared by every test case.
 struct Report {
   fs::path dir = fs::temp_directory_path() / "vtolverify_test_report";
@@ -40,7 +50,9 @@ struct Report {
   Report() {
     fs::remove_all(dir);
     fs::create_directories(dir);
-    const ReportData d = run_report(Scenario{}, ReportOptions{0, false, false});  // variants: test_variants
+    ReportOptions o{0, false, false};  // variants: test_variants
+    o.repair.own = own_case();         // a file's own case, as `report --config tuned.toml`
+    const ReportData d = run_report(Scenario{}, o);
     figures = render_report_figures(d, dir, 2);
     write_report(d, dir, figures);
     j = nlohmann::json::parse(slurp(dir / "report.json"));
@@ -207,7 +219,7 @@ BOOST_AUTO_TEST_CASE(z_on_the_true_plant_within_the_sampled_data_band) {
 BOOST_AUTO_TEST_CASE(repair_section_agrees_with_the_grid_and_the_certificate) {
   BOOST_TEST_REQUIRE(j.contains("repair"));
   const auto& r = j["repair"];
-  BOOST_TEST(r["cells"].size() == 16u);
+  BOOST_TEST(r["cells"].size() == 17u);  // 16 and the own case, last
   BOOST_TEST(r["tuned"].size() == 16u);
   const std::array<double, 4> d = {0.1, 0.1, 0.12, 0.06};
   const Gains g84 = Gains::paper84(), g86 = Gains::paper86();
@@ -244,6 +256,11 @@ BOOST_AUTO_TEST_CASE(repair_section_agrees_with_the_grid_and_the_certificate) {
     }
   }
   BOOST_TEST(compared == 16);  // 4 t_s x 4 inputs
+  // The own case is flown as given: its t_s and design, and its certificate bounds its flight.
+  const auto& own = r["cells"].back();
+  BOOST_TEST(own["gains"] == "scenario");
+  BOOST_TEST(own["t_s"].get<double>() == 0.004);
+  BOOST_TEST(own["design_model"] == "zoh");
   for (const auto& f : j["findings"]) {
     if (f["claim"].get<std::string>().rfind("Derived on the exact zero-order-hold model", 0) != 0) continue;
     BOOST_TEST(f["verdict"] == (f22 ? "holds" : "fails"));

@@ -2,6 +2,7 @@
 #define BOOST_TEST_MODULE tuning
 #include <boost/test/unit_test.hpp>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -95,6 +96,31 @@ BOOST_AUTO_TEST_CASE(kappa_zero_band_is_one_sample_of_disturbance) {
     BOOST_TEST(r.channels[c].objective >= floor * (1.0 - 1e-12));
     BOOST_TEST(r.channels[c].objective <= 1.01 * floor);
   }
+}
+
+// The search's floating-point band (tune_point) against the ball-arithmetic one (tune_band)
+// over points of both designs and both laws: the same sums, the tail (||A^M|| <= 1e-12 of a
+// reachable state) and the rounding apart, so within 1e-9 relative.
+BOOST_AUTO_TEST_CASE(search_estimate_agrees_with_the_ball_band) {
+  int compared = 0;
+  for (DesignModel dm : {DesignModel::euler, DesignModel::zoh}) {
+    for (ControllerType law : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
+      Scenario s = paper86_zoh();
+      s.controller.design_model = dm;
+      s.controller.type = law;
+      for (const std::array<double, 3>& g : {std::array<double, 3>{50.0, -0.25, 0.3}, {45.0, 0.4, 0.2},
+                                               {47.5, -0.6, 0.15}, {25.0, 0.1, 0.12}}) {
+        const int c = g[0] == 25.0 ? kChZ : g[0] == 50.0 ? kChPhi : g[0] == 45.0 ? kChTheta : kChPsi;
+        const TunePoint p = tune_point(s, c, g[0], g[1], g[2], TuneObjective::band);
+        if (!p.feasible) continue;
+        const double ball = tune_band(g[0], g[1], g[2], s.sim.t_s, s.disturbance.bounds()[c],
+                                      law == ControllerType::dtsmc, dm);
+        BOOST_TEST(p.objective == ball, boost::test_tools::tolerance(1e-9));
+        ++compared;
+      }
+    }
+  }
+  BOOST_TEST(compared >= 10);  // of 16: the tanh points all, the sgn ones where k2 > d allows
 }
 
 BOOST_AUTO_TEST_CASE(sgn_tuned_gains_admissible_and_linear_part_stable) {

@@ -10,10 +10,13 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <string>
+#include <vector>
 #include <unistd.h>
 
 #include "vtolverify/analysis/admissibility.hpp"
 #include "vtolverify/analysis/certificate.hpp"
+#include "vtolverify/cli/cli.hpp"
 #include "vtolverify/model/controller.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
@@ -313,4 +316,21 @@ BOOST_AUTO_TEST_CASE(scenario_key_design_model) {
   } catch (const ScenarioError& e) {
     BOOST_TEST(std::string(e.what()).find("design_model") != std::string::npos, e.what());
   }
+}
+
+// The report takes a scenario file that sets what its grid varies (a tuned.toml): the grid
+// flies the paper's gain sets on the file's vehicle and the file's case is flown in section
+// 5d; the same keys set by a flag are refused (exit 2). Validated with check_cli (no work).
+BOOST_AUTO_TEST_CASE(report_takes_a_file_with_gains_and_refuses_the_flag) {
+  const std::string path = std::filesystem::temp_directory_path().string() + "/vtolverify-zoh-report-" +
+                           std::to_string(::getpid()) + ".toml";
+  std::ofstream(path) << "[simulation]\nt_s = 0.004\n[controller]\ndesign_model = \"zoh\"\n[gains]\nk_phi2 = 3\n";
+  auto check = [](std::vector<std::string> args) {
+    std::vector<const char*> argv = {"vtolverify"};
+    for (const std::string& a : args) argv.push_back(a.c_str());
+    return check_cli(static_cast<int>(argv.size()), argv.data());
+  };
+  BOOST_TEST(check({"report", "--config", path, "--out", "/tmp/vtolverify-zoh-report"}) == kExitOk);
+  BOOST_TEST(check({"report", "--design-model", "zoh", "--out", "/tmp/vtolverify-zoh-report"}) == kExitBadInput);
+  BOOST_TEST(check({"report", "--gain", "k_phi2=3", "--out", "/tmp/vtolverify-zoh-report"}) == kExitBadInput);
 }

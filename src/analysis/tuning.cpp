@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <limits>
 #include <memory>
@@ -82,6 +83,56 @@ double band_from_sums(const ChannelSums& cs, double k2, double t_s, double d, bo
   return kInf;
 }
 
+// The certificate's linear part (certificate.hpp: A in (S, e) and the tanh remainder's input
+// (g1, g2)) in floating point, for the search only: ball arithmetic costs some 7 ms a point,
+// this some 10 us. The chosen point's band is recomputed in balls (tune_band).
+struct LinearMap {
+  double a11 = 0, a12 = 0, a21 = 0, a22 = 0, g1 = 0, g2 = 0;
+};
+
+LinearMap linear_map(double lambda, double k1, double k2, double t_s, bool sgn, DesignModel dm) {
+  const double kappa = sgn ? k1 : k1 - t_s * k2, u = lambda * t_s;
+  if (dm == DesignModel::zoh) {
+    const double gamma = 1.0 / (1.0 + u / 2.0);
+    return {kappa, 0.0, t_s + t_s * gamma / 2.0 * (kappa - 1.0 - u), 1.0 - u + gamma * u * u / 2.0, 1.0,
+            t_s * gamma / 2.0};
+  }
+  return {kappa + u / 2.0 * (kappa - 1.0 - u), lambda * lambda * lambda * t_s * t_s / 2.0,
+          t_s / 2.0 * (1.0 + kappa - u), 1.0 - u + u * u / 2.0, 1.0 + u / 2.0, t_s / 2.0};
+}
+
+double radius(const LinearMap& m) {
+  const double tr = m.a11 + m.a22, det = m.a11 * m.a22 - m.a12 * m.a21;
+  const std::complex<double> disc = std::sqrt(std::complex<double>(tr * tr / 4.0 - det));
+  return std::max(std::abs(tr / 2.0 + disc), std::abs(tr / 2.0 - disc));
+}
+
+// int_0^T |p + r s| ds.
+double abs_linear_integral(double p, double r, double T) {
+  const double end = p + r * T;
+  if (p * end >= 0.0) return std::abs(p * T + r * T * T / 2.0);
+  return (p * p + end * end) / (2.0 * std::abs(r));
+}
+
+// The band of the header in floating point: the e_S row's sums of the disturbance (P_d) and
+// of the remainder (P_n) to ||A^j|| <= 1e-12 (the tail left out), then b = d P_d + n(b) P_n.
+double band_estimate(const LinearMap& m, double lambda, double k2, double t_s, double d, bool sgn) {
+  if (!(radius(m) < 1.0)) return kInf;
+  double m1 = 1.0, m2 = 0.0, pd = 0.0, pn = 0.0;
+  for (int j = 0; j < 200000; ++j) {
+    pd += abs_linear_integral(m1, lambda * m1 + m2, t_s);
+    pn += std::abs(m1 * m.g1 + m2 * m.g2);
+    const double n1 = m1 * m.a11 + m2 * m.a21, n2 = m1 * m.a12 + m2 * m.a22;
+    m1 = n1;
+    m2 = n2;
+    if (std::abs(m1) + std::abs(m2) <= 1e-12) break;
+  }
+  if (sgn) return d * pd + t_s * k2 * pn;
+  double b = d * pd;
+  for (int i = 0; i < 100; ++i) b = d * pd + t_s * k2 * (b - std::tanh(b)) * pn;
+  return b;
+}
+
 }  // namespace
 
 double tune_k2_max(const Scenario& s, int ch) {
@@ -105,18 +156,15 @@ TunePoint tune_point(const Scenario& s, int ch, double lambda, double k1, double
   TunePoint p;
   add_failures(c, ch, p);
   if (std::abs(k1) < kK1Gap) add_failure(p, (kK1Gap - std::abs(k1)) / kK1Gap, "|k1| < 1e-6 (outside the search box)");
-  CertifyOptions co;
-  if (objective == TuneObjective::margin) co.max_terms = 0;  // the radius only
-  const bool need_sums = sgn || objective == TuneObjective::band;
-  const ChannelSums cs = need_sums ? channel_sums(lambda, k1, k2, t_s, sgn, co, dm) : ChannelSums{};
-  if (sgn && !(cs.spectral_radius < 1.0)) {
-    add_failure(p, cs.spectral_radius - 1.0, "the certificate's linear part (kappa = k1) has radius >= 1");
+  const LinearMap lm = linear_map(lambda, k1, k2, t_s, sgn, dm);
+  if (sgn && !(radius(lm) < 1.0)) {
+    add_failure(p, radius(lm) - 1.0, "the certificate's linear part (kappa = k1) has radius >= 1");
   }
   if (p.violation > 0.0) return p;
   if (objective == TuneObjective::margin) {
-    p.objective = 1.0 - (sgn ? cs.spectral_radius : spectral_radius(zoh_closed_loop(k1, k2, lambda, t_s, dm)));
+    p.objective = 1.0 - (sgn ? radius(lm) : spectral_radius(zoh_closed_loop(k1, k2, lambda, t_s, dm)));
   } else {
-    p.objective = band_from_sums(cs, k2, t_s, s.disturbance.bounds()[ch], sgn);
+    p.objective = band_estimate(lm, lambda, k2, t_s, s.disturbance.bounds()[ch], sgn);
     if (!std::isfinite(p.objective)) {
       add_failure(p, 1.0, "the certificate's sums did not converge (radius too close to 1)");
       return p;
@@ -273,6 +321,10 @@ ChannelTune search_channel(const Scenario& s, int ch, const TuneOptions& o) {
   r.k1 = st->best[1];
   r.k2 = st->best[2];
   r.objective = st->best_objective;
+  if (o.objective == TuneObjective::band) {  // the search's estimate, recomputed in balls
+    r.objective = tune_band(r.lambda, r.k1, r.k2, s.sim.t_s, s.disturbance.bounds()[ch],
+                            s.controller.type == ControllerType::dtsmc, s.controller.design_model);
+  }
   return r;
 }
 

@@ -612,23 +612,52 @@ int cmd_check_gains(const ScenarioArgs& a, const CheckGainsArgs& cg, const CLI::
   return all ? kExitOk : kExitRunFailed;
 }
 
+// The keys the report's grid varies. A flag setting one is refused (ScenarioError); a file
+// setting them (a tuned.toml, say) keeps its vehicle for the grid, and its own case is
+// returned, to be flown as given in section 5d; `s` gets the defaults of those keys.
+// `first` receives the first such key with where it was set.
+std::optional<Scenario> split_own_case(Scenario& s, const KeyOrigins& origins, std::string& first) {
+  for (const auto& [key, from] : origins) {
+    if (key.rfind("gains.", 0) != 0 && key != "simulation.t_s" && key != "simulation.plant" &&
+        key != "controller.type" && key != "controller.feedforward" && key != "controller.design_model") {
+      continue;
+    }
+    if (from.rfind("--", 0) == 0) {
+      throw ScenarioError("'" + key + "' (set at " + from + ") is varied by the report's grid "
+                          "(gain sets, t_s, plant, controller, feed-forward, design model in the Repair section); "
+                          "use simulate or check-gains for it, or set it in a --config file to have that case "
+                          "flown in section 5d");
+    }
+    if (first.empty()) first = key + " (" + from + ")";
+  }
+  if (first.empty()) return std::nullopt;
+  const Scenario own = s, d;  // the grid's cells start from the defaults of what they vary
+  s.controller.gains = d.controller.gains;
+  s.gains_preset = d.gains_preset;
+  s.sim.t_s = d.sim.t_s;
+  s.sim.plant = d.sim.plant;
+  s.controller.type = d.controller.type;
+  s.controller.feedforward = d.controller.feedforward;
+  s.controller.design_model = d.controller.design_model;
+  return own;
+}
+
 int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, bool no_robustness, const CLI::App& cmd) {
   KeyOrigins origins;
   Scenario s;
+  std::optional<Scenario> own;  // a file's own case, flown in section 5d
+  std::string from_file;        // the first key of the grid's the file sets, with its place
   try {
     s = resolve(a, cmd, origins);
-    // The report's grid sets these itself; refuse them rather than silently override.
-    for (const auto& [key, from] : origins) {
-      if (key.rfind("gains.", 0) == 0 || key == "simulation.t_s" || key == "simulation.plant" ||
-          key == "controller.type" || key == "controller.feedforward" || key == "controller.design_model") {
-        throw ScenarioError("'" + key + "' (set at " + from + ") is varied by the report's grid "
-                            "(gain sets, t_s, plant, controller, feed-forward, design model in the Repair section); "
-                            "use simulate or check-gains for it");
-      }
-    }
+    own = split_own_case(s, origins, from_file);
     if (jobs < 0) throw ScenarioError("--jobs: must be >= 0 (0: all cores), got " + std::to_string(jobs));
     if (g_dry_run) return kExitOk;
     prepare_out_dir(out_dir, kReportBytes, "the report");
+    if (own) {
+      std::fprintf(stderr, "vtolverify report: the file sets what the grid varies (%s, ...): the grid flies the "
+                           "paper's gain sets on its vehicle, and its own case is flown as given in section 5d "
+                           "(cell 'scenario')\n", from_file.c_str());
+    }
   } catch (const ScenarioError& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitBadInput;
@@ -637,6 +666,7 @@ int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, bool
   try {
     ReportOptions ro{jobs, true};
     ro.robustness.enabled = !no_robustness;
+    ro.repair.own = own;
     data = run_report(s, ro);
   } catch (const std::exception& e) {
     std::cerr << "vtolverify: error: the report could not be computed: " << e.what() << "\n";

@@ -57,6 +57,7 @@ bool tune_all(const Scenario& base, const RepairOptions& o, int jobs, RepairData
       [&](std::size_t i) {
         TuneOptions to;
         to.budget = o.tune_budget;
+        to.free_lambda = true;  // lambda in [lambda_84 / 2, ...]: (86)'s surface is in the box
         out.tuned[i] = tune(repair_scenario(base, base.controller.gains, kGridSampleTimes[i], DesignModel::zoh), to);
         return !stop_requested();
       },
@@ -71,7 +72,7 @@ RepairData run_repair(const Scenario& base, const RepairOptions& o, int jobs, bo
   RepairData out;
   out.options = o;
   if (!o.enabled) return out;
-  out.planned = 4 * std::size(kGridSampleTimes);
+  out.planned = 4 * std::size(kGridSampleTimes) + (o.own ? 1 : 0);
   if (!tune_all(base, o, jobs, out)) {
     out.interrupted = true;
     return out;
@@ -84,10 +85,12 @@ RepairData run_repair(const Scenario& base, const RepairOptions& o, int jobs, bo
     plan.push_back({"paper86", ts, DesignModel::zoh, Gains::paper86(), "", {}});
     plan.push_back({"tuned", ts, DesignModel::zoh, out.tuned[i].tuned.controller.gains, "", {}});
   }
+  if (o.own) plan.push_back({"scenario", o.own->sim.t_s, o.own->controller.design_model, o.own->controller.gains, "", {}});
   const std::vector<char> finished = run_parallel(
       plan.size(), jobs,
       [&](std::size_t i) {
-        fly_and_certify(repair_scenario(base, plan[i].used, plan[i].ts, plan[i].design), plan[i]);
+        const bool own = plan[i].gains == "scenario";
+        fly_and_certify(own ? *o.own : repair_scenario(base, plan[i].used, plan[i].ts, plan[i].design), plan[i]);
         return !stop_requested();
       },
       [&](std::size_t i, std::size_t n) {

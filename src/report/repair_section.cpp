@@ -36,7 +36,7 @@ Table flights_table(const RepairData& r) {
 
 Table gains_table(const RepairData& r) {
   Table t{"repair_gains",
-          "The gains the search chose per t_s and channel (zoh design, band objective), beside (84) and (86): "
+          "The gains the search chose per t_s and channel (zoh design, band objective, lambda free), beside (84) and (86): "
           "lambda [1/s], k1, k2 [m/s^2 or rad/s^2]",
           {"t_s [s]", "channel", "lambda", "k1", "k2", "(84) lambda, k1, k2", "(86) lambda, k1, k2", "feasible",
            "search's band", "why infeasible"},
@@ -73,7 +73,8 @@ void repair_section(DocBuilder& rb) {
       "on the exact zero-order-hold model of the channel's double integrator, where a position advances by t_s e_dot "
       "+ (t_s^2 / 2) e_ddot (controller.design_model = zoh). Flown on the true plant with (84) and (86) at every grid "
       "t_s, beside (84) as the paper designs it, and with gains the search chose for each t_s (tuning.hpp: every "
-      "counted condition of check-gains holds, the smallest band the certificate's linear part proves for d). Each "
+      "counted condition of check-gains holds, the smallest band the certificate's linear part proves for d, lambda "
+      "searched in [lambda_84 / 2, min(2 lambda_84, 1.99 / t_s)], which holds (86)'s). Each "
       "flight's max|S| is over every sample (the flight starts on the surface); the certified band is the full "
       "certificate of section 5c for that design."));
   rb.add(flights);

@@ -588,7 +588,7 @@ Figure repair_figure(const ReportData& d) {
     for (double ts : kGridSampleTimes) {
       std::vector<double> row = {ts, 0, 0, 0, 0, 0};
       for (const RepairCell& cell : d.repair.cells) {
-        if (cell.ts != ts) continue;
+        if (cell.ts != ts || cell.gains == "scenario") continue;
         const int k = cell.gains == "tuned" ? 3 : cell.gains == "paper86" ? 2 : cell.design == DesignModel::zoh ? 1 : 0;
         row[static_cast<std::size_t>(k + 1)] = cell.ch[c].certified.value_or(0.0);
         if (k == 0) row[5] = cell.ch[c].euler_band.value_or(0.0);

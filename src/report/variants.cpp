@@ -43,6 +43,7 @@ std::vector<VariantResult> run_variants(const Scenario& base, const ReportOption
   if (opts.progress) std::fprintf(stderr, "the grid again with plausible inertias (errata E26)...\n");
   ReportOptions inner = opts;
   inner.variants = false;
+  inner.repair.own.reset();  // the file's own case is flown once, with its own inertias
   const ReportData d = run_report(plausible_inertia(base), inner);
   if (!d.complete()) {
     v.skipped = "interrupted by signal " + std::to_string(d.interrupted_by) + " before its grid finished";

@@ -42,7 +42,7 @@ struct ChannelTune {
   int channel = 0;                 // ChannelIndex
   bool feasible = false;
   double lambda = 0, k1 = 0, k2 = 0;  // 1/s, -, units of S / s (m/s^2 or rad/s^2)
-  double objective = 0;            // the search's band (units of S) or 1 - rho
+  double objective = 0;            // tune_band at the chosen point (units of S), or 1 - rho
   std::string reason;              // why infeasible: the first condition no gains can meet
 };
 
@@ -84,7 +84,10 @@ struct TunePoint {
   std::string failing;       // the first failing condition, "channel.id (value REL limit)"
 };
 
-/// Feasibility (header) and the objective of (lambda, k1, k2) for `channel` of `s`.
+/// Feasibility (header) and the objective of (lambda, k1, k2) for `channel` of `s`. The band
+/// here is the search's floating-point estimate of tune_band (the same sums of the e_S row,
+/// without the tail below ||A^M|| <= 1e-12): some 10 us against 7 ms in balls. The result's
+/// band (ChannelTune::objective) is tune_band at the chosen point.
 TunePoint tune_point(const Scenario& s, int channel, double lambda, double k1, double k2, TuneObjective objective);
 
 }  // namespace vtol

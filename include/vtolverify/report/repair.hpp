@@ -2,7 +2,8 @@
 // The report's repair (section 5d): the law derived on the exact zero-order-hold model
 // (controller.design_model = zoh, errata E28; an extension beyond the paper) flown and
 // certified at every grid sample time, with the paper's gains and with gains synthesised for
-// that t_s (tuning.hpp, band objective). Every cell: DTQSMC, consistent feed-forward, the
+// that t_s (tuning.hpp, band objective, lambda free in [lambda_84 / 2, min(2 lambda_84,
+// 1.99 / t_s)], so that (86)'s surface is among the candidates). Every cell: DTQSMC, consistent feed-forward, the
 // base scenario's disturbance, the true plant (CVODE), and as a baseline the paper's Euler
 // design with (84).
 //
@@ -24,6 +25,9 @@ namespace vtol {
 struct RepairOptions {
   bool enabled = true;
   int tune_budget = 1500;  // evaluations per channel of the gain search
+  // A scenario file's own case (`report --config tuned.toml`): flown exactly as given (its
+  // gains, t_s, law, feed-forward, design model and plant) and certified, as cell "scenario".
+  std::optional<Scenario> own;
 };
 
 struct RepairChannel {
@@ -37,7 +41,7 @@ struct RepairChannel {
 };
 
 struct RepairCell {
-  std::string gains;   // paper84 | paper86 | tuned
+  std::string gains;   // paper84 | paper86 | tuned | scenario (RepairOptions::own)
   double ts = 0.0;     // s
   DesignModel design = DesignModel::zoh;
   Gains used;          // the gains flown
@@ -47,7 +51,7 @@ struct RepairCell {
 
 struct RepairData {
   RepairOptions options;
-  std::vector<RepairCell> cells;  // per t_s: paper84 euler, paper84 zoh, paper86 zoh, tuned zoh
+  std::vector<RepairCell> cells;  // per t_s: paper84 euler, paper84 zoh, paper86 zoh, tuned zoh; then scenario
   std::vector<TuneResult> tuned;  // per t_s of the grid, the search's result (its feasibility)
   std::size_t planned = 0;
   bool interrupted = false;
