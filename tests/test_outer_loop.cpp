@@ -122,15 +122,19 @@ BOOST_AUTO_TEST_CASE(cascade_matches_the_flown_loops_jacobian) {
     const char* gains;
     double t_s;
     Feedforward ff;
+    DesignModel design = DesignModel::euler;  // the zoh design: errata E28
   };
   for (const Case& k : {Case{"paper84", 0.001, Feedforward::as_printed}, Case{"paper84", 0.005, Feedforward::as_printed},
-                        Case{"paper86", 0.0125, Feedforward::as_printed}, Case{"paper84", 0.002, Feedforward::consistent}}) {
+                        Case{"paper86", 0.0125, Feedforward::as_printed}, Case{"paper84", 0.002, Feedforward::consistent},
+                        Case{"paper84", 0.005, Feedforward::as_printed, DesignModel::zoh},
+                        Case{"paper84", 0.002, Feedforward::consistent, DesignModel::zoh}}) {
     Scenario s = hover(k.gains, k.t_s);
     s.controller.feedforward = k.ff;
+    s.controller.design_model = k.design;
     for (LoopModel m : {LoopModel::euler, LoopModel::zoh}) {
       const Eigen::MatrixXd J = jacobian(s, m, 1e-7 * (k.t_s / 1e-3) * (k.t_s / 1e-3));
       for (CascadeAxis ax : {CascadeAxis::x, CascadeAxis::y}) {
-        BOOST_TEST_CONTEXT(k.gains << " t_s=" << k.t_s << " ff=" << to_string(k.ff) << " "
+        BOOST_TEST_CONTEXT(k.gains << " t_s=" << k.t_s << " ff=" << to_string(k.ff) << " " << to_string(k.design) << " "
                                    << (m == LoopModel::euler ? "euler" : "zoh") << " " << (ax == CascadeAxis::x ? "x" : "y")) {
           const Eigen::MatrixXd A = cascade_map(s, ax, m).A;
           const Eigen::MatrixXd Jb = block(J, ax);

@@ -306,3 +306,20 @@ BOOST_AUTO_TEST_CASE(cli_max_ts_matches_a_radius_bisection) {
     }
   }
 }
+
+// The tuned phi and theta loops keep the outer cascade stable under ZOH (outer_loop.hpp,
+// errata E27): at 10 ms with the Euler design the search's band optimum without this
+// condition made the x and y cascades grow (radius 1 + 7e-8); recomputed by check_gains.
+BOOST_AUTO_TEST_CASE(tuned_inner_loops_keep_the_cascade_stable) {
+  Scenario s;
+  s.sim.t_s = 0.01;
+  const TuneResult r = tune(s, TuneOptions{TuneObjective::band, false, 400, 1});
+  BOOST_TEST_REQUIRE(r.feasible);
+  int seen = 0;
+  for (const Condition& c : check_gains(r.tuned)) {
+    if (c.id != "cascade_zoh_spectral_radius") continue;
+    ++seen;
+    BOOST_TEST(c.pass, c.channel << ": " << c.value);
+  }
+  BOOST_TEST(seen == 2);
+}

@@ -70,16 +70,21 @@ CascadeMap cascade_map(const Scenario& s, CascadeAxis axis, LoopModel model) {
   const Row e = Th - th_d;
   const Row e_dot = bd_velocity ? Row((e - unit(i_ep)) / t_s) : Row(Thd - th_d_dot);
   const Row S = p.lam * e + e_dot;
+  // The law's design model (controller.hpp, errata E28): beta divides the command, and the
+  // consistent prediction of x(k+1) holds the held acceleration's t_s^2 / 2 term for zoh.
+  const bool zoh_design = cfg.design_model == DesignModel::zoh;
+  const double beta = design_factor(cfg.design_model, p.lam, t_s);
   Row ff = zero;  // as-printed: the extrapolated feed-forward vanishes
   if (cfg.feedforward == Feedforward::consistent) {
-    const Row x1 = X + t_s * Xd, x1_dot = Xd + t_s * p.g_hat * Th;
+    const Row x1 = X + t_s * Xd + (zoh_design ? t_s * t_s / 2.0 * p.g_hat : 0.0) * Th;
+    const Row x1_dot = Xd + t_s * p.g_hat * Th;
     const Row th_d1 = -p.l1 * x1 - p.l2 * (bd_velocity ? Xd : x1_dot);
     const Row th_d1_dot = rate_memory ? Row((th_d1 - th_d) / t_s) : zero;
     ff = p.lam * (th_d + t_s * th_d_dot - th_d1) - (th_d1_dot - th_d_dot);
   }
   const double c = p.k1 - t_s * p.k2;
   const Row B = p.lam * e + (1.0 + t_s * p.lam) * e_dot + ff - c * S;
-  const Row w = -p.inertia_ratio * B / t_s;  // theta_ddot over the hold (rad/s^2)
+  const Row w = -p.inertia_ratio * B / (t_s * beta);  // theta_ddot over the hold (rad/s^2)
 
   m.A = Eigen::MatrixXd::Zero(n, n);
   const double t2 = t_s * t_s, t3 = t2 * t_s, t4 = t3 * t_s;

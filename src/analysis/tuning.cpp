@@ -54,11 +54,18 @@ Scenario with_gains(const Scenario& s, int ch, double lambda, double k1, double 
   return c;
 }
 
-// The counted conditions of channel `ch` failing at the scenario's gains, into p.
+// The counted conditions of channel `ch` failing at the scenario's gains, into p; for phi
+// and theta also the ZOH radius of the cascade they close (y -> phi_d -> phi, x -> theta_d
+// -> theta; outer_loop.hpp, errata E27), so that no tuned inner loop destabilises the outer.
+bool outer_of(const Condition& c, int ch) {
+  return c.id == "cascade_zoh_spectral_radius" &&
+         ((ch == kChPhi && c.channel == "y") || (ch == kChTheta && c.channel == "x"));
+}
+
 void add_failures(const Scenario& s, int ch, TunePoint& p) {
   for (const Condition& c : check_gains(s)) {
-    if (c.channel != kChannelNames[ch] || c.pass) continue;
-    if (!decides_admissibility(c, s.controller.type, LoopModel::zoh)) continue;
+    if (c.pass || (c.channel != kChannelNames[ch] && !outer_of(c, ch))) continue;
+    if (!decides_admissibility(c, s.controller.type, LoopModel::zoh, AdmissibilityScope::whole_loop)) continue;
     p.violation += 1.0 + (c.limit ? std::abs(c.margin) / std::max(1.0, std::abs(*c.limit)) : 1.0);
     if (p.failing.empty()) p.failing = describe(c);
   }

@@ -8,7 +8,10 @@
 // proofs' k1 < 1 (errata E10), 0 < t_s lambda < 2, the chosen design's ZOH spectral radius
 // < 1, hover thrust and torque authority, and for sgn switching authority and k2_crossing.
 // For sgn, whose law has no linearisation, the certificate's linear part (kappa = k1,
-// certificate.hpp) must also have radius < 1. The outer-loop gains are kept.
+// certificate.hpp) must also have radius < 1. For phi and theta (tanh), the ZOH radius of the
+// cascade each closes (outer_loop.hpp: y -> phi_d -> phi, x -> theta_d -> theta; errata E27)
+// must stay below 1 too: no tuned inner loop may destabilise the outer one. The outer-loop
+// gains are kept.
 //
 // Objectives:
 //   band    the smallest band on |S_c| the certificate's linear part proves for the
