@@ -1,0 +1,138 @@
+#include "cli/common.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+#include "vtolverify/io/files.hpp"
+#include "vtolverify/io/interrupt.hpp"
+#include "vtolverify/report/certify.hpp"
+
+namespace vtol::cli {
+
+namespace {
+
+struct CertifyArgs {
+  std::string out, channels = "z,phi,theta,psi";
+  int jobs = 0, trials = 10, budget = 1500, window = 48;
+  double outer_factor = 1.1;
+  bool no_falsify = false;
+};
+
+// The `vtolverify simulate` command line that rebuilds the scenario of `a` (for the replay).
+std::string replay_prefix(const ScenarioArgs& a) {
+  std::string cmd = "vtolverify simulate";
+  auto opt = [&](const char* flag, const std::string& v) {
+    if (!v.empty()) cmd += std::string(" ") + flag + " " + v;
+  };
+  if (!a.config.empty()) opt("--config", std::filesystem::absolute(a.config).string());
+  opt("--plant", a.plant);
+  opt("--controller", a.controller);
+  opt("--gains", a.gains);
+  for (const std::string& g : a.gain_overrides) opt("--gain", g);
+  if (a.ts > 0) opt("--ts", format_double(a.ts));
+  opt("--feedforward", a.feedforward);
+  opt("--design-model", a.design_model);
+  if (a.rtol > 0) opt("--rtol", format_double(a.rtol));
+  if (a.atol > 0) opt("--atol", format_double(a.atol));
+  return cmd;
+}
+
+int cmd_certify(const ScenarioArgs& a, const CertifyArgs& ca, const CLI::App& cmd) {
+  KeyOrigins origins;
+  Scenario s;
+  CertifyRunOptions o;
+  try {
+    s = resolve(a, cmd, origins);
+    o.channels.clear();
+    std::stringstream list(ca.channels);
+    for (std::string name; std::getline(list, name, ',');) {
+      const int c = channel_index(name);
+      if (c == kChannelCount) throw ScenarioError("--channels: '" + name + "' is not one of z, phi, theta, psi");
+      o.channels.push_back(c);
+    }
+    if (o.channels.empty()) throw ScenarioError("--channels: no channel given");
+    if (ca.trials < 1 || ca.budget < 2 || ca.window < 1) {
+      throw ScenarioError("--trials >= 1, --budget >= 2 and --window >= 1 are needed");
+    }
+    if (!(ca.outer_factor >= 1.0) || !std::isfinite(ca.outer_factor)) {
+      throw ScenarioError("--outer-factor must be a finite number >= 1 (the hypothesis covers the nominal flight)");
+    }
+    if (dry_run()) return kExitOk;
+    prepare_out_dir(ca.out, kReportBytes, "certify");
+  } catch (const ScenarioError& e) {
+    std::cerr << "vtolverify: error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  o.certificate.outer_envelope_factor = ca.outer_factor;
+  o.falsify = !ca.no_falsify;
+  o.falsifier.trials = ca.trials;
+  o.falsifier.budget = ca.budget;
+  o.falsifier.window = ca.window;
+  o.falsifier.threads = ca.jobs > 0 ? ca.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  CertifyRun run;
+  try {
+    run = run_certify(s, o);
+  } catch (const std::exception& e) {
+    std::cerr << "vtolverify: error: the certificate could not be computed: " << e.what() << "\n";
+    return kExitRunFailed;
+  }
+  try {
+    write_certify(run, ca.out, replay_prefix(a));
+  } catch (const std::exception& e) {
+    std::cerr << "vtolverify: error: " << e.what() << "\n";
+    return kExitWriteFailed;
+  }
+  std::printf("%-6s %-11s %-11s %-11s %-11s %-8s %s\n", "chan", "Euler band", "nominal", "witness", "certified",
+              "cert/wit", "verdict");
+  bool contradiction = false;
+  for (const ChannelVerdict& v : run.channels) {
+    auto num = [](const std::optional<double>& x) { return x ? fmt_num(*x) : std::string("-"); };
+    std::printf("%-6s %-11s %-11s %-11s %-11s %-8s %s\n", kChannelNames[v.channel], num(v.euler_band).c_str(),
+                fmt_num(v.nominal_max).c_str(),
+                num(v.falsifier ? std::optional<double>(v.falsifier->witness_band) : std::nullopt).c_str(),
+                num(v.certificate.band).c_str(), num(v.tightness).c_str(), v.verdict.c_str());
+    if (!v.certificate.band) std::printf("       undecided: %s\n", v.certificate.reason.c_str());
+    contradiction = contradiction || v.contradiction;
+  }
+  std::printf("wrote %s/certify.md, certify.json and the witnesses in %.1f s\n", ca.out.c_str(), run.seconds);
+  if (run.interrupted) {
+    std::printf("interrupted: the falsifier's trials were cut short (certify.md says INCOMPLETE); run it again\n");
+    return interrupted_exit_status(stop_signal());
+  }
+  if (contradiction) {
+    std::fprintf(stderr, "vtolverify: a witness exceeds its certified band: the proof or the flight is wrong (see certify.md)\n");
+    return kExitRunFailed;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Subcommand add_certify(CLI::App& app) {
+  struct Args {
+    ScenarioArgs scenario;
+    CertifyArgs cert;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* crt = app.add_subcommand("certify", "Prove a band on |S| for every admissible disturbance on the scenario's plant, "
+                                                "search the worst disturbance, and judge the paper's band");
+  add_scenario_options(crt, a->scenario);
+  CertifyArgs& cert = a->cert;
+  crt->add_option("--out", cert.out, "Output directory")->required();
+  crt->add_option("--channels", cert.channels, "Comma-separated sliding channels (default z,phi,theta,psi)");
+  crt->add_option("--jobs", cert.jobs, "Threads for the falsifier's trials (default 0: all cores)");
+  crt->add_option("--trials", cert.trials, "Falsifier trials (ARCH-COMP: 10)");
+  crt->add_option("--budget", cert.budget, "Simulations per trial (ARCH-COMP: 1500)");
+  crt->add_option("--window", cert.window, "Samples of the searched signal before the target sample (default 48)");
+  crt->add_option("--outer-factor", cert.outer_factor,
+                  "The outer-loop hypothesis: this times the nominal flight's maxima (default 1.1)");
+  crt->add_flag("--no-falsify", cert.no_falsify, "Certificates only");
+  return {crt, [a, crt] { return cmd_certify(a->scenario, a->cert, *crt); }};
+}
+
+}  // namespace vtol::cli

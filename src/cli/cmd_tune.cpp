@@ -1,0 +1,107 @@
+#include "cli/common.hpp"
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "vtolverify/io/interrupt.hpp"
+#include "vtolverify/report/tune.hpp"
+
+namespace vtol::cli {
+
+namespace {
+
+struct TuneArgs {
+  std::string out, objective = "band";
+  bool free_lambda = false, no_certify = false;
+  int budget = 2000;
+  unsigned seed = 1;
+};
+
+// The search's options from the flags; throws ScenarioError on bad ones.
+TuneRunOptions tune_options(const TuneArgs& ta) {
+  TuneRunOptions o;
+  o.search.objective = parse_choice<TuneObjective>("--objective", ta.objective,
+                                                   {{"band", TuneObjective::band}, {"margin", TuneObjective::margin}});
+  if (ta.budget < 1) throw ScenarioError("--budget: must be >= 1 evaluation per channel, got " + std::to_string(ta.budget));
+  o.search.budget = ta.budget;
+  o.search.seed = ta.seed;
+  o.search.free_lambda = ta.free_lambda;
+  o.certify = !ta.no_certify;
+  return o;
+}
+
+void print_tune(const TuneRun& run) {
+  std::printf("%-6s %-9s %13s %13s %13s %13s\n", "chan", "feasible", "lambda", "k1", "k2", "objective");
+  for (const ChannelTune& c : run.result.channels) {
+    const Gains& g = run.result.tuned.controller.gains;
+    std::printf("%-6s %-9s %13s %13s %13s %13s\n", kChannelNames[c.channel], c.feasible ? "yes" : "NO",
+                fmt_num(g.lambda[c.channel]).c_str(), fmt_num(g.k1[c.channel]).c_str(), fmt_num(g.k2[c.channel]).c_str(),
+                c.feasible ? fmt_num(c.objective).c_str() : "-");
+  }
+}
+
+int cmd_tune(const ScenarioArgs& a, const TuneArgs& ta, const CLI::App& cmd) {
+  KeyOrigins origins;
+  Scenario s;
+  TuneRunOptions o;
+  try {
+    s = resolve(a, cmd, origins);
+    o = tune_options(ta);
+    if (dry_run()) return kExitOk;
+    prepare_out_dir(ta.out, kReportBytes, "tune");
+  } catch (const ScenarioError& e) {
+    std::cerr << "vtolverify: error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  TuneRun run;
+  std::vector<FigureResult> figs;
+  try {
+    run = run_tune(s, o);
+  } catch (const std::exception& e) {
+    std::cerr << "vtolverify: error: the tuning could not be computed: " << e.what() << "\n";
+    return kExitRunFailed;
+  }
+  try {
+    figs = write_tune(run, ta.out);
+  } catch (const std::exception& e) {
+    std::cerr << "vtolverify: error: " << e.what() << "\n";
+    return kExitWriteFailed;
+  }
+  print_tune(run);
+  for (const FigureResult& f : figs) {
+    if (!f.ok) std::fprintf(stderr, "vtolverify: figure %s is missing: %s\n", f.name.c_str(), f.error.c_str());
+  }
+  std::printf("wrote %s/tuned.toml, tune.md, tune.json and figures/ in %.1f s\n", ta.out.c_str(), run.seconds);
+  if (run.interrupted) {
+    std::printf("interrupted: the search or the certificates were cut short (tune.md says INCOMPLETE)\n");
+    return interrupted_exit_status(stop_signal());
+  }
+  for (const ChannelTune& c : run.result.channels) {
+    if (!c.feasible) std::fprintf(stderr, "tune: no admissible gains for %s: %s\n", kChannelNames[c.channel], c.reason.c_str());
+  }
+  return run.result.feasible ? kExitOk : kExitRunFailed;
+}
+
+}  // namespace
+
+Subcommand add_tune(CLI::App& app) {
+  struct Args {
+    ScenarioArgs scenario;
+    TuneArgs tune;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* tun = app.add_subcommand("tune", "Search per channel the gains (k1, k2[, lambda]) admissible on the ZOH model "
+                                             "with the smallest certified linear-part band or the largest stability margin");
+  add_scenario_options(tun, a->scenario);
+  TuneArgs& tn = a->tune;
+  tun->add_option("--out", tn.out, "Output directory")->required();
+  tun->add_option("--objective", tn.objective, "band (smallest band on |S|, default) | margin (largest 1 - rho)");
+  tun->add_flag("--free-lambda", tn.free_lambda, "Search lambda too, in [lambda / 2, min(2 lambda, 1.99 / t_s)]");
+  tun->add_option("--budget", tn.budget, "Objective evaluations per channel (default 2000)");
+  tun->add_option("--seed", tn.seed, "Seed of the search (default 1)");
+  tun->add_flag("--no-certify", tn.no_certify, "Skip the certificates and the flight of the result");
+  return {tun, [a, tun] { return cmd_tune(a->scenario, a->tune, *tun); }};
+}
+
+}  // namespace vtol::cli

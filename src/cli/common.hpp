@@ -1,0 +1,81 @@
+#pragma once
+// What every subcommand of the command line shares (src/cli only): the scenario flags and
+// their resolution, the output directory's checks, the formatting of numbers, and the
+// registration of a subcommand (each lives in its own cmd_<name>.cpp).
+#include <filesystem>
+#include <functional>
+#include <initializer_list>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "vtolverify/cli/cli.hpp"
+#include "vtolverify/model/scenario.hpp"
+#include "vtolverify/sim/trajectory.hpp"
+
+namespace vtol::cli {
+
+/// check_cli: every subcommand returns once its input is validated, before any work or
+/// output (set only for the duration of a check_cli call; the fuzz target is single-threaded).
+bool dry_run();
+void set_dry_run(bool on);
+
+/// A registered subcommand: its CLI11 app and what runs it once argv is parsed.
+struct Subcommand {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+// The scenario flags every subcommand accepts (defaults, then --config, then these).
+struct ScenarioArgs {
+  std::string config, plant, integrator, controller, gains, feedforward, design_model;
+  double ts = 0.0, flight_time = 0.0, rtol = 0.0, atol = 0.0;
+  std::vector<std::string> gain_overrides;  // NAME=VALUE
+  std::string disturbance_table;            // simulate only: --disturbance-table FILE
+};
+
+void add_scenario_options(CLI::App* cmd, ScenarioArgs& a);
+
+template <class E>
+E parse_choice(const std::string& flag, const std::string& v,
+               std::initializer_list<std::pair<const char*, E>> opts) {
+  std::string allowed;
+  for (const auto& [name, value] : opts) {
+    if (v == name) return value;
+    allowed += (allowed.empty() ? "" : ", ") + std::string(name);
+  }
+  throw ScenarioError(flag + ": '" + v + "' is not one of: " + allowed);
+}
+
+/// Resolves the scenario: embedded defaults, then the file, then the flags.
+Scenario resolve(const ScenarioArgs& a, const CLI::App& cmd, KeyOrigins& origins);
+
+// Bytes of trajectory.csv per sample (measured: 740 on the paper's flight) with a margin.
+constexpr double kCsvBytesPerSample = 800.0;
+// The report's output (measured on the paper's grid: about 40 MiB) with a margin.
+constexpr double kReportBytes = 64.0 * 1048576.0;
+
+/// Creates the output directory and checks, before any work, that it can be written and
+/// has room for about `bytes` of output (`what` names the output in the message).
+void prepare_out_dir(const std::filesystem::path& dir, double bytes, const std::string& what);
+/// prepare_out_dir for one run's trajectory.csv and summary.json.
+void prepare_run_dir(const std::filesystem::path& dir, const Scenario& s);
+/// Writes one run's trajectory.csv and summary.json into `dir`: kExitOk, or kExitWriteFailed
+/// with the reason on stderr.
+int write_run(const std::filesystem::path& dir, const Trajectory& traj, const nlohmann::json& summary);
+
+std::string fmt_num(double v);  // %.6g
+std::string slurp_file(const std::filesystem::path& p);
+
+Subcommand add_simulate(CLI::App& app);
+Subcommand add_plot(CLI::App& app);
+Subcommand add_campaign(CLI::App& app);
+Subcommand add_report(CLI::App& app);
+Subcommand add_check_gains(CLI::App& app);
+Subcommand add_certify(CLI::App& app);
+Subcommand add_tune(CLI::App& app);
+
+}  // namespace vtol::cli
