@@ -37,6 +37,7 @@ vtolverify_add_test(table)
 vtolverify_add_test(falsifier)
 vtolverify_add_test(zoh_design)
 vtolverify_add_test(tuning)
+vtolverify_add_test(assess)
 # The fault tests reach the library's internal readers and the campaign directory lock.
 target_include_directories(test_faults PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(test_faults PRIVATE toml11::toml11)
@@ -49,6 +50,7 @@ add_dependencies(test_cli vtolverify)
 add_dependencies(test_replay vtolverify)
 add_dependencies(test_table vtolverify)
 add_dependencies(test_tuning vtolverify)
+add_dependencies(test_assess vtolverify)
 # CI: the campaign under `mpirun -np 2` against the threaded result (needs VTOLVERIFY_MPI).
 if(VTOLVERIFY_MPI)
   add_test(NAME campaign_mpi

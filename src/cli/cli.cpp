@@ -17,7 +17,8 @@ int run_cli(int argc, const char* const* argv) {
   app.require_subcommand(1);
   const std::vector<cli::Subcommand> commands = {
       cli::add_simulate(app), cli::add_campaign(app),    cli::add_report(app), cli::add_plot(app),
-      cli::add_check_gains(app), cli::add_certify(app), cli::add_tune(app)};
+      cli::add_check_gains(app), cli::add_certify(app), cli::add_tune(app),
+      cli::add_assess(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -23,25 +23,6 @@ struct CertifyArgs {
   bool no_falsify = false;
 };
 
-// The `vtolverify simulate` command line that rebuilds the scenario of `a` (for the replay).
-std::string replay_prefix(const ScenarioArgs& a) {
-  std::string cmd = "vtolverify simulate";
-  auto opt = [&](const char* flag, const std::string& v) {
-    if (!v.empty()) cmd += std::string(" ") + flag + " " + v;
-  };
-  if (!a.config.empty()) opt("--config", std::filesystem::absolute(a.config).string());
-  opt("--plant", a.plant);
-  opt("--controller", a.controller);
-  opt("--gains", a.gains);
-  for (const std::string& g : a.gain_overrides) opt("--gain", g);
-  if (a.ts > 0) opt("--ts", format_double(a.ts));
-  opt("--feedforward", a.feedforward);
-  opt("--design-model", a.design_model);
-  if (a.rtol > 0) opt("--rtol", format_double(a.rtol));
-  if (a.atol > 0) opt("--atol", format_double(a.atol));
-  return cmd;
-}
-
 int cmd_certify(const ScenarioArgs& a, const CertifyArgs& ca, const CLI::App& cmd) {
   KeyOrigins origins;
   Scenario s;

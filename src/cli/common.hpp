@@ -67,6 +67,9 @@ void prepare_run_dir(const std::filesystem::path& dir, const Scenario& s);
 /// with the reason on stderr.
 int write_run(const std::filesystem::path& dir, const Trajectory& traj, const nlohmann::json& summary);
 
+/// The `vtolverify simulate` command line that rebuilds the scenario of `a` (for a replay).
+std::string replay_prefix(const ScenarioArgs& a);
+
 std::string fmt_num(double v);  // %.6g
 std::string slurp_file(const std::filesystem::path& p);
 
@@ -77,5 +80,6 @@ Subcommand add_report(CLI::App& app);
 Subcommand add_check_gains(CLI::App& app);
 Subcommand add_certify(CLI::App& app);
 Subcommand add_tune(CLI::App& app);
+Subcommand add_assess(CLI::App& app);
 
 }  // namespace vtol::cli

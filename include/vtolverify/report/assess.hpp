@@ -1,0 +1,117 @@
+#pragma once
+// `vtolverify assess`: one page that answers, for the user's own scenario (vehicle, gains,
+// t_s, law, disturbance bounds), whether its gains can fly. Per sliding channel c (z, phi,
+// theta, psi):
+//   1. admissibility on each model: the counted conditions (decides_admissibility on the
+//      Euler and on the ZOH model, analysis/admissibility.hpp), with the failing ones named,
+//      and the spectral radius of each model's linearised loop;
+//   2. the largest t_s up to which the gains stay admissible on the ZOH model, for the law
+//      derived on the scenario's design model (admissible_ts, from 10 us);
+//   3. one flight on each plant (hybrid: CVODE + zero-order hold; euler: the design model):
+//      max|S_c| after reaching the paper's (Euler-model) band against that band, the share
+//      of samples inside it, the sign-alternation rate of S_c, and the share of samples the
+//      channel's input saturated (analysis/qsm.hpp, chattering.hpp);
+//   4. unless told not to, the certified band on the hybrid plant and the falsifier's
+//      witness (report/certify.hpp), with a replayable worst-case disturbance;
+//   5. where a channel is not ok, the recommended repair: gains tuned at the scenario's t_s
+//      on the ZOH model (report/tune.hpp, the law derived on the zoh model, band objective),
+//      written as a scenario file (tuned.toml) the same command checks again.
+// Each channel ends in one verdict:
+//   unsafe   the counted conditions fail on the ZOH model (the model of the flight computer:
+//            a held input, the true kinematics), or the hybrid flight failed, or its S_c
+//            never reached the band;
+//   caution  admissible on ZOH and flown, but the paper's band is left on the hybrid plant
+//            (by the flight or by a witness), or no band exists, or the certificate is
+//            undecided;
+//   ok       admissible on ZOH, the hybrid flight stays in the band after reaching it, and
+//            the certificate holds (or was not asked for: "ok (not certified)").
+// The exit status of the command is 1 when a channel is unsafe, else 0 (cli.hpp).
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "vtolverify/analysis/admissibility.hpp"
+#include "vtolverify/analysis/chattering.hpp"
+#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/model/scenario.hpp"
+#include "vtolverify/output/document.hpp"
+#include "vtolverify/output/figures.hpp"
+#include "vtolverify/report/certify.hpp"
+#include "vtolverify/report/tune.hpp"
+#include "vtolverify/sim/trajectory.hpp"
+
+namespace vtol {
+
+struct AssessOptions {
+  bool certify = true;        // step 4
+  int falsifier_trials = 3;   // a quick search; `certify` runs the ARCH-COMP protocol (10 x 1500)
+  int falsifier_budget = 400;
+  int threads = 1;            // the falsifier's trials
+  bool tune = true;           // step 5, only where a channel is not ok
+  int tune_budget = 1500;     // objective evaluations per channel
+};
+
+// One flight of the scenario on one plant.
+struct AssessFlight {
+  PlantKind plant = PlantKind::hybrid;
+  Trajectory traj;
+  std::array<QsmResult, kChannelCount> qsm{};
+  std::array<ChatterResult, kInputDim> chatter{};
+};
+
+struct ChannelAssessment {
+  int channel = 0;
+  std::optional<double> band;  // the paper's band (36), (66)-(68) for d_c (units of S_c)
+  bool admissible_euler = false, admissible_zoh = false;
+  std::vector<std::string> failing_euler, failing_zoh;  // "id (reference)" of counted conditions
+  double radius_euler = 0.0, radius_zoh = 0.0;           // of the linearised loops
+  std::optional<double> max_ts;  // s; nullopt when t_s = 10 us is not admissible already
+  bool max_ts_open = false;      // admissible up to the end of the search (0.1 s)
+  std::string max_ts_limit;      // the condition failing just above max_ts
+  std::optional<ChannelVerdict> certificate;
+  std::optional<ChannelTune> repair;  // tuned gains (zoh design) when the channel is not ok
+  std::string verdict;  // ok | ok (not certified) | caution | unsafe
+  std::string reason;   // one sentence: why
+};
+
+struct Assessment {
+  Scenario scenario;
+  AssessOptions options;
+  std::vector<Condition> conditions;  // check_gains(scenario)
+  AssessFlight hybrid, euler;
+  std::vector<ChannelAssessment> channels;  // z, phi, theta, psi
+  std::optional<CertifyRun> certify;        // step 4, when asked for
+  std::optional<TuneRun> tune;              // when a repair was searched
+  double seconds = 0.0;
+  bool interrupted = false;  // a stop request cut a step short: the page says INCOMPLETE
+};
+
+/// Runs steps 1-5 of the header. Throws std::runtime_error only on a failure of the
+/// machinery (never for a failing verdict).
+Assessment run_assessment(const Scenario& s, const AssessOptions& o);
+
+/// The verdict rule of the header, for one channel whose other fields are filled.
+void judge_channel(ChannelAssessment& c, const AssessFlight& hybrid, bool certified);
+
+/// Whether any channel is unsafe (exit status 1).
+bool any_unsafe(const Assessment& a);
+
+nlohmann::json to_json(const Assessment& a);
+/// The one page: the scenario, a verdict line per channel, then the evidence; the drawn
+/// figures are embedded from figure_dir/NAME.png.
+Document assessment_document(const Assessment& a, const std::vector<FigureResult>& figures,
+                             const std::filesystem::path& figure_dir);
+/// Per channel, S_c of both flights against time with the band shaded (figures/S_<channel>).
+std::vector<Figure> assessment_figures(const Assessment& a);
+/// Writes assessment.md, assessment.html, assessment.json into `dir`; tuned.toml when a repair
+/// was found; with the certificates, certify's own certify.md, certify.json and a
+/// witness_<channel>.csv per falsified channel (`replay_prefix` as in write_certify); and with
+/// `figures` the figures into dir/figures first.
+std::vector<FigureResult> write_assessment(const Assessment& a, const std::filesystem::path& dir, bool figures,
+                                           const std::string& replay_prefix);
+
+}  // namespace vtol

@@ -1,0 +1,275 @@
+// assessment.json, the one-page document and the S figures of `vtolverify assess`.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "vtolverify/io/files.hpp"
+#include "vtolverify/report/assess.hpp"
+
+namespace vtol {
+
+namespace {
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+std::string num(const std::optional<double>& v) { return v ? num(*v) : std::string("none"); }
+std::string pct(double share) { return num(100.0 * share) + " %"; }
+const char* unit_of(int c) { return c == kChZ ? "m/s" : "rad/s"; }
+nlohmann::json opt(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+const char* plant_name(PlantKind p) { return p == PlantKind::hybrid ? "hybrid (CVODE + ZOH)" : "euler (design model)"; }
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const std::string& x : v) s += (s.empty() ? "" : "; ") + x;
+  return s.empty() ? "-" : s;
+}
+
+nlohmann::json flight_json(const AssessFlight& f, int c) {
+  const QsmResult& q = f.qsm[c];
+  return {{"status", to_string(f.traj.status)},
+          {"band_verdict", q.verdict},
+          {"max_abs_S_after_reaching", q.max_abs_after_reaching},
+          {"inside_fraction", q.inside_fraction},
+          {"sign_alternation_rate", q.sign_alternation_rate},
+          {"input_saturation_fraction", f.chatter[c].saturation_fraction}};
+}
+
+nlohmann::json channel_json(const Assessment& a, const ChannelAssessment& c) {
+  nlohmann::json j = {{"channel", kChannelNames[c.channel]},
+                      {"verdict", c.verdict},
+                      {"reason", c.reason},
+                      {"band", opt(c.band)},
+                      {"admissible", {{"euler", c.admissible_euler}, {"zoh", c.admissible_zoh}}},
+                      {"failing", {{"euler", c.failing_euler}, {"zoh", c.failing_zoh}}},
+                      {"spectral_radius", {{"euler", c.radius_euler}, {"zoh", c.radius_zoh}}},
+                      {"max_ts", {{"largest_ts", opt(c.max_ts)}, {"at_least_search_end", c.max_ts_open},
+                                  {"first_failing", c.max_ts_limit}}},
+                      {"hybrid", flight_json(a.hybrid, c.channel)},
+                      {"euler", flight_json(a.euler, c.channel)}};
+  if (c.certificate) {
+    const ChannelVerdict& v = *c.certificate;
+    j["certificate"] = {{"verdict", v.verdict}, {"certified_band", opt(v.certificate.band)},
+                        {"witness_band", v.falsifier ? nlohmann::json(v.falsifier->witness_band) : nlohmann::json(nullptr)},
+                        {"reason", v.certificate.reason}};
+  }
+  if (c.repair) {
+    j["repair"] = {{"feasible", c.repair->feasible}, {"lambda", c.repair->lambda}, {"k1", c.repair->k1},
+                   {"k2", c.repair->k2}, {"band", c.repair->feasible ? nlohmann::json(c.repair->objective) : nlohmann::json(nullptr)},
+                   {"design_model", "zoh"}, {"reason", c.repair->reason}};
+  }
+  return j;
+}
+
+std::string scenario_line(const Scenario& s) {
+  const PlantParams& p = s.plant;
+  return "Vehicle m = " + num(p.m) + " kg, I = (" + num(p.I_x) + ", " + num(p.I_y) + ", " + num(p.I_z) +
+         ") kg m²; t_s = " + num(s.sim.t_s) + " s; law " + to_string(s.controller.type) + ", gains " + s.gains_preset +
+         ", design model " + to_string(s.controller.design_model) + ", feed-forward " + to_string(s.controller.feedforward) +
+         "; disturbance bounds d = (" + num(s.disturbance.bounds()[0]) + ", " + num(s.disturbance.bounds()[1]) + ", " +
+         num(s.disturbance.bounds()[2]) + ", " + num(s.disturbance.bounds()[3]) + "); flight time T = " + num(s.sim.T) +
+         " s; integrator " + to_string(s.sim.integrator) + ".";
+}
+
+Table verdict_table(const Assessment& a) {
+  Table t{"assessment_verdicts", "One verdict per channel (rule in docs/files.md, `assess`)", {"channel", "verdict", "why"}, {}};
+  for (const ChannelAssessment& c : a.channels) t.rows.push_back({kChannelNames[c.channel], c.verdict, c.reason});
+  return t;
+}
+
+Table admissibility_table(const Assessment& a) {
+  Table t{"assessment_admissibility",
+          "The counted conditions on each linearised model (check-gains), the radii, and the largest t_s "
+          "up to which the gains stay admissible on the ZOH model",
+          {"channel", "Euler model", "ZOH model", "radius Euler", "radius ZOH", "largest t_s [s]", "ends with"}, {}};
+  for (const ChannelAssessment& c : a.channels) {
+    t.rows.push_back({kChannelNames[c.channel], c.admissible_euler ? "pass" : "FAIL: " + join(c.failing_euler),
+                      c.admissible_zoh ? "pass" : "FAIL: " + join(c.failing_zoh), num(c.radius_euler), num(c.radius_zoh),
+                      c.max_ts ? (c.max_ts_open ? ">= " : "") + num(*c.max_ts) : std::string("none (< 1e-05)"),
+                      c.max_ts_limit.empty() ? "-" : c.max_ts_limit});
+  }
+  return t;
+}
+
+Table flight_table(const Assessment& a) {
+  Table t{"assessment_flights", "One flight per plant: S after reaching the paper's band",
+          {"channel", "plant", "band", "max|S| after reaching", "inside", "sign alternation", "input saturated", "result"}, {}};
+  for (const ChannelAssessment& c : a.channels) {
+    for (const AssessFlight* f : {&a.hybrid, &a.euler}) {
+      const QsmResult& q = f->qsm[c.channel];
+      t.rows.push_back({kChannelNames[c.channel], plant_name(f->plant), num(c.band) + " " + unit_of(c.channel),
+                        num(q.max_abs_after_reaching), pct(q.inside_fraction), pct(q.sign_alternation_rate),
+                        pct(f->chatter[c.channel].saturation_fraction), q.verdict});
+    }
+  }
+  return t;
+}
+
+Table certificate_table(const Assessment& a) {
+  Table t{"assessment_certificates", "The band proved on the hybrid plant and the worst disturbance found (certify)",
+          {"channel", "paper's band", "witness", "certified", "verdict", "undecided because"}, {}};
+  for (const ChannelAssessment& c : a.channels) {
+    if (!c.certificate) continue;
+    const ChannelVerdict& v = *c.certificate;
+    t.rows.push_back({kChannelNames[c.channel], num(v.euler_band),
+                      v.falsifier ? num(v.falsifier->witness_band) : std::string("-"), num(v.certificate.band), v.verdict,
+                      v.certificate.band ? std::string("-") : v.certificate.reason});
+  }
+  return t;
+}
+
+Table repair_table(const Assessment& a) {
+  Table t{"assessment_repair", "Recommended gains for the channels that are not ok: law derived on the ZOH model, tuned at this t_s",
+          {"channel", "lambda [1/s]", "k1", "k2", "proved linear-part band", "now (lambda, k1, k2)"}, {}};
+  const Gains& G = a.scenario.controller.gains;
+  for (const ChannelAssessment& c : a.channels) {
+    if (!c.repair) continue;
+    const ChannelTune& r = *c.repair;
+    const std::string now = std::string("(").append(num(G.lambda[c.channel])) + ", " + num(G.k1[c.channel]) + ", " + num(G.k2[c.channel]) + ")";
+    if (!r.feasible) {
+      t.rows.push_back({kChannelNames[c.channel], "-", "-", "-", "none: " + r.reason, now});
+    } else {
+      t.rows.push_back({kChannelNames[c.channel], num(r.lambda), num(r.k1), num(r.k2),
+                        num(r.objective) + " " + unit_of(c.channel), now});
+    }
+  }
+  return t;
+}
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The samples of S_c, at most about 2 x 1000 of them: per bucket its least and its largest
+// value in time order, so that no excursion is thinned away.
+DataBlock s_block(const AssessFlight& f, int c) {
+  DataBlock b{std::string("S_") + kChannelNames[c] + " on the " + plant_name(f.plant) + "; columns: t [s], S [" +
+                  unit_of(c) + "]", {}};
+  const std::vector<Sample>& v = f.traj.samples;
+  const std::size_t per = std::max<std::size_t>(1, v.size() / 1000);
+  for (std::size_t i = 0; i < v.size(); i += per) {
+    const std::size_t e = std::min(v.size(), i + per);
+    std::size_t lo = i, hi = i;
+    for (std::size_t k = i; k < e; ++k) {
+      if (v[k].ctrl.S[c] < v[lo].ctrl.S[c]) lo = k;
+      if (v[k].ctrl.S[c] > v[hi].ctrl.S[c]) hi = k;
+    }
+    for (std::size_t k : {std::min(lo, hi), std::max(lo, hi)}) b.rows.push_back({v[k].t, v[k].ctrl.S[c]});
+  }
+  return b;
+}
+
+const char* kSymbol[kChannelCount] = {"S_z", "S_φ", "S_θ", "S_ψ"};
+
+}  // namespace
+
+nlohmann::json to_json(const Assessment& a) {
+  nlohmann::json chans = nlohmann::json::array();
+  for (const ChannelAssessment& c : a.channels) chans.push_back(channel_json(a, c));
+  nlohmann::json j = {{"scenario", scenario_line(a.scenario)},
+                      {"t_s", a.scenario.sim.t_s},
+                      {"complete", !a.interrupted},
+                      {"certified", a.options.certify},
+                      {"any_unsafe", any_unsafe(a)},
+                      {"hybrid_status", to_string(a.hybrid.traj.status)},
+                      {"euler_status", to_string(a.euler.traj.status)},
+                      {"channels", chans},
+                      {"seconds", a.seconds}};
+  if (a.tune && a.tune->result.feasible) j["tuned_scenario"] = "tuned.toml";
+  return j;
+}
+
+std::vector<Figure> assessment_figures(const Assessment& a) {
+  std::vector<Figure> out;
+  for (const ChannelAssessment& c : a.channels) {
+    const std::string ch = kChannelNames[c.channel];
+    Figure f{"assessment", "S_" + ch,
+             std::string(kSymbol[c.channel]) + " on both plants with the paper's band shaded (zoomed to the band: the "
+             "reaching phase is clipped)", 1200, 600, "", {}};
+    f.blocks = {s_block(a.hybrid, c.channel), s_block(a.euler, c.channel)};
+    const double b = c.band.value_or(0.0);
+    double peak = std::max(a.hybrid.qsm[c.channel].max_abs_after_reaching, a.euler.qsm[c.channel].max_abs_after_reaching);
+    if (!std::isfinite(peak)) peak = 0.0;
+    const double span = std::max({4.0 * b, 1.2 * peak, 1e-9});
+    f.body = "set title '" + std::string(kSymbol[c.channel]) + ": " + c.verdict + "'\nset xlabel 't [s]'\nset ylabel '" +
+             kSymbol[c.channel] + " [" + unit_of(c.channel) + "]'\nset yrange [" + num(-span) + ":" + num(span) +
+             "]\nset key top right\nplot " +
+             (c.band ? "data index 0 using 1:(-" + num(b) + "):(" + num(b) + ") with filledcurves ls 12 title 'band ±" +
+                           num(b) + "', "
+                     : std::string()) +
+             "data index 0 using 1:2 with lines ls 18 title 'hybrid (CVODE + ZOH)', data index 1 using 1:2 with lines "
+             "ls 19 title 'Euler model'" +
+             // The band's edges again on top: a dense S fills the shaded region.
+             (c.band ? ", data index 0 using 1:(" + num(b) + ") with lines ls 13 notitle, data index 0 using 1:(-" + num(b) +
+                           ") with lines ls 13 notitle"
+                     : std::string()) +
+             "\n";
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+Document assessment_document(const Assessment& a, const std::vector<FigureResult>& figures,
+                             const std::filesystem::path& figure_dir) {
+  Document d;
+  d.h(1, std::string("Assessment") + (a.interrupted ? " (INCOMPLETE: interrupted)" : ""));
+  d.p(scenario_line(a.scenario));
+  d.h(2, "Verdict", "verdict");
+  d.table(verdict_table(a));
+  d.p(any_unsafe(a) ? "**Not ready to fly**: at least one channel is unsafe at this sample time (exit status 1)."
+                    : "No channel is unsafe at this sample time.");
+  d.h(2, "Admissibility", "admissibility");
+  d.table(admissibility_table(a));
+  d.h(2, "Flights", "flights");
+  d.p(std::string("Hybrid plant: ") + to_string(a.hybrid.traj.status) + (a.hybrid.traj.message.empty() ? "" : " (" + a.hybrid.traj.message + ")") +
+      "; Euler model: " + to_string(a.euler.traj.status) + (a.euler.traj.message.empty() ? "" : " (" + a.euler.traj.message + ")") + ".");
+  d.table(flight_table(a));
+  if (a.options.certify) {
+    d.h(2, "Certificates", "certificates");
+    d.p("A quick falsifier search (" + std::to_string(a.options.falsifier_trials) + " trials x " +
+        std::to_string(a.options.falsifier_budget) + " flights); certify.md gives the details, and each "
+        "witness_<channel>.csv replays its disturbance with the command it names; `vtolverify certify` runs the full "
+        "protocol (10 x 1500).");
+    d.table(certificate_table(a));
+  }
+  if (a.tune) {
+    d.h(2, "Repair", "repair");
+    d.table(repair_table(a));
+    if (a.tune->result.feasible) {
+      d.p("`tuned.toml` holds the whole scenario with these gains and `controller.design_model = \"zoh\"`; check it with "
+          "`vtolverify assess --config tuned.toml --out DIR`.");
+    }
+  }
+  d.h(2, "Figures", "figures");
+  for (const FigureResult& f : figures) {
+    d.image(f, f.ok && f.embed ? base64(slurp(figure_dir / (f.name + ".png"))) : std::string());
+  }
+  return d;
+}
+
+std::vector<FigureResult> write_assessment(const Assessment& a, const std::filesystem::path& dir, bool figures,
+                                           const std::string& replay_prefix) {
+  std::vector<FigureResult> figs;
+  if (figures && !a.interrupted) {
+    const std::filesystem::path fd = dir / "figures";
+    std::filesystem::create_directories(fd);
+    const std::string gnuplot = find_gnuplot();
+    for (const Figure& f : assessment_figures(a)) figs.push_back(render_figure(f, fd, gnuplot));
+  }
+  const Document doc = assessment_document(a, figs, dir / "figures");
+  write_file_atomic(dir / "assessment.json", to_json(a).dump(2) + "\n");
+  write_file_atomic(dir / "assessment.md", render_md(doc));
+  write_file_atomic(dir / "assessment.html", render_html(doc, "vtolverify assessment"));
+  if (a.tune && a.tune->result.feasible) write_file_atomic(dir / "tuned.toml", scenario_toml(a.tune->result.tuned));
+  if (a.certify) write_certify(*a.certify, dir, replay_prefix);
+  return figs;
+}
+
+}  // namespace vtol

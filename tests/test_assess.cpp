@@ -1,0 +1,228 @@
+// `vtolverify assess` (report/assess.hpp): the verdict rule, the admissibility and largest
+// t_s against a hand derivation of the linearised ZOH loop, the band against its closed
+// form, the flights against simulate, the files, and the command's exit status.
+#define BOOST_TEST_MODULE assess
+#include <boost/test/unit_test.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "test_util.hpp"
+#include "vtolverify/model/scenario.hpp"
+#include "vtolverify/report/assess.hpp"
+#include "vtolverify/sim/simulator.hpp"
+
+using namespace vtol;
+namespace fs = std::filesystem;
+
+namespace {
+
+// The Euler-derived law on the double integrator, linearised (tanh S ~ S, so the reaching
+// law is S' = c S with c = k1 - t k2), flown under a zero-order hold. By hand: the law makes
+// the Euler prediction lambda (e + t e') + e' + t w equal c (lambda e + e'), so
+//   t w = (c - 1) lambda e + (c - 1 - lambda t) e';
+// the held acceleration moves e by t e' + t^2 w / 2 and e' by t w:
+//   A = [[1 + t (c - 1) lambda / 2, t + t (c - 1 - lambda t) / 2], [(c - 1) lambda, c - lambda t]].
+// Its radius from the characteristic polynomial z^2 - tr z + det.
+double hand_zoh_radius(double k1, double k2, double lambda, double t) {
+  const double c = k1 - t * k2;
+  const double a11 = 1 + t * (c - 1) * lambda / 2, a12 = t + t * (c - 1 - lambda * t) / 2;
+  const double a21 = (c - 1) * lambda, a22 = c - lambda * t;
+  const double tr = a11 + a22, det = a11 * a22 - a12 * a21;
+  const std::complex<double> root = std::sqrt(std::complex<double>(tr * tr / 4 - det));
+  return std::max(std::abs(tr / 2 + root), std::abs(tr / 2 - root));
+}
+
+Scenario at(double ts) {
+  Scenario s;
+  s.sim.t_s = ts;
+  return s;
+}
+
+AssessOptions quick() {
+  AssessOptions o;
+  o.certify = false;
+  o.tune = false;
+  return o;
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("vtolverify_assess_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+// A channel that passes every step, to be broken one field at a time.
+ChannelAssessment good_channel(AssessFlight& f) {
+  ChannelAssessment c;
+  c.channel = kChPhi;
+  c.band = 1e-3;
+  c.admissible_zoh = c.admissible_euler = true;
+  f.traj.status = RunStatus::ok;
+  f.qsm[kChPhi].verdict = "holds";
+  return c;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(verdict_rule_of_the_header) {
+  AssessFlight f;
+  ChannelAssessment c = good_channel(f);
+  judge_channel(c, f, false);
+  BOOST_TEST(c.verdict == "ok (not certified)");
+  c.certificate = ChannelVerdict{};
+  c.certificate->verdict = "holds (certified)";
+  judge_channel(c, f, true);
+  BOOST_TEST(c.verdict == "ok");
+  c.certificate->verdict = "undecided";
+  judge_channel(c, f, true);
+  BOOST_TEST(c.verdict == "caution");
+  c.certificate->verdict = "fails (witness)";
+  c.certificate->falsifier = FalsifierResult{};
+  c.certificate->falsifier->witness_band = 2e-3;
+  judge_channel(c, f, true);
+  BOOST_TEST(c.verdict == "caution");
+  BOOST_TEST(c.reason.find("witness_phi.csv") != std::string::npos);
+  f.qsm[kChPhi].verdict = "fails";
+  judge_channel(c, f, true);
+  BOOST_TEST(c.verdict == "caution");
+  c.band.reset();
+  judge_channel(c, f, true);
+  BOOST_TEST(c.verdict == "caution");
+  f.qsm[kChPhi].verdict = "not reached";
+  judge_channel(c, f, true);
+  BOOST_TEST(c.verdict == "unsafe");
+  f.qsm[kChPhi].verdict = "holds";
+  f.traj.status = RunStatus::attitude_singularity;
+  judge_channel(c, f, true);
+  BOOST_TEST(c.verdict == "unsafe");
+  BOOST_TEST(c.reason.find("attitude_singularity") != std::string::npos);
+  f.traj.status = RunStatus::ok;
+  c.admissible_zoh = false;
+  c.failing_zoh = {"zoh_spectral_radius (sampled-data)", "torque_authority (section IV)"};
+  judge_channel(c, f, true);
+  BOOST_TEST(c.verdict == "unsafe");
+  BOOST_TEST(c.reason == "the gains are not admissible on the ZOH model at this t_s: zoh_spectral_radius (sampled-data) "
+                         "and 1 more");
+}
+
+// (84) at 10 ms: the attitude loops grow under ZOH (the report's finding), z does not.
+BOOST_AUTO_TEST_CASE(paper84_at_10_ms_against_the_hand_radius) {
+  const Scenario s = at(0.01);
+  const Assessment a = run_assessment(s, quick());
+  const Gains& G = s.controller.gains;
+  BOOST_TEST(any_unsafe(a));
+  for (const ChannelAssessment& c : a.channels) {
+    const double rho = hand_zoh_radius(G.k1[c.channel], G.k2[c.channel], G.lambda[c.channel], s.sim.t_s);
+    // Two evaluations of the same 2x2 eigenvalue problem: rounding only.
+    BOOST_TEST(c.radius_zoh == rho, boost::test_tools::tolerance(1e-12));
+    BOOST_TEST(c.admissible_zoh == (rho < 1.0), kChannelNames[c.channel]);
+    if (c.channel == kChZ) continue;
+    BOOST_TEST(c.verdict == "unsafe");
+    BOOST_TEST(std::count(c.failing_zoh.begin(), c.failing_zoh.end(), "zoh_spectral_radius (sampled-data)") == 1);
+    BOOST_TEST(c.admissible_euler);  // the Euler model hides it
+  }
+  BOOST_TEST(a.channels[kChZ].verdict != "unsafe");
+}
+
+// The largest t_s of each attitude channel at (84) is where the hand radius crosses 1.
+BOOST_AUTO_TEST_CASE(largest_ts_is_the_hand_radius_edge) {
+  const Scenario s = at(0.001);
+  const Assessment a = run_assessment(s, quick());
+  const Gains& G = s.controller.gains;
+  for (int c : {kChPhi, kChTheta, kChPsi}) {
+    const ChannelAssessment& ch = a.channels[static_cast<std::size_t>(c)];
+    BOOST_REQUIRE(ch.max_ts.has_value());
+    BOOST_TEST(ch.max_ts_limit == std::string(kChannelNames[c]) + ".zoh_spectral_radius");
+    // The edge is bisected to 1e-7 s; the grid of the search is 1e-4 s.
+    BOOST_TEST(hand_zoh_radius(G.k1[c], G.k2[c], G.lambda[c], *ch.max_ts - 1e-7) < 1.0);
+    BOOST_TEST(hand_zoh_radius(G.k1[c], G.k2[c], G.lambda[c], *ch.max_ts + 2e-7) >= 1.0 - 1e-12);
+  }
+}
+
+// The band of the tanh law for small S is t_s d / (1 - |k1| - t_s k2) (qsm.hpp, k1 <= 0):
+// tanh S = S (1 - S^2 / 3 + ...), so for |S| ~ 1e-3 the two differ by about 1e-7 relative.
+BOOST_AUTO_TEST_CASE(band_and_flights) {
+  const Scenario s = at(0.004);
+  const Assessment a = run_assessment(s, quick());
+  const Gains& G = s.controller.gains;
+  for (const ChannelAssessment& c : a.channels) {
+    const double d = s.disturbance.ch[c.channel].bound();
+    const double b = s.sim.t_s * d / (1 - std::abs(G.k1[c.channel]) - s.sim.t_s * G.k2[c.channel]);
+    BOOST_REQUIRE(c.band.has_value());
+    BOOST_TEST(*c.band == b, boost::test_tools::tolerance(1e-5));
+  }
+  // Each flight is the scenario flown on its plant: the same as simulate, bit for bit.
+  for (const AssessFlight* f : {&a.hybrid, &a.euler}) {
+    Scenario p = s;
+    p.sim.plant = f->plant;
+    const Trajectory t = simulate(p);
+    BOOST_REQUIRE(t.samples.size() == f->traj.samples.size());
+    BOOST_TEST((t.samples.back().X - f->traj.samples.back().X).norm() == 0.0);
+  }
+  BOOST_TEST((a.hybrid.traj.samples.back().X - a.euler.traj.samples.back().X).norm() > 0.0);  // two plants
+  BOOST_TEST(!any_unsafe(a));
+}
+
+BOOST_AUTO_TEST_CASE(files_and_figures) {
+  const Assessment a = run_assessment(at(0.01), quick());
+  const fs::path dir = scratch("files");
+  fs::create_directories(dir);
+  write_assessment(a, dir, true, "vtolverify simulate --ts 0.01");
+  const nlohmann::json j = nlohmann::json::parse(test::slurp(dir / "assessment.json"));
+  BOOST_TEST(j["any_unsafe"].get<bool>());
+  for (const ChannelAssessment& c : a.channels) {
+    BOOST_TEST(j["channels"][c.channel]["verdict"].get<std::string>() == c.verdict);
+  }
+  const std::string md = test::slurp(dir / "assessment.md");
+  BOOST_TEST(md.find("| phi | unsafe |") != std::string::npos);
+  BOOST_TEST(md.find("**Not ready to fly**") != std::string::npos);
+  for (const char* f : {"assessment.json", "assessment.md"}) {
+    const std::string text = test::slurp(dir / f);
+    BOOST_TEST(text.find("nan") == std::string::npos, f);
+    BOOST_TEST(text.find("inf ") == std::string::npos, f);
+  }
+  BOOST_TEST(fs::exists(dir / "assessment.html"));
+  const std::string gp = test::slurp(dir / "figures" / "S_phi.gp");
+  char band[32];
+  std::snprintf(band, sizeof band, "%.4g", *a.channels[kChPhi].band);
+  BOOST_TEST(gp.find("filledcurves ls 12 title 'band ±" + std::string(band) + "'") != std::string::npos);
+  BOOST_TEST(gp.find("S_φ [rad/s]") != std::string::npos);
+  // At most two samples per bucket of about N / 1000 samples: the figure stays light.
+  const std::string dat = test::slurp(dir / "figures" / "S_phi.dat");
+  BOOST_TEST(std::count(dat.begin(), dat.end(), '\n') < 4200);
+  BOOST_TEST(!fs::exists(dir / "tuned.toml"));  // no repair was asked for
+}
+
+// The command: exit 1 when a channel is unsafe, 0 otherwise, 2 on bad input; with the
+// certificates, the witnesses sit beside the page and never exceed a certified band.
+BOOST_AUTO_TEST_CASE(command_exit_status_and_certificates) {
+  const std::string exe = VTOLVERIFY_EXE;
+  const fs::path d1 = scratch("cli10"), d2 = scratch("cli4");
+  auto r = test::run_shell(exe + " assess --ts 0.01 --no-certify --no-tune --no-figures --out " + d1.string() + " 2>&1");
+  BOOST_TEST(r.status == 1);
+  BOOST_TEST(r.output.find("phi    unsafe              the gains are not admissible on the ZOH model at this t_s: "
+                           "zoh_spectral_radius (sampled-data)\n") != std::string::npos, r.output);
+  BOOST_TEST(!fs::exists(d1 / "figures"));
+  r = test::run_shell(exe + " assess --ts 0.004 --trials 1 --budget 40 --no-tune --jobs 1 --out " + d2.string() + " 2>&1");
+  BOOST_TEST(r.status == 0, r.output);
+  const nlohmann::json j = nlohmann::json::parse(test::slurp(d2 / "assessment.json"));
+  for (const auto& c : j["channels"]) {
+    const auto& cert = c["certificate"];
+    if (!cert["witness_band"].is_null()) {
+      BOOST_TEST(fs::exists(d2 / ("witness_" + c["channel"].get<std::string>() + ".csv")));
+      if (!cert["certified_band"].is_null()) {
+        BOOST_TEST(cert["witness_band"].get<double>() <= cert["certified_band"].get<double>());
+      }
+    }
+  }
+  BOOST_TEST(fs::exists(d2 / "certify.md"));
+  r = test::run_shell(exe + " assess --trials 0 --out " + d1.string() + " 2>&1");
+  BOOST_TEST(r.status == 2);
+  BOOST_TEST(r.output == "vtolverify: error: --trials >= 1 and --budget >= 2 are needed\n");
+}
