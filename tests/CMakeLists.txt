@@ -73,3 +73,8 @@ add_test(NAME layers_self_test COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOUR
 vtolverify_add_test(certificate)
 vtolverify_add_test(certify)
 add_dependencies(test_certify vtolverify)
+# The three end-to-end suites that drive the executable over whole flights, reports and
+# faults (about 160 s each in Release, 4 to 5 times that under the sanitizers): the Release
+# pass runs them; the sanitizer pass (scripts/run-tests.sh) leaves them out, its fuzz
+# targets and every other suite covering the same code under ASan + UBSan.
+set_tests_properties(cli report faults_cli PROPERTIES LABELS end_to_end)
