@@ -37,6 +37,7 @@ vtolverify_add_test(table)
 vtolverify_add_test(falsifier)
 vtolverify_add_test(zoh_design)
 vtolverify_add_test(tuning)
+vtolverify_add_test(control_law)
 # The fault tests reach the library's internal readers and the campaign directory lock.
 target_include_directories(test_faults PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(test_faults PRIVATE toml11::toml11)

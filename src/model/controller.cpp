@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "vtolverify/model/scenario.hpp"
+
 namespace vtol {
 
 Gains Gains::paper84() {
@@ -190,6 +192,25 @@ ControlOutput Controller::step(const StateVec& X, const std::array<AxisSample, 3
   first_ = false;
   out.u_applied = cfg_.saturation.apply(out.u_cmd);
   return out;
+}
+
+std::unique_ptr<ControlLaw> paper_control_law(const Scenario& s) {
+  return std::make_unique<Controller>(s.controller, s.model(), s.sim.t_s);
+}
+
+std::array<double, kChannelCount> sliding_variables(const std::array<double, kChannelCount>& lambda,
+                                                    const StateVec& X,
+                                                    const std::array<AxisSample, 3>& ref_k,
+                                                    const std::array<double, 3>& att_d,
+                                                    const std::array<double, 3>& att_d_dot) {
+  // The same operations, in the same order, as Controller::step's channel_law.
+  const std::array<double, kChannelCount> e = {X[kZ] - ref_k[2].pos, X[kPhi] - att_d[0],
+                                               X[kTheta] - att_d[1], X[kPsi] - att_d[2]};  // (27)
+  const std::array<double, kChannelCount> e_dot = {X[kZDot] - ref_k[2].vel, X[kPhiDot] - att_d_dot[0],
+                                                   X[kThetaDot] - att_d_dot[1], X[kPsiDot] - att_d_dot[2]};
+  std::array<double, kChannelCount> S{};
+  for (int c = 0; c < kChannelCount; ++c) S[c] = lambda[c] * e[c] + e_dot[c];  // (30), (48)-(50)
+  return S;
 }
 
 const char* to_string(ControllerType t) { return t == ControllerType::dtqsmc ? "dtqsmc" : "dtsmc"; }

@@ -6,6 +6,7 @@
 #include <memory>
 #include <numbers>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "vtolverify/sim/arkode_integrator.hpp"
@@ -74,7 +75,12 @@ double worst_sign(const ControllerConfig& c, int ch, double S, double t_s) {
 
 }  // namespace
 
-Trajectory simulate(const Scenario& s) {
+Trajectory simulate(const Scenario& s) { return simulate(s, paper_control_law); }
+
+Trajectory simulate(const Scenario& s, const ControlLawFactory& law) {
+  if (!law) throw std::invalid_argument("simulate: the control-law factory is empty");
+  const std::unique_ptr<ControlLaw> controller = law(s);
+  if (!controller) throw std::invalid_argument("simulate: the control-law factory built no law");
   const auto wall_start = std::chrono::steady_clock::now();
   const double t_s = s.sim.t_s;
   const long N = s.sample_count();
@@ -83,7 +89,7 @@ Trajectory simulate(const Scenario& s) {
   traj.planned = N;
   traj.samples.reserve(static_cast<std::size_t>(N));
 
-  Controller controller(s.controller, s.model(), t_s);
+  controller->reset();
   HeldPlant held(s.plant, s.disturbance);
   Disturbance& dist = held.disturbance();  // the one copy both plants read
   dist.realise(s.seed);
@@ -165,13 +171,14 @@ Trajectory simulate(const Scenario& s) {
     smp.t = t_k;
     smp.X = X;
     smp.ref = ref;
-    smp.ctrl = controller.step(sensed ? measure(X, s.sensor, rng, k) : X, smp.ref,
+    smp.ctrl = controller->step(sensed ? measure(X, s.sensor, rng, k) : X, smp.ref,
                                s.mission.at(static_cast<double>(k + 1) * t_s));
     if (!smp.ctrl.u_cmd.allFinite()) {
       traj.samples.pop_back();
       fail(RunStatus::nonfinite, t_k, "control law produced a non-finite input");
       break;
     }
+    smp.ctrl.u_applied = s.controller.saturation.apply(smp.ctrl.u_cmd);  // one rule for every law
     if (worst) {
       for (int c = 0; c < kChannelCount; ++c) {
         if (dist.ch[c].kind == DistKind::worst) {

@@ -68,7 +68,9 @@
 // VelocityError::backward_difference uses (e(k) - e(k-1)) / t_s with e_dot(0) = 0, as a
 // flight computer without rate sensing would. The same choice applies to (25), (26).
 #include <array>
+#include <memory>
 
+#include "vtolverify/model/control_law.hpp"
 #include "vtolverify/model/plant.hpp"
 #include "vtolverify/model/reference.hpp"
 #include "vtolverify/model/types.hpp"
@@ -118,15 +120,6 @@ struct ControllerConfig {
   Saturation saturation;
 };
 
-// Everything the controller computes at one sample t_k.
-struct ControlOutput {
-  std::array<double, 3> att_d{};      // phi_d, theta_d, psi_d (rad)
-  std::array<double, 3> att_d_dot{};  // their rates (rad/s)
-  std::array<double, kChannelCount> S{};  // S_z (m/s), S_phi, S_theta, S_psi (rad/s) at k
-  InputVec u_cmd = InputVec::Zero();      // the law's output (N, N*m)
-  InputVec u_applied = InputVec::Zero();  // after saturation
-};
-
 /// The consistent reading's prediction of phi_d(k+1), theta_d(k+1) (errata E5): x, y and
 /// their rates at k+1 from the design model, (19), (20) for euler or their zero-order-hold
 /// form for zoh, with X(k) and the saturated thrust u_t (N), then (25), (26). e_x, e_y are the position errors at k (m), for the
@@ -142,7 +135,10 @@ std::array<double, 2> predict_attitude_reference(const Gains& G, const PlantPara
 /// sgn as the reaching law (36) needs it: +1 for s > 0, -1 for s < 0, 0 at 0 (errata E8).
 double sgn(double s);
 
-class Controller {
+// The paper's law as a ControlLaw (control_law.hpp). Its ControlOutput fills every field:
+// S with its own velocity-error reading, u_applied with cfg.saturation (what the simulator
+// applies too, from the scenario's copy of the same settings).
+class Controller final : public ControlLaw {
  public:
   /// \param cfg   gains and the documented reading of each ambiguous equation.
   /// \param model the parameters the controller believes (m, g, I_x, I_y, I_z).
@@ -150,14 +146,14 @@ class Controller {
   Controller(const ControllerConfig& cfg, const PlantParams& model, double t_s);
 
   /// Forget the memory of earlier samples (desired attitude, previous errors).
-  void reset();
+  void reset() override;
 
   /// The control at sample k from the measured state and the reference.
   /// \param X      state measured at t_k.
   /// \param ref_k  desired x, y, z with rates at t_k.
   /// \param ref_k1 desired x, y, z with rates at t_{k+1} (the mission is planned ahead).
   ControlOutput step(const StateVec& X, const std::array<AxisSample, 3>& ref_k,
-                     const std::array<AxisSample, 3>& ref_k1);
+                     const std::array<AxisSample, 3>& ref_k1) override;
 
   const ControllerConfig& config() const { return cfg_; }
   double t_s() const { return t_s_; }
@@ -176,6 +172,10 @@ class Controller {
   // slots 0..3 channels z, phi, theta, psi; 4 = x, 5 = y.
   std::array<double, 6> prev_e_{};
 };
+
+/// The paper's law for a scenario: Controller(s.controller, s.model(), s.sim.t_s). A
+/// ControlLawFactory (control_law.hpp); simulate(s) flies it.
+std::unique_ptr<ControlLaw> paper_control_law(const Scenario& s);
 
 const char* to_string(ControllerType t);
 const char* to_string(Feedforward f);

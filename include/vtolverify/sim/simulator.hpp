@@ -3,8 +3,8 @@
 // indexed, never an accumulated sum):
 //   1. measure X(t_k); stop if a stop was requested (SIGINT/SIGTERM, interrupt.hpp), if X
 //      is non-finite, if |phi| or |theta| >= pi/2, or if it diverged (below);
-//   2. the controller computes the input from X(t_k) and the reference at t_k, t_{k+1};
-//   3. saturate, log sample k (state before the input is applied);
+//   2. the control law computes the input from X(t_k) and the reference at t_k, t_{k+1};
+//   3. saturate (s.controller.saturation, whatever the law), log sample k (state before the input is applied);
 //   4. advance the plant over [t_k, t_{k+1}] with the input held (zero-order hold):
 //        hybrid: the true dynamics (1)-(6), disturbance at the integrator's own time,
 //                by CVODE (or one RK4 step, the cost floor);
@@ -30,7 +30,16 @@ namespace vtol {
 
 inline constexpr double kDivergedRate = 1e4;  // m/s or rad/s
 
-/// Runs one scenario to completion or first failure.
+/// Runs one scenario to completion or first failure with the paper's controller:
+/// simulate(s, paper_control_law) (model/controller.hpp).
 Trajectory simulate(const Scenario& s);
+
+/// Runs one scenario with the control law `law` builds for it (model/control_law.hpp),
+/// under every effect above: the plant, integrator, disturbance, timing and sensor effects
+/// and the failure checks are the scenario's; the law replaces the paper's controller at
+/// step 2, and the simulator applies s.controller.saturation to its u_cmd at step 3. The
+/// worst-case disturbance takes its sign from the law's S with s.controller's gains.
+/// Throws std::invalid_argument when `law` is empty or builds no law.
+Trajectory simulate(const Scenario& s, const ControlLawFactory& law);
 
 }  // namespace vtol
