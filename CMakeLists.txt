@@ -54,6 +54,7 @@ add_library(vtolverify_arb INTERFACE)
 target_include_directories(vtolverify_arb INTERFACE ${ARB_INCLUDE_DIR})
 target_link_libraries(vtolverify_arb INTERFACE ${ARB_LIBRARY} ${FLINT_LIBRARY})
 
+include(GNUInstallDirs)
 configure_file(include/vtolverify/version.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/vtolverify/version.hpp @ONLY)
 
@@ -71,7 +72,9 @@ function(vtolverify_layer name)
   add_library(vtolverify_${name} STATIC ${L_SOURCES})
   add_library(vtolverify::${name} ALIAS vtolverify_${name})
   target_include_directories(vtolverify_${name} PUBLIC
-    ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/generated)
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  set_target_properties(vtolverify_${name} PROPERTIES EXPORT_NAME ${name})
   # Internal headers of a layer (src/<layer>/*.hpp) are reached as "<layer>/name.hpp".
   target_include_directories(vtolverify_${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(vtolverify_${name} PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE} vtolverify_warnings)
@@ -84,6 +87,7 @@ endforeach()
 add_library(vtolverify_core INTERFACE)
 target_link_libraries(vtolverify_core INTERFACE vtolverify::cli)
 add_library(vtolverify::core ALIAS vtolverify_core)
+set_target_properties(vtolverify_core PROPERTIES EXPORT_NAME core)
 
 add_executable(vtolverify src/cli/main.cpp)
 target_link_libraries(vtolverify PRIVATE vtolverify::core vtolverify_warnings)
@@ -110,5 +114,32 @@ if(VTOLVERIFY_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 
-include(GNUInstallDirs)
 install(TARGETS vtolverify RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The library (docs/library.md): the public headers, the layers' static libraries and a
+# CMake package, so that another project does find_package(vtolverify) and links
+# vtolverify::core. The layers' internal headers (src/<layer>/*.hpp) stay out.
+install(DIRECTORY include/vtolverify DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/vtolverify/version.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vtolverify)
+# Arb and the warnings are link-only dependencies of the layers; the package config
+# points vtolverify::arb at the installing machine's Arb and FLINT.
+set_target_properties(vtolverify_arb PROPERTIES EXPORT_NAME arb)
+set_target_properties(vtolverify_warnings PROPERTIES EXPORT_NAME warnings)
+set(vtolverify_layers)
+foreach(layer io model sim analysis output report campaign cli)
+  list(APPEND vtolverify_layers vtolverify_${layer})
+endforeach()
+install(TARGETS ${vtolverify_layers} vtolverify_core vtolverify_arb vtolverify_warnings
+        EXPORT vtolverifyTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+set(vtolverify_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/vtolverify)
+install(EXPORT vtolverifyTargets NAMESPACE vtolverify:: DESTINATION ${vtolverify_cmake_dir})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/vtolverifyConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/vtolverifyConfig.cmake INSTALL_DESTINATION ${vtolverify_cmake_dir})
+# 0.y: a minor version may change the interface, so only the same minor version matches.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/vtolverifyConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/vtolverifyConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/vtolverifyConfigVersion.cmake
+        DESTINATION ${vtolverify_cmake_dir})
