@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Install, build and run the whole test suite through CTest, twice:
-#   1. the Release build (g++), as users run it;
+#   1. the Release build (g++), as users run it; then the library installed into a
+#      temporary prefix and examples/pd_attitude built and run against it alone;
 #   2. the same suite under AddressSanitizer + UndefinedBehaviorSanitizer with warnings as
 #      errors (Debian's clang-16, which also builds the libFuzzer targets), then each fuzz
 #      target for VTV_FUZZ_SECONDS (default 20) on a copy of its seed corpus.
@@ -9,6 +10,12 @@ source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 if [ "${VTV_QUICK:-0}" = 1 ]; then vtv_install_deps; else vtv_install_deps "${VTV_SAN_PACKAGES[@]}"; fi
 vtv_build -DVTOLVERIFY_TESTS=ON -DVTOLVERIFY_MPI=ON
 ctest --test-dir "$VTV_BUILD" --output-on-failure -j "$(nproc)"
+# The library from outside: install the Release build into a temporary prefix, then build
+# and run examples/pd_attitude against the installed package only.
+echo "vtolverify: examples/pd_attitude against the installed package"
+vtv_example_work="$(mktemp -d)"
+"$VTV_ROOT/examples/check_installed.sh" "$VTV_BUILD" "$vtv_example_work/work"
+rm -rf "$vtv_example_work"
 [ "${VTV_QUICK:-0}" = 1 ] && exit 0
 
 echo "vtolverify: the whole suite again under ASan + UBSan, -Werror ($VTV_SAN_BUILD)"

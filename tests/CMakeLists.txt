@@ -38,6 +38,15 @@ vtolverify_add_test(falsifier)
 vtolverify_add_test(zoh_design)
 vtolverify_add_test(tuning)
 vtolverify_add_test(control_law)
+# The installed package from outside: install into a scratch prefix, build and run
+# examples/pd_attitude against it alone (examples/check_installed.sh). Needs the whole build
+# (the install takes every layer and the executable); not in the sanitizer build, whose
+# instrumented libraries an uninstrumented example could not link.
+if(NOT VTOLVERIFY_SANITIZE)
+  add_test(NAME installed_example
+           COMMAND ${PROJECT_SOURCE_DIR}/examples/check_installed.sh ${PROJECT_BINARY_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/installed_example ${CMAKE_CXX_COMPILER})
+endif()
 # The fault tests reach the library's internal readers and the campaign directory lock.
 target_include_directories(test_faults PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(test_faults PRIVATE toml11::toml11)
