@@ -113,7 +113,7 @@ BOOST_AUTO_TEST_CASE(paper_law_matches_a_hand_written_euler_loop) {
     const double t = static_cast<double>(smp.k) * s.sim.t_s;
     const ControlOutput out = c.step(X, s.mission.at(t), s.mission.at(static_cast<double>(smp.k + 1) * s.sim.t_s));
     if (smp.X != X || smp.ctrl.u_applied != out.u_applied || smp.ctrl.S != out.S) ++mismatches;
-    // The helper's S is the law's, for the measured velocity error (the default).
+    // sliding_variables' S is the law's, for the measured velocity error (the default).
     if (sliding_variables(s.controller.gains.lambda, X, smp.ref, out.att_d, out.att_d_dot) != out.S) ++mismatches;
     X = euler_step(X, s.controller.saturation.apply(out.u_cmd), dist.at(t), s.plant, s.sim.t_s);
   }
