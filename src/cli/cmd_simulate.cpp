@@ -18,11 +18,12 @@ namespace vtol::cli {
 
 namespace {
 
-void print_summary(const Scenario& s, const Trajectory& traj, const Metrics& m,
+void print_summary(const Scenario& s, const Trajectory& traj, const Metrics& m, const nlohmann::json& summary,
                    const std::string& out) {
-  std::printf("vtolverify simulate: plant=%s controller=%s gains=%s t_s=%g s feedforward=%s design-model=%s\n",
-              to_string(s.sim.plant), to_string(s.controller.type), s.gains_preset.c_str(),
-              s.sim.t_s, to_string(s.controller.feedforward), to_string(s.controller.design_model));
+  std::printf("vtolverify simulate: plant=%s integrator=%s controller=%s gains=%s t_s=%g s feedforward=%s design-model=%s\n",
+              to_string(s.sim.plant), summary.value("integrator", "").c_str(), to_string(s.controller.type),
+              s.gains_preset.c_str(), s.sim.t_s, to_string(s.controller.feedforward),
+              to_string(s.controller.design_model));
   std::printf("status: %s%s%s\n", to_string(traj.status), traj.message.empty() ? "" : " -- ",
               traj.message.c_str());
   std::printf("%-8s %14s %14s %14s\n", "state", "fitness [%]", "rms error", "max |error|");
@@ -32,9 +33,31 @@ void print_summary(const Scenario& s, const Trajectory& traj, const Metrics& m,
     std::printf("%-8s %14s %14.6g %14.6g\n", kTrackedNames[i], fit, m.rms_error[i], m.max_abs_error[i]);
   }
   if (m.fitness_average) std::printf("%-8s %14.3f\n", "average", *m.fitness_average);
+  std::printf("%-8s %14s %14s %14s\n", "channel", "band", "max|S| after", "inside [%]");
+  for (int c = 0; c < kChannelCount; ++c) {
+    const nlohmann::json& b = summary["sliding_bands"][kChannelNames[c]];
+    auto cell = [](const nlohmann::json& v, double scale) {
+      return v.is_number() ? fmt_num(scale * v.get<double>()) : std::string("-");
+    };
+    std::printf("S_%-6s %14s %14s %14s  %s\n", kChannelNames[c], cell(b["band"], 1.0).c_str(),
+                cell(b["max_abs_S_after_reaching"], 1.0).c_str(), cell(b["inside_fraction_after_reaching"], 100.0).c_str(),
+                b["band_verdict"].get<std::string>().c_str());
+  }
+  std::printf("verdict: %s\n", summary["verdict"].get<std::string>().c_str());
+  for (const nlohmann::json& w : summary["warnings"]) {
+    std::printf("  %s: %s\n", w["code"].get<std::string>().c_str(), w["message"].get<std::string>().c_str());
+  }
   std::printf("samples %ld/%ld, rhs evals %ld, wall %.3f s; wrote %s/trajectory.csv, %s/summary.json\n",
               static_cast<long>(traj.samples.size()), traj.planned, traj.solver.rhs_evals,
               traj.wall_s, out.c_str(), out.c_str());
+}
+
+// write_run, then simulate's manifest: trajectory.csv and summary.json; the figures plot drew
+// for an earlier trajectory (plot's manifest) no longer match and are removed.
+int write_run_outputs(const std::string& out_dir, const Trajectory& traj, const nlohmann::json& summary) {
+  begin_outputs();
+  if (const int rc = write_run(out_dir, traj, summary); rc != kExitOk) return rc;
+  return finish_outputs(out_dir, "simulate", {}, {"plot"});
 }
 
 struct ReplayArgs {
@@ -86,8 +109,8 @@ int cmd_replay(const ReplayArgs& rp, const std::string& out_dir, const CLI::App&
   if (traj.status == RunStatus::interrupted) {  // nothing to compare: write what was flown
     nlohmann::json summary = summary_json(s, traj, m);
     summary["campaign"] = {{"dir", rp.dir}, {"run", rp.run}, {"matches_recorded_row", nullptr}};
-    if (const int rc = write_run(out_dir, traj, summary); rc != kExitOk) return rc;
-    print_summary(s, traj, m, out_dir);
+    if (const int rc = write_run_outputs(out_dir, traj, summary); rc != kExitOk) return rc;
+    print_summary(s, traj, m, summary, out_dir);
     return interrupted_exit_status(stop_signal());
   }
   const RunRow row = execute_run(c, rp.run);
@@ -103,8 +126,8 @@ int cmd_replay(const ReplayArgs& rp, const std::string& out_dir, const CLI::App&
                          {"seed", row.seed}, {"recorded", recorded.has_value()},
                          {"matches_recorded_row", recorded ? nlohmann::json(comparable(*recorded) == comparable(row))
                                                            : nlohmann::json(nullptr)}};
-  if (const int rc = write_run(out_dir, traj, summary); rc != kExitOk) return rc;
-  print_summary(s, traj, m, out_dir);
+  if (const int rc = write_run_outputs(out_dir, traj, summary); rc != kExitOk) return rc;
+  print_summary(s, traj, m, summary, out_dir);
   if (!recorded) {
     std::printf("run %ld (seed %llu) is not recorded in %s/runs.csv yet; nothing to compare\n", rp.run,
                 static_cast<unsigned long long>(row.seed), rp.dir.c_str());
@@ -141,10 +164,13 @@ int cmd_simulate(const ScenarioArgs& a, const std::string& out_dir, const CLI::A
     return kExitRunFailed;
   }
   const Metrics m = compute_metrics(traj);
-  if (const int rc = write_run(out_dir, traj, summary_json(s, traj, m)); rc != kExitOk) return rc;
-  print_summary(s, traj, m, out_dir);
+  const nlohmann::json summary = summary_json(s, traj, m);
+  if (const int rc = write_run_outputs(out_dir, traj, summary); rc != kExitOk) return rc;
+  print_summary(s, traj, m, summary, out_dir);
   if (traj.status == RunStatus::interrupted) return interrupted_exit_status(stop_signal());
-  return traj.status == RunStatus::ok ? kExitOk : kExitRunFailed;
+  // Exit status (cli.hpp): 1 when the verdict is failed (a status other than ok, or a
+  // tracking error beyond run_output.hpp's rule); a warning alone exits 0.
+  return summary["verdict"] == "failed" ? kExitRunFailed : kExitOk;
 }
 
 int cmd_plot(const std::string& run_dir) {
@@ -165,6 +191,7 @@ int cmd_plot(const std::string& run_dir) {
   fs::create_directories(dir, ec);
   const std::string gnuplot = find_gnuplot();
   int missing = 0;
+  begin_outputs();
   for (const Figure& f : figs) {
     FigureResult r;
     try {
@@ -182,6 +209,7 @@ int cmd_plot(const std::string& run_dir) {
       std::fprintf(stderr, "vtolverify: figure %s is missing: %s\n", f.name.c_str(), r.error.c_str());
     }
   }
+  if (const int rc = finish_outputs(run_dir, "plot"); rc != kExitOk) return rc;
   return missing ? kExitFiguresMissing : kExitOk;
 }
 

@@ -1,10 +1,12 @@
 #include "vtolverify/output/run_output.hpp"
 
-#include <cstdio>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <nlohmann/json.hpp>
 
+#include "vtolverify/analysis/admissibility.hpp"
 #include "vtolverify/sim/cvode_integrator.hpp"
 #include "vtolverify/version.hpp"
 
@@ -44,11 +46,107 @@ std::string trajectory_csv(const Trajectory& traj) {
   return out;
 }
 
+std::array<QsmResult, kChannelCount> run_bands(const Scenario& s, const Trajectory& traj) {
+  const DistVec d = s.disturbance.bounds();
+  const Gains& G = s.controller.gains;
+  std::array<QsmResult, kChannelCount> out;
+  for (int c = 0; c < kChannelCount; ++c) {  // (36), (66)-(68): the band of the reaching law
+    out[c] = analyse_qsm(traj, c, qsm_band(s.controller.type, G.k1[c], G.k2[c], s.sim.t_s, d[c]));
+  }
+  return out;
+}
+
+namespace {
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+// tracking_error: max |e_a| against kTrackingRelative * range(a_d) + kTrackingFloor (header).
+void check_tracking(const Trajectory& traj, const Metrics& m, std::vector<RunWarning>& failures) {
+  if (traj.samples.empty()) return;
+  const int tracked[3] = {kTrX, kTrY, kTrZ};
+  for (int a = 0; a < 3; ++a) {
+    double lo = traj.samples.front().ref[a].pos, hi = lo;
+    for (const Sample& x : traj.samples) {
+      lo = std::min(lo, x.ref[a].pos);
+      hi = std::max(hi, x.ref[a].pos);
+    }
+    const double limit = kTrackingRelative * (hi - lo) + kTrackingFloor;
+    const double e = m.max_abs_error[tracked[a]];
+    if (!(e <= limit)) {
+      failures.push_back({"tracking_error", std::string("max |e_") + kTrackedNames[tracked[a]] + "| = " + num(e) +
+                                                " m exceeds " + num(kTrackingRelative * 100.0) + " % of the reference's range " +
+                                                num(hi - lo) + " m + " + num(kTrackingFloor) + " m = " + num(limit) + " m"});
+    }
+  }
+}
+
+// gains_inadmissible: the deciding conditions of check-gains that fail (header).
+void check_admissibility(const Scenario& s, std::vector<RunWarning>& w) {
+  const LoopModel model = s.sim.plant == PlantKind::euler ? LoopModel::euler : LoopModel::zoh;
+  for (const Condition& c : check_gains(s)) {
+    if (c.pass || !decides_admissibility(c, s.controller.type, model)) continue;
+    w.push_back({"gains_inadmissible", c.channel + "." + c.id + " (" + c.reference + "): value " + num(c.value) + " " +
+                                           c.relation + " " + (c.limit ? num(*c.limit) : std::string("(undefined)")) +
+                                           " fails"});
+  }
+}
+
+// sample_time_coarse: t_s lambda_c > kMaxTsLambda, or fewer than kMinSamplesPerFlight samples.
+void check_sample_time(const Scenario& s, std::vector<RunWarning>& w) {
+  for (int c = 0; c < kChannelCount; ++c) {
+    const double u = s.sim.t_s * s.controller.gains.lambda[c];
+    if (u > kMaxTsLambda) {
+      w.push_back({"sample_time_coarse", std::string("t_s lambda_") + kChannelNames[c] + " = " + num(u) + " > " +
+                                             num(kMaxTsLambda) + " (t_s = " + num(s.sim.t_s) +
+                                             " s): the surface pole 1 - t_s lambda (31) is negative"});
+    }
+  }
+  if (s.sample_count() < kMinSamplesPerFlight) {
+    w.push_back({"sample_time_coarse", std::to_string(s.sample_count()) + " samples over T = " + num(s.sim.T) +
+                                           " s (t_s = " + num(s.sim.t_s) + " s), fewer than " +
+                                           std::to_string(kMinSamplesPerFlight)});
+  }
+}
+
+}  // namespace
+
+RunVerdict run_verdict(const Scenario& s, const Trajectory& traj, const Metrics& m,
+                       const std::array<QsmResult, kChannelCount>& bands) {
+  RunVerdict v;
+  std::vector<RunWarning> failures;
+  if (traj.status != RunStatus::ok) {
+    failures.push_back({"status", std::string("status ") + to_string(traj.status) + ": " + traj.message});
+  }
+  check_tracking(traj, m, failures);
+  check_admissibility(s, v.warnings);
+  check_sample_time(s, v.warnings);
+  for (int c = 0; c < kChannelCount; ++c) {
+    if (bands[c].verdict != "fails") continue;
+    v.warnings.push_back({"band_fails", std::string("S_") + kChannelNames[c] + " leaves its band " +
+                                            num(bands[c].band.value_or(0.0)) + " after reaching it: max |S| " +
+                                            num(bands[c].max_abs_after_reaching) + ", inside " +
+                                            num(100.0 * bands[c].inside_fraction) + " %"});
+  }
+  v.verdict = !failures.empty() ? "failed" : v.warnings.empty() ? "ok" : "warning";
+  v.warnings.insert(v.warnings.begin(), failures.begin(), failures.end());
+  return v;
+}
+
 nlohmann::json summary_json(const Scenario& s, const Trajectory& traj, const Metrics& m) {
   using nlohmann::json;
   auto opt = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
   json j;
   j["status"] = to_string(traj.status);
+  const std::array<QsmResult, kChannelCount> bands = run_bands(s, traj);
+  const RunVerdict v = run_verdict(s, traj, m, bands);
+  j["verdict"] = v.verdict;
+  json warn = json::array();
+  for (const RunWarning& w : v.warnings) warn.push_back({{"code", w.code}, {"message", w.message}});
+  j["warnings"] = warn;
   if (traj.status != RunStatus::ok) {
     j["failure"] = {{"message", traj.message},
                     {"time_s", traj.fail_time},
@@ -68,6 +166,22 @@ nlohmann::json summary_json(const Scenario& s, const Trajectory& traj, const Met
   j["rms_error"] = rms;
   j["max_abs_error"] = mx;
   j["error_units"] = "m for x, y, z; rad for phi, theta, psi";
+  json sl;
+  for (int c = 0; c < kChannelCount; ++c) {
+    const QsmResult& q = bands[c];
+    sl[kChannelNames[c]] = {{"band", opt(q.band)},
+                            {"reaching_step", q.reaching_step ? json(*q.reaching_step) : json(nullptr)},
+                            {"max_abs_S_after_reaching", q.reaching_step ? json(q.max_abs_after_reaching) : json(nullptr)},
+                            {"inside_fraction_after_reaching", q.reaching_step ? json(q.inside_fraction) : json(nullptr)},
+                            {"band_holds", q.verdict == "holds"},
+                            {"band_verdict", q.verdict}};
+  }
+  j["sliding_bands"] = sl;
+  j["sliding_bands_units"] = "band and max_abs_S_after_reaching in m/s for z, rad/s for phi, theta, psi; "
+                             "inside_fraction_after_reaching a share in [0, 1]";
+  j["sliding_bands_note"] = "band: qsm_band, the ultimate bound of the reaching law (36), (66)-(68) on the Euler model "
+                            "with the scenario's disturbance bound (the report's and the campaign's band)";
+  j["integrator"] = s.sim.plant == PlantKind::euler ? "none (euler plant)" : to_string(s.sim.integrator);
   if (traj.status == RunStatus::ok) {
     json fs = json::array();
     for (int i = 0; i < kStateDim; ++i) fs.push_back(traj.final_state[i]);

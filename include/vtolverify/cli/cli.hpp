@@ -1,6 +1,9 @@
 #pragma once
 // The command line of vtolverify. Exit status: 0 success, 1 the simulation failed
-// (status in summary.json), 2 bad input (flags, scenario file, output directory),
+// (for simulate: verdict "failed" in summary.json, i.e. a status other than ok or a
+// tracking error beyond output/run_output.hpp's rule; a verdict "warning" -- inadmissible
+// gains, a coarse sample time, a band left -- exits 0; docs/files.md "Exit status"),
+// 2 bad input (flags, scenario file, output directory),
 // 3 a result could not be written, 4 the report was written but some figures are missing,
 // 128 + signal (130 SIGINT, 143 SIGTERM) interrupted: what finished is written, marked
 // incomplete (interrupt.hpp).
