@@ -36,6 +36,7 @@ int cmd_campaign(const CampaignArgs& a) {
                  c.run_count());
   }
   CampaignOutcome o;
+  begin_outputs();
   try {
     CampaignOptions opts;
     opts.jobs = a.jobs;
@@ -44,7 +45,7 @@ int cmd_campaign(const CampaignArgs& a) {
     if (a.mpi) {
       bool root = true;
       o = run_campaign_mpi(c, a.out, opts, root);
-      if (!root) return kExitOk;  // rank 0 reports
+      if (!root) return kExitOk;  // rank 0 reports (and keeps the manifest)
     } else {
       o = run_campaign(c, a.out, opts);
     }
@@ -54,6 +55,11 @@ int cmd_campaign(const CampaignArgs& a) {
   } catch (const std::exception& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitWriteFailed;
+  }
+  // runs.csv is appended row by row and the copies of the inputs are written once: a resumed
+  // campaign keeps them without rewriting them.
+  if (const int rc = finish_outputs(a.out, "campaign", {"runs.csv", "campaign.toml", "scenario.toml"}); rc != kExitOk) {
+    return rc;
   }
   std::printf("vtolverify campaign: %ld runs (%ld already recorded, %ld run now, %ld of them failed flights) in %.1f s",
               o.total, o.skipped, o.ran, o.failed_runs, o.wall_s);

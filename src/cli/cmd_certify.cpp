@@ -81,12 +81,14 @@ int cmd_certify(const ScenarioArgs& a, const CertifyArgs& ca, const CLI::App& cm
     std::cerr << "vtolverify: error: the certificate could not be computed: " << e.what() << "\n";
     return kExitRunFailed;
   }
+  begin_outputs();
   try {
     write_certify(run, ca.out, replay_prefix(a));
   } catch (const std::exception& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitWriteFailed;
   }
+  if (const int rc = finish_outputs(ca.out, "certify"); rc != kExitOk) return rc;
   std::printf("%-6s %-11s %-11s %-11s %-11s %-8s %s\n", "chan", "Euler band", "nominal", "witness", "certified",
               "cert/wit", "verdict");
   bool contradiction = false;

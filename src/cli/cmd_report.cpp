@@ -74,6 +74,7 @@ int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, bool
     return kExitRunFailed;
   }
   std::vector<FigureResult> figures;
+  begin_outputs();
   try {
     // An interrupted grid gets no figures: gnuplot would take longer than a second. After
     // a signal, render_report_figures only names each figure as not drawn.
@@ -86,6 +87,7 @@ int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, bool
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitWriteFailed;
   }
+  if (const int rc = finish_outputs(out_dir, "report"); rc != kExitOk) return rc;
   if (!data.complete()) {
     std::fprintf(stderr,
                  "vtolverify report: interrupted after %zu of %zu cells; wrote an INCOMPLETE report of the finished "

@@ -62,12 +62,14 @@ int cmd_tune(const ScenarioArgs& a, const TuneArgs& ta, const CLI::App& cmd) {
     std::cerr << "vtolverify: error: the tuning could not be computed: " << e.what() << "\n";
     return kExitRunFailed;
   }
+  begin_outputs();
   try {
     figs = write_tune(run, ta.out);
   } catch (const std::exception& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitWriteFailed;
   }
+  if (const int rc = finish_outputs(ta.out, "tune"); rc != kExitOk) return rc;
   print_tune(run);
   for (const FigureResult& f : figs) {
     if (!f.ok) std::fprintf(stderr, "vtolverify: figure %s is missing: %s\n", f.name.c_str(), f.error.c_str());

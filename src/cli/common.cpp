@@ -192,6 +192,22 @@ int write_run(const std::filesystem::path& dir, const Trajectory& traj, const nl
   return kExitOk;
 }
 
+void begin_outputs() { start_output_record(); }
+
+int finish_outputs(const std::filesystem::path& out, const std::string& command, const std::vector<std::string>& extra,
+                   const std::vector<std::string>& supersedes) {
+  try {
+    for (const std::string& r : commit_manifest(out, command, extra, supersedes)) {
+      std::fprintf(stderr, "vtolverify %s: removed %s, written by an earlier run and not by this one\n", command.c_str(),
+                   (out / r).c_str());
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "vtolverify: error: " << e.what() << "\n";
+    return kExitWriteFailed;
+  }
+  return kExitOk;
+}
+
 std::string fmt_num(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.6g", v);

@@ -67,6 +67,15 @@ void prepare_run_dir(const std::filesystem::path& dir, const Scenario& s);
 /// with the reason on stderr.
 int write_run(const std::filesystem::path& dir, const Trajectory& traj, const nlohmann::json& summary);
 
+/// Starts recording the files this command writes (io/files.hpp, manifests).
+void begin_outputs();
+/// After a successful write step: writes OUT/.vtolverify-<command>.files and removes the files
+/// the previous run of `command` (and of each of `supersedes`) wrote there and this one did not
+/// (io/files.hpp commit_manifest; `extra`: files kept without being rewritten). kExitOk, or
+/// kExitWriteFailed with the reason on stderr.
+int finish_outputs(const std::filesystem::path& out, const std::string& command,
+                   const std::vector<std::string>& extra = {}, const std::vector<std::string>& supersedes = {});
+
 std::string fmt_num(double v);  // %.6g
 std::string slurp_file(const std::filesystem::path& p);
 

@@ -10,6 +10,9 @@
 #include <cstdio>
 #include <cstring>
 #include <cmath>
+#include <fstream>
+#include <mutex>
+#include <set>
 #include <stdexcept>
 #include <system_error>
 
@@ -65,6 +68,86 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
   }
   if (::close(fd) != 0) fail("cannot write", errno);
   if (::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot rename the temporary file onto", errno);
+  record_output(path);
+}
+
+namespace {
+
+std::mutex g_record_mutex;
+std::vector<std::filesystem::path> g_record;
+
+// `rel` as a path inside OUT: relative, normal, without "..", not a manifest; else empty.
+std::filesystem::path inside(const std::string& rel) {
+  const std::filesystem::path p = std::filesystem::path(rel).lexically_normal();
+  if (rel.empty() || p.is_absolute() || p.empty() || *p.begin() == ".." || *p.begin() == ".") return {};
+  if (p.filename().string().rfind(".vtolverify-", 0) == 0) return {};
+  return p;
+}
+
+}  // namespace
+
+void start_output_record() {
+  const std::lock_guard<std::mutex> lock(g_record_mutex);
+  g_record.clear();
+}
+
+void record_output(const std::filesystem::path& path) {
+  const std::lock_guard<std::mutex> lock(g_record_mutex);
+  g_record.push_back(path);
+}
+
+std::vector<std::filesystem::path> recorded_outputs() {
+  const std::lock_guard<std::mutex> lock(g_record_mutex);
+  return g_record;
+}
+
+std::filesystem::path manifest_path(const std::filesystem::path& out, const std::string& command) {
+  return out / (".vtolverify-" + command + ".files");
+}
+
+std::vector<std::string> read_manifest(const std::filesystem::path& out, const std::string& command) {
+  std::vector<std::string> rel;
+  std::ifstream in(manifest_path(out, command));
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty()) rel.push_back(line);
+  }
+  return rel;
+}
+
+std::vector<std::string> commit_manifest(const std::filesystem::path& out, const std::string& command,
+                                         const std::vector<std::string>& extra,
+                                         const std::vector<std::string>& supersedes) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path root = fs::weakly_canonical(out, ec);
+  std::set<std::string> now;  // this run's files, relative to OUT
+  for (const fs::path& p : recorded_outputs()) {
+    const fs::path rel = fs::weakly_canonical(p, ec).lexically_relative(root);
+    if (!inside(rel.string()).empty() && fs::exists(p, ec)) now.insert(inside(rel.string()).string());
+  }
+  for (const std::string& e : extra) {
+    if (!inside(e).empty() && fs::exists(out / inside(e), ec)) now.insert(inside(e).string());
+  }
+  std::vector<std::string> stale = read_manifest(out, command);
+  for (const std::string& other : supersedes) {
+    for (const std::string& r : read_manifest(out, other)) stale.push_back(r);
+  }
+  std::vector<std::string> removed;
+  for (const std::string& r : stale) {
+    const fs::path rel = inside(r);
+    if (rel.empty() || now.count(rel.string()) > 0) continue;
+    const fs::path p = out / rel;
+    if (!fs::is_regular_file(fs::symlink_status(p, ec)) || !fs::remove(p, ec)) continue;
+    removed.push_back(rel.string());
+    for (fs::path d = rel.parent_path(); !d.empty(); d = d.parent_path()) {  // emptied directories, up to OUT
+      if (!fs::is_empty(out / d, ec) || !fs::remove(out / d, ec)) break;
+    }
+  }
+  for (const std::string& other : supersedes) fs::remove(manifest_path(out, other), ec);
+  std::string text;
+  for (const std::string& r : now) text += r + "\n";
+  write_file_atomic(manifest_path(out, command), text);
+  return removed;
 }
 
 void check_free_space(const std::filesystem::path& dir, double bytes, const std::string& what) {

@@ -107,12 +107,17 @@ void write_style_and_shared(const Figure& f, const fs::path& dir) {
   if (!styled_dirs.count(key_of(dir)) || !fs::exists(style)) {
     write_file_atomic(style, figure_style());
     styled_dirs.insert(key_of(dir));
+  } else {
+    record_output(style);  // written earlier in this process: still this run's output (io manifests)
   }
   for (const auto& d : f.shared) {
     const fs::path p = dir / d->name;
     const auto it = written_files.find(key_of(p));
     const bool same = it != written_files.end() && !it->second.owner_before(d) && !d.owner_before(it->second);
-    if (same && fs::exists(p)) continue;
+    if (same && fs::exists(p)) {
+      record_output(p);
+      continue;
+    }
     write_file_atomic(p, data_text("vtolverify data shared by several figures: " + d->comment, d->blocks));
     written_files[key_of(p)] = d;
   }
@@ -184,6 +189,8 @@ FigureResult render_figure(const Figure& f, const fs::path& dir, const std::stri
     return r;
   }
   fs::remove(log, ec);
+  record_output(final_png);  // renamed into place, not written by write_file_atomic (io manifests)
+  if (fs::exists(final_svg)) record_output(final_svg);
   r.ok = true;
   return r;
 }
