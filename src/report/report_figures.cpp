@@ -3,16 +3,21 @@
 // look (fonts, colours, line styles `ls N`, keys, panel margins `mp_*`) is plots/style.gp;
 // the whole flights and the 0.25-s windows of each gain set are one shared file each.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "vtolverify/analysis/admissibility.hpp"
+#include "vtolverify/io/files.hpp"
 #include "vtolverify/report/embedded.hpp"
 #include "vtolverify/output/figures.hpp"
 #include "vtolverify/report/report.hpp"
@@ -637,6 +642,34 @@ namespace vtol {
 
 // ---- vtolverify plot RUN_DIR: the figures of one simulate run, from its trajectory.csv ----
 
+namespace {
+
+// The QSM band of each sliding channel from the summary.json beside the run's CSV (as
+// simulate wrote it: sliding_bands.<channel>.band, units of S); nullopt when the file, the
+// field or the band is absent.
+std::array<std::optional<double>, kChannelCount> summary_bands(const std::filesystem::path& csv_path) {
+  std::array<std::optional<double>, kChannelCount> out{};
+  std::ifstream in(csv_path.parent_path() / "summary.json");
+  if (!in) return out;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (!j.is_object() || !j.contains("sliding_bands")) return out;
+  for (int c = 0; c < kChannelCount; ++c) {
+    const nlohmann::json& b = j["sliding_bands"].value(kChannelNames[c], nlohmann::json());
+    if (b.is_object() && b.contains("band") && b["band"].is_number() && std::isfinite(b["band"].get<double>())) {
+      out[c] = b["band"].get<double>();
+    }
+  }
+  return out;
+}
+
+std::string three_digits(double v) {  // numbers in keys: three significant digits
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+}  // namespace
+
 std::vector<Figure> run_figures(const std::filesystem::path& csv_path, std::string& error) {
   std::ifstream in(csv_path);
   if (!in) {
@@ -721,12 +754,26 @@ std::vector<Figure> run_figures(const std::filesystem::path& csv_path, std::stri
       "set ylabel 'tau_phi [N m]'\nplot " + curve(cTauPhi, 1, "tau_phi") + "\n" +
       "set ylabel 'tau_theta [N m]'\nplot " + curve(cTauTheta, 1, "tau_theta") + "\n" +
       "set ylabel 'tau_psi [N m]'\nplot " + curve(cTauPsi, 1, "tau_psi") + "\n");
-  fig("run_sliding", "Sliding variables S_z, S_phi, S_theta, S_psi", 1300,
-      grid(4, 1, "Sliding variables", false) + "unset key\nset xlabel 't [s]'\n" +
-      "set ylabel 'S_z [m/s]'\nplot " + curve(cSz, 1, "S_z") + "\n" +
-      "set ylabel 'S_phi [rad/s]'\nplot " + curve(cSphi, 1, "S_phi") + "\n" +
-      "set ylabel 'S_theta [rad/s]'\nplot " + curve(cStheta, 1, "S_theta") + "\n" +
-      "set ylabel 'S_psi [rad/s]'\nplot " + curve(cSpsi, 1, "S_psi") + "\n");
+  // S per channel over its band +-b (qsm_band, shaded), labelled with the paper's symbols
+  // (UTF-8 text: the terminals are noenhanced, so S_z is printed as written).
+  const std::array<std::optional<double>, kChannelCount> bands = summary_bands(csv_path);
+  const char* const symbol[kChannelCount] = {"S_z", "S_φ", "S_θ", "S_ψ"};
+  const char* const unit[kChannelCount] = {"m/s", "rad/s", "rad/s", "rad/s"};
+  const int col[kChannelCount] = {cSz, cSphi, cStheta, cSpsi};
+  std::string sliding = "set encoding utf8\n" + grid(4, 1, "Sliding variables and their QSM bands", false) +
+                        "set key top right\nset xlabel 't [s]'\n";
+  for (int c = 0; c < kChannelCount; ++c) {
+    sliding += "set ylabel " + q(std::string(symbol[c]) + " [" + unit[c] + "]") + "\nplot ";
+    if (bands[c]) {
+      const std::string b = "b_" + std::string(kChannelNames[c]);
+      sliding.insert(sliding.rfind("plot "), b + " = " + format_double(*bands[c]) + "\n");
+      sliding += "traj using 1:(-" + b + "):(" + b + ") with filledcurves fc rgb '#9ecae1' fs solid 0.5 noborder title " +
+                 q("±band " + three_digits(*bands[c]) + " " + unit[c]) + ", ";
+    }
+    sliding += curve(col[c], 1, symbol[c]) + "\n";
+  }
+  fig("run_sliding", "Sliding variables S_z, S_φ, S_θ, S_ψ with their QSM bands ±b (shaded, from summary.json)", 1300,
+      sliding);
   return out;
 }
 
