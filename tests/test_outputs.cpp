@@ -224,8 +224,11 @@ BOOST_AUTO_TEST_CASE(commit_manifest_removes_only_stale_manifest_entries) {
   auto touch = [](const fs::path& p) { std::ofstream(p) << "x\n"; };
   for (const char* f : {"a.txt", "b.txt", "kept.csv", "sub/c.txt"}) touch(d / f);
   touch(root / "outside.txt");
-  vtol::write_file_atomic(vtol::manifest_path(d, "cmd"), "a.txt\nsub/c.txt\nkept.csv\n../outside.txt\n" + root.string() +
-                                                             "/outside.txt\n");
+  fs::create_directories(root / "elsewhere");
+  touch(root / "elsewhere" / "f.txt");
+  fs::create_directory_symlink(root / "elsewhere", d / "link");  // a directory inside OUT leading out of it
+  vtol::write_file_atomic(vtol::manifest_path(d, "cmd"), "a.txt\nsub/c.txt\nkept.csv\n../outside.txt\nlink/f.txt\n" +
+                                                             root.string() + "/outside.txt\n");
   vtol::start_output_record();
   vtol::write_file_atomic(d / "a.txt", "new\n");
   const std::vector<std::string> removed = vtol::commit_manifest(d, "cmd", {"kept.csv"});
@@ -235,5 +238,6 @@ BOOST_AUTO_TEST_CASE(commit_manifest_removes_only_stale_manifest_entries) {
   BOOST_TEST(fs::exists(d / "b.txt"));
   BOOST_TEST(fs::exists(d / "kept.csv"));
   BOOST_TEST(fs::exists(root / "outside.txt"));
+  BOOST_TEST(fs::exists(root / "elsewhere" / "f.txt"));
   BOOST_TEST(slurp(vtol::manifest_path(d, "cmd")) == "a.txt\nkept.csv\n");
 }

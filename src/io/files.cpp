@@ -137,6 +137,8 @@ std::vector<std::string> commit_manifest(const std::filesystem::path& out, const
     const fs::path rel = inside(r);
     if (rel.empty() || now.count(rel.string()) > 0) continue;
     const fs::path p = out / rel;
+    const fs::path up = fs::weakly_canonical(p, ec).lexically_relative(root);  // a symlinked directory leaving OUT
+    if (ec || up.empty() || *up.begin() == "..") continue;
     if (!fs::is_regular_file(fs::symlink_status(p, ec)) || !fs::remove(p, ec)) continue;
     removed.push_back(rel.string());
     for (fs::path d = rel.parent_path(); !d.empty(); d = d.parent_path()) {  // emptied directories, up to OUT
