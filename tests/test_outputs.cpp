@@ -1,6 +1,6 @@
 // simulate's verdict and sliding bands in summary.json, plot's band shading, and the
 // manifests that remove a command's stale outputs: run as a user would, and the manifest
-// helper of io/files.hpp directly.
+// functions of io/files.hpp directly.
 #define BOOST_TEST_MODULE outputs
 #include <boost/test/unit_test.hpp>
 
