@@ -54,12 +54,14 @@ int cmd_assess(const ScenarioArgs& a, const AssessArgs& aa, const CLI::App& cmd)
     std::cerr << "vtolverify: error: the assessment could not be computed: " << e.what() << "\n";
     return kExitRunFailed;
   }
+  begin_outputs();
   try {
     figs = write_assessment(as, aa.out, !aa.no_figures, replay_prefix(a));
   } catch (const std::exception& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitWriteFailed;
   }
+  if (const int rc = finish_outputs(aa.out, "assess"); rc != kExitOk) return rc;
   std::printf("vtolverify assess: t_s=%g s, hybrid flight %s, euler flight %s\n", s.sim.t_s,
               to_string(as.hybrid.traj.status), to_string(as.euler.traj.status));
   for (const ChannelAssessment& c : as.channels) {
