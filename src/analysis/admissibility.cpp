@@ -37,6 +37,31 @@ Eigen::Matrix2d zoh_closed_loop(double k1, double k2, double lambda, double t_s,
   return A;
 }
 
+DiscretePlant discretise_double_integrator(double t_s, LoopModel model) {
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();  // [A_c B_c; 0 0] t_s
+  M(0, 1) = t_s;
+  M(1, 2) = t_s;
+  Eigen::Matrix3d E = Eigen::Matrix3d::Identity();
+  if (model == LoopModel::euler) {
+    E += M;  // I + t_s [A_c B_c; 0 0]: one forward-Euler step
+  } else {
+    // exp(M) by its Taylor series; M is nilpotent (M^3 = 0), so the terms stop being zero
+    // no later than M^2 / 2 and the loop ends on an exact result.
+    Eigen::Matrix3d term = Eigen::Matrix3d::Identity();
+    for (int n = 1; n <= 3 && !term.isZero(0.0); ++n) {
+      term = term * M / static_cast<double>(n);
+      E += term;
+    }
+  }
+  return {E.topLeftCorner<2, 2>(), E.topRightCorner<2, 1>()};
+}
+
+Eigen::RowVector2d sliding_feedback(double k1, double k2, double lambda, double t_s, DesignModel design) {
+  const double c = k1 - t_s * k2;
+  const double g = 1.0 / design_factor(design, lambda, t_s);  // gamma (header)
+  return Eigen::RowVector2d(lambda * (c - 1.0), c - 1.0 - t_s * lambda) * (g / t_s);
+}
+
 double spectral_radius(const Eigen::Matrix2d& A) {
   return Eigen::EigenSolver<Eigen::Matrix2d>(A, false).eigenvalues().cwiseAbs().maxCoeff();
 }
@@ -131,6 +156,27 @@ void add_cascade(const Scenario& s, CascadeAxis axis, std::vector<Condition>& ou
   out.push_back(d);
 }
 
+// The paper's printed condition where check_gains evaluates another (z.k1_proof is set
+// where it is built): the erratum that says why.
+void annotate_printed(Condition& c) {
+  if (c.id == "k2_crossing") {
+    c.printed = "k2 > d (1 + k1) / (1 - k1), the worst case taken with delta = -d";
+    c.erratum = "E23";
+  } else if (c.id == "lambda_convergence") {
+    c.printed = "any lambda > 0";
+    c.erratum = "E15";
+  } else if (c.id == "zoh_spectral_radius") {
+    c.printed = "none: the proofs take the Euler model";
+    c.erratum = "E21";
+  } else if (c.id == "switching_authority") {
+    c.printed = "none";
+    c.erratum = "E22";
+  } else if (c.id == "cascade_zoh_spectral_radius") {
+    c.printed = "none: the outer loop (25), (26) is not analysed";
+    c.erratum = "E27";
+  }
+}
+
 }  // namespace
 
 std::string condition_laws(const std::string& id) {
@@ -184,7 +230,10 @@ std::vector<Condition> check_gains(const Scenario& s) {
     }
     if (c == kChZ) {
       out.push_back(make(ch, "k1_theorem", "Theorem 1", "<", k1, -1.0, "as stated in Theorem 1 (errata E10)"));
-      out.push_back(make(ch, "k1_proof", "proof of Theorem 1", "<", k1, 1.0, "as used in the proof (errata E10)"));
+      Condition p = make(ch, "k1_proof", "proof of Theorem 1", "<", k1, 1.0, "as used in the proof (errata E10)");
+      p.printed = "k_z1 < -1 (Theorem 1)";
+      p.erratum = "E10";
+      out.push_back(p);
     } else {
       out.push_back(make(ch, "k1_theorem", "Theorem 2", "<", k1, 1.0));
     }
@@ -246,7 +295,10 @@ std::vector<Condition> check_gains(const Scenario& s) {
   out.push_back(make("y", "lambda_y2_positive", "(25)", ">", G.lambda_y2, 0.0));
   add_cascade(s, CascadeAxis::x, out);
   add_cascade(s, CascadeAxis::y, out);
-  for (Condition& c : out) c.laws = condition_laws(c.id);
+  for (Condition& c : out) {
+    c.laws = condition_laws(c.id);
+    annotate_printed(c);
+  }
   return out;
 }
 
@@ -255,12 +307,17 @@ nlohmann::json to_json(const Condition& c) {
           {"relation", c.relation}, {"value", c.value},
           {"limit", c.limit ? nlohmann::json(*c.limit) : nlohmann::json(nullptr)},
           {"margin", c.limit ? nlohmann::json(c.margin) : nlohmann::json(nullptr)},
-          {"pass", c.pass}, {"note", c.note}, {"laws", c.laws}, {"informational", c.informational}};
+          {"pass", c.pass}, {"note", c.note}, {"laws", c.laws}, {"informational", c.informational},
+          {"printed", c.printed.empty() ? nlohmann::json(nullptr) : nlohmann::json(c.printed)},
+          {"erratum", c.erratum.empty() ? nlohmann::json(nullptr) : nlohmann::json(c.erratum)}};
 }
 
-bool decides_admissibility(const Condition& c, ControllerType controller, LoopModel model, AdmissibilityScope scope) {
+bool decides_admissibility(const Condition& c, ControllerType controller, LoopModel model, AdmissibilityScope scope,
+                           K1Reading k1) {
   if (c.informational || !bears_on(c.laws, controller)) return false;
-  if (c.id == "k1_theorem" && c.channel == "z") return false;  // as printed; the proof's k1_proof counts
+  // Of the two readings of k_z1's sign (errata E10) one counts: the proof's unless told.
+  if (c.id == "k1_theorem" && c.channel == "z") return k1 == K1Reading::theorem;
+  if (c.id == "k1_proof") return k1 == K1Reading::proof;
   if (c.id == "lambda_monotone") return false;
   if (c.id == "euler_spectral_radius") return model == LoopModel::euler;
   if (c.id == "zoh_spectral_radius") return model == LoopModel::zoh;

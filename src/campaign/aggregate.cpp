@@ -107,11 +107,11 @@ void check_cell_gains(const Campaign& c, long cell, CellStats& st) {
   Scenario nominal = run_scenario(c, cell * c.samples);
   nominal.plant = nominal.model();
   const std::vector<Condition> conds = check_gains(nominal);
+  // The conditions check-gains counts for its exit status (analysis/admissibility.hpp): the
+  // proof's k_z1 (errata E10), the flown law's (E24), on the ZOH model, the ZOH cascade too.
   st.gains_admissible = true;
   for (const Condition& cd : conds) {
-    if (cd.channel == "z" && cd.id == "k1_theorem") continue;  // errata E10: the proof's reading counts
-    if (cd.informational || !bears_on(cd.laws, nominal.controller.type)) continue;  // errata E24
-    if (cd.id.rfind("cascade_", 0) == 0) continue;  // whole-loop stability, not the gains' admissibility
+    if (!counted_by_check_gains(cd, nominal.controller.type)) continue;
     st.gains_admissible = st.gains_admissible && cd.pass;
     if (cd.id == "zoh_spectral_radius" && !std::isfinite(cd.value)) st.gains_admissible = false;
   }

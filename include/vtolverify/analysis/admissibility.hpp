@@ -102,6 +102,10 @@
 
 namespace vtol {
 
+/// The model a linearised loop is evaluated on: the Euler model (19)-(24) or the double
+/// integrator under zero-order hold.
+enum class LoopModel { euler, zoh };
+
 struct Condition {
   std::string channel;    // z, phi, theta, psi, x, y
   std::string id;         // e.g. k2_lower_bound, zoh_spectral_radius
@@ -114,6 +118,10 @@ struct Condition {
   std::string note;       // why a limit is undefined, or what the condition means
   std::string laws = "both";   // the law it bears on: "sgn", "tanh" or "both" (errata E24)
   bool informational = false;  // shown, never decides admissibility or an exit status
+  // Where what is evaluated differs from what the paper prints: the printed condition and
+  // the erratum that explains the difference ("" where they agree).
+  std::string printed{};  // e.g. "k_z1 < -1 (Theorem 1)"
+  std::string erratum{};  // e.g. "E10"
 };
 
 /// The laws condition `id` bears on (header): "sgn", "tanh" or "both".
@@ -132,6 +140,24 @@ Eigen::Matrix2d zoh_closed_loop(double k1, double k2, double lambda, double t_s,
 /// Largest eigenvalue modulus of a 2x2 matrix.
 double spectral_radius(const Eigen::Matrix2d& A);
 
+// The open loop of one channel, x = (e, e_dot) (m, m/s for z; rad, rad/s for the angles),
+// driven by the error acceleration w (m/s^2, rad/s^2) held over each sample of t_s (s):
+// the continuous double integrator x_dot = A_c x + B_c w, A_c = [[0, 1], [0, 0]],
+// B_c = [0, 1]^T, discretised
+//   zoh:   x(k+1) = A x(k) + B w(k) with [A B; 0 1] = exp([A_c B_c; 0 0] t_s) (Van Loan),
+//   euler: A = I + t_s A_c, B = t_s B_c (the model (19)-(24) the proofs use).
+// The sliding law sets w(k) = K x(k) (derivation above), and the closed loops are
+//   euler_closed_loop = A_euler + B_euler K,  zoh_closed_loop = A_zoh + B_zoh K.
+struct DiscretePlant {
+  Eigen::Matrix2d A;
+  Eigen::Vector2d B;
+};
+DiscretePlant discretise_double_integrator(double t_s, LoopModel model);
+/// K of w = K x (1/s^2, 1/s): (gamma / t_s) [lambda (c - 1), c - 1 - t_s lambda], c = k1 - t_s k2,
+/// gamma = 1 for the Euler design, 1 / (1 + t_s lambda / 2) for the zoh design.
+Eigen::RowVector2d sliding_feedback(double k1, double k2, double lambda, double t_s,
+                                    DesignModel design = DesignModel::euler);
+
 // The ZOH loop as flown with a computation delay or a backward-difference velocity error
 // (simulator.hpp, controller.hpp). State (e, e_dot[, w_prev][, e_prev]):
 //   delay D = delay t_s (0 <= delay < 1): the previous input's acceleration w_prev stays on
@@ -149,8 +175,9 @@ double spectral_radius(const Eigen::MatrixXd& A);
 /// Every condition for the scenario's gains at its sample time.
 std::vector<Condition> check_gains(const Scenario& s);
 
-/// {channel, id, reference, relation, value, limit, margin, pass, note, laws, informational};
-/// limit null when undefined.
+/// {channel, id, reference, relation, value, limit, margin, pass, note, laws, informational,
+/// printed, erratum}; limit null when undefined, printed and erratum null where the paper's
+/// condition is the one evaluated.
 nlohmann::json to_json(const Condition& c);
 
 // ---- Which sample times are admissible --------------------------------------------------
@@ -163,7 +190,7 @@ nlohmann::json to_json(const Condition& c);
 //                 0 < t_s lambda < 2; the thrust and torque limits; the outer-loop gains
 //                 positive;
 //   not counted:  Theorem 1's k_z1 < -1 as printed (errata E10: meeting it destabilises the
-//                 reaching law), t_s lambda <= 1 (sign alternation of a convergent error, not
+//                 reaching law; K1Reading::theorem counts it instead of the proof's k_z1 < 1), t_s lambda <= 1 (sign alternation of a convergent error, not
 //                 instability), the other model's spectral radius, informational conditions,
 //                 those bearing on the other law only.
 // The cascade's radius is whole-loop stability, not a property of a sliding channel: it
@@ -174,12 +201,27 @@ nlohmann::json to_json(const Condition& c);
 // grows at every t_s (Re(s) ~ -g lambda_x2 / 2 + t_s g lambda_x1 / 2 > 0 once
 // t_s > lambda_x2 / lambda_x1 = 0.1 ms), so the whole-loop Euler answer "all" is empty;
 // under ZOH the cascade decays wherever the sliding loops are stable (tests).
-enum class LoopModel { euler, zoh };
 enum class AdmissibilityScope { sliding_loops, whole_loop };
+
+// The reading of the k_z1 sign condition that counts (errata E10): the proof's k_z1 < 1
+// (every caller but one), or Theorem 1's k_z1 < -1 as printed (`check-gains --k1-sign
+// theorem`, to show that no stable design meets it).
+enum class K1Reading { proof, theorem };
 
 /// Whether condition `c` decides admissibility of a `controller` law on `model` (see above).
 bool decides_admissibility(const Condition& c, ControllerType controller, LoopModel model,
-                           AdmissibilityScope scope = AdmissibilityScope::sliding_loops);
+                           AdmissibilityScope scope = AdmissibilityScope::sliding_loops,
+                           K1Reading k1 = K1Reading::proof);
+
+// What `check-gains` counts for its exit status and a campaign for its gains_admissible:
+// admissibility on the model the flight computer meets (the double integrator under ZOH),
+// for the whole loop (the ZOH cascade counts), the proof's reading of k_z1 unless told.
+inline constexpr LoopModel kGainsModel = LoopModel::zoh;
+inline constexpr AdmissibilityScope kGainsScope = AdmissibilityScope::whole_loop;
+inline bool counted_by_check_gains(const Condition& c, ControllerType controller,
+                                   K1Reading k1 = K1Reading::proof) {
+  return decides_admissibility(c, controller, kGainsModel, kGainsScope, k1);
+}
 
 /// A closed interval of sample times [lo, hi] (s).
 struct TsInterval {
