@@ -624,3 +624,84 @@ BOOST_AUTO_TEST_CASE(flown_zoh_loop_matches_the_simulated_loop) {
   // And it differs from the loop without delay and backward difference by far more.
   BOOST_TEST(std::abs(spectral_radius(A) - spectral_radius(ref)) > 1e-2);
 }
+
+// The open loop discretised: the double integrator's ZOH map in closed form,
+// A = [[1, t], [0, 1]], B = [t^2 / 2, t] (integrate e_dot' = w, e' = e_dot over a sample with
+// w held), and one Euler step, B = [0, t]. The entries are sums of at most three terms of
+// order 1..t, so 4 rounding units of 1 (1e-15) bound the difference.
+BOOST_AUTO_TEST_CASE(double_integrator_discretised_in_closed_form) {
+  for (double t : {0.001, 0.005, 0.0125, 0.3}) {
+    BOOST_TEST_CONTEXT("t_s = " << t) {
+      const DiscretePlant z = discretise_double_integrator(t, LoopModel::zoh);
+      const DiscretePlant e = discretise_double_integrator(t, LoopModel::euler);
+      Eigen::Matrix2d A;
+      A << 1.0, t, 0.0, 1.0;
+      BOOST_TEST((z.A - A).cwiseAbs().maxCoeff() <= 1e-15);
+      BOOST_TEST((e.A - A).cwiseAbs().maxCoeff() <= 1e-15);
+      BOOST_TEST(std::abs(z.B(0) - t * t / 2.0) <= 1e-15);
+      BOOST_TEST(std::abs(z.B(1) - t) <= 1e-15);
+      BOOST_TEST(e.B(0) == 0.0);
+      BOOST_TEST(std::abs(e.B(1) - t) <= 1e-15);
+    }
+  }
+}
+
+// The closed loops of the derivation (written out entry by entry) against A + B K built from
+// the discretised plant and the feedback row: (84)'s four channels at 5 ms, both designs.
+// Entries of A + B K are O(1) with K ~ lambda / t_s (1e4) times B ~ t_s^2: 1e-12 covers the
+// rounding of the products.
+BOOST_AUTO_TEST_CASE(closed_loops_are_plant_plus_feedback) {
+  const Gains G = Gains::paper84();
+  const double t = 0.005;
+  for (DesignModel dm : {DesignModel::euler, DesignModel::zoh}) {
+    for (int c = 0; c < kChannelCount; ++c) {
+      BOOST_TEST_CONTEXT(to_string(dm) << " " << kChannelNames[c]) {
+        const Eigen::RowVector2d K = sliding_feedback(G.k1[c], G.k2[c], G.lambda[c], t, dm);
+        for (LoopModel m : {LoopModel::euler, LoopModel::zoh}) {
+          const DiscretePlant p = discretise_double_integrator(t, m);
+          const Eigen::Matrix2d composed = p.A + p.B * K;
+          const Eigen::Matrix2d direct = m == LoopModel::euler ? euler_closed_loop(G.k1[c], G.k2[c], G.lambda[c], t, dm)
+                                                               : zoh_closed_loop(G.k1[c], G.k2[c], G.lambda[c], t, dm);
+          BOOST_TEST((composed - direct).cwiseAbs().maxCoeff() <= 1e-12);
+        }
+      }
+    }
+  }
+  // K by hand for phi, Euler design: c = -0.5 - 0.005 * 5 = -0.525;
+  // K = [100 (-1.525), -1.525 - 0.5] / 0.005 = [-30500, -405].
+  const Eigen::RowVector2d K = sliding_feedback(-0.5, 5.0, 100.0, t);
+  BOOST_TEST(std::abs(K(0) + 30500.0) <= 1e-9);
+  BOOST_TEST(std::abs(K(1) + 405.0) <= 1e-9);
+}
+
+// The k_z1 reading (errata E10): the proof's k_z1 < 1 counts by default, Theorem 1's
+// k_z1 < -1 only when asked; never both. The printed condition and its erratum travel with
+// the evaluated one.
+BOOST_AUTO_TEST_CASE(k1_reading_selects_one_sign_condition) {
+  const auto cs = check_gains(with_gains("paper84", 0.001));
+  const Condition& th = find(cs, "z", "k1_theorem");
+  const Condition& pr = find(cs, "z", "k1_proof");
+  for (LoopModel m : {LoopModel::euler, LoopModel::zoh}) {
+    BOOST_TEST(!decides_admissibility(th, ControllerType::dtqsmc, m));
+    BOOST_TEST(decides_admissibility(pr, ControllerType::dtqsmc, m));
+    BOOST_TEST(decides_admissibility(th, ControllerType::dtqsmc, m, AdmissibilityScope::sliding_loops, K1Reading::theorem));
+    BOOST_TEST(!decides_admissibility(pr, ControllerType::dtqsmc, m, AdmissibilityScope::sliding_loops, K1Reading::theorem));
+  }
+  BOOST_TEST(!th.pass);  // k_z1 = -1e-5 is not < -1
+  BOOST_TEST(pr.pass);
+  BOOST_TEST(pr.printed == "k_z1 < -1 (Theorem 1)");
+  BOOST_TEST(pr.erratum == "E10");
+  BOOST_TEST(th.printed.empty());  // evaluated as printed
+  BOOST_TEST(find(cs, "phi", "k1_theorem").printed.empty());
+  BOOST_TEST(find(cs, "phi", "k2_crossing").erratum == "E23");
+  BOOST_TEST(find(cs, "phi", "zoh_spectral_radius").erratum == "E21");
+  const auto j = to_json(pr);
+  BOOST_TEST(j["printed"] == "k_z1 < -1 (Theorem 1)");
+  BOOST_TEST(j["erratum"] == "E10");
+  BOOST_TEST(to_json(th)["erratum"].is_null());
+  // What check-gains and a campaign count: the ZOH model's radius and cascade, not Euler's.
+  BOOST_TEST(counted_by_check_gains(find(cs, "phi", "zoh_spectral_radius"), ControllerType::dtqsmc));
+  BOOST_TEST(!counted_by_check_gains(find(cs, "phi", "euler_spectral_radius"), ControllerType::dtqsmc));
+  BOOST_TEST(counted_by_check_gains(find(cs, "x", "cascade_zoh_spectral_radius"), ControllerType::dtqsmc));
+  BOOST_TEST(!counted_by_check_gains(find(cs, "x", "cascade_euler_spectral_radius"), ControllerType::dtqsmc));
+}

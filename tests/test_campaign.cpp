@@ -3,9 +3,11 @@
 #define BOOST_TEST_MODULE campaign
 #include <boost/test/unit_test.hpp>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -548,6 +550,36 @@ BOOST_AUTO_TEST_CASE(cell_radius_is_that_of_the_loop_flown) {
         // A half-sample delay or a backward difference moves the radius by more than 1e-3.
         if (s.timing.delay > 0.0 || bd) BOOST_TEST(std::abs(*st.zoh_radius_max - plain) > 1e-3);
       }
+    }
+  }
+}
+
+// A cell's gains_admissible is check-gains' verdict: (84) and (86) at 1, 5 and 10 ms, the
+// column against the executable's exit status (0 all counted conditions hold, 1 not) and
+// both against the edges of the ZOH model (admissibility.hpp, test_admissibility.cpp): phi's
+// ZOH radius reaches 1 at 4.76 ms for (84) and 14.3 ms for (86), so (84) is admissible at
+// 1 ms only and (86) at all three.
+BOOST_AUTO_TEST_CASE(gains_admissible_agrees_with_check_gains_exit_status) {
+  const fs::path root = scratch("agree");
+  const std::string text = "[campaign]\nname = \"agree\"\nseed = 1\nsamples = 1\n"
+                           "[axes]\nt_s = [0.001, 0.005, 0.01]\ngains = [\"paper84\", \"paper86\"]\n";
+  const Campaign c = load_campaign(write(root / "c.toml", text).string());
+  const auto cells = aggregate(c, {});
+  BOOST_REQUIRE_EQUAL(cells.size(), 6u);
+  const std::map<std::pair<std::string, double>, bool> expected = {
+      {{"paper84", 0.001}, true},  {{"paper84", 0.005}, false}, {{"paper84", 0.01}, false},
+      {{"paper86", 0.001}, true},  {{"paper86", 0.005}, true},  {{"paper86", 0.01}, true}};
+  for (const CellStats& st : cells) {
+    const Scenario s = run_scenario(c, st.cell * c.samples);
+    BOOST_TEST_CONTEXT(s.gains_preset << " at " << s.sim.t_s) {
+      const std::string cmd = std::string(VTOLVERIFY_EXE) + " check-gains --gains " + s.gains_preset +
+                              " --ts " + std::to_string(s.sim.t_s) + " > /dev/null 2>&1";
+      const int raw = std::system(cmd.c_str());
+      BOOST_REQUIRE(WIFEXITED(raw));
+      const int status = WEXITSTATUS(raw);
+      BOOST_TEST((status == 0 || status == 1), status);
+      BOOST_TEST(st.gains_admissible == (status == 0));
+      BOOST_TEST(st.gains_admissible == expected.at({s.gains_preset, s.sim.t_s}));
     }
   }
 }

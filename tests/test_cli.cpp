@@ -190,40 +190,121 @@ BOOST_AUTO_TEST_CASE(failed_run_exits_1_and_keeps_the_trajectory) {
 
 // ---- check-gains ----------------------------------------------------------------------
 
+// The last line of a command's output.
+std::string last_line(const std::string& out) {
+  const std::size_t end = out.find_last_not_of('\n');
+  if (end == std::string::npos) return "";
+  const std::size_t begin = out.rfind('\n', end);
+  return out.substr(begin == std::string::npos ? 0 : begin + 1, end - (begin == std::string::npos ? 0 : begin + 1) + 1);
+}
+
+// The table's line of condition CH.ID ("" if none).
+std::string row_of(const std::string& out, const std::string& ch, const std::string& id) {
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(ch + " ", 0) == 0 && contains(line, " " + id + " ")) return line;
+  }
+  return "";
+}
+
 BOOST_AUTO_TEST_CASE(check_gains_table_json_and_exit_status) {
   const fs::path d = fresh_dir("gains");
   fs::create_directories(d);
-  // As printed, Theorem 1's k_z1 < -1 fails for (84): exit 1.
+  // By default the proof's k_z1 < 1 counts (errata E10) and the ZOH model: (84) at 1 ms
+  // holds (its phi ZOH radius reaches 1 at 4.76 ms; the ZOH cascade decays). Theorem 1's
+  // k_z1 < -1 is shown, not counted; the evaluated k_z1 < 1 shows what the paper prints.
   Result r = run("check-gains --json " + (d / "c.json").string());
-  BOOST_TEST(r.status == 1, r.output);
-  BOOST_TEST(contains(r.output, "k1_theorem"));
-  BOOST_TEST(contains(r.output, "FAIL"));
+  BOOST_TEST(r.status == 0, r.output);
+  BOOST_TEST(last_line(r.output) == "all counted conditions hold");
+  BOOST_TEST(contains(row_of(r.output, "z", "k1_theorem"), "fail (not counted)"));
+  BOOST_TEST(contains(row_of(r.output, "z", "k1_proof"), "pass               printed: k_z1 < -1 (Theorem 1) (E10)"));
+  BOOST_TEST(contains(row_of(r.output, "x", "cascade_euler_spectral_radius"), "fail (not counted)"));
   const auto j = nlohmann::json::parse(slurp(d / "c.json"));
-  BOOST_TEST(j["all_pass"] == false);
+  BOOST_TEST(j["all_pass"] == true);
+  BOOST_TEST(j["k1_sign"] == "proof");
+  BOOST_TEST(j["verdict"] == "all counted conditions hold");
   const std::set<std::string> channels = {"z", "phi", "theta", "psi", "x", "y"};
   int zoh = 0;
   for (const auto& c : j["conditions"]) {
-    for (const char* k : {"channel", "id", "reference", "value", "limit", "pass"}) BOOST_TEST(c.contains(k), k);
+    for (const char* k : {"channel", "id", "reference", "value", "limit", "pass", "printed", "erratum", "result", "applies"}) {
+      BOOST_TEST(c.contains(k), k);
+    }
     BOOST_TEST(channels.count(c["channel"].get<std::string>()) == 1u);
     if (c["id"] == "zoh_spectral_radius") {
       ++zoh;
       BOOST_TEST(c["reference"] == "sampled-data");
+      BOOST_TEST(c["erratum"] == "E21");
+      BOOST_TEST(c["counts_for_exit_status"] == true);
+    }
+    if (c["channel"] == "z" && c["id"] == "k1_proof") {
+      BOOST_TEST(c["printed"] == "k_z1 < -1 (Theorem 1)");
+      BOOST_TEST(c["erratum"] == "E10");
+      BOOST_TEST(c["counts_for_exit_status"] == true);
+    }
+    if (c["channel"] == "z" && c["id"] == "k1_theorem") {
+      BOOST_TEST(c["counts_for_exit_status"] == false);
+      BOOST_TEST(c["result"] == "fail (not counted)");
     }
   }
   BOOST_TEST(zoh == 4);
-  // With the proof's reading every sliding-loop condition holds at 1 ms, but the cascade
-  // grows on the Euler model (Re(s) ~ -g lambda_x2 / 2 + t_s g lambda_x1 / 2 > 0): exit 1.
-  // With lambda_x2 = lambda_y2 = 0.01, Re(s) ~ -0.049 + 0.0049 < 0 and everything holds.
-  r = run("check-gains --k1-sign proof");
+  // As printed, Theorem 1's k_z1 < -1 fails for (84), and it alone: exit 1, named.
+  r = run("check-gains --k1-sign theorem");
   BOOST_TEST(r.status == 1);
-  BOOST_TEST(contains(r.output, "cascade_euler_spectral_radius"));
-  BOOST_TEST(run("check-gains --k1-sign proof --gain lambda_x2=0.01 --gain lambda_y2=0.01").status == 0);
-  // At 5 ms the ZOH spectral radius of phi is 1.03 (exit 1) even so.
-  r = run("check-gains --k1-sign proof --ts 0.005 --gain lambda_x2=0.01 --gain lambda_y2=0.01");
+  BOOST_TEST(last_line(r.output) == "FAIL: z.k1_theorem");
+  BOOST_TEST(contains(row_of(r.output, "z", "k1_theorem"), "FAIL"));
+  BOOST_TEST(contains(row_of(r.output, "z", "k1_proof"), "pass (not counted)"));
+  // At 5 ms: p(-1) = 2 (1 + k1 - t_s (k2 + lambda)) of the ZOH loop (admissibility.hpp) is
+  // 2 (0.5 - 0.525) < 0 for phi; theta's is 0 (marginal, rounding decides), psi's 2 (0.5 - 0.51) < 0.
+  r = run("check-gains --ts 0.005");
   BOOST_TEST(r.status == 1);
-  BOOST_TEST(contains(r.output, "zoh_spectral_radius"));
-  // (86) at 12.5 ms: t_s lambda_phi = 0.625 and the ZOH loop is stable.
-  BOOST_TEST(run("check-gains --k1-sign proof --gains paper86 --ts 0.0125 --gain lambda_x2=0.01 --gain lambda_y2=0.01").status == 0);
+  BOOST_TEST(contains(last_line(r.output), "FAIL: phi.zoh_spectral_radius"));
+  BOOST_TEST(contains(last_line(r.output), "psi.zoh_spectral_radius"));
+  BOOST_TEST(!contains(last_line(r.output), "euler"));
+  // (86) at 12.5 ms: t_s lambda_phi = 0.625, p(-1) = 2 (0.75 - 0.0125 * 52.5) > 0: stable.
+  r = run("check-gains --gains paper86 --ts 0.0125");
+  BOOST_TEST(r.status == 0, r.output);
+  BOOST_TEST(last_line(r.output) == "all counted conditions hold");
+}
+
+// --json's sampled-data matrices for (84) at 5 ms against the closed forms: the double
+// integrator's ZOH map A = [[1, t], [0, 1]], B = [t^2 / 2, t], Euler's B = [0, t]; phi's
+// closed loops by hand (c = k1 - t k2 = -0.525, lambda = 100): Euler
+// [[1, t], [lambda (c - 1), c - t lambda]] = [[1, 0.005], [-152.5, -1.025]], ZOH first row
+// [1 + t lambda (c - 1) / 2, t (1 + c - t lambda) / 2] = [0.61875, -6.25e-5]; and each
+// closed loop equal to A + B K from the file. Entries are O(1) sums of three terms: 1e-12.
+BOOST_AUTO_TEST_CASE(check_gains_json_has_the_sampled_data_matrices) {
+  const fs::path d = fresh_dir("matrices");
+  fs::create_directories(d);
+  BOOST_TEST(run("check-gains --ts 0.005 --json " + (d / "m.json").string()).status == 1);
+  const auto j = nlohmann::json::parse(slurp(d / "m.json"))["sampled_data"];
+  const double t = 0.005;
+  BOOST_TEST(j["ts"].get<double>() == t);
+  BOOST_TEST(j["design_model"] == "euler");
+  auto near = [](const nlohmann::json& v, double x) { return std::abs(v.get<double>() - x) <= 1e-12; };
+  for (const char* ch : {"z", "phi", "theta", "psi"}) {
+    BOOST_TEST_CONTEXT(ch) {
+      const auto& c = j["channels"][ch];
+      BOOST_TEST(c["state"][0].get<std::string>() == (std::string(ch) == "z" ? "e_z (m)" : "e (rad)"));
+      BOOST_TEST(c["state"][1].get<std::string>() == (std::string(ch) == "z" ? "e_z_dot (m/s)" : "e_dot (rad/s)"));
+      for (const char* m : {"euler", "zoh"}) {
+        const auto& A = c[m]["A"];
+        BOOST_TEST((near(A[0][0], 1.0) && near(A[0][1], t) && near(A[1][0], 0.0) && near(A[1][1], 1.0)));
+        const double b0 = std::string(m) == "zoh" ? t * t / 2.0 : 0.0;
+        BOOST_TEST((near(c[m]["B"][0][0], b0) && near(c[m]["B"][1][0], t)));
+        for (int r = 0; r < 2; ++r) {
+          for (int k = 0; k < 2; ++k) {
+            const double abk = A[r][k].get<double>() + c[m]["B"][r][0].get<double>() * c["K"][0][k].get<double>();
+            BOOST_TEST(near(c[m]["closed_loop"][r][k], abk), m << " " << r << k);
+          }
+        }
+      }
+    }
+  }
+  const auto& phi = j["channels"]["phi"];
+  BOOST_TEST((near(phi["euler"]["closed_loop"][0][0], 1.0) && near(phi["euler"]["closed_loop"][0][1], 0.005) &&
+              near(phi["euler"]["closed_loop"][1][0], -152.5) && near(phi["euler"]["closed_loop"][1][1], -1.025)));
+  BOOST_TEST((near(phi["zoh"]["closed_loop"][0][0], 0.61875) && near(phi["zoh"]["closed_loop"][0][1], -6.25e-5) &&
+              near(phi["zoh"]["closed_loop"][1][0], -152.5) && near(phi["zoh"]["closed_loop"][1][1], -1.025)));
 }
 
 // The cascade's conditions in text and JSON: every condition names its laws; the ZOH
@@ -285,8 +366,16 @@ BOOST_AUTO_TEST_CASE(check_gains_crossing_switching_and_marginal) {
   }
   BOOST_TEST((phi_failing == std::set<std::string>{"k2_crossing"}));
   BOOST_TEST(contains(r.output, "2 I k2"));
+  // The sgn law's last line names what fails: the crossing, and theta's switching step
+  // 2 I k2 = 2 * 3.0671 * 10 = 61 N m against 2 tau_max = 4 N m (phi's 0.31 fits).
+  BOOST_TEST(last_line(r.output) == "FAIL: phi.k2_crossing, theta.switching_authority");
+  BOOST_TEST(contains(row_of(r.output, "phi", "zoh_spectral_radius"), "n/a (tanh only)"));
+  // With the tanh law the crossing does not apply: neither a failure nor counted.
   r = run("check-gains --gain k_phi2=0.05");
-  BOOST_TEST(contains(r.output, "fail (info)"));
+  BOOST_TEST(r.status == 0);
+  BOOST_TEST(contains(row_of(r.output, "phi", "k2_crossing"), "n/a (sgn only)"));
+  BOOST_TEST(!contains(row_of(r.output, "phi", "k2_crossing"), "fail"));
+  BOOST_TEST(!contains(r.output, "phi.k2_crossing:"));  // no failure note for it either
   r = run("check-gains --ts 0.005");
   BOOST_TEST(contains(r.output, "theta.zoh_spectral_radius: linearised euler-designed law on the double integrator under zero-order hold; "
                                 "marginal: |lambda| = 1 within rounding"));
@@ -295,8 +384,9 @@ BOOST_AUTO_TEST_CASE(check_gains_crossing_switching_and_marginal) {
 BOOST_AUTO_TEST_CASE(check_gains_sweep_by_hand) {
   const fs::path d = fresh_dir("sweep");
   fs::create_directories(d);
-  const Result r = run("check-gains --sweep-ts 0.0011:0.0201:20 --json " + (d / "s.json").string());
-  BOOST_TEST(r.status == 1);
+  Result r = run("check-gains --sweep-ts 0.0011:0.0201:20 --json " + (d / "s.json").string());
+  BOOST_TEST(r.status == 1);  // the sweep's verdict, though everything counted holds at 1 ms
+  BOOST_TEST(contains(r.output, "\nat the scenario's t_s = 0.001 s: all counted conditions hold\n"));
   const auto j = nlohmann::json::parse(slurp(d / "s.json"));
   auto largest = [&](const std::string& ch, const std::string& id) -> nlohmann::json {
     for (const auto& e : j["sweep_ts"]) {
@@ -314,6 +404,24 @@ BOOST_AUTO_TEST_CASE(check_gains_sweep_by_hand) {
   // ZOH radius of phi exceeds 1 between 0.004 and 0.005 s (1.03 at 0.005).
   const double zoh = largest("phi", "zoh_spectral_radius").get<double>();
   BOOST_TEST((zoh >= 0.0011 && zoh <= 0.0041 + 1e-12));
+  // Everything counted holds up to phi's ZOH edge 4.76 ms (grid point 0.0041); at 0.0051
+  // p(-1) = 2 (0.5 - t_s (k2 + lambda)) < 0 for phi (105), theta (100) and psi (102); the
+  // cascades, which hold those loops, follow them.
+  const std::string v = last_line(r.output);
+  BOOST_TEST(contains(v, "all counted conditions hold for t_s in [0.0011, 0.0041]; first failing beyond, at t_s = 0.0051: "
+                         "phi.zoh_spectral_radius, theta.zoh_spectral_radius, psi.zoh_spectral_radius"), v);
+  BOOST_TEST(j["sweep_verdict"] == v);
+  BOOST_TEST(j["sweep_all_pass"] == false);
+  // The exit status is the sweep's: 0 over [1, 4] ms though the scenario's 5 ms fails.
+  r = run("check-gains --ts 0.005 --sweep-ts 0.001:0.004:4");
+  BOOST_TEST(r.status == 0, r.output);
+  BOOST_TEST(contains(r.output, "at the scenario's t_s = 0.005 s: FAIL: phi.zoh_spectral_radius"));
+  BOOST_TEST(last_line(r.output) == "all counted conditions hold for t_s in [0.001, 0.004] (the whole sweep)");
+  // Failing already at MIN; the sgn-only conditions are n/a in the sweep's table too.
+  r = run("check-gains --sweep-ts 0.006:0.008:3");
+  BOOST_TEST(r.status == 1);
+  BOOST_TEST(contains(last_line(r.output), "FAIL at t_s = MIN = 0.006: phi.zoh_spectral_radius"));
+  BOOST_TEST(contains(r.output, "n/a (sgn only)"));
 }
 
 BOOST_AUTO_TEST_CASE(check_gains_and_report_bad_input) {
