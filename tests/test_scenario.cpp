@@ -130,3 +130,53 @@ BOOST_AUTO_TEST_CASE(missing_file) {
   KeyOrigins o;
   BOOST_CHECK_THROW(load_scenario("/nonexistent/x.toml", Scenario{}, o), ScenarioError);
 }
+
+// --set KEY=VALUE: the same keys as a file gives the same scenario (a second reading of the
+// same text, through load_scenario), for a number, a string, a boolean and a nested key;
+// the origins say "--set"; a later pair wins.
+BOOST_AUTO_TEST_CASE(set_pairs_read_as_a_file_reads_them) {
+  const fs::path p = write_temp("set.toml",
+                                "[plant]\nm = 1.25\n[controller]\ntype = \"dtsmc\"\n[saturation]\nenabled = false\n"
+                                "[disturbance.z]\namplitude = 0.2\n");
+  KeyOrigins from_file;
+  const Scenario f = load_scenario(p.string(), Scenario{}, from_file);
+  KeyOrigins o;
+  Scenario s;
+  for (const char* kv : {"plant.m=3", "plant.m=1.25", "controller.type=dtsmc", "saturation.enabled=false",
+                         "disturbance.z.amplitude = 0.2"}) {
+    s = apply_scenario_setting(kv, s, o);
+  }
+  BOOST_TEST(to_json(s).dump() == to_json(f).dump());
+  BOOST_TEST(s.plant.m == 1.25);  // the later pair
+  BOOST_TEST(!s.controller.saturation.enabled);
+  BOOST_TEST((s.controller.type == ControllerType::dtsmc));
+  BOOST_TEST(o.at("plant.m") == "--set");
+  BOOST_TEST(o.at("disturbance.z.amplitude") == "--set");
+  // A quoted string is the same as a bare word.
+  KeyOrigins o2;
+  BOOST_TEST((apply_scenario_setting("controller.type=\"dtsmc\"", Scenario{}, o2).controller.type == ControllerType::dtsmc));
+}
+
+// Its messages are the reader's, with the key, the unit and the valid keys, word for word.
+BOOST_AUTO_TEST_CASE(set_errors_are_the_readers) {
+  auto error = [](const std::string& kv) {
+    try {
+      KeyOrigins o;
+      validate(apply_scenario_setting(kv, Scenario{}, o), o);
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  BOOST_TEST(error("plant.m=4kg") == "--set: key 'plant.m' must be a number, got string; plant.m is in kg: write a plain number");
+  BOOST_TEST(error("simulation.t_s=4ms") ==
+             "--set: key 'simulation.t_s' must be a number, got string; simulation.t_s is in s: write a plain number");
+  BOOST_TEST(error("plant.mass=2") == "--set: unknown key 'plant.mass'; valid keys of [plant]: I_x, I_y, I_z, g, m");
+  BOOST_TEST(error("plant.m=-1") == "invalid value for 'plant.m' (set at --set): must be > 0 kg, got -1");
+  BOOST_TEST(error("controller.type=pid") ==
+             "--set: key 'controller.type' has value 'pid'; expected one of: dtqsmc, dtsmc");
+  BOOST_TEST(error("saturation.enabled=yes") == "--set: key 'saturation.enabled' must be true or false, got string");
+  BOOST_TEST(error("plant.m") ==
+             "--set: expected KEY=VALUE (a scenario key as in a TOML file, e.g. plant.m=2.5), got 'plant.m'");
+  BOOST_TEST(error("plant.m=1.5").empty());
+}

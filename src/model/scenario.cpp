@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <initializer_list>
+#include <map>
 #include <memory>
 #include <numbers>
 #include <set>
@@ -150,9 +151,11 @@ void set_gain(Scenario& s, const std::string& name, double value) {
   throw ScenarioError("unknown gain '" + name + "'; expected one of: " + allowed);
 }
 
-Scenario load_scenario(const std::string& path, const Scenario& base, KeyOrigins& origins) {
-  const toml::value root = detail::parse_toml_text(detail::read_input_text(path, "scenario file"), path, "scenario file");
+namespace {
 
+// The keys of TOML document `root` (read from `path`, whose directory a relative
+// disturbance.table is taken from) over `base`: load_scenario's reading, shared with --set.
+Scenario read_scenario_root(const toml::value& root, const std::string& path, const Scenario& base, KeyOrigins& origins) {
   Scenario s = base;
   TableReader top(root, "", origins);
 
@@ -318,6 +321,89 @@ Scenario load_scenario(const std::string& path, const Scenario& base, KeyOrigins
     r.finish();
   }
   top.finish();
+  return s;
+}
+
+// The text of a TOML document setting `key` to `value`: the value as TOML writes it when
+// it is one (a number, a boolean, a quoted string), otherwise as a string.
+std::string setting_document(const std::string& key, const std::string& value) {
+  std::string text = key + " = " + value + "\n";
+  try {
+    std::istringstream in(text);
+    (void)toml::parse(in, "--set");
+    return text;
+  } catch (const std::exception&) {
+  }
+  std::string quoted = "\"";
+  for (char ch : value) {
+    if (ch == '"' || ch == '\\') quoted += '\\';
+    quoted += ch;
+  }
+  return key + " = " + quoted + "\"\n";
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path, const Scenario& base, KeyOrigins& origins) {
+  const toml::value root = detail::parse_toml_text(detail::read_input_text(path, "scenario file"), path, "scenario file");
+  return read_scenario_root(root, path, base, origins);
+}
+
+const char* scenario_key_unit(const std::string& key) {
+  auto ends = [&key](const char* tail) {
+    const std::string t(tail);
+    return key.size() >= t.size() && key.compare(key.size() - t.size(), t.size(), t) == 0;
+  };
+  static const std::map<std::string, const char*> kUnits = {
+      {"simulation.t_s", "s"}, {"simulation.T", "s"}, {"simulation.divergence_limit", "m"},
+      {"plant.m", "kg"}, {"plant.g", "m/s^2"}, {"controller_model.m", "kg"}, {"controller_model.g", "m/s^2"},
+      {"saturation.u_t_min", "N"}, {"saturation.u_t_max", "N"}, {"saturation.tau_max", "N*m"},
+      {"disturbance.z.amplitude", "m/s^2"}, {"disturbance.phi.amplitude", "rad/s^2"},
+      {"disturbance.theta.amplitude", "rad/s^2"}, {"disturbance.psi.amplitude", "rad/s^2"}};
+  if (const auto it = kUnits.find(key); it != kUnits.end()) return it->second;
+  if (ends(".I_x") || ends(".I_y") || ends(".I_z")) return "kg*m^2";
+  if (ends(".omega")) return "rad/s";
+  if (ends(".t_start") || ends(".t_end")) return "s";
+  if (key.rfind("timing.", 0) == 0) return "fractions of t_s";
+  return "";
+}
+
+Scenario apply_scenario_setting(const std::string& setting, const Scenario& base, KeyOrigins& origins) {
+  const auto eq = setting.find('=');
+  std::string key = eq == std::string::npos ? setting : setting.substr(0, eq);
+  while (!key.empty() && key.back() == ' ') key.pop_back();
+  if (eq == std::string::npos || key.empty()) {
+    throw ScenarioError("--set: expected KEY=VALUE (a scenario key as in a TOML file, e.g. plant.m=2.5), got '" +
+                        setting + "'");
+  }
+  std::string value = setting.substr(eq + 1);
+  while (!value.empty() && value.front() == ' ') value.erase(0, 1);
+  // The reader's messages begin with "--set:1"; one line per document, so "--set" says it.
+  auto rename = [](std::string m) {
+    for (std::size_t at = m.find("--set:1"); at != std::string::npos; at = m.find("--set:1", at)) m.erase(at + 5, 2);
+    return m;
+  };
+  toml::value root;
+  try {
+    std::istringstream in(setting_document(key, value));
+    root = toml::parse(in, "--set");
+  } catch (const std::exception& e) {
+    throw ScenarioError("--set " + setting + ": '" + key + "' is not a scenario key (sections and names joined by "
+                        "dots, e.g. plant.m, disturbance.z.amplitude): " + e.what());
+  }
+  const std::string unit = scenario_key_unit(key);
+  KeyOrigins read;
+  Scenario s;
+  try {
+    s = read_scenario_root(root, "--set", base, read);
+  } catch (const ScenarioError& e) {
+    std::string m = rename(e.what());
+    if (!unit.empty() && m.find("must be a number") != std::string::npos) {
+      m += "; " + key + " is in " + unit + ": write a plain number";
+    }
+    throw ScenarioError(m);
+  }
+  for (auto& [k, from] : read) origins[k] = rename(from);
   return s;
 }
 

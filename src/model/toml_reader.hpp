@@ -311,7 +311,10 @@ class TableReader {
   void finish() const {
     for (const auto& [key, value] : table_.as_table()) {
       if (!used_.count(key)) {
-        throw ScenarioError(where(value) + ": unknown key '" + full(key) + "'");
+        std::string valid;
+        for (const std::string& k : used_) valid += (valid.empty() ? "" : ", ") + k;
+        throw ScenarioError(where(value) + ": unknown key '" + full(key) + "'" +
+                            (valid.empty() ? std::string() : "; valid keys" + (prefix_.empty() ? std::string() : " of [" + prefix_ + "]") + ": " + valid));
       }
     }
   }

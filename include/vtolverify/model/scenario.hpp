@@ -96,6 +96,16 @@ using KeyOrigins = std::map<std::string, std::string>;
 /// malformed TOML and out-of-range values throw ScenarioError naming the key and line.
 Scenario load_scenario(const std::string& path, const Scenario& base, KeyOrigins& origins);
 
+/// One --set KEY=VALUE over `base`: KEY a scenario key as a TOML file writes it (dotted:
+/// plant.m, disturbance.z.amplitude, gains.preset), VALUE a TOML value (2.5, true, "x";
+/// a bare word is read as a string). Read by load_scenario's own reader, so the messages
+/// are a file's: the key, the expected type or choices, the unknown key with the valid
+/// ones; `origins` records "--set" for every key it sets. Not validated (validate()).
+Scenario apply_scenario_setting(const std::string& setting, const Scenario& base, KeyOrigins& origins);
+
+/// The SI unit of scenario key `key` ("s", "kg", "kg*m^2", ...), "" when it has none.
+const char* scenario_key_unit(const std::string& key);
+
 /// Applies a gain preset by name ("paper84" | "paper86"); throws ScenarioError otherwise.
 void apply_gain_preset(Scenario& s, const std::string& name);
 
