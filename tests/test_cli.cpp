@@ -385,9 +385,14 @@ BOOST_AUTO_TEST_CASE(campaign_runs_replays_and_resumes) {
   BOOST_TEST(rp.status == 0, rp.output);
   BOOST_TEST(contains(rp.output, "reproduces its runs.csv row exactly"), rp.output);
   BOOST_TEST(contains(slurp(dir / "replay" / "summary.json"), "\"matches_recorded_row\": true"));
-  const Result again = run("campaign --config " + cfg.string() + " --out " + out.string() + " --quiet --no-figures");
+  BOOST_TEST(r.output.empty(), r.output);  // --quiet: nothing but errors
+  const Result again = run("campaign --config " + cfg.string() + " --out " + out.string() + " --no-figures");
   BOOST_TEST(again.status == 0, again.output);
   BOOST_TEST(contains(again.output, "4 runs (4 already recorded, 0 run now"), again.output);
+  BOOST_TEST(contains(again.output, "\nwrote " + out.string() +
+                                        "/runs.csv, cells.csv, cells.json and campaign.md (no figures: --no-figures)\n"),
+             again.output);
+  BOOST_TEST(contains(slurp(out / "campaign.md"), "None drawn: the campaign ran with --no-figures."));
   // Replay refuses scenario flags, and a run index out of range.
   BOOST_TEST(run("simulate --replay " + out.string() + " --run 3 --ts 0.002 --out " + (dir / "x").string()).status == 2);
   const Result range = run("simulate --replay " + out.string() + " --run 99 --out " + (dir / "x").string());
@@ -408,4 +413,123 @@ BOOST_AUTO_TEST_CASE(bad_campaign_gives_exit_2_naming_the_key) {
   // A missing campaign file: exit 2 before anything starts (with or without --mpi).
   const Result m = run("campaign --mpi --config " + (dir / "none.toml").string() + " --out " + (dir / "o").string());
   BOOST_TEST(m.status == 2);
+}
+
+// --set sets any scenario key: the same flight as a --config file holding the same keys
+// (byte for byte), over the file, under the dedicated flags.
+BOOST_AUTO_TEST_CASE(set_flag_equals_the_file_and_keeps_its_precedence) {
+  const fs::path dir = fresh_dir("set");
+  fs::create_directories(dir);
+  const fs::path cfg = dir / "s.toml";
+  std::ofstream(cfg) << "[plant]\nm = 1.3\n[controller]\ntype = \"dtsmc\"\n[saturation]\nenabled = false\n";
+  const std::string common = "simulate --T 1 --ts 0.01 ";
+  const Result f = run(common + "--config " + cfg.string() + " --out " + (dir / "file").string());
+  const Result s = run(common + "--set plant.m=1.3 --set controller.type=dtsmc --set saturation.enabled=false --out " +
+                       (dir / "set").string());
+  // The flight's fate is not the point (dtsmc at 10 ms may diverge, exit 1): the same one.
+  BOOST_TEST((f.status == 0 || f.status == 1), f.output);
+  BOOST_TEST(s.status == f.status, s.output);
+  BOOST_TEST(slurp(dir / "file" / "trajectory.csv") == slurp(dir / "set" / "trajectory.csv"));
+  const auto j = nlohmann::json::parse(slurp(dir / "set" / "summary.json"));
+  BOOST_TEST(j["config"]["plant"]["m"] == 1.3);
+  BOOST_TEST(j["config"]["controller"]["type"] == "dtsmc");
+  // Over --config, under --ts: plant.m from --set, t_s from --ts.
+  const Result p = run("simulate --T 1 --config " + cfg.string() + " --set plant.m=1.1 --set simulation.t_s=0.02 --ts 0.01 --out " +
+                       (dir / "prec").string());
+  BOOST_TEST((p.status == 0 || p.status == 1), p.output);
+  const auto jp = nlohmann::json::parse(slurp(dir / "prec" / "summary.json"));
+  BOOST_TEST(jp["config"]["plant"]["m"] == 1.1);
+  BOOST_TEST(jp["config"]["simulation"]["t_s"] == 0.01);
+  // A bad pair: exit 2, the reader's message, nothing written.
+  const Result bad = run("simulate --set plant.mass=2 --out " + (dir / "bad").string());
+  BOOST_TEST(bad.status == 2);
+  BOOST_TEST(contains(bad.output, "vtolverify: error: --set: unknown key 'plant.mass'; valid keys of [plant]: I_x, I_y, I_z, g, m\n"),
+             bad.output);
+  BOOST_TEST(!fs::exists(dir / "bad"));
+  for (const char* cmd : {"check-gains", "certify --out x", "tune --out x", "report --out x"}) {
+    const Result r = run(std::string(cmd) + " --set plant.m=-1");
+    BOOST_TEST(r.status == 2, cmd << ": " << r.output);
+    BOOST_TEST(contains(r.output, "invalid value for 'plant.m' (set at --set): must be > 0 kg, got -1"), cmd << ": " << r.output);
+  }
+}
+
+// A mistyped subcommand or flag gets the closest name; a word far from every name none.
+BOOST_AUTO_TEST_CASE(mistyped_names_get_a_suggestion) {
+  const Result sub = run("simulte --out x");
+  BOOST_TEST(sub.status == 2);
+  BOOST_TEST(contains(sub.output, "\nvtolverify: 'simulte' is not a subcommand; did you mean 'simulate'?\n"), sub.output);
+  const Result chk = run("chek-gains");
+  BOOST_TEST(contains(chk.output, "did you mean 'check-gains'?"), chk.output);
+  const fs::path d = fresh_dir("typo");
+  const Result flag = run("simulate --tss 0.01 --out " + d.string());
+  BOOST_TEST(flag.status == 2);
+  BOOST_TEST(contains(flag.output, "\nvtolverify: '--tss' is not a flag of simulate; did you mean '--ts'?\n"), flag.output);
+  BOOST_TEST(!fs::exists(d));
+  const Result cmp = run("campaign --config c.toml --out o --no-figure");
+  BOOST_TEST(contains(cmp.output, "'--no-figure' is not a flag of campaign; did you mean '--no-figures'?"), cmp.output);
+  const Result far = run("xyzzy");
+  BOOST_TEST(far.status == 2);
+  BOOST_TEST(!contains(far.output, "did you mean"), far.output);
+}
+
+// A number with a unit: the flag, its unit, and the number to write, word for word.
+BOOST_AUTO_TEST_CASE(values_with_units_are_refused_naming_the_unit) {
+  struct Case { std::string args, message; };
+  const Case cases[] = {
+      {"--ts 4ms", "vtolverify: error: --ts: '4ms' is not a number; t_s is in seconds: write 0.004\n"},
+      {"--T 10s", "vtolverify: error: --T: '10s' is not a number; T is in seconds: write 10\n"},
+      {"--T 2min", "vtolverify: error: --T: '2min' is not a number; T is in seconds: write 120\n"},
+      {"--ts 250us", "vtolverify: error: --ts: '250us' is not a number; t_s is in seconds: write 0.00025\n"},
+      {"--ts 4kg", "vtolverify: error: --ts: '4kg' is not a number; t_s is in seconds: write a plain number\n"},
+      {"--rtol 1e-6x", "vtolverify: error: --rtol: '1e-6x' is not a number; the relative tolerance rtol has no unit: "
+                       "write a plain number\n"},
+      {"--atol 1e-9m", "vtolverify: error: --atol: '1e-9m' is not a number; atol is in the state's units (m, rad, m/s, "
+                       "rad/s): write a plain number\n"},
+  };
+  for (const Case& c : cases) {
+    const fs::path d = fresh_dir("unit");
+    const Result r = run("simulate " + c.args + " --out " + d.string());
+    BOOST_TEST(r.status == 2, c.args);
+    BOOST_TEST(contains(r.output, c.message), c.args << " -> " << r.output);
+    BOOST_TEST(!fs::exists(d));
+  }
+  const Result of = run("certify --outer-factor 10% --out x");
+  BOOST_TEST(contains(of.output, "--outer-factor: '10%' is not a number; the outer factor has no unit: write 0.1\n"), of.output);
+}
+
+// --jobs: 0 is all cores, a negative count is refused by every command that has it.
+BOOST_AUTO_TEST_CASE(negative_jobs_are_refused_everywhere) {
+  const fs::path dir = fresh_dir("jobs");
+  fs::create_directories(dir);
+  const fs::path cfg = dir / "c.toml";
+  std::ofstream(cfg) << "[campaign]\nname = \"j\"\n";
+  for (const std::string& cmd : {"certify --out " + (dir / "a").string(), "report --out " + (dir / "b").string(),
+                                "campaign --config " + cfg.string() + " --out " + (dir / "c").string()}) {
+    const Result r = run(cmd + " --jobs -2");
+    BOOST_TEST(r.status == 2, cmd);
+    BOOST_TEST(contains(r.output, "vtolverify: error: --jobs: must be >= 0 (0: all cores), got -2\n"), cmd << ": " << r.output);
+  }
+  BOOST_TEST(!fs::exists(dir / "a"));
+  BOOST_TEST(!fs::exists(dir / "b"));
+  BOOST_TEST(!fs::exists(dir / "c"));
+}
+
+// Heat maps only over pairs with at least 6 cells; campaign.md names the pairs left out.
+BOOST_AUTO_TEST_CASE(campaign_draws_only_legible_heat_maps) {
+  const fs::path dir = fresh_dir("heat");
+  fs::create_directories(dir);
+  std::ofstream(dir / "s.toml") << "[simulation]\nT = 0.5\n";
+  std::ofstream(dir / "c.toml") << "[campaign]\nname = \"heat\"\nscenario = \"s.toml\"\nreference_check = false\n"
+                                   "[axes]\nt_s = [0.005, 0.01]\ngains = [\"paper84\", \"paper86\"]\n"
+                                   "gain_scale = [0.5, 1.0, 1.5]\n";
+  const fs::path out = dir / "out";
+  const Result r = run("campaign --quiet --config " + (dir / "c.toml").string() + " --out " + out.string());
+  BOOST_TEST((r.status == 0 || r.status == 4), r.output);  // 4: gnuplot missing, the figures named
+  const std::string md = slurp(out / "campaign.md");
+  // t_s x gains is 2 x 2: left out; t_s x gain_scale and gains x gain_scale are 2 x 3: drawn.
+  BOOST_TEST(contains(md, "\n## Heat maps not drawn\n\nA heat map needs at least 6 cells (fewer say no more than the cells "
+                          "table above); not drawn over: t_s x gains (2 x 2 values).\n"), md);
+  BOOST_TEST(!contains(md, "figures/heat_t_s_gains_"), md);
+  BOOST_TEST(contains(md, "figures/heat_t_s_gain_scale_paper84_success.png"), md);
+  BOOST_TEST(contains(md, "figures/heat_gains_gain_scale_0_005_success.png"), md);
 }

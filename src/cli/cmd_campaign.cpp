@@ -31,7 +31,7 @@ int cmd_campaign(const CampaignArgs& a) {
     return kExitBadInput;
   }
   if (dry_run()) return kExitOk;
-  if (!a.mpi) {
+  if (!a.mpi && !a.quiet) {
     std::fprintf(stderr, "campaign %s: %ld cells x %ld samples = %ld runs\n", c.name.c_str(), c.cell_count(), c.samples,
                  c.run_count());
   }
@@ -55,16 +55,26 @@ int cmd_campaign(const CampaignArgs& a) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitWriteFailed;
   }
-  std::printf("vtolverify campaign: %ld runs (%ld already recorded, %ld run now, %ld of them failed flights) in %.1f s",
-              o.total, o.skipped, o.ran, o.failed_runs, o.wall_s);
-  if (o.ran > 0 && o.wall_s > 0) std::printf("; %.3g simulated samples/s", static_cast<double>(o.samples_simulated) / o.wall_s);
-  if (o.interrupted_by) {
-    std::printf("\ninterrupted: %ld of %ld runs are recorded in %s/runs.csv; cells.csv, cells.json and campaign.md "
+  if (!a.quiet) {
+    std::printf("vtolverify campaign: %ld runs (%ld already recorded, %ld run now, %ld of them failed flights) in %.1f s",
+                o.total, o.skipped, o.ran, o.failed_runs, o.wall_s);
+    if (o.ran > 0 && o.wall_s > 0) std::printf("; %.3g simulated samples/s", static_cast<double>(o.samples_simulated) / o.wall_s);
+    std::printf("\n");
+  }
+  if (o.interrupted_by) {  // said even with --quiet: the exit status alone does not say how to resume
+    std::printf("interrupted: %ld of %ld runs are recorded in %s/runs.csv; cells.csv, cells.json and campaign.md "
                 "summarise them, marked incomplete (no figures). Run the same command again to resume.\n",
                 o.skipped + o.ran, o.total, a.out.c_str());
     return interrupted_exit_status(o.interrupted_by);
   }
-  std::printf("\nwrote %s/runs.csv, cells.csv, cells.json, campaign.md and figures/\n", a.out.c_str());
+  if (!a.quiet) {
+    std::printf("wrote %s/runs.csv, cells.csv, cells.json and campaign.md", a.out.c_str());
+    if (o.figures > 0) {
+      std::printf(", and %ld figures in figures/\n", o.figures - static_cast<long>(o.missing_figures.size()));
+    } else {
+      std::printf(" (no figures%s)\n", a.no_figures ? ": --no-figures" : "");
+    }
+  }
   for (const std::string& m : o.missing_figures) std::fprintf(stderr, "vtolverify: figure missing: %s\n", m.c_str());
   return o.missing_figures.empty() ? kExitOk : kExitFiguresMissing;
 }
@@ -78,7 +88,7 @@ Subcommand add_campaign(CLI::App& app) {
   cmp->add_option("--out", a->out, "Output directory; an existing one of the same campaign is resumed")->required();
   cmp->add_option("--jobs", a->jobs, "Threads (default 0: all cores)");
   cmp->add_flag("--no-figures", a->no_figures, "Skip the heat maps and distributions");
-  cmp->add_flag("--quiet", a->quiet, "No progress bar");
+  cmp->add_flag("--quiet", a->quiet, "No progress bar and no summary: only errors (and a resumption hint if interrupted)");
   cmp->add_flag("--mpi", a->mpi, "Distribute the runs over MPI ranks (under mpirun; needs -DVTOLVERIFY_MPI=ON); "
                                  "--jobs is then threads per rank, default 1");
   return {cmp, [a] { return cmd_campaign(*a); }};

@@ -34,6 +34,7 @@ std::string replay_prefix(const ScenarioArgs& a) {
   opt("--controller", a.controller);
   opt("--gains", a.gains);
   for (const std::string& g : a.gain_overrides) opt("--gain", g);
+  for (const std::string& kv : a.settings) opt("--set", "'" + kv + "'");
   if (a.ts > 0) opt("--ts", format_double(a.ts));
   opt("--feedforward", a.feedforward);
   opt("--design-model", a.design_model);
@@ -48,6 +49,7 @@ int cmd_certify(const ScenarioArgs& a, const CertifyArgs& ca, const CLI::App& cm
   CertifyRunOptions o;
   try {
     s = resolve(a, cmd, origins);
+    if (ca.jobs < 0) throw ScenarioError("--jobs: must be >= 0 (0: all cores), got " + std::to_string(ca.jobs));
     o.channels.clear();
     std::stringstream list(ca.channels);
     for (std::string name; std::getline(list, name, ',');) {
@@ -130,7 +132,8 @@ Subcommand add_certify(CLI::App& app) {
   crt->add_option("--budget", cert.budget, "Simulations per trial (ARCH-COMP: 1500)");
   crt->add_option("--window", cert.window, "Samples of the searched signal before the target sample (default 48)");
   crt->add_option("--outer-factor", cert.outer_factor,
-                  "The outer-loop hypothesis: this times the nominal flight's maxima (default 1.1)");
+                  "The outer-loop hypothesis: this times the nominal flight's maxima (default 1.1)")
+      ->check(plain_number("the outer factor", ""));
   crt->add_flag("--no-falsify", cert.no_falsify, "Certificates only");
   return {crt, [a, crt] { return cmd_certify(a->scenario, a->cert, *crt); }};
 }

@@ -43,7 +43,16 @@ std::optional<Scenario> split_own_case(Scenario& s, const KeyOrigins& origins, s
   return own;
 }
 
-int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, bool no_robustness, const CLI::App& cmd) {
+// report's own flags (the scenario flags aside).
+struct ReportArgs {
+  std::string out;
+  int jobs = 0;
+  bool no_robustness = false, no_figures = false, quiet = false;
+};
+
+int cmd_report(const ScenarioArgs& a, const ReportArgs& ra, const CLI::App& cmd) {
+  const std::string& out_dir = ra.out;
+  const int jobs = ra.jobs;
   KeyOrigins origins;
   Scenario s;
   std::optional<Scenario> own;  // a file's own case, flown in section 5d
@@ -54,7 +63,7 @@ int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, bool
     if (jobs < 0) throw ScenarioError("--jobs: must be >= 0 (0: all cores), got " + std::to_string(jobs));
     if (dry_run()) return kExitOk;
     prepare_out_dir(out_dir, kReportBytes, "the report");
-    if (own) {
+    if (own && !ra.quiet) {
       std::fprintf(stderr, "vtolverify report: the file sets what the grid varies (%s, ...): the grid flies the "
                            "paper's gain sets on its vehicle, and its own case is flown as given in section 5d "
                            "(cell 'scenario')\n", from_file.c_str());
@@ -65,8 +74,8 @@ int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, bool
   }
   ReportData data;
   try {
-    ReportOptions ro{jobs, true};
-    ro.robustness.enabled = !no_robustness;
+    ReportOptions ro{jobs, !ra.quiet};
+    ro.robustness.enabled = !ra.no_robustness;
     ro.repair.own = own;
     data = run_report(s, ro);
   } catch (const std::exception& e) {
@@ -77,8 +86,8 @@ int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, bool
   try {
     // An interrupted grid gets no figures: gnuplot would take longer than a second. After
     // a signal, render_report_figures only names each figure as not drawn.
-    if (data.complete()) {
-      if (!stop_requested()) std::fprintf(stderr, "drawing the figures with gnuplot...\n");
+    if (data.complete() && !ra.no_figures) {
+      if (!stop_requested() && !ra.quiet) std::fprintf(stderr, "drawing the figures with gnuplot...\n");
       figures = render_report_figures(data, out_dir, data.jobs);
     }
     write_report(data, out_dir, figures);
@@ -102,12 +111,19 @@ int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, bool
     }
   }
   const nlohmann::json findings = nlohmann::json::parse(slurp_file(std::filesystem::path(out_dir) / "report.json"))["findings"];
-  std::printf("vtolverify report: %zu flights in %.1f s on %d threads\n", data.runs.size(), data.wall_s, data.jobs);
-  for (const auto& f : findings) {
-    std::printf("  %-13s %s\n", f["verdict"].get<std::string>().c_str(), f["claim"].get<std::string>().c_str());
+  if (!ra.quiet) {
+    std::printf("vtolverify report: %zu flights in %.1f s on %d threads\n", data.runs.size(), data.wall_s, data.jobs);
+    for (const auto& f : findings) {
+      std::printf("  %-13s %s\n", f["verdict"].get<std::string>().c_str(), f["claim"].get<std::string>().c_str());
+    }
+    if (ra.no_figures) {
+      std::printf("wrote %s/report.html, report.md, report.json and the CSV of every table (no figures: --no-figures)\n",
+                  out_dir.c_str());
+    } else {
+      std::printf("wrote %s/report.html, report.md, report.json, the CSV of every table and %zu figures in figures/\n",
+                  out_dir.c_str(), figures.size() - static_cast<std::size_t>(missing));
+    }
   }
-  std::printf("wrote %s/report.html, report.md, report.json, the CSV of every table and %zu figures in figures/\n",
-              out_dir.c_str(), figures.size() - static_cast<std::size_t>(missing));
   if (stop_requested()) {  // the grid finished, the figures were cut short
     std::printf("interrupted while drawing: the report is complete, %d figures are missing\n", missing);
     return interrupted_exit_status(stop_signal());
@@ -124,18 +140,18 @@ int cmd_report(const ScenarioArgs& a, const std::string& out_dir, int jobs, bool
 Subcommand add_report(CLI::App& app) {
   struct Args {
     ScenarioArgs scenario;
-    std::string out;
-    int jobs = 0;
-    bool no_robustness = false;
+    ReportArgs report;
   };
   auto a = std::make_shared<Args>();
   CLI::App* rep = app.add_subcommand("report", "Run every analysis on the paper's grid and write the verification report");
   add_scenario_options(rep, a->scenario);
-  rep->add_option("--out", a->out, "Output directory")->required();
-  rep->add_option("--jobs", a->jobs, "Threads (default 0: all cores)");
-  rep->add_flag("--no-robustness", a->no_robustness,
+  rep->add_option("--out", a->report.out, "Output directory")->required();
+  rep->add_option("--jobs", a->report.jobs, "Threads (default 0: all cores)");
+  rep->add_flag("--no-figures", a->report.no_figures, "Skip the figures (the report's tables and findings are whole)");
+  rep->add_flag("--quiet", a->report.quiet, "No progress bar and no summary: only errors and warnings");
+  rep->add_flag("--no-robustness", a->report.no_robustness,
                 "Skip the robustness searches (section 5b; about 350 flights, the offsets and x moves survived)");
-  return {rep, [a, rep] { return cmd_report(a->scenario, a->out, a->jobs, a->no_robustness, *rep); }};
+  return {rep, [a, rep] { return cmd_report(a->scenario, a->report, *rep); }};
 }
 
 }  // namespace vtol::cli

@@ -1,6 +1,7 @@
 #include "cli/common.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <memory>
@@ -26,13 +27,50 @@ void add_scenario_options(CLI::App* cmd, ScenarioArgs& a) {
   cmd->add_option("--controller", a.controller, "dtqsmc (tanh, (33),(57)-(59)) | dtsmc (sgn, (35),(63)-(65))");
   cmd->add_option("--gains", a.gains, "Gain set: paper84 | paper86");
   cmd->add_option("--gain", a.gain_overrides, "Override one gain, NAME=VALUE (e.g. k_z2=2); repeatable");
-  cmd->add_option("--ts", a.ts, "Sample time t_s (s)");
-  cmd->add_option("--T", a.flight_time, "Flight time T (s)");
+  cmd->add_option("--set", a.settings,
+                  "Set any scenario key as a TOML file would, KEY=VALUE (e.g. plant.m=2.5, "
+                  "disturbance.z.amplitude=0.2, controller.type=dtsmc; docs/files.md); repeatable, "
+                  "applied in order over --config and under the dedicated flags");
+  cmd->add_option("--ts", a.ts, "Sample time t_s (s)")->check(plain_number("t_s", "seconds"));
+  cmd->add_option("--T", a.flight_time, "Flight time T (s)")->check(plain_number("T", "seconds"));
   cmd->add_option("--feedforward", a.feedforward, "as-printed | consistent (errata E6)");
   cmd->add_option("--design-model", a.design_model,
                   "euler (the paper's law) | zoh (derived on the exact zero-order-hold model; errata E28)");
-  cmd->add_option("--rtol", a.rtol, "CVODE relative tolerance");
-  cmd->add_option("--atol", a.atol, "CVODE absolute tolerance (state units)");
+  cmd->add_option("--rtol", a.rtol, "CVODE relative tolerance")->check(plain_number("the relative tolerance rtol", ""));
+  cmd->add_option("--atol", a.atol, "CVODE absolute tolerance (state units)")
+      ->check(plain_number("atol", "the state's units (m, rad, m/s, rad/s)"));
+}
+
+namespace {
+
+// A unit suffix and its factor to the flag's unit, for the units flags have.
+struct UnitSuffix {
+  const char* unit;    // the flag's unit as plain_number names it
+  const char* suffix;  // as a user writes it after the number
+  double factor;
+};
+constexpr UnitSuffix kSuffixes[] = {
+    {"seconds", "s", 1.0},     {"seconds", "sec", 1.0},  {"seconds", "ms", 1e-3}, {"seconds", "us", 1e-6},
+    {"seconds", "\u00b5s", 1e-6}, {"seconds", "min", 60.0}, {"seconds", "h", 3600.0}, {"", "%", 0.01}};
+
+}  // namespace
+
+CLI::Validator plain_number(const std::string& what, const std::string& unit) {
+  auto check = [what, unit](std::string& text) -> std::string {
+    const char* begin = text.c_str();
+    char* end = nullptr;
+    const double v = std::strtod(begin, &end);
+    if (end != begin && *end == '\0') return "";  // a plain number (range: checked in resolve)
+    std::string msg = "'" + text + "' is not a number; " + what +
+                      (unit.empty() ? std::string(" has no unit") : " is in " + unit) + ": write ";
+    std::string suffix = end != begin ? std::string(end) : std::string();
+    while (!suffix.empty() && suffix.front() == ' ') suffix.erase(0, 1);
+    for (const UnitSuffix& u : kSuffixes) {
+      if (end != begin && unit == u.unit && suffix == u.suffix) return msg + fmt_num(v * u.factor);
+    }
+    return msg + "a plain number";
+  };
+  return CLI::Validator(check, "");
 }
 
 namespace {
@@ -61,6 +99,7 @@ void apply_disturbance_table_flag(const std::string& file, Scenario& s, KeyOrigi
 Scenario resolve(const ScenarioArgs& a, const CLI::App& cmd, KeyOrigins& origins) {
   Scenario s;
   if (!a.config.empty()) s = load_scenario(a.config, s, origins);
+  for (const std::string& kv : a.settings) s = apply_scenario_setting(kv, s, origins);
   auto given = [&cmd](const char* name) { return cmd.get_option(name)->count() > 0; };
   if (given("--plant")) {
     s.sim.plant = parse_choice<PlantKind>("--plant", a.plant, {{"hybrid", PlantKind::hybrid}, {"euler", PlantKind::euler}});

@@ -34,10 +34,17 @@ struct ScenarioArgs {
   std::string config, plant, integrator, controller, gains, feedforward, design_model;
   double ts = 0.0, flight_time = 0.0, rtol = 0.0, atol = 0.0;
   std::vector<std::string> gain_overrides;  // NAME=VALUE
+  std::vector<std::string> settings;        // --set KEY=VALUE, any scenario key, in order
   std::string disturbance_table;            // simulate only: --disturbance-table FILE
 };
 
 void add_scenario_options(CLI::App* cmd, ScenarioArgs& a);
+
+/// A check of a numeric flag's text before CLI11 converts it: anything but a plain number
+/// ("4ms", "10s", "1e-6x") is refused naming the quantity `what`, its unit `unit` ("" for
+/// none) and, when the suffix is a known multiple of that unit, the number to write:
+/// "'4ms' is not a number; t_s is in seconds: write 0.004" (CLI11 prefixes the flag).
+CLI::Validator plain_number(const std::string& what, const std::string& unit);
 
 template <class E>
 E parse_choice(const std::string& flag, const std::string& v,
