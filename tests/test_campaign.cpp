@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -14,6 +15,7 @@
 
 #include "vtolverify/analysis/admissibility.hpp"
 #include "vtolverify/campaign/campaign.hpp"
+#include "vtolverify/sim/simulator.hpp"
 
 using namespace vtol;
 namespace fs = std::filesystem;
@@ -550,4 +552,73 @@ BOOST_AUTO_TEST_CASE(cell_radius_is_that_of_the_loop_flown) {
       }
     }
   }
+}
+
+// The physical axes, two paths to one answer: a campaign run with the true mass x 1.2 flies
+// exactly (sample for sample) the scenario --set plant.m=3.6 --set controller_model.m=3
+// gives, the controller keeping the nominal 3 kg (Table 1); and bound_scale doubles every
+// channel's amplitude. A flight with the controller told the new mass differs (so the
+// pinned model is what the campaign flies), as does the nominal one (so the factor acts).
+BOOST_AUTO_TEST_CASE(physical_axes_fly_what_set_flies) {
+  const fs::path root = scratch("physical");
+  write(root / "s.toml", "[simulation]\nT = 2\nt_s = 0.005\n");
+  const std::string text = "[campaign]\nname = \"phys\"\nscenario = \"s.toml\"\nintegrator = \"cvode\"\n"
+                           "reference_check = false\n[axes]\nm_scale = [1.0, 1.2]\nI_y_scale = [0.9]\nbound_scale = [2.0]\n";
+  const Campaign c = load_campaign(write(root / "c.toml", text).string());
+  BOOST_REQUIRE_EQUAL(c.cell_count(), 2);
+  const Scenario heavy = run_scenario(c, 1);
+  const PlantParams nominal;  // Table 1: m = 3 kg, I_y = 3.0671 kg m^2
+  BOOST_TEST(std::abs(heavy.plant.m - 3.6) <= 1e-15 * 3.6);  // one rounding of 3 x 1.2
+  BOOST_TEST(std::abs(heavy.plant.I_y - 0.9 * nominal.I_y) <= 1e-15 * nominal.I_y);
+  BOOST_TEST(heavy.plant.I_x == nominal.I_x);
+  BOOST_TEST(heavy.model().m == nominal.m);
+  BOOST_TEST(heavy.model().I_y == nominal.I_y);
+  const DistVec d0 = Disturbance::paper().bounds(), d = heavy.disturbance.bounds();
+  for (int ch = 0; ch < kChannelCount; ++ch) BOOST_TEST(d[ch] == 2.0 * d0[ch]);
+
+  char m_text[64], iy_text[64], iy0_text[64];
+  std::snprintf(m_text, sizeof m_text, "plant.m=%.17g", heavy.plant.m);
+  std::snprintf(iy_text, sizeof iy_text, "plant.I_y=%.17g", heavy.plant.I_y);
+  std::snprintf(iy0_text, sizeof iy0_text, "controller_model.I_y=%.17g", nominal.I_y);
+  KeyOrigins o;
+  Scenario set = load_scenario((root / "s.toml").string(), Scenario{}, o);
+  for (const std::string& kv : {std::string(m_text), std::string(iy_text), std::string("controller_model.m=3"),
+                               std::string(iy0_text), std::string("disturbance.z.amplitude=0.2"),
+                               std::string("disturbance.phi.amplitude=0.2"), std::string("disturbance.theta.amplitude=0.24"),
+                               std::string("disturbance.psi.amplitude=0.12")}) {
+    set = apply_scenario_setting(kv, set, o);
+  }
+  validate(set, o);
+  set.seed = heavy.seed;
+  set.sim.integrator = heavy.sim.integrator;
+  const Trajectory a = simulate(heavy), b = simulate(set);
+  BOOST_REQUIRE_EQUAL(a.samples.size(), b.samples.size());
+  BOOST_REQUIRE(a.samples.size() == 400u);
+  double diff = 0.0;
+  for (std::size_t k = 0; k < a.samples.size(); ++k) diff = std::max(diff, (a.samples[k].X - b.samples[k].X).cwiseAbs().maxCoeff());
+  BOOST_TEST(diff == 0.0);  // the same scenario, the same arithmetic
+
+  Scenario told = heavy;  // the controller told the true mass and inertia
+  told.controller_model.reset();
+  const Trajectory t = simulate(told), n = simulate(run_scenario(c, 0));
+  double told_diff = 0.0, nominal_diff = 0.0;
+  for (std::size_t k = 0; k < a.samples.size(); ++k) {
+    told_diff = std::max(told_diff, (a.samples[k].X - t.samples[k].X).cwiseAbs().maxCoeff());
+    nominal_diff = std::max(nominal_diff, (a.samples[k].X - n.samples[k].X).cwiseAbs().maxCoeff());
+  }
+  BOOST_TEST(told_diff > 1e-6);
+  BOOST_TEST(nominal_diff > 1e-6);
+
+  auto refused = [&](const std::string& axes, const std::string& message) {
+    try {
+      load_campaign(write(root / "bad.toml", "[axes]\n" + axes + "\n").string());
+      BOOST_ERROR("accepted: " << axes);
+    } catch (const CampaignError& e) {
+      BOOST_TEST(std::string(e.what()) == "campaign file '" + (root / "bad.toml").string() + "': " + message);
+    }
+  };
+  refused("I_z_scale = [1.0, 0.0]", "key 'axes.I_z_scale' must hold factors > 0 (" + (root / "bad.toml").string() +
+                                        ":2), got 0: a mass or inertia must stay > 0");
+  refused("bound_scale = [-1]", "key 'axes.bound_scale' must hold factors >= 0 (" + (root / "bad.toml").string() +
+                                    ":2), got -1: a bound d is a magnitude");
 }

@@ -137,6 +137,7 @@ void close_campaign(const Campaign& c, const fs::path& dir, const CampaignOption
   out.interrupted_by = stop_signal();
   out.complete = fin.complete;
   out.missing_figures = fin.missing_figures;
+  out.figures = fin.figures;
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 }
 

@@ -246,15 +246,27 @@ Figure heat_figure(const Campaign& c, int A, int B, const Slice& slice, const He
   return f;
 }
 
-// Heat maps of success rate and median average fitness over each pair of varying axes.
-// Other varying axes: one figure per combination of their values when there are at most
-// four combinations, otherwise the runs of all combinations are pooled.
-std::vector<Figure> heat_maps(const Campaign& c, const std::vector<RunRow>& rows, const std::vector<CellStats>& cells) {
+// A heat map is drawn over at least this many cells: a 2 x 2 map says no more than the four
+// rows of the cells table, and at a dozen axes of two values it would be one of hundreds.
+constexpr std::size_t kHeatMinPixels = 6;
+
+// Heat maps of success rate and median average fitness over each pair of varying axes whose
+// map has at least kHeatMinPixels cells; the pairs left out are named in `skipped`, with
+// the reason. Other varying axes: one figure per combination of their values when there
+// are at most four combinations, otherwise the runs of all combinations are pooled.
+std::vector<Figure> heat_maps(const Campaign& c, const std::vector<RunRow>& rows, const std::vector<CellStats>& cells,
+                              std::vector<std::string>& skipped) {
   std::vector<Figure> figs;
   const std::vector<int> vary = c.varying_axes();
   for (std::size_t ia = 0; ia < vary.size(); ++ia) {
     for (std::size_t ib = ia + 1; ib < vary.size(); ++ib) {
       const int A = vary[ia], B = vary[ib];
+      const std::size_t na = c.axes[A].size(), nb = c.axes[B].size();
+      if (na * nb < kHeatMinPixels) {
+        skipped.push_back(std::string(kCampaignAxes[A]) + " x " + kCampaignAxes[B] + " (" + std::to_string(na) + " x " +
+                          std::to_string(nb) + " values)");
+        continue;
+      }
       std::vector<int> others;
       long combos = 1;
       for (int o : vary) {
@@ -410,9 +422,22 @@ std::string md_results(const Campaign& c, const RowSummary& x, const std::vector
   return m;
 }
 
-// The figures drawn, and those missing with the reason.
-std::string md_figures(const std::vector<FigureResult>& figs) {
+// What was not drawn and why: the figures off (--no-figures), and the heat maps left out.
+struct FiguresNotDrawn {
+  std::string off;  // why no figure was drawn at all ("" when they were)
+  std::vector<std::string> skipped_heat_maps;
+};
+
+// The figures drawn, those missing with the reason, and those not drawn.
+std::string md_figures(const std::vector<FigureResult>& figs, const FiguresNotDrawn& not_drawn) {
   std::string m;
+  if (!not_drawn.off.empty()) m += "\n## Figures\n\nNone drawn: " + not_drawn.off + ".\n";
+  if (!not_drawn.skipped_heat_maps.empty()) {
+    m += "\n## Heat maps not drawn\n\nA heat map needs at least " + std::to_string(kHeatMinPixels) +
+         " cells (fewer say no more than the cells table above); not drawn over: ";
+    for (std::size_t i = 0; i < not_drawn.skipped_heat_maps.size(); ++i) m += (i ? ", " : "") + not_drawn.skipped_heat_maps[i];
+    m += ".\n";
+  }
   if (!figs.empty()) {
     m += "\n## Figures\n\n";
     for (const FigureResult& f : figs) {
@@ -427,9 +452,9 @@ std::string md_figures(const std::vector<FigureResult>& figs) {
 }
 
 std::string campaign_md(const Campaign& c, const std::vector<RunRow>& rows, const std::vector<CellStats>& cells,
-                        bool complete, const std::vector<FigureResult>& figs) {
+                        bool complete, const std::vector<FigureResult>& figs, const FiguresNotDrawn& not_drawn) {
   const RowSummary x = summarise_rows(rows);
-  return md_head(c, rows.size(), complete) + md_integrators(c, x) + md_results(c, x, cells) + md_figures(figs);
+  return md_head(c, rows.size(), complete) + md_integrators(c, x) + md_results(c, x, cells) + md_figures(figs, not_drawn);
 }
 
 // The rows of this campaign in run order, the first row of each run index.
@@ -471,13 +496,14 @@ nlohmann::json cells_json(const Campaign& c, const std::vector<CellStats>& cells
 // Renders the heat maps and distributions into DIR/figures; a figure not drawn (gnuplot
 // missing or failing, or an interruption) is named in `missing`.
 std::vector<FigureResult> draw_figures(const Campaign& c, const fs::path& dir, const std::vector<RunRow>& rows,
-                                       const std::vector<CellStats>& cells, std::vector<std::string>& missing) {
+                                       const std::vector<CellStats>& cells, std::vector<std::string>& missing,
+                                       std::vector<std::string>& skipped) {
   std::vector<FigureResult> results;
   const fs::path fdir = dir / "figures";
   std::error_code ec;
   fs::create_directories(fdir, ec);
   const std::string gnuplot = find_gnuplot();
-  std::vector<Figure> figs = heat_maps(c, rows, cells);
+  std::vector<Figure> figs = heat_maps(c, rows, cells, skipped);
   for (Figure& f : distributions(c, rows)) figs.push_back(std::move(f));
   for (const Figure& f : figs) {
     if (stop_requested()) {  // interrupted while drawing: the rest are named as not drawn
@@ -505,8 +531,15 @@ CampaignOutcome finish_campaign(const Campaign& c, const fs::path& dir, bool fig
   write_file_atomic(dir / "cells.json", cells_json(c, cells, out.complete, rows.size()).dump(2) + "\n");
 
   std::vector<FigureResult> results;
-  if (figures && !rows.empty()) results = draw_figures(c, dir, rows, cells, out.missing_figures);
-  write_file_atomic(dir / "campaign.md", campaign_md(c, rows, cells, out.complete, results));
+  FiguresNotDrawn not_drawn;
+  if (!figures) {
+    not_drawn.off = out.complete ? "the campaign ran with --no-figures" : "the campaign is incomplete";
+  } else if (rows.empty()) {
+    not_drawn.off = "no run is recorded";
+  }
+  if (figures && !rows.empty()) results = draw_figures(c, dir, rows, cells, out.missing_figures, not_drawn.skipped_heat_maps);
+  out.figures = static_cast<long>(results.size());
+  write_file_atomic(dir / "campaign.md", campaign_md(c, rows, cells, out.complete, results, not_drawn));
   return out;
 }
 

@@ -281,7 +281,7 @@ void read_axes(TableReader& top, KeyOrigins& origins, Campaign& c) {
                               design_ok = {"euler", "zoh"};
   const std::array<const std::set<std::string>*, kCampaignAxisCount> allowed = {
       nullptr, &gains_ok, nullptr, &controller_ok, &plant_ok, &ff_ok, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr,
-      &design_ok};
+      &design_ok, nullptr, nullptr, nullptr, nullptr, nullptr};
   for (int a = 0; a < kCampaignAxisCount; ++a) {
     c.axes[a].name = kCampaignAxes[a];
     c.axes[a].numeric = allowed[a] == nullptr && a != 6;
@@ -300,6 +300,7 @@ void read_axes(TableReader& top, KeyOrigins& origins, Campaign& c) {
   single(c.axes[10], b.timing.drop_probability);
   single(c.axes[11], 1.0);
   single(c.axes[12], to_string(b.controller.design_model));
+  for (int a = kAxisMScale; a <= kAxisBoundScale; ++a) single(c.axes[a], 1.0);
   if (const toml::value* t = top.table("axes")) {
     TableReader r(*t, "axes", origins);
     for (int a = 0; a < kCampaignAxisCount; ++a) {
@@ -316,6 +317,18 @@ void check_mismatch_and_size(const Campaign& c, const std::string& path, const K
       throw CampaignError("campaign file '" + path + "': key 'axes.mismatch' must hold fractions in [0, 1) (" +
                           (origins.count("axes.mismatch") ? origins.at("axes.mismatch") : std::string("default")) +
                           "), got " + format_double(p) + ": the true mass and inertias would reach zero or below");
+    }
+  }
+
+  // The physical factors: a mass or inertia must stay > 0, a bound >= 0.
+  for (int a = kAxisMScale; a <= kAxisBoundScale; ++a) {
+    const bool bound = a == kAxisBoundScale;
+    for (double f : c.axes[a].values) {
+      if (bound ? f >= 0.0 : f > 0.0) continue;
+      const std::string key = std::string("axes.") + kCampaignAxes[a];
+      throw CampaignError("campaign file '" + path + "': key '" + key + "' must hold factors " +
+                          (bound ? ">= 0" : "> 0") + " (" + (origins.count(key) ? origins.at(key) : std::string("default")) +
+                          "), got " + format_double(f) + (bound ? ": a bound d is a magnitude" : ": a mass or inertia must stay > 0"));
     }
   }
 

@@ -1,6 +1,7 @@
 // One run of a campaign: its scenario (the cell's axis values and the run's seed), its
 // flight, its analyses and its CVODE reference, recorded as a row.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <exception>
@@ -67,6 +68,21 @@ void apply_mismatch(const Campaign& c, double p, long sample, const CounterRng& 
   }
 }
 
+// The physical axes: the true m, I_x, I_y, I_z times `plant` (on top of any mismatch),
+// the controller's model pinned at the nominal one when a factor is not 1; every channel's
+// amplitude (so its bound d) times `bound`.
+void apply_physical_scales(const Campaign& c, const std::array<double, 4>& plant, double bound, Scenario& s) {
+  double* params[4] = {&s.plant.m, &s.plant.I_x, &s.plant.I_y, &s.plant.I_z};
+  for (int i = 0; i < 4; ++i) {
+    if (plant[i] == 1.0) continue;
+    s.controller_model = c.base.model();
+    *params[i] *= plant[i];
+  }
+  if (bound != 1.0) {
+    for (ChannelDisturbance& d : s.disturbance.ch) d.amplitude *= bound;
+  }
+}
+
 }  // namespace
 
 Scenario run_scenario(const Campaign& c, long run) {
@@ -95,6 +111,8 @@ Scenario run_scenario(const Campaign& c, long run) {
   s.timing.drop_probability = num(10);
   for (int g = 0; g < 4; ++g) s.sensor.noise_std[g] = c.sensor.noise_std[g] * num(11);
   s.sensor.quantum = c.sensor.quantum;
+  apply_physical_scales(c, {num(kAxisMScale), num(kAxisMScale + 1), num(kAxisMScale + 2), num(kAxisMScale + 3)},
+                        num(kAxisBoundScale), s);
   return s;
 }
 

@@ -31,6 +31,13 @@
 //   noise_scale  multiplies the [sensor] noise standard deviations
 //   design_model euler | zoh: the discrete model the law is derived on (controller.hpp;
 //                errata E28, an extension beyond the paper)
+//   m_scale, I_x_scale, I_y_scale, I_z_scale   the true plant's mass and inertias, each a
+//                factor (> 0) on the base scenario's [plant] value (after any mismatch
+//                draw); the controller's model stays at the nominal values (the base
+//                scenario's controller_model, or its plant) -- a factor is a mismatch the
+//                controller does not know of
+//   bound_scale  every channel's disturbance bound d (and so its amplitude) times this
+//                (>= 0); the QSM bands are computed with the scaled d
 // Axes not given hold one value: the base scenario's (embedded defaults, or `scenario`).
 //
 // Outputs in DIR: runs.csv (one row per finished run, appended as it finishes; the last
@@ -77,6 +84,7 @@ struct CampaignOutcome {
   bool complete = false;
   int interrupted_by = 0;  // the signal (SIGINT/SIGTERM) that stopped the campaign, 0 if none
   std::vector<std::string> missing_figures;
+  long figures = 0;  // figures attempted (drawn or missing); 0 with figures off
 };
 
 /// Prepares DIR (creating it, or checking it holds this campaign), reads the finished

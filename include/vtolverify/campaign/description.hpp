@@ -18,11 +18,14 @@ class CampaignError : public ScenarioError {
   using ScenarioError::ScenarioError;
 };
 
-inline constexpr int kCampaignAxisCount = 13;
+inline constexpr int kCampaignAxisCount = 18;
 inline constexpr const char* kCampaignAxes[kCampaignAxisCount] = {
     "t_s",        "gains",   "gain_scale", "controller", "plant",            "feedforward",
     "disturbance", "mismatch", "delay",     "jitter",     "drop_probability", "noise_scale",
-    "design_model"};
+    "design_model", "m_scale", "I_x_scale", "I_y_scale", "I_z_scale",        "bound_scale"};
+// The physical axes (after design_model): the true plant's m, I_x, I_y, I_z and every
+// channel's disturbance bound d, each as a factor on the base scenario's value.
+inline constexpr int kAxisMScale = 13, kAxisBoundScale = 17;
 
 struct Axis {
   std::string name;
