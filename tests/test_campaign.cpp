@@ -584,6 +584,8 @@ BOOST_AUTO_TEST_CASE(gains_admissible_agrees_with_check_gains_exit_status) {
       BOOST_TEST(st.gains_admissible == expected.at({s.gains_preset, s.sim.t_s}));
     }
   }
+}
+
 // The physical axes, two paths to one answer: a campaign run with the true mass x 1.2 flies
 // exactly (sample for sample) the scenario --set plant.m=3.6 --set controller_model.m=3
 // gives, the controller keeping the nominal 3 kg (Table 1); and bound_scale doubles every
