@@ -1,18 +1,11 @@
 #!/usr/bin/env bash
 # Install, build and run the whole test suite through CTest, twice:
-<<<<<<< HEAD
-#   1. the Release build (g++), as users run it;
+#   1. the Release build (g++), as users run it; then the library installed into a
+#      temporary prefix and examples/pd_attitude built and run against it alone;
 #   2. the suite under AddressSanitizer + UndefinedBehaviorSanitizer with warnings as errors
 #      (Debian's clang-16, which also builds the libFuzzer targets), all but the tests
 #      labelled end_to_end (tests/CMakeLists.txt: they run in step 1), then each fuzz target
 #      for VTV_FUZZ_SECONDS (default 20) on a copy of its seed corpus.
-=======
-#   1. the Release build (g++), as users run it; then the library installed into a
-#      temporary prefix and examples/pd_attitude built and run against it alone;
-#   2. the same suite under AddressSanitizer + UndefinedBehaviorSanitizer with warnings as
-#      errors (Debian's clang-16, which also builds the libFuzzer targets), then each fuzz
-#      target for VTV_FUZZ_SECONDS (default 20) on a copy of its seed corpus.
->>>>>>> lib
 # VTV_QUICK=1 stops after step 1 (for a quick check while developing; CI runs all).
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 if [ "${VTV_QUICK:-0}" = 1 ]; then vtv_install_deps; else vtv_install_deps "${VTV_SAN_PACKAGES[@]}"; fi
