@@ -8,6 +8,7 @@
 #include <memory>
 #include <sstream>
 
+#include "report/format.hpp"
 #include "vtolverify/io/files.hpp"
 #include "vtolverify/io/interrupt.hpp"
 #include "vtolverify/sim/simulator.hpp"
@@ -19,12 +20,8 @@ namespace {
 // --max-ts of check-gains: from 10 us to 100 ms, grid 0.1 ms, edges to 0.1 us.
 constexpr double kTsMin = 1e-5, kTsMax = 0.1, kTsStep = 1e-4, kTsTol = 1e-7;
 
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
-std::string num(const std::optional<double>& v) { return v ? num(*v) : std::string("none"); }
+// A value as the report prints it (format.hpp), "none" where there is none.
+std::string num(const std::optional<double>& v) { return v ? fmt(*v) : std::string("none"); }
 const char* unit_of(int c) { return c == kChZ ? "m/s" : "rad/s"; }
 
 AssessFlight fly(Scenario s, PlantKind plant) {

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "report/format.hpp"
 #include "vtolverify/io/files.hpp"
 #include "vtolverify/report/assess.hpp"
 
@@ -12,22 +13,11 @@ namespace vtol {
 
 namespace {
 
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
-std::string num(const std::optional<double>& v) { return v ? num(*v) : std::string("none"); }
+// A value as the report prints it (format.hpp), "none" where there is none.
+std::string num(const std::optional<double>& v) { return v ? fmt(*v) : std::string("none"); }
 std::string pct(double share) { return num(100.0 * share) + " %"; }
 const char* unit_of(int c) { return c == kChZ ? "m/s" : "rad/s"; }
-nlohmann::json opt(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
-const char* plant_name(PlantKind p) { return p == PlantKind::hybrid ? "hybrid (CVODE + ZOH)" : "euler (design model)"; }
-
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (const std::string& x : v) s += (s.empty() ? "" : "; ") + x;
-  return s.empty() ? "-" : s;
-}
+const char* plant_label(PlantKind p) { return p == PlantKind::hybrid ? "hybrid (CVODE + ZOH)" : "euler (design model)"; }
 
 nlohmann::json flight_json(const AssessFlight& f, int c) {
   const QsmResult& q = f.qsm[c];
@@ -43,17 +33,17 @@ nlohmann::json channel_json(const Assessment& a, const ChannelAssessment& c) {
   nlohmann::json j = {{"channel", kChannelNames[c.channel]},
                       {"verdict", c.verdict},
                       {"reason", c.reason},
-                      {"band", opt(c.band)},
+                      {"band", opt_json(c.band)},
                       {"admissible", {{"euler", c.admissible_euler}, {"zoh", c.admissible_zoh}}},
                       {"failing", {{"euler", c.failing_euler}, {"zoh", c.failing_zoh}}},
                       {"spectral_radius", {{"euler", c.radius_euler}, {"zoh", c.radius_zoh}}},
-                      {"max_ts", {{"largest_ts", opt(c.max_ts)}, {"at_least_search_end", c.max_ts_open},
+                      {"max_ts", {{"largest_ts", opt_json(c.max_ts)}, {"at_least_search_end", c.max_ts_open},
                                   {"first_failing", c.max_ts_limit}}},
                       {"hybrid", flight_json(a.hybrid, c.channel)},
                       {"euler", flight_json(a.euler, c.channel)}};
   if (c.certificate) {
     const ChannelVerdict& v = *c.certificate;
-    j["certificate"] = {{"verdict", v.verdict}, {"certified_band", opt(v.certificate.band)},
+    j["certificate"] = {{"verdict", v.verdict}, {"certified_band", opt_json(v.certificate.band)},
                         {"witness_band", v.falsifier ? nlohmann::json(v.falsifier->witness_band) : nlohmann::json(nullptr)},
                         {"reason", v.certificate.reason}};
   }
@@ -101,7 +91,7 @@ Table flight_table(const Assessment& a) {
   for (const ChannelAssessment& c : a.channels) {
     for (const AssessFlight* f : {&a.hybrid, &a.euler}) {
       const QsmResult& q = f->qsm[c.channel];
-      t.rows.push_back({kChannelNames[c.channel], plant_name(f->plant), num(c.band) + " " + unit_of(c.channel),
+      t.rows.push_back({kChannelNames[c.channel], plant_label(f->plant), num(c.band) + " " + unit_of(c.channel),
                         num(q.max_abs_after_reaching), pct(q.inside_fraction), pct(q.sign_alternation_rate),
                         pct(f->chatter[c.channel].saturation_fraction), q.verdict});
     }
@@ -150,7 +140,7 @@ std::string slurp(const std::filesystem::path& p) {
 // The samples of S_c, at most about 2 x 1000 of them: per bucket its least and its largest
 // value in time order, so that no excursion is thinned away.
 DataBlock s_block(const AssessFlight& f, int c) {
-  DataBlock b{std::string("S_") + kChannelNames[c] + " on the " + plant_name(f.plant) + "; columns: t [s], S [" +
+  DataBlock b{std::string("S_") + kChannelNames[c] + " on the " + plant_label(f.plant) + "; columns: t [s], S [" +
                   unit_of(c) + "]", {}};
   const std::vector<Sample>& v = f.traj.samples;
   const std::size_t per = std::max<std::size_t>(1, v.size() / 1000);
