@@ -1,0 +1,137 @@
+#pragma once
+// Lane-wise arithmetic for code that runs W flights at once, one per SIMD lane. The value
+// type V is either double (one lane: the standard library's functions) or an xsimd batch
+// of doubles (W lanes: xsimd's inline vector functions). Code written against the
+// functions here, the four arithmetic operators and the comparisons compiles unchanged for
+// both; a mask (Mask<V>) is bool or an xsimd batch_bool.
+//
+// Reproducibility: every operation here is lane-wise, so a lane's value never depends on
+// the other lanes of its vector. Translation units that instantiate lane code are compiled
+// with -ffp-contract=off (no fused multiply-add the source does not ask for), so vectors of
+// 4 and of 8 lanes perform the same IEEE operations in the same order and agree bit for
+// bit. xsimd's sin, cos and tanh are not the C library's: a one-lane (double) flight
+// differs from a vector lane in the last bits of those functions (docs/lanes.md).
+#include <cmath>
+#include <cstddef>
+
+#include <xsimd/xsimd.hpp>
+
+namespace vtol::lanes {
+
+template <class V>
+struct Traits;
+template <>
+struct Traits<double> {
+  using Mask = bool;
+  static constexpr std::size_t width = 1;
+};
+template <class A>
+struct Traits<xsimd::batch<double, A>> {
+  using Mask = xsimd::batch_bool<double, A>;
+  static constexpr std::size_t width = xsimd::batch<double, A>::size;
+};
+
+template <class V>
+using Mask = typename Traits<V>::Mask;
+template <class V>
+inline constexpr std::size_t width = Traits<V>::width;
+
+// One lane.
+inline double select(bool m, double a, double b) { return m ? a : b; }
+inline bool any(bool m) { return m; }
+inline bool all(bool m) { return m; }
+inline bool lane_and(bool a, bool b) { return a && b; }
+inline bool lane_or(bool a, bool b) { return a || b; }
+inline bool lane_not(bool a) { return !a; }
+inline double abs(double x) { return std::abs(x); }
+inline double max(double a, double b) { return a < b ? b : a; }
+inline double min(double a, double b) { return b < a ? b : a; }
+inline double sqrt(double x) { return std::sqrt(x); }
+inline double sin(double x) { return std::sin(x); }
+inline double cos(double x) { return std::cos(x); }
+inline double tanh(double x) { return std::tanh(x); }
+inline double round(double x) { return std::round(x); }  // half away from zero
+inline bool isfinite(double x) { return std::isfinite(x); }
+inline double load(const double* p) { return *p; }
+inline void store(double v, double* p) { *p = v; }
+inline bool load_mask(const bool* p) { return *p; }
+inline void store_mask(bool m, bool* p) { *p = m; }
+
+// W lanes.
+template <class A>
+using B = xsimd::batch<double, A>;
+template <class A>
+using BM = xsimd::batch_bool<double, A>;
+
+template <class A>
+B<A> select(const BM<A>& m, const B<A>& a, const B<A>& b) { return xsimd::select(m, a, b); }
+template <class A>
+bool any(const BM<A>& m) { return xsimd::any(m); }
+template <class A>
+bool all(const BM<A>& m) { return xsimd::all(m); }
+template <class A>
+BM<A> lane_and(const BM<A>& a, const BM<A>& b) { return a && b; }
+template <class A>
+BM<A> lane_or(const BM<A>& a, const BM<A>& b) { return a || b; }
+template <class A>
+BM<A> lane_not(const BM<A>& a) { return !a; }
+template <class A>
+B<A> abs(const B<A>& x) { return xsimd::abs(x); }
+// max/min as select on a comparison, so that their NaN rule is the one-lane rule above.
+template <class A>
+B<A> max(const B<A>& a, const B<A>& b) { return xsimd::select(a < b, b, a); }
+template <class A>
+B<A> min(const B<A>& a, const B<A>& b) { return xsimd::select(b < a, b, a); }
+template <class A>
+B<A> sqrt(const B<A>& x) { return xsimd::sqrt(x); }
+template <class A>
+B<A> sin(const B<A>& x) { return xsimd::sin(x); }
+template <class A>
+B<A> cos(const B<A>& x) { return xsimd::cos(x); }
+template <class A>
+B<A> tanh(const B<A>& x) { return xsimd::tanh(x); }
+template <class A>
+B<A> round(const B<A>& x) { return xsimd::round(x); }
+template <class A>
+BM<A> isfinite(const B<A>& x) { return xsimd::isfinite(x); }
+
+/// The W lanes of p[0 .. W-1] as a value of type V.
+template <class V>
+V load_lanes(const double* p) {
+  if constexpr (width<V> == 1) {
+    return *p;
+  } else {
+    return V::load_unaligned(p);
+  }
+}
+template <class V>
+void store_lanes(const V& v, double* p) {
+  if constexpr (width<V> == 1) {
+    *p = v;
+  } else {
+    v.store_unaligned(p);
+  }
+}
+/// A mask from W bools.
+template <class V>
+Mask<V> mask_lanes(const bool* p) {
+  if constexpr (width<V> == 1) {
+    return *p;
+  } else {
+    double d[width<V>];
+    for (std::size_t i = 0; i < width<V>; ++i) d[i] = p[i] ? 1.0 : 0.0;
+    return V::load_unaligned(d) != V(0.0);
+  }
+}
+template <class V>
+void store_mask_lanes(const Mask<V>& m, bool* p) {
+  if constexpr (width<V> == 1) {
+    *p = m;
+  } else {
+    double d[width<V>];
+    select(m, V(1.0), V(0.0)).store_unaligned(d);
+    for (std::size_t i = 0; i < width<V>; ++i) p[i] = d[i] != 0.0;
+  }
+}
+
+}  // namespace vtol::lanes
