@@ -89,3 +89,10 @@ add_dependencies(test_certify vtolverify)
 # pass runs them; the sanitizer pass (scripts/run-tests.sh) leaves them out, its fuzz
 # targets and every other suite covering the same code under ASan + UBSan.
 set_tests_properties(cli report faults_cli PROPERTIES LABELS end_to_end)
+
+# The lane-parallel simulator: scalar lanes in the test, AVX2 lanes in their own unit.
+vtolverify_add_test(lanes)
+target_sources(test_lanes PRIVATE lanes/avx2.cpp)
+target_include_directories(test_lanes PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
+target_compile_options(test_lanes PRIVATE -ffp-contract=off)
+set_source_files_properties(lanes/avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-DEIGEN_MAX_STATIC_ALIGN_BYTES=16")
