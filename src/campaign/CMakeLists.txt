@@ -1,8 +1,21 @@
 # Layer 5 (beside report): campaigns over axes, their runs, rows, aggregates and MPI.
 vtolverify_layer(campaign
   SOURCES reader.cpp run.cpp rows.cpp aggregate.cpp driver.cpp output.cpp mpi.cpp
+          lanes.cpp lanes_scalar.cpp
   PUBLIC vtolverify::output
   PRIVATE toml11::toml11)
+# The lane units: every unit that instantiates lane code performs exactly the operations
+# its source writes (no contraction into FMA), so that 4 and 8 lanes agree bit for bit;
+# the instruction-set units on x86-64 only, with Eigen's alignment pinned to the baseline's.
+set_source_files_properties(lanes_scalar.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  target_sources(vtolverify_campaign PRIVATE lanes_avx2.cpp lanes_avx512.cpp)
+  set_source_files_properties(lanes_avx2.cpp PROPERTIES COMPILE_OPTIONS
+    "-mavx2;-mfma;-ffp-contract=off;-DEIGEN_MAX_STATIC_ALIGN_BYTES=16")
+  set_source_files_properties(lanes_avx512.cpp PROPERTIES COMPILE_OPTIONS
+    "-mavx512f;-mfma;-ffp-contract=off;-DEIGEN_MAX_STATIC_ALIGN_BYTES=16")
+  target_compile_definitions(vtolverify_campaign PRIVATE VTOLVERIFY_HAVE_ISA_UNITS)
+endif()
 if(VTOLVERIFY_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)
   target_link_libraries(vtolverify_campaign PRIVATE MPI::MPI_CXX)

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "campaign/internal.hpp"
+#include "campaign/lanes.hpp"
 #include "vtolverify/campaign/campaign.hpp"
 #include "vtolverify/io/interrupt.hpp"
 #include "vtolverify/io/files.hpp"
@@ -163,21 +164,31 @@ bool run_pending(const Campaign& c, const std::vector<long>& pending, const fs::
   std::mutex mu;
   std::string error;
   detail::Progress progress(out.total, out.skipped, opts.progress);
+  // Runs are taken `chunk` at a time: one SIMD vector's worth for the lane simulator.
+  const std::size_t chunk = static_cast<std::size_t>(c.lanes > 0 ? c.lanes : detail::widest_lanes());
+  detail::lane_batch(static_cast<int>(chunk));  // refuses, before any flight, a width this CPU lacks
   auto worker = [&]() {
     while (!stop.load() && !stop_requested()) {
-      const std::size_t i = next.fetch_add(1);
+      const std::size_t i = next.fetch_add(chunk);
       if (i >= pending.size()) break;
+      const std::vector<long> mine(pending.begin() + static_cast<long>(i),
+                                   pending.begin() + static_cast<long>(std::min(pending.size(), i + chunk)));
       try {
-        const RunRow row = execute_run(c, pending[i]);
-        if (!detail::is_result(row)) break;  // interrupted: not recorded, rerun on restart
+        const std::vector<RunRow> rows = execute_runs(c, mine);
         const std::lock_guard<std::mutex> lock(mu);
-        if (stop.load()) break;  // a simulated kill: nothing more is recorded
-        appender.append(format_run_row(row));
-        ++out.ran;
-        out.failed_runs += row.status != "ok";
-        out.samples_simulated += row.samples_logged;
-        progress.tick();
-        if (opts.stop_after >= 0 && out.ran >= opts.stop_after) stop.store(true);
+        for (const RunRow& row : rows) {
+          if (!detail::is_result(row)) {  // interrupted: not recorded, rerun on restart
+            stop.store(true);
+            break;
+          }
+          if (stop.load()) break;  // a simulated kill: nothing more is recorded
+          appender.append(format_run_row(row));
+          ++out.ran;
+          out.failed_runs += row.status != "ok";
+          out.samples_simulated += row.samples_logged;
+          progress.tick();
+          if (opts.stop_after >= 0 && out.ran >= opts.stop_after) stop.store(true);
+        }
       } catch (const std::exception& e) {
         const std::lock_guard<std::mutex> lock(mu);
         if (error.empty()) error = e.what();

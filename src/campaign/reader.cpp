@@ -193,6 +193,18 @@ std::string read_campaign_table(TableReader& top, KeyOrigins& origins, Campaign&
     r.choice("integrator", c.integrator,
              {{"arkode", IntegratorKind::arkode}, {"cvode", IntegratorKind::cvode}, {"rk4", IntegratorKind::rk4}});
     r.boolean("reference_check", c.reference_check);
+    if (const toml::value* v = r.find("lanes")) {
+      long lanes = -1;
+      if (v->is_string() && v->as_string().str == "auto") {
+        lanes = 0;
+      } else if (v->is_integer()) {
+        lanes = static_cast<long>(v->as_integer());
+      }
+      if (lanes != 0 && lanes != 1 && lanes != 4 && lanes != 8) {
+        throw CampaignError(where(*v) + ": key 'campaign.lanes' must be \"auto\", 1, 4 or 8");
+      }
+      c.lanes = static_cast<int>(lanes);
+    }
     r.string("scenario", scenario_key);
     r.finish();
   }

@@ -7,8 +7,10 @@
 #include <exception>
 #include <new>
 #include <string>
+#include <vector>
 
 #include "campaign/internal.hpp"
+#include "campaign/lanes.hpp"
 #include "vtolverify/analysis/chattering.hpp"
 #include "vtolverify/analysis/metrics.hpp"
 #include "vtolverify/analysis/qsm.hpp"
@@ -218,7 +220,9 @@ RunRow execute_run_unguarded(const Campaign& c, long run) {
 
 }  // namespace
 
-RunRow execute_run(const Campaign& c, long run) {
+namespace {
+
+RunRow execute_run_scalar(const Campaign& c, long run) {
   // Whatever goes wrong in one run is that run's recorded failure, never the campaign's:
   // out_of_memory, or error (an exception from the analyses; a bug, reported in the row).
   try {
@@ -235,5 +239,157 @@ RunRow execute_run(const Campaign& c, long run) {
     return r;
   }
 }
+
+}  // namespace
+
+namespace {
+
+// The row fields of a lane flight's outcome and analyses (as fly and analyse above).
+void lane_row(const Campaign& c, const Scenario& s, const detail::LaneResult& res, RunRow& r) {
+  const LaneOutcome& o = res.outcome;
+  r.status = to_string(o.status);
+  r.fail_time_s = o.status == RunStatus::ok ? 0.0 : o.fail_time;
+  r.samples_planned = s.sample_count();
+  r.samples_logged = o.samples_logged;
+  r.dropped = o.dropped;
+  r.rhs_evals = o.rhs_evals;
+  r.steps = o.steps;
+  const FlightStats& f = res.stats;
+  if (o.samples_logged > 0) {
+    const int order[5] = {kTrPhi, kTrTheta, kTrX, kTrY, kTrZ};
+    for (int i = 0; i < 5; ++i) r.fitness[i] = f.fitness[order[i]];
+    r.fitness[5] = f.fitness_average;
+    for (int i = 0; i < kTrackedCount; ++i) r.max_abs_error[i] = f.max_abs_error[i];
+    r.max_position_error_m = std::max({f.max_abs_error[kTrX], f.max_abs_error[kTrY], f.max_abs_error[kTrZ]});
+    r.band_holds = true;
+    for (int ch = 0; ch < kChannelCount; ++ch) {
+      r.max_abs_S[ch] = f.qsm[ch].max_abs_after_reaching;
+      r.inside_fraction[ch] = f.qsm[ch].inside_fraction;
+      r.band_holds = r.band_holds && f.qsm[ch].verdict == QsmVerdict::holds;
+    }
+    if (o.samples_logged >= 2) {
+      for (int i = 0; i < kInputDim; ++i) {
+        r.saturation_fraction = std::max(r.saturation_fraction, f.input[i].saturation_fraction);
+        if (i == kUt) continue;
+        r.torque_nyquist_share = std::max(r.torque_nyquist_share, f.input[i].nyquist_power_share);
+        r.torque_variation = std::max(r.torque_variation, f.input[i].total_variation_per_s);
+      }
+    }
+  }
+  if (r.status != "ok") r.band_holds = false;
+  r.success = r.status == "ok" && r.max_position_error_m <= c.success.max_position_error &&
+              (!c.success.require_band || r.band_holds) &&
+              r.torque_nyquist_share <= c.success.max_torque_nyquist_share;
+}
+
+// The CVODE reference of a lane flight whose positions were recorded.
+void lane_reference_run(const Scenario& s, const std::vector<double>& pos, long logged, RunRow& r) {
+  Scenario ref = s;
+  ref.sim.integrator = IntegratorKind::cvode;
+  try {
+    const Trajectory tr = simulate(ref);
+    r.reference_status = to_string(tr.status);
+    double worst = 0.0;
+    const long n = std::min<long>(logged, static_cast<long>(tr.samples.size()));
+    for (long k = 0; k < n; ++k) {
+      for (int a = 0; a < 3; ++a) worst = std::max(worst, std::abs(tr.samples[k].X[a] - pos[3 * k + a]));
+    }
+    r.reference_diff_m = worst;
+  } catch (const std::exception&) {
+    r.reference_status = "solver_failure";
+  }
+}
+
+struct LaneCase {
+  std::size_t index = 0;  // into the rows
+  Scenario s;
+  LaneRun run;
+  std::vector<double> positions;  // for the CVODE check
+};
+
+// Flies `cases` (one plant kind) in vectors of the campaign's width and fills their rows.
+void fly_lane_cases(const Campaign& c, std::vector<LaneCase>& cases, std::vector<RunRow>& rows) {
+  const int width = c.lanes > 0 ? c.lanes : detail::widest_lanes();
+  const detail::LaneBatchFn fly_batch = detail::lane_batch(width);
+  for (std::size_t first = 0; first < cases.size();) {
+    std::size_t n = 1;
+    while (n < static_cast<std::size_t>(width) && first + n < cases.size() &&
+           cases[first + n].run.hybrid == cases[first].run.hybrid) {
+      ++n;
+    }
+    const auto wall0 = std::chrono::steady_clock::now();
+    std::vector<detail::LaneJob> jobs(n);
+    std::vector<detail::LaneResult> res(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      LaneCase& lc = cases[first + i];
+      RunRow& r = rows[lc.index];
+      jobs[i].run = &lc.run;
+      jobs[i].setup.t_s = lc.s.sim.t_s;
+      const DistVec d = lc.s.disturbance.bounds();
+      for (int ch = 0; ch < kChannelCount; ++ch) {
+        r.band[ch] = qsm_band(lc.s.controller.type, lc.s.controller.gains.k1[ch], lc.s.controller.gains.k2[ch],
+                              lc.s.sim.t_s, d[ch]);
+        jobs[i].setup.band[ch] = r.band[ch];
+      }
+      if (r.sample == 0 && c.reference_check && lc.run.hybrid) {
+        lc.positions.assign(3 * static_cast<std::size_t>(lc.run.N), 0.0);
+        jobs[i].positions = lc.positions.data();
+      }
+    }
+    fly_batch(jobs.data(), n, res.data());
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    for (std::size_t i = 0; i < n; ++i) {
+      LaneCase& lc = cases[first + i];
+      RunRow& r = rows[lc.index];
+      lane_row(c, lc.s, res[i], r);
+      if (res[i].outcome.status != RunStatus::interrupted && jobs[i].positions) {
+        lane_reference_run(lc.s, lc.positions, res[i].outcome.samples_logged, r);
+      }
+      r.wall_s = wall / static_cast<double>(n);
+    }
+    first += n;
+  }
+}
+
+}  // namespace
+
+bool flies_in_lanes(const Scenario& s) {
+  return s.sim.plant == PlantKind::euler || s.sim.integrator == IntegratorKind::rk4;
+}
+
+std::vector<RunRow> execute_runs(const Campaign& c, const std::vector<long>& runs) {
+  std::vector<RunRow> rows(runs.size());
+  std::vector<LaneCase> hybrid, euler;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    Scenario s = run_scenario(c, runs[i]);
+    if (!flies_in_lanes(s)) {
+      rows[i] = execute_run_scalar(c, runs[i]);
+      continue;
+    }
+    rows[i] = row_identity(c, runs[i]);
+    rows[i].seed = s.seed;
+    const bool is_hybrid = s.sim.plant == PlantKind::hybrid;
+    rows[i].integrator = is_hybrid ? to_string(s.sim.integrator) : "none (euler)";
+    LaneCase lc;
+    lc.index = i;
+    lc.run = make_lane_run(s);
+    lc.s = std::move(s);
+    (is_hybrid ? hybrid : euler).push_back(std::move(lc));
+  }
+  for (std::vector<LaneCase>* cases : {&hybrid, &euler}) {
+    try {
+      fly_lane_cases(c, *cases, rows);
+    } catch (const CampaignError&) {
+      throw;  // a width this CPU does not run: the campaign's error
+    } catch (const std::bad_alloc&) {
+      for (const LaneCase& lc : *cases) rows[lc.index].status = "out_of_memory";
+    } catch (const std::exception&) {
+      for (const LaneCase& lc : *cases) rows[lc.index].status = "error";
+    }
+  }
+  return rows;
+}
+
+RunRow execute_run(const Campaign& c, long run) { return execute_runs(c, {run}).front(); }
 
 }  // namespace vtol

@@ -48,6 +48,9 @@ struct Campaign {
   std::uint64_t seed = 1;
   long samples = 1;                 // runs per cell
   IntegratorKind integrator = IntegratorKind::arkode;  // for hybrid-plant cells
+  // Runs to a SIMD vector for the cells the lane simulator flies (integrator rk4, and the
+  // Euler plant): 0 = the widest this CPU runs (8, 4 or 1), or 1, 4, 8 (docs/lanes.md).
+  int lanes = 0;
   bool reference_check = true;      // re-run the first run of each hybrid cell with CVODE
   Scenario base;                    // embedded defaults, or the `scenario` file
   std::array<double, 4> bound{0.1, 0.1, 0.12, 0.06};  // d (m/s^2, rad/s^2), default the paper's

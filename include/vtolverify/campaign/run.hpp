@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "vtolverify/campaign/description.hpp"
 #include "vtolverify/model/scenario.hpp"
@@ -41,7 +42,17 @@ struct RunRow {
 
 /// Runs run r of the campaign: the flight, its analyses and (for the first run of a
 /// hybrid cell) the CVODE reference. Never throws for a failing flight: a failure is a
-/// recorded status.
+/// recorded status. The same as execute_runs(c, {run}).front().
 RunRow execute_run(const Campaign& c, long run);
+
+/// Whether the lane simulator flies s (one RK4 step per interval on the true plant, or the
+/// Euler model): integrator rk4, or the Euler plant.
+bool flies_in_lanes(const Scenario& s);
+
+/// Runs `runs`, each as execute_run does: those that fly in lanes c.lanes to a SIMD vector
+/// (0: the widest this CPU runs), analysed as they fly; the others one by one. A run's row
+/// does not depend on the runs it shares a vector with (docs/lanes.md). Throws
+/// CampaignError if this CPU does not run c.lanes lanes.
+std::vector<RunRow> execute_runs(const Campaign& c, const std::vector<long>& runs);
 
 }  // namespace vtol

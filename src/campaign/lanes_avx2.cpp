@@ -1,0 +1,11 @@
+// Four runs to a vector: AVX2 with FMA (compiled with -mavx2 -mfma).
+#include "campaign/lanes.hpp"
+#include "campaign/lanes_isa.ipp"
+
+namespace vtol::detail {
+
+void fly_lane_batch_avx2(const LaneJob* jobs, std::size_t n, LaneResult* out) {
+  fly_vector<xsimd::batch<double, xsimd::fma3<xsimd::avx2>>>(jobs, n, out);
+}
+
+}  // namespace vtol::detail

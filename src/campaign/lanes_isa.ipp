@@ -1,0 +1,51 @@
+// Part of the instruction-set units (campaign/lanes.hpp): one vector of runs, flown and
+// analysed. V is the unit's vector type.
+namespace vtol::detail {
+namespace {
+
+// The analyses, and the positions of the runs that record them (for the CVODE check).
+template <class V>
+struct LaneObserver {
+  static constexpr std::size_t W = lanes::width<V>;
+  FlightAccumulator<V> acc;
+  double* positions[W];
+  long k[W];
+  void sample(const lanes::Mask<V>& logged, const LaneSample<V>& s) {
+    acc.sample(logged, s);
+    bool m[W];
+    lanes::store_mask_lanes<V>(logged, m);
+    double p[3][W];
+    for (int a = 0; a < 3; ++a) lanes::store_lanes(s.X[a], p[a]);
+    for (std::size_t l = 0; l < W; ++l) {
+      if (!m[l] || positions[l] == nullptr) continue;
+      for (int a = 0; a < 3; ++a) positions[l][3 * k[l] + a] = p[a][l];
+      ++k[l];
+    }
+  }
+};
+
+template <class V>
+void fly_vector(const LaneJob* jobs, std::size_t n, LaneResult* out) {
+  constexpr std::size_t W = lanes::width<V>;
+  const LaneRun* runs[W];
+  FlightSetup setup[W];
+  for (std::size_t l = 0; l < W; ++l) {
+    const LaneJob& j = jobs[l < n ? l : 0];
+    runs[l] = j.run;
+    setup[l] = j.setup;
+  }
+  LaneFlight<V> flight(runs, n);
+  LaneObserver<V> obs{FlightAccumulator<V>(setup), {}, {}};
+  for (std::size_t l = 0; l < W; ++l) {
+    obs.positions[l] = l < n ? jobs[l].positions : nullptr;
+    obs.k[l] = 0;
+  }
+  flight.fly(obs);
+  for (std::size_t l = 0; l < n; ++l) {
+    out[l].outcome = flight.outcome(l);
+    out[l].stats = obs.acc.result(l);
+  }
+}
+
+}  // namespace
+}  // namespace vtol::detail
