@@ -13,7 +13,7 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   set_source_files_properties(lanes_avx2.cpp PROPERTIES COMPILE_OPTIONS
     "-mavx2;-mfma;-ffp-contract=off;-DEIGEN_MAX_STATIC_ALIGN_BYTES=16")
   set_source_files_properties(lanes_avx512.cpp PROPERTIES COMPILE_OPTIONS
-    "-mavx512f;-mfma;-ffp-contract=off;-DEIGEN_MAX_STATIC_ALIGN_BYTES=16")
+    "-mavx512f;-mfma;-ffp-contract=off;-DEIGEN_MAX_STATIC_ALIGN_BYTES=16;$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>")
   target_compile_definitions(vtolverify_campaign PRIVATE VTOLVERIFY_HAVE_ISA_UNITS)
 endif()
 if(VTOLVERIFY_MPI)

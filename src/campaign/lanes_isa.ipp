@@ -35,7 +35,7 @@ void fly_vector(const LaneJob* jobs, std::size_t n, LaneResult* out) {
     setup[l] = j.setup;
   }
   LaneFlight<V> flight(runs, n);
-  LaneObserver<V> obs{FlightAccumulator<V>(setup), {}, {}};
+  LaneObserver<V> obs{FlightAccumulator<V>(std::span<const FlightSetup>(setup, W)), {}, {}};
   for (std::size_t l = 0; l < W; ++l) {
     obs.positions[l] = l < n ? jobs[l].positions : nullptr;
     obs.k[l] = 0;
