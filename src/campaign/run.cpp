@@ -5,6 +5,9 @@
 #include <chrono>
 #include <cstdint>
 #include <exception>
+#include <map>
+#include <optional>
+#include <tuple>
 #include <new>
 #include <string>
 #include <vector>
@@ -300,6 +303,17 @@ void lane_reference_run(const Scenario& s, const std::vector<double>& pos, long 
   }
 }
 
+// qsm_band, remembered per thread: it iterates to a fixed point (milliseconds), and a
+// cell's runs share their gains, t_s and bounds.
+std::optional<double> cached_band(ControllerType type, double k1, double k2, double t_s, double d) {
+  using Key = std::tuple<int, double, double, double, double>;
+  thread_local std::map<Key, std::optional<double>> cache;
+  const Key key{static_cast<int>(type), k1, k2, t_s, d};
+  if (const auto it = cache.find(key); it != cache.end()) return it->second;
+  if (cache.size() > 4096) cache.clear();
+  return cache[key] = qsm_band(type, k1, k2, t_s, d);
+}
+
 struct LaneCase {
   std::size_t index = 0;  // into the rows
   Scenario s;
@@ -327,8 +341,8 @@ void fly_lane_cases(const Campaign& c, std::vector<LaneCase>& cases, std::vector
       jobs[i].setup.t_s = lc.s.sim.t_s;
       const DistVec d = lc.s.disturbance.bounds();
       for (int ch = 0; ch < kChannelCount; ++ch) {
-        r.band[ch] = qsm_band(lc.s.controller.type, lc.s.controller.gains.k1[ch], lc.s.controller.gains.k2[ch],
-                              lc.s.sim.t_s, d[ch]);
+        r.band[ch] = cached_band(lc.s.controller.type, lc.s.controller.gains.k1[ch], lc.s.controller.gains.k2[ch],
+                                 lc.s.sim.t_s, d[ch]);
         jobs[i].setup.band[ch] = r.band[ch];
       }
       if (r.sample == 0 && c.reference_check && lc.run.hybrid) {

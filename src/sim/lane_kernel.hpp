@@ -99,7 +99,7 @@ class LaneFlight {
     return false;
   }
   void disturbance(const V& t, V d[kChannelCount]) const;
-  void rhs(const V& t, const V* x, const V* u, V* dx) const;
+  void rhs(const V* dist, const V* x, const V* u, V* dx) const;
   void rk4(const V& t, const V& h, const V* u);
   void reference(long k, V pos[3], V vel[3]) const;
   void control(const V* Xm, const V ref_pos[3], const V ref_vel[3], const V ref1_pos[3], const V ref1_vel[3],
@@ -206,12 +206,10 @@ LaneFlight<V>::LaneFlight(const LaneRun* const* runs, std::size_t count) : count
 // delta(t) per channel (lane_run.hpp): the scalar formula's terms, in its order.
 template <class V>
 void LaneFlight<V>::disturbance(const V& t, V d[kChannelCount]) const {
-  V s = lanes::sin(om_shared_ * t), c = lanes::cos(om_shared_ * t);
+  V s, c;
+  lanes::sincos(om_shared_ * t, s, c);
   for (int ch = 0; ch < kChannelCount; ++ch) {
-    if (!shared_omega_) {
-      s = lanes::sin(om_[ch] * t);
-      c = lanes::cos(om_[ch] * t);
-    }
+    if (!shared_omega_) lanes::sincos(om_[ch] * t, s, c);
     V v = (As_[ch] * s + Ac_[ch] * c) + C_[ch];
     if (any_random_[ch]) {
       for (int i = 0; i < ChannelDisturbance::kComponents; ++i) v += ra_[ch][i] * lanes::sin(rw_[ch][i] * t + rp_[ch][i]);
@@ -221,13 +219,14 @@ void LaneFlight<V>::disturbance(const V& t, V d[kChannelCount]) const {
 }
 
 // (1)-(6), as plant_rhs (model/plant.cpp) computes them.
+// dist: the disturbance at the evaluation time (HeldPlant evaluates it once for RK4's two
+// middle stages, which share their time).
 template <class V>
-void LaneFlight<V>::rhs(const V& t, const V* x, const V* u, V* dx) const {
-  V dist[kChannelCount];
-  disturbance(t, dist);
-  const V c_phi = lanes::cos(x[kPhi]), s_phi = lanes::sin(x[kPhi]);
-  const V c_theta = lanes::cos(x[kTheta]), s_theta = lanes::sin(x[kTheta]);
-  const V c_psi = lanes::cos(x[kPsi]), s_psi = lanes::sin(x[kPsi]);
+void LaneFlight<V>::rhs(const V* dist, const V* x, const V* u, V* dx) const {
+  V c_phi, s_phi, c_theta, s_theta, c_psi, s_psi;
+  lanes::sincos(x[kPhi], s_phi, c_phi);
+  lanes::sincos(x[kTheta], s_theta, c_theta);
+  lanes::sincos(x[kPsi], s_psi, c_psi);
   const V tpm = u[kUt] / m_;
   for (int i = 0; i < 6; ++i) dx[i] = x[i + 6];
   dx[kXDot] = (c_phi * s_theta * c_psi + s_phi * s_psi) * tpm;    // (1)
@@ -243,13 +242,17 @@ template <class V>
 void LaneFlight<V>::rk4(const V& t, const V& h, const V* u) {
   V k1[kStateDim], k2[kStateDim], k3[kStateDim], k4[kStateDim], xs[kStateDim];
   const V half = 0.5 * h;
-  rhs(t, X_, u, k1);
+  V d0[kChannelCount], d1[kChannelCount], d2[kChannelCount];
+  disturbance(t, d0);
+  disturbance(t + half, d1);
+  disturbance(t + h, d2);
+  rhs(d0, X_, u, k1);
   for (int i = 0; i < kStateDim; ++i) xs[i] = X_[i] + half * k1[i];
-  rhs(t + half, xs, u, k2);
+  rhs(d1, xs, u, k2);
   for (int i = 0; i < kStateDim; ++i) xs[i] = X_[i] + half * k2[i];
-  rhs(t + half, xs, u, k3);
+  rhs(d1, xs, u, k3);
   for (int i = 0; i < kStateDim; ++i) xs[i] = X_[i] + h * k3[i];
-  rhs(t + h, xs, u, k4);
+  rhs(d2, xs, u, k4);
   const V sixth = h / 6.0;
   for (int i = 0; i < kStateDim; ++i) X_[i] += sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
 }

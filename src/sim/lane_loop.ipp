@@ -167,8 +167,9 @@ void LaneFlight<V>::fly(Observer& obs) {
     V X_prev[kStateDim];
     for (int i = 0; i < kStateDim; ++i) X_prev[i] = X_[i];
     if (!hybrid_) {
-      V dX[kStateDim];
-      rhs(t_k, X_, U, dX);  // the disturbance at t_k; (19)-(24)
+      V dX[kStateDim], d[kChannelCount];
+      disturbance(t_k, d);
+      rhs(d, X_, U, dX);  // the disturbance at t_k; (19)-(24)
       for (int i = 0; i < kStateDim; ++i) X_[i] = X_[i] + t_s_ * dX[i];
     } else if (any_delay_) {
       // The previous input for delay s, then the new one (h = 0 where a lane has no delay).

@@ -50,6 +50,11 @@ inline double sqrt(double x) { return std::sqrt(x); }
 inline double sin(double x) { return std::sin(x); }
 inline double cos(double x) { return std::cos(x); }
 inline double tanh(double x) { return std::tanh(x); }
+/// sin(x) and cos(x): for one lane exactly sin and cos above.
+inline void sincos(double x, double& s, double& c) {
+  s = std::sin(x);
+  c = std::cos(x);
+}
 inline double round(double x) { return std::round(x); }  // half away from zero
 inline bool isfinite(double x) { return std::isfinite(x); }
 inline double load(const double* p) { return *p; }
@@ -90,6 +95,13 @@ template <class A>
 B<A> cos(const B<A>& x) { return xsimd::cos(x); }
 template <class A>
 B<A> tanh(const B<A>& x) { return xsimd::tanh(x); }
+/// One range reduction for both (xsimd's sincos: the same values in every vector width).
+template <class A>
+void sincos(const B<A>& x, B<A>& s, B<A>& c) {
+  const auto sc = xsimd::sincos(x);
+  s = sc.first;
+  c = sc.second;
+}
 template <class A>
 B<A> round(const B<A>& x) { return xsimd::round(x); }
 template <class A>
