@@ -1,0 +1,149 @@
+// Benchmark of the lane-parallel campaign path (docs/lanes.md), all in one run:
+//   1. the plain scalar closed loop: LaneFlight<double> with no observer, the paper's 50-s
+//      flight at t_s = 1 ms (12-state plant, one RK4 step per sample, both loops);
+//   2. whole campaigns (run_campaign, no reference check, no figures, every per-run
+//      analysis) of 50-s flights at 1 ms with lanes = 1, 4 (and 8 where the CPU has
+//      AVX-512), with the paper's disturbance, the random one and timing effects, on 1
+//      thread; the paper's case also on 2 threads (parallel efficiency);
+//   3. the accuracy of every lane against CVODE at rtol = atol = 1e-14.
+// Samples per second are simulated samples over wall time; the ratio divides the
+// campaign's samples/s/core by the plain scalar loop's, measured in the same run. Medians of
+// --repeats (default 3). Usage: vtolverify_bench_lanes [--repeats N] [--flights N]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "campaign/lanes.hpp"
+#include "vtolverify/campaign/campaign.hpp"
+#include "vtolverify/campaign/rows.hpp"
+#include "vtolverify/sim/simulator.hpp"
+
+using namespace vtol;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct NoObserver {
+  template <class M, class S>
+  void sample(const M&, const S&) {}
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Samples/s of the plain scalar loop.
+double plain_scalar(int repeats) {
+  Scenario s;
+  s.sim.integrator = IntegratorKind::rk4;
+  const LaneRun run = make_lane_run(s);
+  const LaneRun* runs[1] = {&run};
+  std::vector<double> t;
+  for (int r = 0; r < repeats; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    LaneFlight<double> f(runs, 1);
+    NoObserver obs;
+    f.fly(obs);
+    t.push_back(seconds_since(t0));
+  }
+  return static_cast<double>(run.N) / median(t);
+}
+
+// Wall time (s) and samples of a campaign of `flights` runs.
+std::pair<double, long> campaign(const std::string& extra, int lanes, int jobs, long flights, int repeats) {
+  const fs::path dir = fs::temp_directory_path() / ("vtv_bench_lanes_" + std::to_string(::getpid()));
+  std::vector<double> t;
+  long samples = 0;
+  for (int r = 0; r < repeats; ++r) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    std::ofstream(dir / "c.toml") << "[campaign]\nname = \"bench\"\nseed = 1\nsamples = " << flights
+                                  << "\nintegrator = \"rk4\"\nreference_check = false\nlanes = " << lanes
+                                  << "\n[axes]\nt_s = [0.001]\n" << extra;
+    const Campaign c = load_campaign((dir / "c.toml").string());
+    CampaignOptions o;
+    o.jobs = jobs;
+    o.progress = false;
+    o.figures = false;
+    const auto t0 = std::chrono::steady_clock::now();
+    const CampaignOutcome out = run_campaign(c, dir / "out", o);
+    t.push_back(seconds_since(t0));
+    samples = out.samples_simulated;
+  }
+  fs::remove_all(dir);
+  return {median(t), samples};
+}
+
+// Largest position difference (m) to CVODE at 1e-14 of lanes-wide vectors of flights with the
+// paper's and the random disturbance (every run the first of its cell, so every run is checked).
+double accuracy(int lanes) {
+  const fs::path dir = fs::temp_directory_path() / ("vtv_bench_acc_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "s.toml") << "[solver]\nrtol = 1e-14\natol = 1e-14\n";
+  std::ofstream(dir / "c.toml") << "[campaign]\nname = \"acc\"\nseed = 1\nsamples = " << lanes
+                                << "\nintegrator = \"rk4\"\nreference_check = true\nlanes = " << lanes
+                                << "\nscenario = \"s.toml\"\n[axes]\nt_s = [0.001]\ndisturbance = [\"paper\", \"random\"]\n";
+  const Campaign c = load_campaign((dir / "c.toml").string());
+  double worst = 0.0;
+  Campaign per_run = c;
+  per_run.samples = 1;
+  for (long cell = 0; cell < c.cell_count(); ++cell) {
+    const std::vector<RunRow> rows = execute_runs(per_run, {cell});
+    if (rows[0].reference_diff_m) worst = std::max(worst, *rows[0].reference_diff_m);
+  }
+  fs::remove_all(dir);
+  return worst;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int repeats = 3;
+  long flights = 32;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--repeats") repeats = std::atoi(argv[i + 1]);
+    if (a == "--flights") flights = std::atol(argv[i + 1]);
+  }
+  const double plain = plain_scalar(repeats);
+  std::printf("plain scalar closed loop (no analyses): %.3g samples/s\n\n", plain);
+  std::printf("| effects | lanes | threads | flights | wall [s] | samples/s/core | ratio to plain scalar | parallel efficiency |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  std::vector<int> widths = {1, 4};
+  if (detail::widest_lanes() == 8) widths.push_back(8);
+  if (detail::widest_lanes() < 4) widths = {1};
+  const std::pair<const char*, const char*> effects[] = {
+      {"paper", ""},
+      {"random", "disturbance = [\"random\"]\n"},
+      {"timing (delay 0.2, jitter 0.1, drop 0.01)", "delay = [0.2]\njitter = [0.1]\ndrop_probability = [0.01]\n"}};
+  for (const auto& [name, extra] : effects) {
+    for (int w : widths) {
+      const auto [wall, samples] = campaign(extra, w, 1, flights, repeats);
+      const double rate = static_cast<double>(samples) / wall;
+      std::printf("| %s | %d | 1 | %ld | %.3f | %.3g | %.2f | 1 (reference) |\n", name, w, flights, wall, rate, rate / plain);
+      if (std::string(name) == "paper" && w == widths.back()) {
+        const auto [wall2, samples2] = campaign(extra, w, 2, flights, repeats);
+        const double rate2 = static_cast<double>(samples2) / wall2 / 2.0;
+        std::printf("| %s | %d | 2 | %ld | %.3f | %.3g | %.2f | %.0f %% |\n", name, w, flights, wall2, rate2, rate2 / plain,
+                    100.0 * wall / (2.0 * wall2));
+      }
+    }
+  }
+  std::printf("\n| lanes | largest position difference to CVODE 1e-14 over 50 s [m] |\n|---|---|\n");
+  for (int w : widths) std::printf("| %d | %.2g |\n", w, accuracy(w));
+  return 0;
+}
