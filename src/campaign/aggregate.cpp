@@ -1,5 +1,5 @@
 // Aggregation: the Wilson interval of a success rate, percentiles, and each cell's
-// statistics over its recorded runs.
+// statistics over its recorded runs (with a sequential rule, those before its decision).
 #include <algorithm>
 #include <cmath>
 #include <tuple>
@@ -8,6 +8,7 @@
 #include "vtolverify/analysis/admissibility.hpp"
 #include "vtolverify/campaign/aggregate.hpp"
 #include "vtolverify/campaign/run.hpp"
+#include "vtolverify/campaign/statistics.hpp"
 
 namespace vtol {
 
@@ -133,6 +134,32 @@ void check_cell_gains(const Campaign& c, long cell, CellStats& st) {
   st.zoh_radius_max = radius;
 }
 
+// The runs a cell's statistics count, with its verdict against the target: with a
+// sequential rule the samples 0 .. N-1 before its decision (or before the first sample not
+// recorded), whichever threads ran further; otherwise every recorded run.
+std::vector<const RunRow*> runs_used(const TargetTest& t, const std::vector<const RunRow*>& rs, CellStats& st) {
+  const long recorded = static_cast<long>(rs.size());
+  if (!t.active || t.rule == SequentialRule::off) {
+    st.settled = recorded == t.samples;
+    long failures = 0;
+    for (const RunRow* r : rs) failures += !r->success;
+    if (t.active) st.target = bound_verdict(t.target, failures, recorded, t.alpha);
+    return rs;
+  }
+  CellSequence seq(t.samples);
+  for (const RunRow* r : rs) seq.record(r->sample, !r->success);
+  const bool decided = cell_decided(t, seq);
+  st.target = sequence_verdict(t, seq);
+  st.settled = decided || seq.prefix == t.samples;
+  if (decided) st.runs_saved = t.samples - seq.prefix;
+  std::vector<const RunRow*> used;
+  for (const RunRow* r : rs) {
+    if (r->sample < seq.prefix) used.push_back(r);
+  }
+  st.runs_ignored = recorded - static_cast<long>(used.size());
+  return used;
+}
+
 }  // namespace
 
 std::vector<CellStats> aggregate(const Campaign& c, const std::vector<RunRow>& rows) {
@@ -140,15 +167,17 @@ std::vector<CellStats> aggregate(const Campaign& c, const std::vector<RunRow>& r
   for (const RunRow& r : rows) {
     if (r.cell >= 0 && r.cell < c.cell_count()) by_cell[static_cast<std::size_t>(r.cell)].push_back(&r);
   }
+  const TargetTest test = target_test(c.success, c.samples);
   std::vector<CellStats> out;
   for (long cell = 0; cell < c.cell_count(); ++cell) {
     CellStats st;
     st.cell = cell;
     const auto ix = c.coords(cell);
     for (int a = 0; a < kCampaignAxisCount; ++a) st.axis[a] = c.axes[a].labels[ix[a]];
-    const auto& rs = by_cell[static_cast<std::size_t>(cell)];
+    const std::vector<const RunRow*> rs = runs_used(test, by_cell[static_cast<std::size_t>(cell)], st);
     st.runs = static_cast<long>(rs.size());
     summarise(tally(rs, st), st);
+    if (st.runs > 0) std::tie(st.success_cp_lo, st.success_cp_hi) = clopper_pearson_interval(st.successes, st.runs, c.success.confidence);
     check_cell_gains(c, cell, st);
     out.push_back(std::move(st));
   }

@@ -17,6 +17,7 @@
 
 #include "campaign/internal.hpp"
 #include "vtolverify/campaign/campaign.hpp"
+#include "vtolverify/campaign/statistics.hpp"
 #include "vtolverify/io/interrupt.hpp"
 #include "vtolverify/io/files.hpp"
 
@@ -152,10 +153,46 @@ int thread_count(int requested, std::size_t pending) {
                                    static_cast<int>(pending)));
 }
 
-// Runs `pending` on the threads, appending each finished row to runs.csv as it finishes;
-// returns whether opts.stop_after stopped them (a simulated kill).
+// The sequential rule's view of the cells (statistics.hpp): each cell's outcomes by sample,
+// from the rows recorded before this start and those recorded since. Used under the
+// workers' mutex.
+class DecidedCells {
+ public:
+  DecidedCells(const Campaign& c, const fs::path& runs_path) : test_(target_test(c.success, c.samples)) {
+    if (!active()) return;
+    cells_.assign(static_cast<std::size_t>(c.cell_count()), CellSequence(c.samples));
+    for (const RunRow& r : read_runs(runs_path)) record(r);
+  }
+  bool active() const { return test_.active && test_.rule != SequentialRule::off; }
+  void record(const RunRow& r) {
+    if (active() && r.cell >= 0 && r.cell < static_cast<long>(cells_.size())) {
+      cells_[static_cast<std::size_t>(r.cell)].record(r.sample, !r.success);
+    }
+  }
+  // Whether run `run`'s cell is decided on its recorded sample prefix.
+  bool decided(long run) { return active() && cell_decided(test_, cells_[static_cast<std::size_t>(run / test_.samples)]); }
+
+ private:
+  TargetTest test_;
+  std::vector<CellSequence> cells_;
+};
+
+// A pending run whose cell is already decided is not run: counted, and ticked off.
+bool skip_decided(DecidedCells& cells, std::mutex& mu, long run, detail::Progress& progress, CampaignOutcome& out) {
+  if (!cells.active()) return false;
+  const std::lock_guard<std::mutex> lock(mu);
+  if (!cells.decided(run)) return false;
+  ++out.not_needed;
+  progress.tick();
+  return true;
+}
+
+// Runs `pending` on the threads, appending each finished row to runs.csv as it finishes and
+// skipping the runs of cells the sequential rule has decided; returns whether
+// opts.stop_after stopped them (a simulated kill).
 bool run_pending(const Campaign& c, const std::vector<long>& pending, const fs::path& runs_path,
                  const CampaignOptions& opts, CampaignOutcome& out) {
+  DecidedCells cells(c, runs_path);
   detail::RowAppender appender(runs_path);
   const int jobs = thread_count(opts.jobs, pending.size());
   std::atomic<std::size_t> next{0};
@@ -167,12 +204,14 @@ bool run_pending(const Campaign& c, const std::vector<long>& pending, const fs::
     while (!stop.load() && !stop_requested()) {
       const std::size_t i = next.fetch_add(1);
       if (i >= pending.size()) break;
+      if (skip_decided(cells, mu, pending[i], progress, out)) continue;
       try {
         const RunRow row = execute_run(c, pending[i]);
         if (!detail::is_result(row)) break;  // interrupted: not recorded, rerun on restart
         const std::lock_guard<std::mutex> lock(mu);
         if (stop.load()) break;  // a simulated kill: nothing more is recorded
         appender.append(format_run_row(row));
+        cells.record(row);
         ++out.ran;
         out.failed_runs += row.status != "ok";
         out.samples_simulated += row.samples_logged;

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "vtolverify/campaign/campaign.hpp"
+#include "vtolverify/campaign/statistics.hpp"
 #include "vtolverify/output/figures.hpp"
 #include "vtolverify/io/interrupt.hpp"
 #include "vtolverify/io/files.hpp"
@@ -30,28 +31,52 @@ std::string fmt(double v, const char* f) {
 }
 std::string fmt(const std::optional<double>& v, const char* f) { return v ? fmt(*v, f) : "–"; }
 
+// The verdict columns of cells.csv: empty without a target.
+std::string target_csv(const CellStats& c) {
+  const CellVerdict& v = c.target;
+  if (v.verdict == Verdict::none) return ",,,,,,";
+  return std::string(to_string(v.verdict)) + "," + std::to_string(v.runs) + "," + std::to_string(v.failures) + "," +
+         num(v.upper) + "," + num(v.lower) + "," + format_double(v.alpha) + "," + std::to_string(c.runs_saved);
+}
+
 std::string cells_csv(const std::vector<CellStats>& cells) {
   std::string s = "cell";
   for (const char* a : kCampaignAxes) s += std::string(",") + a;
-  s += ",runs,completed,successes,success_rate,success_ci95_lo,success_ci95_hi,fitness_avg_p05_pct,"
-       "fitness_avg_p50_pct,fitness_avg_p95_pct,max_position_error_p50_m,max_position_error_p95_m,"
+  s += ",runs,completed,successes,success_rate,success_ci95_lo,success_ci95_hi,success_cp_lo,success_cp_hi,"
+       "fitness_avg_p05_pct,fitness_avg_p50_pct,fitness_avg_p95_pct,max_position_error_p50_m,max_position_error_p95_m,"
        "max_position_error_max_m,worst_run,worst_seed,worst_status,band_hold_rate,S_over_band_p50,"
-       "torque_nyquist_share_p50,reference_diff_max_m,gains_admissible,zoh_radius_max\n";
+       "torque_nyquist_share_p50,reference_diff_max_m,gains_admissible,zoh_radius_max,"
+       "verdict,verdict_runs,failures,failure_probability_upper,failure_probability_lower,bound_alpha,runs_saved\n";
   for (const CellStats& c : cells) {
     s += std::to_string(c.cell);
     for (const std::string& a : c.axis) s += "," + a;
     s += "," + std::to_string(c.runs) + "," + std::to_string(c.completed) + "," + std::to_string(c.successes);
-    for (const auto& v : {c.success_rate, c.success_lo, c.success_hi, c.fitness_p05, c.fitness_p50, c.fitness_p95,
-                          c.error_p50, c.error_p95, c.error_max}) {
+    for (const auto& v : {c.success_rate, c.success_lo, c.success_hi, c.success_cp_lo, c.success_cp_hi, c.fitness_p05,
+                          c.fitness_p50, c.fitness_p95, c.error_p50, c.error_p95, c.error_max}) {
       s += ',';
       s += num(v);
     }
     s += "," + (c.worst_run >= 0 ? std::to_string(c.worst_run) : std::string()) + "," +
          (c.worst_run >= 0 ? std::to_string(c.worst_seed) : std::string()) + "," + c.worst_status;
     s += "," + num(c.band_hold_rate) + "," + num(c.s_over_band_p50) + "," + num(c.nyquist_share_p50) + "," +
-         num(c.reference_diff_max_m) + "," + (c.gains_admissible ? "1" : "0") + "," + num(c.zoh_radius_max) + "\n";
+         num(c.reference_diff_max_m) + "," + (c.gains_admissible ? "1" : "0") + "," + num(c.zoh_radius_max);
+    s += "," + target_csv(c) + "\n";
   }
   return s;
+}
+
+// A cell's verdict against the target (null without one).
+nlohmann::json target_json(const CellStats& c) {
+  const CellVerdict& v = c.target;
+  if (v.verdict == Verdict::none) return nullptr;
+  return {{"verdict", to_string(v.verdict)},
+          {"runs", v.runs},
+          {"failures", v.failures},
+          {"failure_probability_upper", jnum(v.upper)},
+          {"failure_probability_lower", jnum(v.lower)},
+          {"bound_alpha", v.alpha},
+          {"runs_saved", c.runs_saved},
+          {"runs_ignored", c.runs_ignored}};
 }
 
 nlohmann::json cell_json(const CellStats& c) {
@@ -64,6 +89,8 @@ nlohmann::json cell_json(const CellStats& c) {
           {"successes", c.successes},
           {"success_rate", jnum(c.success_rate)},
           {"success_ci95", c.success_lo ? nlohmann::json{*c.success_lo, *c.success_hi} : nlohmann::json(nullptr)},
+          {"success_cp", c.success_cp_lo ? nlohmann::json{*c.success_cp_lo, *c.success_cp_hi} : nlohmann::json(nullptr)},
+          {"target", target_json(c)},
           {"fitness_average_pct", {{"p05", jnum(c.fitness_p05)}, {"p50", jnum(c.fitness_p50)}, {"p95", jnum(c.fitness_p95)}}},
           {"max_position_error_m", {{"p50", jnum(c.error_p50)}, {"p95", jnum(c.error_p95)}, {"max", jnum(c.error_max)}}},
           {"worst", c.worst_run >= 0 ? nlohmann::json{{"run", c.worst_run}, {"seed", c.worst_seed}, {"status", c.worst_status}}
@@ -342,13 +369,37 @@ RowSummary summarise_rows(const std::vector<RunRow>& rows) {
   return x;
 }
 
+// What the cells' verdicts against the target add up to (cells.json, campaign.md).
+struct TargetTotals {
+  long meets = 0, violates = 0, undecided = 0;
+  long runs_used = 0, runs_saved = 0, runs_ignored = 0;
+};
+
+TargetTotals target_totals(const std::vector<CellStats>& cells) {
+  TargetTotals t;
+  for (const CellStats& s : cells) {
+    t.meets += s.target.verdict == Verdict::meets;
+    t.violates += s.target.verdict == Verdict::violates;
+    t.undecided += s.target.verdict == Verdict::undecided;
+    t.runs_used += s.runs;
+    t.runs_saved += s.runs_saved;
+    t.runs_ignored += s.runs_ignored;
+  }
+  return t;
+}
+
+bool sequential(const Campaign& c) {
+  return c.success.max_failure_probability && c.success.sequential != SequentialRule::off;
+}
+
 // The title, the completeness and the axes.
 std::string md_head(const Campaign& c, std::size_t recorded, bool complete) {
   std::string m = "# Campaign `" + c.name + "`\n\n";
   m += complete ? "Complete: " : "**Incomplete**: ";
-  m += std::to_string(recorded) + " of " + std::to_string(c.run_count()) + " runs recorded (" +
-       std::to_string(c.cell_count()) + " cells x " + std::to_string(c.samples) + " samples), seed " +
-       std::to_string(c.seed) + ". Written by vtolverify " + kVersion + ".\n\n";
+  m += std::to_string(recorded) + " of " + (sequential(c) ? "at most " : "") + std::to_string(c.run_count()) +
+       " runs recorded (" + std::to_string(c.cell_count()) + " cells x " + std::to_string(c.samples) + " samples" +
+       (sequential(c) ? std::string(", each cell stopped at its sequential rule's decision") : std::string()) +
+       "), seed " + std::to_string(c.seed) + ". Written by vtolverify " + kVersion + ".\n\n";
   m += "## Axes\n\n| axis | values |\n|---|---|\n";
   for (const Axis& a : c.axes) {
     std::string v;
@@ -380,6 +431,44 @@ std::string md_integrators(const Campaign& c, const RowSummary& x) {
   return m;
 }
 
+// The target on P(failure), its rule and what the verdicts add up to ("" without one).
+std::string md_target(const Campaign& c, const std::vector<CellStats>& cells) {
+  if (!c.success.max_failure_probability) return "";
+  const TargetTotals t = target_totals(cells);
+  const TargetTest test = target_test(c.success, c.samples);
+  const double alpha = test.alpha;
+  std::string m = "Target: P(failure) <= " + format_double(test.target) + " at confidence " +
+                  format_double(c.success.confidence) + " (a failure: a run that did not succeed). ";
+  if (test.rule == SequentialRule::off) {
+    m += "Verdict on every recorded run: `meets` when the one-sided Clopper–Pearson upper bound at alpha = " +
+         fmt(alpha, "%.4g") + " is <= the target, `violates` when the lower bound is above it. ";
+  } else if (test.rule == SequentialRule::exact) {
+    std::string looks;
+    for (long n : test.looks) looks += (looks.empty() ? "" : ", ") + std::to_string(n);
+    m += "Sequential rule `exact`: the Clopper–Pearson bounds at looks n = " + looks + " (in sample order), each at alpha / " +
+         std::to_string(test.looks.size()) + " = " + fmt(test.look_alpha, "%.4g") +
+         " (Bonferroni), the cell stopping at its first decision. ";
+  } else {
+    m += "Sequential rule `sprt`: Wald's test of p0 = " + format_double(test.p0) + " against p1 = " + format_double(test.p1) +
+         " with alpha = beta = " + fmt(alpha, "%.4g") + " after every run in sample order (ln A = " +
+         fmt(test.log_a, "%.4g") + ", ln B = " + fmt(test.log_b, "%.4g") + "), the cell stopping at its first decision. ";
+  }
+  m += "Cells: " + std::to_string(t.meets) + " meet, " + std::to_string(t.violates) + " violate, " +
+       std::to_string(t.undecided) + " undecided; " + std::to_string(t.runs_used) + " runs used";
+  if (test.rule != SequentialRule::off) {
+    m += ", " + std::to_string(t.runs_saved) + " runs saved by stopping early";
+    if (t.runs_ignored > 0) m += ", " + std::to_string(t.runs_ignored) + " recorded runs past a decision or a gap ignored";
+  }
+  return m + ".\n\n";
+}
+
+// A cell's verdict in the table: "meets at N runs".
+std::string md_verdict(const CellVerdict& v) {
+  std::string s = std::string(to_string(v.verdict)) + " at " + std::to_string(v.runs) + " runs";
+  if (v.upper) s += " (" + fmt(*v.lower, "%.3g") + " <= p <= " + fmt(*v.upper, "%.3g") + ")";
+  return s;
+}
+
 // The success criteria, the counts, and a table of the cells (the first 300).
 std::string md_results(const Campaign& c, const RowSummary& x, const std::vector<CellStats>& cells) {
   std::string m = "\n## Results\n\nSuccess: the flight completes and its maximum position error is at most " +
@@ -389,13 +478,17 @@ std::string md_results(const Campaign& c, const RowSummary& x, const std::vector
                        ? ", and no torque has more than " + format_double(c.success.max_torque_nyquist_share) +
                              " of its power in [0.8, 1] f_Nyquist (chattering)"
                        : std::string()) +
-                  ". " + std::to_string(x.ok) + " runs completed, " + std::to_string(x.succ) + " succeeded.\n\n";
+                  ". " + std::to_string(x.ok) + " runs recorded completed, " + std::to_string(x.succ) + " succeeded.\n\n";
+  m += md_target(c, cells);
+  const bool target = c.success.max_failure_probability.has_value();
   m += "| cell |";
   const std::vector<int> vary = c.varying_axes();
   for (int a : vary) m += " " + std::string(kCampaignAxes[a]) + " |";
-  m += " runs | success (95 % CI) | fitness p50 [%] | max pos. error p95 [m] | worst run (seed) | band held | gains admissible | ZOH radius |\n|---|";
+  m += " runs | success (95 % Wilson) | exact " + format_double(100.0 * c.success.confidence) + " % (Clopper–Pearson) |" +
+       (target ? " P(failure) <= " + format_double(*c.success.max_failure_probability) + " |" : std::string()) +
+       " fitness p50 [%] | max pos. error p95 [m] | worst run (seed) | band held | gains admissible | ZOH radius |\n|---|";
   for (std::size_t i = 0; i < vary.size(); ++i) m += "---|";
-  m += "---|---|---|---|---|---|---|---|\n";
+  m += std::string(target ? "---|" : "") + "---|---|---|---|---|---|---|---|---|\n";
   std::size_t shown = 0;
   for (const CellStats& s : cells) {
     if (++shown > 300) {
@@ -405,7 +498,9 @@ std::string md_results(const Campaign& c, const RowSummary& x, const std::vector
     m += "| " + std::to_string(s.cell) + " |";
     for (int a : vary) m += " " + s.axis[a] + " |";
     m += " " + std::to_string(s.runs) + " | " + fmt(s.success_rate, "%.2f") + " (" + fmt(s.success_lo, "%.2f") + "–" +
-         fmt(s.success_hi, "%.2f") + ") | " + fmt(s.fitness_p50, "%.2f") + " | " + fmt(s.error_p95, "%.3g") + " | " +
+         fmt(s.success_hi, "%.2f") + ") | " + fmt(s.success_cp_lo, "%.3f") + "–" + fmt(s.success_cp_hi, "%.3f") + " | " +
+         (target ? md_verdict(s.target) + " | " : std::string()) + fmt(s.fitness_p50, "%.2f") + " | " +
+         fmt(s.error_p95, "%.3g") + " | " +
          (s.worst_run >= 0 ? std::to_string(s.worst_run) + " " + s.worst_status + " (" + std::to_string(s.worst_seed) + ")"
                            : std::string("–")) +
          " | " + fmt(s.band_hold_rate, "%.2f") + " | " + (s.gains_admissible ? "yes" : "no") + " | " +
@@ -451,10 +546,12 @@ std::string md_figures(const std::vector<FigureResult>& figs, const FiguresNotDr
   return m;
 }
 
-std::string campaign_md(const Campaign& c, const std::vector<RunRow>& rows, const std::vector<CellStats>& cells,
-                        bool complete, const std::vector<FigureResult>& figs, const FiguresNotDrawn& not_drawn) {
+// `rows`: the runs the cells use; `recorded`: every row of runs.csv.
+std::string campaign_md(const Campaign& c, const std::vector<RunRow>& rows, std::size_t recorded,
+                        const std::vector<CellStats>& cells, bool complete, const std::vector<FigureResult>& figs,
+                        const FiguresNotDrawn& not_drawn) {
   const RowSummary x = summarise_rows(rows);
-  return md_head(c, rows.size(), complete) + md_integrators(c, x) + md_results(c, x, cells) + md_figures(figs, not_drawn);
+  return md_head(c, recorded, complete) + md_integrators(c, x) + md_results(c, x, cells) + md_figures(figs, not_drawn);
 }
 
 // The rows of this campaign in run order, the first row of each run index.
@@ -467,6 +564,26 @@ std::vector<RunRow> recorded_rows(const Campaign& c, std::vector<RunRow> all) {
   rows.reserve(by_run.size());
   for (auto& [k, r] : by_run) rows.push_back(std::move(r));
   return rows;
+}
+
+// The target's rule and what its verdicts add up to (null without a target).
+nlohmann::json target_summary_json(const Campaign& c, const std::vector<CellStats>& cells) {
+  if (!c.success.max_failure_probability) return nullptr;
+  const TargetTest t = target_test(c.success, c.samples);
+  const TargetTotals n = target_totals(cells);
+  nlohmann::json j = {{"max_failure_probability", t.target},
+                      {"confidence", c.success.confidence},
+                      {"alpha", t.alpha},
+                      {"sequential", to_string(t.rule)},
+                      {"verdicts", {{"meets", n.meets}, {"violates", n.violates}, {"undecided", n.undecided}}},
+                      {"runs_used", n.runs_used},
+                      {"runs_saved", n.runs_saved},
+                      {"runs_ignored", n.runs_ignored}};
+  if (t.rule == SequentialRule::exact) j["exact"] = {{"looks", t.looks}, {"look_alpha", t.look_alpha}};
+  if (t.rule == SequentialRule::sprt) {
+    j["sprt"] = {{"p0", t.p0}, {"p1", t.p1}, {"alpha", t.alpha}, {"beta", t.alpha}, {"log_A", t.log_a}, {"log_B", t.log_b}};
+  }
+  return j;
 }
 
 nlohmann::json cells_json(const Campaign& c, const std::vector<CellStats>& cells, bool complete, std::size_t recorded) {
@@ -486,7 +603,11 @@ nlohmann::json cells_json(const Campaign& c, const std::vector<CellStats>& cells
                           {"rtol", c.base.solver.rtol}, {"atol", c.base.solver.atol}};
   j["success_criteria"] = {{"max_position_error_m", c.success.max_position_error},
                            {"require_band", c.success.require_band},
-                           {"max_torque_nyquist_share", c.success.max_torque_nyquist_share}};
+                           {"max_torque_nyquist_share", c.success.max_torque_nyquist_share},
+                           {"max_failure_probability", jnum(c.success.max_failure_probability)},
+                           {"confidence", c.success.confidence},
+                           {"sequential", to_string(c.success.sequential)}};
+  j["target"] = target_summary_json(c, cells);
   j["cells"] = nlohmann::json::array();
   for (const CellStats& s : cells) j["cells"].push_back(cell_json(s));
   j["program"] = {{"name", "vtolverify"}, {"version", kVersion}};
@@ -518,17 +639,31 @@ std::vector<FigureResult> draw_figures(const Campaign& c, const fs::path& dir, c
   return results;
 }
 
+
+// The rows the cells' statistics use: with a sequential rule, each cell's samples before
+// its decision (or its first missing sample); otherwise all.
+std::vector<RunRow> rows_used(const Campaign& c, const std::vector<RunRow>& rows, const std::vector<CellStats>& cells) {
+  if (!sequential(c)) return rows;
+  std::vector<RunRow> used;
+  for (const RunRow& r : rows) {
+    if (r.sample < cells[static_cast<std::size_t>(r.cell)].target.runs) used.push_back(r);
+  }
+  return used;
+}
+
 }  // namespace
 
 CampaignOutcome finish_campaign(const Campaign& c, const fs::path& dir, bool figures) {
-  const std::vector<RunRow> rows = recorded_rows(c, read_runs(dir / "runs.csv"));
-  const std::vector<CellStats> cells = aggregate(c, rows);
+  const std::vector<RunRow> recorded = recorded_rows(c, read_runs(dir / "runs.csv"));
+  const std::vector<CellStats> cells = aggregate(c, recorded);
+  const std::vector<RunRow> rows = rows_used(c, recorded, cells);
 
   CampaignOutcome out;
   out.total = c.run_count();
-  out.complete = static_cast<long>(rows.size()) == c.run_count();
+  // Complete: every cell has all its samples, or (sequential) its decision.
+  out.complete = std::all_of(cells.begin(), cells.end(), [](const CellStats& s) { return s.settled; });
   write_file_atomic(dir / "cells.csv", cells_csv(cells));
-  write_file_atomic(dir / "cells.json", cells_json(c, cells, out.complete, rows.size()).dump(2) + "\n");
+  write_file_atomic(dir / "cells.json", cells_json(c, cells, out.complete, recorded.size()).dump(2) + "\n");
 
   std::vector<FigureResult> results;
   FiguresNotDrawn not_drawn;
@@ -539,7 +674,7 @@ CampaignOutcome finish_campaign(const Campaign& c, const fs::path& dir, bool fig
   }
   if (figures && !rows.empty()) results = draw_figures(c, dir, rows, cells, out.missing_figures, not_drawn.skipped_heat_maps);
   out.figures = static_cast<long>(results.size());
-  write_file_atomic(dir / "campaign.md", campaign_md(c, rows, cells, out.complete, results, not_drawn));
+  write_file_atomic(dir / "campaign.md", campaign_md(c, rows, recorded.size(), cells, out.complete, results, not_drawn));
   return out;
 }
 

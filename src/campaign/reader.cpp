@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -259,6 +260,31 @@ void read_mismatch_and_sensor_tables(TableReader& top, KeyOrigins& origins, Camp
   }
 }
 
+// A probability key of [success] strictly inside (0, 1), when given.
+std::optional<double> read_open_fraction(TableReader& r, const char* key) {
+  const toml::value* v = r.find(key);
+  if (!v) return std::nullopt;
+  const std::string full = std::string("success.") + key;
+  const double p = read_number(*v, full);
+  if (!(p > 0.0 && p < 1.0)) {
+    throw CampaignError(where(*v) + ": key '" + full + "' must be in (0, 1) (exclusive), got " + format_double(p));
+  }
+  return p;
+}
+
+// [success]'s target on P(failure) (statistics.hpp): max_failure_probability, confidence,
+// and the sequential rule, which needs the target it decides on.
+void read_target(TableReader& r, SuccessCriteria& s) {
+  s.max_failure_probability = read_open_fraction(r, "max_failure_probability");
+  if (const auto conf = read_open_fraction(r, "confidence")) s.confidence = *conf;
+  r.choice("sequential", s.sequential,
+           {{"off", SequentialRule::off}, {"exact", SequentialRule::exact}, {"sprt", SequentialRule::sprt}});
+  if (s.sequential != SequentialRule::off && !s.max_failure_probability) {
+    throw CampaignError(where(*r.find("sequential")) + ": key 'success.sequential' is '" + to_string(s.sequential) +
+                        "', which needs the target it decides on: set 'success.max_failure_probability' in (0, 1)");
+  }
+}
+
 // [success]: the criteria of a successful run.
 void read_success_table(TableReader& top, KeyOrigins& origins, Campaign& c) {
   if (const toml::value* t = top.table("success")) {
@@ -270,6 +296,7 @@ void read_success_table(TableReader& top, KeyOrigins& origins, Campaign& c) {
     if (!(c.success.max_torque_nyquist_share >= 0 && c.success.max_torque_nyquist_share <= 1)) {
       throw CampaignError(where(*t) + ": key 'success.max_torque_nyquist_share' must be in [0, 1]");
     }
+    read_target(r, c.success);
     r.finish();
   }
 }
@@ -393,6 +420,15 @@ Campaign load_campaign_impl(const std::string& path, const std::string& scenario
 }
 
 }  // namespace
+
+const char* to_string(SequentialRule r) {
+  switch (r) {
+    case SequentialRule::exact: return "exact";
+    case SequentialRule::sprt: return "sprt";
+    case SequentialRule::off: break;
+  }
+  return "off";
+}
 
 long Campaign::cell_count() const {
   long n = 1;

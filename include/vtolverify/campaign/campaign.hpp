@@ -79,6 +79,7 @@ struct CampaignOptions {
 
 struct CampaignOutcome {
   long total = 0, skipped = 0, ran = 0, failed_runs = 0;
+  long not_needed = 0;  // pending runs not run: their cell was decided (success.sequential)
   double wall_s = 0.0;
   long samples_simulated = 0;
   bool complete = false;

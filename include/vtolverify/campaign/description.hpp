@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,10 +38,23 @@ struct Axis {
 
 enum class MismatchMode { random, corners };
 
+// How a target on P(failure) is tested (statistics.hpp): on every recorded run (off), or
+// along each cell's runs in sample order, stopping at the first decision: at doubling looks
+// with the error rate split over them (exact), or by Wald's sequential probability ratio
+// test (sprt).
+enum class SequentialRule { off, exact, sprt };
+const char* to_string(SequentialRule r);
+
 struct SuccessCriteria {
   double max_position_error = 0.5;  // m: a run succeeds when it completes and max|x,y,z error| <= this
   bool require_band = false;        // and, when true, every channel stays in its QSM band
   double max_torque_nyquist_share = 1.0;  // and no torque chatters more than this (1: no limit)
+  // A failure is a run with success == false. The target p* on each cell's P(failure), in
+  // (0, 1); none: no verdict. The confidence 1 - alpha of the verdicts and of the exact
+  // interval on the success rate, in (0, 1).
+  std::optional<double> max_failure_probability;
+  double confidence = 0.95;
+  SequentialRule sequential = SequentialRule::off;  // only with a target
 };
 
 struct Campaign {
