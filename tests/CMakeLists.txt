@@ -40,6 +40,7 @@ vtolverify_add_test(zoh_design)
 vtolverify_add_test(tuning)
 vtolverify_add_test(assess)
 vtolverify_add_test(control_law)
+vtolverify_add_test(statistics)
 # The installed package from outside: install into a scratch prefix, build and run
 # examples/pd_attitude against it alone (examples/check_installed.sh). Needs the whole build
 # (the install takes every layer and the executable); not in the sanitizer build, whose
@@ -58,6 +59,7 @@ add_test(NAME faults_cli
                  ${CMAKE_CURRENT_BINARY_DIR}/faults_cli)
 # The CLI, replay and table tests run the executable.
 add_dependencies(test_cli vtolverify)
+add_dependencies(test_statistics vtolverify)  # its bad-input cases run the executable
 add_dependencies(test_replay vtolverify)
 add_dependencies(test_table vtolverify)
 add_dependencies(test_tuning vtolverify)
