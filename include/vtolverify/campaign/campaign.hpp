@@ -46,6 +46,11 @@
 // resumption and --replay; its base scenario is copied beside it as scenario.toml),
 // campaign.md, and heat maps and distributions in DIR/figures.
 //
+// A target on P(failure) ([success] max_failure_probability, confidence, sequential;
+// statistics.hpp) adds each cell's verdict and exact bounds; with a sequential rule a cell
+// counts its samples 0 .. N-1 up to its decision, and the threads skip a decided cell's
+// remaining runs.
+//
 // Resumption: started again with the same DIR, a campaign reads runs.csv, keeps every
 // complete row, drops a torn last line, and runs only the missing indices. A DIR holding a
 // different campaign (another file, or another base scenario) is refused.
