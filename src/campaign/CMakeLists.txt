@@ -1,9 +1,9 @@
 # Layer 5 (beside report): campaigns over axes, their runs, rows, aggregates and MPI.
 vtolverify_layer(campaign
-  SOURCES reader.cpp run.cpp rows.cpp aggregate.cpp driver.cpp output.cpp mpi.cpp
+  SOURCES reader.cpp run.cpp rows.cpp aggregate.cpp statistics.cpp driver.cpp output.cpp mpi.cpp
           lanes.cpp lanes_scalar.cpp
   PUBLIC vtolverify::output
-  PRIVATE toml11::toml11)
+  PRIVATE toml11::toml11 Boost::headers)  # Boost.Math: the Clopper–Pearson bounds
 # The lane units: every unit that instantiates lane code performs exactly the operations
 # its source writes (no contraction into FMA), so that 4 and 8 lanes agree bit for bit;
 # the instruction-set units on x86-64 only, with Eigen's alignment pinned to the baseline's.
