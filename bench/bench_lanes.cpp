@@ -8,7 +8,9 @@
 //   3. the accuracy of every lane against CVODE at rtol = atol = 1e-14.
 // Samples per second are simulated samples over wall time; the ratio divides the
 // campaign's samples/s/core by the plain scalar loop's, measured in the same run. Medians of
-// --repeats (default 3). Usage: vtolverify_bench_lanes [--repeats N] [--flights N]
+// --repeats (default 3); 4. a soundness campaign of --soundness flights (default 10^5) over
+// the certificates of the report's grid (bench_certify's soundness run, in lanes).
+// Usage: vtolverify_bench_lanes [--repeats N] [--flights N] [--soundness N]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -21,8 +23,19 @@
 
 #include <unistd.h>
 
+#include <atomic>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <random>
+#include <thread>
+
 #include "campaign/lanes.hpp"
+#include "soundness_lanes.hpp"
+#include "vtolverify/analysis/certificate.hpp"
 #include "vtolverify/campaign/campaign.hpp"
+#include "vtolverify/report/certificates.hpp"
+#include "vtolverify/report/grid.hpp"
 #include "vtolverify/campaign/rows.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
@@ -109,15 +122,122 @@ double accuracy(int lanes) {
   return worst;
 }
 
+// Flight i of the soundness campaign over certified cell `cell` (2 s, RK4): the disturbance
+// kinds of bench_certify's soundness run in turn (random with bandwidth 10-500 rad/s, worst,
+// constant +-d, the paper's sinusoids, random bang-bang tables).
+Scenario soundness_flight(const Scenario& cell, long i) {
+  Scenario s = cell;
+  s.sim.T = 2.0;
+  s.sim.integrator = IntegratorKind::rk4;
+  s.seed = static_cast<std::uint64_t>(i);
+  const int kind = static_cast<int>((i / 8) % 5);
+  const DistKind kinds[4] = {DistKind::random, DistKind::worst, DistKind::constant, DistKind::sine};
+  if (kind < 4) {
+    for (int ch = 0; ch < 4; ++ch) {
+      ChannelDisturbance& d = s.disturbance.ch[ch];
+      d.kind = kinds[kind];
+      d.omega = kind == 0 ? 10.0 + 490.0 * static_cast<double>((i * 7919) % 1000) / 1000.0 : 1.0;
+      if (kind == 2 && i % 2) d.amplitude = -d.amplitude;
+    }
+  } else {
+    std::mt19937_64 rng(static_cast<std::uint64_t>(i));
+    auto t = std::make_shared<DisturbanceTable>();
+    t->t_s = s.sim.t_s;
+    t->rows.resize(static_cast<std::size_t>(std::lround(s.sim.T / s.sim.t_s)));
+    for (auto& r : t->rows) {
+      for (int ch = 0; ch < 4; ++ch) r[ch] = (rng() % 2 ? 1.0 : -1.0) * s.disturbance.ch[ch].bound();
+    }
+    for (int ch = 0; ch < 4; ++ch) s.disturbance.ch[ch].kind = DistKind::table;
+    s.disturbance.table = t;
+  }
+  return s;
+}
+
+// A soundness campaign of `flights` flights over the certified cells of the report's grid,
+// 8 flights of one cell to a vector, on 2 threads: the largest max|S| / b_cert and the
+// largest outer-loop hypothesis ratio.
+void soundness(long flights) {
+  const auto tc = std::chrono::steady_clock::now();
+  std::vector<std::pair<Scenario, Certificate>> cells;
+  for (const char* g : kGridGainSets) {
+    for (double ts : kGridSampleTimes) {
+      const Scenario s = certificate_scenario(Scenario{}, g, ts);
+      Certificate cert = certify(s, {0, 1, 2, 3});
+      bool any = false;
+      for (const ChannelCertificate& c : cert.channels) any = any || c.band.has_value();
+      if (any) cells.emplace_back(s, std::move(cert));
+    }
+  }
+  const double cert_s = seconds_since(tc);
+#if defined(VTOLVERIFY_BENCH_AVX2)
+  const bool wide = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+  const bool wide = false;
+#endif
+  const std::size_t W = wide ? 8 : 1;
+  std::atomic<long> next{0};
+  std::mutex mu;
+  double worst = 0.0, worst_outer = 0.0;
+  long failed = 0, samples = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto worker = [&] {
+    std::vector<LaneRun> runs(W);
+    std::vector<bench::SoundnessJob> jobs(W);
+    std::vector<bench::SoundnessResult> res(W);
+    for (long first = next.fetch_add(static_cast<long>(W)); first < flights; first = next.fetch_add(static_cast<long>(W))) {
+      const std::size_t n = static_cast<std::size_t>(std::min<long>(static_cast<long>(W), flights - first));
+      const auto& [cell, cert] = cells[static_cast<std::size_t>((first / 8) % static_cast<long>(cells.size()))];
+      for (std::size_t l = 0; l < n; ++l) {
+        runs[l] = make_lane_run(soundness_flight(cell, first + static_cast<long>(l)));
+        jobs[l].run = &runs[l];
+        jobs[l].band.fill(std::numeric_limits<double>::infinity());
+        for (const ChannelCertificate& c : cert.channels) {
+          if (c.band) jobs[l].band[c.channel] = *c.band;
+        }
+        jobs[l].consistent = cell.controller.feedforward == Feedforward::consistent;
+      }
+#if defined(VTOLVERIFY_BENCH_AVX2)
+      if (wide) {
+        bench::fly_soundness_avx2x2(jobs.data(), n, res.data());
+      } else {
+        bench::fly_soundness<double>(jobs.data(), n, res.data());
+      }
+#else
+      bench::fly_soundness<double>(jobs.data(), n, res.data());
+#endif
+      const std::lock_guard<std::mutex> lock(mu);
+      for (std::size_t l = 0; l < n; ++l) {
+        OuterEnvelope m;
+        m.r = res[l].r;
+        m.r_dot = res[l].r_dot;
+        m.d2 = res[l].d2;
+        m.p = res[l].p;
+        worst_outer = std::max(worst_outer, outer_hypothesis_ratio(m, cert.outer_hypothesis));
+        worst = std::max(worst, res[l].worst_ratio);
+        failed += res[l].outcome.status != RunStatus::ok;
+        samples += res[l].outcome.samples_logged;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < 2; ++t) pool.emplace_back(worker);
+  for (std::thread& t : pool) t.join();
+  std::printf("\nSoundness campaign: %ld flights of 2 s (RK4, %zu lanes) over %zu certified cells (certified in %.1f s): "
+              "%ld samples in %.1f s on 2 threads; %ld did not end ok. Largest max|S| / b_cert: %.6f. Largest outer-loop "
+              "hypothesis ratio: %.4f.\n",
+              flights, W, cells.size(), cert_s, samples, seconds_since(t0), failed, worst, worst_outer);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int repeats = 3;
-  long flights = 32;
+  long flights = 32, soundness_flights = 100000;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--repeats") repeats = std::atoi(argv[i + 1]);
     if (a == "--flights") flights = std::atol(argv[i + 1]);
+    if (a == "--soundness") soundness_flights = std::atol(argv[i + 1]);
   }
   const double plain = plain_scalar(repeats);
   std::printf("plain scalar closed loop (no analyses): %.3g samples/s\n\n", plain);
@@ -145,5 +265,6 @@ int main(int argc, char** argv) {
   }
   std::printf("\n| lanes | largest position difference to CVODE 1e-14 over 50 s [m] |\n|---|---|\n");
   for (int w : widths) std::printf("| %d | %.2g |\n", w, accuracy(w));
+  if (soundness_flights > 0) soundness(soundness_flights);
   return 0;
 }

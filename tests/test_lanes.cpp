@@ -123,7 +123,7 @@ bool identical(const Recorded& a, const Recorded& b) {
 
 // AVX2 lanes: xsimd's sin, cos and tanh differ from the C library's by a few ulp, so a
 // lane's flight departs from the scalar one by round-off that the stable loop keeps small.
-// Measured over the stable 5-s variants: at most GAP m in position; the bound is 1e-10 m,
+// Measured over the stable 5-s variants: at most 2.2e-16 m in position; the bound is 1e-10 m,
 // far below the 1e-8 m the campaign's accuracy goal allows against CVODE. An unstable
 // flight (t_s = 10 ms, gains (84)) amplifies the difference with its growth rate, so there
 // only the status, the failure time and the sample count must be the same, and the gap is
@@ -156,9 +156,10 @@ BOOST_AUTO_TEST_CASE(avx2_lanes_agree_with_the_scalar_flight_to_round_off) {
   BOOST_TEST_MESSAGE("largest position gap AVX2 vs scalar: " << worst << " m");
 }
 
-// A run's values do not depend on the runs that share its vector: each run alone in a
-// vector, in vectors of 4 in the given order, and in vectors of 4 in reverse order (other
-// neighbours, other lane positions) give identical values, bit for bit.
+// A run's values do not depend on the runs that share its vector, nor on the vector's width:
+// each run alone in a vector, in vectors of 4 in the given order and in reverse order
+// (other neighbours, other lane positions), and in vectors of 8 (two AVX2 vectors) give
+// identical values, bit for bit.
 BOOST_AUTO_TEST_CASE(a_lane_does_not_depend_on_its_neighbours) {
   if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) return;
   const auto v = variants();
@@ -167,9 +168,13 @@ BOOST_AUTO_TEST_CASE(a_lane_does_not_depend_on_its_neighbours) {
   const auto alone = fly_recorded_avx2(runs, 1);
   const auto four = fly_recorded_avx2(runs, 4);
   const auto rev = fly_recorded_avx2(reversed, 4);
+  const auto eight = fly_recorded_avx2x2(runs, 8);
+  const auto eight_rev = fly_recorded_avx2x2(reversed, 8);
   for (std::size_t i = 0; i < v.size(); ++i) {
     BOOST_TEST_CONTEXT(v[i].first) {
       BOOST_TEST(identical(alone[i], four[i]));
+      BOOST_TEST(identical(alone[i], eight[i]));
+      BOOST_TEST(identical(alone[i], eight_rev[v.size() - 1 - i]));
       BOOST_TEST(identical(alone[i], rev[v.size() - 1 - i]));
     }
   }

@@ -338,8 +338,11 @@ BOOST_AUTO_TEST_CASE(sequential_campaigns_do_not_depend_on_thread_count) {
         }
       }
       BOOST_TEST(quiet == 3);  // the three cells at noise_scale 1
-      // One thread records exactly the runs used; two may run a few ahead, never counted.
-      BOOST_TEST(static_cast<long>(read_runs(root / "one" / "runs.csv").size()) == used);
+      // The driver takes a SIMD vector's worth of runs (at most 8) at a time, so even one
+      // thread may run up to 7 runs of a cell past its decision; they are never counted.
+      const long recorded = static_cast<long>(read_runs(root / "one" / "runs.csv").size());
+      BOOST_TEST(recorded >= used);
+      BOOST_TEST(recorded <= used + 6 * 7);
       BOOST_TEST(o1.ran + o1.not_needed == c.run_count());
       // A killed campaign resumed on two threads ends with the same cells.
       CampaignOptions cut = two;

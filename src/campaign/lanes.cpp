@@ -26,16 +26,17 @@ bool has_avx512() {
 
 }  // namespace
 
-int widest_lanes() { return has_avx512() ? 8 : (has_avx2() ? 4 : 1); }
+int widest_lanes() { return has_avx512() || has_avx2() ? 8 : 1; }
 
 LaneBatchFn lane_batch(int width) {
 #if defined(VTOLVERIFY_HAVE_ISA_UNITS)
   if (width == 8 && has_avx512()) return fly_lane_batch_avx512;
+  if (width == 8 && has_avx2()) return fly_lane_batch_avx2x2;
   if (width == 4 && has_avx2()) return fly_lane_batch_avx2;
 #endif
   if (width == 1) return fly_lane_batch_scalar;
   throw CampaignError("lanes = " + std::to_string(width) + ": this CPU does not run " + std::to_string(width) +
-                      " lanes (" + (width == 8 ? "AVX-512F" : width == 4 ? "AVX2 with FMA" : "1, 4 or 8 lanes") +
+                      " lanes (" + (width == 8 || width == 4 ? "AVX2 with FMA" : "1, 4 or 8 lanes") +
                       " needed); the widest it runs is " + std::to_string(widest_lanes()));
 }
 

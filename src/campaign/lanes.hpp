@@ -31,11 +31,14 @@ using LaneBatchFn = void (*)(const LaneJob* jobs, std::size_t n, LaneResult* out
 
 void fly_lane_batch_scalar(const LaneJob* jobs, std::size_t n, LaneResult* out);
 void fly_lane_batch_avx2(const LaneJob* jobs, std::size_t n, LaneResult* out);    // x86-64 only
+void fly_lane_batch_avx2x2(const LaneJob* jobs, std::size_t n, LaneResult* out);  // x86-64 only: 2 x 4 lanes
 void fly_lane_batch_avx512(const LaneJob* jobs, std::size_t n, LaneResult* out);  // x86-64 only
 
-/// The widest lane count this CPU runs: 8 (AVX-512F), 4 (AVX2 and FMA) or 1.
+/// The lane count `lanes = "auto"` takes: 8 (AVX-512F, or two AVX2 vectors), or 1 without
+/// AVX2 and FMA.
 int widest_lanes();
-/// The unit for `width` lanes (1, 4 or 8); throws CampaignError if this CPU lacks it.
+/// The unit for `width` lanes (1, 4 or 8: AVX-512F where the CPU has it, else two AVX2
+/// vectors); throws CampaignError if this CPU lacks it.
 LaneBatchFn lane_batch(int width);
 
 }  // namespace vtol::detail

@@ -34,6 +34,10 @@ void LaneFlight<V>::control(const V* X, const V ref_pos[3], const V ref_vel[3], 
   smp.att_d[0] = phi_d;
   smp.att_d[1] = theta_d;
   smp.att_d[2] = zero;
+  smp.att_d_dot[0] = phi_d_dot;
+  smp.att_d_dot[1] = theta_d_dot;
+  smp.att_d_dot[2] = zero;
+  smp.att_pred[0] = smp.att_pred[1] = zero;
 
   V r_k[kChannelCount], r_dot_k[kChannelCount], r_k1[kChannelCount], r_dot_k1[kChannelCount];
   r_k[kChZ] = ref_pos[2];
@@ -84,6 +88,7 @@ void LaneFlight<V>::control(const V* X, const V ref_pos[3], const V ref_vel[3], 
     const V next[2] = {ly1_ * ey1 + ly2_ * ey1_dot, -lx1_ * ex1 - lx2_ * ex1_dot};  // (25), (26) at k+1
     for (int c : {kChPhi, kChTheta}) {
       const V r1 = next[c - kChPhi];
+      smp.att_pred[c - kChPhi] = lanes::select(ff_consistent_, r1, zero);
       const V rd1 = lanes::select(rate_backward_, (r1 - r_k[c]) / t_s_, zero);
       r_k1[c] = lanes::select(ff_consistent_, r1, r_k1[c]);
       r_dot_k1[c] = lanes::select(ff_consistent_, rd1, r_dot_k1[c]);

@@ -62,7 +62,7 @@ inline void store(double v, double* p) { *p = v; }
 inline bool load_mask(const bool* p) { return *p; }
 inline void store_mask(bool m, bool* p) { *p = m; }
 
-// W lanes.
+// W lanes (one xsimd vector).
 template <class A>
 using B = xsimd::batch<double, A>;
 template <class A>
@@ -106,6 +106,100 @@ template <class A>
 B<A> round(const B<A>& x) { return xsimd::round(x); }
 template <class A>
 BM<A> isfinite(const B<A>& x) { return xsimd::isfinite(x); }
+
+// Two vectors as one of twice the width (8 lanes from two AVX2 vectors): every operation is
+// the vector operation on each half, so a lane's values are those it has in a single
+// vector, and the two halves' independent work overlaps in the CPU.
+template <class Bt>
+struct Pair;
+template <class Bt>
+struct PairMask {
+  typename Bt::batch_bool_type lo, hi;
+};
+template <class Bt>
+struct Pair {
+  Bt lo, hi;
+  Pair() = default;
+  Pair(double v) : lo(v), hi(v) {}  // NOLINT: broadcasts, like an xsimd batch
+  Pair(const Bt& a, const Bt& b) : lo(a), hi(b) {}
+  static constexpr std::size_t half = Bt::size;
+  static Pair load_unaligned(const double* p) { return {Bt::load_unaligned(p), Bt::load_unaligned(p + half)}; }
+  void store_unaligned(double* p) const {
+    lo.store_unaligned(p);
+    hi.store_unaligned(p + half);
+  }
+  Pair& operator+=(const Pair& o) { lo += o.lo; hi += o.hi; return *this; }
+  Pair& operator-=(const Pair& o) { lo -= o.lo; hi -= o.hi; return *this; }
+  Pair& operator*=(const Pair& o) { lo *= o.lo; hi *= o.hi; return *this; }
+  Pair& operator/=(const Pair& o) { lo /= o.lo; hi /= o.hi; return *this; }
+  Pair operator-() const { return {-lo, -hi}; }
+};
+#define VTOL_PAIR_OP(OP)                                                                                \
+  template <class Bt>                                                                                   \
+  Pair<Bt> operator OP(const Pair<Bt>& a, const Pair<Bt>& b) { return {a.lo OP b.lo, a.hi OP b.hi}; } \
+  template <class Bt>                                                                                   \
+  Pair<Bt> operator OP(const Pair<Bt>& a, double b) { return {a.lo OP b, a.hi OP b}; }               \
+  template <class Bt>                                                                                   \
+  Pair<Bt> operator OP(double a, const Pair<Bt>& b) { return {a OP b.lo, a OP b.hi}; }
+VTOL_PAIR_OP(+)
+VTOL_PAIR_OP(-)
+VTOL_PAIR_OP(*)
+VTOL_PAIR_OP(/)
+#undef VTOL_PAIR_OP
+#define VTOL_PAIR_CMP(OP)                                                                                  \
+  template <class Bt>                                                                                      \
+  PairMask<Bt> operator OP(const Pair<Bt>& a, const Pair<Bt>& b) { return {a.lo OP b.lo, a.hi OP b.hi}; }
+VTOL_PAIR_CMP(<)
+VTOL_PAIR_CMP(>)
+VTOL_PAIR_CMP(<=)
+VTOL_PAIR_CMP(>=)
+VTOL_PAIR_CMP(==)
+VTOL_PAIR_CMP(!=)
+#undef VTOL_PAIR_CMP
+template <class Bt>
+PairMask<Bt> operator!(const PairMask<Bt>& m) { return {!m.lo, !m.hi}; }
+
+template <class Bt>
+struct Traits<Pair<Bt>> {
+  using Mask = PairMask<Bt>;
+  static constexpr std::size_t width = 2 * Bt::size;
+};
+
+template <class Bt>
+Pair<Bt> select(const PairMask<Bt>& m, const Pair<Bt>& a, const Pair<Bt>& b) {
+  return {vtol::lanes::select(m.lo, a.lo, b.lo), vtol::lanes::select(m.hi, a.hi, b.hi)};
+}
+template <class Bt>
+bool any(const PairMask<Bt>& m) { return vtol::lanes::any(m.lo) || vtol::lanes::any(m.hi); }
+template <class Bt>
+bool all(const PairMask<Bt>& m) { return vtol::lanes::all(m.lo) && vtol::lanes::all(m.hi); }
+template <class Bt>
+PairMask<Bt> lane_and(const PairMask<Bt>& a, const PairMask<Bt>& b) { return {vtol::lanes::lane_and(a.lo, b.lo), vtol::lanes::lane_and(a.hi, b.hi)}; }
+template <class Bt>
+PairMask<Bt> lane_or(const PairMask<Bt>& a, const PairMask<Bt>& b) { return {vtol::lanes::lane_or(a.lo, b.lo), vtol::lanes::lane_or(a.hi, b.hi)}; }
+template <class Bt>
+PairMask<Bt> lane_not(const PairMask<Bt>& a) { return {vtol::lanes::lane_not(a.lo), vtol::lanes::lane_not(a.hi)}; }
+#define VTOL_PAIR_FN(F) \
+  template <class Bt>   \
+  Pair<Bt> F(const Pair<Bt>& x) { return {vtol::lanes::F(x.lo), vtol::lanes::F(x.hi)}; }
+VTOL_PAIR_FN(abs)
+VTOL_PAIR_FN(sqrt)
+VTOL_PAIR_FN(sin)
+VTOL_PAIR_FN(cos)
+VTOL_PAIR_FN(tanh)
+VTOL_PAIR_FN(round)
+#undef VTOL_PAIR_FN
+template <class Bt>
+Pair<Bt> max(const Pair<Bt>& a, const Pair<Bt>& b) { return {vtol::lanes::max(a.lo, b.lo), vtol::lanes::max(a.hi, b.hi)}; }
+template <class Bt>
+Pair<Bt> min(const Pair<Bt>& a, const Pair<Bt>& b) { return {vtol::lanes::min(a.lo, b.lo), vtol::lanes::min(a.hi, b.hi)}; }
+template <class Bt>
+PairMask<Bt> isfinite(const Pair<Bt>& x) { return {vtol::lanes::isfinite(x.lo), vtol::lanes::isfinite(x.hi)}; }
+template <class Bt>
+void sincos(const Pair<Bt>& x, Pair<Bt>& s, Pair<Bt>& c) {
+  vtol::lanes::sincos(x.lo, s.lo, c.lo);
+  vtol::lanes::sincos(x.hi, s.hi, c.hi);
+}
 
 /// The W lanes of p[0 .. W-1] as a value of type V.
 template <class V>

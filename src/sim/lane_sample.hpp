@@ -14,6 +14,9 @@ struct LaneSample {
   V X[kStateDim];            // true state at t_k, before the input is applied (SI, types.hpp)
   V ref_pos[3];              // x_d, y_d, z_d at t_k (m)
   V att_d[3];                // phi_d, theta_d, psi_d from (25), (26) (rad)
+  V att_d_dot[3];            // their rates as the law uses them (errata E5) (rad/s)
+  V att_pred[2];             // phi_d(k+1), theta_d(k+1) as the consistent reading predicts
+                             // them from this sample (0 in lanes without it) (rad)
   V S[kChannelCount];        // sliding variables (30), (48)-(50) as the law computed them
   V u_cmd[kInputDim];        // the law's input, before saturation (N, N*m)
   V u_applied[kInputDim];    // what the actuators hold (saturated; the previous one if dropped)

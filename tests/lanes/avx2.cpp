@@ -7,4 +7,8 @@ std::vector<Recorded> fly_recorded_avx2(const std::vector<LaneRun>& runs, std::s
   return fly_recorded<xsimd::batch<double, xsimd::fma3<xsimd::avx2>>>(runs, per_vector);
 }
 
+std::vector<Recorded> fly_recorded_avx2x2(const std::vector<LaneRun>& runs, std::size_t per_vector) {
+  return fly_recorded<lanes::Pair<xsimd::batch<double, xsimd::fma3<xsimd::avx2>>>>(runs, per_vector);
+}
+
 }  // namespace vtol::test

@@ -59,6 +59,7 @@ std::vector<Recorded> fly_recorded(const std::vector<LaneRun>& runs, std::size_t
 
 // Defined in avx2.cpp (compiled for AVX2 + FMA): vectors of 4 lanes.
 std::vector<Recorded> fly_recorded_avx2(const std::vector<LaneRun>& runs, std::size_t per_vector);
-bool cpu_has_avx2();
+// Vectors of 8 lanes as two AVX2 vectors.
+std::vector<Recorded> fly_recorded_avx2x2(const std::vector<LaneRun>& runs, std::size_t per_vector);
 
 }  // namespace vtol::test

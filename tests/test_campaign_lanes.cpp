@@ -1,0 +1,152 @@
+// Campaign rows from the lane path against a second computation: the scalar simulator with
+// the same scenario (run_scenario) and the trajectory analyses (compute_metrics, analyse_qsm,
+// analyse_chattering with its FFT). And the rows' independence of the lane width, the runs
+// they share a vector with and the thread count.
+#define BOOST_TEST_MODULE campaign_lanes
+#include <boost/test/unit_test.hpp>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "vtolverify/analysis/chattering.hpp"
+#include "vtolverify/analysis/metrics.hpp"
+#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/campaign/campaign.hpp"
+#include "vtolverify/campaign/rows.hpp"
+#include "vtolverify/sim/simulator.hpp"
+
+using namespace vtol;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("vtolverify-test-lanes-" + std::to_string(::getpid())) / name;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+// 2-s flights: both plants, both laws, the worst-case and random disturbances, dropped
+// samples, mismatch; 3 runs a cell (vectors hold runs of several cells). Delay and jitter
+// (hybrid only) are compared with the scalar simulator in test_lanes. t_s = 1 and 2 ms: the
+// loops are stable there, so round-off stays round-off (at 5 ms the ZOH loops of (84) are
+// unstable and amplify xsimd's last bits, docs/lanes.md).
+Campaign small(const fs::path& dir, const std::string& lanes) {
+  std::ofstream(dir / "base.toml") << "[simulation]\nT = 2.0\n";
+  std::ofstream(dir / "c.toml") << "[campaign]\nname = \"lanes\"\nscenario = \"base.toml\"\nseed = 5\nsamples = 3\n"
+                                   "integrator = \"rk4\"\nreference_check = true\nlanes = "
+                                << lanes << R"(
+[axes]
+t_s = [0.001, 0.002]
+plant = ["hybrid", "euler"]
+controller = ["dtqsmc", "dtsmc"]
+disturbance = ["worst", "random"]
+drop_probability = [0.0, 0.05]
+mismatch = [0.0, 0.2]
+)";
+  return load_campaign((dir / "c.toml").string());
+}
+
+}  // namespace
+
+// Every row field against the scalar simulator and the trajectory analyses, with one lane:
+// the flight is simulate()'s bit for bit (test_lanes) and the analyses sum in the same
+// order, so they agree to the last bits (bound 1e-12 relative); the torque power share is
+// the online high-pass estimate against the FFT (design.md, Online analyses: measured 0.018
+// at most on these flights; bound 0.05). Vector lanes are not compared here: the sgn law
+// and the worst-case disturbance switch on the sign of a quantity that is zero in exact
+// arithmetic, so xsimd's last bits change which way a sample switches (docs/lanes.md).
+BOOST_AUTO_TEST_CASE(rows_agree_with_the_scalar_simulator_and_analyses) {
+  const fs::path dir = scratch("agree");
+  const Campaign c = small(dir, "1");
+  std::vector<long> all(static_cast<std::size_t>(c.run_count()));
+  for (long r = 0; r < c.run_count(); ++r) all[static_cast<std::size_t>(r)] = r;
+  const std::vector<RunRow> rows = execute_runs(c, all);
+  auto near = [](double a, double b) { return std::abs(a - b) <= 1e-12 * std::max(1.0, std::abs(b)); };
+  double worst_share = 0.0;
+  for (long run = 0; run < c.run_count(); ++run) {
+    const RunRow& r = rows[static_cast<std::size_t>(run)];
+    const Scenario s = run_scenario(c, run);
+    const Trajectory t = simulate(s);
+    const Metrics m = compute_metrics(t);
+    BOOST_TEST_CONTEXT("run " << run) {
+      BOOST_TEST(r.status == to_string(t.status));
+      BOOST_TEST(r.samples_logged == static_cast<long>(t.samples.size()));
+      BOOST_TEST(r.dropped == t.dropped);
+      BOOST_TEST(near(r.fitness[5].value_or(-1), m.fitness_average.value_or(-1)));
+      for (int i = 0; i < kTrackedCount; ++i) BOOST_TEST(near(r.max_abs_error[i], m.max_abs_error[i]));
+      const DistVec d = s.disturbance.bounds();
+      bool holds = t.status == RunStatus::ok;
+      for (int ch = 0; ch < kChannelCount; ++ch) {
+        const auto band = qsm_band(s.controller.type, s.controller.gains.k1[ch], s.controller.gains.k2[ch], s.sim.t_s, d[ch]);
+        const QsmResult q = analyse_qsm(t, ch, band);
+        BOOST_TEST(near(r.max_abs_S[ch], q.max_abs_after_reaching));
+        BOOST_TEST(near(r.inside_fraction[ch], q.inside_fraction));
+        holds = holds && q.verdict == "holds";
+      }
+      BOOST_TEST(r.band_holds == holds);
+      const auto chat = analyse_chattering(t, s.sim.t_s);
+      double share = 0.0, sat = 0.0;
+      for (int i = 0; i < kInputDim; ++i) {
+        sat = std::max(sat, chat[i].saturation_fraction);
+        if (i != kUt) share = std::max(share, chat[i].nyquist_power_share);
+      }
+      BOOST_TEST(near(r.saturation_fraction, sat));
+      BOOST_TEST(std::abs(r.torque_nyquist_share - share) <= 0.05);
+      worst_share = std::max(worst_share, std::abs(r.torque_nyquist_share - share));
+      if (r.sample == 0 && s.sim.plant == PlantKind::hybrid) {
+        // The CVODE check: the same difference as between the CVODE and the scalar RK4
+        // trajectories (the lane flight is that RK4 flight to round-off).
+        Scenario ref = s;
+        ref.sim.integrator = IntegratorKind::cvode;
+        const double expected = max_position_difference(simulate(ref), t);
+        BOOST_TEST(r.reference_diff_m.has_value());
+        BOOST_TEST(std::abs(r.reference_diff_m.value_or(-1.0) - expected) <= 1e-12 + 1e-6 * expected);
+      }
+    }
+  }
+  BOOST_TEST_MESSAGE("largest |online share - FFT share|: " << worst_share);
+}
+
+// The same rows, field for field as written to runs.csv (wall time aside), whatever runs a
+// vector holds: each run alone (execute_run), all at once, with 4 lanes and 8, and the
+// campaign on 1 and 2 threads.
+BOOST_AUTO_TEST_CASE(rows_do_not_depend_on_neighbours_width_or_threads) {
+  const fs::path dir = scratch("independent");
+  const Campaign c8 = small(dir, "8"), c4 = small(dir, "4");
+  std::vector<long> all(static_cast<std::size_t>(c8.run_count()));
+  for (long r = 0; r < c8.run_count(); ++r) all[static_cast<std::size_t>(r)] = r;
+  auto line = [](RunRow r) {
+    r.wall_s = 0.0;
+    return format_run_row(r);
+  };
+  const std::vector<RunRow> batch8 = execute_runs(c8, all), batch4 = execute_runs(c4, all);
+  for (long run = 0; run < c8.run_count(); ++run) {
+    const std::string alone = line(execute_run(c8, run));
+    BOOST_TEST(alone == line(batch8[static_cast<std::size_t>(run)]), "run " << run);
+    BOOST_TEST(alone == line(batch4[static_cast<std::size_t>(run)]), "run " << run);
+  }
+  std::vector<std::string> csv;
+  for (int jobs : {1, 2}) {
+    CampaignOptions o;
+    o.jobs = jobs;
+    o.progress = false;
+    o.figures = false;
+    const fs::path out = dir / ("out" + std::to_string(jobs));
+    run_campaign(c8, out, o);
+    std::vector<std::string> lines;
+    for (RunRow r : read_runs(out / "runs.csv")) lines.push_back(line(r));
+    std::sort(lines.begin(), lines.end());
+    std::string all_lines;
+    for (const std::string& l : lines) all_lines += l + "\n";
+    csv.push_back(all_lines);
+  }
+  BOOST_TEST(csv[0] == csv[1]);
+}
