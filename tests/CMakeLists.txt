@@ -89,3 +89,12 @@ add_dependencies(test_certify vtolverify)
 # pass runs them; the sanitizer pass (scripts/run-tests.sh) leaves them out, its fuzz
 # targets and every other suite covering the same code under ASan + UBSan.
 set_tests_properties(cli report faults_cli PROPERTIES LABELS end_to_end)
+# The online analyses (the internal header analysis/online.hpp): 4 AVX2 + FMA lanes in
+# test_online_lanes.cpp against one lane, bit for bit, so no fused multiply-add the source
+# does not ask for in either file; only the lanes file is built for AVX2 (Eigen's Sample
+# changes size under AVX, so it never includes sim/trajectory.hpp).
+vtolverify_add_test(online)
+target_sources(test_online PRIVATE test_online_lanes.cpp)
+target_include_directories(test_online PRIVATE ${PROJECT_SOURCE_DIR}/src)
+set_source_files_properties(test_online.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+set_source_files_properties(test_online_lanes.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-ffp-contract=off")

@@ -98,8 +98,16 @@ class FlightAccumulator {
     for (V* a : {clamped_, tv_, prev_, u0_, mean_, m2_, high_, alt_}) std::fill(a, a + kInputDim, V(0.0));
     alt_sign_ = V(1.0);
     std::fill(&z_[0][0][0], &z_[0][0][0] + kInputDim * kSections * 2, V(0.0));
+    std::fill(cross_, cross_ + kInputDim, V(0.0));
+    std::fill(&step_z_[0][0], &step_z_[0][0] + kSections * 2, V(0.0));
+    step_y_ = step2_ = V(0.0);
     const std::vector<Biquad> f = butterworth_high_pass(Order, kShareFraction);
-    for (std::size_t j = 0; j < kSections; ++j) sec_[j] = f[j];
+    double r2 = 0.0;  // the largest squared pole radius (a2 of a complex pair)
+    for (std::size_t j = 0; j < kSections; ++j) {
+      sec_[j] = f[j];
+      r2 = std::max(r2, f[j].a2);
+    }
+    tail_ = static_cast<int>(std::ceil(std::log(1e-20) / std::log(r2)));
     double edge[kChannelCount][W];
     for (std::size_t l = 0; l < W; ++l) {
       if (!(setup[l].t_s > 0.0)) throw std::invalid_argument("FlightAccumulator: t_s must be > 0 s");
@@ -125,6 +133,8 @@ class FlightAccumulator {
     track(logged, s);
     for (int ch = 0; ch < kChannelCount; ++ch) qsm(logged, k, ch, s.S[ch]);
     const V inv_n = one / n_;  // 1 / (k + 1): Welford's weight, shared by the four inputs
+    step_y_ = filter(logged, step_z_, one);  // the unit step's response, shared by the inputs
+    step2_ = select(logged, step2_ + step_y_ * step_y_, step2_);
     for (int i = 0; i < kInputDim; ++i) input(logged, first, inv_n, i, s.u_cmd[i], s.u_applied[i]);
     alt_sign_ = select(logged, -alt_sign_, alt_sign_);  // (-1)^(k+1)
   }
@@ -180,19 +190,23 @@ class FlightAccumulator {
     m2_[i] = select(logged, m2_[i] + delta * (d - mean), m2_[i]);
     mean_[i] = select(logged, mean, mean_[i]);
     alt_[i] = select(logged, alt_[i] + alt_sign_ * d, alt_[i]);  // the DFT's Nyquist bin of d
-    V x = d;
+    const V y = filter(logged, z_[i], d);
+    high_[i] = select(logged, high_[i] + y * y, high_[i]);
+    cross_[i] = select(logged, cross_[i] + y * step_y_, cross_[i]);
+  }
+
+  // One step of the cascade with states z (updated in the logged lanes); returns its output.
+  V filter(const lanes::Mask<V>& logged, V (&z)[kSections][2], V x) const {
     for (std::size_t j = 0; j < kSections; ++j) {
       const Biquad& c = sec_[j];
-      V& s1 = z_[i][j][0];
-      V& s2 = z_[i][j][1];
-      const V y = V(c.b0) * x + s1;
-      const V s1n = V(c.b1) * x - V(c.a1) * y + s2;
-      const V s2n = V(c.b2) * x - V(c.a2) * y;
-      s1 = select(logged, s1n, s1);
-      s2 = select(logged, s2n, s2);
+      const V y = V(c.b0) * x + z[j][0];
+      const V s1 = V(c.b1) * x - V(c.a1) * y + z[j][1];
+      const V s2 = V(c.b2) * x - V(c.a2) * y;
+      z[j][0] = lanes::select(logged, s1, z[j][0]);
+      z[j][1] = lanes::select(logged, s2, z[j][1]);
       x = y;
     }
-    high_[i] = select(logged, high_[i] + x * x, high_[i]);
+    return x;
   }
 
   // The share as chattering.cpp's one-sided periodogram counts it: bins 1 .. n/2, each
@@ -206,6 +220,31 @@ class FlightAccumulator {
     return std::min(1.0, (n * high + ny) / (n * total + ny));
   }
 
+  // The high-pass output's energy of lane `lane`'s input i as if the signal had been its own
+  // mean c before k = 0 and after its end: by linearity the output is y - c s (s the unit
+  // step's response), whose energy is sum y^2 - 2 c sum y s + c^2 sum s^2 over the flight,
+  // plus the ring-down from the final state z - c z_s with input c (the steady part stays
+  // at rest): without that tail the energy still inside the filter at the end is lost.
+  double high_energy(int i, std::size_t lane) const {
+    const double c = lane_value(mean_[i], lane);
+    double e = lane_value(high_[i], lane) - 2.0 * c * lane_value(cross_[i], lane) + c * c * lane_value(step2_, lane);
+    double z[kSections][2];
+    for (std::size_t j = 0; j < kSections; ++j)
+      for (int q = 0; q < 2; ++q) z[j][q] = lane_value(z_[i][j][q], lane) - c * lane_value(step_z_[j][q], lane);
+    for (int k = 0; k < tail_; ++k) {
+      double x = 0.0;
+      for (std::size_t j = 0; j < kSections; ++j) {
+        const Biquad& b = sec_[j];
+        const double y = b.b0 * x + z[j][0];
+        z[j][0] = b.b1 * x - b.a1 * y + z[j][1];
+        z[j][1] = b.b2 * x - b.a2 * y;
+        x = y;
+      }
+      e += x * x;
+    }
+    return std::max(0.0, e);
+  }
+
   static double lane_value(const V& v, std::size_t lane) {
     double d[W];
     lanes::store_lanes(v, d);
@@ -214,6 +253,7 @@ class FlightAccumulator {
 
   std::array<FlightSetup, W> setup_{};
   std::array<Biquad, kSections> sec_{};
+  int tail_ = 0;  // samples of ring-down after the end: the slowest pole's radius r^tail <= 1e-10
   // Every sum starts at 0 in every lane (set by the constructor: an xsimd batch's default
   // constructor leaves it unset).
   V n_;
@@ -223,6 +263,7 @@ class FlightAccumulator {
   V clamped_[kInputDim], tv_[kInputDim], prev_[kInputDim], u0_[kInputDim];
   V mean_[kInputDim], m2_[kInputDim], high_[kInputDim], alt_[kInputDim], alt_sign_;
   V z_[kInputDim][kSections][2];
+  V cross_[kInputDim], step_z_[kSections][2], step_y_, step2_;
 };
 
 template <class V, int Order>
@@ -262,7 +303,7 @@ FlightStats FlightAccumulator<V, Order>::result(std::size_t lane) const {
     FlightStats::Input& in = r.input[i];
     in.saturation_fraction = lane_value(clamped_[i], lane) / n;
     in.total_variation_per_s = lane_value(tv_[i], lane) / (n * setup_[lane].t_s);
-    in.nyquist_power_share = share(n, lane_value(high_[i], lane), lane_value(m2_[i], lane), lane_value(alt_[i], lane));
+    in.nyquist_power_share = share(n, high_energy(i, lane), lane_value(m2_[i], lane), lane_value(alt_[i], lane));
   }
   return r;
 }

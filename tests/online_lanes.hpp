@@ -1,0 +1,23 @@
+#pragma once
+// The vector side of test_online: FlightAccumulator over xsimd::batch<double,
+// fma3<avx2>> (4 lanes), in test_online_lanes.cpp, the one file built with -mavx2 -mfma
+// (it never sees sim/trajectory.hpp, whose Sample changes size under AVX).
+#include <array>
+#include <vector>
+
+#include "analysis/online.hpp"
+
+namespace vtol::test {
+
+inline constexpr std::size_t kLanes = 4;
+
+/// Lane l is fed flights[l][k] while k < flights[l].size() and masked out after (a lane's
+/// values after its end are NaN, which a masked lane must ignore).
+std::array<FlightStats, kLanes> accumulate_avx2(const std::array<std::vector<LaneSample<double>>, kLanes>& flights,
+                                                const std::array<FlightSetup, kLanes>& setup);
+
+/// Wall time (ns) per sample per lane of FlightAccumulator<batch> alone over `reps` passes of
+/// `flight` in every lane.
+double ns_per_lane_sample_avx2(const std::vector<LaneSample<double>>& flight, const FlightSetup& setup, int reps);
+
+}  // namespace vtol::test
