@@ -109,6 +109,8 @@ void check_against_trajectory(const Trajectory& t, const FlightSetup& setup, dou
   }
   const auto c = analyse_chattering(t, setup.t_s);
   for (int i = 0; i < kInputDim; ++i) {
+    BOOST_TEST_MESSAGE("n " << t.samples.size() << " " << kInputNames[i] << " share online "
+                            << o.input[i].nyquist_power_share << " FFT " << c[i].nyquist_power_share);
     BOOST_TEST(o.input[i].saturation_fraction == c[i].saturation_fraction, kInputNames[i]);
     BOOST_TEST(o.input[i].total_variation_per_s == c[i].total_variation_per_s, kInputNames[i]);
     BOOST_TEST(std::abs(o.input[i].nyquist_power_share - c[i].nyquist_power_share) <= share_tol,
@@ -152,22 +154,25 @@ BOOST_AUTO_TEST_CASE(high_pass_design_against_closed_form) {
 }
 
 // Signals whose share is known, against the FFT (high_frequency_power_share). Measured
-// |online - FFT| (order 8, n = 8192 and 8191): white noise 9.8e-4, tone at 0.5 f_N 2.9e-5
+// |online - FFT| (order 12, n = 8192 and 8191): white noise 1.1e-3, tone at 0.5 f_N 2.8e-5
 // (its switch-on at k = 0; the FFT of the periodic tone gives 0 to 7e-6), tone at 0.95 f_N
-// 9.4e-5, step + noise 4.9e-4. Tolerances: 2 to 3 times those.
+// 9.3e-5, step + noise 3.5e-4; tones either side of the edge, at 0.75 and 0.85 f_N (shares
+// 0 and 1), 3.2e-3 and 1.0e-3 (the filter's transition band). Tolerances: 2 to 3 times those.
 BOOST_AUTO_TEST_CASE(share_against_fft_on_known_signals) {
   std::mt19937_64 rng(7);
   std::normal_distribution<double> g(0.0, 1.0);
   for (std::size_t n : {std::size_t{8192}, std::size_t{8191}}) {  // even and odd: the Nyquist bin
-    std::vector<double> white(n), tone5(n), tone95(n), step(n);
+    std::vector<double> white(n), tone5(n), tone95(n), step(n), tone75(n), tone85(n);
     for (std::size_t k = 0; k < n; ++k) {
       const double kd = static_cast<double>(k);
       white[k] = 3.0 + g(rng);
       tone5[k] = std::sin(0.5 * std::numbers::pi * kd + 0.3);
       tone95[k] = std::sin(0.95 * std::numbers::pi * kd + 0.3);
+      tone75[k] = std::sin(0.75 * std::numbers::pi * kd + 0.3);
+      tone85[k] = std::sin(0.85 * std::numbers::pi * kd + 0.3);
       step[k] = (k >= n / 3 ? 1.0 : 0.0) + 0.3 * g(rng);
     }
-    for (const auto* x : {&white, &tone5, &tone95, &step})
+    for (const auto* x : {&white, &tone5, &tone95, &step, &tone75, &tone85})
       BOOST_TEST_MESSAGE("n " << n << " online " << online_share(*x) << " FFT " << high_frequency_power_share(*x, 0.8)
                               << " diff " << online_share(*x) - high_frequency_power_share(*x, 0.8));
     // White noise: 0.2 of its power in the top fifth; the estimate's scatter over 4096 bins
@@ -178,6 +183,8 @@ BOOST_AUTO_TEST_CASE(share_against_fft_on_known_signals) {
     BOOST_TEST(high_frequency_power_share(tone5, 0.8) <= 1e-4);
     BOOST_TEST(online_share(tone95) >= 0.999);
     BOOST_TEST(std::abs(online_share(tone95) - high_frequency_power_share(tone95, 0.8)) <= 3e-4);
+    BOOST_TEST(online_share(tone75) <= 1e-2);
+    BOOST_TEST(online_share(tone85) >= 1.0 - 3e-3);
     // Step at n/3 (variance 2/9) + noise of variance 0.09: the step's power below 0.8 f_N but
     // ~1 / n of it, so 0.2 * 0.09 / (0.09 + 2/9) = 0.0577; scatter as above, 3e-3.
     BOOST_TEST(std::abs(online_share(step) - 0.2 * 0.09 / (0.09 + 2.0 / 9.0)) <= 3e-3);
@@ -187,7 +194,8 @@ BOOST_AUTO_TEST_CASE(share_against_fft_on_known_signals) {
 
 // Real flights: the embedded scenario, gains (84), at 1, 5 and 10 ms. Measured largest
 // |online - FFT| over the four inputs: 1.0e-5 (1 ms, tau_theta, share 3.7e-5), 1.6e-5
-// (5 ms), 3.4e-4 (10 ms, tau_theta, share 0.865). Tolerance 1e-3.
+// (5 ms), 9.7e-4 (10 ms, tau_theta, share 0.865: power near 0.8 f_N, on the filter's
+// transition). Tolerance 2.5e-3.
 BOOST_AUTO_TEST_CASE(share_against_fft_on_flights) {
   for (double t_s : {0.001, 0.005, 0.01}) {
     const Trajectory t = simulate(paper_at(t_s));
@@ -198,7 +206,7 @@ BOOST_AUTO_TEST_CASE(share_against_fft_on_flights) {
       const double diff = std::abs(o.input[i].nyquist_power_share - c[i].nyquist_power_share);
       BOOST_TEST_MESSAGE("t_s " << t_s << " " << kInputNames[i] << " online " << o.input[i].nyquist_power_share
                                 << " FFT " << c[i].nyquist_power_share << " diff " << diff);
-      BOOST_TEST(diff <= 1e-3, "t_s " << t_s << " " << kInputNames[i]);
+      BOOST_TEST(diff <= 2.5e-3, "t_s " << t_s << " " << kInputNames[i]);
     }
   }
 }
@@ -209,13 +217,13 @@ BOOST_AUTO_TEST_CASE(share_against_fft_on_flights) {
 BOOST_AUTO_TEST_CASE(every_field_against_the_trajectory_analyses) {
   const Scenario paper = paper_at(0.005);
   const Trajectory t = simulate(paper);
-  check_against_trajectory(t, setup_of(paper), 1e-3);
+  check_against_trajectory(t, setup_of(paper), 2.5e-3);
 
   Scenario sat = paper_at(0.01);
   sat.controller.saturation.tau_max = 0.5;  // N*m
   const Trajectory ts = simulate(sat);
   BOOST_TEST_REQUIRE(analyse_chattering(ts, 0.01)[kTauPhi].saturation_fraction > 0.1);
-  check_against_trajectory(ts, setup_of(sat), 5e-3);  // measured 2.6e-3 (shares 0.3)
+  check_against_trajectory(ts, setup_of(sat), 2.5e-3);  // measured 1.2e-3 (shares 0.3)
 
   Scenario failing = paper_at(0.005);
   failing.sim.divergence_limit = 1e-3;  // m
@@ -237,9 +245,9 @@ BOOST_AUTO_TEST_CASE(every_field_against_the_trajectory_analyses) {
   odd.band[kChZ] = std::nullopt;
   odd.band[kChPhi] = 1e-30;
   BOOST_TEST_REQUIRE(analyse_qsm(to, kChPhi, odd.band[kChPhi]).verdict == "not reached");
-  check_against_trajectory(to, odd, 1e-3);
+  check_against_trajectory(to, odd, 2.5e-3);
   // Flights of 1 to 5 samples: every field but the share exact, the share 0 under 4 samples
-  // as the FFT's; at 4 and 5 samples (2 bins) the two measures differ by up to 0.16
+  // as the FFT's; at 4 and 5 samples (2 bins) the two measures differ by up to 0.22
   // (measured), so the share is only held to [0, 1] there.
   for (std::size_t n : {1, 2, 3}) check_against_trajectory(truncated(t, n), setup_of(paper), 0.0);
   for (std::size_t n : {4, 5}) check_against_trajectory(truncated(t, n), setup_of(paper), 1.0);

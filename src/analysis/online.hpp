@@ -9,7 +9,8 @@
 // the operations of metrics.cpp, qsm.cpp and chattering.cpp, so with V = double all fields
 // but the power share equal theirs bit for bit (translation units built with
 // -ffp-contract=off). The power share is an estimate of the FFT's (docs/design.md, "Online
-// analyses"): the energy of a high-pass filter's output over the mean-removed energy.
+// analyses"): the energy of a 12th-order Butterworth high-pass's output over the
+// mean-removed energy, about 70 flops per input per sample.
 // No transcendental function is evaluated per sample (the filter is designed once), so a
 // vector lane equals the one-lane (double) result bit for bit.
 #include <algorithm>
@@ -46,7 +47,7 @@ std::vector<Biquad> butterworth_high_pass(int order, double fraction);
 inline constexpr int kOnlineTrackedCount = 6;
 
 // Order of the high-pass of the power share (chosen by measurement, docs/design.md).
-inline constexpr int kShareFilterOrder = 8;
+inline constexpr int kShareFilterOrder = 12;
 inline constexpr double kShareFraction = 0.8;  // the band [0.8, 1] f_Nyquist of chattering.cpp
 
 // The set-up of one lane.
@@ -172,10 +173,11 @@ class FlightAccumulator {
     after_[ch] = lanes::select(now, after_[ch] + V(1.0), after_[ch]);
   }
 
-  // Input i: saturation count, total variation, and the power share's two energies: the
-  // high-pass output's and the mean-removed input's (Welford). The filter runs on
-  // d = u - u(0), which is the filter started in the steady state of the first sample
-  // (its gain at DC is exactly 0), so the start adds no energy.
+  // Input i: saturation count, total variation, and the power share's sums: the high-pass
+  // output's energy, its cross sum with the unit step's response, the mean-removed energy
+  // (Welford) and the Nyquist bin. Both run on d = u - u(0): the filter started in the
+  // steady state of the first sample (its gain at DC is exactly 0), and no large offset
+  // (u_t ~ m g) squared; high_energy then moves the signal's past and future to its mean.
   void input(const lanes::Mask<V>& logged, const lanes::Mask<V>& first, const V& inv_n, int i, const V& u_cmd,
              const V& u) {
     using lanes::select;
