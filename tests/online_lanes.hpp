@@ -17,7 +17,9 @@ std::array<FlightStats, kLanes> accumulate_avx2(const std::array<std::vector<Lan
                                                 const std::array<FlightSetup, kLanes>& setup);
 
 /// Wall time (ns) per sample per lane of FlightAccumulator<batch> alone over `reps` passes of
-/// `flight` in every lane.
+/// flight.size() samples in every lane, cycling through the first kRing samples of `flight`
+/// (as a simulator hands over one sample at a time from its registers, not from memory).
+inline constexpr std::size_t kRing = 256;
 double ns_per_lane_sample_avx2(const std::vector<LaneSample<double>>& flight, const FlightSetup& setup, int reps);
 
 }  // namespace vtol::test

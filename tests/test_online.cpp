@@ -308,23 +308,34 @@ BOOST_AUTO_TEST_CASE(bad_setup_is_refused) {
 }
 
 // The cost of the accumulator alone (printed, not asserted): ns per sample per lane over a
-// recorded flight, one lane (double) and four (AVX2).
+// recorded flight, one lane (double) and four (AVX2); and for scale the whole-trajectory
+// analyses it replaces (compute_metrics, analyse_qsm per channel, analyse_chattering).
 BOOST_AUTO_TEST_CASE(cost_per_sample) {
   const Scenario sc = paper_at(0.005);
-  const auto flight = lane_samples(simulate(sc), 10000);
+  const Trajectory t = simulate(sc);
+  const auto flight = lane_samples(t, 10000);
   const FlightSetup setup = setup_of(sc);
   const int reps = 40;
   double sink = 0.0;
   const auto t0 = std::chrono::steady_clock::now();
   for (int r = 0; r < reps; ++r) {
     FlightAccumulator<double> acc(std::span<const FlightSetup>(&setup, 1));
-    for (const auto& k : flight) acc.sample(true, k);
+    for (std::size_t k = 0; k < flight.size(); ++k) acc.sample(true, flight[k % test::kRing]);
     sink += acc.result(0).input[kTauPhi].nyquist_power_share;
   }
   const double ns1 = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() /
                      (reps * static_cast<double>(flight.size()));
   const double ns4 = test::ns_per_lane_sample_avx2(flight, setup, reps);
+  const auto t1 = std::chrono::steady_clock::now();
+  for (int r = 0; r < reps; ++r) {
+    sink += compute_metrics(t).fitness[kTrZ].value_or(0.0);
+    for (int ch = 0; ch < kChannelCount; ++ch) sink += analyse_qsm(t, ch, setup.band[ch]).inside_fraction;
+    sink += analyse_chattering(t, sc.sim.t_s)[kTauPhi].nyquist_power_share;
+  }
+  const double ns_whole = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t1).count() /
+                          (reps * static_cast<double>(t.samples.size()));
   std::cout << "FlightAccumulator: " << ns1 << " ns per sample (double), " << ns4
-            << " ns per sample per lane (AVX2, 4 lanes); share " << sink / reps << "\n";
+            << " ns per sample per lane (AVX2, 4 lanes); the trajectory analyses " << ns_whole
+            << " ns per sample (check " << sink << ")\n";
   BOOST_TEST(ns4 > 0.0);
 }

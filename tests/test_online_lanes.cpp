@@ -56,15 +56,18 @@ std::array<FlightStats, kLanes> accumulate_avx2(const std::array<std::vector<Lan
 }
 
 double ns_per_lane_sample_avx2(const std::vector<LaneSample<double>>& flight, const FlightSetup& setup, int reps) {
-  std::vector<LaneSample<Batch>> batch;
-  for (const auto& k : flight) batch.push_back(gather({&k, &k, &k, &k}));
+  std::vector<LaneSample<Batch>> batch;  // the first kRing samples, cycled (they stay in L1/L2)
+  for (std::size_t k = 0; k < kRing && k < flight.size(); ++k) {
+    const LaneSample<double>* p = &flight[k];
+    batch.push_back(gather({p, p, p, p}));
+  }
   const std::array<FlightSetup, kLanes> su{setup, setup, setup, setup};
   const auto logged = Batch(0.0) == Batch(0.0);
   double sink = 0.0;
   const auto t0 = std::chrono::steady_clock::now();
   for (int r = 0; r < reps; ++r) {
     FlightAccumulator<Batch> acc(su);
-    for (const auto& s : batch) acc.sample(logged, s);
+    for (std::size_t k = 0; k < flight.size(); ++k) acc.sample(logged, batch[k % batch.size()]);
     sink += acc.result(0).input[kTauPhi].nyquist_power_share;
   }
   const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
