@@ -103,3 +103,12 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
            $<TARGET_OBJECTS:vtolverify_campaign>)
 endif()
 vtolverify_add_test(campaign_lanes)
+# The online analyses (the internal header analysis/online.hpp): 4 AVX2 + FMA lanes in
+# test_online_lanes.cpp against one lane, bit for bit, so no fused multiply-add the source
+# does not ask for in either file; only the lanes file is built for AVX2 (Eigen's Sample
+# changes size under AVX, so it never includes sim/trajectory.hpp).
+vtolverify_add_test(online)
+target_sources(test_online PRIVATE test_online_lanes.cpp)
+target_include_directories(test_online PRIVATE ${PROJECT_SOURCE_DIR}/src)
+set_source_files_properties(test_online.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+set_source_files_properties(test_online_lanes.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-ffp-contract=off;-DEIGEN_MAX_STATIC_ALIGN_BYTES=16;-Dxsimd=xsimd_avx2")
