@@ -341,8 +341,8 @@ BOOST_AUTO_TEST_CASE(noise_scale_multiplies_the_sensor_noise) {
 // within success.max_position_error, every channel held its band (require_band) and no torque
 // put more than success.max_torque_nyquist_share of its power near Nyquist. Checked on every
 // row from the row's own columns, with thresholds at which each clause alone decides some
-// row (1 s flights: errors 2e-7 .. 3e-4 m, shares 0.02 .. 0.9997; run 12, share 0.9939,
-// is decided by its band and run 2, share 0.99597, by its share).
+// row (1 s flights: errors 2e-7 .. 3e-4 m, shares 0.03 .. 0.9997; the Euler cells' shares
+// are the lane path's online estimate).
 BOOST_AUTO_TEST_CASE(success_rule_combines_its_criteria) {
   const fs::path root = scratch("success");
   write(root / "base.toml", "[simulation]\nT = 1.0\n");
@@ -361,14 +361,14 @@ mismatch = [0.0, 0.3]
 [mismatch]
 mode = "corners"
 [success]
-max_position_error = 2e-5
+max_position_error = 1e-5
 require_band = true
-max_torque_nyquist_share = 0.995
+max_torque_nyquist_share = 0.9995
 )").string());
   long decided_by_band = 0, decided_by_error = 0, decided_by_share = 0, successes = 0;
   for (long run = 0; run < c.run_count(); ++run) {
     const RunRow r = execute_run(c, run);
-    const bool ok = r.status == "ok", err = r.max_position_error_m <= 2e-5, share = r.torque_nyquist_share <= 0.995;
+    const bool ok = r.status == "ok", err = r.max_position_error_m <= 1e-5, share = r.torque_nyquist_share <= 0.9995;
     BOOST_TEST(r.success == (ok && err && r.band_holds && share), "run " << run);
     decided_by_band += ok && err && share && !r.band_holds;
     decided_by_error += ok && !err && share && r.band_holds;

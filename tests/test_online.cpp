@@ -257,6 +257,10 @@ BOOST_AUTO_TEST_CASE(every_field_against_the_trajectory_analyses) {
 // lane's result against the one-lane (double) accumulator over the same samples: bit for
 // bit, since every operation is lane-wise and neither file contracts to FMA.
 BOOST_AUTO_TEST_CASE(avx2_lanes_equal_one_lane_bit_for_bit) {
+  if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) {
+    BOOST_TEST_MESSAGE("no AVX2+FMA on this CPU: skipped");
+    return;
+  }
   Scenario sat = paper_at(0.01);
   sat.controller.saturation.tau_max = 0.5;
   Scenario failing = paper_at(0.005);
@@ -311,6 +315,10 @@ BOOST_AUTO_TEST_CASE(bad_setup_is_refused) {
 // recorded flight, one lane (double) and four (AVX2); and for scale the whole-trajectory
 // analyses it replaces (compute_metrics, analyse_qsm per channel, analyse_chattering).
 BOOST_AUTO_TEST_CASE(cost_per_sample) {
+  if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) {
+    BOOST_TEST_MESSAGE("no AVX2+FMA on this CPU: skipped");
+    return;
+  }
   const Scenario sc = paper_at(0.005);
   const Trajectory t = simulate(sc);
   const auto flight = lane_samples(t, 10000);
