@@ -91,7 +91,9 @@ class FlightAccumulator {
   static constexpr std::size_t W = lanes::width<V>;
 
   /// \param setup one FlightSetup per lane (size W).
-  explicit FlightAccumulator(std::span<const FlightSetup> setup) {
+  /// thrust_share: whether to estimate the power share of u_t too (a campaign row reports the
+  /// torques' only; without it the thrust's share is 0 and its filter is not run).
+  explicit FlightAccumulator(std::span<const FlightSetup> setup, bool thrust_share = true) : thrust_share_(thrust_share) {
     if (setup.size() != W) throw std::invalid_argument("FlightAccumulator: one FlightSetup per lane");
     n_ = V(0.0);
     for (V* a : {err2_, des2_, max_err_}) std::fill(a, a + kOnlineTrackedCount, V(0.0));
@@ -192,6 +194,7 @@ class FlightAccumulator {
     m2_[i] = select(logged, m2_[i] + delta * (d - mean), m2_[i]);
     mean_[i] = select(logged, mean, mean_[i]);
     alt_[i] = select(logged, alt_[i] + alt_sign_ * d, alt_[i]);  // the DFT's Nyquist bin of d
+    if (i == kUt && !thrust_share_) return;
     const V y = filter(logged, z_[i], d);
     high_[i] = select(logged, high_[i] + y * y, high_[i]);
     cross_[i] = select(logged, cross_[i] + y * step_y_, cross_[i]);
@@ -258,6 +261,7 @@ class FlightAccumulator {
   int tail_ = 0;  // samples of ring-down after the end: the slowest pole's radius r^tail <= 1e-10
   // Every sum starts at 0 in every lane (set by the constructor: an xsimd batch's default
   // constructor leaves it unset).
+  bool thrust_share_ = true;
   V n_;
   V err2_[kOnlineTrackedCount], des2_[kOnlineTrackedCount], max_err_[kOnlineTrackedCount];
   V edge_[kChannelCount], reached_[kChannelCount], reach_step_[kChannelCount];
@@ -305,7 +309,9 @@ FlightStats FlightAccumulator<V, Order>::result(std::size_t lane) const {
     FlightStats::Input& in = r.input[i];
     in.saturation_fraction = lane_value(clamped_[i], lane) / n;
     in.total_variation_per_s = lane_value(tv_[i], lane) / (n * setup_[lane].t_s);
-    in.nyquist_power_share = share(n, high_energy(i, lane), lane_value(m2_[i], lane), lane_value(alt_[i], lane));
+    in.nyquist_power_share = i == kUt && !thrust_share_
+                                 ? 0.0
+                                 : share(n, high_energy(i, lane), lane_value(m2_[i], lane), lane_value(alt_[i], lane));
   }
   return r;
 }

@@ -35,7 +35,8 @@ void fly_vector(const LaneJob* jobs, std::size_t n, LaneResult* out) {
     setup[l] = j.setup;
   }
   LaneFlight<V> flight(runs, n);
-  LaneObserver<V> obs{FlightAccumulator<V>(std::span<const FlightSetup>(setup, W)), {}, {}};
+  // The row reports the torques' power shares only: the thrust's filter is not run.
+  LaneObserver<V> obs{FlightAccumulator<V>(std::span<const FlightSetup>(setup, W), false), {}, {}};
   for (std::size_t l = 0; l < W; ++l) {
     obs.positions[l] = l < n ? jobs[l].positions : nullptr;
     obs.k[l] = 0;

@@ -9,8 +9,9 @@ V lane_clamp(const V& u, const V& lo, const V& hi) {
 }
 
 template <class V>
-void LaneFlight<V>::control(const V* X, const V ref_pos[3], const V ref_vel[3], const V ref1_pos[3],
-                            const V ref1_vel[3], LaneSample<V>& smp, V sigma[kChannelCount]) {
+void LaneFlight<V>::control(const V* X, const Trig& tm, const V ref_pos[3], const V ref_vel[3],
+                            const V ref1_pos[3], const V ref1_vel[3], LaneSample<V>& smp,
+                            V sigma[kChannelCount]) {
   const V zero(0.0);
   // Controller::velocity_error: measured rate error, or the backward difference of e.
   auto velocity_error = [&](int slot, const V& e, const V& measured) {
@@ -63,7 +64,7 @@ void LaneFlight<V>::control(const V* X, const V ref_pos[3], const V ref_vel[3], 
     return -B / (t_s_ * beta_[c]);
   };
   // (33)/(35).
-  const V c_phi = lanes::cos(X[kPhi]), c_theta = lanes::cos(X[kTheta]);
+  const V &c_phi = tm.c[0], &c_theta = tm.c[1];
   smp.u_cmd[kUt] = cm_ * channel_law(kChZ) / (c_phi * c_theta);
   const V u_t = lane_clamp(smp.u_cmd[kUt], ut_min_, ut_max_);
 
@@ -76,8 +77,7 @@ void LaneFlight<V>::control(const V* X, const V ref_pos[3], const V ref_vel[3], 
   }
   if (lanes::any(ff_consistent_)) {
     // predict_attitude_reference (model/controller.cpp).
-    const V s_phi = lanes::sin(X[kPhi]), s_theta = lanes::sin(X[kTheta]);
-    const V c_psi = lanes::cos(X[kPsi]), s_psi = lanes::sin(X[kPsi]);
+    const V &s_phi = tm.s[0], &s_theta = tm.s[1], &c_psi = tm.c[2], &s_psi = tm.s[2];
     const V x_dd = (c_phi * s_theta * c_psi + s_phi * s_psi) * u_t / cm_;  // (1)
     const V y_dd = (c_phi * s_theta * s_psi - s_phi * c_psi) * u_t / cm_;  // (2)
     const V x1 = X[kX] + t_s_ * X[kXDot] + h_pred_ * x_dd, y1 = X[kY] + t_s_ * X[kYDot] + h_pred_ * y_dd;

@@ -52,7 +52,16 @@ class LaneFlight {
   const LaneOutcome& outcome(std::size_t lane) const { return out_[lane]; }
 
  private:
-  struct Rhs { V d[kStateDim]; };
+  // sin and cos of phi, theta, psi of one state: computed once per sample for the law and
+  // RK4's first stage, which the scalar code evaluates at the same state.
+  struct Trig {
+    V s[3], c[3];
+  };
+  static Trig trig(const V* x) {
+    Trig t;
+    for (int i = 0; i < 3; ++i) lanes::sincos(x[kPhi + i], t.s[i], t.c[i]);
+    return t;
+  }
   // Per-lane constants, loaded once.
   V t_s_, N_, m_, g_, Ix_, Iy_, Iz_, wphi_, wtheta_, wpsi_;        // true plant
   V cm_, cg_, cIx_, cIy_, cIz_, cwphi_, cwtheta_, cwpsi_;          // the controller's model
@@ -99,11 +108,11 @@ class LaneFlight {
     return false;
   }
   void disturbance(const V& t, V d[kChannelCount]) const;
-  void rhs(const V* dist, const V* x, const V* u, V* dx) const;
-  void rk4(const V& t, const V& h, const V* u);
+  void rhs(const V* dist, const V* x, const V* u, V* dx, const Trig& tr) const;
+  void rk4(const V& t, const V& h, const V* u, const Trig* first);
   void reference(long k, V pos[3], V vel[3]) const;
-  void control(const V* Xm, const V ref_pos[3], const V ref_vel[3], const V ref1_pos[3], const V ref1_vel[3],
-               LaneSample<V>& smp, V sigma[kChannelCount]);
+  void control(const V* Xm, const Trig& tm, const V ref_pos[3], const V ref_vel[3], const V ref1_pos[3],
+               const V ref1_vel[3], LaneSample<V>& smp, V sigma[kChannelCount]);
   void measured_state(long k, V Xm[kStateDim]) const;
   V instants(long k) const;
   M drops(long k) const;
@@ -222,11 +231,9 @@ void LaneFlight<V>::disturbance(const V& t, V d[kChannelCount]) const {
 // dist: the disturbance at the evaluation time (HeldPlant evaluates it once for RK4's two
 // middle stages, which share their time).
 template <class V>
-void LaneFlight<V>::rhs(const V* dist, const V* x, const V* u, V* dx) const {
-  V c_phi, s_phi, c_theta, s_theta, c_psi, s_psi;
-  lanes::sincos(x[kPhi], s_phi, c_phi);
-  lanes::sincos(x[kTheta], s_theta, c_theta);
-  lanes::sincos(x[kPsi], s_psi, c_psi);
+void LaneFlight<V>::rhs(const V* dist, const V* x, const V* u, V* dx, const Trig& tr) const {
+  const V &s_phi = tr.s[0], &c_phi = tr.c[0], &s_theta = tr.s[1], &c_theta = tr.c[1];
+  const V &s_psi = tr.s[2], &c_psi = tr.c[2];
   const V tpm = u[kUt] / m_;
   for (int i = 0; i < 6; ++i) dx[i] = x[i + 6];
   dx[kXDot] = (c_phi * s_theta * c_psi + s_phi * s_psi) * tpm;    // (1)
@@ -237,22 +244,23 @@ void LaneFlight<V>::rhs(const V* dist, const V* x, const V* u, V* dx) const {
   dx[kPsiDot] = wpsi_ * x[kPhiDot] * x[kThetaDot] + dist[kChPsi] + u[kTauPsi] / Iz_;        // (6)
 }
 
-// One classical RK4 step over [t, t + h] with u held (sim/ode.cpp's rk4_step).
+// One classical RK4 step over [t, t + h] with u held (sim/ode.cpp's rk4_step); `first`, if
+// given, is trig(X_).
 template <class V>
-void LaneFlight<V>::rk4(const V& t, const V& h, const V* u) {
+void LaneFlight<V>::rk4(const V& t, const V& h, const V* u, const Trig* first) {
   V k1[kStateDim], k2[kStateDim], k3[kStateDim], k4[kStateDim], xs[kStateDim];
   const V half = 0.5 * h;
   V d0[kChannelCount], d1[kChannelCount], d2[kChannelCount];
   disturbance(t, d0);
   disturbance(t + half, d1);
   disturbance(t + h, d2);
-  rhs(d0, X_, u, k1);
+  rhs(d0, X_, u, k1, first ? *first : trig(X_));
   for (int i = 0; i < kStateDim; ++i) xs[i] = X_[i] + half * k1[i];
-  rhs(d1, xs, u, k2);
+  rhs(d1, xs, u, k2, trig(xs));
   for (int i = 0; i < kStateDim; ++i) xs[i] = X_[i] + half * k2[i];
-  rhs(d1, xs, u, k3);
+  rhs(d1, xs, u, k3, trig(xs));
   for (int i = 0; i < kStateDim; ++i) xs[i] = X_[i] + h * k3[i];
-  rhs(d2, xs, u, k4);
+  rhs(d2, xs, u, k4, trig(xs));
   const V sixth = h / 6.0;
   for (int i = 0; i < kStateDim; ++i) X_[i] += sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
 }

@@ -125,13 +125,15 @@ void LaneFlight<V>::fly(Observer& obs) {
     const V t_k1 = instants(k + 1);
     reference(k + 1, ref1_pos, ref1_vel);
     V Xm[kStateDim];
-    if (any_noise_ || any_quantum_) {
+    const bool sensed = any_noise_ || any_quantum_;
+    if (sensed) {
       measured_state(k, Xm);
     } else {
       for (int i = 0; i < kStateDim; ++i) Xm[i] = X_[i];
     }
+    const Trig tx = trig(X_);
     V sigma[kChannelCount];
-    control(Xm, ref_pos, ref_vel, ref1_pos, ref1_vel, smp, sigma);
+    control(Xm, sensed ? trig(Xm) : tx, ref_pos, ref_vel, ref1_pos, ref1_vel, smp, sigma);
     M u_finite = lanes::isfinite(smp.u_cmd[0]);
     for (int i = 1; i < kInputDim; ++i) u_finite = lanes::lane_and(u_finite, lanes::isfinite(smp.u_cmd[i]));
     const M bad_u = lanes::lane_and(active, lanes::lane_not(u_finite));
@@ -169,15 +171,15 @@ void LaneFlight<V>::fly(Observer& obs) {
     if (!hybrid_) {
       V dX[kStateDim], d[kChannelCount];
       disturbance(t_k, d);
-      rhs(d, X_, U, dX);  // the disturbance at t_k; (19)-(24)
+      rhs(d, X_, U, dX, tx);  // the disturbance at t_k; (19)-(24)
       for (int i = 0; i < kStateDim; ++i) X_[i] = X_[i] + t_s_ * dX[i];
     } else if (any_delay_) {
       // The previous input for delay s, then the new one (h = 0 where a lane has no delay).
       const V t_mid = t_k + delay_;
-      rk4(t_k, t_mid - t_k, u_held_);
-      rk4(t_mid, t_k1 - t_mid, U);
+      rk4(t_k, t_mid - t_k, u_held_, &tx);
+      rk4(t_mid, t_k1 - t_mid, U, nullptr);
     } else {
-      rk4(t_k, t_k1 - t_k, U);
+      rk4(t_k, t_k1 - t_k, U, &tx);
     }
     for (int i = 0; i < kInputDim; ++i) u_held_[i] = U[i];
     // A lane that has stopped keeps its state: a finished run's final state, or whatever a
