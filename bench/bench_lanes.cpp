@@ -232,7 +232,7 @@ void soundness(long flights) {
 
 int main(int argc, char** argv) {
   int repeats = 3;
-  long flights = 32, soundness_flights = 100000;
+  long flights = 128, soundness_flights = 100000;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--repeats") repeats = std::atoi(argv[i + 1]);
