@@ -45,6 +45,8 @@ find_package(ZLIB REQUIRED)
 find_package(md4c REQUIRED)
 # pagmo2 (CMA-ES) drives the falsifier's search (analysis/falsifier.hpp).
 find_package(pagmo REQUIRED)
+# xsimd (header-only, in the system include path): the SIMD lanes (src/sim/lane_ops.hpp).
+find_package(xsimd 8.1 REQUIRED)
 find_path(GNUPLOT_IOSTREAM_INCLUDE_DIR gnuplot-iostream.h REQUIRED)
 # Arb (FLINT's ball arithmetic; libflint-arb-dev) for the certificates' outward rounding.
 find_path(ARB_INCLUDE_DIR arb.h REQUIRED)
