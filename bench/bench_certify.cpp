@@ -30,6 +30,7 @@
 #include "vtolverify/report/certify.hpp"
 #include "vtolverify/report/grid.hpp"
 #include "vtolverify/sim/simulator.hpp"
+#include "soundness_plan.hpp"
 
 using namespace vtol;
 
@@ -72,30 +73,9 @@ void soundness(const std::vector<std::pair<Scenario, Certificate>>& cells, long 
   std::vector<Flight> plan;
   for (long i = 0; i < flights; ++i) {
     const int c = static_cast<int>(i % static_cast<long>(cells.size()));
-    Scenario s = cells[static_cast<std::size_t>(c)].first;
-    s.sim.T = 2.0;
-    s.sim.integrator = IntegratorKind::arkode;
-    s.seed = static_cast<std::uint64_t>(i);
     const int kind = static_cast<int>((i / static_cast<long>(cells.size())) % 5);
-    const DistKind kinds[4] = {DistKind::random, DistKind::worst, DistKind::constant, DistKind::sine};
-    if (kind < 4) {
-      for (int ch = 0; ch < 4; ++ch) {
-        ChannelDisturbance& d = s.disturbance.ch[ch];
-        d.kind = kinds[kind];
-        d.omega = kind == 0 ? 10.0 + 490.0 * static_cast<double>((i * 7919) % 1000) / 1000.0 : 1.0;
-        if (kind == 2 && (i / 2) % 2) d.amplitude = -d.amplitude;
-      }
-    } else {
-      std::mt19937_64 rng(static_cast<std::uint64_t>(i));
-      auto t = std::make_shared<DisturbanceTable>();
-      t->t_s = s.sim.t_s;
-      t->rows.resize(static_cast<std::size_t>(std::lround(s.sim.T / s.sim.t_s)));
-      for (auto& r : t->rows) {
-        for (int ch = 0; ch < 4; ++ch) r[ch] = (rng() % 2 ? 1.0 : -1.0) * s.disturbance.ch[ch].bound();
-      }
-      for (int ch = 0; ch < 4; ++ch) s.disturbance.ch[ch].kind = DistKind::table;
-      s.disturbance.table = t;
-    }
+    const Scenario s = bench::soundness_flight(cells[static_cast<std::size_t>(c)].first, i, kind, (i / 2) % 2 != 0,
+                                               IntegratorKind::arkode);
     plan.push_back({s, c});
   }
   for (std::size_t w = 0; w < witnesses.size(); ++w) plan.push_back({witnesses[w], witness_cell[w]});

@@ -32,6 +32,7 @@
 
 #include "campaign/lanes.hpp"
 #include "soundness_lanes.hpp"
+#include "soundness_plan.hpp"
 #include "vtolverify/analysis/certificate.hpp"
 #include "vtolverify/campaign/campaign.hpp"
 #include "vtolverify/report/certificates.hpp"
@@ -122,37 +123,6 @@ double accuracy(int lanes) {
   return worst;
 }
 
-// Flight i of the soundness campaign over certified cell `cell` (2 s, RK4): the disturbance
-// kinds of bench_certify's soundness run in turn (random with bandwidth 10-500 rad/s, worst,
-// constant +-d, the paper's sinusoids, random bang-bang tables).
-Scenario soundness_flight(const Scenario& cell, long i) {
-  Scenario s = cell;
-  s.sim.T = 2.0;
-  s.sim.integrator = IntegratorKind::rk4;
-  s.seed = static_cast<std::uint64_t>(i);
-  const int kind = static_cast<int>((i / 8) % 5);
-  const DistKind kinds[4] = {DistKind::random, DistKind::worst, DistKind::constant, DistKind::sine};
-  if (kind < 4) {
-    for (int ch = 0; ch < 4; ++ch) {
-      ChannelDisturbance& d = s.disturbance.ch[ch];
-      d.kind = kinds[kind];
-      d.omega = kind == 0 ? 10.0 + 490.0 * static_cast<double>((i * 7919) % 1000) / 1000.0 : 1.0;
-      if (kind == 2 && i % 2) d.amplitude = -d.amplitude;
-    }
-  } else {
-    std::mt19937_64 rng(static_cast<std::uint64_t>(i));
-    auto t = std::make_shared<DisturbanceTable>();
-    t->t_s = s.sim.t_s;
-    t->rows.resize(static_cast<std::size_t>(std::lround(s.sim.T / s.sim.t_s)));
-    for (auto& r : t->rows) {
-      for (int ch = 0; ch < 4; ++ch) r[ch] = (rng() % 2 ? 1.0 : -1.0) * s.disturbance.ch[ch].bound();
-    }
-    for (int ch = 0; ch < 4; ++ch) s.disturbance.ch[ch].kind = DistKind::table;
-    s.disturbance.table = t;
-  }
-  return s;
-}
-
 // A soundness campaign of `flights` flights over the certified cells of the report's grid,
 // 8 flights of one cell to a vector, on 2 threads: the largest max|S| / b_cert and the
 // largest outer-loop hypothesis ratio.
@@ -188,7 +158,8 @@ void soundness(long flights) {
       const std::size_t n = static_cast<std::size_t>(std::min<long>(static_cast<long>(W), flights - first));
       const auto& [cell, cert] = cells[static_cast<std::size_t>((first / 8) % static_cast<long>(cells.size()))];
       for (std::size_t l = 0; l < n; ++l) {
-        runs[l] = make_lane_run(soundness_flight(cell, first + static_cast<long>(l)));
+        const long i = first + static_cast<long>(l);
+        runs[l] = make_lane_run(bench::soundness_flight(cell, i, static_cast<int>((i / 8) % 5), i % 2 != 0, IntegratorKind::rk4));
         jobs[l].run = &runs[l];
         jobs[l].band.fill(std::numeric_limits<double>::infinity());
         for (const ChannelCertificate& c : cert.channels) {

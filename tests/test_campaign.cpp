@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "vtolverify/analysis/admissibility.hpp"
+#include "test_util.hpp"
 #include "vtolverify/campaign/campaign.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
@@ -385,29 +386,7 @@ max_torque_nyquist_share = 0.9995
 
 namespace {
 
-// A CSV file as rows of named fields (no field of these files holds a comma).
-std::vector<std::map<std::string, std::string>> read_csv(const fs::path& p) {
-  std::ifstream in(p);
-  std::string line;
-  std::vector<std::string> head;
-  std::vector<std::map<std::string, std::string>> out;
-  auto split = [](const std::string& l) {
-    std::vector<std::string> f;
-    std::stringstream ss(l);
-    std::string x;
-    while (std::getline(ss, x, ',')) f.push_back(x);
-    if (!l.empty() && l.back() == ',') f.emplace_back();
-    return f;
-  };
-  if (std::getline(in, line)) head = split(line);
-  while (std::getline(in, line)) {
-    const auto f = split(line);
-    std::map<std::string, std::string> row;
-    for (std::size_t i = 0; i < head.size() && i < f.size(); ++i) row[head[i]] = f[i];
-    out.push_back(row);
-  }
-  return out;
-}
+using vtol::test::read_csv;
 
 // The type-7 percentile (linear interpolation between order statistics), written here.
 double type7(std::vector<double> v, double q) {

@@ -277,28 +277,7 @@ std::string noisy_campaign(const std::string& rule) {
          "[success]\nmax_position_error = 4.5e-3\nmax_failure_probability = 0.3\nsequential = \"" + rule + "\"\n";
 }
 
-std::vector<std::map<std::string, std::string>> read_csv(const fs::path& p) {
-  std::ifstream in(p);
-  std::string line;
-  std::vector<std::string> head;
-  std::vector<std::map<std::string, std::string>> out;
-  auto split = [](const std::string& l) {
-    std::vector<std::string> f;
-    std::string x;
-    std::stringstream ss(l);
-    while (std::getline(ss, x, ',')) f.push_back(x);
-    if (!l.empty() && l.back() == ',') f.emplace_back();
-    return f;
-  };
-  if (std::getline(in, line)) head = split(line);
-  while (std::getline(in, line)) {
-    const auto f = split(line);
-    std::map<std::string, std::string> r;
-    for (std::size_t i = 0; i < head.size() && i < f.size(); ++i) r[head[i]] = f[i];
-    out.push_back(r);
-  }
-  return out;
-}
+using vtol::test::read_csv;
 
 }  // namespace
 
