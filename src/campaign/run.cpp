@@ -123,6 +123,14 @@ Scenario run_scenario(const Campaign& c, long run) {
 
 namespace {
 
+// SuccessCriteria: the run completed, its largest position error is within bounds, every
+// channel held its band if that is required, and no torque chatters beyond the limit.
+bool succeeded(const Campaign& c, const RunRow& r) {
+  return r.status == "ok" && r.max_position_error_m <= c.success.max_position_error &&
+         (!c.success.require_band || r.band_holds) &&
+         r.torque_nyquist_share <= c.success.max_torque_nyquist_share;
+}
+
 // The identity of run `run`: indices and axis values, every result empty.
 RunRow row_identity(const Campaign& c, long run) {
   RunRow r;
@@ -209,9 +217,7 @@ RunRow execute_run_unguarded(const Campaign& c, long run) {
   r.steps = t.solver.steps;
   if (!t.samples.empty()) analyse(t, s, r);
   if (r.status != "ok") r.band_holds = false;
-  r.success = r.status == "ok" && r.max_position_error_m <= c.success.max_position_error &&
-              (!c.success.require_band || r.band_holds) &&
-              r.torque_nyquist_share <= c.success.max_torque_nyquist_share;
+  r.success = succeeded(c, r);
 
   // The CVODE reference for the first run of each hybrid cell.
   if (r.sample == 0 && c.reference_check && hybrid && s.sim.integrator != IntegratorKind::cvode) {
@@ -280,9 +286,7 @@ void lane_row(const Campaign& c, const Scenario& s, const detail::LaneResult& re
     }
   }
   if (r.status != "ok") r.band_holds = false;
-  r.success = r.status == "ok" && r.max_position_error_m <= c.success.max_position_error &&
-              (!c.success.require_band || r.band_holds) &&
-              r.torque_nyquist_share <= c.success.max_torque_nyquist_share;
+  r.success = succeeded(c, r);
 }
 
 // The CVODE reference of a lane flight whose positions were recorded.
