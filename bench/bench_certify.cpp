@@ -31,20 +31,14 @@
 #include "vtolverify/report/grid.hpp"
 #include "vtolverify/sim/simulator.hpp"
 #include "soundness_plan.hpp"
+#include "timing.hpp"
 
 using namespace vtol;
 
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using bench::median;
+using bench::seconds_since;
 
 Scenario cell(const char* g, double ts) { return certificate_scenario(Scenario{}, g, ts); }
 

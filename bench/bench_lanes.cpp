@@ -33,6 +33,7 @@
 #include "campaign/lanes.hpp"
 #include "soundness_lanes.hpp"
 #include "soundness_plan.hpp"
+#include "timing.hpp"
 #include "vtolverify/analysis/certificate.hpp"
 #include "vtolverify/campaign/campaign.hpp"
 #include "vtolverify/report/certificates.hpp"
@@ -45,19 +46,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using bench::median;
+using bench::seconds_since;
+
 struct NoObserver {
   template <class M, class S>
   void sample(const M&, const S&) {}
 };
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // Samples/s of the plain scalar loop.
 double plain_scalar(int repeats) {
@@ -101,23 +96,23 @@ std::pair<double, long> campaign(const std::string& extra, int lanes, int jobs, 
   return {median(t), samples};
 }
 
-// Largest position difference (m) to CVODE at 1e-14 of lanes-wide vectors of flights with the
-// paper's and the random disturbance (every run the first of its cell, so every run is checked).
+// Largest position difference (m) to CVODE at 1e-14 over 8 flights (the paper's and the
+// random disturbance x gain scales 1, 0.9, 0.8, 0.7) flown together in vectors of `lanes`;
+// each is the only run of its cell, so each gets the CVODE check.
 double accuracy(int lanes) {
   const fs::path dir = fs::temp_directory_path() / ("vtv_bench_acc_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream(dir / "s.toml") << "[solver]\nrtol = 1e-14\natol = 1e-14\n";
-  std::ofstream(dir / "c.toml") << "[campaign]\nname = \"acc\"\nseed = 1\nsamples = " << lanes
-                                << "\nintegrator = \"rk4\"\nreference_check = true\nlanes = " << lanes
-                                << "\nscenario = \"s.toml\"\n[axes]\nt_s = [0.001]\ndisturbance = [\"paper\", \"random\"]\n";
+  std::ofstream(dir / "c.toml") << "[campaign]\nname = \"acc\"\nseed = 1\nsamples = 1\nintegrator = \"rk4\"\n"
+                                << "reference_check = true\nlanes = " << lanes << "\nscenario = \"s.toml\"\n[axes]\n"
+                                << "t_s = [0.001]\ngain_scale = [1.0, 0.9, 0.8, 0.7]\ndisturbance = [\"paper\", \"random\"]\n";
   const Campaign c = load_campaign((dir / "c.toml").string());
+  std::vector<long> all;
+  for (long r = 0; r < c.run_count(); ++r) all.push_back(r);
   double worst = 0.0;
-  Campaign per_run = c;
-  per_run.samples = 1;
-  for (long cell = 0; cell < c.cell_count(); ++cell) {
-    const std::vector<RunRow> rows = execute_runs(per_run, {cell});
-    if (rows[0].reference_diff_m) worst = std::max(worst, *rows[0].reference_diff_m);
+  for (const RunRow& r : execute_runs(c, all)) {
+    if (r.reference_diff_m) worst = std::max(worst, *r.reference_diff_m);
   }
   fs::remove_all(dir);
   return worst;
@@ -234,7 +229,7 @@ int main(int argc, char** argv) {
       }
     }
   }
-  std::printf("\n| lanes | largest position difference to CVODE 1e-14 over 50 s [m] |\n|---|---|\n");
+  std::printf("\n| lanes | largest position difference to CVODE 1e-14 over 50 s, 8 flights [m] |\n|---|---|\n");
   for (int w : widths) std::printf("| %d | %.2g |\n", w, accuracy(w));
   if (soundness_flights > 0) soundness(soundness_flights);
   return 0;

@@ -10,8 +10,10 @@ struct LaneObserver {
   FlightAccumulator<V> acc;
   double* positions[W];
   long k[W];
+  bool recording = false;  // some lane records its positions
   void sample(const lanes::Mask<V>& logged, const LaneSample<V>& s) {
     acc.sample(logged, s);
+    if (!recording) return;
     bool m[W];
     lanes::store_mask_lanes<V>(logged, m);
     double p[3][W];
@@ -40,6 +42,7 @@ void fly_vector(const LaneJob* jobs, std::size_t n, LaneResult* out) {
   for (std::size_t l = 0; l < W; ++l) {
     obs.positions[l] = l < n ? jobs[l].positions : nullptr;
     obs.k[l] = 0;
+    obs.recording = obs.recording || obs.positions[l] != nullptr;
   }
   flight.fly(obs);
   for (std::size_t l = 0; l < n; ++l) {

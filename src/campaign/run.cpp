@@ -187,14 +187,16 @@ void analyse(const Trajectory& t, const Scenario& s, RunRow& r) {
   }
 }
 
-// The same flight with CVODE: its status, and its largest position difference to `t`.
-void reference_run(const Scenario& s, const Trajectory& t, RunRow& r) {
+// The same flight with CVODE: its status, and its largest position difference (m) to the
+// flight as flown, which `diff` measures on the CVODE trajectory.
+template <class Diff>
+void reference_run(const Scenario& s, RunRow& r, Diff diff) {
   Scenario ref = s;
   ref.sim.integrator = IntegratorKind::cvode;
   try {
     const Trajectory tr = simulate(ref);
     r.reference_status = to_string(tr.status);
-    r.reference_diff_m = max_position_difference(tr, t);
+    r.reference_diff_m = diff(tr);
   } catch (const std::exception&) {
     r.reference_status = "solver_failure";
   }
@@ -221,7 +223,7 @@ RunRow execute_run_unguarded(const Campaign& c, long run) {
 
   // The CVODE reference for the first run of each hybrid cell.
   if (r.sample == 0 && c.reference_check && hybrid && s.sim.integrator != IntegratorKind::cvode) {
-    reference_run(s, t, r);
+    reference_run(s, r, [&](const Trajectory& tr) { return max_position_difference(tr, t); });
   }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
@@ -289,22 +291,15 @@ void lane_row(const Campaign& c, const Scenario& s, const detail::LaneResult& re
   r.success = succeeded(c, r);
 }
 
-// The CVODE reference of a lane flight whose positions were recorded.
-void lane_reference_run(const Scenario& s, const std::vector<double>& pos, long logged, RunRow& r) {
-  Scenario ref = s;
-  ref.sim.integrator = IntegratorKind::cvode;
-  try {
-    const Trajectory tr = simulate(ref);
-    r.reference_status = to_string(tr.status);
-    double worst = 0.0;
-    const long n = std::min<long>(logged, static_cast<long>(tr.samples.size()));
-    for (long k = 0; k < n; ++k) {
-      for (int a = 0; a < 3; ++a) worst = std::max(worst, std::abs(tr.samples[k].X[a] - pos[3 * k + a]));
-    }
-    r.reference_diff_m = worst;
-  } catch (const std::exception&) {
-    r.reference_status = "solver_failure";
+// Largest |x, y, z difference| (m) of a CVODE trajectory to the positions a lane flight
+// recorded (3 per logged sample), over the samples both have.
+double position_difference(const Trajectory& tr, const std::vector<double>& pos, long logged) {
+  double worst = 0.0;
+  const long n = std::min<long>(logged, static_cast<long>(tr.samples.size()));
+  for (long k = 0; k < n; ++k) {
+    for (int a = 0; a < 3; ++a) worst = std::max(worst, std::abs(tr.samples[k].X[a] - pos[3 * k + a]));
   }
+  return worst;
 }
 
 // qsm_band, remembered per thread: it iterates to a fixed point (milliseconds), and a
@@ -325,16 +320,13 @@ struct LaneCase {
   std::vector<double> positions;  // for the CVODE check
 };
 
-// Flies `cases` (one plant kind) in vectors of the campaign's width and fills their rows.
+// Flies `cases` (one plant kind) in vectors of the campaign's width, in order, and fills
+// their rows.
 void fly_lane_cases(const Campaign& c, std::vector<LaneCase>& cases, std::vector<RunRow>& rows) {
   const int width = c.lanes > 0 ? c.lanes : detail::widest_lanes();
   const detail::LaneBatchFn fly_batch = detail::lane_batch(width);
   for (std::size_t first = 0; first < cases.size();) {
-    std::size_t n = 1;
-    while (n < static_cast<std::size_t>(width) && first + n < cases.size() &&
-           cases[first + n].run.hybrid == cases[first].run.hybrid) {
-      ++n;
-    }
+    const std::size_t n = std::min(static_cast<std::size_t>(width), cases.size() - first);
     const auto wall0 = std::chrono::steady_clock::now();
     std::vector<detail::LaneJob> jobs(n);
     std::vector<detail::LaneResult> res(n);
@@ -361,7 +353,8 @@ void fly_lane_cases(const Campaign& c, std::vector<LaneCase>& cases, std::vector
       RunRow& r = rows[lc.index];
       lane_row(c, lc.s, res[i], r);
       if (res[i].outcome.status != RunStatus::interrupted && jobs[i].positions) {
-        lane_reference_run(lc.s, lc.positions, res[i].outcome.samples_logged, r);
+        const long logged = res[i].outcome.samples_logged;
+        reference_run(lc.s, r, [&](const Trajectory& tr) { return position_difference(tr, lc.positions, logged); });
       }
       r.wall_s = wall / static_cast<double>(n);
     }

@@ -93,17 +93,21 @@ class LaneFlight {
     }
     return 0.0;
   }
-  V from(double (*get)(const LaneRun&)) const {
+  // The lanes' values of get(run); the idle lanes repeat the first run's.
+  template <class F>
+  V from(F get) const {
     double v[W];
     for (std::size_t i = 0; i < W; ++i) v[i] = get(*run_[i < count_ ? i : 0]);
     return lanes::load_lanes<V>(v);
   }
-  M flag(bool (*get)(const LaneRun&)) const {
+  template <class F>
+  M flag(F get) const {
     bool v[W];
     for (std::size_t i = 0; i < W; ++i) v[i] = get(*run_[i < count_ ? i : 0]);
     return lanes::mask_lanes<V>(v);
   }
-  bool any_lane(bool (*get)(const LaneRun&)) const {
+  template <class F>
+  bool any_lane(F get) const {
     for (std::size_t i = 0; i < count_; ++i) if (get(*run_[i])) return true;
     return false;
   }
@@ -117,7 +121,7 @@ class LaneFlight {
   V instants(long k) const;
   M drops(long k) const;
   void table_values(long k);
-  M check(long k, const V& t_k, const V ref_pos[3], const M& active);
+  M check(const V& t_k, const V ref_pos[3], const M& active);
   void fail(const M& m, RunStatus st, const V& t);
 };
 
@@ -153,25 +157,20 @@ LaneFlight<V>::LaneFlight(const LaneRun* const* runs, std::size_t count) : count
   lx2_ = from([](const LaneRun& r) { return r.controller.gains.lambda_x2; });
   ly1_ = from([](const LaneRun& r) { return r.controller.gains.lambda_y1; });
   ly2_ = from([](const LaneRun& r) { return r.controller.gains.lambda_y2; });
-  double v[W];
-  auto per_lane = [&](auto get) {
-    for (std::size_t i = 0; i < W; ++i) v[i] = get(*run_[i < count_ ? i : 0]);
-    return lanes::load_lanes<V>(v);
-  };
   for (int c = 0; c < kChannelCount; ++c) {
-    lam_[c] = per_lane([c](const LaneRun& r) { return r.controller.gains.lambda[c]; });
-    k1_[c] = per_lane([c](const LaneRun& r) { return r.controller.gains.k1[c]; });
-    k2_[c] = per_lane([c](const LaneRun& r) { return r.controller.gains.k2[c]; });
-    beta_[c] = per_lane([c](const LaneRun& r) { return r.beta[c]; });
-    As_[c] = per_lane([c](const LaneRun& r) { return r.dist[c].A_sin; });
-    Ac_[c] = per_lane([c](const LaneRun& r) { return r.dist[c].A_cos; });
-    om_[c] = per_lane([c](const LaneRun& r) { return r.dist[c].omega; });
-    C_[c] = per_lane([c](const LaneRun& r) { return r.dist[c].C; });
-    dw_[c] = per_lane([c](const LaneRun& r) { return r.dist[c].d_worst; });
+    lam_[c] = from([c](const LaneRun& r) { return r.controller.gains.lambda[c]; });
+    k1_[c] = from([c](const LaneRun& r) { return r.controller.gains.k1[c]; });
+    k2_[c] = from([c](const LaneRun& r) { return r.controller.gains.k2[c]; });
+    beta_[c] = from([c](const LaneRun& r) { return r.beta[c]; });
+    As_[c] = from([c](const LaneRun& r) { return r.dist[c].A_sin; });
+    Ac_[c] = from([c](const LaneRun& r) { return r.dist[c].A_cos; });
+    om_[c] = from([c](const LaneRun& r) { return r.dist[c].omega; });
+    C_[c] = from([c](const LaneRun& r) { return r.dist[c].C; });
+    dw_[c] = from([c](const LaneRun& r) { return r.dist[c].d_worst; });
     for (int i = 0; i < ChannelDisturbance::kComponents; ++i) {
-      ra_[c][i] = per_lane([c, i](const LaneRun& r) { return r.dist[c].a[i]; });
-      rw_[c][i] = per_lane([c, i](const LaneRun& r) { return r.dist[c].w[i]; });
-      rp_[c][i] = per_lane([c, i](const LaneRun& r) { return r.dist[c].p[i]; });
+      ra_[c][i] = from([c, i](const LaneRun& r) { return r.dist[c].a[i]; });
+      rw_[c][i] = from([c, i](const LaneRun& r) { return r.dist[c].w[i]; });
+      rp_[c][i] = from([c, i](const LaneRun& r) { return r.dist[c].p[i]; });
     }
     for (std::size_t i = 0; i < count_; ++i) {
       any_random_[c] = any_random_[c] || run_[i]->dist[c].random;
@@ -193,10 +192,10 @@ LaneFlight<V>::LaneFlight(const LaneRun* const* runs, std::size_t count) : count
   vel_measured_ = flag([](const LaneRun& r) { return r.controller.velocity_error == VelocityError::measured; });
   rate_backward_ = flag([](const LaneRun& r) { return r.controller.desired_rate == DesiredRate::backward_difference; });
   for (int g = 0; g < 4; ++g) {
-    noise_[g] = per_lane([g](const LaneRun& r) { return r.sensor.noise_std[g]; });
-    quantum_[g] = per_lane([g](const LaneRun& r) { return r.sensor.quantum[g]; });
+    noise_[g] = from([g](const LaneRun& r) { return r.sensor.noise_std[g]; });
+    quantum_[g] = from([g](const LaneRun& r) { return r.sensor.quantum[g]; });
   }
-  for (int i = 0; i < kStateDim; ++i) X0_[i] = per_lane([i](const LaneRun& r) { return r.X0[i]; });
+  for (int i = 0; i < kStateDim; ++i) X0_[i] = from([i](const LaneRun& r) { return r.X0[i]; });
   any_delay_ = any_lane([](const LaneRun& r) { return r.delay > 0.0; });
   any_jitter_ = any_lane([](const LaneRun& r) { return r.jitter > 0.0; });
   any_drop_ = any_lane([](const LaneRun& r) { return r.drop_probability > 0.0; });

@@ -17,8 +17,7 @@ void LaneFlight<V>::fail(const M& m, RunStatus st, const V& t) {
 
 // simulate()'s checks before sample k, in its order; returns the lanes still flying.
 template <class V>
-typename LaneFlight<V>::M LaneFlight<V>::check(long k, const V& t_k, const V ref_pos[3], const M& active) {
-  (void)k;
+typename LaneFlight<V>::M LaneFlight<V>::check(const V& t_k, const V ref_pos[3], const M& active) {
   M alive = active;
   if (stop_requested()) {
     fail(alive, RunStatus::interrupted, t_k);
@@ -116,11 +115,11 @@ void LaneFlight<V>::fly(Observer& obs) {
   V ref_pos[3], ref_vel[3], ref1_pos[3], ref1_vel[3];
   reference(0, ref_pos, ref_vel);
   V t_k = instants(0);
-  long logged[W] = {}, dropped[W] = {};
+  V logged(0.0), dropped(0.0);  // counts per lane
   LaneSample<V> smp;
   for (long k = 0; k < k_max; ++k) {
     active = lanes::lane_and(active, V(static_cast<double>(k)) < N_);
-    active = check(k, t_k, ref_pos, active);
+    active = check(t_k, ref_pos, active);
     if (!lanes::any(active)) break;
     const V t_k1 = instants(k + 1);
     reference(k + 1, ref1_pos, ref1_vel);
@@ -152,19 +151,13 @@ void LaneFlight<V>::fly(Observer& obs) {
     if (any_drop_) {
       const M d = lanes::lane_and(active, drops(k));
       for (int i = 0; i < kInputDim; ++i) smp.u_applied[i] = lanes::select(d, u_held_[i], smp.u_applied[i]);
-      bool b[W];
-      lanes::store_mask_lanes<V>(d, b);
-      for (std::size_t l = 0; l < count_; ++l) dropped[l] += b[l];
+      dropped = lanes::select(d, dropped + 1.0, dropped);
     }
     smp.t = t_k;
     for (int i = 0; i < kStateDim; ++i) smp.X[i] = X_[i];
     for (int a = 0; a < 3; ++a) smp.ref_pos[a] = ref_pos[a];
     obs.sample(active, smp);
-    {
-      bool b[W];
-      lanes::store_mask_lanes<V>(active, b);
-      for (std::size_t l = 0; l < count_; ++l) logged[l] += b[l];
-    }
+    logged = lanes::select(active, logged + 1.0, logged);
     const V* U = smp.u_applied;
     V X_prev[kStateDim];
     for (int i = 0; i < kStateDim; ++i) X_prev[i] = X_[i];
@@ -189,14 +182,16 @@ void LaneFlight<V>::fly(Observer& obs) {
     for (int a = 0; a < 3; ++a) ref_pos[a] = ref1_pos[a], ref_vel[a] = ref1_vel[a];
   }
   // Final states, and the last non-finite check of simulate().
-  double x[kStateDim][W];
+  double x[kStateDim][W], n_logged[W], n_dropped[W];
   for (int i = 0; i < kStateDim; ++i) lanes::store_lanes(X_[i], x[i]);
+  lanes::store_lanes(logged, n_logged);
+  lanes::store_lanes(dropped, n_dropped);
   for (std::size_t l = 0; l < count_; ++l) {
     LaneOutcome& o = out_[l];
-    o.samples_logged = logged[l];
-    o.dropped = dropped[l];
+    o.samples_logged = static_cast<long>(n_logged[l]);
+    o.dropped = static_cast<long>(n_dropped[l]);
     const long steps_per = run_[l]->hybrid ? (run_[l]->delay > 0.0 ? 2 : 1) : 0;
-    o.steps = logged[l] * steps_per;
+    o.steps = o.samples_logged * steps_per;
     o.rhs_evals = 4 * o.steps;
     if (o.status != RunStatus::ok) continue;
     bool finite = true;

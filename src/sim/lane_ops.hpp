@@ -39,14 +39,11 @@ inline constexpr std::size_t width = Traits<V>::width;
 // One lane.
 inline double select(bool m, double a, double b) { return m ? a : b; }
 inline bool any(bool m) { return m; }
-inline bool all(bool m) { return m; }
 inline bool lane_and(bool a, bool b) { return a && b; }
 inline bool lane_or(bool a, bool b) { return a || b; }
 inline bool lane_not(bool a) { return !a; }
 inline double abs(double x) { return std::abs(x); }
 inline double max(double a, double b) { return a < b ? b : a; }
-inline double min(double a, double b) { return b < a ? b : a; }
-inline double sqrt(double x) { return std::sqrt(x); }
 inline double sin(double x) { return std::sin(x); }
 inline double cos(double x) { return std::cos(x); }
 inline double tanh(double x) { return std::tanh(x); }
@@ -57,10 +54,6 @@ inline void sincos(double x, double& s, double& c) {
 }
 inline double round(double x) { return std::round(x); }  // half away from zero
 inline bool isfinite(double x) { return std::isfinite(x); }
-inline double load(const double* p) { return *p; }
-inline void store(double v, double* p) { *p = v; }
-inline bool load_mask(const bool* p) { return *p; }
-inline void store_mask(bool m, bool* p) { *p = m; }
 
 // W lanes (one xsimd vector).
 template <class A>
@@ -73,8 +66,6 @@ B<A> select(const BM<A>& m, const B<A>& a, const B<A>& b) { return xsimd::select
 template <class A>
 bool any(const BM<A>& m) { return xsimd::any(m); }
 template <class A>
-bool all(const BM<A>& m) { return xsimd::all(m); }
-template <class A>
 BM<A> lane_and(const BM<A>& a, const BM<A>& b) { return a && b; }
 template <class A>
 BM<A> lane_or(const BM<A>& a, const BM<A>& b) { return a || b; }
@@ -82,13 +73,9 @@ template <class A>
 BM<A> lane_not(const BM<A>& a) { return !a; }
 template <class A>
 B<A> abs(const B<A>& x) { return xsimd::abs(x); }
-// max/min as select on a comparison, so that their NaN rule is the one-lane rule above.
+// max as a select on a comparison, so that its NaN rule is the one-lane rule above.
 template <class A>
 B<A> max(const B<A>& a, const B<A>& b) { return xsimd::select(a < b, b, a); }
-template <class A>
-B<A> min(const B<A>& a, const B<A>& b) { return xsimd::select(b < a, b, a); }
-template <class A>
-B<A> sqrt(const B<A>& x) { return xsimd::sqrt(x); }
 template <class A>
 B<A> sin(const B<A>& x) { return xsimd::sin(x); }
 template <class A>
@@ -172,8 +159,6 @@ Pair<Bt> select(const PairMask<Bt>& m, const Pair<Bt>& a, const Pair<Bt>& b) {
 template <class Bt>
 bool any(const PairMask<Bt>& m) { return vtol::lanes::any(m.lo) || vtol::lanes::any(m.hi); }
 template <class Bt>
-bool all(const PairMask<Bt>& m) { return vtol::lanes::all(m.lo) && vtol::lanes::all(m.hi); }
-template <class Bt>
 PairMask<Bt> lane_and(const PairMask<Bt>& a, const PairMask<Bt>& b) { return {vtol::lanes::lane_and(a.lo, b.lo), vtol::lanes::lane_and(a.hi, b.hi)}; }
 template <class Bt>
 PairMask<Bt> lane_or(const PairMask<Bt>& a, const PairMask<Bt>& b) { return {vtol::lanes::lane_or(a.lo, b.lo), vtol::lanes::lane_or(a.hi, b.hi)}; }
@@ -183,7 +168,6 @@ PairMask<Bt> lane_not(const PairMask<Bt>& a) { return {vtol::lanes::lane_not(a.l
   template <class Bt>   \
   Pair<Bt> F(const Pair<Bt>& x) { return {vtol::lanes::F(x.lo), vtol::lanes::F(x.hi)}; }
 VTOL_PAIR_FN(abs)
-VTOL_PAIR_FN(sqrt)
 VTOL_PAIR_FN(sin)
 VTOL_PAIR_FN(cos)
 VTOL_PAIR_FN(tanh)
@@ -191,8 +175,6 @@ VTOL_PAIR_FN(round)
 #undef VTOL_PAIR_FN
 template <class Bt>
 Pair<Bt> max(const Pair<Bt>& a, const Pair<Bt>& b) { return {vtol::lanes::max(a.lo, b.lo), vtol::lanes::max(a.hi, b.hi)}; }
-template <class Bt>
-Pair<Bt> min(const Pair<Bt>& a, const Pair<Bt>& b) { return {vtol::lanes::min(a.lo, b.lo), vtol::lanes::min(a.hi, b.hi)}; }
 template <class Bt>
 PairMask<Bt> isfinite(const Pair<Bt>& x) { return {vtol::lanes::isfinite(x.lo), vtol::lanes::isfinite(x.hi)}; }
 template <class Bt>
