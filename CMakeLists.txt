@@ -60,6 +60,16 @@ include(GNUInstallDirs)
 configure_file(include/vtolverify/version.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/vtolverify/version.hpp @ONLY)
 
+# Every unit performs exactly the floating-point operations its source writes: no
+# contraction of a*b+c into a fused multiply-add, whatever -m flags a unit or a user's
+# CMAKE_CXX_FLAGS add, so that a flight gives the same bits on every CPU (docs/lanes.md).
+add_compile_options(-ffp-contract=off)
+# A compiler cache, where one is installed (it changes no output, only rebuild times).
+find_program(VTOLVERIFY_CCACHE ccache)
+if(VTOLVERIFY_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${VTOLVERIFY_CCACHE})
+endif()
+
 add_library(vtolverify_warnings INTERFACE)
 target_compile_options(vtolverify_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion

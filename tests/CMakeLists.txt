@@ -94,15 +94,20 @@ set_tests_properties(cli report faults_cli PROPERTIES LABELS end_to_end)
 
 # The lane-parallel simulator: scalar lanes in the test, AVX2 lanes in their own unit.
 vtolverify_add_test(lanes)
-target_sources(test_lanes PRIVATE lanes/avx2.cpp)
+target_sources(test_lanes PRIVATE lanes/avx2.cpp lanes/avx512.cpp)
 target_include_directories(test_lanes PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
 target_compile_options(test_lanes PRIVATE -ffp-contract=off)
 set_source_files_properties(lanes/avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-DEIGEN_MAX_STATIC_ALIGN_BYTES=16;-Dxsimd=xsimd_avx2")
+set_source_files_properties(lanes/avx512.cpp PROPERTIES COMPILE_OPTIONS
+  "-mavx512f;-mfma;-DEIGEN_MAX_STATIC_ALIGN_BYTES=16;-Dxsimd=xsimd_avx512;$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>")
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   add_test(NAME isa_symbols COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_isa_symbols.sh
            $<TARGET_OBJECTS:vtolverify_campaign>)
 endif()
 vtolverify_add_test(campaign_lanes)
+# The loop's elementary functions against Arb (model/elementary.hpp).
+vtolverify_add_test(elementary)
+target_link_libraries(test_elementary PRIVATE vtolverify_arb)
 # The online analyses (the internal header analysis/online.hpp): 4 AVX2 + FMA lanes in
 # test_online_lanes.cpp against one lane, bit for bit, so no fused multiply-add the source
 # does not ask for in either file; only the lanes file is built for AVX2 (Eigen's Sample

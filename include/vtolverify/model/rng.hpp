@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <numbers>
 
+#include "vtolverify/model/elementary.hpp"
+
 namespace vtol {
 
 inline constexpr std::uint64_t splitmix64(std::uint64_t z) {
@@ -42,7 +44,9 @@ class CounterRng {
   double normal(Stream stream, std::uint64_t counter) const {
     const double u1 = 1.0 - uniform(stream, 2 * counter);  // (0, 1]: log is finite
     const double u2 = uniform(stream, 2 * counter + 1);
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+    // elem's log and cos (elementary.hpp): the same draw on every CPU, which glibc's
+    // per-CPU variants of log and cos do not promise. sqrt is correctly rounded.
+    return std::sqrt(-2.0 * elem::log(u1)) * elem::cos(2.0 * std::numbers::pi * u2);
   }
 
  private:
