@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -35,9 +36,7 @@ fs::path scratch(const std::string& name) {
 
 // 2-s flights: both plants, both laws, the worst-case and random disturbances, dropped
 // samples, mismatch; 3 runs a cell (vectors hold runs of several cells). Delay and jitter
-// (hybrid only) are compared with the scalar simulator in test_lanes. t_s = 1 and 2 ms: the
-// loops are stable there, so round-off stays round-off (at 5 ms the ZOH loops of (84) are
-// unstable and amplify xsimd's last bits, docs/lanes.md).
+// (hybrid only) are compared with the scalar simulator in test_lanes. t_s = 1 and 2 ms.
 Campaign small(const fs::path& dir, const std::string& lanes) {
   std::ofstream(dir / "base.toml") << "[simulation]\nT = 2.0\n";
   std::ofstream(dir / "c.toml") << "[campaign]\nname = \"lanes\"\nscenario = \"base.toml\"\nseed = 5\nsamples = 3\n"
@@ -54,18 +53,43 @@ mismatch = [0.0, 0.2]
   return load_campaign((dir / "c.toml").string());
 }
 
+// A row as runs.csv holds it, wall time aside.
+std::string row_line(RunRow r) {
+  r.wall_s = 0.0;
+  return format_run_row(r);
+}
+
+// The rows of a campaign run on `jobs` threads into `out`, sorted, one a line.
+std::string campaign_rows(const Campaign& c, const fs::path& out, int jobs) {
+  CampaignOptions o;
+  o.jobs = jobs;
+  o.progress = false;
+  o.figures = false;
+  run_campaign(c, out, o);
+  std::vector<std::string> lines;
+  for (const RunRow& r : read_runs(out / "runs.csv")) lines.push_back(row_line(r));
+  std::sort(lines.begin(), lines.end());
+  std::string all;
+  for (const std::string& l : lines) all += l + "\n";
+  return all;
+}
+
+int widest_lanes_here() {
+  return __builtin_cpu_supports("avx512f") || (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) ? 8 : 1;
+}
+
+constexpr std::uint64_t kRecordedRowsChecksum = 0xf949712e6aec7992ULL;
+
 }  // namespace
 
-// Every row field against the scalar simulator and the trajectory analyses, with one lane:
-// the flight is simulate()'s bit for bit (test_lanes) and the analyses sum in the same
-// order, so they agree to the last bits (bound 1e-12 relative); the torque power share is
-// the online high-pass estimate against the FFT (design.md, Online analyses: measured 0.018
-// at most on these flights; bound 0.05). Vector lanes are not compared here: the sgn law
-// and the worst-case disturbance switch on the sign of a quantity that is zero in exact
-// arithmetic, so xsimd's last bits change which way a sample switches (docs/lanes.md).
+// Every row field against the scalar simulator and the trajectory analyses, with the widest
+// lanes the CPU runs: the flight is simulate()'s bit for bit in every width (test_lanes)
+// and the analyses sum in the same order, so they agree to the last bits (bound 1e-12
+// relative); the torque power share is the online high-pass estimate against the FFT
+// (design.md, Online analyses: measured 0.018 at most on these flights; bound 0.05).
 BOOST_AUTO_TEST_CASE(rows_agree_with_the_scalar_simulator_and_analyses) {
   const fs::path dir = scratch("agree");
-  const Campaign c = small(dir, "1");
+  const Campaign c = small(dir, "\"auto\"");
   std::vector<long> all(static_cast<std::size_t>(c.run_count()));
   for (long r = 0; r < c.run_count(); ++r) all[static_cast<std::size_t>(r)] = r;
   const std::vector<RunRow> rows = execute_runs(c, all);
@@ -116,37 +140,45 @@ BOOST_AUTO_TEST_CASE(rows_agree_with_the_scalar_simulator_and_analyses) {
 }
 
 // The same rows, field for field as written to runs.csv (wall time aside), whatever runs a
-// vector holds: each run alone (execute_run), all at once, with 4 lanes and 8, and the
-// campaign on 1 and 2 threads.
+// vector holds and whatever unit flies them: each run alone (execute_run), all at once with
+// 1, 4 and 8 lanes (8: AVX-512F where the CPU has it, else two AVX2 vectors), and the
+// campaign on 1 and 2 threads. Every unit performs the same IEEE operations
+// (docs/lanes.md), so the rows are byte-identical; the switching (sgn, worst-case) runs are
+// included, where one last-bit difference would flip a sample's switch.
 BOOST_AUTO_TEST_CASE(rows_do_not_depend_on_neighbours_width_or_threads) {
   const fs::path dir = scratch("independent");
-  const Campaign c8 = small(dir, "8"), c4 = small(dir, "4");
-  std::vector<long> all(static_cast<std::size_t>(c8.run_count()));
-  for (long r = 0; r < c8.run_count(); ++r) all[static_cast<std::size_t>(r)] = r;
-  auto line = [](RunRow r) {
-    r.wall_s = 0.0;
-    return format_run_row(r);
-  };
+  const bool vectors = widest_lanes_here() == 8;
+  const Campaign c1 = small(dir, "1");
+  const Campaign c8 = small(dir, vectors ? "8" : "1"), c4 = small(dir, vectors ? "4" : "1");
+  std::vector<long> all(static_cast<std::size_t>(c1.run_count()));
+  for (long r = 0; r < c1.run_count(); ++r) all[static_cast<std::size_t>(r)] = r;
   const std::vector<RunRow> batch8 = execute_runs(c8, all), batch4 = execute_runs(c4, all);
-  for (long run = 0; run < c8.run_count(); ++run) {
-    const std::string alone = line(execute_run(c8, run));
-    BOOST_TEST(alone == line(batch8[static_cast<std::size_t>(run)]), "run " << run);
-    BOOST_TEST(alone == line(batch4[static_cast<std::size_t>(run)]), "run " << run);
+  const std::vector<RunRow> batch1 = execute_runs(c1, all);
+  for (long run = 0; run < c1.run_count(); ++run) {
+    const std::string alone = row_line(execute_run(c8, run));
+    const auto i = static_cast<std::size_t>(run);
+    BOOST_TEST(alone == row_line(batch8[i]), "run " << run);
+    BOOST_TEST(alone == row_line(batch4[i]), "run " << run);
+    BOOST_TEST(alone == row_line(batch1[i]), "run " << run);
   }
   std::vector<std::string> csv;
-  for (int jobs : {1, 2}) {
-    CampaignOptions o;
-    o.jobs = jobs;
-    o.progress = false;
-    o.figures = false;
-    const fs::path out = dir / ("out" + std::to_string(jobs));
-    run_campaign(c8, out, o);
-    std::vector<std::string> lines;
-    for (RunRow r : read_runs(out / "runs.csv")) lines.push_back(line(r));
-    std::sort(lines.begin(), lines.end());
-    std::string all_lines;
-    for (const std::string& l : lines) all_lines += l + "\n";
-    csv.push_back(all_lines);
+  for (const Campaign* c : {&c8, &c1}) {
+    for (int jobs : {1, 2}) csv.push_back(campaign_rows(*c, dir / ("out" + std::to_string(csv.size())), jobs));
   }
-  BOOST_TEST(csv[0] == csv[1]);
+  for (std::size_t i = 1; i < csv.size(); ++i) BOOST_TEST(csv[0] == csv[i], "campaign " << i);
+}
+
+// A machine with another instruction set checks the same rows through a checksum recorded
+// here: FNV-1a (64 bits) of the sorted runs.csv rows of the small campaign, wall time
+// aside. It was recorded on an AMD EPYC with AVX-512F (lanes = 8 flown by the AVX-512F
+// unit) and must be reproduced by AVX2 machines (two AVX2 vectors) and by CPUs with
+// neither (one lane). A change of the flown arithmetic changes it on purpose: record the
+// new value, and say why in the commit.
+BOOST_AUTO_TEST_CASE(rows_match_the_recorded_checksum_on_every_cpu) {
+  const fs::path dir = scratch("checksum");
+  const std::string rows = campaign_rows(small(dir, "\"auto\""), dir / "out", 2);
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a offset basis
+  for (const unsigned char ch : rows) h = (h ^ ch) * 1099511628211ULL;  // FNV prime
+  BOOST_TEST_MESSAGE("rows checksum: " << std::hex << h);
+  BOOST_TEST(h == kRecordedRowsChecksum, "rows checksum " << std::hex << h << " != recorded " << kRecordedRowsChecksum);
 }

@@ -1,9 +1,8 @@
 // The lane-parallel simulator against the scalar one. A one-lane (double) flight performs
 // simulate()'s operations in its order, so with IntegratorKind::rk4 every logged state, S
 // and input must be equal bit for bit, and so must the status, the failure time and the
-// counts. An AVX2 lane differs only through xsimd's sin, cos and tanh (a few ulp each), so
-// it is compared with a tolerance; and a run's AVX2 values must not depend on which runs
-// share its vector.
+// counts. A vector lane (AVX2 or AVX-512) performs the same operations, so it must equal
+// them bit for bit too; and a run's values must not depend on which runs share its vector.
 #define BOOST_TEST_MODULE lanes
 #include <boost/test/unit_test.hpp>
 
@@ -99,15 +98,6 @@ BOOST_AUTO_TEST_CASE(one_lane_equals_the_scalar_simulator_bit_for_bit) {
 
 namespace {
 
-// Largest |a - b| of the logged positions (m) of two recordings of one run.
-double max_position_gap(const Recorded& a, const Recorded& b) {
-  double worst = 0.0;
-  for (std::size_t k = 0; k < std::min(a.X.size(), b.X.size()); ++k) {
-    for (int i : {kX, kY, kZ}) worst = std::max(worst, std::abs(a.X[k][i] - b.X[k][i]));
-  }
-  return worst;
-}
-
 bool identical(const Recorded& a, const Recorded& b) {
   if (a.X.size() != b.X.size() || a.outcome.status != b.outcome.status || a.outcome.fail_time != b.outcome.fail_time) {
     return false;
@@ -121,39 +111,33 @@ bool identical(const Recorded& a, const Recorded& b) {
 
 }  // namespace
 
-// AVX2 lanes: xsimd's sin, cos and tanh differ from the C library's by a few ulp, so a
-// lane's flight departs from the scalar one by round-off that the stable loop keeps small.
-// Measured over the stable 5-s variants: at most 2.2e-16 m in position; the bound is 1e-10 m,
-// far below the 1e-8 m the campaign's accuracy goal allows against CVODE. An unstable
-// flight (t_s = 10 ms, gains (84)) amplifies the difference with its growth rate, so there
-// only the status, the failure time and the sample count must be the same, and the gap is
-// only bounded loosely: measured 6.3e-5 m over 50 s (a saturated limit cycle), bound 1e-3 m.
-BOOST_AUTO_TEST_CASE(avx2_lanes_agree_with_the_scalar_flight_to_round_off) {
-  if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) {
-    BOOST_TEST_MESSAGE("no AVX2+FMA on this CPU: skipped");
-    return;
-  }
+// Every vector width flies simulate()'s flight bit for bit: the loop's elementary functions
+// are vtol::elem's IEEE-only algorithms (model/elementary.hpp) and no unit contracts a
+// multiply-add, so 4 AVX2 lanes, 8 lanes as two AVX2 vectors and 8 AVX-512 lanes perform
+// the one-lane flight's operations, which test 1 shows are simulate()'s. This includes the
+// unstable 10-ms flight and the switching (sgn, worst-case) flights, where any last-bit
+// difference would grow or flip a switch. Units the CPU lacks are skipped, by name.
+BOOST_AUTO_TEST_CASE(vector_lanes_equal_the_scalar_flight_bit_for_bit) {
   const auto v = variants();
   const auto runs = lane_runs(v);
   const auto one = fly_recorded<double>(runs, 1);
-  const auto four = fly_recorded_avx2(runs, 4);
-  double worst = 0.0;
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    BOOST_TEST_CONTEXT(v[i].first) {
-      BOOST_TEST(to_string(four[i].outcome.status) == to_string(one[i].outcome.status));
-      BOOST_TEST(four[i].X.size() == one[i].X.size());
-      BOOST_TEST(four[i].outcome.fail_time == one[i].outcome.fail_time);
-      if (one[i].outcome.status != RunStatus::ok) continue;
-      const double gap = max_position_gap(four[i], one[i]);
-      if (v[i].first == "ts10ms-unstable") {
-        BOOST_TEST(gap <= 1e-3);
-        continue;
-      }
-      BOOST_TEST(gap <= 1e-10);
-      worst = std::max(worst, gap);
+  std::vector<std::pair<std::string, std::vector<Recorded>>> widths;
+  if (cpu_has_avx2()) {
+    widths.emplace_back("avx2 x4", fly_recorded_avx2(runs, 4));
+    widths.emplace_back("avx2 x8", fly_recorded_avx2x2(runs, 8));
+  } else {
+    BOOST_TEST_MESSAGE("no AVX2+FMA on this CPU: its widths skipped");
+  }
+  if (cpu_has_avx512()) {
+    widths.emplace_back("avx512 x8", fly_recorded_avx512(runs, 8));
+  } else {
+    BOOST_TEST_MESSAGE("no AVX-512F on this CPU: its width skipped");
+  }
+  for (const auto& [name, flown] : widths) {
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      BOOST_TEST_CONTEXT(name << ", " << v[i].first) { BOOST_TEST(identical(flown[i], one[i])); }
     }
   }
-  BOOST_TEST_MESSAGE("largest position gap AVX2 vs scalar: " << worst << " m");
 }
 
 // A run's values do not depend on the runs that share its vector, nor on the vector's width:
@@ -161,7 +145,7 @@ BOOST_AUTO_TEST_CASE(avx2_lanes_agree_with_the_scalar_flight_to_round_off) {
 // (other neighbours, other lane positions), and in vectors of 8 (two AVX2 vectors) give
 // identical values, bit for bit.
 BOOST_AUTO_TEST_CASE(a_lane_does_not_depend_on_its_neighbours) {
-  if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) return;
+  if (!cpu_has_avx2()) return;
   const auto v = variants();
   const auto runs = lane_runs(v);
   std::vector<LaneRun> reversed(runs.rbegin(), runs.rend());

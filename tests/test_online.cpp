@@ -194,8 +194,10 @@ BOOST_AUTO_TEST_CASE(share_against_fft_on_known_signals) {
 
 // Real flights: the embedded scenario, gains (84), at 1, 5 and 10 ms. Measured largest
 // |online - FFT| over the four inputs: 1.0e-5 (1 ms, tau_theta, share 3.7e-5), 1.6e-5
-// (5 ms), 9.7e-4 (10 ms, tau_theta, share 0.865: power near 0.8 f_N, on the filter's
-// transition). Tolerance 2.5e-3.
+// (5 ms), 2.5e-3 (10 ms, tau_theta, share 0.867: power near 0.8 f_N, on the filter's
+// transition). The 10-ms flight is a saturated limit cycle, unstable under the hold, whose
+// spectrum near 0.8 f_N moves with the last bits of the flown arithmetic (9.7e-4 with the C
+// library's sin and cos, 2.5e-3 with model/elementary.hpp's). Tolerance 5e-3.
 BOOST_AUTO_TEST_CASE(share_against_fft_on_flights) {
   for (double t_s : {0.001, 0.005, 0.01}) {
     const Trajectory t = simulate(paper_at(t_s));
@@ -206,7 +208,7 @@ BOOST_AUTO_TEST_CASE(share_against_fft_on_flights) {
       const double diff = std::abs(o.input[i].nyquist_power_share - c[i].nyquist_power_share);
       BOOST_TEST_MESSAGE("t_s " << t_s << " " << kInputNames[i] << " online " << o.input[i].nyquist_power_share
                                 << " FFT " << c[i].nyquist_power_share << " diff " << diff);
-      BOOST_TEST(diff <= 2.5e-3, "t_s " << t_s << " " << kInputNames[i]);
+      BOOST_TEST(diff <= 5e-3, "t_s " << t_s << " " << kInputNames[i]);
     }
   }
 }

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "vtolverify/model/elementary.hpp"
 #include "vtolverify/model/rng.hpp"
 
 namespace vtol {
@@ -10,12 +11,12 @@ namespace vtol {
 double ChannelDisturbance::value(double t) const {
   switch (kind) {
     case DistKind::none: return 0.0;
-    case DistKind::sine: return amplitude * std::sin(omega * t);
-    case DistKind::cosine: return amplitude * std::cos(omega * t);
+    case DistKind::sine: return amplitude * elem::sin(omega * t);
+    case DistKind::cosine: return amplitude * elem::cos(omega * t);
     case DistKind::constant: return amplitude;
     case DistKind::random: {
       double v = 0.0;
-      for (int i = 0; i < kComponents; ++i) v += a[i] * std::sin(w[i] * t + phase[i]);
+      for (int i = 0; i < kComponents; ++i) v += a[i] * elem::sin(w[i] * t + phase[i]);
       return v;
     }
     case DistKind::worst: return std::abs(amplitude) * held_sign;
@@ -32,8 +33,8 @@ DistVec Disturbance::at(double t) const {
     if (d.kind == DistKind::sine || d.kind == DistKind::cosine) {
       if (d.omega != w_done) {
         w_done = d.omega;
-        sin_wt = std::sin(d.omega * t);
-        cos_wt = std::cos(d.omega * t);
+        sin_wt = elem::sin(d.omega * t);
+        cos_wt = elem::cos(d.omega * t);
       }
       v[c] = d.amplitude * (d.kind == DistKind::sine ? sin_wt : cos_wt);
     } else {

@@ -7,11 +7,11 @@
 // Structure of arrays: every state component, gain and parameter is a V holding one run
 // per lane. Branches become lane masks: saturation is a select, a lane whose run has
 // failed or finished is masked out (its state and results are frozen) and the batch ends
-// when every lane has stopped. Status checks, the control law, the disturbance, the timing and sensor
-// effects and the failure rules are those of simulate(); the operations are the scalar
-// code's, in its order, so a one-lane flight equals simulate() with IntegratorKind::rk4,
-// and a vector lane differs from it only by xsimd's sin, cos and tanh (docs/lanes.md).
-// A lane never reads another lane: a run's values do not depend on its neighbours.
+// when every lane has stopped. The control law and the plant are the kernel's
+// (model/kernel.hpp), the code simulate() runs through Controller::step and plant_rhs;
+// the status checks, the disturbance, the timing and sensor effects and the failure rules
+// are simulate()'s, in its order. So every lane, in every vector width, equals simulate()
+// with IntegratorKind::rk4 bit for bit (docs/lanes.md). A lane never reads another lane.
 //
 // The observer's sample(logged, LaneSample) sees every logged sample (lane_sample.hpp).
 #include <array>
@@ -21,9 +21,11 @@
 #include <stdexcept>
 
 #include "sim/lane_ops.hpp"
+#include "vtolverify/model/kernel.hpp"
 #include "sim/lane_run.hpp"
 #include "sim/lane_sample.hpp"
 #include "vtolverify/io/interrupt.hpp"
+#include "vtolverify/sim/rk4.hpp"
 #include "vtolverify/sim/simulator.hpp"
 #include "vtolverify/sim/trajectory.hpp"
 
@@ -52,26 +54,17 @@ class LaneFlight {
   const LaneOutcome& outcome(std::size_t lane) const { return out_[lane]; }
 
  private:
-  // sin and cos of phi, theta, psi of one state: computed once per sample for the law and
-  // RK4's first stage, which the scalar code evaluates at the same state.
-  struct Trig {
-    V s[3], c[3];
-  };
-  static Trig trig(const V* x) {
-    Trig t;
-    for (int i = 0; i < 3; ++i) lanes::sincos(x[kPhi + i], t.s[i], t.c[i]);
-    return t;
-  }
+  using Trig = kernel::Trig<V>;
+  static Trig trig(const V* x) { return kernel::trig(x); }
   // Per-lane constants, loaded once.
-  V t_s_, N_, m_, g_, Ix_, Iy_, Iz_, wphi_, wtheta_, wpsi_;        // true plant
-  V cm_, cg_, cIx_, cIy_, cIz_, cwphi_, cwtheta_, cwpsi_;          // the controller's model
-  V lx1_, lx2_, ly1_, ly2_, lam_[kChannelCount], k1_[kChannelCount], k2_[kChannelCount];
-  V beta_[kChannelCount], h_pred_, ut_min_, ut_max_, tau_max_, limit_;
-  M tanh_, ff_consistent_, vel_measured_, rate_backward_;
+  V t_s_, N_;
+  kernel::Body<V> body_;           // true plant
+  kernel::LawParams<V, M> law_;    // the law (with the controller's model)
+  V k1_[kChannelCount], k2_[kChannelCount];
   V As_[kChannelCount], Ac_[kChannelCount], om_[kChannelCount], C_[kChannelCount], dw_[kChannelCount];
   V ra_[kChannelCount][ChannelDisturbance::kComponents], rw_[kChannelCount][ChannelDisturbance::kComponents],
       rp_[kChannelCount][ChannelDisturbance::kComponents];
-  V om_shared_, delay_, noise_[4], quantum_[4];
+  V om_shared_, delay_, noise_[4], quantum_[4], limit_;
   V X0_[kStateDim];
   bool hybrid_ = true, any_random_[kChannelCount]{}, any_worst_ = false, any_table_ = false, any_delay_ = false;
   bool any_jitter_ = false, any_drop_ = false, any_noise_ = false, any_quantum_ = false, same_ref_ = true;
@@ -81,9 +74,8 @@ class LaneFlight {
   LaneOutcome out_[W];
 
   // Per-sample state of the loop.
-  V X_[kStateDim], u_held_[kInputDim], held_[kInputDim], held_dist_[kChannelCount];
-  V prev_e_[6], prev_att_[2], sigma_worst_[kChannelCount];
-  bool first_ = true;
+  V X_[kStateDim], u_held_[kInputDim], held_dist_[kChannelCount], sigma_worst_[kChannelCount];
+  kernel::LawMemory<V> mem_;
 
   // The frequency of a lane's first sinusoidal channel (0 if none): the one sin and cos
   // every channel shares when all of its sinusoidal channels have it (the paper's case).
@@ -111,12 +103,22 @@ class LaneFlight {
     for (std::size_t i = 0; i < count_; ++i) if (get(*run_[i])) return true;
     return false;
   }
+  // The lanes' copies of the Body<double> get(run) returns, and of each run's law_params.
+  template <class F>
+  void load_body(kernel::Body<V>& b, F get) const {
+    b.m = from([&](const LaneRun& r) { return get(r).m; });
+    b.g = from([&](const LaneRun& r) { return get(r).g; });
+    b.I_x = from([&](const LaneRun& r) { return get(r).I_x; });
+    b.I_y = from([&](const LaneRun& r) { return get(r).I_y; });
+    b.I_z = from([&](const LaneRun& r) { return get(r).I_z; });
+    b.w_phi = from([&](const LaneRun& r) { return get(r).w_phi; });
+    b.w_theta = from([&](const LaneRun& r) { return get(r).w_theta; });
+    b.w_psi = from([&](const LaneRun& r) { return get(r).w_psi; });
+  }
+  void load_law();
   void disturbance(const V& t, V d[kChannelCount]) const;
-  void rhs(const V* dist, const V* x, const V* u, V* dx, const Trig& tr) const;
   void rk4(const V& t, const V& h, const V* u, const Trig* first);
   void reference(long k, V pos[3], V vel[3]) const;
-  void control(const V* Xm, const Trig& tm, const V ref_pos[3], const V ref_vel[3], const V ref1_pos[3],
-               const V ref1_vel[3], LaneSample<V>& smp, V sigma[kChannelCount]);
   void measured_state(long k, V Xm[kStateDim]) const;
   V instants(long k) const;
   M drops(long k) const;
@@ -137,31 +139,11 @@ LaneFlight<V>::LaneFlight(const LaneRun* const* runs, std::size_t count) : count
   hybrid_ = runs[0]->hybrid;
   t_s_ = from([](const LaneRun& r) { return r.t_s; });
   N_ = from([](const LaneRun& r) { return static_cast<double>(r.N); });
-  m_ = from([](const LaneRun& r) { return r.plant.m; });
-  g_ = from([](const LaneRun& r) { return r.plant.g; });
-  Ix_ = from([](const LaneRun& r) { return r.plant.I_x; });
-  Iy_ = from([](const LaneRun& r) { return r.plant.I_y; });
-  Iz_ = from([](const LaneRun& r) { return r.plant.I_z; });
-  wphi_ = from([](const LaneRun& r) { return r.plant.w_phi(); });
-  wtheta_ = from([](const LaneRun& r) { return r.plant.w_theta(); });
-  wpsi_ = from([](const LaneRun& r) { return r.plant.w_psi(); });
-  cm_ = from([](const LaneRun& r) { return r.model.m; });
-  cg_ = from([](const LaneRun& r) { return r.model.g; });
-  cIx_ = from([](const LaneRun& r) { return r.model.I_x; });
-  cIy_ = from([](const LaneRun& r) { return r.model.I_y; });
-  cIz_ = from([](const LaneRun& r) { return r.model.I_z; });
-  cwphi_ = from([](const LaneRun& r) { return r.model.w_phi(); });
-  cwtheta_ = from([](const LaneRun& r) { return r.model.w_theta(); });
-  cwpsi_ = from([](const LaneRun& r) { return r.model.w_psi(); });
-  lx1_ = from([](const LaneRun& r) { return r.controller.gains.lambda_x1; });
-  lx2_ = from([](const LaneRun& r) { return r.controller.gains.lambda_x2; });
-  ly1_ = from([](const LaneRun& r) { return r.controller.gains.lambda_y1; });
-  ly2_ = from([](const LaneRun& r) { return r.controller.gains.lambda_y2; });
+  load_body(body_, [](const LaneRun& r) -> const kernel::Body<double>& { return r.body; });
+  load_law();
   for (int c = 0; c < kChannelCount; ++c) {
-    lam_[c] = from([c](const LaneRun& r) { return r.controller.gains.lambda[c]; });
-    k1_[c] = from([c](const LaneRun& r) { return r.controller.gains.k1[c]; });
-    k2_[c] = from([c](const LaneRun& r) { return r.controller.gains.k2[c]; });
-    beta_[c] = from([c](const LaneRun& r) { return r.beta[c]; });
+    k1_[c] = law_.k1[c];
+    k2_[c] = law_.k2[c];
     As_[c] = from([c](const LaneRun& r) { return r.dist[c].A_sin; });
     Ac_[c] = from([c](const LaneRun& r) { return r.dist[c].A_cos; });
     om_[c] = from([c](const LaneRun& r) { return r.dist[c].omega; });
@@ -181,16 +163,8 @@ LaneFlight<V>::LaneFlight(const LaneRun* const* runs, std::size_t count) : count
     }
   }
   om_shared_ = from([](const LaneRun& r) { return common_omega(r); });
-  h_pred_ = from([](const LaneRun& r) { return r.h_pred; });
-  ut_min_ = from([](const LaneRun& r) { return r.u_t_min; });
-  ut_max_ = from([](const LaneRun& r) { return r.u_t_max; });
-  tau_max_ = from([](const LaneRun& r) { return r.tau_max; });
   limit_ = from([](const LaneRun& r) { return r.divergence_limit; });
   delay_ = from([](const LaneRun& r) { return r.delay; });
-  tanh_ = flag([](const LaneRun& r) { return r.controller.type == ControllerType::dtqsmc; });
-  ff_consistent_ = flag([](const LaneRun& r) { return r.controller.feedforward == Feedforward::consistent; });
-  vel_measured_ = flag([](const LaneRun& r) { return r.controller.velocity_error == VelocityError::measured; });
-  rate_backward_ = flag([](const LaneRun& r) { return r.controller.desired_rate == DesiredRate::backward_difference; });
   for (int g = 0; g < 4; ++g) {
     noise_[g] = from([g](const LaneRun& r) { return r.sensor.noise_std[g]; });
     quantum_[g] = from([g](const LaneRun& r) { return r.sensor.quantum[g]; });
@@ -211,6 +185,34 @@ LaneFlight<V>::LaneFlight(const LaneRun* const* runs, std::size_t count) : count
   for (std::size_t i = 1; i < count_; ++i) same_ref_ = same_ref_ && run_[i]->same_reference(*run_[0]);
 }
 
+template <class V>
+void LaneFlight<V>::load_law() {
+  using P = kernel::LawParams<double, bool>;
+  auto num = [this](double P::*f) { return from([f](const LaneRun& r) { return r.law.*f; }); };
+  auto mask = [this](bool P::*f) { return flag([f](const LaneRun& r) { return r.law.*f; }); };
+  law_.t_s = num(&P::t_s);
+  law_.lx1 = num(&P::lx1);
+  law_.lx2 = num(&P::lx2);
+  law_.ly1 = num(&P::ly1);
+  law_.ly2 = num(&P::ly2);
+  for (int c = 0; c < kChannelCount; ++c) {
+    law_.lam[c] = from([c](const LaneRun& r) { return r.law.lam[c]; });
+    law_.k1[c] = from([c](const LaneRun& r) { return r.law.k1[c]; });
+    law_.k2[c] = from([c](const LaneRun& r) { return r.law.k2[c]; });
+    law_.beta[c] = from([c](const LaneRun& r) { return r.law.beta[c]; });
+  }
+  law_.h_pred = num(&P::h_pred);
+  law_.ut_min = num(&P::ut_min);
+  law_.ut_max = num(&P::ut_max);
+  law_.tau_max = num(&P::tau_max);
+  load_body(law_.model, [](const LaneRun& r) -> const kernel::Body<double>& { return r.law.model; });
+  law_.tanh = mask(&P::tanh);
+  law_.ff_consistent = mask(&P::ff_consistent);
+  law_.vel_measured = mask(&P::vel_measured);
+  law_.rate_backward = mask(&P::rate_backward);
+  law_.any_consistent = any_lane([](const LaneRun& r) { return r.law.ff_consistent; });
+}
+
 // delta(t) per channel (lane_run.hpp): the scalar formula's terms, in its order.
 template <class V>
 void LaneFlight<V>::disturbance(const V& t, V d[kChannelCount]) const {
@@ -226,42 +228,19 @@ void LaneFlight<V>::disturbance(const V& t, V d[kChannelCount]) const {
   }
 }
 
-// (1)-(6), as plant_rhs (model/plant.cpp) computes them.
-// dist: the disturbance at the evaluation time (HeldPlant evaluates it once for RK4's two
-// middle stages, which share their time).
-template <class V>
-void LaneFlight<V>::rhs(const V* dist, const V* x, const V* u, V* dx, const Trig& tr) const {
-  const V &s_phi = tr.s[0], &c_phi = tr.c[0], &s_theta = tr.s[1], &c_theta = tr.c[1];
-  const V &s_psi = tr.s[2], &c_psi = tr.c[2];
-  const V tpm = u[kUt] / m_;
-  for (int i = 0; i < 6; ++i) dx[i] = x[i + 6];
-  dx[kXDot] = (c_phi * s_theta * c_psi + s_phi * s_psi) * tpm;    // (1)
-  dx[kYDot] = (c_phi * s_theta * s_psi - s_phi * c_psi) * tpm;    // (2)
-  dx[kZDot] = -g_ + dist[kChZ] + (c_phi * c_theta) * tpm;         // (3)
-  dx[kPhiDot] = wphi_ * x[kThetaDot] * x[kPsiDot] + dist[kChPhi] + u[kTauPhi] / Ix_;        // (4)
-  dx[kThetaDot] = wtheta_ * x[kPhiDot] * x[kPsiDot] + dist[kChTheta] + u[kTauTheta] / Iy_;  // (5)
-  dx[kPsiDot] = wpsi_ * x[kPhiDot] * x[kThetaDot] + dist[kChPsi] + u[kTauPsi] / Iz_;        // (6)
-}
-
 // One classical RK4 step over [t, t + h] with u held (sim/ode.cpp's rk4_step); `first`, if
 // given, is trig(X_).
 template <class V>
 void LaneFlight<V>::rk4(const V& t, const V& h, const V* u, const Trig* first) {
-  V k1[kStateDim], k2[kStateDim], k3[kStateDim], k4[kStateDim], xs[kStateDim];
-  const V half = 0.5 * h;
-  V d0[kChannelCount], d1[kChannelCount], d2[kChannelCount];
-  disturbance(t, d0);
-  disturbance(t + half, d1);
-  disturbance(t + h, d2);
-  rhs(d0, X_, u, k1, first ? *first : trig(X_));
-  for (int i = 0; i < kStateDim; ++i) xs[i] = X_[i] + half * k1[i];
-  rhs(d1, xs, u, k2, trig(xs));
-  for (int i = 0; i < kStateDim; ++i) xs[i] = X_[i] + half * k2[i];
-  rhs(d1, xs, u, k3, trig(xs));
-  for (int i = 0; i < kStateDim; ++i) xs[i] = X_[i] + h * k3[i];
-  rhs(d2, xs, u, k4, trig(xs));
-  const V sixth = h / 6.0;
-  for (int i = 0; i < kStateDim; ++i) X_[i] += sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+  V d[3][kChannelCount];  // the disturbance at t, t + h/2 (both middle stages), t + h
+  disturbance(t, d[0]);
+  disturbance(t + 0.5 * h, d[1]);
+  disturbance(t + h, d[2]);
+  auto stage = [&](int i, const V* xs, V* k) {
+    kernel::plant_rhs(body_, d[(i + 1) / 2], xs, u, k, i == 0 && first ? *first : trig(xs));
+  };
+  V work[5 * kStateDim];
+  rk4_stages(stage, kStateDim, h, X_, work);
 }
 
 // The reference at the nominal time k t_s of each lane (Mission::at).
@@ -280,7 +259,6 @@ void LaneFlight<V>::reference(long k, V pos[3], V vel[3]) const {
   for (int a = 0; a < 3; ++a) pos[a] = lanes::load_lanes<V>(p[a]), vel[a] = lanes::load_lanes<V>(v[a]);
 }
 
-#include "sim/lane_control.ipp"
 #include "sim/lane_loop.ipp"
 
 }  // namespace vtol

@@ -103,9 +103,9 @@ void LaneFlight<V>::fly(Observer& obs) {
   for (V& u : u_held_) u = zero;
   for (V& d : held_dist_) d = zero;
   for (V& s : sigma_worst_) s = V(1.0);
-  for (V& e : prev_e_) e = zero;
-  prev_att_[0] = prev_att_[1] = zero;
-  first_ = true;
+  for (V& e : mem_.prev_e) e = zero;
+  mem_.prev_att[0] = mem_.prev_att[1] = zero;
+  mem_.first = true;
   bool in_use[W] = {};
   for (std::size_t l = 0; l < count_; ++l) in_use[l] = true;
   M active = lanes::mask_lanes<V>(in_use);
@@ -131,8 +131,7 @@ void LaneFlight<V>::fly(Observer& obs) {
       for (int i = 0; i < kStateDim; ++i) Xm[i] = X_[i];
     }
     const Trig tx = trig(X_);
-    V sigma[kChannelCount];
-    control(Xm, sensed ? trig(Xm) : tx, ref_pos, ref_vel, ref1_pos, ref1_vel, smp, sigma);
+    kernel::law_step(law_, mem_, Xm, sensed ? trig(Xm) : tx, ref_pos, ref_vel, ref1_pos, ref1_vel, smp);
     M u_finite = lanes::isfinite(smp.u_cmd[0]);
     for (int i = 1; i < kInputDim; ++i) u_finite = lanes::lane_and(u_finite, lanes::isfinite(smp.u_cmd[i]));
     const M bad_u = lanes::lane_and(active, lanes::lane_not(u_finite));
@@ -143,7 +142,7 @@ void LaneFlight<V>::fly(Observer& obs) {
     if (any_worst_) {
       // disturbance.hpp: sgn(g(S)), g(S) = k1 S - t_s k2 sigma(S), +1 when g = 0.
       for (int c = 0; c < kChannelCount; ++c) {
-        const V g = k1_[c] * smp.S[c] - t_s_ * k2_[c] * sigma[c];
+        const V g = k1_[c] * smp.S[c] - t_s_ * k2_[c] * smp.sigma[c];
         sigma_worst_[c] = lanes::select(g < zero, V(-1.0), V(1.0));
       }
     }
@@ -164,7 +163,7 @@ void LaneFlight<V>::fly(Observer& obs) {
     if (!hybrid_) {
       V dX[kStateDim], d[kChannelCount];
       disturbance(t_k, d);
-      rhs(d, X_, U, dX, tx);  // the disturbance at t_k; (19)-(24)
+      kernel::plant_rhs(body_, d, X_, U, dX, tx);  // the disturbance at t_k; (19)-(24)
       for (int i = 0; i < kStateDim; ++i) X_[i] = X_[i] + t_s_ * dX[i];
     } else if (any_delay_) {
       // The previous input for delay s, then the new one (h = 0 where a lane has no delay).

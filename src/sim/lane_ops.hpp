@@ -9,12 +9,15 @@
 // the other lanes of its vector. Translation units that instantiate lane code are compiled
 // with -ffp-contract=off (no fused multiply-add the source does not ask for), so vectors of
 // 4 and of 8 lanes perform the same IEEE operations in the same order and agree bit for
-// bit. xsimd's sin, cos and tanh are not the C library's: a one-lane (double) flight
-// differs from a vector lane in the last bits of those functions (docs/lanes.md).
+// bit. sin, cos and tanh are vtol::elem's (model/elementary.hpp), one algorithm of IEEE
+// operations for every value type, so one lane, 4 lanes and 8 lanes — and simulate(), which
+// calls the same functions — agree bit for bit on every CPU (docs/lanes.md).
 #include <cmath>
 #include <cstddef>
 
 #include <xsimd/xsimd.hpp>
+
+#include "vtolverify/model/elementary.hpp"
 
 namespace vtol::lanes {
 
@@ -44,14 +47,10 @@ inline bool lane_or(bool a, bool b) { return a || b; }
 inline bool lane_not(bool a) { return !a; }
 inline double abs(double x) { return std::abs(x); }
 inline double max(double a, double b) { return a < b ? b : a; }
-inline double sin(double x) { return std::sin(x); }
-inline double cos(double x) { return std::cos(x); }
-inline double tanh(double x) { return std::tanh(x); }
-/// sin(x) and cos(x): for one lane exactly sin and cos above.
-inline void sincos(double x, double& s, double& c) {
-  s = std::sin(x);
-  c = std::cos(x);
-}
+inline double sin(double x) { return elem::sin(x); }
+inline double cos(double x) { return elem::cos(x); }
+inline double tanh(double x) { return elem::tanh(x); }
+inline void sincos(double x, double& s, double& c) { elem::sincos(x, s, c); }
 inline double round(double x) { return std::round(x); }  // half away from zero
 inline bool isfinite(double x) { return std::isfinite(x); }
 
@@ -77,18 +76,13 @@ B<A> abs(const B<A>& x) { return xsimd::abs(x); }
 template <class A>
 B<A> max(const B<A>& a, const B<A>& b) { return xsimd::select(a < b, b, a); }
 template <class A>
-B<A> sin(const B<A>& x) { return xsimd::sin(x); }
+B<A> sin(const B<A>& x) { return elem::sin(x); }
 template <class A>
-B<A> cos(const B<A>& x) { return xsimd::cos(x); }
+B<A> cos(const B<A>& x) { return elem::cos(x); }
 template <class A>
-B<A> tanh(const B<A>& x) { return xsimd::tanh(x); }
-/// One range reduction for both (xsimd's sincos: the same values in every vector width).
+B<A> tanh(const B<A>& x) { return elem::tanh(x); }
 template <class A>
-void sincos(const B<A>& x, B<A>& s, B<A>& c) {
-  const auto sc = xsimd::sincos(x);
-  s = sc.first;
-  c = sc.second;
-}
+void sincos(const B<A>& x, B<A>& s, B<A>& c) { elem::sincos(x, s, c); }
 template <class A>
 B<A> round(const B<A>& x) { return xsimd::round(x); }
 template <class A>

@@ -48,15 +48,8 @@ LaneRun make_lane_run(const Scenario& s) {
   r.plant = s.plant;
   r.model = s.model();
   r.controller = s.controller;
-  for (int c = 0; c < kChannelCount; ++c) {
-    r.beta[c] = design_factor(s.controller.design_model, s.controller.gains.lambda[c], r.t_s);
-  }
-  r.h_pred = s.controller.design_model == DesignModel::zoh ? r.t_s * r.t_s / 2.0 : 0.0;
-  const Saturation& sat = s.controller.saturation;
-  constexpr double inf = std::numeric_limits<double>::infinity();
-  r.u_t_min = sat.enabled ? sat.u_t_min : -inf;
-  r.u_t_max = sat.enabled ? sat.u_t_max : inf;
-  r.tau_max = sat.enabled ? sat.tau_max : inf;
+  r.body = kernel_body(s.plant);
+  r.law = law_params(s.controller, r.model, r.t_s);
   Disturbance d = s.disturbance;
   d.realise(s.seed);
   r.table = d.table;

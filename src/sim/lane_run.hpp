@@ -36,9 +36,8 @@ struct LaneRun {
   long N = 0;                   // samples
   PlantParams plant, model;     // true plant; the controller's model
   ControllerConfig controller;
-  double beta[kChannelCount]{}; // design_factor per channel (controller.hpp)
-  double h_pred = 0.0;          // t_s^2 / 2 for the zoh design's prediction, 0 on Euler
-  double u_t_min = 0, u_t_max = 0, tau_max = 0;  // saturation (+-inf when disabled)
+  kernel::Body<double> body;    // the true plant's constants for kernel::plant_rhs
+  kernel::LawParams<double, bool> law;  // law_params(controller, model, t_s): what the law reads
   std::array<LaneChannelDisturbance, kChannelCount> dist;
   std::shared_ptr<const DisturbanceTable> table;
   double delay = 0.0, jitter = 0.0, drop_probability = 0.0;  // s, s, probability

@@ -1,5 +1,7 @@
 #include "vtolverify/sim/ode.hpp"
 
+#include "vtolverify/sim/rk4.hpp"
+
 namespace vtol {
 
 void SolverStats::add(const SolverStats& o) {
@@ -12,20 +14,9 @@ void SolverStats::add(const SolverStats& o) {
 }
 
 void rk4_step(OdeSystem& sys, double t, double h, double* x, double* work) {
-  const int n = sys.dim();
-  double* k1 = work;
-  double* k2 = work + n;
-  double* k3 = work + 2 * n;
-  double* k4 = work + 3 * n;
-  double* xs = work + 4 * n;
-  sys.rhs(t, x, k1);
-  for (int i = 0; i < n; ++i) xs[i] = x[i] + 0.5 * h * k1[i];
-  sys.rhs(t + 0.5 * h, xs, k2);
-  for (int i = 0; i < n; ++i) xs[i] = x[i] + 0.5 * h * k2[i];
-  sys.rhs(t + 0.5 * h, xs, k3);
-  for (int i = 0; i < n; ++i) xs[i] = x[i] + h * k3[i];
-  sys.rhs(t + h, xs, k4);
-  for (int i = 0; i < n; ++i) x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+  const double half = 0.5 * h;
+  auto stage = [&](int i, const double* xs, double* k) { sys.rhs(i == 0 ? t : (i == 3 ? t + h : t + half), xs, k); };
+  rk4_stages(stage, sys.dim(), h, x, work);
 }
 
 }  // namespace vtol

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "vtolverify/model/elementary.hpp"
 #include "vtolverify/sim/arkode_integrator.hpp"
 #include "vtolverify/sim/cvode_integrator.hpp"
 #include "vtolverify/model/design_model.hpp"
@@ -68,7 +69,7 @@ std::string divergence(const StateVec& X, const std::array<AxisSample, 3>& ref, 
 // The worst-case disturbance sign for the interval after sample k (disturbance.hpp):
 // sgn(g(S)), g(S) = k1 S - t_s k2 sigma(S), +1 when g(S) = 0.
 double worst_sign(const ControllerConfig& c, int ch, double S, double t_s) {
-  const double sigma = c.type == ControllerType::dtqsmc ? std::tanh(S) : sgn(S);
+  const double sigma = c.type == ControllerType::dtqsmc ? elem::tanh(S) : sgn(S);
   const double g = c.gains.k1[ch] * S - t_s * c.gains.k2[ch] * sigma;
   return g < 0.0 ? -1.0 : 1.0;
 }

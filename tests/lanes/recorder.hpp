@@ -61,5 +61,10 @@ std::vector<Recorded> fly_recorded(const std::vector<LaneRun>& runs, std::size_t
 std::vector<Recorded> fly_recorded_avx2(const std::vector<LaneRun>& runs, std::size_t per_vector);
 // Vectors of 8 lanes as two AVX2 vectors.
 std::vector<Recorded> fly_recorded_avx2x2(const std::vector<LaneRun>& runs, std::size_t per_vector);
+// Defined in avx512.cpp (compiled for AVX-512F): vectors of 8 lanes.
+std::vector<Recorded> fly_recorded_avx512(const std::vector<LaneRun>& runs, std::size_t per_vector);
+
+inline bool cpu_has_avx2() { return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"); }
+inline bool cpu_has_avx512() { return __builtin_cpu_supports("avx512f"); }
 
 }  // namespace vtol::test

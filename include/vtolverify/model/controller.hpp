@@ -71,6 +71,7 @@
 #include <memory>
 
 #include "vtolverify/model/control_law.hpp"
+#include "vtolverify/model/kernel.hpp"
 #include "vtolverify/model/plant.hpp"
 #include "vtolverify/model/reference.hpp"
 #include "vtolverify/model/types.hpp"
@@ -132,10 +133,14 @@ std::array<double, 2> predict_attitude_reference(const Gains& G, const PlantPara
                                                  const AxisSample& y_ref_k1, double e_x,
                                                  double e_y);
 
+/// The law's parameters for the kernel (kernel.hpp) from a configuration, the controller's
+/// model and t_s (s): beta from design_factor, h_pred, saturation as +-inf when disabled.
+kernel::LawParams<double, bool> law_params(const ControllerConfig& cfg, const PlantParams& model, double t_s);
+
 /// sgn as the reaching law (36) needs it: +1 for s > 0, -1 for s < 0, 0 at 0 (errata E8).
 double sgn(double s);
 
-// The paper's law as a ControlLaw (control_law.hpp). Its ControlOutput fills every field:
+// The paper's law as a ControlLaw (control_law.hpp): an adapter over kernel::law_step. Its ControlOutput fills every field:
 // S with its own velocity-error reading, u_applied with cfg.saturation (what the simulator
 // applies too, from the scenario's copy of the same settings).
 class Controller final : public ControlLaw {
@@ -159,18 +164,12 @@ class Controller final : public ControlLaw {
   double t_s() const { return t_s_; }
 
  private:
-  double velocity_error(int slot, double e, double measured_rate_error);
-  double feedforward(int ch, double r_k, double r_dot_k, double r_k1, double r_dot_k1) const;
-  double switching(double S) const;
-
   ControllerConfig cfg_;
-  PlantParams model_;
   double t_s_;
-  bool first_ = true;
-  std::array<double, 2> prev_att_d_{};  // phi_d(k-1), theta_d(k-1)
-  // Previous position errors for VelocityError::backward_difference:
-  // slots 0..3 channels z, phi, theta, psi; 4 = x, 5 = y.
-  std::array<double, 6> prev_e_{};
+  // The law itself is kernel::law_step (kernel.hpp), the code the lanes fly; its memory:
+  // phi_d(k-1), theta_d(k-1) and the previous position errors (slots z, phi, theta, psi, x, y).
+  kernel::LawParams<double, bool> law_;
+  kernel::LawMemory<double> mem_;
 };
 
 /// The paper's law for a scenario: Controller(s.controller, s.model(), s.sim.t_s). A

@@ -1,6 +1,7 @@
 #pragma once
 // The true continuous nonlinear VTOL UAV dynamics, eqs. (1)-(6) of the paper.
 // Physics only: no solver types appear here.
+#include "vtolverify/model/kernel.hpp"
 #include "vtolverify/model/types.hpp"
 
 namespace vtol {
@@ -19,7 +20,11 @@ struct PlantParams {
   double w_psi() const { return (I_x - I_y) / I_z; }    // below (6)
 };
 
-/// Time derivative of the state under the continuous dynamics (1)-(6).
+/// The constants kernel::plant_rhs reads (kernel.hpp), from the parameters.
+kernel::Body<double> kernel_body(const PlantParams& p);
+
+/// Time derivative of the state under the continuous dynamics (1)-(6): kernel::plant_rhs,
+/// the code the lanes fly.
 /// \param[in] X     state at the evaluation time (layout in types.hpp, SI units).
 /// \param[in] U     input held over the sample: u_t (N), tau_phi, tau_theta, tau_psi (N*m).
 /// \param[in] delta disturbance at the evaluation time: delta_z (m/s^2), others (rad/s^2).
