@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Install, build and run the whole test suite through CTest, twice:
-#   1. the Release build (g++), as users run it; then the library installed into a
-#      temporary prefix and examples/pd_attitude built and run against it alone;
+#   1. the Release build (g++), as users run it, with the library installed into a
+#      temporary prefix and examples/pd_attitude built and run against it alone (CTest's
+#      installed_example);
 #   2. the suite under AddressSanitizer + UndefinedBehaviorSanitizer with warnings as errors
 #      (Debian's clang-16, which also builds the libFuzzer targets), all but the tests
 #      labelled end_to_end (tests/CMakeLists.txt: they run in step 1), then each fuzz target
@@ -10,13 +11,9 @@
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 if [ "${VTV_QUICK:-0}" = 1 ]; then vtv_install_deps; else vtv_install_deps "${VTV_SAN_PACKAGES[@]}"; fi
 vtv_build -DVTOLVERIFY_TESTS=ON -DVTOLVERIFY_MPI=ON
+# CTest's installed_example installs the Release build into a scratch prefix and builds and
+# runs examples/pd_attitude against the installed package alone.
 ctest --test-dir "$VTV_BUILD" --output-on-failure -j "$(nproc)"
-# The library from outside: install the Release build into a temporary prefix, then build
-# and run examples/pd_attitude against the installed package only.
-echo "vtolverify: examples/pd_attitude against the installed package"
-vtv_example_work="$(mktemp -d)"
-"$VTV_ROOT/examples/check_installed.sh" "$VTV_BUILD" "$vtv_example_work/work"
-rm -rf "$vtv_example_work"
 [ "${VTV_QUICK:-0}" = 1 ] && exit 0
 
 echo "vtolverify: the suite again under ASan + UBSan, -Werror, but the end-to-end tests ($VTV_SAN_BUILD)"

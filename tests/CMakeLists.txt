@@ -24,11 +24,9 @@ vtolverify_add_test(outer_loop)
 vtolverify_add_test(analyses)
 vtolverify_add_test(figures)
 vtolverify_add_test(document)
-vtolverify_add_test(report)
 vtolverify_add_test(robustness)
 vtolverify_add_test(effects)
 vtolverify_add_test(campaign)
-vtolverify_add_test(cli)
 vtolverify_add_test(outputs)
 vtolverify_add_test(faults)
 vtolverify_add_test(variants)
@@ -58,7 +56,6 @@ add_test(NAME faults_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/faults_cli.sh $<TARGET_FILE:vtolverify> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/faults_cli)
 # The CLI, replay and table tests run the executable.
-add_dependencies(test_cli vtolverify)
 add_dependencies(test_statistics vtolverify)  # its bad-input cases run the executable
 add_dependencies(test_replay vtolverify)
 add_dependencies(test_table vtolverify)
@@ -87,16 +84,22 @@ vtolverify_add_test(certificate)
 vtolverify_add_test(certify)
 add_dependencies(test_certify vtolverify)
 # The three end-to-end suites that drive the executable over whole flights, reports and
-# faults (about 160 s each in Release, 4 to 5 times that under the sanitizers): the Release
+# faults (60 to 75 s each in Release on 2 cores, 4 to 5 times that under the sanitizers): the Release
 # pass runs them; the sanitizer pass (scripts/run-tests.sh) leaves them out, its fuzz
 # targets and every other suite covering the same code under ASan + UBSan.
-set_tests_properties(cli report faults_cli PROPERTIES LABELS end_to_end)
+# The sanitizer build does not even build the two end-to-end executables.
+if(NOT VTOLVERIFY_SANITIZE)
+  vtolverify_add_test(report)
+  vtolverify_add_test(cli)
+  add_dependencies(test_cli vtolverify)
+  set_tests_properties(cli report PROPERTIES LABELS end_to_end)
+endif()
+set_tests_properties(faults_cli PROPERTIES LABELS end_to_end)
 
 # The lane-parallel simulator: scalar lanes in the test, AVX2 lanes in their own unit.
 vtolverify_add_test(lanes)
 target_sources(test_lanes PRIVATE lanes/avx2.cpp lanes/avx512.cpp)
 target_include_directories(test_lanes PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
-target_compile_options(test_lanes PRIVATE -ffp-contract=off)
 set_source_files_properties(lanes/avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-DEIGEN_MAX_STATIC_ALIGN_BYTES=16;-Dxsimd=xsimd_avx2")
 set_source_files_properties(lanes/avx512.cpp PROPERTIES COMPILE_OPTIONS
   "-mavx512f;-mfma;-DEIGEN_MAX_STATIC_ALIGN_BYTES=16;-Dxsimd=xsimd_avx512;$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>")

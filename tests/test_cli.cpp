@@ -457,11 +457,12 @@ BOOST_AUTO_TEST_CASE(plot_draws_a_simulate_run) {
 }
 
 // With gnuplot unavailable the whole report still completes, names the missing figures and
-// why, and exits 4. A 5-s flight: the grid and its figures are the same as at 50 s, and
-// nothing checked here depends on the flight's length.
+// why, and exits 4. A 5-s flight without the robustness searches: the grid and its figures
+// are the same as at 50 s, and nothing checked here depends on the flight's length or on the
+// searches (test_report and test_robustness check those).
 BOOST_AUTO_TEST_CASE(report_without_gnuplot_completes_and_says_so) {
   const fs::path d = fresh_dir("report_nognuplot");
-  const Result r = run_env("VTOLVERIFY_GNUPLOT=/nonexistent/gnuplot", "report --T 5 --out " + d.string());
+  const Result r = run_env("VTOLVERIFY_GNUPLOT=/nonexistent/gnuplot", "report --T 5 --no-robustness --out " + d.string());
   BOOST_TEST(r.status == 4, r.output);
   BOOST_TEST(contains(r.output, "missing"));
   BOOST_TEST(contains(r.output, "gnuplot not found"));

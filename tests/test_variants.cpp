@@ -61,7 +61,11 @@ BOOST_AUTO_TEST_CASE(report_lists_exactly_the_changed_verdicts) {
   Scenario s;
   s.sim.T = 3.0;
   ReportOptions o{0, false, true};
-  o.robustness.enabled = false;  // the searches are test_robustness's; here only the variant matters
+  // The searches, the certificates and the repair are test_robustness's, test_certify's and
+  // test_assess's; here only the variant matters (their findings are not testable on both).
+  o.robustness.enabled = false;
+  o.certificates.enabled = false;
+  o.repair.enabled = false;
   const ReportData d = run_report(s, o);
   BOOST_TEST_REQUIRE(d.variants.size() == 1u);
   const VariantResult& v = d.variants[0];
