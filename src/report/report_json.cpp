@@ -196,7 +196,8 @@ json robustness_json(const ReportData& d) {
                      {"bracket", {s.good, s.bad}}, {"outcome", to_string(s.outcome)},
                      {"survived_edge", num(s.survived)}, {"failed_edge", num(s.failed)},
                      {"failed_status", s.failed_status}, {"resolution", s.resolution}, {"monotone", s.monotone},
-                     {"checks", checks}, {"flights", s.flights}, {"wall_s", e.wall_s}});
+                     {"checks", checks}, {"flights", s.flights}, {"confirmed_on_cvode", e.confirmed},
+                     {"cvode_flights", e.cvode_flights}, {"wall_s", e.wall_s}});
   }
   return {{"enabled", o.enabled}, {"ts", o.ts}, {"resolution", o.resolution}, {"flight_s", o.flight_s},
           {"settle_s", o.settle_s}, {"tolerance_m", o.tolerance_m}, {"window_s", o.window_s},

@@ -162,17 +162,45 @@ struct Plan {
   double good = 0.0, bad = 0.0;
 };
 
+// The probe of quantity q at value v, with the hybrid plant flown by `integrator`.
+Probe fly_probe(const Plan& p, const RobustnessOptions& o, IntegratorKind integrator, double v) {
+  Scenario s = robust_scenario(p.cell, p.edge.quantity, v, o);
+  s.sim.integrator = integrator;
+  validate(s, KeyOrigins{});
+  const Trajectory t = simulate(s);
+  if (t.status == RunStatus::interrupted) throw Stopped{};
+  return judge_flight(s, t, o);
+}
+
+// The values whose verdicts decide a search's outcome, with the verdict each had.
+std::vector<std::pair<double, bool>> deciding_flights(const EdgeSearch& e) {
+  switch (e.outcome) {
+    case EdgeOutcome::bracketed: return {{e.survived, true}, {e.failed, false}};
+    case EdgeOutcome::all_survive: return {{e.survived, true}};
+    case EdgeOutcome::all_fail: return {{e.failed, false}};
+  }
+  return {};
+}
+
 void run(Plan& p, const RobustnessOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  const RobustQuantity q = p.edge.quantity;
-  auto probe = [&](double v) {
-    const Scenario s = robust_scenario(p.cell, q, v, o);
-    validate(s, KeyOrigins{});
-    const Trajectory t = simulate(s);
-    if (t.status == RunStatus::interrupted) throw Stopped{};
-    return judge_flight(s, t, o);
+  const bool hybrid = p.cell.sim.plant == PlantKind::hybrid;
+  auto search_with = [&](IntegratorKind integrator) {
+    return find_edge([&](double v) { return fly_probe(p, o, integrator, v); }, p.good, p.bad, o.resolution);
   };
-  p.edge.search = find_edge(probe, p.good, p.bad, o.resolution);
+  p.edge.search = search_with(hybrid ? IntegratorKind::rk4 : p.cell.sim.integrator);
+  if (hybrid) {
+    bool agree = true;
+    for (const auto& [v, survived] : deciding_flights(p.edge.search)) {
+      ++p.edge.cvode_flights;
+      agree = agree && fly_probe(p, o, IntegratorKind::cvode, v).survived == survived;
+    }
+    p.edge.confirmed = agree;
+    if (!agree) {  // RK4 and CVODE part at the edge: the search again, on CVODE
+      p.edge.search = search_with(IntegratorKind::cvode);
+      p.edge.cvode_flights += p.edge.search.flights;
+    }
+  }
   p.edge.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
@@ -265,7 +293,9 @@ std::string survival_definition(const RobustnessOptions& o) {
          "that the first lasts D, and end " + fmt(o.settle_s, "%g") + " s after the scaled x plan. Each edge is "
          "bisected on a log scale to a relative resolution of " + fmt(100.0 * o.resolution, "%g") +
          " %, both bracket ends flown first; monotonicity is checked at 0.25, 0.5 and 0.75 of the way from the "
-         "bracket's surviving end to the surviving edge. DTQSMC with gains (84) or (86), disturbances of the scenario.";
+         "bracket's surviving end to the surviving edge. On the true plant the search flies one RK4 step per sample "
+         "interval and the flights that decide each edge are flown again on CVODE (a disagreement repeats the "
+         "search on CVODE). DTQSMC with gains (84) or (86), disturbances of the scenario.";
 }
 
 namespace {

@@ -18,8 +18,9 @@
 //       5 m horizontal move; a flight still that far off has not been driven to its
 //       trajectory, whatever its status).
 // The flights use the DTQSMC (tanh) with the base scenario's feed-forward, the gain set and
-// t_s of the search, on the hybrid plant (the scenario's integrator, CVODE by default) or on
-// the Euler model (19)-(24); disturbances and everything else as in the base scenario.
+// t_s of the search, on the hybrid plant (one RK4 step per sample interval, the flights that
+// decide the outcome confirmed on CVODE: RobustEdge) or on the Euler model (19)-(24);
+// disturbances and everything else as in the base scenario.
 //
 // Quantities searched (per gain set, plant and t_s):
 //   - an initial offset added to one state of the base scenario's initial state: x, y (m),
@@ -145,6 +146,13 @@ struct RobustEdge {
   PlantKind plant = PlantKind::hybrid;
   RobustQuantity quantity = RobustQuantity::x;
   EdgeSearch search;
+  // Hybrid plant: the search flies one RK4 step per sample interval (the campaigns' method);
+  // the flights that decide its outcome (both ends of the final bracket, or the end that
+  // all flights share) are flown again on CVODE, the reference integrator. `confirmed`: CVODE
+  // agrees with every one of them; where it does not, the whole search is repeated on CVODE
+  // and `confirmed` stays false. cvode_flights counts the CVODE flights. Euler: both unset.
+  bool confirmed = false;
+  int cvode_flights = 0;
   double wall_s = 0.0;
 };
 
