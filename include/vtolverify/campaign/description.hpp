@@ -61,7 +61,9 @@ struct Campaign {
   std::string name = "campaign";
   std::uint64_t seed = 1;
   long samples = 1;                 // runs per cell
-  IntegratorKind integrator = IntegratorKind::arkode;  // for hybrid-plant cells
+  // For hybrid-plant cells. rk4 (default): one classical RK4 step per sample interval in
+  // SIMD lanes, the method of ARKODE's default rk4x1 (docs/design.md#arkode).
+  IntegratorKind integrator = IntegratorKind::rk4;
   // Runs to a SIMD vector for the cells the lane simulator flies (integrator rk4, and the
   // Euler plant): 0 = the widest this CPU runs (8, 4 or 1), or 1, 4, 8 (docs/lanes.md).
   int lanes = 0;
