@@ -49,7 +49,7 @@ check "no findings on an incomplete grid" test "$(json rep/report.json "len(j['f
 check "report.md is marked INCOMPLETE" grep -q 'INCOMPLETE: interrupted by signal 2' rep/report.md
 check "report.html is marked INCOMPLETE" grep -q 'INCOMPLETE' rep/report.html
 check "no NaN or inf in the interrupted report" no_nonfinite rep
-"$EXE" report --out rep --T 2 --no-robustness >rep2.out 2>rep2.err  # the searches: test_robustness
+"$EXE" report --out rep --T 2 --no-robustness --no-variants >rep2.out 2>rep2.err  # those: test_robustness, test_variants
 rc=$?
 check "restarted report completes (exit $rc, 0 or 4 without gnuplot)" test $rc -eq 0 -o $rc -eq 4
 check "restarted report.json is complete" test "$(json rep/report.json "j['complete']")" = True

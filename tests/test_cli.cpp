@@ -457,18 +457,22 @@ BOOST_AUTO_TEST_CASE(plot_draws_a_simulate_run) {
 }
 
 // With gnuplot unavailable the whole report still completes, names the missing figures and
-// why, and exits 4. A 5-s flight without the robustness searches: the grid and its figures
-// are the same as at 50 s, and nothing checked here depends on the flight's length or on the
-// searches (test_report and test_robustness check those).
+// why, and exits 4. A 5-s flight without the robustness searches and the variant: the grid
+// and its figures are the same as at 50 s, and nothing checked here depends on the flight's
+// length, the searches or the variant (test_report, test_robustness and test_variants check
+// those).
 BOOST_AUTO_TEST_CASE(report_without_gnuplot_completes_and_says_so) {
   const fs::path d = fresh_dir("report_nognuplot");
-  const Result r = run_env("VTOLVERIFY_GNUPLOT=/nonexistent/gnuplot", "report --T 5 --no-robustness --out " + d.string());
+  const Result r = run_env("VTOLVERIFY_GNUPLOT=/nonexistent/gnuplot", "report --T 5 --no-robustness --no-variants --out " + d.string());
   BOOST_TEST(r.status == 4, r.output);
   BOOST_TEST(contains(r.output, "missing"));
   BOOST_TEST(contains(r.output, "gnuplot not found"));
   const std::string md = slurp(d / "report.md");
   BOOST_TEST(contains(md, "Figures not drawn"));
-  BOOST_TEST(fs::exists(d / "report.json"));
+  BOOST_TEST_REQUIRE(fs::exists(d / "report.json"));
+  const auto j = nlohmann::json::parse(slurp(d / "report.json"));
+  BOOST_TEST(j["variants"].empty());                    // --no-variants
+  BOOST_TEST(j["robustness"]["edges"].empty());         // --no-robustness
   BOOST_TEST(fs::exists(d / "figures" / "attitude_paper84.gp"));   // scripts and data are still written
   BOOST_TEST(fs::exists(d / "figures" / "flights_paper84.dat"));  // its data, shared with other figures
   BOOST_TEST(fs::exists(d / "figures" / "style.gp"));

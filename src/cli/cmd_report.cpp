@@ -47,7 +47,7 @@ std::optional<Scenario> split_own_case(Scenario& s, const KeyOrigins& origins, s
 struct ReportArgs {
   std::string out;
   int jobs = 0;
-  bool no_robustness = false, no_figures = false, quiet = false;
+  bool no_robustness = false, no_variants = false, no_figures = false, quiet = false;
 };
 
 int cmd_report(const ScenarioArgs& a, const ReportArgs& ra, const CLI::App& cmd) {
@@ -76,6 +76,7 @@ int cmd_report(const ScenarioArgs& a, const ReportArgs& ra, const CLI::App& cmd)
   try {
     ReportOptions ro{jobs, !ra.quiet};
     ro.robustness.enabled = !ra.no_robustness;
+    ro.variants = !ra.no_variants;
     ro.repair.own = own;
     data = run_report(s, ro);
   } catch (const std::exception& e) {
@@ -153,6 +154,8 @@ Subcommand add_report(CLI::App& app) {
   rep->add_flag("--quiet", a->report.quiet, "No progress bar and no summary: only errors and warnings");
   rep->add_flag("--no-robustness", a->report.no_robustness,
                 "Skip the robustness searches (section 5b; about 350 flights, the offsets and x moves survived)");
+  rep->add_flag("--no-variants", a->report.no_variants,
+                "Skip the findings on the scenario variants (the plausible-inertia vehicle; its grid of 64 flights)");
   return {rep, [a, rep] { return cmd_report(a->scenario, a->report, *rep); }};
 }
 

@@ -5,3 +5,7 @@ vtolverify_layer(model
           controller.cpp solver_settings.cpp scenario.cpp
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json vtolverify::io
   PRIVATE toml11::toml11)
+# The flown arithmetic's headers (elementary.hpp, kernel.hpp) give the same bits everywhere
+# only without contraction: every unit that links the library, inside this tree or outside
+# (the installed package), compiles with -ffp-contract=off.
+target_compile_options(vtolverify_model PUBLIC -ffp-contract=off)

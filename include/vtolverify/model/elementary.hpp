@@ -7,8 +7,8 @@
 // V is double, an xsimd batch of doubles or vtol::lanes::Pair (sim/lane_ops.hpp). The
 // algorithms use only +, -, *, /, comparisons and a lane-wise select, each an IEEE-754
 // operation that rounds correctly and identically in SSE2, AVX2 and AVX-512 code; no fused
-// multiply-add (the build compiles with -ffp-contract=off), no table, no bit manipulation
-// and no library call. Rounding to an integer is the exact addition trick
+// multiply-add (the build compiles with -ffp-contract=off), no bit manipulation and no
+// library call (log's exact frexp aside). Rounding to an integer is the exact addition trick
 // (v + 1.5·2^52) − 1.5·2^52, valid for |v| < 2^51. The same source therefore performs the
 // same operations in the same order for each lane, whatever the vector width.
 //
@@ -17,14 +17,22 @@
 //   sin, cos: Cody–Waite reduction by π/2 split into three 27-bit pieces and a tail (the
 //     products n·P_i are exact for |n| < 2^26), the remainder kept as a double-double, then
 //     the Taylor polynomials of sin to degree 17 and cos to degree 16 on |y| <= π/4 (their
-//     truncation errors are below 1.2e-19 and 2e-18 relative). Domain |x| < 1e8 rad; beyond
+//     truncation errors are below 1.2e-19 and 3e-18 relative). Domain |x| < 1e8 rad; beyond
 //     it (and for ±inf) the result is NaN, so a flight that reaches it fails as non-finite.
 //   tanh: tanh|x| = e / (e + 2) with e = expm1(2|x|) = 2^k (expm1(r) + 1) − 1,
 //     2|x| = k ln 2 + r, |r| <= ln 2 / 2, expm1(r) by its Taylor polynomial to degree 14
-//     (truncation below 1e-19); |x| is clamped at 22, where tanh rounds to 1. NaN passes
+//     (truncation below 4e-19 relative); |x| is clamped at 22, where tanh rounds to 1. NaN passes
 //     through.
+#include <array>
 #include <cmath>
 #include <limits>
+
+// Reassociation would fold (v + M) - M to v and TwoSum's error terms to 0, and finite-math
+// would drop the NaN checks: the functions are only what they claim under IEEE semantics.
+// (The library's targets also carry -ffp-contract=off to every unit that links them.)
+#if defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__)
+#error "vtolverify/model/elementary.hpp needs IEEE semantics: compile without -ffast-math / -ffinite-math-only"
+#endif
 
 namespace vtol::elem {
 
@@ -40,13 +48,18 @@ V round_nearest(const V& v) {
   return (v + kRoundMagic) - kRoundMagic;
 }
 
-/// 1/k! correctly rounded enough: computed in long double at compile time, then rounded
-/// once to double (a few ulps of a term that is itself below 1e-4 of the result).
-constexpr double inv_factorial(int k) {
+/// 1/k! for k = 0 .. 17, each computed in long double and rounded once to double, at
+/// compile time (a table, so no unit ever evaluates it at run time in another precision).
+inline constexpr std::array<double, 18> kInvFactorial = [] {
+  std::array<double, 18> t{};
   long double f = 1.0L;
-  for (int i = 2; i <= k; ++i) f /= static_cast<long double>(i);
-  return static_cast<double>(f);
-}
+  for (int k = 0; k < 18; ++k) {
+    if (k > 1) f /= static_cast<long double>(k);
+    t[static_cast<std::size_t>(k)] = static_cast<double>(f);
+  }
+  return t;
+}();
+constexpr double inv_factorial(int k) { return kInvFactorial[static_cast<std::size_t>(k)]; }
 
 // π/2 = P1 + P2 + P3 + P4 + O(2^-142); P1..P3 have at most 27 significant bits.
 constexpr double kP1 = 0x1.921fb54000000p+0;
@@ -60,7 +73,7 @@ constexpr double kTrigLimit = 1e8;  // < 2^26 π/2: the products n P_i stay exac
 constexpr double kL1 = 0x1.62e42fefa2000p-1;
 constexpr double kL2 = 0x1.9ef35793c7673p-41;
 constexpr double kInvLn2 = 0x1.71547652b82fep+0;
-constexpr double kTanhSplit = 0.5493061443340548;  // atanh(1/2)
+constexpr double kTanhSplit = 0x1.193ea7aad030bp-1;  // atanh(1/2), correctly rounded
 constexpr double kTanhClamp = 22.0;  // tanh(22) = 1 - 1.6e-19: rounds to 1
 
 /// Knuth's TwoSum: s + e = a + b exactly, s = fl(a + b).
@@ -127,6 +140,7 @@ void sincos(const V& x, V& s, V& c) {
   const auto inside = select(x < V(0.0), -x, x) < V(detail::kTrigLimit);  // NaN: outside
   const V nan(std::numeric_limits<double>::quiet_NaN());
   s = select(inside, select(s_neg, -sb, sb), nan);
+  s = select(x == V(0.0), x, s);  // sin(±0) = ±0
   c = select(inside, select(c_neg, -cb, cb), nan);
 }
 
@@ -167,7 +181,7 @@ V tanh(const V& x) {
   const V e = two_k * em + (two_k - 1.0);  // expm1(2|x|)
   // e / (e + 2) where tanh < 1/2; 1 - 2 / (e + 2) above, where it has the smaller error.
   const V t = select(a < V(kTanhSplit), e / (e + 2.0), 1.0 - 2.0 / (e + 2.0));
-  return select(negative, -t, t);
+  return select(x == V(0.0), x, select(negative, -t, t));  // tanh(±0) = ±0
 }
 
 /// ln x (double only: the random draws of rng.hpp, which are scalar). x = m 2^e with m in
