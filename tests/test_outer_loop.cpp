@@ -96,8 +96,7 @@ Eigen::MatrixXd block(const Eigen::MatrixXd& J, CascadeAxis axis) {
 // `big` (the lifting keeps the nonzero eigenvalues only; the near-zero ones of a lifted,
 // nearly defective block move by the square root of the difference error).
 double worst_match(const Eigen::MatrixXd& small, const Eigen::MatrixXd& big) {
-  const Eigen::VectorXcd a = Eigen::EigenSolver<Eigen::MatrixXd>(small, false).eigenvalues();
-  const Eigen::VectorXcd b = Eigen::EigenSolver<Eigen::MatrixXd>(big, false).eigenvalues();
+  const Eigen::VectorXcd a = eigenvalues(small), b = eigenvalues(big);  // the lifting is under test, not the solver
   double worst = 0.0;
   for (Eigen::Index i = 0; i < a.size(); ++i) {
     if (std::abs(a[i]) <= 1e-3) continue;

@@ -90,9 +90,9 @@ Eigen::MatrixXd zoh_closed_loop_flown(double k1, double k2, double lambda, doubl
   return A;
 }
 
-double spectral_radius(const Eigen::MatrixXd& A) {
-  return Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues().cwiseAbs().maxCoeff();
-}
+Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& A) { return Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues(); }
+
+double spectral_radius(const Eigen::MatrixXd& A) { return eigenvalues(A).cwiseAbs().maxCoeff(); }
 
 namespace {
 

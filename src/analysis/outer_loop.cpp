@@ -1,6 +1,5 @@
 #include "vtolverify/analysis/outer_loop.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
 
@@ -108,7 +107,7 @@ CascadeMap cascade_map(const Scenario& s, CascadeAxis axis, LoopModel model) {
 }
 
 CascadeModes cascade_modes(const Eigen::MatrixXd& A, double t_s) {
-  const Eigen::VectorXcd z = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+  const Eigen::VectorXcd z = eigenvalues(A);
   CascadeModes r;
   r.spectral_radius = z.cwiseAbs().maxCoeff();
   double best = std::numeric_limits<double>::infinity();

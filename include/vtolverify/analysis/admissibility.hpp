@@ -169,6 +169,9 @@ Eigen::RowVector2d sliding_feedback(double k1, double k2, double lambda, double 
 // With delay 0 and the measured velocity it is zoh_closed_loop.
 Eigen::MatrixXd zoh_closed_loop_flown(double k1, double k2, double lambda, double t_s, double delay,
                                       bool backward_difference, DesignModel design = DesignModel::euler);
+/// The eigenvalues of a square matrix (Eigen's real Schur method, the suite's one
+/// instantiation of it for dynamic sizes).
+Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& A);
 /// Largest eigenvalue modulus of a square matrix.
 double spectral_radius(const Eigen::MatrixXd& A);
 
