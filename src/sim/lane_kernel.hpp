@@ -60,7 +60,6 @@ class LaneFlight {
   V t_s_, N_;
   kernel::Body<V> body_;           // true plant
   kernel::LawParams<V, M> law_;    // the law (with the controller's model)
-  V k1_[kChannelCount], k2_[kChannelCount];
   V As_[kChannelCount], Ac_[kChannelCount], om_[kChannelCount], C_[kChannelCount], dw_[kChannelCount];
   V ra_[kChannelCount][ChannelDisturbance::kComponents], rw_[kChannelCount][ChannelDisturbance::kComponents],
       rp_[kChannelCount][ChannelDisturbance::kComponents];
@@ -142,8 +141,6 @@ LaneFlight<V>::LaneFlight(const LaneRun* const* runs, std::size_t count) : count
   load_body(body_, [](const LaneRun& r) -> const kernel::Body<double>& { return r.body; });
   load_law();
   for (int c = 0; c < kChannelCount; ++c) {
-    k1_[c] = law_.k1[c];
-    k2_[c] = law_.k2[c];
     As_[c] = from([c](const LaneRun& r) { return r.dist[c].A_sin; });
     Ac_[c] = from([c](const LaneRun& r) { return r.dist[c].A_cos; });
     om_[c] = from([c](const LaneRun& r) { return r.dist[c].omega; });

@@ -142,7 +142,7 @@ void LaneFlight<V>::fly(Observer& obs) {
     if (any_worst_) {
       // disturbance.hpp: sgn(g(S)), g(S) = k1 S - t_s k2 sigma(S), +1 when g = 0.
       for (int c = 0; c < kChannelCount; ++c) {
-        const V g = k1_[c] * smp.S[c] - t_s_ * k2_[c] * smp.sigma[c];
+        const V g = law_.k1[c] * smp.S[c] - t_s_ * law_.k2[c] * smp.sigma[c];
         sigma_worst_[c] = lanes::select(g < zero, V(-1.0), V(1.0));
       }
     }
