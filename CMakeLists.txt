@@ -23,8 +23,9 @@ if(VTOLVERIFY_FUZZ)
     message(FATAL_ERROR "VTOLVERIFY_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
   endif()
   set(VTOLVERIFY_SANITIZE ON)
-  # Coverage instrumentation everywhere; only the fuzz targets link libFuzzer's main.
-  add_compile_options(-fsanitize=fuzzer-no-link)
+  # Coverage instrumentation on the code the fuzzers explore: the layers (vtolverify_layer)
+  # and the fuzz targets; only the fuzz targets link libFuzzer's main.
+  set(VTOLVERIFY_COVERAGE_FLAGS -fsanitize=fuzzer-no-link)
 endif()
 if(VTOLVERIFY_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1)
@@ -90,6 +91,11 @@ function(vtolverify_layer name)
   # Internal headers of a layer (src/<layer>/*.hpp) are reached as "<layer>/name.hpp".
   target_include_directories(vtolverify_${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(vtolverify_${name} PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE} vtolverify_warnings)
+  target_compile_options(vtolverify_${name} PRIVATE ${VTOLVERIFY_COVERAGE_FLAGS})
+  # Unity batches of four units: the layers' units share heavy headers (Eigen, CLI11,
+  # toml11, nlohmann-json) whose parsing and instantiation would otherwise be paid per unit.
+  # A unit with its own flags (the lanes' instruction sets) is compiled alone.
+  set_target_properties(vtolverify_${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
 endfunction()
 
 foreach(layer io model sim analysis output report campaign cli)

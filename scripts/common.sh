@@ -6,7 +6,7 @@ VTV_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VTV_BUILD="${VTV_BUILD:-$VTV_ROOT/build}"
 
 VTV_PACKAGES=(
-  build-essential cmake
+  build-essential cmake ninja-build
   libsundials-dev libeigen3-dev libboost-test-dev
   libtoml11-dev nlohmann-json3-dev libcli11-dev
   libgnuplot-iostream-dev libboost-iostreams-dev libboost-system-dev libboost-filesystem-dev
@@ -33,8 +33,13 @@ vtv_install_deps() {
   "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
+# vtv_generator DIR: Ninja for a new build directory (it keeps both cores busy where Make's
+# recursive scheduling leaves one idle); nothing for an existing one, whose generator CMake
+# keeps.
+vtv_generator() { [ -f "$1/CMakeCache.txt" ] || echo "-GNinja"; }
+
 vtv_build() {
-  cmake -S "$VTV_ROOT" -B "$VTV_BUILD" -DCMAKE_BUILD_TYPE=Release "$@"
+  cmake -S "$VTV_ROOT" -B "$VTV_BUILD" $(vtv_generator "$VTV_BUILD") -DCMAKE_BUILD_TYPE=Release "$@"
   cmake --build "$VTV_BUILD" -j "$(nproc)"
 }
 
@@ -47,7 +52,7 @@ vtv_build_sanitized() {
   vtv_install_deps "${VTV_SAN_PACKAGES[@]}"
   # Debug: assertions (Eigen's included) on; line tables only (file:line in reports, a
   # faster build than full -g); -O1 from VTOLVERIFY_SANITIZE.
-  CXX=clang++-16 cmake -S "$VTV_ROOT" -B "$VTV_SAN_BUILD" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-gline-tables-only \
+  CXX=clang++-16 cmake -S "$VTV_ROOT" -B "$VTV_SAN_BUILD" $(vtv_generator "$VTV_SAN_BUILD") -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-gline-tables-only \
     -DVTOLVERIFY_FUZZ=ON -DVTOLVERIFY_WERROR=ON -DVTOLVERIFY_MPI=ON -DVTOLVERIFY_BENCH=OFF
   cmake --build "$VTV_SAN_BUILD" -j "$(nproc)"
 }

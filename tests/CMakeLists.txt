@@ -1,8 +1,13 @@
 find_package(Boost 1.74 REQUIRED COMPONENTS unit_test_framework)
 
-# One test executable per module, registered with CTest.
+# One test executable per module, registered with CTest. A test's own code is compiled at
+# -O1 (-O0 under the sanitizers): what it tests is the library, built as the build type
+# says; the lower level halves the tests' compile time and, with -ffp-contract=off, gives
+# the same floating-point results as -O3 (test_lanes checks it: its lane flights, compiled
+# here, equal the library's bit for bit).
 function(vtolverify_add_test name)
   add_executable(test_${name} test_${name}.cpp)
+  target_compile_options(test_${name} PRIVATE $<IF:$<BOOL:${VTOLVERIFY_SANITIZE}>,-O0,-O1>)
   target_link_libraries(test_${name} PRIVATE vtolverify::core Boost::unit_test_framework
                         vtolverify_warnings)
   target_compile_definitions(test_${name} PRIVATE BOOST_TEST_DYN_LINK

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <set>
 #include <string>
+#include <nlohmann/json.hpp>
 
 #include "vtolverify/analysis/admissibility.hpp"
 #include "vtolverify/analysis/qsm.hpp"

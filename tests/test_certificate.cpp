@@ -161,6 +161,47 @@ BOOST_AUTO_TEST_CASE(linear_part_matches_the_zoh_closed_loop) {
   }
 }
 
+// The one channel map over two number types (analysis/channel_map.hpp): every double
+// coefficient lies within its rounding of its ball (the ball holds the exact value; the
+// double's dozen roundings move it by some 1e-16 relative, measured 3.0e-16; the check
+// allows 2e-15, and a wrong term changes a coefficient by far more), the double sums
+// equal the ball sums' upper bounds to 3e-14 relative (up to 1106 terms, each rounded to
+// 1e-16; measured 5.7e-15), and both designs' maps have the radius of the (e, e_dot) closed
+// loops of admissibility.hpp, derived apart (1e-12, as above).
+BOOST_AUTO_TEST_CASE(one_map_over_double_and_balls) {
+  const Gains G = Gains::paper86();
+  for (DesignModel dm : {DesignModel::euler, DesignModel::zoh}) {
+    for (double t_s : {0.001, 0.01}) {
+      for (int c = 0; c < 4; ++c) {
+        const double L = G.lambda[c], k1 = G.k1[c], k2 = G.k2[c];
+        const auto md = channel::map<double>(L, k1, k2, t_s, false, dm);
+        const auto mb = channel::map<Ball>(L, k1, k2, t_s, false, dm);
+        const std::array<std::pair<double, const Ball*>, 8> pairs = {{{md.a11, &mb.a11}, {md.a12, &mb.a12},
+            {md.a21, &mb.a21}, {md.a22, &mb.a22}, {md.gn1, &mb.gn1}, {md.gn2, &mb.gn2}, {md.jS, &mb.jS}, {md.je, &mb.je}}};
+        for (const auto& [v, b] : pairs) {
+          const double slack = 2e-15 * std::max(std::abs(v), 1e-300);
+          BOOST_TEST(v >= b->lower() - slack);
+          BOOST_TEST(v <= b->upper() + slack);
+        }
+        const CertifyOptions o;
+        const channel::Sums sd = channel::sums(md, L, t_s, o.max_terms, o.tail_tolerance);
+        const ChannelSums sb = channel_sums(L, k1, k2, t_s, false, o, dm);
+        BOOST_TEST_REQUIRE(sd.converged);
+        BOOST_TEST_REQUIRE(sb.converged);
+        BOOST_TEST(std::abs(sd.terms - sb.terms) <= 1);
+        for (int l = 0; l < 4; ++l) {
+          for (int i = 0; i < 5; ++i) BOOST_TEST(sd.coef[l][i] == sb.coef[l][i], boost::test_tools::tolerance(3e-14));
+        }
+        const Eigen::Matrix2d Z = zoh_closed_loop(k1, k2, L, t_s, dm);
+        const auto a = eig_moduli(md.a11, md.a12, md.a21, md.a22);
+        const auto b = eig_moduli(Z(0, 0), Z(0, 1), Z(1, 0), Z(1, 1));
+        BOOST_TEST(std::abs(a[0] - b[0]) < 1e-12);
+        BOOST_TEST(std::abs(a[1] - b[1]) < 1e-12);
+      }
+    }
+  }
+}
+
 // The support function of the disturbance is attained: the bang-bang signal
 // delta(s) = d sgn(m1 + (lambda m1 + m2) s) over sample k*-1-j, propagated through A by
 // direct iteration (not through the sums), reaches the disturbance part of the band.

@@ -14,6 +14,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <nlohmann/json.hpp>
 
 #include "vtolverify/output/figures.hpp"
 #include "vtolverify/report/findings.hpp"

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <regex>
+#include <nlohmann/json.hpp>
 
 #include "vtolverify/report/findings.hpp"
 #include "vtolverify/report/report.hpp"

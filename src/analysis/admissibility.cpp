@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <nlohmann/json.hpp>
 
+#include "vtolverify/analysis/channel_map.hpp"
 #include "vtolverify/analysis/outer_loop.hpp"
 
 namespace vtol {
@@ -62,9 +64,7 @@ Eigen::RowVector2d sliding_feedback(double k1, double k2, double lambda, double 
   return Eigen::RowVector2d(lambda * (c - 1.0), c - 1.0 - t_s * lambda) * (g / t_s);
 }
 
-double spectral_radius(const Eigen::Matrix2d& A) {
-  return Eigen::EigenSolver<Eigen::Matrix2d>(A, false).eigenvalues().cwiseAbs().maxCoeff();
-}
+double spectral_radius(const Eigen::Matrix2d& A) { return channel::spectral_radius(A(0, 0), A(0, 1), A(1, 0), A(1, 1)); }
 
 Eigen::MatrixXd zoh_closed_loop_flown(double k1, double k2, double lambda, double t_s, double delay,
                                       bool backward_difference, DesignModel design) {

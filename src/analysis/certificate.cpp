@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
+#include <nlohmann/json.hpp>
 
 #include "vtolverify/analysis/interval.hpp"
 #include "vtolverify/analysis/qsm.hpp"
@@ -16,102 +17,27 @@ namespace vtol {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
 std::string fmt(double v, const char* unit) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.6g %s", v, unit);
   return buf;
 }
 
-// int_0^T |p + r s| ds, bounded above: exact where the sign of p + r s on [0, T] is proven,
-// else the chord bound T (|p| + |p + r T|) / 2 (|p + r s| is convex in s).
-Ball abs_linear_integral(const Ball& p, const Ball& r, const Ball& T) {
-  const Ball end = p + r * T;
-  const bool same = (p.positive() && end.positive()) || (p.negative() && end.negative());
-  const bool opposite = (p.positive() && end.negative()) || (p.negative() && end.positive());
-  if (same) return abs(p * T + r * T * T / Ball(2.0));
-  if (opposite) return (p * p + end * end) / (Ball(2.0) * abs(r));
-  return T * (abs(p) + abs(end)) / Ball(2.0);
-}
-
 }  // namespace
 
 ChannelSums channel_sums(double lambda, double k1, double k2, double t_s, bool sgn,
                          const CertifyOptions& o, DesignModel design) {
+  const channel::Map<Ball> A = channel::map<Ball>(lambda, k1, k2, t_s, sgn, design);
   ChannelSums cs;
-  const Ball L(lambda), T(t_s), two(2.0), one(1.0);
-  const Ball kappa = sgn ? Ball(k1) : Ball(k1) - T * Ball(k2);
-  const Ball u = L * T;
-  const bool zoh = design == DesignModel::zoh;
-  const Ball gamma = zoh ? one / (one + u / two) : one;  // header: 1 / beta for zoh
-  // A in (S, e), header; for zoh with beta gamma = 1.
-  const Ball a11 = zoh ? kappa : kappa + u / two * (kappa - one - u);
-  const Ball a12 = zoh ? Ball() : L * L * L * T * T / two;
-  const Ball a21 = zoh ? T + T * gamma / two * (kappa - one - u) : T / two * (one + kappa - u);
-  const Ball a22 = zoh ? one - u + gamma * u * u / two : one - u + u * u / two;
-  cs.A = {a11.upper() / 2 + a11.lower() / 2, a12.upper() / 2 + a12.lower() / 2,
-          a21.upper() / 2 + a21.lower() / 2, a22.upper() / 2 + a22.lower() / 2};
-  {
-    const double tr = cs.A[0] + cs.A[3], det = cs.A[0] * cs.A[3] - cs.A[1] * cs.A[2];
-    const std::complex<double> disc = std::sqrt(std::complex<double>(tr * tr / 4 - det));
-    cs.spectral_radius = std::max(std::abs(tr / 2 + disc), std::abs(tr / 2 - disc));
-  }
-  const Ball jS = T * T / two + L * T * T * T / Ball(6.0), je = T * T * T / Ball(6.0);
-  const Ball gn1 = zoh ? one : one + u / two, gn2 = T * gamma / two;
-  // Rows l A^j for l = e_S, e_e: together they are A^j. The other directions are their
-  // combinations: l_v = (kappa - 1 - lambda t_s, lambda^2 t_s) (t_s v without n and FF) and
-  // l_edot = (1, -lambda) (e_dot = S - lambda e).
-  const std::array<std::array<Ball, 2>, 4> dir = {{{one, Ball()},
-                                                   {Ball(), one},
-                                                   {kappa - one - u, L * L * T},
-                                                   {one, -L}}};
-  std::array<std::array<Ball, 2>, 2> m = {{{one, Ball()}, {Ball(), one}}};
-  std::array<std::array<Ball, 5>, 4> sum;
-  for (long j = 0; j < o.max_terms && cs.spectral_radius < 1.0; ++j) {
-    for (int l = 0; l < 4; ++l) {
-      const Ball m1 = dir[l][0] * m[0][0] + dir[l][1] * m[1][0];
-      const Ball m2 = dir[l][0] * m[0][1] + dir[l][1] * m[1][1];
-      sum[l][0] += abs_linear_integral(m1, L * m1 + m2, T);  // delta
-      sum[l][1] += abs(m1) * jS + abs(m2) * je;              // Da, |Da(tau)| <= J tau
-      sum[l][2] += abs(m1 * gn1 + m2 * gn2);                 // n
-      sum[l][3] += abs(m1);                                  // mu
-      sum[l][4] += abs(m2);                                  // q_ref
-    }
-    for (int l = 0; l < 2; ++l) {
-      const Ball n1 = m[l][0] * a11 + m[l][1] * a21;
-      const Ball n2 = m[l][0] * a12 + m[l][1] * a22;
-      m[l] = {n1, n2};
-    }
-    const double c0 = (abs(m[0][0]) + abs(m[0][1])).upper();
-    const double c1 = (abs(m[1][0]) + abs(m[1][1])).upper();
-    cs.terms = j + 1;
-    if (std::max(c0, c1) <= o.tail_tolerance) {
-      cs.converged = true;
-      cs.c = std::max(c0, c1);
-      for (int l = 0; l < 4; ++l) {
-        cs.tail[l] = (abs(dir[l][0] * m[0][0] + dir[l][1] * m[1][0]) +
-                      abs(dir[l][0] * m[0][1] + dir[l][1] * m[1][1])).upper();
-      }
-      break;
-    }
-  }
-  for (int l = 0; l < 4; ++l) {
-    for (int i = 0; i < 5; ++i) cs.coef[l][i] = sum[l][i].upper();
-  }
+  auto mid = [](const Ball& v) { return v.upper() / 2 + v.lower() / 2; };
+  cs.A = {mid(A.a11), mid(A.a12), mid(A.a21), mid(A.a22)};
+  cs.spectral_radius = channel::spectral_radius(cs.A[0], cs.A[1], cs.A[2], cs.A[3]);
+  if (cs.spectral_radius < 1.0) static_cast<channel::Sums&>(cs) = channel::sums(A, lambda, t_s, o.max_terms, o.tail_tolerance);
   return cs;
 }
 
 std::array<double, 4> channel_bound(const ChannelSums& cs, const std::array<double, 5>& w) {
-  if (!cs.converged) return {kInf, kInf, kInf, kInf};
-  std::array<Ball, 4> P;
-  for (int l = 0; l < 4; ++l) {
-    for (int i = 0; i < 5; ++i) P[l] += Ball(cs.coef[l][i]) * Ball(w[i]);
-  }
-  const Ball X = max(P[0], P[1]) / (Ball(1.0) - Ball(cs.c));
-  std::array<double, 4> b;
-  for (int l = 0; l < 4; ++l) b[l] = (P[l] + Ball(cs.tail[l]) * X).upper();
-  return b;
+  return channel::bound<Ball>(cs, w);
 }
 
 namespace {
@@ -186,7 +112,7 @@ double outer_hypothesis_ratio(const OuterEnvelope& meas, const OuterEnvelope& hy
   double worst = 0.0;
   auto one = [&](double v, double h) {
     if (v == 0.0) return;
-    worst = std::max(worst, h > 0.0 ? v / h : kInf);
+    worst = std::max(worst, h > 0.0 ? v / h : std::numeric_limits<double>::infinity());
   };
   for (int i = 0; i < 2; ++i) {
     one(meas.r[i], hyp.r[i]);
@@ -333,7 +259,7 @@ void reference_bounds(std::array<ChannelData, 4>& ch, const Scenario& s, const O
     if (zoh && consistent) {  // mu = 0; q_ref = int_0^t_s ((t_s gamma / 2)(1 + lambda s) - s) z_d_ddot
       z.ff = rho.upper();
       z.mu = 0.0;
-      z.q = (A * abs_linear_integral(T * z.gamma / two, T * z.gamma * L / two - one, T)).upper();
+      z.q = (A * channel::abs_linear_integral(T * z.gamma / two, T * z.gamma * L / two - one, T)).upper();
     } else if (zoh) {  // FF = beta FF_printed: mu and q_ref as on Euler
       z.ff = ((one + L * T / two) * A).upper();
       z.mu = (rho + (one + L * T / two) * A).upper();

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <complex>
 #include <cstdio>
 #include <limits>
 #include <memory>
@@ -17,6 +16,7 @@
 #include <pagmo/types.hpp>
 
 #include "vtolverify/analysis/certificate.hpp"
+#include "vtolverify/analysis/interval.hpp"
 #include "vtolverify/io/interrupt.hpp"
 
 namespace vtol {
@@ -76,68 +76,28 @@ void add_failure(TunePoint& p, double distance, const std::string& what) {
   if (p.failing.empty()) p.failing = what;
 }
 
-// The band of the header from the channel's sums: for sgn n = t_s k2, for tanh the fixed
-// point of b = bound(n(b)), n(b) = t_s k2 (b - tanh b), iterated up from n = 0.
-double band_from_sums(const ChannelSums& cs, double k2, double t_s, double d, bool sgn) {
+// The band of the header from a channel's sums: b = bound(n(b)), n(b) = t_s k2 (b - tanh b),
+// iterated up from n = 0; V = Ball rounds each bound up (tune_band), V = double is the
+// search's estimate (some 50 us a point, against some 7 ms in balls).
+template <class V>
+double band_from_sums(const channel::Sums& cs, double k2, double t_s, double d, bool sgn) {
   if (!cs.converged) return kInf;
-  if (sgn) return channel_bound(cs, {d, 0.0, t_s * k2, 0.0, 0.0})[0];
-  double b = channel_bound(cs, {d, 0.0, 0.0, 0.0, 0.0})[0];
+  if (sgn) return channel::bound<V>(cs, {d, 0.0, t_s * k2, 0.0, 0.0})[0];
+  double b = channel::bound<V>(cs, {d, 0.0, 0.0, 0.0, 0.0})[0];
   for (int i = 0; i < 100 && std::isfinite(b); ++i) {
-    const double next = channel_bound(cs, {d, 0.0, t_s * k2 * (b - std::tanh(b)), 0.0, 0.0})[0];
+    const double next = channel::bound<V>(cs, {d, 0.0, t_s * k2 * (b - std::tanh(b)), 0.0, 0.0})[0];
     if (next <= b * (1.0 + 1e-12)) return next;
     b = next;
   }
   return kInf;
 }
 
-// The certificate's linear part (certificate.hpp: A in (S, e) and the tanh remainder's input
-// (g1, g2)) in floating point, for the search only: ball arithmetic costs some 7 ms a point,
-// this some 10 us. The chosen point's band is recomputed in balls (tune_band).
-struct LinearMap {
-  double a11 = 0, a12 = 0, a21 = 0, a22 = 0, g1 = 0, g2 = 0;
-};
-
-LinearMap linear_map(double lambda, double k1, double k2, double t_s, bool sgn, DesignModel dm) {
-  const double kappa = sgn ? k1 : k1 - t_s * k2, u = lambda * t_s;
-  if (dm == DesignModel::zoh) {
-    const double gamma = 1.0 / (1.0 + u / 2.0);
-    return {kappa, 0.0, t_s + t_s * gamma / 2.0 * (kappa - 1.0 - u), 1.0 - u + gamma * u * u / 2.0, 1.0,
-            t_s * gamma / 2.0};
-  }
-  return {kappa + u / 2.0 * (kappa - 1.0 - u), lambda * lambda * lambda * t_s * t_s / 2.0,
-          t_s / 2.0 * (1.0 + kappa - u), 1.0 - u + u * u / 2.0, 1.0 + u / 2.0, t_s / 2.0};
-}
-
-double radius(const LinearMap& m) {
-  const double tr = m.a11 + m.a22, det = m.a11 * m.a22 - m.a12 * m.a21;
-  const std::complex<double> disc = std::sqrt(std::complex<double>(tr * tr / 4.0 - det));
-  return std::max(std::abs(tr / 2.0 + disc), std::abs(tr / 2.0 - disc));
-}
-
-// int_0^T |p + r s| ds.
-double abs_linear_integral(double p, double r, double T) {
-  const double end = p + r * T;
-  if (p * end >= 0.0) return std::abs(p * T + r * T * T / 2.0);
-  return (p * p + end * end) / (2.0 * std::abs(r));
-}
-
-// The band of the header in floating point: the e_S row's sums of the disturbance (P_d) and
-// of the remainder (P_n) to ||A^j|| <= 1e-12 (the tail left out), then b = d P_d + n(b) P_n.
-double band_estimate(const LinearMap& m, double lambda, double k2, double t_s, double d, bool sgn) {
-  if (!(radius(m) < 1.0)) return kInf;
-  double m1 = 1.0, m2 = 0.0, pd = 0.0, pn = 0.0;
-  for (int j = 0; j < 200000; ++j) {
-    pd += abs_linear_integral(m1, lambda * m1 + m2, t_s);
-    pn += std::abs(m1 * m.g1 + m2 * m.g2);
-    const double n1 = m1 * m.a11 + m2 * m.a21, n2 = m1 * m.a12 + m2 * m.a22;
-    m1 = n1;
-    m2 = n2;
-    if (std::abs(m1) + std::abs(m2) <= 1e-12) break;
-  }
-  if (sgn) return d * pd + t_s * k2 * pn;
-  double b = d * pd;
-  for (int i = 0; i < 100; ++i) b = d * pd + t_s * k2 * (b - std::tanh(b)) * pn;
-  return b;
+// The certificate's linear part (channel_map.hpp) and its sums in floating point, for the
+// search only; the chosen point's band is recomputed in balls (tune_band).
+double band_estimate(const channel::Map<double>& m, double lambda, double k2, double t_s, double d, bool sgn) {
+  const CertifyOptions o;
+  if (!(channel::spectral_radius(m.a11, m.a12, m.a21, m.a22) < 1.0)) return kInf;
+  return band_from_sums<double>(channel::sums(m, lambda, t_s, o.max_terms, o.tail_tolerance), k2, t_s, d, sgn);
 }
 
 }  // namespace
@@ -152,7 +112,7 @@ double tune_k2_max(const Scenario& s, int ch) {
 }
 
 double tune_band(double lambda, double k1, double k2, double t_s, double d, bool sgn, DesignModel design) {
-  return band_from_sums(channel_sums(lambda, k1, k2, t_s, sgn, CertifyOptions{}, design), k2, t_s, d, sgn);
+  return band_from_sums<Ball>(channel_sums(lambda, k1, k2, t_s, sgn, CertifyOptions{}, design), k2, t_s, d, sgn);
 }
 
 TunePoint tune_point(const Scenario& s, int ch, double lambda, double k1, double k2, TuneObjective objective) {
@@ -163,13 +123,14 @@ TunePoint tune_point(const Scenario& s, int ch, double lambda, double k1, double
   TunePoint p;
   add_failures(c, ch, p);
   if (std::abs(k1) < kK1Gap) add_failure(p, (kK1Gap - std::abs(k1)) / kK1Gap, "|k1| < 1e-6 (outside the search box)");
-  const LinearMap lm = linear_map(lambda, k1, k2, t_s, sgn, dm);
-  if (sgn && !(radius(lm) < 1.0)) {
-    add_failure(p, radius(lm) - 1.0, "the certificate's linear part (kappa = k1) has radius >= 1");
+  const channel::Map<double> lm = channel::map<double>(lambda, k1, k2, t_s, sgn, dm);
+  const double rho = channel::spectral_radius(lm.a11, lm.a12, lm.a21, lm.a22);
+  if (sgn && !(rho < 1.0)) {
+    add_failure(p, rho - 1.0, "the certificate's linear part (kappa = k1) has radius >= 1");
   }
   if (p.violation > 0.0) return p;
   if (objective == TuneObjective::margin) {
-    p.objective = 1.0 - (sgn ? radius(lm) : spectral_radius(zoh_closed_loop(k1, k2, lambda, t_s, dm)));
+    p.objective = 1.0 - (sgn ? rho : spectral_radius(zoh_closed_loop(k1, k2, lambda, t_s, dm)));
   } else {
     p.objective = band_estimate(lm, lambda, k2, t_s, s.disturbance.bounds()[ch], sgn);
     if (!std::isfinite(p.objective)) {

@@ -21,8 +21,6 @@ namespace {
 constexpr double kTsMin = 1e-5, kTsMax = 0.1, kTsStep = 1e-4, kTsTol = 1e-7;
 
 // A value as the report prints it (format.hpp), "none" where there is none.
-std::string num(const std::optional<double>& v) { return v ? fmt(*v) : std::string("none"); }
-const char* unit_of(int c) { return c == kChZ ? "m/s" : "rad/s"; }
 
 AssessFlight fly(Scenario s, PlantKind plant) {
   s.sim.plant = plant;

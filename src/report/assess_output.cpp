@@ -14,9 +14,7 @@ namespace vtol {
 namespace {
 
 // A value as the report prints it (format.hpp), "none" where there is none.
-std::string num(const std::optional<double>& v) { return v ? fmt(*v) : std::string("none"); }
 std::string pct(double share) { return num(100.0 * share) + " %"; }
-const char* unit_of(int c) { return c == kChZ ? "m/s" : "rad/s"; }
 const char* plant_label(PlantKind p) { return p == PlantKind::hybrid ? "hybrid (CVODE + ZOH)" : "euler (design model)"; }
 
 nlohmann::json flight_json(const AssessFlight& f, int c) {

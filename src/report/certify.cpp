@@ -20,7 +20,6 @@ namespace {
 
 std::string fmt6(double v) { return fmt(v, "%.6g"); }
 
-const char* unit_of(int c) { return c == kChZ ? "m/s" : "rad/s"; }
 
 }  // namespace
 

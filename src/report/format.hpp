@@ -33,6 +33,12 @@ inline std::string opt_fixed(const std::optional<double>& v, int decimals) { ret
 
 inline std::string ts_str(double ts) { return fmt(ts, "%g"); }
 
+// An optional value, or "none" where there is none (the assessment's tables).
+inline std::string num(const std::optional<double>& v) { return v ? fmt(*v) : std::string("none"); }
+
+// The unit of a channel's sliding variable S: m/s for z, rad/s for the three angles.
+inline const char* unit_of(int channel) { return channel == kChZ ? "m/s" : "rad/s"; }
+
 // v to the significant digits that survive a change of `delta` in the repeats (1 to 4).
 inline std::string sig(double v, double delta) {
   int digits = 4;

@@ -25,7 +25,6 @@ const char* const kInitialKeys[kStateDim] = {"x", "y", "z", "phi", "theta", "psi
                                              "x_dot", "y_dot", "z_dot", "phi_dot", "theta_dot", "psi_dot"};
 
 std::string fmt6(double v) { return fmt(v, "%.6g"); }
-const char* unit_of(int c) { return c == kChZ ? "m/s" : "rad/s"; }
 const char* k2_unit(int c) { return c == kChZ ? "m/s^2" : "rad/s^2"; }
 
 bool sliding(const Condition& c) { return channel_index(c.channel) < kChannelCount; }

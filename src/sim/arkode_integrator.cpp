@@ -16,7 +16,7 @@ namespace {
 
 using detail::ContextPtr;
 using detail::VectorPtr;
-constexpr auto check = detail::check_sundials;
+using detail::check_sundials;
 
 struct TableDeleter {
   void operator()(ARKodeButcherTable b) const { ARKodeButcherTable_Free(b); }
@@ -134,7 +134,7 @@ ArkodeIntegrator::ArkodeIntegrator(OdeSystem& sys, const ArkodeOptions& opts)
   }
   if (!opts.adaptive && opts.steps < 1) throw std::runtime_error("ARKODE: steps per sample must be >= 1");
   SUNContext ctx = nullptr;
-  check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
+  check_sundials(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
   s.ctx.reset(ctx);
   s.y.reset(N_VNew_Serial(sys.dim(), ctx));
   if (!s.y) throw std::runtime_error("SUNDIALS: N_VNew_Serial failed");
@@ -146,12 +146,12 @@ ArkodeIntegrator::ArkodeIntegrator(OdeSystem& sys, const ArkodeOptions& opts)
   s.mem.reset(ERKStepCreate(&Impl::rhs, 0.0, s.y.get(), ctx));
   if (!s.mem) throw std::runtime_error("SUNDIALS: ERKStepCreate failed");
   void* mem = s.mem.get();
-  check(ERKStepSetErrHandlerFn(mem, &Impl::on_error, &s), "ERKStepSetErrHandlerFn");
-  check(ERKStepSetUserData(mem, &s), "ERKStepSetUserData");
+  check_sundials(ERKStepSetErrHandlerFn(mem, &Impl::on_error, &s), "ERKStepSetErrHandlerFn");
+  check_sundials(ERKStepSetUserData(mem, &s), "ERKStepSetUserData");
   s.table.reset(named->id == ARKODE_ERK_NONE ? classical_rk4() : ARKodeButcherTable_LoadERK(named->id));
   if (!s.table) throw std::runtime_error("ARKODE: cannot build table '" + opts.table + "'");
-  check(ERKStepSetTable(mem, s.table.get()), "ERKStepSetTable");
-  check(ERKStepSetMaxNumSteps(mem, opts.max_steps), "ERKStepSetMaxNumSteps");
+  check_sundials(ERKStepSetTable(mem, s.table.get()), "ERKStepSetTable");
+  check_sundials(ERKStepSetMaxNumSteps(mem, opts.max_steps), "ERKStepSetMaxNumSteps");
   if (opts.adaptive) {
     const int flag = ERKStepSStolerances(mem, opts.rtol, opts.atol);
     if (flag < 0) {

@@ -19,7 +19,7 @@ namespace {
 
 using detail::ContextPtr;
 using detail::VectorPtr;
-constexpr auto check = detail::check_sundials;
+using detail::check_sundials;
 
 struct NlsDeleter {
   void operator()(SUNNonlinearSolver s) const { SUNNonlinSolFree(s); }
@@ -62,7 +62,7 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& sys, const CvodeOptions& opts)
   Impl& s = *impl_;
   s.sys = &sys;
   SUNContext ctx = nullptr;
-  check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
+  check_sundials(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
   s.ctx.reset(ctx);
   s.y.reset(N_VNew_Serial(sys.dim(), ctx));
   if (!s.y) throw std::runtime_error("SUNDIALS: N_VNew_Serial failed");
@@ -70,18 +70,18 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& sys, const CvodeOptions& opts)
   s.mem.reset(CVodeCreate(CV_ADAMS, ctx));
   if (!s.mem) throw std::runtime_error("SUNDIALS: CVodeCreate failed");
   void* mem = s.mem.get();
-  check(CVodeSetErrHandlerFn(mem, &Impl::on_error, &s), "CVodeSetErrHandlerFn");
-  check(CVodeInit(mem, &Impl::rhs, 0.0, s.y.get()), "CVodeInit");
-  check(CVodeSetUserData(mem, &s), "CVodeSetUserData");
+  check_sundials(CVodeSetErrHandlerFn(mem, &Impl::on_error, &s), "CVodeSetErrHandlerFn");
+  check_sundials(CVodeInit(mem, &Impl::rhs, 0.0, s.y.get()), "CVodeInit");
+  check_sundials(CVodeSetUserData(mem, &s), "CVodeSetUserData");
   const int tol_flag = CVodeSStolerances(mem, opts.rtol, opts.atol);
   if (tol_flag < 0) {
     throw std::runtime_error("CVODE rejected the tolerances rtol=" + std::to_string(opts.rtol) +
                              ", atol=" + std::to_string(opts.atol) + ": " + s.last_error);
   }
-  check(CVodeSetMaxNumSteps(mem, opts.max_steps), "CVodeSetMaxNumSteps");
+  check_sundials(CVodeSetMaxNumSteps(mem, opts.max_steps), "CVodeSetMaxNumSteps");
   s.nls.reset(SUNNonlinSol_FixedPoint(s.y.get(), 0, ctx));
   if (!s.nls) throw std::runtime_error("SUNDIALS: SUNNonlinSol_FixedPoint failed");
-  check(CVodeSetNonlinearSolver(mem, s.nls.get()), "CVodeSetNonlinearSolver");
+  check_sundials(CVodeSetNonlinearSolver(mem, s.nls.get()), "CVodeSetNonlinearSolver");
 }
 
 CvodeIntegrator::~CvodeIntegrator() = default;

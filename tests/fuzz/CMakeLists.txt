@@ -5,6 +5,7 @@
 foreach(target scenario campaign cli)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_libraries(fuzz_${target} PRIVATE vtolverify::core vtolverify_warnings)
+  target_compile_options(fuzz_${target} PRIVATE ${VTOLVERIFY_COVERAGE_FLAGS})
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   set_target_properties(fuzz_${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 endforeach()

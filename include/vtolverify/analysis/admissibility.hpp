@@ -93,7 +93,7 @@
 // lambda_convergence stays (31)'s |1 - t_s lambda| < 1 for either design (for zoh the
 // surface is stable for every t_s lambda > 0, and 0 < t_s lambda < 2 keeps it monotone).
 #include <Eigen/Core>
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <vector>

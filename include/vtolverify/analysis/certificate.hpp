@@ -127,11 +127,12 @@
 // starts on the surface), for all time where the outer-loop hypothesis holds; between samples
 // it is not given.
 #include <array>
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "vtolverify/analysis/channel_map.hpp"
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/sim/trajectory.hpp"
 
@@ -170,19 +171,15 @@ struct Assumption {
   std::string detail;
 };
 
-// The exact sampled-data map's linear part and one channel's sums (header).
-struct ChannelSums {
+// The exact sampled-data map's linear part and one channel's sums (header; computed by
+// analysis/channel_map.hpp over balls): the unit-input sums for the directions
+// l = e_S (index 0), e_e (1), l_v = (kappa - 1 - lambda t_s, lambda^2 t_s) (2: t_s v less n
+// and FF) and l_edot = (1, -lambda) (3: e_dot): delta, Da (J), n, mu, q_ref, upper bounds;
+// the tail factors ||l A^M||_1 and c = ||A^M||_inf; M = terms; converged when
+// ||A^M||_inf <= tail_tolerance within max_terms.
+struct ChannelSums : channel::Sums {
   std::array<double, 4> A{};   // row-major 2x2 (S, e), rounded to nearest (for display)
   double spectral_radius = 0;  // of A (floating point, for display and the first check)
-  long terms = 0;              // M
-  bool converged = false;      // ||A^M||_inf <= tail_tolerance within max_terms
-  // Upper bounds of the unit-input sums for the directions l = e_S (index 0), e_e (1),
-  // l_v = (kappa - 1 - lambda t_s, lambda^2 t_s) (2: t_s v less n and FF) and
-  // l_edot = (1, -lambda) (3: e_dot): delta, Da (J), n, mu, q_ref; and the tail factors
-  // ||l A^M||_1 and c = ||A^M||_inf.
-  std::array<std::array<double, 5>, 4> coef{};
-  std::array<double, 4> tail{};
-  double c = 0;
 };
 /// The sums for one channel on the true plant (hybrid). sigma = tanh unless `sgn`.
 ChannelSums channel_sums(double lambda, double k1, double k2, double t_s, bool sgn,

@@ -32,7 +32,7 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include "vtolverify/analysis/admissibility.hpp"
 #include "vtolverify/analysis/chattering.hpp"

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include "vtolverify/analysis/certificate.hpp"
 #include "vtolverify/analysis/tuning.hpp"
