@@ -66,26 +66,36 @@ vtv_sanitizer_env() {
   export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-16/bin/llvm-symbolizer
 }
 
-# Each fuzz target for $1 seconds, from the repository root (the CLI seeds name files in
-# it), on a scratch copy of its corpus: the repository's corpus changes only by hand.
-# A crash fails the run and leaves the input in $VTV_SAN_BUILD/fuzz-crashes/: add it to
-# tests/fuzz/corpus/<target>/ once fixed, where CTest replays it in every build.
+# The three fuzz targets at once, each for $1 seconds of wall time (on two cores each gets
+# about 2/3 of a core: 30 s so gives each the CPU time 20 s alone gave, in half the wall
+# time of three runs in turn), from the repository root (the CLI seeds name files in it), on a scratch copy
+# of its corpus: the repository's corpus changes only by hand. A crash fails the run and
+# leaves the input in $VTV_SAN_BUILD/fuzz-crashes/: add it to tests/fuzz/corpus/<target>/
+# once fixed, where CTest replays it in every build.
 vtv_fuzz() {
-  local seconds="$1" t rc
+  local seconds="$1" t failed=0
   local crashes="$VTV_SAN_BUILD/fuzz-crashes"
   rm -rf "$crashes" && mkdir -p "$crashes"
+  local -A pid
   for t in scenario campaign cli; do
     local work="$VTV_SAN_BUILD/fuzz-work/$t"
     rm -rf "$work" && mkdir -p "$work"
     echo "vtolverify: fuzzing $t for $seconds s"
     # -timeout: one input may take at most 60 s (the largest campaign validates 1e6 cells).
-    (cd "$VTV_ROOT" && "$VTV_SAN_BUILD/fuzz_$t" -max_total_time="$seconds" -timeout=60 -rss_limit_mb=4096 \
+    (cd "$VTV_ROOT" && exec "$VTV_SAN_BUILD/fuzz_$t" -max_total_time="$seconds" -timeout=60 -rss_limit_mb=4096 \
       -close_fd_mask=3 -print_final_stats=1 -artifact_prefix="$crashes/$t-" \
-      "$work" "$VTV_ROOT/tests/fuzz/corpus/$t" >"$work.log" 2>&1) && rc=0 || rc=$?
+      "$work" "$VTV_ROOT/tests/fuzz/corpus/$t" >"$work.log" 2>&1) &
+    pid[$t]=$!
+  done
+  for t in scenario campaign cli; do
+    local work="$VTV_SAN_BUILD/fuzz-work/$t" rc=0
+    wait "${pid[$t]}" || rc=$?
+    echo "vtolverify: fuzz target $t:"
     grep -E '^(Done |stat::number_of_executed_units|==[0-9]+==ERROR|SUMMARY)' "$work.log" || true
     if [ $rc -ne 0 ] || ls "$crashes/$t-"* >/dev/null 2>&1; then
       echo "vtolverify: fuzz target $t failed (exit $rc); log $work.log; inputs: $(ls "$crashes/$t-"* 2>/dev/null)"
-      return 1
+      failed=1
     fi
   done
+  return $failed
 }

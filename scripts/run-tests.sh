@@ -6,7 +6,7 @@
 #   2. the suite under AddressSanitizer + UndefinedBehaviorSanitizer with warnings as errors
 #      (Debian's clang-16, which also builds the libFuzzer targets), all but the tests
 #      labelled end_to_end (tests/CMakeLists.txt: they run in step 1), then each fuzz target
-#      for VTV_FUZZ_SECONDS (default 20) on a copy of its seed corpus.
+#      at once for VTV_FUZZ_SECONDS (default 30) on a copy of its seed corpus.
 # VTV_QUICK=1 stops after step 1 (for a quick check while developing; CI runs all).
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 if [ "${VTV_QUICK:-0}" = 1 ]; then vtv_install_deps; else vtv_install_deps "${VTV_SAN_PACKAGES[@]}"; fi
@@ -20,4 +20,4 @@ echo "vtolverify: the suite again under ASan + UBSan, -Werror, but the end-to-en
 vtv_build_sanitized
 vtv_sanitizer_env
 ctest --test-dir "$VTV_SAN_BUILD" --output-on-failure -j "$(nproc)" -LE end_to_end
-vtv_fuzz "${VTV_FUZZ_SECONDS:-20}"
+vtv_fuzz "${VTV_FUZZ_SECONDS:-30}"

@@ -103,6 +103,9 @@ set_tests_properties(faults_cli PROPERTIES LABELS end_to_end)
 
 # The lane-parallel simulator: scalar lanes in the test, AVX2 lanes in their own unit.
 vtolverify_add_test(lanes)
+# Its lane flights are compiled here, not in the library: -O1 under the sanitizers too (at
+# -O0 the suite takes 194 s there, at -O1 under 40 s).
+target_compile_options(test_lanes PRIVATE -O1)
 target_sources(test_lanes PRIVATE lanes/avx2.cpp lanes/avx512.cpp)
 target_include_directories(test_lanes PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
 set_source_files_properties(lanes/avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-DEIGEN_MAX_STATIC_ALIGN_BYTES=16;-Dxsimd=xsimd_avx2")
@@ -121,6 +124,7 @@ target_link_libraries(test_elementary PRIVATE vtolverify_arb)
 # does not ask for in either file; only the lanes file is built for AVX2 (Eigen's Sample
 # changes size under AVX, so it never includes sim/trajectory.hpp).
 vtolverify_add_test(online)
+target_compile_options(test_online PRIVATE -O1)  # the accumulator runs in this unit (as test_lanes)
 target_sources(test_online PRIVATE test_online_lanes.cpp)
 target_include_directories(test_online PRIVATE ${PROJECT_SOURCE_DIR}/src)
 set_source_files_properties(test_online.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

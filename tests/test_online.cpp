@@ -84,9 +84,11 @@ Trajectory truncated(Trajectory t, std::size_t n) {
   return t;
 }
 
-// Every field against compute_metrics, analyse_qsm and analyse_chattering. Exact equality
-// but the power share: the same operations in the same order (both files without fused
-// multiply-add), so no round-off can differ.
+// Every field against compute_metrics, analyse_qsm and analyse_chattering, which run the
+// same accumulator over the stored samples (online.hpp's analyse_stored): exact equality
+// checks this file's hand-off of a Sample against the library's, and the power share, the
+// high-pass's estimate here, against the FFT's. The sums themselves are held to hand values
+// in test_metrics and test_analyses.
 void check_against_trajectory(const Trajectory& t, const FlightSetup& setup, double share_tol) {
   const FlightStats o = online(t, setup);
   const Metrics m = compute_metrics(t);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -222,7 +223,7 @@ fs::path fresh_dir(const std::string& name) {
 BOOST_AUTO_TEST_CASE(cli_tune_writes_a_scenario_the_reader_accepts) {
   const fs::path d = fresh_dir("cli");
   const std::string flags = " --gains paper86 --ts 0.005 --design-model zoh --T 3";
-  const auto r = test::run_shell(kExe + " tune" + flags + " --objective band --budget 60 --seed 4 --out " +
+  const auto r = test::run_shell(kExe + " tune" + flags + " --objective band --budget 60 --seed 4 --figure-grid 9 --out " +
                                  (d / "out").string() + " 2>&1");
   BOOST_TEST_REQUIRE(r.status == 0, r.output);
   // Read back through the scenario reader: the gains are the search's (deterministic for a seed).
@@ -249,6 +250,17 @@ BOOST_AUTO_TEST_CASE(cli_tune_writes_a_scenario_the_reader_accepts) {
   BOOST_TEST(j["flight"]["status"].get<std::string>() == "ok");
   BOOST_TEST(fs::exists(d / "out" / "tune.md"));
   BOOST_TEST(fs::exists(d / "out" / "figures" / "admissible_phi.gp"));
+  {  // --figure-grid 9: the region's data block holds 9 x 9 points of three columns
+    std::ifstream f(d / "out" / "figures" / "admissible_phi.dat");
+    int points = 0;
+    for (std::string line; std::getline(f, line);) {
+      std::istringstream in(line);
+      std::string a, b, c, extra;
+      if (line.empty() || line[0] == '#') continue;
+      if ((in >> a >> b >> c) && !(in >> extra)) ++points;
+    }
+    BOOST_TEST(points == 81);
+  }
   // The file flies and is checked as any scenario file.
   const auto sim = test::run_shell(kExe + " simulate --config " + (d / "out" / "tuned.toml").string() + " --out " +
                                    (d / "sim").string() + " 2>&1");
@@ -265,12 +277,12 @@ BOOST_AUTO_TEST_CASE(cli_tune_infeasible_and_bad_input) {
     f << "[saturation]\ntau_max = 0.1\n[disturbance.phi]\nkind = \"sin\"\namplitude = 0.1\n[plant]\nI_x = 3.0671\n";
   }
   const auto r = test::run_shell(kExe + " tune --config " + (d / "weak.toml").string() +
-                                 " --budget 20 --no-certify --out " + (d / "out").string() + " 2>&1");
+                                 " --budget 20 --no-certify --T 2 --figure-grid 9 --out " + (d / "out").string() + " 2>&1");
   BOOST_TEST(r.status == 1, r.output);
   BOOST_TEST(r.output.find("tune: no admissible gains for phi") != std::string::npos, r.output);
   BOOST_TEST(r.output.find("torque_authority") != std::string::npos, r.output);
   BOOST_TEST(test::slurp(d / "out" / "tune.md").find("No admissible gains") != std::string::npos);
-  for (const std::string bad : {" --ts 0", " --ts -0.001", " --objective fastest", " --budget 0"}) {
+  for (const std::string bad : {" --ts 0", " --ts -0.001", " --objective fastest", " --budget 0", " --figure-grid 1"}) {
     const auto b = test::run_shell(kExe + " tune" + bad + " --out " + (d / "bad").string() + " 2>&1");
     BOOST_TEST(b.status == 2, bad << ": " << b.output);
   }

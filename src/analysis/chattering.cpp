@@ -7,6 +7,8 @@
 
 #include <unsupported/Eigen/FFT>
 
+#include "analysis/online.hpp"
+
 namespace vtol {
 
 double high_frequency_power_share(const std::vector<double>& x, double fraction) {
@@ -29,31 +31,27 @@ double high_frequency_power_share(const std::vector<double>& x, double fraction)
   return total > 0.0 ? high / total : 0.0;
 }
 
+// Saturation and total variation from the campaign rows' accumulator (analysis/online.hpp);
+// sign flips, reversals and the FFT's power share (the reference for the rows' estimate) here.
 std::array<ChatterResult, kInputDim> analyse_chattering(const Trajectory& traj, double t_s) {
   std::array<ChatterResult, kInputDim> out{};
   const std::size_t n = traj.samples.size();
+  const FlightStats f = n == 0 ? FlightStats{} : analyse_stored(traj, FlightSetup{{}, t_s});
   for (int i = 0; i < kInputDim; ++i) {
     ChatterResult& r = out[i];
     r.input = i;
     if (n == 0) continue;
+    r.saturation_fraction = f.input[i].saturation_fraction;
+    r.total_variation_per_s = f.input[i].total_variation_per_s;
     std::vector<double> u(n);
-    std::size_t clamped = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      u[k] = traj.samples[k].ctrl.u_applied[i];
-      if (u[k] != traj.samples[k].ctrl.u_cmd[i]) ++clamped;
-    }
-    r.saturation_fraction = static_cast<double>(clamped) / static_cast<double>(n);
+    for (std::size_t k = 0; k < n; ++k) u[k] = traj.samples[k].ctrl.u_applied[i];
     std::size_t flips = 0, reversals = 0;
-    double tv = 0.0;
     for (std::size_t k = 1; k < n; ++k) {
       if (u[k] * u[k - 1] < 0.0) ++flips;
-      const double du = u[k] - u[k - 1];
-      tv += std::abs(du);
-      if (k >= 2 && du * (u[k - 1] - u[k - 2]) < 0.0) ++reversals;
+      if (k >= 2 && (u[k] - u[k - 1]) * (u[k - 1] - u[k - 2]) < 0.0) ++reversals;
     }
     if (n > 1) r.sign_flip_rate = static_cast<double>(flips) / static_cast<double>(n - 1);
     if (n > 2) r.increment_reversal_rate = static_cast<double>(reversals) / static_cast<double>(n - 2);
-    r.total_variation_per_s = tv / (static_cast<double>(n) * t_s);
     r.nyquist_power_share = high_frequency_power_share(u, 0.8);
   }
   return out;

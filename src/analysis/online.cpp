@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "vtolverify/analysis/metrics.hpp"
+#include "vtolverify/sim/trajectory.hpp"
 
 namespace vtol {
 
@@ -33,6 +34,27 @@ std::vector<Biquad> butterworth_high_pass(int order, double fraction) {
     out.push_back(b);
   }
   return out;
+}
+
+FlightStats analyse_stored(const Trajectory& traj, const FlightSetup& setup, ShareInputs share) {
+  FlightAccumulator<double> acc(std::span<const FlightSetup>(&setup, 1), share);
+  LaneSample<double> s{};
+  for (const Sample& smp : traj.samples) {
+    s.t = smp.t;
+    for (int i = 0; i < kStateDim; ++i) s.X[i] = smp.X[i];
+    for (int i = 0; i < 3; ++i) {
+      s.ref_pos[i] = smp.ref[i].pos;
+      s.att_d[i] = smp.ctrl.att_d[i];
+      s.att_d_dot[i] = smp.ctrl.att_d_dot[i];
+    }
+    for (int c = 0; c < kChannelCount; ++c) s.S[c] = smp.ctrl.S[c];
+    for (int i = 0; i < kInputDim; ++i) {
+      s.u_cmd[i] = smp.ctrl.u_cmd[i];
+      s.u_applied[i] = smp.ctrl.u_applied[i];
+    }
+    acc.sample(true, s);
+  }
+  return acc.result(0);
 }
 
 const char* to_string(QsmVerdict v) {

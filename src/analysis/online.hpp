@@ -5,10 +5,10 @@
 // (chattering.cpp), updated once per sample from what the lane simulator hands its observer
 // (sim/lane_sample.hpp), without ever storing a trajectory. O(1) work and memory per sample.
 //
-// Equal to the whole-trajectory analyses: every sum is accumulated in sample order with
-// the operations of metrics.cpp, qsm.cpp and chattering.cpp, so with V = double all fields
-// but the power share equal theirs bit for bit (translation units built with
-// -ffp-contract=off). The power share is an estimate of the FFT's (docs/design.md, "Online
+// The one implementation of these analyses: metrics.cpp, qsm.cpp and chattering.cpp feed a
+// stored trajectory through it (analyse_stored) and add only what a row never reports (sign
+// flips and alternations, the FFT's power share), so a row's fields equal theirs bit for
+// bit (every unit is built with -ffp-contract=off). The power share is an estimate of the FFT's (docs/design.md, "Online
 // analyses"): the energy of a 12th-order Butterworth high-pass's output over the
 // mean-removed energy, about 70 flops per input per sample.
 // No transcendental function is evaluated per sample (the filter is designed once), so a
@@ -50,6 +50,17 @@ inline constexpr int kOnlineTrackedCount = 6;
 inline constexpr int kShareFilterOrder = 12;
 inline constexpr double kShareFraction = 0.8;  // the band [0.8, 1] f_Nyquist of chattering.cpp
 
+// Which inputs' power share the high-pass estimates: every input; the torques only (what a
+// campaign row reports); none (a stored trajectory's share comes from its FFT, chattering.cpp).
+enum class ShareInputs { all, torques, none };
+
+/// Fitness (85) from its sums: 100 (1 - sqrt(sum e^2) / sqrt(sum desired^2)), e = desired -
+/// actual; undefined without a reference (sum desired^2 = 0).
+inline std::optional<double> fitness_from_sums(double err2, double des2) {
+  if (!(des2 > 0.0)) return std::nullopt;
+  return 100.0 * (1.0 - std::sqrt(err2) / std::sqrt(des2));
+}
+
 // The set-up of one lane.
 struct FlightSetup {
   std::array<std::optional<double>, kChannelCount> band{};  // QSM band per channel (units of S); none: no band
@@ -67,6 +78,7 @@ struct FlightStats {
   std::array<std::optional<double>, kOnlineTrackedCount> fitness{};   // (85) %, metrics.hpp's kTr* order
   std::optional<double> fitness_average;                         // phi, theta, x, y, z
   std::array<double, kOnlineTrackedCount> max_abs_error{};            // rad or m, metrics.hpp's kTr* order
+  std::array<double, kOnlineTrackedCount> rms_error{};                // rad or m, sqrt(sum e^2 / n)
   struct Qsm {
     std::optional<double> band;            // units of S
     std::optional<long> reaching_step;     // first k with |S(k)| <= edge
@@ -78,10 +90,18 @@ struct FlightStats {
   struct Input {
     double saturation_fraction = 0.0;    // share of samples with u_applied != u_cmd
     double total_variation_per_s = 0.0;  // sum |u(k) - u(k-1)| / (n t_s)  (N/s or N*m/s)
-    double nyquist_power_share = 0.0;    // estimate of the share of power in [0.8, 1] f_Nyquist
+    double nyquist_power_share = 0.0;    // estimate of the share of power in [0.8, 1] f_Nyquist (0: not estimated)
   };
   std::array<Input, kInputDim> input{};
 };
+
+struct Trajectory;  // sim/trajectory.hpp
+
+/// The same analyses of a stored trajectory: its samples fed in order to one lane
+/// (FlightAccumulator<double>), so that a campaign row and compute_metrics, analyse_qsm and
+/// analyse_chattering come from one implementation. No power share unless asked for: the
+/// trajectory analyses take theirs from the FFT.
+FlightStats analyse_stored(const Trajectory& traj, const FlightSetup& setup, ShareInputs share = ShareInputs::none);
 
 /// The analyses of W = lanes::width<V> flights, one per lane, accumulated sample by sample.
 /// Order: of the power share's high-pass (kept a parameter for the measurements that chose it).
@@ -91,9 +111,9 @@ class FlightAccumulator {
   static constexpr std::size_t W = lanes::width<V>;
 
   /// \param setup one FlightSetup per lane (size W).
-  /// thrust_share: whether to estimate the power share of u_t too (a campaign row reports the
-  /// torques' only; without it the thrust's share is 0 and its filter is not run).
-  explicit FlightAccumulator(std::span<const FlightSetup> setup, bool thrust_share = true) : thrust_share_(thrust_share) {
+  /// \param share the inputs whose power share the high-pass estimates; the others' share is
+  /// 0 and their filters are not run.
+  explicit FlightAccumulator(std::span<const FlightSetup> setup, ShareInputs share = ShareInputs::all) : share_(share) {
     if (setup.size() != W) throw std::invalid_argument("FlightAccumulator: one FlightSetup per lane");
     n_ = V(0.0);
     for (V* a : {err2_, des2_, max_err_}) std::fill(a, a + kOnlineTrackedCount, V(0.0));
@@ -136,8 +156,10 @@ class FlightAccumulator {
     track(logged, s);
     for (int ch = 0; ch < kChannelCount; ++ch) qsm(logged, k, ch, s.S[ch]);
     const V inv_n = one / n_;  // 1 / (k + 1): Welford's weight, shared by the four inputs
-    step_y_ = filter(logged, step_z_, one);  // the unit step's response, shared by the inputs
-    step2_ = select(logged, step2_ + step_y_ * step_y_, step2_);
+    if (share_ != ShareInputs::none) {
+      step_y_ = filter(logged, step_z_, one);  // the unit step's response, shared by the inputs
+      step2_ = select(logged, step2_ + step_y_ * step_y_, step2_);
+    }
     for (int i = 0; i < kInputDim; ++i) input(logged, first, inv_n, i, s.u_cmd[i], s.u_applied[i]);
     alt_sign_ = select(logged, -alt_sign_, alt_sign_);  // (-1)^(k+1)
   }
@@ -194,10 +216,14 @@ class FlightAccumulator {
     m2_[i] = select(logged, m2_[i] + delta * (d - mean), m2_[i]);
     mean_[i] = select(logged, mean, mean_[i]);
     alt_[i] = select(logged, alt_[i] + alt_sign_ * d, alt_[i]);  // the DFT's Nyquist bin of d
-    if (i == kUt && !thrust_share_) return;
+    if (!estimates_share(i)) return;
     const V y = filter(logged, z_[i], d);
     high_[i] = select(logged, high_[i] + y * y, high_[i]);
     cross_[i] = select(logged, cross_[i] + y * step_y_, cross_[i]);
+  }
+
+  bool estimates_share(int i) const {
+    return share_ == ShareInputs::all || (share_ == ShareInputs::torques && i != kUt);
   }
 
   // One step of the cascade with states z (updated in the logged lanes); returns its output.
@@ -261,7 +287,7 @@ class FlightAccumulator {
   int tail_ = 0;  // samples of ring-down after the end: the slowest pole's radius r^tail <= 1e-10
   // Every sum starts at 0 in every lane (set by the constructor: an xsimd batch's default
   // constructor leaves it unset).
-  bool thrust_share_ = true;
+  ShareInputs share_ = ShareInputs::all;
   V n_;
   V err2_[kOnlineTrackedCount], des2_[kOnlineTrackedCount], max_err_[kOnlineTrackedCount];
   V edge_[kChannelCount], reached_[kChannelCount], reach_step_[kChannelCount];
@@ -279,9 +305,10 @@ FlightStats FlightAccumulator<V, Order>::result(std::size_t lane) const {
   const double n = lane_value(n_, lane);
   r.samples = static_cast<long>(n);
   for (int j = 0; j < kOnlineTrackedCount; ++j) {
-    const double err2 = lane_value(err2_[j], lane), des2 = lane_value(des2_[j], lane);
-    if (des2 > 0.0) r.fitness[j] = 100.0 * (1.0 - std::sqrt(err2) / std::sqrt(des2));  // (85)
+    const double err2 = lane_value(err2_[j], lane);
+    r.fitness[j] = fitness_from_sums(err2, lane_value(des2_[j], lane));  // (85)
     r.max_abs_error[j] = lane_value(max_err_[j], lane);
+    if (n > 0.0) r.rms_error[j] = std::sqrt(err2 / n);
   }
   double sum = 0.0;
   bool all = true;
@@ -309,9 +336,8 @@ FlightStats FlightAccumulator<V, Order>::result(std::size_t lane) const {
     FlightStats::Input& in = r.input[i];
     in.saturation_fraction = lane_value(clamped_[i], lane) / n;
     in.total_variation_per_s = lane_value(tv_[i], lane) / (n * setup_[lane].t_s);
-    in.nyquist_power_share = i == kUt && !thrust_share_
-                                 ? 0.0
-                                 : share(n, high_energy(i, lane), lane_value(m2_[i], lane), lane_value(alt_[i], lane));
+    in.nyquist_power_share =
+        estimates_share(i) ? share(n, high_energy(i, lane), lane_value(m2_[i], lane), lane_value(alt_[i], lane)) : 0.0;
   }
   return r;
 }

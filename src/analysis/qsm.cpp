@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "analysis/online.hpp"
+
 namespace vtol {
 
 namespace {
@@ -103,40 +105,31 @@ std::optional<double> sampled_data_band(ControllerType type, double k1, double k
   return qsm_band(type, k1, k2, t_s, d + epsilon / t_s);
 }
 
+// Reaching, max |S| after it and the share inside from the campaign rows' accumulator
+// (analysis/online.hpp); the sign alternations, which a row does not report, here.
 QsmResult analyse_qsm(const Trajectory& traj, int ch, std::optional<double> band) {
   QsmResult r;
   r.channel = ch;
   r.band = band;
   if (!band) {
-    r.verdict = "no band";
+    r.verdict = to_string(QsmVerdict::no_band);
     return r;
   }
-  // A sample exactly on the band edge counts as inside, with room for round-off in S.
-  const double edge = *band * (1.0 + 1e-9) + 1e-15;
-  const std::size_t n = traj.samples.size();
-  std::size_t first = n;
-  for (std::size_t k = 0; k < n; ++k) {
-    if (std::abs(traj.samples[k].ctrl.S[ch]) <= edge) {
-      first = k;
-      break;
-    }
-  }
-  if (first == n) {
-    r.verdict = "not reached";
-    return r;
-  }
-  r.reaching_step = static_cast<long>(first);
-  std::size_t inside = 0, alternations = 0;
-  for (std::size_t k = first; k < n; ++k) {
-    const double S = traj.samples[k].ctrl.S[ch];
-    r.max_abs_after_reaching = std::max(r.max_abs_after_reaching, std::abs(S));
-    if (std::abs(S) <= edge) ++inside;
-    if (k + 1 < n && S * traj.samples[k + 1].ctrl.S[ch] < 0.0) ++alternations;
+  FlightSetup setup{{}, 1.0};  // t_s: no rate is read here
+  setup.band[ch] = band;
+  const FlightStats::Qsm q = analyse_stored(traj, setup).qsm[ch];
+  r.verdict = to_string(q.verdict);
+  if (!q.reaching_step) return r;
+  r.reaching_step = q.reaching_step;
+  r.max_abs_after_reaching = q.max_abs_after_reaching;
+  r.inside_fraction = q.inside_fraction;
+  const std::size_t first = static_cast<std::size_t>(*q.reaching_step), n = traj.samples.size();
+  std::size_t alternations = 0;
+  for (std::size_t k = first; k + 1 < n; ++k) {
+    if (traj.samples[k].ctrl.S[ch] * traj.samples[k + 1].ctrl.S[ch] < 0.0) ++alternations;
   }
   const std::size_t count = n - first;
-  r.inside_fraction = static_cast<double>(inside) / static_cast<double>(count);
   r.sign_alternation_rate = count > 1 ? static_cast<double>(alternations) / static_cast<double>(count - 1) : 0.0;
-  r.verdict = inside == count ? "holds" : "fails";
   return r;
 }
 

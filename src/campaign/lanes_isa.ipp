@@ -38,7 +38,7 @@ void fly_vector(const LaneJob* jobs, std::size_t n, LaneResult* out) {
   }
   LaneFlight<V> flight(runs, n);
   // The row reports the torques' power shares only: the thrust's filter is not run.
-  LaneObserver<V> obs{FlightAccumulator<V>(std::span<const FlightSetup>(setup, W), false), {}, {}};
+  LaneObserver<V> obs{FlightAccumulator<V>(std::span<const FlightSetup>(setup, W), ShareInputs::torques), {}, {}};
   for (std::size_t l = 0; l < W; ++l) {
     obs.positions[l] = l < n ? jobs[l].positions : nullptr;
     obs.k[l] = 0;

@@ -14,7 +14,7 @@ namespace {
 struct TuneArgs {
   std::string out, objective = "band";
   bool free_lambda = false, no_certify = false;
-  int budget = 2000;
+  int budget = 2000, figure_grid = 81;
   unsigned seed = 1;
 };
 
@@ -25,6 +25,8 @@ TuneRunOptions tune_options(const TuneArgs& ta) {
                                                    {{"band", TuneObjective::band}, {"margin", TuneObjective::margin}});
   if (ta.budget < 1) throw ScenarioError("--budget: must be >= 1 evaluation per channel, got " + std::to_string(ta.budget));
   o.search.budget = ta.budget;
+  if (ta.figure_grid < 2) throw ScenarioError("--figure-grid: must be >= 2 points per axis, got " + std::to_string(ta.figure_grid));
+  o.figure_grid = ta.figure_grid;
   o.search.seed = ta.seed;
   o.search.free_lambda = ta.free_lambda;
   o.certify = !ta.no_certify;
@@ -103,6 +105,7 @@ Subcommand add_tune(CLI::App& app) {
   tun->add_option("--budget", tn.budget, "Objective evaluations per channel (default 2000)");
   tun->add_option("--seed", tn.seed, "Seed of the search (default 1)");
   tun->add_flag("--no-certify", tn.no_certify, "Skip the certificates and the flight of the result");
+  tun->add_option("--figure-grid", tn.figure_grid, "Points per axis of the admissible-region figures (default 81)");
   return {tun, [a, tun] { return cmd_tune(a->scenario, a->tune, *tun); }};
 }
 

@@ -19,7 +19,6 @@ namespace vtol {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr int kGrid = 81;  // points per axis of the admissible-region figure
 // The [initial_state] keys of the scenario reader, in StateIndex order.
 const char* const kInitialKeys[kStateDim] = {"x", "y", "z", "phi", "theta", "psi",
                                              "x_dot", "y_dot", "z_dot", "phi_dot", "theta_dot", "psi_dot"};
@@ -327,9 +326,10 @@ DataBlock region_block(const TuneRun& run, int c, double lambda) {
   DataBlock b{std::string("columns: k1, log10 k2 [") + k2_unit(c) +
                   "], 1 - rho where admissible (undef: not); blank lines separate grid rows",
               {}};
-  for (int j = 0; j < kGrid; ++j) {
-    for (int i = 0; i < kGrid; ++i) {
-      const double k1 = -1.0 + 2.0 * (i + 0.5) / kGrid, lk2 = lo + (hi - lo) * j / (kGrid - 1.0);
+  const int n = std::max(2, run.options.figure_grid);
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const double k1 = -1.0 + 2.0 * (i + 0.5) / n, lk2 = lo + (hi - lo) * j / (n - 1.0);
       const TunePoint p = tune_point(run.input, c, lambda, k1, std::pow(10.0, lk2), TuneObjective::margin);
       b.rows.push_back({k1, lk2, p.feasible ? p.objective : kNaN});
     }

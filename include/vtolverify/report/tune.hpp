@@ -24,6 +24,7 @@ namespace vtol {
 struct TuneRunOptions {
   TuneOptions search;
   bool certify = true;  // the certificates and the flight (header)
+  int figure_grid = 81;  // points per axis of each admissible-region figure (>= 2)
 };
 
 // One gain set at the tuned scenario's t_s, law and design model.
