@@ -1,13 +1,20 @@
 find_package(Boost 1.74 REQUIRED COMPONENTS unit_test_framework)
 
 # One test executable per module, registered with CTest. A test's own code is compiled at
-# -O1 (-O0 under the sanitizers): what it tests is the library, built as the build type
+# -O1 (-O0 under the sanitizers, but OPTIMISED suites): what it tests is the library, built as the build type
 # says; the lower level halves the tests' compile time and, with -ffp-contract=off, gives
 # the same floating-point results as -O3 (test_lanes checks it: its lane flights, compiled
 # here, equal the library's bit for bit).
+# A suite that flies in its own unit (the lanes, the accumulator) says OPTIMISED: -O1 in
+# every build. (The level is chosen here, once: CMake drops a repeated -O1, so a later
+# target_compile_options(-O1) cannot undo the -O0.)
 function(vtolverify_add_test name)
   add_executable(test_${name} test_${name}.cpp)
-  target_compile_options(test_${name} PRIVATE $<IF:$<BOOL:${VTOLVERIFY_SANITIZE}>,-O0,-O1>)
+  if("OPTIMISED" IN_LIST ARGN OR NOT VTOLVERIFY_SANITIZE)
+    target_compile_options(test_${name} PRIVATE -O1)
+  else()
+    target_compile_options(test_${name} PRIVATE -O0)
+  endif()
   target_link_libraries(test_${name} PRIVATE vtolverify::core Boost::unit_test_framework
                         vtolverify_warnings)
   target_compile_definitions(test_${name} PRIVATE BOOST_TEST_DYN_LINK
@@ -102,10 +109,9 @@ endif()
 set_tests_properties(faults_cli PROPERTIES LABELS end_to_end)
 
 # The lane-parallel simulator: scalar lanes in the test, AVX2 lanes in their own unit.
-vtolverify_add_test(lanes)
-# Its lane flights are compiled here, not in the library: -O1 under the sanitizers too (at
-# -O0 the suite takes 194 s there, at -O1 under 40 s).
-target_compile_options(test_lanes PRIVATE -O1)
+# Its lane flights are compiled here, not in the library (at -O0 the suite takes 196 s under
+# the sanitizers).
+vtolverify_add_test(lanes OPTIMISED)
 target_sources(test_lanes PRIVATE lanes/avx2.cpp lanes/avx512.cpp)
 target_include_directories(test_lanes PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
 set_source_files_properties(lanes/avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-DEIGEN_MAX_STATIC_ALIGN_BYTES=16;-Dxsimd=xsimd_avx2")
@@ -123,9 +129,20 @@ target_link_libraries(test_elementary PRIVATE vtolverify_arb)
 # test_online_lanes.cpp against one lane, bit for bit, so no fused multiply-add the source
 # does not ask for in either file; only the lanes file is built for AVX2 (Eigen's Sample
 # changes size under AVX, so it never includes sim/trajectory.hpp).
-vtolverify_add_test(online)
-target_compile_options(test_online PRIVATE -O1)  # the accumulator runs in this unit (as test_lanes)
+vtolverify_add_test(online OPTIMISED)  # the accumulator runs in this unit
 target_sources(test_online PRIVATE test_online_lanes.cpp)
 target_include_directories(test_online PRIVATE ${PROJECT_SOURCE_DIR}/src)
 set_source_files_properties(test_online.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 set_source_files_properties(test_online_lanes.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-ffp-contract=off;-DEIGEN_MAX_STATIC_ALIGN_BYTES=16;-Dxsimd=xsimd_avx2")
+
+# The longest suites start first (CTest runs higher COST first; a fresh clone has no timing
+# history): their seconds in the Release and the sanitizer pass, measured on 2 cores.
+set(VTOLVERIFY_LONG_TESTS lanes 40 online 30 campaign_lanes 39 variants 25 campaign_mpi 24 assess 20
+    effects 18 robustness 16 tuning 15 certificate 14)
+if(NOT VTOLVERIFY_SANITIZE)
+  list(APPEND VTOLVERIFY_LONG_TESTS report 43 faults_cli 31 cli 24)
+endif()
+while(VTOLVERIFY_LONG_TESTS)
+  list(POP_FRONT VTOLVERIFY_LONG_TESTS test seconds)
+  set_tests_properties(${test} PROPERTIES COST ${seconds})
+endwhile()

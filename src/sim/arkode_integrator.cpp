@@ -12,11 +12,12 @@
 
 namespace vtol {
 
-namespace {
-
 using detail::ContextPtr;
 using detail::VectorPtr;
 using detail::check_sundials;
+
+// Named, not anonymous: Impl (external linkage) holds them.
+namespace detail {
 
 struct TableDeleter {
   void operator()(ARKodeButcherTable b) const { ARKodeButcherTable_Free(b); }
@@ -27,6 +28,12 @@ struct ErkDeleter {
 
 using TablePtr = std::unique_ptr<std::remove_pointer_t<ARKodeButcherTable>, TableDeleter>;
 using ErkPtr = std::unique_ptr<void, ErkDeleter>;
+
+}  // namespace detail
+using detail::TablePtr;
+using detail::ErkPtr;
+
+namespace {
 
 struct NamedTable {
   const char* name;

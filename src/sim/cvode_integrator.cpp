@@ -15,11 +15,12 @@ namespace vtol {
 
 const char* sundials_version() { return SUNDIALS_VERSION; }
 
-namespace {
-
 using detail::ContextPtr;
 using detail::VectorPtr;
 using detail::check_sundials;
+
+// Named, not anonymous: Impl (external linkage) holds them.
+namespace detail {
 
 struct NlsDeleter {
   void operator()(SUNNonlinearSolver s) const { SUNNonlinSolFree(s); }
@@ -31,7 +32,9 @@ struct CvodeDeleter {
 using NlsPtr = std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NlsDeleter>;
 using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
 
-}  // namespace
+}  // namespace detail
+using detail::NlsPtr;
+using detail::CvodePtr;
 
 struct CvodeIntegrator::Impl {
   // Declaration order is construction order; destruction runs in reverse, so CVODE's

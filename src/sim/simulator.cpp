@@ -8,6 +8,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "vtolverify/model/elementary.hpp"
 #include "vtolverify/sim/arkode_integrator.hpp"
@@ -72,6 +73,30 @@ double worst_sign(const ControllerConfig& c, int ch, double S, double t_s) {
   const double sigma = c.type == ControllerType::dtqsmc ? elem::tanh(S) : sgn(S);
   const double g = c.gains.k1[ch] * S - t_s * c.gains.k2[ch] * sigma;
   return g < 0.0 ? -1.0 : 1.0;
+}
+
+// The held values of the worst-case and table disturbances for sample k (each channel of
+// that kind): the sign against S, the table's row k.
+void hold_disturbance(Disturbance& dist, const ControllerConfig& c, const std::array<double, kChannelCount>& S, long k,
+                      double t_s) {
+  for (int ch = 0; ch < kChannelCount; ++ch) {
+    if (dist.ch[ch].kind == DistKind::worst) dist.ch[ch].held_sign = worst_sign(c, ch, S[ch], t_s);
+    if (dist.ch[ch].kind == DistKind::table && dist.table) dist.ch[ch].held_value = dist.table->at(k, ch);
+  }
+}
+
+// Why the state at a sample ends the run (nonfinite, attitude_singularity, diverged), or
+// nothing. The divergence message is "" (a short string: no allocation) while all is well.
+std::optional<std::pair<RunStatus, std::string>> state_failure(const StateVec& X, const std::array<AxisSample, 3>& ref,
+                                                               double divergence_limit) {
+  constexpr double kHalfPi = std::numbers::pi / 2.0;
+  if (!all_finite(X)) return std::pair{RunStatus::nonfinite, std::string("state became non-finite")};
+  if (std::abs(X[kPhi]) >= kHalfPi || std::abs(X[kTheta]) >= kHalfPi) {
+    return std::pair{RunStatus::attitude_singularity,
+                     std::string("|phi| or |theta| reached pi/2 (thrust law (33) divides by cos(phi)cos(theta))")};
+  }
+  if (std::string why = divergence(X, ref, divergence_limit); !why.empty()) return std::pair{RunStatus::diverged, why};
+  return std::nullopt;
 }
 
 }  // namespace
@@ -143,7 +168,6 @@ Trajectory simulate(const Scenario& s, const ControlLawFactory& law) {
 
   StateVec X = s.initial_state;
   InputVec u_held = InputVec::Zero();  // what the actuators hold before the first sample
-  constexpr double kHalfPi = std::numbers::pi / 2.0;
   double t_k = instant(0);
   for (long k = 0; k < N; ++k) {
     const double t_nom = static_cast<double>(k) * t_s;  // the time the controller believes
@@ -152,19 +176,9 @@ Trajectory simulate(const Scenario& s, const ControlLawFactory& law) {
       fail(RunStatus::interrupted, t_k, "interrupted by signal " + std::to_string(stop_signal()));
       break;
     }
-    if (!all_finite(X)) {
-      fail(RunStatus::nonfinite, t_k, "state became non-finite");
-      break;
-    }
-    if (std::abs(X[kPhi]) >= kHalfPi || std::abs(X[kTheta]) >= kHalfPi) {
-      fail(RunStatus::attitude_singularity, t_k,
-           "|phi| or |theta| reached pi/2 (thrust law (33) divides by cos(phi)cos(theta))");
-      break;
-    }
     const std::array<AxisSample, 3> ref = s.mission.at(t_nom);
-    // "" (a short string: no allocation) for as long as the state has not diverged.
-    if (const std::string why = divergence(X, ref, s.sim.divergence_limit); !why.empty()) {
-      fail(RunStatus::diverged, t_k, why);
+    if (const auto bad = state_failure(X, ref, s.sim.divergence_limit)) {
+      fail(bad->first, t_k, bad->second);
       break;
     }
     Sample& smp = traj.samples.emplace_back();
@@ -180,18 +194,7 @@ Trajectory simulate(const Scenario& s, const ControlLawFactory& law) {
       break;
     }
     smp.ctrl.u_applied = s.controller.saturation.apply(smp.ctrl.u_cmd);  // one rule for every law
-    if (worst) {
-      for (int c = 0; c < kChannelCount; ++c) {
-        if (dist.ch[c].kind == DistKind::worst) {
-          dist.ch[c].held_sign = worst_sign(s.controller, c, smp.ctrl.S[c], t_s);
-        }
-      }
-    }
-    if (table) {
-      for (int c = 0; c < kChannelCount; ++c) {
-        if (dist.ch[c].kind == DistKind::table) dist.ch[c].held_value = dist.table->at(k, c);
-      }
-    }
+    if (worst || table) hold_disturbance(dist, s.controller, smp.ctrl.S, k, t_s);
     smp.delta = dist.at(t_k);
     if (s.timing.drop_probability > 0.0 &&
         rng.uniform(Stream::drop, static_cast<std::uint64_t>(k)) < s.timing.drop_probability) {
