@@ -45,14 +45,15 @@ vtv_build() {
 
 # ---- the sanitizer build and the fuzz targets (scripts/run-tests.sh, step 2) ----------
 VTV_SAN_BUILD="${VTV_SAN_BUILD:-$VTV_ROOT/build-asan}"
-# libomp: SUNDIALS' CMake config asks for OpenMP; llvm-16: llvm-symbolizer, for file:line in reports.
-VTV_SAN_PACKAGES=(clang-16 libclang-rt-16-dev libomp-16-dev llvm-16)
+# libomp: SUNDIALS' CMake config asks for OpenMP; llvm-16: llvm-symbolizer, for file:line in
+# reports; lld-16: links the instrumented executables in a third of GNU ld's time.
+VTV_SAN_PACKAGES=(clang-16 libclang-rt-16-dev libomp-16-dev llvm-16 lld-16)
 
 vtv_build_sanitized() {
   vtv_install_deps "${VTV_SAN_PACKAGES[@]}"
   # Debug: assertions (Eigen's included) on; line tables only (file:line in reports, a
   # faster build than full -g); -O1 from VTOLVERIFY_SANITIZE.
-  CXX=clang++-16 cmake -S "$VTV_ROOT" -B "$VTV_SAN_BUILD" $(vtv_generator "$VTV_SAN_BUILD") -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-gline-tables-only \
+  CXX=clang++-16 cmake -S "$VTV_ROOT" -B "$VTV_SAN_BUILD" $(vtv_generator "$VTV_SAN_BUILD") -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-gline-tables-only -DCMAKE_EXE_LINKER_FLAGS=-fuse-ld=lld \
     -DVTOLVERIFY_FUZZ=ON -DVTOLVERIFY_WERROR=ON -DVTOLVERIFY_MPI=ON -DVTOLVERIFY_BENCH=OFF
   cmake --build "$VTV_SAN_BUILD" -j "$(nproc)"
 }
