@@ -144,5 +144,7 @@ if(NOT VTOLVERIFY_SANITIZE)
 endif()
 while(VTOLVERIFY_LONG_TESTS)
   list(POP_FRONT VTOLVERIFY_LONG_TESTS test seconds)
-  set_tests_properties(${test} PROPERTIES COST ${seconds})
+  if(TEST ${test})  # campaign_mpi exists only with VTOLVERIFY_MPI
+    set_tests_properties(${test} PROPERTIES COST ${seconds})
+  endif()
 endwhile()
