@@ -106,31 +106,39 @@ std::optional<double> sampled_data_band(ControllerType type, double k1, double k
 }
 
 // Reaching, max |S| after it and the share inside from the campaign rows' accumulator
-// (analysis/online.hpp); the sign alternations, which a row does not report, here.
+// (analysis/online.hpp), one pass for every channel; the sign alternations, which a row does
+// not report, here.
+std::array<QsmResult, kChannelCount> analyse_qsm(const Trajectory& traj,
+                                                 const std::array<std::optional<double>, kChannelCount>& bands) {
+  FlightSetup setup{bands, 1.0};  // t_s: no rate is read here
+  const bool any = std::any_of(bands.begin(), bands.end(), [](const auto& b) { return b.has_value(); });
+  const FlightStats f = any ? analyse_stored(traj, setup) : FlightStats{};
+  std::array<QsmResult, kChannelCount> out;
+  for (int ch = 0; ch < kChannelCount; ++ch) {
+    QsmResult& r = out[ch];
+    const FlightStats::Qsm& q = f.qsm[ch];
+    r.channel = ch;
+    r.band = bands[ch];
+    r.verdict = to_string(bands[ch] ? q.verdict : QsmVerdict::no_band);
+    if (!bands[ch] || !q.reaching_step) continue;
+    r.reaching_step = q.reaching_step;
+    r.max_abs_after_reaching = q.max_abs_after_reaching;
+    r.inside_fraction = q.inside_fraction;
+    const std::size_t first = static_cast<std::size_t>(*q.reaching_step), n = traj.samples.size();
+    std::size_t alternations = 0;
+    for (std::size_t k = first; k + 1 < n; ++k) {
+      if (traj.samples[k].ctrl.S[ch] * traj.samples[k + 1].ctrl.S[ch] < 0.0) ++alternations;
+    }
+    const std::size_t count = n - first;
+    r.sign_alternation_rate = count > 1 ? static_cast<double>(alternations) / static_cast<double>(count - 1) : 0.0;
+  }
+  return out;
+}
+
 QsmResult analyse_qsm(const Trajectory& traj, int ch, std::optional<double> band) {
-  QsmResult r;
-  r.channel = ch;
-  r.band = band;
-  if (!band) {
-    r.verdict = to_string(QsmVerdict::no_band);
-    return r;
-  }
-  FlightSetup setup{{}, 1.0};  // t_s: no rate is read here
-  setup.band[ch] = band;
-  const FlightStats::Qsm q = analyse_stored(traj, setup).qsm[ch];
-  r.verdict = to_string(q.verdict);
-  if (!q.reaching_step) return r;
-  r.reaching_step = q.reaching_step;
-  r.max_abs_after_reaching = q.max_abs_after_reaching;
-  r.inside_fraction = q.inside_fraction;
-  const std::size_t first = static_cast<std::size_t>(*q.reaching_step), n = traj.samples.size();
-  std::size_t alternations = 0;
-  for (std::size_t k = first; k + 1 < n; ++k) {
-    if (traj.samples[k].ctrl.S[ch] * traj.samples[k + 1].ctrl.S[ch] < 0.0) ++alternations;
-  }
-  const std::size_t count = n - first;
-  r.sign_alternation_rate = count > 1 ? static_cast<double>(alternations) / static_cast<double>(count - 1) : 0.0;
-  return r;
+  std::array<std::optional<double>, kChannelCount> bands{};
+  bands[ch] = band;
+  return analyse_qsm(traj, bands)[ch];
 }
 
 }  // namespace vtol

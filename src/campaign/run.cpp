@@ -171,7 +171,10 @@ void analyse(const Trajectory& t, const Scenario& s, RunRow& r) {
   r.band_holds = true;
   for (int ch = 0; ch < kChannelCount; ++ch) {
     r.band[ch] = qsm_band(s.controller.type, s.controller.gains.k1[ch], s.controller.gains.k2[ch], s.sim.t_s, d[ch]);
-    const QsmResult q = analyse_qsm(t, ch, r.band[ch]);
+  }
+  const std::array<QsmResult, kChannelCount> qsm = analyse_qsm(t, r.band);
+  for (int ch = 0; ch < kChannelCount; ++ch) {
+    const QsmResult& q = qsm[ch];
     r.max_abs_S[ch] = q.max_abs_after_reaching;
     r.inside_fraction[ch] = q.inside_fraction;
     r.band_holds = r.band_holds && q.verdict == "holds";

@@ -49,11 +49,11 @@ std::string trajectory_csv(const Trajectory& traj) {
 std::array<QsmResult, kChannelCount> run_bands(const Scenario& s, const Trajectory& traj) {
   const DistVec d = s.disturbance.bounds();
   const Gains& G = s.controller.gains;
-  std::array<QsmResult, kChannelCount> out;
+  std::array<std::optional<double>, kChannelCount> bands;
   for (int c = 0; c < kChannelCount; ++c) {  // (36), (66)-(68): the band of the reaching law
-    out[c] = analyse_qsm(traj, c, qsm_band(s.controller.type, G.k1[c], G.k2[c], s.sim.t_s, d[c]));
+    bands[c] = qsm_band(s.controller.type, G.k1[c], G.k2[c], s.sim.t_s, d[c]);
   }
-  return out;
+  return analyse_qsm(traj, bands);
 }
 
 namespace {

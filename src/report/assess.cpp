@@ -28,10 +28,11 @@ AssessFlight fly(Scenario s, PlantKind plant) {
   f.plant = plant;
   f.traj = simulate(s);
   const Gains& G = s.controller.gains;
+  std::array<std::optional<double>, kChannelCount> bands;
   for (int c = 0; c < kChannelCount; ++c) {
-    const double d = s.disturbance.ch[c].bound();
-    f.qsm[c] = analyse_qsm(f.traj, c, qsm_band(s.controller.type, G.k1[c], G.k2[c], s.sim.t_s, d));
+    bands[c] = qsm_band(s.controller.type, G.k1[c], G.k2[c], s.sim.t_s, s.disturbance.ch[c].bound());
   }
+  f.qsm = analyse_qsm(f.traj, bands);
   f.chatter = analyse_chattering(f.traj, s.sim.t_s);
   return f;
 }

@@ -44,9 +44,9 @@ RunRecord analyse_run(const Scenario& s, const RunKey& key, const Trajectory& t)
   r.metrics = compute_metrics(t);
   const DistVec d = s.disturbance.bounds();
   const Gains& G = s.controller.gains;
-  for (int c = 0; c < kChannelCount; ++c) {
-    r.qsm[c] = analyse_qsm(t, c, qsm_band(s.controller.type, G.k1[c], G.k2[c], s.sim.t_s, d[c]));
-  }
+  std::array<std::optional<double>, kChannelCount> bands;
+  for (int c = 0; c < kChannelCount; ++c) bands[c] = qsm_band(s.controller.type, G.k1[c], G.k2[c], s.sim.t_s, d[c]);
+  r.qsm = analyse_qsm(t, bands);
   r.chatter = analyse_chattering(t, s.sim.t_s);
   r.wall_s = t.wall_s;
   return r;

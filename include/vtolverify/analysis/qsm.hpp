@@ -52,6 +52,7 @@
 // sign every sample, reaching 3.45e-3 m/s at (84), 12.5 ms, against t_s d / (1 - |c|) =
 // 1.27e-3. The report uses b_sd to tell a hold-term overshoot from a divergence (its bins),
 // never as a certificate.
+#include <array>
 #include <optional>
 #include <string>
 
@@ -103,5 +104,8 @@ struct QsmResult {
 
 /// The band analysis of channel `ch` of a run, with the band of its scenario.
 QsmResult analyse_qsm(const Trajectory& traj, int ch, std::optional<double> band);
+/// The same for every channel in one pass over the samples (bands[c]: channel c's band).
+std::array<QsmResult, kChannelCount> analyse_qsm(const Trajectory& traj,
+                                                 const std::array<std::optional<double>, kChannelCount>& bands);
 
 }  // namespace vtol
