@@ -30,7 +30,7 @@
 #include <random>
 #include <thread>
 
-#include "campaign/lanes.hpp"
+#include "analysis/lanes.hpp"
 #include "soundness_lanes.hpp"
 #include "soundness_plan.hpp"
 #include "timing.hpp"

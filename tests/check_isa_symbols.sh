@@ -1,5 +1,5 @@
 #!/bin/sh
-# The instruction-set units of the lane simulator (src/campaign/lanes_avx*.cpp) are compiled
+# The instruction-set units of the lane simulator (src/analysis/lanes_avx*.cpp) are compiled
 # with -mavx2 or -mavx512f. An inline function they define with vague linkage (nm: W, V) could
 # be the copy the linker keeps for the whole program, and then run on a CPU without those
 # instructions. So every such symbol they define must belong to their own renamed xsimd

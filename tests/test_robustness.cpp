@@ -256,6 +256,53 @@ BOOST_AUTO_TEST_CASE(reported_edges_fly_as_reported) {
   BOOST_TEST(!flies("paper84", PlantKind::hybrid, RobustQuantity::x_move, 2.0));
 }
 
+// The searches fly in SIMD lanes, several searches to a vector; each must be the search of
+// one flight at a time: find_edge here, on simulate() with one RK4 step per interval (the
+// lanes' method on the true plant) and judge_flight. Every value flown, verdict and status
+// must be equal, not close: a lane flight equals simulate() bit for bit (test_lanes).
+// Both gain sets on both plants for theta and the x move (8 searches: the two plants must
+// not share a vector), and on the Euler model for all seven quantities (14 searches, more
+// than one vector, so that searches change vectors between probes).
+BOOST_AUTO_TEST_CASE(searches_in_lanes_equal_one_flight_at_a_time) {
+  RobustnessOptions o;
+  o.gains = {"paper86", "paper84"};
+  o.quantities = {RobustQuantity::theta, RobustQuantity::x_move};
+  RobustnessData r = run_robustness(Scenario{}, o, 2, false);
+  o.plants = {PlantKind::euler};
+  o.quantities = {std::begin(kRobustQuantities), std::end(kRobustQuantities)};
+  const RobustnessData eu = run_robustness(Scenario{}, o, 2, false);
+  r.edges.insert(r.edges.end(), eu.edges.begin(), eu.edges.end());
+  BOOST_TEST(r.edges.size() == 22u);
+  for (const RobustEdge& e : r.edges) {
+    BOOST_TEST_CONTEXT(e.gains << " " << to_string(e.plant) << " " << info(e.quantity).name) {
+      const Scenario base;
+      const Scenario cell = cell_scenario(base, {e.gains, e.ts, e.plant, ControllerType::dtqsmc, base.controller.feedforward});
+      std::vector<double> flown;
+      const EdgeSearch one = find_edge(
+          [&](double v) {
+            flown.push_back(v);
+            Scenario s = robust_scenario(cell, e.quantity, v, o);
+            s.sim.integrator = IntegratorKind::rk4;
+            return judge_flight(s, simulate(s), o);
+          },
+          e.search.good, e.search.bad, o.resolution);
+      const EdgeSearch& lanes = e.search;
+      BOOST_TEST(e.confirmed == (e.plant == PlantKind::hybrid));  // else the search was repeated on CVODE
+      BOOST_TEST(lanes.outcome == one.outcome);
+      BOOST_TEST(lanes.flights == one.flights);
+      BOOST_TEST(lanes.failed_status == one.failed_status);
+      BOOST_TEST(lanes.monotone == one.monotone);
+      BOOST_TEST((lanes.survived == one.survived || (std::isnan(lanes.survived) && std::isnan(one.survived))));
+      BOOST_TEST((lanes.failed == one.failed || (std::isnan(lanes.failed) && std::isnan(one.failed))));
+      BOOST_REQUIRE(lanes.checks.size() == one.checks.size());
+      for (std::size_t i = 0; i < one.checks.size(); ++i) {
+        BOOST_TEST(lanes.checks[i].value == one.checks[i].value);
+        BOOST_TEST(lanes.checks[i].probe.status == one.checks[i].probe.status);
+      }
+    }
+  }
+}
+
 BOOST_AUTO_TEST_CASE(disabled_runs_nothing) {
   RobustnessOptions o;
   o.enabled = false;

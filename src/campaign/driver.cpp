@@ -16,7 +16,7 @@
 #include <thread>
 
 #include "campaign/internal.hpp"
-#include "campaign/lanes.hpp"
+#include "analysis/lanes.hpp"
 #include "vtolverify/campaign/campaign.hpp"
 #include "vtolverify/campaign/statistics.hpp"
 #include "vtolverify/io/interrupt.hpp"
@@ -203,7 +203,11 @@ bool run_pending(const Campaign& c, const std::vector<long>& pending, const fs::
   detail::Progress progress(out.total, out.skipped, opts.progress);
   // Runs are taken `chunk` at a time: one SIMD vector's worth for the lane simulator.
   const std::size_t chunk = static_cast<std::size_t>(c.lanes > 0 ? c.lanes : detail::widest_lanes());
-  detail::lane_batch(static_cast<int>(chunk));  // refuses, before any flight, a width this CPU lacks
+  try {
+    detail::lane_batch(static_cast<int>(chunk));  // refuses, before any flight, a width this CPU lacks
+  } catch (const detail::LaneWidthError& e) {
+    throw CampaignError(e.what());
+  }
   auto worker = [&]() {
     while (!stop.load() && !stop_requested()) {
       const std::size_t i = next.fetch_add(chunk);

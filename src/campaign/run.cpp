@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "campaign/internal.hpp"
-#include "campaign/lanes.hpp"
+#include "analysis/lanes.hpp"
 #include "vtolverify/analysis/chattering.hpp"
 #include "vtolverify/analysis/metrics.hpp"
 #include "vtolverify/analysis/qsm.hpp"
@@ -393,8 +393,8 @@ std::vector<RunRow> execute_runs(const Campaign& c, const std::vector<long>& run
   for (std::vector<LaneCase>* cases : {&hybrid, &euler}) {
     try {
       fly_lane_cases(c, *cases, rows);
-    } catch (const CampaignError&) {
-      throw;  // a width this CPU does not run: the campaign's error
+    } catch (const detail::LaneWidthError& e) {
+      throw CampaignError(e.what());  // a width this CPU does not run: the campaign's error
     } catch (const std::bad_alloc&) {
       for (const LaneCase& lc : *cases) rows[lc.index].status = "out_of_memory";
     } catch (const std::exception&) {

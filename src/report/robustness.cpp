@@ -1,10 +1,11 @@
 #include "vtolverify/report/robustness.hpp"
 
-#include "report/parallel.hpp"
+#include "analysis/lanes.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <functional>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -28,7 +29,7 @@ const char* to_string(EdgeOutcome o) {
   return "?";
 }
 
-EdgeSearch find_edge(const std::function<Probe(double)>& survives, double good, double bad, double resolution) {
+EdgeBisection::EdgeBisection(double good, double bad, double resolution) {
   if (!(good > 0.0) || !(bad > 0.0) || !std::isfinite(good) || !std::isfinite(bad) || good == bad) {
     throw std::invalid_argument("find_edge: the bracket's ends must be distinct, finite and > 0, got " +
                                 fmt(good, "%g") + " and " + fmt(bad, "%g"));
@@ -37,41 +38,71 @@ EdgeSearch find_edge(const std::function<Probe(double)>& survives, double good, 
     throw std::invalid_argument("find_edge: the resolution must be finite and > 0, got " + fmt(resolution, "%g"));
   }
   constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
-  EdgeSearch e;
-  e.good = good, e.bad = bad, e.resolution = resolution, e.survived = kUnset, e.failed = kUnset;
-  auto fly = [&](double v) {
-    ++e.flights;
-    return survives(v);
-  };
-  const Probe at_good = fly(good);
-  if (!at_good.survived) {
-    e.outcome = EdgeOutcome::all_fail, e.failed = good, e.failed_status = at_good.status;
-    return e;
+  e_.good = good, e_.bad = bad, e_.resolution = resolution, e_.survived = kUnset, e_.failed = kUnset;
+  v_ = good;  // both ends first
+}
+
+std::optional<double> EdgeBisection::next() const {
+  if (step_ == Step::done) return std::nullopt;
+  return v_;
+}
+
+void EdgeBisection::halve_or_check() {
+  const double m = std::sqrt(g_ * b_);  // the midpoint on a log scale
+  if (std::max(g_, b_) / std::min(g_, b_) > 1.0 + e_.resolution && m != g_ && m != b_) {  // a double between them
+    step_ = Step::halve, v_ = m;
+    return;
   }
-  const Probe at_bad = fly(bad);
-  if (at_bad.survived) {
-    e.outcome = EdgeOutcome::all_survive, e.survived = bad;
-    return e;
-  }
-  double g = good, b = bad;
-  std::string b_status = at_bad.status;
-  while (std::max(g, b) / std::min(g, b) > 1.0 + resolution) {
-    const double m = std::sqrt(g * b);  // the midpoint on a log scale
-    if (m == g || m == b) break;        // no double between them
-    const Probe p = fly(m);
-    if (p.survived) {
-      g = m;
-    } else {
-      b = m, b_status = p.status;
+  e_.outcome = EdgeOutcome::bracketed, e_.survived = g_, e_.failed = b_, e_.failed_status = b_status_;
+  step_ = Step::check, v_ = e_.good + 0.25 * (g_ - e_.good);
+}
+
+void EdgeBisection::record(const Probe& p) {
+  if (step_ == Step::done) throw std::logic_error("EdgeBisection::record: the search is over");
+  ++e_.flights;
+  switch (step_) {
+    case Step::good:
+      if (!p.survived) {
+        e_.outcome = EdgeOutcome::all_fail, e_.failed = e_.good, e_.failed_status = p.status, step_ = Step::done;
+      } else {
+        step_ = Step::bad, v_ = e_.bad;
+      }
+      return;
+    case Step::bad:
+      if (p.survived) {
+        e_.outcome = EdgeOutcome::all_survive, e_.survived = e_.bad, step_ = Step::done;
+        return;
+      }
+      g_ = e_.good, b_ = e_.bad, b_status_ = p.status;
+      halve_or_check();
+      return;
+    case Step::halve:
+      if (p.survived) {
+        g_ = v_;
+      } else {
+        b_ = v_, b_status_ = p.status;
+      }
+      halve_or_check();
+      return;
+    case Step::check: {
+      e_.checks.push_back({v_, p});
+      e_.monotone = e_.monotone && p.survived;
+      const double f[] = {0.25, 0.5, 0.75};  // of the way from the good end to the survived edge
+      if (e_.checks.size() == std::size(f)) {
+        step_ = Step::done;
+      } else {
+        v_ = e_.good + f[e_.checks.size()] * (g_ - e_.good);
+      }
+      return;
     }
+    case Step::done: return;
   }
-  e.outcome = EdgeOutcome::bracketed, e.survived = g, e.failed = b, e.failed_status = b_status;
-  for (double f : {0.25, 0.5, 0.75}) {
-    const double v = good + f * (g - good);
-    e.checks.push_back({v, fly(v)});
-    e.monotone = e.monotone && e.checks.back().probe.survived;
-  }
-  return e;
+}
+
+EdgeSearch find_edge(const std::function<Probe(double)>& survives, double good, double bad, double resolution) {
+  EdgeBisection b(good, bad, resolution);
+  while (const std::optional<double> v = b.next()) b.record(survives(*v));
+  return b.result();
 }
 
 const RobustQuantityInfo& info(RobustQuantity q) {
@@ -102,29 +133,46 @@ double small_disturbance(RobustQuantity q) {
   return 0.0;
 }
 
-Probe judge_flight(const Scenario& s, const Trajectory& t, const RobustnessOptions& o) {
-  if (t.status != RunStatus::ok) {
-    return {false, std::string(to_string(t.status)) + " at " + fmt(t.fail_time, "%.3g") + " s"};
-  }
-  const double t_N = static_cast<double>(t.planned) * s.sim.t_s;  // s: the instant of final_state
-  int worst = 0;
-  double e_worst = -1.0;  // m
-  auto consider = [&](const StateVec& X, const std::array<AxisSample, 3>& ref) {
+namespace {
+
+// The largest position error |x - x_d|, |y - y_d|, |z - z_d| (m) of the samples shown, with
+// its axis; a NaN error counts as the worst and stays it.
+struct WorstError {
+  int axis = 0;
+  double e = -1.0;  // m
+  void add(const double* x, const std::array<AxisSample, 3>& ref) {  // x: x, y, z (m)
     for (int a = 0; a < 3; ++a) {
-      const double e = std::abs(X[kX + a] - ref[a].pos);
-      if (std::isnan(e_worst)) return;              // a NaN error stays the worst
-      if (!(e <= e_worst)) e_worst = e, worst = a;  // NaN counts as the worst
+      const double d = std::abs(x[a] - ref[a].pos);
+      if (std::isnan(e)) return;
+      if (!(d <= e)) e = d, axis = a;
     }
-  };
-  for (const Sample& m : t.samples) {
-    if (m.t >= t_N - o.window_s) consider(m.X, m.ref);
   }
-  consider(t.final_state, s.mission.at(t_N));
-  if (!(e_worst < o.tolerance_m)) {
-    return {false, std::string("off the reference: |e_") + kAxisNames[worst] + "| = " + fmt(e_worst, "%.3g") +
+};
+static_assert(kX == 0 && kY == 1 && kZ == 2, "the positions lead the state");
+
+Probe failed_flight(RunStatus status, double fail_time) {
+  return {false, std::string(to_string(status)) + " at " + fmt(fail_time, "%.3g") + " s"};
+}
+
+Probe verdict(const WorstError& w, const RobustnessOptions& o) {
+  if (!(w.e < o.tolerance_m)) {
+    return {false, std::string("off the reference: |e_") + kAxisNames[w.axis] + "| = " + fmt(w.e, "%.3g") +
                        " m in the last " + fmt(o.window_s, "%g") + " s"};
   }
   return {true, "ok"};
+}
+
+}  // namespace
+
+Probe judge_flight(const Scenario& s, const Trajectory& t, const RobustnessOptions& o) {
+  if (t.status != RunStatus::ok) return failed_flight(t.status, t.fail_time);
+  const double t_N = static_cast<double>(t.planned) * s.sim.t_s;  // s: the instant of final_state
+  WorstError w;
+  for (const Sample& m : t.samples) {
+    if (m.t >= t_N - o.window_s) w.add(m.X.data() + kX, m.ref);
+  }
+  w.add(t.final_state.data() + kX, s.mission.at(t_N));
+  return verdict(w, o);
 }
 
 double x_move_duration(const Scenario& s) {
@@ -158,18 +206,74 @@ struct Stopped {};  // a flight of the search was stopped by SIGINT/SIGTERM
 
 struct Plan {
   Scenario cell;
-  RobustEdge edge;  // key only, filled by run()
+  RobustEdge edge;  // key only, filled by the search
   double good = 0.0, bad = 0.0;
+  std::optional<EdgeBisection> lanes;  // the search flown in lanes
 };
 
 // The probe of quantity q at value v, with the hybrid plant flown by `integrator`.
-Probe fly_probe(const Plan& p, const RobustnessOptions& o, IntegratorKind integrator, double v) {
+Scenario probe_scenario(const Plan& p, const RobustnessOptions& o, IntegratorKind integrator, double v) {
   Scenario s = robust_scenario(p.cell, p.edge.quantity, v, o);
   s.sim.integrator = integrator;
   validate(s, KeyOrigins{});
+  return s;
+}
+
+Probe fly_probe(const Plan& p, const RobustnessOptions& o, IntegratorKind integrator, double v) {
+  const Scenario s = probe_scenario(p, o, integrator, v);
   const Trajectory t = simulate(s);
   if (t.status == RunStatus::interrupted) throw Stopped{};
   return judge_flight(s, t, o);
+}
+
+// judge_flight on a lane flight of s: its outcome, and the instants and positions it recorded.
+Probe judge_lane(const Scenario& s, const LaneOutcome& out, const std::vector<double>& times,
+                 const std::vector<double>& positions, long N, const RobustnessOptions& o) {
+  if (out.status != RunStatus::ok) return failed_flight(out.status, out.fail_time);
+  const double t_N = static_cast<double>(N) * s.sim.t_s;
+  WorstError w;
+  for (long k = 0; k < out.samples_logged; ++k) {  // simulate()'s Sample k: ref at the nominal k t_s
+    if (times[k] >= t_N - o.window_s) w.add(&positions[3 * k], s.mission.at(static_cast<double>(k) * s.sim.t_s));
+  }
+  w.add(out.final_state.data() + kX, s.mission.at(t_N));
+  return verdict(w, o);
+}
+
+// The integrator of the lane flights: one RK4 step per sample interval on the true plant.
+IntegratorKind lane_integrator(const Plan& p) {
+  return p.cell.sim.plant == PlantKind::hybrid ? IntegratorKind::rk4 : p.cell.sim.integrator;
+}
+
+// Flies the next probe of every search in `batch` (one plant kind, at most the vector's
+// width) in one vector, and records each verdict. Throws Stopped on SIGINT/SIGTERM.
+void fly_next_probes(const std::vector<Plan*>& batch, const RobustnessOptions& o, detail::LaneBatchFn fly) {
+  struct Lane {
+    Scenario s;
+    LaneRun run;
+    std::vector<double> times, positions;
+  };
+  const std::size_t n = batch.size();
+  std::vector<Lane> lane(n);
+  std::vector<detail::LaneJob> jobs(n);
+  std::vector<detail::LaneResult> res(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Plan& p = *batch[i];
+    lane[i].s = probe_scenario(p, o, lane_integrator(p), *p.lanes->next());
+    lane[i].run = make_lane_run(lane[i].s);
+    lane[i].times.assign(static_cast<std::size_t>(lane[i].run.N), 0.0);
+    lane[i].positions.assign(3 * static_cast<std::size_t>(lane[i].run.N), 0.0);
+    jobs[i].run = &lane[i].run;
+    jobs[i].setup.t_s = lane[i].s.sim.t_s;
+    jobs[i].times = lane[i].times.data(), jobs[i].positions = lane[i].positions.data();
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  fly(jobs.data(), n, res.data());
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (res[i].outcome.status == RunStatus::interrupted) throw Stopped{};
+    batch[i]->lanes->record(judge_lane(lane[i].s, res[i].outcome, lane[i].times, lane[i].positions, lane[i].run.N, o));
+    batch[i]->edge.wall_s += wall / static_cast<double>(n);  // the vector's time, shared
+  }
 }
 
 // The values whose verdicts decide a search's outcome, with the verdict each had.
@@ -182,14 +286,12 @@ std::vector<std::pair<double, bool>> deciding_flights(const EdgeSearch& e) {
   return {};
 }
 
-void run(Plan& p, const RobustnessOptions& o) {
+// After the lanes' search: on the true plant, the deciding flights again on CVODE, and where
+// they disagree the whole search on CVODE, one flight at a time.
+void confirm(Plan& p, const RobustnessOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  const bool hybrid = p.cell.sim.plant == PlantKind::hybrid;
-  auto search_with = [&](IntegratorKind integrator) {
-    return find_edge([&](double v) { return fly_probe(p, o, integrator, v); }, p.good, p.bad, o.resolution);
-  };
-  p.edge.search = search_with(hybrid ? IntegratorKind::rk4 : p.cell.sim.integrator);
-  if (hybrid) {
+  p.edge.search = p.lanes->result();
+  if (p.cell.sim.plant == PlantKind::hybrid) {
     bool agree = true;
     for (const auto& [v, survived] : deciding_flights(p.edge.search)) {
       ++p.edge.cvode_flights;
@@ -197,11 +299,12 @@ void run(Plan& p, const RobustnessOptions& o) {
     }
     p.edge.confirmed = agree;
     if (!agree) {  // RK4 and CVODE part at the edge: the search again, on CVODE
-      p.edge.search = search_with(IntegratorKind::cvode);
+      p.edge.search = find_edge([&](double v) { return fly_probe(p, o, IntegratorKind::cvode, v); }, p.good, p.bad,
+                                o.resolution);
       p.edge.cvode_flights += p.edge.search.flights;
     }
   }
-  p.edge.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  p.edge.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 std::string edge_text(const EdgeSearch& s, const char* unit) {
@@ -213,6 +316,90 @@ std::string edge_text(const EdgeSearch& s, const char* unit) {
     case EdgeOutcome::all_fail: return std::string("all fail from ") + fmt(s.good, "%.3g") + " " + unit;
   }
   return "?";
+}
+
+// Every plan's search, on `jobs` threads. A thread takes up to one vector's worth of ready
+// searches on the plant of the first ready one, in plan order (the longest flights first),
+// flies their next probes in one vector, hands back those still searching and confirms the
+// finished ones on CVODE (confirm). done(edge, count) runs under the lock for each finished
+// plan. The first exception stops every thread and is rethrown as std::runtime_error after
+// all have joined; a stop request (SIGINT/SIGTERM) drops the unfinished searches. Returns
+// finished[i] = 1 for every plan finished.
+std::vector<char> search_in_lanes(std::vector<Plan>& plan, const RobustnessOptions& o, int jobs,
+                                  const std::function<void(const RobustEdge&, std::size_t)>& done) {
+  enum State : char { ready, busy, finished };
+  const detail::LaneBatchFn fly = detail::lane_batch(detail::widest_lanes());
+  const std::size_t width = static_cast<std::size_t>(detail::widest_lanes());
+  std::vector<char> state(plan.size(), ready);
+  std::mutex mu;
+  std::condition_variable changed;
+  std::size_t count = 0;
+  bool stop = false;
+  std::string error;
+  // Under the lock: the next batch, empty when no search is ready.
+  auto take = [&] {
+    std::vector<Plan*> batch;
+    for (std::size_t i = 0; i < plan.size() && batch.size() < width; ++i) {
+      if (state[i] != ready || (!batch.empty() && plan[i].cell.sim.plant != batch.front()->cell.sim.plant)) continue;
+      state[i] = busy;
+      batch.push_back(&plan[i]);
+    }
+    return batch;
+  };
+  auto settle = [&](Plan* p, State s) {  // under the lock
+    state[static_cast<std::size_t>(p - plan.data())] = s;
+    if (s == finished && done) done(p->edge, ++count);
+  };
+  auto worker = [&] {
+    for (;;) {
+      std::vector<Plan*> batch;
+      {
+        std::unique_lock<std::mutex> lock(mu);
+        changed.wait(lock, [&] {
+          return stop || std::count(state.begin(), state.end(), ready) > 0 ||
+                 std::count(state.begin(), state.end(), busy) == 0;
+        });
+        if (stop || stop_requested()) return;
+        batch = take();
+        if (batch.empty()) return;  // nothing ready, nothing flying: every search is over
+      }
+      try {
+        fly_next_probes(batch, o, fly);
+        std::vector<Plan*> over;
+        {
+          const std::lock_guard<std::mutex> lock(mu);
+          for (Plan* p : batch) {
+            if (p->lanes->done()) {
+              over.push_back(p);
+            } else {
+              settle(p, ready);
+            }
+          }
+        }
+        changed.notify_all();
+        for (Plan* p : over) {
+          confirm(*p, o);
+          const std::lock_guard<std::mutex> lock(mu);
+          settle(p, finished);
+        }
+      } catch (const Stopped&) {
+        const std::lock_guard<std::mutex> lock(mu);
+        stop = true;
+      } catch (const std::exception& e) {
+        const std::lock_guard<std::mutex> lock(mu);
+        if (error.empty()) error = e.what();
+        stop = true;
+      }
+      changed.notify_all();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::max(1, jobs); ++t) pool.emplace_back(worker);
+  for (std::thread& t : pool) t.join();
+  if (!error.empty()) throw std::runtime_error(error);
+  std::vector<char> out(plan.size());
+  for (std::size_t i = 0; i < plan.size(); ++i) out[i] = state[i] == finished;
+  return out;
 }
 
 }  // namespace
@@ -246,29 +433,19 @@ RobustnessData run_robustness(const Scenario& base, const RobustnessOptions& o, 
           } else {
             p.good = info(q).good, p.bad = info(q).bad;
           }
+          p.lanes.emplace(p.good, p.bad, o.resolution);
           plan.push_back(std::move(p));
         }
       }
     }
   }
   out.planned = plan.size();
-  const std::vector<char> finished = run_parallel(
-      plan.size(), jobs,
-      [&](std::size_t i) {
-        try {
-          run(plan[i], o);
-        } catch (const Stopped&) {
-          return false;
-        }
-        return true;
-      },
-      [&](std::size_t i, std::size_t n) {
-        if (!progress) return;
-        const RobustEdge& r = plan[i].edge;
-        std::fprintf(stderr, "[%2zu/%zu] robustness %s t_s=%g %s %s: %s (%d flights in %.1f s)\n", n, plan.size(),
-                     r.gains.c_str(), r.ts, to_string(r.plant), info(r.quantity).name,
-                     edge_text(r.search, info(r.quantity).unit).c_str(), r.search.flights, r.wall_s);
-      });
+  const std::vector<char> finished = search_in_lanes(plan, o, jobs, [&](const RobustEdge& r, std::size_t n) {
+    if (!progress) return;
+    std::fprintf(stderr, "[%2zu/%zu] robustness %s t_s=%g %s %s: %s (%d flights in %.1f s)\n", n, plan.size(),
+                 r.gains.c_str(), r.ts, to_string(r.plant), info(r.quantity).name,
+                 edge_text(r.search, info(r.quantity).unit).c_str(), r.search.flights, r.wall_s);
+  });
   for (std::size_t i = 0; i < plan.size(); ++i) {
     if (finished[i]) out.edges.push_back(std::move(plan[i].edge));
   }

@@ -48,9 +48,15 @@
 // outcome, and the edge is known to the resolution only.
 //
 // Cost: a search takes 2 + ceil(log2(ln(bad/good) / ln(1 + resolution))) + 3 flights (12 for
-// a bracket of 1000 at 10 %). The searches are independent and run on the report's threads.
+// a bracket of 1000 at 10 %). The searches are independent. They fly in SIMD lanes
+// (analysis/lanes.hpp): each of the report's threads takes up to one vector's worth of
+// searches on one plant kind and flies the next probe of each in one vector, so a lane is
+// one search's flight. A lane flight equals simulate() with IntegratorKind::rk4 (or the
+// Euler model) bit for bit, so the searches and their outcomes are those of one flight at a
+// time; only the CVODE flights are flown one at a time.
 #include <functional>
 #include <iterator>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -88,6 +94,27 @@ struct EdgeSearch {
   std::vector<EdgeCheck> checks; // the monotonicity checks (bracketed only)
   bool monotone = true;          // every check survived
   int flights = 0;               // evaluations of the predicate
+};
+
+/// The search of find_edge, one question at a time: next() is the value to fly next (none
+/// once the search is over), record() takes its verdict. run_robustness asks up to one SIMD
+/// vector's worth of searches their next values and flies them together.
+class EdgeBisection {
+ public:
+  /// Throws std::invalid_argument on a bad bracket or resolution (find_edge).
+  EdgeBisection(double good, double bad, double resolution);
+  std::optional<double> next() const;
+  void record(const Probe& p);  // the verdict at *next()
+  bool done() const { return step_ == Step::done; }
+  const EdgeSearch& result() const { return e_; }
+
+ private:
+  enum class Step { good, bad, halve, check, done };
+  void halve_or_check();  // after a verdict inside the bracket [g_, b_]
+  Step step_ = Step::good;
+  double g_ = 0.0, b_ = 0.0, v_ = 0.0;  // the bracket followed; the value asked
+  std::string b_status_;
+  EdgeSearch e_;
 };
 
 /// Bisects `survives` between `good` and `bad` (both > 0, distinct) to a relative

@@ -1,6 +1,6 @@
 // One run at a time (V = double): the portable unit, for CPUs without AVX2.
-#include "campaign/lanes.hpp"
-#include "campaign/lanes_isa.ipp"
+#include "analysis/lanes.hpp"
+#include "analysis/lanes_isa.ipp"
 
 namespace vtol::detail {
 

@@ -1,6 +1,6 @@
 // Eight runs to a vector: AVX-512F (compiled with -mavx512f).
-#include "campaign/lanes.hpp"
-#include "campaign/lanes_isa.ipp"
+#include "analysis/lanes.hpp"
+#include "analysis/lanes_isa.ipp"
 
 namespace vtol::detail {
 

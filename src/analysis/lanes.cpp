@@ -1,8 +1,7 @@
-#include "campaign/lanes.hpp"
+#include "analysis/lanes.hpp"
 
 #include <string>
 
-#include "vtolverify/campaign/description.hpp"
 
 namespace vtol::detail {
 
@@ -35,7 +34,7 @@ LaneBatchFn lane_batch(int width) {
   if (width == 4 && has_avx2()) return fly_lane_batch_avx2;
 #endif
   if (width == 1) return fly_lane_batch_scalar;
-  throw CampaignError("lanes = " + std::to_string(width) + ": this CPU does not run " + std::to_string(width) +
+  throw LaneWidthError("lanes = " + std::to_string(width) + ": this CPU does not run " + std::to_string(width) +
                       " lanes (" + (width == 8 || width == 4 ? "AVX2 with FMA" : "1, 4 or 8 lanes") +
                       " needed); the widest it runs is " + std::to_string(widest_lanes()));
 }

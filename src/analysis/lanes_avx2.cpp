@@ -1,7 +1,7 @@
 // Four runs to a vector: AVX2 with FMA (compiled with -mavx2 -mfma); and eight, as two
 // such vectors (lanes::Pair).
-#include "campaign/lanes.hpp"
-#include "campaign/lanes_isa.ipp"
+#include "analysis/lanes.hpp"
+#include "analysis/lanes_isa.ipp"
 
 namespace vtol::detail {
 

@@ -1,6 +1,7 @@
 #pragma once
-// The campaign's lane-parallel flights: W runs to a SIMD vector (sim/lane_kernel.hpp), each
-// analysed as it flies (analysis/online.hpp). One unit per instruction set (lanes_scalar.cpp,
+// Lane-parallel flights: W runs to a SIMD vector (sim/lane_kernel.hpp), each analysed as it
+// flies (analysis/online.hpp); the campaign's runs and the report's robustness searches fly
+// here. One unit per instruction set (lanes_scalar.cpp,
 // lanes_avx2.cpp, lanes_avx512.cpp), chosen at run time by the CPU.
 //
 // The instruction-set units are compiled with -mavx2 -mfma or -mavx512f. Their interface is
@@ -9,6 +10,7 @@
 // of the program could end up calling on a CPU without those instructions;
 // tests/check_isa_symbols.sh checks their objects for such definitions.
 #include <cstddef>
+#include <stdexcept>
 
 #include "analysis/online.hpp"
 #include "sim/lane_kernel.hpp"
@@ -19,6 +21,13 @@ struct LaneJob {
   const LaneRun* run = nullptr;
   FlightSetup setup;           // the run's bands and t_s for the analyses
   double* positions = nullptr; // when not null: x, y, z (m) of every logged sample, 3 N doubles
+  double* times = nullptr;     // when not null: the actual instant t_k (s) of every logged sample, N doubles
+};
+
+/// A lane width this CPU does not run (lane_batch).
+class LaneWidthError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
 };
 
 struct LaneResult {
@@ -38,7 +47,7 @@ void fly_lane_batch_avx512(const LaneJob* jobs, std::size_t n, LaneResult* out);
 /// AVX2 and FMA.
 int widest_lanes();
 /// The unit for `width` lanes (1, 4 or 8: AVX-512F where the CPU has it, else two AVX2
-/// vectors); throws CampaignError if this CPU lacks it.
+/// vectors); throws LaneWidthError if this CPU lacks it.
 LaneBatchFn lane_batch(int width);
 
 }  // namespace vtol::detail
