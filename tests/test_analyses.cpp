@@ -47,8 +47,8 @@ BOOST_AUTO_TEST_CASE(tanh_band_against_brute_force_iteration) {
   struct G { double k1, k2, t_s, d, tight; };
   // Gains (84) for phi, theta, psi, z at 1 ms and 12.5 ms and a positive k1 (all near the
   // linear regime of tanh: the greedy worst case reaches the edge to 1e-6); and two strongly
-  // nonlinear maps (t_s k2 = 1.8 and 2, bands of order 1 and 20, where the grid and
-  // golden-section search of the sup matter), where the greedy sequence, not optimal there,
+  // nonlinear maps (t_s k2 = 1.8 and 2, bands of order 1 and 20, where the sup of |g| lies
+  // at g's interior critical point for k1 = 0.5), where the greedy sequence, not optimal there,
   // still comes within 1e-3.
   const G cases[] = {{-0.5, 5, 0.001, 0.1, 1e-6}, {-0.5, 10, 0.0125, 0.12, 1e-6}, {-0.5, 7, 0.005, 0.06, 1e-6},
                      {-1e-5, 1, 0.001, 0.1, 1e-6}, {0.6, 3, 0.01, 0.2, 1e-6},

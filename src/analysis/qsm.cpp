@@ -13,31 +13,19 @@ double g_map(ControllerType type, double k1, double k2, double t_s, double S) {
   return k1 * S - t_s * k2 * (type == ControllerType::dtqsmc ? std::tanh(S) : sgn(S));
 }
 
-// sup over 0 < S <= b of |g(S)| (g is odd, so this is the sup over |S| <= b).
+// sup over 0 < S <= b of |g(S)| (g is odd, so this is the sup over |S| <= b). For tanh,
+// g'(S) = k1 - t_s k2 sech^2 S is monotone in S > 0, so g has at most one critical point
+// there, S* = acosh(sqrt(t_s k2 / k1)) where t_s k2 / k1 > 1; with g(0) = 0 the sup is at b
+// or at S* < b. (g is flat at S*: the rounding of S* changes |g(S*)| to second order.)
 double sup_abs_g(ControllerType type, double k1, double k2, double t_s, double b) {
   if (type == ControllerType::dtsmc) return std::max(t_s * k2, std::abs(k1 * b - t_s * k2));
-  constexpr int kGrid = 2048;
   double best = std::abs(g_map(type, k1, k2, t_s, b));
-  int best_i = kGrid;
-  for (int i = 1; i < kGrid; ++i) {
-    const double v = std::abs(g_map(type, k1, k2, t_s, b * i / kGrid));
-    if (v > best) {
-      best = v;
-      best_i = i;
-    }
+  const double r = k1 != 0.0 ? t_s * k2 / k1 : 0.0;  // cosh^2 S* at the critical point
+  if (r > 1.0) {
+    const double s_star = std::acosh(std::sqrt(r));
+    if (s_star < b) best = std::max(best, std::abs(g_map(type, k1, k2, t_s, s_star)));
   }
-  // Golden-section refinement in the grid cell pair around the maximum.
-  double lo = b * std::max(0, best_i - 1) / kGrid, hi = b * std::min(kGrid, best_i + 1) / kGrid;
-  const double phi = (std::sqrt(5.0) - 1.0) / 2.0;
-  for (int it = 0; it < 60; ++it) {
-    const double m1 = hi - phi * (hi - lo), m2 = lo + phi * (hi - lo);
-    if (std::abs(g_map(type, k1, k2, t_s, m1)) > std::abs(g_map(type, k1, k2, t_s, m2))) {
-      hi = m2;
-    } else {
-      lo = m1;
-    }
-  }
-  return std::max(best, std::abs(g_map(type, k1, k2, t_s, 0.5 * (lo + hi))));
+  return best;
 }
 
 }  // namespace

@@ -13,7 +13,9 @@
 //         |k1| b on the way back); used in closed form. For k1 < 0 the band is tight;
 //         for k1 >= 0 it is invariant but not tight (its edge t_s (k2 + d) is the image
 //         of S -> 0+, which a trajectory inside cannot reach again).
-//   tanh: no closed form; sup |g| is found on a grid of [0, b] refined around the maximum.
+//   tanh: no closed form for the band; sup |g| over [0, b] is max(|g(b)|, |g(S*)|) with S*
+//         the one critical point of g on S > 0, sech^2 S* = k1 / (t_s k2), where it lies
+//         below b (g' = k1 - t_s k2 sech^2 S is monotone in S).
 // No band exists when |k1| >= 1 (the map is not contracting for large |S|).
 //
 // The sampled-data band of z. The law is designed on the Euler model (21): with the
