@@ -17,6 +17,25 @@ namespace {
 
 double sigma(ControllerType t, double S) { return t == ControllerType::dtqsmc ? std::tanh(S) : sgn(S); }
 
+// A second method for the tanh band: the bound iteration b <- sup |g| + t_s d with the sup
+// taken on a grid of 20001 points of [0, b] (no calculus), from b = 100, to a relative step
+// of 1e-13. The grid misses the sup by at most |g''| h^2 / 8 at an interior maximum (h = b /
+// 20000; about 1e-8 relative for the bands here) or not at all at b itself.
+double grid_band(double k1, double k2, double t_s, double d) {
+  double b = 100.0;
+  for (int it = 0; it < 100000; ++it) {
+    double sup = 0.0;
+    for (int i = 0; i <= 20000; ++i) {
+      const double S = b * i / 20000.0;
+      sup = std::max(sup, std::abs(k1 * S - t_s * k2 * std::tanh(S)));
+    }
+    const double next = sup + t_s * d;
+    if (std::abs(next - b) <= 1e-13 * b) return next;
+    b = next;
+  }
+  return b;
+}
+
 // Brute force: iterate S(k+1) = k1 S - t_s k2 sigma(S) + t_s delta from many starts, with
 // (a) random disturbances in [-d, d] and (b) the greedy worst case delta = d sgn(g(S)),
 // which pushes |S(k+1)| as far out as one step allows. Returns the largest |S| seen after
@@ -47,12 +66,17 @@ BOOST_AUTO_TEST_CASE(tanh_band_against_brute_force_iteration) {
   struct G { double k1, k2, t_s, d, tight; };
   // Gains (84) for phi, theta, psi, z at 1 ms and 12.5 ms and a positive k1 (all near the
   // linear regime of tanh: the greedy worst case reaches the edge to 1e-6); and two strongly
-  // nonlinear maps (t_s k2 = 1.8 and 2, bands of order 1 and 20, where the sup of |g| lies
-  // at g's interior critical point for k1 = 0.5), where the greedy sequence, not optimal there,
+  // nonlinear maps (t_s k2 = 1.8 and 2, bands of order 1 and 20) and one whose sup of |g|
+  // lies at g's interior critical point (below), where the greedy sequence, not optimal there,
   // still comes within 1e-3.
   const G cases[] = {{-0.5, 5, 0.001, 0.1, 1e-6}, {-0.5, 10, 0.0125, 0.12, 1e-6}, {-0.5, 7, 0.005, 0.06, 1e-6},
                      {-1e-5, 1, 0.001, 0.1, 1e-6}, {0.6, 3, 0.01, 0.2, 1e-6},
-                     {0.5, 180, 0.01, 0.1, 1e-3}, {-0.9, 200, 0.01, 0.1, 1e-3}};
+                     {0.5, 180, 0.01, 0.1, 1e-3}, {-0.9, 200, 0.01, 0.1, 1e-3},
+                     // k1 = 0.9, t_s k2 = 5: g's critical point S* = acosh(sqrt(5 / 0.9)) = 1.51
+                     // lies inside the band, b = |g(S*)| + t_s d = 3.17 (by hand), where the
+                     // band's edge alone gives the fixed point 2.6 of |g(b)| + t_s d = b.
+                     // The greedy sequence stays near 2.6 there: no tightness is claimed (1).
+                     {0.9, 500, 0.01, 0.1, 1.0}};
   for (const G& g : cases) {
     const auto band = qsm_band(ControllerType::dtqsmc, g.k1, g.k2, g.t_s, g.d);
     BOOST_TEST_REQUIRE(band.has_value());
@@ -63,6 +87,9 @@ BOOST_AUTO_TEST_CASE(tanh_band_against_brute_force_iteration) {
     BOOST_TEST(random_max <= *band * (1 + 1e-12), "k1=" << g.k1 << ": random " << random_max << " band " << *band);
     BOOST_TEST(greedy_max <= *band * (1 + 1e-12));
     BOOST_TEST(greedy_max >= *band * (1 - g.tight), "k1=" << g.k1 << ": greedy " << greedy_max << " band " << *band);
+    // The band equals the grid method's to 1e-6 (above the grid's error, header of grid_band).
+    const double grid = grid_band(g.k1, g.k2, g.t_s, g.d);
+    BOOST_TEST(std::abs(*band - grid) <= 1e-6 * grid, "k1=" << g.k1 << ": band " << *band << " grid " << grid);
     // Near S = 0 the map is linear with slope c = k1 - t_s k2; for |c| < 1 and a small band
     // the bound is ~ t_s d / (1 - |c|) (exact for the linear map).
     const double c = g.k1 - g.t_s * g.k2;
