@@ -87,8 +87,9 @@ void soundness(const std::vector<std::pair<Scenario, Certificate>>& cells, long 
       int rc = 0;
       for (const Sample& smp : tr.samples) {
         for (const ChannelCertificate& cc : cert.channels) {
-          if (!cc.band) continue;
-          const double x = std::abs(smp.ctrl.S[cc.channel]) / *cc.band;
+          const std::optional<double>& b = cc.band ? cc.band : cc.conditional_band;  // conditional: within the premise
+          if (!b) continue;
+          const double x = std::abs(smp.ctrl.S[cc.channel]) / *b;
           if (x > r) {
             r = x;
             rc = cc.channel;
@@ -111,8 +112,8 @@ void soundness(const std::vector<std::pair<Scenario, Certificate>>& cells, long 
   for (int t = 0; t < jobs; ++t) pool.emplace_back(worker);
   for (std::thread& t : pool) t.join();
   std::printf("## Soundness at scale\n\n%zu flights (%ld of 2 s on ARKODE over %zu certified cells, %zu witnesses on CVODE) "
-              "in %.1f s on %d threads; %ld did not end ok.\n\nLargest max|S| / b_cert: **%.6f** (%s). Largest outer-loop "
-              "hypothesis ratio: %.4f.\n\n",
+              "in %.1f s on %d threads; %ld did not end ok.\n\nLargest max|S| / b_cert (the conditional band on the channels "
+              "that read the outer-loop premise): **%.6f** (%s). Largest outer-loop premise ratio: %.4f.\n\n",
               plan.size(), flights, cells.size(), witnesses.size(), seconds_since(t0), jobs, failed, worst_ratio,
               worst_what.c_str(), worst_outer);
 }

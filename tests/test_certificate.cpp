@@ -125,7 +125,10 @@ BOOST_AUTO_TEST_CASE(euler_certificate_reproduces_the_analytic_band) {
   BOOST_TEST(!euler_certified_band(1.0, 1.0, 0.001, 0.1, false));  // no band for |k1| >= 1
 }
 
-// The whole certificate on the Euler plant: every channel certified at the same band.
+// The whole certificate on the Euler plant: every channel's bound is the Euler band. Only psi
+// is certified: z (its thrust limit through the attitude), phi and theta read the outer
+// loop's outputs, bounded by an unproven premise, so they are undecided with that band as
+// their conditional band.
 BOOST_AUTO_TEST_CASE(certify_on_the_euler_plant) {
   Scenario s = paper("paper86", 0.005);
   s.sim.plant = PlantKind::euler;
@@ -133,11 +136,15 @@ BOOST_AUTO_TEST_CASE(certify_on_the_euler_plant) {
   const Certificate cert = certify(s, {0, 1, 2, 3});
   for (const ChannelCertificate& cc : cert.channels) {
     BOOST_TEST_CONTEXT(kChannelNames[cc.channel]) {
-      BOOST_REQUIRE(cc.band.has_value());
+      BOOST_REQUIRE(cc.conditional_band.has_value());
       const double band = *qsm_band(s.controller.type, s.controller.gains.k1[cc.channel],
                                     s.controller.gains.k2[cc.channel], s.sim.t_s, s.disturbance.ch[cc.channel].bound());
-      BOOST_TEST(*cc.band >= band * (1.0 - 1e-12));  // qsm's stopping rule, as above
-      BOOST_TEST(*cc.band <= band * (1.0 + 1e-9));
+      BOOST_TEST(*cc.conditional_band >= band * (1.0 - 1e-12));  // qsm's stopping rule, as above
+      BOOST_TEST(*cc.conditional_band <= band * (1.0 + 1e-9));
+      const bool certified = cc.channel == kChPsi;
+      BOOST_TEST(cc.status == (certified ? "certified" : "undecided"));
+      BOOST_TEST(cc.band.has_value() == certified);
+      if (!certified) BOOST_TEST(cc.reason.rfind("not proven: reads the outer loop's outputs", 0) == 0u, cc.reason);
     }
   }
 }
@@ -285,7 +292,7 @@ BOOST_AUTO_TEST_CASE(one_step_residual_within_the_certified_inputs) {
   const double t_s = s.sim.t_s;
   for (const ChannelCertificate& cc : cert.channels) {
     const int c = cc.channel;
-    BOOST_REQUIRE(cc.band.has_value());
+    BOOST_REQUIRE(cc.conditional_band.has_value());
     const double L = G.lambda[c];
     const ChannelSums cs = channel_sums(L, G.k1[c], G.k2[c], t_s, false, CertifyOptions{});
     const double allowed = cc.inputs[3] + (t_s * t_s / 2 + L * t_s * t_s * t_s / 6) * cc.inputs[1] + 5e-10;
@@ -303,16 +310,21 @@ BOOST_AUTO_TEST_CASE(one_step_residual_within_the_certified_inputs) {
   }
 }
 
-// Flights never leave the certified band: random, worst, constant and the paper's
-// disturbances and random bang-bang tables, gains (86) at 1 and 5 ms, (84) at 1 ms,
-// 2 s each on ARKODE (its error, below 1e-9 of S here, is far inside the margins seen).
+// Flights within the outer-loop premise never leave the conditional band (the certified band
+// where there is one): random, worst, constant and the paper's disturbances and random
+// bang-bang tables, gains (86) at 1 and 5 ms, (84) at 1 ms, 2 s each on ARKODE (its error,
+// below 1e-9 of S here, is far inside the margins seen); every flight is checked to be
+// within the premise, which 2 s flights are (the x/y oscillator is not yet pumped).
 BOOST_AUTO_TEST_CASE(flights_stay_inside_the_certified_band) {
   int flights = 0;
   double worst_ratio = 0.0;
   for (auto [g, t_s] : {std::pair{"paper86", 0.001}, std::pair{"paper86", 0.005}, std::pair{"paper84", 0.001}}) {
     const Scenario base = paper(g, t_s);
     const Certificate cert = certify(base, {0, 1, 2, 3});
-    for (const ChannelCertificate& cc : cert.channels) BOOST_REQUIRE(cc.band.has_value());
+    for (const ChannelCertificate& cc : cert.channels) {
+      BOOST_REQUIRE(cc.conditional_band.has_value());
+      BOOST_TEST(cc.band.has_value() == (cc.channel == kChPsi));  // psi reads no premise (I_x = I_y)
+    }
     for (int kind = 0; kind < 5; ++kind) {
       for (std::uint64_t seed = 0; seed < 20; ++seed) {
         Scenario s = base;
@@ -339,7 +351,7 @@ BOOST_AUTO_TEST_CASE(flights_stay_inside_the_certified_band) {
         BOOST_TEST(outer_hypothesis_ratio(measure_outer_envelope(tr, s), cert.outer_hypothesis) <= 1.0);
         for (const Sample& smp : tr.samples) {
           for (const ChannelCertificate& cc : cert.channels) {
-            worst_ratio = std::max(worst_ratio, std::abs(smp.ctrl.S[cc.channel]) / *cc.band);
+            worst_ratio = std::max(worst_ratio, std::abs(smp.ctrl.S[cc.channel]) / *cc.conditional_band);
           }
         }
         ++flights;

@@ -65,8 +65,7 @@ BOOST_AUTO_TEST_CASE(verdict_rule) {
   c.band = 1.0;
   c.uses_outer_hypothesis = false;
   BOOST_TEST(certify_verdict(1.0, c, 0.5) == "holds (certified)");
-  c.uses_outer_hypothesis = true;
-  BOOST_TEST(certify_verdict(1.5, c, 0.5) == "holds (certified under the outer-loop hypothesis)");
+  BOOST_TEST(certify_verdict(1.5, c, 0.5) == "holds (certified)");
   BOOST_TEST(certify_verdict(0.9, c, 0.95) == "fails (witness)");
   BOOST_TEST(certify_verdict(0.9, c, 0.85) == "undecided");
   c.band.reset();
@@ -74,10 +73,12 @@ BOOST_AUTO_TEST_CASE(verdict_rule) {
   BOOST_TEST(certify_verdict(std::nullopt, c, 5.0) == "undecided");
 }
 
-// Gains (86) at 1 ms: every channel certified, every witness inside its certificate (a wrong
-// proof that claims the Euler band on the true plant is caught here: the witnesses exceed the
-// Euler band, by 6.4 % to 9.8 %), and the two within the measured tightness (largest
-// certified / witness 1.14, measured: bound 1.25).
+// Gains (86) at 1 ms: psi certified, z, phi and theta undecided (they read the unproven
+// outer-loop premise) with a conditional band. Every witness stays inside its channel's
+// (conditional) band while its flight is within the premise (a wrong proof that claims the
+// Euler band on the true plant is caught here: the witnesses exceed the Euler band, by 6.4 %
+// to 9.8 %), and psi's certified / witness within the measured tightness (1.14, measured:
+// bound 1.25).
 BOOST_AUTO_TEST_CASE(sandwich_on_the_true_plant) {
   CertifyRunOptions o;
   o.falsifier.trials = 2;
@@ -86,17 +87,19 @@ BOOST_AUTO_TEST_CASE(sandwich_on_the_true_plant) {
   BOOST_REQUIRE(run.channels.size() == 4u);
   for (const ChannelVerdict& v : run.channels) {
     BOOST_TEST_CONTEXT(kChannelNames[v.channel]) {
-      BOOST_REQUIRE(v.certificate.band.has_value());
+      BOOST_REQUIRE(v.certificate.conditional_band.has_value());
       BOOST_REQUIRE(v.falsifier.has_value());
-      BOOST_TEST(v.falsifier->witness_band <= *v.certificate.band);
-      BOOST_TEST(!v.contradiction);
-      BOOST_TEST(*v.tightness <= 1.25);
       BOOST_TEST(*v.witness_outer_ratio <= 1.0);
+      BOOST_TEST(v.falsifier->witness_band <= *v.certificate.conditional_band);
+      BOOST_TEST(!v.contradiction);
       BOOST_TEST(v.falsifier->witness_band > *v.euler_band);  // the paper's band fails on the true plant
       BOOST_TEST(v.verdict == "fails (witness)");
+      const bool certified = v.channel == kChPsi;  // psi: no premise
+      BOOST_TEST(v.certificate.status == (certified ? "certified" : "undecided"));
+      BOOST_TEST(v.tightness.has_value() == certified);
+      if (certified) BOOST_TEST(*v.tightness <= 1.25);
     }
   }
-  BOOST_TEST(run.channels[3].certificate.status == "certified");  // psi: no hypothesis
 }
 
 // Gains (84) at 5 ms: phi and psi under ZOH have a spectral radius above 1 (theta exactly 1):
@@ -134,14 +137,17 @@ BOOST_AUTO_TEST_CASE(witness_replays_through_simulate) {
                              std::to_string(v["witness_flight_time_s"].get<double>()) +
                              " --integrator cvode --out " + replay.string();
     BOOST_TEST_REQUIRE(run(args, &out) == 0, out);
-    const double w = v["witness_band"];
+    const double w = v["witness_flown"];
     BOOST_TEST(std::abs(max_abs_S(replay / "trajectory.csv", ch) - w) <= 1e-9 * w);
-    BOOST_TEST(v["certified_band"].get<double>() >= w);
+    BOOST_TEST(v["witness_band"].get<double>() == w - v["witness_error"].get<double>());  // the lower end
+    const std::string key = ch == "psi" ? "certified_band" : "conditional_band";  // z reads the premise
+    BOOST_TEST(v[key].get<double>() >= w);
   }
   BOOST_TEST(vtol::test::slurp(d / "certify.md").find("--disturbance-table witness_psi.csv") != std::string::npos);
 }
 
-// On the Euler plant the certificate is the band itself: every channel holds, certified.
+// On the Euler plant the certificate is the band itself: psi holds, certified; z, phi and
+// theta read the outer-loop premise and stay undecided (no witness is searched there).
 BOOST_AUTO_TEST_CASE(euler_plant_holds_certified) {
   Scenario s = certificate_scenario(Scenario{}, "paper86", 0.005);
   s.sim.plant = PlantKind::euler;
@@ -149,7 +155,8 @@ BOOST_AUTO_TEST_CASE(euler_plant_holds_certified) {
   const CertifyRun run = run_certify(s, CertifyRunOptions{});
   for (const ChannelVerdict& v : run.channels) {
     BOOST_TEST(!v.falsifier.has_value());  // the falsifier searches the true plant only
-    BOOST_TEST(v.verdict.rfind("holds (certified", 0) == 0, kChannelNames[v.channel] << ": " << v.verdict);
+    BOOST_TEST(v.verdict == (v.channel == kChPsi ? "holds (certified)" : "undecided"),
+               kChannelNames[v.channel] << ": " << v.verdict);
   }
 }
 

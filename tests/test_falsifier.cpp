@@ -161,7 +161,11 @@ BOOST_AUTO_TEST_CASE(the_replay_reproduces_the_witness_and_the_signal_is_admissi
   BOOST_TEST_REQUIRE(t.status == RunStatus::ok);
   BOOST_TEST(static_cast<long>(t.samples.size()) == r.target_k + 1);
   BOOST_TEST((r.replay.sim.integrator == IntegratorKind::cvode));
-  BOOST_TEST(std::abs(peak(t, kChTheta, r.target_k, o.window) / r.witness_band - 1.0) <= 1e-12);
+  BOOST_TEST(std::abs(peak(t, kChTheta, r.target_k, o.window) / r.witness_flown - 1.0) <= 1e-12);
+  // The lower end is the flown value less the ladder's error bar, which is small but not 0
+  // (CVODE at 1e-12 against 1e-14: measured 1e-10 of S at most, about 1e-6 relative).
+  BOOST_TEST(r.witness_band == r.witness_flown - r.witness_error);
+  BOOST_TEST(r.witness_error <= 1e-5 * r.witness_flown);
   BOOST_TEST(r.target_k == o.window + 16);
 
   const double d = s.disturbance.ch[kChTheta].bound();

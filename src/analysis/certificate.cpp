@@ -416,6 +416,13 @@ void euler_bounds(const std::array<ChannelData, 4>& ch, const Scenario& s, const
   }
 }
 
+// Why a channel whose bound reads the outer loop's outputs is not certified.
+std::string outer_premise_reason(const CertifyOptions& o, double conditional_band, int c) {
+  return "not proven: reads the outer loop's outputs (phi_d, theta_d and their differences), bounded only by " +
+         fmt(o.outer_envelope_factor, "x") + " the scenario's own flight, which admissible disturbances exceed; "
+         "conditional band " + fmt(conditional_band, c == kChZ ? "m/s" : "rad/s");
+}
+
 }  // namespace
 
 Certificate certify(const Scenario& s, const std::vector<int>& channels, const CertifyOptions& o) {
@@ -447,12 +454,13 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
                               "the exact maximum (10 / sqrt 3) |dz| / T^2 of each quintic segment, rounded up"});
   for (int i = 0; i < 2; ++i) {
     const char* nm = i == 0 ? "phi_d" : "theta_d";
-    const std::string why = "hypothesis: " + fmt(o.outer_envelope_factor, "x") + " the scenario's own flight";
-    cert.assumptions.push_back({std::string("|") + nm + "|", fmt(H.r[i], "rad"), "hypothesis", why});
-    cert.assumptions.push_back({std::string("|") + nm + " rate|", fmt(H.r_dot[i], "rad/s"), "hypothesis", why});
+    const std::string why = "a premise, " + fmt(o.outer_envelope_factor, "x") +
+                            " the scenario's own flight: the channels whose bound reads it are undecided";
+    cert.assumptions.push_back({std::string("|") + nm + "|", fmt(H.r[i], "rad"), "not proven", why});
+    cert.assumptions.push_back({std::string("|") + nm + " rate|", fmt(H.r_dot[i], "rad/s"), "not proven", why});
     cert.assumptions.push_back({std::string("|") + nm + " second difference| / t_s^2", fmt(H.d2[i], "rad/s^2"),
-                                "hypothesis", why});
-    cert.assumptions.push_back({std::string("|") + nm + " prediction error|", fmt(H.p[i], "rad"), "hypothesis", why});
+                                "not proven", why});
+    cert.assumptions.push_back({std::string("|") + nm + " prediction error|", fmt(H.p[i], "rad"), "not proven", why});
   }
   // Each channel's sums, and which channels can be bounded at all.
   std::array<std::string, 4> undecided;
@@ -525,19 +533,27 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
       cc.status = "undecided";
       cc.reason = "the envelope did not close after " + std::to_string(o.max_iterations) + " iterations";
     } else {
-      cc.status = cc.uses_outer_hypothesis ? "certified under the outer-loop hypothesis" : "certified";
-      cc.band = st.next.S[c];
-      cc.e_bound = st.next.e[c];
+      cc.conditional_band = st.next.S[c];
+      cc.conditional_e_bound = st.next.e[c];
       cc.inputs = st.w[c];
       if (!euler) {
         cc.disturbance_part = channel_bound(ch[c].sums, {ch[c].d, 0, 0, 0, 0})[0];
-        cc.remainder_part = *cc.band - cc.disturbance_part;
+        cc.remainder_part = *cc.conditional_band - cc.disturbance_part;
+      }
+      if (cc.uses_outer_hypothesis) {  // a premise is not a proof: the channel is undecided
+        cc.status = "undecided";
+        cc.reason = outer_premise_reason(o, *cc.conditional_band, c);
+      } else {
+        cc.status = "certified";
+        cc.band = cc.conditional_band;
+        cc.e_bound = cc.conditional_e_bound;
       }
     }
     cert.channels.push_back(cc);
   }
-  cert.horizon = "every sample k >= 0 of the flight (the flight starts on the surface: reaching step 0), for as long "
-                 "as the outer-loop hypothesis holds; between samples no bound is given";
+  cert.horizon = "every sample k >= 0 of the flight (the flight starts on the surface: reaching step 0), for all "
+                 "time; between samples no bound is given. A conditional band (undecided channels) holds only for "
+                 "as long as the outer loop's outputs stay within the stated premise";
   cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return cert;
 }
@@ -550,6 +566,8 @@ nlohmann::json to_json(const Certificate& c) {
                              {"status", cc.status},
                              {"certified_band", opt(cc.band)},
                              {"e_bound", opt(cc.e_bound)},
+                             {"conditional_band", opt(cc.conditional_band)},
+                             {"conditional_e_bound", opt(cc.conditional_e_bound)},
                              {"reason", cc.reason},
                              {"uses_outer_hypothesis", cc.uses_outer_hypothesis},
                              {"spectral_radius", cc.spectral_radius},

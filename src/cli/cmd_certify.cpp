@@ -42,7 +42,7 @@ int cmd_certify(const ScenarioArgs& a, const CertifyArgs& ca, const CLI::App& cm
       throw ScenarioError("--trials >= 1, --budget >= 2 and --window >= 1 are needed");
     }
     if (!(ca.outer_factor >= 1.0) || !std::isfinite(ca.outer_factor)) {
-      throw ScenarioError("--outer-factor must be a finite number >= 1 (the hypothesis covers the nominal flight)");
+      throw ScenarioError("--outer-factor must be a finite number >= 1 (the premise covers the nominal flight)");
     }
     if (dry_run()) return kExitOk;
     prepare_out_dir(ca.out, kReportBytes, "certify");
@@ -114,7 +114,7 @@ Subcommand add_certify(CLI::App& app) {
   crt->add_option("--budget", cert.budget, "Simulations per trial (ARCH-COMP: 1500)");
   crt->add_option("--window", cert.window, "Samples of the searched signal before the target sample (default 48)");
   crt->add_option("--outer-factor", cert.outer_factor,
-                  "The outer-loop hypothesis: this times the nominal flight's maxima (default 1.1)")
+                  "The outer-loop premise of the conditional bands: this times the nominal flight's maxima (default 1.1)")
       ->check(plain_number("the outer factor", ""));
   crt->add_flag("--no-falsify", cert.no_falsify, "Certificates only");
   return {crt, [a, crt] { return cmd_certify(a->scenario, a->cert, *crt); }};

@@ -26,9 +26,7 @@ std::string fmt6(double v) { return fmt(v, "%.6g"); }
 std::string certify_verdict(const std::optional<double>& euler_band, const ChannelCertificate& cert,
                             const std::optional<double>& witness) {
   if (!euler_band) return "undecided";  // no band is claimed (|k1| >= 1)
-  if (cert.band && *cert.band <= *euler_band) {
-    return cert.uses_outer_hypothesis ? "holds (certified under the outer-loop hypothesis)" : "holds (certified)";
-  }
+  if (cert.band && *cert.band <= *euler_band) return "holds (certified)";
   if (witness && *witness > *euler_band) return "fails (witness)";
   return "undecided";
 }
@@ -82,6 +80,7 @@ nlohmann::json to_json(const CertifyRun& run) {
                         {"unit", unit_of(v.channel)},
                         {"euler_band", opt_json(v.euler_band)},
                         {"certified_band", opt_json(v.certificate.band)},
+                        {"conditional_band", opt_json(v.certificate.conditional_band)},
                         {"certificate_status", v.certificate.status},
                         {"certificate_reason", v.certificate.reason},
                         {"nominal_max_abs_S", v.nominal_max},
@@ -100,6 +99,8 @@ nlohmann::json to_json(const CertifyRun& run) {
                           {"best", t.best}});
       }
       w["witness_band"] = f.witness_band;
+      w["witness_flown"] = f.witness_flown;
+      w["witness_error"] = f.witness_error;
       w["witness_band_search"] = f.witness_band_search;
       w["witness_status"] = to_string(f.witness_status);
       w["target_k"] = f.target_k;
@@ -125,18 +126,25 @@ std::string certify_markdown(const CertifyRun& run, const std::string& replay_pr
   std::string md = run.interrupted ? "# Certificates of the quasi-sliding band (INCOMPLETE: interrupted; the "
                                      "falsifier's trials were cut short)\n\n"
                                    : "# Certificates of the quasi-sliding band\n\n";
+  md += "What is proven, and under what: a **certified** band bounds |S_c(k)| at every sample k >= 0, for all time, "
+        "for every disturbance with |delta_c(t)| <= d_c (any measurable signal), from the initial state on the "
+        "reference (S = e = 0, checked), under the restrictions of the assumptions table (each checked). Between "
+        "samples nothing is claimed. A channel whose bound reads the outer loop's outputs (phi_d, theta_d and their "
+        "differences) is **undecided**: those are bounded only by an unproven premise (1.1 x the scenario's own "
+        "flight), and its conditional band holds only while a flight stays within it. The witness is a flown "
+        "signal: a lower end of the supremum to the accuracy of its integrator.\n\n";
   md += "Scenario: t_s = " + fmt6(s.sim.t_s) + " s, " + to_string(s.controller.type) + ", feed-forward " +
         to_string(s.controller.feedforward) + ", plant " + to_string(s.sim.plant) + ". ";
-  md += "For every disturbance with |delta_c(t)| <= d_c (any measurable signal), at every sample:\n\n";
-  md += "witness <= sup max|S| <= certified. Verdicts on the paper's claim that S stays in the Euler band "
-        "on this plant.\n\n";
+  md += "Verdicts on the paper's claim that S stays in the Euler band on this plant.\n\n";
   md += "| channel | unit | Euler band | nominal max|S| | witness | certified | certified / witness | verdict |\n";
   md += "|---|---|---|---|---|---|---|---|\n";
   for (const ChannelVerdict& v : run.channels) {
     md += std::string("| ") + kChannelNames[v.channel] + " | " + unit_of(v.channel) + " | " +
           (v.euler_band ? fmt(*v.euler_band) : "none") + " | " + fmt(v.nominal_max) + " | " +
           (v.falsifier ? fmt(v.falsifier->witness_band) : "not searched") + " | " +
-          (v.certificate.band ? fmt(*v.certificate.band) : "undecided") + " | " +
+          (v.certificate.band ? fmt(*v.certificate.band)
+                              : v.certificate.conditional_band ? "undecided (conditional " + fmt(*v.certificate.conditional_band) + ")"
+                                                               : std::string("undecided")) + " | " +
           (v.tightness ? fmt(*v.tightness) : "-") + " | " + v.verdict + (v.contradiction ? " **CONTRADICTION**" : "") +
           " |\n";
   }
@@ -165,7 +173,9 @@ std::string certify_markdown(const CertifyRun& run, const std::string& replay_pr
           std::to_string(f.window) + " samples before k* = " + std::to_string(f.target_k) +
           "; falsification rate " + fmt(f.falsification_rate) +
           (f.median_simulations_to_falsify ? ", median " + fmt(*f.median_simulations_to_falsify) + " simulations" : "") +
-          "; witness " + fmt6(f.witness_band) + " on CVODE (" + fmt6(f.witness_band_search) + " on the search integrator), " +
+          "; witness " + fmt6(f.witness_band) + " (its lower end: " + fmt6(f.witness_flown) + " on CVODE less the " +
+          "tolerance ladder's error bar " + fmt(f.witness_error) + "; " + fmt6(f.witness_band_search) +
+          " on the search integrator), " +
           "its outer-loop ratio " + (v.witness_outer_ratio ? fmt(*v.witness_outer_ratio) : "-") + "; " + fmt(f.seconds) +
           " s.\n  Replay: `" + replay_prefix + " --disturbance-table witness_" + kChannelNames[v.channel] +
           ".csv --T " + fmt6(f.replay.sim.T) + " --integrator cvode --out replay_" + kChannelNames[v.channel] + "`\n";

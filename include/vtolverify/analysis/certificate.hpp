@@ -107,12 +107,14 @@
 // zoh design, consistent (r1_pred from the zoh prediction): mu = -(lambda + 1 / t_s) P,
 //   q_ref = -t_s^2 D2 / (2 + lambda t_s) - ((1 + lambda t_s) / (2 + lambda t_s)) P;
 // as printed: as for the Euler design (FF = 0).
-// THE OUTER-LOOP HYPOTHESIS. Bounds on |r|, |r_dot|, |D2| and |P| of phi_d and theta_d along
+// THE OUTER-LOOP PREMISE. Bounds on |r|, |r_dot|, |D2| and |P| of phi_d and theta_d along
 // the flight are not proven here: they are taken as `outer_envelope_factor` times their
-// largest values on the scenario's own flight (CVODE), stated in the output, and checked on
-// every flight the suite flies against the certificate (outer_hypothesis_ratio). A channel
-// whose bound uses them (phi, theta; z through the attitude; psi unless w_psi = 0) is
-// "certified under the outer-loop hypothesis"; one that does not is "certified".
+// largest values on the scenario's own flight (CVODE), stated in the output. Admissible
+// disturbances break them (a sign-switching delta_z reaches the horizontal acceleration as
+// phi delta_z and pumps the nearly undamped x/y oscillator), so a channel whose bound uses
+// them (phi, theta; z through the attitude; psi unless w_psi = 0) is "undecided", with its
+// conditional band (the bound if the premise held) beside the reason; one that does not is
+// "certified". outer_hypothesis_ratio measures a flight against the premise.
 //
 // Stated restrictions, each checked (a violation makes the channel undecided, with the
 // reason): the hybrid or the Euler plant; no delay, jitter, drops or sensor effects; the
@@ -123,9 +125,8 @@
 // spectral radius of A below 1. Not modelled: the floating-point rounding of the controller
 // and of the integrator (of the order of 1e-16 relative per operation), and the integrator's
 // truncation error in the flights compared against the bound.
-// The bound holds at every sample k >= 0 of the flight (the reaching step is 0: the flight
-// starts on the surface), for all time where the outer-loop hypothesis holds; between samples
-// it is not given.
+// A certified bound holds at every sample k >= 0 of the flight (the reaching step is 0: the
+// flight starts on the surface), for all time; between samples it is not given.
 #include <array>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
@@ -139,10 +140,8 @@
 namespace vtol {
 
 struct CertifyOptions {
-  // The outer-loop hypothesis: this times the nominal flight's maxima (header). The
-  // disturbance moves the outer loop's outputs by parts in 1e4 (the attitude errors are
-  // 1e-6 rad), so 10 % covers every flight compared against the certificate; each one's
-  // ratio is checked (outer_hypothesis_ratio).
+  // The outer-loop premise: this times the nominal flight's maxima (header). Not proven:
+  // the channels whose bound reads it are undecided, with their conditional band.
   double outer_envelope_factor = 1.1;
   double tail_tolerance = 1e-12;       // ||A^M||_inf at which the sum is cut (its tail bounded)
   long max_terms = 200000;             // M at most; beyond it the channel is undecided
@@ -167,7 +166,7 @@ double outer_hypothesis_ratio(const OuterEnvelope& measured, const OuterEnvelope
 struct Assumption {
   std::string name;
   std::string value;     // with its unit
-  std::string status;    // proven | checked | hypothesis | violated
+  std::string status;    // proven | checked | not proven | violated
   std::string detail;
 };
 
@@ -198,11 +197,15 @@ double mission_acc_bound(const AxisPlan& axis);
 
 struct ChannelCertificate {
   int channel = 0;
-  std::string status;          // certified | certified under the outer-loop hypothesis | undecided
-  std::optional<double> band;  // b_cert (units of S: m/s for z, rad/s otherwise)
-  std::optional<double> e_bound;  // |e_c| at the samples (m or rad)
+  std::string status;          // certified | undecided
+  std::optional<double> band;  // b_cert (units of S: m/s for z, rad/s otherwise): certified only
+  std::optional<double> e_bound;  // |e_c| at the samples (m or rad): certified only
   std::string reason;          // why undecided
-  bool uses_outer_hypothesis = false;
+  // The bound the envelope closes on, also where it reads the outer loop's outputs through
+  // the premise (header): then it is not a certificate, the channel is undecided, and this
+  // is the band a flight within the premise (outer_hypothesis_ratio <= 1) keeps.
+  std::optional<double> conditional_band, conditional_e_bound;
+  bool uses_outer_hypothesis = false;  // the bound reads the premise
   double spectral_radius = 0;
   long terms = 0;
   // b_cert's parts: the disturbance alone, and the rest (hold, coupling, reference, tanh).

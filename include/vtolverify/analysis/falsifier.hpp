@@ -79,8 +79,12 @@
 // signal again from t = 0. With k0 <= 0 (the attitude channels' k* = W + 16) nothing changes.
 //
 // The witness: the best signal over all trials, flown again on CVODE with the scenario's
-// solver settings (witness_band); `replay` is that flight's scenario, so simulate(replay)
-// reproduces witness_band bit for bit. The caller writes `witness` to a file
+// solver settings (witness_flown); `replay` is that flight's scenario, so simulate(replay)
+// reproduces witness_flown bit for bit. The same flight with both CVODE tolerances 100 times
+// tighter gives a second value; their difference is witness_error, the tolerance ladder's
+// estimate of witness_flown's integration error (an estimate, not a proof: two rungs can
+// share a bias), and witness_band = witness_flown - witness_error is the witness's lower end,
+// the value compared with a certificate. The caller writes `witness` to a file
 // (disturbance_table.hpp).
 #include <cstdint>
 #include <optional>
@@ -117,7 +121,9 @@ struct FalsifierTrial {
 
 struct FalsifierResult {
   int channel = 0;                 // ChannelIndex
-  double witness_band = 0.0;       // J of the best signal on CVODE (units of S_c)
+  double witness_band = 0.0;       // the witness's lower end: witness_flown - witness_error (units of S_c)
+  double witness_flown = 0.0;      // J of the best signal on CVODE at the scenario's tolerances (replay)
+  double witness_error = 0.0;      // |witness_flown - J at tolerances / 100|, the ladder's error bar
   double witness_band_search = 0.0;  // J of the best signal on the search integrator, from t = 0
   RunStatus witness_status = RunStatus::ok;  // of the CVODE flight; not ok: J over its logged samples
   long target_k = 0;               // k*

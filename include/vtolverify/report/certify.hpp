@@ -4,15 +4,16 @@
 //   witness_band <= sup over admissible disturbances of max_k |S_c(k)| <= certified_band
 // and the verdict on the paper's claim that S_c stays in the Euler-model band (qsm.hpp) on
 // the true plant:
-//   holds (certified)   the certified band is within the Euler band (with the words "under
-//                       the outer-loop hypothesis" where the proof uses it: certificate.hpp);
+//   holds (certified)   the certified band is within the Euler band (a channel whose bound
+//                       reads the unproven outer-loop premise has no certified band:
+//                       certificate.hpp);
 //   fails (witness)     the falsifier found an admissible signal that leaves the Euler band;
 //   undecided           neither, with the certificate's reason.
 // The lower bound comes from falsifier.hpp (CMA-ES over per-sample values on a window, the
 // ARCH-COMP protocol), the upper from certificate.hpp. The witness is confirmed on CVODE and
 // saved as a disturbance table that `simulate --disturbance-table` replays.
-// A witness above its certified band would be a wrong proof or a flight outside the
-// hypothesis: both are reported (`contradiction`), never hidden.
+// A witness above its certified band would be a wrong proof: it is reported
+// (`contradiction`), never hidden.
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -41,7 +42,7 @@ struct ChannelVerdict {
   double nominal_max = 0.0;             // the scenario's own flight, every sample
   std::string verdict;                  // holds (certified ...) | fails (witness) | undecided
   std::optional<double> tightness;      // certified / witness
-  std::optional<double> witness_outer_ratio;  // the witness flight against the hypothesis
+  std::optional<double> witness_outer_ratio;  // the witness flight against the outer-loop premise
   bool contradiction = false;           // witness above the certified band
 };
 
