@@ -102,6 +102,25 @@ BOOST_AUTO_TEST_CASE(sandwich_on_the_true_plant) {
   }
 }
 
+// A right proof is not a contradiction: psi's certificate is the exact supremum, and CVODE
+// at 1e-12 flies a 1.5-s witness about 1e-11 above it (measured 8e-12 with 1 trial of 30;
+// its error, about 5e-11, is larger). The witness's lower end (flown less the tolerance
+// ladder's error bar) is what is compared, and it stays below.
+BOOST_AUTO_TEST_CASE(the_witness_lower_end_decides_a_contradiction) {
+  CertifyRunOptions o;
+  o.channels = {kChPsi};
+  o.falsifier.window = 1500;
+  o.falsifier.trials = 1;
+  o.falsifier.budget = 30;
+  const CertifyRun run = run_certify(certificate_scenario(Scenario{}, "paper86", 0.001), o);
+  const ChannelVerdict& v = run.channels.at(0);
+  BOOST_REQUIRE(v.certificate.band.has_value());
+  BOOST_REQUIRE(v.falsifier.has_value());
+  BOOST_TEST(v.falsifier->witness_flown > *v.certificate.band);  // the flown value alone would contradict
+  BOOST_TEST(v.falsifier->witness_band <= *v.certificate.band);
+  BOOST_TEST(!v.contradiction);
+}
+
 // Gains (84) at 5 ms: phi and psi under ZOH have a spectral radius above 1 (theta exactly 1):
 // undecided, and the falsifier breaks the Euler band in every trial at once (seeded).
 BOOST_AUTO_TEST_CASE(refuted_where_the_zoh_loop_is_unstable) {

@@ -166,6 +166,13 @@ BOOST_AUTO_TEST_CASE(the_replay_reproduces_the_witness_and_the_signal_is_admissi
   // (CVODE at 1e-12 against 1e-14: measured 1e-10 of S at most, about 1e-6 relative).
   BOOST_TEST(r.witness_band == r.witness_flown - r.witness_error);
   BOOST_TEST(r.witness_error <= 1e-5 * r.witness_flown);
+  // The error bar is the difference to the same flight at tolerances 100 times tighter,
+  // flown here.
+  Scenario fine = r.replay;
+  fine.solver.rtol = r.replay.solver.rtol / 100.0, fine.solver.atol = r.replay.solver.atol / 100.0;
+  const double w_fine = peak(simulate(fine), kChTheta, r.target_k, o.window);
+  BOOST_TEST(r.witness_error == std::abs(r.witness_flown - w_fine));
+  BOOST_TEST(r.witness_error > 0.0);
   BOOST_TEST(r.target_k == o.window + 16);
 
   const double d = s.disturbance.ch[kChTheta].bound();
