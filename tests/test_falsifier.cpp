@@ -126,7 +126,8 @@ BOOST_AUTO_TEST_CASE(true_plant_witness_is_the_zoh_supremum_and_breaks_the_euler
 // (84) at 5 ms on phi: the ZOH loop's characteristic polynomial is z^2 + 0.40625 z - 0.64375
 // (by hand from admissibility.hpp's A: c = -0.525, t_s lambda = 0.5), with the root
 // (-0.40625 - sqrt(0.40625^2 + 4 * 0.64375)) / 2 = -1.0308: unstable. The alternating seed
-// excites that mode, so every trial falsifies the Euler band at once and stops there.
+// excites that mode, so every trial falsifies the Euler band at once, and searches on to
+// its budget; with a stop_at band below what the seed reaches it stops there instead.
 BOOST_AUTO_TEST_CASE(phi_at_5_ms_unstable_under_zoh_is_falsified_in_every_trial) {
   Scenario s;
   s.sim.t_s = 0.005;
@@ -142,9 +143,16 @@ BOOST_AUTO_TEST_CASE(phi_at_5_ms_unstable_under_zoh_is_falsified_in_every_trial)
   BOOST_TEST(*r.median_simulations_to_falsify <= 6.0);  // within the six seeds
   for (const FalsifierTrial& t : r.trials) {
     BOOST_TEST_REQUIRE(t.simulations_to_falsify.has_value());
-    BOOST_TEST(t.simulations == *t.simulations_to_falsify);  // stopped at the first
+    BOOST_TEST(t.simulations == o.budget);  // not stopped at the claim: the whole budget searched
   }
   BOOST_TEST(r.witness_band > *o.threshold);  // confirmed on CVODE
+  o.stop_at = o.threshold;  // now stopped at the first flight above it
+  const FalsifierResult stopped = falsify(s, kChPhi, o);
+  for (const FalsifierTrial& t : stopped.trials) {
+    BOOST_TEST_REQUIRE(t.simulations_to_falsify.has_value());
+    BOOST_TEST(t.simulations == *t.simulations_to_falsify);
+  }
+  BOOST_TEST(r.witness_band >= stopped.witness_band);  // searching on finds no less
 }
 
 // Replay and admissibility: simulate(replay) is the witness flight; the table holds values

@@ -38,7 +38,7 @@ struct Context {
   double d = 0.0;      // the channel's bound (units of delta_c)
   double scale = 0.0;  // t_s d: the fitness is -J / scale
   IntegratorKind integrator = IntegratorKind::arkode;
-  std::optional<double> threshold;
+  std::optional<double> threshold, stop_at;
   int budget = 0;
 };
 
@@ -78,7 +78,7 @@ struct SignalProblem {
     }
     const bool falsified = failed || (ctx->threshold && J > *ctx->threshold);
     if (falsified && !st->to_falsify) st->to_falsify = st->count;
-    if (failed || (falsified && ctx->threshold)) throw TrialOver{};
+    if (failed || (ctx->stop_at && J > *ctx->stop_at)) throw TrialOver{};
     return {-J / ctx->scale};
   }
   std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
@@ -272,6 +272,7 @@ FalsifierResult falsify(const Scenario& s, int channel, const FalsifierOptions& 
   ctx->scale = s.sim.t_s * d;
   ctx->integrator = o.search;
   ctx->threshold = o.threshold;
+  ctx->stop_at = o.stop_at;
   ctx->budget = o.budget;
 
   FalsifierResult r;

@@ -53,7 +53,8 @@ CertifyRun run_certify(const Scenario& s, const CertifyRunOptions& o) {
     std::optional<double> witness;
     if (o.falsify && s.sim.plant == PlantKind::hybrid) {
       FalsifierOptions fo = o.falsifier;
-      fo.threshold = v.euler_band;
+      fo.threshold = v.euler_band;           // counted: the paper's claim falsified
+      fo.stop_at = v.certificate.band;       // a search ends early only past a proof
       v.falsifier = falsify(s, c, fo);
       witness = v.falsifier->witness_band;
       const Trajectory tr = simulate(v.falsifier->replay);

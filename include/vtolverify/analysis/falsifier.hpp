@@ -59,11 +59,13 @@
 // ..., each with a budget of `budget` simulations, every objective evaluation counted (the
 // initial population included). CMA-ES with force_bounds; when it stops on its own flatness
 // tolerances before the budget is spent it is restarted from the best signal found so far
-// (a fresh step size and covariance), until the budget is spent. With `threshold` set, a
-// trial stops at its first simulation with J > threshold (or a failed flight) and records
-// that count; unset, only a failed flight stops a trial early, and every trial spends the
-// budget. falsification_rate = falsified trials / trials; median_simulations_to_falsify is
-// the median of those counts over the falsified trials.
+// (a fresh step size and covariance), until the budget is spent. A trial records the count
+// at its first simulation with J > `threshold` (the band it falsifies, or a failed flight)
+// and searches on: it stops early only at a failed flight or at its first J > `stop_at` (the
+// certified band, which a right proof makes unreachable), so that the witness is the best
+// the budget finds, not the first signal past the claim. FalsifierTrial::simulations is what
+// each trial really flew. falsification_rate = falsified trials / trials;
+// median_simulations_to_falsify is the median of those counts over the falsified trials.
 //
 // Warm start (cost). A flight from t = 0 costs k* + 1 samples, and for z k* is where the
 // reference's acceleration peaks (2.1 s: 2114 samples at 1 ms, 47 s for 10 x 1500 flights on
@@ -105,7 +107,8 @@ struct FalsifierOptions {
   int population = 0;         // 0: pagmo's default 4 + floor(3 ln W)
   IntegratorKind search = IntegratorKind::arkode;  // the integrator of the search's flights
   double target_t = -1.0;     // s; < 0: k* chosen as in the header comment
-  std::optional<double> threshold;  // the band to break (units of S_c); falsified when J > it
+  std::optional<double> threshold;  // the band to break (units of S_c); falsified when J > it (counted)
+  std::optional<double> stop_at;    // a trial ends at its first J above this (the certified band)
   int threads = 1;            // trials run on this many threads (each its own problem)
   bool seeded = true;         // false: the whole initial population uniform (the search alone)
   bool warm_start = true;     // the search's flights start at k* - W - 16 (see above)

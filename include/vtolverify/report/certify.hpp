@@ -54,8 +54,10 @@ struct CertifyRun {
   bool interrupted = false;  // a stop request cut the falsifier's trials short (its results are partial)
 };
 
-/// Certifies and falsifies the scenario's channels. The falsifier's threshold is the Euler
-/// band. Throws std::runtime_error only on a failure of the machinery (not on undecided).
+/// Certifies and falsifies the scenario's channels. The falsifier counts a trial falsified
+/// at its first flight above the Euler band and searches on to its budget; it stops early
+/// only above the certified band (a contradiction). Throws std::runtime_error only on a
+/// failure of the machinery (not on undecided).
 CertifyRun run_certify(const Scenario& s, const CertifyRunOptions& o);
 
 /// The verdict rule of the header, from its three inputs.
