@@ -103,7 +103,7 @@ BOOST_AUTO_TEST_CASE(sandwich_on_the_true_plant) {
 }
 
 // A right proof is not a contradiction: psi's certificate is the exact supremum, and CVODE
-// at 1e-12 flies a 1.5-s witness about 1e-11 above it (measured 8e-12 with 1 trial of 30;
+// at 1e-12 flies a 1.5-s witness about 1e-11 above it (measured 8e-12 with the seeds;
 // its error, about 5e-11, is larger). The witness's lower end (flown less the tolerance
 // ladder's error bar) is what is compared, and it stays below.
 BOOST_AUTO_TEST_CASE(the_witness_lower_end_decides_a_contradiction) {
@@ -111,7 +111,8 @@ BOOST_AUTO_TEST_CASE(the_witness_lower_end_decides_a_contradiction) {
   o.channels = {kChPsi};
   o.falsifier.window = 1500;
   o.falsifier.trials = 1;
-  o.falsifier.budget = 30;
+  o.falsifier.population = 6;  // the seeds and no CMA-ES generation: its 1500 x 1500
+  o.falsifier.budget = 6;      // covariance costs seconds, and psi's supremum is a seed
   const CertifyRun run = run_certify(certificate_scenario(Scenario{}, "paper86", 0.001), o);
   const ChannelVerdict& v = run.channels.at(0);
   BOOST_REQUIRE(v.certificate.band.has_value());
@@ -144,7 +145,7 @@ BOOST_AUTO_TEST_CASE(refuted_where_the_zoh_loop_is_unstable) {
 BOOST_AUTO_TEST_CASE(witness_replays_through_simulate) {
   const fs::path d = fresh("psi");
   std::string out;
-  const int rc = run("certify --gains paper86 --feedforward consistent --channels psi,z --trials 1 --budget 20 --out " +
+  const int rc = run("certify --gains paper86 --feedforward consistent --T 10 --channels psi,z --trials 1 --budget 20 --out " +
                          d.string(), &out);
   BOOST_TEST_REQUIRE(rc == 0, out);
   const nlohmann::json j = nlohmann::json::parse(vtol::test::slurp(d / "certify.json"));

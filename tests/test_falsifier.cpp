@@ -113,6 +113,10 @@ BOOST_AUTO_TEST_CASE(true_plant_witness_is_the_zoh_supremum_and_breaks_the_euler
   FalsifierOptions o;
   o.budget = 30;
   o.trials = 1;
+  // k* = W + 16, before the x, y moves: the outer loop is idle and the channels are the
+  // linear ZOH loop. (At the default k*, where the moves tilt the vehicle most, phi reaches
+  // 2.6e-4 > 2.53e-4: the coupling the linear supremum does not hold.)
+  o.target_t = (o.window + 16) * s.sim.t_s;
   for (int c : {kChPhi, kChTheta, kChPsi}) {
     const FalsifierResult r = falsify(s, c, o);
     const double sup = zoh_sup(s, c, o.window);
@@ -152,7 +156,9 @@ BOOST_AUTO_TEST_CASE(phi_at_5_ms_unstable_under_zoh_is_falsified_in_every_trial)
     BOOST_TEST_REQUIRE(t.simulations_to_falsify.has_value());
     BOOST_TEST(t.simulations == *t.simulations_to_falsify);
   }
-  BOOST_TEST(r.witness_band >= stopped.witness_band);  // searching on finds no less
+  for (std::size_t i = 0; i < r.trials.size(); ++i) {
+    BOOST_TEST(r.trials[i].best >= stopped.trials[i].best);  // searching on finds no less
+  }
 }
 
 // Replay and admissibility: simulate(replay) is the witness flight; the table holds values
@@ -164,6 +170,7 @@ BOOST_AUTO_TEST_CASE(the_replay_reproduces_the_witness_and_the_signal_is_admissi
   o.budget = 40;
   o.trials = 2;
   o.window = 20;
+  o.target_t = 0.072;  // k* = 36 = W + 16: a short replay (the rule for k* is tested below)
   const FalsifierResult r = falsify(s, kChTheta, o);
   const Trajectory t = simulate(r.replay);
   BOOST_TEST_REQUIRE(t.status == RunStatus::ok);
@@ -235,20 +242,31 @@ BOOST_AUTO_TEST_CASE(target_time_and_bad_input) {
 }
 
 // The warm start (z at 1 ms, as printed). k*: with the printed feed-forward S_z follows the
-// reference's acceleration, whose peak is at tau = (3 - sqrt 3) / 6 of the 10 s climb, i.e.
-// t = 2.1132 s, k = 2113 (the law sees it one sample late: 2 allowed). Starting the search's
+// reference's acceleration, whose two peaks of equal size are at tau = (3 -+ sqrt 3) / 6 of
+// the 10 s climb, i.e. t = 2.1132 s and 7.8868 s, k = 2113 or 7887, and likewise in every
+// later z segment of the mission (the law sees them one sample late: 2 allowed; which one is
+// the argmax over the whole flight is decided by the last bits). Starting the search's
 // flights at k* - W - 16 from the calm flight's state changes only the last bits of the
 // mission's time (t - t_start formed from shifted operands): J agrees to 1e-9 relative
-// (2.7e-13 measured), while each flight costs 65 samples instead of 2115.
+// (2.7e-13 measured), while each flight costs 65 samples instead of k* + 2.
 BOOST_AUTO_TEST_CASE(the_warm_start_flies_the_same_signal_to_the_same_peak) {
   Scenario s;
+  s.sim.T = 10.0;  // the climb: k* at one of its two peaks
   FalsifierOptions o;
-  o.budget = 20;
+  o.population = 6;
+  o.budget = 8;  // the cold flights fly the whole k* + 1 samples
   o.trials = 1;
   const FalsifierResult warm = falsify(s, kChZ, o);
   o.warm_start = false;
   const FalsifierResult cold = falsify(s, kChZ, o);
-  BOOST_TEST(std::abs(warm.target_k - 2113) <= 2, warm.target_k);
+  bool at_a_peak = false;  // of any z segment of the mission, by the closed form above
+  for (const Segment& g : s.mission.axes[2].segments) {
+    for (double tau : {(3.0 - std::sqrt(3.0)) / 6.0, (3.0 + std::sqrt(3.0)) / 6.0}) {
+      const double k = (g.t_start + tau * (g.t_end - g.t_start)) / s.sim.t_s;
+      at_a_peak = at_a_peak || std::abs(static_cast<double>(warm.target_k) - k) <= 2.0;
+    }
+  }
+  BOOST_TEST(at_a_peak, warm.target_k);
   BOOST_TEST(warm.target_k == cold.target_k);
   BOOST_TEST(std::abs(warm.trials.at(0).best / cold.trials.at(0).best - 1.0) < 1e-9);
   BOOST_TEST(std::abs(warm.witness_band_search / cold.witness_band_search - 1.0) < 1e-9);

@@ -134,6 +134,7 @@ FalsifierTrial run_trial(const std::shared_ptr<const Context>& ctx, int pop_size
     for (const auto& x : init) pop.push_back(x);
     for (unsigned restart = 0;; ++restart) {
       const int left = ctx->budget - st->count;
+      if (left <= 0) break;  // the initial population spent the budget: no generation to run
       const auto gen = static_cast<unsigned>(left / pop_size + 1);
       const pagmo::cmaes algo(gen, -1, -1, -1, -1, 0.5, 1e-6, 1e-6, false, true,
                               static_cast<unsigned>(seed) + 7919u * restart);
@@ -167,13 +168,6 @@ void check(bool ok, const std::string& what) {
 }
 
 // The flight the search perturbs, unperturbed: every disturbance zero, over [0, T_end].
-Trajectory calm_flight(const Scenario& s, double T_end) {
-  Scenario calm = s;
-  for (ChannelDisturbance& c : calm.disturbance.ch) c = ChannelDisturbance{};
-  calm.disturbance.table.reset();
-  calm.sim.T = std::min(s.sim.T, T_end);
-  return simulate(calm);
-}
 
 long target_from(const Trajectory& calm, const Scenario& s, int channel, int window) {
   double peak = 0.0;
@@ -204,9 +198,16 @@ Scenario warm_started(const Scenario& s, const Trajectory& calm, long k0) {
 
 }  // namespace
 
+Trajectory falsifier_calm_flight(const Scenario& s) {
+  Scenario calm = s;
+  for (ChannelDisturbance& c : calm.disturbance.ch) c = ChannelDisturbance{};
+  calm.disturbance.table.reset();
+  return simulate(calm);
+}
+
 long falsifier_target_k(const Scenario& s, int channel, const FalsifierOptions& o) {
   if (o.target_t >= 0.0) return std::lround(o.target_t / s.sim.t_s);
-  return target_from(calm_flight(s, 5.0), s, channel, o.window);
+  return target_from(o.calm ? *o.calm : falsifier_calm_flight(s), s, channel, o.window);  // the whole horizon
 }
 
 Scenario falsifier_flight(const Scenario& s, int channel, long target_k, const std::vector<double>& v,
@@ -250,7 +251,11 @@ FalsifierResult falsify(const Scenario& s, int channel, const FalsifierOptions& 
   check(pop_size >= 5, "CMA-ES needs a population of at least 5, got " + std::to_string(pop_size));
   check(o.budget >= pop_size, "the budget (" + std::to_string(o.budget) + ") is below the population (" +
                                   std::to_string(pop_size) + ")");
-  const long k_star = falsifier_target_k(s, channel, o);
+  const std::shared_ptr<const Trajectory> calm =
+      o.calm ? o.calm : std::make_shared<const Trajectory>(falsifier_calm_flight(s));
+  FalsifierOptions with_calm = o;
+  with_calm.calm = calm;
+  const long k_star = falsifier_target_k(s, channel, with_calm);
   check(k_star >= o.window, "k* = " + std::to_string(k_star) + " leaves no room for a window of " +
                                 std::to_string(o.window) + " samples");
   check(k_star < s.sample_count(), "k* = " + std::to_string(k_star) + " is beyond the flight's last sample " +
@@ -260,9 +265,8 @@ FalsifierResult falsify(const Scenario& s, int channel, const FalsifierOptions& 
   ctx->target_k = k_star;
   const long k0 = k_star - o.window - 16;
   if (o.warm_start && k0 > 0) {
-    const Trajectory calm = calm_flight(s, static_cast<double>(k0 + 1) * s.sim.t_s);
-    if (calm.status == RunStatus::ok && static_cast<long>(calm.samples.size()) > k0) {
-      ctx->s = warm_started(s, calm, k0);
+    if (static_cast<long>(calm->samples.size()) > k0) {  // the calm flight reached k0
+      ctx->s = warm_started(s, *calm, k0);
       ctx->target_k = k_star - k0;
     }
   }

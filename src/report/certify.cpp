@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <stdexcept>
 
 #include "vtolverify/analysis/qsm.hpp"
@@ -36,6 +37,7 @@ CertifyRun run_certify(const Scenario& s, const CertifyRunOptions& o) {
   CertifyRun run;
   run.scenario = s;
   run.certificate = certify(s, o.channels, o.certificate);
+  std::shared_ptr<const Trajectory> calm;  // the falsifier's calm flight, one for every channel
   for (std::size_t i = 0; i < o.channels.size(); ++i) {
     const int c = o.channels[i];
     ChannelVerdict v;
@@ -52,7 +54,9 @@ CertifyRun run_certify(const Scenario& s, const CertifyRunOptions& o) {
                        : qsm_band(s.controller.type, k1, k2, s.sim.t_s, d);
     std::optional<double> witness;
     if (o.falsify && s.sim.plant == PlantKind::hybrid) {
+      if (!calm) calm = std::make_shared<const Trajectory>(falsifier_calm_flight(s));
       FalsifierOptions fo = o.falsifier;
+      fo.calm = calm;
       fo.threshold = v.euler_band;           // counted: the paper's claim falsified
       fo.stop_at = v.certificate.band;       // a search ends early only past a proof
       v.falsifier = falsify(s, c, fo);

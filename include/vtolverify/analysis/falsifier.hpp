@@ -31,11 +31,14 @@
 // within the first seed's flight: 2.1 times over on phi at (84), 5 ms).
 //
 // k*. With target_t >= 0, k* = round(target_t / t_s) (it must be >= W). Otherwise k* is
-// max(W + 16, argmax_k |S_c(k)|) over k <= 5 s / t_s of the calm flight: the scenario with
-// every disturbance set to zero. The signal is zero outside the window, so this is the flight
-// the window's disturbance rides on (the scenario's own disturbance is not flown), and its
-// largest |S_c| is where the mission loads the channel most (for z the reference's
-// acceleration, through the hold term and the printed feed-forward, qsm.hpp). The argmax is
+// max(W + 16, argmax_k |S_c(k)|) over the whole flight, k t_s <= T, of the calm flight: the
+// scenario with every disturbance set to zero. The signal is zero outside the window, so this
+// is the flight the window's disturbance rides on (the scenario's own disturbance is not
+// flown), and its largest |S_c| is where the mission loads the channel most (for z the
+// reference's acceleration, through the hold term and the printed feed-forward, qsm.hpp: 7.9 s
+// on the paper's mission; for phi and theta 18.0 s, where the x and y moves tilt the vehicle
+// most and the coupling terms are largest). Searched only over the first 5 s (before
+// 2026-12-22), phi at (86), 1 ms found 1.434e-4 rad/s; at 18.0 s 1.530e-4. The argmax is
 // the first k within 1e-9 t_s d_c of the maximum, so that round-off in an S that is 0 in
 // exact arithmetic does not move k* to a random late sample: on the attitude channels before
 // the x, y motion S is exactly 0, the first maximum is k = 0 and k* = W + 16. The 16 samples
@@ -89,6 +92,7 @@
 // the value compared with a certificate. The caller writes `witness` to a file
 // (disturbance_table.hpp).
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -112,6 +116,9 @@ struct FalsifierOptions {
   int threads = 1;            // trials run on this many threads (each its own problem)
   bool seeded = true;         // false: the whole initial population uniform (the search alone)
   bool warm_start = true;     // the search's flights start at k* - W - 16 (see above)
+  // falsifier_calm_flight(s), when the caller has it (run_certify flies it once for the four
+  // channels); unset, falsify flies it.
+  std::shared_ptr<const Trajectory> calm;
 };
 
 struct FalsifierTrial {
@@ -147,6 +154,8 @@ FalsifierResult falsify(const Scenario& s, int channel, const FalsifierOptions& 
 
 /// k* of the header comment for scenario `s` (its sample time, mission, gains).
 long falsifier_target_k(const Scenario& s, int channel, const FalsifierOptions& o);
+/// The calm flight of the header: `s` with every disturbance set to zero, to T.
+Trajectory falsifier_calm_flight(const Scenario& s);
 
 /// The flight of signal `v` (v[i] = delta_c at sample k* - W + i, units of delta_c): `s` with
 /// kind table on every channel (amplitudes the bounds, so the bounds stay), the table holding
