@@ -241,6 +241,25 @@ BOOST_AUTO_TEST_CASE(target_time_and_bad_input) {
   BOOST_TEST(refused(s, kChPhi, late));
 }
 
+// k* is where the calm flight loads the channel most over the whole flight: for phi and
+// theta at (86), 1 ms, during the x and y moves (which start at 13 s), not in the first
+// seconds; |S(k*)| is the calm flight's largest (computed here from its samples).
+BOOST_AUTO_TEST_CASE(k_star_is_the_calm_flights_worst_sample_over_the_whole_flight) {
+  Scenario s;
+  apply_gain_preset(s, "paper86");
+  const Trajectory calm = falsifier_calm_flight(s);
+  BOOST_REQUIRE(calm.status == RunStatus::ok);
+  for (int c : {kChPhi, kChTheta}) {
+    double peak_S = 0.0;
+    for (const Sample& m : calm.samples) peak_S = std::max(peak_S, std::abs(m.ctrl.S[c]));
+    const long k = falsifier_target_k(s, c, FalsifierOptions{});
+    BOOST_TEST_CONTEXT(kChannelNames[c] << " k* = " << k) {
+      BOOST_TEST(static_cast<double>(k) * s.sim.t_s > 13.0);
+      BOOST_TEST(std::abs(calm.samples.at(static_cast<std::size_t>(k)).ctrl.S[c]) >= peak_S * (1.0 - 1e-6));
+    }
+  }
+}
+
 // The warm start (z at 1 ms, as printed). k*: with the printed feed-forward S_z follows the
 // reference's acceleration, whose two peaks of equal size are at tau = (3 -+ sqrt 3) / 6 of
 // the 10 s climb, i.e. t = 2.1132 s and 7.8868 s, k = 2113 or 7887, and likewise in every
