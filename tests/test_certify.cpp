@@ -180,6 +180,36 @@ BOOST_AUTO_TEST_CASE(euler_plant_holds_certified) {
   }
 }
 
+// simulate --check-certificate: a worst-case psi flight within the certificate passes (exit
+// 0, psi checked, z not: undecided); the same flight against a band cut to 0.99 of its value
+// (its witness reaches 0.9997 of it) exits 1 naming S_psi; another scenario, or a disturbance
+// above the certificate's d, exits 2 naming the key.
+BOOST_AUTO_TEST_CASE(a_flight_checked_against_its_certificate) {
+  const fs::path d = fresh("check");
+  std::string out;
+  BOOST_TEST_REQUIRE(run("certify --gains paper86 --feedforward consistent --T 10 --channels z,psi --trials 1 "
+                         "--budget 20 --out " + d.string(), &out) == 0, out);
+  const fs::path cert = d / "certify.json";
+  const std::string flight = "simulate --gains paper86 --feedforward consistent --T 10 --set disturbance.psi.kind=worst ";
+  BOOST_TEST(run(flight + "--check-certificate " + cert.string() + " --out " + (d / "ok").string(), &out) == 0, out);
+  BOOST_TEST(out.find("certificate psi: max|S|") != std::string::npos, out);
+  BOOST_TEST(out.find("certificate z: not checked, undecided") != std::string::npos, out);
+  nlohmann::json j = nlohmann::json::parse(vtol::test::slurp(cert));
+  for (auto& c : j["channels"]) {
+    if (c["channel"] == "psi") c["certified_band"] = 0.99 * c["certified_band"].get<double>();
+  }
+  const fs::path cut = d / "cut.json";
+  std::ofstream(cut) << j.dump();
+  BOOST_TEST(run(flight + "--check-certificate " + cut.string() + " --out " + (d / "cut").string(), &out) == 1, out);
+  BOOST_TEST(out.find("certificate violated: |S_psi|") != std::string::npos, out);
+  BOOST_TEST(run("simulate --gains paper84 --feedforward consistent --T 10 --check-certificate " + cert.string() +
+                 " --out " + (d / "other").string(), &out) == 2, out);
+  BOOST_TEST(out.find("it certifies another scenario: 'gains.") != std::string::npos, out);
+  BOOST_TEST(run(flight + "--set disturbance.psi.amplitude=0.2 --check-certificate " + cert.string() + " --out " +
+                 (d / "big").string(), &out) == 2, out);
+  BOOST_TEST(out.find("disturbance bound on psi is 0.2, above the certificate's d") != std::string::npos, out);
+}
+
 BOOST_AUTO_TEST_CASE(bad_input_exits_2) {
   const fs::path d = fresh("bad");
   std::string out;

@@ -1,6 +1,10 @@
 #include "cli/common.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <iostream>
 #include <memory>
 #include <new>
@@ -11,6 +15,7 @@
 #include "vtolverify/io/interrupt.hpp"
 #include "vtolverify/output/figures.hpp"
 #include "vtolverify/output/run_output.hpp"
+#include "vtolverify/report/certify.hpp"
 #include "vtolverify/report/report.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
@@ -142,11 +147,38 @@ int cmd_replay(const ReplayArgs& rp, const std::string& out_dir, const CLI::App&
   return traj.status == RunStatus::ok ? kExitOk : kExitRunFailed;
 }
 
-int cmd_simulate(const ScenarioArgs& a, const std::string& out_dir, const CLI::App& cmd) {
+// The certify.json of --check-certificate, checked against the scenario s flies; throws
+// ScenarioError naming the file and the problem.
+nlohmann::json load_certificate(const std::string& path, const Scenario& s) {
+  std::ifstream in(path);
+  if (!in) throw ScenarioError("--check-certificate: cannot read '" + path + "'");
+  std::stringstream text;
+  text << in.rdbuf();
+  try {
+    const nlohmann::json j = nlohmann::json::parse(text.str());
+    check_certificate_scenario(j, s);
+    return j;
+  } catch (const std::exception& e) {  // not JSON, or not about this scenario
+    throw ScenarioError("--check-certificate '" + path + "': " + e.what());
+  }
+}
+
+// The flight against the certificate: a line per channel; kExitRunFailed at a violation.
+int report_certificate_check(const nlohmann::json& cert, const Trajectory& traj) {
+  const CertificateCheck c = check_flight(cert, traj);
+  for (const std::string& line : c.lines) std::printf("certificate %s\n", line.c_str());
+  if (!c.violation) return kExitOk;
+  std::printf("certificate violated: %s\n", c.violation->c_str());
+  return kExitRunFailed;
+}
+
+int cmd_simulate(const ScenarioArgs& a, const std::string& out_dir, const CLI::App& cmd, const std::string& check) {
   KeyOrigins origins;
   Scenario s;
+  nlohmann::json cert;
   try {
     s = resolve(a, cmd, origins);
+    if (!check.empty()) cert = load_certificate(check, s);
     if (dry_run()) return kExitOk;
     prepare_run_dir(out_dir, s);
   } catch (const ScenarioError& e) {
@@ -168,9 +200,11 @@ int cmd_simulate(const ScenarioArgs& a, const std::string& out_dir, const CLI::A
   if (const int rc = write_run_outputs(out_dir, traj, summary); rc != kExitOk) return rc;
   print_summary(s, traj, m, summary, out_dir);
   if (traj.status == RunStatus::interrupted) return interrupted_exit_status(stop_signal());
+  const int checked = check.empty() ? kExitOk : report_certificate_check(cert, traj);
   // Exit status (cli.hpp): 1 when the verdict is failed (a status other than ok, or a
-  // tracking error beyond run_output.hpp's rule); a warning alone exits 0.
-  return summary["verdict"] == "failed" ? kExitRunFailed : kExitOk;
+  // tracking error beyond run_output.hpp's rule) or a certified bound is exceeded; a
+  // warning alone exits 0.
+  return summary["verdict"] == "failed" || checked != kExitOk ? kExitRunFailed : kExitOk;
 }
 
 int cmd_plot(const std::string& run_dir) {
@@ -220,6 +254,7 @@ Subcommand add_simulate(CLI::App& app) {
     ScenarioArgs scenario;
     std::string out;
     ReplayArgs replay;
+    std::string check;
   };
   auto a = std::make_shared<Args>();
   CLI::App* sim = app.add_subcommand("simulate", "Run one flight and write trajectory.csv and summary.json");
@@ -230,13 +265,16 @@ Subcommand add_simulate(CLI::App& app) {
   sim->add_option("--out", a->out, "Output directory")->required();
   sim->add_option("--replay", a->replay.dir, "Re-run one run of the campaign in DIR exactly (with --run)");
   sim->add_option("--run", a->replay.run, "Run index for --replay (column `run` of DIR/runs.csv)");
+  sim->add_option("--check-certificate", a->check,
+                  "certify.json of this scenario: check the flight against every certified bound (exit 1 at the "
+                  "first one exceeded; the disturbance may differ within the certificate's bounds)");
   return {sim, [a, sim] {
             if (!a->replay.dir.empty()) return cmd_replay(a->replay, a->out, *sim);
             if (a->replay.run >= 0) {
               std::cerr << "vtolverify: error: --run needs --replay DIR\n";
               return kExitBadInput;
             }
-            return cmd_simulate(a->scenario, a->out, *sim);
+            return cmd_simulate(a->scenario, a->out, *sim, a->check);
           }};
 }
 

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 
@@ -121,9 +123,102 @@ nlohmann::json to_json(const CertifyRun& run) {
     }
     j["verdicts"].push_back(w);
   }
+  j["scenario"] = to_json(run.scenario);  // what a flight checked against it must fly
   j["seconds_total"] = run.seconds;
   j["complete"] = !run.interrupted;
   return j;
+}
+
+namespace {
+
+// The first key path at which a and b differ ("" if none).
+std::string first_difference(const nlohmann::json& a, const nlohmann::json& b, const std::string& path) {
+  auto at = [&](const std::string& k) { return path.empty() ? k : path + "." + k; };
+  if (!a.is_object() || !b.is_object()) return a == b ? "" : (path.empty() ? "the scenario" : path);
+  for (auto it = a.begin(); it != a.end(); ++it) {
+    if (!b.contains(it.key())) return at(it.key());
+    if (std::string d = first_difference(*it, b.at(it.key()), at(it.key())); !d.empty()) return d;
+  }
+  for (auto it = b.begin(); it != b.end(); ++it) {
+    if (!a.contains(it.key())) return at(it.key());
+  }
+  return "";
+}
+
+// The value at a dotted key path, as text.
+std::string value_at(const nlohmann::json& j, const std::string& path) {
+  const nlohmann::json* v = &j;
+  std::size_t from = 0;
+  while (v->is_object()) {
+    const std::size_t dot = path.find('.', from);
+    const std::string key = path.substr(from, dot == std::string::npos ? std::string::npos : dot - from);
+    if (!v->contains(key)) return "(absent)";
+    v = &v->at(key);
+    if (dot == std::string::npos) break;
+    from = dot + 1;
+  }
+  return v->dump();
+}
+
+// e_c of a logged sample: z - z_d (m), or the attitude angle less its desired value (rad).
+double tracking_error(const Sample& m, int c) {
+  return c == kChZ ? m.X[kZ] - m.ref[2].pos : m.X[kPhi + c - kChPhi] - m.ctrl.att_d[static_cast<std::size_t>(c - kChPhi)];
+}
+
+}  // namespace
+
+void check_certificate_scenario(const nlohmann::json& cert, const Scenario& s) {
+  if (!cert.is_object() || !cert.contains("scenario") || !cert.contains("channels")) {
+    throw std::invalid_argument("it is not a certify.json with its scenario (keys 'scenario' and 'channels'); "
+                                "certify the scenario again");
+  }
+  nlohmann::json a = cert.at("scenario"), b = to_json(s);
+  for (nlohmann::json* j : {&a, &b}) {  // what a checked flight may change
+    for (const char* k : {"disturbance", "solver", "arkode"}) j->erase(k);
+    for (const char* k : {"T", "samples", "integrator", "seed"}) (*j)["simulation"].erase(k);
+  }
+  if (const std::string d = first_difference(a, b, ""); !d.empty()) {
+    throw std::invalid_argument("it certifies another scenario: '" + d + "' is " + value_at(a, d) + " there and " +
+                                value_at(b, d) + " in this flight");
+  }
+  const DistVec bounds = s.disturbance.bounds();
+  for (int c = 0; c < kChannelCount; ++c) {
+    const double d = cert.at("scenario").at("disturbance").at(kChannelNames[c]).at("bound").get<double>();
+    if (!(bounds[c] <= d)) {
+      throw std::invalid_argument(std::string("the flight's disturbance bound on ") + kChannelNames[c] + " is " +
+                                  fmt6(bounds[c]) + ", above the certificate's d = " + fmt6(d));
+    }
+  }
+}
+
+CertificateCheck check_flight(const nlohmann::json& cert, const Trajectory& t) {
+  CertificateCheck out;
+  double first_t = std::numeric_limits<double>::infinity();
+  for (const nlohmann::json& cc : cert.at("channels")) {
+    const std::string name = cc.at("channel").get<std::string>();
+    const int c = static_cast<int>(std::find(std::begin(kChannelNames), std::end(kChannelNames), name) - std::begin(kChannelNames));
+    if (c >= kChannelCount) throw std::invalid_argument("unknown channel '" + name + "' in the certificate");
+    if (cc.at("status") != "certified" || cc.at("certified_band").is_null()) {
+      out.lines.push_back(name + ": not checked, undecided (" + cc.value("reason", std::string()) + ")");
+      continue;
+    }
+    const double band = cc.at("certified_band").get<double>(), e_bound = cc.at("e_bound").get<double>();
+    double max_S = 0.0, max_e = 0.0;
+    for (const Sample& m : t.samples) {
+      const double S = std::abs(m.ctrl.S[c]), e = std::abs(tracking_error(m, c));
+      max_S = std::max(max_S, S), max_e = std::max(max_e, e);
+      if ((S > band || e > e_bound) && m.t < first_t) {  // NaN is no violation of its own: the status says it
+        first_t = m.t;
+        out.violation = S > band ? "|S_" + name + "| = " + fmt6(S) + " at t = " + fmt6(m.t) +
+                                       " s is above the certified band " + fmt6(band)
+                                 : "|e_" + name + "| = " + fmt6(e) + " at t = " + fmt6(m.t) +
+                                       " s is above the certified bound " + fmt6(e_bound);
+      }
+    }
+    out.lines.push_back(name + ": max|S| " + fmt6(max_S) + " <= " + fmt6(band) + (max_S <= band ? "" : " VIOLATED") +
+                        ", max|e| " + fmt6(max_e) + " <= " + fmt6(e_bound) + (max_e <= e_bound ? "" : " VIOLATED"));
+  }
+  return out;
 }
 
 std::string certify_markdown(const CertifyRun& run, const std::string& replay_prefix) {

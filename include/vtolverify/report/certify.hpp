@@ -24,6 +24,7 @@
 #include "vtolverify/analysis/certificate.hpp"
 #include "vtolverify/analysis/falsifier.hpp"
 #include "vtolverify/model/scenario.hpp"
+#include "vtolverify/sim/trajectory.hpp"
 
 namespace vtol {
 
@@ -65,6 +66,20 @@ std::string certify_verdict(const std::optional<double>& euler_band, const Chann
                             const std::optional<double>& witness);
 
 nlohmann::json to_json(const CertifyRun& run);
+
+/// A flight against a certify.json (`simulate --check-certificate`): for every certified
+/// channel, max_k |S_c(k)| against certified_band and max_k |e_c(k)| against e_bound, at the
+/// logged samples (the certificate's horizon); an undecided channel is named, not checked.
+struct CertificateCheck {
+  std::vector<std::string> lines;       // one per channel of the certificate
+  std::optional<std::string> violation;  // the first bound exceeded, earliest sample first
+};
+/// Throws std::invalid_argument naming the problem when `certificate` (certify.json) is not
+/// about the scenario `s` flies: the first key of its scenario that differs (the
+/// disturbance, T, the integrator, the solvers and the seed may differ), or a disturbance
+/// bound of `s` above the certificate's d_c.
+void check_certificate_scenario(const nlohmann::json& certificate, const Scenario& s);
+CertificateCheck check_flight(const nlohmann::json& certificate, const Trajectory& t);
 /// certify.md: the sandwich table, the assumptions, the falsifier's protocol and the replay.
 std::string certify_markdown(const CertifyRun& run, const std::string& replay_prefix);
 /// Writes certify.json, certify.md and witness_<channel>.csv (one per falsified channel)
