@@ -310,6 +310,32 @@ BOOST_AUTO_TEST_CASE(one_step_residual_within_the_certified_inputs) {
   }
 }
 
+// Why z, phi and theta are undecided: the outer-loop premise fails for an admissible
+// disturbance. With (84), the outer loop x -> theta_d -> theta is about an oscillator of
+// sqrt(g lambda_x1) rad/s with a damping ratio near 1e-4 (errata E27); the thrust cancels
+// delta_z, so delta_z reaches the horizontal acceleration as phi delta_z, theta delta_z: a
+// parametric drive, resonant at twice the natural frequency. delta_z = d_z sin(2 sqrt(g
+// lambda_x1) t), within |delta_z| <= d_z, drives the outer loop's outputs past 1.1 x the
+// nominal flight within the paper's 50 s (ratio 1.058 measured; a state-feedback sign-switching
+// delta_z reaches 2.4, an independent review found). A premise a disturbance breaks is not a
+// proof.
+BOOST_AUTO_TEST_CASE(an_admissible_disturbance_breaks_the_outer_loop_premise) {
+  const Scenario base = paper("paper84", 0.001);
+  const Certificate cert = certify(base, {0, 1, 2, 3});
+  Scenario s = base;
+  s.sim.integrator = IntegratorKind::rk4;
+  const Gains& g = s.controller.gains;
+  s.disturbance.ch[kChZ].kind = DistKind::sine;
+  s.disturbance.ch[kChZ].omega = 2.0 * std::sqrt(s.plant.g * g.lambda_x1);
+  BOOST_REQUIRE(s.disturbance.bounds()[kChZ] <= base.disturbance.bounds()[kChZ]);  // admissible
+  const Trajectory tr = simulate(s);
+  BOOST_REQUIRE(tr.status == RunStatus::ok);
+  BOOST_TEST(outer_hypothesis_ratio(measure_outer_envelope(tr, s), cert.outer_hypothesis) > 1.0);
+  for (const ChannelCertificate& cc : cert.channels) {
+    BOOST_TEST(cc.band.has_value() == !cc.uses_outer_hypothesis, kChannelNames[cc.channel]);
+  }
+}
+
 // Flights within the outer-loop premise never leave the conditional band (the certified band
 // where there is one): random, worst, constant and the paper's disturbances and random
 // bang-bang tables, gains (86) at 1 and 5 ms, (84) at 1 ms, 2 s each on ARKODE (its error,
