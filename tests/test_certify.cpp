@@ -182,8 +182,8 @@ BOOST_AUTO_TEST_CASE(euler_plant_holds_certified) {
 
 // simulate --check-certificate: a worst-case psi flight within the certificate passes (exit
 // 0, psi checked, z not: undecided); the same flight against a band cut to 0.99 of its value
-// (its witness reaches 0.9997 of it) exits 1 naming S_psi; another scenario, or a disturbance
-// above the certificate's d, exits 2 naming the key.
+// (its witness reaches 0.9997 of it) exits 1 naming S_psi; another scenario, a disturbance
+// above the certificate's d, or a flight not on CVODE (no tolerance ladder) exits 2.
 BOOST_AUTO_TEST_CASE(a_flight_checked_against_its_certificate) {
   const fs::path d = fresh("check");
   std::string out;
@@ -208,6 +208,9 @@ BOOST_AUTO_TEST_CASE(a_flight_checked_against_its_certificate) {
   BOOST_TEST(run(flight + "--set disturbance.psi.amplitude=0.2 --check-certificate " + cert.string() + " --out " +
                  (d / "big").string(), &out) == 2, out);
   BOOST_TEST(out.find("disturbance bound on psi is 0.2, above the certificate's d") != std::string::npos, out);
+  BOOST_TEST(run(flight + "--integrator rk4 --check-certificate " + cert.string() + " --out " + (d / "rk4").string(),
+                 &out) == 2, out);
+  BOOST_TEST(out.find("needs --integrator cvode") != std::string::npos, out);
 }
 
 BOOST_AUTO_TEST_CASE(bad_input_exits_2) {

@@ -319,7 +319,11 @@ FalsifierResult falsify(const Scenario& s, int channel, const FalsifierOptions& 
   r.witness_flown = window_peak(witness, channel, k_star, o.window);
   Scenario fine = r.replay;  // the ladder's second rung: both tolerances 100 times tighter
   fine.solver.rtol /= 100.0, fine.solver.atol /= 100.0;
-  r.witness_error = std::abs(r.witness_flown - window_peak(simulate(fine), channel, k_star, o.window));
+  const Trajectory fine_flight = simulate(fine);
+  // Rungs that end differently (one fails, one does not) estimate nothing: no lower end.
+  r.witness_error = fine_flight.status != witness.status
+                        ? r.witness_flown
+                        : std::abs(r.witness_flown - window_peak(fine_flight, channel, k_star, o.window));
   r.witness_band = std::max(0.0, r.witness_flown - r.witness_error);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return r;

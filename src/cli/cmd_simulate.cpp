@@ -164,8 +164,10 @@ nlohmann::json load_certificate(const std::string& path, const Scenario& s) {
 }
 
 // The flight against the certificate: a line per channel; kExitRunFailed at a violation.
-int report_certificate_check(const nlohmann::json& cert, const Trajectory& traj) {
-  const CertificateCheck c = check_flight(cert, traj);
+int report_certificate_check(const nlohmann::json& cert, const Scenario& s, const Trajectory& traj) {
+  Scenario fine = s;  // the ladder's second rung
+  fine.solver.rtol /= 100.0, fine.solver.atol /= 100.0;
+  const CertificateCheck c = check_flight(cert, traj, simulate(fine));
   for (const std::string& line : c.lines) std::printf("certificate %s\n", line.c_str());
   if (!c.violation) return kExitOk;
   std::printf("certificate violated: %s\n", c.violation->c_str());
@@ -178,7 +180,13 @@ int cmd_simulate(const ScenarioArgs& a, const std::string& out_dir, const CLI::A
   nlohmann::json cert;
   try {
     s = resolve(a, cmd, origins);
-    if (!check.empty()) cert = load_certificate(check, s);
+    if (!check.empty()) {
+      if (s.sim.plant == PlantKind::hybrid && s.sim.integrator != IntegratorKind::cvode) {
+        throw ScenarioError("--check-certificate needs --integrator cvode: the check flies a tolerance ladder to "
+                            "estimate the integration error");
+      }
+      cert = load_certificate(check, s);
+    }
     if (dry_run()) return kExitOk;
     prepare_run_dir(out_dir, s);
   } catch (const ScenarioError& e) {
@@ -200,7 +208,7 @@ int cmd_simulate(const ScenarioArgs& a, const std::string& out_dir, const CLI::A
   if (const int rc = write_run_outputs(out_dir, traj, summary); rc != kExitOk) return rc;
   print_summary(s, traj, m, summary, out_dir);
   if (traj.status == RunStatus::interrupted) return interrupted_exit_status(stop_signal());
-  const int checked = check.empty() ? kExitOk : report_certificate_check(cert, traj);
+  const int checked = check.empty() ? kExitOk : report_certificate_check(cert, s, traj);
   // Exit status (cli.hpp): 1 when the verdict is failed (a status other than ok, or a
   // tracking error beyond run_output.hpp's rule) or a certified bound is exceeded; a
   // warning alone exits 0.

@@ -69,6 +69,8 @@ CertifyRun run_certify(const Scenario& s, const CertifyRunOptions& o) {
       if (v.certificate.band) {
         v.contradiction = *witness > *v.certificate.band;
         if (*witness > 0.0) v.tightness = *v.certificate.band / *witness;
+      } else if (v.certificate.conditional_band && *v.witness_outer_ratio <= 1.0) {
+        v.contradiction = *witness > *v.certificate.conditional_band;  // within the premise: refutes its derivation
       }
     }
     v.verdict = certify_verdict(v.euler_band, v.certificate, witness);
@@ -191,9 +193,31 @@ void check_certificate_scenario(const nlohmann::json& cert, const Scenario& s) {
   }
 }
 
-CertificateCheck check_flight(const nlohmann::json& cert, const Trajectory& t) {
+namespace {
+
+// max_k |S_c(k)| and max_k |e_c(k)| of a flight, with the instants they occur at.
+struct Peaks {
+  double S = 0.0, e = 0.0, t_S = 0.0, t_e = 0.0;
+};
+Peaks peaks(const Trajectory& t, int c) {
+  Peaks p;
+  for (const Sample& m : t.samples) {
+    const double S = std::abs(m.ctrl.S[c]), e = std::abs(tracking_error(m, c));
+    if (S > p.S) p.S = S, p.t_S = m.t;
+    if (e > p.e) p.e = e, p.t_e = m.t;
+  }
+  return p;
+}
+
+}  // namespace
+
+CertificateCheck check_flight(const nlohmann::json& cert, const Trajectory& t, const Trajectory& fine) {
   CertificateCheck out;
-  double first_t = std::numeric_limits<double>::infinity();
+  auto fmt10 = [](double v) { return fmt(v, "%.10g"); };  // the bounds are tight: ten digits
+  if (fine.status != t.status) {
+    out.violation = std::string("the flight ends ") + to_string(t.status) + " at the scenario's tolerances but " +
+                    to_string(fine.status) + " at tolerances / 100: its integration error is not small";
+  }
   for (const nlohmann::json& cc : cert.at("channels")) {
     const std::string name = cc.at("channel").get<std::string>();
     const int c = static_cast<int>(std::find(std::begin(kChannelNames), std::end(kChannelNames), name) - std::begin(kChannelNames));
@@ -203,20 +227,20 @@ CertificateCheck check_flight(const nlohmann::json& cert, const Trajectory& t) {
       continue;
     }
     const double band = cc.at("certified_band").get<double>(), e_bound = cc.at("e_bound").get<double>();
-    double max_S = 0.0, max_e = 0.0;
-    for (const Sample& m : t.samples) {
-      const double S = std::abs(m.ctrl.S[c]), e = std::abs(tracking_error(m, c));
-      max_S = std::max(max_S, S), max_e = std::max(max_e, e);
-      if ((S > band || e > e_bound) && m.t < first_t) {  // NaN is no violation of its own: the status says it
-        first_t = m.t;
-        out.violation = S > band ? "|S_" + name + "| = " + fmt6(S) + " at t = " + fmt6(m.t) +
-                                       " s is above the certified band " + fmt6(band)
-                                 : "|e_" + name + "| = " + fmt6(e) + " at t = " + fmt6(m.t) +
-                                       " s is above the certified bound " + fmt6(e_bound);
-      }
+    const Peaks p = peaks(t, c), q = peaks(fine, c);
+    // The lower ends: the flown peak less the ladder's estimate of its integration error.
+    const double S_low = p.S - std::abs(p.S - q.S), e_low = p.e - std::abs(p.e - q.e);
+    out.lines.push_back(name + ": max|S| " + fmt10(p.S) + " (lower end " + fmt10(S_low) + ") <= " + fmt10(band) +
+                        (S_low <= band ? "" : " VIOLATED") + ", max|e| " + fmt10(p.e) + " (lower end " + fmt10(e_low) +
+                        ") <= " + fmt10(e_bound) + (e_low <= e_bound ? "" : " VIOLATED"));
+    if (out.violation) continue;
+    if (!(S_low <= band)) {
+      out.violation = "|S_" + name + "| = " + fmt10(p.S) + " at t = " + fmt6(p.t_S) + " s (lower end " + fmt10(S_low) +
+                      ") is above the certified band " + fmt10(band);
+    } else if (!(e_low <= e_bound)) {
+      out.violation = "|e_" + name + "| = " + fmt10(p.e) + " at t = " + fmt6(p.t_e) + " s (lower end " + fmt10(e_low) +
+                      ") is above the certified bound " + fmt10(e_bound);
     }
-    out.lines.push_back(name + ": max|S| " + fmt6(max_S) + " <= " + fmt6(band) + (max_S <= band ? "" : " VIOLATED") +
-                        ", max|e| " + fmt6(max_e) + " <= " + fmt6(e_bound) + (max_e <= e_bound ? "" : " VIOLATED"));
   }
   return out;
 }

@@ -726,7 +726,7 @@ void certificates_section(DocBuilder& rb) {
       std::to_string(undecided) + " undecided; the largest certified / witness is " + fmt(worst_tight, "%.3f") +
       (contradictions ? "; " + std::to_string(contradictions) + " witnesses exceed their certificate (a CONTRADICTION)"
                       : "; no witness exceeds its certificate") + "."));
-  doc.p(md_text("Not proven: phi, theta and z on the true plant, and phi and theta on the Euler model, read the "
+  doc.p(md_text("Not proven: phi, theta and z, on both plants, read the "
                 "outer loop's outputs (the desired attitude of (25), (26), its rate, second difference and one-step "
                 "prediction error), which are bounded here only by 1.1 x the scenario's own flight; admissible "
                 "disturbances exceed that (a sign-switching delta_z pumps the nearly undamped x/y oscillator). These "

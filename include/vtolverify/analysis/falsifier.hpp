@@ -1,8 +1,8 @@
 #pragma once
 // The falsifier: a search over admissible disturbance signals for the largest |S_c| on the
-// plant as flown, by CMA-ES (pagmo2). It gives a lower bound on the quasi-sliding band of
+// plant as flown, by CMA-ES (pagmo2). It gives a lower end of the quasi-sliding band of
 // channel c (the certificate gives an upper bound): a replayable signal whose flight reaches
-// witness_band. The Euler band of the reaching law (36), (66)-(68) (qsm.hpp, qsm_band) is
+// witness_flown, witness_band less the integration error a tolerance ladder estimates. The Euler band of the reaching law (36), (66)-(68) (qsm.hpp, qsm_band) is
 // the paper's claim; a signal whose max |S_c| exceeds it falsifies that claim on the true
 // plant.
 //
@@ -89,7 +89,8 @@
 // tighter gives a second value; their difference is witness_error, the tolerance ladder's
 // estimate of witness_flown's integration error (an estimate, not a proof: two rungs can
 // share a bias), and witness_band = witness_flown - witness_error is the witness's lower end,
-// the value compared with a certificate. The caller writes `witness` to a file
+// the value compared with a certificate. Where the two rungs end with different statuses the
+// error bar is the whole value (no lower end is claimed). The caller writes `witness` to a file
 // (disturbance_table.hpp).
 #include <cstdint>
 #include <memory>

@@ -9,11 +9,14 @@
 //                       certificate.hpp);
 //   fails (witness)     the falsifier found an admissible signal that leaves the Euler band;
 //   undecided           neither, with the certificate's reason.
-// The lower bound comes from falsifier.hpp (CMA-ES over per-sample values on a window, the
+// The lower end comes from falsifier.hpp (CMA-ES over per-sample values on a window, the
 // ARCH-COMP protocol), the upper from certificate.hpp. The witness is confirmed on CVODE and
-// saved as a disturbance table that `simulate --disturbance-table` replays.
-// A witness above its certified band would be a wrong proof: it is reported
-// (`contradiction`), never hidden.
+// saved as a disturbance table that `simulate --disturbance-table` replays; its lower end
+// (witness_band) is the CVODE value less a tolerance ladder's error estimate, so the left
+// inequality holds to that estimate, not by proof. A witness whose lower end is above its
+// certified band, or above its conditional band while its flight stays within the
+// outer-loop premise, would indicate a wrong proof: it is reported (`contradiction`), never
+// hidden.
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -70,6 +73,9 @@ nlohmann::json to_json(const CertifyRun& run);
 /// A flight against a certify.json (`simulate --check-certificate`): for every certified
 /// channel, max_k |S_c(k)| against certified_band and max_k |e_c(k)| against e_bound, at the
 /// logged samples (the certificate's horizon); an undecided channel is named, not checked.
+/// The flight is flown on CVODE twice, at the scenario's tolerances (`t`) and at tolerances
+/// 100 times tighter (`fine`); a bound is violated when the peak less their difference (the
+/// ladder's estimate of the integration error) is above it.
 struct CertificateCheck {
   std::vector<std::string> lines;       // one per channel of the certificate
   std::optional<std::string> violation;  // the first bound exceeded, earliest sample first
@@ -79,7 +85,7 @@ struct CertificateCheck {
 /// disturbance, T, the integrator, the solvers and the seed may differ), or a disturbance
 /// bound of `s` above the certificate's d_c.
 void check_certificate_scenario(const nlohmann::json& certificate, const Scenario& s);
-CertificateCheck check_flight(const nlohmann::json& certificate, const Trajectory& t);
+CertificateCheck check_flight(const nlohmann::json& certificate, const Trajectory& t, const Trajectory& fine);
 /// certify.md: the sandwich table, the assumptions, the falsifier's protocol and the replay.
 std::string certify_markdown(const CertifyRun& run, const std::string& replay_prefix);
 /// Writes certify.json, certify.md and witness_<channel>.csv (one per falsified channel)
