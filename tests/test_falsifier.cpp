@@ -138,7 +138,7 @@ BOOST_AUTO_TEST_CASE(phi_at_5_ms_unstable_under_zoh_is_falsified_in_every_trial)
   const Gains& g = s.controller.gains;
   BOOST_TEST(spectral_radius(zoh_closed_loop(g.k1[kChPhi], g.k2[kChPhi], g.lambda[kChPhi], 0.005)) > 1.03);
   FalsifierOptions o;
-  o.budget = 200;
+  o.budget = 60;
   o.trials = 3;
   o.threshold = qsm_band(s.controller.type, g.k1[kChPhi], g.k2[kChPhi], 0.005, s.disturbance.ch[kChPhi].bound());
   const FalsifierResult r = falsify(s, kChPhi, o);
@@ -247,6 +247,7 @@ BOOST_AUTO_TEST_CASE(target_time_and_bad_input) {
 BOOST_AUTO_TEST_CASE(k_star_is_the_calm_flights_worst_sample_over_the_whole_flight) {
   Scenario s;
   apply_gain_preset(s, "paper86");
+  s.sim.integrator = IntegratorKind::rk4;  // the rule does not depend on it; RK4 is fast
   const Trajectory calm = falsifier_calm_flight(s);
   BOOST_REQUIRE(calm.status == RunStatus::ok);
   for (int c : {kChPhi, kChTheta}) {

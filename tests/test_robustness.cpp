@@ -266,13 +266,22 @@ BOOST_AUTO_TEST_CASE(reported_edges_fly_as_reported) {
 BOOST_AUTO_TEST_CASE(searches_in_lanes_equal_one_flight_at_a_time) {
   RobustnessOptions o;
   o.gains = {"paper86", "paper84"};
+#ifndef VTOLVERIFY_SANITIZED
   o.quantities = {RobustQuantity::theta, RobustQuantity::x_move};
+#else  // the Release pass flies the whole test; here only theta on the Euler model first
+  o.quantities = {RobustQuantity::theta};
+  o.plants = {PlantKind::euler};
+#endif
   RobustnessData r = run_robustness(Scenario{}, o, 2, false);
   o.plants = {PlantKind::euler};
   o.quantities = {std::begin(kRobustQuantities), std::end(kRobustQuantities)};
   const RobustnessData eu = run_robustness(Scenario{}, o, 2, false);
   r.edges.insert(r.edges.end(), eu.edges.begin(), eu.edges.end());
-  BOOST_TEST(r.edges.size() == 22u);
+#ifndef VTOLVERIFY_SANITIZED
+  BOOST_TEST(r.edges.size() == 8u + 14u);  // 2 gains x 2 plants x 2 quantities, then 2 x 7 on Euler
+#else
+  BOOST_TEST(r.edges.size() == 2u + 14u);
+#endif
   for (const RobustEdge& e : r.edges) {
     BOOST_TEST_CONTEXT(e.gains << " " << to_string(e.plant) << " " << info(e.quantity).name) {
       const Scenario base;

@@ -251,8 +251,15 @@ FalsifierResult falsify(const Scenario& s, int channel, const FalsifierOptions& 
   check(pop_size >= 5, "CMA-ES needs a population of at least 5, got " + std::to_string(pop_size));
   check(o.budget >= pop_size, "the budget (" + std::to_string(o.budget) + ") is below the population (" +
                                   std::to_string(pop_size) + ")");
-  const std::shared_ptr<const Trajectory> calm =
-      o.calm ? o.calm : std::make_shared<const Trajectory>(falsifier_calm_flight(s));
+  // The calm flight, flown only where needed (k* from it, or the warm start's state), to T_end.
+  std::shared_ptr<const Trajectory> calm = o.calm;
+  auto calm_to = [&](double T_end) {
+    if (calm) return;
+    Scenario c = s;
+    c.sim.T = std::min(s.sim.T, T_end);
+    calm = std::make_shared<const Trajectory>(falsifier_calm_flight(c));
+  };
+  if (o.target_t < 0.0) calm_to(s.sim.T);
   FalsifierOptions with_calm = o;
   with_calm.calm = calm;
   const long k_star = falsifier_target_k(s, channel, with_calm);
@@ -265,6 +272,7 @@ FalsifierResult falsify(const Scenario& s, int channel, const FalsifierOptions& 
   ctx->target_k = k_star;
   const long k0 = k_star - o.window - 16;
   if (o.warm_start && k0 > 0) {
+    calm_to(static_cast<double>(k0 + 1) * s.sim.t_s);
     if (static_cast<long>(calm->samples.size()) > k0) {  // the calm flight reached k0
       ctx->s = warm_started(s, *calm, k0);
       ctx->target_k = k_star - k0;
