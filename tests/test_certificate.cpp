@@ -320,6 +320,7 @@ BOOST_AUTO_TEST_CASE(one_step_residual_within_the_certified_inputs) {
 // delta_z reaches 2.4, an independent review found). A premise a disturbance breaks is not a
 // proof.
 BOOST_AUTO_TEST_CASE(an_admissible_disturbance_breaks_the_outer_loop_premise) {
+#ifndef VTOLVERIFY_SANITIZED  // two 50-s flights: the Release pass flies them, not the sanitizers'
   const Scenario base = paper("paper84", 0.001);
   const Certificate cert = certify(base, {0, 1, 2, 3});
   Scenario s = base;
@@ -334,6 +335,7 @@ BOOST_AUTO_TEST_CASE(an_admissible_disturbance_breaks_the_outer_loop_premise) {
   for (const ChannelCertificate& cc : cert.channels) {
     BOOST_TEST(cc.band.has_value() == !cc.uses_outer_hypothesis, kChannelNames[cc.channel]);
   }
+#endif
 }
 
 // Flights within the outer-loop premise never leave the conditional band (the certified band

@@ -231,10 +231,14 @@ BOOST_AUTO_TEST_CASE(reported_edges_fly_as_reported) {
   o.plants = {PlantKind::euler};
   const RobustnessData eu = run_robustness(Scenario{}, o, 2, false);
   o.plants = {PlantKind::hybrid};
+#ifndef VTOLVERIFY_SANITIZED
   o.quantities = {RobustQuantity::x, RobustQuantity::x_move};
+#else  // the x move's flights (up to 47 s each) are the Release pass's
+  o.quantities = {RobustQuantity::x};
+#endif
   const RobustnessData hy = run_robustness(Scenario{}, o, 2, false);
   BOOST_TEST(eu.edges.size() == 7u);
-  BOOST_TEST(hy.edges.size() == 2u);
+  BOOST_TEST(hy.edges.size() == o.quantities.size());
   BOOST_TEST(!eu.interrupted);
   for (const RobustnessData* r : {&eu, &hy}) {
     for (const RobustEdge& e : r->edges) {
@@ -252,8 +256,10 @@ BOOST_AUTO_TEST_CASE(reported_edges_fly_as_reported) {
   BOOST_REQUIRE(x);
   BOOST_TEST(x->search.failed < 0.05);
   BOOST_TEST(x->search.survived > 0.005);
+#ifndef VTOLVERIFY_SANITIZED
   BOOST_TEST(flies("paper84", PlantKind::hybrid, RobustQuantity::x_move, 27.0));
   BOOST_TEST(!flies("paper84", PlantKind::hybrid, RobustQuantity::x_move, 2.0));
+#endif
 }
 
 // The searches fly in SIMD lanes, several searches to a vector; each must be the search of
