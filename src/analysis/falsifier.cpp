@@ -205,6 +205,12 @@ Trajectory falsifier_calm_flight(const Scenario& s) {
   return simulate(calm);
 }
 
+Scenario ladder_rung(const Scenario& s) {
+  Scenario fine = s;
+  fine.solver.rtol /= 100.0, fine.solver.atol /= 100.0;
+  return fine;
+}
+
 long falsifier_target_k(const Scenario& s, int channel, const FalsifierOptions& o) {
   if (o.target_t >= 0.0) return std::lround(o.target_t / s.sim.t_s);
   return target_from(o.calm ? *o.calm : falsifier_calm_flight(s), s, channel, o.window);  // the whole horizon
@@ -325,9 +331,7 @@ FalsifierResult falsify(const Scenario& s, int channel, const FalsifierOptions& 
   const Trajectory witness = simulate(r.replay);
   r.witness_status = witness.status;
   r.witness_flown = window_peak(witness, channel, k_star, o.window);
-  Scenario fine = r.replay;  // the ladder's second rung: both tolerances 100 times tighter
-  fine.solver.rtol /= 100.0, fine.solver.atol /= 100.0;
-  const Trajectory fine_flight = simulate(fine);
+  const Trajectory fine_flight = simulate(ladder_rung(r.replay));
   // Rungs that end differently (one fails, one does not) estimate nothing: no lower end.
   r.witness_error = fine_flight.status != witness.status
                         ? r.witness_flown

@@ -4,12 +4,12 @@
 
 #include <cstdio>
 #include <fstream>
-#include <sstream>
 #include <iostream>
 #include <memory>
 #include <new>
 #include <optional>
 
+#include "vtolverify/analysis/falsifier.hpp"
 #include "vtolverify/analysis/metrics.hpp"
 #include "vtolverify/campaign/campaign.hpp"
 #include "vtolverify/io/interrupt.hpp"
@@ -150,12 +150,9 @@ int cmd_replay(const ReplayArgs& rp, const std::string& out_dir, const CLI::App&
 // The certify.json of --check-certificate, checked against the scenario s flies; throws
 // ScenarioError naming the file and the problem.
 nlohmann::json load_certificate(const std::string& path, const Scenario& s) {
-  std::ifstream in(path);
-  if (!in) throw ScenarioError("--check-certificate: cannot read '" + path + "'");
-  std::stringstream text;
-  text << in.rdbuf();
+  if (!std::ifstream(path)) throw ScenarioError("--check-certificate: cannot read '" + path + "'");
   try {
-    const nlohmann::json j = nlohmann::json::parse(text.str());
+    const nlohmann::json j = nlohmann::json::parse(slurp_file(path));
     check_certificate_scenario(j, s);
     return j;
   } catch (const std::exception& e) {  // not JSON, or not about this scenario
@@ -165,9 +162,7 @@ nlohmann::json load_certificate(const std::string& path, const Scenario& s) {
 
 // The flight against the certificate: a line per channel; kExitRunFailed at a violation.
 int report_certificate_check(const nlohmann::json& cert, const Scenario& s, const Trajectory& traj) {
-  Scenario fine = s;  // the ladder's second rung
-  fine.solver.rtol /= 100.0, fine.solver.atol /= 100.0;
-  const CertificateCheck c = check_flight(cert, traj, simulate(fine));
+  const CertificateCheck c = check_flight(cert, traj, simulate(ladder_rung(s)));
   for (const std::string& line : c.lines) std::printf("certificate %s\n", line.c_str());
   if (!c.violation) return kExitOk;
   std::printf("certificate violated: %s\n", c.violation->c_str());

@@ -328,8 +328,9 @@ std::string edge_text(const EdgeSearch& s, const char* unit) {
 std::vector<char> search_in_lanes(std::vector<Plan>& plan, const RobustnessOptions& o, int jobs,
                                   const std::function<void(const RobustEdge&, std::size_t)>& done) {
   enum State : char { ready, busy, finished };
-  const detail::LaneBatchFn fly = detail::lane_batch(detail::widest_lanes());
-  const std::size_t width = static_cast<std::size_t>(detail::widest_lanes());
+  const int lanes = detail::widest_lanes();
+  const detail::LaneBatchFn fly = detail::lane_batch(lanes);
+  const std::size_t width = static_cast<std::size_t>(lanes);
   std::vector<char> state(plan.size(), ready);
   std::mutex mu;
   std::condition_variable changed;

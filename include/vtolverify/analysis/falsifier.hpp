@@ -157,6 +157,9 @@ FalsifierResult falsify(const Scenario& s, int channel, const FalsifierOptions& 
 long falsifier_target_k(const Scenario& s, int channel, const FalsifierOptions& o);
 /// The calm flight of the header: `s` with every disturbance set to zero, to T.
 Trajectory falsifier_calm_flight(const Scenario& s);
+/// The tolerance ladder's second rung: `s` with both CVODE tolerances 100 times tighter (the
+/// witness's error bar, and simulate --check-certificate's).
+Scenario ladder_rung(const Scenario& s);
 
 /// The flight of signal `v` (v[i] = delta_c at sample k* - W + i, units of delta_c): `s` with
 /// kind table on every channel (amplitudes the bounds, so the bounds stay), the table holding
