@@ -1,5 +1,7 @@
 #include "vtolverify/analysis/interval.hpp"
 
+#include <algorithm>
+
 #include <arb.h>
 
 #include <cmath>
@@ -9,6 +11,14 @@
 namespace vtol {
 
 static_assert(sizeof(arb_struct) <= 64, "Ball::storage_ must hold an arb_struct");
+
+namespace {
+thread_local long g_precision = Ball::kPrec;
+}  // namespace
+
+long Ball::precision() { return g_precision; }
+Ball::Precision::Precision(long bits) : saved_(g_precision) { g_precision = std::max(bits, kPrec); }
+Ball::Precision::~Precision() { g_precision = saved_; }
 
 namespace {
 arb_ptr A(void* p) { return static_cast<arb_ptr>(p); }
@@ -52,7 +62,7 @@ Ball Ball::interval(double lo, double hi) {
   arf_init(c);
   arf_set_d(a, lo);
   arf_set_d(c, hi);
-  arb_set_interval_arf(A(b.raw()), a, c, kPrec);
+  arb_set_interval_arf(A(b.raw()), a, c, Ball::precision());
   arf_clear(a);
   arf_clear(c);
   return b;
@@ -63,7 +73,7 @@ namespace {
 double end_of(arb_srcptr x, void (*get)(arf_t, const arb_t, slong), arf_rnd_t rnd) {
   arf_t u;
   arf_init(u);
-  get(u, x, Ball::kPrec);
+  get(u, x, Ball::precision());
   const double d = arf_get_d(u, rnd);
   arf_clear(u);
   return d;
@@ -98,22 +108,22 @@ Ball Ball::operator-() const {
 }
 Ball operator+(const Ball& a, const Ball& b) {
   Ball r;
-  arb_add(A(r.raw()), A(a.raw()), A(b.raw()), Ball::kPrec);
+  arb_add(A(r.raw()), A(a.raw()), A(b.raw()), Ball::precision());
   return r;
 }
 Ball operator-(const Ball& a, const Ball& b) {
   Ball r;
-  arb_sub(A(r.raw()), A(a.raw()), A(b.raw()), Ball::kPrec);
+  arb_sub(A(r.raw()), A(a.raw()), A(b.raw()), Ball::precision());
   return r;
 }
 Ball operator*(const Ball& a, const Ball& b) {
   Ball r;
-  arb_mul(A(r.raw()), A(a.raw()), A(b.raw()), Ball::kPrec);
+  arb_mul(A(r.raw()), A(a.raw()), A(b.raw()), Ball::precision());
   return r;
 }
 Ball operator/(const Ball& a, const Ball& b) {
   Ball r;
-  arb_div(A(r.raw()), A(a.raw()), A(b.raw()), Ball::kPrec);  // b containing 0: an infinite ball
+  arb_div(A(r.raw()), A(a.raw()), A(b.raw()), Ball::precision());  // b containing 0: an infinite ball
   return r;
 }
 Ball abs(const Ball& a) {
@@ -123,32 +133,32 @@ Ball abs(const Ball& a) {
 }
 Ball sqrt(const Ball& a) {
   Ball r;
-  arb_sqrt(A(r.raw()), A(a.raw()), Ball::kPrec);
+  arb_sqrt(A(r.raw()), A(a.raw()), Ball::precision());
   return r;
 }
 Ball sin(const Ball& a) {
   Ball r;
-  arb_sin(A(r.raw()), A(a.raw()), Ball::kPrec);
+  arb_sin(A(r.raw()), A(a.raw()), Ball::precision());
   return r;
 }
 Ball cos(const Ball& a) {
   Ball r;
-  arb_cos(A(r.raw()), A(a.raw()), Ball::kPrec);
+  arb_cos(A(r.raw()), A(a.raw()), Ball::precision());
   return r;
 }
 Ball tanh(const Ball& a) {
   Ball r;
-  arb_tanh(A(r.raw()), A(a.raw()), Ball::kPrec);
+  arb_tanh(A(r.raw()), A(a.raw()), Ball::precision());
   return r;
 }
 Ball hull(const Ball& a, const Ball& b) {
   Ball r;
-  arb_union(A(r.raw()), A(a.raw()), A(b.raw()), Ball::kPrec);
+  arb_union(A(r.raw()), A(a.raw()), A(b.raw()), Ball::precision());
   return r;
 }
 Ball max(const Ball& a, const Ball& b) {
   Ball r;
-  arb_max(A(r.raw()), A(a.raw()), A(b.raw()), Ball::kPrec);
+  arb_max(A(r.raw()), A(a.raw()), A(b.raw()), Ball::precision());
   return r;
 }
 

@@ -15,7 +15,20 @@ namespace vtol {
 
 class Ball {
  public:
-  static constexpr long kPrec = 128;  // bits of the midpoint
+  static constexpr long kPrec = 128;  // bits of the midpoint, unless a Precision scope raises it
+  /// Within its lifetime, this thread's operations round their midpoints to `bits` (>= kPrec):
+  /// for long recursions whose radius grows by the wrapping effect (outer_enclosure.cpp).
+  class Precision {
+   public:
+    explicit Precision(long bits);
+    ~Precision();
+    Precision(const Precision&) = delete;
+    Precision& operator=(const Precision&) = delete;
+
+   private:
+    long saved_;
+  };
+  static long precision();  // this thread's midpoint bits now
 
   Ball();                    // 0
   explicit Ball(double v);   // exactly v
