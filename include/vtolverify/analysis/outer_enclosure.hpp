@@ -1,0 +1,111 @@
+#pragma once
+// The outer loop (25), (26) inside the certificate: a validated enclosure over a finite
+// horizon of everything the inner certificates read from it (certificate.hpp).
+//
+// One axis at a time: x with theta_d (26), y with phi_d (25); below for x, with y in brackets.
+// The tracking state xi(k) = (e_x, e_x_dot) at the samples (m, m/s), velocity measured;
+// theta_d(k) = L xi(k), L = (-lambda_x1, -lambda_x2) [phi_d = L xi, L = (lambda_y1, lambda_y2)].
+// The true horizontal acceleration within the sample is a_x(tau) = G_t f_x(tau) with
+// G_t = u_t / m = (g + v_z) / (cos phi_k cos theta_k) (the z law with the true model, no
+// saturation: certificate.hpp) and f_x = c_phi s_theta c_psi + s_phi s_psi
+// [f_y = c_phi s_theta s_psi - s_phi c_psi]. Write
+//   a_x(tau) = g_s L xi(k) + u(tau),   g_s = g  [g_s = -g],
+//   u(tau) = g_s (theta(tau) - theta_d(k)) + (a_x - g theta)  [-g (phi - phi_d(k)) + (a_y + g phi)].
+// Integrating exactly over the sample (hybrid plant), with the reference's increments
+// Delta(k) = (x_d(k+1) - x_d(k) - t_s x_d_dot(k), x_d_dot(k+1) - x_d_dot(k)):
+//   xi(k+1) = A xi(k) + w(k) - Delta(k),   w(k) = int_0^t_s (t_s - tau, 1) u(tau) dtau,
+//   A = I + [0 t_s; 0 0] + (t_s^2 / 2, t_s)^T g_s L.
+// On the Euler plant (19), (20): w(k) = (0, t_s) u(0) and A = I + [0 t_s; 0 0] + (0, t_s)^T g_s L.
+// The design model's prediction (errata E5, consistent feed-forward) advances with
+// (h, t_s) a_x(0), h = t_s^2 / 2 (zoh design) or 0 (Euler design):
+//   xi_pred(k+1) = A_pred xi(k) + (h, t_s)^T u(0) - Delta(k),  A_pred = I + [0 t_s; 0 0] + (h, t_s)^T g_s L.
+// Exact: no linearisation; the nonlinearity is all in u, bounded below.
+//
+// The quantities, each a functional of the state at the step k (the step from sample k to k+1):
+//   e(k) = (1, 0) xi(k)                               the tracking error (m)
+//   r(k) = L xi(k)                                    theta_d (rad)
+//   r_dot(k) = L (xi(k) - xi(k-1)) / t_s              its backward-difference rate (rad/s)
+//   D2(k) = L (xi(k+1) - 2 xi(k) + xi(k-1)) / t_s^2   its second difference (rad/s^2): mu, q_ref
+//   D2p(k) = L (xi_pred(k+1) - 2 xi(k) + xi(k-1)) / t_s^2   the predicted one: the feed-forward,
+//            |FF| <= (lambda t_s^2 + t_s) |D2p| (the law's consistent FF is exactly
+//            -(lambda + 1 / t_s) t_s^2 D2p), known at the sample, so the bound of v(k) is causal.
+// (At k = 0 the law's rate is 0 and xi(0) = 0, so xi(-1) = xi(0) = 0 is the same.)
+// Each is F(k) = a xi(k) + b xi(k-1) + c_w w(k) + c_u u(0) - c_ref Delta(k). By superposition
+// F = F_nom + F_dev: F_nom the exact response to the reference alone (xi_nom(k+1) =
+// A xi_nom(k) - Delta(k), computed in ball arithmetic, the reference's quintics in balls at
+// the flown sample times), and, from xi(k) = sum_{j<k} A^j w(k-1-j),
+//   |F_dev(k)| <= sum_{j<k} h(m_j) U(k-1-j) + (h(c_w) + |c_u|) U(k),
+//   m_0 = a, m_j = a A^j + b A^(j-1),
+// U(i) a bound of |u| over step i and h(m) = int_0^t_s |m1 s + m2| ds (hybrid) or t_s |m2|
+// (Euler plant), the support function of one step's input set per unit bound.
+//
+// The horizon [0, T] is cut into phases of equal numbers of steps, and U is one number per
+// phase. Then the sum for step k is sum_q U_q (H(k - a_q) - H(k - min(b_q, k))), H(n) the
+// prefix sums of h(m_j) (balls, stored as outward-rounded doubles), phase q the steps
+// [a_q, b_q). The bound of a phase is the maximum over its steps, every step evaluated.
+// All of this is outward rounded: the sums in Arb balls, the per-step evaluation in double with
+// every operation rounded up (std::nextafter after the round-to-nearest result).
+//
+// The bound of u (certificate.cpp computes it from the inner envelope, phase by phase): with
+// Phi_k, Theta_k the sample's angle bounds, Phi, Theta, Psi those within the sample, V_z the
+// bound of the commanded vertical acceleration (V_z < g proven), Gmax = (g + V_z) / (cos Phi_k
+// cos Theta_k) >= G_t >= g - V_z, and
+//   a_x - g theta = (G_t c_phi c_psi - g) s_theta + g (s_theta - theta) + G_t s_phi s_psi,
+//   |G_t c_phi c_psi - g| <= Dx = max(Gmax - g, g - (g - V_z) cos Phi cos Psi):
+//   |u| <= g (|e_theta(k)| + t_s Om_theta) + Dx sin Theta + g (Theta - sin Theta) + Gmax sin Phi sin Psi
+// [a_y + g phi = G_t c_phi s_theta s_psi - (G_t c_psi - g) s_phi - g (s_phi - phi),
+//  Dy = max(Gmax - g, g - (g - V_z) cos Psi):
+//  |u| <= g (|e_phi(k)| + t_s Om_phi) + Dy sin Phi + g (Phi - sin Phi) + Gmax sin Theta sin Psi],
+// using theta(tau) - theta_d(k) = e_theta(k) + int theta_dot, |theta_dot| <= Om_theta in the
+// sample (on the Euler plant the sample's values: t_s Om = 0, the sample's angles).
+// The prediction error P = r(k+1) - r_pred(k+1) = L (xi(k+1) - xi_pred(k+1)) is bounded
+// locally: |a_x| <= Ax = Gmax (sin Theta + sin Phi sin Psi) and |a_x(tau) - a_x(0)| <= Jx tau,
+// Jx = Gmax (Om_theta + Om_phi (sin Phi sin Theta + sin Psi) + Om_psi (sin Theta sin Psi + sin Phi))
+// [Ay = Gmax (sin Phi + sin Theta sin Psi), Jy = Gmax (Om_phi (1 + sin Phi sin Theta sin Psi) +
+//  Om_theta sin Psi + Om_psi (sin Theta + sin Phi sin Psi))], so
+//   |P| <= |L_1| (h = 0: Ax t_s^2 / 2; h = t_s^2 / 2: Jx t_s^3 / 6) + |L_2| Jx t_s^2 / 2,
+// and P = 0 on the Euler plant with the Euler design (the prediction is the plant's step).
+#include <array>
+#include <vector>
+
+#include "vtolverify/model/scenario.hpp"
+
+namespace vtol::outer {
+
+enum Quantity { kE, kR, kRDot, kD2, kD2p, kQuantityCount };
+inline constexpr const char* kQuantityNames[kQuantityCount] = {"e", "r", "r_dot", "d2", "d2p"};
+
+/// The enclosure of one axis (0: x and theta_d, 1: y and phi_d) over `steps` steps of t_s
+/// cut into `phases` phases. Built once (the sums, the reference's response); then the
+/// phases are closed in order: bounds(p, U_p) with U_0..U_{p-1} fixed by fix().
+class AxisEnclosure {
+ public:
+  AxisEnclosure(const Scenario& s, int axis, long steps, int phases);
+
+  int phases() const { return static_cast<int>(start_.size()) - 1; }
+  long start(int p) const { return start_[p]; }  // first step of phase p; start(phases()) = steps
+  /// Upper bounds of |F| over the steps of phase p for each quantity, given |u| <= U_p over
+  /// phase p and the fixed bounds of the phases before it. Requires fixed(p - 1).
+  std::array<double, kQuantityCount> bounds(int p, double U_p);
+  /// Records U_p as phase p's input bound (after its bounds closed).
+  void fix(int p, double U_p);
+  /// Forgets every fixed phase (a new run from phase 0).
+  void reset();
+  /// The reference's response alone: max |F_nom| over phase p (a lower part of bounds()).
+  double nominal(int p, Quantity q) const;
+
+ private:
+  struct Series {
+    std::vector<double> H_up, H_lo;  // prefix sums of h(m_j), j < n, outward rounded
+    std::vector<double> nom;         // |F_nom(k)| rounded up, k < steps
+    double local = 0;                // h(c_w) + |c_u|, rounded up
+  };
+  void prepare(int p);  // the fixed part and phase p's own sum, per step of phase p
+  std::array<Series, kQuantityCount> q_;
+  std::vector<long> start_;
+  std::vector<double> U_;  // the fixed phases' input bounds
+  int prepared_ = -1;
+  std::array<std::vector<double>, kQuantityCount> fixed_part_, own_sum_;
+};
+
+}  // namespace vtol::outer

@@ -1,0 +1,224 @@
+#include "vtolverify/analysis/outer_enclosure.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "vtolverify/analysis/channel_map.hpp"
+#include "vtolverify/analysis/interval.hpp"
+
+namespace vtol::outer {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Round-to-nearest, then one step up: an upper bound of the exact result (header).
+double add_up(double a, double b) { return std::nextafter(a + b, kInf); }
+double sub_up(double a, double b) { return std::nextafter(a - b, kInf); }
+double mul_up(double a, double b) { return std::nextafter(a * b, kInf); }  // a, b >= 0
+
+struct Row {
+  Ball x, y;
+};
+struct Mat {
+  Ball a11, a12, a21, a22;
+};
+Row operator*(const Row& r, const Mat& A) { return {r.x * A.a11 + r.y * A.a21, r.x * A.a12 + r.y * A.a22}; }
+Row operator+(const Row& a, const Row& b) { return {a.x + b.x, a.y + b.y}; }
+Row operator*(const Ball& c, const Row& r) { return {c * r.x, c * r.y}; }
+Ball dot(const Row& r, const Row& v) { return r.x * v.x + r.y * v.y; }
+
+Mat operator*(const Mat& a, const Mat& b) {
+  return {a.a11 * b.a11 + a.a12 * b.a21, a.a11 * b.a12 + a.a12 * b.a22, a.a21 * b.a11 + a.a22 * b.a21,
+          a.a21 * b.a12 + a.a22 * b.a22};
+}
+
+// A^n by squaring. A ball propagated through n products with A grows its radius like the
+// n-th power of the entrywise |A| (the wrapping effect: |A| has spectral radius about
+// 1 + omega t_s for the outer oscillator's rotation, e^(omega T) over the horizon); by
+// squaring, through log2 n products of powers whose entries stay bounded.
+Mat power(const Mat& A, long n) {
+  Mat r{Ball(1.0), Ball(), Ball(), Ball(1.0)}, b = A;
+  for (; n > 0; n >>= 1) {
+    if (n & 1) r = r * b;
+    if (n > 1) b = b * b;
+  }
+  return r;
+}
+
+// The spectral radius of the entrywise |A| (floating point: only the precision's choice rests on it).
+double abs_spectral_radius(const Mat& A) {
+  const double a = std::abs(A.a11.upper() / 2 + A.a11.lower() / 2), b = std::abs(A.a12.upper() / 2 + A.a12.lower() / 2);
+  const double c = std::abs(A.a21.upper() / 2 + A.a21.lower() / 2), d = std::abs(A.a22.upper() / 2 + A.a22.lower() / 2);
+  return (a + d) / 2 + std::sqrt((a - d) * (a - d) / 4 + b * c);
+}
+
+// A = I + [0 t_s; 0 0] + (b1, b2)^T g_s L (header).
+Mat feedback_map(const Ball& T, const Ball& b1, const Ball& b2, const Ball& gs, const Row& L) {
+  const Ball one(1.0);
+  return {one + b1 * gs * L.x, T + b1 * gs * L.y, b2 * gs * L.x, one + b2 * gs * L.y};
+}
+
+// The reference of one axis at a flown sample time t (s), exactly (balls), with the flown
+// code's choice of segment (AxisPlan::at, the same comparisons on the same double t).
+void reference_at(const AxisPlan& axis, double t, Ball& pos, Ball& vel) {
+  double held = axis.initial;
+  for (const Segment& seg : axis.segments) {
+    if (t < seg.t_start) break;
+    if (t >= seg.t_end) {
+      held = seg.to;
+      continue;
+    }
+    const Ball D = Ball(seg.t_end) - Ball(seg.t_start), tau = (Ball(t) - Ball(seg.t_start)) / D;
+    const Ball amp = Ball(seg.to) - Ball(held), tau2 = tau * tau, one(1.0);
+    pos = Ball(held) + amp * tau2 * tau * (Ball(10.0) + tau * (Ball(-15.0) + Ball(6.0) * tau));
+    vel = amp * Ball(30.0) * tau2 * (one - tau) * (one - tau) / D;
+    return;
+  }
+  pos = Ball(held);
+  vel = Ball();
+}
+
+// Each quantity's a, b, c_w, c_u, c_ref (header).
+struct Coef {
+  Row a, b, cw, cref;
+  Ball cu;
+};
+struct Model {
+  Mat A;
+  std::array<Coef, kQuantityCount> cf;
+};
+
+// The axis's map and the quantities' coefficients, at this thread's precision.
+Model model(const Scenario& s, int axis) {
+  const Gains& G = s.controller.gains;
+  const Ball T(s.sim.t_s), T2 = T * T, two(2.0), zero;
+  const bool euler_plant = s.sim.plant == PlantKind::euler;
+  const Row L = axis == 0 ? Row{Ball(-G.lambda_x1), Ball(-G.lambda_x2)} : Row{Ball(G.lambda_y1), Ball(G.lambda_y2)};
+  const Ball gs = axis == 0 ? Ball(s.plant.g) : -Ball(s.plant.g);
+  const Ball b1 = euler_plant ? zero : T2 / two;
+  const Ball h = s.controller.design_model == DesignModel::zoh ? T2 / two : zero;
+  const Mat A = feedback_map(T, b1, T, gs, L), Ap = feedback_map(T, h, T, gs, L);
+  const Mat A2 = {A.a11 - two, A.a12, A.a21, A.a22 - two}, Ap2 = {Ap.a11 - two, Ap.a12, Ap.a21, Ap.a22 - two};
+  const Row Lt = (Ball(1.0) / T) * L, Lt2 = (Ball(1.0) / T2) * L;
+  Model md{A, {}};
+  std::array<Coef, kQuantityCount>& cf = md.cf;
+  cf[kE] = {{Ball(1.0), zero}, {}, {}, {}, zero};
+  cf[kR] = {L, {}, {}, {}, zero};
+  cf[kRDot] = {Lt, Ball(-1.0) * Lt, {}, {}, zero};
+  cf[kD2] = {Lt2 * A2, Lt2, Lt2, Lt2, zero};
+  cf[kD2p] = {Lt2 * Ap2, Lt2, {}, Lt2, dot(Lt2, Row{h, T})};
+  return md;
+}
+
+}  // namespace
+
+AxisEnclosure::AxisEnclosure(const Scenario& s, int axis, long steps, int phases) {
+  if (steps < 1 || phases < 1) throw std::invalid_argument("outer enclosure: at least one step and one phase");
+  phases = static_cast<int>(std::min<long>(phases, steps));
+  for (int p = 0; p <= phases; ++p) start_.push_back(steps * p / phases);
+  U_.assign(phases, 0.0);
+  const Model md = model(s, axis);
+  const Mat& A = md.A;
+  const std::array<Coef, kQuantityCount>& cf = md.cf;
+  const Ball T(s.sim.t_s);
+  const bool euler_plant = s.sim.plant == PlantKind::euler;
+  // The support function of one step's input set per unit bound of |u| (header).
+  auto support = [&](const Row& m) {
+    return euler_plant ? T * abs(m.y) : channel::abs_linear_integral(m.y, m.x, T);
+  };
+  for (int q = 0; q < kQuantityCount; ++q) {
+    Series& S = q_[q];
+    const Coef& c = cf[q];
+    S.local = (support(c.cw) + abs(c.cu)).upper();
+    S.H_up.resize(steps + 1);
+    S.H_lo.resize(steps + 1);
+    Ball H;
+    Row m = c.a;                   // m_0 = a
+    const Row next = c.a * A + c.b;  // m_j = (a A + b) A^(j-1), j >= 1
+    constexpr long kAnchor = 1024;   // m_j afresh from A^(j-1) by squaring every kAnchor steps
+    for (long j = 0; j <= steps; ++j) {
+      S.H_up[j] = H.upper();
+      S.H_lo[j] = H.lower();
+      if (j == steps) break;
+      H += support(m);
+      m = j == 0 ? next : (j % kAnchor == 0 ? next * power(A, j) : m * A);
+    }
+  }
+  // The reference's response, xi_nom(k+1) = A xi_nom(k) - Delta(k), and each |F_nom(k)|: a
+  // recursion, so its radius grows like |A|'s spectral radius to the k-th power; the midpoints
+  // carry that many more bits.
+  for (Series& S : q_) S.nom.resize(steps);
+  const double growth = static_cast<double>(steps) * std::log2(std::max(1.0, abs_spectral_radius(A)));
+  const Ball::Precision bits(Ball::kPrec + static_cast<long>(std::min(growth, 8192.0)) + 64);
+  const Model fine = model(s, axis);  // A and the coefficients again, at these bits
+  const AxisPlan& plan = s.mission.axes[axis];
+  Row xi, xi_prev;  // xi_nom(k), xi_nom(k-1): 0 at k = 0 (the flight starts on the reference)
+  Ball pos, vel, pos1, vel1;
+  reference_at(plan, 0.0, pos, vel);
+  for (long k = 0; k < steps; ++k) {
+    reference_at(plan, static_cast<double>(k + 1) * s.sim.t_s, pos1, vel1);  // t_{k+1} as simulate() forms it
+    const Row delta{pos1 - pos - Ball(s.sim.t_s) * vel, vel1 - vel};
+    for (int q = 0; q < kQuantityCount; ++q) {
+      const Coef& c = fine.cf[q];
+      q_[q].nom[k] = abs(dot(c.a, Row{xi.x, xi.y}) + dot(c.b, xi_prev) - dot(c.cref, delta)).upper();
+    }
+    xi_prev = xi;
+    xi = Row{fine.A.a11 * xi.x + fine.A.a12 * xi.y - delta.x, fine.A.a21 * xi.x + fine.A.a22 * xi.y - delta.y};
+    pos = pos1;
+    vel = vel1;
+  }
+}
+
+void AxisEnclosure::prepare(int p) {
+  if (prepared_ == p) return;
+  const long a = start_[p], b = start_[p + 1];
+  for (int q = 0; q < kQuantityCount; ++q) {
+    const Series& S = q_[q];
+    std::vector<double>& fx = fixed_part_[q];
+    std::vector<double>& own = own_sum_[q];
+    fx.assign(b - a, 0.0);
+    own.assign(b - a, 0.0);
+    for (long k = a; k < b; ++k) {
+      double v = S.nom[k];
+      for (int r = 0; r < p; ++r) {  // phases before p: the steps [start_r, start_{r+1}), all before k
+        v = add_up(v, mul_up(U_[r], sub_up(S.H_up[k - start_[r]], S.H_lo[k - start_[r + 1]])));
+      }
+      fx[k - a] = v;
+      own[k - a] = add_up(S.H_up[k - a], S.local);  // phase p's own steps before k, and step k
+    }
+  }
+  prepared_ = p;
+}
+
+std::array<double, kQuantityCount> AxisEnclosure::bounds(int p, double U_p) {
+  prepare(p);
+  std::array<double, kQuantityCount> out{};
+  for (int q = 0; q < kQuantityCount; ++q) {
+    double best = 0.0;
+    for (std::size_t i = 0; i < own_sum_[q].size(); ++i) {
+      best = std::max(best, add_up(fixed_part_[q][i], mul_up(U_p, own_sum_[q][i])));
+    }
+    out[q] = best;
+  }
+  return out;
+}
+
+void AxisEnclosure::fix(int p, double U_p) {
+  U_[p] = U_p;
+  prepared_ = -1;
+}
+
+void AxisEnclosure::reset() {
+  U_.assign(U_.size(), 0.0);
+  prepared_ = -1;
+}
+
+double AxisEnclosure::nominal(int p, Quantity q) const {
+  double best = 0.0;
+  for (long k = start_[p]; k < start_[p + 1]; ++k) best = std::max(best, q_[q].nom[k]);
+  return best;
+}
+
+}  // namespace vtol::outer
