@@ -5,10 +5,11 @@
 //   2. Falsification with the ARCH-COMP protocol (10 seeded trials x 1500 simulations):
 //      refutation of the Euler band for (84) at 5, 10, 12.5 ms on phi, theta, psi (rate and
 //      median simulations), and the witnesses of the certified cells for certified / witness.
+//   2a. The horizon: T_cert for (86) at 1 and 5 ms and (84) at 1 ms, T = 50 s and 500 s.
 //   3. Soundness at scale: --flights flights (default 10^4) of 2 s on ARKODE over the
 //      certified cells, disturbances random, worst, constant, the paper's and random
 //      bang-bang tables, plus every witness; the largest max|S| / b_cert and the largest
-//      outer-loop hypothesis ratio seen.
+//      ratio of a flight's outer loop to its certified enclosure.
 // Output: Markdown on stdout. Usage: vtolverify_bench_certify [--repeats N] [--flights N]
 //   [--trials N] [--budget N] [--quick]
 #include <algorithm>
@@ -56,6 +57,35 @@ void time_certificates(int repeats) {
   std::printf("\nmedian %.2f s (goal: 60 s)\n\n", median(times));
 }
 
+// How far the proof reaches: T_cert at the horizons 50 s and 500 s, with the outer loop's
+// certified bounds beside the nominal flight's (the goal: T_cert >= 50 s at T = 50 s).
+void horizons() {
+  std::printf("## Horizon: how far the proof reaches (T_cert)\n\n| gains | t_s [s] | T [s] | T_cert [s] | z | phi | theta | "
+              "psi | max |theta_d| (nominal) [rad] | max |e_x| (nominal) [m] | seconds | ends because |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  const std::pair<const char*, double> cells[] = {{"paper86", 0.001}, {"paper86", 0.005}, {"paper84", 0.001}};
+  for (const auto& [g, ts] : cells) {
+    for (double T : {50.0, 500.0}) {
+      Scenario s = cell(g, ts);
+      s.sim.T = T;
+      const auto t0 = std::chrono::steady_clock::now();
+      const Certificate c = certify(s, {0, 1, 2, 3});
+      const double sec = seconds_since(t0);
+      std::string st[4], why = "-";
+      for (const ChannelCertificate& cc : c.channels) {
+        st[cc.channel] = cc.band ? (std::to_string(*cc.band).substr(0, 10) + (cc.status == "certified" ? "" : " (to T_cert)"))
+                                 : "undecided";
+        if (!cc.reason.empty() && why == "-") why = cc.reason;
+      }
+      std::printf("| %s | %g | %g | %g | %s | %s | %s | %s | %.4g (%.4g) | %.4g (%.4g) | %.1f | %s |\n", g, ts, T, c.T_cert,
+                  st[0].c_str(), st[1].c_str(), st[2].c_str(), st[3].c_str(), c.outer.r[1], c.nominal_outer.r[1],
+                  c.outer.e[1], c.nominal_outer.e[1], sec, why.c_str());
+      std::fflush(stdout);
+    }
+  }
+  std::printf("\n");
+}
+
 struct Flight {
   Scenario s;
   int cell = 0;
@@ -87,8 +117,8 @@ void soundness(const std::vector<std::pair<Scenario, Certificate>>& cells, long 
       int rc = 0;
       for (const Sample& smp : tr.samples) {
         for (const ChannelCertificate& cc : cert.channels) {
-          const std::optional<double>& b = cc.band ? cc.band : cc.conditional_band;  // conditional: within the premise
-          if (!b) continue;
+          const std::optional<double>& b = cc.band;
+          if (!b || smp.t > cc.until) continue;
           const double x = std::abs(smp.ctrl.S[cc.channel]) / *b;
           if (x > r) {
             r = x;
@@ -96,7 +126,7 @@ void soundness(const std::vector<std::pair<Scenario, Certificate>>& cells, long 
           }
         }
       }
-      const double o = outer_hypothesis_ratio(measure_outer_envelope(tr, plan[i].s), cert.outer_hypothesis);
+      const double o = cert.T_cert > 0.0 ? outer_ratio(measure_outer_envelope(tr, plan[i].s, cert.T_cert), cert.outer) : 0.0;
       const std::lock_guard<std::mutex> lock(mu);
       if (tr.status != RunStatus::ok) ++failed;
       worst_outer = std::max(worst_outer, o);
@@ -112,8 +142,8 @@ void soundness(const std::vector<std::pair<Scenario, Certificate>>& cells, long 
   for (int t = 0; t < jobs; ++t) pool.emplace_back(worker);
   for (std::thread& t : pool) t.join();
   std::printf("## Soundness at scale\n\n%zu flights (%ld of 2 s on ARKODE over %zu certified cells, %zu witnesses on CVODE) "
-              "in %.1f s on %d threads; %ld did not end ok.\n\nLargest max|S| / b_cert (the conditional band on the channels "
-              "that read the outer-loop premise): **%.6f** (%s). Largest outer-loop premise ratio: %.4f.\n\n",
+              "in %.1f s on %d threads; %ld did not end ok.\n\nLargest max|S| / b_cert: **%.6f** (%s). Largest outer loop / its certified "
+              "enclosure: %.4f.\n\n",
               plan.size(), flights, cells.size(), witnesses.size(), seconds_since(t0), jobs, failed, worst_ratio,
               worst_what.c_str(), worst_outer);
 }
@@ -145,6 +175,7 @@ int main(int argc, char** argv) {
   }
   const int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   time_certificates(repeats);
+  horizons();
 
   std::printf("## Falsification (ARCH-COMP: %d trials x %d simulations) and tightness\n\n", trials, budget);
   std::printf("| gains | t_s [s] | channel | Euler band | witness | certified | certified / witness | verdict | "

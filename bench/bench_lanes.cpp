@@ -129,7 +129,7 @@ void soundness(long flights) {
       const Scenario s = certificate_scenario(Scenario{}, g, ts);
       Certificate cert = certify(s, {0, 1, 2, 3});
       bool any = false;
-      for (const ChannelCertificate& c : cert.channels) any = any || c.band.has_value() || c.conditional_band.has_value();
+      for (const ChannelCertificate& c : cert.channels) any = any || c.band.has_value();
       if (any) cells.emplace_back(s, std::move(cert));
     }
   }
@@ -158,7 +158,7 @@ void soundness(long flights) {
         jobs[l].run = &runs[l];
         jobs[l].band.fill(std::numeric_limits<double>::infinity());
         for (const ChannelCertificate& c : cert.channels) {
-          if (const std::optional<double>& b = c.band ? c.band : c.conditional_band) jobs[l].band[c.channel] = *b;
+          if (c.band) jobs[l].band[c.channel] = *c.band;  // 2-s flights: within every T_cert
         }
         jobs[l].consistent = cell.controller.feedforward == Feedforward::consistent;
       }
@@ -178,7 +178,7 @@ void soundness(long flights) {
         m.r_dot = res[l].r_dot;
         m.d2 = res[l].d2;
         m.p = res[l].p;
-        worst_outer = std::max(worst_outer, outer_hypothesis_ratio(m, cert.outer_hypothesis));
+        worst_outer = std::max(worst_outer, cert.T_cert > 0.0 ? outer_ratio(m, cert.outer) : 0.0);
         worst = std::max(worst, res[l].worst_ratio);
         failed += res[l].outcome.status != RunStatus::ok;
         samples += res[l].outcome.samples_logged;
@@ -189,8 +189,8 @@ void soundness(long flights) {
   for (int t = 0; t < 2; ++t) pool.emplace_back(worker);
   for (std::thread& t : pool) t.join();
   std::printf("\nSoundness campaign: %ld flights of 2 s (RK4, %zu lanes) over %zu certified cells (certified in %.1f s): "
-              "%ld samples in %.1f s on 2 threads; %ld did not end ok. Largest max|S| / b_cert (conditional where the "
-              "channel reads the outer-loop premise): %.6f. Largest outer-loop premise ratio: %.4f.\n",
+              "%ld samples in %.1f s on 2 threads; %ld did not end ok. Largest max|S| / b_cert: %.6f. "
+              "Largest outer loop / its certified enclosure: %.4f.\n",
               flights, W, cells.size(), cert_s, samples, seconds_since(t0), failed, worst, worst_outer);
 }
 

@@ -4,6 +4,7 @@
 #define BOOST_TEST_MODULE certificate
 #include <boost/test/unit_test.hpp>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <complex>
 #include <memory>
@@ -12,6 +13,7 @@
 #include "vtolverify/analysis/admissibility.hpp"
 #include "vtolverify/analysis/certificate.hpp"
 #include "vtolverify/analysis/interval.hpp"
+#include "vtolverify/analysis/outer_enclosure.hpp"
 #include "vtolverify/analysis/qsm.hpp"
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/sim/simulator.hpp"
@@ -125,29 +127,27 @@ BOOST_AUTO_TEST_CASE(euler_certificate_reproduces_the_analytic_band) {
   BOOST_TEST(!euler_certified_band(1.0, 1.0, 0.001, 0.1, false));  // no band for |k1| >= 1
 }
 
-// The whole certificate on the Euler plant: every channel's bound is the Euler band. Only psi
-// is certified: z (its thrust limit through the attitude), phi and theta read the outer
-// loop's outputs, bounded by an unproven premise, so they are undecided with that band as
-// their conditional band.
+// The whole certificate on the Euler plant: every channel's bound is the Euler band (with the
+// consistent feed-forward the prediction is the plant's step: P = 0, no reference residue on S),
+// every channel certified over the horizon, the outer loop inside the proof.
 BOOST_AUTO_TEST_CASE(certify_on_the_euler_plant) {
   Scenario s = paper("paper86", 0.005);
   s.sim.plant = PlantKind::euler;
   s.sim.T = 5.0;
   const Certificate cert = certify(s, {0, 1, 2, 3});
+  BOOST_TEST(cert.T_cert == 5.0);
   for (const ChannelCertificate& cc : cert.channels) {
     BOOST_TEST_CONTEXT(kChannelNames[cc.channel]) {
-      BOOST_REQUIRE(cc.conditional_band.has_value());
+      BOOST_REQUIRE(cc.band.has_value());
       const double band = *qsm_band(s.controller.type, s.controller.gains.k1[cc.channel],
                                     s.controller.gains.k2[cc.channel], s.sim.t_s, s.disturbance.ch[cc.channel].bound());
-      BOOST_TEST(*cc.conditional_band >= band * (1.0 - 1e-12));  // qsm's stopping rule, as above
-      BOOST_TEST(*cc.conditional_band <= band * (1.0 + 1e-9));
-      const bool certified = cc.channel == kChPsi;
-      BOOST_TEST(cc.status == (certified ? "certified" : "undecided"));
-      BOOST_TEST(cc.band.has_value() == certified);
-      if (!certified) BOOST_TEST(cc.reason.rfind("not proven: reads the outer loop's outputs", 0) == 0u, cc.reason);
+      BOOST_TEST(*cc.band >= band * (1.0 - 1e-12));  // qsm's stopping rule, as above
+      BOOST_TEST(*cc.band <= band * (1.0 + 1e-9));
+      BOOST_TEST(cc.status == "certified");
     }
   }
 }
+
 
 // A in (S, e) is similar to admissibility.hpp's A_zoh in (e, e_dot): equal eigenvalues
 // (to 1e-12, rounding of 2x2 products of order 1).
@@ -292,7 +292,7 @@ BOOST_AUTO_TEST_CASE(one_step_residual_within_the_certified_inputs) {
   const double t_s = s.sim.t_s;
   for (const ChannelCertificate& cc : cert.channels) {
     const int c = cc.channel;
-    BOOST_REQUIRE(cc.conditional_band.has_value());
+    BOOST_REQUIRE(cc.band.has_value());
     const double L = G.lambda[c];
     const ChannelSums cs = channel_sums(L, G.k1[c], G.k2[c], t_s, false, CertifyOptions{});
     const double allowed = cc.inputs[3] + (t_s * t_s / 2 + L * t_s * t_s * t_s / 6) * cc.inputs[1] + 5e-10;
@@ -310,19 +310,20 @@ BOOST_AUTO_TEST_CASE(one_step_residual_within_the_certified_inputs) {
   }
 }
 
-// Why z, phi and theta are undecided: the outer-loop premise fails for an admissible
-// disturbance. With (84), the outer loop x -> theta_d -> theta is about an oscillator of
-// sqrt(g lambda_x1) rad/s with a damping ratio near 1e-4 (errata E27); the thrust cancels
-// delta_z, so delta_z reaches the horizontal acceleration as phi delta_z, theta delta_z: a
-// parametric drive, resonant at twice the natural frequency. delta_z = d_z sin(2 sqrt(g
-// lambda_x1) t), within |delta_z| <= d_z, drives the outer loop's outputs past 1.1 x the
-// nominal flight within the paper's 50 s (ratio 1.058 measured; a state-feedback sign-switching
-// delta_z reaches 2.4, an independent review found). A premise a disturbance breaks is not a
-// proof.
-BOOST_AUTO_TEST_CASE(an_admissible_disturbance_breaks_the_outer_loop_premise) {
-#ifndef VTOLVERIFY_SANITIZED  // two 50-s flights: the Release pass flies them, not the sanitizers'
-  const Scenario base = paper("paper84", 0.001);
+// The flight that broke the old outer-loop premise, kept within the proof now. With (86), the
+// outer loop x -> theta_d -> theta is about an oscillator of sqrt(g lambda_x1) rad/s with a
+// damping ratio near 1e-4 (errata E27); the thrust cancels delta_z, so delta_z reaches the
+// horizontal acceleration as phi delta_z, theta delta_z: a parametric drive, resonant at twice
+// the natural frequency. delta_z = d_z sin(2 sqrt(g lambda_x1) t), within |delta_z| <= d_z,
+// drives the outer loop's outputs past the nominal flight's within the paper's 50 s (the
+// premise allowed 1.1 x: the flight reaches OUTER x, below). Every certified bound holds on it
+// at every sample (S, e, the torques, the outer loop's enclosure, the attitude), to
+// RK4's error (1e-9 of the bounds' scale, far inside the margins seen).
+BOOST_AUTO_TEST_CASE(the_premise_breaking_flight_stays_within_the_proof) {
+#ifndef VTOLVERIFY_SANITIZED  // a 50-s flight: the Release pass flies it, not the sanitizers'
+  const Scenario base = paper("paper86", 0.001);
   const Certificate cert = certify(base, {0, 1, 2, 3});
+  BOOST_REQUIRE(cert.T_cert == base.sim.T);
   Scenario s = base;
   s.sim.integrator = IntegratorKind::rk4;
   const Gains& g = s.controller.gains;
@@ -331,18 +332,33 @@ BOOST_AUTO_TEST_CASE(an_admissible_disturbance_breaks_the_outer_loop_premise) {
   BOOST_REQUIRE(s.disturbance.bounds()[kChZ] <= base.disturbance.bounds()[kChZ]);  // admissible
   const Trajectory tr = simulate(s);
   BOOST_REQUIRE(tr.status == RunStatus::ok);
-  BOOST_TEST(outer_hypothesis_ratio(measure_outer_envelope(tr, s), cert.outer_hypothesis) > 1.0);
+  const OuterEnvelope m = measure_outer_envelope(tr, s);
+  const double over_nominal = outer_ratio(m, cert.nominal_outer), within = outer_ratio(m, cert.outer);
+  BOOST_TEST_MESSAGE("outer loop: " << over_nominal << " x the nominal flight, " << within << " of the enclosure");
+  BOOST_TEST(over_nominal > 1.0);  // the drive pumps the outer loop beyond the nominal flight
+  BOOST_TEST(within <= 1.0);
   for (const ChannelCertificate& cc : cert.channels) {
-    BOOST_TEST(cc.band.has_value() == !cc.uses_outer_hypothesis, kChannelNames[cc.channel]);
+    BOOST_REQUIRE(cc.band.has_value());
+    double S = 0, tau = 0;
+    const int u = cc.channel == kChZ ? kUt : kTauPhi + cc.channel - kChPhi;
+    for (const Sample& smp : tr.samples) {
+      S = std::max(S, std::abs(smp.ctrl.S[cc.channel]));
+      tau = std::max(tau, std::abs(smp.ctrl.u_applied[u]));
+    }
+    BOOST_TEST(S <= *cc.band, kChannelNames[cc.channel]);
+    BOOST_TEST(tau <= *cc.torque_bound, kChannelNames[cc.channel]);
+  }
+  for (const Sample& smp : tr.samples) {
+    BOOST_TEST_REQUIRE(std::abs(smp.X[kPhi]) <= cert.max_angle[0]);
+    BOOST_TEST_REQUIRE(std::abs(smp.X[kTheta]) <= cert.max_angle[1]);
   }
 #endif
 }
 
-// Flights within the outer-loop premise never leave the conditional band (the certified band
-// where there is one): random, worst, constant and the paper's disturbances and random
-// bang-bang tables, gains (86) at 1 and 5 ms, (84) at 1 ms, 2 s each on ARKODE (its error,
-// below 1e-9 of S here, is far inside the margins seen); every flight is checked to be
-// within the premise, which 2 s flights are (the x/y oscillator is not yet pumped).
+// Flights never leave the certified bounds: random, worst, constant and the paper's
+// disturbances and random bang-bang tables on every channel at once, gains (86) at 1 and
+// 5 ms, (84) at 1 ms, 2 s each on ARKODE (its error, below 1e-9 of S here, is far inside the
+// margins seen); the outer loop of every flight within the certified enclosure.
 BOOST_AUTO_TEST_CASE(flights_stay_inside_the_certified_band) {
   int flights = 0;
   double worst_ratio = 0.0;
@@ -350,8 +366,8 @@ BOOST_AUTO_TEST_CASE(flights_stay_inside_the_certified_band) {
     const Scenario base = paper(g, t_s);
     const Certificate cert = certify(base, {0, 1, 2, 3});
     for (const ChannelCertificate& cc : cert.channels) {
-      BOOST_REQUIRE(cc.conditional_band.has_value());
-      BOOST_TEST(cc.band.has_value() == (cc.channel == kChPsi));  // psi reads no premise (I_x = I_y)
+      BOOST_REQUIRE(cc.band.has_value());
+      BOOST_TEST(cc.until >= 2.0);  // the flights below end within the proof's horizon
     }
     for (int kind = 0; kind < 5; ++kind) {
       for (std::uint64_t seed = 0; seed < 20; ++seed) {
@@ -376,10 +392,10 @@ BOOST_AUTO_TEST_CASE(flights_stay_inside_the_certified_band) {
         }
         const Trajectory tr = simulate(s);
         BOOST_REQUIRE(tr.status == RunStatus::ok);
-        BOOST_TEST(outer_hypothesis_ratio(measure_outer_envelope(tr, s), cert.outer_hypothesis) <= 1.0);
+        BOOST_TEST(outer_ratio(measure_outer_envelope(tr, s), cert.outer) <= 1.0);
         for (const Sample& smp : tr.samples) {
           for (const ChannelCertificate& cc : cert.channels) {
-            worst_ratio = std::max(worst_ratio, std::abs(smp.ctrl.S[cc.channel]) / *cc.conditional_band);
+            worst_ratio = std::max(worst_ratio, std::abs(smp.ctrl.S[cc.channel]) / *cc.band);
           }
         }
         ++flights;
@@ -468,4 +484,65 @@ BOOST_AUTO_TEST_CASE(outer_envelope_by_hand) {
   BOOST_TEST(std::abs(m.d2[1] - d2) <= 1e-9 * d2);
   BOOST_TEST(m.r[1] >= r);
   BOOST_TEST(m.r[1] <= r * (1 + 1e-12) + 1e-300);
+}
+
+// The outer enclosure's sums against a second method: the convolution written out in double,
+// sum_{i<k} U(i) h(m_{k-1-i}) + U(k) h_local for every step k, with m_j from Eigen's powers
+// of A (built here from the header's formula, not from the code) and h in closed form; the
+// reference held still (no segment) so that the nominal part is 0. Three phases of input
+// bounds 1, 2 and 3; x axis of (86) at 5 ms. The two differ by rounding only: 1e-9 relative
+// (600 steps of double sums and powers, about 1e-13 measured).
+BOOST_AUTO_TEST_CASE(outer_enclosure_sums_by_a_second_method) {
+  Scenario s = paper("paper86", 0.005);
+  s.mission.axes[0].segments.clear();
+  const long N = 600;
+  outer::AxisEnclosure enc(s, 0, N, 3);
+  const double t = s.sim.t_s, g = s.plant.g, l1 = s.controller.gains.lambda_x1, l2 = s.controller.gains.lambda_x2;
+  Eigen::Matrix2d A, I = Eigen::Matrix2d::Identity();
+  A << 1 - g * l1 * t * t / 2, t - g * l2 * t * t / 2, -g * l1 * t, 1 - g * l2 * t;  // (t^2/2, t) g L, L = -(l1, l2)
+  const Eigen::RowVector2d L(-l1, -l2);
+  auto h = [t](const Eigen::RowVector2d& m) {  // int_0^t |m0 s + m1| ds
+    const double a = m(1), b = m(1) + m(0) * t;
+    if (a * b >= 0) return std::abs(a + b) * t / 2;
+    return (a * a + b * b) / (2 * std::abs(m(0)));
+  };
+  // r: a = L; D2: a = L (A - 2I) / t^2, b = L / t^2, c_w = L / t^2 (outer_enclosure.hpp).
+  const Eigen::RowVector2d aR = L, aD = L * (A - 2 * I) / (t * t), bD = L / (t * t);
+  const double U[3] = {1.0, 2.0, 3.0};
+  for (int p = 0; p < 3; ++p) {
+    const std::array<double, outer::kQuantityCount> b = enc.bounds(p, U[p]);
+    double want_r = 0, want_d2 = 0;
+    for (long k = enc.start(p); k < enc.start(p + 1); ++k) {
+      double r = 0, d2 = U[p] * h(bD);  // D2's own step: c_w = L / t^2
+      Eigen::RowVector2d mR = aR, mD = aD;
+      for (long j = 0; j < k; ++j) {  // the input of step k - 1 - j
+        const long i = k - 1 - j;
+        const double Ui = U[i < enc.start(1) ? 0 : i < enc.start(2) ? 1 : 2];
+        r += Ui * h(mR);
+        d2 += Ui * h(mD);
+        mR = mR * A;
+        mD = j == 0 ? Eigen::RowVector2d(aD * A + bD) : Eigen::RowVector2d(mD * A);
+      }
+      want_r = std::max(want_r, r);
+      want_d2 = std::max(want_d2, d2);
+    }
+    BOOST_TEST_CONTEXT("phase " << p) {
+      BOOST_TEST(b[outer::kR] >= want_r * (1 - 1e-9));
+      BOOST_TEST(b[outer::kR] <= want_r * (1 + 1e-9));
+      BOOST_TEST(b[outer::kD2] >= want_d2 * (1 - 1e-9));
+      BOOST_TEST(b[outer::kD2] <= want_d2 * (1 + 1e-9));
+    }
+    enc.fix(p, U[p]);
+  }
+}
+
+// The nominal flight's outer loop inside the enclosure, quantity by quantity: interval
+// containment of point values (the enclosure is the reference's exact response plus the sums;
+// the flight is one member of the set it bounds), at (86), 1 ms, over the paper's 50 s.
+BOOST_AUTO_TEST_CASE(the_nominal_flight_inside_the_outer_enclosure) {
+  const Scenario s = paper("paper86", 0.001);
+  const Certificate cert = certify(s, {0, 1, 2, 3});
+  BOOST_REQUIRE(cert.T_cert == s.sim.T);
+  BOOST_TEST(outer_ratio(cert.nominal_outer, cert.outer) <= 1.0);
+  BOOST_TEST(outer_ratio(cert.nominal_outer, cert.outer) > 0.1);  // the enclosure is not vacuous
 }

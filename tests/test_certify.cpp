@@ -63,7 +63,6 @@ double max_abs_S(const fs::path& csv, const std::string& channel) {
 BOOST_AUTO_TEST_CASE(verdict_rule) {
   ChannelCertificate c;
   c.band = 1.0;
-  c.uses_outer_hypothesis = false;
   BOOST_TEST(certify_verdict(1.0, c, 0.5) == "holds (certified)");
   BOOST_TEST(certify_verdict(1.5, c, 0.5) == "holds (certified)");
   BOOST_TEST(certify_verdict(0.9, c, 0.95) == "fails (witness)");
@@ -73,12 +72,11 @@ BOOST_AUTO_TEST_CASE(verdict_rule) {
   BOOST_TEST(certify_verdict(std::nullopt, c, 5.0) == "undecided");
 }
 
-// Gains (86) at 1 ms: psi certified, z, phi and theta undecided (they read the unproven
-// outer-loop premise) with a conditional band. Every witness stays inside its channel's
-// (conditional) band while its flight is within the premise (a wrong proof that claims the
-// Euler band on the true plant is caught here: the witnesses exceed the Euler band, by 6.4 %
-// to 9.8 %), and psi's certified / witness within the measured tightness (1.14, measured:
-// bound 1.25).
+// Gains (86) at 1 ms over 20 s: every channel certified, the outer loop inside the proof.
+// Every witness stays inside its band and its flight's outer loop inside the certified
+// enclosure (a wrong proof that claims the Euler band on the true plant is caught here: the
+// witnesses exceed the Euler band, by 6.4 % to 9.8 %), and certified / witness within the
+// measured tightness.
 BOOST_AUTO_TEST_CASE(sandwich_on_the_true_plant) {
   CertifyRunOptions o;
 #ifndef VTOLVERIFY_SANITIZED
@@ -94,17 +92,17 @@ BOOST_AUTO_TEST_CASE(sandwich_on_the_true_plant) {
   BOOST_REQUIRE(run.channels.size() == 4u);
   for (const ChannelVerdict& v : run.channels) {
     BOOST_TEST_CONTEXT(kChannelNames[v.channel]) {
-      BOOST_REQUIRE(v.certificate.conditional_band.has_value());
+      BOOST_REQUIRE(v.certificate.band.has_value());
       BOOST_REQUIRE(v.falsifier.has_value());
+      BOOST_TEST(v.certificate.status == "certified");
       BOOST_TEST(*v.witness_outer_ratio <= 1.0);
-      BOOST_TEST(v.falsifier->witness_band <= *v.certificate.conditional_band);
+      BOOST_TEST(v.falsifier->witness_band <= *v.certificate.band);
       BOOST_TEST(!v.contradiction);
       BOOST_TEST(v.falsifier->witness_band > *v.euler_band);  // the paper's band fails on the true plant
       BOOST_TEST(v.verdict == "fails (witness)");
-      const bool certified = v.channel == kChPsi;  // psi: no premise
-      BOOST_TEST(v.certificate.status == (certified ? "certified" : "undecided"));
-      BOOST_TEST(v.tightness.has_value() == certified);
-      if (certified) BOOST_TEST(*v.tightness <= 1.25);
+      BOOST_REQUIRE(v.tightness.has_value());
+      BOOST_TEST_MESSAGE(kChannelNames[v.channel] << ": certified / witness " << *v.tightness);
+      BOOST_TEST(*v.tightness <= 1.2);  // measured (Release) 1.002 (z), 1.06 (phi), 1.05 (theta) over 20 s
     }
   }
 }
@@ -167,14 +165,13 @@ BOOST_AUTO_TEST_CASE(witness_replays_through_simulate) {
     const double w = v["witness_flown"];
     BOOST_TEST(std::abs(max_abs_S(replay / "trajectory.csv", ch) - w) <= 1e-9 * w);
     BOOST_TEST(v["witness_band"].get<double>() == w - v["witness_error"].get<double>());  // the lower end
-    const std::string key = ch == "psi" ? "certified_band" : "conditional_band";  // z reads the premise
-    BOOST_TEST(v[key].get<double>() >= w);
+    BOOST_TEST(v["certified_band"].get<double>() >= w);
   }
   BOOST_TEST(vtol::test::slurp(d / "certify.md").find("--disturbance-table witness_psi.csv") != std::string::npos);
 }
 
-// On the Euler plant the certificate is the band itself: psi holds, certified; z, phi and
-// theta read the outer-loop premise and stay undecided (no witness is searched there).
+// On the Euler plant the certificate is the band itself (the consistent feed-forward's
+// prediction is the plant's step there): every channel holds, certified (no witness is searched).
 BOOST_AUTO_TEST_CASE(euler_plant_holds_certified) {
   Scenario s = certificate_scenario(Scenario{}, "paper86", 0.005);
   s.sim.plant = PlantKind::euler;
@@ -182,13 +179,12 @@ BOOST_AUTO_TEST_CASE(euler_plant_holds_certified) {
   const CertifyRun run = run_certify(s, CertifyRunOptions{});
   for (const ChannelVerdict& v : run.channels) {
     BOOST_TEST(!v.falsifier.has_value());  // the falsifier searches the true plant only
-    BOOST_TEST(v.verdict == (v.channel == kChPsi ? "holds (certified)" : "undecided"),
-               kChannelNames[v.channel] << ": " << v.verdict);
+    BOOST_TEST(v.verdict == "holds (certified)", kChannelNames[v.channel] << ": " << v.verdict);
   }
 }
 
 // simulate --check-certificate: a worst-case psi flight within the certificate passes (exit
-// 0, psi checked, z not: undecided); the same flight against a band cut to 0.99 of its value
+// 0, psi and z checked, with z's thrust and the outer loop); the same flight against a band cut to 0.99 of its value
 // (its witness reaches 0.9997 of it) exits 1 naming S_psi; another scenario, a disturbance
 // above the certificate's d, or a flight not on CVODE (no tolerance ladder) exits 2.
 BOOST_AUTO_TEST_CASE(a_flight_checked_against_its_certificate) {
@@ -199,8 +195,9 @@ BOOST_AUTO_TEST_CASE(a_flight_checked_against_its_certificate) {
   const fs::path cert = d / "certify.json";
   const std::string flight = "simulate --gains paper86 --feedforward consistent --T 10 --set disturbance.psi.kind=worst ";
   BOOST_TEST(run(flight + "--check-certificate " + cert.string() + " --out " + (d / "ok").string(), &out) == 0, out);
-  BOOST_TEST(out.find("certificate psi: max|S|") != std::string::npos, out);
-  BOOST_TEST(out.find("certificate z: not checked, undecided") != std::string::npos, out);
+  BOOST_TEST(out.find("max|S_psi|") != std::string::npos, out);
+  BOOST_TEST(out.find("max|u_t|") != std::string::npos, out);
+  BOOST_TEST(out.find("max|e_x|") != std::string::npos, out);
   nlohmann::json j = nlohmann::json::parse(vtol::test::slurp(cert));
   for (auto& c : j["channels"]) {
     if (c["channel"] == "psi") c["certified_band"] = 0.99 * c["certified_band"].get<double>();
@@ -225,8 +222,12 @@ BOOST_AUTO_TEST_CASE(bad_input_exits_2) {
   std::string out;
   BOOST_TEST(run("certify --channels z,foo --out " + d.string(), &out) == 2);
   BOOST_TEST(out.find("'foo' is not one of") != std::string::npos, out);
-  BOOST_TEST(run("certify --outer-factor 0.5 --out " + d.string(), &out) == 2);
-  BOOST_TEST(out.find("--outer-factor") != std::string::npos, out);
+  BOOST_TEST(run("certify --T 0 --out " + d.string(), &out) == 2);  // the horizon: a finite time > 0
+  BOOST_TEST(out.find("simulation.T' (set at --T): must be > 0 s") != std::string::npos, out);
+  BOOST_TEST(run("certify --T inf --out " + d.string(), &out) == 2);
+  BOOST_TEST(out.find("--T: 'inf' is not a finite number") != std::string::npos, out);
+  BOOST_TEST(run("certify --phases 0 --out " + d.string(), &out) == 2);
+  BOOST_TEST(out.find("--phases: must be >= 1") != std::string::npos, out);
   BOOST_TEST(run("certify --budget 1 --out " + d.string(), &out) == 2);
   BOOST_TEST(run("certify --ts -1 --out " + d.string(), &out) == 2);
   BOOST_TEST(!fs::exists(d / "certify.json"));

@@ -606,8 +606,8 @@ BOOST_AUTO_TEST_CASE(values_with_units_are_refused_naming_the_unit) {
     BOOST_TEST(contains(r.output, c.message), c.args << " -> " << r.output);
     BOOST_TEST(!fs::exists(d));
   }
-  const Result of = run("certify --outer-factor 10% --out x");
-  BOOST_TEST(contains(of.output, "--outer-factor: '10%' is not a number; the outer factor has no unit: write 0.1\n"), of.output);
+  const Result of = run("certify --T 50s --out x");
+  BOOST_TEST(contains(of.output, "--T: '50s' is not a number; T is in seconds: write 50\n"), of.output);
 }
 
 // --jobs: 0 is all cores, a negative count is refused by every command that has it.

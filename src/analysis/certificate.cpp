@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "vtolverify/analysis/interval.hpp"
+#include "vtolverify/analysis/outer_enclosure.hpp"
 #include "vtolverify/analysis/qsm.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
@@ -67,31 +68,33 @@ std::optional<double> euler_certified_band(double k1, double k2, double t_s, dou
   return std::nullopt;
 }
 
-double mission_acc_bound(const AxisPlan& axis) {
+double mission_acc_bound(const AxisPlan& axis, double t0, double t1) {
   Ball best;
   double from = axis.initial;
   const Ball peak = Ball(10.0) / sqrt(Ball(3.0));  // max |60 s (1 - s)(1 - 2 s)| on [0, 1]
   for (const Segment& seg : axis.segments) {
     const Ball D = Ball(seg.t_end) - Ball(seg.t_start);
-    best = max(best, peak * abs(Ball(seg.to) - Ball(from)) / (D * D));
+    if (seg.t_end >= t0 && seg.t_start <= t1) best = max(best, peak * abs(Ball(seg.to) - Ball(from)) / (D * D));
     from = seg.to;
   }
   return best.upper();
 }
 
-OuterEnvelope measure_outer_envelope(const Trajectory& traj, const Scenario& s) {
+OuterEnvelope measure_outer_envelope(const Trajectory& traj, const Scenario& s, double t_max) {
   OuterEnvelope m;
   const auto& smp = traj.samples;
   const double t_s = s.sim.t_s;
   const bool consistent = s.controller.feedforward == Feedforward::consistent;
-  for (std::size_t k = 0; k < smp.size(); ++k) {
+  for (std::size_t k = 0; k < smp.size() && smp[k].t <= t_max; ++k) {
+    const Sample& a = smp[k];
     for (int i = 0; i < 2; ++i) {
-      m.r[i] = std::max(m.r[i], std::abs(smp[k].ctrl.att_d[i]));
-      m.r_dot[i] = std::max(m.r_dot[i], std::abs(smp[k].ctrl.att_d_dot[i]));
+      m.e[i] = std::max(m.e[i], std::abs(a.X[i == 0 ? kY : kX] - a.ref[i == 0 ? 1 : 0].pos));
+      m.r[i] = std::max(m.r[i], std::abs(a.ctrl.att_d[i]));
+      m.r_dot[i] = std::max(m.r_dot[i], std::abs(a.ctrl.att_d_dot[i]));
     }
     if (k + 1 >= smp.size()) break;
-    const Sample& a = smp[k];
     const Sample& b = smp[k + 1];
+    const Sample& prev = smp[k == 0 ? 0 : k - 1];
     std::array<double, 2> pred = {0.0, 0.0};
     if (consistent) {
       pred = predict_attitude_reference(s.controller.gains, s.model(), s.controller.velocity_error,
@@ -101,23 +104,35 @@ OuterEnvelope measure_outer_envelope(const Trajectory& traj, const Scenario& s) 
     }
     for (int i = 0; i < 2; ++i) {
       m.d2[i] = std::max(m.d2[i], std::abs(b.ctrl.att_d_dot[i] - a.ctrl.att_d_dot[i]) / t_s);
-      if (consistent) m.p[i] = std::max(m.p[i], std::abs(b.ctrl.att_d[i] - pred[i]));
+      if (!consistent) continue;
+      m.p[i] = std::max(m.p[i], std::abs(b.ctrl.att_d[i] - pred[i]));
+      m.d2p[i] = std::max(m.d2p[i], std::abs(pred[i] - 2.0 * a.ctrl.att_d[i] + prev.ctrl.att_d[i]) / (t_s * t_s));
     }
   }
   return m;
 }
 
-double outer_hypothesis_ratio(const OuterEnvelope& meas, const OuterEnvelope& hyp) {
+namespace {
+
+constexpr int kOuterFields = 6;
+std::array<double, 2>* outer_field(OuterEnvelope& o, int i) {
+  std::array<double, 2>* f[kOuterFields] = {&o.e, &o.r, &o.r_dot, &o.d2, &o.d2p, &o.p};
+  return f[i];
+}
+const std::array<double, 2>* outer_field(const OuterEnvelope& o, int i) {
+  return outer_field(const_cast<OuterEnvelope&>(o), i);
+}
+
+}  // namespace
+
+double outer_ratio(const OuterEnvelope& meas, const OuterEnvelope& bound) {
   double worst = 0.0;
-  auto one = [&](double v, double h) {
-    if (v == 0.0) return;
-    worst = std::max(worst, h > 0.0 ? v / h : std::numeric_limits<double>::infinity());
-  };
-  for (int i = 0; i < 2; ++i) {
-    one(meas.r[i], hyp.r[i]);
-    one(meas.r_dot[i], hyp.r_dot[i]);
-    one(meas.d2[i], hyp.d2[i]);
-    one(meas.p[i], hyp.p[i]);
+  for (int f = 0; f < kOuterFields; ++f) {
+    for (int i = 0; i < 2; ++i) {
+      const double v = (*outer_field(meas, f))[i], h = (*outer_field(bound, f))[i];
+      if (v == 0.0) continue;
+      worst = std::max(worst, h > 0.0 ? v / h : std::numeric_limits<double>::infinity());
+    }
   }
   return worst;
 }
@@ -163,6 +178,39 @@ Env scaled(const Env& a, double f) {
   return b;
 }
 
+Env hull(const Env& a, const Env& b) {
+  Env m = a;
+  for (int i = 0; i < 6; ++i) {
+    for (int c = 0; c < 4; ++c) (*m.field(i))[c] = std::max((*a.field(i))[c], (*b.field(i))[c]);
+  }
+  return m;
+}
+
+bool le(const OuterEnvelope& a, const OuterEnvelope& b) {
+  for (int f = 0; f < kOuterFields; ++f) {
+    for (int i = 0; i < 2; ++i) {
+      if ((*outer_field(a, f))[i] > (*outer_field(b, f))[i]) return false;
+    }
+  }
+  return true;
+}
+
+OuterEnvelope scaled(const OuterEnvelope& a, double f) {
+  OuterEnvelope b = a;
+  for (int i = 0; i < kOuterFields; ++i) {
+    for (double& x : *outer_field(b, i)) x *= f;
+  }
+  return b;
+}
+
+OuterEnvelope hull(const OuterEnvelope& a, const OuterEnvelope& b) {
+  OuterEnvelope m = a;
+  for (int f = 0; f < kOuterFields; ++f) {
+    for (int i = 0; i < 2; ++i) (*outer_field(m, f))[i] = std::max((*outer_field(a, f))[i], (*outer_field(b, f))[i]);
+  }
+  return m;
+}
+
 // One application of the envelope map (header): the inputs each channel's bound needs,
 // from the envelope X, then the bounds. Channels not `use`d are skipped (their entries stay
 // 0 and no channel in use reads them). `why` names the first violated condition.
@@ -171,10 +219,15 @@ struct Step {
   std::array<std::array<double, 5>, 4> w{};  // d, J, n, mu, q_ref per channel
   std::string why;                           // non-empty: a restriction fails at X
   int culprit = -1;                          // the channel it fails on
+  // Upper bounds at X, for the outer loop's inputs and the outputs: the commanded
+  // acceleration |v|, the angle at the sample and within it, the torque (thrust for z, N).
+  std::array<double, 4> V{}, ang_k{}, ang{}, tau{};
 };
 
+// past_w: the inputs' bounds proven for earlier phases; the sums read every past sample, so
+// each channel's sum takes the larger of those and this step's.
 Step envelope_step(const Env& X, const std::array<ChannelData, 4>& ch, const Scenario& s, bool sgn,
-                   const std::array<bool, 4>& use) {
+                   const std::array<bool, 4>& use, const std::array<std::array<double, 5>, 4>& past_w) {
   Step st;
   const Ball T(s.sim.t_s);
   std::array<Ball, 4> V, ang_k, rate_k, ang, n;
@@ -187,6 +240,11 @@ Step envelope_step(const Env& X, const std::array<ChannelData, 4>& ch, const Sce
     ang_k[c] = Ball(d.r) + Ball(X.e[c]);
     rate_k[c] = Ball(d.r_dot) + Ball(X.edot[c]);
     ang[c] = ang_k[c] + T * Ball(X.Om[c]);
+  }
+  for (int c = 0; c < 4; ++c) {
+    st.V[c] = V[c].upper();
+    st.ang_k[c] = ang_k[c].upper();
+    st.ang[c] = ang[c].upper();
   }
   auto fail = [&](int c, std::string why) {
     st.why = std::move(why);
@@ -211,6 +269,7 @@ Step envelope_step(const Env& X, const std::array<ChannelData, 4>& ch, const Sce
       return fail(kChZ, "the thrust may saturate (u_t up to " + fmt(ut_max.upper(), "N") + ")");
     }
     J[kChZ] = ut_max / m * (sin(ang[kChPhi]) * Ball(X.Om[kChPhi]) + sin(ang[kChTheta]) * Ball(X.Om[kChTheta]));
+    st.tau[kChZ] = ut_max.upper();
   }
   const int other[4][2] = {{0, 0}, {kChTheta, kChPsi}, {kChPhi, kChPsi}, {kChPhi, kChTheta}};
   for (int c = kChPhi; c <= kChPsi; ++c) {
@@ -221,6 +280,10 @@ Step envelope_step(const Env& X, const std::array<ChannelData, 4>& ch, const Sce
     if (ch[c].w != 0.0) J[c] = w * (Ball(X.alpha[i]) * Ball(X.Om[j]) + Ball(X.Om[i]) * Ball(X.alpha[j]));
     const Ball a0 = ch[c].w != 0.0 ? w * rate_k[i] * rate_k[j] : Ball();
     const Ball tau = Ball(ch[c].inertia) * (V[c] + a0);
+    st.tau[c] = tau.upper();
+    // Not modelled as sat(tau) = tau - dz(tau) with the dead zone a disturbance: the dead zone
+    // grows with the torque, which grows with the band, at a gain of about
+    // |kappa - 1 - lambda t_s| (t_s + lambda t_s^2 / 2) / t_s > 1, so no band would close (docs/certificates.md).
     if (sat.enabled && tau.upper() > sat.tau_max) {
       return fail(c, std::string("the torque of ") + kChannelNames[c] + " may saturate (up to " +
                          fmt(tau.upper(), "N m") + ")");
@@ -233,7 +296,9 @@ Step envelope_step(const Env& X, const std::array<ChannelData, 4>& ch, const Sce
     for (double v : st.w[c]) {
       if (!std::isfinite(v)) return fail(c, std::string("a bound of ") + kChannelNames[c] + "'s inputs is not finite");
     }
-    const std::array<double, 4> b = channel_bound(d.sums, st.w[c]);
+    std::array<double, 5> w = st.w[c];
+    for (int i = 0; i < 5; ++i) w[i] = std::max(w[i], past_w[c][i]);
+    const std::array<double, 4> b = channel_bound(d.sums, w);
     st.next.S[c] = b[0];
     st.next.e[c] = b[1];
     st.next.v[c] = b[2];
@@ -247,44 +312,48 @@ Step envelope_step(const Env& X, const std::array<ChannelData, 4>& ch, const Sce
 }
 
 // The reference bounds of every channel (header, "References").
-void reference_bounds(std::array<ChannelData, 4>& ch, const Scenario& s, const OuterEnvelope& H) {
+// The feed-forward |FF| of z at a sample reads the reference there and at the next sample only,
+// so it takes max |z_d_ddot| over the phase's window (A_ff); mu and q_ref enter the sums, which
+// read every past sample, and take the whole mission's.
+void reference_bounds(std::array<ChannelData, 4>& ch, const Scenario& s, const OuterEnvelope& H, double A_ff) {
   const Ball T(s.sim.t_s), two(2.0), one(1.0);
   const bool consistent = s.controller.feedforward == Feedforward::consistent;
   const bool zoh = s.controller.design_model == DesignModel::zoh;
   {
     ChannelData& z = ch[kChZ];
-    const Ball A(mission_acc_bound(s.mission.axes[2])), L(z.lambda);
+    const Ball A(mission_acc_bound(s.mission.axes[2])), L(z.lambda), Af(A_ff);
     const Ball rho = A * (T + L * T * T / two);
+    const Ball rho_ff = Af * (T + L * T * T / two);
     if (zoh && consistent) {  // mu = 0; q_ref = int_0^t_s ((t_s gamma / 2)(1 + lambda s) - s) z_d_ddot
-      z.ff = rho.upper();
+      z.ff = rho_ff.upper();
       z.mu = 0.0;
       z.q = (A * channel::abs_linear_integral(T * z.gamma / two, T * z.gamma * L / two - one, T)).upper();
     } else if (zoh) {  // FF = beta FF_printed: mu and q_ref as on Euler
-      z.ff = ((one + L * T / two) * A).upper();
+      z.ff = ((one + L * T / two) * Af).upper();
       z.mu = (rho + (one + L * T / two) * A).upper();
       z.q = (A * (T * T + T) / two).upper();
     } else if (consistent) {
-      z.ff = rho.upper();
+      z.ff = rho_ff.upper();
       z.mu = (L * T / two * rho).upper();
       z.q = (A * (T * T / Ball(4.0) + L * T * T * T / Ball(4.0))).upper();
     } else {
-      z.ff = A.upper();
+      z.ff = Af.upper();
       z.mu = (rho + (one + L * T / two) * A).upper();
       z.q = (A * (T * T + T) / two).upper();
     }
   }
   for (int i = 0; i < 2; ++i) {
     ChannelData& c = ch[kChPhi + i];
-    const Ball L(c.lambda), D2(H.d2[i]), P(H.p[i]);
+    const Ball L(c.lambda), D2(H.d2[i]), P(H.p[i]), D2p(H.d2p[i]);
     const Ball lt2 = L * T * T + T;
     c.r = H.r[i];
     c.r_dot = H.r_dot[i];
-    if (zoh && consistent) {
-      c.ff = (lt2 * D2 + (L + one / T) * P).upper();
+    if (zoh && consistent) {  // |FF| from the predicted D2p: known at the sample (outer_enclosure.hpp)
+      c.ff = (lt2 * D2p).upper();
       c.mu = ((L + one / T) * P).upper();
       c.q = (T * T / (two + L * T) * D2 + (one + L * T) / (two + L * T) * P).upper();
     } else if (consistent) {
-      c.ff = (lt2 * D2 + (L + one / T) * P).upper();
+      c.ff = (lt2 * D2p).upper();
       c.mu = (L * T / two * lt2 * D2 + (one + L * T / two) * (L + one / T) * P).upper();
       c.q = (T * T / two * abs(one - L * T) * D2 + (one + L * T) / two * P).upper();
     } else {
@@ -331,10 +400,12 @@ std::vector<Assumption> restrictions(const Scenario& s, std::string& violated) {
   const double ey = X[kY] - r0[1].pos, ex = X[kX] - r0[0].pos;
   const double phi_d = G.lambda_y1 * ey + G.lambda_y2 * (X[kYDot] - r0[1].vel);
   const double theta_d = -G.lambda_x1 * ex - G.lambda_x2 * (X[kXDot] - r0[0].vel);
-  const bool on = X[kZ] == r0[2].pos && X[kZDot] == r0[2].vel && X[kPhi] == phi_d && X[kTheta] == theta_d &&
+  const bool on = ex == 0.0 && ey == 0.0 && X[kXDot] == r0[0].vel && X[kYDot] == r0[1].vel &&  // xi(0) = 0
+                  X[kZ] == r0[2].pos && X[kZDot] == r0[2].vel && X[kPhi] == phi_d && X[kTheta] == theta_d &&
                   X[kPsi] == 0.0 && X[kPhiDot] == 0.0 && X[kThetaDot] == 0.0 && X[kPsiDot] == 0.0;
   add("initial state", on ? "on the reference" : "off the reference", on,
-      "S(0) = e(0) = 0 on every channel: the reaching phase from an offset is not certified");
+      "S(0) = e(0) = 0 on every channel and x, y on their references: the reaching phase from an offset is "
+      "not certified");
   out.push_back({"rounding", "not modelled", "stated",
                  "the controller's and the integrator's floating-point rounding (about 1e-16 relative per "
                  "operation) is outside the proof"});
@@ -362,13 +433,13 @@ std::array<ChannelData, 4> channel_data(const Scenario& s) {
   return ch;
 }
 
-// Whether channel c's bound reads channel j's envelope (the coupling of the header).
-bool depends(const std::array<ChannelData, 4>& ch, int c, int j) {
-  if (c == j) return false;
-  if (c == kChZ) return j == kChPhi || j == kChTheta;
-  if (j == kChZ) return false;
-  return ch[c].w != 0.0;
-}
+// Whether channel c's bound reads the outer loop's enclosure: all but psi with w_psi = 0.
+bool reads_outer(const std::array<ChannelData, 4>& ch, int c) { return c != kChPsi || ch[c].w != 0.0; }
+
+// Whether channel c's bound reads channel j's envelope: a channel reading the outer loop
+// reads every other (the enclosure's inputs are z's commanded acceleration and every attitude
+// channel's error, angle and rate), psi with w_psi = 0 none.
+bool depends(const std::array<ChannelData, 4>& ch, int c, int j) { return c != j && reads_outer(ch, c); }
 
 // Marks undecided every channel whose bound reads an undecided one's.
 void propagate_undecided(const std::array<ChannelData, 4>& ch, std::array<std::string, 4>& undecided) {
@@ -416,11 +487,191 @@ void euler_bounds(const std::array<ChannelData, 4>& ch, const Scenario& s, const
   }
 }
 
-// Why a channel whose bound reads the outer loop's outputs is not certified.
-std::string outer_premise_reason(const CertifyOptions& o, double conditional_band, int c) {
-  return "not proven: reads the outer loop's outputs (phi_d, theta_d and their differences), bounded only by " +
-         fmt(o.outer_envelope_factor, "x") + " the scenario's own flight, which admissible disturbances exceed; "
-         "conditional band " + fmt(conditional_band, c == kChZ ? "m/s" : "rad/s");
+// The bound of |u| over a step and of the prediction error |P|, per attitude reference
+// (0: phi_d and the y axis, 1: theta_d and x), from the envelope X and what envelope_step
+// derived from it (outer_enclosure.hpp's header, "The bound of u").
+struct OuterInputs {
+  std::array<double, 2> U{}, P{};
+};
+
+OuterInputs outer_inputs(const Step& st, const Env& X, const Scenario& s) {
+  const bool euler_plant = s.sim.plant == PlantKind::euler;
+  const bool zoh = s.controller.design_model == DesignModel::zoh;
+  const Ball g(s.plant.g), T(s.sim.t_s), Vz(st.V[kChZ]), one(1.0), two(2.0);
+  // Within the sample: the sample's values on the Euler plant, else st.ang (sample + t_s Om).
+  auto within = [&](int c) { return Ball(euler_plant ? st.ang_k[c] : st.ang[c]); };
+  const Ball Phi = within(kChPhi), Theta = within(kChTheta), Psi = within(kChPsi);
+  const Ball sPhi = sin(Phi), sTheta = sin(Theta), sPsi = sin(Psi);
+  const Ball Gmax = (g + Vz) / (cos(Ball(st.ang_k[kChPhi])) * cos(Ball(st.ang_k[kChTheta])));
+  const Ball low = g - Vz;
+  const Ball Dx = max(Gmax - g, g - low * cos(Phi) * cos(Psi)), Dy = max(Gmax - g, g - low * cos(Psi));
+  auto drift = [&](int c) { return euler_plant ? Ball() : T * Ball(X.Om[c]); };
+  OuterInputs in;
+  in.U[1] = (g * (Ball(X.e[kChTheta]) + drift(kChTheta)) + Dx * sTheta + g * (Theta - sTheta) + Gmax * sPhi * sPsi).upper();
+  in.U[0] = (g * (Ball(X.e[kChPhi]) + drift(kChPhi)) + Dy * sPhi + g * (Phi - sPhi) + Gmax * sTheta * sPsi).upper();
+  if (euler_plant) return in;  // P = 0: the Euler design's prediction is the plant's step
+  const Ball Om_phi(X.Om[kChPhi]), Om_theta(X.Om[kChTheta]), Om_psi(X.Om[kChPsi]);
+  const Ball Ax = Gmax * (sTheta + sPhi * sPsi), Ay = Gmax * (sPhi + sTheta * sPsi);
+  const Ball Jx = Gmax * (Om_theta + Om_phi * (sPhi * sTheta + sPsi) + Om_psi * (sTheta * sPsi + sPhi));
+  const Ball Jy = Gmax * (Om_phi * (one + sPhi * sTheta * sPsi) + Om_theta * sPsi + Om_psi * (sTheta + sPhi * sPsi));
+  const Gains& G = s.controller.gains;
+  auto P = [&](double l1, double l2, const Ball& A, const Ball& J) {
+    const Ball first = zoh ? J * T * T * T / Ball(6.0) : A * T * T / two;
+    return (abs(Ball(l1)) * first + abs(Ball(l2)) * J * T * T / two).upper();
+  };
+  in.P[1] = P(G.lambda_x1, G.lambda_x2, Ax, Jx);
+  in.P[0] = P(G.lambda_y1, G.lambda_y2, Ay, Jy);
+  return in;
+}
+
+// The phases closed in time order (certificate.hpp's header, "THE OUTER LOOP").
+struct PhasedRun {
+  Env bound;                  // every phase's proven inner bounds, the running maximum
+  OuterEnvelope outer;        // the same for the outer loop
+  std::array<double, 4> tau{};   // torque (thrust for z) upper bounds
+  std::array<double, 2> ang{};   // max |phi|, |theta| within the flight
+  std::array<std::array<double, 5>, 4> w{};  // the inputs d, J, n, mu, q_ref, their maxima
+  int closed = 0;             // phases closed
+  std::string why;            // why the next did not close (empty: all closed)
+  int culprit = -1;
+};
+
+struct PhaseContext {
+  const Scenario& s;
+  bool sgn = false, euler = false;
+  std::array<bool, 4> use{};
+  std::array<outer::AxisEnclosure, 2>* enc = nullptr;  // index 0: the x axis (theta_d); null: no channel reads it
+  const CertifyOptions& o;
+};
+
+// On the Euler plant the band of each channel is the scalar reaching law's (euler_bounds).
+bool euler_override(Step& st, const std::array<ChannelData, 4>& ch, const PhaseContext& cx, const OuterEnvelope& H) {
+  std::array<std::string, 4> und;
+  for (int c = 0; c < 4; ++c) und[c] = cx.use[c] ? "" : "unused";
+  std::array<double, 4> S{}, e{};
+  euler_bounds(ch, cx.s, H, cx.sgn, und, S, e);
+  for (int c = 0; c < 4; ++c) {
+    if (!cx.use[c]) continue;
+    if (!und[c].empty()) {
+      st.why = und[c];
+      st.culprit = c;
+      return false;
+    }
+    const ChannelData& d = ch[c];
+    const Ball T(cx.s.sim.t_s), L(d.lambda);
+    const Ball kappa = cx.sgn ? Ball(d.k1) : Ball(d.k1) - T * Ball(d.k2);
+    st.next.S[c] = S[c];
+    st.next.e[c] = e[c];
+    st.next.v[c] = (abs(kappa - Ball(1.0) - L * T) * Ball(S[c]) + L * L * T * Ball(e[c])).upper();
+    st.next.edot[c] = (Ball(S[c]) + L * Ball(e[c])).upper();
+  }
+  return true;
+}
+
+// One phase's fixed point: the candidate (X, O) is enlarged in turn until its image lies
+// inside it. Returns false with run.why set when it does not close.
+bool close_phase(int p, std::array<ChannelData, 4>& ch, const PhaseContext& cx, PhasedRun& run, int& iterations) {
+  Env X = run.bound;
+  OuterEnvelope O = run.outer;
+  const double inf = std::numeric_limits<double>::infinity(), t_s = cx.s.sim.t_s;
+  const double A_ff = cx.enc ? mission_acc_bound(cx.s.mission.axes[2], static_cast<double>(cx.enc->front().start(p)) * t_s,
+                                                 static_cast<double>(cx.enc->front().start(p + 1) + 1) * t_s)
+                             : mission_acc_bound(cx.s.mission.axes[2], -inf, inf);
+  Step st;
+  OuterEnvelope On;
+  OuterInputs in;
+  for (int it = 0; it < cx.o.max_iterations; ++it) {
+    const Env Xin = hull(run.bound, X);
+    const OuterEnvelope Oin = hull(run.outer, O);
+    reference_bounds(ch, cx.s, Oin, A_ff);
+    st = envelope_step(Xin, ch, cx.s, cx.sgn, cx.use, run.w);
+    ++iterations;
+    if (st.why.empty() && cx.enc && !(st.ang[kChPsi] < std::numbers::pi / 2.0 * (1.0 - 1e-15))) {
+      st.why = "|psi| may reach pi/2 within the envelope (the outer loop's bound reads sin psi)";
+      st.culprit = kChPsi;
+    }
+    if (st.why.empty() && cx.euler) euler_override(st, ch, cx, Oin);
+    if (!st.why.empty()) {
+      run.why = st.why;
+      run.culprit = st.culprit;
+      return false;
+    }
+    if (cx.enc) {
+      in = outer_inputs(st, Xin, cx.s);
+      for (int i = 0; i < 2; ++i) {
+        const std::array<double, outer::kQuantityCount> b = (*cx.enc)[1 - i].bounds(p, in.U[i]);
+        On.e[i] = b[outer::kE];
+        On.r[i] = b[outer::kR];
+        On.r_dot[i] = b[outer::kRDot];
+        On.d2[i] = b[outer::kD2];
+        On.d2p[i] = b[outer::kD2p];
+        On.p[i] = in.P[i];
+      }
+      for (int f = 0; f < kOuterFields; ++f) {
+        for (double v : *outer_field(On, f)) {
+          if (!std::isfinite(v)) {
+            run.why = "a bound of the outer loop is not finite";
+            return false;
+          }
+        }
+      }
+    }
+    if (it > 0 && le(st.next, X) && le(On, O)) {
+      if (cx.enc) {
+        for (int i = 0; i < 2; ++i) (*cx.enc)[1 - i].fix(p, in.U[i]);
+      }
+      run.bound = hull(run.bound, st.next);
+      run.outer = hull(run.outer, On);
+      for (int c = 0; c < 4; ++c) {
+        run.tau[c] = std::max(run.tau[c], st.tau[c]);
+        for (int i = 0; i < 5; ++i) run.w[c][i] = std::max(run.w[c][i], st.w[c][i]);
+      }
+      for (int i = 0; i < 2; ++i) run.ang[i] = std::max(run.ang[i], st.ang[kChPhi + i]);
+      return true;
+    }
+    const double f = 1.0 + 1e-9 * std::pow(10.0, it / 10);  // the search's candidate
+    X = scaled(st.next, f);
+    O = scaled(On, f);
+  }
+  run.why = "the envelope did not close after " + std::to_string(cx.o.max_iterations) + " iterations";
+  return false;
+}
+
+PhasedRun run_phases(std::array<ChannelData, 4> ch, const PhaseContext& cx, int phases, int& iterations) {
+  PhasedRun run;
+  for (int p = 0; p < phases; ++p) {
+    if (!close_phase(p, ch, cx, run, iterations)) return run;
+    run.closed = p + 1;
+  }
+  return run;
+}
+
+// The channels a certificate of `channels` needs: those, and every one their bounds read.
+std::array<bool, 4> needed(const std::array<ChannelData, 4>& ch, const std::vector<int>& channels) {
+  std::array<bool, 4> need{};
+  for (int c : channels) need[c] = true;
+  for (int pass = 0; pass < 4; ++pass) {
+    for (int c = 0; c < 4; ++c) {
+      for (int j = 0; j < 4; ++j) need[j] = need[j] || (need[c] && depends(ch, c, j));
+    }
+  }
+  return need;
+}
+
+void outer_assumptions(Certificate& cert) {
+  const std::string why = "the outer loop's enclosure (outer_enclosure.hpp) over the samples t_k < T_cert";
+  for (int i = 0; i < 2; ++i) {
+    const char* nm = i == 0 ? "phi_d" : "theta_d";
+    const OuterEnvelope& B = cert.outer;
+    cert.assumptions.push_back({std::string("|") + (i == 0 ? "e_y" : "e_x") + "|", fmt(B.e[i], "m"), "proven", why});
+    cert.assumptions.push_back({std::string("|") + nm + "|", fmt(B.r[i], "rad"), "proven", why});
+    cert.assumptions.push_back({std::string("|") + nm + " rate|", fmt(B.r_dot[i], "rad/s"), "proven", why});
+    cert.assumptions.push_back({std::string("|") + nm + " second difference| / t_s^2", fmt(B.d2[i], "rad/s^2"),
+                                "proven", why});
+    cert.assumptions.push_back({std::string("|") + nm + " predicted second difference| / t_s^2",
+                                fmt(B.d2p[i], "rad/s^2"), "proven", why});
+    cert.assumptions.push_back({std::string("|") + nm + " prediction error|", fmt(B.p[i], "rad"), "proven", why});
+  }
 }
 
 }  // namespace
@@ -435,33 +686,16 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
     for (int c = 0; c < 4; ++c) cert.nominal_max_abs_S[c] = std::max(cert.nominal_max_abs_S[c], std::abs(smp.ctrl.S[c]));
   }
   cert.nominal_outer = measure_outer_envelope(traj, s);
-  OuterEnvelope& H = cert.outer_hypothesis;
-  for (int i = 0; i < 2; ++i) {
-    H.r[i] = o.outer_envelope_factor * cert.nominal_outer.r[i];
-    H.r_dot[i] = o.outer_envelope_factor * cert.nominal_outer.r_dot[i];
-    H.d2[i] = o.outer_envelope_factor * cert.nominal_outer.d2[i];
-    H.p[i] = o.outer_envelope_factor * cert.nominal_outer.p[i];
-  }
+  cert.T = o.horizon > 0.0 ? o.horizon : s.sim.T;
   const bool sgn = s.controller.type == ControllerType::dtsmc;
   const bool euler = s.sim.plant == PlantKind::euler;
   std::array<ChannelData, 4> ch = channel_data(s);
-  reference_bounds(ch, s, H);
   for (int c = 0; c < 4; ++c) {
     cert.assumptions.push_back({std::string("d_") + kChannelNames[c], fmt(ch[c].d, c == 0 ? "m/s^2" : "rad/s^2"),
                                 "checked", "the bound of Assumption 1, from the scenario's disturbance model"});
   }
   cert.assumptions.push_back({"max |z_d_ddot|", fmt(mission_acc_bound(s.mission.axes[2]), "m/s^2"), "proven",
                               "the exact maximum (10 / sqrt 3) |dz| / T^2 of each quintic segment, rounded up"});
-  for (int i = 0; i < 2; ++i) {
-    const char* nm = i == 0 ? "phi_d" : "theta_d";
-    const std::string why = "a premise, " + fmt(o.outer_envelope_factor, "x") +
-                            " the scenario's own flight: the channels whose bound reads it are undecided";
-    cert.assumptions.push_back({std::string("|") + nm + "|", fmt(H.r[i], "rad"), "not proven", why});
-    cert.assumptions.push_back({std::string("|") + nm + " rate|", fmt(H.r_dot[i], "rad/s"), "not proven", why});
-    cert.assumptions.push_back({std::string("|") + nm + " second difference| / t_s^2", fmt(H.d2[i], "rad/s^2"),
-                                "not proven", why});
-    cert.assumptions.push_back({std::string("|") + nm + " prediction error|", fmt(H.p[i], "rad"), "not proven", why});
-  }
   // Each channel's sums, and which channels can be bounded at all.
   std::array<std::string, 4> undecided;
   for (int c = 0; c < 4; ++c) {
@@ -479,81 +713,89 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
       undecided[c] = buf;
     }
   }
-  // Euler plant: the scalar band of each channel (header), with the reference's residue.
-  std::array<double, 4> euler_S{}, euler_e{};
-  if (euler) euler_bounds(ch, s, H, sgn, undecided, euler_S, euler_e);
-  // The envelope's fixed point (header), over the channels that can be bounded; a channel
-  // whose check fails is set aside with its dependents and the search restarted.
-  Env X;
-  Step st;
-  bool closed = false;
-  for (int restart = 0; restart < 5 && !closed; ++restart) {
-    propagate_undecided(ch, undecided);
-    std::array<bool, 4> use;
-    for (int c = 0; c < 4; ++c) use[c] = undecided[c].empty();
-    X = Env{};
-    bool failed = false;
-    for (int it = 0; it < o.max_iterations; ++it) {
-      st = envelope_step(X, ch, s, sgn, use);
-      ++cert.iterations;
-      if (!st.why.empty()) {
-        undecided[st.culprit] = st.why;
-        failed = true;
-        break;
-      }
-      if (euler) {
-        for (int c = 0; c < 4; ++c) {
-          const ChannelData& d = ch[c];
-          st.next.S[c] = euler_S[c];
-          st.next.e[c] = euler_e[c];
-          const Ball kappa = sgn ? Ball(d.k1) : Ball(d.k1) - Ball(s.sim.t_s) * Ball(d.k2);
-          st.next.v[c] = (abs(kappa - Ball(1.0) - Ball(d.lambda) * Ball(s.sim.t_s)) * Ball(euler_S[c]) +
-                          Ball(d.lambda) * Ball(d.lambda) * Ball(s.sim.t_s) * Ball(euler_e[c])).upper();
-          st.next.edot[c] = (Ball(euler_S[c]) + Ball(d.lambda) * Ball(euler_e[c])).upper();
-        }
-      }
-      if (it > 0 && le(st.next, X)) {
-        closed = true;
-        break;
-      }
-      X = scaled(st.next, 1.0 + 1e-9 * std::pow(10.0, it / 10));  // the search's candidate
-    }
-    if (!failed && !closed) break;
+  if (euler) {  // the scalar bands' own conditions, with the references at rest
+    std::array<double, 4> S{}, e{};
+    euler_bounds(ch, s, OuterEnvelope{}, sgn, undecided, S, e);
   }
+  const std::array<bool, 4> need = needed(ch, channels);
+  const long steps = static_cast<long>(std::ceil(cert.T / s.sim.t_s)) + 1;  // the samples t_k <= T
+  const bool any_outer = [&] {
+    for (int c = 0; c < 4; ++c) {
+      if (need[c] && reads_outer(ch, c) && undecided[c].empty()) return true;
+    }
+    return false;
+  }();
+  constexpr long kMaxSteps = 4000000;  // the enclosure stores 15 doubles a step and axis
+  std::optional<std::array<outer::AxisEnclosure, 2>> enc;
+  if (any_outer && violated.empty() && steps > kMaxSteps) {
+    for (int c = 0; c < 4; ++c) {
+      if (reads_outer(ch, c) && undecided[c].empty()) {
+        undecided[c] = "the horizon has " + std::to_string(steps) + " samples, over the outer enclosure's " +
+                       std::to_string(kMaxSteps);
+      }
+    }
+  } else if (any_outer && violated.empty()) {
+    enc.emplace(std::array<outer::AxisEnclosure, 2>{outer::AxisEnclosure(s, 0, steps, o.phases),
+                                                    outer::AxisEnclosure(s, 1, steps, o.phases)});
+  }
+  // The phases closed in order (header), over the channels that can be bounded; a channel
+  // whose check fails in the first phase is set aside with its dependents, and the run restarted.
+  PhasedRun run;
+  PhaseContext cx{s, sgn, euler, {}, nullptr, o};
+  for (int restart = 0; restart < 5; ++restart) {
+    propagate_undecided(ch, undecided);
+    bool outer_used = false;
+    for (int c = 0; c < 4; ++c) {
+      cx.use[c] = undecided[c].empty() && need[c];
+      outer_used = outer_used || (cx.use[c] && reads_outer(ch, c));
+    }
+    if (enc) {
+      for (outer::AxisEnclosure& a : *enc) a.reset();
+    }
+    cx.enc = outer_used && enc ? &*enc : nullptr;
+    const int phases = cx.enc ? cx.enc->front().phases() : 1;
+    run = run_phases(ch, cx, phases, cert.iterations);
+    cert.phases = phases;
+    if (run.closed > 0 || run.culprit < 0) break;
+    undecided[run.culprit] = run.why;  // the first phase failed on this channel's check
+  }
+  cert.T_cert = run.closed == cert.phases ? cert.T : (cx.enc ? static_cast<double>(cx.enc->front().start(run.closed)) * s.sim.t_s : 0.0);
+  cert.outer = run.outer;
+  cert.max_angle = run.ang;
+  if (cx.enc && run.closed > 0) outer_assumptions(cert);
   for (int c : channels) {
     ChannelCertificate cc;
     cc.channel = c;
     cc.spectral_radius = ch[c].sums.spectral_radius;
     cc.terms = ch[c].sums.terms;
-    cc.uses_outer_hypothesis = c != kChPsi || ch[c].w != 0.0;
+    cc.reads_outer_loop = reads_outer(ch, c);
     if (!undecided[c].empty()) {
       cc.status = "undecided";
       cc.reason = undecided[c];
-    } else if (!closed) {
+    } else if (run.closed == 0) {
       cc.status = "undecided";
-      cc.reason = "the envelope did not close after " + std::to_string(o.max_iterations) + " iterations";
+      cc.reason = run.why;
     } else {
-      cc.conditional_band = st.next.S[c];
-      cc.conditional_e_bound = st.next.e[c];
-      cc.inputs = st.w[c];
+      cc.band = run.bound.S[c];
+      cc.e_bound = run.bound.e[c];
+      cc.torque_bound = run.tau[c];
+      cc.inputs = run.w[c];
       if (!euler) {
         cc.disturbance_part = channel_bound(ch[c].sums, {ch[c].d, 0, 0, 0, 0})[0];
-        cc.remainder_part = *cc.conditional_band - cc.disturbance_part;
+        cc.remainder_part = *cc.band - cc.disturbance_part;
       }
-      if (cc.uses_outer_hypothesis) {  // a premise is not a proof: the channel is undecided
-        cc.status = "undecided";
-        cc.reason = outer_premise_reason(o, *cc.conditional_band, c);
-      } else {
-        cc.status = "certified";
-        cc.band = cc.conditional_band;
-        cc.e_bound = cc.conditional_e_bound;
+      cc.status = "certified";
+      cc.until = cc.reads_outer_loop ? cert.T_cert : std::numeric_limits<double>::infinity();
+      if (cc.reads_outer_loop && run.closed < cert.phases) {
+        cc.status = "certified up to T_cert";
+        cc.reason = "the proof ends at T_cert = " + fmt(cert.T_cert, "s") + " of " + fmt(cert.T, "s") + ": " + run.why;
       }
     }
     cert.channels.push_back(cc);
   }
-  cert.horizon = "every sample k >= 0 of the flight (the flight starts on the surface: reaching step 0), for all "
-                 "time; between samples no bound is given. A conditional band (undecided channels) holds only for "
-                 "as long as the outer loop's outputs stay within the stated premise";
+  cert.horizon = "every sample t_k <= T = " + fmt(cert.T, "s") + " of the flight (t_k < T_cert where the proof ends "
+                 "earlier; for all time for a channel that reads no other), the flight starting on the surface "
+                 "(reaching step 0); between samples no bound is given";
   cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return cert;
 }
@@ -562,14 +804,16 @@ nlohmann::json to_json(const Certificate& c) {
   nlohmann::json j;
   auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
   for (const ChannelCertificate& cc : c.channels) {
+    const bool all_time = std::isinf(cc.until);
     j["channels"].push_back({{"channel", kChannelNames[cc.channel]},
                              {"status", cc.status},
                              {"certified_band", opt(cc.band)},
                              {"e_bound", opt(cc.e_bound)},
-                             {"conditional_band", opt(cc.conditional_band)},
-                             {"conditional_e_bound", opt(cc.conditional_e_bound)},
+                             {"torque_bound", opt(cc.torque_bound)},
+                             {"until", cc.band && !all_time ? nlohmann::json(cc.until) : nlohmann::json(nullptr)},
+                             {"for_all_time", cc.band.has_value() && all_time},
                              {"reason", cc.reason},
-                             {"uses_outer_hypothesis", cc.uses_outer_hypothesis},
+                             {"reads_outer_loop", cc.reads_outer_loop},
                              {"spectral_radius", cc.spectral_radius},
                              {"terms", cc.terms},
                              {"disturbance_part", cc.disturbance_part},
@@ -582,10 +826,18 @@ nlohmann::json to_json(const Certificate& c) {
     j["assumptions"].push_back({{"name", a.name}, {"value", a.value}, {"status", a.status}, {"detail", a.detail}});
   }
   auto env = [](const OuterEnvelope& e) {
-    return nlohmann::json{{"phi_d", {{"r", e.r[0]}, {"r_dot", e.r_dot[0]}, {"d2", e.d2[0]}, {"p", e.p[0]}}},
-                          {"theta_d", {{"r", e.r[1]}, {"r_dot", e.r_dot[1]}, {"d2", e.d2[1]}, {"p", e.p[1]}}}};
+    nlohmann::json o;
+    for (int i = 0; i < 2; ++i) {
+      o[i == 0 ? "phi_d" : "theta_d"] = {{"e", e.e[i]}, {"r", e.r[i]}, {"r_dot", e.r_dot[i]}, {"d2", e.d2[i]},
+                                          {"d2p", e.d2p[i]}, {"p", e.p[i]}};
+    }
+    return o;
   };
-  j["outer_loop"] = {{"nominal", env(c.nominal_outer)}, {"hypothesis", env(c.outer_hypothesis)}};
+  j["outer_loop"] = {{"nominal", env(c.nominal_outer)}, {"certified", env(c.outer)},
+                     {"max_abs_phi", c.max_angle[0]}, {"max_abs_theta", c.max_angle[1]}};
+  j["T"] = c.T;
+  j["T_cert"] = c.T_cert;
+  j["phases"] = c.phases;
   j["iterations"] = c.iterations;
   j["horizon"] = c.horizon;
   j["seconds"] = c.seconds;

@@ -19,7 +19,7 @@ namespace {
 struct CertifyArgs {
   std::string out, channels = "z,phi,theta,psi";
   int jobs = 0, trials = 10, budget = 1500, window = 48;
-  double outer_factor = 1.1;
+  int phases = 200;
   bool no_falsify = false;
 };
 
@@ -41,8 +41,9 @@ int cmd_certify(const ScenarioArgs& a, const CertifyArgs& ca, const CLI::App& cm
     if (ca.trials < 1 || ca.budget < 2 || ca.window < 1) {
       throw ScenarioError("--trials >= 1, --budget >= 2 and --window >= 1 are needed");
     }
-    if (!(ca.outer_factor >= 1.0) || !std::isfinite(ca.outer_factor)) {
-      throw ScenarioError("--outer-factor must be a finite number >= 1 (the premise covers the nominal flight)");
+    if (ca.phases < 1) throw ScenarioError("--phases: must be >= 1, got " + std::to_string(ca.phases));
+    if (!(s.sim.T > 0.0) || !std::isfinite(s.sim.T)) {
+      throw ScenarioError("--T: the certificate's horizon must be a finite time > 0 s");
     }
     if (dry_run()) return kExitOk;
     prepare_out_dir(ca.out, kReportBytes, "certify");
@@ -50,7 +51,8 @@ int cmd_certify(const ScenarioArgs& a, const CertifyArgs& ca, const CLI::App& cm
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitBadInput;
   }
-  o.certificate.outer_envelope_factor = ca.outer_factor;
+  o.certificate.horizon = s.sim.T;  // the flight time: --T, or the scenario's
+  o.certificate.phases = ca.phases;
   o.falsify = !ca.no_falsify;
   o.falsifier.trials = ca.trials;
   o.falsifier.budget = ca.budget;
@@ -113,9 +115,8 @@ Subcommand add_certify(CLI::App& app) {
   crt->add_option("--trials", cert.trials, "Falsifier trials (ARCH-COMP: 10)");
   crt->add_option("--budget", cert.budget, "Simulations per trial (ARCH-COMP: 1500)");
   crt->add_option("--window", cert.window, "Samples of the searched signal before the target sample (default 48)");
-  crt->add_option("--outer-factor", cert.outer_factor,
-                  "The outer-loop premise of the conditional bands: this times the nominal flight's maxima (default 1.1)")
-      ->check(plain_number("the outer factor", ""));
+  crt->add_option("--phases", cert.phases,
+                  "Phases of the horizon --T for the outer loop's enclosure (default 200; more: tighter, slower)");
   crt->add_flag("--no-falsify", cert.no_falsify, "Certificates only");
   return {crt, [a, crt] { return cmd_certify(a->scenario, a->cert, *crt); }};
 }

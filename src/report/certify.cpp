@@ -64,13 +64,11 @@ CertifyRun run_certify(const Scenario& s, const CertifyRunOptions& o) {
       v.falsifier = falsify(s, c, fo);
       witness = v.falsifier->witness_band;
       const Trajectory tr = simulate(v.falsifier->replay);
-      v.witness_outer_ratio =
-          outer_hypothesis_ratio(measure_outer_envelope(tr, v.falsifier->replay), run.certificate.outer_hypothesis);
-      if (v.certificate.band) {
+      const double until = v.certificate.band ? v.certificate.until : 0.0;
+      v.witness_outer_ratio = outer_ratio(measure_outer_envelope(tr, v.falsifier->replay, until), run.certificate.outer);
+      if (v.certificate.band && v.falsifier->replay.sim.T <= until) {  // the witness flies within the proof's horizon
         v.contradiction = *witness > *v.certificate.band;
         if (*witness > 0.0) v.tightness = *v.certificate.band / *witness;
-      } else if (v.certificate.conditional_band && *v.witness_outer_ratio <= 1.0) {
-        v.contradiction = *witness > *v.certificate.conditional_band;  // within the premise: refutes its derivation
       }
     }
     v.verdict = certify_verdict(v.euler_band, v.certificate, witness);
@@ -89,7 +87,8 @@ nlohmann::json to_json(const CertifyRun& run) {
                         {"unit", unit_of(v.channel)},
                         {"euler_band", opt_json(v.euler_band)},
                         {"certified_band", opt_json(v.certificate.band)},
-                        {"conditional_band", opt_json(v.certificate.conditional_band)},
+                        {"until", v.certificate.band && !std::isinf(v.certificate.until) ? nlohmann::json(v.certificate.until)
+                                                                                         : nlohmann::json(nullptr)},
                         {"certificate_status", v.certificate.status},
                         {"certificate_reason", v.certificate.reason},
                         {"nominal_max_abs_S", v.nominal_max},
@@ -195,52 +194,83 @@ void check_certificate_scenario(const nlohmann::json& cert, const Scenario& s) {
 
 namespace {
 
-// max_k |S_c(k)| and max_k |e_c(k)| of a flight, with the instants they occur at.
-struct Peaks {
-  double S = 0.0, e = 0.0, t_S = 0.0, t_e = 0.0;
+// The peak of one quantity of a flight over the samples t_k <= until, and its instant.
+struct Peak {
+  double v = 0.0, t = 0.0;
 };
-Peaks peaks(const Trajectory& t, int c) {
-  Peaks p;
-  for (const Sample& m : t.samples) {
-    const double S = std::abs(m.ctrl.S[c]), e = std::abs(tracking_error(m, c));
-    if (S > p.S) p.S = S, p.t_S = m.t;
-    if (e > p.e) p.e = e, p.t_e = m.t;
+template <class F>
+Peak peak(const Trajectory& tr, double until, F value) {
+  Peak p;
+  for (const Sample& m : tr.samples) {
+    if (m.t > until) break;
+    const double v = std::abs(value(m));
+    if (v > p.v) p = {v, m.t};
   }
   return p;
+}
+
+// The bound of one quantity and a flight's peak of it, with the lower end from the ladder.
+void check_one(CertificateCheck& out, const std::string& what, double bound, const std::string& unit, const Peak& p,
+               const Peak& q) {
+  auto fmt10 = [](double v) { return fmt(v, "%.10g"); };  // the bounds can be tight: ten digits
+  const double low = p.v - std::abs(p.v - q.v);  // the flown peak less the ladder's estimate of its error
+  out.lines.push_back("  max" + what + " " + fmt10(p.v) + " (lower end " + fmt10(low) + ") <= " + fmt10(bound) + " " +
+                      unit + (low <= bound ? "" : " VIOLATED"));
+  if (!out.violation && !(low <= bound)) {
+    out.violation = what + " = " + fmt10(p.v) + " " + unit + " at t = " + fmt6(p.t) + " s (lower end " + fmt10(low) +
+                    ") is above the certified bound " + fmt10(bound);
+  }
 }
 
 }  // namespace
 
 CertificateCheck check_flight(const nlohmann::json& cert, const Trajectory& t, const Trajectory& fine) {
   CertificateCheck out;
-  auto fmt10 = [](double v) { return fmt(v, "%.10g"); };  // the bounds are tight: ten digits
   if (fine.status != t.status) {
     out.violation = std::string("the flight ends ") + to_string(t.status) + " at the scenario's tolerances but " +
                     to_string(fine.status) + " at tolerances / 100: its integration error is not small";
   }
+  const double inf = std::numeric_limits<double>::infinity();
+  double outer_until = -1.0;  // the outer loop's bounds hold where every channel reading it does
   for (const nlohmann::json& cc : cert.at("channels")) {
     const std::string name = cc.at("channel").get<std::string>();
     const int c = static_cast<int>(std::find(std::begin(kChannelNames), std::end(kChannelNames), name) - std::begin(kChannelNames));
     if (c >= kChannelCount) throw std::invalid_argument("unknown channel '" + name + "' in the certificate");
-    if (cc.at("status") != "certified" || cc.at("certified_band").is_null()) {
+    if (cc.at("certified_band").is_null()) {
       out.lines.push_back(name + ": not checked, undecided (" + cc.value("reason", std::string()) + ")");
       continue;
     }
-    const double band = cc.at("certified_band").get<double>(), e_bound = cc.at("e_bound").get<double>();
-    const Peaks p = peaks(t, c), q = peaks(fine, c);
-    // The lower ends: the flown peak less the ladder's estimate of its integration error.
-    const double S_low = p.S - std::abs(p.S - q.S), e_low = p.e - std::abs(p.e - q.e);
-    out.lines.push_back(name + ": max|S| " + fmt10(p.S) + " (lower end " + fmt10(S_low) + ") <= " + fmt10(band) +
-                        (S_low <= band ? "" : " VIOLATED") + ", max|e| " + fmt10(p.e) + " (lower end " + fmt10(e_low) +
-                        ") <= " + fmt10(e_bound) + (e_low <= e_bound ? "" : " VIOLATED"));
-    if (out.violation) continue;
-    if (!(S_low <= band)) {
-      out.violation = "|S_" + name + "| = " + fmt10(p.S) + " at t = " + fmt6(p.t_S) + " s (lower end " + fmt10(S_low) +
-                      ") is above the certified band " + fmt10(band);
-    } else if (!(e_low <= e_bound)) {
-      out.violation = "|e_" + name + "| = " + fmt10(p.e) + " at t = " + fmt6(p.t_e) + " s (lower end " + fmt10(e_low) +
-                      ") is above the certified bound " + fmt10(e_bound);
+    const double until = cc.value("for_all_time", false) ? inf : cc.at("until").get<double>();
+    if (cc.value("reads_outer_loop", true)) outer_until = std::max(outer_until, until);
+    out.lines.push_back(name + " (samples t_k <= " + (std::isinf(until) ? std::string("the end") : fmt6(until) + " s") + "):");
+    auto both = [&](auto value) { return std::pair{peak(t, until, value), peak(fine, until, value)}; };
+    auto [S, S2] = both([c](const Sample& m) { return m.ctrl.S[c]; });
+    check_one(out, "|S_" + name + "|", cc.at("certified_band").get<double>(), unit_of(c), S, S2);
+    auto [e, e2] = both([c](const Sample& m) { return tracking_error(m, c); });
+    check_one(out, "|e_" + name + "|", cc.at("e_bound").get<double>(), c == kChZ ? "m" : "rad", e, e2);
+    if (!cc.at("torque_bound").is_null()) {
+      const int u = c == kChZ ? kUt : kTauPhi + c - kChPhi;
+      auto [T, T2] = both([u](const Sample& m) { return m.ctrl.u_applied[u]; });
+      check_one(out, c == kChZ ? std::string("|u_t|") : "|tau_" + name + "|", cc.at("torque_bound").get<double>(),
+                c == kChZ ? "N" : "N m", T, T2);
     }
+  }
+  if (outer_until > 0.0 && cert.contains("outer_loop")) {
+    const nlohmann::json& ol = cert.at("outer_loop");
+    out.lines.push_back("outer loop (samples t_k <= " + (std::isinf(outer_until) ? std::string("the end") : fmt6(outer_until) + " s") + "):");
+    auto both = [&](auto value) { return std::pair{peak(t, outer_until, value), peak(fine, outer_until, value)}; };
+    auto [ex, ex2] = both([](const Sample& m) { return m.X[kX] - m.ref[0].pos; });
+    check_one(out, "|e_x|", ol.at("certified").at("theta_d").at("e").get<double>(), "m", ex, ex2);
+    auto [ey, ey2] = both([](const Sample& m) { return m.X[kY] - m.ref[1].pos; });
+    check_one(out, "|e_y|", ol.at("certified").at("phi_d").at("e").get<double>(), "m", ey, ey2);
+    auto [ph, ph2] = both([](const Sample& m) { return m.X[kPhi]; });
+    check_one(out, "|phi|", ol.at("max_abs_phi").get<double>(), "rad", ph, ph2);
+    auto [th, th2] = both([](const Sample& m) { return m.X[kTheta]; });
+    check_one(out, "|theta|", ol.at("max_abs_theta").get<double>(), "rad", th, th2);
+    auto [rt, rt2] = both([](const Sample& m) { return m.ctrl.att_d[1]; });
+    check_one(out, "|theta_d|", ol.at("certified").at("theta_d").at("r").get<double>(), "rad", rt, rt2);
+    auto [rp, rp2] = both([](const Sample& m) { return m.ctrl.att_d[0]; });
+    check_one(out, "|phi_d|", ol.at("certified").at("phi_d").at("r").get<double>(), "rad", rp, rp2);
   }
   return out;
 }
@@ -250,13 +280,18 @@ std::string certify_markdown(const CertifyRun& run, const std::string& replay_pr
   std::string md = run.interrupted ? "# Certificates of the quasi-sliding band (INCOMPLETE: interrupted; the "
                                      "falsifier's trials were cut short)\n\n"
                                    : "# Certificates of the quasi-sliding band\n\n";
-  md += "What is proven, and under what: a **certified** band bounds |S_c(k)| at every sample k >= 0, for all time, "
-        "for every disturbance with |delta_c(t)| <= d_c (any measurable signal), from the initial state on the "
-        "reference (S = e = 0, checked), under the restrictions of the assumptions table (each checked). Between "
-        "samples nothing is claimed. A channel whose bound reads the outer loop's outputs (phi_d, theta_d and their "
-        "differences) is **undecided**: those are bounded only by an unproven premise (1.1 x the scenario's own "
-        "flight), and its conditional band holds only while a flight stays within it. The witness is a flown "
-        "signal: a lower end of the supremum to the accuracy of its integrator.\n\n";
+  const Certificate& C = run.certificate;
+  md += "What is proven, and under what. Horizon: the samples t_k <= T = " + fmt6(C.T) + " s; the proof reaches T_cert = " +
+        fmt6(C.T_cert) + " s (" + std::to_string(C.phases) + " phases). Initial set: the state on the reference "
+        "(S = e = 0 on every channel, x and y errors 0, checked). Disturbances: every measurable delta_c(t) with "
+        "|delta_c(t)| <= d_c on every channel at once. Proven: a **certified** band bounds |S_c(k)| at every such "
+        "sample (for all time where the channel reads no other), with |e_c|, the torque, the tracking errors "
+        "|e_x|, |e_y| and max |phi|, |theta| beside it; **certified up to T_cert** holds for t_k < T_cert only. "
+        "The outer loop is inside the proof (an enclosure over the horizon), under the restrictions of the "
+        "assumptions table (each checked). Between samples nothing is claimed. The witness is a flown signal: a "
+        "lower end of the supremum to the accuracy of its integrator (an estimate, not a proof).\n\n";
+  md += "Certified outer loop (t_k < T_cert): |e_x| <= " + fmt6(C.outer.e[1]) + " m, |e_y| <= " + fmt6(C.outer.e[0]) +
+        " m, |phi| <= " + fmt6(C.max_angle[0]) + " rad, |theta| <= " + fmt6(C.max_angle[1]) + " rad.\n\n";
   md += "Scenario: t_s = " + fmt6(s.sim.t_s) + " s, " + to_string(s.controller.type) + ", feed-forward " +
         to_string(s.controller.feedforward) + ", plant " + to_string(s.sim.plant) + ". ";
   md += "Verdicts on the paper's claim that S stays in the Euler band on this plant.\n\n";
@@ -266,9 +301,10 @@ std::string certify_markdown(const CertifyRun& run, const std::string& replay_pr
     md += std::string("| ") + kChannelNames[v.channel] + " | " + unit_of(v.channel) + " | " +
           (v.euler_band ? fmt(*v.euler_band) : "none") + " | " + fmt(v.nominal_max) + " | " +
           (v.falsifier ? fmt(v.falsifier->witness_band) : "not searched") + " | " +
-          (v.certificate.band ? fmt(*v.certificate.band)
-                              : v.certificate.conditional_band ? "undecided (conditional " + fmt(*v.certificate.conditional_band) + ")"
-                                                               : std::string("undecided")) + " | " +
+          (!v.certificate.band ? std::string("undecided")
+           : v.certificate.status == "certified" ? fmt(*v.certificate.band)
+                                                 : fmt(*v.certificate.band) + " (up to " + fmt(v.certificate.until) + " s)") +
+          " | " +
           (v.tightness ? fmt(*v.tightness) : "-") + " | " + v.verdict + (v.contradiction ? " **CONTRADICTION**" : "") +
           " |\n";
   }
@@ -300,7 +336,7 @@ std::string certify_markdown(const CertifyRun& run, const std::string& replay_pr
           "; witness " + fmt6(f.witness_band) + " (its lower end: " + fmt6(f.witness_flown) + " on CVODE less the " +
           "tolerance ladder's error bar " + fmt(f.witness_error) + "; " + fmt6(f.witness_band_search) +
           " on the search integrator), " +
-          "its outer-loop ratio " + (v.witness_outer_ratio ? fmt(*v.witness_outer_ratio) : "-") + "; " + fmt(f.seconds) +
+          "its outer loop at " + (v.witness_outer_ratio ? fmt(*v.witness_outer_ratio) : "-") + " of the certified enclosure; " + fmt(f.seconds) +
           " s.\n  Replay: `" + replay_prefix + " --disturbance-table witness_" + kChannelNames[v.channel] +
           ".csv --T " + fmt6(f.replay.sim.T) + " --integrator cvode --out replay_" + kChannelNames[v.channel] + "`\n";
   }

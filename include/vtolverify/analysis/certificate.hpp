@@ -104,30 +104,41 @@
 //   mu = (lambda t_s / 2)(lambda t_s^2 + t_s) D2 - (1 + lambda t_s / 2)(lambda + 1 / t_s) P,
 //   q_ref = -(t_s^2 / 2)(1 - lambda t_s) D2 - ((1 + lambda t_s) / 2) P;
 // as printed (r1_pred = r + t_s r_dot, FF = 0): mu = rho, q_ref = -t_s^2 D2.
+// The consistent FF itself is -(lambda + 1 / t_s) t_s^2 D2p, D2p the second difference with the
+// predicted r1_pred (outer_enclosure.hpp): |FF| <= (lambda t_s^2 + t_s) |D2p|, a bound known at
+// the sample (the law's output v(k) must not be bounded by what the step's end decides).
 // zoh design, consistent (r1_pred from the zoh prediction): mu = -(lambda + 1 / t_s) P,
 //   q_ref = -t_s^2 D2 / (2 + lambda t_s) - ((1 + lambda t_s) / (2 + lambda t_s)) P;
 // as printed: as for the Euler design (FF = 0).
-// THE OUTER-LOOP PREMISE. Bounds on |r|, |r_dot|, |D2| and |P| of phi_d and theta_d along
-// the flight are not proven here: they are taken as `outer_envelope_factor` times their
-// largest values on the scenario's own flight (CVODE), stated in the output. Admissible
-// disturbances break them (a sign-switching delta_z reaches the horizontal acceleration as
-// phi delta_z and pumps the nearly undamped x/y oscillator), so a channel whose bound uses
-// them (phi, theta; z through the attitude; psi unless w_psi = 0) is "undecided", with its
-// conditional band (the bound if the premise held) beside the reason; one that does not is
-// "certified". outer_hypothesis_ratio measures a flight against the premise.
+// THE OUTER LOOP, INSIDE THE PROOF (outer_enclosure.hpp). The bounds of |r|, |r_dot|, |D2|
+// (and of the feed-forward's predicted D2p, which bounds |FF| causally at the sample) and |P|
+// of phi_d and theta_d, and of the tracking errors e_x, e_y, are not taken from a flight:
+// they are an enclosure of the outer loop (25), (26) driven by everything that moves it (the
+// inner loops' errors and rates, delta_z through the thrust and the attitude, the reference),
+// over a finite horizon [0, T]. The outer loop is marginally damped, so its bounds grow with
+// T: the horizon is cut into phases, and the fixed point below is closed phase by phase, in
+// time order. Phase p's candidate C_p (inner envelope and outer bounds) is checked with every
+// input bounded by the running maximum of the bounds proven for phases 0..p-1 and C_p itself
+// (the inner sums read every past input, the outer sums each phase's own input bound), so the
+// induction over the samples runs through the phases: if every sample before k lies in its
+// phase's bounds, sample k does. The first phase that does not close ends the proof there:
+// the channels reading the outer loop are `certified up to T_cert`, T_cert that phase's start.
 //
 // Stated restrictions, each checked (a violation makes the channel undecided, with the
 // reason): the hybrid or the Euler plant; no delay, jitter, drops or sensor effects; the
 // controller's model equal to the plant; the measured velocity error; not the zoh design on
 // the Euler plant; backward-difference
-// desired rates; the initial state on the reference (S = e = 0 on every channel); the
+// desired rates; the initial state on the reference (S = e = 0 on every channel, and x, y
+// and their rates on theirs: xi(0) = 0 of the outer enclosure); the
 // actuators never saturating (proven from the envelope, or saturation disabled); the
 // spectral radius of A below 1. Not modelled: the floating-point rounding of the controller
 // and of the integrator (of the order of 1e-16 relative per operation), and the integrator's
 // truncation error in the flights compared against the bound.
-// A certified bound holds at every sample k >= 0 of the flight (the reaching step is 0: the
-// flight starts on the surface), for all time; between samples it is not given.
+// A certified bound holds at every sample t_k <= T of the flight (t_k < T_cert when certified up
+// to T_cert; for all time for a channel that reads no other: psi with w_psi = 0); the
+// reaching step is 0 (the flight starts on the surface); between samples it is not given.
 #include <array>
+#include <limits>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
@@ -140,27 +151,29 @@
 namespace vtol {
 
 struct CertifyOptions {
-  // The outer-loop premise: this times the nominal flight's maxima (header). Not proven:
-  // the channels whose bound reads it are undecided, with their conditional band.
-  double outer_envelope_factor = 1.1;
+  double horizon = 0;                  // T (s): the samples t_k <= T are certified; 0: the scenario's flight time
+  int phases = 200;                    // of the horizon, for the outer enclosure (at most one per sample)
   double tail_tolerance = 1e-12;       // ||A^M||_inf at which the sum is cut (its tail bounded)
   long max_terms = 200000;             // M at most; beyond it the channel is undecided
   int max_iterations = 60;             // of the envelope's fixed point
 };
 
-// Bounds of the outer loop's outputs for phi (index 0) and theta (1), rad and s.
+// Bounds of the outer loop's outputs for phi_d (index 0, the y axis) and theta_d (1, x), SI.
 struct OuterEnvelope {
+  std::array<double, 2> e{};       // |e_y|, |e_x|, the tracking errors at the samples (m)
   std::array<double, 2> r{};       // |phi_d|, |theta_d| (rad)
   std::array<double, 2> r_dot{};   // their backward-difference rates (rad/s)
   std::array<double, 2> d2{};      // (r_dot(k+1) - r_dot(k)) / t_s (rad/s^2)
+  std::array<double, 2> d2p{};     // the same with the predicted r(k+1): the consistent FF's (rad/s^2)
   std::array<double, 2> p{};       // |r(k+1) - r_pred(k+1)|, the consistent FF's prediction error (rad)
 };
 
-/// The outer loop's outputs measured on a flight (the maxima over its samples).
-OuterEnvelope measure_outer_envelope(const Trajectory& traj, const Scenario& s);
-/// The largest ratio measured / hypothesis over the eight quantities (<= 1: the flight
-/// satisfies the hypothesis). 0 / 0 counts as 0; measured > 0 against 0 as +inf.
-double outer_hypothesis_ratio(const OuterEnvelope& measured, const OuterEnvelope& hypothesis);
+/// The outer loop's outputs measured on a flight (the maxima over its samples with t_k <= t_max).
+OuterEnvelope measure_outer_envelope(const Trajectory& traj, const Scenario& s,
+                                     double t_max = std::numeric_limits<double>::infinity());
+/// The largest ratio measured / bound over the twelve quantities (<= 1: the flight keeps the
+/// bounds). 0 / 0 counts as 0; measured > 0 against 0 as +inf.
+double outer_ratio(const OuterEnvelope& measured, const OuterEnvelope& bound);
 
 // One assumption of the proof: what it is, its value, and how it stands.
 struct Assumption {
@@ -191,21 +204,20 @@ std::array<double, 4> channel_bound(const ChannelSums& cs, const std::array<doub
 /// verified in ball arithmetic; nullopt when none exists (|k1| >= 1) or none verified.
 std::optional<double> euler_certified_band(double k1, double k2, double t_s, double d, bool sgn);
 
-/// The largest |z_d_ddot| of the mission's z axis (m/s^2), an upper bound (exact maximum of
-/// each quintic segment, rounded up).
-double mission_acc_bound(const AxisPlan& axis);
+/// The largest |z_d_ddot| of the mission's z axis (m/s^2) over the times [t0, t1] (s), an upper
+/// bound (the exact maximum of each quintic segment that meets [t0, t1], rounded up).
+double mission_acc_bound(const AxisPlan& axis, double t0 = -std::numeric_limits<double>::infinity(),
+                         double t1 = std::numeric_limits<double>::infinity());
 
 struct ChannelCertificate {
   int channel = 0;
-  std::string status;          // certified | undecided
-  std::optional<double> band;  // b_cert (units of S: m/s for z, rad/s otherwise): certified only
-  std::optional<double> e_bound;  // |e_c| at the samples (m or rad): certified only
-  std::string reason;          // why undecided
-  // The bound the envelope closes on, also where it reads the outer loop's outputs through
-  // the premise (header): then it is not a certificate, the channel is undecided, and this
-  // is the band a flight within the premise (outer_hypothesis_ratio <= 1) keeps.
-  std::optional<double> conditional_band, conditional_e_bound;
-  bool uses_outer_hypothesis = false;  // the bound reads the premise
+  std::string status;          // certified | certified up to T_cert | undecided
+  std::optional<double> band;  // b_cert (units of S: m/s for z, rad/s otherwise), up to `until`
+  std::optional<double> e_bound;  // |e_c| at the samples (m or rad), up to `until`
+  double until = 0;            // the bounds hold at every sample t_k <= until (s; +inf: all time)
+  std::string reason;          // why undecided, or why the proof ends at T_cert
+  bool reads_outer_loop = false;  // the bound reads the outer loop's enclosure (all but psi with w_psi = 0)
+  std::optional<double> torque_bound;  // |tau_c| (N m; for z, the thrust's upper end, N), up to `until`
   double spectral_radius = 0;
   long terms = 0;
   // b_cert's parts: the disturbance alone, and the rest (hold, coupling, reference, tanh).
@@ -216,7 +228,11 @@ struct ChannelCertificate {
 struct Certificate {
   std::vector<ChannelCertificate> channels;
   std::vector<Assumption> assumptions;
-  OuterEnvelope nominal_outer, outer_hypothesis;
+  OuterEnvelope nominal_outer;     // measured on the scenario's own flight (display)
+  OuterEnvelope outer;             // certified, at the samples t_k < T_cert (the enclosure)
+  std::array<double, 2> max_angle{};  // certified max |phi|, |theta| within the flight (rad)
+  double T = 0, T_cert = 0;        // the horizon asked for, and how far the proof reaches (s)
+  int phases = 0;                  // of the horizon
   std::array<double, 4> nominal_max_abs_S{};  // the scenario's own flight, every sample
   int iterations = 0;
   std::string horizon;
