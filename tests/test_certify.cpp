@@ -15,6 +15,8 @@
 #include <nlohmann/json.hpp>
 
 #include "test_util.hpp"
+#include "vtolverify/analysis/certificate.hpp"
+#include "vtolverify/analysis/falsifier.hpp"
 #include "vtolverify/analysis/qsm.hpp"
 #include "vtolverify/report/certificates.hpp"
 #include "vtolverify/report/certify.hpp"
@@ -231,4 +233,33 @@ BOOST_AUTO_TEST_CASE(bad_input_exits_2) {
   BOOST_TEST(run("certify --budget 1 --out " + d.string(), &out) == 2);
   BOOST_TEST(run("certify --ts -1 --out " + d.string(), &out) == 2);
   BOOST_TEST(!fs::exists(d / "certify.json"));
+}
+
+// Where the map is exact (psi with w_psi = 0) the witness is replayed through it in Arb: a
+// proven lower end of the supremum. It lies within CVODE's error of the flown value (9.4e-11 in
+// S measured at the scenario's tolerances, as an earlier review found: bound 2e-10) and below
+// the certificate, and the case an
+// earlier review reported as a false CONTRADICTION (the flown witness above the exact
+// certificate by 1.5e-10) exits 0.
+BOOST_AUTO_TEST_CASE(the_psi_witness_replayed_on_the_exact_map) {
+  const Scenario s = certificate_scenario(Scenario{}, "paper86", 0.001);
+  FalsifierOptions fo;
+  fo.trials = 1;
+  fo.budget = 30;
+  fo.window = 200;
+  const FalsifierResult f = falsify(s, kChPsi, fo);
+  const long n = static_cast<long>(f.replay.sim.T / s.sim.t_s + 0.5);
+  const std::optional<double> exact = exact_replay_peak(f.replay, kChPsi, f.witness, n);
+  BOOST_TEST_REQUIRE(exact.has_value());
+  BOOST_TEST(std::abs(*exact - f.witness_flown) <= 2e-10);
+  const Certificate c = certify(s, {kChPsi});
+  BOOST_TEST(*exact <= *c.channels[0].band);
+  BOOST_TEST(!exact_replay_peak(f.replay, kChTheta, f.witness, n).has_value());  // theta's map reads the rest
+  const fs::path d = fresh("exact");
+  std::string out;
+  BOOST_TEST(run("certify --gains paper86 --ts 0.001 --feedforward consistent --channels psi --window 1500 --trials 1 "
+                 "--budget 30 --out " + d.string(), &out) == 0, out);
+  const nlohmann::json j = nlohmann::json::parse(vtol::test::slurp(d / "certify.json"));
+  BOOST_TEST(j["verdicts"][0]["witness_proven"].get<bool>());
+  BOOST_TEST(!j["verdicts"][0]["contradiction"].get<bool>());
 }

@@ -676,6 +676,56 @@ void outer_assumptions(Certificate& cert) {
 
 }  // namespace
 
+std::optional<double> exact_replay_peak(const Scenario& s, int c, const DisturbanceTable& table, long samples) {
+  const bool euler_plant = s.sim.plant == PlantKind::euler;
+  std::string violated;
+  (void)restrictions(s, violated);
+  if (c != kChPsi || s.plant.w_psi() != 0.0 || !violated.empty()) return std::nullopt;
+  const Saturation& sat = s.controller.saturation;
+  // The channel's exact map in (S, e) (header; channel_map.hpp), psi_d = 0 so mu = q_ref = 0
+  // and w_psi = 0 so Da = 0; delta held over the sample: D = delta (t_s + lambda t_s^2 / 2),
+  // E = delta t_s^2 / 2 (on the Euler plant S(k+1) = G(S) + t_s delta, e(k+1) = (1 - lambda t_s) e + t_s S).
+  // In (S, e) the map contracts entrywise, so the balls stay narrow (in (psi, psi_dot) they
+  // would double every sample by the dependency of psi_dot on itself).
+  const Gains& G = s.controller.gains;
+  const double lambda = G.lambda[c], t_s = s.sim.t_s;
+  const bool sgn = s.controller.type == ControllerType::dtsmc;
+  const channel::Map<Ball> A = channel::map<Ball>(lambda, G.k1[c], G.k2[c], t_s, sgn, s.controller.design_model);
+  const Ball T(t_s), L(lambda), k1(G.k1[c]), k2(G.k2[c]), one(1.0), two(2.0);
+  const Ball beta = s.controller.design_model == DesignModel::zoh ? one + L * T / two : one;  // design_factor
+  Ball S, e;  // 0 at k = 0: on the reference (the restrictions)
+  double peak = 0.0;
+  for (long k = 0; k < samples; ++k) {
+    peak = std::max(peak, abs(S).lower());
+    Ball sigma;
+    if (!sgn) {
+      sigma = tanh(S);
+    } else if (S.positive()) {
+      sigma = one;
+    } else if (S.negative()) {
+      sigma = -one;
+    } else if (!(S.lower() == 0.0 && S.upper() == 0.0)) {
+      return std::nullopt;  // sgn of a ball that straddles 0: the replay cannot follow the flown branch
+    }
+    // The torque the law commands: I_z v, t_s beta v = G(S) - S - lambda t_s e_dot (FF = 0).
+    const Ball G_S = k1 * S - T * k2 * sigma, e_dot = S - L * e;
+    if (sat.enabled && !(abs(Ball(s.plant.I_z) * (G_S - S - L * T * e_dot) / (T * beta)).upper() <= sat.tau_max)) {
+      return std::nullopt;  // the flown torque would saturate
+    }
+    const Ball d(table.at(k, c));
+    if (euler_plant) {
+      e = (one - L * T) * e + T * S;
+      S = G_S + T * d;
+      continue;
+    }
+    const Ball n = sgn ? -T * k2 * sigma : T * k2 * (S - sigma);  // G(S) = kappa S + n(S)
+    const Ball S1 = A.a11 * S + A.a12 * e + A.gn1 * n + d * (T + L * T * T / two);
+    e = A.a21 * S + A.a22 * e + A.gn2 * n + d * T * T / two;
+    S = S1;
+  }
+  return peak;
+}
+
 Certificate certify(const Scenario& s, const std::vector<int>& channels, const CertifyOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   Certificate cert;

@@ -62,7 +62,14 @@ CertifyRun run_certify(const Scenario& s, const CertifyRunOptions& o) {
       fo.threshold = v.euler_band;           // counted: the paper's claim falsified
       fo.stop_at = v.certificate.band;       // a search ends early only past a proof
       v.falsifier = falsify(s, c, fo);
-      witness = v.falsifier->witness_band;
+      FalsifierResult& f = *v.falsifier;
+      if (const std::optional<double> exact =
+              exact_replay_peak(f.replay, c, f.witness, static_cast<long>(f.replay.sim.T / s.sim.t_s + 0.5))) {
+        f.witness_band = *exact;  // proven: where the map is exact, the witness's lower end needs no ladder
+        f.witness_error = f.witness_flown - *exact;
+        v.witness_proven = true;
+      }
+      witness = f.witness_band;
       const Trajectory tr = simulate(v.falsifier->replay);
       const double until = v.certificate.band ? v.certificate.until : 0.0;
       v.witness_outer_ratio = outer_ratio(measure_outer_envelope(tr, v.falsifier->replay, until), run.certificate.outer);
@@ -95,7 +102,8 @@ nlohmann::json to_json(const CertifyRun& run) {
                         {"verdict", v.verdict},
                         {"tightness", opt_json(v.tightness)},
                         {"contradiction", v.contradiction},
-                        {"witness_outer_ratio", opt_json(v.witness_outer_ratio)}};
+                        {"witness_outer_ratio", opt_json(v.witness_outer_ratio)},
+                        {"witness_proven", v.witness_proven}};
     if (v.falsifier) {
       const FalsifierResult& f = *v.falsifier;
       nlohmann::json trials = nlohmann::json::array();
@@ -333,8 +341,12 @@ std::string certify_markdown(const CertifyRun& run, const std::string& replay_pr
           std::to_string(f.window) + " samples before k* = " + std::to_string(f.target_k) +
           "; falsification rate " + fmt(f.falsification_rate) +
           (f.median_simulations_to_falsify ? ", median " + fmt(*f.median_simulations_to_falsify) + " simulations" : "") +
-          "; witness " + fmt6(f.witness_band) + " (its lower end: " + fmt6(f.witness_flown) + " on CVODE less the " +
-          "tolerance ladder's error bar " + fmt(f.witness_error) + "; " + fmt6(f.witness_band_search) +
+          "; witness " + fmt6(f.witness_band) +
+          (v.witness_proven ? " (a proven lower end: the signal replayed on the exact map in ball arithmetic; " +
+                                  fmt6(f.witness_flown) + " on CVODE; "
+                            : " (its lower end: " + fmt6(f.witness_flown) + " on CVODE less the tolerance ladder's error bar " +
+                                  fmt(f.witness_error) + "; ") +
+          fmt6(f.witness_band_search) +
           " on the search integrator), " +
           "its outer loop at " + (v.witness_outer_ratio ? fmt(*v.witness_outer_ratio) : "-") + " of the certified enclosure; " + fmt(f.seconds) +
           " s.\n  Replay: `" + replay_prefix + " --disturbance-table witness_" + kChannelNames[v.channel] +

@@ -145,6 +145,7 @@
 #include <vector>
 
 #include "vtolverify/analysis/channel_map.hpp"
+#include "vtolverify/model/disturbance.hpp"
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/sim/trajectory.hpp"
 
@@ -243,6 +244,13 @@ struct Certificate {
 /// the nominal max|S| and the outer loop's outputs. Never throws on a case it cannot
 /// prove: the channel is undecided with the reason.
 Certificate certify(const Scenario& s, const std::vector<int>& channels, const CertifyOptions& o = {});
+
+/// A proven lower bound of max_k |S_c(k)|, k < samples, of the flight disturbed by `table` on
+/// the exact map, replayed in ball arithmetic from the start on the reference: where the map
+/// is exact and needs nothing else, channel psi with w_psi = 0 on either plant, within the
+/// certificate's restrictions and the torque not saturating on the way; nullopt elsewhere. The flown value differs
+/// from it by the flown code's rounding only.
+std::optional<double> exact_replay_peak(const Scenario& s, int c, const DisturbanceTable& table, long samples);
 
 nlohmann::json to_json(const Certificate& c);
 

@@ -46,7 +46,10 @@ struct ChannelVerdict {
   double nominal_max = 0.0;             // the scenario's own flight, every sample
   std::string verdict;                  // holds (certified ...) | fails (witness) | undecided
   std::optional<double> tightness;      // certified / witness
-  std::optional<double> witness_outer_ratio;  // the witness flight against the outer-loop premise
+  std::optional<double> witness_outer_ratio;  // the witness flight's outer loop against the certified enclosure
+  // The witness replayed on the exact map in Arb (exact_replay_peak: psi with w_psi = 0): then
+  // witness_band is this proven lower end, and witness_error the flown value's distance to it.
+  bool witness_proven = false;
   bool contradiction = false;           // witness above the certified band
 };
 
