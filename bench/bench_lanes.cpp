@@ -10,7 +10,7 @@
 // campaign's samples/s/core by the plain scalar loop's, measured in the same run. Medians of
 // --repeats (default 3); 4. a soundness campaign of --soundness flights (default 10^5) over
 // the certificates of the report's grid (bench_certify's soundness run, in lanes).
-// Usage: vtolverify_bench_lanes [--repeats N] [--flights N] [--soundness N]
+// Usage: vtolverify_bench_lanes [--repeats N] [--flights N] [--soundness N] [--soundness-T SECONDS]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -121,7 +121,7 @@ double accuracy(int lanes) {
 // A soundness campaign of `flights` flights over the certified cells of the report's grid,
 // 8 flights of one cell to a vector, on 2 threads: the largest max|S| / b_cert and the
 // largest outer-loop hypothesis ratio.
-void soundness(long flights) {
+void soundness(long flights, double T) {
   const auto tc = std::chrono::steady_clock::now();
   std::vector<std::pair<Scenario, Certificate>> cells;
   for (const char* g : kGridGainSets) {
@@ -154,11 +154,11 @@ void soundness(long flights) {
       const auto& [cell, cert] = cells[static_cast<std::size_t>((first / 8) % static_cast<long>(cells.size()))];
       for (std::size_t l = 0; l < n; ++l) {
         const long i = first + static_cast<long>(l);
-        runs[l] = make_lane_run(bench::soundness_flight(cell, i, static_cast<int>((i / 8) % 5), i % 2 != 0, IntegratorKind::rk4));
+        runs[l] = make_lane_run(bench::soundness_flight(cell, i, static_cast<int>((i / 8) % 6), i % 2 != 0, IntegratorKind::rk4, T));
         jobs[l].run = &runs[l];
         jobs[l].band.fill(std::numeric_limits<double>::infinity());
         for (const ChannelCertificate& c : cert.channels) {
-          if (c.band) jobs[l].band[c.channel] = *c.band;  // 2-s flights: within every T_cert
+          if (c.band && c.until >= T) jobs[l].band[c.channel] = *c.band;  // the bands that hold over the whole flight
         }
         jobs[l].consistent = cell.controller.feedforward == Feedforward::consistent;
       }
@@ -178,7 +178,7 @@ void soundness(long flights) {
         m.r_dot = res[l].r_dot;
         m.d2 = res[l].d2;
         m.p = res[l].p;
-        worst_outer = std::max(worst_outer, cert.T_cert > 0.0 ? outer_ratio(m, cert.outer) : 0.0);
+        worst_outer = std::max(worst_outer, cert.T_cert >= T ? outer_ratio(m, cert.outer) : 0.0);
         worst = std::max(worst, res[l].worst_ratio);
         failed += res[l].outcome.status != RunStatus::ok;
         samples += res[l].outcome.samples_logged;
@@ -188,10 +188,10 @@ void soundness(long flights) {
   std::vector<std::thread> pool;
   for (int t = 0; t < 2; ++t) pool.emplace_back(worker);
   for (std::thread& t : pool) t.join();
-  std::printf("\nSoundness campaign: %ld flights of 2 s (RK4, %zu lanes) over %zu certified cells (certified in %.1f s): "
+  std::printf("\nSoundness campaign: %ld flights of %g s (RK4, %zu lanes) over %zu certified cells (certified in %.1f s): "
               "%ld samples in %.1f s on 2 threads; %ld did not end ok. Largest max|S| / b_cert: %.6f. "
               "Largest outer loop / its certified enclosure: %.4f.\n",
-              flights, W, cells.size(), cert_s, samples, seconds_since(t0), failed, worst, worst_outer);
+              flights, T, W, cells.size(), cert_s, samples, seconds_since(t0), failed, worst, worst_outer);
 }
 
 }  // namespace
@@ -199,11 +199,13 @@ void soundness(long flights) {
 int main(int argc, char** argv) {
   int repeats = 3;
   long flights = 128, soundness_flights = 100000;
+  double soundness_T = 2.0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--repeats") repeats = std::atoi(argv[i + 1]);
     if (a == "--flights") flights = std::atol(argv[i + 1]);
     if (a == "--soundness") soundness_flights = std::atol(argv[i + 1]);
+    if (a == "--soundness-T") soundness_T = std::atof(argv[i + 1]);
   }
   const double plain = plain_scalar(repeats);
   std::printf("plain scalar closed loop (no analyses): %.3g samples/s\n\n", plain);
@@ -231,6 +233,6 @@ int main(int argc, char** argv) {
   }
   std::printf("\n| lanes | largest position difference to CVODE 1e-14 over 50 s, 8 flights [m] |\n|---|---|\n");
   for (int w : widths) std::printf("| %d | %.2g |\n", w, accuracy(w));
-  if (soundness_flights > 0) soundness(soundness_flights);
+  if (soundness_flights > 0) soundness(soundness_flights, soundness_T);
   return 0;
 }

@@ -1,6 +1,7 @@
 #pragma once
-// A flight of the soundness runs (bench_certify, bench_lanes): 2 s of a certified cell under
-// one of five admissible disturbance kinds, each within the cell's bounds d.
+// A flight of the soundness runs (bench_certify, bench_lanes): T (2 s by default) of a
+// certified cell under one of six admissible disturbance kinds on every channel at once, each
+// within the cell's bounds d.
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -12,10 +13,13 @@ namespace vtol::bench {
 
 /// Flight `i` of `cell` with disturbance kind `kind` (0 random with bandwidth 10-500 rad/s,
 /// 1 worst-case signs, 2 constant +d or, with `negative`, -d, 3 the paper's sinusoids, 4 a
-/// random bang-bang table), seed i, T = 2 s, `integrator` on the true plant.
-inline Scenario soundness_flight(const Scenario& cell, long i, int kind, bool negative, IntegratorKind integrator) {
+/// random bang-bang table, 5 energy pumping: delta_z = d_z sin(2 sqrt(g lambda_x1) t), the
+/// outer oscillator's parametric resonance, beside random bang-bang on the attitude), seed i,
+/// `integrator` on the true plant.
+inline Scenario soundness_flight(const Scenario& cell, long i, int kind, bool negative, IntegratorKind integrator,
+                                 double T = 2.0) {
   Scenario s = cell;
-  s.sim.T = 2.0;
+  s.sim.T = T;
   s.sim.integrator = integrator;
   s.seed = static_cast<std::uint64_t>(i);
   const DistKind kinds[4] = {DistKind::random, DistKind::worst, DistKind::constant, DistKind::sine};
@@ -37,6 +41,12 @@ inline Scenario soundness_flight(const Scenario& cell, long i, int kind, bool ne
   }
   for (int ch = 0; ch < 4; ++ch) s.disturbance.ch[ch].kind = DistKind::table;
   s.disturbance.table = t;
+  if (kind == 5) {
+    ChannelDisturbance& z = s.disturbance.ch[kChZ];
+    z.kind = DistKind::sine;
+    z.amplitude = z.amplitude < 0 ? -z.amplitude : z.amplitude;
+    z.omega = 2.0 * std::sqrt(s.plant.g * s.controller.gains.lambda_x1);
+  }
   return s;
 }
 
