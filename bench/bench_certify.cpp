@@ -6,6 +6,7 @@
 //      refutation of the Euler band for (84) at 5, 10, 12.5 ms on phi, theta, psi (rate and
 //      median simulations), and the witnesses of the certified cells for certified / witness.
 //   2a. The horizon: T_cert for (86) at 1 and 5 ms and (84) at 1 ms, T = 50 s and 500 s.
+//   2b. The certified region: the largest initial box per axis and as a cube (not with --quick).
 //   3. Soundness at scale: --flights flights (default 10^4) of 2 s on ARKODE over the
 //      certified cells, disturbances random, worst, constant, the paper's and random
 //      bang-bang tables, plus every witness; the largest max|S| / b_cert and the largest
@@ -22,6 +23,7 @@
 #include <mutex>
 #include <random>
 #include <string>
+#include <tuple>
 #include <thread>
 #include <vector>
 
@@ -82,6 +84,53 @@ void horizons() {
                   c.outer.e[1], c.nominal_outer.e[1], sec, why.c_str());
       std::fflush(stdout);
     }
+  }
+  std::printf("\n");
+}
+
+// The largest initial box certified over the horizon (every channel `certified`), per axis
+// (the others 0) and as a cube in x, y, z (m) and phi, theta, psi (rad): geometric bisection
+// between 1e-9 and 1e-1, 16 steps; the bracket is printed.
+void regions() {
+  std::printf("## Certified region: the largest initial box (half-widths) with every channel certified\n\n"
+              "| gains | t_s [s] | T [s] | x [m] | y [m] | z [m] | phi [rad] | theta [rad] | psi [rad] | cube (all six) | "
+              "seconds |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+  const std::tuple<const char*, double, double> cells[] = {{"paper86", 0.001, 50.0}, {"paper84", 0.001, 10.0}};
+  double InitialBox::*axes[6] = {&InitialBox::x, &InitialBox::y, &InitialBox::z,
+                                 &InitialBox::phi, &InitialBox::theta, &InitialBox::psi};
+  for (const auto& [g, ts, T] : cells) {
+    Scenario s = cell(g, ts);
+    s.sim.T = T;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto certified = [&](const InitialBox& b) {
+      CertifyOptions o;
+      o.initial_box = b;
+      const Certificate c = certify(s, {0, 1, 2, 3}, o);
+      for (const ChannelCertificate& cc : c.channels) {
+        if (cc.status != "certified") return false;
+      }
+      return true;
+    };
+    auto largest = [&](auto make) {
+      double lo = 0.0, hi = 0.1;
+      if (!certified(make(1e-9))) return std::string("< 1e-9");
+      lo = 1e-9;
+      for (int i = 0; i < 16; ++i) {
+        const double mid = std::sqrt(lo * hi);
+        (certified(make(mid)) ? lo : hi) = mid;
+      }
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.3g (not %.3g)", lo, hi);
+      return std::string(buf);
+    };
+    std::string col[7];
+    for (int a = 0; a < 6; ++a) {
+      col[a] = largest([&](double w) { InitialBox b; b.*axes[a] = w; return b; });
+    }
+    col[6] = largest([&](double w) { InitialBox b; for (double InitialBox::*f : axes) b.*f = w; return b; });
+    std::printf("| %s | %g | %g | %s | %s | %s | %s | %s | %s | %s | %.0f |\n", g, ts, T, col[0].c_str(), col[1].c_str(),
+                col[2].c_str(), col[3].c_str(), col[4].c_str(), col[5].c_str(), col[6].c_str(), seconds_since(t0));
+    std::fflush(stdout);
   }
   std::printf("\n");
 }
@@ -176,6 +225,7 @@ int main(int argc, char** argv) {
   const int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   time_certificates(repeats);
   horizons();
+  if (!quick) regions();
 
   std::printf("## Falsification (ARCH-COMP: %d trials x %d simulations) and tightness\n\n", trials, budget);
   std::printf("| gains | t_s [s] | channel | Euler band | witness | certified | certified / witness | verdict | "

@@ -546,3 +546,46 @@ BOOST_AUTO_TEST_CASE(the_nominal_flight_inside_the_outer_enclosure) {
   BOOST_TEST(outer_ratio(cert.nominal_outer, cert.outer) <= 1.0);
   BOOST_TEST(outer_ratio(cert.nominal_outer, cert.outer) > 0.1);  // the enclosure is not vacuous
 }
+
+// A start off the reference: with an initial box the certificate covers the reaching phase.
+// (86) at 1 ms over 5 s, theta within +-5e-6 rad: S_theta(0) = lambda_theta theta(0) = 2.25e-4
+// rad/s, above the band certified for a start on the reference, so a flight from the box's
+// corner leaves that band at its first sample and must stay in the box's. Both corners, the
+// worst-case disturbance on theta, ARKODE (its error, below 1e-9 of S, far inside the margins).
+// A zero box is the start on the reference, bit for bit.
+BOOST_AUTO_TEST_CASE(an_initial_box_covers_the_reaching_phase) {
+  Scenario s = paper("paper86", 0.001);
+  s.sim.T = 5.0;
+  const Certificate on = certify(s, {0, 1, 2, 3});
+  CertifyOptions o;
+  o.initial_box = InitialBox{};
+  const Certificate zero = certify(s, {0, 1, 2, 3}, o);
+  o.initial_box->theta = 5e-6;
+  const Certificate box = certify(s, {0, 1, 2, 3}, o);
+  for (int c = 0; c < 4; ++c) {
+    BOOST_TEST_REQUIRE(box.channels[c].band.has_value(), box.channels[c].reason);
+    BOOST_TEST(*zero.channels[c].band == *on.channels[c].band);
+  }
+  for (double sign : {1.0, -1.0}) {
+    Scenario f = s;
+    f.initial_state[kTheta] = sign * 5e-6;
+    f.sim.integrator = IntegratorKind::arkode;
+    f.disturbance.ch[kChTheta].kind = DistKind::worst;
+    const Trajectory tr = simulate(f);
+    BOOST_REQUIRE(tr.status == RunStatus::ok);
+    double S = 0;
+    for (const Sample& smp : tr.samples) S = std::max(S, std::abs(smp.ctrl.S[kChTheta]));
+    BOOST_TEST(S > *on.channels[kChTheta].band);  // the box is needed: the start leaves the on-reference band
+    BOOST_TEST(S <= *box.channels[kChTheta].band);
+    BOOST_TEST(outer_ratio(measure_outer_envelope(tr, f), box.outer) <= 1.0);
+  }
+  Scenario outside = s;
+  outside.initial_state[kTheta] = 1e-5;
+  const Certificate out = certify(outside, {kChTheta}, o);
+  BOOST_TEST(out.channels[0].reason.find("outside the initial box") != std::string::npos, out.channels[0].reason);
+  InitialBox bad;
+  bad.theta = 2.0;
+  BOOST_CHECK_THROW(validate(bad), std::invalid_argument);  // reaches pi/2
+  bad.theta = -1e-3;
+  BOOST_CHECK_THROW(validate(bad), std::invalid_argument);
+}

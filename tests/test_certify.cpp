@@ -230,6 +230,12 @@ BOOST_AUTO_TEST_CASE(bad_input_exits_2) {
   BOOST_TEST(out.find("--T: 'inf' is not a finite number") != std::string::npos, out);
   BOOST_TEST(run("certify --phases 0 --out " + d.string(), &out) == 2);
   BOOST_TEST(out.find("--phases: must be >= 1") != std::string::npos, out);
+  BOOST_TEST(run("certify --initial-box x=0.01,theta=-1e-3 --out " + d.string(), &out) == 2);  // a negative width
+  BOOST_TEST(out.find("theta must be a finite half-width >= 0, got -0.001") != std::string::npos, out);
+  BOOST_TEST(run("certify --initial-box phi=1.6 --out " + d.string(), &out) == 2);  // reaching pi/2
+  BOOST_TEST(out.find("phi = 1.6 rad reaches pi/2") != std::string::npos, out);
+  BOOST_TEST(run("certify --initial-box roll=0.1 --out " + d.string(), &out) == 2);
+  BOOST_TEST(out.find("'roll=0.1' is not KEY=HALF_WIDTH") != std::string::npos, out);
   BOOST_TEST(run("certify --budget 1 --out " + d.string(), &out) == 2);
   BOOST_TEST(run("certify --ts -1 --out " + d.string(), &out) == 2);
   BOOST_TEST(!fs::exists(d / "certify.json"));

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 #include <nlohmann/json.hpp>
 
 #include "vtolverify/analysis/interval.hpp"
@@ -24,6 +25,32 @@ std::string fmt(double v, const char* unit) {
 }
 
 }  // namespace
+
+bool InitialBox::any() const {
+  for (double v : {x, y, z, x_dot, y_dot, z_dot, phi, theta, psi, phi_dot, theta_dot, psi_dot}) {
+    if (v != 0.0) return true;
+  }
+  return false;
+}
+
+void validate(const InitialBox& b) {
+  const std::pair<const char*, double> f[] = {{"x", b.x}, {"y", b.y}, {"z", b.z}, {"x_dot", b.x_dot},
+                                              {"y_dot", b.y_dot}, {"z_dot", b.z_dot}, {"phi", b.phi},
+                                              {"theta", b.theta}, {"psi", b.psi}, {"phi_dot", b.phi_dot},
+                                              {"theta_dot", b.theta_dot}, {"psi_dot", b.psi_dot}};
+  for (const auto& [name, v] : f) {
+    if (!(v >= 0.0) || !std::isfinite(v)) {
+      char buf[48];
+      std::snprintf(buf, sizeof buf, "%.6g", v);
+      throw std::invalid_argument(std::string("the initial box's ") + name + " must be a finite half-width >= 0, got " + buf);
+    }
+  }
+  for (const auto& [name, v] : {f[6], f[7], f[8]}) {
+    if (!(v < std::numbers::pi / 2.0)) {
+      throw std::invalid_argument(std::string("the initial box's ") + name + " = " + fmt(v, "rad") + " reaches pi/2");
+    }
+  }
+}
 
 ChannelSums channel_sums(double lambda, double k1, double k2, double t_s, bool sgn,
                          const CertifyOptions& o, DesignModel design) {
@@ -148,6 +175,7 @@ struct ChannelData {
   Ball gamma{1.0};               // t_s v = gamma (...): 1 / beta for the zoh design, 1 for Euler
   double r = 0, r_dot = 0;       // bounds of the reference's value and rate (attitude)
   ChannelSums sums;
+  std::array<double, 4> initial{};  // sup |l A^k x(0)| over the initial box, per direction (header)
 };
 
 // The envelope state: per channel the sample bounds |S|, |e|, |l_v x| (t_s v less n and FF)
@@ -298,7 +326,8 @@ Step envelope_step(const Env& X, const std::array<ChannelData, 4>& ch, const Sce
     }
     std::array<double, 5> w = st.w[c];
     for (int i = 0; i < 5; ++i) w[i] = std::max(w[i], past_w[c][i]);
-    const std::array<double, 4> b = channel_bound(d.sums, w);
+    std::array<double, 4> b = channel_bound(d.sums, w);
+    for (int l = 0; l < 4; ++l) b[l] = (Ball(b[l]) + Ball(d.initial[l])).upper();  // the initial state's response
     st.next.S[c] = b[0];
     st.next.e[c] = b[1];
     st.next.v[c] = b[2];
@@ -369,7 +398,7 @@ void reference_bounds(std::array<ChannelData, 4>& ch, const Scenario& s, const O
 namespace {
 
 // The scenario-level restrictions of the header; a violated one makes every channel undecided.
-std::vector<Assumption> restrictions(const Scenario& s, std::string& violated) {
+std::vector<Assumption> restrictions(const Scenario& s, std::string& violated, const std::optional<InitialBox>& box) {
   std::vector<Assumption> out;
   auto add = [&](std::string name, std::string value, bool ok, std::string detail) {
     out.push_back({std::move(name), std::move(value), ok ? "checked" : "violated", std::move(detail)});
@@ -403,9 +432,20 @@ std::vector<Assumption> restrictions(const Scenario& s, std::string& violated) {
   const bool on = ex == 0.0 && ey == 0.0 && X[kXDot] == r0[0].vel && X[kYDot] == r0[1].vel &&  // xi(0) = 0
                   X[kZ] == r0[2].pos && X[kZDot] == r0[2].vel && X[kPhi] == phi_d && X[kTheta] == theta_d &&
                   X[kPsi] == 0.0 && X[kPhiDot] == 0.0 && X[kThetaDot] == 0.0 && X[kPsiDot] == 0.0;
-  add("initial state", on ? "on the reference" : "off the reference", on,
-      "S(0) = e(0) = 0 on every channel and x, y on their references: the reaching phase from an offset is "
-      "not certified");
+  if (!box) {
+    add("initial state", on ? "on the reference" : "off the reference", on,
+        "S(0) = e(0) = 0 on every channel and x, y on their references (no initial box given)");
+  } else {
+    const InitialBox& ib = *box;
+    const double off[12] = {ex, ey, X[kZ] - r0[2].pos, X[kXDot] - r0[0].vel, X[kYDot] - r0[1].vel, X[kZDot] - r0[2].vel,
+                            X[kPhi], X[kTheta], X[kPsi], X[kPhiDot], X[kThetaDot], X[kPsiDot]};
+    const double w[12] = {ib.x, ib.y, ib.z, ib.x_dot, ib.y_dot, ib.z_dot, ib.phi, ib.theta, ib.psi, ib.phi_dot, ib.theta_dot, ib.psi_dot};
+    bool inside = true;
+    for (int i = 0; i < 12; ++i) inside = inside && std::abs(off[i]) <= w[i];
+    add("initial state", inside ? "within the initial box" : "outside the initial box", inside,
+        inside ? "the certificate covers every start in the box about the reference, the reaching phase included"
+               : "the scenario's initial state lies outside the initial box given");
+  }
   out.push_back({"rounding", "not modelled", "stated",
                  "the controller's and the integrator's floating-point rounding (about 1e-16 relative per "
                  "operation) is outside the proof"});
@@ -646,6 +686,39 @@ PhasedRun run_phases(std::array<ChannelData, 4> ch, const PhaseContext& cx, int 
   return run;
 }
 
+// sup over the initial box and over k >= 0 of |l A^k x(0)|, per direction of ChannelSums, with
+// x(0) = (lambda e0 + e0_dot, e0), |e0| <= E, |e0_dot| <= Ed (header, "The initial set").
+std::array<double, 4> initial_response(const ChannelData& d, double t_s, bool sgn, DesignModel design, double E,
+                                       double Ed) {
+  std::array<double, 4> best{};
+  if (E == 0.0 && Ed == 0.0) return best;
+  const channel::Map<Ball> A = channel::map<Ball>(d.lambda, d.k1, d.k2, t_s, sgn, design);
+  const Ball L(d.lambda), Eb(E), Edb(Ed);
+  std::array<std::array<Ball, 2>, 4> m = A.dir;  // l A^0
+  double X = 0.0;                                // max over k < M of ||A^k x(0)||_inf over the box
+  for (long k = 0; k < d.sums.terms; ++k) {
+    for (int l = 0; l < 4; ++l) {
+      const double v = (abs(L * m[l][0] + m[l][1]) * Eb + abs(m[l][0]) * Edb).upper();
+      best[l] = std::max(best[l], v);
+      if (l < 2) X = std::max(X, v);
+      m[l] = {m[l][0] * A.a11 + m[l][1] * A.a21, m[l][0] * A.a12 + m[l][1] * A.a22};
+    }
+  }
+  for (int l = 0; l < 4; ++l) best[l] = std::max(best[l], (Ball(d.sums.tail[l]) * Ball(X)).upper());  // k >= M
+  return best;
+}
+
+// The initial box's (E, E_dot) of each channel (header, "The initial set").
+std::array<std::array<double, 2>, 4> initial_errors(const InitialBox& b, const Gains& G) {
+  auto up = [](double w, double l1, double a, double l2, double c) {
+    return (Ball(w) + abs(Ball(l1)) * Ball(a) + abs(Ball(l2)) * Ball(c)).upper();
+  };
+  return {{{b.z, b.z_dot},
+           {up(b.phi, G.lambda_y1, b.y, G.lambda_y2, b.y_dot), b.phi_dot},
+           {up(b.theta, G.lambda_x1, b.x, G.lambda_x2, b.x_dot), b.theta_dot},
+           {b.psi, b.psi_dot}}};
+}
+
 // The channels a certificate of `channels` needs: those, and every one their bounds read.
 std::array<bool, 4> needed(const std::array<ChannelData, 4>& ch, const std::vector<int>& channels) {
   std::array<bool, 4> need{};
@@ -679,7 +752,7 @@ void outer_assumptions(Certificate& cert) {
 std::optional<double> exact_replay_peak(const Scenario& s, int c, const DisturbanceTable& table, long samples) {
   const bool euler_plant = s.sim.plant == PlantKind::euler;
   std::string violated;
-  (void)restrictions(s, violated);
+  (void)restrictions(s, violated, std::nullopt);
   if (c != kChPsi || s.plant.w_psi() != 0.0 || !violated.empty()) return std::nullopt;
   const Saturation& sat = s.controller.saturation;
   // The channel's exact map in (S, e) (header; channel_map.hpp), psi_d = 0 so mu = q_ref = 0
@@ -730,7 +803,8 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
   const auto start = std::chrono::steady_clock::now();
   Certificate cert;
   std::string violated;
-  cert.assumptions = restrictions(s, violated);
+  cert.assumptions = restrictions(s, violated, o.initial_box);
+  cert.initial_box = o.initial_box;
   const Trajectory traj = simulate(s);
   for (const Sample& smp : traj.samples) {
     for (int c = 0; c < 4; ++c) cert.nominal_max_abs_S[c] = std::max(cert.nominal_max_abs_S[c], std::abs(smp.ctrl.S[c]));
@@ -767,6 +841,16 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
     std::array<double, 4> S{}, e{};
     euler_bounds(ch, s, OuterEnvelope{}, sgn, undecided, S, e);
   }
+  const bool box = o.initial_box && o.initial_box->any();
+  if (box) {
+    validate(*o.initial_box);
+    const std::array<std::array<double, 2>, 4> E = initial_errors(*o.initial_box, s.controller.gains);
+    for (int c = 0; c < 4; ++c) {
+      if (euler && undecided[c].empty()) undecided[c] = "an initial box on the Euler plant is not derived";
+      if (!undecided[c].empty()) continue;
+      ch[c].initial = initial_response(ch[c], s.sim.t_s, sgn, s.controller.design_model, E[c][0], E[c][1]);
+    }
+  }
   const std::array<bool, 4> need = needed(ch, channels);
   const long steps = static_cast<long>(std::ceil(cert.T / s.sim.t_s)) + 1;  // the samples t_k <= T
   const bool any_outer = [&] {
@@ -785,8 +869,9 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
       }
     }
   } else if (any_outer && violated.empty()) {
-    enc.emplace(std::array<outer::AxisEnclosure, 2>{outer::AxisEnclosure(s, 0, steps, o.phases),
-                                                    outer::AxisEnclosure(s, 1, steps, o.phases)});
+    const InitialBox b = box ? *o.initial_box : InitialBox{};
+    enc.emplace(std::array<outer::AxisEnclosure, 2>{outer::AxisEnclosure(s, 0, steps, o.phases, {b.x, b.x_dot}),
+                                                    outer::AxisEnclosure(s, 1, steps, o.phases, {b.y, b.y_dot})});
   }
   // The phases closed in order (header), over the channels that can be bounded; a channel
   // whose check fails in the first phase is set aside with its dependents, and the run restarted.
@@ -809,7 +894,11 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
     if (run.closed > 0 || run.culprit < 0) break;
     undecided[run.culprit] = run.why;  // the first phase failed on this channel's check
   }
-  cert.T_cert = run.closed == cert.phases ? cert.T : (cx.enc ? static_cast<double>(cx.enc->front().start(run.closed)) * s.sim.t_s : 0.0);
+  // How far the outer loop's enclosure, and with it every channel reading it, is proven: 0 when
+  // it is not built (no channel reading it can be bounded, or none is asked for).
+  cert.T_cert = !cx.enc ? 0.0
+                : run.closed == cert.phases ? cert.T
+                                            : static_cast<double>(cx.enc->front().start(run.closed)) * s.sim.t_s;
   cert.outer = run.outer;
   cert.max_angle = run.ang;
   if (cx.enc && run.closed > 0) outer_assumptions(cert);
@@ -885,6 +974,14 @@ nlohmann::json to_json(const Certificate& c) {
   };
   j["outer_loop"] = {{"nominal", env(c.nominal_outer)}, {"certified", env(c.outer)},
                      {"max_abs_phi", c.max_angle[0]}, {"max_abs_theta", c.max_angle[1]}};
+  if (c.initial_box) {
+    const InitialBox& b = *c.initial_box;
+    j["initial_box"] = {{"x", b.x}, {"y", b.y}, {"z", b.z}, {"x_dot", b.x_dot}, {"y_dot", b.y_dot}, {"z_dot", b.z_dot},
+                        {"phi", b.phi}, {"theta", b.theta}, {"psi", b.psi}, {"phi_dot", b.phi_dot},
+                        {"theta_dot", b.theta_dot}, {"psi_dot", b.psi_dot}};
+  } else {
+    j["initial_box"] = nullptr;
+  }
   j["T"] = c.T;
   j["T_cert"] = c.T_cert;
   j["phases"] = c.phases;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -10,6 +11,7 @@
 
 #include "vtolverify/io/files.hpp"
 #include "vtolverify/io/interrupt.hpp"
+#include "vtolverify/analysis/certificate.hpp"
 #include "vtolverify/report/certify.hpp"
 
 namespace vtol::cli {
@@ -20,8 +22,40 @@ struct CertifyArgs {
   std::string out, channels = "z,phi,theta,psi";
   int jobs = 0, trials = 10, budget = 1500, window = 48;
   int phases = 200;
+  std::string initial_box;  // "x=0.01,theta=0.02": half-widths in SI units
   bool no_falsify = false;
 };
+
+// "x=0.01,theta=0.02" (m, m/s, rad, rad/s) as an InitialBox; ScenarioError naming the item.
+InitialBox parse_initial_box(const std::string& text) {
+  InitialBox b;
+  const std::pair<const char*, double InitialBox::*> keys[] = {
+      {"x", &InitialBox::x},         {"y", &InitialBox::y},           {"z", &InitialBox::z},
+      {"x_dot", &InitialBox::x_dot}, {"y_dot", &InitialBox::y_dot},   {"z_dot", &InitialBox::z_dot},
+      {"phi", &InitialBox::phi},     {"theta", &InitialBox::theta},   {"psi", &InitialBox::psi},
+      {"phi_dot", &InitialBox::phi_dot}, {"theta_dot", &InitialBox::theta_dot}, {"psi_dot", &InitialBox::psi_dot}};
+  std::stringstream list(text);
+  for (std::string item; std::getline(list, item, ',');) {
+    const std::size_t eq = item.find('=');
+    const std::string key = item.substr(0, eq);
+    const auto* k = std::find_if(std::begin(keys), std::end(keys), [&](const auto& p) { return key == p.first; });
+    if (eq == std::string::npos || k == std::end(keys)) {
+      throw ScenarioError("--initial-box: '" + item + "' is not KEY=HALF_WIDTH with KEY one of x, y, z, x_dot, y_dot, "
+                          "z_dot, phi, theta, psi, phi_dot, theta_dot, psi_dot");
+    }
+    const std::string value = item.substr(eq + 1);
+    char* end = nullptr;
+    const double v = std::strtod(value.c_str(), &end);
+    if (value.empty() || *end != '\0') throw ScenarioError("--initial-box: '" + value + "' for " + key + " is not a number");
+    b.*(k->second) = v;
+  }
+  try {
+    validate(b);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(std::string("--initial-box: ") + e.what());
+  }
+  return b;
+}
 
 int cmd_certify(const ScenarioArgs& a, const CertifyArgs& ca, const CLI::App& cmd) {
   KeyOrigins origins;
@@ -42,6 +76,7 @@ int cmd_certify(const ScenarioArgs& a, const CertifyArgs& ca, const CLI::App& cm
       throw ScenarioError("--trials >= 1, --budget >= 2 and --window >= 1 are needed");
     }
     if (ca.phases < 1) throw ScenarioError("--phases: must be >= 1, got " + std::to_string(ca.phases));
+    if (!ca.initial_box.empty()) o.certificate.initial_box = parse_initial_box(ca.initial_box);
     if (!(s.sim.T > 0.0) || !std::isfinite(s.sim.T)) {
       throw ScenarioError("--T: the certificate's horizon must be a finite time > 0 s");
     }
@@ -115,6 +150,9 @@ Subcommand add_certify(CLI::App& app) {
   crt->add_option("--trials", cert.trials, "Falsifier trials (ARCH-COMP: 10)");
   crt->add_option("--budget", cert.budget, "Simulations per trial (ARCH-COMP: 1500)");
   crt->add_option("--window", cert.window, "Samples of the searched signal before the target sample (default 48)");
+  crt->add_option("--initial-box", cert.initial_box,
+                  "Certify every start in this box about the reference: KEY=HALF_WIDTH,... with KEY among x, y, z "
+                  "(m), x_dot, y_dot, z_dot (m/s), phi, theta, psi (rad), phi_dot, theta_dot, psi_dot (rad/s)");
   crt->add_option("--phases", cert.phases,
                   "Phases of the horizon --T for the outer loop's enclosure (default 200; more: tighter, slower)");
   crt->add_flag("--no-falsify", cert.no_falsify, "Certificates only");

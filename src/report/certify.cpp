@@ -182,13 +182,31 @@ void check_certificate_scenario(const nlohmann::json& cert, const Scenario& s) {
                                 "certify the scenario again");
   }
   nlohmann::json a = cert.at("scenario"), b = to_json(s);
+  const bool box = cert.contains("initial_box") && !cert.at("initial_box").is_null();
   for (nlohmann::json* j : {&a, &b}) {  // what a checked flight may change
     for (const char* k : {"disturbance", "solver", "arkode"}) j->erase(k);
     for (const char* k : {"T", "samples", "integrator", "seed"}) (*j)["simulation"].erase(k);
+    if (box) j->erase("initial_state");  // any start within the certified box (checked below)
   }
   if (const std::string d = first_difference(a, b, ""); !d.empty()) {
     throw std::invalid_argument("it certifies another scenario: '" + d + "' is " + value_at(a, d) + " there and " +
                                 value_at(b, d) + " in this flight");
+  }
+  if (box) {  // the flight's start: within the box about the reference at t = 0
+    const nlohmann::json& ib = cert.at("initial_box");
+    const std::array<AxisSample, 3> r0 = s.mission.at(0.0);
+    const StateVec& X = s.initial_state;
+    const std::pair<const char*, double> off[] = {
+        {"x", X[kX] - r0[0].pos},        {"y", X[kY] - r0[1].pos},         {"z", X[kZ] - r0[2].pos},
+        {"x_dot", X[kXDot] - r0[0].vel}, {"y_dot", X[kYDot] - r0[1].vel},  {"z_dot", X[kZDot] - r0[2].vel},
+        {"phi", X[kPhi]},                {"theta", X[kTheta]},             {"psi", X[kPsi]},
+        {"phi_dot", X[kPhiDot]},         {"theta_dot", X[kThetaDot]},      {"psi_dot", X[kPsiDot]}};
+    for (const auto& [key, v] : off) {
+      if (!(std::abs(v) <= ib.at(key).get<double>())) {
+        throw std::invalid_argument(std::string("the flight starts outside the certified initial box: its ") + key +
+                                    " offset " + fmt6(v) + " is beyond the half-width " + fmt6(ib.at(key).get<double>()));
+      }
+    }
   }
   const DistVec bounds = s.disturbance.bounds();
   for (int c = 0; c < kChannelCount; ++c) {
@@ -289,16 +307,27 @@ std::string certify_markdown(const CertifyRun& run, const std::string& replay_pr
                                      "falsifier's trials were cut short)\n\n"
                                    : "# Certificates of the quasi-sliding band\n\n";
   const Certificate& C = run.certificate;
-  md += "What is proven, and under what. Horizon: the samples t_k <= T = " + fmt6(C.T) + " s; the proof reaches T_cert = " +
-        fmt6(C.T_cert) + " s (" + std::to_string(C.phases) + " phases). Initial set: the state on the reference "
-        "(S = e = 0 on every channel, x and y errors 0, checked). Disturbances: every measurable delta_c(t) with "
+  std::string initial = "the state on the reference (S = e = 0 on every channel, x and y on theirs, checked)";
+  if (C.initial_box) {
+    const InitialBox& b = *C.initial_box;
+    initial = "every start within the box about the reference (half-widths x " + fmt6(b.x) + ", y " + fmt6(b.y) + ", z " +
+              fmt6(b.z) + " m; x_dot " + fmt6(b.x_dot) + ", y_dot " + fmt6(b.y_dot) + ", z_dot " + fmt6(b.z_dot) +
+              " m/s; phi " + fmt6(b.phi) + ", theta " + fmt6(b.theta) + ", psi " + fmt6(b.psi) + " rad; rates " +
+              fmt6(b.phi_dot) + ", " + fmt6(b.theta_dot) + ", " + fmt6(b.psi_dot) + " rad/s), the reaching phase included";
+  }
+  md += "What is proven, and under what. Horizon: the samples t_k <= T = " + fmt6(C.T) + " s; " +
+        (C.T_cert > 0.0 ? "the outer loop's proof reaches T_cert = " + fmt6(C.T_cert) + " s (" + std::to_string(C.phases) +
+                              " phases)"
+                        : std::string("the outer loop is not enclosed (no channel reading it is bounded)")) +
+        ". Initial set: " + initial + ". Disturbances: every measurable delta_c(t) with "
         "|delta_c(t)| <= d_c on every channel at once. Proven: a **certified** band bounds |S_c(k)| at every such "
         "sample (for all time where the channel reads no other), with |e_c|, the torque, the tracking errors "
         "|e_x|, |e_y| and max |phi|, |theta| beside it; **certified up to T_cert** holds for t_k < T_cert only. "
         "The outer loop is inside the proof (an enclosure over the horizon), under the restrictions of the "
         "assumptions table (each checked). Between samples nothing is claimed. The witness is a flown signal: a "
-        "lower end of the supremum to the accuracy of its integrator (an estimate, not a proof).\n\n";
-  md += "Certified outer loop (t_k < T_cert): |e_x| <= " + fmt6(C.outer.e[1]) + " m, |e_y| <= " + fmt6(C.outer.e[0]) +
+        "lower end of the supremum to the accuracy of its integrator (an estimate, not a proof), except where it "
+        "is replayed on the exact map in ball arithmetic (psi with w_psi = 0): there a proven lower end.\n\n";
+  if (C.T_cert > 0.0) md += "Certified outer loop (t_k < T_cert): |e_x| <= " + fmt6(C.outer.e[1]) + " m, |e_y| <= " + fmt6(C.outer.e[0]) +
         " m, |phi| <= " + fmt6(C.max_angle[0]) + " rad, |theta| <= " + fmt6(C.max_angle[1]) + " rad.\n\n";
   md += "Scenario: t_s = " + fmt6(s.sim.t_s) + " s, " + to_string(s.controller.type) + ", feed-forward " +
         to_string(s.controller.feedforward) + ", plant " + to_string(s.sim.plant) + ". ";

@@ -110,6 +110,16 @@
 // zoh design, consistent (r1_pred from the zoh prediction): mu = -(lambda + 1 / t_s) P,
 //   q_ref = -t_s^2 D2 / (2 + lambda t_s) - ((1 + lambda t_s) / (2 + lambda t_s)) P;
 // as printed: as for the Euler design (FF = 0).
+// The initial set. Without a box, x(0) = 0 on every channel and xi(0) = 0 (checked). With a
+// box, x(k) = A^k x(0) + (the sums), so each direction l gains sup |l A^k x(0)| over the box
+// and over k >= 0: x(0) = (lambda e0 + e0_dot, e0) with |e0| <= E, |e0_dot| <= E_dot gives
+// |l A^k x(0)| <= |lambda m1 + m2| E + |m1| E_dot, (m1, m2) = l A^k, taken for k < M and, beyond,
+// bounded by ||l A^M||_1 X, X the largest of the e_S, e_e values below M (||A^j x0|| <= c X
+// for j >= M, c = ||A^M|| < 1). E and E_dot per channel: z (dz, dz_dot); theta (dtheta +
+// lambda_x1 dx + lambda_x2 dx_dot, dtheta_dot): e_theta(0) = theta(0) - theta_d(0), theta_d(0)
+// = -lambda_x1 e_x(0) - lambda_x2 e_x_dot(0), and the law's first rate of theta_d is 0; phi
+// likewise with y; psi (dpsi, dpsi_dot). The outer enclosure adds A^k xi(0) (outer_enclosure.hpp).
+//
 // THE OUTER LOOP, INSIDE THE PROOF (outer_enclosure.hpp). The bounds of |r|, |r_dot|, |D2|
 // (and of the feed-forward's predicted D2p, which bounds |FF| causally at the sample) and |P|
 // of phi_d and theta_d, and of the tracking errors e_x, e_y, are not taken from a flight:
@@ -151,7 +161,20 @@
 
 namespace vtol {
 
+// A box of initial offsets, half-widths about the state on the reference at t = 0 (x_d(0),
+// its rates, zero attitude and rates): m, m/s, rad, rad/s. With a box the certificate covers
+// every flight starting in it, the reaching phase included (header: "The initial set").
+struct InitialBox {
+  double x = 0, y = 0, z = 0, x_dot = 0, y_dot = 0, z_dot = 0;
+  double phi = 0, theta = 0, psi = 0, phi_dot = 0, theta_dot = 0, psi_dot = 0;
+  bool any() const;
+};
+/// Throws std::invalid_argument naming the field: a width negative or not finite, or an angle
+/// width reaching pi/2.
+void validate(const InitialBox& b);
+
 struct CertifyOptions {
+  std::optional<InitialBox> initial_box;  // none: the flight starts on the reference (checked)
   double horizon = 0;                  // T (s): the samples t_k <= T are certified; 0: the scenario's flight time
   int phases = 200;                    // of the horizon, for the outer enclosure (at most one per sample)
   double tail_tolerance = 1e-12;       // ||A^M||_inf at which the sum is cut (its tail bounded)
@@ -232,7 +255,8 @@ struct Certificate {
   OuterEnvelope nominal_outer;     // measured on the scenario's own flight (display)
   OuterEnvelope outer;             // certified, at the samples t_k < T_cert (the enclosure)
   std::array<double, 2> max_angle{};  // certified max |phi|, |theta| within the flight (rad)
-  double T = 0, T_cert = 0;        // the horizon asked for, and how far the proof reaches (s)
+  double T = 0, T_cert = 0;        // the horizon asked for, and how far the outer loop's proof reaches (s; 0: not built)
+  std::optional<InitialBox> initial_box;  // the initial set certified (none: on the reference)
   int phases = 0;                  // of the horizon
   std::array<double, 4> nominal_max_abs_S{};  // the scenario's own flight, every sample
   int iterations = 0;

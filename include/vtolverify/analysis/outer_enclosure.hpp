@@ -80,7 +80,10 @@ inline constexpr const char* kQuantityNames[kQuantityCount] = {"e", "r", "r_dot"
 /// phases are closed in order: bounds(p, U_p) with U_0..U_{p-1} fixed by fix().
 class AxisEnclosure {
  public:
-  AxisEnclosure(const Scenario& s, int axis, long steps, int phases);
+  /// xi0: half-widths of the initial (e, e_dot) box (m, m/s); 0: the flight starts on the
+  /// reference. The response A^k xi(0) (xi(-1) = xi(0): the law's first rate is 0) is added to
+  /// the reference's, |m_k| |xi0| with m_k the lag direction of step k (a + b at k = 0).
+  AxisEnclosure(const Scenario& s, int axis, long steps, int phases, std::array<double, 2> xi0 = {0.0, 0.0});
 
   int phases() const { return static_cast<int>(start_.size()) - 1; }
   long start(int p) const { return start_[p]; }  // first step of phase p; start(phases()) = steps
@@ -106,6 +109,7 @@ class AxisEnclosure {
   std::vector<double> U_;  // the fixed phases' input bounds
   int prepared_ = -1;
   std::array<std::vector<double>, kQuantityCount> fixed_part_, own_sum_;
+  std::array<std::vector<double>, kQuantityCount> initial_;  // the initial box's response per step (construction only)
 };
 
 }  // namespace vtol::outer
