@@ -327,7 +327,9 @@ Step envelope_step(const Env& X, const std::array<ChannelData, 4>& ch, const Sce
     std::array<double, 5> w = st.w[c];
     for (int i = 0; i < 5; ++i) w[i] = std::max(w[i], past_w[c][i]);
     std::array<double, 4> b = channel_bound(d.sums, w);
-    for (int l = 0; l < 4; ++l) b[l] = (Ball(b[l]) + Ball(d.initial[l])).upper();  // the initial state's response
+    for (int l = 0; l < 4; ++l) {  // the initial state's response (a box; never on the Euler plant, whose sums are not formed)
+      if (d.initial[l] > 0.0) b[l] = (Ball(b[l]) + Ball(d.initial[l])).upper();
+    }
     st.next.S[c] = b[0];
     st.next.e[c] = b[1];
     st.next.v[c] = b[2];
@@ -801,6 +803,10 @@ std::optional<double> exact_replay_peak(const Scenario& s, int c, const Disturba
 
 Certificate certify(const Scenario& s, const std::vector<int>& channels, const CertifyOptions& o) {
   const auto start = std::chrono::steady_clock::now();
+  if (!(o.tail_tolerance > 0.0 && o.tail_tolerance < 1.0)) {  // the tails' geometric series needs ||A^M|| < 1
+    throw std::invalid_argument("certify: the tail tolerance must lie in (0, 1)");
+  }
+  if (o.phases < 1) throw std::invalid_argument("certify: at least one phase");
   Certificate cert;
   std::string violated;
   cert.assumptions = restrictions(s, violated, o.initial_box);
@@ -933,8 +939,10 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
     cert.channels.push_back(cc);
   }
   cert.horizon = "every sample t_k <= T = " + fmt(cert.T, "s") + " of the flight (t_k < T_cert where the proof ends "
-                 "earlier; for all time for a channel that reads no other), the flight starting on the surface "
-                 "(reaching step 0); between samples no bound is given";
+                 "earlier; for all time for a channel that reads no other), the flight starting " +
+                 std::string(box ? "anywhere in the initial box (the reaching phase included)"
+                                 : "on the reference (on the surface: reaching step 0)") +
+                 "; between samples no bound is given";
   cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return cert;
 }

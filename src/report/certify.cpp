@@ -220,15 +220,16 @@ void check_certificate_scenario(const nlohmann::json& cert, const Scenario& s) {
 
 namespace {
 
-// The peak of one quantity of a flight over the samples t_k <= until, and its instant.
+// The peak of one quantity of a flight over the samples the bound holds at, and its instant:
+// t_k <= until, or t_k < until where the proof ends there (`strict`: certified up to T_cert).
 struct Peak {
   double v = 0.0, t = 0.0;
 };
 template <class F>
-Peak peak(const Trajectory& tr, double until, F value) {
+Peak peak(const Trajectory& tr, double until, bool strict, F value) {
   Peak p;
   for (const Sample& m : tr.samples) {
-    if (m.t > until) break;
+    if (strict ? m.t >= until : m.t > until) break;
     const double v = std::abs(value(m));
     if (v > p.v) p = {v, m.t};
   }
@@ -239,7 +240,9 @@ Peak peak(const Trajectory& tr, double until, F value) {
 void check_one(CertificateCheck& out, const std::string& what, double bound, const std::string& unit, const Peak& p,
                const Peak& q) {
   auto fmt10 = [](double v) { return fmt(v, "%.10g"); };  // the bounds can be tight: ten digits
-  const double low = p.v - std::abs(p.v - q.v);  // the flown peak less the ladder's estimate of its error
+  // The lower end: the smaller of the two rungs' peaks less their difference, the ladder's
+  // estimate of the error (the fine rung has an error of its own).
+  const double low = std::min(p.v, q.v) - std::abs(p.v - q.v);
   out.lines.push_back("  max" + what + " " + fmt10(p.v) + " (lower end " + fmt10(low) + ") <= " + fmt10(bound) + " " +
                       unit + (low <= bound ? "" : " VIOLATED"));
   if (!out.violation && !(low <= bound)) {
@@ -258,6 +261,7 @@ CertificateCheck check_flight(const nlohmann::json& cert, const Trajectory& t, c
   }
   const double inf = std::numeric_limits<double>::infinity();
   double outer_until = -1.0;  // the outer loop's bounds hold where every channel reading it does
+  bool outer_strict = false;
   for (const nlohmann::json& cc : cert.at("channels")) {
     const std::string name = cc.at("channel").get<std::string>();
     const int c = static_cast<int>(std::find(std::begin(kChannelNames), std::end(kChannelNames), name) - std::begin(kChannelNames));
@@ -267,24 +271,32 @@ CertificateCheck check_flight(const nlohmann::json& cert, const Trajectory& t, c
       continue;
     }
     const double until = cc.value("for_all_time", false) ? inf : cc.at("until").get<double>();
-    if (cc.value("reads_outer_loop", true)) outer_until = std::max(outer_until, until);
-    out.lines.push_back(name + " (samples t_k <= " + (std::isinf(until) ? std::string("the end") : fmt6(until) + " s") + "):");
-    auto both = [&](auto value) { return std::pair{peak(t, until, value), peak(fine, until, value)}; };
+    const bool strict = cc.at("status") != "certified";  // certified up to T_cert: t_k < T_cert
+    if (cc.value("reads_outer_loop", true)) {
+      outer_until = std::max(outer_until, until);
+      outer_strict = strict;
+    }
+    out.lines.push_back(name + " (samples t_k " + (strict ? "< " : "<= ") +
+                        (std::isinf(until) ? std::string("the end") : fmt6(until) + " s") + "):");
+    auto both = [&](auto value) { return std::pair{peak(t, until, strict, value), peak(fine, until, strict, value)}; };
     auto [S, S2] = both([c](const Sample& m) { return m.ctrl.S[c]; });
     check_one(out, "|S_" + name + "|", cc.at("certified_band").get<double>(), unit_of(c), S, S2);
     auto [e, e2] = both([c](const Sample& m) { return tracking_error(m, c); });
     check_one(out, "|e_" + name + "|", cc.at("e_bound").get<double>(), c == kChZ ? "m" : "rad", e, e2);
     if (!cc.at("torque_bound").is_null()) {
       const int u = c == kChZ ? kUt : kTauPhi + c - kChPhi;
-      auto [T, T2] = both([u](const Sample& m) { return m.ctrl.u_applied[u]; });
+      auto [T, T2] = both([u](const Sample& m) { return m.ctrl.u_cmd[u]; });  // commanded: no saturation is proven
       check_one(out, c == kChZ ? std::string("|u_t|") : "|tau_" + name + "|", cc.at("torque_bound").get<double>(),
                 c == kChZ ? "N" : "N m", T, T2);
     }
   }
   if (outer_until > 0.0 && cert.contains("outer_loop")) {
     const nlohmann::json& ol = cert.at("outer_loop");
-    out.lines.push_back("outer loop (samples t_k <= " + (std::isinf(outer_until) ? std::string("the end") : fmt6(outer_until) + " s") + "):");
-    auto both = [&](auto value) { return std::pair{peak(t, outer_until, value), peak(fine, outer_until, value)}; };
+    out.lines.push_back(std::string("outer loop (samples t_k ") + (outer_strict ? "< " : "<= ") +
+                        (std::isinf(outer_until) ? std::string("the end") : fmt6(outer_until) + " s") + "):");
+    auto both = [&](auto value) {
+      return std::pair{peak(t, outer_until, outer_strict, value), peak(fine, outer_until, outer_strict, value)};
+    };
     auto [ex, ex2] = both([](const Sample& m) { return m.X[kX] - m.ref[0].pos; });
     check_one(out, "|e_x|", ol.at("certified").at("theta_d").at("e").get<double>(), "m", ex, ex2);
     auto [ey, ey2] = both([](const Sample& m) { return m.X[kY] - m.ref[1].pos; });
@@ -297,6 +309,10 @@ CertificateCheck check_flight(const nlohmann::json& cert, const Trajectory& t, c
     check_one(out, "|theta_d|", ol.at("certified").at("theta_d").at("r").get<double>(), "rad", rt, rt2);
     auto [rp, rp2] = both([](const Sample& m) { return m.ctrl.att_d[0]; });
     check_one(out, "|phi_d|", ol.at("certified").at("phi_d").at("r").get<double>(), "rad", rp, rp2);
+    auto [vt, vt2] = both([](const Sample& m) { return m.ctrl.att_d_dot[1]; });
+    check_one(out, "|theta_d rate|", ol.at("certified").at("theta_d").at("r_dot").get<double>(), "rad/s", vt, vt2);
+    auto [vp, vp2] = both([](const Sample& m) { return m.ctrl.att_d_dot[0]; });
+    check_one(out, "|phi_d rate|", ol.at("certified").at("phi_d").at("r_dot").get<double>(), "rad/s", vp, vp2);
   }
   return out;
 }

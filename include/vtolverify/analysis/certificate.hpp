@@ -50,8 +50,8 @@
 //       [ t_s + (t_s gamma / 2)(kappa - 1 - lambda t_s)   1 - lambda t_s + gamma lambda^2 t_s^2 / 2 ]
 // (eigenvalues kappa and (2 - lambda t_s) / (2 + lambda t_s)), n enters as (1, t_s gamma / 2).
 //
-// The band. From x(0) = 0 (the scenario starts on the reference: checked),
-// x(k) = sum_j A^j w(k-1-j), so for a row vector l, l x(k) <= sum_{j>=0} h(l A^j), h the
+// The band. From x(0) = 0 (the scenario starts on the reference: checked; an initial box adds
+// A^k x(0), "The initial set" below), x(k) = sum_j A^j w(k-1-j), so for a row vector l, l x(k) <= sum_{j>=0} h(l A^j), h the
 // support function of one sample's inputs. With (m1, m2) = l A^j:
 //   delta: d int_0^t_s |m1 + (lambda m1 + m2) s| ds   (closed form; the sup over |delta| <= d
 //          of any measurable signal: attained by delta = d sgn(m1 + (lambda m1 + m2) s))
@@ -139,14 +139,15 @@
 // controller's model equal to the plant; the measured velocity error; not the zoh design on
 // the Euler plant; backward-difference
 // desired rates; the initial state on the reference (S = e = 0 on every channel, and x, y
-// and their rates on theirs: xi(0) = 0 of the outer enclosure); the
+// and their rates on theirs: xi(0) = 0 of the outer enclosure), or within the initial box; the
 // actuators never saturating (proven from the envelope, or saturation disabled); the
 // spectral radius of A below 1. Not modelled: the floating-point rounding of the controller
 // and of the integrator (of the order of 1e-16 relative per operation), and the integrator's
 // truncation error in the flights compared against the bound.
 // A certified bound holds at every sample t_k <= T of the flight (t_k < T_cert when certified up
-// to T_cert; for all time for a channel that reads no other: psi with w_psi = 0); the
-// reaching step is 0 (the flight starts on the surface); between samples it is not given.
+// to T_cert; for all time for a channel that reads no other: psi with w_psi = 0), from the
+// start on the reference (reaching step 0) or, with a box, from any start in it, the reaching
+// phase included; between samples it is not given.
 #include <array>
 #include <limits>
 #include <nlohmann/json_fwd.hpp>

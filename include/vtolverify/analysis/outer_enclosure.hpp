@@ -29,7 +29,8 @@
 //   D2p(k) = L (xi_pred(k+1) - 2 xi(k) + xi(k-1)) / t_s^2   the predicted one: the feed-forward,
 //            |FF| <= (lambda t_s^2 + t_s) |D2p| (the law's consistent FF is exactly
 //            -(lambda + 1 / t_s) t_s^2 D2p), known at the sample, so the bound of v(k) is causal.
-// (At k = 0 the law's rate is 0 and xi(0) = 0, so xi(-1) = xi(0) = 0 is the same.)
+// (At k = 0 the law's rate is 0, which is xi(-1) = xi(0); from the reference xi(0) = 0, and an
+// initial box's xi(0) adds its homogeneous response, the constructor's xi0.)
 // Each is F(k) = a xi(k) + b xi(k-1) + c_w w(k) + c_u u(0) - c_ref Delta(k). By superposition
 // F = F_nom + F_dev: F_nom the exact response to the reference alone (xi_nom(k+1) =
 // A xi_nom(k) - Delta(k), computed in ball arithmetic, the reference's quintics in balls at
