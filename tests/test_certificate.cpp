@@ -363,7 +363,8 @@ BOOST_AUTO_TEST_CASE(flights_stay_inside_the_certified_band) {
   int flights = 0;
   double worst_ratio = 0.0;
   for (auto [g, t_s] : {std::pair{"paper86", 0.001}, std::pair{"paper86", 0.005}, std::pair{"paper84", 0.001}}) {
-    const Scenario base = paper(g, t_s);
+    Scenario base = paper(g, t_s);
+    base.sim.T = 2.0;  // certified over the flights' 2 s: the bounds of a shorter horizon are the tighter test
     const Certificate cert = certify(base, {0, 1, 2, 3});
     for (const ChannelCertificate& cc : cert.channels) {
       BOOST_REQUIRE(cc.band.has_value());
@@ -540,7 +541,10 @@ BOOST_AUTO_TEST_CASE(outer_enclosure_sums_by_a_second_method) {
 // containment of point values (the enclosure is the reference's exact response plus the sums;
 // the flight is one member of the set it bounds), at (86), 1 ms, over the paper's 50 s.
 BOOST_AUTO_TEST_CASE(the_nominal_flight_inside_the_outer_enclosure) {
-  const Scenario s = paper("paper86", 0.001);
+  Scenario s = paper("paper86", 0.001);
+#ifdef VTOLVERIFY_SANITIZED
+  s.sim.T = 15.0;  // past the x move's start (13 s); the Release pass runs the whole 50 s
+#endif
   const Certificate cert = certify(s, {0, 1, 2, 3});
   BOOST_REQUIRE(cert.T_cert == s.sim.T);
   BOOST_TEST(outer_ratio(cert.nominal_outer, cert.outer) <= 1.0);
