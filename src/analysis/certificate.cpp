@@ -801,32 +801,15 @@ std::optional<double> exact_replay_peak(const Scenario& s, int c, const Disturba
   return peak;
 }
 
-Certificate certify(const Scenario& s, const std::vector<int>& channels, const CertifyOptions& o) {
-  const auto start = std::chrono::steady_clock::now();
-  if (!(o.tail_tolerance > 0.0 && o.tail_tolerance < 1.0)) {  // the tails' geometric series needs ||A^M|| < 1
-    throw std::invalid_argument("certify: the tail tolerance must lie in (0, 1)");
-  }
-  if (o.phases < 1) throw std::invalid_argument("certify: at least one phase");
-  Certificate cert;
-  std::string violated;
-  cert.assumptions = restrictions(s, violated, o.initial_box);
-  cert.initial_box = o.initial_box;
-  const Trajectory traj = simulate(s);
-  for (const Sample& smp : traj.samples) {
-    for (int c = 0; c < 4; ++c) cert.nominal_max_abs_S[c] = std::max(cert.nominal_max_abs_S[c], std::abs(smp.ctrl.S[c]));
-  }
-  cert.nominal_outer = measure_outer_envelope(traj, s);
-  cert.T = o.horizon > 0.0 ? o.horizon : s.sim.T;
+namespace {
+
+// Which channels can be bounded at all (the restrictions, each channel's sums, the Euler
+// plant's scalar conditions), and the initial box's response of each: the reasons, empty
+// where a channel can be bounded.
+std::array<std::string, 4> channel_conditions(std::array<ChannelData, 4>& ch, const Scenario& s, const CertifyOptions& o,
+                                              const std::string& violated) {
   const bool sgn = s.controller.type == ControllerType::dtsmc;
   const bool euler = s.sim.plant == PlantKind::euler;
-  std::array<ChannelData, 4> ch = channel_data(s);
-  for (int c = 0; c < 4; ++c) {
-    cert.assumptions.push_back({std::string("d_") + kChannelNames[c], fmt(ch[c].d, c == 0 ? "m/s^2" : "rad/s^2"),
-                                "checked", "the bound of Assumption 1, from the scenario's disturbance model"});
-  }
-  cert.assumptions.push_back({"max |z_d_ddot|", fmt(mission_acc_bound(s.mission.axes[2]), "m/s^2"), "proven",
-                              "the exact maximum (10 / sqrt 3) |dz| / T^2 of each quintic segment, rounded up"});
-  // Each channel's sums, and which channels can be bounded at all.
   std::array<std::string, 4> undecided;
   for (int c = 0; c < 4; ++c) {
     if (!violated.empty()) {
@@ -847,9 +830,7 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
     std::array<double, 4> S{}, e{};
     euler_bounds(ch, s, OuterEnvelope{}, sgn, undecided, S, e);
   }
-  const bool box = o.initial_box && o.initial_box->any();
-  if (box) {
-    validate(*o.initial_box);
+  if (o.initial_box && o.initial_box->any()) {
     const std::array<std::array<double, 2>, 4> E = initial_errors(*o.initial_box, s.controller.gains);
     for (int c = 0; c < 4; ++c) {
       if (euler && undecided[c].empty()) undecided[c] = "an initial box on the Euler plant is not derived";
@@ -857,28 +838,99 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
       ch[c].initial = initial_response(ch[c], s.sim.t_s, sgn, s.controller.design_model, E[c][0], E[c][1]);
     }
   }
-  const std::array<bool, 4> need = needed(ch, channels);
-  const long steps = static_cast<long>(std::ceil(cert.T / s.sim.t_s)) + 1;  // the samples t_k <= T
-  const bool any_outer = [&] {
-    for (int c = 0; c < 4; ++c) {
-      if (need[c] && reads_outer(ch, c) && undecided[c].empty()) return true;
-    }
-    return false;
-  }();
+  return undecided;
+}
+
+// The outer loop's enclosures over `steps` samples, where a channel needed reads them;
+// none where no such channel can be bounded, or where the horizon is too long to store
+// (those channels then undecided).
+std::optional<std::array<outer::AxisEnclosure, 2>> outer_enclosures(const std::array<ChannelData, 4>& ch,
+                                                                    const Scenario& s, const CertifyOptions& o,
+                                                                    const std::array<bool, 4>& need, long steps,
+                                                                    std::array<std::string, 4>& undecided) {
+  bool any_outer = false;
+  for (int c = 0; c < 4; ++c) any_outer = any_outer || (need[c] && reads_outer(ch, c) && undecided[c].empty());
+  if (!any_outer) return std::nullopt;
   constexpr long kMaxSteps = 4000000;  // the enclosure stores 15 doubles a step and axis
-  std::optional<std::array<outer::AxisEnclosure, 2>> enc;
-  if (any_outer && violated.empty() && steps > kMaxSteps) {
+  if (steps > kMaxSteps) {
     for (int c = 0; c < 4; ++c) {
       if (reads_outer(ch, c) && undecided[c].empty()) {
         undecided[c] = "the horizon has " + std::to_string(steps) + " samples, over the outer enclosure's " +
                        std::to_string(kMaxSteps);
       }
     }
-  } else if (any_outer && violated.empty()) {
-    const InitialBox b = box ? *o.initial_box : InitialBox{};
-    enc.emplace(std::array<outer::AxisEnclosure, 2>{outer::AxisEnclosure(s, 0, steps, o.phases, {b.x, b.x_dot}),
-                                                    outer::AxisEnclosure(s, 1, steps, o.phases, {b.y, b.y_dot})});
+    return std::nullopt;
   }
+  const InitialBox b = o.initial_box ? *o.initial_box : InitialBox{};
+  return std::array<outer::AxisEnclosure, 2>{outer::AxisEnclosure(s, 0, steps, o.phases, {b.x, b.x_dot}),
+                                             outer::AxisEnclosure(s, 1, steps, o.phases, {b.y, b.y_dot})};
+}
+
+// Channel c's certificate from the phased run (header: certified, certified up to T_cert, or
+// undecided with the reason).
+ChannelCertificate channel_certificate(int c, const std::array<ChannelData, 4>& ch, const std::string& undecided,
+                                       const PhasedRun& run, const Certificate& cert, bool euler) {
+  ChannelCertificate cc;
+  cc.channel = c;
+  cc.spectral_radius = ch[c].sums.spectral_radius;
+  cc.terms = ch[c].sums.terms;
+  cc.reads_outer_loop = reads_outer(ch, c);
+  if (!undecided.empty() || run.closed == 0) {
+    cc.status = "undecided";
+    cc.reason = !undecided.empty() ? undecided : run.why;
+    return cc;
+  }
+  cc.band = run.bound.S[c];
+  cc.e_bound = run.bound.e[c];
+  cc.torque_bound = run.tau[c];
+  cc.inputs = run.w[c];
+  if (!euler) {
+    cc.disturbance_part = channel_bound(ch[c].sums, {ch[c].d, 0, 0, 0, 0})[0];
+    cc.remainder_part = *cc.band - cc.disturbance_part;  // with a box, the start's response among it
+  }
+  cc.status = "certified";
+  cc.until = cc.reads_outer_loop ? cert.T_cert : std::numeric_limits<double>::infinity();
+  if (cc.reads_outer_loop && run.closed < cert.phases) {
+    cc.status = "certified up to T_cert";
+    cc.reason = "the proof ends at T_cert = " + fmt(cert.T_cert, "s") + " of " + fmt(cert.T, "s") + ": " + run.why;
+  }
+  return cc;
+}
+
+}  // namespace
+
+Certificate certify(const Scenario& s, const std::vector<int>& channels, const CertifyOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  if (!(o.tail_tolerance > 0.0 && o.tail_tolerance < 1.0)) {  // the tails' geometric series needs ||A^M|| < 1
+    throw std::invalid_argument("certify: the tail tolerance must lie in (0, 1)");
+  }
+  if (o.phases < 1) throw std::invalid_argument("certify: at least one phase");
+  if (o.initial_box) validate(*o.initial_box);
+  Certificate cert;
+  std::string violated;
+  cert.assumptions = restrictions(s, violated, o.initial_box);
+  cert.initial_box = o.initial_box;
+  const Trajectory traj = simulate(s);
+  for (const Sample& smp : traj.samples) {
+    for (int c = 0; c < 4; ++c) cert.nominal_max_abs_S[c] = std::max(cert.nominal_max_abs_S[c], std::abs(smp.ctrl.S[c]));
+  }
+  cert.nominal_outer = measure_outer_envelope(traj, s);
+  cert.T = o.horizon > 0.0 ? o.horizon : s.sim.T;
+  const bool sgn = s.controller.type == ControllerType::dtsmc;
+  const bool euler = s.sim.plant == PlantKind::euler;
+  std::array<ChannelData, 4> ch = channel_data(s);
+  for (int c = 0; c < 4; ++c) {
+    cert.assumptions.push_back({std::string("d_") + kChannelNames[c], fmt(ch[c].d, c == 0 ? "m/s^2" : "rad/s^2"),
+                                "checked", "the bound of Assumption 1, from the scenario's disturbance model"});
+  }
+  cert.assumptions.push_back({"max |z_d_ddot|", fmt(mission_acc_bound(s.mission.axes[2]), "m/s^2"), "proven",
+                              "the exact maximum (10 / sqrt 3) |dz| / T^2 of each quintic segment, rounded up"});
+  std::array<std::string, 4> undecided = channel_conditions(ch, s, o, violated);
+  const bool box = o.initial_box && o.initial_box->any();
+  const std::array<bool, 4> need = needed(ch, channels);
+  const long steps = static_cast<long>(std::ceil(cert.T / s.sim.t_s)) + 1;  // the samples t_k <= T
+  std::optional<std::array<outer::AxisEnclosure, 2>> enc = violated.empty()
+      ? outer_enclosures(ch, s, o, need, steps, undecided) : std::nullopt;
   // The phases closed in order (header), over the channels that can be bounded; a channel
   // whose check fails in the first phase is set aside with its dependents, and the run restarted.
   PhasedRun run;
@@ -908,36 +960,7 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
   cert.outer = run.outer;
   cert.max_angle = run.ang;
   if (cx.enc && run.closed > 0) outer_assumptions(cert);
-  for (int c : channels) {
-    ChannelCertificate cc;
-    cc.channel = c;
-    cc.spectral_radius = ch[c].sums.spectral_radius;
-    cc.terms = ch[c].sums.terms;
-    cc.reads_outer_loop = reads_outer(ch, c);
-    if (!undecided[c].empty()) {
-      cc.status = "undecided";
-      cc.reason = undecided[c];
-    } else if (run.closed == 0) {
-      cc.status = "undecided";
-      cc.reason = run.why;
-    } else {
-      cc.band = run.bound.S[c];
-      cc.e_bound = run.bound.e[c];
-      cc.torque_bound = run.tau[c];
-      cc.inputs = run.w[c];
-      if (!euler) {
-        cc.disturbance_part = channel_bound(ch[c].sums, {ch[c].d, 0, 0, 0, 0})[0];
-        cc.remainder_part = *cc.band - cc.disturbance_part;
-      }
-      cc.status = "certified";
-      cc.until = cc.reads_outer_loop ? cert.T_cert : std::numeric_limits<double>::infinity();
-      if (cc.reads_outer_loop && run.closed < cert.phases) {
-        cc.status = "certified up to T_cert";
-        cc.reason = "the proof ends at T_cert = " + fmt(cert.T_cert, "s") + " of " + fmt(cert.T, "s") + ": " + run.why;
-      }
-    }
-    cert.channels.push_back(cc);
-  }
+  for (int c : channels) cert.channels.push_back(channel_certificate(c, ch, undecided[c], run, cert, euler));
   cert.horizon = "every sample t_k <= T = " + fmt(cert.T, "s") + " of the flight (t_k < T_cert where the proof ends "
                  "earlier; for all time for a channel that reads no other), the flight starting " +
                  std::string(box ? "anywhere in the initial box (the reaching phase included)"
