@@ -7,12 +7,13 @@
 //      median simulations), and the witnesses of the certified cells for certified / witness.
 //   2a. The horizon: T_cert for (86) at 1 and 5 ms and (84) at 1 ms, T = 50 s and 500 s.
 //   2b. The certified region: the largest initial box per axis and as a cube (not with --quick).
+//   2c. Energy pumping: delta_z near the outer oscillator's parametric resonance, sine and square wave.
 //   3. Soundness at scale: --flights flights (default 10^4) of 2 s on ARKODE over the
 //      certified cells, disturbances random, worst, constant, the paper's and random
 //      bang-bang tables, plus every witness; the largest max|S| / b_cert and the largest
 //      ratio of a flight's outer loop to its certified enclosure.
 // Output: Markdown on stdout. Usage: vtolverify_bench_certify [--repeats N] [--flights N]
-//   [--trials N] [--budget N] [--quick]
+//   [--trials N] [--budget N] [--quick] [--pumping (2c alone)]
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -29,6 +30,7 @@
 
 #include "vtolverify/analysis/certificate.hpp"
 #include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/model/disturbance.hpp"
 #include "vtolverify/report/certificates.hpp"
 #include "vtolverify/report/certify.hpp"
 #include "vtolverify/report/grid.hpp"
@@ -135,6 +137,59 @@ void regions() {
   std::printf("\n");
 }
 
+// Energy pumping: delta_z at about twice the outer oscillator's frequency (its parametric
+// resonance, through the thrust), as a sine and as a bang-bang square wave, over the paper's
+// 50 s on RK4; the outer loop's excursion against the nominal flight's (max |theta_d|,
+// max |phi_d|, and the largest ratio over the enclosure's quantities), and against the
+// certified enclosure where it reaches 50 s.
+void pumping() {
+  std::printf("## Energy pumping through delta_z (50 s, RK4)\n\n| gains | t_s [s] | signal | omega / (2 sqrt(g lambda_x1)) | "
+              "max |theta_d| / nominal | max |phi_d| / nominal | largest outer ratio to nominal | to the enclosure |\n"
+              "|---|---|---|---|---|---|---|---|\n");
+  for (const char* g : {"paper86", "paper84"}) {
+    const Scenario base = cell(g, 0.001);
+    const Certificate cert = certify(base, {0, 1, 2, 3});
+    const double w0 = 2.0 * std::sqrt(base.plant.g * base.controller.gains.lambda_x1), d = base.disturbance.ch[kChZ].bound();
+    for (bool square : {false, true}) {
+      double best_f = 0.0, best[4] = {0, 0, 0, 0};
+      for (double f = 0.9; f <= 1.1 + 1e-9; f += 0.025) {
+        Scenario s = base;
+        s.sim.integrator = IntegratorKind::rk4;
+        for (int c = 0; c < 4; ++c) s.disturbance.ch[c].kind = DistKind::none;
+        if (!square) {
+          s.disturbance.ch[kChZ].kind = DistKind::sine;
+          s.disturbance.ch[kChZ].amplitude = d;
+          s.disturbance.ch[kChZ].omega = f * w0;
+        } else {
+          auto t = std::make_shared<DisturbanceTable>();
+          t->t_s = s.sim.t_s;
+          t->rows.resize(static_cast<std::size_t>(std::lround(s.sim.T / s.sim.t_s)));
+          for (std::size_t k = 0; k < t->rows.size(); ++k) {
+            t->rows[k] = {std::sin(f * w0 * static_cast<double>(k) * s.sim.t_s) >= 0.0 ? d : -d, 0.0, 0.0, 0.0};
+          }
+          s.disturbance.ch[kChZ].kind = DistKind::table;
+          s.disturbance.ch[kChZ].amplitude = d;
+          s.disturbance.table = t;
+        }
+        const Trajectory tr = simulate(s);
+        const OuterEnvelope m = measure_outer_envelope(tr, s);
+        const double r1 = m.r[1] / cert.nominal_outer.r[1], r0 = m.r[0] / cert.nominal_outer.r[0];
+        if (r1 > best[0]) {
+          best_f = f;
+          best[0] = r1;
+          best[1] = r0;
+          best[2] = outer_ratio(m, cert.nominal_outer);
+          best[3] = cert.T_cert >= s.sim.T ? outer_ratio(m, cert.outer) : -1.0;
+        }
+      }
+      std::printf("| %s | 0.001 | %s | %.3f | %.3f | %.3f | %.3f | %s |\n", g, square ? "square wave" : "sine", best_f,
+                  best[0], best[1], best[2], best[3] < 0 ? "- (T_cert < 50 s)" : std::to_string(best[3]).c_str());
+      std::fflush(stdout);
+    }
+  }
+  std::printf("\n");
+}
+
 struct Flight {
   Scenario s;
   int cell = 0;
@@ -211,6 +266,10 @@ int main(int argc, char** argv) {
     else if (a == "--trials") trials = static_cast<int>(next());
     else if (a == "--budget") budget = static_cast<int>(next());
     else if (a == "--quick") quick = true;
+    else if (a == "--pumping") {  // that section alone
+      pumping();
+      return 0;
+    }
     else {
       std::fprintf(stderr, "usage: vtolverify_bench_certify [--repeats N] [--flights N] [--trials N] [--budget N] [--quick]\n");
       return 2;
@@ -226,6 +285,7 @@ int main(int argc, char** argv) {
   time_certificates(repeats);
   horizons();
   if (!quick) regions();
+  pumping();
 
   std::printf("## Falsification (ARCH-COMP: %d trials x %d simulations) and tightness\n\n", trials, budget);
   std::printf("| gains | t_s [s] | channel | Euler band | witness | certified | certified / witness | verdict | "
