@@ -261,6 +261,7 @@ BOOST_AUTO_TEST_CASE(the_psi_witness_replayed_on_the_exact_map) {
   const Certificate c = certify(s, {kChPsi});
   BOOST_TEST(*exact <= *c.channels[0].band);
   BOOST_TEST(!exact_replay_peak(f.replay, kChTheta, f.witness, n).has_value());  // theta's map reads the rest
+#ifndef VTOLVERIFY_SANITIZED  // 30 flights of 1.5 s: the Release pass runs the reported command
   const fs::path d = fresh("exact");
   std::string out;
   BOOST_TEST(run("certify --gains paper86 --ts 0.001 --feedforward consistent --channels psi --window 1500 --trials 1 "
@@ -268,4 +269,5 @@ BOOST_AUTO_TEST_CASE(the_psi_witness_replayed_on_the_exact_map) {
   const nlohmann::json j = nlohmann::json::parse(vtol::test::slurp(d / "certify.json"));
   BOOST_TEST(j["verdicts"][0]["witness_proven"].get<bool>());
   BOOST_TEST(!j["verdicts"][0]["contradiction"].get<bool>());
+#endif
 }
