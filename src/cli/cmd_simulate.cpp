@@ -162,7 +162,7 @@ nlohmann::json load_certificate(const std::string& path, const Scenario& s) {
 
 // The flight against the certificate: a line per channel; kExitRunFailed at a violation.
 int report_certificate_check(const nlohmann::json& cert, const Scenario& s, const Trajectory& traj) {
-  const CertificateCheck c = check_flight(cert, traj, simulate(ladder_rung(s)));
+  const CertificateCheck c = check_flight(cert, traj, simulate(ladder_rung(s)), s);
   for (const std::string& line : c.lines) std::printf("certificate %s\n", line.c_str());
   if (!c.violation) return kExitOk;
   std::printf("certificate violated: %s\n", c.violation->c_str());

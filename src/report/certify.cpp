@@ -253,7 +253,7 @@ void check_one(CertificateCheck& out, const std::string& what, double bound, con
 
 }  // namespace
 
-CertificateCheck check_flight(const nlohmann::json& cert, const Trajectory& t, const Trajectory& fine) {
+CertificateCheck check_flight(const nlohmann::json& cert, const Trajectory& t, const Trajectory& fine, const Scenario& s) {
   CertificateCheck out;
   if (fine.status != t.status) {
     out.violation = std::string("the flight ends ") + to_string(t.status) + " at the scenario's tolerances but " +
@@ -309,10 +309,21 @@ CertificateCheck check_flight(const nlohmann::json& cert, const Trajectory& t, c
     check_one(out, "|theta_d|", ol.at("certified").at("theta_d").at("r").get<double>(), "rad", rt, rt2);
     auto [rp, rp2] = both([](const Sample& m) { return m.ctrl.att_d[0]; });
     check_one(out, "|phi_d|", ol.at("certified").at("phi_d").at("r").get<double>(), "rad", rp, rp2);
-    auto [vt, vt2] = both([](const Sample& m) { return m.ctrl.att_d_dot[1]; });
-    check_one(out, "|theta_d rate|", ol.at("certified").at("theta_d").at("r_dot").get<double>(), "rad/s", vt, vt2);
-    auto [vp, vp2] = both([](const Sample& m) { return m.ctrl.att_d_dot[0]; });
-    check_one(out, "|phi_d rate|", ol.at("certified").at("phi_d").at("r_dot").get<double>(), "rad/s", vp, vp2);
+    // The references' rates, second differences (true and predicted) and prediction errors,
+    // measured as the certificate's enclosure defines them (the instants are not located).
+    const double until = outer_strict ? std::nextafter(outer_until, -inf) : outer_until;
+    const OuterEnvelope m = measure_outer_envelope(t, s, until), f = measure_outer_envelope(fine, s, until);
+    const std::pair<const char*, std::array<double, 2> OuterEnvelope::*> fields[] = {
+        {"r_dot", &OuterEnvelope::r_dot}, {"d2", &OuterEnvelope::d2}, {"d2p", &OuterEnvelope::d2p}, {"p", &OuterEnvelope::p}};
+    const char* units[] = {"rad/s", "rad/s^2", "rad/s^2", "rad"};
+    for (int q = 0; q < 4; ++q) {
+      for (int i = 0; i < 2; ++i) {
+        const char* ref = i == 0 ? "phi_d" : "theta_d";
+        check_one(out, std::string("|") + ref + " " + fields[q].first + "|",
+                  ol.at("certified").at(ref).at(fields[q].first).get<double>(), units[q], {(m.*fields[q].second)[i], 0.0},
+                  {(f.*fields[q].second)[i], 0.0});
+      }
+    }
   }
   return out;
 }

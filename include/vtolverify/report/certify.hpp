@@ -88,7 +88,10 @@ struct CertificateCheck {
 /// disturbance, T, the integrator, the solvers and the seed may differ), or a disturbance
 /// bound of `s` above the certificate's d_c.
 void check_certificate_scenario(const nlohmann::json& certificate, const Scenario& s);
-CertificateCheck check_flight(const nlohmann::json& certificate, const Trajectory& t, const Trajectory& fine);
+/// `s` is the flight's scenario (for the outer loop's predicted quantities, measured as
+/// measure_outer_envelope measures them).
+CertificateCheck check_flight(const nlohmann::json& certificate, const Trajectory& t, const Trajectory& fine,
+                              const Scenario& s);
 /// certify.md: the sandwich table, the assumptions, the falsifier's protocol and the replay.
 std::string certify_markdown(const CertifyRun& run, const std::string& replay_prefix);
 /// Writes certify.json, certify.md and witness_<channel>.csv (one per falsified channel)
