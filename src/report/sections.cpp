@@ -726,12 +726,12 @@ void certificates_section(DocBuilder& rb) {
       std::to_string(undecided) + " undecided; the largest certified / witness is " + fmt(worst_tight, "%.3f") +
       (contradictions ? "; " + std::to_string(contradictions) + " witnesses exceed their certificate (a CONTRADICTION)"
                       : "; no witness exceeds its certificate") + "."));
-  doc.p(md_text("Not proven: phi, theta and z, on both plants, read the "
-                "outer loop's outputs (the desired attitude of (25), (26), its rate, second difference and one-step "
-                "prediction error), which are bounded here only by 1.1 x the scenario's own flight; admissible "
-                "disturbances exceed that (a sign-switching delta_z pumps the nearly undamped x/y oscillator). These "
-                "channels are undecided, with their conditional band in certify.json. psi needs no such premise: "
-                "with I_x = I_y its drift is zero and psi_d = 0. docs/certificates.md states every assumption."));
+  doc.p(md_text("The outer loop (25), (26) is inside the proof: the desired attitude, its rate, second difference and "
+                "one-step prediction error and the x, y tracking errors are enclosed over the flight's horizon, phase by "
+                "phase, and a channel reading them is 'certified up to T_cert' where a phase does not close (the "
+                "reason is in the table). psi with I_x = I_y reads none of it (its drift is zero, psi_d = 0) and is "
+                "certified for all time; its witness is replayed on the exact map in ball arithmetic, a proven lower "
+                "end. docs/certificates.md states every assumption."));
   rb.add(t);
   rb.figures_of("certificates");
   doc.p(md_text(std::to_string(cd.cells.size()) + " of " + std::to_string(cd.planned) + " cells, " +

@@ -4,19 +4,18 @@
 //   witness_band <= sup over admissible disturbances of max_k |S_c(k)| <= certified_band
 // and the verdict on the paper's claim that S_c stays in the Euler-model band (qsm.hpp) on
 // the true plant:
-//   holds (certified)   the certified band is within the Euler band (a channel whose bound
-//                       reads the unproven outer-loop premise has no certified band:
-//                       certificate.hpp);
+//   holds (certified)   the certified band is within the Euler band (over the horizon the
+//                       certificate reaches: certificate.hpp);
 //   fails (witness)     the falsifier found an admissible signal that leaves the Euler band;
 //   undecided           neither, with the certificate's reason.
 // The lower end comes from falsifier.hpp (CMA-ES over per-sample values on a window, the
 // ARCH-COMP protocol), the upper from certificate.hpp. The witness is confirmed on CVODE and
 // saved as a disturbance table that `simulate --disturbance-table` replays; its lower end
 // (witness_band) is the CVODE value less a tolerance ladder's error estimate, so the left
-// inequality holds to that estimate, not by proof. A witness whose lower end is above its
-// certified band, or above its conditional band while its flight stays within the
-// outer-loop premise, would indicate a wrong proof: it is reported (`contradiction`), never
-// hidden.
+// inequality holds to that estimate, not by proof, except where the witness is replayed on the
+// exact map in ball arithmetic (psi with w_psi = 0: a proven lower end). A witness whose lower
+// end is above its certified band, its flight within the proof's horizon, would indicate a
+// wrong proof: it is reported (`contradiction`), never hidden.
 #include <filesystem>
 #include <optional>
 #include <string>
