@@ -114,9 +114,8 @@ void regions() {
       return true;
     };
     auto largest = [&](auto make) {
-      double lo = 0.0, hi = 0.1;
       if (!certified(make(1e-9))) return std::string("< 1e-9");
-      lo = 1e-9;
+      double lo = 1e-9, hi = 0.1;
       for (int i = 0; i < 16; ++i) {
         const double mid = std::sqrt(lo * hi);
         (certified(make(mid)) ? lo : hi) = mid;

@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <utility>
 #include <nlohmann/json.hpp>
 
 #include "vtolverify/analysis/interval.hpp"
@@ -27,27 +28,34 @@ std::string fmt(double v, const char* unit) {
 }  // namespace
 
 bool InitialBox::any() const {
-  for (double v : {x, y, z, x_dot, y_dot, z_dot, phi, theta, psi, phi_dot, theta_dot, psi_dot}) {
-    if (v != 0.0) return true;
+  for (const InitialBoxField& f : kInitialBoxFields) {
+    if (this->*f.width != 0.0) return true;
   }
   return false;
 }
 
+std::array<double, 12> initial_offsets(const Scenario& s) {
+  const std::array<AxisSample, 3> r0 = s.mission.at(0.0);
+  const StateVec& X = s.initial_state;
+  return {X[kX] - r0[0].pos,    X[kY] - r0[1].pos,    X[kZ] - r0[2].pos, X[kXDot] - r0[0].vel,
+          X[kYDot] - r0[1].vel, X[kZDot] - r0[2].vel, X[kPhi],           X[kTheta],
+          X[kPsi],              X[kPhiDot],           X[kThetaDot],      X[kPsiDot]};
+}
+
 void validate(const InitialBox& b) {
-  const std::pair<const char*, double> f[] = {{"x", b.x}, {"y", b.y}, {"z", b.z}, {"x_dot", b.x_dot},
-                                              {"y_dot", b.y_dot}, {"z_dot", b.z_dot}, {"phi", b.phi},
-                                              {"theta", b.theta}, {"psi", b.psi}, {"phi_dot", b.phi_dot},
-                                              {"theta_dot", b.theta_dot}, {"psi_dot", b.psi_dot}};
-  for (const auto& [name, v] : f) {
+  for (const InitialBoxField& f : kInitialBoxFields) {
+    const double v = b.*f.width;
     if (!(v >= 0.0) || !std::isfinite(v)) {
       char buf[48];
       std::snprintf(buf, sizeof buf, "%.6g", v);
-      throw std::invalid_argument(std::string("the initial box's ") + name + " must be a finite half-width >= 0, got " + buf);
+      throw std::invalid_argument(std::string("the initial box's ") + f.name + " must be a finite half-width >= 0, got " + buf);
     }
   }
-  for (const auto& [name, v] : {f[6], f[7], f[8]}) {
-    if (!(v < std::numbers::pi / 2.0)) {
-      throw std::invalid_argument(std::string("the initial box's ") + name + " = " + fmt(v, "rad") + " reaches pi/2");
+  for (std::size_t i : kInitialBoxAngles) {
+    const InitialBoxField& f = kInitialBoxFields[i];
+    if (!(b.*f.width < std::numbers::pi / 2.0)) {
+      throw std::invalid_argument(std::string("the initial box's ") + f.name + " = " + fmt(b.*f.width, "rad") +
+                                  " reaches pi/2");
     }
   }
 }
@@ -141,22 +149,47 @@ OuterEnvelope measure_outer_envelope(const Trajectory& traj, const Scenario& s, 
 
 namespace {
 
-constexpr int kOuterFields = 6;
-std::array<double, 2>* outer_field(OuterEnvelope& o, int i) {
-  std::array<double, 2>* f[kOuterFields] = {&o.e, &o.r, &o.r_dot, &o.d2, &o.d2p, &o.p};
-  return f[i];
+// The fields of an envelope as one list, for the componentwise operations below.
+std::array<std::array<double, 2>*, 6> fields(OuterEnvelope& o) { return {&o.e, &o.r, &o.r_dot, &o.d2, &o.d2p, &o.p}; }
+std::array<const std::array<double, 2>*, 6> fields(const OuterEnvelope& o) {
+  return {&o.e, &o.r, &o.r_dot, &o.d2, &o.d2p, &o.p};
 }
-const std::array<double, 2>* outer_field(const OuterEnvelope& o, int i) {
-  return outer_field(const_cast<OuterEnvelope&>(o), i);
+
+// Componentwise a <= b, f a and max(a, b) of two envelopes (any type with fields()).
+template <class E>
+bool le(const E& a, const E& b) {
+  const auto fa = fields(a), fb = fields(b);
+  for (std::size_t i = 0; i < fa.size(); ++i) {
+    for (std::size_t c = 0; c < fa[i]->size(); ++c) {
+      if ((*fa[i])[c] > (*fb[i])[c]) return false;
+    }
+  }
+  return true;
+}
+template <class E>
+E scaled(E a, double f) {
+  for (auto* x : fields(a)) {
+    for (double& v : *x) v *= f;
+  }
+  return a;
+}
+template <class E>
+E hull(E a, const E& b) {
+  const auto fa = fields(a), fb = fields(b);
+  for (std::size_t i = 0; i < fa.size(); ++i) {
+    for (std::size_t c = 0; c < fa[i]->size(); ++c) (*fa[i])[c] = std::max((*fa[i])[c], (*fb[i])[c]);
+  }
+  return a;
 }
 
 }  // namespace
 
 double outer_ratio(const OuterEnvelope& meas, const OuterEnvelope& bound) {
   double worst = 0.0;
-  for (int f = 0; f < kOuterFields; ++f) {
+  const auto fm = fields(meas), fb = fields(bound);
+  for (std::size_t f = 0; f < fm.size(); ++f) {
     for (int i = 0; i < 2; ++i) {
-      const double v = (*outer_field(meas, f))[i], h = (*outer_field(bound, f))[i];
+      const double v = (*fm[f])[i], h = (*fb[f])[i];
       if (v == 0.0) continue;
       worst = std::max(worst, h > 0.0 ? v / h : std::numeric_limits<double>::infinity());
     }
@@ -182,62 +215,9 @@ struct ChannelData {
 // and |e_dot|; per attitude channel the rate and acceleration bounds within a sample.
 struct Env {
   std::array<double, 4> S{}, e{}, v{}, edot{}, Om{}, alpha{};
-  std::array<double, 4>* field(int i) {
-    std::array<double, 4>* f[6] = {&S, &e, &v, &edot, &Om, &alpha};
-    return f[i];
-  }
-  const std::array<double, 4>* field(int i) const { return const_cast<Env*>(this)->field(i); }
 };
-
-bool le(const Env& a, const Env& b) {
-  for (int i = 0; i < 6; ++i) {
-    for (int c = 0; c < 4; ++c) {
-      if ((*a.field(i))[c] > (*b.field(i))[c]) return false;
-    }
-  }
-  return true;
-}
-
-Env scaled(const Env& a, double f) {
-  Env b = a;
-  for (int i = 0; i < 6; ++i) {
-    for (double& x : *b.field(i)) x *= f;
-  }
-  return b;
-}
-
-Env hull(const Env& a, const Env& b) {
-  Env m = a;
-  for (int i = 0; i < 6; ++i) {
-    for (int c = 0; c < 4; ++c) (*m.field(i))[c] = std::max((*a.field(i))[c], (*b.field(i))[c]);
-  }
-  return m;
-}
-
-bool le(const OuterEnvelope& a, const OuterEnvelope& b) {
-  for (int f = 0; f < kOuterFields; ++f) {
-    for (int i = 0; i < 2; ++i) {
-      if ((*outer_field(a, f))[i] > (*outer_field(b, f))[i]) return false;
-    }
-  }
-  return true;
-}
-
-OuterEnvelope scaled(const OuterEnvelope& a, double f) {
-  OuterEnvelope b = a;
-  for (int i = 0; i < kOuterFields; ++i) {
-    for (double& x : *outer_field(b, i)) x *= f;
-  }
-  return b;
-}
-
-OuterEnvelope hull(const OuterEnvelope& a, const OuterEnvelope& b) {
-  OuterEnvelope m = a;
-  for (int f = 0; f < kOuterFields; ++f) {
-    for (int i = 0; i < 2; ++i) (*outer_field(m, f))[i] = std::max((*outer_field(a, f))[i], (*outer_field(b, f))[i]);
-  }
-  return m;
-}
+std::array<std::array<double, 4>*, 6> fields(Env& x) { return {&x.S, &x.e, &x.v, &x.edot, &x.Om, &x.alpha}; }
+std::array<const std::array<double, 4>*, 6> fields(const Env& x) { return {&x.S, &x.e, &x.v, &x.edot, &x.Om, &x.alpha}; }
 
 // One application of the envelope map (header): the inputs each channel's bound needs,
 // from the envelope X, then the bounds. Channels not `use`d are skipped (their entries stay
@@ -438,12 +418,9 @@ std::vector<Assumption> restrictions(const Scenario& s, std::string& violated, c
     add("initial state", on ? "on the reference" : "off the reference", on,
         "S(0) = e(0) = 0 on every channel and x, y on their references (no initial box given)");
   } else {
-    const InitialBox& ib = *box;
-    const double off[12] = {ex, ey, X[kZ] - r0[2].pos, X[kXDot] - r0[0].vel, X[kYDot] - r0[1].vel, X[kZDot] - r0[2].vel,
-                            X[kPhi], X[kTheta], X[kPsi], X[kPhiDot], X[kThetaDot], X[kPsiDot]};
-    const double w[12] = {ib.x, ib.y, ib.z, ib.x_dot, ib.y_dot, ib.z_dot, ib.phi, ib.theta, ib.psi, ib.phi_dot, ib.theta_dot, ib.psi_dot};
+    const std::array<double, 12> off = initial_offsets(s);
     bool inside = true;
-    for (int i = 0; i < 12; ++i) inside = inside && std::abs(off[i]) <= w[i];
+    for (std::size_t i = 0; i < off.size(); ++i) inside = inside && std::abs(off[i]) <= (*box).*kInitialBoxFields[i].width;
     add("initial state", inside ? "within the initial box" : "outside the initial box", inside,
         inside ? "the certificate covers every start in the box about the reference, the reaching phase included"
                : "the scenario's initial state lies outside the initial box given");
@@ -642,19 +619,14 @@ bool close_phase(int p, std::array<ChannelData, 4>& ch, const PhaseContext& cx, 
       in = outer_inputs(st, Xin, cx.s);
       for (int i = 0; i < 2; ++i) {
         const std::array<double, outer::kQuantityCount> b = (*cx.enc)[1 - i].bounds(p, in.U[i]);
-        On.e[i] = b[outer::kE];
-        On.r[i] = b[outer::kR];
-        On.r_dot[i] = b[outer::kRDot];
-        On.d2[i] = b[outer::kD2];
-        On.d2p[i] = b[outer::kD2p];
+        const auto f = fields(On);  // e, r, r_dot, d2, d2p: the enclosure's quantities in order; p local
+        for (int q = 0; q < outer::kQuantityCount; ++q) (*f[q])[i] = b[q];
         On.p[i] = in.P[i];
       }
-      for (int f = 0; f < kOuterFields; ++f) {
-        for (double v : *outer_field(On, f)) {
-          if (!std::isfinite(v)) {
-            run.why = "a bound of the outer loop is not finite";
-            return false;
-          }
+      for (const std::array<double, 2>* f : fields(std::as_const(On))) {
+        if (!std::isfinite((*f)[0]) || !std::isfinite((*f)[1])) {
+          run.why = "a bound of the outer loop is not finite";
+          return false;
         }
       }
     }
@@ -1005,13 +977,9 @@ nlohmann::json to_json(const Certificate& c) {
   };
   j["outer_loop"] = {{"nominal", env(c.nominal_outer)}, {"certified", env(c.outer)},
                      {"max_abs_phi", c.max_angle[0]}, {"max_abs_theta", c.max_angle[1]}};
+  j["initial_box"] = nullptr;
   if (c.initial_box) {
-    const InitialBox& b = *c.initial_box;
-    j["initial_box"] = {{"x", b.x}, {"y", b.y}, {"z", b.z}, {"x_dot", b.x_dot}, {"y_dot", b.y_dot}, {"z_dot", b.z_dot},
-                        {"phi", b.phi}, {"theta", b.theta}, {"psi", b.psi}, {"phi_dot", b.phi_dot},
-                        {"theta_dot", b.theta_dot}, {"psi_dot", b.psi_dot}};
-  } else {
-    j["initial_box"] = nullptr;
+    for (const InitialBoxField& f : kInitialBoxFields) j["initial_box"][f.name] = (*c.initial_box).*f.width;
   }
   j["T"] = c.T;
   j["T_cert"] = c.T_cert;

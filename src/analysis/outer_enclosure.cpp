@@ -128,6 +128,7 @@ AxisEnclosure::AxisEnclosure(const Scenario& s, int axis, long steps, int phases
   auto support = [&](const Row& m) {
     return euler_plant ? T * abs(m.y) : channel::abs_linear_integral(m.y, m.x, T);
   };
+  std::array<std::vector<double>, kQuantityCount> initial;  // sup |F| of A^k xi(0) over the box, per step
   for (int q = 0; q < kQuantityCount; ++q) {
     Series& S = q_[q];
     const Coef& c = cf[q];
@@ -139,19 +140,18 @@ AxisEnclosure::AxisEnclosure(const Scenario& s, int axis, long steps, int phases
     const Row next = c.a * A + c.b;  // m_j = (a A + b) A^(j-1), j >= 1
     constexpr long kAnchor = 1024;   // m_j afresh from A^(j-1) by squaring every kAnchor steps
     const Ball box0(xi0[0]), box1(xi0[1]);
-    std::vector<double> initial(xi0[0] > 0.0 || xi0[1] > 0.0 ? steps : 0);  // sup |F| of A^k xi(0) over the box
+    initial[q].resize(xi0[0] > 0.0 || xi0[1] > 0.0 ? steps : 0);
     for (long j = 0; j <= steps; ++j) {
       S.H_up[j] = H.upper();
       S.H_lo[j] = H.lower();
       if (j == steps) break;
-      if (!initial.empty()) {
+      if (!initial[q].empty()) {
         const Row h = j == 0 ? c.a + c.b : m;  // the direction of xi(0) in F(j)
-        initial[j] = (abs(h.x) * box0 + abs(h.y) * box1).upper();
+        initial[q][static_cast<std::size_t>(j)] = (abs(h.x) * box0 + abs(h.y) * box1).upper();
       }
       H += support(m);
       m = j == 0 ? next : (j % kAnchor == 0 ? next * power(A, j) : m * A);
     }
-    initial_[q] = std::move(initial);
   }
   // The reference's response, xi_nom(k+1) = A xi_nom(k) - Delta(k), and each |F_nom(k)|: a
   // recursion, so its radius grows like |A|'s spectral radius to the k-th power; the midpoints
@@ -170,14 +170,13 @@ AxisEnclosure::AxisEnclosure(const Scenario& s, int axis, long steps, int phases
     for (int q = 0; q < kQuantityCount; ++q) {
       const Coef& c = fine.cf[q];
       q_[q].nom[k] = abs(dot(c.a, Row{xi.x, xi.y}) + dot(c.b, xi_prev) - dot(c.cref, delta)).upper();
-      if (!initial_[q].empty()) q_[q].nom[k] = add_up(q_[q].nom[k], initial_[q][static_cast<std::size_t>(k)]);
+      if (!initial[q].empty()) q_[q].nom[k] = add_up(q_[q].nom[k], initial[q][static_cast<std::size_t>(k)]);
     }
     xi_prev = xi;
     xi = Row{fine.A.a11 * xi.x + fine.A.a12 * xi.y - delta.x, fine.A.a21 * xi.x + fine.A.a22 * xi.y - delta.y};
     pos = pos1;
     vel = vel1;
   }
-  for (std::vector<double>& v : initial_) std::vector<double>().swap(v);
 }
 
 void AxisEnclosure::prepare(int p) {
@@ -222,12 +221,6 @@ void AxisEnclosure::fix(int p, double U_p) {
 void AxisEnclosure::reset() {
   U_.assign(U_.size(), 0.0);
   prepared_ = -1;
-}
-
-double AxisEnclosure::nominal(int p, Quantity q) const {
-  double best = 0.0;
-  for (long k = start_[p]; k < start_[p + 1]; ++k) best = std::max(best, q_[q].nom[k]);
-  return best;
 }
 
 }  // namespace vtol::outer

@@ -29,17 +29,13 @@ struct CertifyArgs {
 // "x=0.01,theta=0.02" (m, m/s, rad, rad/s) as an InitialBox; ScenarioError naming the item.
 InitialBox parse_initial_box(const std::string& text) {
   InitialBox b;
-  const std::pair<const char*, double InitialBox::*> keys[] = {
-      {"x", &InitialBox::x},         {"y", &InitialBox::y},           {"z", &InitialBox::z},
-      {"x_dot", &InitialBox::x_dot}, {"y_dot", &InitialBox::y_dot},   {"z_dot", &InitialBox::z_dot},
-      {"phi", &InitialBox::phi},     {"theta", &InitialBox::theta},   {"psi", &InitialBox::psi},
-      {"phi_dot", &InitialBox::phi_dot}, {"theta_dot", &InitialBox::theta_dot}, {"psi_dot", &InitialBox::psi_dot}};
   std::stringstream list(text);
   for (std::string item; std::getline(list, item, ',');) {
     const std::size_t eq = item.find('=');
     const std::string key = item.substr(0, eq);
-    const auto* k = std::find_if(std::begin(keys), std::end(keys), [&](const auto& p) { return key == p.first; });
-    if (eq == std::string::npos || k == std::end(keys)) {
+    const auto* k = std::find_if(kInitialBoxFields.begin(), kInitialBoxFields.end(),
+                                 [&](const InitialBoxField& f) { return key == f.name; });
+    if (eq == std::string::npos || k == kInitialBoxFields.end()) {
       throw ScenarioError("--initial-box: '" + item + "' is not KEY=HALF_WIDTH with KEY one of x, y, z, x_dot, y_dot, "
                           "z_dot, phi, theta, psi, phi_dot, theta_dot, psi_dot");
     }
@@ -47,7 +43,7 @@ InitialBox parse_initial_box(const std::string& text) {
     char* end = nullptr;
     const double v = std::strtod(value.c_str(), &end);
     if (value.empty() || *end != '\0') throw ScenarioError("--initial-box: '" + value + "' for " + key + " is not a number");
-    b.*(k->second) = v;
+    b.*(k->width) = v;
   }
   try {
     validate(b);

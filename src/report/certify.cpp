@@ -194,17 +194,12 @@ void check_certificate_scenario(const nlohmann::json& cert, const Scenario& s) {
   }
   if (box) {  // the flight's start: within the box about the reference at t = 0
     const nlohmann::json& ib = cert.at("initial_box");
-    const std::array<AxisSample, 3> r0 = s.mission.at(0.0);
-    const StateVec& X = s.initial_state;
-    const std::pair<const char*, double> off[] = {
-        {"x", X[kX] - r0[0].pos},        {"y", X[kY] - r0[1].pos},         {"z", X[kZ] - r0[2].pos},
-        {"x_dot", X[kXDot] - r0[0].vel}, {"y_dot", X[kYDot] - r0[1].vel},  {"z_dot", X[kZDot] - r0[2].vel},
-        {"phi", X[kPhi]},                {"theta", X[kTheta]},             {"psi", X[kPsi]},
-        {"phi_dot", X[kPhiDot]},         {"theta_dot", X[kThetaDot]},      {"psi_dot", X[kPsiDot]}};
-    for (const auto& [key, v] : off) {
-      if (!(std::abs(v) <= ib.at(key).get<double>())) {
+    const std::array<double, 12> off = initial_offsets(s);
+    for (std::size_t i = 0; i < off.size(); ++i) {
+      const char* key = kInitialBoxFields[i].name;
+      if (!(std::abs(off[i]) <= ib.at(key).get<double>())) {
         throw std::invalid_argument(std::string("the flight starts outside the certified initial box: its ") + key +
-                                    " offset " + fmt6(v) + " is beyond the half-width " + fmt6(ib.at(key).get<double>()));
+                                    " offset " + fmt6(off[i]) + " is beyond the half-width " + fmt6(ib.at(key).get<double>()));
       }
     }
   }

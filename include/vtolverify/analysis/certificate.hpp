@@ -170,6 +170,27 @@ struct InitialBox {
   double phi = 0, theta = 0, psi = 0, phi_dot = 0, theta_dot = 0, psi_dot = 0;
   bool any() const;
 };
+/// The box's half-widths by name, in the order of initial_offsets (kInitialBoxAngles the angles').
+struct InitialBoxField {
+  const char* name;
+  double InitialBox::*width;
+};
+inline constexpr std::array<InitialBoxField, 12> kInitialBoxFields = {{{"x", &InitialBox::x},
+                                                                       {"y", &InitialBox::y},
+                                                                       {"z", &InitialBox::z},
+                                                                       {"x_dot", &InitialBox::x_dot},
+                                                                       {"y_dot", &InitialBox::y_dot},
+                                                                       {"z_dot", &InitialBox::z_dot},
+                                                                       {"phi", &InitialBox::phi},
+                                                                       {"theta", &InitialBox::theta},
+                                                                       {"psi", &InitialBox::psi},
+                                                                       {"phi_dot", &InitialBox::phi_dot},
+                                                                       {"theta_dot", &InitialBox::theta_dot},
+                                                                       {"psi_dot", &InitialBox::psi_dot}}};
+inline constexpr std::size_t kInitialBoxAngles[3] = {6, 7, 8};
+/// The scenario's initial state as offsets from the reference at t = 0 (x_d(0) and its rates,
+/// zero attitude and rates), in kInitialBoxFields' order (m, m/s, rad, rad/s).
+std::array<double, 12> initial_offsets(const Scenario& s);
 /// Throws std::invalid_argument naming the field: a width negative or not finite, or an angle
 /// width reaching pi/2.
 void validate(const InitialBox& b);

@@ -74,7 +74,6 @@
 namespace vtol::outer {
 
 enum Quantity { kE, kR, kRDot, kD2, kD2p, kQuantityCount };
-inline constexpr const char* kQuantityNames[kQuantityCount] = {"e", "r", "r_dot", "d2", "d2p"};
 
 /// The enclosure of one axis (0: x and theta_d, 1: y and phi_d) over `steps` steps of t_s
 /// cut into `phases` phases. Built once (the sums, the reference's response); then the
@@ -95,8 +94,6 @@ class AxisEnclosure {
   void fix(int p, double U_p);
   /// Forgets every fixed phase (a new run from phase 0).
   void reset();
-  /// The reference's response alone: max |F_nom| over phase p (a lower part of bounds()).
-  double nominal(int p, Quantity q) const;
 
  private:
   struct Series {
@@ -110,7 +107,6 @@ class AxisEnclosure {
   std::vector<double> U_;  // the fixed phases' input bounds
   int prepared_ = -1;
   std::array<std::vector<double>, kQuantityCount> fixed_part_, own_sum_;
-  std::array<std::vector<double>, kQuantityCount> initial_;  // the initial box's response per step (construction only)
 };
 
 }  // namespace vtol::outer
