@@ -158,7 +158,8 @@ std::array<const std::array<double, 2>*, 6> fields(const OuterEnvelope& o) {
 // Componentwise a <= b, f a and max(a, b) of two envelopes (any type with fields()).
 template <class E>
 bool le(const E& a, const E& b) {
-  const auto fa = fields(a), fb = fields(b);
+  const auto fa = fields(a);
+  const auto fb = fields(b);
   for (std::size_t i = 0; i < fa.size(); ++i) {
     for (std::size_t c = 0; c < fa[i]->size(); ++c) {
       if ((*fa[i])[c] > (*fb[i])[c]) return false;
@@ -175,7 +176,8 @@ E scaled(E a, double f) {
 }
 template <class E>
 E hull(E a, const E& b) {
-  const auto fa = fields(a), fb = fields(b);
+  const auto fa = fields(a);
+  const auto fb = fields(b);
   for (std::size_t i = 0; i < fa.size(); ++i) {
     for (std::size_t c = 0; c < fa[i]->size(); ++c) (*fa[i])[c] = std::max((*fa[i])[c], (*fb[i])[c]);
   }
