@@ -8,12 +8,16 @@
 //   2a. The horizon: T_cert for (86) at 1 and 5 ms and (84) at 1 ms, T = 50 s and 500 s.
 //   2b. The certified region: the largest initial box per axis and as a cube (not with --quick).
 //   2c. Energy pumping: delta_z near the outer oscillator's parametric resonance, sine and square wave.
+//   2d. The horizon falsifier (every channel at once, the whole horizon): against the
+//       certificate (the largest ratio to any certified bound) and for the outer loop's
+//       excursion over the nominal flight, (86) at 1 ms and (84) at 1 ms, T = 50 s.
 //   3. Soundness at scale: --flights flights (default 10^4) of 2 s on ARKODE over the
 //      certified cells, disturbances random, worst, constant, the paper's and random
 //      bang-bang tables, plus every witness; the largest max|S| / b_cert and the largest
 //      ratio of a flight's outer loop to its certified enclosure.
 // Output: Markdown on stdout. Usage: vtolverify_bench_certify [--repeats N] [--flights N]
 //   [--trials N] [--budget N] [--quick] [--pumping (2c alone)]
+//   [--horizon-search (2d alone)] [--horizon-budget N] [--horizon-trials N]
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -29,6 +33,7 @@
 #include <vector>
 
 #include "vtolverify/analysis/certificate.hpp"
+#include "vtolverify/analysis/horizon_falsifier.hpp"
 #include "vtolverify/analysis/qsm.hpp"
 #include "vtolverify/model/disturbance.hpp"
 #include "vtolverify/report/certificates.hpp"
@@ -189,6 +194,39 @@ void pumping() {
   std::printf("\n");
 }
 
+// The horizon falsifier at T = 50 s on both objectives: the ARCH-COMP metrics, the best
+// ratio on the search's RK4 and on CVODE with the ladder's lower end, the bound it names, and
+// the witness's outer loop against the nominal flight and the enclosure.
+void horizon_search(int trials, int budget, int jobs) {
+  std::printf("## The horizon falsifier (every channel, T = 50 s; ARCH-COMP: %d trials x %d simulations, RK4 search)\n\n"
+              "| gains | t_s [s] | objective | n | falsification rate | median simulations | mean simulations | best (RK4) | "
+              "witness on CVODE (lower end) | bound | outer / nominal | quantity | outer / enclosure | seconds |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+              trials, budget);
+  for (const char* g : {"paper86", "paper84"}) {
+    const Scenario s = cell(g, 0.001);
+    const Certificate cert = certify(s, {0, 1, 2, 3});
+    for (HorizonObjective obj : {HorizonObjective::certificate, HorizonObjective::outer_excursion}) {
+      HorizonFalsifierOptions o;
+      o.objective = obj;
+      o.trials = trials;
+      o.budget = budget;
+      o.threads = jobs;
+      const HorizonFalsifierResult r = falsify_horizon(s, cert, o);
+      double mean = 0.0;
+      for (const FalsifierTrial& t : r.trials) mean += t.simulations;
+      mean /= static_cast<double>(r.trials.size());
+      std::printf("| %s | 0.001 | %s | %zu | %.2f | %s | %.1f | %.9f | %.9f (%.9f) | %s | %.4f | %s | %.4f | %.0f |\n", g,
+                  to_string(obj), r.dimension, r.falsification_rate,
+                  r.median_simulations_to_falsify ? std::to_string(*r.median_simulations_to_falsify).c_str() : "-", mean,
+                  r.best_search, r.witness.ratio, r.witness_low, r.witness.bound.c_str(), r.outer_to_nominal,
+                  r.outer_quantity.c_str(), r.outer_to_enclosure, r.seconds);
+      std::fflush(stdout);
+    }
+  }
+  std::printf("\n");
+}
+
 struct Flight {
   Scenario s;
   int cell = 0;
@@ -209,6 +247,7 @@ void soundness(const std::vector<std::pair<Scenario, Certificate>>& cells, long 
   std::atomic<std::size_t> next{0};
   std::mutex mu;
   double worst_ratio = 0, worst_outer = 0;
+  FlightRatio worst_every;
   long failed = 0;
   std::string worst_what;
   const auto t0 = std::chrono::steady_clock::now();
@@ -229,10 +268,12 @@ void soundness(const std::vector<std::pair<Scenario, Certificate>>& cells, long 
           }
         }
       }
+      const FlightRatio every = flight_ratio(cert, tr, plan[i].s);  // every bound the certificate states
       const double o = cert.T_cert > 0.0 ? outer_ratio(measure_outer_envelope(tr, plan[i].s, cert.T_cert), cert.outer) : 0.0;
       const std::lock_guard<std::mutex> lock(mu);
       if (tr.status != RunStatus::ok) ++failed;
       worst_outer = std::max(worst_outer, o);
+      if (every.failed || every.ratio > worst_every.ratio) worst_every = every;
       if (r > worst_ratio) {
         worst_ratio = r;
         char b[128];
@@ -246,9 +287,10 @@ void soundness(const std::vector<std::pair<Scenario, Certificate>>& cells, long 
   for (std::thread& t : pool) t.join();
   std::printf("## Soundness at scale\n\n%zu flights (%ld of 2 s on ARKODE over %zu certified cells, %zu witnesses on CVODE) "
               "in %.1f s on %d threads; %ld did not end ok.\n\nLargest max|S| / b_cert: **%.6f** (%s). Largest outer loop / its certified "
-              "enclosure: %.4f.\n\n",
+              "enclosure: %.4f. Largest ratio to any certified bound (flight_ratio): %.6f (%s)%s.\n\n",
               plan.size(), flights, cells.size(), witnesses.size(), seconds_since(t0), jobs, failed, worst_ratio,
-              worst_what.c_str(), worst_outer);
+              worst_what.c_str(), worst_outer, worst_every.ratio, worst_every.bound.c_str(),
+              worst_every.failed ? ", a flight failed within a certified horizon" : "");
 }
 
 }  // namespace
@@ -256,7 +298,8 @@ void soundness(const std::vector<std::pair<Scenario, Certificate>>& cells, long 
 int main(int argc, char** argv) {
   int repeats = 3, trials = 10, budget = 1500;
   long flights = 10000;
-  bool quick = false;
+  bool quick = false, horizon_only = false;
+  int horizon_trials = 10, horizon_budget = 300;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::atol(argv[++i]) : 0L; };
@@ -269,8 +312,11 @@ int main(int argc, char** argv) {
       pumping();
       return 0;
     }
+    else if (a == "--horizon-search") horizon_only = true;
+    else if (a == "--horizon-budget") horizon_budget = static_cast<int>(next());
+    else if (a == "--horizon-trials") horizon_trials = static_cast<int>(next());
     else {
-      std::fprintf(stderr, "usage: vtolverify_bench_certify [--repeats N] [--flights N] [--trials N] [--budget N] [--quick]\n");
+      std::fprintf(stderr, "usage: vtolverify_bench_certify [--repeats N] [--flights N] [--trials N] [--budget N] [--quick] [--pumping] [--horizon-search] [--horizon-budget N] [--horizon-trials N]\n");
       return 2;
     }
   }
@@ -281,10 +327,15 @@ int main(int argc, char** argv) {
     budget = 200;
   }
   const int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (horizon_only) {
+    horizon_search(horizon_trials, horizon_budget, jobs);
+    return 0;
+  }
   time_certificates(repeats);
   horizons();
   if (!quick) regions();
   pumping();
+  horizon_search(quick ? 2 : horizon_trials, quick ? 40 : horizon_budget, jobs);
 
   std::printf("## Falsification (ARCH-COMP: %d trials x %d simulations) and tightness\n\n", trials, budget);
   std::printf("| gains | t_s [s] | channel | Euler band | witness | certified | certified / witness | verdict | "

@@ -219,6 +219,29 @@ BOOST_AUTO_TEST_CASE(a_flight_checked_against_its_certificate) {
   BOOST_TEST(out.find("needs --integrator cvode") != std::string::npos, out);
 }
 
+// The horizon falsifier through the executable: its witness (every channel, the whole
+// horizon) is written, replays with `simulate --disturbance-table`, and that flight passes
+// `--check-certificate` against the same certify.json (an independent check of every bound,
+// from the JSON, with the tolerance ladder).
+BOOST_AUTO_TEST_CASE(the_horizon_witness_is_checked_against_its_certificate) {
+  const fs::path d = fresh("horizon");
+  std::string out;
+  BOOST_TEST_REQUIRE(run("certify --gains paper86 --feedforward consistent --T 3 --channels z,phi,theta,psi --trials 1 "
+                         "--budget 20 --horizon-budget 30 --out " + d.string(), &out) == 0, out);
+  BOOST_TEST(out.find("horizon falsifier (certificate)") != std::string::npos, out);
+  const nlohmann::json j = nlohmann::json::parse(vtol::test::slurp(d / "certify.json"));
+  const nlohmann::json& h = j.at("horizon_falsifier");
+  BOOST_TEST_REQUIRE(h.is_object());
+  BOOST_TEST(h.at("trials").at(0).at("simulations").get<int>() == 30);
+  BOOST_TEST(h.at("contradiction") == false);
+  BOOST_TEST(h.at("witness_ratio").get<double>() <= 1.0);
+  BOOST_TEST(fs::exists(d / "witness_horizon.csv"));
+  BOOST_TEST(vtol::test::slurp(d / "certify.md").find("--disturbance-table witness_horizon.csv") != std::string::npos);
+  BOOST_TEST(run("simulate --gains paper86 --feedforward consistent --T 3 --integrator cvode --disturbance-table " +
+                     (d / "witness_horizon.csv").string() + " --check-certificate " + (d / "certify.json").string() +
+                     " --out " + (d / "replay").string(), &out) == 0, out);
+}
+
 BOOST_AUTO_TEST_CASE(bad_input_exits_2) {
   const fs::path d = fresh("bad");
   std::string out;
@@ -237,6 +260,12 @@ BOOST_AUTO_TEST_CASE(bad_input_exits_2) {
   BOOST_TEST(run("certify --initial-box roll=0.1 --out " + d.string(), &out) == 2);
   BOOST_TEST(out.find("'roll=0.1' is not KEY=HALF_WIDTH") != std::string::npos, out);
   BOOST_TEST(run("certify --budget 1 --out " + d.string(), &out) == 2);
+  BOOST_TEST(run("certify --horizon-budget -1 --out " + d.string(), &out) == 2);
+  BOOST_TEST(out.find("--horizon-budget: must be >= 0") != std::string::npos, out);
+  BOOST_TEST(run("certify --horizon-budget 3 --out " + d.string(), &out) == 2);  // below one population (18)
+  BOOST_TEST(out.find("--horizon-budget: at least 18 (one CMA-ES population), got 3") != std::string::npos, out);
+  BOOST_TEST(run("certify --horizon-objective band --out " + d.string(), &out) == 2);
+  BOOST_TEST(out.find("'band' is not one of certificate, outer") != std::string::npos, out);
   BOOST_TEST(run("certify --ts -1 --out " + d.string(), &out) == 2);
   BOOST_TEST(!fs::exists(d / "certify.json"));
 }

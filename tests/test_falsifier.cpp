@@ -8,12 +8,15 @@
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
+#include <iomanip>
 #include <stdexcept>
 
 #include <Eigen/Core>
 
 #include "vtolverify/analysis/admissibility.hpp"
+#include "vtolverify/analysis/certificate.hpp"
 #include "vtolverify/analysis/falsifier.hpp"
+#include "vtolverify/analysis/horizon_falsifier.hpp"
 #include "vtolverify/analysis/qsm.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
@@ -315,4 +318,159 @@ BOOST_AUTO_TEST_CASE(a_failed_flight_falsifies_and_ends_the_trial) {
   }
   BOOST_TEST((r.witness_status == RunStatus::diverged));
   BOOST_TEST(std::isfinite(r.witness_band));
+}
+
+// flight_ratio (certificate.hpp) against bounds and samples set by hand: the ratios are
+// quotients of exactly representable numbers, so they are compared to 1e-15 relative (one
+// division's rounding). Each certified channel's bounds hold at t_k < until where its status
+// is "certified up to T_cert" and at t_k <= until where it is "certified"; the outer loop's to
+// the latest until of the channels reading it.
+BOOST_AUTO_TEST_CASE(flight_ratio_takes_every_bound_at_the_samples_it_covers) {
+  Scenario s;  // feed-forward as printed: the enclosure's predicted quantities are not measured
+  Certificate cert;
+  ChannelCertificate z;
+  z.channel = kChZ;
+  z.status = "certified up to T_cert";
+  z.band = 2.0, z.e_bound = 1.0, z.torque_bound = 10.0, z.until = 0.2, z.reads_outer_loop = true;
+  cert.channels.push_back(z);
+  Trajectory tr;
+  const double S[] = {1.0, 1.5, 3.0}, e[] = {0.25, 0.5, 0.0}, u[] = {6.0, 6.0, 6.0};
+  for (int k = 0; k < 3; ++k) {
+    Sample m;
+    m.k = k;
+    m.t = 0.1 * k;
+    m.ctrl.S[kChZ] = -S[k];
+    m.X[kZ] = 10.0 + e[k];
+    m.ref[2].pos = 10.0;
+    m.ctrl.u_cmd[kUt] = u[k];
+    tr.samples.push_back(m);
+  }
+  FlightRatio r = flight_ratio(cert, tr, s);  // t = 0.2 excluded: max(1.5 / 2, 0.5 / 1, 6 / 10)
+  BOOST_CHECK_CLOSE_FRACTION(r.ratio, 0.75, 1e-15);
+  BOOST_CHECK_EQUAL(r.bound, "|S_z|");
+  BOOST_CHECK_CLOSE_FRACTION(r.t, 0.1, 1e-15);
+  BOOST_CHECK(!r.leaves());
+  cert.channels[0].status = "certified";  // now t = 0.2 counts: 3 / 2
+  r = flight_ratio(cert, tr, s);
+  BOOST_CHECK_CLOSE_FRACTION(r.ratio, 1.5, 1e-15);
+  BOOST_CHECK(r.leaves() && !r.failed);
+  cert.channels[0].band = 4.0;  // the torque bound decides: 6 / 10
+  r = flight_ratio(cert, tr, s);
+  BOOST_CHECK_CLOSE_FRACTION(r.ratio, 0.75, 1e-15);  // 3 / 4 still above 0.6
+  cert.channels[0].band = 8.0;
+  r = flight_ratio(cert, tr, s);
+  BOOST_CHECK_CLOSE_FRACTION(r.ratio, 0.6, 1e-15);
+  BOOST_CHECK_EQUAL(r.bound, "|u_t|");
+  // The outer loop: |e_x| = 0.3 m against 0.1 m (the enclosure is read to T_cert > 0).
+  cert.T_cert = 0.2;
+  cert.outer.e = {1.0, 0.1};
+  cert.outer.r = cert.outer.r_dot = cert.outer.d2 = {1.0, 1.0};
+  tr.samples[1].X[kX] = 0.3;
+  r = flight_ratio(cert, tr, s);
+  BOOST_CHECK_CLOSE_FRACTION(r.ratio, 3.0, 1e-15);
+  BOOST_CHECK_EQUAL(r.bound, "|e_x|");
+  // A flight that fails within the horizon leaves the certificate, whatever its ratios.
+  tr.samples[1].X[kX] = 0.0;
+  tr.samples.pop_back();
+  tr.status = RunStatus::diverged;
+  r = flight_ratio(cert, tr, s);
+  BOOST_CHECK(r.failed && r.leaves());
+  tr.status = RunStatus::interrupted;  // a stop request is not a result
+  BOOST_CHECK(!flight_ratio(cert, tr, s).failed);
+}
+
+namespace {
+
+// (86), 1 ms, consistent feed-forward, 2 s: every channel certified (test_certificate).
+Scenario short_paper86() {
+  Scenario s;
+  apply_gain_preset(s, "paper86");
+  s.sim.t_s = 0.001;
+  s.sim.T = 2.0;
+  s.controller.feedforward = Feedforward::consistent;
+  return s;
+}
+
+HorizonFalsifierOptions small_search() {
+  HorizonFalsifierOptions o;
+  o.trials = 1;
+  o.budget = 40;
+  o.threads = 2;
+  return o;
+}
+
+}  // namespace
+
+// The horizon falsifier on a right proof and on wrong ones. On the certificate itself no
+// flight may leave a bound: its witness's lower end is at most 1 and nothing is a
+// contradiction. A proof that claims 0.7 of theta's band is wrong: the ZOH linear optimum
+// seeded on every channel reaches 1 / 1.23 of the true band (bench_certify, tightness), so
+// above 0.7 of it, and the falsifier must report the contradiction from its seeds. The same
+// for the outer loop: an enclosure of half the x error the seeded flights reach.
+BOOST_AUTO_TEST_CASE(the_horizon_falsifier_keeps_a_right_certificate_and_catches_wrong_ones) {
+  const Scenario s = short_paper86();
+  const Certificate cert = certify(s, {kChZ, kChPhi, kChTheta, kChPsi});
+  for (const ChannelCertificate& cc : cert.channels) BOOST_REQUIRE(cc.band);
+  const HorizonFalsifierResult right = falsify_horizon(s, cert, small_search());
+  BOOST_TEST_MESSAGE("right certificate: ratio " << std::setprecision(17) << right.witness.ratio << " (" << right.witness.bound << "), lower end "
+                                                 << right.witness_low);
+  BOOST_CHECK(!right.contradiction);
+  BOOST_CHECK_LE(right.witness_low, 1.0);
+  BOOST_CHECK_EQUAL(right.falsification_rate, 0.0);
+  BOOST_CHECK_CLOSE_FRACTION(right.horizon, 2.0, 1e-15);
+  BOOST_CHECK_EQUAL(right.trials.at(0).simulations, 40);  // nothing stops a search of a right proof early
+
+  Certificate wrong = cert;
+  wrong.channels[kChTheta].band = 0.7 * *cert.channels[kChTheta].band;
+  const HorizonFalsifierResult caught = falsify_horizon(s, wrong, small_search());
+  BOOST_TEST_MESSAGE("theta's band at 0.7: ratio " << caught.witness.ratio << " (" << caught.witness.bound << ")");
+  BOOST_CHECK(caught.contradiction);
+  BOOST_CHECK_EQUAL(caught.falsification_rate, 1.0);
+  BOOST_CHECK_EQUAL(caught.witness.bound, "|S_theta|");
+  BOOST_CHECK_LT(caught.trials.at(0).simulations, 40);  // it stops at the first flight out of the proof
+
+  Certificate narrow = cert;
+  const double reached = measure_outer_envelope(simulate(right.replay), right.replay).e[1];
+  narrow.outer.e[1] = 0.5 * reached;
+  const HorizonFalsifierResult outer = falsify_horizon(s, narrow, small_search());
+  BOOST_TEST_MESSAGE("e_x's enclosure at half the witness's: ratio " << outer.witness.ratio << " (" << outer.witness.bound << ")");
+  BOOST_CHECK(outer.contradiction);
+}
+
+// The witness: admissible on every channel over the whole horizon (|delta_c| <= d_c, one row
+// per sample), flown again by its replay to the same ratio bit for bit (the same scenario and
+// CVODE settings), and the outer-excursion objective measured against the nominal flight.
+BOOST_AUTO_TEST_CASE(the_horizon_witness_is_admissible_and_replays) {
+  const Scenario s = short_paper86();
+  const Certificate cert = certify(s, {kChZ, kChPhi, kChTheta, kChPsi});
+  HorizonFalsifierOptions o = small_search();
+  o.objective = HorizonObjective::outer_excursion;
+  const HorizonFalsifierResult r = falsify_horizon(s, cert, o);
+  BOOST_REQUIRE_EQUAL(static_cast<long>(r.signal.rows.size()), s.sample_count());
+  const DistVec d = s.disturbance.bounds();
+  for (const auto& row : r.signal.rows) {
+    for (int c = 0; c < kChannelCount; ++c) BOOST_REQUIRE_LE(std::abs(row[c]), d[c]);
+  }
+  for (int c = 0; c < kChannelCount; ++c) {
+    BOOST_CHECK(r.replay.disturbance.ch[c].kind == DistKind::table);
+    BOOST_CHECK_EQUAL(r.replay.disturbance.ch[c].amplitude, d[c]);
+  }
+  const Trajectory again = simulate(r.replay);
+  BOOST_CHECK_EQUAL(flight_ratio(cert, again, r.replay).ratio, r.witness.ratio);
+  BOOST_CHECK_GT(r.outer_to_nominal, 1.0);  // the search's best beats the nominal flight's own outer loop
+  BOOST_CHECK_GE(r.best_search, 1.0);
+}
+
+BOOST_AUTO_TEST_CASE(the_horizon_falsifier_refuses_bad_input) {
+  const Scenario s = short_paper86();
+  Certificate none = certify(s, {kChPsi});
+  none.channels[0].band.reset();
+  BOOST_CHECK_THROW(falsify_horizon(s, none, small_search()), std::invalid_argument);
+  const Certificate cert = certify(s, {kChPsi});
+  HorizonFalsifierOptions o = small_search();
+  o.budget = 3;
+  BOOST_CHECK_THROW(falsify_horizon(s, cert, o), std::invalid_argument);
+  o = small_search();
+  o.window = 0;
+  BOOST_CHECK_THROW(falsify_horizon(s, cert, o), std::invalid_argument);
 }

@@ -199,6 +199,58 @@ double outer_ratio(const OuterEnvelope& meas, const OuterEnvelope& bound) {
   return worst;
 }
 
+FlightRatio flight_ratio(const Certificate& cert, const Trajectory& tr, const Scenario& s) {
+  FlightRatio worst;
+  // One bound against the flight's samples t_k <= until (t_k < until: strict).
+  auto against = [&](const std::string& name, double bound, double until, bool strict, auto value) {
+    for (const Sample& m : tr.samples) {
+      if (strict ? m.t >= until : m.t > until) break;
+      const double v = std::abs(value(m));
+      const double r = v == 0.0 ? 0.0 : bound > 0.0 ? v / bound : std::numeric_limits<double>::infinity();
+      if (r > worst.ratio) worst = {r, name, m.t};
+    }
+  };
+  double outer_until = -1.0;
+  bool outer_strict = false, ends = false;
+  for (const ChannelCertificate& cc : cert.channels) {
+    if (!cc.band) continue;
+    const int c = cc.channel;
+    const bool strict = cc.status != "certified";
+    const std::string name = kChannelNames[c];
+    if (cc.reads_outer_loop && cc.until >= outer_until) {
+      outer_strict = cc.until == outer_until ? (outer_strict || strict) : strict;
+      outer_until = cc.until;
+    }
+    against("|S_" + name + "|", *cc.band, cc.until, strict, [c](const Sample& m) { return m.ctrl.S[c]; });
+    against("|e_" + name + "|", *cc.e_bound, cc.until, strict, [c](const Sample& m) {
+      return c == kChZ ? m.X[kZ] - m.ref[2].pos : m.X[kPhi + c - kChPhi] - m.ctrl.att_d[static_cast<std::size_t>(c - kChPhi)];
+    });
+    if (cc.torque_bound) {
+      const int u = c == kChZ ? kUt : kTauPhi + c - kChPhi;
+      against(c == kChZ ? std::string("|u_t|") : "|tau_" + name + "|", *cc.torque_bound, cc.until, strict,
+              [u](const Sample& m) { return m.ctrl.u_cmd[u]; });
+    }
+    const double last = tr.samples.empty() ? 0.0 : tr.samples.back().t;
+    const bool failed = tr.status != RunStatus::ok && tr.status != RunStatus::interrupted;
+    if (failed && (strict ? last < cc.until : last <= cc.until)) ends = true;
+  }
+  if (outer_until > 0.0 && cert.T_cert > 0.0) {
+    against("|e_x|", cert.outer.e[1], outer_until, outer_strict, [](const Sample& m) { return m.X[kX] - m.ref[0].pos; });
+    against("|e_y|", cert.outer.e[0], outer_until, outer_strict, [](const Sample& m) { return m.X[kY] - m.ref[1].pos; });
+    against("|phi|", cert.max_angle[0], outer_until, outer_strict, [](const Sample& m) { return m.X[kPhi]; });
+    against("|theta|", cert.max_angle[1], outer_until, outer_strict, [](const Sample& m) { return m.X[kTheta]; });
+    const double until = outer_strict ? std::nextafter(outer_until, -std::numeric_limits<double>::infinity()) : outer_until;
+    const double r = outer_ratio(measure_outer_envelope(tr, s, until), cert.outer);
+    if (r > worst.ratio) worst = {r, "the outer loop's enclosure", std::min(until, tr.samples.empty() ? 0.0 : tr.samples.back().t)};
+  }
+  if (ends) {
+    worst.failed = true;
+    worst.bound = std::string("the flight ends ") + to_string(tr.status) + " (" + worst.bound + ")";
+    worst.t = tr.samples.empty() ? 0.0 : tr.samples.back().t;
+  }
+  return worst;
+}
+
 namespace {
 
 // What the envelope of one channel depends on, fixed for the scenario.

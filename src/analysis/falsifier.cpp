@@ -3,52 +3,29 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <limits>
 #include <memory>
-#include <random>
 #include <stdexcept>
 #include <string>
-#include <thread>
 #include <utility>
 
 #include <Eigen/Core>
-#include <pagmo/algorithms/cmaes.hpp>
-#include <pagmo/population.hpp>
-#include <pagmo/problem.hpp>
-#include <pagmo/types.hpp>
 
+#include "analysis/signal_search.hpp"
 #include "vtolverify/analysis/admissibility.hpp"
-#include "vtolverify/io/interrupt.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
 namespace vtol {
 
 namespace {
 
-
-// Thrown out of the fitness to end a trial (pagmo passes exceptions through evolve).
-struct TrialOver {};
-
-// What one trial's problem needs; shared by every copy pagmo makes of the problem.
+// What one trial's flights need; shared by the trials (read only).
 struct Context {
   Scenario s;
   int channel = 0;
   long target_k = 0;
   int window = 0;
-  double d = 0.0;      // the channel's bound (units of delta_c)
-  double scale = 0.0;  // t_s d: the fitness is -J / scale
+  double d = 0.0;  // the channel's bound (units of delta_c)
   IntegratorKind integrator = IntegratorKind::arkode;
-  std::optional<double> threshold, stop_at;
-  int budget = 0;
-};
-
-// The trial's record, shared by every copy of its problem (pagmo copies problems).
-struct TrialState {
-  int count = 0;
-  double best = -1.0;
-  std::vector<double> best_x;
-  bool best_failed = false;
-  std::optional<int> to_falsify;
 };
 
 std::vector<double> values(const Context& c, const std::vector<double>& x) {
@@ -57,110 +34,31 @@ std::vector<double> values(const Context& c, const std::vector<double>& x) {
   return v;
 }
 
-// The pagmo problem: x in [-1, 1]^W, fitness -J / (t_s d); every call is one counted flight.
-struct SignalProblem {
-  std::shared_ptr<const Context> ctx;
-  std::shared_ptr<TrialState> st;
-
-  pagmo::vector_double fitness(const pagmo::vector_double& x) const {
-    if (st->count >= ctx->budget || stop_requested()) throw TrialOver{};
-    ++st->count;
-    const Trajectory traj =
-        simulate(falsifier_flight(ctx->s, ctx->channel, ctx->target_k, values(*ctx, x), ctx->integrator));
-    const bool failed = traj.status != RunStatus::ok;
-    if (traj.status == RunStatus::interrupted) throw TrialOver{};
-    const double J = window_peak(traj, ctx->channel, ctx->target_k, ctx->window);
-    // A failed flight outranks every flown one; among flown ones the larger J.
-    if ((failed && !st->best_failed) || (failed == st->best_failed && J > st->best)) {
-      st->best = J;
-      st->best_x = x;
-      st->best_failed = failed;
-    }
-    const bool falsified = failed || (ctx->threshold && J > *ctx->threshold);
-    if (falsified && !st->to_falsify) st->to_falsify = st->count;
-    if (failed || (ctx->stop_at && J > *ctx->stop_at)) throw TrialOver{};
-    return {-J / ctx->scale};
-  }
-  std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
-    const std::size_t W = ctx ? static_cast<std::size_t>(ctx->window) : 1u;
-    return {pagmo::vector_double(W, -1.0), pagmo::vector_double(W, 1.0)};
-  }
-};
+// One counted flight of x: J of the window, or a failed flight.
+detail::Evaluation fly(const Context& c, const std::vector<double>& x) {
+  const Trajectory traj = simulate(falsifier_flight(c.s, c.channel, c.target_k, values(c, x), c.integrator));
+  if (traj.status == RunStatus::interrupted) return {0.0, false, true};
+  return {window_peak(traj, c.channel, c.target_k, c.window), traj.status != RunStatus::ok, false};
+}
 
 // Seeds (a), (b), (c) of the header comment, each with its negative where it has one.
 std::vector<std::vector<double>> seeds(const Context& c) {
   const Gains& g = c.s.controller.gains;
   const int ch = c.channel, W = c.window;
-  const double t_s = c.s.sim.t_s, kappa = g.k1[ch] - t_s * g.k2[ch];
-  const Eigen::Matrix2d A = zoh_closed_loop(g.k1[ch], g.k2[ch], g.lambda[ch], t_s, c.s.controller.design_model);
-  const Eigen::RowVector2d h(g.lambda[ch], 1.0);
-  Eigen::Vector2d Ajb(t_s * t_s / 2.0, t_s);  // A^j b, j = 0 first
-  std::vector<double> a(W), zoh(W);
+  const double kappa = g.k1[ch] - c.s.sim.t_s * g.k2[ch];
+  std::vector<double> a(static_cast<std::size_t>(W));
   double kappa_j = 1.0;
   for (int j = 0; j < W; ++j) {  // j samples before k*: decision index W - 1 - j
-    a[W - 1 - j] = kappa_j < 0.0 ? -1.0 : 1.0;
-    zoh[W - 1 - j] = h * Ajb < 0.0 ? -1.0 : 1.0;
+    a[static_cast<std::size_t>(W - 1 - j)] = kappa_j < 0.0 ? -1.0 : 1.0;
     kappa_j *= kappa;
-    Ajb = A * Ajb;
   }
+  const std::vector<double> zoh = zoh_linear_optimum(c.s, ch, W);
   auto neg = [](std::vector<double> v) {
     for (double& x : v) x = -x;
     return v;
   };
-  return {a, neg(a), std::vector<double>(W, 1.0), std::vector<double>(W, -1.0), zoh, neg(zoh)};
-}
-
-int population_size(const FalsifierOptions& o) {
-  return o.population > 0 ? o.population : 4 + static_cast<int>(3.0 * std::log(static_cast<double>(o.window)));
-}
-
-// One trial: the seeded population, CMA-ES restarted from the best until the budget is spent.
-FalsifierTrial run_trial(const std::shared_ptr<const Context>& ctx, int pop_size, bool seeded, std::uint64_t seed,
-                         std::vector<double>& best_x) {
-  auto st = std::make_shared<TrialState>();
-  const pagmo::problem prob{SignalProblem{ctx, st}};
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> box(-1.0, 1.0);
-  auto uniform_point = [&] {
-    std::vector<double> x(static_cast<std::size_t>(ctx->window));
-    for (double& xi : x) xi = box(rng);
-    return x;
-  };
-  try {
-    pagmo::population pop(prob, 0u, static_cast<unsigned>(seed));
-    std::vector<std::vector<double>> init = seeded ? seeds(*ctx) : std::vector<std::vector<double>>{};
-    init.resize(std::min<std::size_t>(init.size(), static_cast<std::size_t>(pop_size)));
-    while (init.size() < static_cast<std::size_t>(pop_size)) init.push_back(uniform_point());
-    for (const auto& x : init) pop.push_back(x);
-    for (unsigned restart = 0;; ++restart) {
-      const int left = ctx->budget - st->count;
-      if (left <= 0) break;  // the initial population spent the budget: no generation to run
-      const auto gen = static_cast<unsigned>(left / pop_size + 1);
-      const pagmo::cmaes algo(gen, -1, -1, -1, -1, 0.5, 1e-6, 1e-6, false, true,
-                              static_cast<unsigned>(seed) + 7919u * restart);
-      const int before = st->count;
-      pop = algo.evolve(pop);
-      // Stopped on its tolerances: restart around the best so far (pagmo starts at pop's best).
-      pop.set_xf(pop.worst_idx(), st->best_x, {-st->best / ctx->scale});
-      if (st->count == before) {
-        // A population flat in J stops CMA-ES before it flies anything: fresh random points
-        // beside the best, so that every restart spends budget.
-        const auto keep = pop.best_idx();
-        for (pagmo::population::size_type i = 0; i < pop.size(); ++i) {
-          if (i != keep) pop.set_x(i, uniform_point());
-        }
-      }
-    }
-  } catch (const TrialOver&) {
-  }
-  best_x = st->best_x;
-  return {seed, st->count, st->to_falsify, st->best, st->best_failed};
-}
-
-double median(std::vector<int> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  return {a, neg(a), std::vector<double>(static_cast<std::size_t>(W), 1.0),
+          std::vector<double>(static_cast<std::size_t>(W), -1.0), zoh, neg(zoh)};
 }
 
 void check(bool ok, const std::string& what) {
@@ -197,6 +95,21 @@ Scenario warm_started(const Scenario& s, const Trajectory& calm, long k0) {
 }
 
 }  // namespace
+
+std::vector<double> zoh_linear_optimum(const Scenario& s, int channel, int W) {
+  const Gains& g = s.controller.gains;
+  const double t_s = s.sim.t_s;
+  const Eigen::Matrix2d A =
+      zoh_closed_loop(g.k1[channel], g.k2[channel], g.lambda[channel], t_s, s.controller.design_model);
+  const Eigen::RowVector2d h(g.lambda[channel], 1.0);
+  Eigen::Vector2d Ajb(t_s * t_s / 2.0, t_s);  // A^j b, j = 0 first
+  std::vector<double> x(static_cast<std::size_t>(W));
+  for (int j = 0; j < W; ++j) {  // j samples before k*: index W - 1 - j
+    x[static_cast<std::size_t>(W - 1 - j)] = h * Ajb < 0.0 ? -1.0 : 1.0;
+    Ajb = A * Ajb;
+  }
+  return x;
+}
 
 Trajectory falsifier_calm_flight(const Scenario& s) {
   Scenario calm = s;
@@ -253,7 +166,7 @@ FalsifierResult falsify(const Scenario& s, int channel, const FalsifierOptions& 
   check(o.window >= 1, "window must be at least 1 sample");
   check(o.trials >= 1, "trials must be at least 1");
   check(o.threads >= 1, "threads must be at least 1");
-  const int pop_size = population_size(o);
+  const int pop_size = detail::search_population(o.population, static_cast<std::size_t>(o.window));
   check(pop_size >= 5, "CMA-ES needs a population of at least 5, got " + std::to_string(pop_size));
   check(o.budget >= pop_size, "the budget (" + std::to_string(o.budget) + ") is below the population (" +
                                   std::to_string(pop_size) + ")");
@@ -273,57 +186,43 @@ FalsifierResult falsify(const Scenario& s, int channel, const FalsifierOptions& 
                                 std::to_string(o.window) + " samples");
   check(k_star < s.sample_count(), "k* = " + std::to_string(k_star) + " is beyond the flight's last sample " +
                                        std::to_string(s.sample_count() - 1));
-  auto ctx = std::make_shared<Context>();
-  ctx->s = s;
-  ctx->target_k = k_star;
+  Context ctx;
+  ctx.s = s;
+  ctx.target_k = k_star;
   const long k0 = k_star - o.window - 16;
   if (o.warm_start && k0 > 0) {
     calm_to(static_cast<double>(k0 + 1) * s.sim.t_s);
     if (static_cast<long>(calm->samples.size()) > k0) {  // the calm flight reached k0
-      ctx->s = warm_started(s, *calm, k0);
-      ctx->target_k = k_star - k0;
+      ctx.s = warm_started(s, *calm, k0);
+      ctx.target_k = k_star - k0;
     }
   }
-  ctx->channel = channel;
-  ctx->window = o.window;
-  ctx->d = d;
-  ctx->scale = s.sim.t_s * d;
-  ctx->integrator = o.search;
-  ctx->threshold = o.threshold;
-  ctx->stop_at = o.stop_at;
-  ctx->budget = o.budget;
+  ctx.channel = channel;
+  ctx.window = o.window;
+  ctx.d = d;
+  ctx.integrator = o.search;
+  detail::SearchSpec spec;
+  spec.dimension = static_cast<std::size_t>(o.window);
+  spec.fly = [&ctx](const std::vector<double>& x) { return fly(ctx, x); };
+  spec.scale = s.sim.t_s * d;  // J / (t_s d) is O(1) on every channel
+  spec.threshold = o.threshold;
+  spec.stop_at = o.stop_at;
+  spec.budget = o.budget;
 
   FalsifierResult r;
   r.channel = channel;
   r.target_k = k_star;
   r.window = o.window;
-  r.trials.resize(static_cast<std::size_t>(o.trials));
-  std::vector<std::vector<double>> best_x(r.trials.size());
-  auto worker = [&](int first) {
-    for (int i = first; i < o.trials && !stop_requested(); i += o.threads) {
-      const auto u = static_cast<std::size_t>(i);
-      r.trials[u] = run_trial(ctx, pop_size, o.seeded, o.seed + static_cast<std::uint64_t>(i), best_x[u]);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min(o.threads, o.trials); ++t) pool.emplace_back(worker, t);
-  worker(0);
-  for (std::thread& t : pool) t.join();
-
-  std::vector<int> counts;
-  std::size_t best = 0;
-  for (std::size_t i = 0; i < r.trials.size(); ++i) {
-    const FalsifierTrial& t = r.trials[i];
-    if (t.simulations_to_falsify) counts.push_back(*t.simulations_to_falsify);
-    const FalsifierTrial& b = r.trials[best];
-    if ((t.flight_failed && !b.flight_failed) || (t.flight_failed == b.flight_failed && t.best > b.best)) best = i;
-  }
-  r.falsification_rate = static_cast<double>(counts.size()) / static_cast<double>(o.trials);
-  if (!counts.empty()) r.median_simulations_to_falsify = median(counts);
+  detail::Trials t = detail::run_trials(spec, o.seeded ? seeds(ctx) : std::vector<std::vector<double>>{}, pop_size,
+                                        o.seed, o.trials, o.threads);
+  r.trials = std::move(t.trials);
+  r.falsification_rate = t.falsification_rate;
+  r.median_simulations_to_falsify = t.median_simulations_to_falsify;
+  std::vector<double>& best_x = t.best_x;
 
   // No flight at all (stopped by a signal before the first): the zero signal.
-  if (best_x[best].empty()) best_x[best].assign(static_cast<std::size_t>(o.window), 0.0);
-  const std::vector<double> v = values(*ctx, best_x[best]);
+  if (best_x.empty()) best_x.assign(static_cast<std::size_t>(o.window), 0.0);
+  const std::vector<double> v = values(ctx, best_x);
   // Both confirmations fly from t = 0, warm start or not.
   r.witness_band_search = window_peak(simulate(falsifier_flight(s, channel, k_star, v, o.search)), channel, k_star, o.window);
   r.replay = falsifier_flight(s, channel, k_star, v, IntegratorKind::cvode);

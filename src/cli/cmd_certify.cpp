@@ -24,6 +24,8 @@ struct CertifyArgs {
   int phases = 200;
   std::string initial_box;  // "x=0.01,theta=0.02": half-widths in SI units
   bool no_falsify = false;
+  int horizon_budget = 0;   // the horizon falsifier's simulations per trial (0: not run)
+  std::string horizon_objective = "certificate";
 };
 
 // "x=0.01,theta=0.02" (m, m/s, rad, rad/s) as an InitialBox; ScenarioError naming the item.
@@ -72,6 +74,21 @@ int cmd_certify(const ScenarioArgs& a, const CertifyArgs& ca, const CLI::App& cm
       throw ScenarioError("--trials >= 1, --budget >= 2 and --window >= 1 are needed");
     }
     if (ca.phases < 1) throw ScenarioError("--phases: must be >= 1, got " + std::to_string(ca.phases));
+    if (ca.horizon_budget < 0) {
+      throw ScenarioError("--horizon-budget: must be >= 0 (0: no horizon search), got " + std::to_string(ca.horizon_budget));
+    }
+    if (ca.horizon_objective != "certificate" && ca.horizon_objective != "outer") {
+      throw ScenarioError("--horizon-objective: '" + ca.horizon_objective + "' is not one of certificate, outer");
+    }
+    o.horizon.objective =
+        ca.horizon_objective == "outer" ? HorizonObjective::outer_excursion : HorizonObjective::certificate;
+    o.horizon.budget = ca.horizon_budget;
+    o.horizon.trials = ca.trials;
+    o.horizon.threads = ca.jobs > 0 ? ca.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    if (const int pop = horizon_population(s, o.horizon); ca.horizon_budget > 0 && ca.horizon_budget < pop) {
+      throw ScenarioError("--horizon-budget: at least " + std::to_string(pop) + " (one CMA-ES population), got " +
+                          std::to_string(ca.horizon_budget));
+    }
     if (!ca.initial_box.empty()) o.certificate.initial_box = parse_initial_box(ca.initial_box);
     if (!(s.sim.T > 0.0) || !std::isfinite(s.sim.T)) {
       throw ScenarioError("--T: the certificate's horizon must be a finite time > 0 s");
@@ -106,7 +123,6 @@ int cmd_certify(const ScenarioArgs& a, const CertifyArgs& ca, const CLI::App& cm
   if (const int rc = finish_outputs(ca.out, "certify"); rc != kExitOk) return rc;
   std::printf("%-6s %-11s %-11s %-11s %-11s %-8s %s\n", "chan", "Euler band", "nominal", "witness", "certified",
               "cert/wit", "verdict");
-  bool contradiction = false;
   for (const ChannelVerdict& v : run.channels) {
     auto num = [](const std::optional<double>& x) { return x ? fmt_num(*x) : std::string("-"); };
     std::printf("%-6s %-11s %-11s %-11s %-11s %-8s %s\n", kChannelNames[v.channel], num(v.euler_band).c_str(),
@@ -114,15 +130,20 @@ int cmd_certify(const ScenarioArgs& a, const CertifyArgs& ca, const CLI::App& cm
                 num(v.falsifier ? std::optional<double>(v.falsifier->witness_band) : std::nullopt).c_str(),
                 num(v.certificate.band).c_str(), num(v.tightness).c_str(), v.verdict.c_str());
     if (!v.certificate.band) std::printf("       undecided: %s\n", v.certificate.reason.c_str());
-    contradiction = contradiction || v.contradiction;
+  }
+  if (run.horizon) {
+    std::printf("horizon falsifier (%s): best %s of %s on CVODE (lower end %s), outer loop %s x nominal\n",
+                to_string(run.horizon->objective), fmt_num(run.horizon->witness.ratio).c_str(),
+                run.horizon->witness.bound.c_str(), fmt_num(run.horizon->witness_low).c_str(),
+                fmt_num(run.horizon->outer_to_nominal).c_str());
   }
   std::printf("wrote %s/certify.md, certify.json and the witnesses in %.1f s\n", ca.out.c_str(), run.seconds);
   if (run.interrupted) {
     std::printf("interrupted: the falsifier's trials were cut short (certify.md says INCOMPLETE); run it again\n");
     return interrupted_exit_status(stop_signal());
   }
-  if (contradiction) {
-    std::fprintf(stderr, "vtolverify: a witness exceeds its certified band: the proof or the flight is wrong (see certify.md)\n");
+  if (run.contradiction()) {
+    std::fprintf(stderr, "vtolverify: a witness leaves its certificate: the proof or the flight is wrong (see certify.md)\n");
     return kExitRunFailed;
   }
   return kExitOk;
@@ -152,6 +173,11 @@ Subcommand add_certify(CLI::App& app) {
   crt->add_option("--phases", cert.phases,
                   "Phases of the horizon --T for the outer loop's enclosure (default 200; more: tighter, slower)");
   crt->add_flag("--no-falsify", cert.no_falsify, "Certificates only");
+  crt->add_option("--horizon-budget", cert.horizon_budget,
+                  "Simulations per trial of the horizon falsifier (every channel at once over the horizon, "
+                  "--trials trials; default 0: not run)");
+  crt->add_option("--horizon-objective", cert.horizon_objective,
+                  "certificate (the largest ratio to any certified bound) | outer (the outer loop over the nominal flight's)");
   return {crt, [a, crt] { return cmd_certify(a->scenario, a->cert, *crt); }};
 }
 

@@ -81,10 +81,63 @@ CertifyRun run_certify(const Scenario& s, const CertifyRunOptions& o) {
     v.verdict = certify_verdict(v.euler_band, v.certificate, witness);
     run.channels.push_back(std::move(v));
   }
+  const bool certified = std::any_of(run.certificate.channels.begin(), run.certificate.channels.end(),
+                                     [](const ChannelCertificate& c) { return c.band.has_value(); });
+  if (o.horizon.budget > 0 && s.sim.plant == PlantKind::hybrid && certified && !stop_requested()) {
+    run.horizon = falsify_horizon(s, run.certificate, o.horizon);
+  }
   run.interrupted = stop_requested();
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return run;
 }
+
+bool CertifyRun::contradiction() const {
+  return (horizon && horizon->contradiction) ||
+         std::any_of(channels.begin(), channels.end(), [](const ChannelVerdict& v) { return v.contradiction; });
+}
+
+namespace {
+
+nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json trials_json(const std::vector<FalsifierTrial>& trials) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const FalsifierTrial& t : trials) {
+    a.push_back({{"seed", t.seed},
+                 {"simulations", t.simulations},
+                 {"simulations_to_falsify",
+                  t.simulations_to_falsify ? nlohmann::json(*t.simulations_to_falsify) : nlohmann::json(nullptr)},
+                 {"best", finite_or_null(t.best)}});
+  }
+  return a;
+}
+
+nlohmann::json to_json(const HorizonFalsifierResult& h) {
+  return {{"objective", to_string(h.objective)},
+          {"horizon", h.horizon},
+          {"dimension", h.dimension},
+          {"threshold", h.threshold},
+          {"falsification_rate", h.falsification_rate},
+          {"median_simulations_to_falsify", opt_json(h.median_simulations_to_falsify)},
+          {"trials", trials_json(h.trials)},
+          {"best_search", finite_or_null(h.best_search)},
+          {"witness_ratio", finite_or_null(h.witness.ratio)},
+          {"witness_bound", h.witness.bound},
+          {"witness_t", h.witness.t},
+          {"witness_failed", h.witness.failed},
+          {"witness_ratio_fine", finite_or_null(h.witness_fine)},
+          {"witness_lower_end", finite_or_null(h.witness_low)},
+          {"witness_status", to_string(h.witness_status)},
+          {"contradiction", h.contradiction},
+          {"outer_to_nominal", finite_or_null(h.outer_to_nominal)},
+          {"outer_quantity", h.outer_quantity},
+          {"outer_to_enclosure", finite_or_null(h.outer_to_enclosure)},
+          {"witness_file", "witness_horizon.csv"},
+          {"witness_flight_time_s", h.replay.sim.T},
+          {"seconds", h.seconds}};
+}
+
+}  // namespace
 
 nlohmann::json to_json(const CertifyRun& run) {
   nlohmann::json j = to_json(run.certificate);
@@ -106,14 +159,6 @@ nlohmann::json to_json(const CertifyRun& run) {
                         {"witness_proven", v.witness_proven}};
     if (v.falsifier) {
       const FalsifierResult& f = *v.falsifier;
-      nlohmann::json trials = nlohmann::json::array();
-      for (const FalsifierTrial& t : f.trials) {
-        trials.push_back({{"seed", t.seed},
-                          {"simulations", t.simulations},
-                          {"simulations_to_falsify", t.simulations_to_falsify ? nlohmann::json(*t.simulations_to_falsify)
-                                                                              : nlohmann::json(nullptr)},
-                          {"best", t.best}});
-      }
       w["witness_band"] = f.witness_band;
       w["witness_flown"] = f.witness_flown;
       w["witness_error"] = f.witness_error;
@@ -123,7 +168,7 @@ nlohmann::json to_json(const CertifyRun& run) {
       w["window"] = f.window;
       w["falsification_rate"] = f.falsification_rate;
       w["median_simulations_to_falsify"] = opt_json(f.median_simulations_to_falsify);
-      w["trials"] = trials;
+      w["trials"] = trials_json(f.trials);
       w["falsifier_seconds"] = f.seconds;
       w["witness_file"] = std::string("witness_") + kChannelNames[v.channel] + ".csv";
       w["witness_flight_time_s"] = f.replay.sim.T;
@@ -132,6 +177,7 @@ nlohmann::json to_json(const CertifyRun& run) {
     }
     j["verdicts"].push_back(w);
   }
+  j["horizon_falsifier"] = run.horizon ? to_json(*run.horizon) : nlohmann::json(nullptr);
   j["scenario"] = to_json(run.scenario);  // what a flight checked against it must fly
   j["seconds_total"] = run.seconds;
   j["complete"] = !run.interrupted;
@@ -323,6 +369,33 @@ CertificateCheck check_flight(const nlohmann::json& cert, const Trajectory& t, c
   return out;
 }
 
+namespace {
+
+std::string horizon_markdown(const HorizonFalsifierResult& h, const std::string& replay_prefix) {
+  int flown = 0;
+  for (const FalsifierTrial& t : h.trials) flown += t.simulations;
+  std::string md = "\n## Horizon falsifier\n\nEvery channel at once over the horizon [0, " + fmt6(h.horizon) +
+                   " s] (horizon_falsifier.hpp: per-sample windows at each channel's worst time, bang-bang carriers "
+                   "near the outer oscillator's frequency, delta_z modulated by the attitude's sign), objective " +
+                   to_string(h.objective) + ", " + std::to_string(h.dimension) + " decision variables; " +
+                   std::to_string(h.trials.size()) + " trials, " + std::to_string(flown) +
+                   " simulations flown; falsification rate " + fmt(h.falsification_rate) + " (J > " + fmt(h.threshold) + ")" +
+                   (h.median_simulations_to_falsify ? ", median " + fmt(*h.median_simulations_to_falsify) + " simulations" : "") +
+                   ".\n\n";
+  auto fmt10 = [](double v) { return fmt(v, "%.10g"); };  // a ratio near 1 needs its digits
+  md += "- Best signal against the certificate: " + fmt10(h.witness.ratio) + " of " + h.witness.bound + " at t = " +
+        fmt6(h.witness.t) + " s on CVODE (" + fmt10(h.witness_fine) + " at tolerances / 100, lower end " +
+        fmt10(h.witness_low) + "; " + fmt10(h.best_search) + " is the objective on the search integrator)" +
+        (h.contradiction ? " **CONTRADICTION: a flight leaves the certificate**" : "") + ".\n";
+  md += "- Its outer loop: " + fmt(h.outer_to_nominal) + " times the nominal flight's (" + h.outer_quantity + "), " +
+        fmt(h.outer_to_enclosure) + " of the certified enclosure.\n";
+  md += "- Replay: `" + replay_prefix + " --disturbance-table witness_horizon.csv --T " + fmt6(h.replay.sim.T) +
+        " --integrator cvode --out replay_horizon`\n";
+  return md;
+}
+
+}  // namespace
+
 std::string certify_markdown(const CertifyRun& run, const std::string& replay_prefix) {
   const Scenario& s = run.scenario;
   std::string md = run.interrupted ? "# Certificates of the quasi-sliding band (INCOMPLETE: interrupted; the "
@@ -403,6 +476,7 @@ std::string certify_markdown(const CertifyRun& run, const std::string& replay_pr
           " s.\n  Replay: `" + replay_prefix + " --disturbance-table witness_" + kChannelNames[v.channel] +
           ".csv --T " + fmt6(f.replay.sim.T) + " --integrator cvode --out replay_" + kChannelNames[v.channel] + "`\n";
   }
+  if (run.horizon) md += horizon_markdown(*run.horizon, replay_prefix);
   md += "\nComputed in " + fmt(run.seconds) + " s.\n";
   return md;
 }
@@ -414,6 +488,7 @@ void write_certify(const CertifyRun& run, const std::filesystem::path& dir, cons
                               v.falsifier->witness);
     }
   }
+  if (run.horizon) write_disturbance_table((dir / "witness_horizon.csv").string(), run.horizon->signal);
   write_file_atomic(dir / "certify.json", to_json(run).dump(2) + "\n");
   write_file_atomic(dir / "certify.md", certify_markdown(run, replay_prefix));
 }

@@ -298,6 +298,25 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
 /// from it by the flown code's rounding only.
 std::optional<double> exact_replay_peak(const Scenario& s, int c, const DisturbanceTable& table, long samples);
 
+/// A flight against every bound a certificate states, at the samples each covers (the rule of
+/// `simulate --check-certificate`): per channel with a band |S_c|, |e_c| and the commanded
+/// torque or thrust at t_k <= until (t_k < until where the status is `certified up to T_cert`);
+/// the outer loop's |e_x|, |e_y|, |phi|, |theta| and its twelve enclosure quantities to the
+/// latest `until` of the channels reading it, with that channel's rule. `ratio` is the largest
+/// peak / bound (> 1: the flight leaves the certificate), `bound` names it and `t` is the
+/// sample's instant (s; the enclosure's rates and differences are not located: the horizon's
+/// end). A flight that ends before the horizon with a status other than ok leaves the
+/// certificate too (it proves the flight flies on): `failed`, with the ratio over the samples
+/// it has. Point values, no integration error bar (the caller's).
+struct FlightRatio {
+  double ratio = 0.0;
+  std::string bound;
+  double t = 0.0;
+  bool failed = false;
+  bool leaves() const { return failed || ratio > 1.0; }
+};
+FlightRatio flight_ratio(const Certificate& cert, const Trajectory& flight, const Scenario& s);
+
 nlohmann::json to_json(const Certificate& c);
 
 }  // namespace vtol

@@ -168,6 +168,10 @@ Scenario ladder_rung(const Scenario& s);
 Scenario falsifier_flight(const Scenario& s, int channel, long target_k, const std::vector<double>& v,
                           IntegratorKind integrator);
 
+/// Seed (c) of the header: x_i = sgn(h A^j b), j = W - 1 - i, the ZOH loop's linear optimum
+/// for a peak of S_c W samples after the window's first (units of d_c, entries +-1).
+std::vector<double> zoh_linear_optimum(const Scenario& s, int channel, int W);
+
 /// J = max |S_c(k)| over the logged samples k* - W <= k <= k*.
 double window_peak(const Trajectory& traj, int channel, long target_k, int window);
 

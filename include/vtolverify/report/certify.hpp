@@ -25,6 +25,7 @@
 
 #include "vtolverify/analysis/certificate.hpp"
 #include "vtolverify/analysis/falsifier.hpp"
+#include "vtolverify/analysis/horizon_falsifier.hpp"
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/sim/trajectory.hpp"
 
@@ -35,6 +36,9 @@ struct CertifyRunOptions {
   CertifyOptions certificate;
   FalsifierOptions falsifier;
   bool falsify = true;
+  // The horizon falsifier (horizon_falsifier.hpp) after the channels, on the hybrid plant
+  // where a channel is certified; its budget 0: not run.
+  HorizonFalsifierOptions horizon{.budget = 0};
 };
 
 struct ChannelVerdict {
@@ -58,6 +62,8 @@ struct CertifyRun {
   std::vector<ChannelVerdict> channels;
   double seconds = 0.0;
   bool interrupted = false;  // a stop request cut the falsifier's trials short (its results are partial)
+  std::optional<HorizonFalsifierResult> horizon;  // when asked for and something is certified
+  bool contradiction() const;  // a witness, or the horizon witness, out of its certificate
 };
 
 /// Certifies and falsifies the scenario's channels. The falsifier counts a trial falsified
@@ -93,8 +99,8 @@ CertificateCheck check_flight(const nlohmann::json& certificate, const Trajector
                               const Scenario& s);
 /// certify.md: the sandwich table, the assumptions, the falsifier's protocol and the replay.
 std::string certify_markdown(const CertifyRun& run, const std::string& replay_prefix);
-/// Writes certify.json, certify.md and witness_<channel>.csv (one per falsified channel)
-/// into `dir`. `replay_prefix` is the `vtolverify simulate ...` command that reproduces the
+/// Writes certify.json, certify.md, witness_<channel>.csv (one per falsified channel) and
+/// witness_horizon.csv (the horizon falsifier's, every channel) into `dir`. `replay_prefix` is the `vtolverify simulate ...` command that reproduces the
 /// scenario; the witness file and its flight time are appended per channel.
 void write_certify(const CertifyRun& run, const std::filesystem::path& dir, const std::string& replay_prefix);
 
