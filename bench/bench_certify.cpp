@@ -205,8 +205,16 @@ void horizon_search(int trials, int budget, int jobs) {
               trials, budget);
   for (const char* g : {"paper86", "paper84"}) {
     const Scenario s = cell(g, 0.001);
-    const Certificate cert = certify(s, {0, 1, 2, 3});
-    for (HorizonObjective obj : {HorizonObjective::certificate, HorizonObjective::outer_excursion}) {
+    // psi's |e| bound is reached to 1e-10 by its linear optimum (an exact supremum), so it
+    // decides the ratio over every bound; without psi certified the search is on the rest
+    // (psi's disturbance still flies).
+    const Certificate all = certify(s, {0, 1, 2, 3}), no_psi = certify(s, {0, 1, 2});
+    const std::tuple<const char*, HorizonObjective, const Certificate*> rows[] = {
+        {"certificate", HorizonObjective::certificate, &all},
+        {"certificate without psi", HorizonObjective::certificate, &no_psi},
+        {"outer excursion", HorizonObjective::outer_excursion, &all}};
+    for (const auto& [label, obj, cp] : rows) {
+      const Certificate& cert = *cp;
       HorizonFalsifierOptions o;
       o.objective = obj;
       o.trials = trials;
@@ -217,7 +225,7 @@ void horizon_search(int trials, int budget, int jobs) {
       for (const FalsifierTrial& t : r.trials) mean += t.simulations;
       mean /= static_cast<double>(r.trials.size());
       std::printf("| %s | 0.001 | %s | %zu | %.2f | %s | %.1f | %.9f | %.9f (%.9f) | %s | %.4f | %s | %.4f | %.0f |\n", g,
-                  to_string(obj), r.dimension, r.falsification_rate,
+                  label, r.dimension, r.falsification_rate,
                   r.median_simulations_to_falsify ? std::to_string(*r.median_simulations_to_falsify).c_str() : "-", mean,
                   r.best_search, r.witness.ratio, r.witness_low, r.witness.bound.c_str(), r.outer_to_nominal,
                   r.outer_quantity.c_str(), r.outer_to_enclosure, r.seconds);
