@@ -276,6 +276,39 @@ BOOST_AUTO_TEST_CASE(admissible_ts_euler_edges_are_two_over_lambda) {
   BOOST_TEST(adm[0].first_failing.empty());  // z holds up to t_max
 }
 
+// The zoh design (errata E28) under ZOH: its loop's eigenvalues are kappa = k1 - t_s k2 and
+// the surface mode (2 - t_s lambda) / (2 + t_s lambda), inside the unit disc for every
+// t_s lambda > 0, so the Euler surface's |1 - t_s lambda| < 1 is shown, not counted, and each
+// sliding channel's edge is |k1 - t_s k2| = 1: for (84) (k1 = -0.5) t_s = 0.5 / k2, i.e.
+// 100 ms for phi (k2 = 5), 50 ms for theta (10), 71.43 ms for psi (7), and z (k1 = -1e-5,
+// k2 = 1) holds to t_max. To 2e-9 as above. The whole loop's answer also counts the x/y
+// cascade, which ends it first (19.5 ms: the suite's cascade radius, checked elsewhere).
+BOOST_AUTO_TEST_CASE(admissible_ts_of_the_zoh_design_are_the_reaching_laws) {
+  Scenario s = with_gains("paper84", 0.001);
+  s.controller.design_model = DesignModel::zoh;
+  for (const Condition& c : check_gains(s)) {
+    if (c.id == "lambda_convergence") BOOST_TEST(!decides_admissibility(c, s.controller.type, LoopModel::zoh), c.channel);
+  }
+  Scenario e = with_gains("paper84", 0.001);
+  for (const Condition& c : check_gains(e)) {
+    if (c.id == "lambda_convergence") BOOST_TEST(decides_admissibility(c, e.controller.type, LoopModel::zoh), c.channel);
+  }
+  const auto adm = admissible_ts(s, LoopModel::zoh, 0.001, 0.12, 1e-4, 1e-9);
+  BOOST_REQUIRE_EQUAL(adm.size(), 5u);
+  const double edge[4] = {0.12, 0.1, 0.05, 0.5 / 7.0};
+  for (int c = 0; c < 4; ++c) {
+    BOOST_TEST_CONTEXT("channel " << kChannelNames[c]) {
+      BOOST_REQUIRE_EQUAL(adm[c].admissible.size(), 1u);
+      BOOST_TEST(std::abs(adm[c].admissible[0].hi - edge[c]) < 2e-9);
+      if (c > 0) BOOST_TEST(adm[c].first_failing == std::string(kChannelNames[c]) + ".zoh_spectral_radius");
+    }
+  }
+  const auto whole = admissible_ts(s, LoopModel::zoh, 0.001, 0.12, 1e-4, 1e-9, AdmissibilityScope::whole_loop);
+  BOOST_REQUIRE_EQUAL(whole[4].admissible.size(), 1u);
+  BOOST_TEST(whole[4].admissible[0].hi < 0.05);  // below every sliding channel's edge
+  BOOST_TEST(whole[4].first_failing.find("cascade_zoh_spectral_radius") != std::string::npos, whole[4].first_failing);
+}
+
 // Under ZOH the edge is where the 2x2 loop leaves the unit disc. A second method: Jury's
 // criterion for z^2 - tr z + det (stable iff |det| < 1 and |tr| < 1 + det), with tr and det of
 // A_zoh written out from the derivation in admissibility.hpp, and the root found by plain

@@ -289,11 +289,14 @@ BOOST_AUTO_TEST_CASE(cli_tune_infeasible_and_bad_input) {
 }
 
 // --max-ts against a bisection of the ZOH radius done here: the counted conditions of a
-// tanh channel that depend on t_s are the radius of the design's ZOH loop and
-// 0 < t_s lambda < 2, so the answer is min(2 / lambda, the first t_s with rho >= 1),
-// scanned on a 1e-6 s grid and bisected to 1e-10 s. Tolerance: the CLI's edges are within
-// its documented 1e-7 s of the true edge (the JSON holds the double), the test's within
-// 1e-10 s: 2e-7 s.
+// tanh channel that depend on t_s are the radius of the design's ZOH loop and, for the
+// Euler design, 0 < t_s lambda < 2 (the zoh design's surface mode is stable for every
+// t_s lambda > 0, errata E28: not counted), so the answer is min(2 / lambda, the first t_s
+// with rho >= 1) for the Euler design and that first t_s for the zoh design (z's beyond the
+// 0.1 s searched), scanned on a 1e-6 s grid and bisected to 1e-10 s. Tolerance: the CLI's
+// edges are within its documented 1e-7 s of the true edge (the JSON holds the double), the
+// test's within 1e-10 s: 2e-7 s. The row "all" (the whole loop, the x/y cascade counted) ends
+// at or before every channel's edge.
 BOOST_AUTO_TEST_CASE(cli_max_ts_matches_a_radius_bisection) {
   const fs::path d = fresh_dir("maxts");
   const auto r = test::run_shell(kExe + " check-gains --gains paper84 --max-ts --json " + (d / "g.json").string() + " 2>&1");
@@ -303,7 +306,9 @@ BOOST_AUTO_TEST_CASE(cli_max_ts_matches_a_radius_bisection) {
   for (const DesignModel dm : {DesignModel::euler, DesignModel::zoh}) {
     for (int c = 0; c < kChannelCount; ++c) {
       auto unstable = [&](double t) { return !(spectral_radius(zoh_closed_loop(g.k1[c], g.k2[c], g.lambda[c], t, dm)) < 1.0); };
-      double edge = 2.0 / g.lambda[c];
+      const double t_max = 0.1;  // the CLI's search range
+      // (scanned a little beyond t_max: phi's zoh edge |k1 - t_s k2| = 1 is at t_max itself)
+      double edge = dm == DesignModel::euler ? 2.0 / g.lambda[c] : t_max + 1e-5;
       for (double t = 1e-5; t < edge; t += 1e-6) {
         if (!unstable(t)) continue;
         double lo = t - 1e-6, hi = t;
@@ -312,11 +317,22 @@ BOOST_AUTO_TEST_CASE(cli_max_ts_matches_a_radius_bisection) {
         break;
       }
       const nlohmann::json& e = j[dm == DesignModel::euler ? "euler" : "zoh"][kChannelNames[c]];
+      if (edge >= t_max) {
+        BOOST_TEST(e["result"].get<std::string>() == "at_least_t_max", kChannelNames[c]);
+        continue;
+      }
       BOOST_TEST_REQUIRE(e["result"].get<std::string>() == "edge", kChannelNames[c]);
       BOOST_TEST(std::abs(e["largest_ts"].get<double>() - edge) <= 2e-7,
                  kChannelNames[c] << " " << e["largest_ts"].get<double>() << " vs " << edge);
     }
+    const nlohmann::json& m = j[dm == DesignModel::euler ? "euler" : "zoh"];
+    for (const char* ch : kChannelNames) {
+      if (m[ch]["result"] == "edge") BOOST_TEST(m["all"]["largest_ts"].get<double>() <= m[ch]["largest_ts"].get<double>());
+    }
   }
+  // The zoh design's whole loop ends at the x/y cascade (19.5 ms), before its sliding loops.
+  BOOST_TEST(j["zoh"]["all"]["first_failing"].get<std::string>().find("cascade_zoh_spectral_radius") != std::string::npos);
+  BOOST_TEST(r.output.find("not a band or saturation guarantee") != std::string::npos, r.output);
 }
 
 // The tuned phi and theta loops keep the outer cascade stable under ZOH (outer_loop.hpp,

@@ -239,8 +239,19 @@ std::vector<Condition> check_gains(const Scenario& s) {
     }
     out.push_back(make(ch, "k1_nonzero", eq_k[c], "!=", k1, 0.0));
     out.push_back(make(ch, "lambda_positive", eq_surface[c], ">", lam, 0.0));
-    out.push_back(make(ch, "lambda_convergence", eq_lambda[c], "<", std::abs(1.0 - t_s * lam), 1.0,
-                       "|1 - t_s lambda| < 1, i.e. 0 < t_s lambda < 2 (errata E15)"));
+    {
+      // The Euler surface's mode 1 - t_s lambda. The law derived on the zoh model has the
+      // surface mode (2 - t_s lambda) / (2 + t_s lambda) instead, inside the unit disc for every
+      // t_s lambda > 0 (errata E28): there the condition is shown, not counted, and that
+      // law's t_s limit is its spectral radius's, |k1 - t_s k2| < 1.
+      Condition m = make(ch, "lambda_convergence", eq_lambda[c], "<", std::abs(1.0 - t_s * lam), 1.0,
+                         dm == DesignModel::zoh
+                             ? "information for the zoh design: its surface mode is (2 - t_s lambda) / (2 + t_s lambda), "
+                               "stable for every t_s lambda > 0 (errata E15, E28)"
+                             : "|1 - t_s lambda| < 1, i.e. 0 < t_s lambda < 2 (errata E15)");
+      m.informational = dm == DesignModel::zoh;
+      out.push_back(m);
+    }
     // t_s lambda = 1 is deadbeat (1 - t_s lambda = 0), not alternating: compare with a
     // relative allowance of 1e-12 for the rounding of the product.
     {

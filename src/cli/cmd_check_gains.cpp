@@ -167,8 +167,9 @@ nlohmann::json max_ts_of(const Scenario& base, DesignModel dm) {
   Scenario s = base;
   s.controller.design_model = dm;
   nlohmann::json out = nlohmann::json::object();
-  for (const TsAdmissibility& a : admissible_ts(s, LoopModel::zoh, kMaxTsMin, kMaxTsMax, kMaxTsStep, kMaxTsTol)) {
-    if (a.channel == "all") continue;
+  // Per sliding channel, and "all": every counted condition at once, the x/y cascade included.
+  for (const TsAdmissibility& a : admissible_ts(s, LoopModel::zoh, kMaxTsMin, kMaxTsMax, kMaxTsStep, kMaxTsTol,
+                                                AdmissibilityScope::whole_loop)) {
     const bool none = a.admissible.empty() || a.admissible.front().lo > kMaxTsMin;
     const bool open_end = !none && a.admissible.front().hi >= kMaxTsMax;
     out[a.channel] = {{"largest_ts", none ? nlohmann::json(nullptr) : nlohmann::json(a.admissible.front().hi)},
@@ -187,10 +188,13 @@ nlohmann::json print_max_ts(const Scenario& s) {
     const std::string r = c["result"];
     return r == "none" ? std::string("none") : r == "at_least_t_max" ? ">= " + fmt_num(kMaxTsMax) : fmt_num(c["largest_ts"]);
   };
-  for (const char* ch : kChannelNames) {
+  for (const char* ch : {"z", "phi", "theta", "psi", "all"}) {
     std::printf("%-6s %-16s %-16s %s | %s\n", ch, cell(eu[ch]).c_str(), cell(zo[ch]).c_str(),
                 eu[ch]["first_failing"].get<std::string>().c_str(), zo[ch]["first_failing"].get<std::string>().c_str());
   }
+  std::printf("all: every counted condition at once, the outer x/y cascade included (whole loop). These are "
+              "admissibility limits (linear stability and the gain conditions), not a band or saturation guarantee: "
+              "`certify` proves those.\n");
   return {{"t_min", kMaxTsMin}, {"t_max", kMaxTsMax}, {"step", kMaxTsStep}, {"tol", kMaxTsTol}, {"model", "zoh"},
           {"euler", eu}, {"zoh", zo}};
 }
