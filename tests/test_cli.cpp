@@ -608,6 +608,12 @@ BOOST_AUTO_TEST_CASE(values_with_units_are_refused_naming_the_unit) {
   }
   const Result of = run("certify --T 50s --out x");
   BOOST_TEST(contains(of.output, "--T: '50s' is not a number; T is in seconds: write 50\n"), of.output);
+  // A sample time of a second or more is taken as given, with a note naming milliseconds;
+  // below a second there is none.
+  const Result seven = run("check-gains --ts 7");
+  BOOST_TEST(contains(seven.output, "vtolverify: note: t_s = 7 s (--ts): sample times are in seconds; 7 ms would be "
+                                    "--ts 0.007\n"), seven.output);
+  BOOST_TEST(!contains(run("check-gains --ts 0.999").output, "note: t_s"));
 }
 
 // --jobs: 0 is all cores, a negative count is refused by every command that has it.

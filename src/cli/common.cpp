@@ -1,6 +1,7 @@
 #include "cli/common.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
@@ -185,6 +186,13 @@ Scenario resolve(const ScenarioArgs& a, const CLI::App& cmd, KeyOrigins& origins
     apply_disturbance_table_flag(a.disturbance_table, s, origins);
   }
   validate(s, origins);
+  // Sample times are in seconds: a t_s of a second or more is most likely milliseconds typed
+  // as seconds (--ts 7 for 7 ms). A note, not an error: such a loop can be meant.
+  if (s.sim.t_s >= 1.0) {
+    const auto o = origins.find("simulation.t_s");
+    std::fprintf(stderr, "vtolverify: note: t_s = %g s (%s): sample times are in seconds; %g ms would be --ts %g\n",
+                 s.sim.t_s, o != origins.end() ? o->second.c_str() : "the scenario", s.sim.t_s, s.sim.t_s / 1000.0);
+  }
   return s;
 }
 
