@@ -80,6 +80,17 @@ kill -KILL $pid
 wait $pid 2>/dev/null
 check "report.md after SIGKILL is the previous complete one" cmp -s rep/report.md rep.md.before
 
+echo "# tune: SIGINT during the first channel's search"
+"$EXE" tune --no-certify --budget 1000000 --out tun >tun.out 2>tun.err &
+pid=$!
+sleep 1
+stop_and_check tune $pid INT 130
+check "tuned.toml is marked INCOMPLETE, naming the channels it keeps" \
+  grep -q "^# INCOMPLETE: interrupted; the scenario's own gains kept on .*phi, theta, psi" tun/tuned.toml
+check "the channels never searched print 'not run', not NO" grep -qE '^psi +not run ' tun.out
+check "tune.md says which channel was not searched" grep -q 'Not searched' tun/tune.md
+check "tune.json says searched: false" test "$(json tun/tune.json "[c['searched'] for c in j['channels']][3]")" = False
+
 echo "# campaign: SIGINT, then a restart to the same rows as an uninterrupted campaign"
 # 24 CVODE flights of 10 s: about 1 s in all (10 s under the sanitizers), long enough to be
 # caught running.

@@ -304,7 +304,17 @@ TuneResult tune(const Scenario& s, const TuneOptions& o) {
   res.tuned.gains_preset = "tuned";
   res.feasible = true;
   for (int ch = 0; ch < kChannelCount; ++ch) {
-    const ChannelTune c = search_channel(s, ch, o);
+    if (stop_requested()) {  // never searched: the scenario's own gains stay
+      ChannelTune c;
+      c.channel = ch;
+      c.searched = false;
+      c.reason = "not searched: interrupted";
+      res.channels.push_back(c);
+      res.feasible = false;
+      continue;
+    }
+    ChannelTune c = search_channel(s, ch, o);
+    c.cut_short = stop_requested();
     res.channels.push_back(c);
     res.feasible = res.feasible && c.feasible;
     if (c.feasible) res.tuned = with_gains(res.tuned, ch, c.lambda, c.k1, c.k2);

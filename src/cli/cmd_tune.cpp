@@ -37,7 +37,8 @@ void print_tune(const TuneRun& run) {
   std::printf("%-6s %-9s %13s %13s %13s %13s\n", "chan", "feasible", "lambda", "k1", "k2", "objective");
   for (const ChannelTune& c : run.result.channels) {
     const Gains& g = run.result.tuned.controller.gains;
-    std::printf("%-6s %-9s %13s %13s %13s %13s\n", kChannelNames[c.channel], c.feasible ? "yes" : "NO",
+    const char* state = !c.searched ? "not run" : c.cut_short ? (c.feasible ? "yes (cut)" : "NO (cut)") : c.feasible ? "yes" : "NO";
+    std::printf("%-6s %-9s %13s %13s %13s %13s\n", kChannelNames[c.channel], state,
                 fmt_num(g.lambda[c.channel]).c_str(), fmt_num(g.k1[c.channel]).c_str(), fmt_num(g.k2[c.channel]).c_str(),
                 c.feasible ? fmt_num(c.objective).c_str() : "-");
   }

@@ -181,8 +181,9 @@ void toml_world(std::ostringstream& t, const Scenario& s) {
 
 }  // namespace
 
-std::string scenario_toml(const Scenario& s) {
+std::string scenario_toml(const Scenario& s, const std::string& incomplete) {
   std::ostringstream t;
+  if (!incomplete.empty()) t << "# INCOMPLETE: " << incomplete << "\n";
   t << "# Written by `vtolverify tune`: the resolved scenario with the tuned gains (units SI).\n\n";
   toml_run(t, s);
   toml_controller(t, s.controller);
@@ -207,6 +208,7 @@ nlohmann::json channel_json(const TuneRun& run, int c) {
     conds.push_back(j);
   }
   nlohmann::json j = {{"channel", kChannelNames[c]}, {"feasible", t.feasible}, {"reason", t.reason},
+                      {"searched", t.searched}, {"cut_short", t.cut_short},
                       {"tuned", gains_json(run.result.tuned.controller.gains, c)},
                       {"paper84", gains_json(Gains::paper84(), c)}, {"paper86", gains_json(Gains::paper86(), c)},
                       {"k2_max", tune_k2_max(run.input, c)}, {"conditions", conds},
@@ -247,7 +249,10 @@ std::string channel_markdown(const TuneRun& run, int c) {
   const ChannelTune& t = run.result.channels[c];
   const bool band = run.options.search.objective == TuneObjective::band;
   std::string md = std::string("\n## ") + kChannelNames[c] + "\n\n";
-  if (!t.feasible) return md + "**No admissible gains**: " + t.reason + ". The scenario's own gains are kept.\n";
+  if (!t.searched) return md + "**Not searched** (interrupted). The scenario's own gains are kept.\n";
+  if (!t.feasible) return md + "**No admissible gains**" + (t.cut_short ? " found before the interruption" : "") + ": " +
+                          t.reason + ". The scenario's own gains are kept.\n";
+  if (t.cut_short) md += "The search was cut short by the interruption: the best gains it had found.\n\n";
   md += "| gains | (lambda [1/s], k1, k2 [" + std::string(k2_unit(c)) + "]) |\n|---|---|\n";
   md += "| tuned | " + gains_cell(run.result.tuned.controller.gains, c) + " |\n";
   md += "| (84) | " + gains_cell(Gains::paper84(), c) + " |\n| (86) | " + gains_cell(Gains::paper86(), c) + " |\n\n";
@@ -372,7 +377,19 @@ std::vector<Figure> admissible_figures(const TuneRun& run) {
 }
 
 std::vector<FigureResult> write_tune(const TuneRun& run, const std::filesystem::path& dir) {
-  write_file_atomic(dir / "tuned.toml", scenario_toml(run.result.tuned));
+  std::string incomplete;
+  if (run.interrupted) {
+    incomplete = "interrupted; ";
+    std::string kept, cut;
+    for (const ChannelTune& c : run.result.channels) {
+      if (!c.searched || !c.feasible) kept += std::string(kept.empty() ? "" : ", ") + kChannelNames[c.channel];
+      else if (c.cut_short) cut += std::string(cut.empty() ? "" : ", ") + kChannelNames[c.channel];
+    }
+    incomplete += kept.empty() ? "every channel was searched" : "the scenario's own gains kept on " + kept;
+    if (!cut.empty()) incomplete += "; the search of " + cut + " was cut short";
+    incomplete += " (tune.md)";
+  }
+  write_file_atomic(dir / "tuned.toml", scenario_toml(run.result.tuned, incomplete));
   write_file_atomic(dir / "tune.json", to_json(run).dump(2) + "\n");
   write_file_atomic(dir / "tune.md", tune_markdown(run));
   std::vector<FigureResult> figs;

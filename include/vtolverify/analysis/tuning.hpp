@@ -47,6 +47,8 @@ struct ChannelTune {
   double lambda = 0, k1 = 0, k2 = 0;  // 1/s, -, units of S / s (m/s^2 or rad/s^2)
   double objective = 0;            // tune_band at the chosen point (units of S), or 1 - rho
   std::string reason;              // why infeasible: the first condition no gains can meet
+  bool searched = true;            // false: a stop request came before this channel's search
+  bool cut_short = false;          // a stop request ended its search before the budget
 };
 
 struct TuneResult {
