@@ -237,9 +237,20 @@ BOOST_AUTO_TEST_CASE(the_horizon_witness_is_checked_against_its_certificate) {
   BOOST_TEST(h.at("witness_ratio").get<double>() <= 1.0);
   BOOST_TEST(fs::exists(d / "witness_horizon.csv"));
   BOOST_TEST(vtol::test::slurp(d / "certify.md").find("--disturbance-table witness_horizon.csv") != std::string::npos);
-  BOOST_TEST(run("simulate --gains paper86 --feedforward consistent --T 3 --integrator cvode --disturbance-table " +
-                     (d / "witness_horizon.csv").string() + " --check-certificate " + (d / "certify.json").string() +
-                     " --out " + (d / "replay").string(), &out) == 0, out);
+  BOOST_TEST(run("simulate --gains paper86 --feedforward consistent --T " +
+                     std::to_string(h.at("witness_flight_time_s").get<double>()) +
+                     " --integrator cvode --disturbance-table " + (d / "witness_horizon.csv").string() +
+                     " --check-certificate " + (d / "certify.json").string() + " --out " + (d / "replay").string(),
+                 &out) == 0, out);
+  // The outer objective, and the Euler plant, where nothing is searched and certify says why.
+  BOOST_TEST_REQUIRE(run("certify --gains paper86 --feedforward consistent --T 3 --channels z,psi --trials 1 --budget 20 "
+                         "--horizon-budget 20 --horizon-objective outer --out " + (d / "outer").string(), &out) == 0, out);
+  const nlohmann::json o = nlohmann::json::parse(vtol::test::slurp(d / "outer" / "certify.json")).at("horizon_falsifier");
+  BOOST_TEST(o.at("objective") == "outer excursion");
+  BOOST_TEST(o.at("outer_to_nominal").get<double>() > 0.0);
+  BOOST_TEST_REQUIRE(run("certify --plant euler --gains paper86 --feedforward consistent --T 3 --channels psi "
+                         "--horizon-budget 20 --out " + (d / "euler").string(), &out) == 0, out);
+  BOOST_TEST(out.find("horizon falsifier not run: the horizon falsifier searches the true plant only") != std::string::npos, out);
 }
 
 BOOST_AUTO_TEST_CASE(bad_input_exits_2) {
@@ -264,6 +275,8 @@ BOOST_AUTO_TEST_CASE(bad_input_exits_2) {
   BOOST_TEST(out.find("--horizon-budget: must be >= 0") != std::string::npos, out);
   BOOST_TEST(run("certify --horizon-budget 3 --out " + d.string(), &out) == 2);  // below one population (18)
   BOOST_TEST(out.find("--horizon-budget: at least 18 (one CMA-ES population), got 3") != std::string::npos, out);
+  BOOST_TEST(run("certify --horizon-budget 20 --no-falsify --out " + d.string(), &out) == 2);
+  BOOST_TEST(out.find("not with --no-falsify") != std::string::npos, out);
   BOOST_TEST(run("certify --horizon-objective band --out " + d.string(), &out) == 2);
   BOOST_TEST(out.find("'band' is not one of certificate, outer") != std::string::npos, out);
   BOOST_TEST(run("certify --ts -1 --out " + d.string(), &out) == 2);

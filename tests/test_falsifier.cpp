@@ -354,9 +354,9 @@ BOOST_AUTO_TEST_CASE(flight_ratio_takes_every_bound_at_the_samples_it_covers) {
   r = flight_ratio(cert, tr, s);
   BOOST_CHECK_CLOSE_FRACTION(r.ratio, 1.5, 1e-15);
   BOOST_CHECK(r.leaves() && !r.failed);
-  cert.channels[0].band = 4.0;  // the torque bound decides: 6 / 10
+  cert.channels[0].band = 4.0;  // 3 / 4, still above the torque's 6 / 10
   r = flight_ratio(cert, tr, s);
-  BOOST_CHECK_CLOSE_FRACTION(r.ratio, 0.75, 1e-15);  // 3 / 4 still above 0.6
+  BOOST_CHECK_CLOSE_FRACTION(r.ratio, 0.75, 1e-15);
   cert.channels[0].band = 8.0;
   r = flight_ratio(cert, tr, s);
   BOOST_CHECK_CLOSE_FRACTION(r.ratio, 0.6, 1e-15);
@@ -369,12 +369,26 @@ BOOST_AUTO_TEST_CASE(flight_ratio_takes_every_bound_at_the_samples_it_covers) {
   r = flight_ratio(cert, tr, s);
   BOOST_CHECK_CLOSE_FRACTION(r.ratio, 3.0, 1e-15);
   BOOST_CHECK_EQUAL(r.bound, "|e_x|");
-  // A flight that fails within the horizon leaves the certificate, whatever its ratios.
-  tr.samples[1].X[kX] = 0.0;
+  tr.samples[1].X[kX] = 0.0;  // and the y axis against e[0] = 1 m: 2.5 m
+  tr.samples[1].X[kY] = 2.5;
+  r = flight_ratio(cert, tr, s);
+  BOOST_CHECK_CLOSE_FRACTION(r.ratio, 2.5, 1e-15);
+  BOOST_CHECK_EQUAL(r.bound, "|e_y|");
+  tr.samples[1].X[kY] = 0.0;
+  // A flight that fails leaves the certificate when the first sample it did not reach is
+  // covered: with t_s = 0.1 s and samples k = 0, 1 that is t = 0.2 s, inside t_k <= 0.2 (the
+  // status "certified") but not inside t_k < 0.2.
+  s.sim.t_s = 0.1;
   tr.samples.pop_back();
   tr.status = RunStatus::diverged;
   r = flight_ratio(cert, tr, s);
   BOOST_CHECK(r.failed && r.leaves());
+  cert.channels[0].status = "certified up to T_cert";
+  BOOST_CHECK(!flight_ratio(cert, tr, s).failed);
+  cert.channels[0].until = 0.3;
+  BOOST_CHECK(flight_ratio(cert, tr, s).failed);
+  tr.status = RunStatus::solver_failure;  // numerical, not the flight's
+  BOOST_CHECK(!flight_ratio(cert, tr, s).failed);
   tr.status = RunStatus::interrupted;  // a stop request is not a result
   BOOST_CHECK(!flight_ratio(cert, tr, s).failed);
 }
@@ -446,11 +460,19 @@ BOOST_AUTO_TEST_CASE(the_horizon_witness_is_admissible_and_replays) {
   HorizonFalsifierOptions o = small_search();
   o.objective = HorizonObjective::outer_excursion;
   const HorizonFalsifierResult r = falsify_horizon(s, cert, o);
-  BOOST_REQUIRE_EQUAL(static_cast<long>(r.signal.rows.size()), s.sample_count());
+  // One row per sample flown: t_k <= T (simulate logs t_k < T, so the flight runs to T + t_s).
+  BOOST_REQUIRE_EQUAL(static_cast<long>(r.signal.rows.size()), s.sample_count() + 1);
+  BOOST_CHECK_CLOSE_FRACTION(r.replay.sim.T, s.sim.T + s.sim.t_s, 1e-15);
   const DistVec d = s.disturbance.bounds();
+  std::array<double, 4> reached{};
   for (const auto& row : r.signal.rows) {
-    for (int c = 0; c < kChannelCount; ++c) BOOST_REQUIRE_LE(std::abs(row[c]), d[c]);
+    for (int c = 0; c < kChannelCount; ++c) {
+      BOOST_REQUIRE_LE(std::abs(row[c]), d[c]);
+      reached[c] = std::max(reached[c], std::abs(row[c]));
+    }
   }
+  // Scaled by d_c, not below it: the windows' seeds are at +-1, so every channel reaches d_c.
+  for (int c = 0; c < kChannelCount; ++c) BOOST_CHECK_EQUAL(reached[c], d[c]);
   for (int c = 0; c < kChannelCount; ++c) {
     BOOST_CHECK(r.replay.disturbance.ch[c].kind == DistKind::table);
     BOOST_CHECK_EQUAL(r.replay.disturbance.ch[c].amplitude, d[c]);
@@ -461,16 +483,37 @@ BOOST_AUTO_TEST_CASE(the_horizon_witness_is_admissible_and_replays) {
   BOOST_CHECK_GE(r.best_search, 1.0);
 }
 
+// Each refusal names its problem.
 BOOST_AUTO_TEST_CASE(the_horizon_falsifier_refuses_bad_input) {
   const Scenario s = short_paper86();
+  auto refuses = [](auto f, const std::string& what) {
+    try {
+      f();
+    } catch (const std::invalid_argument& e) {
+      BOOST_CHECK_MESSAGE(std::string(e.what()).find(what) != std::string::npos, e.what());
+      return;
+    }
+    BOOST_ERROR("no refusal: " << what);
+  };
   Certificate none = certify(s, {kChPsi});
   none.channels[0].band.reset();
-  BOOST_CHECK_THROW(falsify_horizon(s, none, small_search()), std::invalid_argument);
+  refuses([&] { falsify_horizon(s, none, small_search()); }, "certifies no channel");
   const Certificate cert = certify(s, {kChPsi});
   HorizonFalsifierOptions o = small_search();
   o.budget = 3;
-  BOOST_CHECK_THROW(falsify_horizon(s, cert, o), std::invalid_argument);
+  refuses([&] { falsify_horizon(s, cert, o); }, "the budget (3) is below the population");
   o = small_search();
   o.window = 0;
-  BOOST_CHECK_THROW(falsify_horizon(s, cert, o), std::invalid_argument);
+  refuses([&] { falsify_horizon(s, cert, o); }, "window must be at least 1");
+  o = small_search();
+  o.trials = 0;
+  refuses([&] { falsify_horizon(s, cert, o); }, "trials and threads must be at least 1");
+  Scenario calm = s;
+  for (ChannelDisturbance& c : calm.disturbance.ch) c.amplitude = 0.0;
+  refuses([&] { falsify_horizon(calm, cert, small_search()); }, "every disturbance bound d_c is 0");
+  Certificate rest = cert;
+  rest.nominal_outer = OuterEnvelope{};
+  o = small_search();
+  o.objective = HorizonObjective::outer_excursion;
+  refuses([&] { falsify_horizon(s, rest, o); }, "outer loop is at rest");
 }

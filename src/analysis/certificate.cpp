@@ -230,9 +230,13 @@ FlightRatio flight_ratio(const Certificate& cert, const Trajectory& tr, const Sc
       against(c == kChZ ? std::string("|u_t|") : "|tau_" + name + "|", *cc.torque_bound, cc.until, strict,
               [u](const Sample& m) { return m.ctrl.u_cmd[u]; });
     }
-    const double last = tr.samples.empty() ? 0.0 : tr.samples.back().t;
-    const bool failed = tr.status != RunStatus::ok && tr.status != RunStatus::interrupted;
-    if (failed && (strict ? last < cc.until : last <= cc.until)) ends = true;
+    // A failure leaves the certificate when the first sample the flight did not reach is one
+    // the bound covers: (k_last + 1) t_s, the formula T_cert is formed with. A solver's failure
+    // is numerical, not the flight's: it says nothing about the certificate.
+    const double next = tr.samples.empty() ? 0.0 : static_cast<double>(tr.samples.back().k + 1) * s.sim.t_s;
+    const bool failed = tr.status == RunStatus::diverged || tr.status == RunStatus::attitude_singularity ||
+                        tr.status == RunStatus::nonfinite;
+    if (failed && (strict ? next < cc.until : next <= cc.until)) ends = true;
   }
   if (outer_until > 0.0 && cert.T_cert > 0.0) {
     against("|e_x|", cert.outer.e[1], outer_until, outer_strict, [](const Sample& m) { return m.X[kX] - m.ref[0].pos; });
@@ -245,7 +249,8 @@ FlightRatio flight_ratio(const Certificate& cert, const Trajectory& tr, const Sc
   }
   if (ends) {
     worst.failed = true;
-    worst.bound = std::string("the flight ends ") + to_string(tr.status) + " (" + worst.bound + ")";
+    worst.bound = std::string("the flight ends ") + to_string(tr.status) +
+                  (worst.bound.empty() ? std::string() : " (largest ratio: " + worst.bound + ")");
     worst.t = tr.samples.empty() ? 0.0 : tr.samples.back().t;
   }
   return worst;

@@ -24,15 +24,15 @@ std::size_t carrier_params(int c) { return c == kChZ ? 4u : 3u; }
 
 // What every flight of a search shares: the flight's base scenario and the signal's layout.
 struct Layout {
-  Scenario base;  // kinds table on every channel, T = T_h
-  long N = 0;     // samples of the horizon
+  Scenario base;  // kinds table on every channel, T = T_h + t_s (the sample at T_h flown)
+  long N = 0;     // samples flown, k = 0 .. N-1
   int W = 0;
-  double omega0 = 0.0;
+  double omega_x = 0.0, omega_y = 0.0;  // sqrt(g lambda_x1), sqrt(g lambda_y1) (rad/s)
   std::array<double, 4> d{};
   std::array<long, 4> kstar{-1, -1, -1, -1};
   std::array<std::size_t, 4> offset{};  // channel c's first decision variable
   std::size_t n = 0;
-  std::vector<double> sgn_theta, sgn_phi;  // of the calm flight, per sample (0 beyond it)
+  std::vector<double> sgn_theta, sgn_phi;  // of the calm flight, per sample (+1 at 0; 1 beyond it)
 };
 
 // T_h: the largest `until` of the certified channels (cert.T where one holds for all time),
@@ -48,10 +48,11 @@ double horizon_of(const Scenario& s, const Certificate& cert) {
 Layout make_layout(const Scenario& s, double T_h, int W) {
   Layout L;
   L.base = s;
-  L.base.sim.T = T_h;
+  L.base.sim.T = T_h + s.sim.t_s;  // simulate logs t_k < T: one more sample reaches t_k = T_h
   L.N = L.base.sample_count();
   L.W = W;
-  L.omega0 = std::sqrt(s.plant.g * s.controller.gains.lambda_x1);
+  L.omega_x = std::sqrt(s.plant.g * s.controller.gains.lambda_x1);
+  L.omega_y = std::sqrt(s.plant.g * s.controller.gains.lambda_y1);
   FalsifierOptions fo;
   fo.window = W;
   fo.calm = std::make_shared<const Trajectory>(falsifier_calm_flight(L.base));
@@ -84,9 +85,11 @@ std::shared_ptr<DisturbanceTable> signal_of(const Layout& L, const std::vector<d
   for (int c = 0; c < kChannelCount; ++c) {
     if (L.kstar[c] < 0) continue;
     const std::size_t o = L.offset[c], w = o + carrier_params(c);
-    const double a = x[o], omega = L.omega0 * std::pow(4.0, x[o + 1]), phase = kPi * x[o + 2];
     const double mu = c == kChZ ? x[o + 3] : 0.0;
     const std::vector<double>* mod = mu > 1.0 / 3.0 ? &L.sgn_theta : mu < -1.0 / 3.0 ? &L.sgn_phi : nullptr;
+    // The oscillator the carrier drives: y through phi (and z's pump by sgn phi), x otherwise.
+    const double omega0 = c == kChPhi || mod == &L.sgn_phi ? L.omega_y : L.omega_x;
+    const double a = x[o], omega = omega0 * std::pow(4.0, x[o + 1]), phase = kPi * x[o + 2];
     const long first = L.kstar[c] - L.W;
     for (long k = 0; k < L.N; ++k) {
       double v;
@@ -186,6 +189,11 @@ HorizonFalsifierResult falsify_horizon(const Scenario& s, const Certificate& cer
   const bool against_cert = o.objective == HorizonObjective::certificate;
   const double T_h = against_cert ? horizon_of(s, cert) : s.sim.T;
   check(T_h > 0.0, "the certificate certifies no channel: no bound to falsify");
+  if (!against_cert) {
+    const OuterEnvelope& n = cert.nominal_outer;
+    check(n.e[0] > 0.0 || n.e[1] > 0.0 || n.r[0] > 0.0 || n.r[1] > 0.0,
+          "the nominal flight's outer loop is at rest: no excursion to compare with");
+  }
   check(o.window >= 1, "window must be at least 1 sample");
   check(o.trials >= 1 && o.threads >= 1, "trials and threads must be at least 1");
   const Layout L = make_layout(s, T_h, o.window);
@@ -225,13 +233,19 @@ HorizonFalsifierResult falsify_horizon(const Scenario& s, const Certificate& cer
   r.witness = flight_ratio(cert, w, r.replay);
   const FlightRatio f = flight_ratio(cert, fine, r.replay);
   r.witness_fine = f.ratio;
-  // Rungs that end differently estimate nothing: no lower end.
-  r.witness_low = w.status != fine.status ? 0.0
-                                          : std::max(0.0, std::min(r.witness.ratio, f.ratio) - std::abs(r.witness.ratio - f.ratio));
+  // Rungs that end differently estimate nothing: no lower end. Both infinite (a peak above 0
+  // against a stated bound of 0): the lower end is infinite; one of them: no estimate.
+  const double a = r.witness.ratio, b = f.ratio;
+  r.witness_low = w.status != fine.status     ? 0.0
+                  : std::isinf(a) && std::isinf(b) ? std::numeric_limits<double>::infinity()
+                  : std::isinf(a) || std::isinf(b) ? 0.0
+                                               : std::max(0.0, std::min(a, b) - std::abs(a - b));
   r.contradiction = (w.status == fine.status && r.witness.failed && f.failed) || r.witness_low > 1.0;
   const OuterEnvelope m = measure_outer_envelope(w, r.replay);
   std::tie(r.outer_to_nominal, r.outer_quantity) = excursion(m, cert.nominal_outer);
-  r.outer_to_enclosure = cert.T_cert > 0.0 ? outer_ratio(measure_outer_envelope(w, r.replay, cert.T_cert), cert.outer) : 0.0;
+  // The enclosure holds at t_k < T_cert (where the proof ends short of T) or t_k <= T.
+  const double enclosed = cert.T_cert < cert.T ? std::nextafter(cert.T_cert, 0.0) : cert.T_cert;
+  r.outer_to_enclosure = cert.T_cert > 0.0 ? outer_ratio(measure_outer_envelope(w, r.replay, enclosed), cert.outer) : 0.0;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return r;
 }

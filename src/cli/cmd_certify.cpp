@@ -74,6 +74,9 @@ int cmd_certify(const ScenarioArgs& a, const CertifyArgs& ca, const CLI::App& cm
       throw ScenarioError("--trials >= 1, --budget >= 2 and --window >= 1 are needed");
     }
     if (ca.phases < 1) throw ScenarioError("--phases: must be >= 1, got " + std::to_string(ca.phases));
+    if (ca.horizon_budget > 0 && ca.no_falsify) {
+      throw ScenarioError("--horizon-budget: the horizon falsifier is a falsifier; not with --no-falsify");
+    }
     if (ca.horizon_budget < 0) {
       throw ScenarioError("--horizon-budget: must be >= 0 (0: no horizon search), got " + std::to_string(ca.horizon_budget));
     }
@@ -131,6 +134,7 @@ int cmd_certify(const ScenarioArgs& a, const CertifyArgs& ca, const CLI::App& cm
                 num(v.certificate.band).c_str(), num(v.tightness).c_str(), v.verdict.c_str());
     if (!v.certificate.band) std::printf("       undecided: %s\n", v.certificate.reason.c_str());
   }
+  if (!run.horizon_skipped.empty()) std::printf("horizon falsifier not run: %s\n", run.horizon_skipped.c_str());
   if (run.horizon) {
     std::printf("horizon falsifier (%s): best %s of %s on CVODE (lower end %s), outer loop %s x nominal\n",
                 to_string(run.horizon->objective), fmt_num(run.horizon->witness.ratio).c_str(),

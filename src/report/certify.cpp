@@ -83,8 +83,17 @@ CertifyRun run_certify(const Scenario& s, const CertifyRunOptions& o) {
   }
   const bool certified = std::any_of(run.certificate.channels.begin(), run.certificate.channels.end(),
                                      [](const ChannelCertificate& c) { return c.band.has_value(); });
-  if (o.horizon.budget > 0 && s.sim.plant == PlantKind::hybrid && certified && !stop_requested()) {
-    run.horizon = falsify_horizon(s, run.certificate, o.horizon);
+  if (o.falsify && o.horizon.budget > 0) {
+    const DistVec d = s.disturbance.bounds();
+    if (s.sim.plant != PlantKind::hybrid) {
+      run.horizon_skipped = "the horizon falsifier searches the true plant only (this scenario flies the Euler plant)";
+    } else if (!certified) {
+      run.horizon_skipped = "no channel is certified: no bound to falsify";
+    } else if (d.maxCoeff() <= 0.0) {
+      run.horizon_skipped = "every disturbance bound d_c is 0: nothing to search";
+    } else if (!stop_requested()) {
+      run.horizon = falsify_horizon(s, run.certificate, o.horizon);
+    }
   }
   run.interrupted = stop_requested();
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -132,6 +141,7 @@ nlohmann::json to_json(const HorizonFalsifierResult& h) {
           {"outer_to_nominal", finite_or_null(h.outer_to_nominal)},
           {"outer_quantity", h.outer_quantity},
           {"outer_to_enclosure", finite_or_null(h.outer_to_enclosure)},
+          {"target_k", h.target_k},
           {"witness_file", "witness_horizon.csv"},
           {"witness_flight_time_s", h.replay.sim.T},
           {"seconds", h.seconds}};
@@ -178,6 +188,7 @@ nlohmann::json to_json(const CertifyRun& run) {
     j["verdicts"].push_back(w);
   }
   j["horizon_falsifier"] = run.horizon ? to_json(*run.horizon) : nlohmann::json(nullptr);
+  if (!run.horizon_skipped.empty()) j["horizon_falsifier_skipped"] = run.horizon_skipped;
   j["scenario"] = to_json(run.scenario);  // what a flight checked against it must fly
   j["seconds_total"] = run.seconds;
   j["complete"] = !run.interrupted;
@@ -383,7 +394,8 @@ std::string horizon_markdown(const HorizonFalsifierResult& h, const std::string&
                    (h.median_simulations_to_falsify ? ", median " + fmt(*h.median_simulations_to_falsify) + " simulations" : "") +
                    ".\n\n";
   auto fmt10 = [](double v) { return fmt(v, "%.10g"); };  // a ratio near 1 needs its digits
-  md += "- Best signal against the certificate: " + fmt10(h.witness.ratio) + " of " + h.witness.bound + " at t = " +
+  md += "- The best signal's largest ratio to a certified bound: " + fmt10(h.witness.ratio) + " of " + h.witness.bound +
+        " at t = " +
         fmt6(h.witness.t) + " s on CVODE (" + fmt10(h.witness_fine) + " at tolerances / 100, lower end " +
         fmt10(h.witness_low) + "; " + fmt10(h.best_search) + " is the objective on the search integrator)" +
         (h.contradiction ? " **CONTRADICTION: a flight leaves the certificate**" : "") + ".\n";
@@ -477,6 +489,7 @@ std::string certify_markdown(const CertifyRun& run, const std::string& replay_pr
           ".csv --T " + fmt6(f.replay.sim.T) + " --integrator cvode --out replay_" + kChannelNames[v.channel] + "`\n";
   }
   if (run.horizon) md += horizon_markdown(*run.horizon, replay_prefix);
+  if (!run.horizon_skipped.empty()) md += "\n## Horizon falsifier\n\nNot run: " + run.horizon_skipped + ".\n";
   md += "\nComputed in " + fmt(run.seconds) + " s.\n";
   return md;
 }

@@ -298,16 +298,18 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
 /// from it by the flown code's rounding only.
 std::optional<double> exact_replay_peak(const Scenario& s, int c, const DisturbanceTable& table, long samples);
 
-/// A flight against every bound a certificate states, at the samples each covers (the rule of
-/// `simulate --check-certificate`): per channel with a band |S_c|, |e_c| and the commanded
+/// A flight against every bound a certificate states, at the samples each covers (the horizon
+/// rule of `simulate --check-certificate`): per channel with a band |S_c|, |e_c| and the commanded
 /// torque or thrust at t_k <= until (t_k < until where the status is `certified up to T_cert`);
 /// the outer loop's |e_x|, |e_y|, |phi|, |theta| and its twelve enclosure quantities to the
 /// latest `until` of the channels reading it, with that channel's rule. `ratio` is the largest
 /// peak / bound (> 1: the flight leaves the certificate), `bound` names it and `t` is the
 /// sample's instant (s; the enclosure's rates and differences are not located: the horizon's
-/// end). A flight that ends before the horizon with a status other than ok leaves the
-/// certificate too (it proves the flight flies on): `failed`, with the ratio over the samples
-/// it has. Point values, no integration error bar (the caller's).
+/// end). A flight that diverges, meets the attitude singularity or turns non-finite before a
+/// sample a bound covers (the first sample it did not reach, (k_last + 1) t_s, within the
+/// bound's horizon) leaves the certificate too, which proves it flies on: `failed`, with the
+/// ratio over the samples it has. A solver failure is numerical and does not count. Point
+/// values, no integration error bar (the caller's).
 struct FlightRatio {
   double ratio = 0.0;
   std::string bound;

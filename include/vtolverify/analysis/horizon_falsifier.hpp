@@ -12,9 +12,10 @@
 //   delta_c(k) = d_c w_{c,i}                          in the window k = k*_c - W + i, i < W,
 //   delta_c(k) = d_c a_c sq(omega_c t_k + pi phi_c) m_c(k)   elsewhere,
 // sq = the sign of sin (a bang-bang carrier), omega_c = omega_0 4^{f_c} (f_c in [-1, 1]: a
-// quarter to four times omega_0 = sqrt(g lambda_x1), the outer oscillator's frequency), and for
-// z the modulation m_z(k) = sgn theta(k) (mu_z > 1/3), sgn phi(k) (mu_z < -1/3) or 1, theta and
-// phi those of the calm flight (every disturbance zero). The modulation is the pump: the
+// quarter to four times omega_0, the outer oscillator's frequency: sqrt(g lambda_y1) for the
+// carriers that drive y, phi's and z's modulated by sgn phi, sqrt(g lambda_x1) for the rest),
+// and for z the modulation m_z(k) = sgn theta(k) (mu_z > 1/3), sgn phi(k) (mu_z < -1/3) or 1,
+// theta and phi those of the calm flight (every disturbance zero; sgn 0 = +1). The modulation is the pump: the
 // thrust cancels delta_z, so delta_z reaches x as -theta delta_z and y as phi delta_z; with
 // delta_z's sign following theta's the x error is forced by d_z |theta| sq(.), a carrier at
 // the oscillator's frequency. k*_c is the per-channel falsifier's (falsifier_target_k: the calm
@@ -30,8 +31,11 @@
 // (certificate.hpp, OuterEnvelope) to the scenario's own flight (Certificate::nominal_outer);
 // J > 2 is counted (the excursion the outer loop's pumping was found to reach). The flight is
 // the scenario (plant, controller, timing, sensor effects) with every channel of kind table,
-// flown on the search integrator over [0, T_h], T_h the certificate's horizon (the largest
-// `until` of its certified channels, at most the scenario's T).
+// flown on the search integrator over the samples t_k <= T_h: T_h the certificate's horizon
+// (the largest `until` of its certified channels, at most the scenario's T) for `certificate`,
+// the scenario's T for `outer_excursion`. A flight counts as leaving the certificate when it
+// diverges, meets the attitude singularity or turns non-finite before a sample a bound covers
+// (flight_ratio); a solver failure is numerical and does not count.
 //
 // Seeds (before CMA-ES's first generation): the windows at the ZOH loop's linear optimum
 // (falsifier.hpp, zoh_linear_optimum) on every channel with no carrier, and its negative; the
@@ -43,8 +47,10 @@
 //
 // The witness: the best signal over all trials flown again on CVODE at the scenario's
 // tolerances and at tolerances / 100; its ratio on each, and the lower end min - |difference|
-// (the ladder's estimate, not a proof). `contradiction` is set when that lower end is above 1
-// on the `certificate` objective: a flight leaving a proven bound, never hidden.
+// (the ladder's estimate, not a proof; infinite where both ratios are, a peak above 0 against a
+// stated bound of 0; 0 where the rungs end differently). `contradiction` is set when that lower
+// end is above 1, or when both rungs leave the certificate by failing: a flight leaving a
+// proven bound, never hidden.
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -96,8 +102,9 @@ struct HorizonFalsifierResult {
 };
 
 /// Searches (above). Throws std::invalid_argument naming the problem: no certified channel
-/// (objective certificate) or no outer enclosure and no nominal outer loop to compare, every
-/// bound d_c 0, W < 1, trials or threads < 1, a budget below the population.
+/// (objective certificate), a nominal outer loop at rest (objective outer_excursion: nothing to
+/// compare with), every bound d_c 0, W < 1, trials or threads < 1, a budget below the
+/// population.
 HorizonFalsifierResult falsify_horizon(const Scenario& s, const Certificate& cert, const HorizonFalsifierOptions& o);
 
 /// The CMA-ES population of a search of `s` with options `o` (the budget must reach it).

@@ -36,8 +36,9 @@ struct CertifyRunOptions {
   CertifyOptions certificate;
   FalsifierOptions falsifier;
   bool falsify = true;
-  // The horizon falsifier (horizon_falsifier.hpp) after the channels, on the hybrid plant
-  // where a channel is certified; its budget 0: not run.
+  // The horizon falsifier (horizon_falsifier.hpp) after the channels, with the falsifier on,
+  // on the hybrid plant where a channel is certified and some d_c > 0 (else
+  // CertifyRun::horizon_skipped says why); its budget 0: not run.
   HorizonFalsifierOptions horizon{.budget = 0};
 };
 
@@ -63,6 +64,7 @@ struct CertifyRun {
   double seconds = 0.0;
   bool interrupted = false;  // a stop request cut the falsifier's trials short (its results are partial)
   std::optional<HorizonFalsifierResult> horizon;  // when asked for and something is certified
+  std::string horizon_skipped;  // asked for but not run: why (the Euler plant, nothing certified, every d_c 0)
   bool contradiction() const;  // a witness, or the horizon witness, out of its certificate
 };
 
