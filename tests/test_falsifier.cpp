@@ -449,6 +449,13 @@ BOOST_AUTO_TEST_CASE(the_horizon_falsifier_keeps_a_right_certificate_and_catches
   const HorizonFalsifierResult outer = falsify_horizon(s, narrow, small_search());
   BOOST_TEST_MESSAGE("e_x's enclosure at half the witness's: ratio " << outer.witness.ratio << " (" << outer.witness.bound << ")");
   BOOST_CHECK(outer.contradiction);
+
+  // A stated bound of 0 that a flight exceeds: an infinite ratio, still a contradiction.
+  Certificate zero = cert;
+  zero.channels[kChZ].band = 0.0;
+  const HorizonFalsifierResult inf = falsify_horizon(s, zero, small_search());
+  BOOST_CHECK(std::isinf(inf.witness_low));
+  BOOST_CHECK(inf.contradiction);
 }
 
 // The witness: admissible on every channel over the whole horizon (|delta_c| <= d_c, one row
