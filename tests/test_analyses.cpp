@@ -253,23 +253,23 @@ BOOST_AUTO_TEST_CASE(one_step_defect_of_the_plant_at_hover_climb) {
 // The hold-term bound and the sampled-data band of z against a hand calculation for the
 // reconstructed mission (qsm.hpp): z_d a quintic 0 -> 10 m over 10 s, so
 // A = 10 * (10 / sqrt 3) / 10^2 = 0.57735 m/s^2 (peak of 60 u - 180 u^2 + 120 u^3 at
-// u = (3 - sqrt 3) / 6) and max |z_d_dddot| = 10 * 60 / 10^3 = 0.6 m/s^3 (at the segment's
-// ends), plus 0.1 m/s^3 from delta_z = 0.1 sin t. Gains (84): lambda_z = 50, k_z1 = -1e-5,
-// k_z2 = 1; t_s = 5 ms, d_z = 0.1.
+// u = (3 - sqrt 3) / 6) and J = 0.1 m/s^3 from delta_z = 0.1 sin t alone (the thrust held
+// over a step, the reference's jerk never acts within one). Gains (84): lambda_z = 50,
+// k_z1 = -1e-5, k_z2 = 1; t_s = 5 ms, d_z = 0.1.
 BOOST_AUTO_TEST_CASE(z_sampled_data_band_by_hand) {
   Scenario s;
   s.sim.t_s = 0.005;
   const HoldTermBound b = z_hold_term_bound(s);
-  const double A = 10.0 / std::sqrt(3.0) / 10.0, J = 0.6 + 0.1;
-  // Sampling every 0.1 ms misses the peak of A by at most |z_d^(4)| dt^2 / 8 and that of the
-  // jerk by |snap| dt = 0.36 * 1e-4: both below 1e-4 relative.
+  const double A = 10.0 / std::sqrt(3.0) / 10.0, J = 0.1;
+  // Sampling every 0.1 ms misses the peak of A by at most |z_d^(4)| dt^2 / 8: below 1e-4
+  // relative. J is the disturbance model's rate, exact.
   BOOST_TEST(std::abs(b.acc_max - A) <= 1e-4 * A);
   BOOST_TEST(std::abs(b.jerk_max - J) <= 1e-4 * J);
-  const double eps = 0.005 * 0.005 / 2.0 * (50.0 * A + J);  // 3.6959e-4 m/s
+  const double eps = 0.005 * 0.005 / 2.0 * (50.0 * A + J);  // 3.6209e-4 m/s
   BOOST_TEST(std::abs(b.epsilon - eps) <= 1e-4 * eps);
   BOOST_TEST(std::abs(hold_term_epsilon(50.0, 0.005, A, J) - eps) <= 1e-15);
   // tanh with tanh S ~ S on a band of 1e-3 (relative error S^2 / 3 < 1e-6):
-  // b = (t_s d + eps) / (1 - |k1| - t_s k2) = 8.7397e-4 m/s.
+  // b = (t_s d + eps) / (1 - |k1| - t_s k2) = 8.6643e-4 m/s.
   const double hand = (0.005 * 0.1 + eps) / (1.0 - 1e-5 - 0.005 * 1.0);
   const auto band = sampled_data_band(ControllerType::dtqsmc, -1e-5, 1.0, 0.005, 0.1, b.epsilon);
   BOOST_TEST_REQUIRE(band.has_value());
@@ -281,12 +281,10 @@ BOOST_AUTO_TEST_CASE(z_sampled_data_band_by_hand) {
 
 // A second method: the climb flown on the true plant with the consistent feed-forward and
 // no disturbance, so the Euler band is 0 and S_z is driven by the hold term alone. Its
-// largest |S_z| must come within the sampled-data band and close to it: the bound adds the
-// peaks of lambda_z |z_d_ddot| (28.87) and |z_d_dddot| (0.6), which the flight meets almost
-// together (the jerk vanishes at the acceleration's peak, so the attained maximum is at
-// least lambda_z A / (lambda_z A + J) = 0.98 of the bound), and the O(t_s^3) remainder is
-// below t_s lambda_z / 3 ~ 8 % of it at 5 ms (measured: 0.970; the floor 0.9 is that
-// remainder and the 2 % jerk share below the measured value).
+// largest |S_z| must come within the sampled-data band and close to it: with no disturbance
+// the bound is the peak of lambda_z |z_d_ddot| (28.87, the hold term; J = 0), and the
+// O(t_s^3) remainder is below t_s lambda_z / 3 ~ 8 % of it at 5 ms (the floor 0.9 is that
+// remainder below the measured value).
 BOOST_AUTO_TEST_CASE(z_sampled_data_band_against_a_flight) {
   Scenario s;
   s.sim.t_s = 0.005;

@@ -48,11 +48,12 @@ BOOST_AUTO_TEST_CASE(one_step_equals_equations_19_to_24) {
 // The one-step defect of S_z between the true plant and the Euler model, from the same state
 // and held input (mismatch.hpp, what F19 divides by the band), against the closed form of
 // qsm.hpp: on a disturbance-free climb with the consistent feed-forward it is
-// t_s^2/2 (lambda_z z_ddot + z_dddot) + O(t_s^3) at every sample, so its largest value comes
-// within epsilon = t_s^2/2 (lambda_z max|z_d_ddot| + max|z_d_dddot|) and close to it: the two
-// peaks nearly coincide (>= lambda_z A / (lambda_z A + J) = 0.98 of epsilon) and the
-// remainder is below t_s lambda_z / 3 ~ 8 % at 5 ms. Measured: 0.980 of epsilon; the floor
-// 0.9 sits below it by that remainder.
+// lambda_z t_s^2/2 z_ddot(t_k) at every sample (the thrust is held, so the acceleration does
+// not change within a step: the reference's jerk never acts there, J = 0), so its largest
+// value is epsilon = lambda_z t_s^2/2 max|z_d_ddot| up to the flown acceleration's distance
+// from the reference's (the band's size). Measured: 1 - 1.7e-6 of epsilon (a model with the
+// reference's jerk in J, 0.6 m/s^3, would put it at 0.980); the floor 0.9 is the O(t_s^3)
+// remainder's t_s lambda_z / 3 ~ 8 % at 5 ms below it.
 BOOST_AUTO_TEST_CASE(one_step_s_defect_is_the_hold_term) {
   Scenario s;
   s.sim.t_s = 0.005;
@@ -66,8 +67,8 @@ BOOST_AUTO_TEST_CASE(one_step_s_defect_is_the_hold_term) {
   BOOST_TEST_REQUIRE(th.status == RunStatus::ok);
   BOOST_TEST_REQUIRE(te.status == RunStatus::ok);
   const ClosedLoopMismatch m = closed_loop_mismatch(s, th, te);
-  // Hand values for the quintic 0 -> 10 m over 10 s: A = 0.57735 m/s^2, J = 0.6 m/s^3.
-  const double eps = 0.005 * 0.005 / 2.0 * (50.0 * 10.0 / std::sqrt(3.0) / 10.0 + 0.6);
+  // Hand values for the quintic 0 -> 10 m over 10 s: A = 0.57735 m/s^2, J = 0 (no disturbance).
+  const double eps = 0.005 * 0.005 / 2.0 * (50.0 * 10.0 / std::sqrt(3.0) / 10.0);
   BOOST_TEST(m.s_max[kChZ] <= eps, m.s_max[kChZ] << " vs " << eps);
   BOOST_TEST(m.s_max[kChZ] >= 0.9 * eps, m.s_max[kChZ] << " vs " << eps);
 }

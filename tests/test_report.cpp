@@ -248,10 +248,11 @@ BOOST_AUTO_TEST_CASE(repair_section_agrees_with_the_grid_and_the_certificate) {
           }
         }
       }
-      if (gains == "paper84" && zoh && ts >= 0.005) {
+      if (gains == "paper84" && zoh && ts >= 0.005) {  // F22: against the held disturbance's beta x the Euler band
+        const double beta = 1.0 + g84.lambda[ch] * ts / 2.0;
         const bool ok = x["saturation_share"].get<double>() == 0.0 &&
                         (ch == 0 || x["sign_flip_rate"].get<double>() <= 0.05) && !x["euler_band"].is_null() &&
-                        x["max_abs_S"].get<double>() <= x["euler_band"].get<double>();
+                        x["max_abs_S"].get<double>() <= beta * x["euler_band"].get<double>();
         f22 = f22 && ok;
       }
     }
@@ -747,8 +748,9 @@ BOOST_AUTO_TEST_CASE(a_stopped_run_counts_only_the_channels_out_of_band) {
 }
 
 // z on the true plant: gains (84), t_s = 5 ms, the reconstructed mission. By hand (qsm.hpp,
-// tests/test_analyses.cpp): Euler band 5.0e-4, epsilon = 3.6959e-4, sampled-data band
-// (5e-4 + 3.6959e-4) / (1 - 1e-5 - 0.005) = 8.7397e-4 m/s. 8.5e-4 lies between the two;
+// tests/test_analyses.cpp): Euler band 5.0e-4, epsilon = 3.6209e-4 (A = 0.57735 m/s^2,
+// J = 0.1 m/s^3, the disturbance's rate), sampled-data band
+// (5e-4 + 3.6209e-4) / (1 - 1e-5 - 0.005) = 8.6643e-4 m/s. 8.5e-4 lies between the two;
 // 9.0e-4 beyond the second.
 BOOST_AUTO_TEST_CASE(z_on_the_true_plant_is_binned_against_the_sampled_data_band) {
   for (const double max_s : {8.5e-4, 9.0e-4}) {
@@ -762,9 +764,9 @@ BOOST_AUTO_TEST_CASE(z_on_the_true_plant_is_binned_against_the_sampled_data_band
     BOOST_TEST_REQUIRE(cs.size() == 4u);
     BOOST_TEST_REQUIRE(cs[0].sampled_band.has_value());
     // The hand value uses tanh S ~ S and k1 = -1e-5 (relative error < 1e-5).
-    BOOST_TEST(std::abs(*cs[0].sampled_band - 8.7397e-4) <= 1e-4 * 8.7397e-4, *cs[0].sampled_band);
-    BOOST_TEST(std::abs(cs[0].epsilon - 3.6959e-4) <= 1e-4 * 3.6959e-4, cs[0].epsilon);
-    BOOST_TEST(cs[0].bin == (max_s < 8.7e-4 ? "within the sampled-data band" : "beyond, bounded"));
+    BOOST_TEST(std::abs(*cs[0].sampled_band - 8.6643e-4) <= 1e-4 * 8.6643e-4, *cs[0].sampled_band);
+    BOOST_TEST(std::abs(cs[0].epsilon - 3.6209e-4) <= 1e-4 * 3.6209e-4, cs[0].epsilon);
+    BOOST_TEST(cs[0].bin == (max_s < 8.66e-4 ? "within the sampled-data band" : "beyond, bounded"));
     BOOST_TEST(!cs[1].sampled_band.has_value());  // phi: no hold-term band
     BOOST_TEST(cs[1].bin == "within the Euler band");
   }
@@ -814,12 +816,20 @@ BOOST_AUTO_TEST_CASE(an_erratum_is_not_counted_as_failed) {
   d.conditions.push_back({RunKey{"paper84", kGridSampleTimes[0]}, {printed, proof}});
   const std::vector<Finding> fs = evaluate_findings(d);
   BOOST_TEST(finding_of(fs, "The paper's gains meet Theorem 1").verdict == "erratum");
-  const VerdictCounts n = count_verdicts(fs);
+  const VerdictCounts n = count_verdicts(fs, false), own = count_verdicts(fs, true);
   BOOST_TEST(n.errata == 1);
-  int fails = 0;
-  for (const Finding& f : fs) fails += f.verdict == "fails";
+  int fails = 0, suite = 0;
+  for (const Finding& f : fs) {
+    fails += f.verdict == "fails" && !f.suite;
+    suite += f.suite;
+  }
   BOOST_TEST(n.fails == fails);  // the erratum is not among them
-  BOOST_TEST(n.holds + n.fails + n.not_testable + n.errata == static_cast<int>(fs.size()));
+  BOOST_TEST(n.total() + own.total() == static_cast<int>(fs.size()));
+  // The suite's own claims are the band for every disturbance, the repair and the tuned gains
+  // (the last three rules), tallied apart from the paper's.
+  BOOST_TEST(suite == 3);
+  BOOST_TEST(own.total() == 3);
+  for (std::size_t i = 0; i < fs.size(); ++i) BOOST_TEST(fs[i].suite == (i + 3 >= fs.size()), fs[i].id);
   proof.pass = false;  // the proof's own condition violated: a failed claim
   d.conditions[0].second = {printed, proof};
   BOOST_TEST(finding_of(evaluate_findings(d), "The paper's gains meet Theorem 1").verdict == "fails");

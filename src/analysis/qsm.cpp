@@ -73,16 +73,12 @@ double disturbance_rate_bound(const ChannelDisturbance& c) {
 }  // namespace
 
 HoldTermBound z_hold_term_bound(const Scenario& s) {
-  constexpr double kDt = 1e-4, kH = 1e-5;  // s: sampling of the mission, jerk difference
+  constexpr double kDt = 1e-4;  // s: sampling of the mission
   const AxisPlan& z = s.mission.axes[2];
   const double T = s.sim.t_s * static_cast<double>(s.sample_count());
   HoldTermBound b;
-  for (double i = 0.0; i * kDt <= T; i += 1.0) {
-    const double t = i * kDt;
-    b.acc_max = std::max(b.acc_max, std::abs(z.at(t).acc));
-    b.jerk_max = std::max(b.jerk_max, std::abs(z.at(t + kH).acc - z.at(t - kH).acc) / (2.0 * kH));
-  }
-  b.jerk_max += disturbance_rate_bound(s.disturbance.ch[kChZ]);
+  for (double i = 0.0; i * kDt <= T; i += 1.0) b.acc_max = std::max(b.acc_max, std::abs(z.at(i * kDt).acc));
+  b.jerk_max = disturbance_rate_bound(s.disturbance.ch[kChZ]);  // the held thrust: no reference jerk
   b.epsilon = hold_term_epsilon(s.controller.gains.lambda[kChZ], s.sim.t_s, b.acc_max, b.jerk_max);
   return b;
 }

@@ -706,13 +706,18 @@ V band_for_every_disturbance(const ReportData& d) {
 
 // F22: the repair of (84) by the law derived on the exact ZOH model (repair.hpp): holds when,
 // at every grid t_s >= 5 ms and on every channel, nothing saturates, no torque flips sign in
-// more than 5 % of the samples and max|S| stays within the Euler-model band.
+// more than 5 % of the samples and max|S| stays within the band the held disturbance allows:
+// beta times the Euler band, beta = 1 + lambda t_s / 2. Under the hold a disturbance enters
+// S(k+1) as int_0^t_s (1 + lambda s) delta ds, up to t_s beta d, where the Euler model has
+// t_s d, so no law meets the Euler band itself against the worst disturbance (on z, nearly
+// deadbeat, the band is that one step).
 constexpr double kRepairFlipRate = 0.05;
 
 V zoh_design_repairs_84(const ReportData& d) {
   const std::string rule = "gains (84), zoh design, t_s = 5, 10, 12.5 ms, every channel: holds when no input saturates, "
-                           "no torque flips sign in more than 5 % of the samples and max|S| <= the Euler band; fails "
-                           "when any does; not testable when the repair was not run";
+                           "no torque flips sign in more than 5 % of the samples and max|S| <= beta x the Euler band "
+                           "(beta = 1 + lambda t_s / 2: the held disturbance's t_s beta d per step); fails when any "
+                           "does; not testable when the repair was not run";
   const RepairData& r = d.repair;
   if (!r.options.enabled || r.cells.empty()) return {"not testable", "The repair was not run.", "", rule};
   int checked = 0;
@@ -732,8 +737,9 @@ V zoh_design_repairs_84(const ReportData& d) {
       if (ch != kChZ && x.sign_flip_rate > kRepairFlipRate) {
         bad.push_back(where + " flips sign in " + fmt(100.0 * x.sign_flip_rate, "%.2g") + " %");
       }
-      if (!x.euler_band || x.max_abs_S > *x.euler_band) bad.push_back(where + " leaves the Euler band");
-      if (x.certified && x.euler_band) worst_cert = std::max(worst_cert, *x.certified / *x.euler_band);
+      const double beta = 1.0 + Gains::paper84().lambda[ch] * c.ts / 2.0;
+      if (!x.euler_band || x.max_abs_S > beta * *x.euler_band) bad.push_back(where + " leaves beta x the Euler band");
+      if (x.certified && x.euler_band) worst_cert = std::max(worst_cert, *x.certified / (beta * *x.euler_band));
     }
   }
   if (checked == 0) return {"not testable", "No cell of (84) with the zoh design at t_s >= 5 ms finished.", "", rule};
@@ -742,7 +748,7 @@ V zoh_design_repairs_84(const ReportData& d) {
                          std::to_string(checked - static_cast<int>(bad.size())) + " meet every criterion" +
                          (bad.empty() ? "" : "; failing: " + join(bad)) + ". As the paper designs it, (84) saturates " +
                          "up to " + fmt(100.0 * base_sat, "%.3g") + " % of the samples there.";
-  if (worst_cert > 0.0) headline += " The largest certified band is " + fmt(worst_cert, "%.3g") + " times the Euler band.";
+  if (worst_cert > 0.0) headline += " The largest certified band is " + fmt(worst_cert, "%.3g") + " times beta x the Euler band.";
   return {verdict, headline, "Section 5d has every cell.", rule};
 }
 
@@ -819,13 +825,15 @@ std::vector<FindingRule> make_rules() {
   r.insert(r.end(), rest.begin(), rest.end());
   r.push_back({"", "The entire closed-loop system is stable, the outer position loop included", "Theorems 1-2, section III",
                [](const ReportData& d) { return whole_loop(d, ""); }});
+  // The suite's own claims, tallied apart: a proof over every disturbance on the true plant,
+  // and the extensions (the repair, the tuned gains).
   r.push_back({"", "The quasi-sliding band holds on the true plant for every disturbance of Assumption 1",
-               "Theorems 1-2, (36), (66)-(68), Assumption 1", band_for_every_disturbance});
+               "Theorems 1-2, (36), (66)-(68), Assumption 1", band_for_every_disturbance, nullptr, true});
   r.push_back({"", "Derived on the exact zero-order-hold model, the law with gains (84) flies t_s = 5-12.5 ms without "
-                   "saturation or torque chatter, within the Euler band",
-               "extension beyond the paper (errata E28)", zoh_design_repairs_84});
+                   "saturation or torque chatter, within the band the held disturbance allows",
+               "extension beyond the paper (errata E28)", zoh_design_repairs_84, nullptr, true});
   r.push_back({"", "Gains tuned for each t_s are certified with a band no larger than the better of (84) and (86)",
-               "extension beyond the paper (tune)", tuned_gains_beat_the_paper});
+               "extension beyond the paper (tune)", tuned_gains_beat_the_paper, nullptr, true});
   for (std::size_t i = 0; i < r.size(); ++i) r[i].id = "F" + std::to_string(i + 1);
   return r;
 }
@@ -858,16 +866,17 @@ std::vector<Finding> evaluate_findings(const ReportData& d, const VerdictThresho
   for (const FindingRule& rule : finding_rules()) {
     FindingVerdict v = rule.evaluate_with ? rule.evaluate_with(d, th) : rule.evaluate(d);
     out.push_back({rule.id, rule.claim, rule.reference, std::move(v.verdict), std::move(v.headline), std::move(v.details),
-                   std::move(v.rule)});
+                   std::move(v.rule), rule.suite});
   }
   return out;
 }
 
 std::vector<Finding> evaluate_findings(const ReportData& d) { return evaluate_findings(d, VerdictThresholds{}); }
 
-VerdictCounts count_verdicts(const std::vector<Finding>& fs) {
+VerdictCounts count_verdicts(const std::vector<Finding>& fs, bool suite) {
   VerdictCounts c;
   for (const Finding& f : fs) {
+    if (f.suite != suite) continue;
     c.holds += f.verdict == "holds";
     c.fails += f.verdict == "fails";
     c.not_testable += f.verdict == "not testable";

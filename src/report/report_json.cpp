@@ -208,7 +208,7 @@ json robustness_json(const ReportData& d) {
 json findings_json(const std::vector<Finding>& fs) {
   json fj = json::array();
   for (const Finding& f : fs) {
-    fj.push_back({{"id", f.id}, {"claim", f.claim}, {"reference", f.reference}, {"verdict", f.verdict}, {"headline", f.headline}, {"details", f.details}, {"rule", f.rule}, {"evidence", f.evidence()}});
+    fj.push_back({{"id", f.id}, {"claim", f.claim}, {"reference", f.reference}, {"verdict", f.verdict}, {"headline", f.headline}, {"details", f.details}, {"rule", f.rule}, {"evidence", f.evidence()}, {"suite", f.suite}});
   }
   return fj;
 }

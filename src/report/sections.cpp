@@ -51,7 +51,7 @@ namespace {
 void front_matter(DocBuilder& rb, const std::vector<Finding>& fs) {
   const ReportData& d = rb.d;
   Document& doc = rb.doc;
-  const VerdictCounts n = count_verdicts(fs);  // an erratum is not a failed claim
+  const VerdictCounts n = count_verdicts(fs, false), own = count_verdicts(fs, true);  // an erratum is not a failed claim
   const std::size_t cells_done = d.cells_planned - d.not_run.size();
   doc.h(1, d.complete() ? "vtolverify verification report" : "vtolverify verification report (INCOMPLETE)");
   if (!d.complete()) {
@@ -67,10 +67,13 @@ void front_matter(DocBuilder& rb, const std::vector<Finding>& fs) {
         "'paper'. The reference mission is a reconstruction from the paper's text (errata E17).");
   doc.p(std::to_string(d.runs.size()) + " flights (" + std::to_string(d.runs.size() / 2) +
         " cells x {hybrid, Euler}), each repeated for integrator independence and sensitivity; " +
-        (d.complete() ? std::to_string(fs.size()) + " claims: " + std::to_string(n.holds) + " hold, " +
+        (d.complete() ? std::to_string(n.total()) + " claims of the paper: " + std::to_string(n.holds) + " hold, " +
                             std::to_string(n.fails) + " fail, " + std::to_string(n.not_testable) + " not testable, " +
-                            std::to_string(n.errata) + " erratum (a slip of the paper, listed and not counted as failed; "
-                            "rules: [How verdicts are decided](#verdict-rules))"
+                            std::to_string(n.errata) + " erratum (a slip of the paper, listed and not counted as failed); " +
+                            std::to_string(own.total()) + " of the suite's own (a proof over every disturbance, the "
+                            "repair, the tuned gains): " + std::to_string(own.holds) + " hold, " +
+                            std::to_string(own.fails) + " fail, " + std::to_string(own.not_testable) +
+                            " not testable (rules: [How verdicts are decided](#verdict-rules))"
                       : std::string("claims not evaluated")) +
         ". Wall time " + fmt(d.wall_s, "%.1f") + " s on " + std::to_string(d.jobs) + " threads.");
   doc.h(2, "Contents");
@@ -366,8 +369,9 @@ void z_sampled_data_table(DocBuilder& rb) {
   const ReportData& d = rb.d;
   const VerdictThresholds th;
   rb.doc.p("On the true plant S_z also carries the hold term: one step of the plant moves S_z(k+1) from the Euler "
-           "prediction by at most epsilon = t_s^2/2 (lambda_z A + J), A = max |z_d_ddot|, J = max |z_d_dddot| + "
-           "max |delta_z_dot| over the mission (derivation in `include/vtolverify/analysis/qsm.hpp`); the sampled-data "
+           "prediction by at most epsilon = t_s^2/2 (lambda_z A + J), A = max |z_d_ddot| over the mission, J = "
+           "max |delta_z_dot| (the thrust is held over the step: the reference's jerk never acts within one; "
+           "derivation in `include/vtolverify/analysis/qsm.hpp`); the sampled-data "
            "band is the reaching law's band with d_z + epsilon / t_s in place of d_z. Bins as in the findings' rules.");
   Table t{"qsm_z_sampled_data", "z on the true plant: max|S_z| after reaching against the Euler and the sampled-data band",
           {"gains", "t_s [s]", "controller", "feedforward", "epsilon [m/s]", "Euler band", "sampled-data band",

@@ -31,16 +31,20 @@
 //                                + int_0^t_s (a(tau) - a(t_k)) dtau            (exact)
 //                              = t_s^2 / 2 (lambda_z a(t_k) + a_dot(t_k)) + O(t_s^3).
 // The first part is the hold term (the position integrates the held acceleration over the
-// step); the second is the change of a within the step: the jerk, which takes in the
-// disturbance's rate (the Euler model evaluates delta_z at t_k) and the attitude's motion.
-// With |a| <= A and |a_dot| <= J over the flight, |S_true - S_euler| <= epsilon with
+// step); the second is the change of a within the step. With the thrust held, a changes
+// within a step only with the disturbance (the Euler model evaluates delta_z at t_k) and the
+// attitude's motion (cos phi cos theta): the reference's jerk moves the acceleration from one
+// step to the next, never within one. With |a| <= A and |a_dot| <= J over the flight,
+// |S_true - S_euler| <= epsilon with
 //   epsilon = t_s^2 / 2 (lambda_z A + J).
 // On the band the error is small, z_ddot = z_d_ddot + e_ddot with e_ddot of the band's size
-// per sample (O(t_s) for a smooth disturbance), so to the order kept
-//   A = max |z_d_ddot|,  J = max |z_d_dddot| + max |delta_z_dot|
+// per sample (O(t_s) for a smooth disturbance), so to the order kept (the attitude's share of
+// a_dot, u_t / m times the rate of cos phi cos theta, left out)
+//   A = max |z_d_ddot|,  J = max |delta_z_dot|
 // over the mission. For the reconstructed mission (a quintic 0 -> 10 m over 10 s) by hand:
-// A = 10 (10 / sqrt 3) / 10^2 = 0.5774 m/s^2, J = 10 * 60 / 10^3 = 0.6 m/s^3, plus
-// max |delta_z_dot| = 0.1 * 1 = 0.1 m/s^3 for delta_z = 0.1 sin t.
+// A = 10 (10 / sqrt 3) / 10^2 = 0.5774 m/s^2, and J = 0.1 * 1 = 0.1 m/s^3 for
+// delta_z = 0.1 sin t. (Before 2026-12-22 J also held max |z_d_dddot| = 0.6 m/s^3, 1-2 % of
+// epsilon: a disturbance-free climb's one-step defect is lambda_z A t_s^2 / 2 to 2e-6.)
 // An Euler-consistent feed-forward cannot cancel this term: it is absent from the model
 // the law inverts. The true reaching law is therefore the Euler one with one more bounded
 // input,  S(k+1) = g(S(k)) + t_s delta(k) + eta(k), |eta| <= epsilon, i.e. the same map with
@@ -74,7 +78,7 @@ std::optional<double> sgn_band_closed_form(double k1, double k2, double t_s, dou
 // The bounds of the hold term over a mission (see above): A, J and epsilon.
 struct HoldTermBound {
   double acc_max = 0.0;      // A = max |z_d_ddot| (m/s^2)
-  double jerk_max = 0.0;     // max |z_d_dddot| + max |delta_z_dot| (m/s^3)
+  double jerk_max = 0.0;     // J = max |delta_z_dot|: a's rate within a step (m/s^3)
   double epsilon = 0.0;      // t_s^2 / 2 (lambda_z A + J) (m/s, units of S_z)
 };
 
@@ -82,11 +86,10 @@ struct HoldTermBound {
 /// \param lambda_z (1/s), t_s (s), acc_max A (m/s^2), jerk_max J (m/s^3).
 double hold_term_epsilon(double lambda_z, double t_s, double acc_max, double jerk_max);
 
-/// A, J and epsilon of the scenario's z channel: z_d_ddot and z_d_dddot sampled over
-/// [0, T] every 0.1 ms (the jerk by central differences of the acceleration), plus the
-/// disturbance model's largest rate (sine, cosine: amplitude * omega; random: d * omega;
-/// constant, none, worst, table: 0, worst and table being held over each step as on the
-/// Euler model).
+/// A, J and epsilon of the scenario's z channel: z_d_ddot sampled over [0, T] every 0.1 ms,
+/// and the disturbance model's largest rate (sine, cosine: amplitude * omega; random:
+/// d * omega; constant, none, worst, table: 0, worst and table being held over each step as on
+/// the Euler model).
 HoldTermBound z_hold_term_bound(const Scenario& s);
 
 /// The sampled-data band of z: the ultimate bound of the reaching law with d replaced by

@@ -66,11 +66,15 @@ struct FindingRule {
   std::function<FindingVerdict(const ReportData&)> evaluate;  // needs the complete grid
   // A rule that uses thresholds sets this instead of `evaluate`.
   std::function<FindingVerdict(const ReportData&, const VerdictThresholds&)> evaluate_with = nullptr;
+  // The suite's own claim (the band for every disturbance, the repair, the tuned gains),
+  // tallied apart from the paper's.
+  bool suite = false;
 };
 
 struct Finding {
   std::string id, claim, reference, verdict;
   std::string headline, details, rule;  // as in FindingVerdict
+  bool suite = false;                   // as in FindingRule
   std::string evidence() const {
     std::string e = details.empty() ? headline : headline + " " + details;
     return rule.empty() ? e : e + " Rule: " + rule;
@@ -85,10 +89,12 @@ std::vector<Finding> evaluate_findings(const ReportData& data);
 std::vector<Finding> evaluate_findings(const ReportData& data, const VerdictThresholds& th);
 
 /// Verdicts counted for the summary: a finding with verdict "erratum" is not a failed claim.
+/// The paper's claims and the suite's own are counted apart (`suite`).
 struct VerdictCounts {
   int holds = 0, fails = 0, not_testable = 0, errata = 0;
+  int total() const { return holds + fails + not_testable + errata; }
 };
-VerdictCounts count_verdicts(const std::vector<Finding>& fs);
+VerdictCounts count_verdicts(const std::vector<Finding>& fs, bool suite);
 
 // What moves when a threshold moves: the ids whose verdict differs from the one at the
 // default when that threshold alone is scaled by 0.8 and by 1.2.
