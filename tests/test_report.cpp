@@ -836,8 +836,9 @@ BOOST_AUTO_TEST_CASE(an_erratum_is_not_counted_as_failed) {
 }
 
 // The +-20 % table: a sign-alternation rate of 0.85 lies between 0.8 x 0.99 = 0.792 and 0.99,
-// so the crossing property fails at the default and holds at 0.8x; at 1.2x (1.188) it still
-// fails. No other threshold moves any verdict of this grid.
+// so the crossing property fails at the default and holds at 0.8x; 1.2x would be 1.188, which
+// no rate can meet, so the table tries 1 (capped) and says so: it still fails. No other
+// threshold moves any verdict of this grid.
 BOOST_AUTO_TEST_CASE(threshold_table_lists_a_verdict_that_flips) {
   ReportData d;
   RunRecord r = constructed_run("paper84", 0.001, PlantKind::euler, ControllerType::dtsmc, Feedforward::consistent);
@@ -851,6 +852,8 @@ BOOST_AUTO_TEST_CASE(threshold_table_lists_a_verdict_that_flips) {
       BOOST_TEST(s.value == 0.99);
       BOOST_TEST(s.change_low == std::vector<std::string>{"F12 (fails -> holds)"}, join_for_test(s.change_low));
       BOOST_TEST(s.change_high.empty(), join_for_test(s.change_high));
+      BOOST_TEST(s.capped);
+      BOOST_TEST(s.high == 1.0);
     } else {
       BOOST_TEST(s.change_low.empty(), s.name + ": " + join_for_test(s.change_low));
       BOOST_TEST(s.change_high.empty(), s.name + ": " + join_for_test(s.change_high));

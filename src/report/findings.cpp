@@ -843,10 +843,10 @@ std::vector<FindingRule> make_rules() {
 const std::vector<ThresholdInfo>& threshold_list() {
   using T = VerdictThresholds;
   static const std::vector<ThresholdInfo> list = {
-      {"saturation_share", &T::saturation_share, "", "share of samples with the input clamped above which a channel does not test its law"},
-      {"crossing_rate", &T::crossing_rate, "", "sign-alternation rate the sgn crossing property needs"},
-      {"chatter_reversal", &T::chatter_reversal, "", "share of reversing increments above which a torque chatters"},
-      {"chatter_hf_power", &T::chatter_hf_power, "", "share of power in [0.8, 1] f_Nyquist above which a torque chatters"},
+      {"saturation_share", &T::saturation_share, "", "share of samples with the input clamped above which a channel does not test its law", 1.0},
+      {"crossing_rate", &T::crossing_rate, "", "sign-alternation rate the sgn crossing property needs", 1.0},
+      {"chatter_reversal", &T::chatter_reversal, "", "share of reversing increments above which a torque chatters", 1.0},
+      {"chatter_hf_power", &T::chatter_hf_power, "", "share of power in [0.8, 1] f_Nyquist above which a torque chatters", 1.0},
       {"trend_resolution", &T::trend_resolution, "points", "fitness step no larger than which a trend step is a tie"},
       {"tracking_error_share", &T::tracking_error_share, "points", "a state tracks when its fitness >= 100 - this"},
       {"psi_error_max", &T::psi_error_max, "rad", "psi tracks when max |psi| <= this"},
@@ -890,9 +890,11 @@ std::vector<ThresholdSensitivity> threshold_sensitivity(const ReportData& d, con
   std::vector<ThresholdSensitivity> out;
   for (const ThresholdInfo& t : threshold_list()) {
     ThresholdSensitivity s{t.name, th.*t.member, {}, {}};
+    s.high = std::min(1.2 * s.value, t.cap);  // a share above 1 is no threshold: capped
+    s.capped = 1.2 * s.value > t.cap;
     for (double f : {0.8, 1.2}) {
       VerdictThresholds moved = th;
-      moved.*t.member *= f;
+      moved.*t.member = f < 1.0 ? 0.8 * s.value : s.high;
       const std::vector<Finding> fs = evaluate_findings(d, moved);
       for (std::size_t i = 0; i < fs.size() && i < base.size(); ++i) {
         if (fs[i].verdict == base[i].verdict) continue;

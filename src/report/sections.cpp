@@ -195,9 +195,11 @@ void verdict_rules(DocBuilder& rb) {
     for (const ThresholdInfo& i : threshold_list()) {
       if (s.name == i.name) info = &i;
     }
+    const std::string high = s.change_high.empty() ? "none" : join(s.change_high, ", ");
     t.rows.push_back({s.name, fmt(s.value, "%g"), info ? info->unit : "", info ? info->meaning : "",
                       s.change_low.empty() ? "none" : join(s.change_low, ", "),
-                      s.change_high.empty() ? "none" : join(s.change_high, ", ")});
+                      s.capped ? "(1.2x is " + fmt(1.2 * s.value, "%g") + ", capped at " + fmt(s.high, "%g") + ") " + high
+                               : high});
   }
   rb.add(t);
 }

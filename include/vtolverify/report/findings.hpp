@@ -47,6 +47,7 @@ struct ThresholdInfo {
   double VerdictThresholds::*member;
   const char* unit;     // "" when dimensionless
   const char* meaning;  // one phrase
+  double cap = 1e300;   // the largest meaningful value: 1 for a share or a rate
 };
 
 /// Every threshold, in the order of the struct.
@@ -102,6 +103,8 @@ struct ThresholdSensitivity {
   std::string name;
   double value = 0.0;
   std::vector<std::string> change_low, change_high;  // "F8 (fails -> holds)"
+  double high = 0.0;    // the value tried for 1.2x: 1.2 value, capped at the threshold's cap
+  bool capped = false;  // 1.2 value exceeds the cap (a share of 1.188 no rate could meet)
 };
 std::vector<ThresholdSensitivity> threshold_sensitivity(const ReportData& data, const VerdictThresholds& th = {});
 
