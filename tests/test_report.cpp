@@ -807,6 +807,35 @@ BOOST_AUTO_TEST_CASE(a_reconstructed_mission_claim_is_not_testable) {
   BOOST_TEST(finding_of(evaluate_findings(stopped), "The DTQSMC drives every state").verdict == "fails");
 }
 
+// F21 graded: witnesses at 1.064, 3 and 890 times the Euler band and one certified cell: the
+// headline leads with the range and bins each refuted channel-cell by its ratio.
+BOOST_AUTO_TEST_CASE(the_band_for_every_disturbance_is_graded_by_its_ratio) {
+  ReportData d;
+  d.certificates.options.enabled = true;
+  const double ratios[] = {1.064, 3.0, 890.0};
+  for (int i = 0; i < 4; ++i) {
+    CertificateCell cell{"paper84", 0.001 * (i + 1), {}};
+    ChannelVerdict v;
+    v.channel = kChPhi;
+    v.euler_band = 1e-4;
+    if (i < 3) {
+      v.verdict = "fails (witness)";
+      v.falsifier = FalsifierResult{};
+      v.falsifier->witness_band = ratios[i] * 1e-4;
+    } else {
+      v.verdict = "holds (certified)";
+    }
+    cell.run.channels.push_back(v);
+    d.certificates.cells.push_back(cell);
+  }
+  const Finding f = finding_of(evaluate_findings(d), "The quasi-sliding band holds on the true plant");
+  BOOST_TEST(f.verdict == "fails");
+  BOOST_TEST(f.headline.rfind("Witnesses reach 1.06 (paper84 t_s = 0.001 s phi) to 890 (paper84 t_s = 0.003 s phi) "
+                              "times the Euler band: 1 channel-cells by less than 1.5 x, 1 by 1.5-10 x, 1 by more than "
+                              "10 x.", 0) == 0, f.headline);
+  BOOST_TEST(f.headline.find("Of 4 channel-cells, 1 certified within the Euler band, 3 refuted") != std::string::npos, f.headline);
+}
+
 // Theorem 1's k_z1 < -1 violated while the proof's k_z1 < 1 holds: an erratum, listed and
 // not counted as a failed claim.
 BOOST_AUTO_TEST_CASE(an_erratum_is_not_counted_as_failed) {

@@ -671,6 +671,7 @@ V band_for_every_disturbance(const ReportData& d) {
       "otherwise";
   if (!cd.options.enabled || cd.cells.empty()) return {"not testable", "The certificates were not run.", "", rule};
   int held = 0, failed = 0, undecided = 0;
+  std::array<int, 3> grade{};  // refuted by a witness of < 1.5, 1.5-10, > 10 times the band
   double worst = 0.0, least = INFINITY;
   std::string worst_where, least_where;
   for (const CertificateCell& c : cd.cells) {
@@ -680,6 +681,7 @@ V band_for_every_disturbance(const ReportData& d) {
       else ++undecided;
       if (!v.falsifier || !v.euler_band) continue;
       const double ratio = v.falsifier->witness_band / *v.euler_band;
+      if (v.verdict.rfind("fails", 0) == 0) ++grade[ratio < 1.5 ? 0 : ratio <= 10.0 ? 1 : 2];
       const std::string where = c.gains + " t_s = " + ts_str(c.ts) + " s " + kChannelNames[v.channel];
       if (ratio > worst) {
         worst = ratio;
@@ -692,13 +694,18 @@ V band_for_every_disturbance(const ReportData& d) {
     }
   }
   const std::string verdict = failed > 0 ? "fails" : (undecided > 0 ? "not testable" : "holds");
-  std::string headline = "Of " + std::to_string(held + failed + undecided) + " channel-cells, " + std::to_string(held) +
-                         " certified within the Euler band, " + std::to_string(failed) + " refuted by a replayable " +
-                         "witness, " + std::to_string(undecided) + " undecided.";
+  // The ratio leads: a 6 % excess and an 890-fold one are not the same failure.
+  std::string headline;
   if (failed > 0) {
-    headline += " The smallest excess is " + fmt(100.0 * (least - 1.0), "%.1f") + " % (" + least_where +
-                "), the largest witness " + fmt(worst, "%.3g") + " times the band (" + worst_where +
-                "): under the hold the disturbance enters the position too, int (1 + lambda s) delta, which the Euler "
+    headline = "Witnesses reach " + fmt(least, "%.3g") + " (" + least_where + ") to " + fmt(worst, "%.3g") + " (" +
+               worst_where + ") times the Euler band: " + std::to_string(grade[0]) + " channel-cells by less than 1.5 x, " +
+               std::to_string(grade[1]) + " by 1.5-10 x, " + std::to_string(grade[2]) + " by more than 10 x. ";
+  }
+  headline += "Of " + std::to_string(held + failed + undecided) + " channel-cells, " + std::to_string(held) +
+              " certified within the Euler band, " + std::to_string(failed) + " refuted by a replayable witness, " +
+              std::to_string(undecided) + " undecided.";
+  if (failed > 0) {
+    headline += " Under the hold the disturbance enters the position too, int (1 + lambda s) delta, which the Euler "
                 "model leaves out.";
   }
   return {verdict, headline, "Section 5c has every cell, the certified bands and the witnesses.", rule};
