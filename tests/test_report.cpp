@@ -232,6 +232,11 @@ BOOST_AUTO_TEST_CASE(repair_section_agrees_with_the_grid_and_the_certificate) {
     const bool zoh = c["design_model"] == "zoh";
     for (int ch = 0; ch < 4; ++ch) {
       const auto& x = c["channels"][static_cast<std::size_t>(ch)];
+      // The sample that sets max|S|: an instant of the flight, on the grid of t_s, and never
+      // t = 0 where S is above 0 somewhere: every flight starts on the reference, S(0) = 0.
+      const double at = x["max_abs_S_t"].get<double>();
+      BOOST_TEST((at >= 0.0 && std::abs(at / ts - std::round(at / ts)) < 1e-6), c.dump());
+      if (x["max_abs_S"].get<double>() > 0.0) BOOST_TEST(at > 0.0, c.dump());
       if (!x["certified_band"].is_null()) {
         BOOST_TEST(x["certified_band"].get<double>() >= x["max_abs_S"].get<double>(), c.dump());
         const double lam = gains == "paper86" ? g86.lambda[ch] : gains == "paper84" ? g84.lambda[ch] : 0.0;

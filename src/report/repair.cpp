@@ -39,7 +39,9 @@ void fly_and_certify(const Scenario& s, RepairCell& cell) {
     RepairChannel& r = cell.ch[c];
     const Gains& G = s.controller.gains;
     r.euler_band = qsm_band(s.controller.type, G.k1[c], G.k2[c], s.sim.t_s, d[c]);
-    for (const Sample& smp : traj.samples) r.max_abs_S = std::max(r.max_abs_S, std::abs(smp.ctrl.S[c]));
+    for (const Sample& smp : traj.samples) {
+      if (std::abs(smp.ctrl.S[c]) > r.max_abs_S) r.max_abs_S = std::abs(smp.ctrl.S[c]), r.max_abs_S_t = smp.t;
+    }
     r.saturation_share = chat[c].saturation_fraction;
     r.sign_flip_rate = chat[c].sign_flip_rate;
     const ChannelCertificate& cc = cert.channels[static_cast<std::size_t>(c)];

@@ -18,15 +18,17 @@ std::string ratio(const std::optional<double>& a, const std::optional<double>& b
 Table flights_table(const RepairData& r) {
   Table t{"repair",
           "Per t_s, gains, design model and channel (DTQSMC, consistent feed-forward, true plant): max|S| of the flight "
-          "against the Euler-model band, the input's saturation share and sign-flip rate, and the certified band",
-          {"t_s [s]", "gains", "design", "channel", "max|S|", "Euler band", "max|S| / Euler band", "saturated",
+          "against the Euler-model band, the sample that sets it (at t_k = t_s it is the first step's transient "
+          "t_s beta delta(0) from rest, not the band), the input's saturation share and sign-flip rate, and the "
+          "certified band",
+          {"t_s [s]", "gains", "design", "channel", "max|S|", "at t_k [s]", "Euler band", "max|S| / Euler band", "saturated",
            "sign flips", "certified", "certified / Euler band", "certificate", "why undecided", "flight"},
           {}};
   for (const RepairCell& c : r.cells) {
     for (int ch = 0; ch < 4; ++ch) {
       const RepairChannel& x = c.ch[static_cast<std::size_t>(ch)];
       t.rows.push_back({ts_str(c.ts), c.gains, to_string(c.design), kChannelNames[ch], fmt(x.max_abs_S, "%.4g"),
-                        opt4(x.euler_band), ratio(x.max_abs_S, x.euler_band), fmt(x.saturation_share, "%.3g"),
+                        fmt(x.max_abs_S_t, "%.6g"), opt4(x.euler_band), ratio(x.max_abs_S, x.euler_band), fmt(x.saturation_share, "%.3g"),
                         fmt(x.sign_flip_rate, "%.3g"), opt4(x.certified), ratio(x.certified, x.euler_band),
                         x.certificate_status, x.reason, c.status});
     }

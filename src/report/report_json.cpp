@@ -160,7 +160,8 @@ json repair_json(const ReportData& d) {
     json ch = json::array();
     for (int k = 0; k < 4; ++k) {
       const RepairChannel& x = c.ch[static_cast<std::size_t>(k)];
-      ch.push_back({{"channel", kChannelNames[k]}, {"max_abs_S", x.max_abs_S}, {"euler_band", opt_json(x.euler_band)},
+      ch.push_back({{"channel", kChannelNames[k]}, {"max_abs_S", x.max_abs_S}, {"max_abs_S_t", x.max_abs_S_t},
+                    {"euler_band", opt_json(x.euler_band)},
                     {"saturation_share", x.saturation_share}, {"sign_flip_rate", x.sign_flip_rate},
                     {"certified_band", opt_json(x.certified)}, {"certificate", x.certificate_status},
                     {"reason", x.reason}});

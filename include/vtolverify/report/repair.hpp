@@ -31,7 +31,9 @@ struct RepairOptions {
 };
 
 struct RepairChannel {
-  double max_abs_S = 0;              // after reaching, units of S
+  double max_abs_S = 0;              // over every sample of the flight, units of S
+  double max_abs_S_t = 0;            // the sample that sets it, t_k (s): the first step's t_s is the
+                                     // transient t_s beta delta(0) from rest, not the band
   std::optional<double> euler_band;  // qsm_band of the gains (units of S); nullopt: none
   double saturation_share = 0;       // of the channel's input (u_t for z, the torque otherwise)
   double sign_flip_rate = 0;         // of the same input
