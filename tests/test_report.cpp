@@ -184,10 +184,11 @@ BOOST_AUTO_TEST_CASE(pinned_verdicts) {
   // Claims on the published mission are not testable on its reconstruction (errata E17),
   // whatever the numbers; F14's tracking part is reported beside.
   BOOST_TEST(verdict("The fitness of x increases slightly") == "not testable");
-  // The searches find (84) failing from a centimetre-sized offset (test_robustness flies the
-  // edges again), so neither tracking claim holds beyond the one mission.
-  BOOST_TEST(verdict("The DTQSMC drives every state") == "fails");
-  BOOST_TEST(evidence("The DTQSMC drives every state").find("Tracking: fails. On the mission: holds.") == 0u);
+  // The tracking claims are judged on the mission (it tracks; the published part is not
+  // testable on its reconstruction); the searches find (84) failing from a centimetre-sized
+  // offset (test_robustness flies the edges again), which is the whole loop's claim, F20.
+  BOOST_TEST(verdict("The DTQSMC drives every state") == "not testable");
+  BOOST_TEST(evidence("The DTQSMC drives every state").find("Tracking: holds. On the mission: holds.") == 0u);
   BOOST_TEST(verdict("The entire closed-loop system is stable") == "fails");
 }
 
@@ -801,8 +802,8 @@ BOOST_AUTO_TEST_CASE(a_reconstructed_mission_claim_is_not_testable) {
   BOOST_TEST(x.headline.find("the trend rule gives 'holds'") != std::string::npos, x.headline);
   BOOST_TEST(x.details.find("99, 99.5, 100, 100.5") != std::string::npos, x.details);
   BOOST_TEST(finding_of(fs, "The fitness values of Tables 2 and 3").verdict == "not testable");
-  // F14: tracking holds on these flights (every fitness >= 95 %, psi 0; no robustness
-  // search, so that part is not testable), the published part is not testable: not testable. A stopped flight makes the tracking part, and so the
+  // F14: tracking holds on these flights (every fitness >= 95 %, psi 0), the published part
+  // is not testable: not testable. A stopped flight makes the tracking part, and so the
   // claim, fail.
   const Finding track = finding_of(fs, "The DTQSMC drives every state");
   BOOST_TEST(track.verdict == "not testable");

@@ -351,7 +351,9 @@ ReportData synthetic(double edge) {
 // whole grid).
 FindingVerdict whole_loop(const ReportData& d) {
   for (const FindingRule& rule : finding_rules()) {
-    if (rule.claim.find("entire closed-loop system is stable") != std::string::npos) return rule.evaluate(d);
+    if (rule.claim.find("entire closed-loop system is stable") != std::string::npos) {
+      return rule.evaluate_with ? rule.evaluate_with(d, VerdictThresholds{}) : rule.evaluate(d);
+    }
   }
   BOOST_FAIL("no whole-loop rule in the registry");
   return {};
@@ -406,20 +408,45 @@ BOOST_AUTO_TEST_CASE(tracking_scope_sentence) {
   BOOST_TEST(tracking_scope(ReportData{}, "paper84") == "The robustness searches were not run.");
 }
 
-// The tracking claims rest on the searches: paper84 failing below every small offset makes
-// F14 ("drives every state to its desired trajectory") fail even with no mission flown, and
-// does not touch F18 (gains (86)), which has no search of its own here.
-BOOST_AUTO_TEST_CASE(tracking_claims_rest_on_the_searches) {
+// F20's threshold is in the sensitivity table: edges bracketed at [0.9, 0.945] of each small
+// offset fail at the default and survive at 0.8 of it (0.945 x 0.1 m > 0.08 m). F20 cites the
+// design model's own prediction: a cascade radius above 1 on the Euler model in the one cell.
+BOOST_AUTO_TEST_CASE(whole_loop_threshold_and_the_design_models_cascade) {
+  ReportData d = synthetic(0.9);
+  BOOST_TEST(whole_loop(d).verdict == "fails");
+  bool seen = false;
+  for (const ThresholdSensitivity& s : threshold_sensitivity(d)) {
+    if (s.name != "small_offset_scale") continue;
+    seen = true;
+    BOOST_TEST(s.value == 1.0);
+    bool flips = false;
+    for (const std::string& c : s.change_low) flips = flips || c.find("(fails -> holds)") != std::string::npos;
+    BOOST_TEST(flips);
+  }
+  BOOST_TEST(seen);
+  Condition eu{"x", "cascade_euler_spectral_radius", "(26)", "<", 1.000004427, 1.0, -4.4e-6, false, ""};
+  Condition zo{"x", "cascade_zoh_spectral_radius", "(26)", "<", 0.9999995168, 1.0, 4.8e-7, true, ""};
+  d.conditions.push_back({RunKey{"paper84", 0.001}, {eu, zo}});
+  const FindingVerdict f = whole_loop(d);
+  BOOST_TEST(f.headline.find("the x/y cascade is unstable in 1 of 1 (gains, t_s) cells (radius up to 1.000004427), "
+                             "under zero-order hold in 0.") != std::string::npos, f.headline);
+}
+
+// The tracking claims are the paper's about its own mission: the searches do not decide them
+// (F20, the whole loop's stability, rests on them). paper84 failing below every small offset
+// makes F20 fail and leaves F14 and F18 to the mission (none flown here: not testable).
+BOOST_AUTO_TEST_CASE(tracking_claims_rest_on_the_mission_and_the_searches_on_f20) {
   auto verdict_of = [](const ReportData& d, const std::string& start) {
     for (const Finding& f : evaluate_findings(d)) {
       if (f.claim.rfind(start, 0) == 0) return f;
     }
     return Finding{};
   };
-  const Finding f14 = verdict_of(synthetic(0.5), "The DTQSMC drives every state");
-  BOOST_TEST(f14.verdict == "fails");
-  BOOST_TEST(f14.headline.find("From nearby initial states: fails.") != std::string::npos, f14.headline);
-  BOOST_TEST(verdict_of(synthetic(0.5), "With the gains halved (86)").verdict == "not testable");
-  // Surviving twice every threshold, the searches let the mission decide (none flown here).
-  BOOST_TEST(verdict_of(synthetic(2.0), "The DTQSMC drives every state").verdict == "not testable");
+  for (const double scale : {0.5, 2.0}) {
+    const Finding f14 = verdict_of(synthetic(scale), "The DTQSMC drives every state");
+    BOOST_TEST(f14.verdict == "not testable", scale);
+    BOOST_TEST(f14.headline.find("the whole loop's stability is F20's claim") != std::string::npos, f14.headline);
+    BOOST_TEST(verdict_of(synthetic(scale), "With the gains halved (86)").verdict == "not testable");
+  }
+  BOOST_TEST(verdict_of(synthetic(0.5), "The entire closed-loop system is stable").verdict == "fails");
 }

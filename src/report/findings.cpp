@@ -293,27 +293,20 @@ V tanh_reduces_chattering(const ReportData& d, const VerdictThresholds& th) {
 // DTQSMC flights with the law as printed (of gain set `gains`, or both when empty). Holds
 // when every flight completes, every fitness (85) of phi, theta, x, y, z is at least
 // 100 - tracking_error_share, and max |psi| <= psi_error_max.
-V whole_loop(const ReportData& d, const std::string& gains);  // F20, below
+V whole_loop(const ReportData& d, const std::string& gains, const VerdictThresholds& th);  // F20, below
 
-// The tracking claims (F14, F18) in two parts: the mission flown (every flight completes,
-// every state tracks) and, beyond the one mission, the robustness searches of the same gain
-// sets (whole_loop: a physically small initial offset must be survived). Fails when a part
-// fails, not testable when a part is and none fails.
+// The tracking claims (F14, F18) are the paper's claims about its own mission: judged on the
+// mission flown (every flight completes, every state tracks). What the loop does from nearby
+// initial states is the whole loop's stability, F20 (whole_loop), which rests on the
+// robustness searches; the tracking claims cite it, and do not rest on it.
 V mission_tracking(const ReportData& d, const VerdictThresholds& th, const std::string& gains);
 
 V tracking_part(const ReportData& d, const VerdictThresholds& th, const std::string& gains) {
   const V mission = mission_tracking(d, th, gains);
-  const V region = whole_loop(d, gains);
-  const auto combined = [](const std::string& a, const std::string& b) {
-    if (a == "fails" || b == "fails") return std::string("fails");
-    return a == "holds" && b == "holds" ? std::string("holds") : std::string("not testable");
-  };
-  return {combined(mission.verdict, region.verdict),
-          "On the mission: " + mission.verdict + ". " + mission.headline + " From nearby initial states: " + region.verdict +
-              ". " + region.headline,
-          mission.details + (mission.details.empty() || region.details.empty() ? "" : " ") + region.details,
-          "two parts (fails when a part fails). The mission: " + mission.rule + " Nearby initial states: " + region.rule +
-              "."};
+  return {mission.verdict,
+          "On the mission: " + mission.verdict + ". " + mission.headline +
+              " (From nearby initial states the whole loop's stability is F20's claim.)",
+          mission.details, "the mission: " + mission.rule};
 }
 
 V mission_tracking(const ReportData& d, const VerdictThresholds& th, const std::string& gains) {
@@ -592,18 +585,46 @@ std::vector<FindingRule> band_rules() {
 // whose failed edge is at or below it, or whose whole bracket fails; "holds" when every
 // search survives its threshold (monotone); "not testable" otherwise (a threshold inside a
 // final bracket, or no searches).
-std::string whole_loop_rule() {
+std::string small_offsets(double scale) {
+  return fmt(scale * small_disturbance(RobustQuantity::x), "%g") + " m, " +
+         fmt(scale * small_disturbance(RobustQuantity::x_dot), "%g") + " m/s, " +
+         fmt(scale * small_disturbance(RobustQuantity::theta), "%g") + " rad";
+}
+
+std::string whole_loop_rule(const VerdictThresholds& th) {
   return "fails when some gain set on some plant fails at or below a physically small initial offset (" +
-         fmt(small_disturbance(RobustQuantity::x), "%g") + " m, " + fmt(small_disturbance(RobustQuantity::x_dot), "%g") +
-         " m/s, " + fmt(small_disturbance(RobustQuantity::theta), "%g") +
-         " rad) or survives no offset of its bracket; holds when every search survives its threshold and is "
+         small_offsets(th.small_offset_scale) + ": small_offset_scale " + fmt(th.small_offset_scale, "%g") +
+         ") or survives no offset of its bracket; holds when every search survives its threshold and is "
          "monotone; not testable otherwise";
 }
 
-V whole_loop(const ReportData& d, const std::string& gains) {
+// What the design model the paper proves on predicts for the outer loop: the x/y cascade's
+// linearised radius on the Euler model and under ZOH (check-gains, outer_loop.hpp) over the
+// grid's cells, "" when not computed.
+std::string design_model_cascade(const ReportData& d, const std::string& gains) {
+  int cells = 0, euler_unstable = 0, zoh_unstable = 0;
+  double euler_max = 0.0;
+  for (const auto& [key, conds] : d.conditions) {
+    if (!gains.empty() && key.gains != gains) continue;
+    const Condition* e = find_condition(conds, "x", "cascade_euler_spectral_radius");
+    const Condition* z = find_condition(conds, "x", "cascade_zoh_spectral_radius");
+    if (!e || !z) continue;
+    ++cells;
+    euler_unstable += !e->pass;
+    zoh_unstable += !z->pass;
+    euler_max = std::max(euler_max, e->value);
+  }
+  if (cells == 0) return "";
+  return " The design model itself predicts it: linearised on the Euler model (19)-(24) the x/y cascade is unstable in " +
+         std::to_string(euler_unstable) + " of " + std::to_string(cells) + " (gains, t_s) cells (radius up to " +
+         fmt(euler_max, "%.10g") + "), under zero-order hold in " + std::to_string(zoh_unstable) + ".";
+}
+
+V whole_loop(const ReportData& d, const std::string& gains, const VerdictThresholds& th) {
   const RobustnessData& r = d.robustness;
   if (!r.options.enabled || r.options.ts.empty() || r.edges.empty()) {
-    return {"not testable", "The robustness searches were not run.", "", whole_loop_rule()};
+    return {"not testable", "The robustness searches were not run." + design_model_cascade(d, gains), "",
+            whole_loop_rule(th)};
   }
   const double ts = *std::min_element(r.options.ts.begin(), r.options.ts.end());
   int searches = 0, small_fail = 0, undecided = 0;
@@ -623,7 +644,7 @@ V whole_loop(const ReportData& d, const std::string& gains) {
         common = q == RobustQuantity::x_move ? std::max(common, s.survived) : std::min(common, s.survived);
       }
       if (q == RobustQuantity::x_move) continue;
-      const double thr = small_disturbance(q);
+      const double thr = th.small_offset_scale * small_disturbance(q);
       ++searches;
       const bool fails = s.outcome == EdgeOutcome::all_fail || (s.outcome == EdgeOutcome::bracketed && s.failed <= thr);
       const bool survives = (s.outcome == EdgeOutcome::all_survive && s.bad >= thr) ||
@@ -653,11 +674,9 @@ V whole_loop(const ReportData& d, const std::string& gains) {
           "Of " + std::to_string(searches) + " initial-offset searches at t_s = " + ts_str(ts) + " s (" +
               (gains.empty() ? std::string("gains x ") : gains + ", ") + "plant x x, x_dot, theta, y, y_dot, phi), " +
               std::to_string(small_fail) + " fail at or below a physically small offset (" +
-              fmt(small_disturbance(RobustQuantity::x), "%g") + " m, " +
-              fmt(small_disturbance(RobustQuantity::x_dot), "%g") + " m/s, " +
-              fmt(small_disturbance(RobustQuantity::theta), "%g") + " rad). The region " + who +
-              " on both plants: " + join(region, ", ") + "; the stability claimed holds only within it.",
-          (failing.empty() ? std::string() : "Failing: " + join(failing) + ".") + scope, whole_loop_rule()};
+              small_offsets(th.small_offset_scale) + "). The region " + who + " on both plants: " + join(region, ", ") +
+              "; the stability claimed holds only within it." + design_model_cascade(d, gains),
+          (failing.empty() ? std::string() : "Failing: " + join(failing) + ".") + scope, whole_loop_rule(th)};
 }
 
 // F21: the band of the reaching law on the true plant, for every admissible disturbance
@@ -831,7 +850,7 @@ std::vector<FindingRule> make_rules() {
   };
   r.insert(r.end(), rest.begin(), rest.end());
   r.push_back({"", "The entire closed-loop system is stable, the outer position loop included", "Theorems 1-2, section III",
-               [](const ReportData& d) { return whole_loop(d, ""); }});
+               nullptr, [](const ReportData& d, const VerdictThresholds& th) { return whole_loop(d, "", th); }});
   // The suite's own claims, tallied apart: a proof over every disturbance on the true plant,
   // and the extensions (the repair, the tuned gains).
   r.push_back({"", "The quasi-sliding band holds on the true plant for every disturbance of Assumption 1",
@@ -859,6 +878,8 @@ const std::vector<ThresholdInfo>& threshold_list() {
       {"psi_error_max", &T::psi_error_max, "rad", "psi tracks when max |psi| <= this"},
       {"bounded_ratio", &T::bounded_ratio, "", "max|S| / band below which a channel outside its band is bounded"},
       {"adequacy_ratio", &T::adequacy_ratio, "", "one-step S defect / band below which the Euler model is adequate"},
+      {"small_offset_scale", &T::small_offset_scale, "",
+       "scales F20's physically small initial offsets (0.1 m, 0.1 m/s, 0.05 rad), at or below which a failing search fails the whole loop"},
   };
   return list;
 }

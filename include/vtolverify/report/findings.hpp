@@ -40,6 +40,7 @@ struct VerdictThresholds {
   double psi_error_max = 0.05;        // rad: psi (fitness undefined, psi_d = 0) tracks when max |psi| <= this
   double bounded_ratio = 10.0;        // max|S| / band below this: beyond the band but bounded; else diverged
   double adequacy_ratio = 0.1;        // one-step S(k+1) defect / band below this: the Euler model is adequate
+  double small_offset_scale = 1.0;    // scales the physically small initial offsets of F20 (0.1 m, 0.1 m/s, 0.05 rad)
 };
 
 struct ThresholdInfo {
