@@ -188,6 +188,18 @@ BOOST_AUTO_TEST_CASE(files_and_figures) {
     BOOST_TEST(text.find("inf ") == std::string::npos, f);
   }
   BOOST_TEST(fs::exists(dir / "assessment.html"));
+  // Every table the page cites as "(data: NAME.csv)" is written beside it; no raw '<' of the
+  // text (a placeholder such as <channel>) reaches the HTML as a tag.
+  const std::string html = test::slurp(dir / "assessment.html");
+  int cited = 0;
+  for (std::size_t at = html.find("(data: "); at != std::string::npos; at = html.find("(data: ", at + 1)) {
+    const std::size_t end = html.find(".csv)", at);
+    BOOST_TEST_REQUIRE(end != std::string::npos);
+    const std::string name = html.substr(at + 7, end + 4 - (at + 7));
+    BOOST_TEST(fs::exists(dir / name), name);
+    ++cited;
+  }
+  BOOST_TEST(cited >= 3);
   const std::string gp = test::slurp(dir / "figures" / "S_phi.gp");
   char band[32];
   std::snprintf(band, sizeof band, "%.4g", *a.channels[kChPhi].band);
@@ -222,6 +234,11 @@ BOOST_AUTO_TEST_CASE(command_exit_status_and_certificates) {
     }
   }
   BOOST_TEST(fs::exists(d2 / "certify.md"));
+  // With the certificates the page names the witness files: as text, never as an HTML tag.
+  const std::string html = test::slurp(d2 / "assessment.html");
+  BOOST_TEST(html.find("witness_&lt;channel&gt;.csv") != std::string::npos);
+  BOOST_TEST(html.find("<channel>") == std::string::npos);
+  BOOST_TEST(fs::exists(d2 / "assessment_certificates.csv"));
   r = test::run_shell(exe + " assess --trials 0 --out " + d1.string() + " 2>&1");
   BOOST_TEST(r.status == 2);
   BOOST_TEST(r.output == "vtolverify: error: --trials >= 1 and --budget >= 2 are needed\n");

@@ -172,6 +172,30 @@ BOOST_AUTO_TEST_CASE(witness_replays_through_simulate) {
   BOOST_TEST(vtol::test::slurp(d / "certify.md").find("--disturbance-table witness_psi.csv") != std::string::npos);
 }
 
+// The replay command certify.md prints runs from the certify folder, its scenario file named
+// relative to that folder (no absolute path): run there, it reproduces the witness to 1e-9
+// relative (the CSV holds 17 digits; measured equal).
+BOOST_AUTO_TEST_CASE(the_replay_command_runs_from_the_output_folder) {
+  const fs::path d = fresh("relative");
+  fs::create_directories(d);
+  std::ofstream(d / "scenario.toml") << "[simulation]\nT = 3.0\n\n[controller]\nfeedforward = \"consistent\"\n";
+  std::string out;
+  BOOST_TEST_REQUIRE(run("certify --config " + (d / "scenario.toml").string() + " --gains paper86 --channels psi --trials 1 "
+                         "--budget 20 --out " + (d / "cert").string(), &out) == 0, out);
+  const std::string md = vtol::test::slurp(d / "cert" / "certify.md");
+  const std::size_t at = md.find("Replay, from this folder: `vtolverify simulate ");
+  BOOST_TEST_REQUIRE(at != std::string::npos, md);
+  const std::size_t start = md.find('`', at) + 1, end = md.find('`', start);
+  std::string cmd = md.substr(start, end - start);
+  BOOST_TEST(cmd.find("--config ../scenario.toml ") != std::string::npos, cmd);
+  cmd.replace(0, std::string("vtolverify").size(), VTOLVERIFY_EXE);
+  const vtol::test::ShellResult r = vtol::test::run_shell("cd " + (d / "cert").string() + " && " + cmd + " 2>&1");
+  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  const nlohmann::json j = nlohmann::json::parse(vtol::test::slurp(d / "cert" / "certify.json"));
+  const double w = j.at("verdicts").at(0).at("witness_flown").get<double>();
+  BOOST_TEST(std::abs(max_abs_S(d / "cert" / "replay_psi" / "trajectory.csv", "psi") - w) <= 1e-9 * w);
+}
+
 // On the Euler plant the certificate is the band itself (the consistent feed-forward's
 // prediction is the plant's step there): every channel holds, certified (no witness is searched).
 BOOST_AUTO_TEST_CASE(euler_plant_holds_certified) {

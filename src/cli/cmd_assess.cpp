@@ -56,7 +56,7 @@ int cmd_assess(const ScenarioArgs& a, const AssessArgs& aa, const CLI::App& cmd)
   }
   begin_outputs();
   try {
-    figs = write_assessment(as, aa.out, !aa.no_figures, replay_prefix(a));
+    figs = write_assessment(as, aa.out, !aa.no_figures, replay_prefix(a, aa.out));
   } catch (const std::exception& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitWriteFailed;

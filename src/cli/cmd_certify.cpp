@@ -118,7 +118,7 @@ int cmd_certify(const ScenarioArgs& a, const CertifyArgs& ca, const CLI::App& cm
   }
   begin_outputs();
   try {
-    write_certify(run, ca.out, replay_prefix(a));
+    write_certify(run, ca.out, replay_prefix(a, ca.out));
   } catch (const std::exception& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitWriteFailed;

@@ -268,13 +268,18 @@ std::string slurp_file(const std::filesystem::path& p) {
   return ss.str();
 }
 
-// The `vtolverify simulate` command line that rebuilds the scenario of `a` (for the replay).
-std::string replay_prefix(const ScenarioArgs& a) {
+// The `vtolverify simulate` command line that rebuilds the scenario of `a` (for the replay),
+// to be run from the output folder `out`: a scenario file is named relative to it, as the
+// witness files beside it are, so that the folder replays wherever it is moved with its file.
+std::string replay_prefix(const ScenarioArgs& a, const std::filesystem::path& out) {
   std::string cmd = "vtolverify simulate";
   auto opt = [&](const char* flag, const std::string& v) {
     if (!v.empty()) cmd += std::string(" ") + flag + " " + v;
   };
-  if (!a.config.empty()) opt("--config", std::filesystem::absolute(a.config).string());
+  if (!a.config.empty()) {
+    const std::filesystem::path rel = std::filesystem::absolute(a.config).lexically_relative(std::filesystem::absolute(out));
+    opt("--config", rel.empty() ? std::filesystem::absolute(a.config).string() : rel.string());
+  }
   opt("--plant", a.plant);
   opt("--controller", a.controller);
   opt("--gains", a.gains);

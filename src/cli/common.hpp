@@ -75,7 +75,7 @@ void prepare_run_dir(const std::filesystem::path& dir, const Scenario& s);
 int write_run(const std::filesystem::path& dir, const Trajectory& traj, const nlohmann::json& summary);
 
 /// The `vtolverify simulate` command line that rebuilds the scenario of `a` (for a replay).
-std::string replay_prefix(const ScenarioArgs& a);
+std::string replay_prefix(const ScenarioArgs& a, const std::filesystem::path& out);
 /// Starts recording the files this command writes (io/files.hpp, manifests).
 void begin_outputs();
 /// After a successful write step: writes OUT/.vtolverify-<command>.files and removes the files

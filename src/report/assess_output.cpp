@@ -223,7 +223,7 @@ Document assessment_document(const Assessment& a, const std::vector<FigureResult
     d.h(2, "Certificates", "certificates");
     d.p("A quick falsifier search (" + std::to_string(a.options.falsifier_trials) + " trials x " +
         std::to_string(a.options.falsifier_budget) + " flights); certify.md gives the details, and each "
-        "witness_<channel>.csv replays its disturbance with the command it names; `vtolverify certify` runs the full "
+        "`witness_<channel>.csv` replays its disturbance with the command it names; `vtolverify certify` runs the full "
         "protocol (10 x 1500).");
     d.table(certificate_table(a));
   }
@@ -252,6 +252,10 @@ std::vector<FigureResult> write_assessment(const Assessment& a, const std::files
     for (const Figure& f : assessment_figures(a)) figs.push_back(render_figure(f, fd, gnuplot));
   }
   const Document doc = assessment_document(a, figs, dir / "figures");
+  // Every table the page cites as "(data: NAME.csv)", beside it.
+  for (const Block& b : doc.blocks()) {
+    if (b.kind == Block::table) write_file_atomic(dir / (b.tab.name + ".csv"), render_csv(b.tab));
+  }
   write_file_atomic(dir / "assessment.json", to_json(a).dump(2) + "\n");
   write_file_atomic(dir / "assessment.md", render_md(doc));
   write_file_atomic(dir / "assessment.html", render_html(doc, "vtolverify assessment"));

@@ -401,7 +401,7 @@ std::string horizon_markdown(const HorizonFalsifierResult& h, const std::string&
         (h.contradiction ? " **CONTRADICTION: a flight leaves the certificate**" : "") + ".\n";
   md += "- Its outer loop: " + fmt(h.outer_to_nominal) + " times the nominal flight's (" + h.outer_quantity + "), " +
         fmt(h.outer_to_enclosure) + " of the certified enclosure.\n";
-  md += "- Replay: `" + replay_prefix + " --disturbance-table witness_horizon.csv --T " + fmt6(h.replay.sim.T) +
+  md += "- Replay, from this folder: `" + replay_prefix + " --disturbance-table witness_horizon.csv --T " + fmt6(h.replay.sim.T) +
         " --integrator cvode --out replay_horizon`\n";
   return md;
 }
@@ -485,7 +485,7 @@ std::string certify_markdown(const CertifyRun& run, const std::string& replay_pr
           fmt6(f.witness_band_search) +
           " on the search integrator), " +
           "its outer loop at " + (v.witness_outer_ratio ? fmt(*v.witness_outer_ratio) : "-") + " of the certified enclosure; " + fmt(f.seconds) +
-          " s.\n  Replay: `" + replay_prefix + " --disturbance-table witness_" + kChannelNames[v.channel] +
+          " s.\n  Replay, from this folder: `" + replay_prefix + " --disturbance-table witness_" + kChannelNames[v.channel] +
           ".csv --T " + fmt6(f.replay.sim.T) + " --integrator cvode --out replay_" + kChannelNames[v.channel] + "`\n";
   }
   if (run.horizon) md += horizon_markdown(*run.horizon, replay_prefix);
