@@ -82,6 +82,17 @@ BOOST_AUTO_TEST_CASE(verdict_rule_of_the_header) {
   c.certificate->verdict = "undecided";
   judge_channel(c, f, true);
   BOOST_TEST(c.verdict == "caution");
+  BOOST_TEST(c.reason.find("the certificate is undecided") != std::string::npos, c.reason);
+  // A contradiction (certify exits 1): nothing can be signed off, even on a flight in its band.
+  c.certificate->verdict = "holds (certified)";
+  c.certificate->contradiction = true;
+  c.certificate->falsifier = FalsifierResult{};
+  c.certificate->falsifier->witness_band = 3e-3;
+  c.certificate->certificate.band = 2e-3;
+  judge_channel(c, f, true);
+  BOOST_TEST(c.verdict == "unsafe");
+  BOOST_TEST(c.reason.find("CONTRADICTION") == 0u, c.reason);
+  c.certificate->contradiction = false;
   c.certificate->verdict = "fails (witness)";
   c.certificate->falsifier = FalsifierResult{};
   c.certificate->falsifier->witness_band = 2e-3;

@@ -95,6 +95,12 @@ void judge_channel(ChannelAssessment& c, const AssessFlight& hybrid, bool certif
     c.verdict = "unsafe";
     c.reason = std::string("the flight on the hybrid plant failed: ") + to_string(hybrid.traj.status) +
                (hybrid.traj.message.empty() ? "" : " (" + hybrid.traj.message + ")");
+  } else if (c.certificate && c.certificate->contradiction) {
+    // certify exits 1 on it: the proof or the flight is wrong, and nothing here can be signed off.
+    c.verdict = "unsafe";
+    c.reason = "CONTRADICTION: the witness's lower end " + num(c.certificate->falsifier->witness_band) +
+               " exceeds the certified band " + num(c.certificate->certificate.band.value_or(0.0)) + " " +
+               unit_of(c.channel) + ": the proof or the flight is wrong (certify.md)";
   } else if (q.verdict == "not reached") {
     c.verdict = "unsafe";
     c.reason = "S_" + ch + " never reached the band " + num(c.band) + " " + unit_of(c.channel) + " on the hybrid plant";
@@ -112,7 +118,7 @@ void judge_channel(ChannelAssessment& c, const AssessFlight& hybrid, bool certif
                " (witness_" + ch + ".csv replays it)";
   } else if (c.certificate && c.certificate->verdict == "undecided") {
     c.verdict = "caution";
-    c.reason = "the flight stays in the band; no proof either way: " + c.certificate->certificate.reason;
+    c.reason = "the flight stays in the band; the certificate is undecided: " + c.certificate->certificate.reason;
   } else {
     c.verdict = certified ? "ok" : "ok (not certified)";
     c.reason = "admissible on the ZOH model (radius " + num(c.radius_zoh) + "), the hybrid flight stays within " +

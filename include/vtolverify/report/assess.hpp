@@ -18,8 +18,9 @@
 //      written as a scenario file (tuned.toml) the same command checks again.
 // Each channel ends in one verdict:
 //   unsafe   the counted conditions fail on the ZOH model (the model of the flight computer:
-//            a held input, the true kinematics), or the hybrid flight failed, or its S_c
-//            never reached the band;
+//            a held input, the true kinematics), or the hybrid flight failed, or the
+//            certificate meets a contradiction (a witness above its certified band: certify
+//            exits 1 on it), or S_c never reached the band;
 //   caution  admissible on ZOH and flown, but the paper's band is left on the hybrid plant
 //            (by the flight or by a witness), or no band exists, or the certificate is
 //            undecided;
