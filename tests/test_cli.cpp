@@ -76,7 +76,7 @@ void check_no_nonfinite(const fs::path& dir) {
 
 BOOST_AUTO_TEST_CASE(simulate_writes_trajectory_and_summary) {
   const fs::path d = fresh_dir("ok");
-  const Result r = run("simulate --T 2 --ts 0.01 --out " + d.string());
+  const Result r = run("simulate --T 2 --ts 0.01 --gains paper86 --out " + d.string());  // (86): admissible at 10 ms
   BOOST_TEST(r.status == 0, r.output);
   const std::string csv = slurp(d / "trajectory.csv");
   // Header plus N = round(T / t_s) = 200 rows.
@@ -99,8 +99,10 @@ BOOST_AUTO_TEST_CASE(simulate_writes_trajectory_and_summary) {
 
 BOOST_AUTO_TEST_CASE(repeated_cli_runs_are_bit_identical) {
   const fs::path a = fresh_dir("rep_a"), b = fresh_dir("rep_b");
-  BOOST_TEST(run("simulate --T 15 --ts 0.005 --controller dtsmc --out " + a.string()).status == 0);
-  BOOST_TEST(run("simulate --T 15 --ts 0.005 --controller dtsmc --out " + b.string()).status == 0);
+  // The sgn law's switching step exceeds the torque range (errata E22): inadmissible, so the
+  // verdict is failed (exit 1), and the flight is written all the same.
+  BOOST_TEST(run("simulate --T 15 --ts 0.005 --controller dtsmc --out " + a.string()).status == 1);
+  BOOST_TEST(run("simulate --T 15 --ts 0.005 --controller dtsmc --out " + b.string()).status == 1);
   BOOST_TEST(slurp(a / "trajectory.csv") == slurp(b / "trajectory.csv"));
   auto ja = nlohmann::json::parse(slurp(a / "summary.json"));
   auto jb = nlohmann::json::parse(slurp(b / "summary.json"));
@@ -439,7 +441,7 @@ BOOST_AUTO_TEST_CASE(check_gains_and_report_bad_input) {
 
 BOOST_AUTO_TEST_CASE(plot_draws_a_simulate_run) {
   const fs::path d = fresh_dir("plot");
-  BOOST_TEST(run("simulate --T 15 --ts 0.005 --out " + d.string()).status == 0);
+  BOOST_TEST(run("simulate --T 15 --ts 0.005 --out " + d.string()).status == 1);  // (84) unstable under the hold at 5 ms
   const Result r = run("plot " + d.string());
   BOOST_TEST(r.status == 0, r.output);
   for (const char* f : {"run_position", "run_attitude", "run_inputs", "run_sliding"}) {

@@ -137,8 +137,10 @@ BOOST_AUTO_TEST_CASE(seconds_for_milliseconds_fails_the_verdict) {
 }
 
 // The paper's flight at 1 ms tracks and its gains are admissible under ZOH: no tracking or
-// admissibility entry. t_s = 12 ms keeps the flight tracking (the reference moves 10 m in z)
-// but t_s lambda_phi = 1.2 > 1: a warning, exit 0.
+// admissibility entry. t_s = 12 ms keeps the flight tracking (the reference moves 10 m in z),
+// but (84)'s attitude loops are unstable under the hold there: failed, exit 1, whatever the
+// torque limits make of the flight. 50 samples at 1 ms (T = 0.05 s) are fewer than 100: a
+// warning alone, exit 0. The inputs' saturation and chattering are in the summary.
 BOOST_AUTO_TEST_CASE(a_tracking_flight_with_a_coarse_sample_time_warns) {
   const fs::path d = fresh_dir("paper");
   const Result r = run("simulate --T 5 --out " + d.string());
@@ -147,8 +149,21 @@ BOOST_AUTO_TEST_CASE(a_tracking_flight_with_a_coarse_sample_time_warns) {
   BOOST_TEST(!has_warning(j, "tracking_error"));
   BOOST_TEST(!has_warning(j, "sample_time_coarse"));
   BOOST_TEST(j["verdict"] != "failed");
+  for (const char* in : {"u_t", "tau_phi", "tau_theta", "tau_psi"}) {
+    const double sat = j["inputs"][in]["saturation_fraction"].get<double>();
+    const double flip = j["inputs"][in]["sign_flip_rate"].get<double>();
+    BOOST_TEST((sat >= 0.0 && sat <= 1.0 && flip >= 0.0 && flip <= 1.0), in);
+  }
+  const fs::path u = fresh_dir("unstable");
+  const Result ru = run("simulate --T 5 --ts 0.012 --out " + u.string());
+  BOOST_TEST(ru.status == 1, ru.output);
+  const auto ju = nlohmann::json::parse(slurp(u / "summary.json"));
+  BOOST_TEST(ju["verdict"] == "failed");
+  BOOST_TEST(has_warning(ju, "gains_inadmissible"));
+  BOOST_TEST(!has_warning(ju, "tracking_error"));
+  BOOST_TEST(fs::exists(u / "trajectory.csv"));  // the flight is kept
   const fs::path w = fresh_dir("coarse");
-  const Result rw = run("simulate --T 5 --ts 0.012 --out " + w.string());
+  const Result rw = run("simulate --T 0.05 --out " + w.string());
   BOOST_TEST(rw.status == 0, rw.output);
   const auto jw = nlohmann::json::parse(slurp(w / "summary.json"));
   BOOST_TEST(jw["verdict"] == "warning");

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "vtolverify/analysis/admissibility.hpp"
+#include "vtolverify/analysis/chattering.hpp"
 #include "vtolverify/sim/cvode_integrator.hpp"
 #include "vtolverify/version.hpp"
 
@@ -122,7 +123,7 @@ RunVerdict run_verdict(const Scenario& s, const Trajectory& traj, const Metrics&
     failures.push_back({"status", std::string("status ") + to_string(traj.status) + ": " + traj.message});
   }
   check_tracking(traj, m, failures);
-  check_admissibility(s, v.warnings);
+  check_admissibility(s, failures);  // a loop the flown plant's linear model calls unstable has failed
   check_sample_time(s, v.warnings);
   for (int c = 0; c < kChannelCount; ++c) {
     if (bands[c].verdict != "fails") continue;
@@ -177,6 +178,17 @@ nlohmann::json summary_json(const Scenario& s, const Trajectory& traj, const Met
                             {"band_verdict", q.verdict}};
   }
   j["sliding_bands"] = sl;
+  // Each applied input's saturation and chattering (analysis/chattering.hpp), over the samples.
+  json in;
+  for (const ChatterResult& c : analyse_chattering(traj, s.sim.t_s)) {
+    in[kInputNames[c.input]] = {{"saturation_fraction", c.saturation_fraction},
+                                {"sign_flip_rate", c.sign_flip_rate},
+                                {"increment_reversal_rate", c.increment_reversal_rate},
+                                {"total_variation_per_s", c.total_variation_per_s},
+                                {"nyquist_power_share", c.nyquist_power_share}};
+  }
+  j["inputs"] = in;
+  j["inputs_units"] = "shares in [0, 1]; total_variation_per_s in N/s (u_t) or N m/s (torques)";
   j["sliding_bands_units"] = "band and max_abs_S_after_reaching in m/s for z, rad/s for phi, theta, psi; "
                              "inside_fraction_after_reaching a share in [0, 1]";
   j["sliding_bands_note"] = "band: qsm_band, the ultimate bound of the reaching law (36), (66)-(68) on the Euler model "

@@ -28,12 +28,12 @@ std::string trajectory_csv(const Trajectory& traj);
 //            reference a_d over the logged samples). 10 % of the mission's extent is an error
 //            no reader would call tracking (the paper's flights stay within 1 %); the 0.1 m
 //            floor keeps an axis whose reference barely moves (y_d of a hover) from failing on
-//            centimetres;
-//   warning  status ok, tracking within the rule, and one of:
-//            gains_inadmissible   a check-gains condition that decides admissibility
-//                                 (analysis/admissibility.hpp decides_admissibility, on the
-//                                 ZOH loop for the hybrid plant, the Euler loop for the Euler
-//                                 plant, sliding-loop scope) fails: one warning per condition;
+//            centimetres; or gains_inadmissible: a check-gains condition that decides
+//            admissibility (analysis/admissibility.hpp decides_admissibility, on the ZOH loop
+//            for the hybrid plant, the Euler loop for the Euler plant, sliding-loop scope)
+//            fails, one entry per condition: a loop unstable under the plant flown has failed
+//            even where the torque limits keep its flight bounded;
+//   warning  status ok, tracking within the rule, the gains admissible, and one of:
 //            sample_time_coarse   t_s lambda_c > kMaxTsLambda on a sliding channel (the Euler
 //                                 surface pole 1 - t_s lambda_c (31) is negative: past the
 //                                 deadbeat limit the design model no longer resembles the flown
