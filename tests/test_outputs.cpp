@@ -86,8 +86,10 @@ std::array<std::vector<double>, 4> sliding_columns(const fs::path& csv) {
 // S columns (the first sample with |S| <= b, then every later sample).
 BOOST_AUTO_TEST_CASE(summary_bands_match_the_closed_form_and_the_trajectory) {
   const fs::path d = fresh_dir("bands");
+  // The sgn law's switching step exceeds the torque range (errata E22): its gains are not
+  // admissible, so the verdict is failed (exit 1); the summary and the flight are written.
   const Result r = run("simulate --controller dtsmc --T 2 --ts 0.001 --out " + d.string());
-  BOOST_TEST_REQUIRE(r.status == 0, r.output);
+  BOOST_TEST_REQUIRE(r.status == 1, r.output);
   const auto j = nlohmann::json::parse(slurp(d / "summary.json"));
   const char* names[4] = {"z", "phi", "theta", "psi"};
   const double by_hand[4] = {1.1e-3 / (1.0 - 1e-5), 1.02e-2, 2.024e-2, 1.412e-2};
