@@ -122,6 +122,40 @@ BOOST_AUTO_TEST_CASE(verdict_rule_of_the_header) {
                          "and 1 more");
 }
 
+// The outer loop per axis. With an ideal inner loop theta ~ theta_d, x obeys
+// e_x'' = -g (lambda_x1 e_x + lambda_x2 e_x'), so omega^2 = g lambda_x1 and
+// zeta = g lambda_x2 / (2 sqrt(g lambda_x1)): for (84) 9.81e-4 / (2 sqrt 9.81) = 1.566e-4, for
+// lambda_x1 = 0.5, lambda_x2 = 0.3 0.6644. The cascade adds the inner loop's lag and the hold,
+// which the closed form leaves out: 3 % covers them (measured 1.5 % at (84), where the
+// damping is so small that the lag is a large share of it; 1e-4 at 0.66). (84): stable but
+// nearly undamped, a caution; the damped gains: ok; lambda_x1 = 40 (the outer loop faster than
+// the inner one): unsafe, and assess exits 1.
+BOOST_AUTO_TEST_CASE(the_outer_loop_per_axis) {
+  const double g = 9.81;
+  Scenario s = at(0.001);
+  OuterAssessment x = judge_outer(check_gains(s), "x");
+  BOOST_TEST(x.verdict == "caution");
+  BOOST_TEST(std::abs(x.damping - g * 1e-4 / (2.0 * std::sqrt(g * 1.0))) <= 0.03 * x.damping);
+  BOOST_TEST(x.radius_zoh < 1.0);
+  for (const char* k : {"lambda_x1=0.5", "lambda_y1=0.5", "lambda_x2=0.3", "lambda_y2=0.3"}) {
+    const std::string kv = k;
+    set_gain(s, kv.substr(0, kv.find('=')), std::stod(kv.substr(kv.find('=') + 1)));
+  }
+  for (const char* axis : {"x", "y"}) {
+    const OuterAssessment o = judge_outer(check_gains(s), axis);
+    BOOST_TEST(o.verdict == "ok", axis << ": " << o.reason);
+    BOOST_TEST(std::abs(o.damping - g * 0.3 / (2.0 * std::sqrt(g * 0.5))) <= 0.03 * o.damping);
+  }
+  const fs::path d = scratch("outer");
+  const auto r = test::run_shell(std::string(VTOLVERIFY_EXE) + " assess --gain lambda_x1=40 --no-certify --no-tune "
+                                 "--no-figures --out " + d.string() + " 2>&1");
+  BOOST_TEST(r.status == 1, r.output);
+  BOOST_TEST(r.output.find("x (outer) unsafe") != std::string::npos, r.output);
+  const nlohmann::json j = nlohmann::json::parse(test::slurp(d / "assessment.json"));
+  BOOST_TEST(j["outer_loop"]["x"]["verdict"] == "unsafe");
+  BOOST_TEST(j["outer_loop"]["y"]["verdict"] == "caution");
+}
+
 // (84) at 10 ms: the attitude loops grow under ZOH (the report's finding), z does not.
 BOOST_AUTO_TEST_CASE(paper84_at_10_ms_against_the_hand_radius) {
   const Scenario s = at(0.01);

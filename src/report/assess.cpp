@@ -127,6 +127,37 @@ void judge_channel(ChannelAssessment& c, const AssessFlight& hybrid, bool certif
   }
 }
 
+OuterAssessment judge_outer(const std::vector<Condition>& conditions, const std::string& axis) {
+  OuterAssessment o;
+  o.axis = axis;
+  const Condition *eu = nullptr, *zo = nullptr, *zeta = nullptr;
+  for (const Condition& c : conditions) {
+    if (c.channel != axis) continue;
+    if (c.id == "cascade_euler_spectral_radius") eu = &c;
+    if (c.id == "cascade_zoh_spectral_radius") zo = &c;
+    if (c.id == "cascade_damping_ratio") zeta = &c;
+  }
+  if (eu) o.radius_euler = eu->value;
+  if (zo) o.radius_zoh = zo->value;
+  if (zeta && zeta->limit) o.damping = zeta->value;
+  if (!zo) {
+    o.verdict = "caution";
+    o.reason = "the cascade was not analysed for this law";
+  } else if (!zo->pass) {
+    o.verdict = "unsafe";
+    o.reason = "the " + axis + " cascade is unstable under the hold: radius " + fmt(o.radius_zoh, "%.10g") + " >= 1";
+  } else if (o.damping < kOuterDampingMin) {
+    o.verdict = "caution";
+    o.reason = "the " + axis + " cascade is stable under the hold (radius " + fmt(o.radius_zoh, "%.10g") + ") but nearly undamped: " +
+               "zeta = " + num(o.damping) + " < " + num(kOuterDampingMin) + "; the outer gains decide it";
+  } else {
+    o.verdict = "ok";
+    o.reason = "the " + axis + " cascade is stable and damped under the hold: radius " + fmt(o.radius_zoh, "%.10g") + ", zeta = " +
+               num(o.damping);
+  }
+  return o;
+}
+
 Assessment run_assessment(const Scenario& s, const AssessOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   Assessment a;
@@ -143,6 +174,7 @@ Assessment run_assessment(const Scenario& s, const AssessOptions& o) {
     admissibility_of(ch, a.conditions, s.controller.type);
   }
   max_ts_of(a.channels, s);
+  a.outer = {judge_outer(a.conditions, "x"), judge_outer(a.conditions, "y")};
   if (o.certify && !stop_requested()) {
     Scenario h = s;
     h.sim.plant = PlantKind::hybrid;
@@ -172,7 +204,8 @@ Assessment run_assessment(const Scenario& s, const AssessOptions& o) {
 }
 
 bool any_unsafe(const Assessment& a) {
-  return std::any_of(a.channels.begin(), a.channels.end(), [](const ChannelAssessment& c) { return c.verdict == "unsafe"; });
+  return std::any_of(a.channels.begin(), a.channels.end(), [](const ChannelAssessment& c) { return c.verdict == "unsafe"; }) ||
+         std::any_of(a.outer.begin(), a.outer.end(), [](const OuterAssessment& o) { return o.verdict == "unsafe"; });
 }
 
 }  // namespace vtol

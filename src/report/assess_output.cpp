@@ -66,13 +66,15 @@ std::string scenario_line(const Scenario& s) {
 Table verdict_table(const Assessment& a) {
   Table t{"assessment_verdicts", "One verdict per channel (rule in docs/files.md, `assess`)", {"channel", "verdict", "why"}, {}};
   for (const ChannelAssessment& c : a.channels) t.rows.push_back({kChannelNames[c.channel], c.verdict, c.reason});
+  for (const OuterAssessment& o : a.outer) t.rows.push_back({o.axis + " (outer loop)", o.verdict, o.reason});
   return t;
 }
 
 Table admissibility_table(const Assessment& a) {
   Table t{"assessment_admissibility",
           "The counted conditions on each linearised model (check-gains), the radii, and the largest t_s "
-          "up to which the gains stay admissible on the ZOH model",
+          "up to which the gains stay admissible on the ZOH model (an admissibility limit: linear stability, "
+          "not a band or saturation guarantee)",
           {"channel", "Euler model", "ZOH model", "radius Euler", "radius ZOH", "largest t_s [s]", "ends with"}, {}};
   for (const ChannelAssessment& c : a.channels) {
     t.rows.push_back({kChannelNames[c.channel], c.admissible_euler ? "pass" : "FAIL: " + join(c.failing_euler),
@@ -170,6 +172,10 @@ nlohmann::json to_json(const Assessment& a) {
                       {"euler_status", to_string(a.euler.traj.status)},
                       {"channels", chans},
                       {"seconds", a.seconds}};
+  for (const OuterAssessment& o : a.outer) {
+    j["outer_loop"][o.axis] = {{"verdict", o.verdict},   {"reason", o.reason},   {"radius_euler", o.radius_euler},
+                               {"radius_zoh", o.radius_zoh}, {"damping_ratio", o.damping}};
+  }
   if (a.tune && a.tune->result.feasible) j["tuned_scenario"] = "tuned.toml";
   return j;
 }
@@ -211,8 +217,8 @@ Document assessment_document(const Assessment& a, const std::vector<FigureResult
   d.p(scenario_line(a.scenario));
   d.h(2, "Verdict", "verdict");
   d.table(verdict_table(a));
-  d.p(any_unsafe(a) ? "**Not ready to fly**: at least one channel is unsafe at this sample time (exit status 1)."
-                    : "No channel is unsafe at this sample time.");
+  d.p(any_unsafe(a) ? "**Not ready to fly**: at least one channel or outer axis is unsafe at this sample time (exit status 1)."
+                    : "No channel or outer axis is unsafe at this sample time.");
   d.h(2, "Admissibility", "admissibility");
   d.table(admissibility_table(a));
   d.h(2, "Flights", "flights");

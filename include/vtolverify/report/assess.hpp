@@ -26,7 +26,16 @@
 //            undecided;
 //   ok       admissible on ZOH, the hybrid flight stays in the band after reaching it, and
 //            the certificate holds (or was not asked for: "ok (not certified)").
-// The exit status of the command is 1 when a channel is unsafe, else 0 (cli.hpp).
+// The outer loop (25), (26) ends in a verdict per axis x, y, from check-gains' x/y cascade
+// (the outer loop through the inner sliding loop, linearised, analysis/outer_loop.hpp):
+//   unsafe   the cascade's spectral radius under ZOH is not below 1 (the whole loop is
+//            unstable under the hold, whatever the sliding channels do);
+//   caution  stable, but its damping ratio zeta = -Re(s) / |s| of the outer pair under ZOH is
+//            below kOuterDampingMin = 0.5: nearly undamped (the paper's gains: 1.5e-4), so an
+//            offset decays over hundreds of seconds and the region of attraction is small;
+//   ok       stable and damped.
+// The exit status of the command is 1 when a channel or an outer axis is unsafe, else 0
+// (cli.hpp).
 #include <array>
 #include <filesystem>
 #include <optional>
@@ -79,12 +88,22 @@ struct ChannelAssessment {
   std::string reason;   // one sentence: why
 };
 
+inline constexpr double kOuterDampingMin = 0.5;  // zeta below which an outer axis is a caution
+
+struct OuterAssessment {
+  std::string axis;                  // x | y
+  double radius_euler = 0.0, radius_zoh = 0.0;  // the cascade's, linearised
+  double damping = 0.0;              // zeta of the outer pair under ZOH (0: none found)
+  std::string verdict, reason;
+};
+
 struct Assessment {
   Scenario scenario;
   AssessOptions options;
   std::vector<Condition> conditions;  // check_gains(scenario)
   AssessFlight hybrid, euler;
   std::vector<ChannelAssessment> channels;  // z, phi, theta, psi
+  std::array<OuterAssessment, 2> outer;     // the x and y cascades
   std::optional<CertifyRun> certify;        // step 4, when asked for
   std::optional<TuneRun> tune;              // when a repair was searched
   double seconds = 0.0;
@@ -98,7 +117,10 @@ Assessment run_assessment(const Scenario& s, const AssessOptions& o);
 /// The verdict rule of the header, for one channel whose other fields are filled.
 void judge_channel(ChannelAssessment& c, const AssessFlight& hybrid, bool certified);
 
-/// Whether any channel is unsafe (exit status 1).
+/// The outer axis' verdict from the conditions of check_gains (above).
+OuterAssessment judge_outer(const std::vector<Condition>& conditions, const std::string& axis);
+
+/// Whether any channel or outer axis is unsafe (exit status 1).
 bool any_unsafe(const Assessment& a);
 
 nlohmann::json to_json(const Assessment& a);
