@@ -221,6 +221,11 @@ BOOST_AUTO_TEST_CASE(files_and_figures) {
   write_assessment(a, dir, true, "vtolverify simulate --ts 0.01");
   const nlohmann::json j = nlohmann::json::parse(test::slurp(dir / "assessment.json"));
   BOOST_TEST(j["any_unsafe"].get<bool>());
+  // The torque's own sign flips beside S's alternation: the flight's, as chattering.hpp counts them.
+  for (const ChannelAssessment& c : a.channels) {
+    BOOST_TEST(j["channels"][c.channel]["hybrid"]["input_sign_flip_rate"].get<double>() ==
+               analyse_chattering(a.hybrid.traj, 0.01)[c.channel].sign_flip_rate);
+  }
   for (const ChannelAssessment& c : a.channels) {
     BOOST_TEST(j["channels"][c.channel]["verdict"].get<std::string>() == c.verdict);
   }

@@ -24,7 +24,8 @@ nlohmann::json flight_json(const AssessFlight& f, int c) {
           {"max_abs_S_after_reaching", q.max_abs_after_reaching},
           {"inside_fraction", q.inside_fraction},
           {"sign_alternation_rate", q.sign_alternation_rate},
-          {"input_saturation_fraction", f.chatter[c].saturation_fraction}};
+          {"input_saturation_fraction", f.chatter[c].saturation_fraction},
+          {"input_sign_flip_rate", f.chatter[c].sign_flip_rate}};
 }
 
 nlohmann::json channel_json(const Assessment& a, const ChannelAssessment& c) {
@@ -86,14 +87,18 @@ Table admissibility_table(const Assessment& a) {
 }
 
 Table flight_table(const Assessment& a) {
-  Table t{"assessment_flights", "One flight per plant: S after reaching the paper's band",
-          {"channel", "plant", "band", "max|S| after reaching", "inside", "sign alternation", "input saturated", "result"}, {}};
+  Table t{"assessment_flights",
+          "One flight per plant: S after reaching the paper's band; the sign alternation is S's, the sign flips and "
+          "the saturated share are the channel's input's (u_t for z, its torque otherwise): the chatter an actuator sees",
+          {"channel", "plant", "band", "max|S| after reaching", "inside", "S sign alternation", "input sign flips",
+           "input saturated", "result"}, {}};
   for (const ChannelAssessment& c : a.channels) {
     for (const AssessFlight* f : {&a.hybrid, &a.euler}) {
       const QsmResult& q = f->qsm[c.channel];
       t.rows.push_back({kChannelNames[c.channel], plant_label(f->plant), num(c.band) + " " + unit_of(c.channel),
                         num(q.max_abs_after_reaching), pct(q.inside_fraction), pct(q.sign_alternation_rate),
-                        pct(f->chatter[c.channel].saturation_fraction), q.verdict});
+                        pct(f->chatter[c.channel].sign_flip_rate), pct(f->chatter[c.channel].saturation_fraction),
+                        q.verdict});
     }
   }
   return t;
