@@ -67,8 +67,8 @@ int cmd_assess(const ScenarioArgs& a, const AssessArgs& aa, const CLI::App& cmd)
   for (const ChannelAssessment& c : as.channels) {
     std::printf("%-6s %-19s %s\n", kChannelNames[c.channel], c.verdict.c_str(), c.reason.c_str());
   }
-  for (const OuterAssessment& o : as.outer) {
-    std::printf("%-6s %-19s %s\n", (o.axis + " (outer)").c_str(), o.verdict.c_str(), o.reason.c_str());
+  for (const OuterAssessment& ax : as.outer) {
+    std::printf("%-6s %-19s %s\n", (ax.axis + " (outer)").c_str(), ax.verdict.c_str(), ax.reason.c_str());
   }
   int missing = 0;
   for (const FigureResult& f : figs) {
