@@ -282,12 +282,14 @@ BOOST_AUTO_TEST_CASE(admissible_ts_euler_edges_are_two_over_lambda) {
 // sliding channel's edge is |k1 - t_s k2| = 1: for (84) (k1 = -0.5) t_s = 0.5 / k2, i.e.
 // 100 ms for phi (k2 = 5), 50 ms for theta (10), 71.43 ms for psi (7), and z (k1 = -1e-5,
 // k2 = 1) holds to t_max. To 2e-9 as above. The whole loop's answer also counts the x/y
-// cascade, which ends it first (19.5 ms: the suite's cascade radius, checked elsewhere).
+// cascade, which ends it first (at 19.5 ms on this grid; only its cause is checked here).
 BOOST_AUTO_TEST_CASE(admissible_ts_of_the_zoh_design_are_the_reaching_laws) {
   Scenario s = with_gains("paper84", 0.001);
   s.controller.design_model = DesignModel::zoh;
   for (const Condition& c : check_gains(s)) {
-    if (c.id == "lambda_convergence") BOOST_TEST(!decides_admissibility(c, s.controller.type, LoopModel::zoh), c.channel);
+    if (c.id != "lambda_convergence") continue;
+    BOOST_TEST(!decides_admissibility(c, s.controller.type, LoopModel::zoh), c.channel);
+    BOOST_TEST(decides_admissibility(c, s.controller.type, LoopModel::euler), c.channel);  // not stable there
   }
   Scenario e = with_gains("paper84", 0.001);
   for (const Condition& c : check_gains(e)) {

@@ -133,16 +133,17 @@ BOOST_AUTO_TEST_CASE(verdict_rule_of_the_header) {
 BOOST_AUTO_TEST_CASE(the_outer_loop_per_axis) {
   const double g = 9.81;
   Scenario s = at(0.001);
-  OuterAssessment x = judge_outer(check_gains(s), "x");
+  OuterAssessment x = judge_outer(check_gains(s), "x", ControllerType::dtqsmc);
   BOOST_TEST(x.verdict == "caution");
   BOOST_TEST(std::abs(x.damping - g * 1e-4 / (2.0 * std::sqrt(g * 1.0))) <= 0.03 * x.damping);
   BOOST_TEST(x.radius_zoh < 1.0);
+  BOOST_TEST(judge_outer(check_gains(s), "x", ControllerType::dtsmc).verdict == "caution");  // not analysed for sgn
   for (const char* k : {"lambda_x1=0.5", "lambda_y1=0.5", "lambda_x2=0.3", "lambda_y2=0.3"}) {
     const std::string kv = k;
     set_gain(s, kv.substr(0, kv.find('=')), std::stod(kv.substr(kv.find('=') + 1)));
   }
   for (const char* axis : {"x", "y"}) {
-    const OuterAssessment o = judge_outer(check_gains(s), axis);
+    const OuterAssessment o = judge_outer(check_gains(s), axis, ControllerType::dtqsmc);
     BOOST_TEST(o.verdict == "ok", axis << ": " << o.reason);
     BOOST_TEST(std::abs(o.damping - g * 0.3 / (2.0 * std::sqrt(g * 0.5))) <= 0.03 * o.damping);
   }

@@ -52,8 +52,10 @@ BOOST_AUTO_TEST_CASE(one_step_equals_equations_19_to_24) {
 // not change within a step: the reference's jerk never acts there, J = 0), so its largest
 // value is epsilon = lambda_z t_s^2/2 max|z_d_ddot| up to the flown acceleration's distance
 // from the reference's (the band's size). Measured: 1 - 1.7e-6 of epsilon (a model with the
-// reference's jerk in J, 0.6 m/s^3, would put it at 0.980); the floor 0.9 is the O(t_s^3)
-// remainder's t_s lambda_z / 3 ~ 8 % at 5 ms below it.
+// reference's jerk in J, 0.6 m/s^3, would put it at 0.980 of its own epsilon). With phi =
+// theta = 0 the acceleration is constant within the step, so no O(t_s^3) remainder is left:
+// the floor 0.999 is the flown acceleration's distance from the reference's, far above the
+// 1.7e-6 measured, and below the 0.980 that the jerk term would give.
 BOOST_AUTO_TEST_CASE(one_step_s_defect_is_the_hold_term) {
   Scenario s;
   s.sim.t_s = 0.005;
@@ -70,5 +72,5 @@ BOOST_AUTO_TEST_CASE(one_step_s_defect_is_the_hold_term) {
   // Hand values for the quintic 0 -> 10 m over 10 s: A = 0.57735 m/s^2, J = 0 (no disturbance).
   const double eps = 0.005 * 0.005 / 2.0 * (50.0 * 10.0 / std::sqrt(3.0) / 10.0);
   BOOST_TEST(m.s_max[kChZ] <= eps, m.s_max[kChZ] << " vs " << eps);
-  BOOST_TEST(m.s_max[kChZ] >= 0.9 * eps, m.s_max[kChZ] << " vs " << eps);
+  BOOST_TEST(m.s_max[kChZ] >= 0.999 * eps, m.s_max[kChZ] << " vs " << eps);
 }

@@ -429,7 +429,8 @@ BOOST_AUTO_TEST_CASE(whole_loop_threshold_and_the_design_models_cascade) {
   d.conditions.push_back({RunKey{"paper84", 0.001}, {eu, zo}});
   const FindingVerdict f = whole_loop(d);
   BOOST_TEST(f.headline.find("the x/y cascade is unstable in 1 of 1 (gains, t_s) cells (radius up to 1.000004427), "
-                             "under zero-order hold in 0.") != std::string::npos, f.headline);
+                             "under zero-order hold in 0: the design model does not predict a stable outer loop "
+                             "either.") != std::string::npos, f.headline);
 }
 
 // The tracking claims are the paper's about its own mission: the searches do not decide them

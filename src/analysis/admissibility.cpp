@@ -240,16 +240,17 @@ std::vector<Condition> check_gains(const Scenario& s) {
     out.push_back(make(ch, "k1_nonzero", eq_k[c], "!=", k1, 0.0));
     out.push_back(make(ch, "lambda_positive", eq_surface[c], ">", lam, 0.0));
     {
-      // The Euler surface's mode 1 - t_s lambda. The law derived on the zoh model has the
-      // surface mode (2 - t_s lambda) / (2 + t_s lambda) instead, inside the unit disc for every
-      // t_s lambda > 0 (errata E28): there the condition is shown, not counted, and that
-      // law's t_s limit is its spectral radius's, |k1 - t_s k2| < 1.
+      // The Euler surface's mode 1 - t_s lambda. Under ZOH the law derived on the zoh model
+      // has the surface mode (2 - t_s lambda) / (2 + t_s lambda) instead, inside the unit disc
+      // for every t_s lambda > 0 (errata E28): there the condition does not count, and that
+      // law's t_s limit under ZOH is its spectral radius's (|k1 - t_s k2| < 1 for tanh). On the
+      // Euler model it still counts.
       Condition m = make(ch, "lambda_convergence", eq_lambda[c], "<", std::abs(1.0 - t_s * lam), 1.0,
                          dm == DesignModel::zoh
-                             ? "information for the zoh design: its surface mode is (2 - t_s lambda) / (2 + t_s lambda), "
-                               "stable for every t_s lambda > 0 (errata E15, E28)"
+                             ? "counted on the Euler model only for the zoh design: under ZOH its surface mode is "
+                               "(2 - t_s lambda) / (2 + t_s lambda), stable for every t_s lambda > 0 (errata E15, E28)"
                              : "|1 - t_s lambda| < 1, i.e. 0 < t_s lambda < 2 (errata E15)");
-      m.informational = dm == DesignModel::zoh;
+      m.euler_model_only = dm == DesignModel::zoh;
       out.push_back(m);
     }
     // t_s lambda = 1 is deadbeat (1 - t_s lambda = 0), not alternating: compare with a
@@ -330,6 +331,7 @@ bool decides_admissibility(const Condition& c, ControllerType controller, LoopMo
   if (c.id == "k1_theorem" && c.channel == "z") return k1 == K1Reading::theorem;
   if (c.id == "k1_proof") return k1 == K1Reading::proof;
   if (c.id == "lambda_monotone") return false;
+  if (c.euler_model_only) return model == LoopModel::euler;
   if (c.id == "euler_spectral_radius") return model == LoopModel::euler;
   if (c.id == "zoh_spectral_radius") return model == LoopModel::zoh;
   if (c.id == "cascade_euler_spectral_radius") return scope == AdmissibilityScope::whole_loop && model == LoopModel::euler;

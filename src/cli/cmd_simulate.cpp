@@ -204,9 +204,9 @@ int cmd_simulate(const ScenarioArgs& a, const std::string& out_dir, const CLI::A
   print_summary(s, traj, m, summary, out_dir);
   if (traj.status == RunStatus::interrupted) return interrupted_exit_status(stop_signal());
   const int checked = check.empty() ? kExitOk : report_certificate_check(cert, s, traj);
-  // Exit status (cli.hpp): 1 when the verdict is failed (a status other than ok, or a
-  // tracking error beyond run_output.hpp's rule) or a certified bound is exceeded; a
-  // warning alone exits 0.
+  // Exit status (cli.hpp): 1 when the verdict is failed (a status other than ok, a tracking
+  // error beyond run_output.hpp's rule, or a counted gain condition failing) or a certified
+  // bound is exceeded; a warning alone exits 0.
   return summary["verdict"] == "failed" || checked != kExitOk ? kExitRunFailed : kExitOk;
 }
 

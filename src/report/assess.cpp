@@ -127,7 +127,7 @@ void judge_channel(ChannelAssessment& c, const AssessFlight& hybrid, bool certif
   }
 }
 
-OuterAssessment judge_outer(const std::vector<Condition>& conditions, const std::string& axis) {
+OuterAssessment judge_outer(const std::vector<Condition>& conditions, const std::string& axis, ControllerType law) {
   OuterAssessment o;
   o.axis = axis;
   const Condition *eu = nullptr, *zo = nullptr, *zeta = nullptr;
@@ -140,9 +140,13 @@ OuterAssessment judge_outer(const std::vector<Condition>& conditions, const std:
   if (eu) o.radius_euler = eu->value;
   if (zo) o.radius_zoh = zo->value;
   if (zeta && zeta->limit) o.damping = zeta->value;
-  if (!zo) {
+  if (!zo || !bears_on(zo->laws, law)) {
     o.verdict = "caution";
-    o.reason = "the cascade was not analysed for this law";
+    o.reason = "the " + axis + " cascade is analysed for the tanh law's linearisation only: not for this law";
+  } else if (!zeta || !zeta->limit) {
+    o.verdict = zo->pass ? "caution" : "unsafe";
+    o.reason = "the " + axis + " cascade has no complex outer pair under the hold (radius " + fmt(o.radius_zoh, "%.10g") +
+               "): its damping is not defined";
   } else if (!zo->pass) {
     o.verdict = "unsafe";
     o.reason = "the " + axis + " cascade is unstable under the hold: radius " + fmt(o.radius_zoh, "%.10g") + " >= 1";
@@ -174,7 +178,7 @@ Assessment run_assessment(const Scenario& s, const AssessOptions& o) {
     admissibility_of(ch, a.conditions, s.controller.type);
   }
   max_ts_of(a.channels, s);
-  a.outer = {judge_outer(a.conditions, "x"), judge_outer(a.conditions, "y")};
+  a.outer = {judge_outer(a.conditions, "x", s.controller.type), judge_outer(a.conditions, "y", s.controller.type)};
   if (o.certify && !stop_requested()) {
     Scenario h = s;
     h.sim.plant = PlantKind::hybrid;

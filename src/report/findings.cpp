@@ -615,9 +615,10 @@ std::string design_model_cascade(const ReportData& d, const std::string& gains) 
     euler_max = std::max(euler_max, e->value);
   }
   if (cells == 0) return "";
-  return " The design model itself predicts it: linearised on the Euler model (19)-(24) the x/y cascade is unstable in " +
+  return " Linearised on the Euler model (19)-(24) the proofs rest on, the x/y cascade is unstable in " +
          std::to_string(euler_unstable) + " of " + std::to_string(cells) + " (gains, t_s) cells (radius up to " +
-         fmt(euler_max, "%.10g") + "), under zero-order hold in " + std::to_string(zoh_unstable) + ".";
+         fmt(euler_max, "%.10g") + "), under zero-order hold in " + std::to_string(zoh_unstable) +
+         (euler_unstable > 0 ? ": the design model does not predict a stable outer loop either." : ".");
 }
 
 V whole_loop(const ReportData& d, const std::string& gains, const VerdictThresholds& th) {
@@ -774,7 +775,7 @@ V zoh_design_repairs_84(const ReportData& d) {
                          std::to_string(checked - static_cast<int>(bad.size())) + " meet every criterion" +
                          (bad.empty() ? "" : "; failing: " + join(bad)) + ". As the paper designs it, (84) saturates " +
                          "up to " + fmt(100.0 * base_sat, "%.3g") + " % of the samples there.";
-  if (worst_cert > 0.0) headline += " The largest certified band is " + fmt(worst_cert, "%.3g") + " times beta x the Euler band.";
+  if (worst_cert > 0.0) headline += " The largest certified band is " + fmt(worst_cert, "%.5g") + " times beta x the Euler band.";
   return {verdict, headline, "Section 5d has every cell.", rule};
 }
 

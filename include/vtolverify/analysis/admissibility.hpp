@@ -90,8 +90,9 @@
 // reaching mode is the Euler design's on the Euler model, while the surface mode is the
 // bilinear image of -lambda, not 1 - t_s lambda: the two radii agree where |c| dominates.
 // Every radius condition below is of the scenario's design model (controller.design_model);
-// lambda_convergence stays (31)'s |1 - t_s lambda| < 1 for either design (for zoh the
-// surface is stable for every t_s lambda > 0, and 0 < t_s lambda < 2 keeps it monotone).
+// lambda_convergence is (31)'s |1 - t_s lambda| < 1 for either design, but for the zoh design
+// it counts on the Euler loop model only: under ZOH that design's surface is stable for every
+// t_s lambda > 0 (errata E28), while on the Euler model it is not.
 #include <Eigen/Core>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
@@ -118,6 +119,9 @@ struct Condition {
   std::string note;       // why a limit is undefined, or what the condition means
   std::string laws = "both";   // the law it bears on: "sgn", "tanh" or "both" (errata E24)
   bool informational = false;  // shown, never decides admissibility or an exit status
+  // Counts on the Euler loop model only: the zoh design's lambda_convergence, whose surface
+  // mode is stable for every t_s lambda > 0 under ZOH but not on the Euler model (errata E28).
+  bool euler_model_only = false;
   // Where what is evaluated differs from what the paper prints: the printed condition and
   // the erratum that explains the difference ("" where they agree).
   std::string printed{};  // e.g. "k_z1 < -1 (Theorem 1)"

@@ -31,8 +31,9 @@ std::string trajectory_csv(const Trajectory& traj);
 //            centimetres; or gains_inadmissible: a check-gains condition that decides
 //            admissibility (analysis/admissibility.hpp decides_admissibility, on the ZOH loop
 //            for the hybrid plant, the Euler loop for the Euler plant, sliding-loop scope)
-//            fails, one entry per condition: a loop unstable under the plant flown has failed
-//            even where the torque limits keep its flight bounded;
+//            fails, one entry per condition: the flight is outside what its gains are
+//            admissible for (a loop unstable under the plant flown, or the sgn law's switching
+//            step beyond the torque range), even where the torque limits keep it bounded;
 //   warning  status ok, tracking within the rule, the gains admissible, and one of:
 //            sample_time_coarse   t_s lambda_c > kMaxTsLambda on a sliding channel (the Euler
 //                                 surface pole 1 - t_s lambda_c (31) is negative: past the

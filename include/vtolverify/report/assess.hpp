@@ -34,6 +34,8 @@
 //            below kOuterDampingMin = 0.5: nearly undamped (the paper's gains: 1.5e-4), so an
 //            offset decays over hundreds of seconds and the region of attraction is small;
 //   ok       stable and damped.
+// The cascade is the tanh law's linearisation: under the sgn law the axes are a caution (not
+// analysed).
 // The exit status of the command is 1 when a channel or an outer axis is unsafe, else 0
 // (cli.hpp).
 #include <array>
@@ -118,7 +120,8 @@ Assessment run_assessment(const Scenario& s, const AssessOptions& o);
 void judge_channel(ChannelAssessment& c, const AssessFlight& hybrid, bool certified);
 
 /// The outer axis' verdict from the conditions of check_gains (above).
-OuterAssessment judge_outer(const std::vector<Condition>& conditions, const std::string& axis);
+/// `law`: the cascade is the tanh law's linearisation; for sgn the axis is a caution, not analysed.
+OuterAssessment judge_outer(const std::vector<Condition>& conditions, const std::string& axis, ControllerType law);
 
 /// Whether any channel or outer axis is unsafe (exit status 1).
 bool any_unsafe(const Assessment& a);
