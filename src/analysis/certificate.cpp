@@ -199,6 +199,10 @@ double outer_ratio(const OuterEnvelope& meas, const OuterEnvelope& bound) {
   return worst;
 }
 
+double channel_tracking_error(const Sample& m, int c) {
+  return c == kChZ ? m.X[kZ] - m.ref[2].pos : m.X[kPhi + c - kChPhi] - m.ctrl.att_d[static_cast<std::size_t>(c - kChPhi)];
+}
+
 FlightRatio flight_ratio(const Certificate& cert, const Trajectory& tr, const Scenario& s) {
   FlightRatio worst;
   // One bound against the flight's samples t_k <= until (t_k < until: strict).
@@ -222,9 +226,7 @@ FlightRatio flight_ratio(const Certificate& cert, const Trajectory& tr, const Sc
       outer_until = cc.until;
     }
     against("|S_" + name + "|", *cc.band, cc.until, strict, [c](const Sample& m) { return m.ctrl.S[c]; });
-    against("|e_" + name + "|", *cc.e_bound, cc.until, strict, [c](const Sample& m) {
-      return c == kChZ ? m.X[kZ] - m.ref[2].pos : m.X[kPhi + c - kChPhi] - m.ctrl.att_d[static_cast<std::size_t>(c - kChPhi)];
-    });
+    against("|e_" + name + "|", *cc.e_bound, cc.until, strict, [c](const Sample& m) { return channel_tracking_error(m, c); });
     if (cc.torque_bound) {
       const int u = c == kChZ ? kUt : kTauPhi + c - kChPhi;
       against(c == kChZ ? std::string("|u_t|") : "|tau_" + name + "|", *cc.torque_bound, cc.until, strict,

@@ -218,11 +218,7 @@ FalsifierResult falsify(const Scenario& s, int channel, const FalsifierOptions& 
   r.trials = std::move(t.trials);
   r.falsification_rate = t.falsification_rate;
   r.median_simulations_to_falsify = t.median_simulations_to_falsify;
-  std::vector<double>& best_x = t.best_x;
-
-  // No flight at all (stopped by a signal before the first): the zero signal.
-  if (best_x.empty()) best_x.assign(static_cast<std::size_t>(o.window), 0.0);
-  const std::vector<double> v = values(ctx, best_x);
+  const std::vector<double> v = values(ctx, t.best_x);  // the zero signal when nothing flew
   // Both confirmations fly from t = 0, warm start or not.
   r.witness_band_search = window_peak(simulate(falsifier_flight(s, channel, k_star, v, o.search)), channel, k_star, o.window);
   r.replay = falsifier_flight(s, channel, k_star, v, IntegratorKind::cvode);

@@ -222,7 +222,6 @@ HorizonFalsifierResult falsify_horizon(const Scenario& s, const Certificate& cer
   r.trials = std::move(t.trials);
   r.falsification_rate = t.falsification_rate;
   r.median_simulations_to_falsify = t.median_simulations_to_falsify;
-  if (t.best_x.empty()) t.best_x.assign(L.n, 0.0);  // stopped before the first flight: the zero signal
 
   const Scenario search_flight = flight_of(L, t.best_x, o.search);
   r.best_search = evaluate(cert, o.objective, search_flight, simulate(search_flight)).J;

@@ -134,6 +134,7 @@ Trials run_trials(const SearchSpec& spec, const std::vector<std::vector<double>>
     r.median_simulations_to_falsify = n % 2 == 1 ? counts[n / 2] : 0.5 * (counts[n / 2 - 1] + counts[n / 2]);
   }
   r.best_x = std::move(best_x[best]);
+  if (r.best_x.empty()) r.best_x.assign(spec.dimension, 0.0);  // stopped before the first flight: the zero signal
   return r;
 }
 

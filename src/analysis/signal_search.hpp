@@ -45,7 +45,7 @@ FalsifierTrial run_search(const SearchSpec& spec, std::vector<std::vector<double
 /// own state), and the ARCH-COMP metrics over them.
 struct Trials {
   std::vector<FalsifierTrial> trials;
-  std::vector<double> best_x;  // the best trial's best signal (a failed flight first, then the largest J); empty: none flew
+  std::vector<double> best_x;  // the best trial's best signal (a failed flight first, then the largest J); zeros: none flew
   double falsification_rate = 0.0;
   std::optional<double> median_simulations_to_falsify;
 };

@@ -226,11 +226,6 @@ std::string value_at(const nlohmann::json& j, const std::string& path) {
   return v->dump();
 }
 
-// e_c of a logged sample: z - z_d (m), or the attitude angle less its desired value (rad).
-double tracking_error(const Sample& m, int c) {
-  return c == kChZ ? m.X[kZ] - m.ref[2].pos : m.X[kPhi + c - kChPhi] - m.ctrl.att_d[static_cast<std::size_t>(c - kChPhi)];
-}
-
 }  // namespace
 
 void check_certificate_scenario(const nlohmann::json& cert, const Scenario& s) {
@@ -333,7 +328,7 @@ CertificateCheck check_flight(const nlohmann::json& cert, const Trajectory& t, c
     auto both = [&](auto value) { return std::pair{peak(t, until, strict, value), peak(fine, until, strict, value)}; };
     auto [S, S2] = both([c](const Sample& m) { return m.ctrl.S[c]; });
     check_one(out, "|S_" + name + "|", cc.at("certified_band").get<double>(), unit_of(c), S, S2);
-    auto [e, e2] = both([c](const Sample& m) { return tracking_error(m, c); });
+    auto [e, e2] = both([c](const Sample& m) { return channel_tracking_error(m, c); });
     check_one(out, "|e_" + name + "|", cc.at("e_bound").get<double>(), c == kChZ ? "m" : "rad", e, e2);
     if (!cc.at("torque_bound").is_null()) {
       const int u = c == kChZ ? kUt : kTauPhi + c - kChPhi;

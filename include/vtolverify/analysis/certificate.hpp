@@ -310,6 +310,10 @@ std::optional<double> exact_replay_peak(const Scenario& s, int c, const Disturba
 /// bound's horizon) leaves the certificate too, which proves it flies on: `failed`, with the
 /// ratio over the samples it has. A solver failure is numerical and does not count. Point
 /// values, no integration error bar (the caller's).
+/// e_c of a logged sample, the quantity a certificate's e_bound bounds: z - z_d (m), or the
+/// attitude angle less its desired value (rad).
+double channel_tracking_error(const Sample& m, int c);
+
 struct FlightRatio {
   double ratio = 0.0;
   std::string bound;
