@@ -11,6 +11,10 @@
 #include <random>
 
 #include "vtolverify/analysis/rounded.hpp"
+// rounded.hpp first: the kernel over Rounded uses its elementary functions
+#include "vtolverify/analysis/flown_rounding.hpp"
+#include "vtolverify/model/controller.hpp"
+#include "vtolverify/model/kernel.hpp"
 
 namespace {
 
@@ -132,4 +136,133 @@ BOOST_AUTO_TEST_CASE(elementary_bounds_hold_and_are_tight) {
   BOOST_CHECK_THROW(vtol::elementary_error_bound(ElementaryFunction::tanh, 0.2), std::domain_error);
   BOOST_CHECK_THROW(vtol::elementary_error_bound(ElementaryFunction::sin, 0.8), std::domain_error);
   BOOST_TEST(vtol::elementary_error_bound(ElementaryFunction::sin, 0.0) == 0.0);
+}
+
+// ---- the flown law and mission (analysis/flown_rounding.hpp) -------------------------
+
+namespace {
+
+vtol::Scenario paper_scenario(double t_s) {
+  vtol::Scenario s;
+  vtol::apply_gain_preset(s, "paper86");
+  s.sim.t_s = t_s;
+  s.controller.feedforward = vtol::Feedforward::consistent;
+  return s;
+}
+
+// A second method for z's thrust: (33)/(35) written out in Arb, with the consistent
+// feed-forward (controller.hpp) and the Euler design (beta = 1):
+//   B = lambda e + (t_s lambda + 1) e_dot + lambda (r + t_s r_dot - r1) - (r1_dot - r_dot)
+//       + t_s (-g - (k1 / t_s) S + k2 tanh S),   u_t = m (-B / t_s) / (cos phi cos theta).
+Ball exact_thrust(const vtol::Scenario& s, const double* X, double r, double rd, double r1, double r1d) {
+  const vtol::Gains& G = s.controller.gains;
+  const Ball L(G.lambda[0]), T(s.sim.t_s), one(1.0);
+  const Ball e = Ball(X[vtol::kZ]) - Ball(r), ed = Ball(X[vtol::kZDot]) - Ball(rd);
+  const Ball S = L * e + ed;
+  const Ball ff = L * (Ball(r) + T * Ball(rd) - Ball(r1)) - (Ball(r1d) - Ball(rd));
+  const Ball B = L * e + (T * L + one) * ed + ff + T * (-Ball(s.model().g) - Ball(G.k1[0]) / T * S + Ball(G.k2[0]) * tanh(S));
+  return Ball(s.model().m) * (-B / T) / (cos(Ball(X[vtol::kPhi])) * cos(Ball(X[vtol::kTheta])));
+}
+
+}  // namespace
+
+// Over an envelope of the certificate's size at z = 10 m (the position-scaled terms), every
+// flown thrust lies within u_err of the exact one (a second method, above) and every logged
+// S_z within S_err, at random points of it; the bound is of the rounding's size.
+BOOST_AUTO_TEST_CASE(the_law_rounding_holds_at_random_points_of_its_envelope) {
+  const vtol::Scenario s = paper_scenario(0.001);
+  const vtol::Gains& G = s.controller.gains;
+  vtol::LawEnvelope env;
+  env.ref_pos = {vtol::Range{0.0, 5.0}, vtol::Range{0.0, 5.0}, vtol::Range{0.0, 10.0}};
+  env.ref_vel = {vtol::Range{0.0, 0.3}, vtol::Range{0.0, 0.3}, vtol::Range{-1.9, 1.9}};
+  env.ref_acc = {0.05, 0.05, 0.6};
+  env.e_xy = {1e-3, 1e-3}, env.edot_xy = {1e-3, 1e-3};
+  env.S = {1e-4, 2e-4, 2e-4, 1e-5}, env.e = {1e-4, 1e-4, 1e-4, 1e-5};
+  env.att_rate = {1e-2, 1e-2};
+  const vtol::LawRounding R = vtol::law_rounding(s, env);
+  std::mt19937_64 rng(3);
+  // 0.9 of each width: the doubles built from the draws (z = z_d + e rounded) stay inside.
+  auto in = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo + 0.05 * (hi - lo), hi - 0.05 * (hi - lo))(rng); };
+  auto sym = [&](double r) { return in(-r, r); };
+  double worst_u = 0.0;
+  for (int n = 0; n < 3000; ++n) {
+    double X[vtol::kStateDim], pos[3], vel[3], pos1[3], vel1[3];
+    for (std::size_t a = 0; a < 3; ++a) {
+      pos[a] = in(env.ref_pos[a].lo, env.ref_pos[a].hi), vel[a] = in(env.ref_vel[a].lo, env.ref_vel[a].hi);
+      pos1[a] = pos[a] + s.sim.t_s * vel[a] + sym(env.ref_acc[a] * s.sim.t_s * s.sim.t_s / 2.0);
+      vel1[a] = vel[a] + sym(env.ref_acc[a] * s.sim.t_s);
+    }
+    const double ex = sym(1e-3), ey = sym(1e-3), exd = sym(1e-3), eyd = sym(1e-3);
+    X[vtol::kX] = pos[0] + ex, X[vtol::kY] = pos[1] + ey, X[vtol::kXDot] = vel[0] + exd, X[vtol::kYDot] = vel[1] + eyd;
+    const double phi_d = G.lambda_y1 * ey + G.lambda_y2 * eyd, theta_d = -G.lambda_x1 * ex - G.lambda_x2 * exd;
+    const double prev[2] = {phi_d - s.sim.t_s * sym(1e-2), theta_d - s.sim.t_s * sym(1e-2)};
+    const double ref[4] = {pos[2], phi_d, theta_d, 0.0};
+    const double ref_dot[4] = {vel[2], (phi_d - prev[0]) / s.sim.t_s, (theta_d - prev[1]) / s.sim.t_s, 0.0};
+    const int q[4] = {vtol::kZ, vtol::kPhi, vtol::kTheta, vtol::kPsi}, qd[4] = {vtol::kZDot, vtol::kPhiDot, vtol::kThetaDot, vtol::kPsiDot};
+    for (int c = 0; c < 4; ++c) {
+      const double e = sym(env.e[c]), S = sym(env.S[c]);
+      X[q[c]] = ref[c] + e;
+      X[qd[c]] = ref_dot[c] + (S - G.lambda[c] * e);
+    }
+    const auto P = vtol::law_params(s.controller, s.model(), s.sim.t_s);
+    vtol::kernel::LawMemory<double> mem;
+    mem.first = false, mem.prev_att[0] = prev[0], mem.prev_att[1] = prev[1];
+    vtol::kernel::LawOut<double> o;
+    vtol::kernel::law_step(P, mem, X, vtol::kernel::trig(X), pos, vel, pos1, vel1, o);
+    const Ball ut = exact_thrust(s, X, pos[2], vel[2], pos1[2], vel1[2]);
+    const double du = abs(Ball(o.u_cmd[vtol::kUt]) - ut).upper();
+    worst_u = std::max(worst_u, du);
+    BOOST_REQUIRE(du <= R.u_err[vtol::kUt]);
+    const Ball Sz = Ball(G.lambda[0]) * (Ball(X[vtol::kZ]) - Ball(pos[2])) + (Ball(X[vtol::kZDot]) - Ball(vel[2]));
+    BOOST_REQUIRE(abs(Ball(o.S[vtol::kChZ]) - Sz).upper() <= R.S_err[vtol::kChZ]);
+  }
+  // Not vacuous: of the size of lambda ulp(10 m) / t_s^2 (about 1e-9 N here), and within
+  // a small factor of the worst measured (see the message; 50x is the regression limit).
+  BOOST_TEST(R.u_err[vtol::kUt] < 1e-6);
+  BOOST_TEST(R.u_err[vtol::kUt] <= 50.0 * worst_u);
+  BOOST_TEST_MESSAGE("thrust rounding bound " << R.u_err[vtol::kUt] << " N, worst measured " << worst_u << " N");
+  for (int c = 0; c < vtol::kChannelCount; ++c) BOOST_TEST(R.S_err[c] < 1e-12);
+}
+
+BOOST_AUTO_TEST_CASE(the_law_rounding_refuses_what_it_cannot_bound) {
+  const vtol::Scenario s = paper_scenario(0.001);
+  vtol::LawEnvelope env;
+  env.ref_pos = {vtol::Range{0.0, 5.0}, vtol::Range{0.0, 5.0}, vtol::Range{0.0, 10.0}};
+  env.e = {1e-4, 1.0, 1e-4, 1e-4};  // phi up to 1 rad: beyond pi/4, sin and cos not bounded there
+  BOOST_CHECK_THROW(vtol::law_rounding(s, env), std::domain_error);
+  env.e = {1e-4, 1e-4, 1e-4, 1e-4};
+  env.S = {1.0, 0.0, 0.0, 0.0};  // S_z up to 1: beyond tanh's proven domain
+  BOOST_CHECK_THROW(vtol::law_rounding(s, env), std::domain_error);
+}
+
+// The mission at every flown instant of a 50 s flight against its exact value: the
+// quintic expanded (10 tau^3 - 15 tau^4 + 6 tau^5, a second form) in Arb at k t_s.
+BOOST_AUTO_TEST_CASE(the_mission_rounding_holds_at_every_sample) {
+  const vtol::Mission m = vtol::Mission::paper();
+  const double t_s = 0.001, T = 50.0;
+  const vtol::ReferenceRounding R = vtol::reference_rounding(m, t_s, T);
+  double worst = 0.0;
+  for (long k = 0; k * t_s <= T; k += 7) {
+    const Ball t = Ball(static_cast<double>(k)) * Ball(t_s);
+    const auto f = m.at(static_cast<double>(k) * t_s);
+    for (std::size_t a = 0; a < 3; ++a) {
+      Ball pos(m.axes[a].initial), held(m.axes[a].initial);
+      for (const vtol::Segment& g : m.axes[a].segments) {
+        if (t.le(Ball(g.t_start)) && !Ball(g.t_start).le(t)) break;
+        if (Ball(g.t_end).le(t)) {
+          held = pos = Ball(g.to);
+          continue;
+        }
+        const Ball tau = (t - Ball(g.t_start)) / (Ball(g.t_end) - Ball(g.t_start));
+        const Ball t3 = tau * tau * tau;
+        pos = held + (Ball(g.to) - held) * (Ball(10.0) * t3 - Ball(15.0) * t3 * tau + Ball(6.0) * t3 * tau * tau);
+        break;
+      }
+      const double e = abs(Ball(f[a].pos) - pos).upper();
+      worst = std::max(worst, e);
+      BOOST_REQUIRE(e <= R.pos[a]);
+    }
+  }
+  BOOST_TEST(R.pos[2] <= 50.0 * worst);  // measured 14x (the quintic's pieces widen by dependency)
+  BOOST_TEST_MESSAGE("mission position rounding bound " << R.pos[2] << " m, worst measured " << worst << " m");
 }

@@ -3,7 +3,7 @@
 # and flights in SIMD lanes analysed as they fly (lanes.hpp).
 vtolverify_layer(analysis
   SOURCES metrics.cpp admissibility.cpp qsm.cpp chattering.cpp mismatch.cpp outer_loop.cpp signal_search.cpp falsifier.cpp
-          horizon_falsifier.cpp interval.cpp rounded.cpp outer_enclosure.cpp certificate.cpp tuning.cpp online.cpp lanes.cpp lanes_scalar.cpp
+          horizon_falsifier.cpp interval.cpp rounded.cpp flown_rounding.cpp outer_enclosure.cpp certificate.cpp tuning.cpp online.cpp lanes.cpp lanes_scalar.cpp
   PUBLIC vtolverify::sim
   PRIVATE Pagmo::pagmo vtolverify_arb)
 # The lane units: every unit performs exactly the operations its source writes

@@ -38,6 +38,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "vtolverify/analysis/affine.hpp"
 #include "vtolverify/analysis/interval.hpp"
 #include "vtolverify/model/elementary.hpp"
 
@@ -58,29 +59,43 @@ class RoundedT {
   RoundedT() : id_(fresh()) {}
   /// A double input or constant: exact, no error.
   RoundedT(double v) : id_(fresh()) {  // NOLINT: implicit, as the templates mix doubles in
-    if (std::isfinite(v)) x_ = Ball(v);
+    if (std::isfinite(v)) x_ = Affine(Ball(v));
     else poison_ = true;
   }
-  RoundedT(Ball x, double err) : x_(std::move(x)), err_(err), id_(fresh()) {}
-  /// Every double in [lo, hi], exact.
-  static RoundedT input(double lo, double hi) { return RoundedT(Ball::interval(lo, hi), 0.0); }
+  RoundedT(Affine x, double err) : x_(std::move(x)), err_(err), id_(fresh()) {}
+  RoundedT(const Ball& x, double err) : RoundedT(Affine(x), err) {}
+  /// Every double in [lo, hi] (a fresh noise symbol), exact; with err, a flown value within
+  /// err of each.
+  static RoundedT input(double lo, double hi, double err = 0.0) { return RoundedT(Affine::symbol(lo, hi), err); }
 
-  const Ball& x() const { return checked().x_; }
+  /// The exact value's range over every input.
+  Ball x() const { return checked().x_.range(); }
+  /// The exact value as an affine form of the inputs' symbols.
+  const Affine& form() const { return checked().x_; }
   double err() const { return checked().err_; }
   bool poison() const { return poison_; }
   /// sup over inputs of |value| for the exact and the flown program (rounded up).
   double mag() const { return (Ball(x().mag()) + Ball(err_)).upper(); }
 
   RoundedT operator-() const { return poison_ ? *this : RoundedT(-x_, err_); }
+  /// f(this) for an exact function with derivative df (Ball functions), and err_f the flown
+  /// function's own error bound: err = Lip * err + err_f, Lip = sup |f'| over the range
+  /// widened by err (both programs' arguments).
+  template <class F, class DF>
+  RoundedT apply(F f, DF df, double err_f) const {
+    if (poison_) return *this;
+    const Ball wide = x() + Ball::symmetric(err_);
+    return RoundedT(x_.apply(f, df), (Ball(df(wide).mag()) * Ball(err_) + Ball(err_f)).upper());
+  }
 
   friend RoundedT operator+(const RoundedT& a, const RoundedT& b) { return sum(a, b, false); }
   friend RoundedT operator-(const RoundedT& a, const RoundedT& b) { return sum(a, b, true); }
   friend RoundedT operator*(const RoundedT& a, const RoundedT& b) {
     if (a.poison_ || b.poison_) return poisoned();
     if (a.is_exact(0.0) || b.is_exact(0.0)) return RoundedT(0.0);  // 0 x finite = 0, exactly
-    if (b.is_scale()) return a.scaled(b.x_.upper());
-    if (a.is_scale()) return b.scaled(a.x_.upper());
-    const Ball ea(a.err_), eb(b.err_), ma(a.x_.mag()), mb(b.x_.mag());
+    if (b.is_scale()) return a.scaled(b.x_.center().upper());
+    if (a.is_scale()) return b.scaled(a.x_.center().upper());
+    const Ball ea(a.err_), eb(b.err_), ma(a.x().mag()), mb(b.x().mag());
     const Ball prop = ea * (mb + eb) + ma * eb;
     const Ball flown = (ma + ea) * (mb + eb);
     return RoundedT(a.x_ * b.x_, (prop + Ball(kU) * flown + Ball(kEta)).upper());
@@ -89,10 +104,12 @@ class RoundedT {
     if (a.poison_ || b.poison_) return poisoned();
     const Ball lo_b(b.low_mag()), lo_hat = lo_b - Ball(b.err_);
     if (!lo_hat.positive()) throw std::domain_error("rounded: a divisor whose range (flown or exact) reaches 0");
-    const Ball ea(a.err_), ma(a.x_.mag());
+    const Ball ea(a.err_), ma(a.x().mag());
     const Ball prop = (ea + ma / lo_b * Ball(b.err_)) / lo_hat;
     const Ball flown = (ma + ea) / lo_hat;
-    return RoundedT(a.x_ / b.x_, (prop + Ball(kU) * flown + Ball(kEta)).upper());
+    const Affine inv = b.x_.apply([](const Ball& v) { return Ball(1.0) / v; },
+                                  [](const Ball& v) { return -(Ball(1.0) / (v * v)); });
+    return RoundedT(a.x_ * inv, (prop + Ball(kU) * flown + Ball(kEta)).upper());
   }
   RoundedT& operator+=(const RoundedT& b) { return *this = *this + b; }
   RoundedT& operator*=(const RoundedT& b) { return *this = *this * b; }
@@ -105,7 +122,7 @@ class RoundedT {
   friend RoundedMask operator==(const RoundedT& a, const RoundedT& b) {
     if (a.poison_ || b.poison_) return {true, true};
     if (!less(a, b, false).can_false || !less(b, a, false).can_false) return {false, true};
-    if (a.is_exact_point() && b.is_exact_point() && a.x_.upper() == b.x_.upper()) return {true, false};
+    if (a.is_exact_point() && b.is_exact_point() && a.x().upper() == b.x().upper()) return {true, false};
     return {true, true};
   }
 
@@ -113,7 +130,7 @@ class RoundedT {
     if (!m.can_false) return a;
     if (!m.can_true) return b;
     if (a.poison_ || b.poison_) return poisoned();
-    const Ball h = hull(a.x_, b.x_);
+    const Ball h = hull(a.x(), b.x());
     const Ball diam = Ball(h.upper()) - Ball(h.lower());
     return RoundedT(h, (Ball(std::max(a.err_, b.err_)) + diam).upper());
   }
@@ -130,7 +147,7 @@ class RoundedT {
   }
 
  private:
-  Ball x_;
+  Affine x_;
   double err_ = 0.0;
   bool poison_ = false;
   // Provenance: a copy keeps its id, so v - v is seen to be 0 in both programs.
@@ -140,16 +157,16 @@ class RoundedT {
     static std::atomic<unsigned long long> next{0};  // unique across threads
     return ++next;
   }
-  bool is_exact(double v) const { return !poison_ && err_ == 0.0 && x_.upper() == v && x_.lower() == v; }
+  bool is_exact(double v) const { return !poison_ && err_ == 0.0 && x_.is_point() && x_.center().upper() == v; }
   // An exact point +-2^k, k >= 0: a product with it is exact in binary64 (short of overflow,
   // which the flown program would show as inf).
   bool is_scale() const {
-    if (poison_ || err_ != 0.0 || x_.upper() != x_.lower()) return false;
+    if (poison_ || err_ != 0.0 || !x_.is_point()) return false;
     int e = 0;
-    const double m = std::frexp(x_.upper(), &e);
+    const double m = std::frexp(x_.center().upper(), &e);
     return std::abs(m) == 0.5 && e >= 1;
   }
-  RoundedT scaled(double f) const { return RoundedT(x_ * Ball(f), (Ball(err_) * Ball(std::abs(f))).upper()); }
+  RoundedT scaled(double f) const { return RoundedT(x_.scale(Ball(f)), (Ball(err_) * Ball(std::abs(f))).upper()); }
 
   static RoundedT poisoned() {
     RoundedT r;
@@ -160,11 +177,12 @@ class RoundedT {
     if (poison_) throw std::domain_error("rounded: a non-finite constant reached the result");
     return *this;
   }
-  bool is_exact_point() const { return err_ == 0.0 && x_.upper() == x_.lower(); }
+  bool is_exact_point() const { return err_ == 0.0 && x_.is_point(); }
   // inf |x| over the exact range (0 when it contains 0), rounded down.
   double low_mag() const {
-    if (x_.positive()) return x_.lower();
-    if (x_.negative()) return -x_.upper();
+    const Ball r = x_.range();
+    if (r.positive()) return r.lower();
+    if (r.negative()) return -r.upper();
     return 0.0;
   }
   static RoundedT sum(const RoundedT& a, const RoundedT& b, bool minus) {
@@ -172,16 +190,17 @@ class RoundedT {
     if (b.is_exact(0.0)) return a;  // a +- 0 = a, exactly (the same value: the id is kept)
     if (a.is_exact(0.0)) return minus ? -b : b;
     if (minus && a.id_ == b.id_) return RoundedT(0.0);  // v - v
-    const Ball s = minus ? a.x_ - b.x_ : a.x_ + b.x_;
+    const Affine s = minus ? a.x_ - b.x_ : a.x_ + b.x_;
     const Ball e = Ball(a.err_) + Ball(b.err_);
-    return RoundedT(s, (e + Ball(kU) * (Ball(s.mag()) + e)).upper());
+    return RoundedT(s, (e + Ball(kU) * (Ball(s.range().mag()) + e)).upper());
   }
   // a < b (or <=) for every input of both programs: decided true when a's sup (flown
   // included) is below b's inf; decided false when a's inf is at or above b's sup.
   static RoundedMask less(const RoundedT& a, const RoundedT& b, bool or_equal) {
     if (a.poison_ || b.poison_) return {true, true};
-    const double a_hi = (Ball(a.x_.upper()) + Ball(a.err_)).upper(), a_lo = (Ball(a.x_.lower()) - Ball(a.err_)).lower();
-    const double b_hi = (Ball(b.x_.upper()) + Ball(b.err_)).upper(), b_lo = (Ball(b.x_.lower()) - Ball(b.err_)).lower();
+    const Ball ra = a.x_.range(), rb = b.x_.range();
+    const double a_hi = (Ball(ra.upper()) + Ball(a.err_)).upper(), a_lo = (Ball(ra.lower()) - Ball(a.err_)).lower();
+    const double b_hi = (Ball(rb.upper()) + Ball(b.err_)).upper(), b_lo = (Ball(rb.lower()) - Ball(b.err_)).lower();
     const bool always = or_equal ? a_hi <= b_lo : a_hi < b_lo;
     const bool never = or_equal ? a_lo > b_hi : a_lo >= b_hi;
     return {!never, !always};
@@ -204,19 +223,23 @@ double elementary_error_bound(ElementaryFunction f, double a);
 
 }  // namespace vtol
 
-// The law's and the plant's elementary functions over Rounded: the exact function's enclosure,
-// err = the argument's err (each is 1-Lipschitz) + the flown function's proven error.
+// The law's and the plant's elementary functions over Rounded: the exact function's affine
+// enclosure; err = sup |f'| times the argument's err + the flown function's proven error.
 namespace vtol::elem {
 template <>
 inline vtol::Rounded tanh<vtol::Rounded>(const vtol::Rounded& v) {
-  const double a = v.mag();
-  return vtol::Rounded(tanh(v.x()), (vtol::Ball(v.err()) + vtol::Ball(elementary_error_bound(vtol::ElementaryFunction::tanh, a))).upper());
+  using vtol::Ball;
+  const double e = elementary_error_bound(vtol::ElementaryFunction::tanh, v.mag());
+  return v.apply([](const Ball& x) { return tanh(x); },
+                 [](const Ball& x) { const Ball t = tanh(x); return Ball(1.0) - t * t; }, e);
 }
 template <>
 inline void sincos<vtol::Rounded>(const vtol::Rounded& v, vtol::Rounded& s, vtol::Rounded& c) {
+  using vtol::Ball;
   const double a = v.mag();
-  const vtol::Ball e(v.err());
-  s = vtol::Rounded(sin(v.x()), (e + vtol::Ball(elementary_error_bound(vtol::ElementaryFunction::sin, a))).upper());
-  c = vtol::Rounded(cos(v.x()), (e + vtol::Ball(elementary_error_bound(vtol::ElementaryFunction::cos, a))).upper());
+  s = v.apply([](const Ball& x) { return sin(x); }, [](const Ball& x) { return cos(x); },
+              elementary_error_bound(vtol::ElementaryFunction::sin, a));
+  c = v.apply([](const Ball& x) { return cos(x); }, [](const Ball& x) { return -sin(x); },
+              elementary_error_bound(vtol::ElementaryFunction::cos, a));
 }
 }  // namespace vtol::elem

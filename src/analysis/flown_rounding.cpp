@@ -1,0 +1,185 @@
+#include "vtolverify/analysis/flown_rounding.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include "vtolverify/analysis/rounded.hpp"  // before kernel.hpp: its tanh, sin, cos over Rounded
+#include "vtolverify/model/controller.hpp"
+#include "vtolverify/model/kernel.hpp"
+#include "vtolverify/model/plant.hpp"
+
+namespace vtol {
+
+namespace {
+
+// A fresh symbol over [lo, hi] (an exact input) and over [-r, r].
+Affine sym(const Range& r) {
+  if (!(std::isfinite(r.lo) && std::isfinite(r.hi) && r.lo <= r.hi)) throw std::domain_error("rounding: an input range that is not finite");
+  return Affine::symbol(r.lo, r.hi);
+}
+Affine sym(double r) {
+  if (!(std::isfinite(r) && r >= 0.0)) throw std::domain_error("rounding: an input bound that is not finite");
+  return Affine::symbol(-r, r);
+}
+
+// The law's parameters over Rounded: each an exact double. Disabled saturation limits (inf)
+// become +-1e300, which no value in a finite box reaches, so the clamps are decided.
+kernel::LawParams<Rounded, bool> rounded_params(const kernel::LawParams<double, bool>& P) {
+  auto f = [](double v) { return Rounded(std::isfinite(v) ? v : std::copysign(1e300, v)); };
+  kernel::LawParams<Rounded, bool> R;
+  R.t_s = f(P.t_s);
+  R.lx1 = f(P.lx1), R.lx2 = f(P.lx2), R.ly1 = f(P.ly1), R.ly2 = f(P.ly2);
+  for (int c = 0; c < kChannelCount; ++c) {
+    R.lam[c] = f(P.lam[c]), R.k1[c] = f(P.k1[c]), R.k2[c] = f(P.k2[c]), R.beta[c] = f(P.beta[c]);
+  }
+  R.h_pred = f(P.h_pred);
+  R.ut_min = f(P.ut_min), R.ut_max = f(P.ut_max), R.tau_max = f(P.tau_max);
+  const kernel::Body<double>& b = P.model;
+  R.model = {f(b.m), f(b.g), f(b.I_x), f(b.I_y), f(b.I_z), f(b.w_phi), f(b.w_theta), f(b.w_psi)};
+  R.tanh = P.tanh, R.ff_consistent = P.ff_consistent, R.vel_measured = P.vel_measured;
+  R.rate_backward = P.rate_backward, R.any_consistent = P.any_consistent;
+  return R;
+}
+
+// The law's inputs rebuilt from the envelope (LawEnvelope's comment), as affine forms.
+struct LawInputs {
+  Rounded X[kStateDim], pos[3], vel[3], pos1[3], vel1[3], prev_att[2];
+};
+
+LawInputs law_inputs(const Scenario& s, const LawEnvelope& env, const std::array<double, 2>& prev_err) {
+  const Gains& G = s.controller.gains;
+  const Ball T(s.sim.t_s);
+  LawInputs in;
+  Affine e_xy[2], edot_xy[2];
+  for (std::size_t a = 0; a < 3; ++a) {
+    const Affine p = sym(env.ref_pos[a]), v = sym(env.ref_vel[a]);
+    const double A = env.ref_acc[a];
+    in.pos[a] = Rounded(p, env.ref_pos_err[a]);
+    in.vel[a] = Rounded(v, env.ref_vel_err[a]);
+    in.pos1[a] = Rounded(p + v.scale(T) + sym((Ball(A) * T * T / Ball(2.0)).upper()), env.ref_pos_err[a]);
+    in.vel1[a] = Rounded(v + sym((Ball(A) * T).upper()), env.ref_vel_err[a]);
+    if (a < 2) {
+      e_xy[a] = sym(env.e_xy[a]), edot_xy[a] = sym(env.edot_xy[a]);
+      in.X[kX + static_cast<int>(a)] = Rounded(p + e_xy[a], 0.0);
+      in.X[kXDot + static_cast<int>(a)] = Rounded(v + edot_xy[a], 0.0);
+    }
+  }
+  // (25), (26): the law's phi_d, theta_d of these errors, as exact forms.
+  const Affine att_d[2] = {e_xy[1].scale(Ball(G.lambda_y1)) + edot_xy[1].scale(Ball(G.lambda_y2)),
+                           -(e_xy[0].scale(Ball(G.lambda_x1)) + edot_xy[0].scale(Ball(G.lambda_x2)))};
+  const int q[kChannelCount] = {kZ, kPhi, kTheta, kPsi}, qd[kChannelCount] = {kZDot, kPhiDot, kThetaDot, kPsiDot};
+  for (int c = 0; c < kChannelCount; ++c) {
+    const Affine S = sym(env.S[static_cast<std::size_t>(c)]), e = sym(env.e[static_cast<std::size_t>(c)]);
+    const Affine edot = S - e.scale(Ball(G.lambda[c]));
+    Affine r, rd;  // the reference and its rate as the law forms them
+    if (c == kChZ) {
+      r = in.pos[2].form(), rd = in.vel[2].form();
+    } else if (c != kChPsi) {
+      const Affine rate = sym(env.att_rate[static_cast<std::size_t>(c - 1)]);
+      r = att_d[c - 1], rd = rate;
+      in.prev_att[c - 1] = Rounded(att_d[c - 1] - rate.scale(T), prev_err[static_cast<std::size_t>(c - 1)]);
+    }
+    in.X[q[c]] = Rounded(r + e, 0.0);
+    in.X[qd[c]] = Rounded(rd + edot, 0.0);
+  }
+  return in;
+}
+
+// One evaluation of the law at the envelope, the previous phi_d, theta_d carrying prev_err.
+kernel::LawOut<Rounded> evaluate(const Scenario& s, const kernel::LawParams<Rounded, bool>& P, const LawEnvelope& env,
+                                 const std::array<double, 2>& prev_err) {
+  const LawInputs in = law_inputs(s, env, prev_err);
+  kernel::LawMemory<Rounded> mem;
+  mem.first = false;  // a sample after the first: the backward differences are formed
+  for (std::size_t i = 0; i < 2; ++i) mem.prev_att[i] = in.prev_att[i];
+  kernel::LawOut<Rounded> out;
+  kernel::law_step(P, mem, in.X, kernel::trig(in.X), in.pos, in.vel, in.pos1, in.vel1, out);
+  return out;
+}
+
+}  // namespace
+
+LawRounding law_rounding(const Scenario& s, const LawEnvelope& env) {
+  const kernel::LawParams<Rounded, bool> P = rounded_params(law_params(s.controller, s.model(), s.sim.t_s));
+  // phi_d, theta_d read only the state (25), (26): their error is that of the first pass,
+  // which the second reads as the previous sample's.
+  const kernel::LawOut<Rounded> first = evaluate(s, P, env, {0.0, 0.0});
+  LawRounding r;
+  r.att_d_err = {first.att_d[0].err(), first.att_d[1].err()};
+  const kernel::LawOut<Rounded> out = evaluate(s, P, env, r.att_d_err);
+  for (int i = 0; i < kInputDim; ++i) {
+    r.u_err[static_cast<std::size_t>(i)] = out.u_cmd[i].err();
+    r.u_mag[static_cast<std::size_t>(i)] = out.u_cmd[i].mag();
+  }
+  for (int c = 0; c < kChannelCount; ++c) r.S_err[static_cast<std::size_t>(c)] = out.S[c].err();
+  return r;
+}
+
+namespace {
+
+// The exact r(t) of one axis at the exact time t (a Ball), and the error of the flown
+// evaluation at(t_flown) against it, per position and velocity.
+std::array<double, 2> point_error(const AxisPlan& axis, const Ball& t, double t_flown) {
+  double held = axis.initial;
+  Rounded p(held), v(0.0);
+  for (const Segment& seg : axis.segments) {
+    if (t.le(Ball(seg.t_start)) && !(Ball(seg.t_start).le(t))) break;  // t < t_start
+    if (Ball(seg.t_end).le(t)) {  // t >= t_end
+      held = seg.to;
+      p = Rounded(held);
+      continue;
+    }
+    if (!(Ball(seg.t_start).le(t) && t.le(Ball(seg.t_end)))) {
+      throw std::domain_error("rounding: a sample time not placed against a segment end");
+    }
+    Rounded acc;
+    quintic_sample(held, seg, Rounded(t, 0.0), p, v, acc);
+    break;
+  }
+  const AxisSample f = axis.at(t_flown);
+  return {(abs(Ball(f.pos) - p.x())).upper(), (abs(Ball(f.vel) - v.x())).upper()};
+}
+
+}  // namespace
+
+ReferenceRounding reference_rounding(const Mission& m, double t_s, double t_max) {
+  if (!(t_max >= 0.0) || !std::isfinite(t_max) || !(t_s > 0.0)) {
+    throw std::domain_error("rounding: the horizon must be finite and >= 0, t_s > 0");
+  }
+  // The flown time fl(k t_s) is within u k t_s <= t_err of the exact one. Away from the
+  // segments' ends (by kMargin >> t_err) both pick the same branch: the quintic over Rounded,
+  // on sub-pieces (the range's dependency widening shrinks with their width). The few samples
+  // within kMargin of an end are compared one by one, exactly.
+  const double t_err = (Ball(Rounded::kU) * Ball(t_max)).upper();
+  constexpr double kMargin = 1e-9;  // s
+  constexpr int kPieces = 64;
+  if (!(t_err < kMargin / 4.0)) throw std::domain_error("rounding: the horizon is too long for the time's rounding");
+  ReferenceRounding out;
+  for (std::size_t a = 0; a < 3; ++a) {
+    const AxisPlan& axis = m.axes[a];
+    auto keep = [&](const std::array<double, 2>& e) {
+      out.pos[a] = std::max(out.pos[a], e[0]);
+      out.vel[a] = std::max(out.vel[a], e[1]);
+    };
+    double held = axis.initial;
+    for (const Segment& seg : axis.segments) {
+      const double lo = std::max(seg.t_start + kMargin, 0.0), hi = std::min(seg.t_end - kMargin, t_max + t_s);
+      for (int i = 0; i < kPieces && lo < hi; ++i) {
+        const double a0 = lo + (hi - lo) * i / kPieces, a1 = i + 1 == kPieces ? hi : lo + (hi - lo) * (i + 1) / kPieces;
+        Rounded p, v, acc;
+        quintic_sample(held, seg, Rounded::input(a0, std::max(a0, a1), t_err), p, v, acc);
+        keep({p.err(), v.err()});
+      }
+      for (const double end : {seg.t_start, seg.t_end}) {
+        const double k0 = std::max(0.0, std::floor((end - kMargin) / t_s) - 1.0), k1 = std::ceil((end + kMargin) / t_s) + 1.0;
+        for (double k = k0; k <= k1 && k * t_s <= t_max + t_s; k += 1.0) keep(point_error(axis, Ball(k) * Ball(t_s), k * t_s));
+      }
+      held = seg.to;
+    }
+  }
+  return out;
+}
+
+}  // namespace vtol
