@@ -242,7 +242,7 @@ BOOST_AUTO_TEST_CASE(the_mission_rounding_holds_at_every_sample) {
   const double t_s = 0.001, T = 50.0;
   const vtol::ReferenceRounding R = vtol::reference_rounding(m, t_s, T);
   double worst = 0.0;
-  for (long k = 0; k * t_s <= T; k += 7) {
+  for (long k = 0; static_cast<double>(k) * t_s <= T; k += 7) {
     const Ball t = Ball(static_cast<double>(k)) * Ball(t_s);
     const auto f = m.at(static_cast<double>(k) * t_s);
     for (std::size_t a = 0; a < 3; ++a) {
