@@ -139,10 +139,19 @@ BOOST_AUTO_TEST_CASE(certify_on_the_euler_plant) {
   for (const ChannelCertificate& cc : cert.channels) {
     BOOST_TEST_CONTEXT(kChannelNames[cc.channel]) {
       BOOST_REQUIRE(cc.band.has_value());
-      const double band = *qsm_band(s.controller.type, s.controller.gains.k1[cc.channel],
-                                    s.controller.gains.k2[cc.channel], s.sim.t_s, s.disturbance.ch[cc.channel].bound());
-      BOOST_TEST(*cc.band >= band * (1.0 - 1e-12));  // qsm's stopping rule, as above
-      BOOST_TEST(*cc.band <= band * (1.0 + 1e-9));
+      auto qsm = [&](double d) {
+        return *qsm_band(s.controller.type, s.controller.gains.k1[cc.channel], s.controller.gains.k2[cc.channel],
+                         s.sim.t_s, d);
+      };
+      // The flown law's rounding adds a held acceleration eps to d (test_rounded checks it
+      // against Arb; here only that it is of the rounding's size: z's, from the feed-forward's
+      // lambda ulp(10 m) / t_s, is 1.6e-9 d at 5 ms, the attitude's 1.5e-10 d).
+      const double d = s.disturbance.ch[cc.channel].bound();
+      BOOST_TEST(cc.rounding_eps > 0.0);
+      BOOST_TEST(cc.rounding_eps <= 1e-8 * d);
+      BOOST_TEST(*cc.band >= qsm(d) * (1.0 - 1e-12));  // qsm's stopping rule, as above
+      BOOST_TEST(*cc.band <= qsm(d + cc.rounding_eps) * (1.0 + 1e-9));
+      BOOST_TEST(*cc.logged_band >= *cc.band);
       BOOST_TEST(cc.status == "certified");
     }
   }

@@ -226,7 +226,7 @@ BOOST_AUTO_TEST_CASE(a_flight_checked_against_its_certificate) {
   BOOST_TEST(out.find("max|e_x|") != std::string::npos, out);
   nlohmann::json j = nlohmann::json::parse(vtol::test::slurp(cert));
   for (auto& c : j["channels"]) {
-    if (c["channel"] == "psi") c["certified_band"] = 0.99 * c["certified_band"].get<double>();
+    if (c["channel"] == "psi") c["certified_band"] = c["logged_band"] = 0.99 * c["certified_band"].get<double>();
   }
   const fs::path cut = d / "cut.json";
   std::ofstream(cut) << j.dump();

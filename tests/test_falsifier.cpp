@@ -435,7 +435,8 @@ BOOST_AUTO_TEST_CASE(the_horizon_falsifier_keeps_a_right_certificate_and_catches
   BOOST_CHECK_EQUAL(right.trials.at(0).simulations, 40);  // nothing stops a search of a right proof early
 
   Certificate wrong = cert;
-  wrong.channels[kChTheta].band = 0.7 * *cert.channels[kChTheta].band;
+  wrong.channels[kChTheta].band = 0.7 * *cert.channels[kChTheta].band;  // and what a logged S is held to
+  wrong.channels[kChTheta].logged_band = wrong.channels[kChTheta].band;
   const HorizonFalsifierResult caught = falsify_horizon(s, wrong, small_search());
   BOOST_TEST_MESSAGE("theta's band at 0.7: ratio " << caught.witness.ratio << " (" << caught.witness.bound << ")");
   BOOST_CHECK(caught.contradiction);
@@ -446,13 +447,14 @@ BOOST_AUTO_TEST_CASE(the_horizon_falsifier_keeps_a_right_certificate_and_catches
   Certificate narrow = cert;
   const double reached = measure_outer_envelope(simulate(right.replay), right.replay).e[1];
   narrow.outer.e[1] = 0.5 * reached;
+  narrow.outer_logged->e[1] = 0.5 * reached;
   const HorizonFalsifierResult outer = falsify_horizon(s, narrow, small_search());
   BOOST_TEST_MESSAGE("e_x's enclosure at half the witness's: ratio " << outer.witness.ratio << " (" << outer.witness.bound << ")");
   BOOST_CHECK(outer.contradiction);
 
   // A stated bound of 0 that a flight exceeds: an infinite ratio, still a contradiction.
   Certificate zero = cert;
-  zero.channels[kChZ].band = 0.0;
+  zero.channels[kChZ].band = zero.channels[kChZ].logged_band = 0.0;
   const HorizonFalsifierResult inf = falsify_horizon(s, zero, small_search());
   BOOST_CHECK(std::isinf(inf.witness_low));
   BOOST_CHECK(inf.contradiction);

@@ -10,8 +10,10 @@
 #include <utility>
 #include <nlohmann/json.hpp>
 
+#include "vtolverify/analysis/flown_rounding.hpp"
 #include "vtolverify/analysis/interval.hpp"
 #include "vtolverify/analysis/outer_enclosure.hpp"
+#include "vtolverify/analysis/rounded.hpp"
 #include "vtolverify/analysis/qsm.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
@@ -225,8 +227,8 @@ FlightRatio flight_ratio(const Certificate& cert, const Trajectory& tr, const Sc
       outer_strict = cc.until == outer_until ? (outer_strict || strict) : strict;
       outer_until = cc.until;
     }
-    against("|S_" + name + "|", *cc.band, cc.until, strict, [c](const Sample& m) { return m.ctrl.S[c]; });
-    against("|e_" + name + "|", *cc.e_bound, cc.until, strict, [c](const Sample& m) { return channel_tracking_error(m, c); });
+    against("|S_" + name + "|", cc.logged_band.value_or(*cc.band), cc.until, strict, [c](const Sample& m) { return m.ctrl.S[c]; });
+    against("|e_" + name + "|", cc.logged_e_bound.value_or(*cc.e_bound), cc.until, strict, [c](const Sample& m) { return channel_tracking_error(m, c); });
     if (cc.torque_bound) {
       const int u = c == kChZ ? kUt : kTauPhi + c - kChPhi;
       against(c == kChZ ? std::string("|u_t|") : "|tau_" + name + "|", *cc.torque_bound, cc.until, strict,
@@ -241,12 +243,13 @@ FlightRatio flight_ratio(const Certificate& cert, const Trajectory& tr, const Sc
     if (failed && (strict ? next < cc.until : next <= cc.until)) ends = true;
   }
   if (outer_until > 0.0 && cert.T_cert > 0.0) {
-    against("|e_x|", cert.outer.e[1], outer_until, outer_strict, [](const Sample& m) { return m.X[kX] - m.ref[0].pos; });
-    against("|e_y|", cert.outer.e[0], outer_until, outer_strict, [](const Sample& m) { return m.X[kY] - m.ref[1].pos; });
+    const OuterEnvelope& logged = cert.outer_logged ? *cert.outer_logged : cert.outer;  // hand-made: none
+    against("|e_x|", logged.e[1], outer_until, outer_strict, [](const Sample& m) { return m.X[kX] - m.ref[0].pos; });
+    against("|e_y|", logged.e[0], outer_until, outer_strict, [](const Sample& m) { return m.X[kY] - m.ref[1].pos; });
     against("|phi|", cert.max_angle[0], outer_until, outer_strict, [](const Sample& m) { return m.X[kPhi]; });
     against("|theta|", cert.max_angle[1], outer_until, outer_strict, [](const Sample& m) { return m.X[kTheta]; });
     const double until = outer_strict ? std::nextafter(outer_until, -std::numeric_limits<double>::infinity()) : outer_until;
-    const double r = outer_ratio(measure_outer_envelope(tr, s, until), cert.outer);
+    const double r = outer_ratio(measure_outer_envelope(tr, s, until), logged);
     if (r > worst.ratio) worst = {r, "the outer loop's enclosure", std::min(until, tr.samples.empty() ? 0.0 : tr.samples.back().t)};
   }
   if (ends) {
@@ -270,6 +273,10 @@ struct ChannelData {
   double r = 0, r_dot = 0;       // bounds of the reference's value and rate (attitude)
   ChannelSums sums;
   std::array<double, 4> initial{};  // sup |l A^k x(0)| over the initial box, per direction (header)
+  // The flown law's rounding at the current candidate (flown_rounding.hpp): the held
+  // acceleration it adds (m/s^2, rad/s^2: a disturbance of that size) and the commanded
+  // input's own error (N, N m).
+  double eps = 0, u_err = 0;
 };
 
 // The envelope state: per channel the sample bounds |S|, |e|, |l_v x| (t_s v less n and FF)
@@ -333,7 +340,7 @@ Step envelope_step(const Env& X, const std::array<ChannelData, 4>& ch, const Sce
     const Ball cc = cos(ang_k[kChPhi]) * cos(ang_k[kChTheta]);
     const Ball g(p.g), m(p.m);
     if (!(V[kChZ].upper() < p.g)) return fail(kChZ, "the commanded vertical acceleration may reach -g");
-    const Ball ut_max = m * (g + V[kChZ]) / cc, ut_min = m * (g - V[kChZ]);
+    const Ball ut_max = m * (g + V[kChZ]) / cc + Ball(ch[kChZ].u_err), ut_min = m * (g - V[kChZ]) - Ball(ch[kChZ].u_err);
     if (sat.enabled && (ut_max.upper() > sat.u_t_max || ut_min.lower() < sat.u_t_min)) {
       return fail(kChZ, "the thrust may saturate (u_t up to " + fmt(ut_max.upper(), "N") + ")");
     }
@@ -348,7 +355,7 @@ Step envelope_step(const Env& X, const std::array<ChannelData, 4>& ch, const Sce
     // Da: w d/dt (rate_i rate_j); the torque at the sample: I (v - a0), a0 = w rate_i rate_j.
     if (ch[c].w != 0.0) J[c] = w * (Ball(X.alpha[i]) * Ball(X.Om[j]) + Ball(X.Om[i]) * Ball(X.alpha[j]));
     const Ball a0 = ch[c].w != 0.0 ? w * rate_k[i] * rate_k[j] : Ball();
-    const Ball tau = Ball(ch[c].inertia) * (V[c] + a0);
+    const Ball tau = Ball(ch[c].inertia) * (V[c] + a0) + Ball(ch[c].u_err);  // the flown command
     st.tau[c] = tau.upper();
     // Not modelled as sat(tau) = tau - dz(tau) with the dead zone a disturbance: the dead zone
     // grows with the torque, which grows with the band, at a gain of about
@@ -361,7 +368,7 @@ Step envelope_step(const Env& X, const std::array<ChannelData, 4>& ch, const Sce
   for (int c = 0; c < 4; ++c) {
     if (!use[c]) continue;
     const ChannelData& d = ch[c];
-    st.w[c] = {d.d, J[c].upper(), n[c].upper(), d.mu, d.q};
+    st.w[c] = {(Ball(d.d) + Ball(d.eps)).upper(), J[c].upper(), n[c].upper(), d.mu, d.q};
     for (double v : st.w[c]) {
       if (!std::isfinite(v)) return fail(c, std::string("a bound of ") + kChannelNames[c] + "'s inputs is not finite");
     }
@@ -376,7 +383,7 @@ Step envelope_step(const Env& X, const std::array<ChannelData, 4>& ch, const Sce
     st.next.v[c] = b[2];
     st.next.edot[c] = b[3];
     if (c == kChZ) continue;
-    const Ball alpha = V[c] + J[c] * T + Ball(d.d);
+    const Ball alpha = V[c] + J[c] * T + Ball(d.d) + Ball(d.eps);
     st.next.alpha[c] = alpha.upper();
     st.next.Om[c] = (rate_k[c] + T * alpha).upper();
   }
@@ -554,7 +561,7 @@ void euler_bounds(const std::array<ChannelData, 4>& ch, const Scenario& s, const
       if (!consistent) extra = (L * T * T + T) * D2;
       qE = T * T * D2;
     }
-    const std::optional<double> b = euler_certified_band(d.k1, d.k2, s.sim.t_s, (Ball(d.d) + extra / T).upper(), sgn);
+    const std::optional<double> b = euler_certified_band(d.k1, d.k2, s.sim.t_s, (Ball(d.d) + Ball(d.eps) + extra / T).upper(), sgn);
     const Ball contraction = abs(Ball(1.0) - L * T);
     if (!b) {
       undecided[c] = "no invariant band of the reaching law (|k1| >= 1)";
@@ -611,6 +618,7 @@ struct PhasedRun {
   std::array<double, 4> tau{};   // torque (thrust for z) upper bounds
   std::array<double, 2> ang{};   // max |phi|, |theta| within the flight
   std::array<std::array<double, 5>, 4> w{};  // the inputs d, J, n, mu, q_ref, their maxima
+  LawRounding rounding;       // the flown law's, the maximum over the closed phases
   int closed = 0;             // phases closed
   std::string why;            // why the next did not close (empty: all closed)
   int culprit = -1;
@@ -622,7 +630,67 @@ struct PhaseContext {
   std::array<bool, 4> use{};
   std::array<outer::AxisEnclosure, 2>* enc = nullptr;  // index 0: the x axis (theta_d); null: no channel reads it
   const CertifyOptions& o;
+  LawEnvelope mission;  // the references' ranges and evaluation errors (mission_envelope)
 };
+
+// The mission's ranges over the flight, and the error of its flown evaluation over the horizon
+// T (reference_rounding): the reference part of the law's rounding envelope. Each quintic is
+// monotone between its ends, its speed at most 15/8 |dz| / D (the maximum of 30 tau^2 (1 -
+// tau)^2), its acceleration mission_acc_bound.
+LawEnvelope mission_envelope(const Scenario& s, double T) {
+  LawEnvelope env;
+  const ReferenceRounding err = reference_rounding(s.mission, s.sim.t_s, T);
+  for (std::size_t a = 0; a < 3; ++a) {
+    const AxisPlan& ax = s.mission.axes[a];
+    double lo = ax.initial, hi = ax.initial, held = ax.initial;
+    Ball v;
+    for (const Segment& g : ax.segments) {
+      lo = std::min(lo, g.to), hi = std::max(hi, g.to);
+      v = max(v, abs(Ball(g.to) - Ball(held)) * Ball(1.875) / (Ball(g.t_end) - Ball(g.t_start)));
+      held = g.to;
+    }
+    env.ref_pos[a] = {lo, hi};
+    env.ref_vel[a] = {-v.upper(), v.upper()};
+    env.ref_acc[a] = mission_acc_bound(ax);
+    env.ref_pos_err[a] = err.pos[a];
+    env.ref_vel_err[a] = err.vel[a];
+  }
+  return env;
+}
+
+// The flown law's rounding over the candidate (X, O) (flown_rounding.hpp), into each
+// channel's eps (the held acceleration u_err / m or u_err / I: cos phi cos theta <= 1 in z's)
+// and u_err, which the envelope step reads. The x, y velocity errors from (25), (26):
+// |e_dot| <= (|r| + |l1| |e|) / |l2|. False, with why, where the rounding is not bounded.
+bool law_rounding_at(std::array<ChannelData, 4>& ch, const PhaseContext& cx, const Env& X, const OuterEnvelope& O,
+                     LawRounding& r, std::string& why) {
+  LawEnvelope env = cx.mission;
+  const Gains& G = cx.s.controller.gains;
+  for (std::size_t c = 0; c < 4; ++c) env.S[c] = X.S[c], env.e[c] = X.e[c];
+  const double l1[2] = {G.lambda_x1, G.lambda_y1}, l2[2] = {G.lambda_x2, G.lambda_y2};
+  for (std::size_t a = 0; a < 2; ++a) {
+    const std::size_t i = 1 - a;  // O's index: 0 is phi_d and y, 1 theta_d and x
+    if (l2[a] == 0.0) {
+      why = "the flown law's rounding: an outer velocity gain of 0 leaves the x, y rates unbounded";
+      return false;
+    }
+    env.e_xy[a] = O.e[i];
+    env.edot_xy[a] = ((Ball(O.r[i]) + abs(Ball(l1[a])) * Ball(O.e[i])) / abs(Ball(l2[a]))).upper();
+    env.att_rate[a] = O.r_dot[a];
+  }
+  try {
+    r = law_rounding(cx.s, env);
+  } catch (const std::domain_error& e) {
+    why = std::string("the flown law's rounding is not bounded: ") + e.what();
+    return false;
+  }
+  for (int c = 0; c < 4; ++c) {
+    const int u = c == kChZ ? kUt : kTauPhi + c - kChPhi;
+    ch[c].u_err = r.u_err[static_cast<std::size_t>(u)];
+    ch[c].eps = (Ball(ch[c].u_err) / Ball(ch[c].inertia)).upper();
+  }
+  return true;
+}
 
 // On the Euler plant the band of each channel is the scalar reaching law's (euler_bounds).
 bool euler_override(Step& st, const std::array<ChannelData, 4>& ch, const PhaseContext& cx, const OuterEnvelope& H) {
@@ -660,10 +728,16 @@ bool close_phase(int p, std::array<ChannelData, 4>& ch, const PhaseContext& cx, 
   Step st;
   OuterEnvelope On;
   OuterInputs in;
+  LawRounding lr;
   for (int it = 0; it < cx.o.max_iterations; ++it) {
     const Env Xin = hull(run.bound, X);
     const OuterEnvelope Oin = hull(run.outer, O);
     reference_bounds(ch, cx.s, Oin, A_ff);
+    std::string why;
+    if (!law_rounding_at(ch, cx, Xin, Oin, lr, why)) {
+      run.why = why;
+      return false;
+    }
     st = envelope_step(Xin, ch, cx.s, cx.sgn, cx.use, run.w);
     ++iterations;
     if (st.why.empty() && cx.enc && !(st.ang[kChPsi] < std::numbers::pi / 2.0 * (1.0 - 1e-15))) {
@@ -702,6 +776,15 @@ bool close_phase(int p, std::array<ChannelData, 4>& ch, const PhaseContext& cx, 
         for (int i = 0; i < 5; ++i) run.w[c][i] = std::max(run.w[c][i], st.w[c][i]);
       }
       for (int i = 0; i < 2; ++i) run.ang[i] = std::max(run.ang[i], st.ang[kChPhi + i]);
+      LawRounding& R = run.rounding;
+      for (std::size_t i = 0; i < 4; ++i) {
+        R.u_err[i] = std::max(R.u_err[i], lr.u_err[i]), R.u_mag[i] = std::max(R.u_mag[i], lr.u_mag[i]);
+        R.S_err[i] = std::max(R.S_err[i], lr.S_err[i]);
+      }
+      for (std::size_t i = 0; i < 2; ++i) {
+        R.att_d_err[i] = std::max(R.att_d_err[i], lr.att_d_err[i]);
+        R.att_pred_err[i] = std::max(R.att_pred_err[i], lr.att_pred_err[i]);
+      }
       return true;
     }
     const double f = 1.0 + 1e-9 * std::pow(10.0, it / 10);  // the search's candidate
@@ -899,10 +982,76 @@ std::optional<std::array<outer::AxisEnclosure, 2>> outer_enclosures(const std::a
                                              outer::AxisEnclosure(s, 1, steps, o.phases, {b.y, b.y_dot})};
 }
 
+// The bounds of what a flight logs (flown_rounding.hpp): each logged quantity is computed in
+// binary64 from flown values whose errors the law's rounding bounds, so its bound is the exact
+// one plus that computation's error, over Rounded forms of the same operations.
+// e_c = q - r_flown: z's reference as evaluated; phi_d, theta_d as the law computed them.
+double logged_e_bound(int c, double e, const LawRounding& R, const LawEnvelope& mission) {
+  if (c == kChPsi) return e;  // psi - 0: exact
+  const Affine r = c == kChZ ? Affine::symbol(mission.ref_pos[2].lo, mission.ref_pos[2].hi) : Affine::symbol(-1.0, 1.0);
+  const double r_err = c == kChZ ? mission.ref_pos_err[2] : R.att_d_err[static_cast<std::size_t>(c - kChPhi)];
+  const Rounded q(r + Affine::symbol(-e, e), 0.0), flown_r(r, r_err);
+  return (Ball(e) + Ball((q - flown_r).err())).upper();
+}
+
+// The outer loop's quantities as measure_outer_envelope computes them from logged samples
+// (index 0: phi_d and y, 1: theta_d and x): e = y - y_d; r; r_dot = (r - r_prev) / t_s;
+// d2 = |r_dot' - r_dot| / t_s; p = |r' - r_pred|; d2p = (r_pred - 2 r + r_prev) / t_s^2,
+// each operand a form over the exact bounds (r_prev = r - t_s r_dot, ...) carrying its flown
+// error (r, r_prev: att_d_err; r_pred: att_pred_err).
+OuterEnvelope logged_outer(const OuterEnvelope& B, const LawRounding& R, const LawEnvelope& mission, double t_s) {
+  OuterEnvelope L;
+  const Rounded T(t_s);
+  const Ball Tb(t_s);
+  auto sym = [](double r) { return Affine::symbol(-r, r); };
+  auto up = [](double exact, double err) { return (Ball(exact) + Ball(err)).upper(); };
+  for (std::size_t i = 0; i < 2; ++i) {
+    const std::size_t axis = 1 - i;
+    const Affine ref = Affine::symbol(mission.ref_pos[axis].lo, mission.ref_pos[axis].hi);
+    L.e[i] = up(B.e[i], (Rounded(ref + sym(B.e[i]), 0.0) - Rounded(ref, mission.ref_pos_err[axis])).err());
+    const double Er = R.att_d_err[i], Ep = R.att_pred_err[i];
+    const Affine r = sym(B.r[i]), rate = sym(B.r_dot[i]);
+    L.r[i] = up(B.r[i], Er);
+    const Rounded r_dot = (Rounded(r, Er) - Rounded(r - rate.scale(Tb), Er)) / T;
+    L.r_dot[i] = up(B.r_dot[i], r_dot.err());
+    const Rounded r_dot1(rate + sym(B.d2[i]).scale(Tb), r_dot.err()), r_dot0(rate, r_dot.err());
+    L.d2[i] = up(B.d2[i], ((r_dot1 - r_dot0) / T).err());
+    L.p[i] = up(B.p[i], (Rounded(r, Er) - Rounded(r - sym(B.p[i]), Ep)).err());
+    const Affine pred = r + rate.scale(Tb) + sym(B.d2p[i]).scale(Tb * Tb);
+    const Rounded d2p = (Rounded(pred, Ep) - 2.0 * Rounded(r, Er) + Rounded(r - rate.scale(Tb), Er)) / (T * T);
+    L.d2p[i] = up(B.d2p[i], d2p.err());
+  }
+  return L;
+}
+
+// The exact-arithmetic law's bands at the proven envelope: the inputs as proven, d without
+// the rounding's eps. The envelope is invariant for that law too (the map is monotone in its
+// inputs, and eps >= 0), so these are its certificate; on the Euler plant, the scalar bands
+// with the outer loop's proven bounds.
+std::array<double, 4> exact_bands(std::array<ChannelData, 4> ch, const PhaseContext& cx, const PhasedRun& run) {
+  std::array<double, 4> b{};
+  for (int c = 0; c < 4; ++c) {
+    ch[c].eps = 0.0;
+    if (cx.euler || !cx.use[c]) continue;
+    std::array<double, 5> w = run.w[c];
+    w[0] = ch[c].d;
+    b[c] = channel_bound(ch[c].sums, w)[0];
+    if (ch[c].initial[0] > 0.0) b[c] = (Ball(b[c]) + Ball(ch[c].initial[0])).upper();
+  }
+  if (cx.euler) {
+    std::array<std::string, 4> und;
+    for (int c = 0; c < 4; ++c) und[c] = cx.use[c] ? "" : "unused";
+    std::array<double, 4> e{};
+    euler_bounds(ch, cx.s, run.outer, cx.sgn, und, b, e);
+  }
+  return b;
+}
+
 // Channel c's certificate from the phased run (header: certified, certified up to T_cert, or
 // undecided with the reason).
 ChannelCertificate channel_certificate(int c, const std::array<ChannelData, 4>& ch, const std::string& undecided,
-                                       const PhasedRun& run, const Certificate& cert, bool euler) {
+                                       const PhasedRun& run, const Certificate& cert, bool euler,
+                                       const LawEnvelope& mission, double exact_band) {
   ChannelCertificate cc;
   cc.channel = c;
   cc.spectral_radius = ch[c].sums.spectral_radius;
@@ -914,7 +1063,13 @@ ChannelCertificate channel_certificate(int c, const std::array<ChannelData, 4>& 
     return cc;
   }
   cc.band = run.bound.S[c];
+  cc.exact_band = exact_band;
   cc.e_bound = run.bound.e[c];
+  cc.rounding_S = run.rounding.S_err[static_cast<std::size_t>(c)];
+  const int u = c == kChZ ? kUt : kTauPhi + c - kChPhi;
+  cc.rounding_eps = (Ball(run.rounding.u_err[static_cast<std::size_t>(u)]) / Ball(ch[c].inertia)).upper();
+  cc.logged_band = (Ball(*cc.band) + Ball(cc.rounding_S)).upper();
+  cc.logged_e_bound = logged_e_bound(c, *cc.e_bound, run.rounding, mission);
   cc.torque_bound = run.tau[c];
   cc.inputs = run.w[c];
   if (!euler) {
@@ -967,7 +1122,7 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
   // The phases closed in order (header), over the channels that can be bounded; a channel
   // whose check fails in the first phase is set aside with its dependents, and the run restarted.
   PhasedRun run;
-  PhaseContext cx{s, sgn, euler, {}, nullptr, o};
+  PhaseContext cx{s, sgn, euler, {}, nullptr, o, mission_envelope(s, cert.T)};
   for (int restart = 0; restart < 5; ++restart) {
     propagate_undecided(ch, undecided);
     bool outer_used = false;
@@ -993,7 +1148,9 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
   cert.outer = run.outer;
   cert.max_angle = run.ang;
   if (cx.enc && run.closed > 0) outer_assumptions(cert);
-  for (int c : channels) cert.channels.push_back(channel_certificate(c, ch, undecided[c], run, cert, euler));
+  cert.outer_logged = logged_outer(run.outer, run.rounding, cx.mission, s.sim.t_s);
+  const std::array<double, 4> exact = exact_bands(ch, cx, run);
+  for (int c : channels) cert.channels.push_back(channel_certificate(c, ch, undecided[c], run, cert, euler, cx.mission, exact[c]));
   cert.horizon = "every sample t_k <= T = " + fmt(cert.T, "s") + " of the flight (t_k < T_cert where the proof ends "
                  "earlier; for all time for a channel that reads no other), the flight starting " +
                  std::string(box ? "anywhere in the initial box (the reaching phase included)"
@@ -1011,7 +1168,11 @@ nlohmann::json to_json(const Certificate& c) {
     j["channels"].push_back({{"channel", kChannelNames[cc.channel]},
                              {"status", cc.status},
                              {"certified_band", opt(cc.band)},
+                             {"exact_band", opt(cc.exact_band)},
                              {"e_bound", opt(cc.e_bound)},
+                             {"logged_band", opt(cc.logged_band)},
+                             {"logged_e_bound", opt(cc.logged_e_bound)},
+                             {"rounding", {{"held_acceleration", cc.rounding_eps}, {"logged_S", cc.rounding_S}}},
                              {"torque_bound", opt(cc.torque_bound)},
                              {"until", cc.band && !all_time ? nlohmann::json(cc.until) : nlohmann::json(nullptr)},
                              {"for_all_time", cc.band.has_value() && all_time},
@@ -1036,7 +1197,7 @@ nlohmann::json to_json(const Certificate& c) {
     }
     return o;
   };
-  j["outer_loop"] = {{"nominal", env(c.nominal_outer)}, {"certified", env(c.outer)},
+  j["outer_loop"] = {{"nominal", env(c.nominal_outer)}, {"certified", env(c.outer)}, {"logged", c.outer_logged ? env(*c.outer_logged) : nlohmann::json(nullptr)},
                      {"max_abs_phi", c.max_angle[0]}, {"max_abs_theta", c.max_angle[1]}};
   j["initial_box"] = nullptr;
   if (c.initial_box) {

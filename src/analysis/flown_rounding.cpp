@@ -114,6 +114,7 @@ LawRounding law_rounding(const Scenario& s, const LawEnvelope& env) {
     r.u_mag[static_cast<std::size_t>(i)] = out.u_cmd[i].mag();
   }
   for (int c = 0; c < kChannelCount; ++c) r.S_err[static_cast<std::size_t>(c)] = out.S[c].err();
+  r.att_pred_err = {out.att_pred[0].err(), out.att_pred[1].err()};
   return r;
 }
 

@@ -29,7 +29,10 @@ std::string fmt6(double v) { return fmt(v, "%.6g"); }
 std::string certify_verdict(const std::optional<double>& euler_band, const ChannelCertificate& cert,
                             const std::optional<double>& witness) {
   if (!euler_band) return "undecided";  // no band is claimed (|k1| >= 1)
-  if (cert.band && *cert.band <= *euler_band) return "holds (certified)";
+  // The paper's band is a claim about its law in exact arithmetic: judged by that law's
+  // certificate (the flown loop's is larger by the rounding, which the outputs state).
+  const std::optional<double>& band = cert.exact_band ? cert.exact_band : cert.band;
+  if (band && *band <= *euler_band) return "holds (certified)";
   if (witness && *witness > *euler_band) return "fails (witness)";
   return "undecided";
 }
@@ -60,7 +63,7 @@ CertifyRun run_certify(const Scenario& s, const CertifyRunOptions& o) {
       FalsifierOptions fo = o.falsifier;
       fo.calm = calm;
       fo.threshold = v.euler_band;           // counted: the paper's claim falsified
-      fo.stop_at = v.certificate.band;       // a search ends early only past a proof
+      fo.stop_at = v.certificate.logged_band ? v.certificate.logged_band : v.certificate.band;  // only past a proof
       v.falsifier = falsify(s, c, fo);
       FalsifierResult& f = *v.falsifier;
       if (const std::optional<double> exact =
@@ -72,10 +75,14 @@ CertifyRun run_certify(const Scenario& s, const CertifyRunOptions& o) {
       witness = f.witness_band;
       const Trajectory tr = simulate(v.falsifier->replay);
       const double until = v.certificate.band ? v.certificate.until : 0.0;
-      v.witness_outer_ratio = outer_ratio(measure_outer_envelope(tr, v.falsifier->replay, until), run.certificate.outer);
+      const Certificate& C = run.certificate;
+      v.witness_outer_ratio = outer_ratio(measure_outer_envelope(tr, v.falsifier->replay, until), C.outer_logged ? *C.outer_logged : C.outer);
       if (v.certificate.band && v.falsifier->replay.sim.T <= until) {  // the witness flies within the proof's horizon
-        v.contradiction = *witness > *v.certificate.band;
-        if (*witness > 0.0) v.tightness = *v.certificate.band / *witness;
+        // The witness is a flight of the flown law (or, proven, of the exact map below it): the
+        // bound a logged S obeys.
+        const double logged = v.certificate.logged_band.value_or(*v.certificate.band);
+        v.contradiction = *witness > logged;
+        if (*witness > 0.0) v.tightness = logged / *witness;
       }
     }
     v.verdict = certify_verdict(v.euler_band, v.certificate, witness);
@@ -327,9 +334,11 @@ CertificateCheck check_flight(const nlohmann::json& cert, const Trajectory& t, c
                         (std::isinf(until) ? std::string("the end") : fmt6(until) + " s") + "):");
     auto both = [&](auto value) { return std::pair{peak(t, until, strict, value), peak(fine, until, strict, value)}; };
     auto [S, S2] = both([c](const Sample& m) { return m.ctrl.S[c]; });
-    check_one(out, "|S_" + name + "|", cc.at("certified_band").get<double>(), unit_of(c), S, S2);
+    // What the flight computer logs obeys the logged bounds (the band plus the logged values'
+    // rounding); a certificate written before they existed states only the band.
+    check_one(out, "|S_" + name + "|", cc.value("logged_band", cc.at("certified_band").get<double>()), unit_of(c), S, S2);
     auto [e, e2] = both([c](const Sample& m) { return channel_tracking_error(m, c); });
-    check_one(out, "|e_" + name + "|", cc.at("e_bound").get<double>(), c == kChZ ? "m" : "rad", e, e2);
+    check_one(out, "|e_" + name + "|", cc.value("logged_e_bound", cc.at("e_bound").get<double>()), c == kChZ ? "m" : "rad", e, e2);
     if (!cc.at("torque_bound").is_null()) {
       const int u = c == kChZ ? kUt : kTauPhi + c - kChPhi;
       auto [T, T2] = both([u](const Sample& m) { return m.ctrl.u_cmd[u]; });  // commanded: no saturation is proven
@@ -338,7 +347,9 @@ CertificateCheck check_flight(const nlohmann::json& cert, const Trajectory& t, c
     }
   }
   if (outer_until > 0.0 && cert.contains("outer_loop")) {
-    const nlohmann::json& ol = cert.at("outer_loop");
+    const nlohmann::json& ol_all = cert.at("outer_loop");
+    nlohmann::json ol = ol_all;
+    if (ol_all.contains("logged")) ol["certified"] = ol_all.at("logged");  // the logged quantities' bounds
     out.lines.push_back(std::string("outer loop (samples t_k ") + (outer_strict ? "< " : "<= ") +
                         (std::isinf(outer_until) ? std::string("the end") : fmt6(outer_until) + " s") + "):");
     auto both = [&](auto value) {

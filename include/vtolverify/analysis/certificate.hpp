@@ -258,12 +258,21 @@ double mission_acc_bound(const AxisPlan& axis, double t0 = -std::numeric_limits<
 struct ChannelCertificate {
   int channel = 0;
   std::string status;          // certified | certified up to T_cert | undecided
-  std::optional<double> band;  // b_cert (units of S: m/s for z, rad/s otherwise), up to `until`
+  std::optional<double> band;  // b_cert (units of S: m/s for z, rad/s otherwise), up to `until`: the
+                               // loop the flight computer flies, the law's rounding included
+  std::optional<double> exact_band;  // the same envelope's band for the law in exact arithmetic (the
+                                     // paper's controller): the verdict on the paper's band reads it
   std::optional<double> e_bound;  // |e_c| at the samples (m or rad), up to `until`
   double until = 0;            // the bounds hold at every sample t_k <= until (s; +inf: all time)
   std::string reason;          // why undecided, or why the proof ends at T_cert
   bool reads_outer_loop = false;  // the bound reads the outer loop's enclosure (all but psi with w_psi = 0)
-  std::optional<double> torque_bound;  // |tau_c| (N m; for z, the thrust's upper end, N), up to `until`
+  std::optional<double> torque_bound;  // |tau_c| (N m; for z, the thrust's upper end, N), up to `until`,
+                                       // of the command as flown (its rounding included)
+  // What the flight computer logs obeys (flown_rounding.hpp): the band and the e bound plus
+  // the rounding of the logged S and e; and the law's rounding as the held acceleration it
+  // adds to d (m/s^2 or rad/s^2).
+  std::optional<double> logged_band, logged_e_bound;
+  double rounding_eps = 0, rounding_S = 0;
   double spectral_radius = 0;
   long terms = 0;
   // b_cert's parts: the disturbance alone, and the rest (hold, coupling, reference, tanh).
@@ -276,6 +285,7 @@ struct Certificate {
   std::vector<Assumption> assumptions;
   OuterEnvelope nominal_outer;     // measured on the scenario's own flight (display)
   OuterEnvelope outer;             // certified, at the samples t_k < T_cert (the enclosure)
+  std::optional<OuterEnvelope> outer_logged;  // the same for the quantities as computed from logged samples
   std::array<double, 2> max_angle{};  // certified max |phi|, |theta| within the flight (rad)
   double T = 0, T_cert = 0;        // the horizon asked for, and how far the outer loop's proof reaches (s; 0: not built)
   std::optional<InitialBox> initial_box;  // the initial set certified (none: on the reference)

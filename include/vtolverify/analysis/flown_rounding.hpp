@@ -48,6 +48,7 @@ struct LawRounding {
   std::array<double, kInputDim> u_mag{};      // sup |u_cmd| over the box, flown or exact
   std::array<double, kChannelCount> S_err{};  // m/s (z), rad/s (attitude)
   std::array<double, 2> att_d_err{};          // phi_d, theta_d as computed (rad)
+  std::array<double, 2> att_pred_err{};       // the predicted phi_d(k+1), theta_d(k+1) (rad)
 };
 
 /// Bounds over every input in `env`, for the law of scenario `s` (its gains, readings,
