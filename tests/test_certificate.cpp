@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <complex>
+#include <iomanip>
 #include <memory>
 #include <random>
 
@@ -157,6 +158,29 @@ BOOST_AUTO_TEST_CASE(certify_on_the_euler_plant) {
   }
 }
 
+
+// The flown loop on the Euler plant: with worst-case disturbances on every channel, (84) at
+// 1 ms, max |S_z| exceeds the exact law's band (by 8.7e-14: the plant's step rounds z ~ 10 m
+// to its ulp, and lambda carries that into S) but not the certificate of the flown loop, whose
+// proof counts the law's and the plant's rounding (flown_rounding.hpp): every logged bound
+// holds with a tolerance of 0. The excess over the exact band shows that the check can fail.
+BOOST_AUTO_TEST_CASE(the_flown_euler_loop_keeps_its_certificate_with_no_tolerance) {
+  Scenario s = paper("paper84", 0.001);
+  s.sim.plant = PlantKind::euler;
+  s.sim.T = 10.0;
+  const Certificate cert = certify(s, {0, 1, 2, 3});
+  for (const ChannelCertificate& cc : cert.channels) BOOST_REQUIRE(cc.status == "certified");
+  Scenario w = s;
+  for (int c = 0; c < 4; ++c) w.disturbance.ch[c].kind = DistKind::worst;
+  const Trajectory tr = simulate(w);
+  double max_Sz = 0.0;
+  for (const Sample& m : tr.samples) max_Sz = std::max(max_Sz, std::abs(m.ctrl.S[kChZ]));
+  BOOST_TEST(max_Sz > *cert.channels[kChZ].exact_band);  // the exact band alone is exceeded
+  BOOST_TEST(max_Sz <= *cert.channels[kChZ].logged_band);
+  const FlightRatio r = flight_ratio(cert, tr, w);
+  BOOST_TEST_MESSAGE("largest ratio " << std::setprecision(17) << r.ratio << " (" << r.bound << ")");
+  BOOST_TEST(!r.leaves());
+}
 
 // A in (S, e) is similar to admissibility.hpp's A_zoh in (e, e_dot): equal eigenvalues
 // (to 1e-12, rounding of 2x2 products of order 1).

@@ -236,14 +236,14 @@ BOOST_AUTO_TEST_CASE(the_law_rounding_refuses_what_it_cannot_bound) {
 }
 
 // The mission at every flown instant of a 50 s flight against its exact value: the
-// quintic expanded (10 tau^3 - 15 tau^4 + 6 tau^5, a second form) in Arb at k t_s.
+// quintic expanded (10 tau^3 - 15 tau^4 + 6 tau^5, a second form) in Arb at fl(k t_s).
 BOOST_AUTO_TEST_CASE(the_mission_rounding_holds_at_every_sample) {
   const vtol::Mission m = vtol::Mission::paper();
   const double t_s = 0.001, T = 50.0;
   const vtol::ReferenceRounding R = vtol::reference_rounding(m, t_s, T);
   double worst = 0.0;
   for (long k = 0; static_cast<double>(k) * t_s <= T; k += 7) {
-    const Ball t = Ball(static_cast<double>(k)) * Ball(t_s);
+    const Ball t(static_cast<double>(k) * t_s);
     const auto f = m.at(static_cast<double>(k) * t_s);
     for (std::size_t a = 0; a < 3; ++a) {
       Ball pos(m.axes[a].initial), held(m.axes[a].initial);
@@ -263,6 +263,6 @@ BOOST_AUTO_TEST_CASE(the_mission_rounding_holds_at_every_sample) {
       BOOST_REQUIRE(e <= R.pos[a]);
     }
   }
-  BOOST_TEST(R.pos[2] <= 50.0 * worst);  // measured 14x (the quintic's pieces widen by dependency)
+  BOOST_TEST(R.pos[2] <= 20.0 * worst);  // measured 5.8x (the quintic's pieces widen by dependency)
   BOOST_TEST_MESSAGE("mission position rounding bound " << R.pos[2] << " m, worst measured " << worst << " m");
 }

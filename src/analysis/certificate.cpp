@@ -126,6 +126,7 @@ OuterEnvelope measure_outer_envelope(const Trajectory& traj, const Scenario& s, 
     const Sample& a = smp[k];
     for (int i = 0; i < 2; ++i) {
       m.e[i] = std::max(m.e[i], std::abs(a.X[i == 0 ? kY : kX] - a.ref[i == 0 ? 1 : 0].pos));
+      m.edot[i] = std::max(m.edot[i], std::abs(a.X[i == 0 ? kYDot : kXDot] - a.ref[i == 0 ? 1 : 0].vel));
       m.r[i] = std::max(m.r[i], std::abs(a.ctrl.att_d[i]));
       m.r_dot[i] = std::max(m.r_dot[i], std::abs(a.ctrl.att_d_dot[i]));
     }
@@ -152,9 +153,10 @@ OuterEnvelope measure_outer_envelope(const Trajectory& traj, const Scenario& s, 
 namespace {
 
 // The fields of an envelope as one list, for the componentwise operations below.
-std::array<std::array<double, 2>*, 6> fields(OuterEnvelope& o) { return {&o.e, &o.r, &o.r_dot, &o.d2, &o.d2p, &o.p}; }
-std::array<const std::array<double, 2>*, 6> fields(const OuterEnvelope& o) {
-  return {&o.e, &o.r, &o.r_dot, &o.d2, &o.d2p, &o.p};
+// In the enclosure's order (outer_enclosure.hpp's Quantity), then p, bounded locally.
+std::array<std::array<double, 2>*, 7> fields(OuterEnvelope& o) { return {&o.e, &o.r, &o.r_dot, &o.d2, &o.d2p, &o.edot, &o.p}; }
+std::array<const std::array<double, 2>*, 7> fields(const OuterEnvelope& o) {
+  return {&o.e, &o.r, &o.r_dot, &o.d2, &o.d2p, &o.edot, &o.p};
 }
 
 // Componentwise a <= b, f a and max(a, b) of two envelopes (any type with fields()).
@@ -275,8 +277,9 @@ struct ChannelData {
   std::array<double, 4> initial{};  // sup |l A^k x(0)| over the initial box, per direction (header)
   // The flown law's rounding at the current candidate (flown_rounding.hpp): the held
   // acceleration it adds (m/s^2, rad/s^2: a disturbance of that size) and the commanded
-  // input's own error (N, N m).
-  double eps = 0, u_err = 0;
+  // input's own error (N, N m). On the Euler plant, its step's rounding of (q, q_dot) enters
+  // S(k+1) as lambda rho_q + rho_q_dot and e(k+1) as rho_q (rho_S, rho_e per step).
+  double eps = 0, u_err = 0, rho_S = 0, rho_e = 0;
 };
 
 // The envelope state: per channel the sample bounds |S|, |e|, |l_v x| (t_s v less n and FF)
@@ -542,7 +545,8 @@ void propagate_undecided(const std::array<ChannelData, 4>& ch, std::array<std::s
 }
 
 // The Euler model's bands (header): S(k+1) = G(S) + t_s delta + (rho - FF), and
-// e(k+1) = (1 - lambda t_s) e + t_s S + (r + t_s r_dot - r1).
+// e(k+1) = (1 - lambda t_s) e + t_s S + (r + t_s r_dot - r1); on the flown plant each also
+// takes its step's rounding (rho_S, rho_e) and the held eps of the law's.
 void euler_bounds(const std::array<ChannelData, 4>& ch, const Scenario& s, const OuterEnvelope& H, bool sgn,
                   std::array<std::string, 4>& undecided, std::array<double, 4>& S, std::array<double, 4>& e) {
   const Ball T(s.sim.t_s), two(2.0);
@@ -552,14 +556,16 @@ void euler_bounds(const std::array<ChannelData, 4>& ch, const Scenario& s, const
     if (!undecided[c].empty()) continue;
     const ChannelData& d = ch[c];
     const Ball L(d.lambda);
-    Ball extra, qE;  // |rho - FF| and |r + t_s r_dot - r1|
+    Ball extra(d.rho_S), qE(d.rho_e);  // |rho - FF| and |r + t_s r_dot - r1|, and the plant's rounding
     if (c == kChZ) {
-      if (!consistent) extra = A * (T + L * T * T / two) + A;
-      qE = A * T * T / two;
+      if (!consistent) extra += A * (T + L * T * T / two) + A;
+      qE += A * T * T / two;
     } else if (c != kChPsi) {
       const Ball D2(H.d2[c - 1]);
-      if (!consistent) extra = (L * T * T + T) * D2;
-      qE = T * T * D2;
+      if (!consistent) extra += (L * T * T + T) * D2;
+      // consistent: rho - FF = -(lambda + 1 / t_s) P, P = 0 but for the plant's rounding of x, y
+      if (consistent) extra += (abs(L) + Ball(1.0) / T) * Ball(H.p[c - 1]);
+      qE += T * T * D2;
     }
     const std::optional<double> b = euler_certified_band(d.k1, d.k2, s.sim.t_s, (Ball(d.d) + Ball(d.eps) + extra / T).upper(), sgn);
     const Ball contraction = abs(Ball(1.0) - L * T);
@@ -579,6 +585,7 @@ void euler_bounds(const std::array<ChannelData, 4>& ch, const Scenario& s, const
 // derived from it (outer_enclosure.hpp's header, "The bound of u").
 struct OuterInputs {
   std::array<double, 2> U{}, P{};
+  std::array<double, 2> R{};  // the Euler plant's rounding of e_y, e_x per step (m); 0 on the hybrid plant
 };
 
 OuterInputs outer_inputs(const Step& st, const Env& X, const Scenario& s) {
@@ -665,17 +672,11 @@ LawEnvelope mission_envelope(const Scenario& s, double T) {
 bool law_rounding_at(std::array<ChannelData, 4>& ch, const PhaseContext& cx, const Env& X, const OuterEnvelope& O,
                      LawRounding& r, std::string& why) {
   LawEnvelope env = cx.mission;
-  const Gains& G = cx.s.controller.gains;
   for (std::size_t c = 0; c < 4; ++c) env.S[c] = X.S[c], env.e[c] = X.e[c];
-  const double l1[2] = {G.lambda_x1, G.lambda_y1}, l2[2] = {G.lambda_x2, G.lambda_y2};
   for (std::size_t a = 0; a < 2; ++a) {
     const std::size_t i = 1 - a;  // O's index: 0 is phi_d and y, 1 theta_d and x
-    if (l2[a] == 0.0) {
-      why = "the flown law's rounding: an outer velocity gain of 0 leaves the x, y rates unbounded";
-      return false;
-    }
     env.e_xy[a] = O.e[i];
-    env.edot_xy[a] = ((Ball(O.r[i]) + abs(Ball(l1[a])) * Ball(O.e[i])) / abs(Ball(l2[a]))).upper();
+    env.edot_xy[a] = O.edot[i];
     env.att_rate[a] = O.r_dot[a];
   }
   try {
@@ -688,6 +689,12 @@ bool law_rounding_at(std::array<ChannelData, 4>& ch, const PhaseContext& cx, con
     const int u = c == kChZ ? kUt : kTauPhi + c - kChPhi;
     ch[c].u_err = r.u_err[static_cast<std::size_t>(u)];
     ch[c].eps = (Ball(ch[c].u_err) / Ball(ch[c].inertia)).upper();
+    if (cx.euler) {
+      const int q[4] = {kZ, kPhi, kTheta, kPsi}, qd[4] = {kZDot, kPhiDot, kThetaDot, kPsiDot};
+      const double rq = r.step_err[static_cast<std::size_t>(q[c])], rqd = r.step_err[static_cast<std::size_t>(qd[c])];
+      ch[c].rho_e = rq;
+      ch[c].rho_S = (abs(Ball(ch[c].lambda)) * Ball(rq) + Ball(rqd)).upper();
+    }
   }
   return true;
 }
@@ -752,9 +759,20 @@ bool close_phase(int p, std::array<ChannelData, 4>& ch, const PhaseContext& cx, 
     }
     if (cx.enc) {
       in = outer_inputs(st, Xin, cx.s);
+      if (cx.euler) {  // the plant's rounding of the velocity acts as u does, the position's as R (outer_enclosure.hpp)
+        for (int i = 0; i < 2; ++i) {
+          const std::size_t pos = i == 0 ? kY : kX, vel = i == 0 ? kYDot : kXDot;
+          in.U[i] = (Ball(in.U[i]) + Ball(lr.step_err[vel]) / Ball(t_s)).upper();
+          in.R[i] = lr.step_err[pos];
+          // The prediction is the exact step: the flown next reference differs by L rho.
+          const Gains& G = cx.s.controller.gains;
+          const double l1 = i == 0 ? G.lambda_y1 : G.lambda_x1, l2 = i == 0 ? G.lambda_y2 : G.lambda_x2;
+          in.P[i] = (abs(Ball(l1)) * Ball(lr.step_err[pos]) + abs(Ball(l2)) * Ball(lr.step_err[vel])).upper();
+        }
+      }
       for (int i = 0; i < 2; ++i) {
-        const std::array<double, outer::kQuantityCount> b = (*cx.enc)[1 - i].bounds(p, in.U[i]);
-        const auto f = fields(On);  // e, r, r_dot, d2, d2p: the enclosure's quantities in order; p local
+        const std::array<double, outer::kQuantityCount> b = (*cx.enc)[1 - i].bounds(p, in.U[i], in.R[i]);
+        const auto f = fields(On);  // e, r, r_dot, d2, d2p, edot: the enclosure's quantities in order; p local
         for (int q = 0; q < outer::kQuantityCount; ++q) (*f[q])[i] = b[q];
         On.p[i] = in.P[i];
       }
@@ -767,7 +785,7 @@ bool close_phase(int p, std::array<ChannelData, 4>& ch, const PhaseContext& cx, 
     }
     if (it > 0 && le(st.next, X) && le(On, O)) {
       if (cx.enc) {
-        for (int i = 0; i < 2; ++i) (*cx.enc)[1 - i].fix(p, in.U[i]);
+        for (int i = 0; i < 2; ++i) (*cx.enc)[1 - i].fix(p, in.U[i], in.R[i]);
       }
       run.bound = hull(run.bound, st.next);
       run.outer = hull(run.outer, On);
@@ -855,6 +873,7 @@ void outer_assumptions(Certificate& cert) {
     const char* nm = i == 0 ? "phi_d" : "theta_d";
     const OuterEnvelope& B = cert.outer;
     cert.assumptions.push_back({std::string("|") + (i == 0 ? "e_y" : "e_x") + "|", fmt(B.e[i], "m"), "proven", why});
+    cert.assumptions.push_back({std::string("|") + (i == 0 ? "e_y_dot" : "e_x_dot") + "|", fmt(B.edot[i], "m/s"), "proven", why});
     cert.assumptions.push_back({std::string("|") + nm + "|", fmt(B.r[i], "rad"), "proven", why});
     cert.assumptions.push_back({std::string("|") + nm + " rate|", fmt(B.r_dot[i], "rad/s"), "proven", why});
     cert.assumptions.push_back({std::string("|") + nm + " second difference| / t_s^2", fmt(B.d2[i], "rad/s^2"),
@@ -995,7 +1014,7 @@ double logged_e_bound(int c, double e, const LawRounding& R, const LawEnvelope& 
 }
 
 // The outer loop's quantities as measure_outer_envelope computes them from logged samples
-// (index 0: phi_d and y, 1: theta_d and x): e = y - y_d; r; r_dot = (r - r_prev) / t_s;
+// (index 0: phi_d and y, 1: theta_d and x): e = y - y_d; e_dot = y_dot - y_d_dot; r; r_dot = (r - r_prev) / t_s;
 // d2 = |r_dot' - r_dot| / t_s; p = |r' - r_pred|; d2p = (r_pred - 2 r + r_prev) / t_s^2,
 // each operand a form over the exact bounds (r_prev = r - t_s r_dot, ...) carrying its flown
 // error (r, r_prev: att_d_err; r_pred: att_pred_err).
@@ -1009,6 +1028,8 @@ OuterEnvelope logged_outer(const OuterEnvelope& B, const LawRounding& R, const L
     const std::size_t axis = 1 - i;
     const Affine ref = Affine::symbol(mission.ref_pos[axis].lo, mission.ref_pos[axis].hi);
     L.e[i] = up(B.e[i], (Rounded(ref + sym(B.e[i]), 0.0) - Rounded(ref, mission.ref_pos_err[axis])).err());
+    const Affine vref = Affine::symbol(mission.ref_vel[axis].lo, mission.ref_vel[axis].hi);
+    L.edot[i] = up(B.edot[i], (Rounded(vref + sym(B.edot[i]), 0.0) - Rounded(vref, mission.ref_vel_err[axis])).err());
     const double Er = R.att_d_err[i], Ep = R.att_pred_err[i];
     const Affine r = sym(B.r[i]), rate = sym(B.r_dot[i]);
     L.r[i] = up(B.r[i], Er);
@@ -1031,18 +1052,20 @@ OuterEnvelope logged_outer(const OuterEnvelope& B, const LawRounding& R, const L
 std::array<double, 4> exact_bands(std::array<ChannelData, 4> ch, const PhaseContext& cx, const PhasedRun& run) {
   std::array<double, 4> b{};
   for (int c = 0; c < 4; ++c) {
-    ch[c].eps = 0.0;
+    ch[c].eps = ch[c].rho_S = ch[c].rho_e = 0.0;
     if (cx.euler || !cx.use[c]) continue;
     std::array<double, 5> w = run.w[c];
     w[0] = ch[c].d;
     b[c] = channel_bound(ch[c].sums, w)[0];
     if (ch[c].initial[0] > 0.0) b[c] = (Ball(b[c]) + Ball(ch[c].initial[0])).upper();
   }
-  if (cx.euler) {
+  if (cx.euler) {  // the exact map's prediction is its step: P = 0 (the flown one's P is the plant's rounding)
     std::array<std::string, 4> und;
     for (int c = 0; c < 4; ++c) und[c] = cx.use[c] ? "" : "unused";
     std::array<double, 4> e{};
-    euler_bounds(ch, cx.s, run.outer, cx.sgn, und, b, e);
+    OuterEnvelope H = run.outer;
+    H.p = {0.0, 0.0};
+    euler_bounds(ch, cx.s, H, cx.sgn, und, b, e);
   }
   return b;
 }
@@ -1193,7 +1216,7 @@ nlohmann::json to_json(const Certificate& c) {
     nlohmann::json o;
     for (int i = 0; i < 2; ++i) {
       o[i == 0 ? "phi_d" : "theta_d"] = {{"e", e.e[i]}, {"r", e.r[i]}, {"r_dot", e.r_dot[i]}, {"d2", e.d2[i]},
-                                          {"d2p", e.d2p[i]}, {"p", e.p[i]}};
+                                          {"d2p", e.d2p[i]}, {"edot", e.edot[i]}, {"p", e.p[i]}};
     }
     return o;
   };

@@ -9,6 +9,7 @@
 #include "vtolverify/model/controller.hpp"
 #include "vtolverify/model/kernel.hpp"
 #include "vtolverify/model/plant.hpp"
+#include "vtolverify/model/disturbance.hpp"
 
 namespace vtol {
 
@@ -88,15 +89,37 @@ LawInputs law_inputs(const Scenario& s, const LawEnvelope& env, const std::array
 }
 
 // One evaluation of the law at the envelope, the previous phi_d, theta_d carrying prev_err.
-kernel::LawOut<Rounded> evaluate(const Scenario& s, const kernel::LawParams<Rounded, bool>& P, const LawEnvelope& env,
-                                 const std::array<double, 2>& prev_err) {
-  const LawInputs in = law_inputs(s, env, prev_err);
+struct Evaluation {
+  LawInputs in;
+  kernel::LawOut<Rounded> out;
+};
+Evaluation evaluate(const Scenario& s, const kernel::LawParams<Rounded, bool>& P, const LawEnvelope& env,
+                    const std::array<double, 2>& prev_err) {
+  Evaluation ev{law_inputs(s, env, prev_err), {}};
   kernel::LawMemory<Rounded> mem;
   mem.first = false;  // a sample after the first: the backward differences are formed
-  for (std::size_t i = 0; i < 2; ++i) mem.prev_att[i] = in.prev_att[i];
-  kernel::LawOut<Rounded> out;
-  kernel::law_step(P, mem, in.X, kernel::trig(in.X), in.pos, in.vel, in.pos1, in.vel1, out);
-  return out;
+  for (std::size_t i = 0; i < 2; ++i) mem.prev_att[i] = ev.in.prev_att[i];
+  kernel::law_step(P, mem, ev.in.X, kernel::trig(ev.in.X), ev.in.pos, ev.in.vel, ev.in.pos1, ev.in.vel1, ev.out);
+  return ev;
+}
+
+// The Euler plant's step (19)-(24), X + t_s f(X, U, delta) (design_model.cpp: per component,
+// the product then the sum), over Rounded at the flown state X and input U (exact inputs of
+// the step: their own errors are the law's), each delta_c in [-d_c, d_c]: per component the
+// step's rounding.
+std::array<double, kStateDim> step_rounding(const Scenario& s, const Rounded* X, const Rounded* U) {
+  const kernel::Body<double> b = kernel_body(s.plant);
+  const kernel::Body<Rounded> body{b.m, b.g, b.I_x, b.I_y, b.I_z, b.w_phi, b.w_theta, b.w_psi};
+  Rounded dist[kChannelCount], f[kStateDim];
+  for (int c = 0; c < kChannelCount; ++c) {
+    const double d = s.disturbance.ch[c].bound();
+    dist[c] = Rounded::input(-d, d);
+  }
+  kernel::plant_rhs(body, dist, X, U, f, kernel::trig(X));
+  const Rounded t_s(s.sim.t_s);
+  std::array<double, kStateDim> rho{};
+  for (int i = 0; i < kStateDim; ++i) rho[static_cast<std::size_t>(i)] = (X[i] + t_s * f[i]).err();
+  return rho;
 }
 
 }  // namespace
@@ -105,24 +128,29 @@ LawRounding law_rounding(const Scenario& s, const LawEnvelope& env) {
   const kernel::LawParams<Rounded, bool> P = rounded_params(law_params(s.controller, s.model(), s.sim.t_s));
   // phi_d, theta_d read only the state (25), (26): their error is that of the first pass,
   // which the second reads as the previous sample's.
-  const kernel::LawOut<Rounded> first = evaluate(s, P, env, {0.0, 0.0});
+  const Evaluation first = evaluate(s, P, env, {0.0, 0.0});
   LawRounding r;
-  r.att_d_err = {first.att_d[0].err(), first.att_d[1].err()};
-  const kernel::LawOut<Rounded> out = evaluate(s, P, env, r.att_d_err);
+  r.att_d_err = {first.out.att_d[0].err(), first.out.att_d[1].err()};
+  const Evaluation ev = evaluate(s, P, env, r.att_d_err);
+  const kernel::LawOut<Rounded>& out = ev.out;
   for (int i = 0; i < kInputDim; ++i) {
     r.u_err[static_cast<std::size_t>(i)] = out.u_cmd[i].err();
     r.u_mag[static_cast<std::size_t>(i)] = out.u_cmd[i].mag();
   }
   for (int c = 0; c < kChannelCount; ++c) r.S_err[static_cast<std::size_t>(c)] = out.S[c].err();
   r.att_pred_err = {out.att_pred[0].err(), out.att_pred[1].err()};
+  Rounded U[kInputDim];
+  for (int i = 0; i < kInputDim; ++i) U[i] = Rounded(out.u_applied[i].form(), 0.0);  // the flown input, exactly
+  r.step_err = step_rounding(s, ev.in.X, U);
   return r;
 }
 
 namespace {
 
-// The exact r(t) of one axis at the exact time t (a Ball), and the error of the flown
-// evaluation at(t_flown) against it, per position and velocity.
-std::array<double, 2> point_error(const AxisPlan& axis, const Ball& t, double t_flown) {
+// The exact r(t) of one axis at the flown instant t (a double), and the error of the flown
+// evaluation at(t) against it, per position and velocity.
+std::array<double, 2> point_error(const AxisPlan& axis, double t_flown) {
+  const Ball t(t_flown);
   double held = axis.initial;
   Rounded p(held), v(0.0);
   for (const Segment& seg : axis.segments) {
@@ -149,14 +177,13 @@ ReferenceRounding reference_rounding(const Mission& m, double t_s, double t_max)
   if (!(t_max >= 0.0) || !std::isfinite(t_max) || !(t_s > 0.0)) {
     throw std::domain_error("rounding: the horizon must be finite and >= 0, t_s > 0");
   }
-  // The flown time fl(k t_s) is within u k t_s <= t_err of the exact one. Away from the
-  // segments' ends (by kMargin >> t_err) both pick the same branch: the quintic over Rounded,
-  // on sub-pieces (the range's dependency widening shrinks with their width). The few samples
-  // within kMargin of an end are compared one by one, exactly.
-  const double t_err = (Ball(Rounded::kU) * Ball(t_max)).upper();
+  // The exact reference is r at the flown instant t^_k = fl(k t_s) (as the outer enclosure's
+  // and the certificate's reference bounds take it), so both programs read the same double t
+  // and pick the same branch. Away from the segments' ends (by kMargin, where the pieces'
+  // balls are decided) the quintic over Rounded, on sub-pieces (the dependency widening
+  // shrinks with their width); the few samples within kMargin of an end one by one, exactly.
   constexpr double kMargin = 1e-9;  // s
-  constexpr int kPieces = 64;
-  if (!(t_err < kMargin / 4.0)) throw std::domain_error("rounding: the horizon is too long for the time's rounding");
+  constexpr int kPieces = 256;
   ReferenceRounding out;
   for (std::size_t a = 0; a < 3; ++a) {
     const AxisPlan& axis = m.axes[a];
@@ -170,12 +197,12 @@ ReferenceRounding reference_rounding(const Mission& m, double t_s, double t_max)
       for (int i = 0; i < kPieces && lo < hi; ++i) {
         const double a0 = lo + (hi - lo) * i / kPieces, a1 = i + 1 == kPieces ? hi : lo + (hi - lo) * (i + 1) / kPieces;
         Rounded p, v, acc;
-        quintic_sample(held, seg, Rounded::input(a0, std::max(a0, a1), t_err), p, v, acc);
+        quintic_sample(held, seg, Rounded::input(a0, std::max(a0, a1)), p, v, acc);
         keep({p.err(), v.err()});
       }
       for (const double end : {seg.t_start, seg.t_end}) {
         const double k0 = std::max(0.0, std::floor((end - kMargin) / t_s) - 1.0), k1 = std::ceil((end + kMargin) / t_s) + 1.0;
-        for (double k = k0; k <= k1 && k * t_s <= t_max + t_s; k += 1.0) keep(point_error(axis, Ball(k) * Ball(t_s), k * t_s));
+        for (double k = k0; k <= k1 && k * t_s <= t_max + t_s; k += 1.0) keep(point_error(axis, k * t_s));
       }
       held = seg.to;
     }

@@ -109,6 +109,7 @@ Model model(const Scenario& s, int axis) {
   cf[kRDot] = {Lt, Ball(-1.0) * Lt, {}, {}, zero};
   cf[kD2] = {Lt2 * A2, Lt2, Lt2, Lt2, zero};
   cf[kD2p] = {Lt2 * Ap2, Lt2, {}, Lt2, dot(Lt2, Row{h, T})};
+  cf[kEDot] = {{zero, Ball(1.0)}, {}, {}, {}, zero};
   return md;
 }
 
@@ -119,6 +120,7 @@ AxisEnclosure::AxisEnclosure(const Scenario& s, int axis, long steps, int phases
   phases = static_cast<int>(std::min<long>(phases, steps));
   for (int p = 0; p <= phases; ++p) start_.push_back(steps * p / phases);
   U_.assign(phases, 0.0);
+  R_.assign(phases, 0.0);
   const Model md = model(s, axis);
   const Mat& A = md.A;
   const std::array<Coef, kQuantityCount>& cf = md.cf;
@@ -128,14 +130,19 @@ AxisEnclosure::AxisEnclosure(const Scenario& s, int axis, long steps, int phases
   auto support = [&](const Row& m) {
     return euler_plant ? T * abs(m.y) : channel::abs_linear_integral(m.y, m.x, T);
   };
+  // The Euler plant's rounding of e (the position's step) per unit bound: direction (1, 0).
+  auto support_e = [&](const Row& m) { return euler_plant ? abs(m.x) : Ball(); };
   std::array<std::vector<double>, kQuantityCount> initial;  // sup |F| of A^k xi(0) over the box, per step
   for (int q = 0; q < kQuantityCount; ++q) {
     Series& S = q_[q];
     const Coef& c = cf[q];
     S.local = (support(c.cw) + abs(c.cu)).upper();
+    S.local_e = support_e(c.cw).upper();
     S.H_up.resize(steps + 1);
     S.H_lo.resize(steps + 1);
-    Ball H;
+    S.He_up.resize(steps + 1);
+    S.He_lo.resize(steps + 1);
+    Ball H, He;
     Row m = c.a;                   // m_0 = a
     const Row next = c.a * A + c.b;  // m_j = (a A + b) A^(j-1), j >= 1
     constexpr long kAnchor = 1024;   // m_j afresh from A^(j-1) by squaring every kAnchor steps
@@ -144,12 +151,15 @@ AxisEnclosure::AxisEnclosure(const Scenario& s, int axis, long steps, int phases
     for (long j = 0; j <= steps; ++j) {
       S.H_up[j] = H.upper();
       S.H_lo[j] = H.lower();
+      S.He_up[j] = He.upper();
+      S.He_lo[j] = He.lower();
       if (j == steps) break;
       if (!initial[q].empty()) {
         const Row h = j == 0 ? c.a + c.b : m;  // the direction of xi(0) in F(j)
         initial[q][static_cast<std::size_t>(j)] = (abs(h.x) * box0 + abs(h.y) * box1).upper();
       }
       H += support(m);
+      He += support_e(m);
       m = j == 0 ? next : (j % kAnchor == 0 ? next * power(A, j) : m * A);
     }
   }
@@ -186,40 +196,48 @@ void AxisEnclosure::prepare(int p) {
     const Series& S = q_[q];
     std::vector<double>& fx = fixed_part_[q];
     std::vector<double>& own = own_sum_[q];
+    std::vector<double>& own_e = own_sum_e_[q];
     fx.assign(b - a, 0.0);
     own.assign(b - a, 0.0);
+    own_e.assign(b - a, 0.0);
     for (long k = a; k < b; ++k) {
       double v = S.nom[k];
       for (int r = 0; r < p; ++r) {  // phases before p: the steps [start_r, start_{r+1}), all before k
         v = add_up(v, mul_up(U_[r], sub_up(S.H_up[k - start_[r]], S.H_lo[k - start_[r + 1]])));
+        if (R_[r] > 0.0) v = add_up(v, mul_up(R_[r], sub_up(S.He_up[k - start_[r]], S.He_lo[k - start_[r + 1]])));
       }
       fx[k - a] = v;
       own[k - a] = add_up(S.H_up[k - a], S.local);  // phase p's own steps before k, and step k
+      own_e[k - a] = add_up(S.He_up[k - a], S.local_e);
     }
   }
   prepared_ = p;
 }
 
-std::array<double, kQuantityCount> AxisEnclosure::bounds(int p, double U_p) {
+std::array<double, kQuantityCount> AxisEnclosure::bounds(int p, double U_p, double R_p) {
   prepare(p);
   std::array<double, kQuantityCount> out{};
   for (int q = 0; q < kQuantityCount; ++q) {
     double best = 0.0;
     for (std::size_t i = 0; i < own_sum_[q].size(); ++i) {
-      best = std::max(best, add_up(fixed_part_[q][i], mul_up(U_p, own_sum_[q][i])));
+      double v = add_up(fixed_part_[q][i], mul_up(U_p, own_sum_[q][i]));
+      if (R_p > 0.0) v = add_up(v, mul_up(R_p, own_sum_e_[q][i]));
+      best = std::max(best, v);
     }
     out[q] = best;
   }
   return out;
 }
 
-void AxisEnclosure::fix(int p, double U_p) {
+void AxisEnclosure::fix(int p, double U_p, double R_p) {
   U_[p] = U_p;
+  R_[p] = R_p;
   prepared_ = -1;
 }
 
 void AxisEnclosure::reset() {
   U_.assign(U_.size(), 0.0);
+  R_.assign(R_.size(), 0.0);
   prepared_ = -1;
 }
 

@@ -372,9 +372,10 @@ CertificateCheck check_flight(const nlohmann::json& cert, const Trajectory& t, c
     const double until = outer_strict ? std::nextafter(outer_until, -inf) : outer_until;
     const OuterEnvelope m = measure_outer_envelope(t, s, until), f = measure_outer_envelope(fine, s, until);
     const std::pair<const char*, std::array<double, 2> OuterEnvelope::*> fields[] = {
-        {"r_dot", &OuterEnvelope::r_dot}, {"d2", &OuterEnvelope::d2}, {"d2p", &OuterEnvelope::d2p}, {"p", &OuterEnvelope::p}};
-    const char* units[] = {"rad/s", "rad/s^2", "rad/s^2", "rad"};
-    for (int q = 0; q < 4; ++q) {
+        {"r_dot", &OuterEnvelope::r_dot}, {"d2", &OuterEnvelope::d2}, {"d2p", &OuterEnvelope::d2p}, {"p", &OuterEnvelope::p},
+        {"edot", &OuterEnvelope::edot}};
+    const char* units[] = {"rad/s", "rad/s^2", "rad/s^2", "rad", "m/s"};
+    for (int q = 0; q < 5; ++q) {
       for (int i = 0; i < 2; ++i) {
         const char* ref = i == 0 ? "phi_d" : "theta_d";
         check_one(out, std::string("|") + ref + " " + fields[q].first + "|",

@@ -211,6 +211,7 @@ struct OuterEnvelope {
   std::array<double, 2> r_dot{};   // their backward-difference rates (rad/s)
   std::array<double, 2> d2{};      // (r_dot(k+1) - r_dot(k)) / t_s (rad/s^2)
   std::array<double, 2> d2p{};     // the same with the predicted r(k+1): the consistent FF's (rad/s^2)
+  std::array<double, 2> edot{};    // |e_y_dot|, |e_x_dot| at the samples (m/s)
   std::array<double, 2> p{};       // |r(k+1) - r_pred(k+1)|, the consistent FF's prediction error (rad)
 };
 

@@ -13,8 +13,10 @@
 //          becomes d_c + eps_c;
 //   S_err: |S_logged - S_exact| of each channel's logged sliding variable, so a flight's
 //          logged |S| is bounded by the band + S_err.
-// The exact program reads the exact mission r(k t_s); the flown one reads at(fl(k t_s)):
-// reference_rounding bounds that difference, and it enters as the references' input error.
+// The exact program reads the exact mission r(t^_k) at the flown instants t^_k = fl(k t_s)
+// (the instants the plant is sampled at, as the certificate's reference bounds take them);
+// the flown one reads at(t^_k): reference_rounding bounds that difference, and it enters as
+// the references' input error.
 // Units SI throughout.
 #include <array>
 #include <string>
@@ -49,6 +51,9 @@ struct LawRounding {
   std::array<double, kChannelCount> S_err{};  // m/s (z), rad/s (attitude)
   std::array<double, 2> att_d_err{};          // phi_d, theta_d as computed (rad)
   std::array<double, 2> att_pred_err{};       // the predicted phi_d(k+1), theta_d(k+1) (rad)
+  // The Euler plant's step X + t_s f(X, U, delta) at these states and the flown inputs, per
+  // state component (m, rad, m/s, rad/s): what a flight on that plant adds to the exact map.
+  std::array<double, kStateDim> step_err{};
 };
 
 /// Bounds over every input in `env`, for the law of scenario `s` (its gains, readings,
@@ -59,10 +64,9 @@ struct LawRounding {
 /// (tanh's proven domain), an angle >= pi/4, a thrust divisor reaching 0.
 LawRounding law_rounding(const Scenario& s, const LawEnvelope& env);
 
-/// |at(fl(k t_s)) - r(k t_s)| of each axis's position (m) and velocity (m/s), over every k
-/// with k t_s <= t_max + t_s (t_s in s): the mission's own code over Rounded, per segment,
-/// and the samples next to a segment's end (where the flown and the exact time could pick
-/// different pieces) one by one, exactly.
+/// |at(t^_k) - r(t^_k)| of each axis's position (m) and velocity (m/s) at the flown instants
+/// t^_k = fl(k t_s) <= t_max + t_s (t_s in s): the mission's own code over Rounded, per
+/// segment, and the samples next to a segment's end one by one, exactly.
 struct ReferenceRounding {
   std::array<double, 3> pos{}, vel{};
 };

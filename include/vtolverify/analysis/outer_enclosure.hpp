@@ -23,6 +23,7 @@
 //
 // The quantities, each a functional of the state at the step k (the step from sample k to k+1):
 //   e(k) = (1, 0) xi(k)                               the tracking error (m)
+//   e_dot(k) = (0, 1) xi(k)                           its rate (m/s): the law's rounding reads it
 //   r(k) = L xi(k)                                    theta_d (rad)
 //   r_dot(k) = L (xi(k) - xi(k-1)) / t_s              its backward-difference rate (rad/s)
 //   D2(k) = L (xi(k+1) - 2 xi(k) + xi(k-1)) / t_s^2   its second difference (rad/s^2): mu, q_ref
@@ -73,7 +74,7 @@
 
 namespace vtol::outer {
 
-enum Quantity { kE, kR, kRDot, kD2, kD2p, kQuantityCount };
+enum Quantity { kE, kR, kRDot, kD2, kD2p, kEDot, kQuantityCount };
 
 /// The enclosure of one axis (0: x and theta_d, 1: y and phi_d) over `steps` steps of t_s
 /// cut into `phases` phases. Built once (the sums, the reference's response); then the
@@ -88,25 +89,30 @@ class AxisEnclosure {
   int phases() const { return static_cast<int>(start_.size()) - 1; }
   long start(int p) const { return start_[p]; }  // first step of phase p; start(phases()) = steps
   /// Upper bounds of |F| over the steps of phase p for each quantity, given |u| <= U_p over
-  /// phase p and the fixed bounds of the phases before it. Requires fixed(p - 1).
-  std::array<double, kQuantityCount> bounds(int p, double U_p);
-  /// Records U_p as phase p's input bound (after its bounds closed).
-  void fix(int p, double U_p);
+  /// phase p and the fixed bounds of the phases before it. Requires fixed(p - 1). R_p (m): on
+  /// the Euler plant, the bound of the step's rounding of e (the position's), an input in the
+  /// direction (1, 0) of xi, summed with the support |m1| (the velocity's rounding enters as
+  /// u does, so the caller adds it to U_p divided by t_s); 0 on the hybrid plant.
+  std::array<double, kQuantityCount> bounds(int p, double U_p, double R_p = 0.0);
+  /// Records U_p and R_p as phase p's input bounds (after its bounds closed).
+  void fix(int p, double U_p, double R_p = 0.0);
   /// Forgets every fixed phase (a new run from phase 0).
   void reset();
 
  private:
   struct Series {
     std::vector<double> H_up, H_lo;  // prefix sums of h(m_j), j < n, outward rounded
+    std::vector<double> He_up, He_lo;  // the same of |m_j1| (the Euler plant's position rounding)
+    double local_e = 0;
     std::vector<double> nom;         // |F_nom(k)| rounded up, k < steps
     double local = 0;                // h(c_w) + |c_u|, rounded up
   };
   void prepare(int p);  // the fixed part and phase p's own sum, per step of phase p
   std::array<Series, kQuantityCount> q_;
   std::vector<long> start_;
-  std::vector<double> U_;  // the fixed phases' input bounds
+  std::vector<double> U_, R_;  // the fixed phases' input bounds
   int prepared_ = -1;
-  std::array<std::vector<double>, kQuantityCount> fixed_part_, own_sum_;
+  std::array<std::vector<double>, kQuantityCount> fixed_part_, own_sum_, own_sum_e_;
 };
 
 }  // namespace vtol::outer
