@@ -150,8 +150,17 @@ BOOST_AUTO_TEST_CASE(certify_on_the_euler_plant) {
       const double d = s.disturbance.ch[cc.channel].bound();
       BOOST_TEST(cc.rounding_eps > 0.0);
       BOOST_TEST(cc.rounding_eps <= 1e-8 * d);
-      BOOST_TEST(*cc.band >= qsm(d) * (1.0 - 1e-12));  // qsm's stopping rule, as above
-      BOOST_TEST(*cc.band <= qsm(d + cc.rounding_eps) * (1.0 + 1e-9));
+      // The plant's step rounds z ~ 10 m (the mission's top) by up to half an ulp: any sound
+      // bound of z's step rounding, times lambda, is at least lambda ulp(10 m) / 2 = lambda 2^-50.
+      if (cc.channel == kChZ) BOOST_TEST(cc.rounding_step >= s.controller.gains.lambda[kChZ] * std::ldexp(1.0, -50));
+      BOOST_TEST(cc.rounding_step > 0.0);
+      BOOST_TEST(cc.rounding_step <= 1e-9 * d * s.sim.t_s);
+      // The Euler band of d + eps + the step's rounding per t_s (a second method: qsm.hpp).
+      const double d_flown = d + cc.rounding_eps + cc.rounding_step / s.sim.t_s;
+      BOOST_TEST(*cc.band >= qsm(d_flown) * (1.0 - 1e-12));  // qsm's stopping rule, as above
+      BOOST_TEST(*cc.band <= qsm(d_flown) * (1.0 + 1e-9));
+      BOOST_TEST(*cc.exact_band >= qsm(d) * (1.0 - 1e-12));  // the exact law: the paper's band
+      BOOST_TEST(*cc.exact_band <= qsm(d) * (1.0 + 1e-9));
       BOOST_TEST(*cc.logged_band >= *cc.band);
       BOOST_TEST(cc.status == "certified");
     }
@@ -277,6 +286,25 @@ BOOST_AUTO_TEST_CASE(disturbance_part_is_attained_by_bang_bang) {
     }
     BOOST_TEST(x[0] <= bound);                  // the bound is an upper bound ...
     BOOST_TEST(x[0] >= bound * (1.0 - 1e-9));   // ... and attained (tail below 1e-12)
+  }
+}
+
+// On the hybrid plant the law's rounding enters as a held disturbance eps: the flown loop's
+// band exceeds the exact law's by at least the disturbance sums' share of eps
+// (disturbance_part eps / d, the sums being linear in d), and eps is of the rounding's size.
+BOOST_AUTO_TEST_CASE(the_laws_rounding_is_a_held_disturbance_of_the_flown_band) {
+  Scenario s = paper("paper86", 0.001);
+  s.sim.T = 5.0;
+  const Certificate cert = certify(s, {0, 1, 2, 3});
+  for (const ChannelCertificate& cc : cert.channels) {
+    BOOST_TEST_CONTEXT(kChannelNames[cc.channel]) {
+      BOOST_REQUIRE(cc.band && cc.exact_band);
+      const double d = s.disturbance.ch[cc.channel].bound();
+      BOOST_TEST(cc.rounding_eps > 0.0);
+      BOOST_TEST(cc.rounding_eps <= 1e-6 * d);
+      BOOST_TEST(*cc.band - *cc.exact_band >= cc.disturbance_part * cc.rounding_eps / d * (1.0 - 1e-6));
+      BOOST_TEST(*cc.exact_band <= *cc.band);
+    }
   }
 }
 

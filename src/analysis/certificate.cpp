@@ -799,6 +799,7 @@ bool close_phase(int p, std::array<ChannelData, 4>& ch, const PhaseContext& cx, 
         R.u_err[i] = std::max(R.u_err[i], lr.u_err[i]), R.u_mag[i] = std::max(R.u_mag[i], lr.u_mag[i]);
         R.S_err[i] = std::max(R.S_err[i], lr.S_err[i]);
       }
+      for (std::size_t i = 0; i < R.step_err.size(); ++i) R.step_err[i] = std::max(R.step_err[i], lr.step_err[i]);
       for (std::size_t i = 0; i < 2; ++i) {
         R.att_d_err[i] = std::max(R.att_d_err[i], lr.att_d_err[i]);
         R.att_pred_err[i] = std::max(R.att_pred_err[i], lr.att_pred_err[i]);
@@ -1092,6 +1093,12 @@ ChannelCertificate channel_certificate(int c, const std::array<ChannelData, 4>& 
   const int u = c == kChZ ? kUt : kTauPhi + c - kChPhi;
   cc.rounding_eps = (Ball(run.rounding.u_err[static_cast<std::size_t>(u)]) / Ball(ch[c].inertia)).upper();
   cc.logged_band = (Ball(*cc.band) + Ball(cc.rounding_S)).upper();
+  if (euler) {
+    const int q[4] = {kZ, kPhi, kTheta, kPsi}, qd[4] = {kZDot, kPhiDot, kThetaDot, kPsiDot};
+    const auto& rho = run.rounding.step_err;
+    cc.rounding_step = (abs(Ball(ch[c].lambda)) * Ball(rho[static_cast<std::size_t>(q[c])]) +
+                        Ball(rho[static_cast<std::size_t>(qd[c])])).upper();
+  }
   cc.logged_e_bound = logged_e_bound(c, *cc.e_bound, run.rounding, mission);
   cc.torque_bound = run.tau[c];
   cc.inputs = run.w[c];
@@ -1195,7 +1202,8 @@ nlohmann::json to_json(const Certificate& c) {
                              {"e_bound", opt(cc.e_bound)},
                              {"logged_band", opt(cc.logged_band)},
                              {"logged_e_bound", opt(cc.logged_e_bound)},
-                             {"rounding", {{"held_acceleration", cc.rounding_eps}, {"logged_S", cc.rounding_S}}},
+                             {"rounding", {{"held_acceleration", cc.rounding_eps}, {"logged_S", cc.rounding_S},
+                                           {"plant_step_S", cc.rounding_step}}},
                              {"torque_bound", opt(cc.torque_bound)},
                              {"until", cc.band && !all_time ? nlohmann::json(cc.until) : nlohmann::json(nullptr)},
                              {"for_all_time", cc.band.has_value() && all_time},

@@ -141,9 +141,12 @@
 // desired rates; the initial state on the reference (S = e = 0 on every channel, and x, y
 // and their rates on theirs: xi(0) = 0 of the outer enclosure), or within the initial box; the
 // actuators never saturating (proven from the envelope, or saturation disabled); the
-// spectral radius of A below 1. Not modelled: the floating-point rounding of the controller
-// and of the integrator (of the order of 1e-16 relative per operation), and the integrator's
-// truncation error in the flights compared against the bound.
+// spectral radius of A below 1. The flight computer's rounding is modelled (flown_rounding.hpp):
+// the law's as a held input eps_c = u_err / I_c (u_err / m for z) added to d_c, the Euler
+// plant's step as inputs on (S, e) and on the outer loop; the band is the flown loop's, and
+// exact_band the exact-arithmetic law's at the same envelope (invariant for it too: the map is
+// monotone in the inputs). Not modelled: the integrator's truncation error in the flights
+// compared against the bound (the tolerance ladder's).
 // A certified bound holds at every sample t_k <= T of the flight (t_k < T_cert when certified up
 // to T_cert; for all time for a channel that reads no other: psi with w_psi = 0), from the
 // start on the reference (reaching step 0) or, with a box, from any start in it, the reaching
@@ -273,7 +276,8 @@ struct ChannelCertificate {
   // the rounding of the logged S and e; and the law's rounding as the held acceleration it
   // adds to d (m/s^2 or rad/s^2).
   std::optional<double> logged_band, logged_e_bound;
-  double rounding_eps = 0, rounding_S = 0;
+  // On the Euler plant, its step's rounding of S per sample (lambda rho_q + rho_q_dot, units of S).
+  double rounding_eps = 0, rounding_S = 0, rounding_step = 0;
   double spectral_radius = 0;
   long terms = 0;
   // b_cert's parts: the disturbance alone, and the rest (hold, coupling, reference, tanh).
