@@ -638,6 +638,14 @@ struct PhaseContext {
   std::array<outer::AxisEnclosure, 2>* enc = nullptr;  // index 0: the x axis (theta_d); null: no channel reads it
   const CertifyOptions& o;
   LawEnvelope mission;  // the references' ranges and evaluation errors (mission_envelope)
+  struct RoundingCache* rounding = nullptr;  // the law's rounding, last computed (law_rounding_at)
+};
+
+// The flown law's rounding over the envelope `env` (a bound there holds for any envelope inside it).
+struct RoundingCache {
+  bool valid = false;
+  LawEnvelope env;
+  LawRounding rounding;
 };
 
 // The mission's ranges over the flight, and the error of its flown evaluation over the horizon
@@ -679,12 +687,38 @@ bool law_rounding_at(std::array<ChannelData, 4>& ch, const PhaseContext& cx, con
     env.edot_xy[a] = O.edot[i];
     env.att_rate[a] = O.r_dot[a];
   }
-  try {
-    r = law_rounding(cx.s, env);
-  } catch (const std::domain_error& e) {
-    why = std::string("the flown law's rounding is not bounded: ") + e.what();
-    return false;
+  // A bound over a larger envelope holds over this one: reuse the last, computed over an
+  // envelope widened by kWiden, while the candidates stay inside it (they grow slowly).
+  constexpr double kWiden = 1.25;
+  RoundingCache& cache = *cx.rounding;
+  auto inside = [&](const LawEnvelope& a, const LawEnvelope& b) {
+    for (std::size_t c = 0; c < 4; ++c) {
+      if (a.S[c] > b.S[c] || a.e[c] > b.e[c]) return false;
+    }
+    for (std::size_t i = 0; i < 2; ++i) {
+      if (a.e_xy[i] > b.e_xy[i] || a.edot_xy[i] > b.edot_xy[i] || a.att_rate[i] > b.att_rate[i]) return false;
+    }
+    return true;
+  };
+  if (!cache.valid || !inside(env, cache.env)) {
+    LawEnvelope wide = env;
+    for (std::size_t c = 0; c < 4; ++c) wide.S[c] *= kWiden, wide.e[c] *= kWiden;
+    for (std::size_t i = 0; i < 2; ++i) wide.e_xy[i] *= kWiden, wide.edot_xy[i] *= kWiden, wide.att_rate[i] *= kWiden;
+    try {
+      cache.rounding = law_rounding(cx.s, wide);
+      cache.env = wide;
+    } catch (const std::domain_error&) {
+      try {  // the widened envelope may leave a proven domain (tanh's, say) where this one does not
+        cache.rounding = law_rounding(cx.s, env);
+        cache.env = env;
+      } catch (const std::domain_error& e) {
+        why = std::string("the flown law's rounding is not bounded: ") + e.what();
+        return false;
+      }
+    }
+    cache.valid = true;
   }
+  r = cache.rounding;
   for (int c = 0; c < 4; ++c) {
     const int u = c == kChZ ? kUt : kTauPhi + c - kChPhi;
     ch[c].u_err = r.u_err[static_cast<std::size_t>(u)];
@@ -1152,7 +1186,8 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
   // The phases closed in order (header), over the channels that can be bounded; a channel
   // whose check fails in the first phase is set aside with its dependents, and the run restarted.
   PhasedRun run;
-  PhaseContext cx{s, sgn, euler, {}, nullptr, o, mission_envelope(s, cert.T)};
+  RoundingCache rounding_cache;
+  PhaseContext cx{s, sgn, euler, {}, nullptr, o, mission_envelope(s, cert.T), &rounding_cache};
   for (int restart = 0; restart < 5; ++restart) {
     propagate_undecided(ch, undecided);
     bool outer_used = false;
