@@ -302,7 +302,9 @@ BOOST_AUTO_TEST_CASE(the_laws_rounding_is_a_held_disturbance_of_the_flown_band) 
       const double d = s.disturbance.ch[cc.channel].bound();
       BOOST_TEST(cc.rounding_eps > 0.0);
       BOOST_TEST(cc.rounding_eps <= 1e-6 * d);
-      BOOST_TEST(*cc.band - *cc.exact_band >= cc.disturbance_part * cc.rounding_eps / d * (1.0 - 1e-6));
+      // Both bands are rounded up to doubles: the difference is known to 2 ulps of the band.
+      const double ulp = std::nextafter(*cc.band, 1.0) - *cc.band;
+      BOOST_TEST(*cc.band - *cc.exact_band >= cc.disturbance_part * cc.rounding_eps / d * (1.0 - 1e-6) - 2.0 * ulp);
       BOOST_TEST(*cc.exact_band <= *cc.band);
     }
   }
