@@ -82,6 +82,36 @@ BOOST_AUTO_TEST_CASE(operations_enclose_the_flown_program) {
   BOOST_TEST(inside == 40000);
 }
 
+// Each operation on points (doubles): the flown result lies within err of the exact one, Arb
+// at 200 bits (the obligation for one operation, where no other term can hide a missing one).
+BOOST_AUTO_TEST_CASE(each_operation_bounds_its_own_rounding) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> X(-3.0, 3.0);
+  int inexact = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const double a = X(rng), b = X(rng) + 4.0;  // b in [1, 7]: a divisor away from 0
+    const Rounded A(a), B(b);
+    const std::pair<double, Rounded> ops[] = {{a + b, A + B}, {a - b, A - B}, {a * b, A * B}, {a / b, A / B}};
+    for (const auto& [flown, r] : ops) {
+      const double e = abs(Ball(flown) - r.x()).upper();  // the flown value against the exact enclosure
+      BOOST_REQUIRE(e <= r.err() + (Ball(r.x().upper()) - Ball(r.x().lower())).upper());
+      inexact += flown != r.x().upper() || flown != r.x().lower();
+    }
+  }
+  BOOST_TEST(inexact > 1000);  // most results round: the check is not on exact cases only
+}
+
+// The exact value's range of a nonlinear function over an input range contains its values at
+// the ends: 1 / x over [1, 3] (the divisor's affine form) holds 1 and 1/3.
+BOOST_AUTO_TEST_CASE(a_nonlinear_range_encloses_the_function) {
+  const Rounded inv = Rounded(1.0) / Rounded::input(1.0, 3.0);
+  BOOST_TEST(inv.x().contains(1.0));
+  BOOST_TEST(inv.x().lower() <= 1.0 / 3.0);
+  const Rounded t = vtol::elem::tanh(Rounded::input(-0.1, 0.1));
+  BOOST_TEST(t.x().upper() >= std::tanh(0.1));
+  BOOST_TEST(t.x().lower() <= -std::tanh(0.1));
+}
+
 // A branch the box does not decide: the hull, with the diameter in err, still encloses.
 BOOST_AUTO_TEST_CASE(an_undecided_branch_takes_the_hull) {
   const Rounded r = program(Rounded::input(0.0, 1.0), Rounded::input(0.0, 1.5));

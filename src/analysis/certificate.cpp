@@ -280,7 +280,16 @@ struct ChannelData {
   // input's own error (N, N m). On the Euler plant, its step's rounding of (q, q_dot) enters
   // S(k+1) as lambda rho_q + rho_q_dot and e(k+1) as rho_q (rho_S, rho_e per step).
   double eps = 0, u_err = 0, rho_S = 0, rho_e = 0;
+  // The sample instants t^_k = fl(k t_s) are t_s apart only to eta (s): timing_inputs.
+  double eta = 0;
+  double ref_speed = 0;  // z: the mission's largest |z_d_dot| (m/s); the attitude's is r_dot
 };
+
+// The flight's sample instants t^_k = fl(k t_s) over the horizon T (s): |t^_(k+1) - t^_k - t_s|
+// <= u (t^_(k+1) + t^_k) <= 2 u (T + t_s), each product rounded once.
+double sample_spacing_error(double T, double t_s) {
+  return (Ball(0x1p-53) * Ball(2.0) * (Ball(T) + Ball(t_s))).upper();
+}
 
 // The envelope state: per channel the sample bounds |S|, |e|, |l_v x| (t_s v less n and FF)
 // and |e_dot|; per attitude channel the rate and acceleration bounds within a sample.
@@ -368,10 +377,22 @@ Step envelope_step(const Env& X, const std::array<ChannelData, 4>& ch, const Sce
                          fmt(tau.upper(), "N m") + ")");
     }
   }
+  const bool hybrid = s.sim.plant == PlantKind::hybrid;
   for (int c = 0; c < 4; ++c) {
     if (!use[c]) continue;
     const ChannelData& d = ch[c];
-    st.w[c] = {(Ball(d.d) + Ball(d.eps)).upper(), J[c].upper(), n[c].upper(), d.mu, d.q};
+    // The hybrid plant flows over [t^_k, t^_(k+1)], t_s + eta long, where the map assumes t_s:
+    // against it e(k+1) moves by eta (|q_dot| + (t_s + eta / 2) alpha) and e_dot(k+1) by
+    // eta alpha (alpha the within-sample acceleration), inputs in q_ref's and mu's directions.
+    Ball mu_t, q_t;
+    if (hybrid && d.eta > 0.0) {
+      const Ball eta(d.eta), alpha_c = V[c] + J[c] * T + Ball(d.d) + Ball(d.eps);
+      const Ball qdot = c == kChZ ? Ball(d.ref_speed) + Ball(X.edot[c]) : rate_k[c];
+      q_t = eta * (qdot + (T + eta / Ball(2.0)) * alpha_c);
+      mu_t = abs(Ball(d.lambda)) * q_t + eta * alpha_c;
+    }
+    st.w[c] = {(Ball(d.d) + Ball(d.eps)).upper(), J[c].upper(), n[c].upper(), (Ball(d.mu) + mu_t).upper(),
+               (Ball(d.q) + q_t).upper()};
     for (double v : st.w[c]) {
       if (!std::isfinite(v)) return fail(c, std::string("a bound of ") + kChannelNames[c] + "'s inputs is not finite");
     }
@@ -423,6 +444,27 @@ void reference_bounds(std::array<ChannelData, 4>& ch, const Scenario& s, const O
       z.mu = (rho + (one + L * T / two) * A).upper();
       z.q = (A * (T * T + T) / two).upper();
     }
+    // The references are read at t^_k, t_s + eta apart: the residues res_r = r + t_s r_dot - r1
+    // and res_v = r_dot - r1_dot grow by dr = A (t_s eta + eta^2 / 2) + eta V and dv = A eta
+    // (V the largest |z_d_dot|); mu and q_ref are linear in them, with the coefficients of the
+    // design and feed-forward (header): consistent, Euler design mu = -(L t_s / 2)(L res_r +
+    // res_v), q = (1 - L t_s / 2) res_r - (t_s / 2) res_v; zoh design mu = 0, q = (1 - gamma L
+    // t_s / 2) res_r - (gamma t_s / 2) res_v; as printed (either design) mu = L res_r + (1 +
+    // (1 + L t_s / 2) / t_s) res_v, q = res_r + res_v / 2.
+    const Ball eta(z.eta), La = abs(L);
+    const Ball dr = A * (T * eta + eta * eta / two) + eta * Ball(z.ref_speed), dv = A * eta;
+    Ball mu_x, q_x;
+    if (consistent && !zoh) {
+      mu_x = La * T / two * (La * dr + dv);
+      q_x = abs(one - L * T / two) * dr + T / two * dv;
+    } else if (consistent) {
+      q_x = abs(one - z.gamma * L * T / two) * dr + z.gamma * T / two * dv;
+    } else {
+      mu_x = La * dr + (one + (one + L * T / two) / T) * dv;
+      q_x = dr + dv / two;
+    }
+    z.mu = (Ball(z.mu) + mu_x).upper();
+    z.q = (Ball(z.q) + q_x).upper();
   }
   for (int i = 0; i < 2; ++i) {
     ChannelData& c = ch[kChPhi + i];
@@ -558,8 +600,11 @@ void euler_bounds(const std::array<ChannelData, 4>& ch, const Scenario& s, const
     const Ball L(d.lambda);
     Ball extra(d.rho_S), qE(d.rho_e);  // |rho - FF| and |r + t_s r_dot - r1|, and the plant's rounding
     if (c == kChZ) {
-      if (!consistent) extra += A * (T + L * T * T / two) + A;
-      qE += A * T * T / two;
+      // As in reference_bounds, the residues over t^_k, t^_(k+1) (t_s + eta apart): res_r by dr,
+      // res_v by dv; rho - FF = 0 (consistent) or L res_r + (1 + 1 / t_s) res_v (as printed).
+      const Ball eta(d.eta), dr = A * (T * eta + eta * eta / two) + eta * Ball(d.ref_speed), dv = A * eta;
+      if (!consistent) extra += A * (T + L * T * T / two) + A + abs(L) * dr + (Ball(1.0) + Ball(1.0) / T) * dv;
+      qE += A * T * T / two + dr;
     } else if (c != kChPsi) {
       const Ball D2(H.d2[c - 1]);
       if (!consistent) extra += (L * T * T + T) * D2;
@@ -585,10 +630,15 @@ void euler_bounds(const std::array<ChannelData, 4>& ch, const Scenario& s, const
 // derived from it (outer_enclosure.hpp's header, "The bound of u").
 struct OuterInputs {
   std::array<double, 2> U{}, P{};
-  std::array<double, 2> R{};  // the Euler plant's rounding of e_y, e_x per step (m); 0 on the hybrid plant
+  std::array<double, 2> R{};  // the rounding of e_y, e_x per step in the direction (1, 0) (m)
+  std::array<double, 2> A{};  // |a_y|, |a_x| (m/s^2), hybrid plant
 };
 
-OuterInputs outer_inputs(const Step& st, const Env& X, const Scenario& s) {
+// Ez: the flown thrust's rounding as an acceleration, u_err / m (the law's, flown_rounding.hpp):
+// the flown G_t lies within Ez of the exact law's, so within [g - V_z - Ez, Gmax + Ez], and the
+// prediction (which reads the exact law's thrust in the exact program) misses a_x(0) by up to
+// |f_x| Ez, |f_x| <= sin Theta + sin Phi sin Psi: P gains (|L_1| h + |L_2| t_s) |f_x| Ez.
+OuterInputs outer_inputs(const Step& st, const Env& X, const Scenario& s, double Ez) {
   const bool euler_plant = s.sim.plant == PlantKind::euler;
   const bool zoh = s.controller.design_model == DesignModel::zoh;
   const Ball g(s.plant.g), T(s.sim.t_s), Vz(st.V[kChZ]), one(1.0), two(2.0);
@@ -596,25 +646,32 @@ OuterInputs outer_inputs(const Step& st, const Env& X, const Scenario& s) {
   auto within = [&](int c) { return Ball(euler_plant ? st.ang_k[c] : st.ang[c]); };
   const Ball Phi = within(kChPhi), Theta = within(kChTheta), Psi = within(kChPsi);
   const Ball sPhi = sin(Phi), sTheta = sin(Theta), sPsi = sin(Psi);
-  const Ball Gmax = (g + Vz) / (cos(Ball(st.ang_k[kChPhi])) * cos(Ball(st.ang_k[kChTheta])));
-  const Ball low = g - Vz;
+  const Ball Gmax = (g + Vz) / (cos(Ball(st.ang_k[kChPhi])) * cos(Ball(st.ang_k[kChTheta]))) + Ball(Ez);
+  const Ball low = g - Vz - Ball(Ez);
   const Ball Dx = max(Gmax - g, g - low * cos(Phi) * cos(Psi)), Dy = max(Gmax - g, g - low * cos(Psi));
   auto drift = [&](int c) { return euler_plant ? Ball() : T * Ball(X.Om[c]); };
   OuterInputs in;
   in.U[1] = (g * (Ball(X.e[kChTheta]) + drift(kChTheta)) + Dx * sTheta + g * (Theta - sTheta) + Gmax * sPhi * sPsi).upper();
   in.U[0] = (g * (Ball(X.e[kChPhi]) + drift(kChPhi)) + Dy * sPhi + g * (Phi - sPhi) + Gmax * sTheta * sPsi).upper();
-  if (euler_plant) return in;  // P = 0: the Euler design's prediction is the plant's step
+  const Gains& G = s.controller.gains;
+  const Ball h = zoh ? T * T / two : Ball();
+  auto thrust_P = [&](double l1, double l2, const Ball& f) { return (abs(Ball(l1)) * h + abs(Ball(l2)) * T) * f * Ball(Ez); };
+  const Ball Px = thrust_P(G.lambda_x1, G.lambda_x2, sTheta + sPhi * sPsi), Py = thrust_P(G.lambda_y1, G.lambda_y2, sPhi + sTheta * sPsi);
+  if (euler_plant) {  // the Euler design's prediction is the plant's step, but for the flown thrust
+    in.P = {Py.upper(), Px.upper()};
+    return in;
+  }
   const Ball Om_phi(X.Om[kChPhi]), Om_theta(X.Om[kChTheta]), Om_psi(X.Om[kChPsi]);
   const Ball Ax = Gmax * (sTheta + sPhi * sPsi), Ay = Gmax * (sPhi + sTheta * sPsi);
   const Ball Jx = Gmax * (Om_theta + Om_phi * (sPhi * sTheta + sPsi) + Om_psi * (sTheta * sPsi + sPhi));
   const Ball Jy = Gmax * (Om_phi * (one + sPhi * sTheta * sPsi) + Om_theta * sPsi + Om_psi * (sTheta + sPhi * sPsi));
-  const Gains& G = s.controller.gains;
-  auto P = [&](double l1, double l2, const Ball& A, const Ball& J) {
+  auto P = [&](double l1, double l2, const Ball& A, const Ball& J, const Ball& thrust) {
     const Ball first = zoh ? J * T * T * T / Ball(6.0) : A * T * T / two;
-    return (abs(Ball(l1)) * first + abs(Ball(l2)) * J * T * T / two).upper();
+    return (abs(Ball(l1)) * first + abs(Ball(l2)) * J * T * T / two + thrust).upper();
   };
-  in.P[1] = P(G.lambda_x1, G.lambda_x2, Ax, Jx);
-  in.P[0] = P(G.lambda_y1, G.lambda_y2, Ay, Jy);
+  in.P[1] = P(G.lambda_x1, G.lambda_x2, Ax, Jx, Px);
+  in.P[0] = P(G.lambda_y1, G.lambda_y2, Ay, Jy, Py);
+  in.A = {Ay.upper(), Ax.upper()};
   return in;
 }
 
@@ -670,6 +727,7 @@ LawEnvelope mission_envelope(const Scenario& s, double T) {
     env.ref_pos_err[a] = err.pos[a];
     env.ref_vel_err[a] = err.vel[a];
   }
+  env.eta = sample_spacing_error(T, s.sim.t_s);
   return env;
 }
 
@@ -792,7 +850,20 @@ bool close_phase(int p, std::array<ChannelData, 4>& ch, const PhaseContext& cx, 
       return false;
     }
     if (cx.enc) {
-      in = outer_inputs(st, Xin, cx.s);
+      in = outer_inputs(st, Xin, cx.s, ch[kChZ].eps);
+      if (!cx.euler && ch[kChZ].eta > 0.0) {
+        // The plant flows t_s + eta (eta: the instants' spacing error): xi(k+1) moves by
+        // (eta |x_dot| + (t_s + eta / 2) eta |a_x|, eta |a_x|) against the map. (0, v) is
+        // (t_s^2 / 2, t_s) v / t_s (as u) less (t_s v / 2, 0) (as R).
+        const Ball eta(ch[kChZ].eta), Tb(t_s), two(2.0);
+        for (int i = 0; i < 2; ++i) {
+          const std::size_t axis = i == 0 ? 1 : 0;
+          const Ball V(std::max(std::abs(cx.mission.ref_vel[axis].lo), std::abs(cx.mission.ref_vel[axis].hi)));
+          const Ball a(in.A[i]), xdot = V + Ball(Oin.edot[i]);
+          in.R[i] = (eta * (xdot + (Tb + eta / two) * a) + Tb * eta * a / two).upper();
+          in.U[i] = (Ball(in.U[i]) + eta * a / Tb).upper();
+        }
+      }
       if (cx.euler) {  // the plant's rounding of the velocity acts as u does, the position's as R (outer_enclosure.hpp)
         for (int i = 0; i < 2; ++i) {
           const std::size_t pos = i == 0 ? kY : kX, vel = i == 0 ? kYDot : kXDot;
@@ -801,7 +872,7 @@ bool close_phase(int p, std::array<ChannelData, 4>& ch, const PhaseContext& cx, 
           // The prediction is the exact step: the flown next reference differs by L rho.
           const Gains& G = cx.s.controller.gains;
           const double l1 = i == 0 ? G.lambda_y1 : G.lambda_x1, l2 = i == 0 ? G.lambda_y2 : G.lambda_x2;
-          in.P[i] = (abs(Ball(l1)) * Ball(lr.step_err[pos]) + abs(Ball(l2)) * Ball(lr.step_err[vel])).upper();
+          in.P[i] = (Ball(in.P[i]) + abs(Ball(l1)) * Ball(lr.step_err[pos]) + abs(Ball(l2)) * Ball(lr.step_err[vel])).upper();
         }
       }
       for (int i = 0; i < 2; ++i) {
@@ -1171,6 +1242,9 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
   const bool sgn = s.controller.type == ControllerType::dtsmc;
   const bool euler = s.sim.plant == PlantKind::euler;
   std::array<ChannelData, 4> ch = channel_data(s);
+  const LawEnvelope mission = mission_envelope(s, cert.T);
+  for (ChannelData& d : ch) d.eta = mission.eta;
+  ch[kChZ].ref_speed = mission.ref_vel[2].hi;
   for (int c = 0; c < 4; ++c) {
     cert.assumptions.push_back({std::string("d_") + kChannelNames[c], fmt(ch[c].d, c == 0 ? "m/s^2" : "rad/s^2"),
                                 "checked", "the bound of Assumption 1, from the scenario's disturbance model"});
@@ -1187,7 +1261,7 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
   // whose check fails in the first phase is set aside with its dependents, and the run restarted.
   PhasedRun run;
   RoundingCache rounding_cache;
-  PhaseContext cx{s, sgn, euler, {}, nullptr, o, mission_envelope(s, cert.T), &rounding_cache};
+  PhaseContext cx{s, sgn, euler, {}, nullptr, o, mission, &rounding_cache};
   for (int restart = 0; restart < 5; ++restart) {
     propagate_undecided(ch, undecided);
     bool outer_used = false;

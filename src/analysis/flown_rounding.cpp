@@ -59,8 +59,10 @@ LawInputs law_inputs(const Scenario& s, const LawEnvelope& env, const std::array
     const double A = env.ref_acc[a];
     in.pos[a] = Rounded(p, env.ref_pos_err[a]);
     in.vel[a] = Rounded(v, env.ref_vel_err[a]);
-    in.pos1[a] = Rounded(p + v.scale(T) + sym((Ball(A) * T * T / Ball(2.0)).upper()), env.ref_pos_err[a]);
-    in.vel1[a] = Rounded(v + sym((Ball(A) * T).upper()), env.ref_vel_err[a]);
+    // r(k+1) = r + t_s r_dot + (the Taylor remainder over t_s + eta) + eta r_dot
+    const Ball Te = T + Ball(env.eta), V(std::max(std::abs(env.ref_vel[a].lo), std::abs(env.ref_vel[a].hi)));
+    in.pos1[a] = Rounded(p + v.scale(T) + sym((Ball(A) * Te * Te / Ball(2.0) + Ball(env.eta) * V).upper()), env.ref_pos_err[a]);
+    in.vel1[a] = Rounded(v + sym((Ball(A) * Te).upper()), env.ref_vel_err[a]);
     if (a < 2) {
       e_xy[a] = sym(env.e_xy[a]), edot_xy[a] = sym(env.edot_xy[a]);
       in.X[kX + static_cast<int>(a)] = Rounded(p + e_xy[a], 0.0);
@@ -140,7 +142,10 @@ LawRounding law_rounding(const Scenario& s, const LawEnvelope& env) {
   for (int c = 0; c < kChannelCount; ++c) r.S_err[static_cast<std::size_t>(c)] = out.S[c].err();
   r.att_pred_err = {out.att_pred[0].err(), out.att_pred[1].err()};
   Rounded U[kInputDim];
-  for (int i = 0; i < kInputDim; ++i) U[i] = Rounded(out.u_applied[i].form(), 0.0);  // the flown input, exactly
+  for (int i = 0; i < kInputDim; ++i) {  // the flown input: within its err of the exact law's, an exact input of the step
+    const double e = out.u_applied[i].err();
+    U[i] = Rounded(out.u_applied[i].form() + Affine::symbol(-e, e), 0.0);
+  }
   r.step_err = step_rounding(s, ev.in.X, U);
   return r;
 }

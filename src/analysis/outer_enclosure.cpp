@@ -130,8 +130,9 @@ AxisEnclosure::AxisEnclosure(const Scenario& s, int axis, long steps, int phases
   auto support = [&](const Row& m) {
     return euler_plant ? T * abs(m.y) : channel::abs_linear_integral(m.y, m.x, T);
   };
-  // The Euler plant's rounding of e (the position's step) per unit bound: direction (1, 0).
-  auto support_e = [&](const Row& m) { return euler_plant ? abs(m.x) : Ball(); };
+  // An input of e alone per unit bound (direction (1, 0)): the Euler plant's position rounding,
+  // the hybrid plant's flow over an interval t_s + eta (certificate.cpp).
+  auto support_e = [](const Row& m) { return abs(m.x); };
   std::array<std::vector<double>, kQuantityCount> initial;  // sup |F| of A^k xi(0) over the box, per step
   for (int q = 0; q < kQuantityCount; ++q) {
     Series& S = q_[q];

@@ -39,6 +39,7 @@ struct Range {
 /// (the previous sample's phi_d = phi_d - t_s rate).
 struct LawEnvelope {
   std::array<Range, 3> ref_pos{}, ref_vel{};
+  double eta = 0;  // the sample instants' spacing error |t^_(k+1) - t^_k - t_s| (s): r(k+1) is read t_s + eta on
   std::array<double, 3> ref_acc{}, ref_pos_err{}, ref_vel_err{};
   std::array<double, 2> e_xy{}, edot_xy{};
   std::array<double, kChannelCount> S{}, e{};

@@ -66,7 +66,9 @@
 // [Ay = Gmax (sin Phi + sin Theta sin Psi), Jy = Gmax (Om_phi (1 + sin Phi sin Theta sin Psi) +
 //  Om_theta sin Psi + Om_psi (sin Theta + sin Phi sin Psi))], so
 //   |P| <= |L_1| (h = 0: Ax t_s^2 / 2; h = t_s^2 / 2: Jx t_s^3 / 6) + |L_2| Jx t_s^2 / 2,
-// and P = 0 on the Euler plant with the Euler design (the prediction is the plant's step).
+// and on the Euler plant with the Euler design P = 0 in exact arithmetic (the prediction is the
+// plant's step); the flown loop's P is the plant step's and the thrust's rounding
+// (certificate.cpp, outer_inputs and close_phase).
 #include <array>
 #include <vector>
 
@@ -89,10 +91,11 @@ class AxisEnclosure {
   int phases() const { return static_cast<int>(start_.size()) - 1; }
   long start(int p) const { return start_[p]; }  // first step of phase p; start(phases()) = steps
   /// Upper bounds of |F| over the steps of phase p for each quantity, given |u| <= U_p over
-  /// phase p and the fixed bounds of the phases before it. Requires fixed(p - 1). R_p (m): on
-  /// the Euler plant, the bound of the step's rounding of e (the position's), an input in the
-  /// direction (1, 0) of xi, summed with the support |m1| (the velocity's rounding enters as
-  /// u does, so the caller adds it to U_p divided by t_s); 0 on the hybrid plant.
+  /// phase p and the fixed bounds of the phases before it. Requires fixed(p - 1). R_p (m): a
+  /// bound of an input of e alone per step, the direction (1, 0) of xi, summed with the support
+  /// |m1|: on the Euler plant its step's rounding of the position (the velocity's enters as u
+  /// does: the caller adds it to U_p divided by t_s), on the hybrid plant the flow over an
+  /// interval t_s + eta (certificate.cpp).
   std::array<double, kQuantityCount> bounds(int p, double U_p, double R_p = 0.0);
   /// Records U_p and R_p as phase p's input bounds (after its bounds closed).
   void fix(int p, double U_p, double R_p = 0.0);

@@ -107,8 +107,13 @@ class RoundedT {
     const Ball ea(a.err_), ma(a.x().mag());
     const Ball prop = (ea + ma / lo_b * Ball(b.err_)) / lo_hat;
     const Ball flown = (ma + ea) / lo_hat;
+    // -1/x^2 over a range without 0 from its ends (monotone in |x|): a product of a wide
+    // ball with itself would reach 0 (mid-radius arithmetic) and make the derivative infinite.
     const Affine inv = b.x_.apply([](const Ball& v) { return Ball(1.0) / v; },
-                                  [](const Ball& v) { return -(Ball(1.0) / (v * v)); });
+                                  [](const Ball& v) {
+                                    const Ball lo(v.lower()), hi(v.upper());
+                                    return hull(-(Ball(1.0) / (lo * lo)), -(Ball(1.0) / (hi * hi)));
+                                  });
     return RoundedT(a.x_ * inv, (prop + Ball(kU) * flown + Ball(kEta)).upper());
   }
   RoundedT& operator+=(const RoundedT& b) { return *this = *this + b; }

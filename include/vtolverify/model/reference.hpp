@@ -31,13 +31,13 @@ struct AxisSample {
 /// this same code. pos (m), vel (m/s), acc (m/s^2).
 template <class T>
 void quintic_sample(double held, const Segment& seg, const T& t, T& pos, T& vel, T& acc) {
-  const double D = seg.t_end - seg.t_start;
+  const T D = T(seg.t_end) - T(seg.t_start);  // over T too: its rounding is the flight's
   const T tau = (t - seg.t_start) / D;
   const T tau2 = tau * tau, tau3 = tau2 * tau;
   const T s = tau3 * (10.0 + tau * (-15.0 + 6.0 * tau));
   const T ds = 30.0 * tau2 * (1.0 + tau * (-2.0 + tau)) / D;  // 30 tau^2 (1-tau)^2 / D
   const T dds = 60.0 * tau * (1.0 + tau * (-3.0 + 2.0 * tau)) / (D * D);
-  const double amp = seg.to - held;
+  const T amp = T(seg.to) - T(held);
   pos = held + amp * s;
   vel = amp * ds;
   acc = amp * dds;
