@@ -438,7 +438,10 @@ std::string certify_markdown(const CertifyRun& run, const std::string& replay_pr
         "sample (for all time where the channel reads no other), with |e_c|, the torque, the tracking errors "
         "|e_x|, |e_y| and max |phi|, |theta| beside it; **certified up to T_cert** holds for t_k < T_cert only. "
         "The outer loop is inside the proof (an enclosure over the horizon), under the restrictions of the "
-        "assumptions table (each checked). Between samples nothing is claimed. The witness is a flown signal: a "
+        "assumptions table (each checked). The loop is the one the flight computer flies: the law's floating-point "
+        "rounding (and on the Euler plant the plant step's) is inside the proof, bounded from the flown code; the "
+        "verdict reads the band of the law in exact arithmetic at the same envelope (exact_band), and a logged "
+        "flight obeys the logged bounds (the band plus the logged values' rounding). Between samples nothing is claimed. The witness is a flown signal: a "
         "lower end of the supremum to the accuracy of its integrator (an estimate, not a proof), except where it "
         "is replayed on the exact map in ball arithmetic (psi with w_psi = 0): there a proven lower end.\n\n";
   if (C.T_cert > 0.0) md += "Certified outer loop (t_k < T_cert): |e_x| <= " + fmt6(C.outer.e[1]) + " m, |e_y| <= " + fmt6(C.outer.e[0]) +
