@@ -93,8 +93,9 @@ BOOST_AUTO_TEST_CASE(each_operation_bounds_its_own_rounding) {
     const Rounded A(a), B(b);
     const std::pair<double, Rounded> ops[] = {{a + b, A + B}, {a - b, A - B}, {a * b, A * B}, {a / b, A / B}};
     for (const auto& [flown, r] : ops) {
-      const double e = abs(Ball(flown) - r.x()).upper();  // the flown value against the exact enclosure
-      BOOST_REQUIRE(e <= r.err() + (Ball(r.x().upper()) - Ball(r.x().lower())).upper());
+      // The exact value lies in r.x() (here a point: products and quotients of doubles at 128
+      // bits), so the flown value's least distance to it must be within err.
+      BOOST_REQUIRE(abs(Ball(flown) - r.x()).lower() <= r.err());
       inexact += flown != r.x().upper() || flown != r.x().lower();
     }
   }
