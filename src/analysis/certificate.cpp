@@ -746,8 +746,8 @@ bool law_rounding_at(std::array<ChannelData, 4>& ch, const PhaseContext& cx, con
     env.att_rate[a] = O.r_dot[a];
   }
   // A bound over a larger envelope holds over this one: reuse the last, computed over an
-  // envelope widened by kWiden, while the candidates stay inside it (they grow slowly).
-  constexpr double kWiden = 1.25;
+  // envelope widened by kWiden (1.5), while the candidates stay inside it (they grow slowly).
+  constexpr double kWiden = 1.5;
   RoundingCache& cache = *cx.rounding;
   auto inside = [&](const LawEnvelope& a, const LawEnvelope& b) {
     for (std::size_t c = 0; c < 4; ++c) {

@@ -201,12 +201,15 @@ void AxisEnclosure::prepare(int p) {
     fx.assign(b - a, 0.0);
     own.assign(b - a, 0.0);
     own_e.assign(b - a, 0.0);
+    // The e input's share (a rounding-sized bound): its largest phase bound times the support
+    // over all the steps before phase p, [k - a, k), which contains each phase's range.
+    const double R_max = p > 0 ? *std::max_element(R_.begin(), R_.begin() + p) : 0.0;
     for (long k = a; k < b; ++k) {
       double v = S.nom[k];
       for (int r = 0; r < p; ++r) {  // phases before p: the steps [start_r, start_{r+1}), all before k
         v = add_up(v, mul_up(U_[r], sub_up(S.H_up[k - start_[r]], S.H_lo[k - start_[r + 1]])));
-        if (R_[r] > 0.0) v = add_up(v, mul_up(R_[r], sub_up(S.He_up[k - start_[r]], S.He_lo[k - start_[r + 1]])));
       }
+      if (R_max > 0.0) v = add_up(v, mul_up(R_max, sub_up(S.He_up[k], S.He_lo[k - a])));
       fx[k - a] = v;
       own[k - a] = add_up(S.H_up[k - a], S.local);  // phase p's own steps before k, and step k
       own_e[k - a] = add_up(S.He_up[k - a], S.local_e);

@@ -1,8 +1,7 @@
 #include "vtolverify/analysis/rounded.hpp"
 
 #include <cmath>
-#include <map>
-#include <mutex>
+#include <vector>
 #include <string>
 #include <utility>
 
@@ -58,44 +57,50 @@ double piece_error(ElementaryFunction f, double lo, double hi) {
   return (Ball(c.err()) + power(h, 18) / factorial(18) + coefficient_error(h, 4, 16, 2)).upper();
 }
 
-// Every double x with |x| <= a (a a power of 2): the dyadic pieces [a 2^-(j+1), a 2^-j] down
-// to the smallest subnormal; x = 0 is exact in all three (sin, tanh return x, cos gives 1
-// exactly); negative x by symmetry (every operation of the code is odd or even in x under
-// round-to-nearest, so the flown sin and tanh are odd and cos even, as the functions are).
-double bound_to(ElementaryFunction f, double a) {
+// Every double x with 0 < |x| <= a: the dyadic pieces [2^(i-1), min(2^i, domain)], i from
+// -1073 (the smallest subnormal 2^-1074 up) to the domain's top, each proven once (a table per
+// function, built on first use), and the bound for a the largest over the pieces below it. x = 0
+// is exact in all three (sin, tanh return x, cos gives 1 exactly); negative x by symmetry
+// (every operation of the code is odd or even in x under round-to-nearest, so the flown sin and
+// tanh are odd and cos even, as the functions are).
+constexpr int kLowest = -1073;
+
+struct Table {
+  int top = 0;               // the last piece's i: 2^(top-1) < domain <= 2^top
+  std::vector<double> upto;  // upto[i - kLowest]: the largest piece error for pieces <= i
+};
+
+Table build(ElementaryFunction f, double domain) {
+  Table t;
+  std::frexp(domain, &t.top);  // domain < 2^top (domain is not a power of 2)
   double worst = 0.0;
-  for (double hi = a; hi > 0.0; hi /= 2.0) {
-    const double lo = std::max(hi / 2.0, 0x1p-1074);
-    if (!(lo < hi)) break;
+  for (int i = kLowest; i <= t.top; ++i) {
+    const double lo = std::ldexp(1.0, i - 1), hi = std::min(std::ldexp(1.0, i), domain);
     worst = std::max(worst, piece_error(f, lo, hi));
+    t.upto.push_back(worst);
   }
-  return worst;
+  return t;
 }
+
+double domain_of(ElementaryFunction f) { return f == ElementaryFunction::tanh ? 0.17 : 0.78; }  // < pi/4 = 0.785
 
 }  // namespace
 
 double elementary_error_bound(ElementaryFunction f, double a) {
-  const double domain = f == ElementaryFunction::tanh ? 0.17 : 0.78;  // < pi/4 = 0.785
+  const double domain = domain_of(f);
   if (!(a >= 0.0) || !(a < domain)) {
     throw std::domain_error(std::string("the flown ") + (f == ElementaryFunction::tanh ? "tanh" : "sin/cos") +
                             "'s rounding is bounded for |x| < " + std::to_string(domain) + " only (argument up to " +
                             std::to_string(a) + ")");
   }
   if (a == 0.0) return 0.0;
+  static const Table tables[3] = {build(ElementaryFunction::sin, domain_of(ElementaryFunction::sin)),
+                                  build(ElementaryFunction::cos, domain_of(ElementaryFunction::cos)),
+                                  build(ElementaryFunction::tanh, domain_of(ElementaryFunction::tanh))};
+  const Table& t = tables[static_cast<int>(f)];
   int e = 0;
-  std::frexp(a, &e);  // a < 2^e
-  const double top = std::min(std::ldexp(1.0, e), domain);
-  static std::mutex mutex;
-  static std::map<std::pair<int, int>, double> memo;
-  const std::pair<int, int> key{static_cast<int>(f), e};
-  {
-    const std::lock_guard<std::mutex> lock(mutex);
-    if (auto it = memo.find(key); it != memo.end()) return it->second;
-  }
-  const double b = bound_to(f, top);
-  const std::lock_guard<std::mutex> lock(mutex);
-  memo.emplace(key, b);
-  return b;
+  std::frexp(a, &e);  // 2^(e-1) <= a < 2^e: the pieces i <= e cover [0, a]
+  return t.upto[static_cast<std::size_t>(std::clamp(e, kLowest, t.top) - kLowest)];
 }
 
 }  // namespace vtol

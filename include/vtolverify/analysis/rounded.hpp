@@ -59,17 +59,21 @@ class RoundedT {
   RoundedT() : id_(fresh()) {}
   /// A double input or constant: exact, no error.
   RoundedT(double v) : id_(fresh()) {  // NOLINT: implicit, as the templates mix doubles in
-    if (std::isfinite(v)) x_ = Affine(Ball(v));
-    else poison_ = true;
+    if (std::isfinite(v)) {
+      x_ = Affine(Ball(v));
+      range_ = x_.range();
+    } else {
+      poison_ = true;
+    }
   }
-  RoundedT(Affine x, double err) : x_(std::move(x)), err_(err), id_(fresh()) {}
+  RoundedT(Affine x, double err) : x_(std::move(x)), range_(x_.range()), err_(err), id_(fresh()) {}
   RoundedT(const Ball& x, double err) : RoundedT(Affine(x), err) {}
   /// Every double in [lo, hi] (a fresh noise symbol), exact; with err, a flown value within
   /// err of each.
   static RoundedT input(double lo, double hi, double err = 0.0) { return RoundedT(Affine::symbol(lo, hi), err); }
 
   /// The exact value's range over every input.
-  Ball x() const { return checked().x_.range(); }
+  const Ball& x() const { return checked().range_; }
   /// The exact value as an affine form of the inputs' symbols.
   const Affine& form() const { return checked().x_; }
   double err() const { return checked().err_; }
@@ -153,6 +157,7 @@ class RoundedT {
 
  private:
   Affine x_;
+  Ball range_;  // x_.range(), formed once
   double err_ = 0.0;
   bool poison_ = false;
   // Provenance: a copy keeps its id, so v - v is seen to be 0 in both programs.
@@ -185,7 +190,7 @@ class RoundedT {
   bool is_exact_point() const { return err_ == 0.0 && x_.is_point(); }
   // inf |x| over the exact range (0 when it contains 0), rounded down.
   double low_mag() const {
-    const Ball r = x_.range();
+    const Ball& r = range_;
     if (r.positive()) return r.lower();
     if (r.negative()) return -r.upper();
     return 0.0;
@@ -203,7 +208,7 @@ class RoundedT {
   // included) is below b's inf; decided false when a's inf is at or above b's sup.
   static RoundedMask less(const RoundedT& a, const RoundedT& b, bool or_equal) {
     if (a.poison_ || b.poison_) return {true, true};
-    const Ball ra = a.x_.range(), rb = b.x_.range();
+    const Ball &ra = a.range_, &rb = b.range_;
     const double a_hi = (Ball(ra.upper()) + Ball(a.err_)).upper(), a_lo = (Ball(ra.lower()) - Ball(a.err_)).lower();
     const double b_hi = (Ball(rb.upper()) + Ball(b.err_)).upper(), b_lo = (Ball(rb.lower()) - Ball(b.err_)).lower();
     const bool always = or_equal ? a_hi <= b_lo : a_hi < b_lo;
@@ -219,11 +224,12 @@ using RoundedCode = RoundedT<1>;
 enum class ElementaryFunction { sin, cos, tanh };
 
 /// A proven bound of |elem::f(x) - f(x)| over every double x with |x| <= a: the error of the
-/// flown code (its own source instantiated over RoundedCode, on dyadic pieces [a 2^-j-1,
-/// a 2^-j] down to the subnormals, so that every branch is decided) plus the truncation of its
-/// Taylor polynomial and the rounding of its coefficients, both bounded in Arb. Domain: a <
-/// pi/4 for sin and cos (one quadrant), a < 0.17 for tanh (no reduction by ln 2); throws
-/// std::domain_error beyond. Memoised per a rounded up to a power of 2 (thread-safe).
+/// flown code (its own source instantiated over RoundedCode, on dyadic pieces [2^(i-1), 2^i]
+/// down to the subnormals, so that every branch is decided) plus the truncation of its Taylor
+/// polynomial and the rounding of its coefficients, both bounded in Arb; the largest over the
+/// pieces below a. Domain: a < 0.78 (< pi/4) for sin and cos (one quadrant), a < 0.17 for tanh
+/// (no reduction by ln 2); throws std::domain_error beyond. The pieces are proven once per
+/// process (thread-safe).
 double elementary_error_bound(ElementaryFunction f, double a);
 
 }  // namespace vtol
