@@ -245,7 +245,7 @@ FlightRatio flight_ratio(const Certificate& cert, const Trajectory& tr, const Sc
     if (failed && (strict ? next < cc.until : next <= cc.until)) ends = true;
   }
   if (outer_until > 0.0 && cert.T_cert > 0.0) {
-    const OuterEnvelope& logged = cert.outer_logged ? *cert.outer_logged : cert.outer;  // hand-made: none
+    const OuterEnvelope& logged = cert.logged_outer();
     against("|e_x|", logged.e[1], outer_until, outer_strict, [](const Sample& m) { return m.X[kX] - m.ref[0].pos; });
     against("|e_y|", logged.e[0], outer_until, outer_strict, [](const Sample& m) { return m.X[kY] - m.ref[1].pos; });
     against("|phi|", cert.max_angle[0], outer_until, outer_strict, [](const Sample& m) { return m.X[kPhi]; });
@@ -284,6 +284,13 @@ struct ChannelData {
   double eta = 0;
   double ref_speed = 0;  // z: the mission's largest |z_d_dot| (m/s); the attitude's is r_dot
 };
+
+// The Euler plant's step rounding of S_c per sample: lambda rho_q + rho_q_dot (q channel c's coordinate).
+double step_rounding_of_S(const LawRounding& r, int c, double lambda) {
+  return (abs(Ball(lambda)) * Ball(r.step_err[static_cast<std::size_t>(kChannelCoordinate[c])]) +
+          Ball(r.step_err[static_cast<std::size_t>(kChannelRate[c])]))
+      .upper();
+}
 
 // The flight's sample instants t^_k = fl(k t_s) over the horizon T (s): |t^_(k+1) - t^_k - t_s|
 // <= u (t^_(k+1) + t^_k) <= 2 u (T + t_s), each product rounded once.
@@ -782,10 +789,8 @@ bool law_rounding_at(std::array<ChannelData, 4>& ch, const PhaseContext& cx, con
     ch[c].u_err = r.u_err[static_cast<std::size_t>(u)];
     ch[c].eps = (Ball(ch[c].u_err) / Ball(ch[c].inertia)).upper();
     if (cx.euler) {
-      const int q[4] = {kZ, kPhi, kTheta, kPsi}, qd[4] = {kZDot, kPhiDot, kThetaDot, kPsiDot};
-      const double rq = r.step_err[static_cast<std::size_t>(q[c])], rqd = r.step_err[static_cast<std::size_t>(qd[c])];
-      ch[c].rho_e = rq;
-      ch[c].rho_S = (abs(Ball(ch[c].lambda)) * Ball(rq) + Ball(rqd)).upper();
+      ch[c].rho_e = r.step_err[static_cast<std::size_t>(kChannelCoordinate[c])];
+      ch[c].rho_S = step_rounding_of_S(r, c, ch[c].lambda);
     }
   }
   return true;
@@ -851,11 +856,11 @@ bool close_phase(int p, std::array<ChannelData, 4>& ch, const PhaseContext& cx, 
     }
     if (cx.enc) {
       in = outer_inputs(st, Xin, cx.s, ch[kChZ].eps);
-      if (!cx.euler && ch[kChZ].eta > 0.0) {
+      if (!cx.euler && cx.mission.eta > 0.0) {
         // The plant flows t_s + eta (eta: the instants' spacing error): xi(k+1) moves by
         // (eta |x_dot| + (t_s + eta / 2) eta |a_x|, eta |a_x|) against the map. (0, v) is
         // (t_s^2 / 2, t_s) v / t_s (as u) less (t_s v / 2, 0) (as R).
-        const Ball eta(ch[kChZ].eta), Tb(t_s), two(2.0);
+        const Ball eta(cx.mission.eta), Tb(t_s), two(2.0);
         for (int i = 0; i < 2; ++i) {
           const std::size_t axis = i == 0 ? 1 : 0;
           const Ball V(std::max(std::abs(cx.mission.ref_vel[axis].lo), std::abs(cx.mission.ref_vel[axis].hi)));
@@ -1198,12 +1203,7 @@ ChannelCertificate channel_certificate(int c, const std::array<ChannelData, 4>& 
   const int u = c == kChZ ? kUt : kTauPhi + c - kChPhi;
   cc.rounding_eps = (Ball(run.rounding.u_err[static_cast<std::size_t>(u)]) / Ball(ch[c].inertia)).upper();
   cc.logged_band = (Ball(*cc.band) + Ball(cc.rounding_S)).upper();
-  if (euler) {
-    const int q[4] = {kZ, kPhi, kTheta, kPsi}, qd[4] = {kZDot, kPhiDot, kThetaDot, kPsiDot};
-    const auto& rho = run.rounding.step_err;
-    cc.rounding_step = (abs(Ball(ch[c].lambda)) * Ball(rho[static_cast<std::size_t>(q[c])]) +
-                        Ball(rho[static_cast<std::size_t>(qd[c])])).upper();
-  }
+  if (euler) cc.rounding_step = step_rounding_of_S(run.rounding, c, ch[c].lambda);
   cc.logged_e_bound = logged_e_bound(c, *cc.e_bound, run.rounding, mission);
   cc.torque_bound = run.tau[c];
   cc.inputs = run.w[c];

@@ -72,7 +72,6 @@ LawInputs law_inputs(const Scenario& s, const LawEnvelope& env, const std::array
   // (25), (26): the law's phi_d, theta_d of these errors, as exact forms.
   const Affine att_d[2] = {e_xy[1].scale(Ball(G.lambda_y1)) + edot_xy[1].scale(Ball(G.lambda_y2)),
                            -(e_xy[0].scale(Ball(G.lambda_x1)) + edot_xy[0].scale(Ball(G.lambda_x2)))};
-  const int q[kChannelCount] = {kZ, kPhi, kTheta, kPsi}, qd[kChannelCount] = {kZDot, kPhiDot, kThetaDot, kPsiDot};
   for (int c = 0; c < kChannelCount; ++c) {
     const Affine S = sym(env.S[static_cast<std::size_t>(c)]), e = sym(env.e[static_cast<std::size_t>(c)]);
     const Affine edot = S - e.scale(Ball(G.lambda[c]));
@@ -84,8 +83,8 @@ LawInputs law_inputs(const Scenario& s, const LawEnvelope& env, const std::array
       r = att_d[c - 1], rd = rate;
       in.prev_att[c - 1] = Rounded(att_d[c - 1] - rate.scale(T), prev_err[static_cast<std::size_t>(c - 1)]);
     }
-    in.X[q[c]] = Rounded(r + e, 0.0);
-    in.X[qd[c]] = Rounded(rd + edot, 0.0);
+    in.X[kChannelCoordinate[c]] = Rounded(r + e, 0.0);
+    in.X[kChannelRate[c]] = Rounded(rd + edot, 0.0);
   }
   return in;
 }

@@ -244,7 +244,7 @@ HorizonFalsifierResult falsify_horizon(const Scenario& s, const Certificate& cer
   std::tie(r.outer_to_nominal, r.outer_quantity) = excursion(m, cert.nominal_outer);
   // The enclosure holds at t_k < T_cert (where the proof ends short of T) or t_k <= T.
   const double enclosed = cert.T_cert < cert.T ? std::nextafter(cert.T_cert, 0.0) : cert.T_cert;
-  r.outer_to_enclosure = cert.T_cert > 0.0 ? outer_ratio(measure_outer_envelope(w, r.replay, enclosed), cert.outer_logged ? *cert.outer_logged : cert.outer) : 0.0;
+  r.outer_to_enclosure = cert.T_cert > 0.0 ? outer_ratio(measure_outer_envelope(w, r.replay, enclosed), cert.logged_outer()) : 0.0;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return r;
 }

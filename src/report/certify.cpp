@@ -76,7 +76,7 @@ CertifyRun run_certify(const Scenario& s, const CertifyRunOptions& o) {
       const Trajectory tr = simulate(v.falsifier->replay);
       const double until = v.certificate.band ? v.certificate.until : 0.0;
       const Certificate& C = run.certificate;
-      v.witness_outer_ratio = outer_ratio(measure_outer_envelope(tr, v.falsifier->replay, until), C.outer_logged ? *C.outer_logged : C.outer);
+      v.witness_outer_ratio = outer_ratio(measure_outer_envelope(tr, v.falsifier->replay, until), C.logged_outer());
       if (v.certificate.band && v.falsifier->replay.sim.T <= until) {  // the witness flies within the proof's horizon
         // The witness is a flight of the flown law (or, proven, of the exact map below it): the
         // bound a logged S obeys.

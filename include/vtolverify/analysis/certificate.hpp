@@ -291,6 +291,8 @@ struct Certificate {
   OuterEnvelope nominal_outer;     // measured on the scenario's own flight (display)
   OuterEnvelope outer;             // certified, at the samples t_k < T_cert (the enclosure)
   std::optional<OuterEnvelope> outer_logged;  // the same for the quantities as computed from logged samples
+  /// What a flight's logged outer quantities are checked against (outer for a certificate made by hand).
+  const OuterEnvelope& logged_outer() const { return outer_logged ? *outer_logged : outer; }
   std::array<double, 2> max_angle{};  // certified max |phi|, |theta| within the flight (rad)
   double T = 0, T_cert = 0;        // the horizon asked for, and how far the outer loop's proof reaches (s; 0: not built)
   std::optional<InitialBox> initial_box;  // the initial set certified (none: on the reference)

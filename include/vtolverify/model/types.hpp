@@ -33,6 +33,9 @@ enum InputIndex : int { kUt = 0, kTauPhi, kTauTheta, kTauPsi, kInputDim };
 enum ChannelIndex : int { kChZ = 0, kChPhi, kChTheta, kChPsi, kChannelCount };
 
 inline constexpr const char* kChannelNames[kChannelCount] = {"z", "phi", "theta", "psi"};
+/// Each sliding channel's coordinate q and its rate q_dot in StateVec.
+inline constexpr int kChannelCoordinate[kChannelCount] = {kZ, kPhi, kTheta, kPsi};
+inline constexpr int kChannelRate[kChannelCount] = {kZDot, kPhiDot, kThetaDot, kPsiDot};
 
 /// The index of sliding channel `name` in kChannelNames, or kChannelCount if it is none
 /// (the outer-loop channels x and y, say).
