@@ -8,43 +8,12 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/common.hpp"
+#include "vtolverify/io/names.hpp"
 #include "vtolverify/version.hpp"
 
 namespace vtol {
 
 namespace {
-
-// Edit distance of a and b: insertions, deletions, substitutions and transpositions of
-// neighbours each count 1 (optimal string alignment), so "simulte" is 1 from "simulate".
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  const std::size_t n = a.size(), m = b.size();
-  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1, 0));
-  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
-  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
-  for (std::size_t i = 1; i <= n; ++i) {
-    for (std::size_t j = 1; j <= m; ++j) {
-      const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
-      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
-    }
-  }
-  return d[n][m];
-}
-
-// The known name closest to `word`, "" when none is within a third of its length (at
-// least 1, at most 3 edits): a guess further off would mislead more than help.
-std::string closest(const std::string& word, const std::vector<std::string>& known) {
-  std::string best;
-  std::size_t best_d = std::min<std::size_t>(3, std::max<std::size_t>(1, word.size() / 3)) + 1;
-  for (const std::string& k : known) {
-    const std::size_t dist = edit_distance(word, k);
-    if (dist < best_d) {
-      best_d = dist;
-      best = k;
-    }
-  }
-  return best;
-}
 
 // After a parse error, the suggestion for the first word of argv that names nothing: a
 // subcommand (argv[1]) or a flag of the subcommand given; "" when there is none to make.
@@ -60,7 +29,7 @@ std::string did_you_mean(const CLI::App& app, int argc, const char* const* argv)
   }
   if (!cmd) {
     if (first.rfind('-', 0) == 0) return "";
-    const std::string guess = closest(first, names);
+    const std::string guess = closest_name(first, names);
     return guess.empty() ? "" : "'" + first + "' is not a subcommand; did you mean '" + guess + "'?";
   }
   std::vector<std::string> flags;
@@ -72,7 +41,7 @@ std::string did_you_mean(const CLI::App& app, int argc, const char* const* argv)
     if (word.rfind("--", 0) != 0 || word.size() < 3) continue;
     word = word.substr(0, word.find('='));
     if (std::find(flags.begin(), flags.end(), word) != flags.end()) continue;
-    const std::string guess = closest(word, flags);
+    const std::string guess = closest_name(word, flags);
     if (!guess.empty()) return "'" + word + "' is not a flag of " + first + "; did you mean '" + guess + "'?";
   }
   return "";

@@ -25,9 +25,11 @@
 #include <sstream>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <toml.hpp>
 
+#include "vtolverify/io/names.hpp"
 #include "vtolverify/model/scenario.hpp"
 
 namespace vtol::detail {
@@ -313,7 +315,9 @@ class TableReader {
       if (!used_.count(key)) {
         std::string valid;
         for (const std::string& k : used_) valid += (valid.empty() ? "" : ", ") + k;
+        const std::string guess = closest_name(key, std::vector<std::string>(used_.begin(), used_.end()));
         throw ScenarioError(where(value) + ": unknown key '" + full(key) + "'" +
+                            (guess.empty() ? std::string() : "; did you mean '" + full(guess) + "'?") +
                             (valid.empty() ? std::string() : "; valid keys" + (prefix_.empty() ? std::string() : " of [" + prefix_ + "]") + ": " + valid));
       }
     }
