@@ -32,6 +32,9 @@ void add_scenario_options(CLI::App* cmd, ScenarioArgs& a) {
                   "Set any scenario key as a TOML file would, KEY=VALUE (e.g. plant.m=2.5, "
                   "disturbance.z.amplitude=0.2, controller.type=dtsmc; docs/files.md); repeatable, "
                   "applied in order over --config and under the dedicated flags");
+  cmd->add_option("--require", a.requirements,
+                  "Require of the controller, KEY=VALUE, a key of [requirements] (damping_ratio, spectral_radius, "
+                  "delay_margin, gain_margin_low, gain_margin_high, region; docs/files.md); repeatable, after --set");
   cmd->add_option("--ts", a.ts, "Sample time t_s (s)")->check(plain_number("t_s", "seconds"));
   cmd->add_option("--T", a.flight_time, "Flight time T (s)")->check(plain_number("T", "seconds"));
   cmd->add_option("--feedforward", a.feedforward, "as-printed | consistent (errata E6)");
@@ -101,6 +104,7 @@ Scenario resolve(const ScenarioArgs& a, const CLI::App& cmd, KeyOrigins& origins
   Scenario s;
   if (!a.config.empty()) s = load_scenario(a.config, s, origins);
   for (const std::string& kv : a.settings) s = apply_scenario_setting(kv, s, origins);
+  for (const std::string& kv : a.requirements) s = apply_scenario_setting("requirements." + kv, s, origins);
   auto given = [&cmd](const char* name) { return cmd.get_option(name)->count() > 0; };
   if (given("--plant")) {
     s.sim.plant = parse_choice<PlantKind>("--plant", a.plant, {{"hybrid", PlantKind::hybrid}, {"euler", PlantKind::euler}});
@@ -285,6 +289,7 @@ std::string replay_prefix(const ScenarioArgs& a, const std::filesystem::path& ou
   opt("--gains", a.gains);
   for (const std::string& g : a.gain_overrides) opt("--gain", g);
   for (const std::string& kv : a.settings) opt("--set", "'" + kv + "'");
+  for (const std::string& kv : a.requirements) opt("--require", "'" + kv + "'");
   if (a.ts > 0) opt("--ts", format_double(a.ts));
   opt("--feedforward", a.feedforward);
   opt("--design-model", a.design_model);

@@ -35,6 +35,7 @@ struct ScenarioArgs {
   double ts = 0.0, flight_time = 0.0, rtol = 0.0, atol = 0.0;
   std::vector<std::string> gain_overrides;  // NAME=VALUE
   std::vector<std::string> settings;        // --set KEY=VALUE, any scenario key, in order
+  std::vector<std::string> requirements;    // --require KEY=VALUE: --set requirements.KEY=VALUE, after --set
   std::string disturbance_table;            // simulate only: --disturbance-table FILE
 };
 

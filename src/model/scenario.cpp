@@ -320,6 +320,11 @@ Scenario read_scenario_root(const toml::value& root, const std::string& path, co
     }
     r.finish();
   }
+  if (const toml::value* t = top.table("requirements")) {
+    TableReader r(*t, "requirements", origins);
+    for (const RequirementField& f : kRequirementFields) r.number(f.key, s.requirements.*f.member);
+    r.finish();
+  }
   top.finish();
   return s;
 }
@@ -365,6 +370,9 @@ const char* scenario_key_unit(const std::string& key) {
   if (ends(".omega")) return "rad/s";
   if (ends(".t_start") || ends(".t_end")) return "s";
   if (key.rfind("timing.", 0) == 0) return "fractions of t_s";
+  for (const RequirementField& f : kRequirementFields) {
+    if (key == std::string("requirements.") + f.key) return f.unit;
+  }
   return "";
 }
 
@@ -554,6 +562,18 @@ void validate(const Scenario& s, const KeyOrigins& origins) {
     }
   }
   validate_table(s, origins, fail, num);
+  for (const RequirementField& f : kRequirementFields) {
+    const double v = s.requirements.*f.member;
+    const bool above = f.open_min ? v > f.min : v >= f.min, below = f.open_max ? v < f.max : v <= f.max;
+    if (!(std::isfinite(v) && above && below)) {
+      fail(std::string("requirements.") + f.key, std::string("must be in ") + (f.open_min ? "(" : "[") + num(f.min) + ", " +
+                                                      num(f.max) + (f.open_max ? ")" : "]") + ", got " + num(v));
+    }
+  }
+  if (!(s.requirements.gain_margin_low < s.requirements.gain_margin_high)) {
+    fail("requirements.gain_margin_low", "must be < requirements.gain_margin_high = " + num(s.requirements.gain_margin_high) +
+                                             ", got " + num(s.requirements.gain_margin_low));
+  }
   for (int i = 0; i < kStateDim; ++i) finite(std::string("initial_state.") + kStateKeys[i], s.initial_state[i]);
   for (int i : {kPhi, kTheta}) {
     if (std::abs(s.initial_state[i]) >= std::numbers::pi / 2.0) {
@@ -654,6 +674,9 @@ nlohmann::json to_json(const Scenario& s) {
   }
   m["initial"] = initial;
   j["mission"] = m;
+  json req;
+  for (const RequirementField& f : kRequirementFields) req[f.key] = s.requirements.*f.member;
+  j["requirements"] = req;
   return j;
 }
 

@@ -16,6 +16,7 @@
 #include "vtolverify/model/disturbance.hpp"
 #include "vtolverify/model/plant.hpp"
 #include "vtolverify/model/reference.hpp"
+#include "vtolverify/model/requirements.hpp"
 #include "vtolverify/model/solver_settings.hpp"
 
 namespace vtol {
@@ -77,6 +78,7 @@ struct Scenario {
   Disturbance disturbance = Disturbance::paper();
   Mission mission = Mission::paper();
   StateVec initial_state = StateVec::Zero();  // at rest at the origin
+  Requirements requirements;    // what tune designs to and assess judges against (requirements.hpp)
 
   /// Number of samples N = round(T / t_s).
   long sample_count() const;
