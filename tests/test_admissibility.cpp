@@ -7,9 +7,11 @@
 #include <cmath>
 #include <set>
 #include <string>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "vtolverify/analysis/admissibility.hpp"
+#include "vtolverify/analysis/margins.hpp"
 #include "vtolverify/analysis/qsm.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
@@ -740,4 +742,110 @@ BOOST_AUTO_TEST_CASE(k1_reading_selects_one_sign_condition) {
   BOOST_TEST(!counted_by_check_gains(find(cs, "phi", "euler_spectral_radius"), ControllerType::dtqsmc));
   BOOST_TEST(counted_by_check_gains(find(cs, "x", "cascade_zoh_spectral_radius"), ControllerType::dtqsmc));
   BOOST_TEST(!counted_by_check_gains(find(cs, "x", "cascade_euler_spectral_radius"), ControllerType::dtqsmc));
+}
+
+// A radius below 1 by less than kMarginalRadius has no margin: it fails (the rule check-gains,
+// F5, tune and assess share), where plain rho < 1 would pass it. theta of (84) at 5 ms with
+// k2 moved so that 1 + c - t_s lambda = 1e-13: the eigenvalue near -1 moves by about that.
+BOOST_AUTO_TEST_CASE(a_radius_within_rounding_of_one_fails) {
+  Scenario s = with_gains("paper84", 0.005);
+  const double t_s = 0.005, lam = 90.0, k1 = -0.5;
+  s.controller.gains.k2[kChTheta] = (1.0 + k1 - t_s * lam - 1e-13) / t_s;
+  const Condition& r = find(check_gains(s), "theta", "zoh_spectral_radius");
+  BOOST_REQUIRE(r.value < 1.0);
+  BOOST_REQUIRE(r.value > 1.0 - kMarginalRadius);
+  BOOST_TEST(!r.pass);
+  BOOST_TEST(r.note.find("counted as failing") != std::string::npos, r.note);
+  BOOST_TEST(!(perturbed_radius(s, kLoopTheta, {}) < stable_radius()));  // margins.hpp: the same rule
+}
+
+// The actuator-gain margins of a channel loop against Jury's conditions solved in closed form.
+// With no delay the loop is A(kappa) = A0 + kappa N (margins.hpp), A0 = [[1, t_s], [0, 1]],
+// so tr A = 2 + kappa tr N and det A = 1 + kappa (N11 + N22 - t_s N21) + kappa^2 det N, and the
+// 2x2 is stable iff |det| < 1 and |tr| < 1 + det: each edge is a root of a polynomial of
+// degree <= 2 in kappa. The margins are the nearest roots below and above 1; loop_margins
+// finds them on its grid and bisects to 1e-6 relative, so they agree to 2e-6.
+BOOST_AUTO_TEST_CASE(gain_margins_are_the_jury_edges) {
+  for (const char* g : {"paper84", "paper86"}) {
+    for (double t_s : {0.001, 0.005, 0.01}) {
+      Scenario s = with_gains(g, t_s);
+      s.controller.design_model = DesignModel::zoh;
+      for (int c = 0; c < kChannelCount; ++c) {
+        const Gains& G = s.controller.gains;
+        const double gam = 1.0 / (1.0 + G.lambda[c] * t_s / 2.0), cc = G.k1[c] - t_s * G.k2[c];
+        const double we = gam * G.lambda[c] * (cc - 1.0) / t_s, wd = gam * (cc - 1.0 - t_s * G.lambda[c]) / t_s;
+        const double n11 = t_s * t_s / 2.0 * we, n12 = t_s * t_s / 2.0 * wd, n21 = t_s * we, n22 = t_s * wd;
+        // N = [t_s / 2, 1]^T t_s [w_e, w_edot] has rank one: det N = 0 exactly (in floating point
+        // n11 n22 - n12 n21 is a rounding residue, which would turn each linear edge into a spurious
+        // quadratic), so det A = 1 + kappa b is linear in kappa.
+        const double trN = n11 + n22, b = n11 + n22 - t_s * n21, detN = 0.0;
+        (void)n12;
+        // Roots of det - 1 = kappa (b + kappa detN), of 1 + det - tr = kappa (b - trN + kappa detN) and of
+        // 1 + det + tr = 4 + kappa (b + trN) + kappa^2 detN.
+        std::vector<double> roots;
+        auto quad = [&](double a2, double a1, double a0) {
+          if (a2 == 0.0) {
+            if (a1 != 0.0) roots.push_back(-a0 / a1);
+            return;
+          }
+          const double disc = a1 * a1 - 4.0 * a2 * a0;
+          if (disc < 0.0) return;
+          roots.push_back((-a1 - std::sqrt(disc)) / (2.0 * a2));
+          roots.push_back((-a1 + std::sqrt(disc)) / (2.0 * a2));
+        };
+        quad(detN, b, 0.0);
+        quad(detN, b - trN, 0.0);
+        quad(detN, b + trN, 4.0);
+        double lo = 0.02, hi = 50.0;  // the grid's ends (margins.hpp)
+        for (double r : roots) {
+          if (r > 1.0) hi = std::min(hi, r);
+          if (r < 1.0 && r > 0.0) lo = std::max(lo, r);
+        }
+        const LoopMargins m = loop_margins(s, c);
+        if (!(m.radius < stable_radius())) continue;  // unstable as it stands: no margin to compare
+        BOOST_TEST_CONTEXT(g << " t_s=" << t_s << " " << kChannelNames[c]) {
+          BOOST_TEST(m.gain_high == hi, boost::test_tools::tolerance(2e-6));
+          BOOST_TEST(m.gain_low == lo, boost::test_tools::tolerance(2e-6));
+          BOOST_TEST(m.high_capped == (hi == 50.0));
+        }
+      }
+    }
+  }
+}
+
+// With no perturbation the channel loop is zoh_closed_loop's (a second derivation of the same
+// map in admissibility.cpp), and a delay adds w(k-1) with one zero eigenvalue at tau = 0+.
+BOOST_AUTO_TEST_CASE(unperturbed_channel_loop_is_the_zoh_closed_loop) {
+  for (DesignModel dm : {DesignModel::euler, DesignModel::zoh}) {
+    Scenario s = with_gains("paper86", 0.005);
+    s.controller.design_model = dm;
+    for (int c = 0; c < kChannelCount; ++c) {
+      const Gains& G = s.controller.gains;
+      const Eigen::MatrixXd A = perturbed_loop(s, c, {});
+      const Eigen::Matrix2d B = zoh_closed_loop(G.k1[c], G.k2[c], G.lambda[c], 0.005, dm);
+      // The same entries in another order of operations (w / t_s, then u^2 / 2 w): a few
+      // rounding units of the largest entry (|lambda (c - 1)| ~ 60), measured 7e-15.
+      BOOST_TEST((A - B).cwiseAbs().maxCoeff() < 8.0 * 2.2e-16 * B.cwiseAbs().maxCoeff());
+      BOOST_TEST(perturbed_radius(s, c, {1.0, 1e-12}) == spectral_radius(B), boost::test_tools::tolerance(1e-6));
+    }
+  }
+}
+
+// The quick check a search makes fails where the margins say it must, and names the loop.
+BOOST_AUTO_TEST_CASE(margin_failure_names_the_breaking_perturbation) {
+  Scenario s = with_gains("paper86", 0.005);
+  const LoopMargins m = loop_margins(s, kLoopPhi);
+  BOOST_REQUIRE(m.radius < stable_radius() && !m.delay_capped);
+  Requirements r;
+  r.gain_margin_low = r.gain_margin_high = 1.0;  // (86)'s phi fails the default 1.4 (unstable at 1.342)
+  r.delay_margin = 0.9 * m.delay / 0.005;
+  BOOST_TEST(margin_failure(s, kLoopPhi, r).empty());
+  r.delay_margin = std::min(0.99, 1.1 * m.delay / 0.005);
+  BOOST_TEST(margin_failure(s, kLoopPhi, r).find("phi: unstable at delay") == 0u, margin_failure(s, kLoopPhi, r));
+  r = Requirements{};
+  r.delay_margin = 0.0;
+  r.gain_margin_high = std::min(99.0, 1.01 * m.gain_high);
+  BOOST_TEST(margin_failure(s, kLoopPhi, r).find("phi: unstable at actuator gain") == 0u, margin_failure(s, kLoopPhi, r));
+  const Scenario bad = with_gains("paper84", 0.01);  // phi unstable under ZOH (radius 1.76)
+  BOOST_TEST(margin_failure(bad, kLoopPhi, Requirements{}).find("phi: unstable at radius") == 0u);
 }

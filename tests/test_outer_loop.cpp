@@ -9,7 +9,9 @@
 #include <complex>
 #include <cstdio>
 #include <iostream>
+#include <utility>
 
+#include "vtolverify/analysis/margins.hpp"
 #include "vtolverify/analysis/outer_loop.hpp"
 #include "vtolverify/model/controller.hpp"
 #include "vtolverify/model/design_model.hpp"
@@ -212,6 +214,88 @@ BOOST_AUTO_TEST_CASE(offset_grows_or_decays_at_re_s) {
         // between the plants and by 10 % between Euler and its first-order formula.
         BOOST_TEST(std::abs(measured - md.decay_rate) < 0.05 * std::abs(md.decay_rate),
                    measured << " vs Re(s) = " << md.decay_rate);
+      }
+    }
+  }
+}
+
+namespace {
+
+// The flown loop's one-sample map with the actuators perturbed as margins.hpp models it: the
+// commands scaled by kappa (the thrust's part above hover for z, the torques) and the previous
+// sample's command acting over [0, tau). A memoryless controller (desired rate zero, measured
+// velocity error) makes u(k-1) the law at X(k-1), so the lifted state (X(k), X(k-1)) carries it.
+Eigen::Matrix<double, 24, 1> perturbed_flown_map(const Scenario& s, const LoopPerturbation& p,
+                                                 const Eigen::Matrix<double, 24, 1>& z) {
+  const StateVec Xk = z.head<12>(), Xp = z.tail<12>();
+  const std::array<AxisSample, 3> ref{};
+  auto law = [&](const StateVec& X) {
+    Controller ctl(s.controller, s.model(), s.sim.t_s);
+    InputVec u = ctl.step(X, ref, ref).u_cmd;
+    const double hover = s.plant.m * s.plant.g;
+    u[0] = hover + p.input_gain * (u[0] - hover);
+    for (int i = 1; i < kInputDim; ++i) u[i] *= p.input_gain;
+    return u;
+  };
+  HeldPlant plant(s.plant, s.disturbance);
+  StateVec X1 = Xk;
+  double t = 0.0;
+  for (const auto& [u, t_end] : {std::pair{law(Xp), p.delay}, std::pair{law(Xk), s.sim.t_s}}) {
+    if (t_end <= t) continue;
+    plant.hold(u);
+    CvodeIntegrator cv(plant, s.solver);
+    BOOST_REQUIRE(cv.advance(t, t_end, X1.data()) == 0);
+    t = t_end;
+  }
+  Eigen::Matrix<double, 24, 1> out;
+  out << X1, Xk;
+  return out;
+}
+
+Eigen::MatrixXd perturbed_jacobian(const Scenario& s, const LoopPerturbation& p, double h) {
+  Eigen::MatrixXd J(24, 24);
+  for (int i = 0; i < 24; ++i) {
+    Eigen::Matrix<double, 24, 1> zp = Eigen::Matrix<double, 24, 1>::Zero(), zm = zp;
+    zp[i] += h;
+    zm[i] -= h;
+    J.col(i) = (perturbed_flown_map(s, p, zp) - perturbed_flown_map(s, p, zm)) / (2.0 * h);
+  }
+  return J;
+}
+
+Eigen::MatrixXd z_block(const Eigen::MatrixXd& J) {
+  const int idx[4] = {kZ, kZDot, kZ + 12, kZDot + 12};
+  Eigen::MatrixXd B(4, 4);
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) B(r, c) = J(idx[r], idx[c]);
+  }
+  return B;
+}
+
+}  // namespace
+
+// margins.hpp's perturbed loops against the brute-force Jacobian of the flown loop with the
+// actuators scaled and delayed as modelled: every eigenvalue of the model (|z| > 1e-3) is
+// one of the Jacobian's, for both cascades and the z channel, both designs. (84) and (86) at
+// 5 ms with outer gains that damp the outer pair (ζ ~ 0.7), hover, tolerances as in the first
+// test (the ZOH Jacobian's error is CVODE's over h: measured below 2e-6).
+BOOST_AUTO_TEST_CASE(perturbed_loops_match_the_flown_loops_jacobian) {
+  for (const char* g : {"paper84", "paper86"}) {
+    for (DesignModel dm : {DesignModel::euler, DesignModel::zoh}) {
+      Scenario s = hover(g, 0.005);
+      s.controller.desired_rate = DesiredRate::zero;
+      s.controller.design_model = dm;
+      s.controller.gains.lambda_x1 = s.controller.gains.lambda_y1 = 0.4;
+      s.controller.gains.lambda_x2 = s.controller.gains.lambda_y2 = 0.28;
+      s.controller.saturation.enabled = false;  // the perturbed differences stay linear
+      for (const LoopPerturbation p : {LoopPerturbation{1.0, 0.0}, LoopPerturbation{0.7, 0.0}, LoopPerturbation{1.4, 0.0025},
+                                       LoopPerturbation{1.0, 0.004}}) {
+        const Eigen::MatrixXd J = perturbed_jacobian(s, p, 1e-7 * 25.0);
+        BOOST_TEST_CONTEXT(g << " " << to_string(dm) << " kappa=" << p.input_gain << " tau=" << p.delay) {
+          BOOST_TEST(worst_match(perturbed_loop(s, kLoopX, p), block(J, CascadeAxis::x)) < 1e-5);
+          BOOST_TEST(worst_match(perturbed_loop(s, kLoopY, p), block(J, CascadeAxis::y)) < 1e-5);
+          BOOST_TEST(worst_match(perturbed_loop(s, kLoopZ, p), z_block(J)) < 1e-5);
+        }
       }
     }
   }

@@ -119,14 +119,17 @@ std::string fmt(double v) {
   return buf;
 }
 
-// A spectral-radius condition rho < 1, with the note saying when rounding decides it.
+// A spectral-radius condition rho < 1. A radius within rounding of 1 fails: it has no margin
+// (the rule of every radius the suite judges, margins.hpp), and the note says so.
 Condition radius_condition(const std::string& channel, const std::string& id, const std::string& ref,
                            double rho, const std::string& note) {
   const bool marginal = std::abs(rho - 1.0) <= kMarginalRadius;
-  return make(channel, id, ref, "<", rho, 1.0,
-              marginal ? note + "; marginal: |lambda| = 1 within rounding (" + fmt(rho - 1.0) +
-                             "), so rounding decides the verdict"
-                       : note);
+  Condition c = make(channel, id, ref, "<", rho, 1.0,
+                     marginal ? note + "; marginal: |lambda| = 1 within rounding (" + fmt(rho - 1.0) +
+                                    "), counted as failing (no margin)"
+                              : note);
+  if (marginal) c.pass = false;
+  return c;
 }
 
 // The cascade's conditions for one outer axis: the radius on each model and the ZOH damping.

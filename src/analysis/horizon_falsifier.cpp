@@ -166,7 +166,7 @@ std::vector<std::vector<double>> seeds(const Layout& L) {
           pump({kChPhi, kChTheta}, 0.0, 0.0)};
 }
 
-void check(bool ok, const std::string& what) {
+void check_option(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("horizon falsifier: " + what);
 }
 
@@ -188,19 +188,19 @@ HorizonFalsifierResult falsify_horizon(const Scenario& s, const Certificate& cer
   const auto wall_start = std::chrono::steady_clock::now();
   const bool against_cert = o.objective == HorizonObjective::certificate;
   const double T_h = against_cert ? horizon_of(s, cert) : s.sim.T;
-  check(T_h > 0.0, "the certificate certifies no channel: no bound to falsify");
+  check_option(T_h > 0.0, "the certificate certifies no channel: no bound to falsify");
   if (!against_cert) {
     const OuterEnvelope& n = cert.nominal_outer;
-    check(n.e[0] > 0.0 || n.e[1] > 0.0 || n.r[0] > 0.0 || n.r[1] > 0.0,
+    check_option(n.e[0] > 0.0 || n.e[1] > 0.0 || n.r[0] > 0.0 || n.r[1] > 0.0,
           "the nominal flight's outer loop is at rest: no excursion to compare with");
   }
-  check(o.window >= 1, "window must be at least 1 sample");
-  check(o.trials >= 1 && o.threads >= 1, "trials and threads must be at least 1");
+  check_option(o.window >= 1, "window must be at least 1 sample");
+  check_option(o.trials >= 1 && o.threads >= 1, "trials and threads must be at least 1");
   const Layout L = make_layout(s, T_h, o.window);
-  check(L.n > 0, "every disturbance bound d_c is 0: nothing to search");
+  check_option(L.n > 0, "every disturbance bound d_c is 0: nothing to search");
   const int pop_size = detail::search_population(o.population, L.n);
-  check(pop_size >= 5, "CMA-ES needs a population of at least 5, got " + std::to_string(pop_size));
-  check(o.budget >= pop_size, "the budget (" + std::to_string(o.budget) + ") is below the population (" +
+  check_option(pop_size >= 5, "CMA-ES needs a population of at least 5, got " + std::to_string(pop_size));
+  check_option(o.budget >= pop_size, "the budget (" + std::to_string(o.budget) + ") is below the population (" +
                                   std::to_string(pop_size) + ")");
   HorizonFalsifierResult r;
   r.objective = o.objective;

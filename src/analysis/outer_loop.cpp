@@ -36,7 +36,7 @@ CascadeParams params_of(const Scenario& s, CascadeAxis axis) {
 
 }  // namespace
 
-CascadeMap cascade_map(const Scenario& s, CascadeAxis axis, LoopModel model) {
+CascadeMap cascade_map(const Scenario& s, CascadeAxis axis, LoopModel model, const LoopPerturbation& pert) {
   const CascadeParams p = params_of(s, axis);
   const ControllerConfig& cfg = s.controller;
   const double t_s = s.sim.t_s;
@@ -53,6 +53,9 @@ CascadeMap cascade_map(const Scenario& s, CascadeAxis axis, LoopModel model) {
   if (bd_velocity) m.states.push_back(std::string(pos) + "(k-1)");
   const int i_ep = bd_velocity ? static_cast<int>(m.states.size()) : -1;
   if (bd_velocity) m.states.push_back(std::string("e_") + ang + "(k-1)");
+  const bool delayed = model == LoopModel::zoh && pert.delay > 0.0;
+  const int i_wp = delayed ? static_cast<int>(m.states.size()) : -1;
+  if (delayed) m.states.push_back("w(k-1)");
   const int n = static_cast<int>(m.states.size());
   auto unit = [n](int i) {
     Row r = Row::Zero(n);
@@ -92,11 +95,14 @@ CascadeMap cascade_map(const Scenario& s, CascadeAxis axis, LoopModel model) {
     m.A.row(1) = Xd + t_s * p.a * Th;
     m.A.row(2) = Th + t_s * Thd;
     m.A.row(3) = Thd + t_s * w;
-  } else {  // exp(N t_s) of the nilpotent chain, w held
-    m.A.row(0) = X + t_s * Xd + p.a * (t2 / 2.0 * Th + t3 / 6.0 * Thd + t4 / 24.0 * w);
-    m.A.row(1) = Xd + p.a * (t_s * Th + t2 / 2.0 * Thd + t3 / 6.0 * w);
-    m.A.row(2) = Th + t_s * Thd + t2 / 2.0 * w;
-    m.A.row(3) = Thd + t_s * w;
+  } else {  // exp(N t_s) of the nilpotent chain: w held over [delay, t_s), w(k-1) before it
+    const double u = t_s - pert.delay, u2 = u * u, u3 = u2 * u, u4 = u3 * u;
+    const Row wk = pert.input_gain * w, wp = delayed ? Row(pert.input_gain * unit(i_wp)) : zero;
+    m.A.row(0) = X + t_s * Xd + p.a * (t2 / 2.0 * Th + t3 / 6.0 * Thd + u4 / 24.0 * wk + (t4 - u4) / 24.0 * wp);
+    m.A.row(1) = Xd + p.a * (t_s * Th + t2 / 2.0 * Thd + u3 / 6.0 * wk + (t3 - u3) / 6.0 * wp);
+    m.A.row(2) = Th + t_s * Thd + u2 / 2.0 * wk + (t2 - u2) / 2.0 * wp;
+    m.A.row(3) = Thd + u * wk + pert.delay * wp;
+    if (delayed) m.A.row(i_wp) = w;
   }
   if (rate_memory) m.A.row(i_td) = th_d;
   if (bd_velocity) {

@@ -61,8 +61,9 @@
 // thrust m g must fit in 2 min(u_t_max - m g, m g - u_t_min).
 //
 // Marginal radii. Where |rho - 1| <= kMarginalRadius (1e-12, some 4500 rounding units of an
-// eigenvalue of a 2x2 with entries of order 1) the note says the radius is 1 to rounding,
-// so rounding decides pass or fail. (84)'s theta at t_s = 5 ms is such a case: the
+// eigenvalue of a 2x2 with entries of order 1) the note says the radius is 1 to rounding, and
+// the condition fails: a loop with no margin is not counted stable, by check-gains, F5, tune
+// and assess alike (margins.hpp's stable_radius). (84)'s theta at t_s = 5 ms is such a case: the
 // characteristic polynomial p(z) = z^2 - tr A_zoh z + det A_zoh has
 //   p(-1) = 2 (1 + c - t_s lambda)   (tr = 1 + c - u + u (c - 1) / 2, det = c (1 - u / 2) - u / 2,
 //                                     u = t_s lambda)

@@ -62,14 +62,26 @@ namespace vtol {
 
 enum class CascadeAxis { x, y };  // x -> theta_d -> theta | y -> phi_d -> phi
 
+// A perturbation of the loop at the plant's input (analysis/margins.hpp), under ZOH only: the
+// plant's angular acceleration is input_gain times what the law commands (the actuator's gain;
+// the model mismatch I_hat / I stays on top), and it arrives `delay` after its sample, so that
+// over [t_k, t_k + delay) the previous sample's command acts. With a delay the state gains
+// the previous command w(k-1) (rad/s^2), and the chain's rows integrate the two held pieces:
+// a constant w over [a, b] of the sample adds (b - a) w to theta_dot, ((t_s - a)^2 - (t_s - b)^2) / 2 w
+// to theta, a ((t_s - a)^3 - (t_s - b)^3) / 6 w to x_dot and a ((t_s - a)^4 - (t_s - b)^4) / 24 w to x.
+struct LoopPerturbation {
+  double input_gain = 1.0;  // -
+  double delay = 0.0;       // s, in [0, t_s)
+};
+
 struct CascadeMap {
   Eigen::MatrixXd A;                // X(k+1) = A X(k)
   std::vector<std::string> states;  // names of X's entries, in order (SI units: m, m/s, rad, rad/s)
 };
 
 /// The linear one-sample map of the cascade on `model` (see above) for the scenario's gains,
-/// sample time, feed-forward, rate rule and velocity error.
-CascadeMap cascade_map(const Scenario& s, CascadeAxis axis, LoopModel model);
+/// sample time, feed-forward, rate rule and velocity error; `p` perturbs the ZOH model only.
+CascadeMap cascade_map(const Scenario& s, CascadeAxis axis, LoopModel model, const LoopPerturbation& p = {});
 
 struct CascadeModes {
   double spectral_radius = 0.0;      // largest |z| of the whole map
