@@ -14,6 +14,8 @@
 #include "test_util.hpp"
 #include "vtolverify/analysis/admissibility.hpp"
 #include "vtolverify/analysis/certificate.hpp"
+#include "vtolverify/analysis/margins.hpp"
+#include "vtolverify/analysis/outer_loop.hpp"
 #include "vtolverify/analysis/tuning.hpp"
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/report/tune.hpp"
@@ -41,6 +43,14 @@ void check_counted(const std::vector<Condition>& conds, ControllerType law, int 
     BOOST_TEST(k.pass, k.channel << "." << k.id << " = " << k.value);
   }
   BOOST_TEST(counted >= 5);  // k1, k1 != 0, lambda > 0, t_s lambda, the radius or k2 bounds, limits
+}
+
+// The requirements that accept every stable loop: radius 1, no delay, the actuator gain 1.
+Scenario no_requirements(Scenario s) {
+  s.requirements.spectral_radius = 1.0;
+  s.requirements.delay_margin = 0.0;
+  s.requirements.gain_margin_low = s.requirements.gain_margin_high = 1.0;
+  return s;
 }
 
 const TuneResult& band86() {
@@ -106,7 +116,7 @@ BOOST_AUTO_TEST_CASE(search_estimate_agrees_with_the_ball_band) {
   int compared = 0;
   for (DesignModel dm : {DesignModel::euler, DesignModel::zoh}) {
     for (ControllerType law : {ControllerType::dtqsmc, ControllerType::dtsmc}) {
-      Scenario s = paper86_zoh();
+      Scenario s = no_requirements(paper86_zoh());
       s.controller.design_model = dm;
       s.controller.type = law;
       for (const std::array<double, 3>& g : {std::array<double, 3>{50.0, -0.25, 0.3}, {45.0, 0.4, 0.2},
@@ -168,6 +178,10 @@ BOOST_AUTO_TEST_CASE(torque_authority_makes_a_channel_infeasible) {
 BOOST_AUTO_TEST_CASE(search_is_deterministic_for_a_seed) {
   const TuneOptions o{TuneObjective::band, true, 120, 9};
   const TuneResult a = tune(paper86_zoh(), o), b = tune(paper86_zoh(), o);
+  for (int ax = 0; ax < 2; ++ax) {
+    BOOST_TEST(a.axes[ax].l1 == b.axes[ax].l1);
+    BOOST_TEST(a.axes[ax].l2 == b.axes[ax].l2);
+  }
   for (int c = 0; c < kChannelCount; ++c) {
     BOOST_TEST(a.channels[c].k1 == b.channels[c].k1);
     BOOST_TEST(a.channels[c].k2 == b.channels[c].k2);
@@ -270,6 +284,64 @@ BOOST_AUTO_TEST_CASE(cli_tune_writes_a_scenario_the_reader_accepts) {
   BOOST_TEST((chk.status == 0 || chk.status == 1), chk.output);  // 1 when an Euler-model radius fails: not counted here
 }
 
+// The outer search through the tuned inner loops at 10 ms: each axis meets the requirements,
+// checked on the cascade directly (outer_loop.hpp; its perturbed map is checked against the
+// flown loop's Jacobian in test_outer_loop), and lands where the continuous-time limit puts the
+// gentlest loop: the radius asks every mode to decay at sigma = -ln(0.99) / t_s, the pair
+// s^2 + g l2 s + g l1 decays at g l2 / 2 while underdamped and its slow real root decays
+// slower when overdamped, so the least l1 is the critically damped pair, l2 = 2 sigma / g,
+// l1 = g l2^2 / 4 (0.1030, 0.2049). The inner loop's lag and the hold move it: measured
+// 0.05 %, so 1 %.
+BOOST_AUTO_TEST_CASE(outer_gains_meet_the_requirements_at_the_gentlest_point) {
+  Scenario s;
+  s.sim.t_s = 0.01;
+  const TuneResult r = tune(s, TuneOptions{TuneObjective::band, false, 1500, 2});
+  BOOST_REQUIRE(r.feasible);
+  const double sigma = -std::log(0.99) / 0.01, g = s.plant.g, l2 = 2.0 * sigma / g, l1 = g * l2 * l2 / 4.0;
+  for (CascadeAxis ax : {CascadeAxis::x, CascadeAxis::y}) {
+    const AxisTune& a = r.axes[ax == CascadeAxis::x ? 0 : 1];
+    BOOST_TEST_CONTEXT((ax == CascadeAxis::x ? "x" : "y")) {
+      BOOST_REQUIRE(a.feasible);
+      const CascadeModes m = cascade_modes(cascade_map(r.tuned, ax, LoopModel::zoh).A, 0.01);
+      BOOST_TEST(m.spectral_radius <= 0.99);
+      BOOST_TEST((!m.outer_found || m.damping_ratio >= 0.5));
+      BOOST_TEST(spectral_radius(cascade_map(r.tuned, ax, LoopModel::zoh, {1.0, 0.005}).A) < 1.0);  // 0.5 t_s
+      BOOST_TEST(spectral_radius(cascade_map(r.tuned, ax, LoopModel::zoh, {1.4, 0.0}).A) < 1.0);
+      BOOST_TEST(spectral_radius(cascade_map(r.tuned, ax, LoopModel::zoh, {0.7, 0.0}).A) < 1.0);
+      BOOST_TEST(a.l1 == l1, boost::test_tools::tolerance(0.01));
+      BOOST_TEST(a.l2 == l2, boost::test_tools::tolerance(0.01));
+    }
+  }
+  // The result's requirements say the same; the optimum lies on the boundary, so the binding
+  // one has (almost) no slack: the inner search drives the band down until a margin binds.
+  for (const RequirementCheck& k : r.requirements) BOOST_TEST(k.met, k.key << " " << k.value);
+  BOOST_REQUIRE(binding_requirement(r.requirements));
+  BOOST_TEST(binding_requirement(r.requirements)->slack < 1e-3);
+  BOOST_TEST(r.axes[0].radius == 0.99, boost::test_tools::tolerance(1e-3));  // the outer radius binds
+}
+
+// Along the flat line the band is the same at both ends of the k2 range reported (to the
+// 0.1 % that defines it, recomputed here in balls), and the choice lies on that line.
+BOOST_AUTO_TEST_CASE(flat_line_is_reported_and_flat) {
+  const Scenario s = paper86_zoh();
+  const TuneResult& r = band86();
+  int flat = 0;
+  for (int c = 0; c < kChannelCount; ++c) {
+    const ChannelTune& t = r.channels[c];
+    if (!t.flat) continue;
+    ++flat;
+    const double cc = t.k1 - 0.005 * t.k2, d = s.disturbance.bounds()[c];
+    BOOST_TEST(t.flat_k2_min < t.flat_k2_max);
+    BOOST_TEST(t.k2 >= t.flat_k2_min);
+    BOOST_TEST(t.k2 <= t.flat_k2_max);
+    for (double k2 : {t.flat_k2_min, t.flat_k2_max}) {
+      const double b = tune_band(t.lambda, cc + 0.005 * k2, k2, 0.005, d, false, DesignModel::zoh);
+      BOOST_TEST(b <= t.objective * (1.0 + 1.1e-3));
+    }
+  }
+  BOOST_TEST(flat == kChannelCount);  // tanh: every channel's band reads c alone
+}
+
 BOOST_AUTO_TEST_CASE(cli_tune_infeasible_and_bad_input) {
   const fs::path d = fresh_dir("infeasible");
   {
@@ -282,10 +354,24 @@ BOOST_AUTO_TEST_CASE(cli_tune_infeasible_and_bad_input) {
   BOOST_TEST(r.output.find("tune: no admissible gains for phi") != std::string::npos, r.output);
   BOOST_TEST(r.output.find("torque_authority") != std::string::npos, r.output);
   BOOST_TEST(test::slurp(d / "out" / "tune.md").find("No admissible gains") != std::string::npos);
-  for (const std::string bad : {" --ts 0", " --ts -0.001", " --objective fastest", " --budget 0", " --figure-grid 1"}) {
+  for (const std::string bad : {" --ts 0", " --ts -0.001", " --objective fastest", " --budget 0", " --figure-grid 1",
+                                " --require spectral_radius=1.5", " --require gain_margin_low=0", " --require region=-1",
+                                " --require gain_margin_low=1 --require gain_margin_high=1"}) {
     const auto b = test::run_shell(kExe + " tune" + bad + " --out " + (d / "bad").string() + " 2>&1");
     BOOST_TEST(b.status == 2, bad << ": " << b.output);
+    if (bad.find("require") != std::string::npos) BOOST_TEST(b.output.find("requirements.") != std::string::npos, b.output);
   }
+  const auto typo = test::run_shell(kExe + " tune --require dela_margin=0.5 --out " + (d / "bad").string() + " 2>&1");
+  BOOST_TEST(typo.status == 2, typo.output);
+  BOOST_TEST(typo.output.find("did you mean 'requirements.delay_margin'") != std::string::npos, typo.output);
+  // A requirement no design meets: damping above 1 (a loop with no oscillating mode counts
+  // zeta = 1, margins.hpp); exit 1 naming it.
+  const auto hard = test::run_shell(kExe + " tune --require damping_ratio=2 --budget 400 --no-certify --figure-grid 3 --out " +
+                                    (d / "hard").string() + " 2>&1");
+  BOOST_TEST(hard.status == 1, hard.output);
+  const std::size_t line = hard.output.find("no outer gains for x meet the requirements:");
+  BOOST_TEST(line != std::string::npos, hard.output);
+  BOOST_TEST(hard.output.find("requirements.damping_ratio held at none", line) != std::string::npos, hard.output);
 }
 
 // --max-ts against a bisection of the ZOH radius done here: the counted conditions of a

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <random>
@@ -17,6 +18,7 @@
 
 #include "vtolverify/analysis/certificate.hpp"
 #include "vtolverify/analysis/interval.hpp"
+#include "vtolverify/analysis/margins.hpp"
 #include "vtolverify/io/interrupt.hpp"
 
 namespace vtol {
@@ -54,17 +56,11 @@ Scenario with_gains(const Scenario& s, int ch, double lambda, double k1, double 
   return c;
 }
 
-// The counted conditions of channel `ch` failing at the scenario's gains, into p; for phi
-// and theta also the ZOH radius of the cascade they close (y -> phi_d -> phi, x -> theta_d
-// -> theta; outer_loop.hpp, errata E27), so that no tuned inner loop destabilises the outer.
-bool outer_of(const Condition& c, int ch) {
-  return c.id == "cascade_zoh_spectral_radius" &&
-         ((ch == kChPhi && c.channel == "y") || (ch == kChTheta && c.channel == "x"));
-}
-
+// The counted conditions of channel `ch` failing at the scenario's gains, into p. The
+// cascades phi and theta close are the outer search's (search_axis).
 void add_failures(const Scenario& s, int ch, TunePoint& p) {
   for (const Condition& c : check_gains(s)) {
-    if (c.pass || (c.channel != kChannelNames[ch] && !outer_of(c, ch))) continue;
+    if (c.pass || c.channel != kChannelNames[ch]) continue;
     if (!decides_admissibility(c, s.controller.type, LoopModel::zoh, AdmissibilityScope::whole_loop)) continue;
     p.violation += 1.0 + (c.limit ? std::abs(c.margin) / std::max(1.0, std::abs(*c.limit)) : 1.0);
     if (p.failing.empty()) p.failing = describe(c);
@@ -74,6 +70,78 @@ void add_failures(const Scenario& s, int ch, TunePoint& p) {
 void add_failure(TunePoint& p, double distance, const std::string& what) {
   p.violation += 1.0 + distance;
   if (p.failing.empty()) p.failing = what;
+}
+
+// The requirements a channel's own loop must meet (model/requirements.hpp): its radius, and
+// for tanh its delay and gain margins (margins.hpp; sgn has no linearisation).
+void add_requirement_failures(const Scenario& s, int ch, double rho, bool sgn, TunePoint& p) {
+  const Requirements& r = s.requirements;
+  if (rho > r.spectral_radius) {
+    char buf[120];
+    std::snprintf(buf, sizeof buf, "requirements.spectral_radius (%s radius %.6g > %.6g)", kChannelNames[ch], rho,
+                  r.spectral_radius);
+    add_failure(p, (rho - r.spectral_radius) / r.spectral_radius, buf);
+  }
+  if (sgn) return;
+  const std::string m = margin_failure(s, ch, r);
+  if (!m.empty()) add_failure(p, 1.0, "requirements.delay_margin or gain_margin (" + m + ")");
+}
+
+// The outer search (header): (lambda_1, lambda_2) of one axis, log10 of each in
+// [kOuterLogLo, kOuterLogHi].
+constexpr double kOuterLogLo = -3.0, kOuterLogHi = 1.0;
+
+Scenario with_outer(const Scenario& s, CascadeAxis axis, double l1, double l2) {
+  Scenario c = s;
+  Gains& g = c.controller.gains;
+  (axis == CascadeAxis::x ? g.lambda_x1 : g.lambda_y1) = l1;
+  (axis == CascadeAxis::x ? g.lambda_x2 : g.lambda_y2) = l2;
+  return c;
+}
+
+// The outer requirements at (l1, l2): their violation (0 when all hold) and the first failing;
+// `held` (when given) gets the requirements that hold, of kOuterRequirements.
+constexpr std::array<const char*, 3> kOuterRequirements = {"spectral_radius", "damping_ratio", "delay_margin or gain_margin"};
+
+double outer_violation(const Scenario& c, CascadeAxis axis, std::string& failing, std::array<bool, 3>* held = nullptr) {
+  const Requirements& r = c.requirements;
+  const int loop = axis == CascadeAxis::x ? kLoopX : kLoopY;
+  double v = 0.0;
+  auto fail = [&](double distance, const std::string& what) {
+    v += 1.0 + distance;
+    if (failing.empty()) failing = what;
+  };
+  const double rho = perturbed_radius(c, loop, {}), zeta = cascade_damping(c, axis);
+  char buf[160];
+  const bool radius_ok = rho <= r.spectral_radius, damping_ok = zeta >= r.damping_ratio;
+  if (!radius_ok) {
+    std::snprintf(buf, sizeof buf, "requirements.spectral_radius (%s cascade radius %.6g > %.6g)", kMarginLoopNames[loop],
+                  rho, r.spectral_radius);
+    fail((rho - r.spectral_radius) / r.spectral_radius, buf);
+  }
+  if (!damping_ok) {
+    std::snprintf(buf, sizeof buf, "requirements.damping_ratio (%s zeta %.4g < %.4g)", kMarginLoopNames[loop], zeta,
+                  r.damping_ratio);
+    fail((r.damping_ratio - zeta) / std::max(r.damping_ratio, 1e-300), buf);
+  }
+  // The margins only where the radius holds (a loop unstable as it stands has none).
+  const std::string m = radius_ok || held ? margin_failure(c, loop, r) : "";
+  if (!m.empty()) fail(1.0, "requirements.delay_margin or gain_margin (" + m + ")");
+  if (held) *held = {radius_ok, damping_ok, m.empty()};
+  return v;
+}
+
+// The reference outer design the inner phi and theta searches are held to (header): the
+// continuous-time critically damped pair s^2 + g l2 s + g l1 = 0 with the decay rate 1.1 times
+// the radius requirement's -ln(rho_max) / t_s (at least kReferenceDecay), so that the outer
+// search has a feasible start.
+constexpr double kReferenceDecay = 0.5;  // 1/s: where the radius requirement asks less (rho_max -> 1)
+
+std::array<double, 2> reference_outer(const Scenario& s) {
+  const double sigma = std::max(kReferenceDecay, -std::log(s.requirements.spectral_radius) / s.sim.t_s * 1.1);
+  const double grav = s.model().g;
+  const double l2 = 2.0 * sigma / grav;
+  return {grav * l2 * l2 / 4.0, l2};
 }
 
 // The band of the header from a channel's sums: b = bound(n(b)), n(b) = t_s k2 (b - tanh b),
@@ -127,6 +195,16 @@ TunePoint tune_point(const Scenario& s, int ch, double lambda, double k1, double
   const double rho = channel::spectral_radius(lm.a11, lm.a12, lm.a21, lm.a22);
   if (sgn && !(rho < 1.0)) {
     add_failure(p, rho - 1.0, "the certificate's linear part (kappa = k1) has radius >= 1");
+  }
+  add_requirement_failures(c, ch, sgn ? rho : perturbed_radius(c, ch, {}), sgn, p);
+  if (!sgn && (ch == kChPhi || ch == kChTheta) && p.violation == 0.0) {  // the cascade it closes, at the reference
+    const CascadeAxis axis = ch == kChTheta ? CascadeAxis::x : CascadeAxis::y;
+    const auto ref = reference_outer(c);
+    Scenario at = with_outer(c, axis, ref[0], ref[1]);
+    at.requirements.damping_ratio = 0.0;  // the reference is critically damped: the damping is the outer search's
+    std::string failing;
+    const double v = outer_violation(at, axis, failing);
+    if (v > 0.0) add_failure(p, v, failing + " at the reference outer gains");
   }
   if (p.violation > 0.0) return p;
   if (objective == TuneObjective::margin) {
@@ -268,6 +346,46 @@ void run_search(const std::shared_ptr<const Context>& ctx, const std::shared_ptr
   }
 }
 
+// The flat line (header): with the tanh law linear near its band, the linearised loop, its
+// radius, margins and the band's linear part read k1 and k2 only through c = k1 - t_s k2, so
+// the band is flat along c = c* but for the small tanh term. The choice along the line: the
+// admissible point within kFlatTolerance of the band found that lies nearest the scenario's
+// own (k1, log10 k2), in the search box's unit coordinates: the least change of the user's
+// gains. kFlatSteps points of log10 k2 over the box are tried, and the search's own point.
+constexpr double kFlatTolerance = 1e-3;
+constexpr int kFlatSteps = 400;
+
+void choose_on_flat_line(const Scenario& s, const Context& ctx, ChannelTune& r) {
+  const double t_s = s.sim.t_s, c_star = r.k1 - t_s * r.k2;
+  const double best = tune_point(s, r.channel, r.lambda, r.k1, r.k2, TuneObjective::band).objective;
+  const Gains& g0 = s.controller.gains;
+  auto distance = [&](double k1, double k2) {
+    const double dk1 = (k1 - g0.k1[r.channel]) / 2.0;
+    const double dk2 = (std::log10(k2) - std::log10(std::max(g0.k2[r.channel], 1e-300))) / kK2Decades;
+    return std::hypot(dk1, dk2);
+  };
+  double chosen_k1 = r.k1, chosen_k2 = r.k2, chosen_d = distance(r.k1, r.k2);
+  double lo = r.k2, hi = r.k2;
+  for (int j = 0; j <= kFlatSteps; ++j) {
+    const double k2 = std::pow(10.0, ctx.log_k2_hi - kK2Decades + kK2Decades * j / kFlatSteps), k1 = c_star + t_s * k2;
+    if (!(std::abs(k1) < 1.0)) continue;
+    const TunePoint p = tune_point(s, r.channel, r.lambda, k1, k2, TuneObjective::band);
+    if (!p.feasible || !(p.objective <= best * (1.0 + kFlatTolerance))) continue;
+    lo = std::min(lo, k2);
+    hi = std::max(hi, k2);
+    if (distance(k1, k2) < chosen_d) {
+      chosen_d = distance(k1, k2);
+      chosen_k1 = k1;
+      chosen_k2 = k2;
+    }
+  }
+  r.flat = hi > lo;
+  r.flat_k2_min = lo;
+  r.flat_k2_max = hi;
+  r.k1 = chosen_k1;
+  r.k2 = chosen_k2;
+}
+
 ChannelTune search_channel(const Scenario& s, int ch, const TuneOptions& o) {
   ChannelTune r;
   r.channel = ch;
@@ -289,10 +407,100 @@ ChannelTune search_channel(const Scenario& s, int ch, const TuneOptions& o) {
   r.k1 = st->best[1];
   r.k2 = st->best[2];
   r.objective = st->best_objective;
+  if (o.objective == TuneObjective::band && s.controller.type == ControllerType::dtqsmc) {
+    choose_on_flat_line(s, *ctx, r);
+  }
   if (o.objective == TuneObjective::band) {  // the search's estimate, recomputed in balls
     r.objective = tune_band(r.lambda, r.k1, r.k2, s.sim.t_s, s.disturbance.bounds()[ch],
                             s.controller.type == ControllerType::dtsmc, s.controller.design_model);
   }
+  return r;
+}
+
+struct OuterProblem {
+  std::shared_ptr<const std::function<double(const pagmo::vector_double&)>> f;
+  pagmo::vector_double fitness(const pagmo::vector_double& x) const { return {(*f)(x)}; }
+  std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const { return {{0.0, 0.0}, {1.0, 1.0}}; }
+};
+
+AxisTune search_axis(const Scenario& s, CascadeAxis axis, const TuneOptions& o) {
+  AxisTune r;
+  r.axis = axis == CascadeAxis::x ? 0 : 1;
+  auto gains = [](const pagmo::vector_double& x) {
+    return std::array<double, 2>{std::pow(10.0, kOuterLogLo + (kOuterLogHi - kOuterLogLo) * x[0]),
+                                 std::pow(10.0, kOuterLogLo + (kOuterLogHi - kOuterLogLo) * x[1])};
+  };
+  auto coords = [](double l1, double l2) {
+    auto unit = [](double l) { return std::clamp((std::log10(std::max(l, 1e-300)) - kOuterLogLo) / (kOuterLogHi - kOuterLogLo), 0.0, 1.0); };
+    return pagmo::vector_double{unit(l1), unit(l2)};
+  };
+  // Objective: the gentlest loop, least lambda_1 (the attitude per metre of error), that meets
+  // every requirement; every infeasible point is above kPenalty.
+  auto st = std::make_shared<SearchState>();
+  std::array<bool, 3> ever_held{};  // each requirement held at some point tried
+  auto f = std::make_shared<std::function<double(const pagmo::vector_double&)>>([&, st](const pagmo::vector_double& x) {
+    if (st->count >= o.budget || stop_requested()) throw SearchOver{};
+    ++st->count;
+    const auto g = gains(x);
+    std::string failing;
+    std::array<bool, 3> held{};
+    const double v = outer_violation(with_outer(s, axis, g[0], g[1]), axis, failing, &held);
+    for (std::size_t i = 0; i < held.size(); ++i) ever_held[i] = ever_held[i] || held[i];
+    if (v > 0.0) {
+      if (!st->found && v < st->least_violation) {
+        st->least_violation = v;
+        st->failing = failing;
+      }
+      return kPenalty * (1.0 + v);
+    }
+    const double fit = std::log10(g[0]);
+    if (fit < st->best_fitness) *st = {st->count, true, {g[0], g[1], 0.0}, fit, fit, 0.0, ""};
+    return fit;
+  });
+  const pagmo::problem prob{OuterProblem{f}};
+  pagmo::population pop(prob, 0u, static_cast<unsigned>(o.seed));
+  const Gains& g0 = s.controller.gains;
+  // Seeds: the scenario's gains, (84)'s, a middle point and the reference (reference_outer).
+  const auto ref = reference_outer(s);
+  try {
+    for (const auto& [l1, l2] : std::vector<std::pair<double, double>>{
+             {axis == CascadeAxis::x ? g0.lambda_x1 : g0.lambda_y1, axis == CascadeAxis::x ? g0.lambda_x2 : g0.lambda_y2},
+             {1.0, 1e-4}, {0.5, 0.5}, {ref[0], ref[1]}}) {
+      pop.push_back(coords(l1, l2));
+    }
+    std::mt19937_64 rng(o.seed * 1000003ull + 17u + static_cast<unsigned>(r.axis));
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    while (pop.size() < static_cast<pagmo::population::size_type>(kPopulation)) pop.push_back({unit(rng), unit(rng)});
+    for (unsigned restart = 0;; ++restart) {
+      const auto gen = static_cast<unsigned>((o.budget - st->count) / kPopulation + 1);
+      const pagmo::cmaes algo(gen, -1, -1, -1, -1, 0.3, 1e-12, 1e-9, false, true, o.seed + 7919u * restart);
+      const int before = st->count;
+      pop = algo.evolve(pop);
+      if (st->count != before) continue;
+      for (pagmo::population::size_type i = 0; i < pop.size(); ++i) {
+        if (i != pop.best_idx()) pop.set_x(i, {unit(rng), unit(rng)});
+      }
+    }
+  } catch (const SearchOver&) {
+  }
+  r.cut_short = stop_requested();
+  r.feasible = st->found;
+  if (!st->found) {  // a requirement that held nowhere binds; else their combination, closest first
+    std::string never;
+    for (std::size_t i = 0; i < ever_held.size(); ++i) {
+      if (!ever_held[i]) never += std::string(never.empty() ? "" : ", ") + "requirements." + kOuterRequirements[i];
+    }
+    r.reason = !never.empty() ? never + " held at none of the " + std::to_string(st->count) + " gains tried (closest: " +
+                                    st->failing + ")"
+               : st->failing.empty() ? "no point evaluated"
+                                     : "each requirement held somewhere but never all together; closest: " + st->failing;
+    return r;
+  }
+  r.l1 = st->best[0];
+  r.l2 = st->best[1];
+  const Scenario c = with_outer(s, axis, r.l1, r.l2);
+  r.damping = cascade_damping(c, axis);
+  r.radius = perturbed_radius(c, axis == CascadeAxis::x ? kLoopX : kLoopY, {});
   return r;
 }
 
@@ -319,7 +527,23 @@ TuneResult tune(const Scenario& s, const TuneOptions& o) {
     res.feasible = res.feasible && c.feasible;
     if (c.feasible) res.tuned = with_gains(res.tuned, ch, c.lambda, c.k1, c.k2);
   }
+  for (CascadeAxis axis : {CascadeAxis::x, CascadeAxis::y}) {  // through the tuned inner loops
+    if (!o.outer || stop_requested()) {
+      AxisTune a;
+      a.axis = axis == CascadeAxis::x ? 0 : 1;
+      a.searched = false;
+      a.reason = o.outer ? "not searched: interrupted" : "not searched: the scenario's outer gains kept";
+      if (o.outer) res.feasible = false;
+      res.axes[a.axis] = a;
+      continue;
+    }
+    const AxisTune a = search_axis(res.tuned, axis, o);
+    res.axes[a.axis] = a;
+    res.feasible = res.feasible && a.feasible;
+    if (a.feasible) res.tuned = with_outer(res.tuned, axis, a.l1, a.l2);
+  }
   res.conditions = check_gains(res.tuned);
+  res.requirements = loop_requirements(res.tuned, all_margins(res.tuned));
   return res;
 }
 

@@ -42,6 +42,22 @@ void print_tune(const TuneRun& run) {
                 fmt_num(g.lambda[c.channel]).c_str(), fmt_num(g.k1[c.channel]).c_str(), fmt_num(g.k2[c.channel]).c_str(),
                 c.feasible ? fmt_num(c.objective).c_str() : "-");
   }
+  const Gains& g = run.result.tuned.controller.gains;
+  for (const AxisTune& t : run.result.axes) {
+    const bool x = t.axis == 0;
+    const char* state = !t.searched ? "kept" : t.cut_short ? (t.feasible ? "yes (cut)" : "NO (cut)") : t.feasible ? "yes" : "NO";
+    std::printf("%-6s %-9s %13s %13s %13s %13s\n", x ? "x" : "y", state, "-",
+                fmt_num(x ? g.lambda_x1 : g.lambda_y1).c_str(), fmt_num(x ? g.lambda_x2 : g.lambda_y2).c_str(),
+                t.feasible ? ("zeta " + fmt_num(t.damping)).c_str() : "-");
+  }
+  std::printf("requirements:");
+  for (const RequirementCheck& r : run.requirements) {
+    std::printf(" %s %s;", r.key.c_str(), !r.evaluated ? "not evaluated" : (r.met ? "met" : "NOT met"));
+  }
+  if (const RequirementCheck* b = binding_requirement(run.requirements)) {
+    std::printf(" binding: %s%s%s", b->key.c_str(), b->loop.empty() ? "" : " ", b->loop.c_str());
+  }
+  std::printf("\n");
 }
 
 int cmd_tune(const ScenarioArgs& a, const TuneArgs& ta, const CLI::App& cmd) {
@@ -84,6 +100,11 @@ int cmd_tune(const ScenarioArgs& a, const TuneArgs& ta, const CLI::App& cmd) {
   }
   for (const ChannelTune& c : run.result.channels) {
     if (!c.feasible) std::fprintf(stderr, "tune: no admissible gains for %s: %s\n", kChannelNames[c.channel], c.reason.c_str());
+  }
+  for (const AxisTune& t : run.result.axes) {
+    if (t.searched && !t.feasible) {
+      std::fprintf(stderr, "tune: no outer gains for %s meet the requirements: %s\n", t.axis == 0 ? "x" : "y", t.reason.c_str());
+    }
   }
   return run.result.feasible ? kExitOk : kExitRunFailed;
 }

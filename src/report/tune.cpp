@@ -81,6 +81,87 @@ const Condition* find(const std::vector<Condition>& conds, const Condition& like
 
 }  // namespace
 
+std::vector<RequirementCheck> signoff_requirements(const Scenario& s, const std::optional<Certificate>& cert,
+                                                   const std::optional<Certificate>& region) {
+  std::vector<RequirementCheck> out(3);
+  out[0].key = "certificate";
+  out[1].key = "saturation";
+  out[2].key = "region";
+  if (!cert) {
+    for (RequirementCheck& r : out) {
+      r.evaluated = false;
+      r.note = "not evaluated: no certificate computed";
+    }
+    return out;
+  }
+  // certificate: the least share of the horizon a channel's bounds reach (1: all of [0, T]).
+  RequirementCheck& c = out[0];
+  c.relation = ">=";
+  c.required = 1.0;
+  c.value = 1.0;
+  for (const ChannelCertificate& cc : cert->channels) {
+    const double reach = cc.status == "certified" ? 1.0 : (cc.status == "undecided" ? 0.0 : std::min(1.0, cc.until / cert->T));
+    if (reach < c.value) {
+      c.value = reach;
+      c.loop = kChannelNames[cc.channel];
+      c.note = cc.status + (cc.reason.empty() ? "" : ": " + cc.reason);
+    }
+  }
+  c.met = c.value >= 1.0;
+  c.slack = c.value - 1.0;
+  if (c.met) c.note = "every channel certified over [0, " + fmt6(cert->T) + "] s (not for all time: no invariant set is built)";
+  // saturation: the largest certified command over its limit.
+  RequirementCheck& u = out[1];
+  u.relation = "<=";
+  u.required = 1.0;
+  const Saturation& sat = s.controller.saturation;
+  if (!c.met) {
+    u.evaluated = false;
+    u.note = "not evaluated: a channel is not certified (" + c.loop + ")";
+  } else if (!sat.enabled) {
+    u.met = true;
+    u.note = "saturation disabled in the scenario";
+  } else {
+    for (const ChannelCertificate& cc : cert->channels) {
+      const double limit = cc.channel == kChZ ? sat.u_t_max : sat.tau_max;
+      const double ratio = cc.torque_bound ? *cc.torque_bound / limit : 0.0;
+      if (ratio >= u.value) {
+        u.value = ratio;
+        u.loop = kChannelNames[cc.channel];
+      }
+    }
+    u.met = u.value <= 1.0;
+    u.slack = 1.0 - u.value;
+    u.note = "the certified command over its limit (thrust: its upper end over u_t_max)";
+  }
+  // region: every channel certified from every start in the box.
+  RequirementCheck& g = out[2];
+  g.relation = ">=";
+  g.required = s.requirements.region;
+  if (g.required == 0.0) {
+    g.met = true;
+    g.note = "no region required";
+    return out;
+  }
+  if (!region) {
+    g.evaluated = false;
+    g.note = "not evaluated: no region certificate computed";
+    return out;
+  }
+  g.met = true;
+  for (const ChannelCertificate& cc : region->channels) {
+    if (cc.status == "certified") continue;
+    g.met = false;
+    g.loop = kChannelNames[cc.channel];
+    g.note = cc.status + (cc.reason.empty() ? "" : ": " + cc.reason);
+    break;
+  }
+  g.value = g.met ? s.requirements.region : 0.0;
+  g.slack = g.met ? 0.0 : -1.0;
+  if (g.met) g.note = "every channel certified from x, y within +-" + fmt6(s.requirements.region) + " m of the reference";
+  return out;
+}
+
 TuneRun run_tune(const Scenario& s, const TuneRunOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   TuneRun run;
@@ -93,7 +174,17 @@ TuneRun run_tune(const Scenario& s, const TuneRunOptions& o) {
     for (TuneCompared& set : run.sets) {
       if (!stop_requested()) set.certificate = certify(set.scenario, {kChZ, kChPhi, kChTheta, kChPsi}, CertifyOptions{});
     }
+    if (!stop_requested() && s.requirements.region > 0.0) {
+      CertifyOptions co;
+      co.initial_box = InitialBox{};
+      co.initial_box->x = co.initial_box->y = s.requirements.region;
+      run.region_certificate = certify(run.sets[0].scenario, {kChZ, kChPhi, kChTheta, kChPsi}, co);
+    }
     if (!stop_requested()) fly(run);
+  }
+  run.requirements = run.result.requirements;
+  for (const RequirementCheck& r : signoff_requirements(run.sets[0].scenario, run.sets[0].certificate, run.region_certificate)) {
+    run.requirements.push_back(r);
   }
   run.interrupted = stop_requested();
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -169,6 +260,8 @@ void toml_world(std::ostringstream& t, const Scenario& s) {
   }
   t << "\n[initial_state]\n";
   for (int i = 0; i < kStateDim; ++i) t << kInitialKeys[i] << " = " << d(s.initial_state[i]) << "\n";
+  t << "\n[requirements]\n";
+  for (const RequirementField& f : kRequirementFields) t << f.key << " = " << d(s.requirements.*f.member) << "\n";
   t << "\n[mission]\ninitial = { x = " << d(s.mission.axes[0].initial) << ", y = " << d(s.mission.axes[1].initial)
     << ", z = " << d(s.mission.axes[2].initial) << " }\n";
   for (int a = 0; a < 3; ++a) {
@@ -214,7 +307,18 @@ nlohmann::json channel_json(const TuneRun& run, int c) {
                       {"k2_max", tune_k2_max(run.input, c)}, {"conditions", conds},
                       {"factor_tuned_over_better_paper", opt_json(factor(run, c))}};
   j["objective"] = t.feasible ? nlohmann::json(t.objective) : nlohmann::json(nullptr);
+  j["flat"] = {{"flat", t.flat}, {"k2_min", t.flat_k2_min}, {"k2_max", t.flat_k2_max}};
   return j;
+}
+
+nlohmann::json axis_json(const TuneRun& run, int a) {
+  const AxisTune& t = run.result.axes[a];
+  const Gains& g = run.result.tuned.controller.gains;
+  return {{"axis", a == 0 ? "x" : "y"}, {"searched", t.searched}, {"feasible", t.feasible}, {"reason", t.reason},
+          {"cut_short", t.cut_short},
+          {"tuned", {{"lambda_1", a == 0 ? g.lambda_x1 : g.lambda_y1}, {"lambda_2", a == 0 ? g.lambda_x2 : g.lambda_y2}}},
+          {"damping_ratio", t.feasible ? nlohmann::json(t.damping) : nlohmann::json(nullptr)},
+          {"spectral_radius", t.feasible ? nlohmann::json(t.radius) : nlohmann::json(nullptr)}};
 }
 
 }  // namespace
@@ -229,6 +333,12 @@ nlohmann::json to_json(const TuneRun& run) {
                       {"interrupted", run.interrupted}, {"seconds", run.seconds}};
   j["channels"] = nlohmann::json::array();
   for (int c = 0; c < kChannelCount; ++c) j["channels"].push_back(channel_json(run, c));
+  j["axes"] = {axis_json(run, 0), axis_json(run, 1)};
+  j["requirements"] = nlohmann::json::array();
+  for (const RequirementCheck& r : run.requirements) j["requirements"].push_back(to_json(r));
+  const RequirementCheck* bind = binding_requirement(run.requirements);
+  j["binding_requirement"] = bind ? nlohmann::json(bind->key) : nlohmann::json(nullptr);
+  j["requirements_met"] = requirements_met(run.requirements);
   j["sets"] = nlohmann::json::array();
   for (const TuneCompared& set : run.sets) {
     j["sets"].push_back({{"name", set.name}, {"admissible", tune_admissible(set)},
@@ -253,6 +363,13 @@ std::string channel_markdown(const TuneRun& run, int c) {
   if (!t.feasible) return md + "**No admissible gains**" + (t.cut_short ? " found before the interruption" : "") + ": " +
                           t.reason + ". The scenario's own gains are kept.\n";
   if (t.cut_short) md += "The search was cut short by the interruption: the best gains it had found.\n\n";
+  if (t.flat) {
+    md += "The band is flat: with tanh S ~ S near the band, the loop reads k1 and k2 only through k1 - t_s k2, so every k2 "
+          "in [" + fmt6(t.flat_k2_min) + ", " + fmt6(t.flat_k2_max) + "] " + k2_unit(c) +
+          " on that line gives the band to 0.1 %, with the same radius and margins. The choice on the line is the point "
+          "nearest the scenario's own (k1, k2): the least change. Near the band the switching term acts as a linear gain; "
+          "it has no authority of its own (errata E24).\n\n";
+  }
   md += "| gains | (lambda [1/s], k1, k2 [" + std::string(k2_unit(c)) + "]) |\n|---|---|\n";
   md += "| tuned | " + gains_cell(run.result.tuned.controller.gains, c) + " |\n";
   md += "| (84) | " + gains_cell(Gains::paper84(), c) + " |\n| (86) | " + gains_cell(Gains::paper86(), c) + " |\n\n";
@@ -269,6 +386,42 @@ std::string channel_markdown(const TuneRun& run, int c) {
     md += "| " + k.id + " | " + k.reference + " | " + fmt6(k.value) + " | " + k.relation + " | " +
           (k.limit ? fmt6(*k.limit) : std::string("undefined")) + " | " + (k.limit ? fmt6(k.margin) : "-") + " | " +
           pf(0) + " | " + pf(1) + " | " + pf(2) + " |\n";
+  }
+  return md;
+}
+
+std::string requirements_markdown(const TuneRun& run) {
+  std::string md = "\n## Requirements\n\n";
+  md += requirements_met(run.requirements) ? "Every requirement is met.\n\n" : "**Some requirement is not met** (below).\n\n";
+  if (const RequirementCheck* b = binding_requirement(run.requirements)) {
+    md += "Binding: `" + b->key + "`" + (b->loop.empty() ? "" : " (" + b->loop + ")") + ", relative slack " + fmt6(b->slack) + ".\n\n";
+  }
+  md += "| requirement | loop | value | rel | required | slack | met | note |\n|---|---|---|---|---|---|---|---|\n";
+  for (const RequirementCheck& r : run.requirements) {
+    md += "| " + r.key + " | " + (r.loop.empty() ? "-" : r.loop) + " | " + (r.evaluated ? fmt6(r.value) : "-") + " | " + r.relation +
+          " | " + fmt6(r.required) + " | " + (r.evaluated ? fmt6(r.slack) : "-") + " | " +
+          (!r.evaluated ? "not evaluated" : (r.met ? "yes" : "**no**")) + " | " + r.note + " |\n";
+  }
+  return md;
+}
+
+std::string axes_markdown(const TuneRun& run) {
+  std::string md = "\n## Outer loop (25), (26)\n\n";
+  md += "The gentlest outer gains (least lambda_1, the attitude commanded per metre of error) that meet the "
+        "requirements through the tuned inner loop (margins.hpp).\n\n"
+        "| axis | lambda_1 [rad/m] | lambda_2 [rad s/m] | (84) | (86) | zeta (ZOH) | radius (ZOH) | note |\n|---|---|---|---|---|---|---|---|\n";
+  const Gains& g = run.result.tuned.controller.gains;
+  const Gains p84 = Gains::paper84(), p86 = Gains::paper86();
+  for (int a = 0; a < 2; ++a) {
+    const AxisTune& t = run.result.axes[a];
+    const bool x = a == 0;
+    md += std::string("| ") + (x ? "x" : "y") + " | " + fmt6(x ? g.lambda_x1 : g.lambda_y1) + " | " +
+          fmt6(x ? g.lambda_x2 : g.lambda_y2) + " | " + fmt6(x ? p84.lambda_x1 : p84.lambda_y1) + ", " +
+          fmt6(x ? p84.lambda_x2 : p84.lambda_y2) + " | " + fmt6(x ? p86.lambda_x1 : p86.lambda_y1) + ", " +
+          fmt6(x ? p86.lambda_x2 : p86.lambda_y2) + " | " + (t.feasible ? fmt6(t.damping) : "-") + " | " +
+          (t.feasible ? fmt6(t.radius) : "-") + " | " +
+          (!t.searched ? t.reason : (!t.feasible ? "**no gains meet the requirements**: " + t.reason + "; the scenario's kept" : "")) +
+          " |\n";
   }
   return md;
 }
@@ -311,7 +464,9 @@ std::string tune_markdown(const TuneRun& run) {
         "judged at the same t_s, law and design model: (84) " +
         std::string(tune_admissible(run.sets[1]) ? "admissible" : "NOT admissible") + ", (86) " +
         (tune_admissible(run.sets[2]) ? "admissible" : "NOT admissible") + ".\n";
+  md += requirements_markdown(run);
   for (int c = 0; c < kChannelCount; ++c) md += channel_markdown(run, c);
+  md += axes_markdown(run);
   md += certificates_markdown(run);
   return md + "\nComputed in " + fmt(run.seconds) + " s.\n";
 }

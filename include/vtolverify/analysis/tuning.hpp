@@ -8,10 +8,22 @@
 // proofs' k1 < 1 (errata E10), 0 < t_s lambda < 2, the chosen design's ZOH spectral radius
 // < 1, hover thrust and torque authority, and for sgn switching authority and k2_crossing.
 // For sgn, whose law has no linearisation, the certificate's linear part (kappa = k1,
-// certificate.hpp) must also have radius < 1. For phi and theta (tanh), the ZOH radius of the
-// cascade each closes (outer_loop.hpp: y -> phi_d -> phi, x -> theta_d -> theta; errata E27)
-// must stay below 1 too: no tuned inner loop may destabilise the outer one. The outer-loop
-// gains are kept.
+// certificate.hpp) must also have radius < 1. And the scenario's requirements
+// (model/requirements.hpp): the channel's radius <= spectral_radius and, for tanh, its delay
+// and gain margins (margins.hpp); for phi and theta (tanh) also the cascade each closes
+// (outer_loop.hpp: y -> phi_d -> phi, x -> theta_d -> theta; errata E27) meets the outer
+// requirements (radius, damping_ratio, margins) at the reference outer design (tuning.cpp:
+// critically damped, decaying 1.1 times faster than the radius requirement asks).
+//
+// Then per outer axis (unless !outer) the gains (lambda_1, lambda_2) of (25), (26): the least
+// lambda_1 (the gentlest loop: the attitude commanded per metre of error) over log10 of each
+// in [-3, 1] at which the cascade through the tuned inner loop meets spectral_radius,
+// damping_ratio and the margins. TuneResult::requirements judges them all on the result.
+//
+// The flat line (tanh, band objective): near its band the law is linear and the loop reads
+// k1, k2 only through c = k1 - t_s k2, so the band is flat along c = c*; the point of that
+// line within kFlatTolerance (1e-3) of the band nearest the scenario's (k1, log10 k2) is
+// chosen (ChannelTune::flat and its k2 range say so).
 //
 // Objectives:
 //   band    the smallest band on |S_c| the certificate's linear part proves for the
@@ -24,10 +36,12 @@
 // lambda is held at the scenario's value unless free_lambda: then it is searched in
 // [lambda_0 / 2, min(2 lambda_0, 1.99 / t_s)] (the band of S = lambda e + e_dot is in units
 // that depend on lambda; holding it keeps bands comparable with the scenario's).
+#include <array>
 #include <string>
 #include <vector>
 
 #include "vtolverify/analysis/admissibility.hpp"
+#include "vtolverify/analysis/margins.hpp"
 #include "vtolverify/model/scenario.hpp"
 
 namespace vtol {
@@ -39,6 +53,7 @@ struct TuneOptions {
   bool free_lambda = false;  // search lambda too (header)
   int budget = 2000;         // objective evaluations per channel
   unsigned seed = 1;         // of the search (the result is reproducible for a seed)
+  bool outer = true;         // search the outer gains too (header); false: keep the scenario's
 };
 
 struct ChannelTune {
@@ -49,13 +64,28 @@ struct ChannelTune {
   std::string reason;              // why infeasible: the first condition no gains can meet
   bool searched = true;            // false: a stop request came before this channel's search
   bool cut_short = false;          // a stop request ended its search before the budget
+  // The flat line (header): k2 in [flat_k2_min, flat_k2_max] along k1 - t_s k2 = const gives
+  // the band to kFlatTolerance; flat when that range is not one point.
+  bool flat = false;
+  double flat_k2_min = 0, flat_k2_max = 0;
+};
+
+// The outer gains of one axis (header): lambda_x1 (rad/m), lambda_x2 (rad s/m), or y's.
+struct AxisTune {
+  int axis = 0;                    // 0: x (through theta), 1: y (through phi)
+  bool searched = true, feasible = false, cut_short = false;
+  double l1 = 0, l2 = 0;
+  double damping = 0, radius = 0;  // of the cascade under ZOH at the chosen gains
+  std::string reason;              // why infeasible: the requirement no point met, closest first
 };
 
 struct TuneResult {
   Scenario tuned;                      // the input scenario with the chosen gains
   std::vector<ChannelTune> channels;   // z, phi, theta, psi
+  std::array<AxisTune, 2> axes{};      // x, y
   std::vector<Condition> conditions;   // check_gains(tuned)
-  bool feasible = false;               // every channel feasible
+  std::vector<RequirementCheck> requirements;  // loop_requirements(tuned) (margins.hpp)
+  bool feasible = false;               // every channel and axis feasible
 };
 
 /// Searches gains for `s` at its sample time (s.sim.t_s). Never throws on an infeasible

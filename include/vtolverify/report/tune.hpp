@@ -46,7 +46,18 @@ struct TuneRun {
   std::array<double, kInputDim> saturation_fraction{};
   double seconds = 0;
   bool interrupted = false;          // a stop request cut the search or the certificates short
+  // The tuned scenario certified from every start in the box x, y = +-requirements.region.
+  std::optional<Certificate> region_certificate;
+  // The requirements judged on the result: the loops' (TuneResult::requirements) and the
+  // certificates': certificate (every channel certified over the horizon), saturation (the
+  // certified torques and thrust within their limits) and region (signoff_requirements).
+  std::vector<RequirementCheck> requirements;
 };
+
+/// The certificates' requirements of a tuned scenario (header): `cert` over its horizon,
+/// `region` with the initial box; not evaluated where a certificate was not computed.
+std::vector<RequirementCheck> signoff_requirements(const Scenario& s, const std::optional<Certificate>& cert,
+                                                   const std::optional<Certificate>& region);
 
 /// Searches, then certifies and flies the result (header). Throws std::runtime_error only
 /// on a failure of the machinery.
