@@ -144,6 +144,8 @@ BOOST_AUTO_TEST_CASE(elementary_bounds_hold_and_are_tight) {
   const Case cases[] = {
       {ElementaryFunction::tanh, [](const double& x) { return vtol::elem::tanh(x); }, arb_tanh, 0.125},
       {ElementaryFunction::tanh, [](const double& x) { return vtol::elem::tanh(x); }, arb_tanh, 1e-4},
+      {ElementaryFunction::tanh, [](const double& x) { return vtol::elem::tanh(x); }, arb_tanh, 1.0},
+      {ElementaryFunction::tanh, [](const double& x) { return vtol::elem::tanh(x); }, arb_tanh, 21.9},
       {ElementaryFunction::sin, [](const double& x) { return vtol::elem::sin(x); }, arb_sin, 0.5},
       {ElementaryFunction::cos, [](const double& x) { return vtol::elem::cos(x); }, arb_cos, 0.5},
       {ElementaryFunction::sin, [](const double& x) { return vtol::elem::sin(x); }, arb_sin, 0.01},
@@ -164,7 +166,21 @@ BOOST_AUTO_TEST_CASE(elementary_bounds_hold_and_are_tight) {
     BOOST_TEST(bound <= 20.0 * worst);
     BOOST_TEST_MESSAGE("bound " << bound << " worst " << worst);
   }
-  BOOST_CHECK_THROW(vtol::elementary_error_bound(ElementaryFunction::tanh, 0.2), std::domain_error);
+  // tanh's reduction by ln 2 changes k at b_k = (k + 1/2) ln 2 / 2: the doubles next to each,
+  // where the integer flips, against the bound for the whole domain.
+  const double all = vtol::elementary_error_bound(ElementaryFunction::tanh, 21.9);
+  double worst_edge = 0.0;
+  for (int k = 0; (k + 0.5) * std::log(2.0) / 2.0 < 21.9; ++k) {
+    double x = (k + 0.5) * std::log(2.0) / 2.0;
+    for (int i = 0; i < 40; ++i) x = std::nextafter(x, 0.0);
+    for (int i = 0; i < 80; ++i, x = std::nextafter(x, INFINITY)) {
+      const double e = error_of(vtol::elem::tanh(x), x, arb_tanh);
+      worst_edge = std::max(worst_edge, e);
+      BOOST_REQUIRE(e <= all);
+    }
+  }
+  BOOST_TEST_MESSAGE("tanh: bound " << all << ", worst next to the cells' edges " << worst_edge);
+  BOOST_CHECK_THROW(vtol::elementary_error_bound(ElementaryFunction::tanh, 22.0), std::domain_error);
   BOOST_CHECK_THROW(vtol::elementary_error_bound(ElementaryFunction::sin, 0.8), std::domain_error);
   BOOST_TEST(vtol::elementary_error_bound(ElementaryFunction::sin, 0.0) == 0.0);
 }
@@ -262,8 +278,10 @@ BOOST_AUTO_TEST_CASE(the_law_rounding_refuses_what_it_cannot_bound) {
   env.e = {1e-4, 1.0, 1e-4, 1e-4};  // phi up to 1 rad: beyond pi/4, sin and cos not bounded there
   BOOST_CHECK_THROW(vtol::law_rounding(s, env), std::domain_error);
   env.e = {1e-4, 1e-4, 1e-4, 1e-4};
-  env.S = {1.0, 0.0, 0.0, 0.0};  // S_z up to 1: beyond tanh's proven domain
+  env.S = {23.0, 0.0, 0.0, 0.0};  // S_z up to 23: beyond tanh's proven domain (its clamp at 22)
   BOOST_CHECK_THROW(vtol::law_rounding(s, env), std::domain_error);
+  env.S = {1.0, 0.0, 0.0, 0.0};  // within it since tanh's reduction by ln 2 is proven too
+  BOOST_CHECK_NO_THROW(vtol::law_rounding(s, env));
 }
 
 // The mission at every flown instant of a 50 s flight against its exact value: the

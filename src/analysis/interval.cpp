@@ -151,6 +151,16 @@ Ball tanh(const Ball& a) {
   arb_tanh(A(r.raw()), A(a.raw()), Ball::precision());
   return r;
 }
+Ball exp(const Ball& a) {
+  Ball r;
+  arb_exp(A(r.raw()), A(a.raw()), Ball::precision());
+  return r;
+}
+Ball log2_constant() {
+  Ball r;
+  arb_const_log2(A(r.raw()), Ball::precision());
+  return r;
+}
 Ball hull(const Ball& a, const Ball& b) {
   Ball r;
   arb_union(A(r.raw()), A(a.raw()), A(b.raw()), Ball::precision());

@@ -61,7 +61,7 @@ struct LawRounding {
 /// controller model, t_s) at a sample after the first (the desired rates by backward
 /// difference read the previous phi_d, theta_d, whose own error is att_d_err). Throws
 /// std::domain_error, naming the cause, where the bound is not decided: a branch the inputs
-/// straddle with a jump (the sgn law near S = 0, a saturating actuator), |S_c| >= 0.17
+/// straddle with a jump (the sgn law near S = 0, a saturating actuator), |S_c| >= 22
 /// (tanh's proven domain), an angle >= pi/4, a thrust divisor reaching 0.
 LawRounding law_rounding(const Scenario& s, const LawEnvelope& env);
 

@@ -67,6 +67,8 @@ class Ball {
   friend Ball sin(const Ball& a);
   friend Ball cos(const Ball& a);
   friend Ball tanh(const Ball& a);
+  friend Ball exp(const Ball& a);
+  friend Ball log2_constant();  // ln 2
   /// The ball enclosing both (the hull).
   friend Ball hull(const Ball& a, const Ball& b);
   friend Ball max(const Ball& a, const Ball& b);

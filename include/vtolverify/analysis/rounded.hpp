@@ -227,9 +227,10 @@ enum class ElementaryFunction { sin, cos, tanh };
 /// flown code (its own source instantiated over RoundedCode, on dyadic pieces [2^(i-1), 2^i]
 /// down to the subnormals, so that every branch is decided) plus the truncation of its Taylor
 /// polynomial and the rounding of its coefficients, both bounded in Arb; the largest over the
-/// pieces below a. Domain: a < 0.78 (< pi/4) for sin and cos (one quadrant), a < 0.17 for tanh
-/// (no reduction by ln 2); throws std::domain_error beyond. The pieces are proven once per
-/// process (thread-safe).
+/// pieces below a. Domain: a < 0.78 (< pi/4) for sin and cos (one quadrant), a < 22 for tanh
+/// (its clamp; beyond the first cell of its reduction by ln 2 the cells between the points where
+/// k changes, and the doubles next to those points one by one against Arb: rounded.cpp);
+/// throws std::domain_error beyond. The pieces are proven once per process (thread-safe).
 double elementary_error_bound(ElementaryFunction f, double a);
 
 }  // namespace vtol
