@@ -19,6 +19,7 @@
 #include "vtolverify/analysis/tuning.hpp"
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/report/tune.hpp"
+#include "vtolverify/sim/simulator.hpp"
 
 using namespace vtol;
 namespace fs = std::filesystem;
@@ -340,6 +341,76 @@ BOOST_AUTO_TEST_CASE(flat_line_is_reported_and_flat) {
     }
   }
   BOOST_TEST(flat == kChannelCount);  // tanh: every channel's band reads c alone
+}
+
+// The certificate names the channel whose actuator limit ended the proof: (86) at 10 ms with
+// the consistent feed-forward, where phi's torque may reach 2.42 N m > tau_max; none as
+// printed, where the proof ends on z's commanded acceleration reaching -g (no actuator's
+// limit), nor at 1 ms (certified).
+BOOST_AUTO_TEST_CASE(certificate_names_the_saturating_channel) {
+  Scenario s;
+  apply_gain_preset(s, "paper86");
+  s.sim.t_s = 0.01;
+  s.sim.T = 10.0;
+  BOOST_TEST(certify(s, {kChZ, kChPhi, kChTheta, kChPsi}).saturating.empty());
+  s.controller.feedforward = Feedforward::consistent;
+  const Certificate c = certify(s, {kChZ, kChPhi, kChTheta, kChPsi});
+  BOOST_REQUIRE(!c.saturating.empty());
+  BOOST_TEST(c.saturating.front() == kChPhi);
+  s.sim.t_s = 0.001;
+  BOOST_TEST(certify(s, {kChZ, kChPhi, kChTheta, kChPsi}).saturating.empty());
+}
+
+// The sign-off stage on the paper's case at 10 ms (T = 10 s, a 5 cm region, the radius
+// relaxed to 0.998): the searched gains saturate phi's or theta's torque from the box, the
+// stage slows them, and then every requirement holds. Soundness, by another method: flights
+// from the box's corners under the paper's and the largest constant disturbances stay inside
+// the region's certificate (flight_ratio <= 1).
+BOOST_AUTO_TEST_CASE(signoff_stage_slows_the_saturating_channels_until_every_requirement_holds) {
+  Scenario s;
+  s.sim.t_s = 0.01;
+  s.sim.T = 10.0;
+  s.controller.feedforward = Feedforward::consistent;
+  s.requirements.spectral_radius = 0.998;
+  s.requirements.region = 0.05;
+  TuneRunOptions o;
+  o.search = TuneOptions{TuneObjective::band, true, 600, 1};
+  const TuneRun run = run_tune(s, o);
+  BOOST_TEST(!run.signoff_moves.empty());
+  for (const RequirementCheck& k : run.requirements) BOOST_TEST((k.evaluated && k.met), k.key << ": " << k.note);
+  const TuneResult searched = tune(s, o.search);  // the same search, without the stage
+  CertifyOptions box;
+  box.initial_box = InitialBox{};
+  box.initial_box->x = box.initial_box->y = 0.05;
+  const int before = [&] {
+    const Certificate c = certify(searched.tuned, {kChZ, kChPhi, kChTheta, kChPsi}, box);
+    return c.saturating.empty() ? -1 : c.saturating.front();
+  }();
+  BOOST_TEST((before == kChPhi || before == kChTheta));
+  for (int c : {kChPhi, kChTheta}) {
+    const Gains &a = searched.tuned.controller.gains, &b = run.result.tuned.controller.gains;
+    BOOST_TEST(b.k1[c] - 0.01 * b.k2[c] > a.k1[c] - 0.01 * a.k2[c]);  // slowed: c grew
+  }
+  BOOST_REQUIRE(run.region_certificate);
+  for (double x0 : {-0.05, 0.05}) {
+    for (double y0 : {-0.05, 0.05}) {
+      for (bool worst : {false, true}) {
+        Scenario f = run.result.tuned;
+        f.initial_state[kX] = x0;
+        f.initial_state[kY] = y0;
+        if (worst) {
+          for (ChannelDisturbance& d : f.disturbance.ch) {
+            const double bound = d.bound();
+            d = ChannelDisturbance{};
+            d.kind = DistKind::constant;
+            d.amplitude = bound;
+          }
+        }
+        const FlightRatio r = flight_ratio(*run.region_certificate, simulate(f), f);
+        BOOST_TEST(!r.leaves(), "x0 " << x0 << " y0 " << y0 << " worst " << worst << ": " << r.ratio << " of " << r.bound);
+      }
+    }
+  }
 }
 
 BOOST_AUTO_TEST_CASE(cli_tune_infeasible_and_bad_input) {

@@ -314,6 +314,7 @@ struct Step {
   std::array<std::array<double, 5>, 4> w{};  // d, J, n, mu, q_ref per channel
   std::string why;                           // non-empty: a restriction fails at X
   int culprit = -1;                          // the channel it fails on
+  bool saturation = false;                   // the restriction is its actuator's limit
   // Upper bounds at X, for the outer loop's inputs and the outputs: the commanded
   // acceleration |v|, the angle at the sample and within it, the torque (thrust for z, N).
   std::array<double, 4> V{}, ang_k{}, ang{}, tau{};
@@ -361,6 +362,7 @@ Step envelope_step(const Env& X, const std::array<ChannelData, 4>& ch, const Sce
     if (!(V[kChZ].upper() < p.g)) return fail(kChZ, "the commanded vertical acceleration may reach -g");
     const Ball ut_max = m * (g + V[kChZ]) / cc + Ball(ch[kChZ].u_err), ut_min = m * (g - V[kChZ]) - Ball(ch[kChZ].u_err);
     if (sat.enabled && (ut_max.upper() > sat.u_t_max || ut_min.lower() < sat.u_t_min)) {
+      st.saturation = true;
       return fail(kChZ, "the thrust may saturate (u_t up to " + fmt(ut_max.upper(), "N") + ")");
     }
     J[kChZ] = ut_max / m * (sin(ang[kChPhi]) * Ball(X.Om[kChPhi]) + sin(ang[kChTheta]) * Ball(X.Om[kChTheta]));
@@ -380,6 +382,7 @@ Step envelope_step(const Env& X, const std::array<ChannelData, 4>& ch, const Sce
     // grows with the torque, which grows with the band, at a gain of about
     // |kappa - 1 - lambda t_s| (t_s + lambda t_s^2 / 2) / t_s > 1, so no band would close (docs/certificates.md).
     if (sat.enabled && tau.upper() > sat.tau_max) {
+      st.saturation = true;
       return fail(c, std::string("the torque of ") + kChannelNames[c] + " may saturate (up to " +
                          fmt(tau.upper(), "N m") + ")");
     }
@@ -693,6 +696,7 @@ struct PhasedRun {
   int closed = 0;             // phases closed
   std::string why;            // why the next did not close (empty: all closed)
   int culprit = -1;
+  bool saturation = false;    // why is the culprit's actuator limit
 };
 
 struct PhaseContext {
@@ -852,6 +856,7 @@ bool close_phase(int p, std::array<ChannelData, 4>& ch, const PhaseContext& cx, 
     if (!st.why.empty()) {
       run.why = st.why;
       run.culprit = st.culprit;
+      run.saturation = st.saturation;
       return false;
     }
     if (cx.enc) {
@@ -1276,6 +1281,7 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
     const int phases = cx.enc ? cx.enc->front().phases() : 1;
     run = run_phases(ch, cx, phases, cert.iterations);
     cert.phases = phases;
+    if (run.saturation && run.culprit >= 0) cert.saturating.push_back(run.culprit);
     if (run.closed > 0 || run.culprit < 0) break;
     undecided[run.culprit] = run.why;  // the first phase failed on this channel's check
   }

@@ -527,24 +527,31 @@ TuneResult tune(const Scenario& s, const TuneOptions& o) {
     res.feasible = res.feasible && c.feasible;
     if (c.feasible) res.tuned = with_gains(res.tuned, ch, c.lambda, c.k1, c.k2);
   }
+  tune_outer(res, o);
+  return res;
+}
+
+void tune_outer(TuneResult& res, const TuneOptions& o) {
+  bool feasible = true;
+  for (const ChannelTune& c : res.channels) feasible = feasible && c.feasible;
   for (CascadeAxis axis : {CascadeAxis::x, CascadeAxis::y}) {  // through the tuned inner loops
     if (!o.outer || stop_requested()) {
       AxisTune a;
       a.axis = axis == CascadeAxis::x ? 0 : 1;
       a.searched = false;
       a.reason = o.outer ? "not searched: interrupted" : "not searched: the scenario's outer gains kept";
-      if (o.outer) res.feasible = false;
+      if (o.outer) feasible = false;
       res.axes[a.axis] = a;
       continue;
     }
     const AxisTune a = search_axis(res.tuned, axis, o);
     res.axes[a.axis] = a;
-    res.feasible = res.feasible && a.feasible;
+    feasible = feasible && a.feasible;
     if (a.feasible) res.tuned = with_outer(res.tuned, axis, a.l1, a.l2);
   }
+  res.feasible = feasible;
   res.conditions = check_gains(res.tuned);
   res.requirements = loop_requirements(res.tuned, all_margins(res.tuned));
-  return res;
 }
 
 }  // namespace vtol

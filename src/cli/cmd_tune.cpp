@@ -13,7 +13,7 @@ namespace {
 
 struct TuneArgs {
   std::string out, objective = "band";
-  bool free_lambda = false, no_certify = false;
+  bool free_lambda = false, no_certify = false, no_repair = false;
   int budget = 2000, figure_grid = 81;
   unsigned seed = 1;
 };
@@ -30,6 +30,7 @@ TuneRunOptions tune_options(const TuneArgs& ta) {
   o.search.seed = ta.seed;
   o.search.free_lambda = ta.free_lambda;
   o.certify = !ta.no_certify;
+  o.repair_saturation = !ta.no_repair;
   return o;
 }
 
@@ -94,6 +95,7 @@ int cmd_tune(const ScenarioArgs& a, const TuneArgs& ta, const CLI::App& cmd) {
     if (!f.ok) std::fprintf(stderr, "vtolverify: figure %s is missing: %s\n", f.name.c_str(), f.error.c_str());
   }
   std::printf("wrote %s/tuned.toml, tune.md, tune.json and figures/ in %.1f s\n", ta.out.c_str(), run.seconds);
+  for (const std::string& m : run.signoff_moves) std::printf("sign-off: %s\n", m.c_str());
   if (run.interrupted) {
     std::printf("interrupted: the search or the certificates were cut short (tune.md says INCOMPLETE)\n");
     return interrupted_exit_status(stop_signal());
@@ -127,6 +129,8 @@ Subcommand add_tune(CLI::App& app) {
   tun->add_option("--budget", tn.budget, "Objective evaluations per channel (default 2000)");
   tun->add_option("--seed", tn.seed, "Seed of the search (default 1)");
   tun->add_flag("--no-certify", tn.no_certify, "Skip the certificates and the flight of the result");
+  tun->add_flag("--no-repair", tn.no_repair,
+                "Keep the searched gains where the certificate finds a torque or thrust that may saturate (default: slow that channel's reaching mode until it does not)");
   tun->add_option("--figure-grid", tn.figure_grid, "Points per axis of the admissible-region figures (default 81)");
   return {tun, [a, tun] { return cmd_tune(a->scenario, a->tune, *tun); }};
 }

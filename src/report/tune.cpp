@@ -1,6 +1,7 @@
 #include "vtolverify/report/tune.hpp"
 
 #include <algorithm>
+#include <vector>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -162,12 +163,142 @@ std::vector<RequirementCheck> signoff_requirements(const Scenario& s, const std:
   return out;
 }
 
+namespace {
+
+// The certificate as the judge of saturation (header of tune.hpp): the channel whose torque
+// (thrust) the certificate finds may saturate, or -1.
+int saturating_channel(const Certificate& c) { return c.saturating.empty() ? -1 : c.saturating.front(); }
+
+// The certificate the sign-off reads: from the region's box when one is required (it holds for
+// the start on the reference too), else on the reference.
+Certificate signoff_certificate(const Scenario& s) {
+  CertifyOptions co;
+  if (s.requirements.region > 0.0) {
+    co.initial_box = InitialBox{};
+    co.initial_box->x = co.initial_box->y = s.requirements.region;
+  }
+  return certify(s, {kChZ, kChPhi, kChTheta, kChPsi}, co);
+}
+
+// Slows the reaching modes of the channels in `slow` together: c = k1 - t_s k2 of each moved
+// from its searched value c0 towards kSlowestReaching with k2 held (below), f the least in
+// [0, 1] found (a scan of kRepairSteps, then kRepairHalvings halvings) at which the
+// certificate finds no torque or thrust that may saturate and each moved channel keeps its
+// conditions and requirements (tune_point). Moving
+// them together matters: slowing one grows its band and with it the coupling into the other's
+// torque, so one at a time creeps. Returns nullopt when no f holds; `culprit` then
+// names the channel that saturated last (-1: none, another condition failed).
+constexpr double kSlowestReaching = 0.95;
+constexpr int kRepairSteps = 16;
+constexpr int kRepairHalvings = 4;
+
+std::optional<Scenario> slow_reaching(const Scenario& base, const std::vector<int>& slow, TuneRun& run, int& culprit) {
+  const double t_s = base.sim.t_s;
+  auto at = [&](double f) {  // 1 - c = (1 - c0) ((1 - kSlowestReaching) / (1 - c0))^f
+    Scenario t = base;
+    Gains& g = t.controller.gains;
+    for (int ch : slow) {
+      const double c0 = g.k1[ch] - t_s * g.k2[ch];
+      if (!(c0 < kSlowestReaching)) continue;
+      const double c = 1.0 - (1.0 - c0) * std::pow((1.0 - kSlowestReaching) / (1.0 - c0), f);
+      g.k1[ch] = c + t_s * g.k2[ch];
+    }
+    return t;
+  };
+  auto holds = [&](double f, int* who) {
+    const Scenario t = at(f);
+    const Gains& g = t.controller.gains;
+    for (int ch : slow) {
+      if (!tune_point(t, ch, g.lambda[ch], g.k1[ch], g.k2[ch], TuneObjective::band).feasible) return false;
+    }
+    ++run.signoff_certificates;
+    const int ch = saturating_channel(signoff_certificate(t));
+    if (who) *who = ch;
+    return ch < 0;
+  };
+  // Too fast saturates a torque, too slow grows the bands until the angles (and the thrust)
+  // do: scanned up from the searched gains in kRepairSteps geometric steps of 1 - c (the band's
+  // factor 1 / (1 - c) grows evenly), the first that holds bisected against the one before.
+  // When none holds, `culprit` is the channel that saturated at the first step.
+  culprit = -1;
+  double bad = 0.0, good = -1.0;
+  for (int j = 1; j <= kRepairSteps && !stop_requested(); ++j) {
+    const double f = static_cast<double>(j) / kRepairSteps;
+    int who = -1;
+    if (holds(f, &who)) {
+      good = f;
+      break;
+    }
+    bad = f;
+    if (j == 1) culprit = who;
+  }
+  if (good < 0.0) return std::nullopt;
+  for (int i = 0; i < kRepairHalvings && !stop_requested(); ++i) {
+    const double mid = 0.5 * (bad + good);
+    (holds(mid, nullptr) ? good : bad) = mid;
+  }
+  return at(good);
+}
+
+// Where the certificate finds a channel saturating, slow it, together with every channel
+// found so far (slow_reaching); records what was moved in run.signoff_moves.
+Scenario repair_saturation(const Scenario& s, TuneRun& run) {
+  if (s.controller.type != ControllerType::dtqsmc) return s;
+  ++run.signoff_certificates;
+  int ch = saturating_channel(signoff_certificate(s));
+  std::vector<int> slow;
+  while (ch >= 0 && !stop_requested() && std::find(slow.begin(), slow.end(), ch) == slow.end()) {
+    slow.push_back(ch);
+    // phi and theta read each other through the outer loop (the attitude in the thrust's
+    // direction, the coupling terms): slowed as a pair.
+    const int twin = ch == kChPhi ? kChTheta : ch == kChTheta ? kChPhi : -1;
+    if (twin >= 0 && std::find(slow.begin(), slow.end(), twin) == slow.end()) slow.push_back(twin);
+    int culprit = -1;
+    const std::optional<Scenario> t = slow_reaching(s, slow, run, culprit);
+    if (!t) {
+      ch = culprit;  // another channel saturates with these slowed: add it, or give up
+      continue;
+    }
+    for (int c : slow) {
+      const double before = s.controller.gains.k1[c] - s.sim.t_s * s.controller.gains.k2[c];
+      const double after = t->controller.gains.k1[c] - s.sim.t_s * t->controller.gains.k2[c];
+      run.signoff_moves.push_back(std::string(kChannelNames[c]) + ": c = k1 - t_s k2 from " + fmt6(before) + " to " +
+                                  fmt6(after) + " (k1 " + fmt6(t->controller.gains.k1[c]) + ")");
+    }
+    return *t;
+  }
+  if (ch >= 0) {
+    std::string names;
+    for (int c : slow) names += std::string(names.empty() ? "" : ", ") + kChannelNames[c];
+    run.signoff_moves.push_back("the certificate still finds " + std::string(kChannelNames[ch]) +
+                                " saturating with the reaching modes of " + names + " slowed to c = " +
+                                fmt6(kSlowestReaching) + ": the searched gains kept");
+  }
+  return s;
+}
+
+}  // namespace
+
 TuneRun run_tune(const Scenario& s, const TuneRunOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   TuneRun run;
   run.input = s;
   run.options = o;
   run.result = tune(s, o.search);
+  // The sign-off stage (header), then the outer gains again through the slowed inner loops,
+  // twice at most (the outer change may move a torque again).
+  for (int round = 0; round < 2 && o.certify && o.repair_saturation && !stop_requested(); ++round) {
+    const Scenario repaired = repair_saturation(run.result.tuned, run);
+    if (to_json(repaired).dump() == to_json(run.result.tuned).dump()) break;
+    for (int c = 0; c < kChannelCount; ++c) {
+      run.result.channels[c].k1 = repaired.controller.gains.k1[c];
+      run.result.channels[c].objective = tune_band(repaired.controller.gains.lambda[c], repaired.controller.gains.k1[c],
+                                                   repaired.controller.gains.k2[c], s.sim.t_s, s.disturbance.bounds()[c],
+                                                   s.controller.type == ControllerType::dtsmc, s.controller.design_model);
+    }
+    run.result.tuned = repaired;
+    tune_outer(run.result, o.search);
+  }
   run.sets = {make_set("tuned", run.result.tuned), make_set("paper84", with_preset(s, "paper84")),
               make_set("paper86", with_preset(s, "paper86"))};
   if (o.certify && !stop_requested()) {
@@ -339,6 +470,7 @@ nlohmann::json to_json(const TuneRun& run) {
   const RequirementCheck* bind = binding_requirement(run.requirements);
   j["binding_requirement"] = bind ? nlohmann::json(bind->key) : nlohmann::json(nullptr);
   j["requirements_met"] = requirements_met(run.requirements);
+  j["signoff"] = {{"moves", run.signoff_moves}, {"certificates", run.signoff_certificates}};
   j["sets"] = nlohmann::json::array();
   for (const TuneCompared& set : run.sets) {
     j["sets"].push_back({{"name", set.name}, {"admissible", tune_admissible(set)},
@@ -395,6 +527,12 @@ std::string requirements_markdown(const TuneRun& run) {
   md += requirements_met(run.requirements) ? "Every requirement is met.\n\n" : "**Some requirement is not met** (below).\n\n";
   if (const RequirementCheck* b = binding_requirement(run.requirements)) {
     md += "Binding: `" + b->key + "`" + (b->loop.empty() ? "" : " (" + b->loop + ")") + ", relative slack " + fmt6(b->slack) + ".\n\n";
+  }
+  if (!run.signoff_moves.empty()) {
+    md += "The sign-off stage, where the certificate found a torque or thrust that may saturate (" +
+          std::to_string(run.signoff_certificates) + " certificates; the linear band grows as 1 / (1 - |c|)):\n\n";
+    for (const std::string& m : run.signoff_moves) md += "- " + m + "\n";
+    md += "\n";
   }
   md += "| requirement | loop | value | rel | required | slack | met | note |\n|---|---|---|---|---|---|---|---|\n";
   for (const RequirementCheck& r : run.requirements) {

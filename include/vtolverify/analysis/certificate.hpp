@@ -299,6 +299,9 @@ struct Certificate {
   int phases = 0;                  // of the horizon
   std::array<double, 4> nominal_max_abs_S{};  // the scenario's own flight, every sample
   int iterations = 0;
+  // The channels whose torque (thrust for z) the proof found may saturate, where it stopped
+  // (a channel left undecided, or the phase where T_cert ends), in the order found.
+  std::vector<int> saturating;
   std::string horizon;
   double seconds = 0;
 };

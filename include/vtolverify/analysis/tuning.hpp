@@ -92,6 +92,11 @@ struct TuneResult {
 /// request: the channel says why.
 TuneResult tune(const Scenario& s, const TuneOptions& o = {});
 
+/// The outer search alone, through res.tuned's inner gains (the second half of tune): sets
+/// res.axes, the outer gains of res.tuned, res.feasible (channels and axes), res.conditions
+/// and res.requirements.
+void tune_outer(TuneResult& res, const TuneOptions& o = {});
+
 // The search's pieces, for the figure of the admissible region and the tests.
 //
 // The box. k1 in (-1, 1) without |k1| < 1e-6; log10 k2 in [log10 k2_max - 7, log10 k2_max]

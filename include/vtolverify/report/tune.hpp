@@ -1,5 +1,11 @@
 #pragma once
-// `vtolverify tune`: the gain search of analysis/tuning.hpp, then what the result is worth:
+// `vtolverify tune`: the gain search of analysis/tuning.hpp; then, unless told not to, the
+// sign-off stage: where the certificate (from the region's box, model/requirements.hpp) finds
+// a channel's torque or thrust may saturate, that channel's reaching mode c = k1 - t_s k2 is
+// slowed (k2 held) to the least c in [c, 0.95] at which it no longer does, by bisection on the
+// certificate (7 halvings; each channel at most once; its conditions and requirements kept).
+// The linear band grows as 1 / (1 - |c|): the stage trades band for torque, and says so.
+// Then what the result is worth:
 // every counted condition for the tuned gains beside (84) and (86) at the same t_s, law and
 // design model; unless told not to, the certificate (certificate.hpp) of all four channels
 // for the tuned scenario and for (84), (86) (the factor tuned / better of the two), and one
@@ -24,6 +30,7 @@ namespace vtol {
 struct TuneRunOptions {
   TuneOptions search;
   bool certify = true;  // the certificates and the flight (header)
+  bool repair_saturation = true;  // with certify: slow a channel the certificate finds saturating (header)
   int figure_grid = 81;  // points per axis of each admissible-region figure (>= 2)
 };
 
@@ -52,6 +59,9 @@ struct TuneRun {
   // certificates': certificate (every channel certified over the horizon), saturation (the
   // certified torques and thrust within their limits) and region (signoff_requirements).
   std::vector<RequirementCheck> requirements;
+  // The sign-off stage (header): what it moved, and the certificates it computed.
+  std::vector<std::string> signoff_moves;
+  int signoff_certificates = 0;
 };
 
 /// The certificates' requirements of a tuned scenario (header): `cert` over its horizon,
