@@ -849,3 +849,30 @@ BOOST_AUTO_TEST_CASE(margin_failure_names_the_breaking_perturbation) {
   const Scenario bad = with_gains("paper84", 0.01);  // phi unstable under ZOH (radius 1.76)
   BOOST_TEST(margin_failure(bad, kLoopPhi, Requirements{}).find("phi: unstable at radius") == 0u);
 }
+
+// The loop requirements take each one's worst loop: recomputed here from loop_margins of
+// every loop, (86) at 5 ms with the damped outer gains.
+BOOST_AUTO_TEST_CASE(loop_requirements_take_the_worst_loop) {
+  Scenario s = with_gains("paper86", 0.005);
+  s.controller.gains.lambda_x1 = s.controller.gains.lambda_y1 = 0.4;
+  s.controller.gains.lambda_x2 = s.controller.gains.lambda_y2 = 0.28;
+  const auto m = all_margins(s);
+  double rho = 0.0, delay = 1e300, low = 0.0, high = 1e300;
+  for (int l = 0; l < kMarginLoopCount; ++l) {
+    const LoopMargins own = loop_margins(s, l);
+    rho = std::max(rho, own.radius);
+    delay = std::min(delay, own.delay / 0.005);
+    low = std::max(low, own.gain_low);
+    high = std::min(high, own.gain_high);
+  }
+  for (const RequirementCheck& k : loop_requirements(s, m)) {
+    if (k.key == "spectral_radius") BOOST_TEST(k.value == rho);
+    if (k.key == "delay_margin") BOOST_TEST(k.value == delay);
+    if (k.key == "gain_margin_low") BOOST_TEST(k.value == low);
+    if (k.key == "gain_margin_high") BOOST_TEST(k.value == high);
+    if (k.key == "damping_ratio") {
+      BOOST_TEST(k.value == std::min(cascade_damping(s, CascadeAxis::x), cascade_damping(s, CascadeAxis::y)));
+    }
+    BOOST_TEST(k.met == (k.relation == ">=" ? k.value >= k.required : k.value <= k.required));
+  }
+}

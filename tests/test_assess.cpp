@@ -77,12 +77,44 @@ BOOST_AUTO_TEST_CASE(verdict_rule_of_the_header) {
   BOOST_TEST(c.verdict == "ok (not certified)");
   c.certificate = ChannelVerdict{};
   c.certificate->verdict = "holds (certified)";
+  c.certificate->certificate.status = "certified";
+  c.certificate->certificate.band = 1.05e-3;  // within band_ratio 1.1 of the band 1e-3
   judge_channel(c, f, true);
   BOOST_TEST(c.verdict == "ok");
-  c.certificate->verdict = "undecided";
+  BOOST_TEST(c.reason.find("(1.05x)") != std::string::npos, c.reason);
+  c.certificate->certificate.band = 1.2e-3;  // beyond it: graded by the ratio
   judge_channel(c, f, true);
   BOOST_TEST(c.verdict == "caution");
-  BOOST_TEST(c.reason.find("the certificate is undecided") != std::string::npos, c.reason);
+  BOOST_TEST(c.reason.find("1.2x the band") != std::string::npos, c.reason);
+  c.certificate->certificate.band = 0.9e-3;
+  c.certificate->certificate.status = "certified up to T_cert";
+  c.certificate->certificate.reason = "the proof ends at T_cert = 14.75 s of 50 s";
+  judge_channel(c, f, true);
+  BOOST_TEST(c.verdict == "caution");
+  BOOST_TEST(c.reason.find("holds only certified up to T_cert") != std::string::npos, c.reason);
+  c.certificate->certificate.status = "certified";
+  c.misses = {"phi: unstable at delay (t_s) 0.375"};  // a margin missed: no sign-off
+  judge_channel(c, f, true);
+  BOOST_TEST(c.verdict == "caution");
+  BOOST_TEST(c.reason.find("misses a requirement: phi: unstable at delay") != std::string::npos, c.reason);
+  c.misses.clear();
+  f.qsm[kChPhi].verdict = "fails";  // the flight leaves the band, but within the ratio: ok
+  f.qsm[kChPhi].max_abs_after_reaching = 1.04e-3;
+  judge_channel(c, f, true);
+  BOOST_TEST(c.verdict == "ok");
+  f.qsm[kChPhi].max_abs_after_reaching = 1.3e-3;
+  judge_channel(c, f, true);
+  BOOST_TEST(c.verdict == "caution");
+  BOOST_TEST(c.reason.find("1.3x the band") != std::string::npos, c.reason);
+  f.qsm[kChPhi].verdict = "holds";
+  c.certificate->certificate.status = "undecided";
+  c.certificate->certificate.band.reset();
+  c.certificate->certificate.reason = "the torque of phi may saturate (up to 2.4 N m)";
+  judge_channel(c, f, true);
+  BOOST_TEST(c.verdict == "caution");
+  BOOST_TEST(c.reason.find("the certificate is undecided: the torque of phi may saturate") != std::string::npos, c.reason);
+  c.certificate->certificate.status = "certified";
+  c.certificate->certificate.band = 0.9e-3;
   // A contradiction (certify exits 1): nothing can be signed off, even on a flight in its band.
   c.certificate->verdict = "holds (certified)";
   c.certificate->contradiction = true;
@@ -142,10 +174,19 @@ BOOST_AUTO_TEST_CASE(the_outer_loop_per_axis) {
     const std::string kv = k;
     set_gain(s, kv.substr(0, kv.find('=')), std::stod(kv.substr(kv.find('=') + 1)));
   }
+  // Damped, but at 1 ms its radius exp(-g lambda_x2 t_s / 2) = 0.99853 is above the default
+  // requirement 0.99 (a decay of 10 per second); ok against 0.999.
+  Requirements lax;
+  lax.spectral_radius = 0.999;
   for (const char* axis : {"x", "y"}) {
-    const OuterAssessment o = judge_outer(check_gains(s), axis, ControllerType::dtqsmc);
+    const OuterAssessment strict = judge_outer(check_gains(s), axis, ControllerType::dtqsmc, Requirements{});
+    BOOST_TEST(strict.verdict == "caution");
+    BOOST_TEST(strict.reason.find("radius > requirements.spectral_radius = 0.99") != std::string::npos, strict.reason);
+    const OuterAssessment o = judge_outer(check_gains(s), axis, ControllerType::dtqsmc, lax);
     BOOST_TEST(o.verdict == "ok", axis << ": " << o.reason);
     BOOST_TEST(std::abs(o.damping - g * 0.3 / (2.0 * std::sqrt(g * 0.5))) <= 0.03 * o.damping);
+    BOOST_TEST(judge_outer(check_gains(s), axis, ControllerType::dtqsmc, lax, "x: unstable at delay (t_s) 0.5").verdict ==
+               "caution");
   }
   const fs::path d = scratch("outer");
   const auto r = test::run_shell(std::string(VTOLVERIFY_EXE) + " assess --gain lambda_x1=40 --no-certify --no-tune "
@@ -200,8 +241,11 @@ BOOST_AUTO_TEST_CASE(band_and_flights) {
   for (const ChannelAssessment& c : a.channels) {
     const double d = s.disturbance.ch[c.channel].bound();
     const double b = s.sim.t_s * d / (1 - std::abs(G.k1[c.channel]) - s.sim.t_s * G.k2[c.channel]);
+    const double beta = 1.0 + G.lambda[c.channel] * s.sim.t_s / 2.0;  // the held disturbance's (assess.hpp)
     BOOST_REQUIRE(c.band.has_value());
-    BOOST_TEST(*c.band == b, boost::test_tools::tolerance(1e-5));
+    BOOST_REQUIRE(c.euler_band.has_value());
+    BOOST_TEST(*c.euler_band == b, boost::test_tools::tolerance(1e-5));
+    BOOST_TEST(*c.band == beta * b, boost::test_tools::tolerance(1e-5));
   }
   // Each flight is the scenario flown on its plant: the same as simulate, bit for bit.
   for (const AssessFlight* f : {&a.hybrid, &a.euler}) {
@@ -293,4 +337,53 @@ BOOST_AUTO_TEST_CASE(command_exit_status_and_certificates) {
   r = test::run_shell(exe + " assess --trials 0 --out " + d1.string() + " 2>&1");
   BOOST_TEST(r.status == 2);
   BOOST_TEST(r.output == "vtolverify: error: --trials >= 1 and --budget >= 2 are needed\n");
+}
+
+// The region requirement on an outer axis: every channel of the box's certificate certified,
+// or a caution naming the first that is not; never an unsafe turned ok.
+BOOST_AUTO_TEST_CASE(region_requirement_on_the_outer_axes) {
+  Certificate region;
+  region.channels.resize(4);
+  for (int c = 0; c < 4; ++c) {
+    region.channels[static_cast<std::size_t>(c)].channel = c;
+    region.channels[static_cast<std::size_t>(c)].status = "certified";
+  }
+  OuterAssessment o;
+  o.verdict = "ok";
+  judge_region(o, region, 0.1);
+  BOOST_TEST(o.verdict == "ok");
+  BOOST_TEST(o.reason.find("certified from every start within +-0.1 m") != std::string::npos, o.reason);
+  region.channels[kChTheta].status = "undecided";
+  region.channels[kChTheta].reason = "the torque of theta may saturate (up to 5.4 N m)";
+  judge_region(o, region, 0.1);
+  BOOST_TEST(o.verdict == "caution");
+  BOOST_TEST(o.reason.find("theta undecided, the torque of theta may saturate") != std::string::npos, o.reason);
+  o.verdict = "unsafe";
+  judge_region(o, region, 0.1);
+  BOOST_TEST(o.verdict == "unsafe");
+}
+
+// Sign-off end to end, the paper's case at 10 ms (T = 10 s, the radius relaxed to 0.998, a 5 cm
+// region): (84) is rejected (phi, theta, psi unstable under the hold), the repair is the
+// zoh-derived law with the consistent feed-forward (errata E6), meets every requirement, and
+// assessed again it is ok on every channel and outer axis.
+BOOST_AUTO_TEST_CASE(the_repair_signs_off) {
+  Scenario s = at(0.01);
+  s.sim.T = 10.0;
+  s.requirements.spectral_radius = 0.998;
+  s.requirements.region = 0.05;
+  AssessOptions o;
+  o.falsifier_trials = 1;
+  o.falsifier_budget = 30;
+  o.tune_budget = 600;
+  const Assessment a = run_assessment(s, o);
+  BOOST_TEST(any_unsafe(a));
+  BOOST_REQUIRE(a.tune.has_value());
+  const Scenario& r = a.tune->result.tuned;
+  BOOST_TEST((r.controller.feedforward == Feedforward::consistent));
+  BOOST_TEST((r.controller.design_model == DesignModel::zoh));
+  BOOST_TEST(requirements_met(a.tune->requirements));
+  const Assessment b = run_assessment(r, o);
+  for (const ChannelAssessment& c : b.channels) BOOST_TEST(c.verdict == "ok", kChannelNames[c.channel] << ": " << c.reason);
+  for (const OuterAssessment& x : b.outer) BOOST_TEST(x.verdict == "ok", x.axis << ": " << x.reason);
 }

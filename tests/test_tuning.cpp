@@ -294,9 +294,12 @@ BOOST_AUTO_TEST_CASE(cli_tune_writes_a_scenario_the_reader_accepts) {
 // l1 = g l2^2 / 4 (0.1030, 0.2049). The inner loop's lag and the hold move it: measured
 // 0.05 %, so 1 %.
 BOOST_AUTO_TEST_CASE(outer_gains_meet_the_requirements_at_the_gentlest_point) {
+  for (Feedforward ff : {Feedforward::as_printed, Feedforward::consistent}) {
   Scenario s;
   s.sim.t_s = 0.01;
+  s.controller.feedforward = ff;
   const TuneResult r = tune(s, TuneOptions{TuneObjective::band, false, 1500, 2});
+  BOOST_TEST_CONTEXT("feed-forward " << to_string(ff)) {
   BOOST_REQUIRE(r.feasible);
   const double sigma = -std::log(0.99) / 0.01, g = s.plant.g, l2 = 2.0 * sigma / g, l1 = g * l2 * l2 / 4.0;
   for (CascadeAxis ax : {CascadeAxis::x, CascadeAxis::y}) {
@@ -319,6 +322,26 @@ BOOST_AUTO_TEST_CASE(outer_gains_meet_the_requirements_at_the_gentlest_point) {
   BOOST_REQUIRE(binding_requirement(r.requirements));
   BOOST_TEST(binding_requirement(r.requirements)->slack < 1e-3);
   BOOST_TEST(r.axes[0].radius == 0.99, boost::test_tools::tolerance(1e-3));  // the outer radius binds
+  }
+  }
+}
+
+// A radius requirement the band optimum does not meet binds the inner search: at 0.6 every
+// tuned channel's ZOH loop (zoh_closed_loop, the admissibility module's own derivation) has
+// radius <= 0.6, where the unconstrained optimum of z is near dead-beat but its surface mode
+// (2 - t_s lambda) / (2 + t_s lambda) = 0.6 at 10 ms, lambda 50 sits exactly there.
+BOOST_AUTO_TEST_CASE(inner_radius_requirement_binds) {
+  Scenario s;
+  s.sim.t_s = 0.01;
+  s.controller.design_model = DesignModel::zoh;
+  s.requirements.spectral_radius = 0.65;
+  const TuneResult r = tune(s, TuneOptions{TuneObjective::band, false, 400, 2, false});
+  for (const ChannelTune& t : r.channels) {
+    if (!t.feasible) continue;
+    BOOST_TEST(spectral_radius(zoh_closed_loop(t.k1, t.k2, t.lambda, 0.01, DesignModel::zoh)) <= 0.65 * (1.0 + 1e-12),
+               kChannelNames[t.channel]);
+  }
+  BOOST_TEST(r.channels[kChZ].feasible);
 }
 
 // Along the flat line the band is the same at both ends of the k2 range reported (to the
@@ -335,9 +358,16 @@ BOOST_AUTO_TEST_CASE(flat_line_is_reported_and_flat) {
     BOOST_TEST(t.flat_k2_min < t.flat_k2_max);
     BOOST_TEST(t.k2 >= t.flat_k2_min);
     BOOST_TEST(t.k2 <= t.flat_k2_max);
+    // The choice is the line's point nearest the scenario's gains (box coordinates: k1 / 2,
+    // log10 k2 / 7): no nearer than either end of the range, both of which are on the line.
+    const Gains& g0 = s.controller.gains;
+    auto distance = [&](double k1, double k2) {
+      return std::hypot((k1 - g0.k1[c]) / 2.0, (std::log10(k2) - std::log10(g0.k2[c])) / 7.0);
+    };
     for (double k2 : {t.flat_k2_min, t.flat_k2_max}) {
       const double b = tune_band(t.lambda, cc + 0.005 * k2, k2, 0.005, d, false, DesignModel::zoh);
       BOOST_TEST(b <= t.objective * (1.0 + 1.1e-3));
+      BOOST_TEST(distance(t.k1, t.k2) <= distance(cc + 0.005 * k2, k2) * (1.0 + 1e-12));
     }
   }
   BOOST_TEST(flat == kChannelCount);  // tanh: every channel's band reads c alone

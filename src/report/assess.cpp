@@ -11,6 +11,7 @@
 #include "report/format.hpp"
 #include "vtolverify/io/files.hpp"
 #include "vtolverify/io/interrupt.hpp"
+#include "vtolverify/analysis/margins.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
 namespace vtol {
@@ -27,11 +28,8 @@ AssessFlight fly(Scenario s, PlantKind plant) {
   AssessFlight f;
   f.plant = plant;
   f.traj = simulate(s);
-  const Gains& G = s.controller.gains;
   std::array<std::optional<double>, kChannelCount> bands;
-  for (int c = 0; c < kChannelCount; ++c) {
-    bands[c] = qsm_band(s.controller.type, G.k1[c], G.k2[c], s.sim.t_s, s.disturbance.ch[c].bound());
-  }
+  for (int c = 0; c < kChannelCount; ++c) bands[c] = required_band(s, c);
   f.qsm = analyse_qsm(f.traj, bands);
   f.chatter = analyse_chattering(f.traj, s.sim.t_s);
   return f;
@@ -70,16 +68,71 @@ void max_ts_of(std::vector<ChannelAssessment>& chans, const Scenario& s) {
   }
 }
 
-// Step 5: the tuned gains on the ZOH-derived law at the scenario's t_s; the certificates of
-// tune are the assessment's own business (step 4 judges the user's gains), so not asked.
+// Step 5: the whole controller tuned for sign-off at the scenario's t_s (report/tune.hpp): the
+// law derived on the ZOH model, the consistent feed-forward where the scenario flies the
+// printed one (errata E6: its prediction of the desired attitude is not the design model's),
+// lambda searched, against the scenario's requirements, with the sign-off stage and the
+// certificates (the repair must pass the same rules when assessed again).
 TuneRun repair_of(const Scenario& s, const AssessOptions& o) {
   Scenario in = s;
   in.controller.design_model = DesignModel::zoh;
+  in.controller.feedforward = Feedforward::consistent;
   TuneRunOptions to;
   to.search.objective = TuneObjective::band;
   to.search.budget = o.tune_budget;
-  to.certify = false;
+  to.search.free_lambda = true;
+  to.certify = true;
   return run_tune(in, to);
+}
+
+// The channel's own loop against the requirements (margins.hpp): "" entries when met.
+std::vector<std::string> loop_misses(const Scenario& s, int c) {
+  std::vector<std::string> out;
+  if (s.controller.type != ControllerType::dtqsmc) return out;  // no linearisation (margins.hpp)
+  const double rho = perturbed_radius(s, c, {});
+  if (rho > s.requirements.spectral_radius) {
+    out.push_back("radius " + num(rho) + " > requirements.spectral_radius = " + num(s.requirements.spectral_radius));
+  }
+  const std::string m = margin_failure(s, c, s.requirements);
+  if (!m.empty()) out.push_back(m + " (requirements.delay_margin " + num(s.requirements.delay_margin) + " t_s, gain_margin [" +
+                                num(s.requirements.gain_margin_low) + ", " + num(s.requirements.gain_margin_high) + "])");
+  return out;
+}
+
+std::string ratio_text(double v, double req) { return fmt(v / req, "%.4g") + "x the band " + num(req); }
+
+}  // namespace
+
+std::optional<double> required_band(const Scenario& s, int c) {
+  if (s.requirements.band(c) > 0.0) return s.requirements.band(c);
+  const Gains& G = s.controller.gains;
+  const std::optional<double> b = qsm_band(s.controller.type, G.k1[c], G.k2[c], s.sim.t_s, s.disturbance.ch[c].bound());
+  if (!b) return std::nullopt;
+  return (1.0 + G.lambda[c] * s.sim.t_s / 2.0) * *b;
+}
+
+namespace {
+
+// The certificate's part of the rule (header): "" when it signs the channel off.
+std::string certificate_caution(const ChannelAssessment& c) {
+  const ChannelVerdict& v = *c.certificate;
+  const std::string ch = kChannelNames[c.channel], u = std::string(" ") + unit_of(c.channel);
+  const ChannelCertificate& cc = v.certificate;
+  const double allowed = c.band_ratio * *c.band;
+  if (cc.status == "undecided" || !cc.band) return "the certificate is undecided: " + cc.reason;
+  if (cc.status != "certified") return "the certificate holds only " + cc.status + ": " + cc.reason;
+  // A witness is a lower bound of the supremum, which the certified band bounds from above (a
+  // witness above it is a contradiction, judged before): it can exceed the band only when the
+  // certified band does, and then it says how much of that is real.
+  if (*cc.band > allowed) {
+    std::string why = "the certified band " + num(*cc.band) + u + " is " + ratio_text(*cc.band, *c.band) + " (> requirements.band_ratio)";
+    if (v.falsifier) {
+      why += "; an admissible disturbance reaches " + num(v.falsifier->witness_band) + u + ", " +
+             ratio_text(v.falsifier->witness_band, *c.band) + " (witness_" + ch + ".csv replays it)";
+    }
+    return why;
+  }
+  return "";
 }
 
 }  // namespace
@@ -87,6 +140,7 @@ TuneRun repair_of(const Scenario& s, const AssessOptions& o) {
 void judge_channel(ChannelAssessment& c, const AssessFlight& hybrid, bool certified) {
   const QsmResult& q = hybrid.qsm[c.channel];
   const std::string ch = kChannelNames[c.channel];
+  const std::string which = c.band_from_requirement ? "the band required" : "the design band under the hold";
   if (!c.admissible_zoh) {
     c.verdict = "unsafe";
     c.reason = "the gains are not admissible on the ZOH model at this t_s: " + c.failing_zoh.front() +
@@ -103,31 +157,34 @@ void judge_channel(ChannelAssessment& c, const AssessFlight& hybrid, bool certif
                unit_of(c.channel) + ": the proof or the flight is wrong (certify.md)";
   } else if (q.verdict == "not reached") {
     c.verdict = "unsafe";
-    c.reason = "S_" + ch + " never reached the band " + num(c.band) + " " + unit_of(c.channel) + " on the hybrid plant";
+    c.reason = "S_" + ch + " never reached " + which + " " + num(c.band) + " " + unit_of(c.channel) + " on the hybrid plant";
   } else if (!c.band) {
     c.verdict = "caution";
     c.reason = "no band exists for these gains (|k1| >= 1 or the reaching law does not contract)";
-  } else if (q.verdict == "fails") {
+  } else if (!c.misses.empty()) {
     c.verdict = "caution";
-    c.reason = "on the hybrid plant S_" + ch + " leaves the band after reaching it: max|S| " +
-               num(q.max_abs_after_reaching) + " > " + num(c.band) + " " + unit_of(c.channel);
-  } else if (c.certificate && c.certificate->verdict == "fails (witness)") {
+    c.reason = "its loop misses a requirement: " + join(c.misses);
+  } else if (q.verdict == "fails" && q.max_abs_after_reaching > c.band_ratio * *c.band) {
     c.verdict = "caution";
-    c.reason = "the flight stays in the band, but an admissible disturbance drives |S_" + ch + "| to " +
-               num(c.certificate->falsifier->witness_band) + " > " + num(c.band) + " " + unit_of(c.channel) +
-               " (witness_" + ch + ".csv replays it)";
-  } else if (c.certificate && c.certificate->verdict == "undecided") {
+    c.reason = "on the hybrid plant S_" + ch + " leaves " + which + " after reaching it: max|S| " +
+               num(q.max_abs_after_reaching) + " " + unit_of(c.channel) + ", " + ratio_text(q.max_abs_after_reaching, *c.band);
+  } else if (const std::string why = c.certificate ? certificate_caution(c) : ""; !why.empty()) {
     c.verdict = "caution";
-    c.reason = "the flight stays in the band; the certificate is undecided: " + c.certificate->certificate.reason;
+    c.reason = "the flight stays in " + which + "; " + why;
   } else {
     c.verdict = certified ? "ok" : "ok (not certified)";
-    c.reason = "admissible on the ZOH model (radius " + num(c.radius_zoh) + "), the hybrid flight stays within " +
-               num(c.band) + " " + unit_of(c.channel) + " after reaching it" +
-               (certified ? ", and the certified band is inside it" : "");
+    c.reason = "admissible on the ZOH model (radius " + num(c.radius_zoh) + ") and within its margins; after reaching it "
+               "the hybrid flight stays within " + fmt(std::max(q.max_abs_after_reaching, 0.0) / *c.band, "%.4g") + "x " +
+               which + " " + num(c.band) + " " + unit_of(c.channel);
+    if (certified && c.certificate && c.certificate->certificate.band) {
+      c.reason += "; certified over the whole horizon, no actuator saturating, band " + num(*c.certificate->certificate.band) +
+                  " (" + fmt(*c.certificate->certificate.band / *c.band, "%.4g") + "x)";
+    }
   }
 }
 
-OuterAssessment judge_outer(const std::vector<Condition>& conditions, const std::string& axis, ControllerType law) {
+OuterAssessment judge_outer(const std::vector<Condition>& conditions, const std::string& axis, ControllerType law,
+                            const Requirements& r, const std::string& margin_miss) {
   OuterAssessment o;
   o.axis = axis;
   const Condition *eu = nullptr, *zo = nullptr, *zeta = nullptr;
@@ -143,23 +200,36 @@ OuterAssessment judge_outer(const std::vector<Condition>& conditions, const std:
   if (!zo || !bears_on(zo->laws, law)) {
     o.verdict = "caution";
     o.reason = "the " + axis + " cascade is analysed for the tanh law's linearisation only: not for this law";
-  } else if (!zeta || !zeta->limit) {
-    o.verdict = zo->pass ? "caution" : "unsafe";
-    o.reason = "the " + axis + " cascade has no complex outer pair under the hold (radius " + fmt(o.radius_zoh, "%.10g") +
-               "): its damping is not defined";
   } else if (!zo->pass) {
     o.verdict = "unsafe";
     o.reason = "the " + axis + " cascade is unstable under the hold: radius " + fmt(o.radius_zoh, "%.10g") + " >= 1";
-  } else if (o.damping < kOuterDampingMin) {
-    o.verdict = "caution";
-    o.reason = "the " + axis + " cascade is stable under the hold (radius " + fmt(o.radius_zoh, "%.10g") + ") but nearly undamped: " +
-               "zeta = " + num(o.damping) + " < " + num(kOuterDampingMin) + "; the outer gains decide it";
   } else {
-    o.verdict = "ok";
-    o.reason = "the " + axis + " cascade is stable and damped under the hold: radius " + fmt(o.radius_zoh, "%.10g") + ", zeta = " +
-               num(o.damping);
+    if (!zeta || !zeta->limit) o.damping = 1.0;  // no complex pair: no mode oscillates (header)
+    const std::string stable = "the " + axis + " cascade is stable under the hold (radius " + fmt(o.radius_zoh, "%.10g") +
+                               ", zeta " + num(o.damping) + ")";
+    std::vector<std::string> miss;
+    if (o.damping < r.damping_ratio) {
+      miss.push_back("nearly undamped: zeta < requirements.damping_ratio = " + num(r.damping_ratio) + "; the outer gains decide it");
+    }
+    if (o.radius_zoh > r.spectral_radius) miss.push_back("radius > requirements.spectral_radius = " + num(r.spectral_radius));
+    if (!margin_miss.empty()) miss.push_back(margin_miss);
+    o.verdict = miss.empty() ? "ok" : "caution";
+    o.reason = stable + (miss.empty() ? ", damped and within its margins" : " but " + join(miss));
   }
   return o;
+}
+
+void judge_region(OuterAssessment& o, const Certificate& region, double half_width) {
+  for (const ChannelCertificate& cc : region.channels) {
+    if (cc.status == "certified") continue;
+    if (o.verdict == "ok") o.verdict = "caution";
+    if (o.verdict == "caution") {
+      o.reason += "; not certified from every start within +-" + num(half_width) + " m in x and y (requirements.region): " +
+                  kChannelNames[cc.channel] + " " + cc.status + ", " + cc.reason;
+    }
+    return;
+  }
+  if (o.verdict == "ok") o.reason += "; certified from every start within +-" + num(half_width) + " m in x and y";
 }
 
 Assessment run_assessment(const Scenario& s, const AssessOptions& o) {
@@ -174,11 +244,17 @@ Assessment run_assessment(const Scenario& s, const AssessOptions& o) {
   for (int c = 0; c < kChannelCount; ++c) {
     ChannelAssessment& ch = a.channels[static_cast<std::size_t>(c)];
     ch.channel = c;
-    ch.band = a.hybrid.qsm[c].band;
+    ch.band = required_band(s, c);
+    ch.band_from_requirement = s.requirements.band(c) > 0.0;
+    ch.band_ratio = s.requirements.band_ratio;
+    const Gains& G = s.controller.gains;
+    ch.euler_band = qsm_band(s.controller.type, G.k1[c], G.k2[c], s.sim.t_s, s.disturbance.ch[c].bound());
+    ch.misses = loop_misses(s, c);
     admissibility_of(ch, a.conditions, s.controller.type);
   }
   max_ts_of(a.channels, s);
-  a.outer = {judge_outer(a.conditions, "x", s.controller.type), judge_outer(a.conditions, "y", s.controller.type)};
+  a.outer = {judge_outer(a.conditions, "x", s.controller.type, s.requirements, margin_failure(s, kLoopX, s.requirements)),
+             judge_outer(a.conditions, "y", s.controller.type, s.requirements, margin_failure(s, kLoopY, s.requirements))};
   if (o.certify && !stop_requested()) {
     Scenario h = s;
     h.sim.plant = PlantKind::hybrid;
@@ -189,6 +265,13 @@ Assessment run_assessment(const Scenario& s, const AssessOptions& o) {
     a.certify = run_certify(h, co);
     for (const ChannelVerdict& v : a.certify->channels) a.channels[static_cast<std::size_t>(v.channel)].certificate = v;
     a.interrupted = a.certify->interrupted;
+    if (s.requirements.region > 0.0 && !stop_requested()) {
+      CertifyOptions box;
+      box.initial_box = InitialBox{};
+      box.initial_box->x = box.initial_box->y = s.requirements.region;
+      a.region = certify(h, {kChZ, kChPhi, kChTheta, kChPsi}, box);
+      for (OuterAssessment& axis : a.outer) judge_region(axis, *a.region, s.requirements.region);
+    }
   }
   bool all_ok = true;
   for (ChannelAssessment& ch : a.channels) {

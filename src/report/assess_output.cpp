@@ -33,6 +33,9 @@ nlohmann::json channel_json(const Assessment& a, const ChannelAssessment& c) {
                       {"verdict", c.verdict},
                       {"reason", c.reason},
                       {"band", opt_json(c.band)},
+                      {"band_source", c.band_from_requirement ? "requirement" : "beta x the Euler band"},
+                      {"euler_band", opt_json(c.euler_band)},
+                      {"misses", c.misses},
                       {"admissible", {{"euler", c.admissible_euler}, {"zoh", c.admissible_zoh}}},
                       {"failing", {{"euler", c.failing_euler}, {"zoh", c.failing_zoh}}},
                       {"spectral_radius", {{"euler", c.radius_euler}, {"zoh", c.radius_zoh}}},
@@ -42,14 +45,14 @@ nlohmann::json channel_json(const Assessment& a, const ChannelAssessment& c) {
                       {"euler", flight_json(a.euler, c.channel)}};
   if (c.certificate) {
     const ChannelVerdict& v = *c.certificate;
-    j["certificate"] = {{"verdict", v.verdict}, {"certified_band", opt_json(v.certificate.band)},
+    j["certificate"] = {{"verdict", v.verdict}, {"status", v.certificate.status}, {"certified_band", opt_json(v.certificate.band)},
                         {"witness_band", v.falsifier ? nlohmann::json(v.falsifier->witness_band) : nlohmann::json(nullptr)},
                         {"reason", v.certificate.reason}};
   }
   if (c.repair) {
     j["repair"] = {{"feasible", c.repair->feasible}, {"lambda", c.repair->lambda}, {"k1", c.repair->k1},
                    {"k2", c.repair->k2}, {"band", c.repair->feasible ? nlohmann::json(c.repair->objective) : nlohmann::json(nullptr)},
-                   {"design_model", "zoh"}, {"reason", c.repair->reason}};
+                   {"design_model", "zoh"}, {"feedforward", "consistent"}, {"reason", c.repair->reason}};
   }
   return j;
 }
@@ -88,9 +91,10 @@ Table admissibility_table(const Assessment& a) {
 
 Table flight_table(const Assessment& a) {
   Table t{"assessment_flights",
-          "One flight per plant: S after reaching the paper's band; the sign alternation is S's, the sign flips and "
+          "One flight per plant: S after reaching the band required (requirements.band_c, or beta x the Euler band: the "
+          "design model's under the hold); the sign alternation is S's, the sign flips and "
           "the saturated share are the channel's input's (u_t for z, its torque otherwise): the chatter an actuator sees",
-          {"channel", "plant", "band", "max|S| after reaching", "inside", "S sign alternation", "input sign flips",
+          {"channel", "plant", "band required", "max|S| after reaching", "inside", "S sign alternation", "input sign flips",
            "input saturated", "result"}, {}};
   for (const ChannelAssessment& c : a.channels) {
     for (const AssessFlight* f : {&a.hybrid, &a.euler}) {
@@ -105,20 +109,24 @@ Table flight_table(const Assessment& a) {
 }
 
 Table certificate_table(const Assessment& a) {
-  Table t{"assessment_certificates", "The band proved on the hybrid plant and the worst disturbance found (certify)",
-          {"channel", "paper's band", "witness", "certified", "verdict", "undecided because"}, {}};
+  Table t{"assessment_certificates",
+          "The band proved on the hybrid plant and the worst disturbance found (certify); the verdict column is certify's, "
+          "against the paper's Euler band (36), which no law meets under the hold",
+          {"channel", "Euler band (36)", "band required", "witness", "certified", "status", "certify's verdict", "why"}, {}};
   for (const ChannelAssessment& c : a.channels) {
     if (!c.certificate) continue;
     const ChannelVerdict& v = *c.certificate;
-    t.rows.push_back({kChannelNames[c.channel], num(v.euler_band),
-                      v.falsifier ? num(v.falsifier->witness_band) : std::string("-"), num(v.certificate.band), v.verdict,
-                      v.certificate.band ? std::string("-") : v.certificate.reason});
+    t.rows.push_back({kChannelNames[c.channel], num(v.euler_band), num(c.band),
+                      v.falsifier ? num(v.falsifier->witness_band) : std::string("-"), num(v.certificate.band),
+                      v.certificate.status, v.verdict, v.certificate.reason.empty() ? std::string("-") : v.certificate.reason});
   }
   return t;
 }
 
 Table repair_table(const Assessment& a) {
-  Table t{"assessment_repair", "Recommended gains for the channels that are not ok: law derived on the ZOH model, tuned at this t_s",
+  Table t{"assessment_repair",
+          "Recommended gains: the whole controller tuned at this t_s against the requirements (tune), law derived on the "
+          "ZOH model, the consistent feed-forward (errata E6)",
           {"channel", "lambda [1/s]", "k1", "k2", "proved linear-part band", "now (lambda, k1, k2)"}, {}};
   const Gains& G = a.scenario.controller.gains;
   for (const ChannelAssessment& c : a.channels) {
@@ -132,6 +140,23 @@ Table repair_table(const Assessment& a) {
                         num(r.objective) + " " + unit_of(c.channel), now});
     }
   }
+  if (a.tune) {
+    const Gains& T = a.tune->result.tuned.controller.gains;
+    t.rows.push_back({"x (outer)", "-", "lambda_x1 " + num(T.lambda_x1), "lambda_x2 " + num(T.lambda_x2), "-",
+                      "(" + num(G.lambda_x1) + ", " + num(G.lambda_x2) + ")"});
+    t.rows.push_back({"y (outer)", "-", "lambda_y1 " + num(T.lambda_y1), "lambda_y2 " + num(T.lambda_y2), "-",
+                      "(" + num(G.lambda_y1) + ", " + num(G.lambda_y2) + ")"});
+  }
+  return t;
+}
+
+Table repair_requirements_table(const TuneRun& run) {
+  Table t{"assessment_repair_requirements", "The repair against the requirements (tune.md has the detail)",
+          {"requirement", "loop", "value", "rel", "required", "met", "note"}, {}};
+  for (const RequirementCheck& r : run.requirements) {
+    t.rows.push_back({r.key, r.loop.empty() ? "-" : r.loop, r.evaluated ? num(r.value) : "-", r.relation, num(r.required),
+                      !r.evaluated ? "not evaluated" : (r.met ? "yes" : "NO"), r.note.empty() ? "-" : r.note});
+  }
   return t;
 }
 
@@ -144,21 +169,29 @@ std::string slurp(const std::filesystem::path& p) {
 
 // The samples of S_c, at most about 2 x 1000 of them: per bucket its least and its largest
 // value in time order, so that no excursion is thinned away.
-DataBlock s_block(const AssessFlight& f, int c) {
-  DataBlock b{std::string("S_") + kChannelNames[c] + " on the " + plant_label(f.plant) + "; columns: t [s], S [" +
-                  unit_of(c) + "]", {}};
+// value(sample) against t, at most two samples (the least and the largest) per bucket of
+// about N / 1000 samples: the figure stays light and keeps every extreme.
+template <class Value>
+DataBlock bucket_block(const AssessFlight& f, const std::string& what, Value value) {
+  DataBlock b{what, {}};
   const std::vector<Sample>& v = f.traj.samples;
   const std::size_t per = std::max<std::size_t>(1, v.size() / 1000);
   for (std::size_t i = 0; i < v.size(); i += per) {
     const std::size_t e = std::min(v.size(), i + per);
     std::size_t lo = i, hi = i;
     for (std::size_t k = i; k < e; ++k) {
-      if (v[k].ctrl.S[c] < v[lo].ctrl.S[c]) lo = k;
-      if (v[k].ctrl.S[c] > v[hi].ctrl.S[c]) hi = k;
+      if (value(v[k]) < value(v[lo])) lo = k;
+      if (value(v[k]) > value(v[hi])) hi = k;
     }
-    for (std::size_t k : {std::min(lo, hi), std::max(lo, hi)}) b.rows.push_back({v[k].t, v[k].ctrl.S[c]});
+    for (std::size_t k : {std::min(lo, hi), std::max(lo, hi)}) b.rows.push_back({v[k].t, value(v[k])});
   }
   return b;
+}
+
+DataBlock s_block(const AssessFlight& f, int c) {
+  return bucket_block(f, std::string("S_") + kChannelNames[c] + " on the " + plant_label(f.plant) + "; columns: t [s], S [" +
+                             unit_of(c) + "]",
+                      [c](const Sample& m) { return m.ctrl.S[c]; });
 }
 
 const char* kSymbol[kChannelCount] = {"S_z", "S_φ", "S_θ", "S_ψ"};
@@ -181,6 +214,18 @@ nlohmann::json to_json(const Assessment& a) {
     j["outer_loop"][o.axis] = {{"verdict", o.verdict},   {"reason", o.reason},   {"radius_euler", o.radius_euler},
                                {"radius_zoh", o.radius_zoh}, {"damping_ratio", o.damping}};
   }
+  if (a.region) {
+    bool all = true;
+    for (const ChannelCertificate& cc : a.region->channels) all = all && cc.status == "certified";
+    j["region"] = {{"half_width", a.scenario.requirements.region}, {"certified", all}};
+  }
+  j["requirements"] = to_json(a.scenario)["requirements"];
+  if (a.tune) {
+    nlohmann::json req = nlohmann::json::array();
+    for (const RequirementCheck& r : a.tune->requirements) req.push_back(to_json(r));
+    j["repair_requirements"] = req;
+    j["repair_meets_requirements"] = requirements_met(a.tune->requirements);
+  }
   if (a.tune && a.tune->result.feasible) j["tuned_scenario"] = "tuned.toml";
   return j;
 }
@@ -190,7 +235,7 @@ std::vector<Figure> assessment_figures(const Assessment& a) {
   for (const ChannelAssessment& c : a.channels) {
     const std::string ch = kChannelNames[c.channel];
     Figure f{"assessment", "S_" + ch,
-             std::string(kSymbol[c.channel]) + " on both plants with the paper's band shaded (zoomed to the band: the "
+             std::string(kSymbol[c.channel]) + " on both plants with the band required shaded (zoomed to the band: the "
              "reaching phase is clipped)", 1200, 600, "", {}};
     f.blocks = {s_block(a.hybrid, c.channel), s_block(a.euler, c.channel)};
     const double b = c.band.value_or(0.0);
@@ -209,6 +254,24 @@ std::vector<Figure> assessment_figures(const Assessment& a) {
              (c.band ? ", data index 0 using 1:(" + num(b) + ") with lines ls 13 notitle, data index 0 using 1:(-" + num(b) +
                            ") with lines ls 13 notitle"
                      : std::string()) +
+             "\n";
+    out.push_back(std::move(f));
+  }
+  // The inputs the actuators see on the hybrid flight, against their limits: the torque's
+  // chatter and saturation drawn, beside the flip rate and saturated share of the flight table.
+  const Saturation& sat = a.scenario.controller.saturation;
+  const char* const unit[kInputDim] = {"N", "N m", "N m", "N m"};
+  for (int i = 0; i < kInputDim; ++i) {
+    const std::string name = kInputNames[i];
+    Figure f{"assessment", "input_" + name,
+             name + " applied on the hybrid flight (CVODE + ZOH) against its limits", 1200, 500, "", {}};
+    f.blocks = {bucket_block(a.hybrid, name + " applied; columns: t [s], " + name + " [" + unit[i] + "]",
+                             [i](const Sample& m) { return m.ctrl.u_applied[i]; })};
+    const double lo = i == 0 ? sat.u_t_min : -sat.tau_max, hi = i == 0 ? sat.u_t_max : sat.tau_max;
+    f.body = "set title '" + name + ": sign flips " + num(100.0 * a.hybrid.chatter[i].sign_flip_rate) + " %, saturated " +
+             num(100.0 * a.hybrid.chatter[i].saturation_fraction) + " % of the samples'\nset xlabel 't [s]'\nset ylabel '" + name +
+             " [" + unit[i] + "]'\nset key top right\nplot data index 0 using 1:2 with lines ls 18 title 'applied'" +
+             (sat.enabled ? ", " + num(hi) + " with lines ls 13 title 'limits', " + num(lo) + " with lines ls 13 notitle" : "") +
              "\n";
     out.push_back(std::move(f));
   }
@@ -241,8 +304,14 @@ Document assessment_document(const Assessment& a, const std::vector<FigureResult
   if (a.tune) {
     d.h(2, "Repair", "repair");
     d.table(repair_table(a));
+    d.table(repair_requirements_table(*a.tune));
+    for (const std::string& m : a.tune->signoff_moves) d.p("Sign-off stage: " + m + ".");
     if (a.tune->result.feasible) {
-      d.p("`tuned.toml` holds the whole scenario with these gains and `controller.design_model = \"zoh\"`; check it with "
+      d.p(std::string(requirements_met(a.tune->requirements) ? "The repair meets every requirement. "
+                                                             : "**The repair misses a requirement** (above). ") +
+          "`tuned.toml` holds the whole scenario with these gains, `controller.design_model = \"zoh\"` and "
+          "`controller.feedforward = \"consistent\"` (errata E6: the printed feed-forward extrapolates the desired "
+          "attitude instead of predicting it on the design model); check it with "
           "`vtolverify assess --config tuned.toml --out DIR`.");
     }
   }

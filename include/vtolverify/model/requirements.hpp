@@ -18,6 +18,18 @@ struct Requirements {
   double gain_margin_low = 0.7;   // every loop stays stable for an actuator gain in
   double gain_margin_high = 1.4;  //   [gain_margin_low, gain_margin_high] (one actuator at a time)
   double region = 0.10;           // a certified box of initial offsets in x and in y, at least (m)
+  // The band on |S_c| each channel must keep (m/s for z, rad/s otherwise); 0: the band the
+  // law's own design model predicts under the hold, beta times the Euler band (36), (66)-(68),
+  // beta = 1 + lambda t_s / 2 (the held disturbance's t_s beta d per step; `assess`).
+  double band_z = 0.0, band_phi = 0.0, band_theta = 0.0, band_psi = 0.0;
+  // The largest certified (or flown, or witnessed) band over the band above that signs off:
+  // the design model leaves out what the certificate counts (the coupling, the drift's
+  // change, the references, the rounding), a few per cent at the paper's cases.
+  double band_ratio = 1.1;
+  double band(int channel) const {
+    const double b[4] = {band_z, band_phi, band_theta, band_psi};
+    return b[channel];
+  }
 };
 
 struct RequirementField {
@@ -29,7 +41,7 @@ struct RequirementField {
   const char* help;
 };
 
-inline constexpr std::array<RequirementField, 6> kRequirementFields = {{
+inline constexpr std::array<RequirementField, 11> kRequirementFields = {{
     {"damping_ratio", &Requirements::damping_ratio, "", 0.0, 10.0, false, false,
      "least damping ratio of the outer pairs x, y under ZOH"},
     {"spectral_radius", &Requirements::spectral_radius, "", 0.0, 1.0, true, false,
@@ -42,6 +54,16 @@ inline constexpr std::array<RequirementField, 6> kRequirementFields = {{
      "every loop is stable up to this actuator gain"},
     {"region", &Requirements::region, "m", 0.0, 10.0, false, false,
      "least certified initial offset in x and in y"},
+    {"band_z", &Requirements::band_z, "m/s", 0.0, 1e3, false, false,
+     "the band on |S_z| to keep (0: the design model's under the hold)"},
+    {"band_phi", &Requirements::band_phi, "rad/s", 0.0, 1e3, false, false,
+     "the band on |S_phi| to keep (0: the design model's under the hold)"},
+    {"band_theta", &Requirements::band_theta, "rad/s", 0.0, 1e3, false, false,
+     "the band on |S_theta| to keep (0: the design model's under the hold)"},
+    {"band_psi", &Requirements::band_psi, "rad/s", 0.0, 1e3, false, false,
+     "the band on |S_psi| to keep (0: the design model's under the hold)"},
+    {"band_ratio", &Requirements::band_ratio, "", 1.0, 100.0, false, false,
+     "the largest certified, flown or witnessed band over the band to keep that signs off"},
 }};
 
 }  // namespace vtol

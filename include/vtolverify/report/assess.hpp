@@ -16,24 +16,38 @@
 //   5. where a channel is not ok, the recommended repair: gains tuned at the scenario's t_s
 //      on the ZOH model (report/tune.hpp, the law derived on the zoh model, band objective),
 //      written as a scenario file (tuned.toml) the same command checks again.
+// The requirements (model/requirements.hpp, `[requirements]` or --require) are what a channel
+// is signed off against. Its band: requirements.band_c, or where that is 0 the band the law's
+// own design model predicts under the hold, beta times the Euler band (36), (66)-(68), beta =
+// 1 + lambda t_s / 2 (a held disturbance enters S(k+1) as t_s beta delta; no law meets the
+// Euler band itself against the worst one: F22). Its loop: the radius and margins of
+// margins.hpp for its own linearised loop.
 // Each channel ends in one verdict:
 //   unsafe   the counted conditions fail on the ZOH model (the model of the flight computer:
 //            a held input, the true kinematics), or the hybrid flight failed, or the
 //            certificate meets a contradiction (a witness above its certified band: certify
 //            exits 1 on it), or S_c never reached the band;
-//   caution  admissible on ZOH and flown, but the paper's band is left on the hybrid plant
-//            (by the flight or by a witness), or no band exists, or the certificate is
-//            undecided;
-//   ok       admissible on ZOH, the hybrid flight stays in the band after reaching it, and
-//            the certificate holds (or was not asked for: "ok (not certified)").
+//   caution  admissible on ZOH and flown, but: no band exists; or its loop misses a
+//            requirement (radius, delay or gain margin); or the hybrid flight leaves the band
+//            after reaching it; or the certificate is undecided (a torque that may saturate
+//            among the reasons) or holds only up to T_cert < T; or the certified band, or a
+//            witness, exceeds requirements.band_ratio (1.1) times the band. The reason gives the
+//            ratio to the band;
+//   ok       admissible, its loop meets the requirements, the hybrid flight stays in the band,
+//            and the certificate holds over the whole horizon with no actuator saturating and
+//            a certified band inside the band (or was not asked for: "ok (not certified)").
 // The outer loop (25), (26) ends in a verdict per axis x, y, from check-gains' x/y cascade
 // (the outer loop through the inner sliding loop, linearised, analysis/outer_loop.hpp):
 //   unsafe   the cascade's spectral radius under ZOH is not below 1 (the whole loop is
 //            unstable under the hold, whatever the sliding channels do);
 //   caution  stable, but its damping ratio zeta = -Re(s) / |s| of the outer pair under ZOH is
-//            below kOuterDampingMin = 0.5: nearly undamped (the paper's gains: 1.5e-4), so an
-//            offset decays over hundreds of seconds and the region of attraction is small;
-//   ok       stable and damped.
+//            below requirements.damping_ratio (the paper's gains: 1.5e-4, so an offset decays
+//            over hundreds of seconds), or its radius above requirements.spectral_radius, or
+//            it misses a margin (margins.hpp). A cascade with no complex pair (every mode real)
+//            counts zeta = 1;
+//            Or, with the certificates, the region requirement fails: some channel is not
+//            certified from every start within +-requirements.region in x and y;
+//   ok       stable, damped, within its margins and (certified) its region.
 // The cascade is the tanh law's linearisation: under the sgn law the axes are a caution (not
 // analysed).
 // The exit status of the command is 1 when a channel or an outer axis is unsafe, else 0
@@ -77,7 +91,11 @@ struct AssessFlight {
 
 struct ChannelAssessment {
   int channel = 0;
-  std::optional<double> band;  // the paper's band (36), (66)-(68) for d_c (units of S_c)
+  std::optional<double> band;        // the band required (header; units of S_c)
+  std::optional<double> euler_band;  // the paper's band (36), (66)-(68) for d_c, for comparison
+  bool band_from_requirement = false;  // band is requirements.band_c (else beta x the Euler band)
+  double band_ratio = 1.1;           // requirements.band_ratio: what exceeds band_ratio x band is a caution
+  std::vector<std::string> misses;   // the loop's requirements it misses (margins.hpp)
   bool admissible_euler = false, admissible_zoh = false;
   std::vector<std::string> failing_euler, failing_zoh;  // "id (reference)" of counted conditions
   double radius_euler = 0.0, radius_zoh = 0.0;           // of the linearised loops
@@ -90,12 +108,10 @@ struct ChannelAssessment {
   std::string reason;   // one sentence: why
 };
 
-inline constexpr double kOuterDampingMin = 0.5;  // zeta below which an outer axis is a caution
-
 struct OuterAssessment {
   std::string axis;                  // x | y
   double radius_euler = 0.0, radius_zoh = 0.0;  // the cascade's, linearised
-  double damping = 0.0;              // zeta of the outer pair under ZOH (0: none found)
+  double damping = 0.0;              // zeta of the outer pair under ZOH (1: no complex pair)
   std::string verdict, reason;
 };
 
@@ -108,6 +124,9 @@ struct Assessment {
   std::array<OuterAssessment, 2> outer;     // the x and y cascades
   std::optional<CertifyRun> certify;        // step 4, when asked for
   std::optional<TuneRun> tune;              // when a repair was searched
+  // With the certificates and requirements.region > 0: every channel certified from the box
+  // x, y within +-region (the outer axes' region requirement).
+  std::optional<Certificate> region;
   double seconds = 0.0;
   bool interrupted = false;  // a stop request cut a step short: the page says INCOMPLETE
 };
@@ -119,9 +138,18 @@ Assessment run_assessment(const Scenario& s, const AssessOptions& o);
 /// The verdict rule of the header, for one channel whose other fields are filled.
 void judge_channel(ChannelAssessment& c, const AssessFlight& hybrid, bool certified);
 
-/// The outer axis' verdict from the conditions of check_gains (above).
+/// The outer axis' verdict from the conditions of check_gains (above), against `r` and the
+/// cascade's margin check `margin_miss` (margin_failure of margins.hpp; "" when it holds).
 /// `law`: the cascade is the tanh law's linearisation; for sgn the axis is a caution, not analysed.
-OuterAssessment judge_outer(const std::vector<Condition>& conditions, const std::string& axis, ControllerType law);
+OuterAssessment judge_outer(const std::vector<Condition>& conditions, const std::string& axis, ControllerType law,
+                            const Requirements& r = {}, const std::string& margin_miss = "");
+
+/// The region requirement on an outer axis (header): a caution unless every channel of
+/// `region` (the certificate from the box +-half_width m in x and y) is certified.
+void judge_region(OuterAssessment& o, const Certificate& region, double half_width);
+
+/// The band a channel is held to (header), nullopt when the Euler band does not exist.
+std::optional<double> required_band(const Scenario& s, int channel);
 
 /// Whether any channel or outer axis is unsafe (exit status 1).
 bool any_unsafe(const Assessment& a);
