@@ -68,7 +68,7 @@ class Ball {
   friend Ball cos(const Ball& a);
   friend Ball tanh(const Ball& a);
   friend Ball exp(const Ball& a);
-  friend Ball log2_constant();  // ln 2
+  friend Ball log2_constant();  // declared below too: it takes no Ball, so no lookup finds the friend alone
   /// The ball enclosing both (the hull).
   friend Ball hull(const Ball& a, const Ball& b);
   friend Ball max(const Ball& a, const Ball& b);
@@ -83,5 +83,7 @@ class Ball {
 
 /// sup |x| over a ball as a Ball (exactly the rounded-up magnitude, a point).
 inline Ball mag_ball(const Ball& a) { return Ball(a.mag()); }
+/// ln 2, enclosed at the thread's precision.
+Ball log2_constant();
 
 }  // namespace vtol
