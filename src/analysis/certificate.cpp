@@ -1353,6 +1353,9 @@ nlohmann::json to_json(const Certificate& c) {
   j["T_cert"] = c.T_cert;
   j["phases"] = c.phases;
   j["iterations"] = c.iterations;
+  nlohmann::json sat = nlohmann::json::array();
+  for (int ch : c.saturating) sat.push_back(kChannelNames[ch]);
+  j["saturating"] = sat;
   j["horizon"] = c.horizon;
   j["seconds"] = c.seconds;
   return j;
