@@ -326,6 +326,21 @@ BOOST_AUTO_TEST_CASE(outer_gains_meet_the_requirements_at_the_gentlest_point) {
   }
 }
 
+// With the outer gains kept (the report's band comparison, section 5d) the phi and theta
+// searches hold the cascade they close stable at the scenario's own outer gains: at 10 ms with
+// the Euler design the unheld search returned inner gains under which the outer loop grows
+// (radius 1 + 7e-8). Checked on the cascade map directly.
+BOOST_AUTO_TEST_CASE(kept_outer_gains_stay_stable) {
+  Scenario s;
+  s.sim.t_s = 0.01;
+  s.requirements = stability_only();
+  const TuneResult r = tune(s, TuneOptions{TuneObjective::band, false, 400, 2, false});
+  BOOST_TEST(r.tuned.controller.gains.lambda_x1 == s.controller.gains.lambda_x1);  // kept
+  for (CascadeAxis ax : {CascadeAxis::x, CascadeAxis::y}) {
+    BOOST_TEST(spectral_radius(cascade_map(r.tuned, ax, LoopModel::zoh).A) < 1.0);
+  }
+}
+
 // A radius requirement the band optimum does not meet binds the inner search: at 0.6 every
 // tuned channel's ZOH loop (zoh_closed_loop, the admissibility module's own derivation) has
 // radius <= 0.6, where the unconstrained optimum of z is near dead-beat but its surface mode

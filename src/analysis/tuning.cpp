@@ -183,7 +183,8 @@ double tune_band(double lambda, double k1, double k2, double t_s, double d, bool
   return band_from_sums<Ball>(channel_sums(lambda, k1, k2, t_s, sgn, CertifyOptions{}, design), k2, t_s, d, sgn);
 }
 
-TunePoint tune_point(const Scenario& s, int ch, double lambda, double k1, double k2, TuneObjective objective) {
+TunePoint tune_point(const Scenario& s, int ch, double lambda, double k1, double k2, TuneObjective objective,
+                     bool own_outer) {
   const Scenario c = with_gains(s, ch, lambda, k1, k2);
   const bool sgn = s.controller.type == ControllerType::dtsmc;
   const double t_s = s.sim.t_s;
@@ -197,7 +198,14 @@ TunePoint tune_point(const Scenario& s, int ch, double lambda, double k1, double
     add_failure(p, rho - 1.0, "the certificate's linear part (kappa = k1) has radius >= 1");
   }
   add_requirement_failures(c, ch, sgn ? rho : perturbed_radius(c, ch, {}), sgn, p);
-  if (!sgn && (ch == kChPhi || ch == kChTheta) && p.violation == 0.0) {  // the cascade it closes, at the reference
+  if (!sgn && own_outer && (ch == kChPhi || ch == kChTheta) && p.violation == 0.0) {  // at the scenario's outer gains
+    const int loop = ch == kChTheta ? kLoopX : kLoopY;
+    const double cascade = perturbed_radius(c, loop, {});
+    if (!(cascade < stable_radius())) {
+      add_failure(p, cascade - stable_radius(), std::string(kMarginLoopNames[loop]) + ".cascade_zoh_spectral_radius (" +
+                                                    std::to_string(cascade) + " >= 1 at the scenario's outer gains)");
+    }
+  } else if (!sgn && (ch == kChPhi || ch == kChTheta) && p.violation == 0.0) {  // the cascade it closes, at the reference
     const CascadeAxis axis = ch == kChTheta ? CascadeAxis::x : CascadeAxis::y;
     const auto ref = reference_outer(c);
     Scenario at = with_outer(c, axis, ref[0], ref[1]);
@@ -268,7 +276,7 @@ double fitness_of(const Context& c, const TunePoint& p) {
 double evaluate(const Context& c, SearchState& st, const std::array<double, 3>& g) {
   if (st.count >= c.o.budget || stop_requested()) throw SearchOver{};
   ++st.count;
-  const TunePoint p = tune_point(c.s, c.ch, g[0], g[1], g[2], c.o.objective);
+  const TunePoint p = tune_point(c.s, c.ch, g[0], g[1], g[2], c.o.objective, !c.o.outer);
   const double f = fitness_of(c, p);
   if (p.feasible && f < st.best_fitness) {
     st = {st.count, true, g, f, p.objective, 0.0, ""};
@@ -357,7 +365,7 @@ constexpr int kFlatSteps = 400;
 
 void choose_on_flat_line(const Scenario& s, const Context& ctx, ChannelTune& r) {
   const double t_s = s.sim.t_s, c_star = r.k1 - t_s * r.k2;
-  const double best = tune_point(s, r.channel, r.lambda, r.k1, r.k2, TuneObjective::band).objective;
+  const double best = tune_point(s, r.channel, r.lambda, r.k1, r.k2, TuneObjective::band, !ctx.o.outer).objective;
   const Gains& g0 = s.controller.gains;
   auto distance = [&](double k1, double k2) {
     const double dk1 = (k1 - g0.k1[r.channel]) / 2.0;
@@ -369,7 +377,7 @@ void choose_on_flat_line(const Scenario& s, const Context& ctx, ChannelTune& r) 
   for (int j = 0; j <= kFlatSteps; ++j) {
     const double k2 = std::pow(10.0, ctx.log_k2_hi - kK2Decades + kK2Decades * j / kFlatSteps), k1 = c_star + t_s * k2;
     if (!(std::abs(k1) < 1.0)) continue;
-    const TunePoint p = tune_point(s, r.channel, r.lambda, k1, k2, TuneObjective::band);
+    const TunePoint p = tune_point(s, r.channel, r.lambda, k1, k2, TuneObjective::band, !ctx.o.outer);
     if (!p.feasible || !(p.objective <= best * (1.0 + kFlatTolerance))) continue;
     lo = std::min(lo, k2);
     hi = std::max(hi, k2);

@@ -60,7 +60,12 @@ bool tune_all(const Scenario& base, const RepairOptions& o, int jobs, RepairData
         TuneOptions to;
         to.budget = o.tune_budget;
         to.free_lambda = true;  // lambda in [lambda_84 / 2, ...]: (86)'s surface is in the box
-        out.tuned[i] = tune(repair_scenario(base, base.controller.gains, kGridSampleTimes[i], DesignModel::zoh), to);
+        // The band against (84)'s and (86)'s under the same outer loop: the inner gains only,
+        // held to stability (the sign-off's requirements are assess's and tune's business).
+        to.outer = false;
+        Scenario sc = repair_scenario(base, base.controller.gains, kGridSampleTimes[i], DesignModel::zoh);
+        sc.requirements = stability_only();
+        out.tuned[i] = tune(sc, to);
         return !stop_requested();
       },
       [](std::size_t, std::size_t) {});

@@ -128,6 +128,10 @@ struct TunePoint {
 /// here is the search's floating-point estimate of tune_band (the same sums of the e_S row,
 /// without the tail below ||A^M|| <= 1e-12): some 10 us against 7 ms in balls. The result's
 /// band (ChannelTune::objective) is tune_band at the chosen point.
-TunePoint tune_point(const Scenario& s, int channel, double lambda, double k1, double k2, TuneObjective objective);
+/// `own_outer`: the phi and theta searches hold the cascade they close stable (radius below
+/// stable_radius, margins.hpp) at the scenario's own outer gains, not the outer requirements
+/// at the reference outer design: the search when the outer gains are kept (TuneOptions::outer).
+TunePoint tune_point(const Scenario& s, int channel, double lambda, double k1, double k2, TuneObjective objective,
+                     bool own_outer = false);
 
 }  // namespace vtol

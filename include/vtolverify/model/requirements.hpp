@@ -32,6 +32,18 @@ struct Requirements {
   }
 };
 
+/// What accepts every stable loop: no damping, radius 1, no delay, the actuator gain 1 only,
+/// no region, the design bands (the report's band comparisons of tuned gains, section 5d).
+inline Requirements stability_only() {
+  Requirements r;
+  r.damping_ratio = 0.0;
+  r.spectral_radius = 1.0;
+  r.delay_margin = 0.0;
+  r.gain_margin_low = r.gain_margin_high = 1.0;
+  r.region = 0.0;
+  return r;
+}
+
 struct RequirementField {
   const char* key;                 // under [requirements]
   double Requirements::*member;
