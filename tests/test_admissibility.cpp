@@ -876,3 +876,14 @@ BOOST_AUTO_TEST_CASE(loop_requirements_take_the_worst_loop) {
     BOOST_TEST(k.met == (k.relation == ">=" ? k.value >= k.required : k.value <= k.required));
   }
 }
+
+// An overdamped outer loop (zeta of the continuous pair g l2 / (2 sqrt(g l1)) = 15.7) has no
+// complex pair under the hold: no mode oscillates, and its damping counts 1 (margins.hpp), not
+// 0, so that the requirement zeta >= 0.5 accepts it.
+BOOST_AUTO_TEST_CASE(a_cascade_with_real_modes_counts_zeta_one) {
+  Scenario s = with_gains("paper86", 0.005);
+  s.controller.gains.lambda_x1 = 0.01;
+  s.controller.gains.lambda_x2 = 1.0;
+  BOOST_REQUIRE(!cascade_modes(cascade_map(s, CascadeAxis::x, LoopModel::zoh).A, 0.005).outer_found);
+  BOOST_TEST(cascade_damping(s, CascadeAxis::x) == 1.0);
+}
