@@ -170,6 +170,12 @@ BOOST_AUTO_TEST_CASE(the_outer_loop_per_axis) {
   BOOST_TEST(std::abs(x.damping - g * 1e-4 / (2.0 * std::sqrt(g * 1.0))) <= 0.03 * x.damping);
   BOOST_TEST(x.radius_zoh < 1.0);
   BOOST_TEST(judge_outer(check_gains(s), "x", ControllerType::dtsmc).verdict == "caution");  // not analysed for sgn
+  // The damping alone decides it where the radius asks nothing (requirement 1).
+  Requirements any_radius;
+  any_radius.spectral_radius = 1.0;
+  const OuterAssessment undamped = judge_outer(check_gains(s), "x", ControllerType::dtqsmc, any_radius);
+  BOOST_TEST(undamped.verdict == "caution");
+  BOOST_TEST(undamped.reason.find("nearly undamped") != std::string::npos, undamped.reason);
   for (const char* k : {"lambda_x1=0.5", "lambda_y1=0.5", "lambda_x2=0.3", "lambda_y2=0.3"}) {
     const std::string kv = k;
     set_gain(s, kv.substr(0, kv.find('=')), std::stod(kv.substr(kv.find('=') + 1)));
