@@ -66,8 +66,13 @@ double tanh_points_error(double lo, double hi) {
 // as an error above kCellTarget), down to kPointsAtMost doubles or kMaxDepth halvings.
 constexpr double kCellTarget = 2e-15;
 constexpr int kMaxDepth = 48;
+// At most this many cells in all (any bound returned is sound, a larger one only looser): the
+// halving is meant for the few cells next to an undecided branch, not to chase a bound that is
+// large everywhere.
+constexpr long kMaxCells = 20000;
 
-double tanh_cell_error(double lo, double hi, int depth = 0) {
+double tanh_cell_error(double lo, double hi, long& cells, int depth = 0) {
+  ++cells;
   double bound = INFINITY;
   try {
     const RoundedCode t = elem::tanh(RoundedCode::input(lo, hi));
@@ -81,17 +86,18 @@ double tanh_cell_error(double lo, double hi, int depth = 0) {
     if (den.lower() > 0.0) bound = (Ball(t.err()) + de * Ball(2.0) / (den * den)).upper();
   } catch (const std::domain_error&) {
   }
-  if (bound <= kCellTarget || depth >= kMaxDepth) return bound;
+  if (bound <= kCellTarget || depth >= kMaxDepth || cells >= kMaxCells) return bound;
   const double mid = 0.5 * (lo + hi);
   if (static_cast<double>(kPointsAtMost) * (std::nextafter(lo, INFINITY) - lo) >= hi - lo || mid <= lo || mid >= hi) {
     return tanh_points_error(lo, hi);
   }
-  return std::max(tanh_cell_error(lo, mid, depth + 1), tanh_cell_error(std::nextafter(mid, INFINITY), hi, depth + 1));
+  return std::max(tanh_cell_error(lo, mid, cells, depth + 1), tanh_cell_error(std::nextafter(mid, INFINITY), hi, cells, depth + 1));
 }
 
 // tanh's error over the doubles in [lo, hi] beyond the first cell (lo >= kCell0).
 double tanh_reduced_error(double lo, double hi) {
   double worst = 0.0, from = lo;
+  long cells = 0;
   const double ln2_2 = std::log(2.0) / 2.0;
   for (int k = 0; from <= hi; ++k) {
     const double b = (k + 0.5) * ln2_2;
@@ -101,10 +107,10 @@ double tanh_reduced_error(double lo, double hi) {
     if (from <= cell_end) {  // a cell, with a zone about atanh(1/2) where it falls inside
       const double sp = elem::detail::kTanhSplit, slo = sp * (1.0 - kZone), shi = sp * (1.0 + kZone);
       if (from < slo && shi < cell_end) {
-        worst = std::max({worst, tanh_cell_error(from, std::nextafter(slo, 0.0)), tanh_points_error(slo, shi),
-                          tanh_cell_error(std::nextafter(shi, INFINITY), cell_end)});
+        worst = std::max({worst, tanh_cell_error(from, std::nextafter(slo, 0.0), cells), tanh_points_error(slo, shi),
+                          tanh_cell_error(std::nextafter(shi, INFINITY), cell_end, cells)});
       } else {
-        worst = std::max(worst, tanh_cell_error(from, cell_end));
+        worst = std::max(worst, tanh_cell_error(from, cell_end, cells));
       }
     }
     if (zlo <= hi) worst = std::max(worst, tanh_points_error(std::max(from, zlo), std::min(hi, zhi)));
@@ -124,7 +130,8 @@ double tanh_reduced_error(double lo, double hi) {
 //        |de| / 2 (dt/de = 2 / (e + 2)^2, e >= 0 for both).
 double piece_error(ElementaryFunction f, double lo, double hi) {
   if (f == ElementaryFunction::tanh && hi > kCell0) {
-    return std::max(lo < kCell0 ? tanh_cell_error(lo, std::nextafter(kCell0, 0.0)) : 0.0,
+    long cells = 0;
+    return std::max(lo < kCell0 ? tanh_cell_error(lo, std::nextafter(kCell0, 0.0), cells) : 0.0,
                     tanh_reduced_error(std::max(lo, kCell0), hi));
   }
   const RoundedCode x = RoundedCode::input(lo, hi);
