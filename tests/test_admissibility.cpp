@@ -751,7 +751,8 @@ BOOST_AUTO_TEST_CASE(a_radius_within_rounding_of_one_fails) {
   Scenario s = with_gains("paper84", 0.005);
   const double t_s = 0.005, lam = 90.0, k1 = -0.5;
   s.controller.gains.k2[kChTheta] = (1.0 + k1 - t_s * lam - 1e-13) / t_s;
-  const Condition& r = find(check_gains(s), "theta", "zoh_spectral_radius");
+  const std::vector<Condition> conds = check_gains(s);
+  const Condition& r = find(conds, "theta", "zoh_spectral_radius");
   BOOST_REQUIRE(r.value < 1.0);
   BOOST_REQUIRE(r.value > 1.0 - kMarginalRadius);
   BOOST_TEST(!r.pass);
