@@ -62,16 +62,22 @@ Eigen::Matrix<double, 24, 1> full_map(const Scenario& s, LoopModel model, const 
   return out;
 }
 
-// Central-difference Jacobian of full_map about hover, step h in every coordinate.
-Eigen::MatrixXd jacobian(const Scenario& s, LoopModel model, double h) {
+// Central-difference Jacobian of a lifted one-sample map about hover (z = 0), step h in
+// every coordinate.
+template <class Map>
+Eigen::MatrixXd central_jacobian(const Map& map, double h) {
   Eigen::MatrixXd J(24, 24);
   for (int i = 0; i < 24; ++i) {
     Eigen::Matrix<double, 24, 1> zp = Eigen::Matrix<double, 24, 1>::Zero(), zm = zp;
     zp[i] += h;
     zm[i] -= h;
-    J.col(i) = (full_map(s, model, zp) - full_map(s, model, zm)) / (2.0 * h);
+    J.col(i) = (map(zp) - map(zm)) / (2.0 * h);
   }
   return J;
+}
+
+Eigen::MatrixXd jacobian(const Scenario& s, LoopModel model, double h) {
+  return central_jacobian([&](const Eigen::Matrix<double, 24, 1>& z) { return full_map(s, model, z); }, h);
 }
 
 // The block of J on one cascade's coordinates at k and k-1 (x, x_dot, theta, theta_dot or
@@ -253,14 +259,7 @@ Eigen::Matrix<double, 24, 1> perturbed_flown_map(const Scenario& s, const LoopPe
 }
 
 Eigen::MatrixXd perturbed_jacobian(const Scenario& s, const LoopPerturbation& p, double h) {
-  Eigen::MatrixXd J(24, 24);
-  for (int i = 0; i < 24; ++i) {
-    Eigen::Matrix<double, 24, 1> zp = Eigen::Matrix<double, 24, 1>::Zero(), zm = zp;
-    zp[i] += h;
-    zm[i] -= h;
-    J.col(i) = (perturbed_flown_map(s, p, zp) - perturbed_flown_map(s, p, zm)) / (2.0 * h);
-  }
-  return J;
+  return central_jacobian([&](const Eigen::Matrix<double, 24, 1>& z) { return perturbed_flown_map(s, p, z); }, h);
 }
 
 Eigen::MatrixXd z_block(const Eigen::MatrixXd& J) {
