@@ -361,6 +361,105 @@ BOOST_AUTO_TEST_CASE(inner_radius_requirement_binds) {
   BOOST_TEST(z_radius(r) <= 0.65 * (1.0 + 1e-12));
 }
 
+// Along the flat line the band is the same at both ends of the k2 range reported (to the
+// 0.1 % that defines it, recomputed here in balls), and the choice lies on that line.
+BOOST_AUTO_TEST_CASE(flat_line_is_reported_and_flat) {
+  const Scenario s = paper86_zoh();
+  const TuneResult& r = band86();
+  int flat = 0;
+  for (int c = 0; c < kChannelCount; ++c) {
+    const ChannelTune& t = r.channels[c];
+    if (!t.flat) continue;
+    ++flat;
+    const double cc = t.k1 - 0.005 * t.k2, d = s.disturbance.bounds()[c];
+    BOOST_TEST(t.flat_k2_min < t.flat_k2_max);
+    BOOST_TEST(t.k2 >= t.flat_k2_min);
+    BOOST_TEST(t.k2 <= t.flat_k2_max);
+    // The choice is the line's point nearest the scenario's gains (box coordinates: k1 / 2,
+    // log10 k2 / 7): no nearer than either end of the range, both of which are on the line.
+    const Gains& g0 = s.controller.gains;
+    auto distance = [&](double k1, double k2) {
+      return std::hypot((k1 - g0.k1[c]) / 2.0, (std::log10(k2) - std::log10(g0.k2[c])) / 7.0);
+    };
+    for (double k2 : {t.flat_k2_min, t.flat_k2_max}) {
+      const double b = tune_band(t.lambda, cc + 0.005 * k2, k2, 0.005, d, false, DesignModel::zoh);
+      BOOST_TEST(b <= t.objective * (1.0 + 1.1e-3));
+      BOOST_TEST(distance(t.k1, t.k2) <= distance(cc + 0.005 * k2, k2) * (1.0 + 1e-12));
+    }
+  }
+  BOOST_TEST(flat == kChannelCount);  // tanh: every channel's band reads c alone
+}
+
+// The certificate names the channel whose actuator limit ended the proof: (86) at 10 ms with
+// the consistent feed-forward, where phi's torque may reach 2.42 N m > tau_max; none as
+// printed, where the proof ends on z's commanded acceleration reaching -g (no actuator's
+// limit), nor at 1 ms (certified).
+BOOST_AUTO_TEST_CASE(certificate_names_the_saturating_channel) {
+  Scenario s;
+  apply_gain_preset(s, "paper86");
+  s.sim.t_s = 0.01;
+  s.sim.T = 10.0;
+  BOOST_TEST(certify(s, {kChZ, kChPhi, kChTheta, kChPsi}).saturating.empty());
+  s.controller.feedforward = Feedforward::consistent;
+  const Certificate c = certify(s, {kChZ, kChPhi, kChTheta, kChPsi});
+  BOOST_REQUIRE(!c.saturating.empty());
+  BOOST_TEST(c.saturating.front() == kChPhi);
+  s.sim.t_s = 0.001;
+  BOOST_TEST(certify(s, {kChZ, kChPhi, kChTheta, kChPsi}).saturating.empty());
+}
+
+// The sign-off stage on the paper's case at 10 ms (T = 10 s, a 5 cm region, the radius
+// relaxed to 0.998): the searched gains saturate phi's or theta's torque from the box, the
+// stage slows them, and then every requirement holds. Soundness, by another method: flights
+// from the box's corners under the paper's and the largest constant disturbances stay inside
+// the region's certificate (flight_ratio <= 1).
+BOOST_AUTO_TEST_CASE(signoff_stage_slows_the_saturating_channels_until_every_requirement_holds) {
+  Scenario s;
+  s.sim.t_s = 0.01;
+  s.sim.T = 10.0;
+  s.controller.feedforward = Feedforward::consistent;
+  s.requirements.spectral_radius = 0.998;
+  s.requirements.region = 0.05;
+  TuneRunOptions o;
+  o.search = TuneOptions{TuneObjective::band, true, 600, 1};
+  const TuneRun run = run_tune(s, o);
+  BOOST_TEST(!run.signoff_moves.empty());
+  for (const RequirementCheck& k : run.requirements) BOOST_TEST((k.evaluated && k.met), k.key << ": " << k.note);
+  const TuneResult searched = tune(s, o.search);  // the same search, without the stage
+  CertifyOptions box;
+  box.initial_box = InitialBox{};
+  box.initial_box->x = box.initial_box->y = 0.05;
+  const int before = [&] {
+    const Certificate c = certify(searched.tuned, {kChZ, kChPhi, kChTheta, kChPsi}, box);
+    return c.saturating.empty() ? -1 : c.saturating.front();
+  }();
+  BOOST_TEST((before == kChPhi || before == kChTheta));
+  for (int c : {kChPhi, kChTheta}) {
+    const Gains &a = searched.tuned.controller.gains, &b = run.result.tuned.controller.gains;
+    BOOST_TEST(b.k1[c] - 0.01 * b.k2[c] > a.k1[c] - 0.01 * a.k2[c]);  // slowed: c grew
+  }
+  BOOST_REQUIRE(run.region_certificate);
+  for (double x0 : {-0.05, 0.05}) {
+    for (double y0 : {-0.05, 0.05}) {
+      for (bool worst : {false, true}) {
+        Scenario f = run.result.tuned;
+        f.initial_state[kX] = x0;
+        f.initial_state[kY] = y0;
+        if (worst) {
+          for (ChannelDisturbance& d : f.disturbance.ch) {
+            const double bound = d.bound();
+            d = ChannelDisturbance{};
+            d.kind = DistKind::constant;
+            d.amplitude = bound;
+          }
+        }
+        const FlightRatio r = flight_ratio(*run.region_certificate, simulate(f), f);
+        BOOST_TEST(!r.leaves(), "x0 " << x0 << " y0 " << y0 << " worst " << worst << ": " << r.ratio << " of " << r.bound);
+      }
+    }
+  }
+}
+
 BOOST_AUTO_TEST_CASE(cli_tune_infeasible_and_bad_input) {
   const fs::path d = fresh_dir("infeasible");
   {

@@ -241,9 +241,10 @@ std::optional<Scenario> slow_reaching(const Scenario& base, const std::vector<in
 }
 
 // Where the certificate finds a channel saturating, slow it, together with every channel
-// found so far (slow_reaching); records what was moved in run.signoff_moves.
-Scenario repair_saturation(const Scenario& s, TuneRun& run) {
-  if (s.controller.type != ControllerType::dtqsmc) return s;
+// found so far (slow_reaching); records what was moved in run.signoff_moves. nullopt: nothing
+// moved (nothing saturates, or no slowing clears it).
+std::optional<Scenario> repair_saturation(const Scenario& s, TuneRun& run) {
+  if (s.controller.type != ControllerType::dtqsmc) return std::nullopt;
   ++run.signoff_certificates;
   int ch = saturating_channel(signoff_certificate(s));
   std::vector<int> slow;
@@ -274,7 +275,7 @@ Scenario repair_saturation(const Scenario& s, TuneRun& run) {
                                 " saturating with the reaching modes of " + names + " slowed to c = " +
                                 fmt6(kSlowestReaching) + ": the searched gains kept");
   }
-  return s;
+  return std::nullopt;
 }
 
 }  // namespace
@@ -288,8 +289,9 @@ TuneRun run_tune(const Scenario& s, const TuneRunOptions& o) {
   // The sign-off stage (header), then the outer gains again through the slowed inner loops,
   // twice at most (the outer change may move a torque again).
   for (int round = 0; round < 2 && o.certify && o.repair_saturation && !stop_requested(); ++round) {
-    const Scenario repaired = repair_saturation(run.result.tuned, run);
-    if (to_json(repaired).dump() == to_json(run.result.tuned).dump()) break;
+    const std::optional<Scenario> moved = repair_saturation(run.result.tuned, run);
+    if (!moved) break;
+    const Scenario& repaired = *moved;
     for (int c = 0; c < kChannelCount; ++c) {
       run.result.channels[c].k1 = repaired.controller.gains.k1[c];
       run.result.channels[c].objective = tune_band(repaired.controller.gains.lambda[c], repaired.controller.gains.k1[c],
