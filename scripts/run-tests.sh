@@ -5,7 +5,8 @@
 #      installed_example);
 #   2. the suite under AddressSanitizer + UndefinedBehaviorSanitizer with warnings as errors
 #      (Debian's clang-16, which also builds the libFuzzer targets), all but the tests
-#      labelled end_to_end (tests/CMakeLists.txt: they run in step 1), then each fuzz target
+#      labelled end_to_end and the test cases of that label (tests/CMakeLists.txt: they run
+#      in step 1), then each fuzz target
 #      at once for VTV_FUZZ_SECONDS (default 30) on a copy of its seed corpus.
 # VTV_QUICK=1 stops after step 1 (for a quick check while developing; CI runs all).
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"

@@ -20,7 +20,13 @@ function(vtolverify_add_test name)
   target_compile_definitions(test_${name} PRIVATE BOOST_TEST_DYN_LINK
     VTOLVERIFY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     VTOLVERIFY_EXE="$<TARGET_FILE:vtolverify>")
-  add_test(NAME ${name} COMMAND test_${name})
+  # A case labelled end_to_end (Boost.Test's label decorator: a flight-heavy case) runs in
+  # the Release suite only, like the CTest tests of that label (scripts/run-tests.sh).
+  if(VTOLVERIFY_SANITIZE)
+    add_test(NAME ${name} COMMAND test_${name} "--run_test=!@end_to_end")
+  else()
+    add_test(NAME ${name} COMMAND test_${name})
+  endif()
 endfunction()
 
 vtolverify_add_test(plant)

@@ -17,6 +17,8 @@
 #include "vtolverify/report/assess.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
+namespace utf = boost::unit_test;  // end_to_end: a flight-heavy case, run in the Release suite only
+
 using namespace vtol;
 namespace fs = std::filesystem;
 
@@ -162,7 +164,7 @@ BOOST_AUTO_TEST_CASE(verdict_rule_of_the_header) {
 // damping is so small that the lag is a large share of it; 1e-4 at 0.66). (84): stable but
 // nearly undamped, a caution; the damped gains: ok; lambda_x1 = 40 (the outer loop faster than
 // the inner one): unsafe, and assess exits 1.
-BOOST_AUTO_TEST_CASE(the_outer_loop_per_axis) {
+BOOST_AUTO_TEST_CASE(the_outer_loop_per_axis, *utf::label("end_to_end")) {
   const double g = 9.81;
   Scenario s = at(0.001);
   OuterAssessment x = judge_outer(check_gains(s), "x", ControllerType::dtqsmc);
@@ -314,7 +316,7 @@ BOOST_AUTO_TEST_CASE(files_and_figures) {
 
 // The command: exit 1 when a channel is unsafe, 0 otherwise, 2 on bad input; with the
 // certificates, the witnesses sit beside the page and never exceed a certified band.
-BOOST_AUTO_TEST_CASE(command_exit_status_and_certificates) {
+BOOST_AUTO_TEST_CASE(command_exit_status_and_certificates, *utf::label("end_to_end")) {
   const std::string exe = VTOLVERIFY_EXE;
   const fs::path d1 = scratch("cli10"), d2 = scratch("cli4");
   auto r = test::run_shell(exe + " assess --ts 0.01 --no-certify --no-tune --no-figures --out " + d1.string() + " 2>&1");
@@ -373,7 +375,7 @@ BOOST_AUTO_TEST_CASE(region_requirement_on_the_outer_axes) {
 // region): (84) is rejected (phi, theta, psi unstable under the hold), the repair is the
 // zoh-derived law with the consistent feed-forward (errata E6), meets every requirement, and
 // assessed again it is ok on every channel and outer axis.
-BOOST_AUTO_TEST_CASE(the_repair_signs_off) {
+BOOST_AUTO_TEST_CASE(the_repair_signs_off, *utf::label("end_to_end")) {
   Scenario s = at(0.01);
   s.sim.T = 10.0;
   s.requirements.spectral_radius = 0.998;

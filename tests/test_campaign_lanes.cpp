@@ -22,6 +22,8 @@
 #include "vtolverify/campaign/rows.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
+namespace utf = boost::unit_test;  // end_to_end: a flight-heavy case, run in the Release suite only
+
 using namespace vtol;
 namespace fs = std::filesystem;
 
@@ -145,7 +147,7 @@ BOOST_AUTO_TEST_CASE(rows_agree_with_the_scalar_simulator_and_analyses) {
 // campaign on 1 and 2 threads. Every unit performs the same IEEE operations
 // (docs/lanes.md), so the rows are byte-identical; the switching (sgn, worst-case) runs are
 // included, where one last-bit difference would flip a sample's switch.
-BOOST_AUTO_TEST_CASE(rows_do_not_depend_on_neighbours_width_or_threads) {
+BOOST_AUTO_TEST_CASE(rows_do_not_depend_on_neighbours_width_or_threads, *utf::label("end_to_end")) {
   const fs::path dir = scratch("independent");
   const bool vectors = widest_lanes_here() == 8;
   const Campaign c1 = small(dir, "1");

@@ -21,6 +21,8 @@
 #include "vtolverify/report/certificates.hpp"
 #include "vtolverify/report/certify.hpp"
 
+namespace utf = boost::unit_test;  // end_to_end: a flight-heavy case, run in the Release suite only
+
 using namespace vtol;
 namespace fs = std::filesystem;
 
@@ -247,7 +249,7 @@ BOOST_AUTO_TEST_CASE(a_flight_checked_against_its_certificate) {
 // horizon) is written, replays with `simulate --disturbance-table`, and that flight passes
 // `--check-certificate` against the same certify.json (an independent check of every bound,
 // from the JSON, with the tolerance ladder).
-BOOST_AUTO_TEST_CASE(the_horizon_witness_is_checked_against_its_certificate) {
+BOOST_AUTO_TEST_CASE(the_horizon_witness_is_checked_against_its_certificate, *utf::label("end_to_end")) {
   const fs::path d = fresh("horizon");
   std::string out;
   BOOST_TEST_REQUIRE(run("certify --gains paper86 --feedforward consistent --T 3 --channels z,phi,theta,psi --trials 1 "

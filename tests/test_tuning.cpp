@@ -21,6 +21,8 @@
 #include "vtolverify/report/tune.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
+namespace utf = boost::unit_test;  // end_to_end: a flight-heavy case, run in the Release suite only
+
 using namespace vtol;
 namespace fs = std::filesystem;
 
@@ -61,7 +63,7 @@ const TuneResult& band86() {
 
 }  // namespace
 
-BOOST_AUTO_TEST_CASE(tuned_gains_pass_every_counted_condition) {
+BOOST_AUTO_TEST_CASE(tuned_gains_pass_every_counted_condition, *utf::label("end_to_end")) {
   const TuneResult& r = band86();
   BOOST_TEST(r.feasible);
   const std::vector<Condition> again = check_gains(r.tuned);  // recomputed, not r.conditions
@@ -176,7 +178,7 @@ BOOST_AUTO_TEST_CASE(torque_authority_makes_a_channel_infeasible) {
   BOOST_TEST(r.channels[kChPhi].reason.find("torque_authority") != std::string::npos, r.channels[kChPhi].reason);
 }
 
-BOOST_AUTO_TEST_CASE(search_is_deterministic_for_a_seed) {
+BOOST_AUTO_TEST_CASE(search_is_deterministic_for_a_seed, *utf::label("end_to_end")) {
   const TuneOptions o{TuneObjective::band, true, 120, 9};
   const TuneResult a = tune(paper86_zoh(), o), b = tune(paper86_zoh(), o);
   for (int ax = 0; ax < 2; ++ax) {
@@ -235,7 +237,7 @@ fs::path fresh_dir(const std::string& name) {
 
 }  // namespace
 
-BOOST_AUTO_TEST_CASE(cli_tune_writes_a_scenario_the_reader_accepts) {
+BOOST_AUTO_TEST_CASE(cli_tune_writes_a_scenario_the_reader_accepts, *utf::label("end_to_end")) {
   const fs::path d = fresh_dir("cli");
   const std::string flags = " --gains paper86 --ts 0.005 --design-model zoh --T 3";
   const auto r = test::run_shell(kExe + " tune" + flags + " --objective band --budget 60 --seed 4 --figure-grid 9 --out " +
@@ -293,7 +295,7 @@ BOOST_AUTO_TEST_CASE(cli_tune_writes_a_scenario_the_reader_accepts) {
 // slower when overdamped, so the least l1 is the critically damped pair, l2 = 2 sigma / g,
 // l1 = g l2^2 / 4 (0.1030, 0.2049). The inner loop's lag and the hold move it: measured
 // 0.05 %, so 1 %.
-BOOST_AUTO_TEST_CASE(outer_gains_meet_the_requirements_at_the_gentlest_point) {
+BOOST_AUTO_TEST_CASE(outer_gains_meet_the_requirements_at_the_gentlest_point, *utf::label("end_to_end")) {
   for (Feedforward ff : {Feedforward::as_printed, Feedforward::consistent}) {
   Scenario s;
   s.sim.t_s = 0.01;
@@ -345,7 +347,7 @@ BOOST_AUTO_TEST_CASE(kept_outer_gains_stay_stable) {
 // Euler design) the default search gives z a ZOH radius of 0.660 (zoh_closed_loop, the
 // admissibility module's own derivation); asked for 0.65 it moves k_z1 until the radius is
 // within it.
-BOOST_AUTO_TEST_CASE(inner_radius_requirement_binds) {
+BOOST_AUTO_TEST_CASE(inner_radius_requirement_binds, *utf::label("end_to_end")) {
   Scenario s;
   s.sim.t_s = 0.01;
   auto z_radius = [](const TuneResult& r) {
@@ -460,7 +462,7 @@ BOOST_AUTO_TEST_CASE(signoff_stage_slows_the_saturating_channels_until_every_req
   }
 }
 
-BOOST_AUTO_TEST_CASE(cli_tune_infeasible_and_bad_input) {
+BOOST_AUTO_TEST_CASE(cli_tune_infeasible_and_bad_input, *utf::label("end_to_end")) {
   const fs::path d = fresh_dir("infeasible");
   {
     std::ofstream f(d / "weak.toml");
@@ -542,7 +544,7 @@ BOOST_AUTO_TEST_CASE(cli_max_ts_matches_a_radius_bisection) {
 // The tuned phi and theta loops keep the outer cascade stable under ZOH (outer_loop.hpp,
 // errata E27): at 10 ms with the Euler design the search's band optimum without this
 // condition made the x and y cascades grow (radius 1 + 7e-8); recomputed by check_gains.
-BOOST_AUTO_TEST_CASE(tuned_inner_loops_keep_the_cascade_stable) {
+BOOST_AUTO_TEST_CASE(tuned_inner_loops_keep_the_cascade_stable, *utf::label("end_to_end")) {
   Scenario s;
   s.sim.t_s = 0.01;
   const TuneResult r = tune(s, TuneOptions{TuneObjective::band, false, 400, 1});
