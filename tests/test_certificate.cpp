@@ -600,6 +600,137 @@ BOOST_AUTO_TEST_CASE(outer_enclosure_sums_by_a_second_method) {
   }
 }
 
+// The enclosure's tail (for all time, outer_enclosure.hpp "FOR ALL TIME") against a second
+// method: the prefix sums Hd(n) of h(m_j) from Eigen's powers of A in double, the convolution
+// of each step k >= N written as sum_r U_r (Hd(k - a_r) - Hd(k - b_r)) + U_inf Hd(k - N) +
+// U_inf h_local, and the reference's response xi_nom from the plain recursion; every step from
+// N to N + 40 M (M the tail's period, found here as the code does, far past K0) is evaluated,
+// and the tail bound must hold them all (soundness over 40 periods) and meet their maximum: with
+// U_inf above the phases' U the supremum is approached as k grows, so the far bound (the
+// geometric series, the phases' decayed share, the held reference's response) decides it, and
+// q^40 is below rounding; with no inputs the reference's response alone, an x move that ends
+// after N + 4 M (K0 is then 4 M past where it ends). Measured within 1.4e-14 relative; bounded at 1e-9
+// both ways (the doubles' rounding of 8e4-step sums). The x axis at 5 ms with a damped outer
+// loop (zeta = 1, lambda_x1 = 0.103, lambda_x2 = 0.2049), three phases of U = 1, 2, 3 over
+// N = 600 steps.
+BOOST_AUTO_TEST_CASE(outer_enclosure_tail_by_a_second_method) {
+  struct Case { bool held, inputs; };
+  for (const Case cs : {Case{true, true}, Case{false, true}, Case{false, false}}) {
+    const bool held = cs.held;
+    BOOST_TEST_CONTEXT((held ? "reference held" : "an x move to 60 s, past N + 4 M") << (cs.inputs ? "" : ", no inputs")) {
+      Scenario s = paper("paper86", 0.005);
+      s.controller.gains.lambda_x1 = 0.103;
+      s.controller.gains.lambda_x2 = 0.2049;
+      if (held) s.mission.axes[0].segments.clear();
+      else s.mission.axes[0].segments = {{13.0, 60.0, 5.0}};  // ends at step 12000, past N + 4 M = 8792
+      const long N = 600;
+      outer::AxisEnclosure enc(s, 0, N, 3, {0.0, 0.0}, true);
+      BOOST_REQUIRE(enc.has_tail());
+      const double t = s.sim.t_s, g = s.plant.g, l1 = s.controller.gains.lambda_x1, l2 = s.controller.gains.lambda_x2;
+      Eigen::Matrix2d A, I = Eigen::Matrix2d::Identity();
+      A << 1 - g * l1 * t * t / 2, t - g * l2 * t * t / 2, -g * l1 * t, 1 - g * l2 * t;
+      long M = 1;  // the least power of two with ||A^M||_inf <= 1/16
+      for (Eigen::Matrix2d P = A; P.cwiseAbs().rowwise().sum().maxCoeff() > 1.0 / 16; P = P * P) M *= 2;
+      const Eigen::RowVector2d L(-l1, -l2);
+      auto h = [t](const Eigen::RowVector2d& m) {  // int_0^t |m0 s + m1| ds
+        const double a = m(1), b = m(1) + m(0) * t;
+        if (a * b >= 0) return std::abs(a + b) * t / 2;
+        return (a * a + b * b) / (2 * std::abs(m(0)));
+      };
+      const long K = N + 40 * M;
+      struct Q { int id; Eigen::RowVector2d a, b, cref; double local; };
+      const Eigen::RowVector2d zero(0, 0), aD = L * (A - 2 * I) / (t * t), bD = L / (t * t);
+      const std::array<Q, 2> qs{Q{outer::kR, L, zero, zero, 0.0}, Q{outer::kD2, aD, bD, bD, h(bD)}};
+      // The reference's response in double (the nominal part).
+      std::vector<Eigen::Vector2d> xi(static_cast<std::size_t>(K + 1), Eigen::Vector2d::Zero());
+      std::vector<Eigen::Vector2d> delta(static_cast<std::size_t>(K + 1));
+      for (long k = 0; k <= K; ++k) {
+        const AxisSample r0 = s.mission.axes[0].at(static_cast<double>(k) * t), r1 = s.mission.axes[0].at(static_cast<double>(k + 1) * t);
+        delta[k] = Eigen::Vector2d(r1.pos - r0.pos - t * r0.vel, r1.vel - r0.vel);
+        if (k < K) xi[k + 1] = A * xi[k] - delta[k];
+      }
+      const double f = cs.inputs ? 1.0 : 0.0;  // no inputs: the reference's response alone
+      const double U[3] = {f, 2 * f, 3 * f}, U_inf = 10 * f;  // U_inf above the others: the sup is approached as k grows
+      for (int p = 0; p < 3; ++p) {
+        enc.bounds(p, U[p]);
+        enc.fix(p, U[p]);
+      }
+      const std::array<double, outer::kQuantityCount> b = enc.bounds(3, U_inf);
+      for (const Q& q : qs) {
+        std::vector<double> Hd(static_cast<std::size_t>(K + 1), 0.0);
+        Eigen::RowVector2d m = q.a;
+        for (long j = 0; j < K; ++j) {
+          Hd[j + 1] = Hd[j] + h(m);
+          m = j == 0 ? Eigen::RowVector2d(q.a * A + q.b) : Eigen::RowVector2d(m * A);
+        }
+        double want = 0;
+        for (long k = N; k < K; ++k) {
+          double v = std::abs(q.a.dot(xi[k]) + q.b.dot(xi[k - 1]) - q.cref.dot(delta[k]));
+          for (int r = 0; r < 3; ++r) v += U[r] * (Hd[k - enc.start(r)] - Hd[k - enc.start(r + 1)]);
+          v += U_inf * (Hd[k - N] + q.local);
+          want = std::max(want, v);
+        }
+        BOOST_TEST_CONTEXT("quantity " << q.id) {
+          BOOST_TEST(b[q.id] >= want * (1 - 1e-9));
+          BOOST_TEST(b[q.id] <= want * (1 + 1e-9));
+        }
+      }
+    }
+  }
+}
+
+// For all time (certificate.hpp, "FOR ALL TIME"): a loop whose outer gains are damped (zeta
+// = 1, the gentlest pair meeting a radius of 0.998 per sample at 10 ms, as `tune` chooses it)
+// is certified past its 50 s horizon, and flights of 200 s under the adversarial `worst`
+// disturbance and the scenario's sinusoids, three times the horizon, stay inside every bound
+// after the mission too (interval containment of point values; the flights reach 0.3 of the
+// S bands after 60 s, so the check has teeth). The paper's (86), nearly undamped, gets no tail,
+// with the reason; with the clock horizon at 0 the tail is not tried, and the bands proven for
+// all time contain the horizon's (a hull).
+BOOST_AUTO_TEST_CASE(a_damped_loop_is_certified_for_all_time, *boost::unit_test::label("end_to_end")) {
+  Scenario s = paper("paper86", 0.01);
+  s.controller.design_model = DesignModel::zoh;
+  Gains& G = s.controller.gains;
+  G.lambda_x1 = G.lambda_y1 = 0.004086, G.lambda_x2 = G.lambda_y2 = 0.04082;
+  G.lambda = {25, 50, 45, 47.5};  // z, phi, theta, psi
+  G.k1 = {0.009876, 0.7968, 0.8068, 0.02704};
+  G.k2 = {0.9876, 2.302, 3.308, 2.704};
+  const Certificate cert = certify(s, {0, 1, 2, 3});
+  BOOST_TEST_REQUIRE(cert.T_all == CertifyOptions{}.clock_horizon, cert.all_time);
+  for (const ChannelCertificate& cc : cert.channels) {
+    BOOST_TEST_REQUIRE(cc.status == "certified", cc.reason);
+    if (cc.reads_outer_loop) BOOST_TEST(cc.until == cert.T_all);
+  }
+  CertifyOptions no_tail;
+  no_tail.clock_horizon = 0.0;
+  const Certificate horizon_only = certify(s, {0, 1, 2, 3}, no_tail);
+  BOOST_TEST(horizon_only.T_all == 0.0);
+  BOOST_TEST(horizon_only.all_time.find("not asked for") != std::string::npos, horizon_only.all_time);
+  for (int c = 0; c < 4; ++c) BOOST_TEST(*cert.channels[c].band >= *horizon_only.channels[c].band);
+  for (const DistKind kind : {DistKind::worst, DistKind::sine}) {
+    Scenario f = s;
+    f.sim.T = 200.0;
+    if (kind == DistKind::worst) {
+      for (int c = 0; c < 4; ++c) f.disturbance.ch[c].kind = DistKind::worst, f.disturbance.ch[c].amplitude = cert.channels[c].inputs[0];
+    }
+    const Trajectory tr = simulate(f);
+    BOOST_TEST_REQUIRE((tr.status == RunStatus::ok));
+    const FlightRatio r = flight_ratio(cert, tr, f);
+    BOOST_TEST(!r.leaves(), r.bound << " at " << r.t << " s: " << r.ratio);
+    double late = 0;  // the largest |S| / band after 60 s, over the channels reading the outer loop
+    for (const Sample& m : tr.samples) {
+      for (int c = 0; m.t > 60.0 && c < 3; ++c) late = std::max(late, std::abs(m.ctrl.S[c]) / *cert.channels[c].band);
+    }
+    BOOST_TEST_MESSAGE("all time: " << r.bound << " ratio " << r.ratio << ", |S| / band after 60 s " << late);
+    BOOST_TEST(late > 0.3);
+  }
+  Scenario paper86 = paper("paper86", 0.005);
+  paper86.sim.T = 5.0;
+  const Certificate undamped = certify(paper86, {kChPhi});
+  BOOST_TEST(undamped.T_all == 0.0);
+  BOOST_TEST(undamped.all_time.find("decays too slowly") != std::string::npos, undamped.all_time);
+}
+
 // The nominal flight's outer loop inside the enclosure, quantity by quantity: interval
 // containment of point values (the enclosure is the reference's exact response plus the sums;
 // the flight is one member of the set it bounds), at (86), 1 ms, over the paper's 50 s.

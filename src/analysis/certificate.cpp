@@ -830,9 +830,10 @@ bool close_phase(int p, std::array<ChannelData, 4>& ch, const PhaseContext& cx, 
   Env X = run.bound;
   OuterEnvelope O = run.outer;
   const double inf = std::numeric_limits<double>::infinity(), t_s = cx.s.sim.t_s;
-  const double A_ff = cx.enc ? mission_acc_bound(cx.s.mission.axes[2], static_cast<double>(cx.enc->front().start(p)) * t_s,
-                                                 static_cast<double>(cx.enc->front().start(p + 1) + 1) * t_s)
-                             : mission_acc_bound(cx.s.mission.axes[2], -inf, inf);
+  const outer::AxisEnclosure* e0 = cx.enc ? &cx.enc->front() : nullptr;  // p = phases(): the tail, to all time
+  const double A_ff = e0 ? mission_acc_bound(cx.s.mission.axes[2], static_cast<double>(e0->start(p)) * t_s,
+                                             p < e0->phases() ? static_cast<double>(e0->start(p + 1) + 1) * t_s : inf)
+                         : mission_acc_bound(cx.s.mission.axes[2], -inf, inf);
   Step st;
   OuterEnvelope On;
   OuterInputs in;
@@ -936,6 +937,30 @@ PhasedRun run_phases(std::array<ChannelData, 4> ch, const PhaseContext& cx, int 
     run.closed = p + 1;
   }
   return run;
+}
+
+// The tail phase after the closed phases of `run` (certificate.hpp, "FOR ALL TIME"): the
+// instants' and the references' rounding taken over the clock horizon. Returns why it did not
+// close (empty: closed, and run's bounds are the hull with the tail's).
+std::string close_tail(std::array<ChannelData, 4> ch, const PhaseContext& cx, PhasedRun& run, int& iterations,
+                       double clock) {
+  for (const outer::AxisEnclosure& a : *cx.enc) {
+    if (!a.has_tail()) return a.tail_why();
+  }
+  PhaseContext tail = cx;
+  tail.mission = mission_envelope(cx.s, clock);
+  RoundingCache cache;
+  tail.rounding = &cache;
+  for (ChannelData& d : ch) d.eta = tail.mission.eta;
+  ch[kChZ].ref_speed = tail.mission.ref_vel[2].hi;
+  PhasedRun trial = run;
+  if (!close_phase(cx.enc->front().phases(), ch, tail, trial, iterations)) {
+    run.culprit = trial.culprit, run.saturation = trial.saturation;  // the bounds stay the horizon's
+    return trial.why.empty() ? "the tail phase did not close" : "the tail phase: " + trial.why;
+  }
+  trial.closed = run.closed;
+  run = trial;
+  return {};
 }
 
 // sup over the initial box and over k >= 0 of |l A^k x(0)|, per direction of ChannelSums, with
@@ -1113,8 +1138,9 @@ std::optional<std::array<outer::AxisEnclosure, 2>> outer_enclosures(const std::a
     return std::nullopt;
   }
   const InitialBox b = o.initial_box ? *o.initial_box : InitialBox{};
-  return std::array<outer::AxisEnclosure, 2>{outer::AxisEnclosure(s, 0, steps, o.phases, {b.x, b.x_dot}),
-                                             outer::AxisEnclosure(s, 1, steps, o.phases, {b.y, b.y_dot})};
+  const bool tail = o.clock_horizon > 0.0;
+  return std::array<outer::AxisEnclosure, 2>{outer::AxisEnclosure(s, 0, steps, o.phases, {b.x, b.x_dot}, tail),
+                                             outer::AxisEnclosure(s, 1, steps, o.phases, {b.y, b.y_dot}, tail)};
 }
 
 // The bounds of what a flight logs (flown_rounding.hpp): each logged quantity is computed in
@@ -1217,7 +1243,7 @@ ChannelCertificate channel_certificate(int c, const std::array<ChannelData, 4>& 
     cc.remainder_part = *cc.band - cc.disturbance_part;  // with a box, the start's response among it
   }
   cc.status = "certified";
-  cc.until = cc.reads_outer_loop ? cert.T_cert : std::numeric_limits<double>::infinity();
+  cc.until = !cc.reads_outer_loop ? std::numeric_limits<double>::infinity() : cert.T_all > 0.0 ? cert.T_all : cert.T_cert;
   if (cc.reads_outer_loop && run.closed < cert.phases) {
     cc.status = "certified up to T_cert";
     cc.reason = "the proof ends at T_cert = " + fmt(cert.T_cert, "s") + " of " + fmt(cert.T, "s") + ": " + run.why;
@@ -1285,6 +1311,17 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
     if (run.closed > 0 || run.culprit < 0) break;
     undecided[run.culprit] = run.why;  // the first phase failed on this channel's check
   }
+  if (!cx.enc) {
+    cert.all_time = "no channel reading the outer loop is bounded";
+  } else if (run.closed < cert.phases) {
+    cert.all_time = "the proof ends before T";
+  } else if (!(o.clock_horizon > cert.T)) {
+    cert.all_time = "not asked for (clock horizon " + fmt(o.clock_horizon, "s") + ")";
+  } else {
+    cert.all_time = close_tail(ch, cx, run, cert.iterations, o.clock_horizon);
+    if (cert.all_time.empty()) cert.T_all = o.clock_horizon;
+    if (run.saturation && run.culprit >= 0) cert.saturating.push_back(run.culprit);
+  }
   // How far the outer loop's enclosure, and with it every channel reading it, is proven: 0 when
   // it is not built (no channel reading it can be bounded, or none is asked for).
   cert.T_cert = !cx.enc ? 0.0
@@ -1297,7 +1334,8 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
   const std::array<double, 4> exact = exact_bands(ch, cx, run);
   for (int c : channels) cert.channels.push_back(channel_certificate(c, ch, undecided[c], run, cert, euler, cx.mission, exact[c]));
   cert.horizon = "every sample t_k <= T = " + fmt(cert.T, "s") + " of the flight (t_k < T_cert where the proof ends "
-                 "earlier; for all time for a channel that reads no other), the flight starting " +
+                 "earlier; " + (cert.T_all > 0.0 ? "t_k <= T_all = " + fmt(cert.T_all, "s") + " after the mission, "
+                 "the outer loop proven to decay; " : "") + "for all time for a channel that reads no other), the flight starting " +
                  std::string(box ? "anywhere in the initial box (the reaching phase included)"
                                  : "on the reference (on the surface: reaching step 0)") +
                  "; between samples no bound is given";
@@ -1351,6 +1389,8 @@ nlohmann::json to_json(const Certificate& c) {
   }
   j["T"] = c.T;
   j["T_cert"] = c.T_cert;
+  j["T_all"] = c.T_all;
+  j["all_time"] = c.T_all > 0.0 ? "proven" : c.all_time;
   j["phases"] = c.phases;
   j["iterations"] = c.iterations;
   nlohmann::json sat = nlohmann::json::array();

@@ -54,6 +54,31 @@ double abs_spectral_radius(const Mat& A) {
   return (a + d) / 2 + std::sqrt((a - d) * (a - d) / 4 + b * c);
 }
 
+// ||A||_inf (the largest row sum of |A|), rounded up.
+double inf_norm_up(const Mat& A) { return std::max((abs(A.a11) + abs(A.a12)).upper(), (abs(A.a21) + abs(A.a22)).upper()); }
+Ball norm1(const Row& m) { return abs(m.x) + abs(m.y); }
+
+// The tail's period (header, "FOR ALL TIME"): the least power of two M <= 2^20 with
+// q = ||A^M||_inf <= 1/16, or 0 when there is none.
+long decay_period(const Mat& A, double& q) {
+  Mat P = A;
+  for (long M = 1; M <= (1L << 20); M *= 2, P = P * P) {
+    q = inf_norm_up(P);
+    if (q <= 1.0 / 16.0) return M;
+  }
+  return 0;
+}
+
+// The least step k >= 1 from whose predecessor on the axis's reference is held: the flown
+// instant fl((k - 1) t_s) at or after every segment's end, so that Delta(j) = 0 for j >= k - 1.
+long held_from(const AxisPlan& axis, double t_s) {
+  double t_end = 0.0;
+  for (const Segment& seg : axis.segments) t_end = std::max(t_end, seg.t_end);
+  long k = std::max(1L, static_cast<long>(t_end / t_s));
+  while (static_cast<double>(k - 1) * t_s < t_end) ++k;
+  return k;
+}
+
 // A = I + [0 t_s; 0 0] + (b1, b2)^T g_s L (header).
 Mat feedback_map(const Ball& T, const Ball& b1, const Ball& b2, const Ball& gs, const Row& L) {
   const Ball one(1.0);
@@ -115,16 +140,30 @@ Model model(const Scenario& s, int axis) {
 
 }  // namespace
 
-AxisEnclosure::AxisEnclosure(const Scenario& s, int axis, long steps, int phases, std::array<double, 2> xi0) {
+AxisEnclosure::AxisEnclosure(const Scenario& s, int axis, long steps, int phases, std::array<double, 2> xi0,
+                             bool all_time) {
   if (steps < 1 || phases < 1) throw std::invalid_argument("outer enclosure: at least one step and one phase");
   phases = static_cast<int>(std::min<long>(phases, steps));
   for (int p = 0; p <= phases; ++p) start_.push_back(steps * p / phases);
-  U_.assign(phases, 0.0);
-  R_.assign(phases, 0.0);
+  U_.assign(phases + 1, 0.0);  // the last: the tail's
+  R_.assign(phases + 1, 0.0);
   const Model md = model(s, axis);
   const Mat& A = md.A;
   const std::array<Coef, kQuantityCount>& cf = md.cf;
-  const Ball T(s.sim.t_s);
+  double q_tail = 1.0;
+  long M = 0;
+  if (all_time) {
+    M = decay_period(A, q_tail);
+    if (M > 0) {
+      tail_why_.clear();
+      K0_ = std::max(steps, held_from(s.mission.axes[axis], s.sim.t_s)) + 4 * M;  // 4 periods: decayed by q^4
+    } else {
+      tail_why_ = "the outer loop decays too slowly for a bound for all time: ||A^M||_inf > 1/16 at M = 2^20 steps";
+    }
+  }
+  const long len = has_tail() ? K0_ + M : steps;  // the sums' explicit terms
+  const long explicit_steps = has_tail() ? K0_ : steps;
+  const Ball T(s.sim.t_s), two(2.0);
   const bool euler_plant = s.sim.plant == PlantKind::euler;
   // The support function of one step's input set per unit bound of |u| (header).
   auto support = [&](const Row& m) {
@@ -133,49 +172,58 @@ AxisEnclosure::AxisEnclosure(const Scenario& s, int axis, long steps, int phases
   // An input of e alone per unit bound (direction (1, 0)): the Euler plant's position rounding,
   // the hybrid plant's flow over an interval t_s + eta (certificate.cpp).
   auto support_e = [](const Row& m) { return abs(m.x); };
+  const Ball c_h = euler_plant ? T : max(T * T / two, T);  // h(m) <= c_h ||m||_1
+  const Ball geo = Ball(q_tail) / (Ball(1.0) - Ball(q_tail));
   std::array<std::vector<double>, kQuantityCount> initial;  // sup |F| of A^k xi(0) over the box, per step
+  std::array<Ball, kQuantityCount> m_max;  // max over 1 <= n <= M of ||m_n||_1 (the tail)
   for (int q = 0; q < kQuantityCount; ++q) {
     Series& S = q_[q];
     const Coef& c = cf[q];
     S.local = (support(c.cw) + abs(c.cu)).upper();
     S.local_e = support_e(c.cw).upper();
-    S.H_up.resize(steps + 1);
-    S.H_lo.resize(steps + 1);
-    S.He_up.resize(steps + 1);
-    S.He_lo.resize(steps + 1);
-    Ball H, He;
+    S.H_up.resize(len + 1);
+    S.H_lo.resize(len + 1);
+    S.He_up.resize(len + 1);
+    S.He_lo.resize(len + 1);
+    Ball H, He, last_period;         // last_period: the sum of ||m_n||_1 over [K0, K0 + M)
     Row m = c.a;                   // m_0 = a
     const Row next = c.a * A + c.b;  // m_j = (a A + b) A^(j-1), j >= 1
     constexpr long kAnchor = 1024;   // m_j afresh from A^(j-1) by squaring every kAnchor steps
     const Ball box0(xi0[0]), box1(xi0[1]);
-    initial[q].resize(xi0[0] > 0.0 || xi0[1] > 0.0 ? steps : 0);
-    for (long j = 0; j <= steps; ++j) {
+    initial[q].resize(xi0[0] > 0.0 || xi0[1] > 0.0 ? explicit_steps : 0);
+    for (long j = 0; j <= len; ++j) {
       S.H_up[j] = H.upper();
       S.H_lo[j] = H.lower();
       S.He_up[j] = He.upper();
       S.He_lo[j] = He.lower();
-      if (j == steps) break;
-      if (!initial[q].empty()) {
+      if (j == len) break;
+      if (!initial[q].empty() && j < explicit_steps) {
         const Row h = j == 0 ? c.a + c.b : m;  // the direction of xi(0) in F(j)
         initial[q][static_cast<std::size_t>(j)] = (abs(h.x) * box0 + abs(h.y) * box1).upper();
       }
+      if (has_tail() && j >= 1 && j <= M) m_max[q] = max(m_max[q], norm1(m));
+      if (has_tail() && j >= K0_) last_period += norm1(m);
       H += support(m);
       He += support_e(m);
       m = j == 0 ? next : (j % kAnchor == 0 ? next * power(A, j) : m * A);
+    }
+    if (has_tail()) {  // the terms from K0 + M on, by the geometric series (header)
+      S.H_inf = (H + c_h * geo * last_period).upper();
+      S.He_inf = (He + geo * last_period).upper();
     }
   }
   // The reference's response, xi_nom(k+1) = A xi_nom(k) - Delta(k), and each |F_nom(k)|: a
   // recursion, so its radius grows like |A|'s spectral radius to the k-th power; the midpoints
   // carry that many more bits.
-  for (Series& S : q_) S.nom.resize(steps);
-  const double growth = static_cast<double>(steps) * std::log2(std::max(1.0, abs_spectral_radius(A)));
+  for (Series& S : q_) S.nom.resize(explicit_steps);
+  const double growth = static_cast<double>(explicit_steps) * std::log2(std::max(1.0, abs_spectral_radius(A)));
   const Ball::Precision bits(Ball::kPrec + static_cast<long>(std::min(growth, 8192.0)) + 64);
   const Model fine = model(s, axis);  // A and the coefficients again, at these bits
   const AxisPlan& plan = s.mission.axes[axis];
   Row xi, xi_prev;  // xi_nom(k), xi_nom(k-1): 0 at k = 0 (the flight starts on the reference)
   Ball pos, vel, pos1, vel1;
   reference_at(plan, 0.0, pos, vel);
-  for (long k = 0; k < steps; ++k) {
+  for (long k = 0; k < explicit_steps; ++k) {
     reference_at(plan, static_cast<double>(k + 1) * s.sim.t_s, pos1, vel1);  // t_{k+1} as simulate() forms it
     const Row delta{pos1 - pos - Ball(s.sim.t_s) * vel, vel1 - vel};
     for (int q = 0; q < kQuantityCount; ++q) {
@@ -188,11 +236,16 @@ AxisEnclosure::AxisEnclosure(const Scenario& s, int axis, long steps, int phases
     pos = pos1;
     vel = vel1;
   }
+  if (has_tail()) {  // k >= K0: m_(k - K0 + 1) xi_nom(K0 - 1) and m_k xi(0) (header)
+    const Ball sup_xi = max(abs(xi_prev.x), abs(xi_prev.y)) + Ball(std::max(xi0[0], xi0[1]));
+    for (int q = 0; q < kQuantityCount; ++q) q_[q].far_nom = (m_max[q] * sup_xi).upper();
+  }
 }
 
 void AxisEnclosure::prepare(int p) {
   if (prepared_ == p) return;
-  const long a = start_[p], b = start_[p + 1];
+  if (p == phases() && !has_tail()) throw std::logic_error("outer enclosure: no tail phase (" + tail_why_ + ")");
+  const long a = start_[p], b = end(p);
   for (int q = 0; q < kQuantityCount; ++q) {
     const Series& S = q_[q];
     std::vector<double>& fx = fixed_part_[q];
@@ -228,9 +281,22 @@ std::array<double, kQuantityCount> AxisEnclosure::bounds(int p, double U_p, doub
       if (R_p > 0.0) v = add_up(v, mul_up(R_p, own_sum_e_[q][i]));
       best = std::max(best, v);
     }
+    if (p == phases()) best = std::max(best, far_bound(q, U_p, R_p));
     out[q] = best;
   }
   return out;
+}
+
+// The tail's bound over the steps k >= K0 (header, "FOR ALL TIME").
+double AxisEnclosure::far_bound(int q, double U_p, double R_p) const {
+  const Series& S = q_[q];
+  const long n = K0_ - start_[phases()];
+  const double U_max = *std::max_element(U_.begin(), U_.end() - 1), R_max = *std::max_element(R_.begin(), R_.end() - 1);
+  double v = add_up(S.far_nom, mul_up(U_max, sub_up(S.H_inf, S.H_lo[n])));
+  if (R_max > 0.0) v = add_up(v, mul_up(R_max, sub_up(S.He_inf, S.He_lo[n])));
+  v = add_up(v, mul_up(U_p, add_up(S.H_inf, S.local)));
+  if (R_p > 0.0) v = add_up(v, mul_up(R_p, add_up(S.He_inf, S.local_e)));
+  return v;
 }
 
 void AxisEnclosure::fix(int p, double U_p, double R_p) {

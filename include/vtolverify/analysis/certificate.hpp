@@ -147,8 +147,12 @@
 // exact_band the exact-arithmetic law's at the same envelope (invariant for it too: the map is
 // monotone in the inputs). Not modelled: the integrator's truncation error in the flights
 // compared against the bound (the tolerance ladder's).
+// FOR ALL TIME: where every phase closed and the outer loop is proven to decay, a tail phase
+// (outer_enclosure.hpp) bounds every sample after T with one candidate, closed by the same
+// fixed point: the hull of all bounds is then an invariant set of the loop from T on, under
+// every admissible disturbance, with the reference held after the mission.
 // A certified bound holds at every sample t_k <= T of the flight (t_k < T_cert when certified up
-// to T_cert; for all time for a channel that reads no other: psi with w_psi = 0), from the
+// to T_cert; t_k <= T_all with the tail; for all time for a channel that reads no other: psi with w_psi = 0), from the
 // start on the reference (reaching step 0) or, with a box, from any start in it, the reaching
 // phase included; between samples it is not given.
 #include <array>
@@ -205,6 +209,11 @@ struct CertifyOptions {
   double tail_tolerance = 1e-12;       // ||A^M||_inf at which the sum is cut (its tail bounded)
   long max_terms = 200000;             // M at most; beyond it the channel is undecided
   int max_iterations = 60;             // of the envelope's fixed point
+  // For all time (an extension beyond the paper, outer_enclosure.hpp "FOR ALL TIME"): once
+  // every phase of [0, T] closed, one more phase covers every sample after T where the outer
+  // loop is proven to decay. Its bounds are uniform in k; this horizon (s) bounds only the
+  // flight computer's rounding of the instants fl(k t_s) and of the references. 0: not tried.
+  double clock_horizon = 1e5;
 };
 
 // Bounds of the outer loop's outputs for phi_d (index 0, the y axis) and theta_d (1, x), SI.
@@ -295,6 +304,10 @@ struct Certificate {
   const OuterEnvelope& logged_outer() const { return outer_logged ? *outer_logged : outer; }
   std::array<double, 2> max_angle{};  // certified max |phi|, |theta| within the flight (rad)
   double T = 0, T_cert = 0;        // the horizon asked for, and how far the outer loop's proof reaches (s; 0: not built)
+  // Beyond T: the clock horizon when the tail phase closed (every sample t_k up to it is
+  // certified; the channels reading the outer loop say `until` = T_all), else 0 and why not.
+  double T_all = 0;
+  std::string all_time;
   std::optional<InitialBox> initial_box;  // the initial set certified (none: on the reference)
   int phases = 0;                  // of the horizon
   std::array<double, 4> nominal_max_abs_S{};  // the scenario's own flight, every sample

@@ -69,7 +69,25 @@
 // and on the Euler plant with the Euler design P = 0 in exact arithmetic (the prediction is the
 // plant's step); the flown loop's P is the plant step's and the thrust's rounding
 // (certificate.cpp, outer_inputs and close_phase).
+//
+// FOR ALL TIME (an extension beyond the paper: an invariant set of the damped outer loop).
+// One more phase, the tail, covers every step k >= N = steps with one bound U_inf of |u|.
+// It exists when A is proven to decay: q = ||A^M||_inf <= 1/16 in balls for a power of two
+// M <= 2^20. Then for n >= 1, m_(n+M) = m_n A^M, so ||m_(n+iM)||_1 <= ||m_n||_1 q^i, and with
+// h(m) <= c_h ||m||_1 (c_h = max(t_s^2 / 2, t_s) hybrid, t_s Euler plant) the whole sum is
+//   H_inf = H(K0 + M) + c_h q / (1 - q) sum_(n in [K0, K0 + M)) ||m_n||_1
+// (He_inf the same with c_h = 1). The sums are stored explicitly up to K0 + M, K0 = 4M past
+// the later of N and the step from which the reference is held (Delta = 0: the mission's last
+// segment ended), so that what follows has decayed by q^4 before the crude bound below takes
+// over. For k >= K0 the reference's response is m_(k - K0 + 1) xi_nom(K0 - 1), and
+// the initial box's m_k xi(0), each at most max_(1 <= n <= M) ||m_n||_1 times the vector's
+// sup norm. The phases before the tail reach a step k >= K0 through the steps [k - N, k) of the
+// impulse response: at most U_max (H_inf - H(K0 - N)). So the tail's bound is the largest of the
+// explicit steps [N, K0) and that far bound, plus U_inf (H_inf + local) (+ R_inf likewise).
+// Every operation is outward rounded as above. Uniform in k: the certificate's clock horizon
+// (certificate.hpp) bounds only the flight computer's rounding of the sample instants.
 #include <array>
+#include <string>
 #include <vector>
 
 #include "vtolverify/model/scenario.hpp"
@@ -86,11 +104,17 @@ class AxisEnclosure {
   /// xi0: half-widths of the initial (e, e_dot) box (m, m/s); 0: the flight starts on the
   /// reference. The response A^k xi(0) (xi(-1) = xi(0): the law's first rate is 0) is added to
   /// the reference's, |m_k| |xi0| with m_k the lag direction of step k (a + b at k = 0).
-  AxisEnclosure(const Scenario& s, int axis, long steps, int phases, std::array<double, 2> xi0 = {0.0, 0.0});
+  /// all_time: also build the tail (header, "FOR ALL TIME"), when A is proven to decay.
+  AxisEnclosure(const Scenario& s, int axis, long steps, int phases, std::array<double, 2> xi0 = {0.0, 0.0},
+                bool all_time = false);
 
-  int phases() const { return static_cast<int>(start_.size()) - 1; }
+  int phases() const { return static_cast<int>(start_.size()) - 1; }  // the finite ones
   long start(int p) const { return start_[p]; }  // first step of phase p; start(phases()) = steps
-  /// Upper bounds of |F| over the steps of phase p for each quantity, given |u| <= U_p over
+  /// The tail phase, index phases(), covering every step k >= steps: built, or why not.
+  bool has_tail() const { return tail_why_.empty(); }
+  const std::string& tail_why() const { return tail_why_; }
+  /// Upper bounds of |F| over the steps of phase p (p = phases(): the tail, every step from
+  /// `steps` on) for each quantity, given |u| <= U_p over
   /// phase p and the fixed bounds of the phases before it. Requires fixed(p - 1). R_p (m): a
   /// bound of an input of e alone per step, the direction (1, 0) of xi, summed with the support
   /// |m1|: on the Euler plant its step's rounding of the position (the velocity's enters as u
@@ -107,12 +131,18 @@ class AxisEnclosure {
     std::vector<double> H_up, H_lo;  // prefix sums of h(m_j), j < n, outward rounded
     std::vector<double> He_up, He_lo;  // the same of |m_j1| (the Euler plant's position rounding)
     double local_e = 0;
-    std::vector<double> nom;         // |F_nom(k)| rounded up, k < steps
+    std::vector<double> nom;         // |F_nom(k)| rounded up, k < steps (k < K0 with the tail)
     double local = 0;                // h(c_w) + |c_u|, rounded up
+    double H_inf = 0, He_inf = 0;    // the whole sums (the tail's, upper bounds)
+    double far_nom = 0;              // sup over k >= K0 of |F_nom(k)| and the box's response
   };
   void prepare(int p);  // the fixed part and phase p's own sum, per step of phase p
+  double far_bound(int q, double U_p, double R_p) const;  // the tail's, over the steps k >= K0
+  long end(int p) const { return p < phases() ? start_[p + 1] : K0_; }  // the explicit steps' end
   std::array<Series, kQuantityCount> q_;
   std::vector<long> start_;
+  std::string tail_why_ = "not asked for";
+  long K0_ = 0;  // the tail's explicit steps are [steps, K0)
   std::vector<double> U_, R_;  // the fixed phases' input bounds
   int prepared_ = -1;
   std::array<std::vector<double>, kQuantityCount> fixed_part_, own_sum_, own_sum_e_;
