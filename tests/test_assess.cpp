@@ -81,9 +81,16 @@ BOOST_AUTO_TEST_CASE(verdict_rule_of_the_header) {
   c.certificate->verdict = "holds (certified)";
   c.certificate->certificate.status = "certified";
   c.certificate->certificate.band = 1.05e-3;  // within band_ratio 1.1 of the band 1e-3
+  c.certificate->certificate.reason = "the outer loop decays too slowly for a bound for all time";
+  judge_channel(c, f, true);  // over [0, T] only: no sign-off
+  BOOST_TEST(c.verdict == "caution");
+  BOOST_TEST(c.reason.find("not after it: the outer loop decays too slowly") != std::string::npos, c.reason);
+  c.certificate->certificate.all_time = true;
+  c.certificate->certificate.reason.clear();
   judge_channel(c, f, true);
   BOOST_TEST(c.verdict == "ok");
   BOOST_TEST(c.reason.find("(1.05x)") != std::string::npos, c.reason);
+  BOOST_TEST(c.reason.find("certified for all time") != std::string::npos, c.reason);
   c.certificate->certificate.band = 1.2e-3;  // beyond it: graded by the ratio
   judge_channel(c, f, true);
   BOOST_TEST(c.verdict == "caution");

@@ -63,6 +63,38 @@ const TuneResult& band86() {
 
 }  // namespace
 
+// The sign-off's all_time requirement (tune.hpp), on certificates made by hand: met when the
+// tail phase closed (T_all > 0) or no channel reads the outer loop; not met, with the
+// certificate's reason, when it did not; not evaluated when the horizon is not certified.
+BOOST_AUTO_TEST_CASE(all_time_requirement_reads_the_tail) {
+  Scenario s;
+  s.requirements.region = 0.0;
+  Certificate c;
+  c.T = 50.0;
+  ChannelCertificate phi;
+  phi.channel = kChPhi, phi.status = "certified", phi.reads_outer_loop = true, phi.band = 1e-3;
+  c.channels = {phi};
+  c.all_time = "the outer loop decays too slowly for a bound for all time";
+  auto all_time = [&](const Certificate& cert) {
+    for (const RequirementCheck& r : signoff_requirements(s, cert, std::nullopt)) {
+      if (r.key == "all_time") return r;
+    }
+    BOOST_FAIL("no all_time requirement");
+    return RequirementCheck{};
+  };
+  RequirementCheck r = all_time(c);
+  BOOST_TEST(r.evaluated);
+  BOOST_TEST(!r.met);
+  BOOST_TEST(r.note.find("decays too slowly") != std::string::npos, r.note);
+  c.T_all = 1e5;
+  BOOST_TEST(all_time(c).met);
+  c.T_all = 0.0;
+  c.channels[0].reads_outer_loop = false;  // psi with w_psi = 0: all time by itself
+  BOOST_TEST(all_time(c).met);
+  c.channels[0].status = "undecided";
+  BOOST_TEST(!all_time(c).evaluated);
+}
+
 BOOST_AUTO_TEST_CASE(tuned_gains_pass_every_counted_condition, *utf::label("end_to_end")) {
   const TuneResult& r = band86();
   BOOST_TEST(r.feasible);

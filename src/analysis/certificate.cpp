@@ -1244,6 +1244,7 @@ ChannelCertificate channel_certificate(int c, const std::array<ChannelData, 4>& 
   }
   cc.status = "certified";
   cc.until = !cc.reads_outer_loop ? std::numeric_limits<double>::infinity() : cert.T_all > 0.0 ? cert.T_all : cert.T_cert;
+  cc.all_time = !cc.reads_outer_loop || cert.T_all > 0.0;
   if (cc.reads_outer_loop && run.closed < cert.phases) {
     cc.status = "certified up to T_cert";
     cc.reason = "the proof ends at T_cert = " + fmt(cert.T_cert, "s") + " of " + fmt(cert.T, "s") + ": " + run.why;
@@ -1360,6 +1361,7 @@ nlohmann::json to_json(const Certificate& c) {
                              {"torque_bound", opt(cc.torque_bound)},
                              {"until", cc.band && !all_time ? nlohmann::json(cc.until) : nlohmann::json(nullptr)},
                              {"for_all_time", cc.band.has_value() && all_time},
+                             {"after_the_mission", cc.band.has_value() && cc.all_time},
                              {"reason", cc.reason},
                              {"reads_outer_loop", cc.reads_outer_loop},
                              {"spectral_radius", cc.spectral_radius},

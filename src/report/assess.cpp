@@ -121,6 +121,7 @@ std::string certificate_caution(const ChannelAssessment& c) {
   const double allowed = c.band_ratio * *c.band;
   if (cc.status == "undecided" || !cc.band) return "the certificate is undecided: " + cc.reason;
   if (cc.status != "certified") return "the certificate holds only " + cc.status + ": " + cc.reason;
+  if (!cc.all_time) return "the certificate holds over the horizon, not after it: " + cc.reason;
   // A witness is a lower bound of the supremum, which the certified band bounds from above (a
   // witness above it is a contradiction, judged before): it can exceed the band only when the
   // certified band does, and then it says how much of that is real.
@@ -177,7 +178,7 @@ void judge_channel(ChannelAssessment& c, const AssessFlight& hybrid, bool certif
                "the hybrid flight stays within " + fmt(std::max(q.max_abs_after_reaching, 0.0) / *c.band, "%.4g") + "x " +
                which + " " + num(c.band) + " " + unit_of(c.channel);
     if (certified && c.certificate && c.certificate->certificate.band) {
-      c.reason += "; certified over the whole horizon, no actuator saturating, band " + num(*c.certificate->certificate.band) +
+      c.reason += "; certified for all time, no actuator saturating, band " + num(*c.certificate->certificate.band) +
                   " (" + fmt(*c.certificate->certificate.band / *c.band, "%.4g") + "x)";
     }
   }
@@ -263,7 +264,11 @@ Assessment run_assessment(const Scenario& s, const AssessOptions& o) {
     co.falsifier.budget = o.falsifier_budget;
     co.falsifier.threads = std::max(1, o.threads);
     a.certify = run_certify(h, co);
-    for (const ChannelVerdict& v : a.certify->channels) a.channels[static_cast<std::size_t>(v.channel)].certificate = v;
+    for (const ChannelVerdict& v : a.certify->channels) {
+      std::optional<ChannelVerdict>& slot = a.channels[static_cast<std::size_t>(v.channel)].certificate;
+      slot = v;
+      if (!v.certificate.all_time && v.certificate.reason.empty()) slot->certificate.reason = a.certify->certificate.all_time;
+    }
     a.interrupted = a.certify->interrupted;
     if (s.requirements.region > 0.0 && !stop_requested()) {
       CertifyOptions box;

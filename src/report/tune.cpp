@@ -84,10 +84,11 @@ const Condition* find(const std::vector<Condition>& conds, const Condition& like
 
 std::vector<RequirementCheck> signoff_requirements(const Scenario& s, const std::optional<Certificate>& cert,
                                                    const std::optional<Certificate>& region) {
-  std::vector<RequirementCheck> out(3);
+  std::vector<RequirementCheck> out(4);
   out[0].key = "certificate";
   out[1].key = "saturation";
   out[2].key = "region";
+  out[3].key = "all_time";
   if (!cert) {
     for (RequirementCheck& r : out) {
       r.evaluated = false;
@@ -110,7 +111,25 @@ std::vector<RequirementCheck> signoff_requirements(const Scenario& s, const std:
   }
   c.met = c.value >= 1.0;
   c.slack = c.value - 1.0;
-  if (c.met) c.note = "every channel certified over [0, " + fmt6(cert->T) + "] s (not for all time: no invariant set is built)";
+  if (c.met) c.note = "every channel certified over [0, " + fmt6(cert->T) + "] s";
+  // all_time: the tail phase closed (certificate.hpp, "FOR ALL TIME"), where a channel reads the outer loop.
+  RequirementCheck& a = out[3];
+  a.relation = ">=";
+  a.required = 1.0;
+  bool reads = false;
+  for (const ChannelCertificate& cc : cert->channels) reads = reads || cc.reads_outer_loop;
+  if (!c.met) {
+    a.evaluated = false;
+    a.note = "not evaluated: a channel is not certified over the horizon (" + c.loop + ")";
+  } else {
+    a.met = !reads || cert->T_all > 0.0;
+    a.value = a.met ? 1.0 : 0.0;
+    a.slack = a.met ? 0.0 : -1.0;
+    a.note = !reads ? "no channel reads the outer loop"
+             : a.met ? "every channel certified for all time after the mission (t_k <= " + fmt6(cert->T_all) +
+                           " s, the clock horizon): the outer loop decays"
+                     : "not for all time: " + cert->all_time;
+  }
   // saturation: the largest certified command over its limit.
   RequirementCheck& u = out[1];
   u.relation = "<=";

@@ -277,6 +277,7 @@ struct ChannelCertificate {
                                      // paper's controller): the verdict on the paper's band reads it
   std::optional<double> e_bound;  // |e_c| at the samples (m or rad), up to `until`
   double until = 0;            // the bounds hold at every sample t_k <= until (s; +inf: all time)
+  bool all_time = false;       // they hold after the mission too: the tail closed (until = T_all), or psi reads no other
   std::string reason;          // why undecided, or why the proof ends at T_cert
   bool reads_outer_loop = false;  // the bound reads the outer loop's enclosure (all but psi with w_psi = 0)
   std::optional<double> torque_bound;  // |tau_c| (N m; for z, the thrust's upper end, N), up to `until`,

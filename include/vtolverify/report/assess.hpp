@@ -30,11 +30,13 @@
 //   caution  admissible on ZOH and flown, but: no band exists; or its loop misses a
 //            requirement (radius, delay or gain margin); or the hybrid flight leaves the band
 //            after reaching it; or the certificate is undecided (a torque that may saturate
-//            among the reasons) or holds only up to T_cert < T; or the certified band, or a
+//            among the reasons) or holds only up to T_cert < T, or over [0, T] but not after
+//            the mission (its tail phase, an invariant set, did not close: certificate.hpp,
+//            "FOR ALL TIME"); or the certified band, or a
 //            witness, exceeds requirements.band_ratio (1.1) times the band. The reason gives the
 //            ratio to the band;
 //   ok       admissible, its loop meets the requirements, the hybrid flight stays in the band,
-//            and the certificate holds over the whole horizon with no actuator saturating and
+//            and the certificate holds for all time with no actuator saturating and
 //            a certified band inside the band (or was not asked for: "ok (not certified)").
 // The outer loop (25), (26) ends in a verdict per axis x, y, from check-gains' x/y cascade
 // (the outer loop through the inner sliding loop, linearised, analysis/outer_loop.hpp):

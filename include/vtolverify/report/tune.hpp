@@ -57,7 +57,8 @@ struct TuneRun {
   std::optional<Certificate> region_certificate;
   // The requirements judged on the result: the loops' (TuneResult::requirements) and the
   // certificates': certificate (every channel certified over the horizon), saturation (the
-  // certified torques and thrust within their limits) and region (signoff_requirements).
+  // certified torques and thrust within their limits), region, and all_time (the certificate's
+  // tail phase closed: an invariant set after the mission; signoff_requirements).
   std::vector<RequirementCheck> requirements;
   // The sign-off stage (header): what it moved, and the certificates it computed.
   std::vector<std::string> signoff_moves;
