@@ -700,13 +700,17 @@ BOOST_AUTO_TEST_CASE(a_damped_loop_is_certified_for_all_time, *boost::unit_test:
   for (const ChannelCertificate& cc : cert.channels) {
     BOOST_TEST_REQUIRE(cc.status == "certified", cc.reason);
     if (cc.reads_outer_loop) BOOST_TEST(cc.until == cert.T_all);
+    BOOST_TEST(cc.all_time);
   }
   CertifyOptions no_tail;
   no_tail.clock_horizon = 0.0;
   const Certificate horizon_only = certify(s, {0, 1, 2, 3}, no_tail);
   BOOST_TEST(horizon_only.T_all == 0.0);
   BOOST_TEST(horizon_only.all_time.find("not asked for") != std::string::npos, horizon_only.all_time);
-  for (int c = 0; c < 4; ++c) BOOST_TEST(*cert.channels[c].band >= *horizon_only.channels[c].band);
+  for (int c = 0; c < 4; ++c) {
+    BOOST_TEST(*cert.channels[c].band >= *horizon_only.channels[c].band);
+    BOOST_TEST(horizon_only.channels[c].all_time == !horizon_only.channels[c].reads_outer_loop);  // psi only
+  }
   for (const DistKind kind : {DistKind::worst, DistKind::sine}) {
     Scenario f = s;
     f.sim.T = 200.0;

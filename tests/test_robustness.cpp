@@ -131,7 +131,7 @@ BOOST_AUTO_TEST_CASE(bad_brackets_are_refused) {
 BOOST_AUTO_TEST_CASE(survival_needs_ok_and_small_errors_over_the_window) {
   Scenario s;
   s.sim.t_s = 0.5;
-  RobustnessOptions o;  // 0.1 m over the last 2.5 s
+  RobustnessOptions o;  // x moves: 0.1 m over the last 2.5 s
   Trajectory t;
   t.planned = 6;  // t_N = 3 s
   for (long k = 0; k < t.planned; ++k) {
@@ -143,27 +143,69 @@ BOOST_AUTO_TEST_CASE(survival_needs_ok_and_small_errors_over_the_window) {
     t.samples.push_back(m);
   }
   t.final_state[kZ] = s.mission.at(3.0)[2].pos;
-  BOOST_TEST(judge_flight(s, t, o).survived);
+  BOOST_TEST(judge_flight(s, t, o, RobustQuantity::x_move).survived);
   // An error of 0.2 m at t = 0 s lies before the window [0.5, 3] s: still survived.
   t.samples[0].X[kX] = 0.2;
-  BOOST_TEST(judge_flight(s, t, o).survived);
+  BOOST_TEST(judge_flight(s, t, o, RobustQuantity::x_move).survived);
   // The same error at t = 1 s, inside it: not survived, and the status names the axis.
   t.samples[2].X[kY] = -0.2;
-  const Probe p = judge_flight(s, t, o);
+  const Probe p = judge_flight(s, t, o, RobustQuantity::x_move);
   BOOST_TEST(!p.survived);
   BOOST_TEST(p.status.find("|e_y| = 0.2 m") != std::string::npos);
   t.samples[2].X[kY] = -0.099;  // just inside the tolerance
-  BOOST_TEST(judge_flight(s, t, o).survived);
+  BOOST_TEST(judge_flight(s, t, o, RobustQuantity::x_move).survived);
   t.final_state[kX] = 0.1;  // the final state counts: exactly the tolerance is not below it
-  BOOST_TEST(!judge_flight(s, t, o).survived);
+  BOOST_TEST(!judge_flight(s, t, o, RobustQuantity::x_move).survived);
   t.final_state[kX] = NAN;
-  BOOST_TEST(!judge_flight(s, t, o).survived);
+  BOOST_TEST(!judge_flight(s, t, o, RobustQuantity::x_move).survived);
   t.final_state[kX] = 0.0;
   t.status = RunStatus::attitude_singularity;
   t.fail_time = 2.25;
-  const Probe q = judge_flight(s, t, o);
+  const Probe q = judge_flight(s, t, o, RobustQuantity::x_move);
   BOOST_TEST(!q.survived);
   BOOST_TEST(q.status == "attitude_singularity at 2.25 s");
+}
+
+// Offset flights: the second half's largest error against growth_limit (2) times the first
+// half's, split at t_N / 2 = 1.5 s; the final state belongs to the second half. Hand-made
+// 3-s trajectories as above.
+BOOST_AUTO_TEST_CASE(offset_survival_is_non_divergence) {
+  Scenario s;
+  s.sim.t_s = 0.5;
+  RobustnessOptions o;
+  Trajectory t;
+  t.planned = 6;  // t_N = 3 s
+  for (long k = 0; k < t.planned; ++k) {
+    Sample m;
+    m.k = k;
+    m.t = 0.5 * static_cast<double>(k);
+    m.ref = s.mission.at(m.t);
+    m.X[kZ] = m.ref[2].pos;
+    t.samples.push_back(m);
+  }
+  t.final_state[kZ] = s.mission.at(3.0)[2].pos;
+  t.samples[1].X[kX] = 0.3;  // first half (t = 0.5 s): an offset of 0.3 m, far above 0.1 m
+  t.samples[4].X[kX] = 0.3;  // second half (t = 2 s): the same amplitude, undamped: survives
+  Probe p = judge_flight(s, t, o, RobustQuantity::x);
+  BOOST_TEST(p.survived);
+  BOOST_TEST(p.first == 0.3);
+  BOOST_TEST(p.last == 0.3);
+  t.samples[4].X[kX] = 0.6;
+  t.samples[3].X[kY] = -0.7;  // t = 1.5 s = t_N / 2 belongs to the first half (else 0.7 > 2 x 0.3 fails)
+  BOOST_TEST(judge_flight(s, t, o, RobustQuantity::x).survived);
+  t.samples[3].X[kY] = 0.0;  // the first half's peak 0.3 again: the second half's 0.6 is exactly 2x, survives
+  BOOST_TEST(judge_flight(s, t, o, RobustQuantity::x).survived);
+  t.final_state[kY] = 0.61;  // the final state counts in the second half: above 2x
+  p = judge_flight(s, t, o, RobustQuantity::x);
+  BOOST_TEST(!p.survived);
+  BOOST_TEST(p.status.find("diverging: |e_y| = 0.61 m in the second half against 0.3 m in the first") != std::string::npos,
+             p.status);
+  t.final_state[kY] = NAN;
+  BOOST_TEST(!judge_flight(s, t, o, RobustQuantity::x).survived);
+  t.final_state[kY] = 0.0;
+  t.status = RunStatus::diverged;
+  t.fail_time = 2.0;
+  BOOST_TEST(!judge_flight(s, t, o, RobustQuantity::theta).survived);
 }
 
 BOOST_AUTO_TEST_CASE(probe_scenarios) {
@@ -298,7 +340,7 @@ BOOST_AUTO_TEST_CASE(searches_in_lanes_equal_one_flight_at_a_time) {
             flown.push_back(v);
             Scenario s = robust_scenario(cell, e.quantity, v, o);
             s.sim.integrator = IntegratorKind::rk4;
-            return judge_flight(s, simulate(s), o);
+            return judge_flight(s, simulate(s), o, e.quantity);
           },
           e.search.good, e.search.bad, o.resolution);
       const EdgeSearch& lanes = e.search;
@@ -347,6 +389,23 @@ ReportData synthetic(double edge) {
   return d;
 }
 
+// Adds F20's flights at the small offsets: paper84 on the hybrid plant, each offset quantity
+// at the three scales, the first half's largest error 0.1 m and the second half's `ratio`
+// times it (ratio(scale) when given per scale).
+void add_flights(ReportData& d, const std::function<double(double)>& ratio) {
+  for (RobustQuantity q : kRobustQuantities) {
+    if (q == RobustQuantity::x_move) continue;
+    for (double scale : {0.8, 1.0, 1.2}) {
+      SmallOffsetFlight f{"paper84", 0.001, PlantKind::hybrid, q, scale, scale * small_disturbance(q), {}};
+      f.probe = {true, "ok", 0.1, 0.1 * ratio(scale)};
+      d.robustness.small_offsets.push_back(f);
+    }
+  }
+}
+void add_flights(ReportData& d, double ratio) {
+  add_flights(d, [ratio](double) { return ratio; });
+}
+
 // The whole-loop rule (F20), found by its claim and evaluated alone (the other rules need a
 // whole grid).
 FindingVerdict whole_loop(const ReportData& d) {
@@ -361,40 +420,51 @@ FindingVerdict whole_loop(const ReportData& d) {
 
 }  // namespace
 
-// The whole-loop finding's rule: fails when a search fails at or below the small
-// disturbance (0.1 m, 0.1 m/s, 0.05 rad), holds when all survive it, else not testable.
+// The whole-loop finding's rule (F20): judged on the flights at the small offsets (0.1 m,
+// 0.1 m/s, 0.05 rad), each diverging (second half > 2x the first, or failed), converging
+// (<= 0.5x) or bounded; fails on a diverging one, holds when all converge, else not testable.
+// The searches' edges only describe the region: they no longer decide it (edges at half the
+// threshold with converging flights hold).
 BOOST_AUTO_TEST_CASE(whole_loop_finding_rule) {
   BOOST_TEST(small_disturbance(RobustQuantity::x) == 0.1);
   BOOST_TEST(small_disturbance(RobustQuantity::y_dot) == 0.1);
   BOOST_TEST(small_disturbance(RobustQuantity::phi) == 0.05);
-  BOOST_TEST(whole_loop(synthetic(2.0)).verdict == "holds");
-  // Every edge at 0.5 of its threshold: all six fail at or below it.
-  const FindingVerdict f = whole_loop(synthetic(0.5));
-  BOOST_TEST(f.verdict == "fails");
-  BOOST_TEST(f.headline.find("Of 6 initial-offset searches") != std::string::npos);
-  BOOST_TEST(f.headline.find("6 fail at or below") != std::string::npos);
-  BOOST_TEST(f.headline.find("x(0) up to 0.05 m") != std::string::npos);
-  BOOST_TEST(f.headline.find("theta(0) up to 0.025 rad") != std::string::npos);
-  // One search failing exactly at its threshold is enough.
-  ReportData d = synthetic(2.0);
-  d.robustness.edges[0].search.survived = 0.095, d.robustness.edges[0].search.failed = 0.1;
-  BOOST_TEST(whole_loop(d).verdict == "fails");
-  // The threshold inside a final bracket: undecided.
-  d.robustness.edges[0].search.failed = 0.105;
-  BOOST_TEST(whole_loop(d).verdict == "not testable");
-  // A whole bracket that fails; and one that survives to beyond the threshold.
+  ReportData d = synthetic(0.5);
+  add_flights(d, 0.3);
+  FindingVerdict f = whole_loop(d);
+  BOOST_TEST(f.verdict == "holds");
+  BOOST_TEST(f.headline.find("Of 6 flights of 10 s at a physically small initial offset (0.1 m, 0.1 m/s, 0.05 rad)") !=
+             std::string::npos, f.headline);
+  BOOST_TEST(f.headline.find("0 diverge, 6 converge and 0 stay bounded") != std::string::npos, f.headline);
+  BOOST_TEST(f.headline.find("x(0) up to 0.05 m") != std::string::npos, f.headline);
+  BOOST_TEST(f.headline.find("theta(0) up to 0.025 rad") != std::string::npos, f.headline);
   d = synthetic(2.0);
-  d.robustness.edges[2].search.outcome = EdgeOutcome::all_fail;
-  BOOST_TEST(whole_loop(d).verdict == "fails");
-  d.robustness.edges[2].search.outcome = EdgeOutcome::all_survive;
-  d.robustness.edges[2].search.bad = 1.0;
+  add_flights(d, 0.5);  // exactly convergence_share: converges
   BOOST_TEST(whole_loop(d).verdict == "holds");
-  // A non-monotone search above the threshold does not establish it.
-  d.robustness.edges[2].search.outcome = EdgeOutcome::bracketed;
-  d.robustness.edges[2].search.monotone = false;
+  d = synthetic(2.0);
+  add_flights(d, 1.0);  // an undamped oscillation: bounded, neither claim shown
+  f = whole_loop(d);
+  BOOST_TEST(f.verdict == "not testable");
+  BOOST_TEST(f.headline.find("6 stay bounded without converging (largest second-half / first-half error 1, paper84 "
+                             "hybrid") != std::string::npos, f.headline);
+  d = synthetic(2.0);
+  add_flights(d, 2.0);  // exactly divergence_growth: still bounded
   BOOST_TEST(whole_loop(d).verdict == "not testable");
-  // Without searches nothing is claimed.
+  d = synthetic(2.0);
+  add_flights(d, 2.5);
+  f = whole_loop(d);
+  BOOST_TEST(f.verdict == "fails");
+  BOOST_TEST(f.details.find("Diverging: paper84 hybrid x(0) = 0.1 m (second half 2.5x the first)") != std::string::npos,
+             f.details);
+  d = synthetic(2.0);
+  add_flights(d, 0.3);
+  d.robustness.small_offsets[4].probe = {false, "attitude_singularity at 4 s"};  // x_dot at scale 1: failed
+  f = whole_loop(d);
+  BOOST_TEST(f.verdict == "fails");
+  BOOST_TEST(f.details.find("x_dot(0) = 0.1 m/s (attitude_singularity at 4 s)") != std::string::npos, f.details);
+  // Without flights nothing is claimed.
   BOOST_TEST(whole_loop(ReportData{}).verdict == "not testable");
+  BOOST_TEST(whole_loop(synthetic(2.0)).verdict == "not testable");
 }
 
 BOOST_AUTO_TEST_CASE(tracking_scope_sentence) {
@@ -408,22 +478,33 @@ BOOST_AUTO_TEST_CASE(tracking_scope_sentence) {
   BOOST_TEST(tracking_scope(ReportData{}, "paper84") == "The robustness searches were not run.");
 }
 
-// F20's threshold is in the sensitivity table: edges bracketed at [0.9, 0.945] of each small
-// offset fail at the default and survive at 0.8 of it (0.945 x 0.1 m > 0.08 m). F20 cites the
+// F20's thresholds are in the sensitivity table: converging flights at 0.45 flip to bounded
+// when convergence_share drops to 0.4 (holds -> not testable); diverging ones at 2.2 become
+// bounded when divergence_growth rises to 2.4 (fails -> not testable); bounded flights at the
+// default offsets, converging at 0.8 of them, flip with small_offset_scale. F20 cites the
 // design model's own prediction: a cascade radius above 1 on the Euler model in the one cell.
 BOOST_AUTO_TEST_CASE(whole_loop_threshold_and_the_design_models_cascade) {
-  ReportData d = synthetic(0.9);
+  auto flips = [](const ReportData& d, const std::string& name, bool low, const std::string& change) {
+    for (const ThresholdSensitivity& s : threshold_sensitivity(d)) {
+      if (s.name != name) continue;
+      for (const std::string& c : low ? s.change_low : s.change_high) {
+        if (c.find(change) != std::string::npos) return true;
+      }
+    }
+    return false;
+  };
+  ReportData d = synthetic(2.0);
+  add_flights(d, 0.45);
+  BOOST_TEST(whole_loop(d).verdict == "holds");
+  BOOST_TEST(flips(d, "convergence_share", true, "(holds -> not testable)"));
+  d = synthetic(2.0);
+  add_flights(d, 2.2);
   BOOST_TEST(whole_loop(d).verdict == "fails");
-  bool seen = false;
-  for (const ThresholdSensitivity& s : threshold_sensitivity(d)) {
-    if (s.name != "small_offset_scale") continue;
-    seen = true;
-    BOOST_TEST(s.value == 1.0);
-    bool flips = false;
-    for (const std::string& c : s.change_low) flips = flips || c.find("(fails -> holds)") != std::string::npos;
-    BOOST_TEST(flips);
-  }
-  BOOST_TEST(seen);
+  BOOST_TEST(flips(d, "divergence_growth", false, "(fails -> not testable)"));
+  d = synthetic(2.0);
+  add_flights(d, [](double scale) { return scale < 1.0 ? 0.3 : 1.0; });
+  BOOST_TEST(whole_loop(d).verdict == "not testable");
+  BOOST_TEST(flips(d, "small_offset_scale", true, "(not testable -> holds)"));
   Condition eu{"x", "cascade_euler_spectral_radius", "(26)", "<", 1.000004427, 1.0, -4.4e-6, false, ""};
   Condition zo{"x", "cascade_zoh_spectral_radius", "(26)", "<", 0.9999995168, 1.0, 4.8e-7, true, ""};
   d.conditions.push_back({RunKey{"paper84", 0.001}, {eu, zo}});
@@ -449,5 +530,7 @@ BOOST_AUTO_TEST_CASE(tracking_claims_rest_on_the_mission_and_the_searches_on_f20
     BOOST_TEST(f14.headline.find("the whole loop's stability is F20's claim") != std::string::npos, f14.headline);
     BOOST_TEST(verdict_of(synthetic(scale), "With the gains halved (86)").verdict == "not testable");
   }
-  BOOST_TEST(verdict_of(synthetic(0.5), "The entire closed-loop system is stable").verdict == "fails");
+  ReportData d = synthetic(0.5);
+  add_flights(d, 2.5);
+  BOOST_TEST(verdict_of(d, "The entire closed-loop system is stable").verdict == "fails");
 }

@@ -579,12 +579,15 @@ std::vector<FindingRule> band_rules() {
   return out;
 }
 
-// Last entry: the whole closed loop, judged on the robustness searches (robustness.hpp) at
-// the smallest searched t_s. "fails" when some gain set on some plant does not survive a
-// physically small initial offset (small_disturbance: 0.1 m, 0.1 m/s, 0.05 rad): a search
-// whose failed edge is at or below it, or whose whole bracket fails; "holds" when every
-// search survives its threshold (monotone); "not testable" otherwise (a threshold inside a
-// final bracket, or no searches).
+// Last entry: the whole closed loop, judged on flights at physically small initial offsets
+// (small_disturbance: 0.1 m, 0.1 m/s, 0.05 rad, times small_offset_scale), flown at the
+// smallest searched t_s (RobustnessData::small_offsets). A flight diverges when it fails or
+// its second half's largest position error exceeds divergence_growth times its first half's,
+// converges when it is at most convergence_share of it, and is bounded otherwise (an undamped
+// oscillation). "fails" when some gain set on some plant diverges; "holds" when every flight
+// converges; "not testable" otherwise: bounded flights neither show stability nor refute it
+// (asymptotic stability with a decay time beyond the flight). The robustness searches give
+// the region of non-divergence beside it.
 std::string small_offsets(double scale) {
   return fmt(scale * small_disturbance(RobustQuantity::x), "%g") + " m, " +
          fmt(scale * small_disturbance(RobustQuantity::x_dot), "%g") + " m/s, " +
@@ -592,10 +595,12 @@ std::string small_offsets(double scale) {
 }
 
 std::string whole_loop_rule(const VerdictThresholds& th) {
-  return "fails when some gain set on some plant fails at or below a physically small initial offset (" +
+  return "one flight per gain set, plant and offset quantity at a physically small initial offset (" +
          small_offsets(th.small_offset_scale) + ": small_offset_scale " + fmt(th.small_offset_scale, "%g") +
-         ") or survives no offset of its bracket; holds when every search survives its threshold and is "
-         "monotone; not testable otherwise";
+         "); it diverges when it fails or its second half's largest position error exceeds " +
+         th_str("divergence_growth", th.divergence_growth) + " times its first half's, converges when it is at most " +
+         th_str("convergence_share", th.convergence_share) + " of it; fails when a flight diverges, holds when every "
+         "flight converges, not testable otherwise (bounded: neither convergence nor divergence within the flight)";
 }
 
 // What the design model the paper proves on predicts for the outer loop: the x/y cascade's
@@ -621,41 +626,21 @@ std::string design_model_cascade(const ReportData& d, const std::string& gains) 
          (euler_unstable > 0 ? ": the design model does not predict a stable outer loop either." : ".");
 }
 
-V whole_loop(const ReportData& d, const std::string& gains, const VerdictThresholds& th) {
-  const RobustnessData& r = d.robustness;
-  if (!r.options.enabled || r.options.ts.empty() || r.edges.empty()) {
-    return {"not testable", "The robustness searches were not run." + design_model_cascade(d, gains), "",
-            whole_loop_rule(th)};
-  }
-  const double ts = *std::min_element(r.options.ts.begin(), r.options.ts.end());
-  int searches = 0, small_fail = 0, undecided = 0;
-  std::vector<std::string> failing, region;
+// The region every (gains, plant) survives (does not diverge from) per quantity at t_s, from
+// the robustness searches: "x(0) up to 0.0141 m", ...
+std::vector<std::string> common_region(const RobustnessData& r, const std::string& gains, double ts) {
+  std::vector<std::string> region;
   for (RobustQuantity q : kRobustQuantities) {
     const RobustQuantityInfo& qi = info(q);
-    double common = INFINITY;  // the edge every (gains, plant) survives: smallest offset, longest move
-    if (q == RobustQuantity::x_move) common = 0.0;
+    double common = q == RobustQuantity::x_move ? 0.0 : INFINITY;  // smallest offset, longest move
     bool any = false, none = false;  // none: some (gains, plant) survives no value of the bracket
     for (const RobustEdge& e : r.edges) {
       if (e.quantity != q || e.ts != ts || (!gains.empty() && e.gains != gains)) continue;
-      const EdgeSearch& s = e.search;
       any = true;
-      if (s.outcome == EdgeOutcome::all_fail) {
+      if (e.search.outcome == EdgeOutcome::all_fail) {
         none = true;
       } else {
-        common = q == RobustQuantity::x_move ? std::max(common, s.survived) : std::min(common, s.survived);
-      }
-      if (q == RobustQuantity::x_move) continue;
-      const double thr = th.small_offset_scale * small_disturbance(q);
-      ++searches;
-      const bool fails = s.outcome == EdgeOutcome::all_fail || (s.outcome == EdgeOutcome::bracketed && s.failed <= thr);
-      const bool survives = (s.outcome == EdgeOutcome::all_survive && s.bad >= thr) ||
-                            (s.outcome == EdgeOutcome::bracketed && s.survived >= thr && s.monotone);
-      if (fails) {
-        ++small_fail;
-        failing.push_back(e.gains + " " + plant_name(e.plant) + " " + qi.name + " " + fmt(s.failed, "%.3g") + " " + qi.unit +
-                          " (" + s.failed_status + ")");
-      } else if (!survives) {
-        ++undecided;
+        common = q == RobustQuantity::x_move ? std::max(common, e.search.survived) : std::min(common, e.search.survived);
       }
     }
     if (any && none) {
@@ -665,19 +650,58 @@ V whole_loop(const ReportData& d, const std::string& gains, const VerdictThresho
                                                    : std::string(qi.name) + "(0) up to " + fmt(common, "%.3g") + " " + qi.unit);
     }
   }
+  return region;
+}
+
+V whole_loop(const ReportData& d, const std::string& gains, const VerdictThresholds& th) {
+  const RobustnessData& r = d.robustness;
+  if (!r.options.enabled || r.options.ts.empty()) {
+    return {"not testable", "The robustness flights were not run." + design_model_cascade(d, gains), "",
+            whole_loop_rule(th)};
+  }
+  const double ts = *std::min_element(r.options.ts.begin(), r.options.ts.end());
+  int flights = 0, diverged = 0, converged = 0;
+  double worst_ratio = 0.0;  // the largest second half / first half of the bounded flights
+  std::string worst_where;
+  std::vector<std::string> diverging;
+  for (const SmallOffsetFlight& f : r.small_offsets) {
+    if (f.scale != th.small_offset_scale || (!gains.empty() && f.gains != gains)) continue;
+    ++flights;
+    const RobustQuantityInfo& qi = info(f.quantity);
+    const std::string where = f.gains + " " + plant_name(f.plant) + " " + qi.name + "(0) = " + fmt(f.value, "%g") + " " + qi.unit;
+    const double ratio = f.probe.last / f.probe.first;
+    if (f.probe.status != "ok" && std::isnan(f.probe.first)) {  // the flight failed
+      ++diverged;
+      diverging.push_back(where + " (" + f.probe.status + ")");
+    } else if (!(f.probe.last <= th.divergence_growth * f.probe.first)) {
+      ++diverged;
+      diverging.push_back(where + " (second half " + fmt(ratio, "%.3g") + "x the first)");
+    } else if (f.probe.last <= th.convergence_share * f.probe.first) {
+      ++converged;
+    } else if (ratio >= worst_ratio) {
+      worst_ratio = ratio;
+      worst_where = where;
+    }
+  }
+  const int bounded = flights - diverged - converged;
+  const std::string verdict = flights == 0 ? "not testable" : diverged > 0 ? "fails" : converged == flights ? "holds" : "not testable";
+  std::string headline = "Of " + std::to_string(flights) + " flights of " + fmt(r.options.flight_s, "%g") +
+                         " s at a physically small initial offset (" + small_offsets(th.small_offset_scale) +
+                         ") at t_s = " + ts_str(ts) + " s, " + std::to_string(diverged) + " diverge, " +
+                         std::to_string(converged) + " converge and " + std::to_string(bounded) +
+                         " stay bounded without converging";
+  if (bounded > 0) headline += " (largest second-half / first-half error " + fmt(worst_ratio, "%.3g") + ", " + worst_where + ")";
+  const std::vector<std::string> region = r.edges.empty() ? std::vector<std::string>{} : common_region(r, gains, ts);
+  const std::string who = gains.empty() ? std::string("both gain sets") : gains;
+  headline += "." + (region.empty() ? std::string() : " The flights of " + who + " do not diverge on both plants within: " +
+                                                          join(region, ", ") + ".") +
+              design_model_cascade(d, gains);
   std::string scope;
   for (const char* g : kGridGainSets) {
     if (gains.empty() || gains == g) scope += " " + tracking_scope(d, g);
   }
-  const std::string verdict = small_fail > 0 ? "fails" : (undecided > 0 || searches == 0 ? "not testable" : "holds");
-  const std::string who = gains.empty() ? std::string("both gain sets survive") : gains + " survives";
-  return {verdict,
-          "Of " + std::to_string(searches) + " initial-offset searches at t_s = " + ts_str(ts) + " s (" +
-              (gains.empty() ? std::string("gains x ") : gains + ", ") + "plant x x, x_dot, theta, y, y_dot, phi), " +
-              std::to_string(small_fail) + " fail at or below a physically small offset (" +
-              small_offsets(th.small_offset_scale) + "). The region " + who + " on both plants: " + join(region, ", ") +
-              "; the stability claimed holds only within it." + design_model_cascade(d, gains),
-          (failing.empty() ? std::string() : "Failing: " + join(failing) + ".") + scope, whole_loop_rule(th)};
+  return {verdict, headline, (diverging.empty() ? std::string() : "Diverging: " + join(diverging) + ".") + scope,
+          whole_loop_rule(th)};
 }
 
 // F21: the band of the reaching law on the true plant, for every admissible disturbance
@@ -880,7 +904,11 @@ const std::vector<ThresholdInfo>& threshold_list() {
       {"bounded_ratio", &T::bounded_ratio, "", "max|S| / band below which a channel outside its band is bounded"},
       {"adequacy_ratio", &T::adequacy_ratio, "", "one-step S defect / band below which the Euler model is adequate"},
       {"small_offset_scale", &T::small_offset_scale, "",
-       "scales F20's physically small initial offsets (0.1 m, 0.1 m/s, 0.05 rad), at or below which a failing search fails the whole loop"},
+       "scales F20's physically small initial offsets (0.1 m, 0.1 m/s, 0.05 rad), at which its flights are judged"},
+      {"divergence_growth", &T::divergence_growth, "",
+       "F20: a flight at a small offset diverges when its second half's largest position error exceeds this multiple of its first half's"},
+      {"convergence_share", &T::convergence_share, "",
+       "F20: it converges when its second half's largest position error is at most this share of its first half's", 1.0},
   };
   return list;
 }

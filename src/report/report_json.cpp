@@ -200,10 +200,16 @@ json robustness_json(const ReportData& d) {
                      {"checks", checks}, {"flights", s.flights}, {"confirmed_on_cvode", e.confirmed},
                      {"cvode_flights", e.cvode_flights}, {"wall_s", e.wall_s}});
   }
+  json small = json::array();
+  for (const SmallOffsetFlight& f : r.small_offsets) {
+    small.push_back({{"gains", f.gains}, {"ts", f.ts}, {"plant", to_string(f.plant)}, {"quantity", info(f.quantity).name},
+                     {"unit", info(f.quantity).unit}, {"scale", f.scale}, {"value", f.value}, {"status", f.probe.status},
+                     {"first_half_m", num(f.probe.first)}, {"second_half_m", num(f.probe.last)}});
+  }
   return {{"enabled", o.enabled}, {"ts", o.ts}, {"resolution", o.resolution}, {"flight_s", o.flight_s},
-          {"settle_s", o.settle_s}, {"tolerance_m", o.tolerance_m}, {"window_s", o.window_s},
+          {"settle_s", o.settle_s}, {"growth_limit", o.growth_limit}, {"tolerance_m", o.tolerance_m}, {"window_s", o.window_s},
           {"move_bad_s", o.move_bad_s}, {"survival", survival_definition(o)}, {"searches_planned", r.planned},
-          {"interrupted", r.interrupted}, {"wall_s", r.wall_s}, {"edges", edges}};
+          {"interrupted", r.interrupted}, {"wall_s", r.wall_s}, {"edges", edges}, {"small_offsets", small}};
 }
 
 json findings_json(const std::vector<Finding>& fs) {

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "report/format.hpp"
+#include "report/parallel.hpp"
 #include "vtolverify/io/interrupt.hpp"
 #include "vtolverify/report/grid.hpp"
 #include "vtolverify/sim/simulator.hpp"
@@ -154,6 +155,7 @@ Probe failed_flight(RunStatus status, double fail_time) {
   return {false, std::string(to_string(status)) + " at " + fmt(fail_time, "%.3g") + " s"};
 }
 
+// x-move flights: the last window's largest error against the tolerance (header).
 Probe verdict(const WorstError& w, const RobustnessOptions& o) {
   if (!(w.e < o.tolerance_m)) {
     return {false, std::string("off the reference: |e_") + kAxisNames[w.axis] + "| = " + fmt(w.e, "%.3g") +
@@ -162,17 +164,42 @@ Probe verdict(const WorstError& w, const RobustnessOptions& o) {
   return {true, "ok"};
 }
 
+// Offset flights: the second half's largest error against growth_limit times the first's (header).
+Probe growth_verdict(const WorstError& first, const WorstError& last, const RobustnessOptions& o) {
+  Probe p{true, "ok", first.e, last.e};
+  if (!(last.e <= o.growth_limit * first.e)) {
+    p.survived = false;
+    p.status = std::string("diverging: |e_") + kAxisNames[last.axis] + "| = " + fmt(last.e, "%.3g") +
+               " m in the second half against " + fmt(first.e, "%.3g") + " m in the first";
+  }
+  return p;
+}
+
+// The flight's samples (instant t, positions x of x, y, z, reference ref) split at t_N / 2
+// for offset flights, or the last window for x moves; then the verdict.
+template <class Each>
+Probe judge(const Scenario& s, double t_N, const RobustnessOptions& o, RobustQuantity q, Each each) {
+  WorstError first, last;
+  const bool offset = q != RobustQuantity::x_move;
+  each([&](double t, const double* x, const std::array<AxisSample, 3>& ref) {
+    if (offset) {
+      (t > t_N / 2.0 ? last : first).add(x, ref);
+    } else if (t >= t_N - o.window_s) {
+      last.add(x, ref);
+    }
+  });
+  return offset ? growth_verdict(first, last, o) : verdict(last, o);
+}
+
 }  // namespace
 
-Probe judge_flight(const Scenario& s, const Trajectory& t, const RobustnessOptions& o) {
+Probe judge_flight(const Scenario& s, const Trajectory& t, const RobustnessOptions& o, RobustQuantity q) {
   if (t.status != RunStatus::ok) return failed_flight(t.status, t.fail_time);
   const double t_N = static_cast<double>(t.planned) * s.sim.t_s;  // s: the instant of final_state
-  WorstError w;
-  for (const Sample& m : t.samples) {
-    if (m.t >= t_N - o.window_s) w.add(m.X.data() + kX, m.ref);
-  }
-  w.add(t.final_state.data() + kX, s.mission.at(t_N));
-  return verdict(w, o);
+  return judge(s, t_N, o, q, [&](const auto& add) {
+    for (const Sample& m : t.samples) add(m.t, m.X.data() + kX, m.ref);
+    add(t_N, t.final_state.data() + kX, s.mission.at(t_N));
+  });
 }
 
 double x_move_duration(const Scenario& s) {
@@ -223,20 +250,20 @@ Probe fly_probe(const Plan& p, const RobustnessOptions& o, IntegratorKind integr
   const Scenario s = probe_scenario(p, o, integrator, v);
   const Trajectory t = simulate(s);
   if (t.status == RunStatus::interrupted) throw Stopped{};
-  return judge_flight(s, t, o);
+  return judge_flight(s, t, o, p.edge.quantity);
 }
 
 // judge_flight on a lane flight of s: its outcome, and the instants and positions it recorded.
 Probe judge_lane(const Scenario& s, const LaneOutcome& out, const std::vector<double>& times,
-                 const std::vector<double>& positions, long N, const RobustnessOptions& o) {
+                 const std::vector<double>& positions, long N, const RobustnessOptions& o, RobustQuantity q) {
   if (out.status != RunStatus::ok) return failed_flight(out.status, out.fail_time);
   const double t_N = static_cast<double>(N) * s.sim.t_s;
-  WorstError w;
-  for (long k = 0; k < out.samples_logged; ++k) {  // simulate()'s Sample k: ref at the nominal k t_s
-    if (times[k] >= t_N - o.window_s) w.add(&positions[3 * k], s.mission.at(static_cast<double>(k) * s.sim.t_s));
-  }
-  w.add(out.final_state.data() + kX, s.mission.at(t_N));
-  return verdict(w, o);
+  return judge(s, t_N, o, q, [&](const auto& add) {
+    for (long k = 0; k < out.samples_logged; ++k) {  // simulate()'s Sample k: ref at the nominal k t_s
+      add(times[k], &positions[3 * k], s.mission.at(static_cast<double>(k) * s.sim.t_s));
+    }
+    add(t_N, out.final_state.data() + kX, s.mission.at(t_N));
+  });
 }
 
 // The integrator of the lane flights: one RK4 step per sample interval on the true plant.
@@ -271,7 +298,8 @@ void fly_next_probes(const std::vector<Plan*>& batch, const RobustnessOptions& o
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (std::size_t i = 0; i < n; ++i) {
     if (res[i].outcome.status == RunStatus::interrupted) throw Stopped{};
-    batch[i]->lanes->record(judge_lane(lane[i].s, res[i].outcome, lane[i].times, lane[i].positions, lane[i].run.N, o));
+    batch[i]->lanes->record(judge_lane(lane[i].s, res[i].outcome, lane[i].times, lane[i].positions, lane[i].run.N, o,
+                                       batch[i]->edge.quantity));
     batch[i]->edge.wall_s += wall / static_cast<double>(n);  // the vector's time, shared
   }
 }
@@ -403,6 +431,46 @@ std::vector<char> search_in_lanes(std::vector<Plan>& plan, const RobustnessOptio
   return out;
 }
 
+// F20's flights at the small offsets (header, "Convergence"): at the smallest searched t_s,
+// every gain set, plant, offset quantity and scale, in that order.
+std::vector<SmallOffsetFlight> small_offset_plan(const RobustnessOptions& o) {
+  std::vector<SmallOffsetFlight> plan;
+  if (o.ts.empty()) return plan;
+  const double ts = *std::min_element(o.ts.begin(), o.ts.end());
+  for (const std::string& g : o.gains) {
+    for (PlantKind plant : o.plants) {
+      for (RobustQuantity q : o.quantities) {
+        if (q == RobustQuantity::x_move) continue;
+        for (double scale : o.small_offset_scales) {
+          plan.push_back({g, ts, plant, q, scale, scale * small_disturbance(q), {}});
+        }
+      }
+    }
+  }
+  return plan;
+}
+
+// Flies small_offset_plan on `jobs` threads (CVODE on the true plant); the unfinished ones
+// (a stop request) are dropped.
+std::vector<SmallOffsetFlight> fly_small_offsets(const Scenario& base, const RobustnessOptions& o, int jobs) {
+  std::vector<SmallOffsetFlight> plan = small_offset_plan(o);
+  const std::vector<char> done = run_parallel(plan.size(), jobs, [&](std::size_t i) {
+    SmallOffsetFlight& f = plan[i];
+    Scenario s = robust_scenario(cell_scenario(base, {f.gains, f.ts, f.plant, ControllerType::dtqsmc, base.controller.feedforward}),
+                                 f.quantity, f.value, o);
+    if (f.plant == PlantKind::hybrid) s.sim.integrator = IntegratorKind::cvode;
+    const Trajectory t = simulate(s);
+    if (t.status == RunStatus::interrupted) return false;
+    f.probe = judge_flight(s, t, o, f.quantity);
+    return true;
+  }, nullptr);
+  std::vector<SmallOffsetFlight> out;
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    if (done[i]) out.push_back(std::move(plan[i]));
+  }
+  return out;
+}
+
 }  // namespace
 
 RobustnessData run_robustness(const Scenario& base, const RobustnessOptions& o, int jobs, bool progress) {
@@ -411,9 +479,9 @@ RobustnessData run_robustness(const Scenario& base, const RobustnessOptions& o, 
   out.options = o;
   if (!o.enabled) return out;
   if (!(o.resolution > 0.0) || !(o.flight_s > 0.0) || !(o.settle_s >= 0.0) || !(o.tolerance_m > 0.0) ||
-      !(o.move_bad_s > 0.0) || !(o.window_s >= 0.0)) {
-    throw std::invalid_argument("robustness options: resolution, flight_s, tolerance_m and move_bad_s must be > 0, "
-                                "settle_s and window_s >= 0");
+      !(o.move_bad_s > 0.0) || !(o.window_s >= 0.0) || !(o.growth_limit > 0.0)) {
+    throw std::invalid_argument("robustness options: resolution, flight_s, tolerance_m, move_bad_s and growth_limit "
+                                "must be > 0, settle_s and window_s >= 0");
   }
   // Longest flights first (hybrid, x move), for load balance.
   std::vector<Plan> plan;
@@ -450,7 +518,9 @@ RobustnessData run_robustness(const Scenario& base, const RobustnessOptions& o, 
   for (std::size_t i = 0; i < plan.size(); ++i) {
     if (finished[i]) out.edges.push_back(std::move(plan[i].edge));
   }
-  out.interrupted = out.edges.size() < out.planned;
+  out.small_offsets = fly_small_offsets(base, o, jobs);
+  out.interrupted = out.edges.size() < out.planned ||
+                    out.small_offsets.size() < small_offset_plan(o).size();
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
@@ -465,8 +535,11 @@ const RobustEdge* find_edge_result(const RobustnessData& r, const std::string& g
 
 std::string survival_definition(const RobustnessOptions& o) {
   return "A flight survives when it ends with status ok (no attitude singularity, divergence, solver failure or "
-         "non-finite state) and over its last " + fmt(o.window_s, "%g") + " s (up to t_N) every position error "
-         "|x - x_d|, |y - y_d|, |z - z_d| stays below " + fmt(o.tolerance_m, "%g") + " m. Offset flights add the offset to the scenario's initial state and last " +
+         "non-finite state) and does not diverge: an offset flight when the largest position error |x - x_d|, "
+         "|y - y_d|, |z - z_d| over its second half (the final state included) is at most " + fmt(o.growth_limit, "%g") +
+         " times that over its first half (scale-free: an undamped oscillation survives; convergence is judged apart, "
+         "F20), an x-move flight when over its last " + fmt(o.window_s, "%g") + " s (up to t_N) every position error "
+         "stays below " + fmt(o.tolerance_m, "%g") + " m. Offset flights add the offset to the scenario's initial state and last " +
          fmt(o.flight_s, "%g") + " s (positive offsets only); x-move flights scale the mission's x segments in time so "
          "that the first lasts D, and end " + fmt(o.settle_s, "%g") + " s after the scaled x plan. Each edge is "
          "bisected on a log scale to a relative resolution of " + fmt(100.0 * o.resolution, "%g") +

@@ -679,6 +679,19 @@ void robustness_section(DocBuilder& rb) {
   doc.p(md_text(std::to_string(r.edges.size()) + " of " + std::to_string(r.planned) + " searches finished, " +
                 fmt(r.wall_s, "%.1f") + " s wall time on the report's threads."));
   rb.add(t);
+  // F20's flights at the small offsets: convergence apart from non-divergence (robustness.hpp).
+  Table f{"small_offsets",
+          "Per gain set, plant, quantity and scale of the physically small offset (CVODE on the true plant): the "
+          "largest position error over each half of the flight, and their ratio (F20 judges it)",
+          {"gains", "t_s [s]", "plant", "quantity", "scale", "offset", "unit", "first half [m]", "second half [m]",
+           "second / first", "how the flight ended"},
+          {}};
+  for (const SmallOffsetFlight& s : r.small_offsets) {
+    f.rows.push_back({s.gains, ts_str(s.ts), plant_name(s.plant), info(s.quantity).name, fmt(s.scale, "%g"),
+                      fmt(s.value, "%g"), info(s.quantity).unit, fmt(s.probe.first, "%.4g"), fmt(s.probe.last, "%.4g"),
+                      fmt(s.probe.last / s.probe.first, "%.4g"), s.probe.status});
+  }
+  rb.add(f);
 }
 
 // 5c. Certificates and witnesses of the band on the true plant (certificates.hpp).

@@ -41,6 +41,8 @@ struct VerdictThresholds {
   double bounded_ratio = 10.0;        // max|S| / band below this: beyond the band but bounded; else diverged
   double adequacy_ratio = 0.1;        // one-step S(k+1) defect / band below this: the Euler model is adequate
   double small_offset_scale = 1.0;    // scales the physically small initial offsets of F20 (0.1 m, 0.1 m/s, 0.05 rad)
+  double divergence_growth = 2.0;     // F20: second-half / first-half largest position error above this: diverges
+  double convergence_share = 0.5;     // F20: at most this: converges (between the two: bounded)
 };
 
 struct ThresholdInfo {

@@ -8,15 +8,24 @@
 // bounds theta's acceleration to 0.65 rad/s^2. Its region of attraction is therefore small;
 // Theorems 1-2 treat the sliding channels (z, phi, theta, psi) only, not this outer loop.
 //
-// Survival. A flight survives when
-//   (1) simulate() ends with status ok (no attitude_singularity, divergence, solver failure
-//       or non-finite state), and
-//   (2) over its last window_s (default 2.5 s, more than one period 2 pi / sqrt(g lambda_x1)
-//       = 2.0 s of the outer oscillation, so the test does not depend on the oscillation's
-//       phase at the end), including the final state at t_N, the position errors
-//       |x - x_d|, |y - y_d|, |z - z_d| all stay below tolerance_m (default 0.1 m: 2 % of the
-//       5 m horizontal move; a flight still that far off has not been driven to its
-//       trajectory, whatever its status).
+// Survival. A flight survives when simulate() ends with status ok (no attitude_singularity,
+// divergence, solver failure or non-finite state) and
+//   - offset flights: it does not diverge. The largest position error |x - x_d|, |y - y_d|,
+//     |z - z_d| over the flight's second half (t > t_N / 2, the final state included) is at
+//     most growth_limit (default 2) times that over its first half. Each half holds 2.5
+//     periods 2 pi / sqrt(g lambda_x1) = 2.0 s of the outer oscillation, so the test does not
+//     depend on its phase. The rule is scale-free: an undamped oscillation keeps its amplitude
+//     and survives at any offset until the flight diverges or fails, so the edge found is the
+//     edge of non-divergence, independent of the offsets' thresholds (an absolute tolerance
+//     of 0.1 m, the old rule, equal to the small offset of F20, made that verdict circular);
+//   - x-move flights: over its last window_s (default 2.5 s, more than one period), including
+//     the final state at t_N, every position error stays below tolerance_m (default 0.1 m:
+//     2 % of the 5 m horizontal move): the vehicle has settled after the move.
+// Convergence is a separate question, asked at the small offsets themselves (F20): each
+// (gains, plant, offset quantity) is flown at the smallest searched t_s at small_offset_scales
+// (0.8, 1, 1.2: the sensitivity table's scales of small_offset_scale) times small_disturbance
+// (CVODE on the true plant), and its two halves' errors are recorded (SmallOffsetFlight);
+// findings.cpp judges them: diverging, converging, or bounded without converging.
 // The flights use the DTQSMC (tanh) with the base scenario's feed-forward, the gain set and
 // t_s of the search, on the hybrid plant (one RK4 step per sample interval, the flights that
 // decide the outcome confirmed on CVODE: RobustEdge) or on the Euler model (19)-(24);
@@ -56,6 +65,7 @@
 // time; only the CVODE flights are flown one at a time.
 #include <functional>
 #include <iterator>
+#include <limits>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -73,6 +83,9 @@ struct ReportData;
 struct Probe {
   bool survived = false;
   std::string status;  // how the flight ended: "ok", or why it did not survive
+  // Offset flights: the largest position error over the first and the second half (m; NaN
+  // where not judged on them: a failed flight, an x move).
+  double first = std::numeric_limits<double>::quiet_NaN(), last = std::numeric_limits<double>::quiet_NaN();
 };
 
 enum class EdgeOutcome { bracketed, all_survive, all_fail };
@@ -152,13 +165,16 @@ struct RobustnessOptions {
   double resolution = 0.1;           // relative width of the final bracket
   double flight_s = 10.0;            // s: length of an offset flight
   double settle_s = 10.0;            // s: flown after the end of the scaled x move
-  double tolerance_m = 0.1;          // m: largest position error of a surviving flight ...
+  double growth_limit = 2.0;         // offset flights: second half's largest error / first half's, at most
+  double tolerance_m = 0.1;          // m: x-move flights: largest position error of a surviving flight ...
   double window_s = 2.5;             // s: ... over its last window_s
+  std::vector<double> small_offset_scales = {0.8, 1.0, 1.2};  // F20's flights at the small offsets (header)
   double move_bad_s = 0.5;           // s: the bracket's short end for the x move
 };
 
-/// How a finished flight ends against the survival definition (header): `t` flown on `s`.
-Probe judge_flight(const Scenario& s, const Trajectory& t, const RobustnessOptions& o);
+/// How a finished flight of quantity q ends against the survival definition (header): `t`
+/// flown on `s`.
+Probe judge_flight(const Scenario& s, const Trajectory& t, const RobustnessOptions& o, RobustQuantity q);
 
 /// The flight of one probe: `cell` (gains, t_s, plant already set) with offset `v` added to
 /// the initial state (offset quantities) or with the x move lasting `v` s (x_move), and its T.
@@ -183,9 +199,20 @@ struct RobustEdge {
   double wall_s = 0.0;
 };
 
+// One flight at a small offset (header, "Convergence"): scale x small_disturbance(quantity).
+struct SmallOffsetFlight {
+  std::string gains;
+  double ts = 0.0;
+  PlantKind plant = PlantKind::hybrid;
+  RobustQuantity quantity = RobustQuantity::x;
+  double scale = 1.0, value = 0.0;  // value in the quantity's unit
+  Probe probe;                      // survived: did not diverge; first, last: the halves' errors (m)
+};
+
 struct RobustnessData {
   RobustnessOptions options;
   std::vector<RobustEdge> edges;  // the finished searches, in plan order
+  std::vector<SmallOffsetFlight> small_offsets;  // in plan order
   std::size_t planned = 0;
   bool interrupted = false;       // a search was stopped by SIGINT/SIGTERM (dropped whole)
   double wall_s = 0.0;
