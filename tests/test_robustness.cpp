@@ -321,6 +321,21 @@ BOOST_AUTO_TEST_CASE(searches_in_lanes_equal_one_flight_at_a_time) {
   o.plants = {PlantKind::euler};
 #endif
   RobustnessData r = run_robustness(Scenario{}, o, 2, false);
+  // F20's flights at the small offsets: every gain set, plant, offset quantity and scale, each
+  // equal to its flight by hand (CVODE on the true plant, judge_flight).
+  BOOST_TEST(r.small_offsets.size() == o.gains.size() * o.plants.size() * 3u);  // theta only
+  for (const SmallOffsetFlight& f : r.small_offsets) {
+    BOOST_TEST_CONTEXT(f.gains << " " << to_string(f.plant) << " " << info(f.quantity).name << " x " << f.scale) {
+      BOOST_TEST(f.value == f.scale * small_disturbance(f.quantity));
+      const Scenario base;
+      Scenario s = robust_scenario(cell_scenario(base, {f.gains, f.ts, f.plant, ControllerType::dtqsmc, base.controller.feedforward}),
+                                   f.quantity, f.value, o);
+      if (f.plant == PlantKind::hybrid) s.sim.integrator = IntegratorKind::cvode;
+      const Probe p = judge_flight(s, simulate(s), o, f.quantity);
+      BOOST_TEST(f.probe.status == p.status);
+      BOOST_TEST((f.probe.last == p.last || (std::isnan(f.probe.last) && std::isnan(p.last))));
+    }
+  }
   o.plants = {PlantKind::euler};
   o.quantities = {std::begin(kRobustQuantities), std::end(kRobustQuantities)};
   const RobustnessData eu = run_robustness(Scenario{}, o, 2, false);

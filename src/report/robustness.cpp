@@ -178,7 +178,7 @@ Probe growth_verdict(const WorstError& first, const WorstError& last, const Robu
 // The flight's samples (instant t, positions x of x, y, z, reference ref) split at t_N / 2
 // for offset flights, or the last window for x moves; then the verdict.
 template <class Each>
-Probe judge(const Scenario& s, double t_N, const RobustnessOptions& o, RobustQuantity q, Each each) {
+Probe judge(double t_N, const RobustnessOptions& o, RobustQuantity q, Each each) {
   WorstError first, last;
   const bool offset = q != RobustQuantity::x_move;
   each([&](double t, const double* x, const std::array<AxisSample, 3>& ref) {
@@ -196,7 +196,7 @@ Probe judge(const Scenario& s, double t_N, const RobustnessOptions& o, RobustQua
 Probe judge_flight(const Scenario& s, const Trajectory& t, const RobustnessOptions& o, RobustQuantity q) {
   if (t.status != RunStatus::ok) return failed_flight(t.status, t.fail_time);
   const double t_N = static_cast<double>(t.planned) * s.sim.t_s;  // s: the instant of final_state
-  return judge(s, t_N, o, q, [&](const auto& add) {
+  return judge(t_N, o, q, [&](const auto& add) {
     for (const Sample& m : t.samples) add(m.t, m.X.data() + kX, m.ref);
     add(t_N, t.final_state.data() + kX, s.mission.at(t_N));
   });
@@ -258,7 +258,7 @@ Probe judge_lane(const Scenario& s, const LaneOutcome& out, const std::vector<do
                  const std::vector<double>& positions, long N, const RobustnessOptions& o, RobustQuantity q) {
   if (out.status != RunStatus::ok) return failed_flight(out.status, out.fail_time);
   const double t_N = static_cast<double>(N) * s.sim.t_s;
-  return judge(s, t_N, o, q, [&](const auto& add) {
+  return judge(t_N, o, q, [&](const auto& add) {
     for (long k = 0; k < out.samples_logged; ++k) {  // simulate()'s Sample k: ref at the nominal k t_s
       add(times[k], &positions[3 * k], s.mission.at(static_cast<double>(k) * s.sim.t_s));
     }
