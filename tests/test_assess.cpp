@@ -13,6 +13,8 @@
 #include <nlohmann/json.hpp>
 
 #include "test_util.hpp"
+#include "vtolverify/analysis/certificate.hpp"
+#include "vtolverify/analysis/qsm.hpp"
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/report/assess.hpp"
 #include "vtolverify/sim/simulator.hpp"
@@ -382,6 +384,60 @@ BOOST_AUTO_TEST_CASE(region_requirement_on_the_outer_axes) {
 // region): (84) is rejected (phi, theta, psi unstable under the hold), the repair is the
 // zoh-derived law with the consistent feed-forward (errata E6), meets every requirement, and
 // assessed again it is ok on every channel and outer axis.
+// The certified-band column: a damped loop at 10 ms (the gains `tune` gives for a radius of
+// 0.998, as test_certificate's all-time case) holds at its own t_s; each channel's largest
+// grid point is certified there when flown again by hand (certify at that t_s, the band
+// against beta x the Euler band at that t_s), and the next grid point, which the column names,
+// is not, or lies beyond the admissible range; the grid is geometric from t_s to max_ts.
+BOOST_AUTO_TEST_CASE(the_certified_band_column, *utf::label("end_to_end")) {
+  Scenario s = at(0.01);
+  s.controller.design_model = DesignModel::zoh;
+  s.controller.feedforward = Feedforward::consistent;
+  Gains& G = s.controller.gains;
+  G.lambda_x1 = G.lambda_y1 = 0.004086, G.lambda_x2 = G.lambda_y2 = 0.04082;
+  G.lambda = {25, 50, 45, 47.5};
+  G.k1 = {0.009876, 0.7968, 0.8068, 0.02704};
+  G.k2 = {0.9876, 2.302, 3.308, 2.704};
+  AssessOptions o;
+  o.tune = false;
+  o.falsifier_trials = 1, o.falsifier_budget = 20;
+  const Assessment a = run_assessment(s, o);
+  double end = s.sim.t_s;
+  for (const ChannelAssessment& c : a.channels) {
+    if (c.certified_ts && c.max_ts) end = std::max(end, *c.max_ts);
+  }
+  int moved = 0;
+  for (const ChannelAssessment& c : a.channels) {
+    BOOST_TEST_CONTEXT(kChannelNames[c.channel]) {
+      BOOST_TEST_REQUIRE(c.certified_ts.has_value(), c.certified_ts_limit);
+      const double t = *c.certified_ts;
+      const double j = std::round(7.0 * std::log(t / s.sim.t_s) / std::log(end / s.sim.t_s));  // the grid index: 8 points
+      BOOST_TEST(std::abs(t - s.sim.t_s * std::pow(end / s.sim.t_s, j / 7.0)) <= 1e-12 * t);
+      Scenario g = s;
+      g.sim.t_s = t;
+      const Certificate cert = certify(g, {c.channel});
+      BOOST_TEST(cert.channels[0].status == "certified");
+      BOOST_TEST(cert.channels[0].all_time);
+      const double band = (1 + G.lambda[c.channel] * t / 2) * *qsm_band(ControllerType::dtqsmc, G.k1[c.channel], G.k2[c.channel], t,
+                                                                         s.disturbance.ch[c.channel].bound());
+      BOOST_TEST(*cert.channels[0].band <= 1.1 * band);
+      if (j < 7) {  // the next point fails, and the column says where (to its 4 printed digits)
+        ++moved;
+        const double next = s.sim.t_s * std::pow(end / s.sim.t_s, (j + 1) / 7.0);
+        BOOST_TEST_REQUIRE(c.certified_ts_limit.rfind("at t_s = ", 0) == 0u, c.certified_ts_limit);
+        BOOST_TEST(std::abs(std::stod(c.certified_ts_limit.substr(9)) / next - 1) <= 1e-3, c.certified_ts_limit);
+        g.sim.t_s = next;
+        const Certificate after = certify(g, {kChZ, kChPhi, kChTheta, kChPsi});
+        const ChannelCertificate& cc = after.channels[static_cast<std::size_t>(c.channel)];
+        const double b2 = (1 + G.lambda[c.channel] * next / 2) * *qsm_band(ControllerType::dtqsmc, G.k1[c.channel], G.k2[c.channel],
+                                                                            next, s.disturbance.ch[c.channel].bound());
+        BOOST_TEST(!(cc.status == "certified" && cc.all_time && *cc.band <= 1.1 * b2));
+      }
+    }
+  }
+  BOOST_TEST(moved > 0);  // some channel's column ends inside the grid: the check has teeth
+}
+
 BOOST_AUTO_TEST_CASE(the_repair_signs_off, *utf::label("end_to_end")) {
   Scenario s = at(0.01);
   s.sim.T = 10.0;

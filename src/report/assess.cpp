@@ -68,6 +68,56 @@ void max_ts_of(std::vector<ChannelAssessment>& chans, const Scenario& s) {
   }
 }
 
+// The certificate's part of the sign-off at one t_s (certificate_caution's rule): "" when it
+// holds, else why.
+std::string certified_at(const ChannelCertificate& cc, const Scenario& s, double band_ratio) {
+  if (cc.status == "undecided" || !cc.band) return "undecided: " + cc.reason;
+  if (cc.status != "certified") return cc.status + ": " + cc.reason;
+  if (!cc.all_time) return "not after the mission";
+  const std::optional<double> band = required_band(s, cc.channel);
+  if (!band) return "no band exists";
+  if (*cc.band > band_ratio * *band) return "certified band " + fmt(*cc.band / *band, "%.4g") + "x the band";
+  return "";
+}
+
+constexpr int kCertifiedTsPoints = 8;
+
+// The certified-band column (assess.hpp, ChannelAssessment::certified_ts): the scenario's
+// certificate at t_s, then one certificate per grid point while a channel still holds.
+void certified_ts_of(Assessment& a, const Scenario& h) {
+  std::array<bool, kChannelCount> open{};
+  double end = h.sim.t_s;
+  for (ChannelAssessment& c : a.channels) {
+    if (!c.certificate) continue;
+    const std::string why = certified_at(c.certificate->certificate, h, c.band_ratio);
+    open[c.channel] = why.empty();
+    if (why.empty()) {
+      c.certified_ts = h.sim.t_s;
+      if (c.max_ts) end = std::max(end, *c.max_ts);
+    } else {
+      c.certified_ts_limit = "at t_s = " + num(h.sim.t_s) + " s: " + why;
+    }
+  }
+  for (int j = 1; j < kCertifiedTsPoints && end > h.sim.t_s && !stop_requested(); ++j) {
+    if (std::none_of(open.begin(), open.end(), [](bool b) { return b; })) break;
+    Scenario g = h;
+    g.sim.t_s = h.sim.t_s * std::pow(end / h.sim.t_s, static_cast<double>(j) / (kCertifiedTsPoints - 1));
+    const Certificate cert = certify(g, {kChZ, kChPhi, kChTheta, kChPsi});
+    for (const ChannelCertificate& cc : cert.channels) {
+      ChannelAssessment& c = a.channels[static_cast<std::size_t>(cc.channel)];
+      if (!open[cc.channel]) continue;
+      const std::string why = !c.max_ts || g.sim.t_s > *c.max_ts ? "beyond the admissible range"
+                                                                 : certified_at(cc, g, c.band_ratio);
+      if (why.empty()) {
+        c.certified_ts = g.sim.t_s;
+      } else {
+        open[cc.channel] = false;
+        c.certified_ts_limit = "at t_s = " + num(g.sim.t_s) + " s: " + why;
+      }
+    }
+  }
+}
+
 // Step 5: the whole controller tuned for sign-off at the scenario's t_s (report/tune.hpp): the
 // law derived on the ZOH model, the consistent feed-forward where the scenario flies the
 // printed one (errata E6: its prediction of the desired attitude is not the design model's),
@@ -277,6 +327,7 @@ Assessment run_assessment(const Scenario& s, const AssessOptions& o) {
       a.region = certify(h, {kChZ, kChPhi, kChTheta, kChPsi}, box);
       for (OuterAssessment& axis : a.outer) judge_region(axis, *a.region, s.requirements.region);
     }
+    if (!stop_requested()) certified_ts_of(a, h);
   }
   bool all_ok = true;
   for (ChannelAssessment& ch : a.channels) {

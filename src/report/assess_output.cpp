@@ -41,6 +41,7 @@ nlohmann::json channel_json(const Assessment& a, const ChannelAssessment& c) {
                       {"spectral_radius", {{"euler", c.radius_euler}, {"zoh", c.radius_zoh}}},
                       {"max_ts", {{"largest_ts", opt_json(c.max_ts)}, {"at_least_search_end", c.max_ts_open},
                                   {"first_failing", c.max_ts_limit}}},
+                      {"certified_ts", {{"largest_grid_ts", opt_json(c.certified_ts)}, {"then", c.certified_ts_limit}}},
                       {"hybrid", flight_json(a.hybrid, c.channel)},
                       {"euler", flight_json(a.euler, c.channel)}};
   if (c.certificate) {
@@ -76,15 +77,21 @@ Table verdict_table(const Assessment& a) {
 
 Table admissibility_table(const Assessment& a) {
   Table t{"assessment_admissibility",
-          "The counted conditions on each linearised model (check-gains), the radii, and the largest t_s "
+          "The counted conditions on each linearised model (check-gains), the radii, the largest t_s "
           "up to which the gains stay admissible on the ZOH model (an admissibility limit: linear stability, "
-          "not a band or saturation guarantee)",
-          {"channel", "Euler model", "ZOH model", "radius Euler", "radius ZOH", "largest t_s [s]", "ends with"}, {}};
+          "not a band or saturation guarantee), and the largest t_s of an 8-point geometric grid from the "
+          "scenario's t_s to that limit at which the certificate signs the channel off (for all time, no "
+          "actuator saturating, within band_ratio of the band), every point below holding too: a grid point, "
+          "not an edge",
+          {"channel", "Euler model", "ZOH model", "radius Euler", "radius ZOH", "largest t_s [s]", "ends with",
+           "certified up to t_s [s]", "then"}, {}};
   for (const ChannelAssessment& c : a.channels) {
     t.rows.push_back({kChannelNames[c.channel], c.admissible_euler ? "pass" : "FAIL: " + join(c.failing_euler),
                       c.admissible_zoh ? "pass" : "FAIL: " + join(c.failing_zoh), num(c.radius_euler), num(c.radius_zoh),
                       c.max_ts ? (c.max_ts_open ? ">= " : "") + num(*c.max_ts) : std::string("none (< 1e-05)"),
-                      c.max_ts_limit.empty() ? "-" : c.max_ts_limit});
+                      c.max_ts_limit.empty() ? "-" : c.max_ts_limit,
+                      c.certified_ts ? num(*c.certified_ts) : std::string(c.certificate ? "none" : "-"),
+                      c.certified_ts_limit.empty() ? "-" : c.certified_ts_limit});
   }
   return t;
 }

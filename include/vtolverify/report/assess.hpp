@@ -104,6 +104,13 @@ struct ChannelAssessment {
   std::optional<double> max_ts;  // s; nullopt when t_s = 10 us is not admissible already
   bool max_ts_open = false;      // admissible up to the end of the search (0.1 s)
   std::string max_ts_limit;      // the condition failing just above max_ts
+  // The certified-band column (certified_ts_of, assess.cpp): the largest point of a grid of
+  // kCertifiedTsPoints sample times, geometric from the scenario's t_s to max_ts, at which the
+  // certificate signs the channel off (certified for all time, within band_ratio of the band
+  // required at that t_s), every grid point below holding too; nullopt when the scenario's own
+  // t_s does not. A grid point, not an edge: certified_ts_limit says why the next one fails.
+  std::optional<double> certified_ts;  // s
+  std::string certified_ts_limit;
   std::optional<ChannelVerdict> certificate;
   std::optional<ChannelTune> repair;  // tuned gains (zoh design) when the channel is not ok
   std::string verdict;  // ok | ok (not certified) | caution | unsafe
