@@ -607,20 +607,25 @@ BOOST_AUTO_TEST_CASE(outer_enclosure_sums_by_a_second_method) {
 // N to N + 40 M (M the tail's period, found here as the code does, far past K0) is evaluated,
 // and the tail bound must hold them all (soundness over 40 periods) and meet their maximum: with
 // U_inf above the phases' U the supremum is approached as k grows, so the far bound (the
-// geometric series, the phases' decayed share, the held reference's response) decides it, and
-// q^40 is below rounding; with no inputs the reference's response alone, an x move that ends
-// after N + 4 M (K0 is then 4 M past where it ends). Measured within 1.4e-14 relative; bounded at 1e-9
-// both ways (the doubles' rounding of 8e4-step sums). The x axis at 5 ms with a damped outer
-// loop (zeta = 1, lambda_x1 = 0.103, lambda_x2 = 0.2049), three phases of U = 1, 2, 3 over
-// N = 600 steps.
+// geometric series, the phases' decayed share, the held reference's response) decides it;
+// with no inputs the reference's response alone, an x move that ends after N + 4 M (K0 is
+// then 4 M past where it ends); with inputs in the tail only, the whole sum H_inf alone
+// (the phases' decayed share, a looser majorant, would hide its geometric series). The loop decays slowly enough (zeta = 0.7, omega = 1 rad/s:
+// lambda_x1 = 0.10194, lambda_x2 = 0.14271; M = 1024, q = 0.057, rho^(4M) = 5.8e-7) that what
+// lies beyond the explicit steps shows: the far bound is measured 1.9e-7 relative above the
+// supremum (4.9e-9 with inputs in the tail only: the geometric series' majorant), and the
+// explicit steps alone, or the sum without its geometric series, fall short of it by 2e-9 to
+// 6e-7. Bounded at 1e-6 above, 1e-12 below (the doubles' rounding of 4e4-step sums: measured
+// within 3e-15). The x axis at 5 ms, three phases of U = 1, 2, 3 over N = 600 steps.
 BOOST_AUTO_TEST_CASE(outer_enclosure_tail_by_a_second_method) {
-  struct Case { bool held, inputs; };
-  for (const Case cs : {Case{true, true}, Case{false, true}, Case{false, false}}) {
+  struct Case { bool held; double phases, tail; };  // the scale of the phases' U and of U_inf
+  for (const Case cs : {Case{true, 1, 1}, Case{true, 0, 1}, Case{false, 1, 1}, Case{false, 0, 0}}) {
     const bool held = cs.held;
-    BOOST_TEST_CONTEXT((held ? "reference held" : "an x move to 60 s, past N + 4 M") << (cs.inputs ? "" : ", no inputs")) {
+    BOOST_TEST_CONTEXT((held ? "reference held" : "an x move to 60 s, past N + 4 M") << ", U x " << cs.phases
+                       << ", U_inf x " << cs.tail) {
       Scenario s = paper("paper86", 0.005);
-      s.controller.gains.lambda_x1 = 0.103;
-      s.controller.gains.lambda_x2 = 0.2049;
+      s.controller.gains.lambda_x1 = 0.10194;
+      s.controller.gains.lambda_x2 = 0.14271;
       if (held) s.mission.axes[0].segments.clear();
       else s.mission.axes[0].segments = {{13.0, 60.0, 5.0}};  // ends at step 12000, past N + 4 M = 8792
       const long N = 600;
@@ -649,8 +654,8 @@ BOOST_AUTO_TEST_CASE(outer_enclosure_tail_by_a_second_method) {
         delta[k] = Eigen::Vector2d(r1.pos - r0.pos - t * r0.vel, r1.vel - r0.vel);
         if (k < K) xi[k + 1] = A * xi[k] - delta[k];
       }
-      const double f = cs.inputs ? 1.0 : 0.0;  // no inputs: the reference's response alone
-      const double U[3] = {f, 2 * f, 3 * f}, U_inf = 10 * f;  // U_inf above the others: the sup is approached as k grows
+      const double f = cs.phases;  // no inputs: the reference's response alone
+      const double U[3] = {f, 2 * f, 3 * f}, U_inf = 10 * cs.tail;  // U_inf above the others: the sup is approached as k grows
       for (int p = 0; p < 3; ++p) {
         enc.bounds(p, U[p]);
         enc.fix(p, U[p]);
@@ -671,8 +676,8 @@ BOOST_AUTO_TEST_CASE(outer_enclosure_tail_by_a_second_method) {
           want = std::max(want, v);
         }
         BOOST_TEST_CONTEXT("quantity " << q.id) {
-          BOOST_TEST(b[q.id] >= want * (1 - 1e-9));
-          BOOST_TEST(b[q.id] <= want * (1 + 1e-9));
+          BOOST_TEST(b[q.id] >= want * (1 - 1e-12));
+          BOOST_TEST(b[q.id] <= want * (1 + 1e-6));
         }
       }
     }
