@@ -56,7 +56,7 @@ def check(root):
         for kind, name in INCLUDE.findall(f.read_text(encoding="utf-8")):
             if kind == "<":
                 if SUNDIALS.match(name) and not (here == "sim" and f.suffix == ".cpp") and \
-                        not (rel.as_posix() == "src/sim/sundials_handles.hpp"):
+                        not (rel.as_posix() == "src/sim/sundials_stepper.hpp"):
                     problems.append(f"{rel}: includes <{name}> (only sim's sources may include SUNDIALS)")
                 continue
             if name in ANYWHERE:

@@ -55,11 +55,7 @@ AssessOptions quick() {
   return o;
 }
 
-fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("vtolverify_assess_" + name);
-  fs::remove_all(d);
-  return d;
-}
+fs::path scratch(const std::string& name) { return vtol::test::scratch_dir("assess", name, false); }
 
 // A channel that passes every step, to be broken one field at a time.
 ChannelAssessment good_channel(AssessFlight& f) {

@@ -25,12 +25,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("vtolverify-test-campaign-" + std::to_string(::getpid())) / name;
-  fs::remove_all(p);
-  fs::create_directories(p.parent_path());
-  return p;
-}
+fs::path scratch(const std::string& name) { return vtol::test::scratch_dir("campaign", name, false); }
 
 fs::path write(const fs::path& p, const std::string& text) {
   fs::create_directories(p.parent_path());

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "test_util.hpp"
 #include "vtolverify/analysis/chattering.hpp"
 #include "vtolverify/analysis/metrics.hpp"
 #include "vtolverify/analysis/qsm.hpp"
@@ -29,12 +30,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("vtolverify-test-lanes-" + std::to_string(::getpid())) / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+fs::path scratch(const std::string& name) { return vtol::test::scratch_dir("lanes", name, true); }
 
 // 2-s flights: both plants, both laws, the worst-case and random disturbances, dropped
 // samples, mismatch; 3 runs a cell (vectors hold runs of several cells). Delay and jitter

@@ -34,12 +34,7 @@ int run(const std::string& args, std::string* out = nullptr) {
   return r.status;
 }
 
-fs::path fresh(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / "vtolverify_test_certify" / name;
-  fs::remove_all(d);
-  fs::create_directories(d.parent_path());
-  return d;
-}
+fs::path fresh(const std::string& name) { return vtol::test::scratch_dir("certify", name, false); }
 
 // The largest |S| of one channel in a simulate run's trajectory.csv (column by header).
 double max_abs_S(const fs::path& csv, const std::string& channel) {
@@ -81,7 +76,7 @@ BOOST_AUTO_TEST_CASE(verdict_rule) {
 // enclosure (a wrong proof that claims the Euler band on the true plant is caught here: the
 // witnesses exceed the Euler band, by 6.4 % to 9.8 %), and certified / witness within the
 // measured tightness.
-BOOST_AUTO_TEST_CASE(sandwich_on_the_true_plant) {
+BOOST_AUTO_TEST_CASE(sandwich_on_the_true_plant, *utf::label("end_to_end")) {
   CertifyRunOptions o;
 #ifndef VTOLVERIFY_SANITIZED
   o.falsifier.trials = 2;
@@ -215,7 +210,7 @@ BOOST_AUTO_TEST_CASE(euler_plant_holds_certified) {
 // 0, psi and z checked, with z's thrust and the outer loop); the same flight against a band cut to 0.99 of its value
 // (its witness reaches 0.9997 of it) exits 1 naming S_psi; another scenario, a disturbance
 // above the certificate's d, or a flight not on CVODE (no tolerance ladder) exits 2.
-BOOST_AUTO_TEST_CASE(a_flight_checked_against_its_certificate) {
+BOOST_AUTO_TEST_CASE(a_flight_checked_against_its_certificate, *utf::label("end_to_end")) {
   const fs::path d = fresh("check");
   std::string out;
   BOOST_TEST_REQUIRE(run("certify --gains paper86 --feedforward consistent --T 10 --channels z,psi --trials 1 "

@@ -39,12 +39,7 @@ Result run_env(const std::string& env, const std::string& args) {
 
 Result run(const std::string& args) { return run_env("", args); }
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / "vtolverify_test_cli" / name;
-  fs::remove_all(d);
-  fs::create_directories(d.parent_path());
-  return d;
-}
+fs::path fresh_dir(const std::string& name) { return vtol::test::scratch_dir("cli", name, false); }
 
 using vtol::test::slurp;
 

@@ -18,12 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path fresh(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / "vtolverify_test_figures" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path fresh(const std::string& name) { return vtol::test::scratch_dir("figures", name, true); }
 
 Figure sine_figure() {
   Figure f{"test", "sine", "a sine and a cosine", 640, 480, "plot data using 1:2 with lines ls 1 title 'sin', data using 1:3 with lines ls 2 title 'cos'\n", {}};

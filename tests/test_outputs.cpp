@@ -29,12 +29,7 @@ using Result = vtol::test::ShellResult;  // stdout and stderr together
 
 Result run(const std::string& args) { return vtol::test::run_shell(std::string(VTOLVERIFY_EXE) + " " + args + " 2>&1"); }
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / "vtolverify_test_outputs" / name;
-  fs::remove_all(d);
-  fs::create_directories(d.parent_path());
-  return d;
-}
+fs::path fresh_dir(const std::string& name) { return vtol::test::scratch_dir("outputs", name, false); }
 
 using vtol::test::slurp;
 

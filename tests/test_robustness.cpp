@@ -13,6 +13,8 @@
 #include "vtolverify/report/robustness.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
+namespace utf = boost::unit_test;  // end_to_end: a flight-heavy case, run in the Release suite only
+
 using namespace vtol;
 
 namespace {
@@ -126,23 +128,33 @@ BOOST_AUTO_TEST_CASE(bad_brackets_are_refused) {
   BOOST_CHECK_THROW(find_edge(f, 1e-3, 1.0, NAN), std::invalid_argument);
 }
 
-// The survival judgement on hand-made trajectories of a 3-s hover at the origin's mission
-// start (x_d = y_d = 0, z_d from the climb).
-BOOST_AUTO_TEST_CASE(survival_needs_ok_and_small_errors_over_the_window) {
-  Scenario s;
-  s.sim.t_s = 0.5;
-  RobustnessOptions o;  // x moves: 0.1 m over the last 2.5 s
+namespace {
+
+// A hand-made 3-s hover on the reference at the origin's mission start (x_d = y_d = 0, z_d from
+// the climb), samples every t_s = 0.5 s of s.
+Trajectory hover(const Scenario& s) {
   Trajectory t;
   t.planned = 6;  // t_N = 3 s
   for (long k = 0; k < t.planned; ++k) {
     Sample m;
     m.k = k;
-    m.t = 0.5 * static_cast<double>(k);
+    m.t = s.sim.t_s * static_cast<double>(k);
     m.ref = s.mission.at(m.t);
     m.X[kZ] = m.ref[2].pos;
     t.samples.push_back(m);
   }
   t.final_state[kZ] = s.mission.at(3.0)[2].pos;
+  return t;
+}
+
+}  // namespace
+
+// The survival judgement of x moves on hand-made trajectories (hover).
+BOOST_AUTO_TEST_CASE(survival_needs_ok_and_small_errors_over_the_window) {
+  Scenario s;
+  s.sim.t_s = 0.5;
+  RobustnessOptions o;  // x moves: 0.1 m over the last 2.5 s
+  Trajectory t = hover(s);
   BOOST_TEST(judge_flight(s, t, o, RobustQuantity::x_move).survived);
   // An error of 0.2 m at t = 0 s lies before the window [0.5, 3] s: still survived.
   t.samples[0].X[kX] = 0.2;
@@ -173,17 +185,7 @@ BOOST_AUTO_TEST_CASE(offset_survival_is_non_divergence) {
   Scenario s;
   s.sim.t_s = 0.5;
   RobustnessOptions o;
-  Trajectory t;
-  t.planned = 6;  // t_N = 3 s
-  for (long k = 0; k < t.planned; ++k) {
-    Sample m;
-    m.k = k;
-    m.t = 0.5 * static_cast<double>(k);
-    m.ref = s.mission.at(m.t);
-    m.X[kZ] = m.ref[2].pos;
-    t.samples.push_back(m);
-  }
-  t.final_state[kZ] = s.mission.at(3.0)[2].pos;
+  Trajectory t = hover(s);
   t.samples[1].X[kX] = 0.3;  // first half (t = 0.5 s): an offset of 0.3 m, far above 0.1 m
   t.samples[4].X[kX] = 0.3;  // second half (t = 2 s): the same amplitude, undamped: survives
   Probe p = judge_flight(s, t, o, RobustQuantity::x);
@@ -311,15 +313,10 @@ BOOST_AUTO_TEST_CASE(reported_edges_fly_as_reported) {
 // Both gain sets on both plants for theta and the x move (8 searches: the two plants must
 // not share a vector), and on the Euler model for all seven quantities (14 searches, more
 // than one vector, so that searches change vectors between probes).
-BOOST_AUTO_TEST_CASE(searches_in_lanes_equal_one_flight_at_a_time) {
+BOOST_AUTO_TEST_CASE(searches_in_lanes_equal_one_flight_at_a_time, *utf::label("end_to_end")) {
   RobustnessOptions o;
   o.gains = {"paper86", "paper84"};
-#ifndef VTOLVERIFY_SANITIZED
   o.quantities = {RobustQuantity::theta, RobustQuantity::x_move};
-#else  // the Release pass flies the whole test; here only theta on the Euler model first
-  o.quantities = {RobustQuantity::theta};
-  o.plants = {PlantKind::euler};
-#endif
   RobustnessData r = run_robustness(Scenario{}, o, 2, false);
   // F20's flights at the small offsets: every gain set, plant, offset quantity and scale, each
   // equal to its flight by hand (CVODE on the true plant, judge_flight).
@@ -340,11 +337,7 @@ BOOST_AUTO_TEST_CASE(searches_in_lanes_equal_one_flight_at_a_time) {
   o.quantities = {std::begin(kRobustQuantities), std::end(kRobustQuantities)};
   const RobustnessData eu = run_robustness(Scenario{}, o, 2, false);
   r.edges.insert(r.edges.end(), eu.edges.begin(), eu.edges.end());
-#ifndef VTOLVERIFY_SANITIZED
   BOOST_TEST(r.edges.size() == 8u + 14u);  // 2 gains x 2 plants x 2 quantities, then 2 x 7 on Euler
-#else
-  BOOST_TEST(r.edges.size() == 2u + 14u);
-#endif
   for (const RobustEdge& e : r.edges) {
     BOOST_TEST_CONTEXT(e.gains << " " << to_string(e.plant) << " " << info(e.quantity).name) {
       const Scenario base;

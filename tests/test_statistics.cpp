@@ -29,12 +29,7 @@ std::ostream& operator<<(std::ostream& os, Verdict v) { return os << (v == Verdi
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("vtolverify-test-statistics-" + std::to_string(::getpid())) / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+fs::path scratch(const std::string& name) { return vtol::test::scratch_dir("statistics", name, true); }
 
 fs::path write(const fs::path& p, const std::string& text) {
   fs::create_directories(p.parent_path());

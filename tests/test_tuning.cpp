@@ -109,7 +109,7 @@ BOOST_AUTO_TEST_CASE(tuned_gains_pass_every_counted_condition, *utf::label("end_
   }
 }
 
-BOOST_AUTO_TEST_CASE(band_optimum_no_worse_than_the_scenario_gains) {
+BOOST_AUTO_TEST_CASE(band_optimum_no_worse_than_the_scenario_gains, *utf::label("end_to_end")) {
   const Scenario s = paper86_zoh();
   const Gains& g = s.controller.gains;
   for (int c = 0; c < kChannelCount; ++c) {
@@ -447,7 +447,7 @@ BOOST_AUTO_TEST_CASE(certificate_names_the_saturating_channel) {
 // stage slows them, and then every requirement holds. Soundness, by another method: flights
 // from the box's corners under the paper's and the largest constant disturbances stay inside
 // the region's certificate (flight_ratio <= 1).
-BOOST_AUTO_TEST_CASE(signoff_stage_slows_the_saturating_channels_until_every_requirement_holds) {
+BOOST_AUTO_TEST_CASE(signoff_stage_slows_the_saturating_channels_until_every_requirement_holds, *utf::label("end_to_end")) {
   Scenario s;
   s.sim.t_s = 0.01;
   s.sim.T = 10.0;

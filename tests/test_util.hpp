@@ -1,6 +1,7 @@
 #pragma once
 // Helpers shared by the test executables.
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -12,6 +13,17 @@
 #include <vector>
 
 namespace vtol::test {
+
+/// A scratch directory for test `name` of suite `suite`, emptied:
+/// <tmp>/vtolverify-test-<suite>-<pid>/<name> (the pid keeps concurrent runs apart). Its parent
+/// exists; the directory itself too when `create` (else a command under test creates it).
+inline std::filesystem::path scratch_dir(const std::string& suite, const std::string& name, bool create) {
+  namespace fs = std::filesystem;
+  const fs::path p = fs::temp_directory_path() / ("vtolverify-test-" + suite + "-" + std::to_string(::getpid())) / name;
+  fs::remove_all(p);
+  fs::create_directories(create ? p : p.parent_path());
+  return p;
+}
 
 /// The bytes of file `p` ("" if it cannot be read).
 inline std::string slurp(const std::filesystem::path& p) {

@@ -13,6 +13,8 @@
 #include "vtolverify/report/report.hpp"
 #include "vtolverify/report/variants.hpp"
 
+namespace utf = boost::unit_test;  // end_to_end: a flight-heavy case, run in the Release suite only
+
 using namespace vtol;
 namespace fs = std::filesystem;
 
@@ -58,7 +60,7 @@ BOOST_AUTO_TEST_CASE(a_vehicle_of_its_own_is_not_replaced) {
 
 // A short grid (3-s flights) with its variant: every finding is evaluated on the variant, and the
 // report states as many changed verdicts as the two lists differ in, naming each.
-BOOST_AUTO_TEST_CASE(report_lists_exactly_the_changed_verdicts) {
+BOOST_AUTO_TEST_CASE(report_lists_exactly_the_changed_verdicts, *utf::label("end_to_end")) {
   Scenario s;
   s.sim.T = 3.0;
   ReportOptions o{0, false, true};

@@ -156,22 +156,18 @@ std::vector<double> parse_sweep(const std::string& spec) {
   return grid;
 }
 
-// --max-ts: the range searched, the grid's spacing and the edges' tolerance (s). From 10 us
-// (below every t_s a flight computer runs) to 100 ms (beyond every admissible t_s of (84),
-// (86): t_s lambda < 2 ends them by 40 ms); a grid step of 0.1 ms, edges bisected to 0.1 us.
-constexpr double kMaxTsMin = 1e-5, kMaxTsMax = 0.1, kMaxTsStep = 1e-4, kMaxTsTol = 1e-7;
-
-// The end of the admissible interval that starts at kMaxTsMin, per channel, for the law
-// derived on `dm`, on the ZOH model; "none" when kMaxTsMin is not admissible.
+// The end of the admissible interval that starts at kMaxTsSearch.t_min, per channel, for the law
+// derived on `dm`, on the ZOH model; "none" when kMaxTsSearch.t_min is not admissible.
 nlohmann::json max_ts_of(const Scenario& base, DesignModel dm) {
   Scenario s = base;
   s.controller.design_model = dm;
   nlohmann::json out = nlohmann::json::object();
   // Per sliding channel, and "all": every counted condition at once, the x/y cascade included.
-  for (const TsAdmissibility& a : admissible_ts(s, LoopModel::zoh, kMaxTsMin, kMaxTsMax, kMaxTsStep, kMaxTsTol,
+  const TsSearch& g = kMaxTsSearch;
+  for (const TsAdmissibility& a : admissible_ts(s, LoopModel::zoh, g.t_min, g.t_max, g.step, g.tol,
                                                 AdmissibilityScope::whole_loop)) {
-    const bool none = a.admissible.empty() || a.admissible.front().lo > kMaxTsMin;
-    const bool open_end = !none && a.admissible.front().hi >= kMaxTsMax;
+    const bool none = a.admissible.empty() || a.admissible.front().lo > g.t_min;
+    const bool open_end = !none && a.admissible.front().hi >= g.t_max;
     out[a.channel] = {{"largest_ts", none ? nlohmann::json(nullptr) : nlohmann::json(a.admissible.front().hi)},
                       {"result", none ? "none" : (open_end ? "at_least_t_max" : "edge")},
                       {"first_failing", a.first_failing}};
@@ -182,11 +178,11 @@ nlohmann::json max_ts_of(const Scenario& base, DesignModel dm) {
 nlohmann::json print_max_ts(const Scenario& s) {
   const nlohmann::json eu = max_ts_of(s, DesignModel::euler), zo = max_ts_of(s, DesignModel::zoh);
   std::printf("\nLargest t_s up to which the gains stay admissible on the ZOH model, from %g s, searched to %g s "
-              "(grid %g s, edges to %g s):\n%-6s %-16s %-16s %s\n", kMaxTsMin, kMaxTsMax, kMaxTsStep, kMaxTsTol, "chan",
+              "(grid %g s, edges to %g s):\n%-6s %-16s %-16s %s\n", kMaxTsSearch.t_min, kMaxTsSearch.t_max, kMaxTsSearch.step, kMaxTsSearch.tol, "chan",
               "euler design", "zoh design", "first failing (euler | zoh)");
   auto cell = [](const nlohmann::json& c) {
     const std::string r = c["result"];
-    return r == "none" ? std::string("none") : r == "at_least_t_max" ? ">= " + fmt_num(kMaxTsMax) : fmt_num(c["largest_ts"]);
+    return r == "none" ? std::string("none") : r == "at_least_t_max" ? ">= " + fmt_num(kMaxTsSearch.t_max) : fmt_num(c["largest_ts"]);
   };
   for (const char* ch : {"z", "phi", "theta", "psi", "all"}) {
     std::printf("%-6s %-16s %-16s %s | %s\n", ch, cell(eu[ch]).c_str(), cell(zo[ch]).c_str(),
@@ -195,7 +191,7 @@ nlohmann::json print_max_ts(const Scenario& s) {
   std::printf("all: every counted condition at once, the outer x/y cascade included (whole loop). These are "
               "admissibility limits (linear stability and the gain conditions), not a band or saturation guarantee: "
               "`certify` proves those.\n");
-  return {{"t_min", kMaxTsMin}, {"t_max", kMaxTsMax}, {"step", kMaxTsStep}, {"tol", kMaxTsTol}, {"model", "zoh"},
+  return {{"t_min", kMaxTsSearch.t_min}, {"t_max", kMaxTsSearch.t_max}, {"step", kMaxTsSearch.step}, {"tol", kMaxTsSearch.tol}, {"model", "zoh"},
           {"euler", eu}, {"zoh", zo}};
 }
 
@@ -321,7 +317,8 @@ Subcommand add_check_gains(CLI::App& app) {
                   "can meet it) | theorem (k_z1 < -1, as printed in Theorem 1; no stable design meets it); both "
                   "are always shown (errata E10)");
   chk->add_flag("--max-ts", a->cg.max_ts, "Per channel and design model (euler, zoh): the largest t_s up to which the gains "
-                                          "stay admissible on the ZOH model, searched in [1e-5, 0.1] s to 1e-7 s");
+                                          "stay admissible on the ZOH model, searched in [" + fmt_num(kMaxTsSearch.t_min) + ", " +
+                                          fmt_num(kMaxTsSearch.t_max) + "] s to " + fmt_num(kMaxTsSearch.tol) + " s");
   chk->add_option("--sweep-ts", a->cg.sweep, "MIN:MAX:COUNT: per condition, the largest grid t_s up to which it holds from MIN, and the range "
                   "[MIN, X] over which every counted condition holds; the exit status is then the sweep's");
   return {chk, [a, chk] { return cmd_check_gains(a->scenario, a->cg, *chk); }};

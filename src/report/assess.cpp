@@ -18,8 +18,6 @@ namespace vtol {
 
 namespace {
 
-// --max-ts of check-gains: from 10 us to 100 ms, grid 0.1 ms, edges to 0.1 us.
-constexpr double kTsMin = 1e-5, kTsMax = 0.1, kTsStep = 1e-4, kTsTol = 1e-7;
 
 // A value as the report prints it (format.hpp), "none" where there is none.
 
@@ -54,15 +52,17 @@ void admissibility_of(ChannelAssessment& a, const std::vector<Condition>& conds,
   }
 }
 
-// Step 2: the end of the admissible interval from kTsMin on the ZOH model, per channel.
+// Step 2: the end of the admissible interval from 10 us on the ZOH model, per channel
+// (check-gains --max-ts's search, kMaxTsSearch).
 void max_ts_of(std::vector<ChannelAssessment>& chans, const Scenario& s) {
-  for (const TsAdmissibility& t : admissible_ts(s, LoopModel::zoh, kTsMin, kTsMax, kTsStep, kTsTol)) {
+  const TsSearch& g = kMaxTsSearch;
+  for (const TsAdmissibility& t : admissible_ts(s, LoopModel::zoh, g.t_min, g.t_max, g.step, g.tol)) {
     const int c = channel_index(t.channel);
     if (c == kChannelCount) continue;  // "all"
     ChannelAssessment& a = chans[static_cast<std::size_t>(c)];
-    if (!t.admissible.empty() && t.admissible.front().lo <= kTsMin) {
+    if (!t.admissible.empty() && t.admissible.front().lo <= g.t_min) {
       a.max_ts = t.admissible.front().hi;
-      a.max_ts_open = *a.max_ts >= kTsMax;
+      a.max_ts_open = *a.max_ts >= g.t_max;
     }
     a.max_ts_limit = t.first_failing;
   }

@@ -5,15 +5,12 @@
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 
-#include <algorithm>
-
-#include "sim/sundials_handles.hpp"
 #include <stdexcept>
+
+#include "sim/sundials_stepper.hpp"
 
 namespace vtol {
 
-using detail::ContextPtr;
-using detail::VectorPtr;
 using detail::check_sundials;
 
 // Named, not anonymous: Impl (external linkage) holds them.
@@ -103,36 +100,15 @@ void fast_scale(sunrealtype c, N_Vector x, N_Vector z) {
 
 }  // namespace
 
-struct ArkodeIntegrator::Impl {
-  // Declaration order is construction order; ERKStep's memory is freed first, the
-  // context last.
-  OdeSystem* sys = nullptr;
+// The base's context and state first; ERKStep's memory is freed first, the context last.
+struct ArkodeIntegrator::Impl : detail::SundialsStepper {
+  using SundialsStepper::SundialsStepper;
   ArkodeOptions opts;
-  ContextPtr ctx;
-  VectorPtr y;
   TablePtr table;
   ErkPtr mem;
-  SolverStats stats;
-  std::string last_error;
-
-  static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
-    auto* self = static_cast<Impl*>(user);
-    self->sys->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
-    return 0;
-  }
-  static void on_error(int code, const char* module, const char* function, char* msg,
-                       void* user) {
-    auto* self = static_cast<Impl*>(user);
-    self->last_error = std::string(module) + "/" + function + " (flag " +
-                       std::to_string(code) + "): " + msg;
-  }
 };
 
-ArkodeIntegrator::ArkodeIntegrator(OdeSystem& sys, const ArkodeOptions& opts)
-    : impl_(std::make_unique<Impl>()) {
-  Impl& s = *impl_;
-  s.sys = &sys;
-  s.opts = opts;
+ArkodeIntegrator::ArkodeIntegrator(OdeSystem& sys, const ArkodeOptions& opts) {
   const NamedTable* named = find_table(opts.table);
   if (named == nullptr) throw std::runtime_error("ARKODE: unknown Butcher table '" + opts.table + "'");
   if (opts.adaptive && !named->embedded) {
@@ -140,21 +116,18 @@ ArkodeIntegrator::ArkodeIntegrator(OdeSystem& sys, const ArkodeOptions& opts)
                              "' has none (use zonneveld, dormand-prince or verner)");
   }
   if (!opts.adaptive && opts.steps < 1) throw std::runtime_error("ARKODE: steps per sample must be >= 1");
-  SUNContext ctx = nullptr;
-  check_sundials(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
-  s.ctx.reset(ctx);
-  s.y.reset(N_VNew_Serial(sys.dim(), ctx));
-  if (!s.y) throw std::runtime_error("SUNDIALS: N_VNew_Serial failed");
-  N_VConst(0.0, s.y.get());
+  impl_ = std::make_unique<Impl>(sys);
+  Impl& s = *impl_;
+  s.opts = opts;
   // ERKStep's work vectors are clones of y and inherit its operations table.
   s.y->ops->nvlinearcombination = &fast_linear_combination;
   s.y->ops->nvlinearsum = &fast_linear_sum;
   s.y->ops->nvscale = &fast_scale;
-  s.mem.reset(ERKStepCreate(&Impl::rhs, 0.0, s.y.get(), ctx));
+  s.mem.reset(ERKStepCreate(&Impl::rhs, 0.0, s.y.get(), s.ctx.get()));
   if (!s.mem) throw std::runtime_error("SUNDIALS: ERKStepCreate failed");
   void* mem = s.mem.get();
-  check_sundials(ERKStepSetErrHandlerFn(mem, &Impl::on_error, &s), "ERKStepSetErrHandlerFn");
-  check_sundials(ERKStepSetUserData(mem, &s), "ERKStepSetUserData");
+  check_sundials(ERKStepSetErrHandlerFn(mem, &Impl::on_error, s.user_data()), "ERKStepSetErrHandlerFn");
+  check_sundials(ERKStepSetUserData(mem, s.user_data()), "ERKStepSetUserData");
   s.table.reset(named->id == ARKODE_ERK_NONE ? classical_rk4() : ARKodeButcherTable_LoadERK(named->id));
   if (!s.table) throw std::runtime_error("ARKODE: cannot build table '" + opts.table + "'");
   check_sundials(ERKStepSetTable(mem, s.table.get()), "ERKStepSetTable");
@@ -175,9 +148,7 @@ ArkodeIntegrator& ArkodeIntegrator::operator=(ArkodeIntegrator&&) noexcept = def
 int ArkodeIntegrator::advance(double t0, double t1, double* x) {
   Impl& s = *impl_;
   void* mem = s.mem.get();
-  const int n = s.sys->dim();
-  double* y = N_VGetArrayPointer(s.y.get());
-  std::copy(x, x + n, y);
+  s.load(x);
   // Reset discards the step history (there is none to keep across the input jump) and
   // zeroes nothing else: ERKStep's counters are cumulative, so stats are read as totals.
   int flag = ERKStepReset(mem, t0, s.y.get());
@@ -188,13 +159,7 @@ int ArkodeIntegrator::advance(double t0, double t1, double* x) {
   // and no dense-output interpolation is evaluated (ARK_NORMAL would interpolate at tout).
   while (flag >= 0 && t_reached < t1) flag = ERKStepEvolve(mem, t1, s.y.get(), &t_reached, ARK_ONE_STEP);
   ++s.stats.intervals;
-  if (flag < 0) return flag;
-  if (t_reached != t1) {
-    s.last_error = "ARKODE stopped at t=" + std::to_string(t_reached) + " instead of the stop time";
-    return -99;
-  }
-  std::copy(y, y + n, x);
-  return 0;
+  return s.finish(flag, t_reached, t1, "ARKODE", x);
 }
 
 const SolverStats& ArkodeIntegrator::stats() const {

@@ -7,16 +7,14 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <algorithm>
-
-#include "sim/sundials_handles.hpp"
 #include <stdexcept>
+
+#include "sim/sundials_stepper.hpp"
 
 namespace vtol {
 
 const char* sundials_version() { return SUNDIALS_VERSION; }
 
-using detail::ContextPtr;
-using detail::VectorPtr;
 using detail::check_sundials;
 
 // Named, not anonymous: Impl (external linkage) holds them.
@@ -36,53 +34,30 @@ using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
 using detail::NlsPtr;
 using detail::CvodePtr;
 
-struct CvodeIntegrator::Impl {
-  // Declaration order is construction order; destruction runs in reverse, so CVODE's
-  // memory goes first and the context last.
-  OdeSystem* sys = nullptr;
-  ContextPtr ctx;
-  VectorPtr y;
+// The base's context and state first; destruction runs in reverse, so CVODE's memory goes
+// first and the context last.
+struct CvodeIntegrator::Impl : detail::SundialsStepper {
+  using SundialsStepper::SundialsStepper;
   NlsPtr nls;
   CvodePtr mem;
-  SolverStats stats;
-  std::string last_error;
-
-  static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
-    auto* self = static_cast<Impl*>(user);
-    self->sys->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
-    return 0;
-  }
-  static void on_error(int code, const char* module, const char* function, char* msg,
-                       void* user) {
-    auto* self = static_cast<Impl*>(user);
-    self->last_error = std::string(module) + "/" + function + " (flag " +
-                       std::to_string(code) + "): " + msg;
-  }
 };
 
 CvodeIntegrator::CvodeIntegrator(OdeSystem& sys, const CvodeOptions& opts)
-    : impl_(std::make_unique<Impl>()) {
+    : impl_(std::make_unique<Impl>(sys)) {
   Impl& s = *impl_;
-  s.sys = &sys;
-  SUNContext ctx = nullptr;
-  check_sundials(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
-  s.ctx.reset(ctx);
-  s.y.reset(N_VNew_Serial(sys.dim(), ctx));
-  if (!s.y) throw std::runtime_error("SUNDIALS: N_VNew_Serial failed");
-  N_VConst(0.0, s.y.get());
-  s.mem.reset(CVodeCreate(CV_ADAMS, ctx));
+  s.mem.reset(CVodeCreate(CV_ADAMS, s.ctx.get()));
   if (!s.mem) throw std::runtime_error("SUNDIALS: CVodeCreate failed");
   void* mem = s.mem.get();
-  check_sundials(CVodeSetErrHandlerFn(mem, &Impl::on_error, &s), "CVodeSetErrHandlerFn");
+  check_sundials(CVodeSetErrHandlerFn(mem, &Impl::on_error, s.user_data()), "CVodeSetErrHandlerFn");
   check_sundials(CVodeInit(mem, &Impl::rhs, 0.0, s.y.get()), "CVodeInit");
-  check_sundials(CVodeSetUserData(mem, &s), "CVodeSetUserData");
+  check_sundials(CVodeSetUserData(mem, s.user_data()), "CVodeSetUserData");
   const int tol_flag = CVodeSStolerances(mem, opts.rtol, opts.atol);
   if (tol_flag < 0) {
     throw std::runtime_error("CVODE rejected the tolerances rtol=" + std::to_string(opts.rtol) +
                              ", atol=" + std::to_string(opts.atol) + ": " + s.last_error);
   }
   check_sundials(CVodeSetMaxNumSteps(mem, opts.max_steps), "CVodeSetMaxNumSteps");
-  s.nls.reset(SUNNonlinSol_FixedPoint(s.y.get(), 0, ctx));
+  s.nls.reset(SUNNonlinSol_FixedPoint(s.y.get(), 0, s.ctx.get()));
   if (!s.nls) throw std::runtime_error("SUNDIALS: SUNNonlinSol_FixedPoint failed");
   check_sundials(CVodeSetNonlinearSolver(mem, s.nls.get()), "CVodeSetNonlinearSolver");
 }
@@ -94,9 +69,7 @@ CvodeIntegrator& CvodeIntegrator::operator=(CvodeIntegrator&&) noexcept = defaul
 int CvodeIntegrator::advance(double t0, double t1, double* x) {
   Impl& s = *impl_;
   void* mem = s.mem.get();
-  const int n = s.sys->dim();
-  double* y = N_VGetArrayPointer(s.y.get());
-  std::copy(x, x + n, y);
+  s.load(x);
   // CVODE chooses h0 afresh at every sample. Passing the previous interval's last step as
   // CVodeSetInitStep was measured and rejected: CVODE restarts at order 1, where that step
   // is too long, and the 50-s paper flight at 1 ms then took 1.14 M RHS evaluations and
@@ -115,14 +88,7 @@ int CvodeIntegrator::advance(double t0, double t1, double* x) {
   if (CVodeGetNumNonlinSolvIters(mem, &v) >= 0) s.stats.nonlin_iters += v;
   if (CVodeGetNumNonlinSolvConvFails(mem, &v) >= 0) s.stats.nonlin_conv_fails += v;
   ++s.stats.intervals;
-
-  if (flag < 0) return flag;
-  if (t_reached != t1) {
-    s.last_error = "CVODE stopped at t=" + std::to_string(t_reached) + " instead of the stop time";
-    return -99;
-  }
-  std::copy(y, y + n, x);
-  return 0;
+  return s.finish(flag, t_reached, t1, "CVODE", x);
 }
 
 const SolverStats& CvodeIntegrator::stats() const { return impl_->stats; }

@@ -251,4 +251,12 @@ std::vector<TsAdmissibility> admissible_ts(const Scenario& s, LoopModel model, d
                                            double step, double tol,
                                            AdmissibilityScope scope = AdmissibilityScope::sliding_loops);
 
+/// The largest-t_s search of `check-gains --max-ts` and `assess` (s): from 10 us (below every
+/// t_s a flight computer runs) to 100 ms (beyond every admissible t_s of (84), (86): t_s lambda
+/// < 2 ends them by 40 ms), a grid step of 0.1 ms, edges bisected to 0.1 us.
+struct TsSearch {
+  double t_min, t_max, step, tol;
+};
+inline constexpr TsSearch kMaxTsSearch{1e-5, 0.1, 1e-4, 1e-7};
+
 }  // namespace vtol
