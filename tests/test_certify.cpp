@@ -166,7 +166,12 @@ BOOST_AUTO_TEST_CASE(witness_replays_through_simulate) {
     BOOST_TEST(v["witness_band"].get<double>() == w - v["witness_error"].get<double>());  // the lower end
     BOOST_TEST(v["certified_band"].get<double>() >= w);
   }
-  BOOST_TEST(vtol::test::slurp(d / "certify.md").find("--disturbance-table witness_psi.csv") != std::string::npos);
+  const std::string md = vtol::test::slurp(d / "certify.md");
+  BOOST_TEST(md.find("--disturbance-table witness_psi.csv") != std::string::npos);
+  // The page says how far the proof reaches: (86)'s nearly undamped outer loop has no tail.
+  BOOST_TEST(md.find("not after T (the outer loop decays too slowly") != std::string::npos);
+  BOOST_TEST(j["all_time"].get<std::string>().find("decays too slowly") != std::string::npos);
+  BOOST_TEST(j["T_all"].get<double>() == 0.0);
 }
 
 // The replay command certify.md prints runs from the certify folder, its scenario file named

@@ -433,6 +433,9 @@ std::string certify_markdown(const CertifyRun& run, const std::string& replay_pr
         (C.T_cert > 0.0 ? "the outer loop's proof reaches T_cert = " + fmt6(C.T_cert) + " s (" + std::to_string(C.phases) +
                               " phases)"
                         : std::string("the outer loop is not enclosed (no channel reading it is bounded)")) +
+        (C.T_all > 0.0 ? "; after the mission, every sample up to T_all = " + fmt6(C.T_all) +
+                             " s (the tail phase: the outer loop proven to decay, an invariant set)"
+                       : C.T_cert > 0.0 ? "; not after T (" + C.all_time + ")" : std::string()) +
         ". Initial set: " + initial + ". Disturbances: every measurable delta_c(t) with "
         "|delta_c(t)| <= d_c on every channel at once. Proven: a **certified** band bounds |S_c(k)| at every such "
         "sample (for all time where the channel reads no other), with |e_c|, the torque, the tracking errors "
