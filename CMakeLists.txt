@@ -79,7 +79,7 @@ target_compile_options(vtolverify_warnings INTERFACE
 # One static library per layer, in the order data flows (docs/design.md, "Layers"); each
 # links only the layers below it, and tests/check_layers.py fails on an include that
 # reaches upwards. vtolverify::core is all of them, for the executable, tests and benchmark.
-#   io -> model -> sim -> analysis -> output -> {report, campaign} -> cli
+#   io -> model -> sim -> analysis -> output -> {studies -> judgement -> rendering, campaign} -> cli
 function(vtolverify_layer name)
   cmake_parse_arguments(L "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
   add_library(vtolverify_${name} STATIC ${L_SOURCES})
@@ -98,7 +98,7 @@ function(vtolverify_layer name)
   set_target_properties(vtolverify_${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
 endfunction()
 
-foreach(layer io model sim analysis output report campaign cli)
+foreach(layer io model sim analysis output studies judgement rendering campaign cli)
   add_subdirectory(src/${layer})
 endforeach()
 
@@ -159,7 +159,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/vtolverify/version.hpp
 set_target_properties(vtolverify_arb PROPERTIES EXPORT_NAME arb)
 set_target_properties(vtolverify_warnings PROPERTIES EXPORT_NAME warnings)
 set(vtolverify_layers)
-foreach(layer io model sim analysis output report campaign cli)
+foreach(layer io model sim analysis output studies judgement rendering campaign cli)
   list(APPEND vtolverify_layers vtolverify_${layer})
 endforeach()
 install(TARGETS ${vtolverify_layers} vtolverify_core vtolverify_arb vtolverify_warnings

@@ -36,8 +36,8 @@
 #include "timing.hpp"
 #include "vtolverify/analysis/certificate.hpp"
 #include "vtolverify/campaign/campaign.hpp"
-#include "vtolverify/report/certificates.hpp"
-#include "vtolverify/report/grid.hpp"
+#include "vtolverify/studies/certificates.hpp"
+#include "vtolverify/studies/grid.hpp"
 #include "vtolverify/campaign/rows.hpp"
 #include "vtolverify/sim/simulator.hpp"
 

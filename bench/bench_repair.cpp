@@ -17,8 +17,8 @@
 #include <string>
 
 #include "vtolverify/analysis/admissibility.hpp"
-#include "vtolverify/report/grid.hpp"
-#include "vtolverify/report/repair.hpp"
+#include "vtolverify/studies/grid.hpp"
+#include "vtolverify/studies/repair.hpp"
 
 using namespace vtol;
 

@@ -14,7 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "vtolverify/report/assess.hpp"
+#include "vtolverify/studies/assess.hpp"
+#include "vtolverify/rendering/assess_output.hpp"
 
 using namespace vtol;
 

@@ -24,7 +24,7 @@
 #include <unistd.h>
 #include <cmath>
 #include "vtolverify/analysis/metrics.hpp"
-#include "vtolverify/report/report.hpp"
+#include "vtolverify/rendering/report.hpp"
 #include "vtolverify/sim/simulator.hpp"
 #include <thread>
 

@@ -1,4 +1,4 @@
-// `vtolverify assess` (report/assess.hpp): the verdict rule, the admissibility and largest
+// `vtolverify assess` (studies/assess.hpp): the verdict rule, the admissibility and largest
 // t_s against a hand derivation of the linearised ZOH loop, the band against its closed
 // form, the flights against simulate, the files, and the command's exit status.
 #define BOOST_TEST_MODULE assess
@@ -16,8 +16,11 @@
 #include "vtolverify/analysis/certificate.hpp"
 #include "vtolverify/analysis/qsm.hpp"
 #include "vtolverify/model/scenario.hpp"
-#include "vtolverify/report/assess.hpp"
+#include "vtolverify/studies/assess.hpp"
 #include "vtolverify/sim/simulator.hpp"
+#include "vtolverify/rendering/assess_output.hpp"
+#include "vtolverify/rendering/certify_output.hpp"
+#include "vtolverify/rendering/tune_output.hpp"
 
 namespace utf = boost::unit_test;  // end_to_end: a flight-heavy case, run in the Release suite only
 

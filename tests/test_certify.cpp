@@ -1,4 +1,4 @@
-// `vtolverify certify` (report/certify.hpp): the sandwich witness <= certified on the true
+// `vtolverify certify` (studies/certify.hpp): the sandwich witness <= certified on the true
 // plant, the verdict rule, the witness's replay through `simulate`, and bad input.
 #define BOOST_TEST_MODULE certify
 #include <boost/test/unit_test.hpp>
@@ -18,8 +18,10 @@
 #include "vtolverify/analysis/certificate.hpp"
 #include "vtolverify/analysis/falsifier.hpp"
 #include "vtolverify/analysis/qsm.hpp"
-#include "vtolverify/report/certificates.hpp"
-#include "vtolverify/report/certify.hpp"
+#include "vtolverify/studies/certificates.hpp"
+#include "vtolverify/studies/certify.hpp"
+#include "vtolverify/rendering/certify_output.hpp"
+#include "vtolverify/judgement/certificate_check.hpp"
 
 namespace utf = boost::unit_test;  // end_to_end: a flight-heavy case, run in the Release suite only
 

@@ -17,8 +17,8 @@
 #include <nlohmann/json.hpp>
 
 #include "vtolverify/output/figures.hpp"
-#include "vtolverify/report/findings.hpp"
-#include "vtolverify/report/report.hpp"
+#include "vtolverify/judgement/findings.hpp"
+#include "vtolverify/rendering/report.hpp"
 
 using namespace vtol;
 namespace fs = std::filesystem;
@@ -53,9 +53,10 @@ struct Report {
     fs::create_directories(dir);
     ReportOptions o{0, false, false};  // variants: test_variants
     o.repair.own = own_case();         // a file's own case, as `report --config tuned.toml`
-    const ReportData d = run_report(Scenario{}, o);
+    ReportData d = run_report(Scenario{}, o);
+    const std::vector<Finding> fs = report_findings(d);
     figures = render_report_figures(d, dir, 2);
-    write_report(d, dir, figures);
+    write_report(d, fs, dir, figures);
     j = nlohmann::json::parse(slurp(dir / "report.json"));
   }
 };

@@ -8,9 +8,10 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "vtolverify/report/findings.hpp"
-#include "vtolverify/report/grid.hpp"
-#include "vtolverify/report/robustness.hpp"
+#include "vtolverify/judgement/findings.hpp"
+#include "vtolverify/studies/grid.hpp"
+#include "vtolverify/studies/robustness.hpp"
+#include "vtolverify/judgement/robustness_text.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
 namespace utf = boost::unit_test;  // end_to_end: a flight-heavy case, run in the Release suite only

@@ -18,8 +18,9 @@
 #include "vtolverify/analysis/outer_loop.hpp"
 #include "vtolverify/analysis/tuning.hpp"
 #include "vtolverify/model/scenario.hpp"
-#include "vtolverify/report/tune.hpp"
+#include "vtolverify/studies/tune.hpp"
 #include "vtolverify/sim/simulator.hpp"
+#include "vtolverify/rendering/tune_output.hpp"
 
 namespace utf = boost::unit_test;  // end_to_end: a flight-heavy case, run in the Release suite only
 

@@ -9,9 +9,9 @@
 #include <regex>
 #include <nlohmann/json.hpp>
 
-#include "vtolverify/report/findings.hpp"
-#include "vtolverify/report/report.hpp"
-#include "vtolverify/report/variants.hpp"
+#include "vtolverify/judgement/findings.hpp"
+#include "vtolverify/rendering/report.hpp"
+#include "vtolverify/studies/variants.hpp"
 
 namespace utf = boost::unit_test;  // end_to_end: a flight-heavy case, run in the Release suite only
 
@@ -69,18 +69,19 @@ BOOST_AUTO_TEST_CASE(report_lists_exactly_the_changed_verdicts, *utf::label("end
   o.robustness.enabled = false;
   o.certificates.enabled = false;
   o.repair.enabled = false;
-  const ReportData d = run_report(s, o);
+  ReportData d = run_report(s, o);
+  const std::vector<Finding> fs_base = report_findings(d);
   BOOST_TEST_REQUIRE(d.variants.size() == 1u);
   const VariantResult& v = d.variants[0];
   BOOST_TEST_REQUIRE(v.skipped.empty());
-  const std::vector<Finding> fs_base = evaluate_findings(d);
+  BOOST_TEST(!v.data);  // judged, then released
   BOOST_TEST_REQUIRE(v.verdicts.size() == fs_base.size());
   std::size_t changed = 0;
   for (std::size_t i = 0; i < fs_base.size(); ++i) changed += v.verdicts[i].verdict != fs_base[i].verdict;
   const fs::path dir = fs::temp_directory_path() / "vtolverify_test_variants";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  write_report(d, dir, {});
+  write_report(d, fs_base, dir, {});
   const std::string md = vtol::test::slurp(dir / "report.md");
   std::smatch m;
   BOOST_TEST_REQUIRE(std::regex_search(md, m, std::regex("([0-9]+) of ([0-9]+) verdicts change")));

@@ -2,7 +2,7 @@
 # the quasi-sliding band, chattering, discretisation mismatch, the falsifier (CMA-ES, pagmo2),
 # and flights in SIMD lanes analysed as they fly (lanes.hpp).
 vtolverify_layer(analysis
-  SOURCES metrics.cpp admissibility.cpp qsm.cpp chattering.cpp mismatch.cpp outer_loop.cpp margins.cpp signal_search.cpp falsifier.cpp
+  SOURCES metrics.cpp admissibility.cpp radius_maps.cpp qsm.cpp chattering.cpp mismatch.cpp outer_loop.cpp margins.cpp signal_search.cpp falsifier.cpp
           horizon_falsifier.cpp interval.cpp rounded.cpp flown_rounding.cpp outer_enclosure.cpp certificate.cpp tuning.cpp online.cpp lanes.cpp lanes_scalar.cpp
   PUBLIC vtolverify::sim
   PRIVATE Pagmo::pagmo vtolverify_arb)

@@ -1,4 +1,4 @@
-# Layer 5 (beside report): campaigns over axes, their runs, rows, aggregates and MPI.
+# Layer 5 (beside studies): campaigns over axes, their runs, rows, aggregates and MPI.
 vtolverify_layer(campaign
   SOURCES reader.cpp run.cpp rows.cpp aggregate.cpp statistics.cpp driver.cpp output.cpp mpi.cpp
   PUBLIC vtolverify::output

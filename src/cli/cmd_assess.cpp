@@ -7,7 +7,8 @@
 #include <thread>
 
 #include "vtolverify/io/interrupt.hpp"
-#include "vtolverify/report/assess.hpp"
+#include "vtolverify/studies/assess.hpp"
+#include "vtolverify/rendering/assess_output.hpp"
 
 namespace vtol::cli {
 

@@ -12,7 +12,8 @@
 #include "vtolverify/io/files.hpp"
 #include "vtolverify/io/interrupt.hpp"
 #include "vtolverify/analysis/certificate.hpp"
-#include "vtolverify/report/certify.hpp"
+#include "vtolverify/studies/certify.hpp"
+#include "vtolverify/rendering/certify_output.hpp"
 
 namespace vtol::cli {
 

@@ -7,7 +7,8 @@
 
 #include "vtolverify/io/interrupt.hpp"
 #include "vtolverify/output/figures.hpp"
-#include "vtolverify/report/report.hpp"
+#include "vtolverify/judgement/findings.hpp"
+#include "vtolverify/rendering/report.hpp"
 
 namespace vtol::cli {
 
@@ -73,12 +74,14 @@ int cmd_report(const ScenarioArgs& a, const ReportArgs& ra, const CLI::App& cmd)
     return kExitBadInput;
   }
   ReportData data;
+  std::vector<Finding> findings;
   try {
     ReportOptions ro{jobs, !ra.quiet};
     ro.robustness.enabled = !ra.no_robustness;
     ro.variants = !ra.no_variants;
     ro.repair.own = own;
     data = run_report(s, ro);
+    findings = report_findings(data);
   } catch (const std::exception& e) {
     std::cerr << "vtolverify: error: the report could not be computed: " << e.what() << "\n";
     return kExitRunFailed;
@@ -92,7 +95,7 @@ int cmd_report(const ScenarioArgs& a, const ReportArgs& ra, const CLI::App& cmd)
       if (!stop_requested() && !ra.quiet) std::fprintf(stderr, "drawing the figures with gnuplot...\n");
       figures = render_report_figures(data, out_dir, data.jobs);
     }
-    write_report(data, out_dir, figures);
+    write_report(data, findings, out_dir, figures);
   } catch (const std::exception& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitWriteFailed;
@@ -113,12 +116,9 @@ int cmd_report(const ScenarioArgs& a, const ReportArgs& ra, const CLI::App& cmd)
       std::fprintf(stderr, "vtolverify: figure %s is missing: %s\n", f.name.c_str(), f.error.c_str());
     }
   }
-  const nlohmann::json findings = nlohmann::json::parse(slurp_file(std::filesystem::path(out_dir) / "report.json"))["findings"];
   if (!ra.quiet) {
     std::printf("vtolverify report: %zu flights in %.1f s on %d threads\n", data.runs.size(), data.wall_s, data.jobs);
-    for (const auto& f : findings) {
-      std::printf("  %-13s %s\n", f["verdict"].get<std::string>().c_str(), f["claim"].get<std::string>().c_str());
-    }
+    for (const Finding& f : findings) std::printf("  %-13s %s\n", f.verdict.c_str(), f.claim.c_str());
     if (ra.no_figures) {
       std::printf("wrote %s/report.html, report.md, report.json and the CSV of every table (no figures: --no-figures)\n",
                   out_dir.c_str());

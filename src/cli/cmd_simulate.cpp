@@ -15,9 +15,10 @@
 #include "vtolverify/io/interrupt.hpp"
 #include "vtolverify/output/figures.hpp"
 #include "vtolverify/output/run_output.hpp"
-#include "vtolverify/report/certify.hpp"
-#include "vtolverify/report/report.hpp"
+#include "vtolverify/studies/certify.hpp"
+#include "vtolverify/rendering/report.hpp"
 #include "vtolverify/sim/simulator.hpp"
+#include "vtolverify/judgement/certificate_check.hpp"
 
 namespace vtol::cli {
 

@@ -5,7 +5,8 @@
 #include <memory>
 
 #include "vtolverify/io/interrupt.hpp"
-#include "vtolverify/report/tune.hpp"
+#include "vtolverify/studies/tune.hpp"
+#include "vtolverify/rendering/tune_output.hpp"
 
 namespace vtol::cli {
 
