@@ -32,9 +32,9 @@
 #include <thread>
 #include <vector>
 
-#include "vtolverify/analysis/certificate.hpp"
-#include "vtolverify/analysis/horizon_falsifier.hpp"
-#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/analysis/proofs/certificate.hpp"
+#include "vtolverify/analysis/searches/horizon_falsifier.hpp"
+#include "vtolverify/analysis/measures/qsm.hpp"
 #include "vtolverify/model/disturbance.hpp"
 #include "vtolverify/studies/certificates.hpp"
 #include "vtolverify/studies/certify.hpp"

@@ -30,11 +30,11 @@
 #include <random>
 #include <thread>
 
-#include "analysis/lanes.hpp"
+#include "analysis/lanes/lanes.hpp"
 #include "soundness_lanes.hpp"
 #include "soundness_plan.hpp"
 #include "timing.hpp"
-#include "vtolverify/analysis/certificate.hpp"
+#include "vtolverify/analysis/proofs/certificate.hpp"
 #include "vtolverify/campaign/campaign.hpp"
 #include "vtolverify/studies/certificates.hpp"
 #include "vtolverify/studies/grid.hpp"

@@ -16,7 +16,7 @@
 #include <cstring>
 #include <string>
 
-#include "vtolverify/analysis/admissibility.hpp"
+#include "vtolverify/analysis/linear/admissibility.hpp"
 #include "vtolverify/studies/grid.hpp"
 #include "vtolverify/studies/repair.hpp"
 

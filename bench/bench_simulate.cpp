@@ -23,7 +23,7 @@
 #include <filesystem>
 #include <unistd.h>
 #include <cmath>
-#include "vtolverify/analysis/metrics.hpp"
+#include "vtolverify/analysis/measures/metrics.hpp"
 #include "vtolverify/rendering/report.hpp"
 #include "vtolverify/sim/simulator.hpp"
 #include <thread>

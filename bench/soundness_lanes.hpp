@@ -1,7 +1,7 @@
 #pragma once
 // The benchmark's soundness observer: per lane, the largest |S_c(k)| / b_c over every sample
 // and channel with a certified band b_c, and the outer loop's envelope as
-// measure_outer_envelope (analysis/certificate.cpp) measures it from a trajectory.
+// measure_outer_envelope (analysis/proofs/certificate.cpp) measures it from a trajectory.
 #include <array>
 #include <cstddef>
 

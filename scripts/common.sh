@@ -13,7 +13,7 @@ VTV_PACKAGES=(
   zlib1g-dev gnuplot-nox
   libmd4c-dev libmd4c-html0-dev  # Markdown to HTML for the report
   libflint-arb-dev  # Arb ball arithmetic: the certificates' outward rounding
-  libpagmo-dev  # CMA-ES for the falsifier (analysis/falsifier.hpp)
+  libpagmo-dev  # CMA-ES for the falsifier (analysis/searches/falsifier.hpp)
   libxsimd-dev  # SIMD lanes (sim/lane_ops.hpp)
   libopenmpi-dev openmpi-bin
   python3 util-linux  # tests/faults_cli.sh: JSON and CSV checks; setsid for gnuplot, setpriv

@@ -132,10 +132,10 @@ vtolverify_add_test(campaign_lanes)
 # The loop's elementary functions against Arb (model/elementary.hpp).
 vtolverify_add_test(elementary)
 target_link_libraries(test_elementary PRIVATE vtolverify_arb)
-# The rounding bounds of the flown code (analysis/rounded.hpp) against Arb at random points.
+# The rounding bounds of the flown code (analysis/proofs/rounded.hpp) against Arb at random points.
 vtolverify_add_test(rounded)
 target_link_libraries(test_rounded PRIVATE vtolverify_arb)
-# The online analyses (the internal header analysis/online.hpp): 4 AVX2 + FMA lanes in
+# The online analyses (the internal header analysis/measures/online.hpp): 4 AVX2 + FMA lanes in
 # test_online_lanes.cpp against one lane, bit for bit, so no fused multiply-add the source
 # does not ask for in either file; only the lanes file is built for AVX2 (Eigen's Sample
 # changes size under AVX, so it never includes sim/trajectory.hpp).

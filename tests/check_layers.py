@@ -11,6 +11,10 @@ The report's three rooms (studies fly, judgement judges, rendering renders) and 
 apart: neither side includes the other. Only sim's sources include SUNDIALS; no header
 anywhere does (the integrators keep their handles behind a pimpl).
 
+analysis has rooms, lowest first: measures 0 and linear 0 -> lanes 1 and proofs 1 -> searches 2.
+A room includes its own headers and those of lower rooms; rooms of one rank are apart. Every
+analysis file lies in a room.
+
 Rendering never calls the simulator or an analysis: its files include no sim/ or analysis/
 header directly, and call no function that sim's, analysis's or the studies' public headers
 declare at namespace scope, but for the lookups and names the studies' data is read with
@@ -23,6 +27,7 @@ import tempfile
 
 RANK = {"io": 0, "model": 1, "sim": 2, "analysis": 3, "output": 4, "studies": 5, "campaign": 5,
         "judgement": 6, "rendering": 7, "cli": 8}
+ROOMS = {"analysis": {"measures": 0, "linear": 0, "lanes": 1, "proofs": 1, "searches": 2}}
 APART = {frozenset(("campaign", room)) for room in ("studies", "judgement", "rendering")}
 NO_COMPUTE = ("sim", "analysis")  # the layers rendering may not include or call
 CALLERS_OF = ("sim", "analysis", "studies")  # whose declared functions rendering may not call
@@ -49,8 +54,39 @@ def target_layer(name):
     parts = name.split("/")
     if parts[0] == "vtolverify" and len(parts) >= 3:
         return parts[1]
-    if len(parts) == 2 and parts[0] in RANK:  # a layer's internal header, "model/toml_reader.hpp"
+    if len(parts) >= 2 and parts[0] in RANK:  # a layer's internal header, "model/toml_reader.hpp"
         return parts[0]
+    return None
+
+
+def room_of(parts, layer):
+    """The room of a path's parts after the layer's folder, or None if the layer has none."""
+    if layer not in ROOMS:
+        return None
+    return parts[0] if len(parts) >= 2 else ""
+
+
+def file_room(root, path, layer):
+    rel = path.relative_to(root).parts
+    after = rel[3:] if rel[0] == "include" else rel[2:]
+    return room_of(after, layer)
+
+
+def include_room(name, layer):
+    parts = name.split("/")
+    after = parts[2:] if parts[0] == "vtolverify" else parts[1:]
+    return room_of(after, layer)
+
+
+def room_problem(rel, layer, here_room, there_room, name):
+    rooms = ROOMS[layer]
+    if here_room not in rooms:
+        return f"{rel}: {layer}/ files lie in a room ({', '.join(rooms)})"
+    if there_room not in rooms:
+        return f"{rel} includes \"{name}\", which is in no room of {layer}"
+    if there_room != here_room and rooms[there_room] >= rooms[here_room]:
+        return (f"{rel} ({layer}/{here_room}, room {rooms[here_room]}) includes \"{name}\" "
+                f"({layer}/{there_room}, room {rooms[there_room]}): a room may include only lower ones")
     return None
 
 
@@ -69,6 +105,9 @@ def check(root):
         if here not in RANK:
             problems.append(f"{rel}: '{here}' is not a layer ({', '.join(RANK)})")
             continue
+        here_room = file_room(root, f, here)
+        if here in ROOMS and here_room not in ROOMS[here]:
+            problems.append(f"{rel}: {here}/ files lie in a room ({', '.join(ROOMS[here])})")
         for kind, name in INCLUDE.findall(f.read_text(encoding="utf-8")):
             if kind == "<":
                 if SUNDIALS.match(name) and not (here == "sim" and f.suffix == ".cpp") and \
@@ -84,6 +123,10 @@ def check(root):
                 continue
             if there not in RANK:
                 problems.append(f"{rel}: includes \"{name}\": '{there}' is not a layer")
+            elif there == here and here in ROOMS and here_room in ROOMS[here]:
+                problem = room_problem(rel, here, here_room, include_room(name, here), name)
+                if problem:
+                    problems.append(problem)
             elif frozenset((here, there)) in APART:
                 problems.append(f"{rel} ({here}) includes \"{name}\" ({there}): {here} and {there} are apart")
             elif here == "rendering" and there in NO_COMPUTE:
@@ -99,7 +142,7 @@ def check(root):
 def declared_functions(root):
     names = set()
     for layer in CALLERS_OF:
-        for h in (root / "include/vtolverify" / layer).glob("*.hpp"):
+        for h in (root / "include/vtolverify" / layer).rglob("*.hpp"):
             names |= set(DECLARED.findall(h.read_text(encoding="utf-8")))
     return names - RENDERING_MAY_CALL
 
@@ -121,6 +164,10 @@ def self_test():
         (root / "include/vtolverify/model").mkdir(parents=True)
         (root / "include/vtolverify/sim").mkdir(parents=True)
         (root / "src/studies").mkdir(parents=True)
+        (root / "src/analysis/measures").mkdir(parents=True)
+        (root / "src/analysis/searches").mkdir(parents=True)
+        (root / "src/analysis/searches/tuning.cpp").write_text('#include "vtolverify/analysis/measures/qsm.hpp"\n')
+        (root / "src/analysis/measures/qsm.cpp").write_text('#include "analysis/measures/online.hpp"\n')
         (root / "src/rendering").mkdir(parents=True)
         (root / "include/vtolverify/sim/simulator.hpp").write_text(
             '#include "vtolverify/model/plant.hpp"\nTrajectory simulate(const Scenario& s);\n')
@@ -130,11 +177,12 @@ def self_test():
         clean, _ = check(root)
         (root / "include/vtolverify/model/plant.hpp").write_text('#include "vtolverify/sim/simulator.hpp"\n')
         (root / "src/studies/grid.cpp").write_text('#include "vtolverify/campaign/campaign.hpp"\n#include <cvode/cvode.h>\n')
+        (root / "src/analysis/measures/qsm.cpp").write_text('#include "vtolverify/analysis/searches/tuning.hpp"\n')
         (root / "src/rendering/report.cpp").write_text(
             '#include "vtolverify/sim/simulator.hpp"\nvoid f(const Scenario& s) { simulate(s); }\n')
         dirty, _ = check(root)
-    ok = not clean and len(dirty) == 5
-    print("self-test:", "clean tree passes; upward, apart, SUNDIALS, rendering's include and call caught" if ok
+    ok = not clean and len(dirty) == 6
+    print("self-test:", "clean tree passes; upward, apart, SUNDIALS, room, rendering's include and call caught" if ok
           else f"FAILED (clean: {clean}; dirty: {dirty})")
     return 0 if ok else 1
 

@@ -5,7 +5,7 @@
 #include <array>
 #include <vector>
 
-#include "analysis/online.hpp"
+#include "analysis/measures/online.hpp"
 
 namespace vtol::test {
 

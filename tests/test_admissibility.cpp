@@ -10,9 +10,9 @@
 #include <vector>
 #include <nlohmann/json.hpp>
 
-#include "vtolverify/analysis/admissibility.hpp"
-#include "vtolverify/analysis/margins.hpp"
-#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/analysis/linear/admissibility.hpp"
+#include "vtolverify/analysis/linear/margins.hpp"
+#include "vtolverify/analysis/measures/qsm.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
 using namespace vtol;

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <random>
 
-#include "vtolverify/analysis/chattering.hpp"
+#include "vtolverify/analysis/measures/chattering.hpp"
 #include "vtolverify/sim/held_plant.hpp"
-#include "vtolverify/analysis/mismatch.hpp"
-#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/analysis/measures/mismatch.hpp"
+#include "vtolverify/analysis/measures/qsm.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
 using namespace vtol;

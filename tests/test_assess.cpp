@@ -13,8 +13,8 @@
 #include <nlohmann/json.hpp>
 
 #include "test_util.hpp"
-#include "vtolverify/analysis/certificate.hpp"
-#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/analysis/proofs/certificate.hpp"
+#include "vtolverify/analysis/measures/qsm.hpp"
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/studies/assess.hpp"
 #include "vtolverify/sim/simulator.hpp"

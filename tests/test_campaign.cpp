@@ -15,7 +15,7 @@
 #include <sstream>
 #include <vector>
 
-#include "vtolverify/analysis/admissibility.hpp"
+#include "vtolverify/analysis/linear/admissibility.hpp"
 #include "test_util.hpp"
 #include "vtolverify/campaign/campaign.hpp"
 #include "vtolverify/sim/simulator.hpp"

@@ -16,9 +16,9 @@
 #include <vector>
 
 #include "test_util.hpp"
-#include "vtolverify/analysis/chattering.hpp"
-#include "vtolverify/analysis/metrics.hpp"
-#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/analysis/measures/chattering.hpp"
+#include "vtolverify/analysis/measures/metrics.hpp"
+#include "vtolverify/analysis/measures/qsm.hpp"
 #include "vtolverify/campaign/campaign.hpp"
 #include "vtolverify/campaign/rows.hpp"
 #include "vtolverify/sim/simulator.hpp"

@@ -1,4 +1,4 @@
-// Certificates (analysis/certificate.hpp): soundness and tightness against independent
+// Certificates (analysis/proofs/certificate.hpp): soundness and tightness against independent
 // computations: the Euler model's analytic band (qsm.hpp), the ZOH matrix of
 // admissibility.hpp, long-double elementary functions, the flown one-step map, and flights.
 #define BOOST_TEST_MODULE certificate
@@ -11,11 +11,11 @@
 #include <memory>
 #include <random>
 
-#include "vtolverify/analysis/admissibility.hpp"
-#include "vtolverify/analysis/certificate.hpp"
-#include "vtolverify/analysis/interval.hpp"
-#include "vtolverify/analysis/outer_enclosure.hpp"
-#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/analysis/linear/admissibility.hpp"
+#include "vtolverify/analysis/proofs/certificate.hpp"
+#include "vtolverify/analysis/proofs/interval.hpp"
+#include "vtolverify/analysis/proofs/outer_enclosure.hpp"
+#include "vtolverify/analysis/measures/qsm.hpp"
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
@@ -210,7 +210,7 @@ BOOST_AUTO_TEST_CASE(linear_part_matches_the_zoh_closed_loop) {
   }
 }
 
-// The one channel map over two number types (analysis/channel_map.hpp): every double
+// The one channel map over two number types (analysis/linear/channel_map.hpp): every double
 // coefficient lies within its rounding of its ball (the ball holds the exact value; the
 // double's dozen roundings move it by some 1e-16 relative, measured 3.0e-16; the check
 // allows 2e-15, and a wrong term changes a coefficient by far more), the double sums

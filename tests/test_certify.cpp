@@ -15,9 +15,9 @@
 #include <nlohmann/json.hpp>
 
 #include "test_util.hpp"
-#include "vtolverify/analysis/certificate.hpp"
-#include "vtolverify/analysis/falsifier.hpp"
-#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/analysis/proofs/certificate.hpp"
+#include "vtolverify/analysis/searches/falsifier.hpp"
+#include "vtolverify/analysis/measures/qsm.hpp"
 #include "vtolverify/studies/certificates.hpp"
 #include "vtolverify/studies/certify.hpp"
 #include "vtolverify/rendering/certify_output.hpp"

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "vtolverify/analysis/mismatch.hpp"
+#include "vtolverify/analysis/measures/mismatch.hpp"
 #include "vtolverify/model/design_model.hpp"
 #include "vtolverify/sim/simulator.hpp"
 

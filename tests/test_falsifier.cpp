@@ -1,4 +1,4 @@
-// The falsifier (analysis/falsifier.hpp) against suprema derived by hand: on the Euler plant
+// The falsifier (analysis/searches/falsifier.hpp) against suprema derived by hand: on the Euler plant
 // the reaching law is the scalar map S(k+1) = g(S(k)) + t_s delta(k), whose largest |S(k*)|
 // over |delta| <= d from S = 0 is t_s d sum_{j<W} |kappa|^j (linear part); on the true plant
 // under ZOH the same sum over the 2x2 loop's impulse response. Budgets are small: the seeds
@@ -13,11 +13,11 @@
 
 #include <Eigen/Core>
 
-#include "vtolverify/analysis/admissibility.hpp"
-#include "vtolverify/analysis/certificate.hpp"
-#include "vtolverify/analysis/falsifier.hpp"
-#include "vtolverify/analysis/horizon_falsifier.hpp"
-#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/analysis/linear/admissibility.hpp"
+#include "vtolverify/analysis/proofs/certificate.hpp"
+#include "vtolverify/analysis/searches/falsifier.hpp"
+#include "vtolverify/analysis/searches/horizon_falsifier.hpp"
+#include "vtolverify/analysis/measures/qsm.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
 using namespace vtol;

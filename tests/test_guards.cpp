@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "vtolverify/analysis/admissibility.hpp"
-#include "vtolverify/analysis/chattering.hpp"
-#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/analysis/linear/admissibility.hpp"
+#include "vtolverify/analysis/measures/chattering.hpp"
+#include "vtolverify/analysis/measures/qsm.hpp"
 
 using namespace vtol;
 

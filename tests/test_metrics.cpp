@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "vtolverify/analysis/metrics.hpp"
+#include "vtolverify/analysis/measures/metrics.hpp"
 
 using namespace vtol;
 

@@ -1,4 +1,4 @@
-// The online analyses (analysis/online.hpp) against the whole-trajectory ones they replace:
+// The online analyses (analysis/measures/online.hpp) against the whole-trajectory ones they replace:
 // compute_metrics, analyse_qsm, analyse_chattering; vector lanes against one lane; the
 // power share's filter against the FFT. Built with -mavx2 -mfma -ffp-contract=off.
 #define BOOST_TEST_MODULE online
@@ -13,11 +13,11 @@
 #include <numbers>
 #include <random>
 
-#include "analysis/online.hpp"
+#include "analysis/measures/online.hpp"
 #include "online_lanes.hpp"
-#include "vtolverify/analysis/chattering.hpp"
-#include "vtolverify/analysis/metrics.hpp"
-#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/analysis/measures/chattering.hpp"
+#include "vtolverify/analysis/measures/metrics.hpp"
+#include "vtolverify/analysis/measures/qsm.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
 using namespace vtol;

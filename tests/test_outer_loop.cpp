@@ -11,8 +11,8 @@
 #include <iostream>
 #include <utility>
 
-#include "vtolverify/analysis/margins.hpp"
-#include "vtolverify/analysis/outer_loop.hpp"
+#include "vtolverify/analysis/linear/margins.hpp"
+#include "vtolverify/analysis/linear/outer_loop.hpp"
 #include "vtolverify/model/controller.hpp"
 #include "vtolverify/model/design_model.hpp"
 #include "vtolverify/sim/cvode_integrator.hpp"

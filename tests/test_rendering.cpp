@@ -1,4 +1,4 @@
-// The radius maps the report's admissibility figures draw (analysis/radius_maps.hpp) against
+// The radius maps the report's admissibility figures draw (analysis/linear/radius_maps.hpp) against
 // closed forms, and the rendering room on a constructed ReportData: it writes what the data
 // holds, and computes nothing of its own (milliseconds, no flight).
 #define BOOST_TEST_MODULE rendering
@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <string>
 
-#include "vtolverify/analysis/radius_maps.hpp"
+#include "vtolverify/analysis/linear/radius_maps.hpp"
 #include "vtolverify/rendering/report.hpp"
 
 using namespace vtol;

@@ -1,4 +1,4 @@
-// The rounding bounds (analysis/rounded.hpp) against a second method: the flown value is the
+// The rounding bounds (analysis/proofs/rounded.hpp) against a second method: the flown value is the
 // program run in double at random points; the exact value is Arb's at 200 bits at the same
 // point. Every flown value must lie within err (+ the exact enclosure's radius) of the exact
 // one: that is the proof obligation, tested at many random points. And the bound must not be
@@ -10,9 +10,9 @@
 #include <cmath>
 #include <random>
 
-#include "vtolverify/analysis/rounded.hpp"
+#include "vtolverify/analysis/proofs/rounded.hpp"
 // rounded.hpp first: the kernel over Rounded uses its elementary functions
-#include "vtolverify/analysis/flown_rounding.hpp"
+#include "vtolverify/analysis/proofs/flown_rounding.hpp"
 #include "vtolverify/model/controller.hpp"
 #include "vtolverify/model/kernel.hpp"
 
@@ -185,7 +185,7 @@ BOOST_AUTO_TEST_CASE(elementary_bounds_hold_and_are_tight) {
   BOOST_TEST(vtol::elementary_error_bound(ElementaryFunction::sin, 0.0) == 0.0);
 }
 
-// ---- the flown law and mission (analysis/flown_rounding.hpp) -------------------------
+// ---- the flown law and mission (analysis/proofs/flown_rounding.hpp) -------------------------
 
 namespace {
 

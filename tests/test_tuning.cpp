@@ -1,4 +1,4 @@
-// Gain synthesis (analysis/tuning.hpp) and `vtolverify tune`, `check-gains --max-ts`.
+// Gain synthesis (analysis/searches/tuning.hpp) and `vtolverify tune`, `check-gains --max-ts`.
 #define BOOST_TEST_MODULE tuning
 #include <boost/test/unit_test.hpp>
 
@@ -12,11 +12,11 @@
 #include <nlohmann/json.hpp>
 
 #include "test_util.hpp"
-#include "vtolverify/analysis/admissibility.hpp"
-#include "vtolverify/analysis/certificate.hpp"
-#include "vtolverify/analysis/margins.hpp"
-#include "vtolverify/analysis/outer_loop.hpp"
-#include "vtolverify/analysis/tuning.hpp"
+#include "vtolverify/analysis/linear/admissibility.hpp"
+#include "vtolverify/analysis/proofs/certificate.hpp"
+#include "vtolverify/analysis/linear/margins.hpp"
+#include "vtolverify/analysis/linear/outer_loop.hpp"
+#include "vtolverify/analysis/searches/tuning.hpp"
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/studies/tune.hpp"
 #include "vtolverify/sim/simulator.hpp"

@@ -14,8 +14,8 @@
 #include <vector>
 #include <unistd.h>
 
-#include "vtolverify/analysis/admissibility.hpp"
-#include "vtolverify/analysis/certificate.hpp"
+#include "vtolverify/analysis/linear/admissibility.hpp"
+#include "vtolverify/analysis/proofs/certificate.hpp"
 #include "vtolverify/cli/cli.hpp"
 #include "vtolverify/model/controller.hpp"
 #include "vtolverify/sim/simulator.hpp"

@@ -5,7 +5,7 @@
 #include <tuple>
 #include <vector>
 
-#include "vtolverify/analysis/admissibility.hpp"
+#include "vtolverify/analysis/linear/admissibility.hpp"
 #include "vtolverify/campaign/aggregate.hpp"
 #include "vtolverify/campaign/run.hpp"
 #include "vtolverify/campaign/statistics.hpp"
@@ -108,7 +108,7 @@ void check_cell_gains(const Campaign& c, long cell, CellStats& st) {
   Scenario nominal = run_scenario(c, cell * c.samples);
   nominal.plant = nominal.model();
   const std::vector<Condition> conds = check_gains(nominal);
-  // The conditions check-gains counts for its exit status (analysis/admissibility.hpp): the
+  // The conditions check-gains counts for its exit status (analysis/linear/admissibility.hpp): the
   // proof's k_z1 (errata E10), the flown law's (E24), on the ZOH model, the ZOH cascade too.
   st.gains_admissible = true;
   for (const Condition& cd : conds) {

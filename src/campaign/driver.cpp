@@ -16,7 +16,7 @@
 #include <thread>
 
 #include "campaign/internal.hpp"
-#include "analysis/lanes.hpp"
+#include "analysis/lanes/lanes.hpp"
 #include "vtolverify/campaign/campaign.hpp"
 #include "vtolverify/campaign/statistics.hpp"
 #include "vtolverify/io/interrupt.hpp"

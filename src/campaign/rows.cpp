@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "campaign/internal.hpp"
-#include "vtolverify/analysis/metrics.hpp"
+#include "vtolverify/analysis/measures/metrics.hpp"
 #include "vtolverify/campaign/rows.hpp"
 #include "vtolverify/io/files.hpp"
 

@@ -13,10 +13,10 @@
 #include <vector>
 
 #include "campaign/internal.hpp"
-#include "analysis/lanes.hpp"
-#include "vtolverify/analysis/chattering.hpp"
-#include "vtolverify/analysis/metrics.hpp"
-#include "vtolverify/analysis/qsm.hpp"
+#include "analysis/lanes/lanes.hpp"
+#include "vtolverify/analysis/measures/chattering.hpp"
+#include "vtolverify/analysis/measures/metrics.hpp"
+#include "vtolverify/analysis/measures/qsm.hpp"
 #include "vtolverify/campaign/run.hpp"
 #include "vtolverify/model/rng.hpp"
 #include "vtolverify/sim/simulator.hpp"

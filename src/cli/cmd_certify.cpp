@@ -11,7 +11,7 @@
 
 #include "vtolverify/io/files.hpp"
 #include "vtolverify/io/interrupt.hpp"
-#include "vtolverify/analysis/certificate.hpp"
+#include "vtolverify/analysis/proofs/certificate.hpp"
 #include "vtolverify/studies/certify.hpp"
 #include "vtolverify/rendering/certify_output.hpp"
 

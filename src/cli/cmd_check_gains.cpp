@@ -6,7 +6,7 @@
 #include <memory>
 #include <optional>
 
-#include "vtolverify/analysis/admissibility.hpp"
+#include "vtolverify/analysis/linear/admissibility.hpp"
 #include "vtolverify/io/files.hpp"
 
 namespace vtol::cli {
@@ -19,7 +19,7 @@ struct CheckGainsArgs {
   bool max_ts = false;
 };
 
-// What counts toward the exit status is counted_by_check_gains (analysis/admissibility.hpp),
+// What counts toward the exit status is counted_by_check_gains (analysis/linear/admissibility.hpp),
 // the campaign's gains_admissible: the flown law's conditions on the ZOH model, whole loop.
 struct Counting {
   ControllerType law;
@@ -104,7 +104,7 @@ nlohmann::json matrix_json(const Eigen::MatrixXd& M) {
   return rows;
 }
 
-// Per sliding channel the linearised sampled-data loop (analysis/admissibility.hpp): the
+// Per sliding channel the linearised sampled-data loop (analysis/linear/admissibility.hpp): the
 // open loop (A, B) discretised by ZOH and by Euler, the law's w = K x and the closed loops
 // A + B K, for comparison with c2d (MATLAB) or control.c2d (python-control).
 nlohmann::json sampled_data_json(const Scenario& s) {

@@ -9,8 +9,8 @@
 #include <new>
 #include <optional>
 
-#include "vtolverify/analysis/falsifier.hpp"
-#include "vtolverify/analysis/metrics.hpp"
+#include "vtolverify/analysis/searches/falsifier.hpp"
+#include "vtolverify/analysis/measures/metrics.hpp"
 #include "vtolverify/campaign/campaign.hpp"
 #include "vtolverify/io/interrupt.hpp"
 #include "vtolverify/output/figures.hpp"

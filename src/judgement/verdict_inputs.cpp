@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "vtolverify/output/format.hpp"
-#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/analysis/measures/qsm.hpp"
 #include "vtolverify/judgement/findings.hpp"
 #include "vtolverify/studies/grid.hpp"
 

@@ -6,8 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "vtolverify/analysis/admissibility.hpp"
-#include "vtolverify/analysis/chattering.hpp"
+#include "vtolverify/analysis/linear/admissibility.hpp"
+#include "vtolverify/analysis/measures/chattering.hpp"
 #include "vtolverify/sim/cvode_integrator.hpp"
 #include "vtolverify/version.hpp"
 
@@ -178,7 +178,7 @@ nlohmann::json summary_json(const Scenario& s, const Trajectory& traj, const Met
                             {"band_verdict", q.verdict}};
   }
   j["sliding_bands"] = sl;
-  // Each applied input's saturation and chattering (analysis/chattering.hpp), over the samples.
+  // Each applied input's saturation and chattering (analysis/measures/chattering.hpp), over the samples.
   json in;
   for (const ChatterResult& c : analyse_chattering(traj, s.sim.t_s)) {
     in[kInputNames[c.input]] = {{"saturation_fraction", c.saturation_fraction},

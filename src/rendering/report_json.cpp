@@ -29,7 +29,7 @@ json conditions_json(const ReportData& d) {
   return conds;
 }
 
-// The admissible t_s ranges (analysis/admissibility.hpp: admissible_ts).
+// The admissible t_s ranges (analysis/linear/admissibility.hpp: admissible_ts).
 json admissible_json(const ReportData& d) {
   json adm = json::array();
   for (const TsAnswer& a : d.admissible) {

@@ -184,7 +184,7 @@ void verdict_rules(DocBuilder& rb) {
         "holds when none does and one steps with it, and is not testable when every step is a tie. The band claims bin "
         "each channel-run: within the Euler band; within the sampled-data band (z on the true plant: the band of the "
         "reaching law with the hold term t_s^2/2 (lambda_z A + J) added, derived in "
-        "`include/vtolverify/analysis/qsm.hpp`); beyond but bounded (max|S| < " + fmt(th.bounded_ratio, "%g") +
+        "`include/vtolverify/analysis/measures/qsm.hpp`); beyond but bounded (max|S| < " + fmt(th.bounded_ratio, "%g") +
         " x the band that applies); far beyond or diverged; a stopped run counts only the channels that left their band. The design "
         "model is adequate where its one-step S(k+1) defect is below " + fmt(th.adequacy_ratio, "%g") +
         " of the channel's band.");
@@ -272,10 +272,10 @@ void admissibility_section(DocBuilder& rb) {
         "laws). For both laws: k1 < 1 as in the proofs, k1 != 0, lambda > 0, 0 < t_s lambda < 2, the thrust and "
         "torque limits, the outer-loop gains positive. For the tanh law: the spectral radius < 1 of the sliding "
         "law linearised about S = 0 on that model (derivation in "
-        "`include/vtolverify/analysis/admissibility.hpp`). For the sgn law: (34), (60)-(62), the crossing "
+        "`include/vtolverify/analysis/linear/admissibility.hpp`). For the sgn law: (34), (60)-(62), the crossing "
         "condition k2 > d (errata E23) and its switching step 2 I k2 within the actuator range 2 tau_max "
         "(errata E22). The outer loop (25), (26) closed through the sliding loop (channels x and y in the "
-        "tables, `include/vtolverify/analysis/outer_loop.hpp`) is shown but not counted here: on the Euler model "
+        "tables, `include/vtolverify/analysis/linear/outer_loop.hpp`) is shown but not counted here: on the Euler model "
         "it grows at every t_s of the grid (finding F20 and section 5b measure what that means in flight). The ranges are found on a " + fmt(kAdmissibleTsStep * 1e6, "%g") +
         " us grid with each edge bisected to " + fmt(kAdmissibleTsTol * 1e9, "%g") +
         " ns; `vtolverify check-gains --sweep-ts MIN:MAX:COUNT` scans each condition alone on a grid.");
@@ -374,7 +374,7 @@ void z_sampled_data_table(DocBuilder& rb) {
   rb.doc.p("On the true plant S_z also carries the hold term: one step of the plant moves S_z(k+1) from the Euler "
            "prediction by at most epsilon = t_s^2/2 (lambda_z A + J), A = max |z_d_ddot| over the mission, J = "
            "max |delta_z_dot| (the thrust is held over the step: the reference's jerk never acts within one; "
-           "derivation in `include/vtolverify/analysis/qsm.hpp`); the sampled-data "
+           "derivation in `include/vtolverify/analysis/measures/qsm.hpp`); the sampled-data "
            "band is the reaching law's band with d_z + epsilon / t_s in place of d_z. Bins as in the findings' rules.");
   Table t{"qsm_z_sampled_data", "z on the true plant: max|S_z| after reaching against the Euler and the sampled-data band",
           {"gains", "t_s [s]", "controller", "feedforward", "epsilon [m/s]", "Euler band", "sampled-data band",

@@ -11,7 +11,7 @@
 #include "vtolverify/output/format.hpp"
 #include "vtolverify/io/files.hpp"
 #include "vtolverify/io/interrupt.hpp"
-#include "vtolverify/analysis/margins.hpp"
+#include "vtolverify/analysis/linear/margins.hpp"
 #include "vtolverify/sim/simulator.hpp"
 
 namespace vtol {

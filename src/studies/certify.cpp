@@ -9,7 +9,7 @@
 #include <memory>
 #include <stdexcept>
 
-#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/analysis/measures/qsm.hpp"
 #include "vtolverify/io/files.hpp"
 #include "vtolverify/io/interrupt.hpp"
 #include "vtolverify/model/disturbance_table.hpp"

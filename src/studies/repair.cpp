@@ -6,8 +6,8 @@
 #include <cstdio>
 
 #include "studies/parallel.hpp"
-#include "vtolverify/analysis/chattering.hpp"
-#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/analysis/measures/chattering.hpp"
+#include "vtolverify/analysis/measures/qsm.hpp"
 #include "vtolverify/io/interrupt.hpp"
 #include "vtolverify/studies/grid.hpp"
 #include "vtolverify/sim/simulator.hpp"

@@ -1,6 +1,6 @@
 #include "vtolverify/studies/robustness.hpp"
 
-#include "analysis/lanes.hpp"
+#include "analysis/lanes/lanes.hpp"
 
 #include <algorithm>
 #include <chrono>

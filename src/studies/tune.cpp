@@ -8,7 +8,7 @@
 #include <limits>
 #include <sstream>
 
-#include "vtolverify/analysis/chattering.hpp"
+#include "vtolverify/analysis/measures/chattering.hpp"
 #include "vtolverify/io/files.hpp"
 #include "vtolverify/io/interrupt.hpp"
 #include "vtolverify/sim/simulator.hpp"

@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "vtolverify/analysis/certificate.hpp"
+#include "vtolverify/analysis/proofs/certificate.hpp"
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/sim/trajectory.hpp"
 

@@ -15,11 +15,11 @@
 //              then logs the previous input instead (timing effects).
 //   att_d      the law should fill it with the desired phi, theta, psi (rad) it tracks:
 //              the metrics' fitness (85) of phi and theta compares the flown attitude with
-//              it (analysis/metrics.hpp). Left at 0, those two fitnesses are undefined.
+//              it (analysis/measures/metrics.hpp). Left at 0, those two fitnesses are undefined.
 //   att_d_dot  the rates of att_d (rad/s), logged in trajectory.csv and read by the
 //              certificate's reference bounds; 0 is a valid value for a law without them.
 //   S          the sliding variables S_z (m/s), S_phi, S_theta, S_psi (rad/s) at k: the
-//              band analyses (analysis/qsm.hpp) read them, and so does the worst-case
+//              band analyses (analysis/measures/qsm.hpp) read them, and so does the worst-case
 //              disturbance (disturbance.hpp), which takes its sign from S with the
 //              scenario's gains k1, k2. A law that is not a sliding-mode law can still fill
 //              them with sliding_variables() below, for the paper's surfaces at its lambda.

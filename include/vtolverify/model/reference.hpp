@@ -27,7 +27,7 @@ struct AxisSample {
 };
 
 /// One segment's quintic blend from `held` at t (t_start <= t < t_end), over the value type
-/// T: double for the flight; analysis/rounded.hpp's Rounded bounds the flight's rounding from
+/// T: double for the flight; analysis/proofs/rounded.hpp's Rounded bounds the flight's rounding from
 /// this same code. pos (m), vel (m/s), acc (m/s^2).
 template <class T>
 void quintic_sample(double held, const Segment& seg, const T& t, T& pos, T& vel, T& acc) {

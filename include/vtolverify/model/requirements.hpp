@@ -1,7 +1,7 @@
 #pragma once
 // What a user requires of a controller before signing it off (`[requirements]` in a scenario,
 // `--require KEY=VALUE`; an extension beyond the paper, which states no requirement). `tune`
-// designs to them and `assess` judges against them (analysis/margins.hpp evaluates the loop
+// designs to them and `assess` judges against them (analysis/linear/margins.hpp evaluates the loop
 // margins; the certificate the rest).
 //
 // Every key is one entry of kRequirementFields: the TOML reader, validate(), to_json and the

@@ -9,8 +9,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "vtolverify/analysis/metrics.hpp"
-#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/analysis/measures/metrics.hpp"
+#include "vtolverify/analysis/measures/qsm.hpp"
 #include "vtolverify/io/files.hpp"
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/sim/trajectory.hpp"
@@ -29,7 +29,7 @@ std::string trajectory_csv(const Trajectory& traj);
 //            no reader would call tracking (the paper's flights stay within 1 %); the 0.1 m
 //            floor keeps an axis whose reference barely moves (y_d of a hover) from failing on
 //            centimetres; or gains_inadmissible: a check-gains condition that decides
-//            admissibility (analysis/admissibility.hpp decides_admissibility, on the ZOH loop
+//            admissibility (analysis/linear/admissibility.hpp decides_admissibility, on the ZOH loop
 //            for the hybrid plant, the Euler loop for the Euler plant, sliding-loop scope)
 //            fails, one entry per condition: the flight is outside what its gains are
 //            admissible for (a loop unstable under the plant flown, or the sgn law's switching

@@ -3,14 +3,14 @@
 // t_s, law, disturbance bounds), whether its gains can fly. Per sliding channel c (z, phi,
 // theta, psi):
 //   1. admissibility on each model: the counted conditions (decides_admissibility on the
-//      Euler and on the ZOH model, analysis/admissibility.hpp), with the failing ones named,
+//      Euler and on the ZOH model, analysis/linear/admissibility.hpp), with the failing ones named,
 //      and the spectral radius of each model's linearised loop;
 //   2. the largest t_s up to which the gains stay admissible on the ZOH model, for the law
 //      derived on the scenario's design model (admissible_ts, from 10 us);
 //   3. one flight on each plant (hybrid: CVODE + zero-order hold; euler: the design model):
 //      max|S_c| after reaching the paper's (Euler-model) band against that band, the share
 //      of samples inside it, the sign-alternation rate of S_c, and the share of samples the
-//      channel's input saturated (analysis/qsm.hpp, chattering.hpp);
+//      channel's input saturated (analysis/measures/qsm.hpp, chattering.hpp);
 //   4. unless told not to, the certified band on the hybrid plant and the falsifier's
 //      witness (studies/certify.hpp), with a replayable worst-case disturbance;
 //   5. where a channel is not ok, the recommended repair: gains tuned at the scenario's t_s
@@ -39,7 +39,7 @@
 //            and the certificate holds for all time with no actuator saturating and
 //            a certified band inside the band (or was not asked for: "ok (not certified)").
 // The outer loop (25), (26) ends in a verdict per axis x, y, from check-gains' x/y cascade
-// (the outer loop through the inner sliding loop, linearised, analysis/outer_loop.hpp):
+// (the outer loop through the inner sliding loop, linearised, analysis/linear/outer_loop.hpp):
 //   unsafe   the cascade's spectral radius under ZOH is not below 1 (the whole loop is
 //            unstable under the hold, whatever the sliding channels do);
 //   caution  stable, but its damping ratio zeta = -Re(s) / |s| of the outer pair under ZOH is
@@ -62,9 +62,9 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "vtolverify/analysis/admissibility.hpp"
-#include "vtolverify/analysis/chattering.hpp"
-#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/analysis/linear/admissibility.hpp"
+#include "vtolverify/analysis/measures/chattering.hpp"
+#include "vtolverify/analysis/measures/qsm.hpp"
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/output/document.hpp"
 #include "vtolverify/output/figures.hpp"

@@ -23,9 +23,9 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "vtolverify/analysis/certificate.hpp"
-#include "vtolverify/analysis/falsifier.hpp"
-#include "vtolverify/analysis/horizon_falsifier.hpp"
+#include "vtolverify/analysis/proofs/certificate.hpp"
+#include "vtolverify/analysis/searches/falsifier.hpp"
+#include "vtolverify/analysis/searches/horizon_falsifier.hpp"
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/sim/trajectory.hpp"
 

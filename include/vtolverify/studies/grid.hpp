@@ -19,12 +19,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "vtolverify/analysis/admissibility.hpp"
-#include "vtolverify/analysis/chattering.hpp"
-#include "vtolverify/analysis/metrics.hpp"
-#include "vtolverify/analysis/mismatch.hpp"
-#include "vtolverify/analysis/qsm.hpp"
-#include "vtolverify/analysis/radius_maps.hpp"
+#include "vtolverify/analysis/linear/admissibility.hpp"
+#include "vtolverify/analysis/measures/chattering.hpp"
+#include "vtolverify/analysis/measures/metrics.hpp"
+#include "vtolverify/analysis/measures/mismatch.hpp"
+#include "vtolverify/analysis/measures/qsm.hpp"
+#include "vtolverify/analysis/linear/radius_maps.hpp"
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/studies/certificates.hpp"
 #include "vtolverify/studies/repair.hpp"
@@ -86,7 +86,7 @@ struct CellMismatch {  // hybrid vs Euler of one cell
 };
 
 // Where in [kAdmissibleTsMin, kAdmissibleTsMax] a gain set is admissible for one law on one
-// model (analysis/admissibility.hpp: admissible_ts), per channel and for all together.
+// model (analysis/linear/admissibility.hpp: admissible_ts), per channel and for all together.
 struct TsAnswer {
   std::string gains;
   ControllerType controller = ControllerType::dtqsmc;
@@ -121,7 +121,7 @@ struct VariantResult {
   double wall_s = 0.0;
 };
 
-// The admissibility figures' data (analysis/radius_maps.hpp), computed with the conditions:
+// The admissibility figures' data (analysis/linear/radius_maps.hpp), computed with the conditions:
 // per gain set and channel the radii against t_s, and the phi channel's radius over its
 // gains at kGainMapTs, with the radius-1 boundaries of both models.
 inline constexpr double kRadiusSweepStep = 0.0002;  // s: t_s = 0.2 ms ... kRadiusSweepCount x 0.2 ms
@@ -140,7 +140,7 @@ struct ReportData {
   Scenario base;
   std::vector<std::pair<RunKey, std::vector<Condition>>> conditions;  // per gains x ts
   // Per entry of `conditions`: the conditions that count and fail for the tanh law on the
-  // Euler model [0] and under ZOH [1] (analysis/admissibility.hpp: decides_admissibility),
+  // Euler model [0] and under ZOH [1] (analysis/linear/admissibility.hpp: decides_admissibility),
   // as "channel.id".
   std::vector<std::array<std::vector<std::string>, 2>> counted_failures;
   RadiusFigures radii;

@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "vtolverify/analysis/certificate.hpp"
-#include "vtolverify/analysis/tuning.hpp"
+#include "vtolverify/analysis/proofs/certificate.hpp"
+#include "vtolverify/analysis/searches/tuning.hpp"
 #include "vtolverify/model/scenario.hpp"
 
 namespace vtol {

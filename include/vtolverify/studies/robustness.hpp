@@ -58,7 +58,7 @@
 //
 // Cost: a search takes 2 + ceil(log2(ln(bad/good) / ln(1 + resolution))) + 3 flights (12 for
 // a bracket of 1000 at 10 %). The searches are independent. They fly in SIMD lanes
-// (analysis/lanes.hpp): each of the report's threads takes up to one vector's worth of
+// (analysis/lanes/lanes.hpp): each of the report's threads takes up to one vector's worth of
 // searches on one plant kind and flies the next probe of each in one vector, so a lane is
 // one search's flight. A lane flight equals simulate() with IntegratorKind::rk4 (or the
 // Euler model) bit for bit, so the searches and their outcomes are those of one flight at a

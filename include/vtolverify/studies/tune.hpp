@@ -1,5 +1,5 @@
 #pragma once
-// `vtolverify tune`: the gain search of analysis/tuning.hpp; then, unless told not to, the
+// `vtolverify tune`: the gain search of analysis/searches/tuning.hpp; then, unless told not to, the
 // sign-off stage: where the certificate (from the region's box, model/requirements.hpp) finds
 // a channel's torque or thrust may saturate, that channel's reaching mode c = k1 - t_s k2 is
 // slowed (k2 held) to the least c in [c, 0.95] at which it no longer does, by bisection on the
@@ -20,8 +20,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "vtolverify/analysis/certificate.hpp"
-#include "vtolverify/analysis/tuning.hpp"
+#include "vtolverify/analysis/proofs/certificate.hpp"
+#include "vtolverify/analysis/searches/tuning.hpp"
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/output/figures.hpp"
 
