@@ -9,7 +9,7 @@
 vtolverify_layer(analysis
   SOURCES measures/metrics.cpp measures/qsm.cpp measures/chattering.cpp measures/mismatch.cpp measures/online.cpp
           linear/admissibility.cpp linear/radius_maps.cpp linear/outer_loop.cpp linear/margins.cpp
-          proofs/interval.cpp proofs/rounded.cpp proofs/flown_rounding.cpp proofs/outer_enclosure.cpp proofs/certificate.cpp
+          proofs/interval.cpp proofs/rounded.cpp proofs/flown_rounding.cpp proofs/outer_enclosure.cpp proofs/envelope.cpp proofs/certificate.cpp proofs/certificate_flights.cpp
           searches/signal_search.cpp searches/falsifier.cpp searches/horizon_falsifier.cpp searches/tuning.cpp
           lanes/lanes.cpp lanes/lanes_scalar.cpp
   PUBLIC vtolverify::sim

@@ -10,6 +10,7 @@
 #include <utility>
 #include <nlohmann/json.hpp>
 
+#include "analysis/proofs/envelope.hpp"
 #include "vtolverify/analysis/proofs/flown_rounding.hpp"
 #include "vtolverify/analysis/proofs/interval.hpp"
 #include "vtolverify/analysis/proofs/outer_enclosure.hpp"
@@ -21,482 +22,7 @@ namespace vtol {
 
 namespace {
 
-std::string fmt(double v, const char* unit) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g %s", v, unit);
-  return buf;
-}
-
-}  // namespace
-
-bool InitialBox::any() const {
-  for (const InitialBoxField& f : kInitialBoxFields) {
-    if (this->*f.width != 0.0) return true;
-  }
-  return false;
-}
-
-std::array<double, 12> initial_offsets(const Scenario& s) {
-  const std::array<AxisSample, 3> r0 = s.mission.at(0.0);
-  const StateVec& X = s.initial_state;
-  return {X[kX] - r0[0].pos,    X[kY] - r0[1].pos,    X[kZ] - r0[2].pos, X[kXDot] - r0[0].vel,
-          X[kYDot] - r0[1].vel, X[kZDot] - r0[2].vel, X[kPhi],           X[kTheta],
-          X[kPsi],              X[kPhiDot],           X[kThetaDot],      X[kPsiDot]};
-}
-
-void validate(const InitialBox& b) {
-  for (const InitialBoxField& f : kInitialBoxFields) {
-    const double v = b.*f.width;
-    if (!(v >= 0.0) || !std::isfinite(v)) {
-      char buf[48];
-      std::snprintf(buf, sizeof buf, "%.6g", v);
-      throw std::invalid_argument(std::string("the initial box's ") + f.name + " must be a finite half-width >= 0, got " + buf);
-    }
-  }
-  for (std::size_t i : kInitialBoxAngles) {
-    const InitialBoxField& f = kInitialBoxFields[i];
-    if (!(b.*f.width < std::numbers::pi / 2.0)) {
-      throw std::invalid_argument(std::string("the initial box's ") + f.name + " = " + fmt(b.*f.width, "rad") +
-                                  " reaches pi/2");
-    }
-  }
-}
-
-ChannelSums channel_sums(double lambda, double k1, double k2, double t_s, bool sgn,
-                         const CertifyOptions& o, DesignModel design) {
-  const channel::Map<Ball> A = channel::map<Ball>(lambda, k1, k2, t_s, sgn, design);
-  ChannelSums cs;
-  auto mid = [](const Ball& v) { return v.upper() / 2 + v.lower() / 2; };
-  cs.A = {mid(A.a11), mid(A.a12), mid(A.a21), mid(A.a22)};
-  cs.spectral_radius = channel::spectral_radius(cs.A[0], cs.A[1], cs.A[2], cs.A[3]);
-  if (cs.spectral_radius < 1.0) static_cast<channel::Sums&>(cs) = channel::sums(A, lambda, t_s, o.max_terms, o.tail_tolerance);
-  return cs;
-}
-
-std::array<double, 4> channel_bound(const ChannelSums& cs, const std::array<double, 5>& w) {
-  return channel::bound<Ball>(cs, w);
-}
-
-namespace {
-
-// sup_{|S| <= b} |G(S)| + t_s d, rounded up (header of certificate.hpp: exact for k1 <= 0 <= k2).
-double euler_image(double b, double k1, double k2, double t_s, double d, bool sgn) {
-  const Ball B(b), sig = sgn ? Ball(1.0) : tanh(B);
-  const Ball lin = abs(Ball(k1)) * B, sw = Ball(t_s) * abs(Ball(k2)) * sig;
-  const Ball sup = (k1 > 0.0 && k2 >= 0.0) ? max(lin, sw) : lin + sw;
-  return (sup + Ball(t_s) * Ball(d)).upper();
-}
-
-}  // namespace
-
-std::optional<double> euler_certified_band(double k1, double k2, double t_s, double d, bool sgn) {
-  if (!(std::abs(k1) < 1.0)) return std::nullopt;
-  double b = t_s * (std::abs(k2) + d) / (1.0 - std::abs(k1));
-  for (int i = 0; i < 100000; ++i) {
-    const double next = euler_image(b, k1, k2, t_s, d, sgn);
-    if (next >= b) break;
-    b = next;
-  }
-  // A candidate just above the floating fixed point; the ball check is the proof.
-  for (double eta = 1e-15; eta <= 1e-6; eta *= 10.0) {
-    const double cand = b * (1.0 + eta);
-    if (euler_image(cand, k1, k2, t_s, d, sgn) <= cand) return cand;
-  }
-  return std::nullopt;
-}
-
-double mission_acc_bound(const AxisPlan& axis, double t0, double t1) {
-  Ball best;
-  double from = axis.initial;
-  const Ball peak = Ball(10.0) / sqrt(Ball(3.0));  // max |60 s (1 - s)(1 - 2 s)| on [0, 1]
-  for (const Segment& seg : axis.segments) {
-    const Ball D = Ball(seg.t_end) - Ball(seg.t_start);
-    if (seg.t_end >= t0 && seg.t_start <= t1) best = max(best, peak * abs(Ball(seg.to) - Ball(from)) / (D * D));
-    from = seg.to;
-  }
-  return best.upper();
-}
-
-OuterEnvelope measure_outer_envelope(const Trajectory& traj, const Scenario& s, double t_max) {
-  OuterEnvelope m;
-  const auto& smp = traj.samples;
-  const double t_s = s.sim.t_s;
-  const bool consistent = s.controller.feedforward == Feedforward::consistent;
-  for (std::size_t k = 0; k < smp.size() && smp[k].t <= t_max; ++k) {
-    const Sample& a = smp[k];
-    for (int i = 0; i < 2; ++i) {
-      m.e[i] = std::max(m.e[i], std::abs(a.X[i == 0 ? kY : kX] - a.ref[i == 0 ? 1 : 0].pos));
-      m.edot[i] = std::max(m.edot[i], std::abs(a.X[i == 0 ? kYDot : kXDot] - a.ref[i == 0 ? 1 : 0].vel));
-      m.r[i] = std::max(m.r[i], std::abs(a.ctrl.att_d[i]));
-      m.r_dot[i] = std::max(m.r_dot[i], std::abs(a.ctrl.att_d_dot[i]));
-    }
-    if (k + 1 >= smp.size()) break;
-    const Sample& b = smp[k + 1];
-    const Sample& prev = smp[k == 0 ? 0 : k - 1];
-    std::array<double, 2> pred = {0.0, 0.0};
-    if (consistent) {
-      pred = predict_attitude_reference(s.controller.gains, s.model(), s.controller.velocity_error,
-                                        s.controller.design_model, t_s, a.X,
-                                        a.ctrl.u_applied[kUt], b.ref[0], b.ref[1],
-                                        a.X[kX] - a.ref[0].pos, a.X[kY] - a.ref[1].pos);
-    }
-    for (int i = 0; i < 2; ++i) {
-      m.d2[i] = std::max(m.d2[i], std::abs(b.ctrl.att_d_dot[i] - a.ctrl.att_d_dot[i]) / t_s);
-      if (!consistent) continue;
-      m.p[i] = std::max(m.p[i], std::abs(b.ctrl.att_d[i] - pred[i]));
-      m.d2p[i] = std::max(m.d2p[i], std::abs(pred[i] - 2.0 * a.ctrl.att_d[i] + prev.ctrl.att_d[i]) / (t_s * t_s));
-    }
-  }
-  return m;
-}
-
-namespace {
-
-// The fields of an envelope as one list, for the componentwise operations below.
-// In the enclosure's order (outer_enclosure.hpp's Quantity), then p, bounded locally.
-std::array<std::array<double, 2>*, 7> fields(OuterEnvelope& o) { return {&o.e, &o.r, &o.r_dot, &o.d2, &o.d2p, &o.edot, &o.p}; }
-std::array<const std::array<double, 2>*, 7> fields(const OuterEnvelope& o) {
-  return {&o.e, &o.r, &o.r_dot, &o.d2, &o.d2p, &o.edot, &o.p};
-}
-
-// Componentwise a <= b, f a and max(a, b) of two envelopes (any type with fields()).
-template <class E>
-bool le(const E& a, const E& b) {
-  const auto fa = fields(a);
-  const auto fb = fields(b);
-  for (std::size_t i = 0; i < fa.size(); ++i) {
-    for (std::size_t c = 0; c < fa[i]->size(); ++c) {
-      if ((*fa[i])[c] > (*fb[i])[c]) return false;
-    }
-  }
-  return true;
-}
-template <class E>
-E scaled(E a, double f) {
-  for (auto* x : fields(a)) {
-    for (double& v : *x) v *= f;
-  }
-  return a;
-}
-template <class E>
-E hull(E a, const E& b) {
-  const auto fa = fields(a);
-  const auto fb = fields(b);
-  for (std::size_t i = 0; i < fa.size(); ++i) {
-    for (std::size_t c = 0; c < fa[i]->size(); ++c) (*fa[i])[c] = std::max((*fa[i])[c], (*fb[i])[c]);
-  }
-  return a;
-}
-
-}  // namespace
-
-double outer_ratio(const OuterEnvelope& meas, const OuterEnvelope& bound) {
-  double worst = 0.0;
-  const auto fm = fields(meas), fb = fields(bound);
-  for (std::size_t f = 0; f < fm.size(); ++f) {
-    for (int i = 0; i < 2; ++i) {
-      const double v = (*fm[f])[i], h = (*fb[f])[i];
-      if (v == 0.0) continue;
-      worst = std::max(worst, h > 0.0 ? v / h : std::numeric_limits<double>::infinity());
-    }
-  }
-  return worst;
-}
-
-double channel_tracking_error(const Sample& m, int c) {
-  return c == kChZ ? m.X[kZ] - m.ref[2].pos : m.X[kPhi + c - kChPhi] - m.ctrl.att_d[static_cast<std::size_t>(c - kChPhi)];
-}
-
-FlightRatio flight_ratio(const Certificate& cert, const Trajectory& tr, const Scenario& s) {
-  FlightRatio worst;
-  // One bound against the flight's samples t_k <= until (t_k < until: strict).
-  auto against = [&](const std::string& name, double bound, double until, bool strict, auto value) {
-    for (const Sample& m : tr.samples) {
-      if (strict ? m.t >= until : m.t > until) break;
-      const double v = std::abs(value(m));
-      const double r = v == 0.0 ? 0.0 : bound > 0.0 ? v / bound : std::numeric_limits<double>::infinity();
-      if (r > worst.ratio) worst = {r, name, m.t};
-    }
-  };
-  double outer_until = -1.0;
-  bool outer_strict = false, ends = false;
-  for (const ChannelCertificate& cc : cert.channels) {
-    if (!cc.band) continue;
-    const int c = cc.channel;
-    const bool strict = cc.status != "certified";
-    const std::string name = kChannelNames[c];
-    if (cc.reads_outer_loop && cc.until >= outer_until) {
-      outer_strict = cc.until == outer_until ? (outer_strict || strict) : strict;
-      outer_until = cc.until;
-    }
-    against("|S_" + name + "|", cc.logged_band.value_or(*cc.band), cc.until, strict, [c](const Sample& m) { return m.ctrl.S[c]; });
-    against("|e_" + name + "|", cc.logged_e_bound.value_or(*cc.e_bound), cc.until, strict, [c](const Sample& m) { return channel_tracking_error(m, c); });
-    if (cc.torque_bound) {
-      const int u = c == kChZ ? kUt : kTauPhi + c - kChPhi;
-      against(c == kChZ ? std::string("|u_t|") : "|tau_" + name + "|", *cc.torque_bound, cc.until, strict,
-              [u](const Sample& m) { return m.ctrl.u_cmd[u]; });
-    }
-    // A failure leaves the certificate when the first sample the flight did not reach is one
-    // the bound covers: (k_last + 1) t_s, the formula T_cert is formed with. A solver's failure
-    // is numerical, not the flight's: it says nothing about the certificate.
-    const double next = tr.samples.empty() ? 0.0 : static_cast<double>(tr.samples.back().k + 1) * s.sim.t_s;
-    const bool failed = tr.status == RunStatus::diverged || tr.status == RunStatus::attitude_singularity ||
-                        tr.status == RunStatus::nonfinite;
-    if (failed && (strict ? next < cc.until : next <= cc.until)) ends = true;
-  }
-  if (outer_until > 0.0 && cert.T_cert > 0.0) {
-    const OuterEnvelope& logged = cert.logged_outer();
-    against("|e_x|", logged.e[1], outer_until, outer_strict, [](const Sample& m) { return m.X[kX] - m.ref[0].pos; });
-    against("|e_y|", logged.e[0], outer_until, outer_strict, [](const Sample& m) { return m.X[kY] - m.ref[1].pos; });
-    against("|phi|", cert.max_angle[0], outer_until, outer_strict, [](const Sample& m) { return m.X[kPhi]; });
-    against("|theta|", cert.max_angle[1], outer_until, outer_strict, [](const Sample& m) { return m.X[kTheta]; });
-    const double until = outer_strict ? std::nextafter(outer_until, -std::numeric_limits<double>::infinity()) : outer_until;
-    const double r = outer_ratio(measure_outer_envelope(tr, s, until), logged);
-    if (r > worst.ratio) worst = {r, "the outer loop's enclosure", std::min(until, tr.samples.empty() ? 0.0 : tr.samples.back().t)};
-  }
-  if (ends) {
-    worst.failed = true;
-    worst.bound = std::string("the flight ends ") + to_string(tr.status) +
-                  (worst.bound.empty() ? std::string() : " (largest ratio: " + worst.bound + ")");
-    worst.t = tr.samples.empty() ? 0.0 : tr.samples.back().t;
-  }
-  return worst;
-}
-
-namespace {
-
-// What the envelope of one channel depends on, fixed for the scenario.
-struct ChannelData {
-  double lambda = 0, k1 = 0, k2 = 0, d = 0;
-  double w = 0;        // w_phi, w_theta, w_psi (0 for z)
-  double inertia = 0;  // I_x, I_y, I_z (kg m^2); m for z
-  double ff = 0, mu = 0, q = 0;  // bounds of |FF|, |mu|, |q_ref| (header)
-  Ball gamma{1.0};               // t_s v = gamma (...): 1 / beta for the zoh design, 1 for Euler
-  double r = 0, r_dot = 0;       // bounds of the reference's value and rate (attitude)
-  ChannelSums sums;
-  std::array<double, 4> initial{};  // sup |l A^k x(0)| over the initial box, per direction (header)
-  // The flown law's rounding at the current candidate (flown_rounding.hpp): the held
-  // acceleration it adds (m/s^2, rad/s^2: a disturbance of that size) and the commanded
-  // input's own error (N, N m). On the Euler plant, its step's rounding of (q, q_dot) enters
-  // S(k+1) as lambda rho_q + rho_q_dot and e(k+1) as rho_q (rho_S, rho_e per step).
-  double eps = 0, u_err = 0, rho_S = 0, rho_e = 0;
-  // The sample instants t^_k = fl(k t_s) are t_s apart only to eta (s): timing_inputs.
-  double eta = 0;
-  double ref_speed = 0;  // z: the mission's largest |z_d_dot| (m/s); the attitude's is r_dot
-};
-
-// The Euler plant's step rounding of S_c per sample: lambda rho_q + rho_q_dot (q channel c's coordinate).
-double step_rounding_of_S(const LawRounding& r, int c, double lambda) {
-  return (abs(Ball(lambda)) * Ball(r.step_err[static_cast<std::size_t>(kChannelCoordinate[c])]) +
-          Ball(r.step_err[static_cast<std::size_t>(kChannelRate[c])]))
-      .upper();
-}
-
-// The flight's sample instants t^_k = fl(k t_s) over the horizon T (s): |t^_(k+1) - t^_k - t_s|
-// <= u (t^_(k+1) + t^_k) <= 2 u (T + t_s), each product rounded once.
-double sample_spacing_error(double T, double t_s) {
-  return (Ball(0x1p-53) * Ball(2.0) * (Ball(T) + Ball(t_s))).upper();
-}
-
-// The envelope state: per channel the sample bounds |S|, |e|, |l_v x| (t_s v less n and FF)
-// and |e_dot|; per attitude channel the rate and acceleration bounds within a sample.
-struct Env {
-  std::array<double, 4> S{}, e{}, v{}, edot{}, Om{}, alpha{};
-};
-std::array<std::array<double, 4>*, 6> fields(Env& x) { return {&x.S, &x.e, &x.v, &x.edot, &x.Om, &x.alpha}; }
-std::array<const std::array<double, 4>*, 6> fields(const Env& x) { return {&x.S, &x.e, &x.v, &x.edot, &x.Om, &x.alpha}; }
-
-// One application of the envelope map (header): the inputs each channel's bound needs,
-// from the envelope X, then the bounds. Channels not `use`d are skipped (their entries stay
-// 0 and no channel in use reads them). `why` names the first violated condition.
-struct Step {
-  Env next;
-  std::array<std::array<double, 5>, 4> w{};  // d, J, n, mu, q_ref per channel
-  std::string why;                           // non-empty: a restriction fails at X
-  int culprit = -1;                          // the channel it fails on
-  bool saturation = false;                   // the restriction is its actuator's limit
-  // Upper bounds at X, for the outer loop's inputs and the outputs: the commanded
-  // acceleration |v|, the angle at the sample and within it, the torque (thrust for z, N).
-  std::array<double, 4> V{}, ang_k{}, ang{}, tau{};
-};
-
-// past_w: the inputs' bounds proven for earlier phases; the sums read every past sample, so
-// each channel's sum takes the larger of those and this step's.
-Step envelope_step(const Env& X, const std::array<ChannelData, 4>& ch, const Scenario& s, bool sgn,
-                   const std::array<bool, 4>& use, const std::array<std::array<double, 5>, 4>& past_w) {
-  Step st;
-  const Ball T(s.sim.t_s);
-  std::array<Ball, 4> V, ang_k, rate_k, ang, n;
-  for (int c = 0; c < 4; ++c) {
-    const ChannelData& d = ch[c];
-    const Ball bS(X.S[c]);
-    const Ball k2 = abs(Ball(d.k2));  // |n| <= t_s |k2| (...): sound for either sign of k2
-    n[c] = sgn ? T * k2 : T * k2 * (bS - tanh(bS));
-    V[c] = d.gamma * (Ball(X.v[c]) + n[c] + Ball(d.ff)) / T;
-    ang_k[c] = Ball(d.r) + Ball(X.e[c]);
-    rate_k[c] = Ball(d.r_dot) + Ball(X.edot[c]);
-    ang[c] = ang_k[c] + T * Ball(X.Om[c]);
-  }
-  for (int c = 0; c < 4; ++c) {
-    st.V[c] = V[c].upper();
-    st.ang_k[c] = ang_k[c].upper();
-    st.ang[c] = ang[c].upper();
-  }
-  auto fail = [&](int c, std::string why) {
-    st.why = std::move(why);
-    st.culprit = c;
-    return st;
-  };
-  const double lim = std::numbers::pi / 2.0 * (1.0 - 1e-15);  // strictly below pi/2
-  for (int c = kChPhi; c <= kChTheta; ++c) {
-    if (use[c] && !(ang[c].upper() < lim)) {
-      return fail(c, std::string("|") + kChannelNames[c] + "| may reach pi/2 within the envelope");
-    }
-  }
-  const PlantParams& p = s.plant;
-  const Saturation& sat = s.controller.saturation;
-  std::array<Ball, 4> J;
-  if (use[kChZ]) {  // the thrust at the sample, and the change of cos(phi) cos(theta) within it
-    const Ball cc = cos(ang_k[kChPhi]) * cos(ang_k[kChTheta]);
-    const Ball g(p.g), m(p.m);
-    if (!(V[kChZ].upper() < p.g)) return fail(kChZ, "the commanded vertical acceleration may reach -g");
-    const Ball ut_max = m * (g + V[kChZ]) / cc + Ball(ch[kChZ].u_err), ut_min = m * (g - V[kChZ]) - Ball(ch[kChZ].u_err);
-    if (sat.enabled && (ut_max.upper() > sat.u_t_max || ut_min.lower() < sat.u_t_min)) {
-      st.saturation = true;
-      return fail(kChZ, "the thrust may saturate (u_t up to " + fmt(ut_max.upper(), "N") + ")");
-    }
-    J[kChZ] = ut_max / m * (sin(ang[kChPhi]) * Ball(X.Om[kChPhi]) + sin(ang[kChTheta]) * Ball(X.Om[kChTheta]));
-    st.tau[kChZ] = ut_max.upper();
-  }
-  const int other[4][2] = {{0, 0}, {kChTheta, kChPsi}, {kChPhi, kChPsi}, {kChPhi, kChTheta}};
-  for (int c = kChPhi; c <= kChPsi; ++c) {
-    if (!use[c]) continue;
-    const int i = other[c][0], j = other[c][1];
-    const Ball w = abs(Ball(ch[c].w));
-    // Da: w d/dt (rate_i rate_j); the torque at the sample: I (v - a0), a0 = w rate_i rate_j.
-    if (ch[c].w != 0.0) J[c] = w * (Ball(X.alpha[i]) * Ball(X.Om[j]) + Ball(X.Om[i]) * Ball(X.alpha[j]));
-    const Ball a0 = ch[c].w != 0.0 ? w * rate_k[i] * rate_k[j] : Ball();
-    const Ball tau = Ball(ch[c].inertia) * (V[c] + a0) + Ball(ch[c].u_err);  // the flown command
-    st.tau[c] = tau.upper();
-    // Not modelled as sat(tau) = tau - dz(tau) with the dead zone a disturbance: the dead zone
-    // grows with the torque, which grows with the band, at a gain of about
-    // |kappa - 1 - lambda t_s| (t_s + lambda t_s^2 / 2) / t_s > 1, so no band would close (docs/certificates.md).
-    if (sat.enabled && tau.upper() > sat.tau_max) {
-      st.saturation = true;
-      return fail(c, std::string("the torque of ") + kChannelNames[c] + " may saturate (up to " +
-                         fmt(tau.upper(), "N m") + ")");
-    }
-  }
-  const bool hybrid = s.sim.plant == PlantKind::hybrid;
-  for (int c = 0; c < 4; ++c) {
-    if (!use[c]) continue;
-    const ChannelData& d = ch[c];
-    // The hybrid plant flows over [t^_k, t^_(k+1)], t_s + eta long, where the map assumes t_s:
-    // against it e(k+1) moves by eta (|q_dot| + (t_s + eta / 2) alpha) and e_dot(k+1) by
-    // eta alpha (alpha the within-sample acceleration), inputs in q_ref's and mu's directions.
-    Ball mu_t, q_t;
-    if (hybrid && d.eta > 0.0) {
-      const Ball eta(d.eta), alpha_c = V[c] + J[c] * T + Ball(d.d) + Ball(d.eps);
-      const Ball qdot = c == kChZ ? Ball(d.ref_speed) + Ball(X.edot[c]) : rate_k[c];
-      q_t = eta * (qdot + (T + eta / Ball(2.0)) * alpha_c);
-      mu_t = abs(Ball(d.lambda)) * q_t + eta * alpha_c;
-    }
-    st.w[c] = {(Ball(d.d) + Ball(d.eps)).upper(), J[c].upper(), n[c].upper(), (Ball(d.mu) + mu_t).upper(),
-               (Ball(d.q) + q_t).upper()};
-    for (double v : st.w[c]) {
-      if (!std::isfinite(v)) return fail(c, std::string("a bound of ") + kChannelNames[c] + "'s inputs is not finite");
-    }
-    std::array<double, 5> w = st.w[c];
-    for (int i = 0; i < 5; ++i) w[i] = std::max(w[i], past_w[c][i]);
-    std::array<double, 4> b = channel_bound(d.sums, w);
-    for (int l = 0; l < 4; ++l) {  // the initial state's response (a box; never on the Euler plant, whose sums are not formed)
-      if (d.initial[l] > 0.0) b[l] = (Ball(b[l]) + Ball(d.initial[l])).upper();
-    }
-    st.next.S[c] = b[0];
-    st.next.e[c] = b[1];
-    st.next.v[c] = b[2];
-    st.next.edot[c] = b[3];
-    if (c == kChZ) continue;
-    const Ball alpha = V[c] + J[c] * T + Ball(d.d) + Ball(d.eps);
-    st.next.alpha[c] = alpha.upper();
-    st.next.Om[c] = (rate_k[c] + T * alpha).upper();
-  }
-  return st;
-}
-
-// The reference bounds of every channel (header, "References").
-// The feed-forward |FF| of z at a sample reads the reference there and at the next sample only,
-// so it takes max |z_d_ddot| over the phase's window (A_ff); mu and q_ref enter the sums, which
-// read every past sample, and take the whole mission's.
-void reference_bounds(std::array<ChannelData, 4>& ch, const Scenario& s, const OuterEnvelope& H, double A_ff) {
-  const Ball T(s.sim.t_s), two(2.0), one(1.0);
-  const bool consistent = s.controller.feedforward == Feedforward::consistent;
-  const bool zoh = s.controller.design_model == DesignModel::zoh;
-  {
-    ChannelData& z = ch[kChZ];
-    const Ball A(mission_acc_bound(s.mission.axes[2])), L(z.lambda), Af(A_ff);
-    const Ball rho = A * (T + L * T * T / two);
-    const Ball rho_ff = Af * (T + L * T * T / two);
-    if (zoh && consistent) {  // mu = 0; q_ref = int_0^t_s ((t_s gamma / 2)(1 + lambda s) - s) z_d_ddot
-      z.ff = rho_ff.upper();
-      z.mu = 0.0;
-      z.q = (A * channel::abs_linear_integral(T * z.gamma / two, T * z.gamma * L / two - one, T)).upper();
-    } else if (zoh) {  // FF = beta FF_printed: mu and q_ref as on Euler
-      z.ff = ((one + L * T / two) * Af).upper();
-      z.mu = (rho + (one + L * T / two) * A).upper();
-      z.q = (A * (T * T + T) / two).upper();
-    } else if (consistent) {
-      z.ff = rho_ff.upper();
-      z.mu = (L * T / two * rho).upper();
-      z.q = (A * (T * T / Ball(4.0) + L * T * T * T / Ball(4.0))).upper();
-    } else {
-      z.ff = Af.upper();
-      z.mu = (rho + (one + L * T / two) * A).upper();
-      z.q = (A * (T * T + T) / two).upper();
-    }
-    // The references are read at t^_k, t_s + eta apart: the residues res_r = r + t_s r_dot - r1
-    // and res_v = r_dot - r1_dot grow by dr = A (t_s eta + eta^2 / 2) + eta V and dv = A eta
-    // (V the largest |z_d_dot|); mu and q_ref are linear in them, with the coefficients of the
-    // design and feed-forward (header): consistent, Euler design mu = -(L t_s / 2)(L res_r +
-    // res_v), q = (1 - L t_s / 2) res_r - (t_s / 2) res_v; zoh design mu = 0, q = (1 - gamma L
-    // t_s / 2) res_r - (gamma t_s / 2) res_v; as printed (either design) mu = L res_r + (1 +
-    // (1 + L t_s / 2) / t_s) res_v, q = res_r + res_v / 2.
-    const Ball eta(z.eta), La = abs(L);
-    const Ball dr = A * (T * eta + eta * eta / two) + eta * Ball(z.ref_speed), dv = A * eta;
-    Ball mu_x, q_x;
-    if (consistent && !zoh) {
-      mu_x = La * T / two * (La * dr + dv);
-      q_x = abs(one - L * T / two) * dr + T / two * dv;
-    } else if (consistent) {
-      q_x = abs(one - z.gamma * L * T / two) * dr + z.gamma * T / two * dv;
-    } else {
-      mu_x = La * dr + (one + (one + L * T / two) / T) * dv;
-      q_x = dr + dv / two;
-    }
-    z.mu = (Ball(z.mu) + mu_x).upper();
-    z.q = (Ball(z.q) + q_x).upper();
-  }
-  for (int i = 0; i < 2; ++i) {
-    ChannelData& c = ch[kChPhi + i];
-    const Ball L(c.lambda), D2(H.d2[i]), P(H.p[i]), D2p(H.d2p[i]);
-    const Ball lt2 = L * T * T + T;
-    c.r = H.r[i];
-    c.r_dot = H.r_dot[i];
-    if (zoh && consistent) {  // |FF| from the predicted D2p: known at the sample (outer_enclosure.hpp)
-      c.ff = (lt2 * D2p).upper();
-      c.mu = ((L + one / T) * P).upper();
-      c.q = (T * T / (two + L * T) * D2 + (one + L * T) / (two + L * T) * P).upper();
-    } else if (consistent) {
-      c.ff = (lt2 * D2p).upper();
-      c.mu = (L * T / two * lt2 * D2 + (one + L * T / two) * (L + one / T) * P).upper();
-      c.q = (T * T / two * abs(one - L * T) * D2 + (one + L * T) / two * P).upper();
-    } else {
-      c.ff = 0.0;
-      c.mu = (lt2 * D2).upper();
-      c.q = (T * T * D2).upper();
-    }
-  }
-}
+using namespace envelope;  // the one-sample map (envelope.hpp)
 
 }  // namespace
 
@@ -1013,15 +539,15 @@ void outer_assumptions(Certificate& cert) {
   for (int i = 0; i < 2; ++i) {
     const char* nm = i == 0 ? "phi_d" : "theta_d";
     const OuterEnvelope& B = cert.outer;
-    cert.assumptions.push_back({std::string("|") + (i == 0 ? "e_y" : "e_x") + "|", fmt(B.e[i], "m"), "proven", why});
-    cert.assumptions.push_back({std::string("|") + (i == 0 ? "e_y_dot" : "e_x_dot") + "|", fmt(B.edot[i], "m/s"), "proven", why});
-    cert.assumptions.push_back({std::string("|") + nm + "|", fmt(B.r[i], "rad"), "proven", why});
-    cert.assumptions.push_back({std::string("|") + nm + " rate|", fmt(B.r_dot[i], "rad/s"), "proven", why});
-    cert.assumptions.push_back({std::string("|") + nm + " second difference| / t_s^2", fmt(B.d2[i], "rad/s^2"),
+    cert.assumptions.push_back({std::string("|") + (i == 0 ? "e_y" : "e_x") + "|", value_unit(B.e[i], "m"), "proven", why});
+    cert.assumptions.push_back({std::string("|") + (i == 0 ? "e_y_dot" : "e_x_dot") + "|", value_unit(B.edot[i], "m/s"), "proven", why});
+    cert.assumptions.push_back({std::string("|") + nm + "|", value_unit(B.r[i], "rad"), "proven", why});
+    cert.assumptions.push_back({std::string("|") + nm + " rate|", value_unit(B.r_dot[i], "rad/s"), "proven", why});
+    cert.assumptions.push_back({std::string("|") + nm + " second difference| / t_s^2", value_unit(B.d2[i], "rad/s^2"),
                                 "proven", why});
     cert.assumptions.push_back({std::string("|") + nm + " predicted second difference| / t_s^2",
-                                fmt(B.d2p[i], "rad/s^2"), "proven", why});
-    cert.assumptions.push_back({std::string("|") + nm + " prediction error|", fmt(B.p[i], "rad"), "proven", why});
+                                value_unit(B.d2p[i], "rad/s^2"), "proven", why});
+    cert.assumptions.push_back({std::string("|") + nm + " prediction error|", value_unit(B.p[i], "rad"), "proven", why});
   }
 }
 
@@ -1247,7 +773,7 @@ ChannelCertificate channel_certificate(int c, const std::array<ChannelData, 4>& 
   cc.all_time = !cc.reads_outer_loop || cert.T_all > 0.0;
   if (cc.reads_outer_loop && run.closed < cert.phases) {
     cc.status = "certified up to T_cert";
-    cc.reason = "the proof ends at T_cert = " + fmt(cert.T_cert, "s") + " of " + fmt(cert.T, "s") + ": " + run.why;
+    cc.reason = "the proof ends at T_cert = " + value_unit(cert.T_cert, "s") + " of " + value_unit(cert.T, "s") + ": " + run.why;
   }
   return cc;
 }
@@ -1278,10 +804,10 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
   for (ChannelData& d : ch) d.eta = mission.eta;
   ch[kChZ].ref_speed = mission.ref_vel[2].hi;
   for (int c = 0; c < 4; ++c) {
-    cert.assumptions.push_back({std::string("d_") + kChannelNames[c], fmt(ch[c].d, c == 0 ? "m/s^2" : "rad/s^2"),
+    cert.assumptions.push_back({std::string("d_") + kChannelNames[c], value_unit(ch[c].d, c == 0 ? "m/s^2" : "rad/s^2"),
                                 "checked", "the bound of Assumption 1, from the scenario's disturbance model"});
   }
-  cert.assumptions.push_back({"max |z_d_ddot|", fmt(mission_acc_bound(s.mission.axes[2]), "m/s^2"), "proven",
+  cert.assumptions.push_back({"max |z_d_ddot|", value_unit(mission_acc_bound(s.mission.axes[2]), "m/s^2"), "proven",
                               "the exact maximum (10 / sqrt 3) |dz| / T^2 of each quintic segment, rounded up"});
   std::array<std::string, 4> undecided = channel_conditions(ch, s, o, violated);
   const bool box = o.initial_box && o.initial_box->any();
@@ -1317,7 +843,7 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
   } else if (run.closed < cert.phases) {
     cert.all_time = "the proof ends before T";
   } else if (!(o.clock_horizon > cert.T)) {
-    cert.all_time = "not asked for (clock horizon " + fmt(o.clock_horizon, "s") + ")";
+    cert.all_time = "not asked for (clock horizon " + value_unit(o.clock_horizon, "s") + ")";
   } else {
     cert.all_time = close_tail(ch, cx, run, cert.iterations, o.clock_horizon);
     if (cert.all_time.empty()) cert.T_all = o.clock_horizon;
@@ -1334,73 +860,14 @@ Certificate certify(const Scenario& s, const std::vector<int>& channels, const C
   cert.outer_logged = logged_outer(run.outer, run.rounding, cx.mission, s.sim.t_s);
   const std::array<double, 4> exact = exact_bands(ch, cx, run);
   for (int c : channels) cert.channels.push_back(channel_certificate(c, ch, undecided[c], run, cert, euler, cx.mission, exact[c]));
-  cert.horizon = "every sample t_k <= T = " + fmt(cert.T, "s") + " of the flight (t_k < T_cert where the proof ends "
-                 "earlier; " + (cert.T_all > 0.0 ? "t_k <= T_all = " + fmt(cert.T_all, "s") + " after the mission, "
+  cert.horizon = "every sample t_k <= T = " + value_unit(cert.T, "s") + " of the flight (t_k < T_cert where the proof ends "
+                 "earlier; " + (cert.T_all > 0.0 ? "t_k <= T_all = " + value_unit(cert.T_all, "s") + " after the mission, "
                  "the outer loop proven to decay; " : "") + "for all time for a channel that reads no other), the flight starting " +
                  std::string(box ? "anywhere in the initial box (the reaching phase included)"
                                  : "on the reference (on the surface: reaching step 0)") +
                  "; between samples no bound is given";
   cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return cert;
-}
-
-nlohmann::json to_json(const Certificate& c) {
-  nlohmann::json j;
-  auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
-  for (const ChannelCertificate& cc : c.channels) {
-    const bool all_time = std::isinf(cc.until);
-    j["channels"].push_back({{"channel", kChannelNames[cc.channel]},
-                             {"status", cc.status},
-                             {"certified_band", opt(cc.band)},
-                             {"exact_band", opt(cc.exact_band)},
-                             {"e_bound", opt(cc.e_bound)},
-                             {"logged_band", opt(cc.logged_band)},
-                             {"logged_e_bound", opt(cc.logged_e_bound)},
-                             {"rounding", {{"held_acceleration", cc.rounding_eps}, {"logged_S", cc.rounding_S},
-                                           {"plant_step_S", cc.rounding_step}}},
-                             {"torque_bound", opt(cc.torque_bound)},
-                             {"until", cc.band && !all_time ? nlohmann::json(cc.until) : nlohmann::json(nullptr)},
-                             {"for_all_time", cc.band.has_value() && all_time},
-                             {"after_the_mission", cc.band.has_value() && cc.all_time},
-                             {"reason", cc.reason},
-                             {"reads_outer_loop", cc.reads_outer_loop},
-                             {"spectral_radius", cc.spectral_radius},
-                             {"terms", cc.terms},
-                             {"disturbance_part", cc.disturbance_part},
-                             {"remainder_part", cc.remainder_part},
-                             {"inputs", {{"d", cc.inputs[0]}, {"J", cc.inputs[1]}, {"n", cc.inputs[2]},
-                                         {"mu", cc.inputs[3]}, {"q_ref", cc.inputs[4]}}},
-                             {"nominal_max_abs_S", c.nominal_max_abs_S[cc.channel]}});
-  }
-  for (const Assumption& a : c.assumptions) {
-    j["assumptions"].push_back({{"name", a.name}, {"value", a.value}, {"status", a.status}, {"detail", a.detail}});
-  }
-  auto env = [](const OuterEnvelope& e) {
-    nlohmann::json o;
-    for (int i = 0; i < 2; ++i) {
-      o[i == 0 ? "phi_d" : "theta_d"] = {{"e", e.e[i]}, {"r", e.r[i]}, {"r_dot", e.r_dot[i]}, {"d2", e.d2[i]},
-                                          {"d2p", e.d2p[i]}, {"edot", e.edot[i]}, {"p", e.p[i]}};
-    }
-    return o;
-  };
-  j["outer_loop"] = {{"nominal", env(c.nominal_outer)}, {"certified", env(c.outer)}, {"logged", c.outer_logged ? env(*c.outer_logged) : nlohmann::json(nullptr)},
-                     {"max_abs_phi", c.max_angle[0]}, {"max_abs_theta", c.max_angle[1]}};
-  j["initial_box"] = nullptr;
-  if (c.initial_box) {
-    for (const InitialBoxField& f : kInitialBoxFields) j["initial_box"][f.name] = (*c.initial_box).*f.width;
-  }
-  j["T"] = c.T;
-  j["T_cert"] = c.T_cert;
-  j["T_all"] = c.T_all;
-  j["all_time"] = c.T_all > 0.0 ? "proven" : c.all_time;
-  j["phases"] = c.phases;
-  j["iterations"] = c.iterations;
-  nlohmann::json sat = nlohmann::json::array();
-  for (int ch : c.saturating) sat.push_back(kChannelNames[ch]);
-  j["saturating"] = sat;
-  j["horizon"] = c.horizon;
-  j["seconds"] = c.seconds;
-  return j;
 }
 
 }  // namespace vtol

@@ -235,7 +235,7 @@ struct SearchOver {};
 
 // One channel's search: the box in normalised coordinates x in [0, 1]^n,
 // x = ((k1 + 1) / 2, (log10 k2 - lo) / kK2Decades[, (lambda - lambda_lo) / (lambda_hi - lambda_lo)]).
-struct Context {
+struct TuneContext {
   Scenario s;
   int ch = 0;
   TuneOptions o;
@@ -266,14 +266,14 @@ struct SearchState {
   std::string failing;
 };
 
-double fitness_of(const Context& c, const TunePoint& p) {
+double fitness_of(const TuneContext& c, const TunePoint& p) {
   if (!p.feasible) return kPenalty * (1.0 + p.violation);
   const double f = c.o.objective == TuneObjective::band ? p.objective / c.scale : -p.objective;
   return std::min(f, kFeasibleCap);
 }
 
 // Evaluates one gain triple, counted against the budget, and records it.
-double evaluate(const Context& c, SearchState& st, const std::array<double, 3>& g) {
+double evaluate(const TuneContext& c, SearchState& st, const std::array<double, 3>& g) {
   if (st.count >= c.o.budget || stop_requested()) throw SearchOver{};
   ++st.count;
   const TunePoint p = tune_point(c.s, c.ch, g[0], g[1], g[2], c.o.objective, !c.o.outer);
@@ -288,7 +288,7 @@ double evaluate(const Context& c, SearchState& st, const std::array<double, 3>& 
 }
 
 struct TuneProblem {
-  std::shared_ptr<const Context> ctx;
+  std::shared_ptr<const TuneContext> ctx;
   std::shared_ptr<SearchState> st;
   pagmo::vector_double fitness(const pagmo::vector_double& x) const { return {evaluate(*ctx, *st, ctx->gains(x))}; }
   std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
@@ -297,8 +297,8 @@ struct TuneProblem {
   }
 };
 
-std::shared_ptr<const Context> make_context(const Scenario& s, int ch, const TuneOptions& o) {
-  auto c = std::make_shared<Context>();
+std::shared_ptr<const TuneContext> make_context(const Scenario& s, int ch, const TuneOptions& o) {
+  auto c = std::make_shared<TuneContext>();
   c->s = s;
   c->ch = ch;
   c->o = o;
@@ -312,7 +312,7 @@ std::shared_ptr<const Context> make_context(const Scenario& s, int ch, const Tun
 }
 
 // The initial population: the scenario's gains, (84)'s and (86)'s, then uniform points.
-pagmo::population initial_population(const pagmo::problem& prob, const Context& c, std::mt19937_64& rng) {
+pagmo::population initial_population(const pagmo::problem& prob, const TuneContext& c, std::mt19937_64& rng) {
   pagmo::population pop(prob, 0u, static_cast<unsigned>(c.o.seed));
   const Gains& g = c.s.controller.gains;
   for (const Gains& h : {g, Gains::paper84(), Gains::paper86()}) {
@@ -329,7 +329,7 @@ pagmo::population initial_population(const pagmo::problem& prob, const Context& 
 
 // CMA-ES from the population's best, restarted (new step size, fresh points beside the
 // best when it stalled) until the budget is spent.
-void run_search(const std::shared_ptr<const Context>& ctx, const std::shared_ptr<SearchState>& st) {
+void run_search(const std::shared_ptr<const TuneContext>& ctx, const std::shared_ptr<SearchState>& st) {
   const pagmo::problem prob{TuneProblem{ctx, st}};
   std::mt19937_64 rng(ctx->o.seed * 1000003ull + static_cast<unsigned>(ctx->ch));
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -363,7 +363,7 @@ void run_search(const std::shared_ptr<const Context>& ctx, const std::shared_ptr
 constexpr double kFlatTolerance = 1e-3;
 constexpr int kFlatSteps = 400;
 
-void choose_on_flat_line(const Scenario& s, const Context& ctx, ChannelTune& r) {
+void choose_on_flat_line(const Scenario& s, const TuneContext& ctx, ChannelTune& r) {
   const double t_s = s.sim.t_s, c_star = r.k1 - t_s * r.k2;
   const double best = tune_point(s, r.channel, r.lambda, r.k1, r.k2, TuneObjective::band, !ctx.o.outer).objective;
   const Gains& g0 = s.controller.gains;
