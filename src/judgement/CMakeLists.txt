@@ -7,5 +7,5 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${PROJECT_SOURCE_DIR}/verification/paper_tables.csv ${PROJECT_SOURCE_DIR}/verification/errata.md)
 configure_file(embedded.cpp.in ${PROJECT_BINARY_DIR}/generated/embedded.cpp @ONLY)
 vtolverify_layer(judgement
-  SOURCES paper_tables.cpp findings.cpp verdict_inputs.cpp robustness_text.cpp certificate_check.cpp ${PROJECT_BINARY_DIR}/generated/embedded.cpp
+  SOURCES paper_tables.cpp findings.cpp own_findings.cpp verdict_inputs.cpp robustness_text.cpp certificate_check.cpp ${PROJECT_BINARY_DIR}/generated/embedded.cpp
   PUBLIC vtolverify::studies)
