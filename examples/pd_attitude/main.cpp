@@ -14,8 +14,8 @@
 #include <cstdio>
 #include <memory>
 
-#include "vtolverify/analysis/metrics.hpp"
-#include "vtolverify/analysis/qsm.hpp"
+#include "vtolverify/analysis/measures/metrics.hpp"
+#include "vtolverify/analysis/measures/qsm.hpp"
 #include "vtolverify/model/control_law.hpp"
 #include "vtolverify/sim/simulator.hpp"
 

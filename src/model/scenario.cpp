@@ -1,5 +1,6 @@
 #include "vtolverify/model/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +17,7 @@
 
 #include "model/toml_reader.hpp"
 #include "vtolverify/model/disturbance_table.hpp"
+#include "vtolverify/model/settings.hpp"
 
 
 namespace vtol {
@@ -26,47 +28,6 @@ namespace {
 using detail::TableReader;
 using detail::type_name;
 using detail::where;
-
-const char* const kStateKeys[kStateDim] = {"x",     "y",     "z",         "phi",
-                                           "theta", "psi",   "x_dot",     "y_dot",
-                                           "z_dot", "phi_dot", "theta_dot", "psi_dot"};
-
-// Gain names as the paper writes them; the pointer selects the field.
-struct GainField {
-  const char* name;
-  double Gains::*scalar;
-  std::array<double, kChannelCount> Gains::*array;
-  int index;
-};
-
-const std::array<GainField, 16>& gain_fields() {
-  static const std::array<GainField, 16> fields = {{
-      {"lambda_x1", &Gains::lambda_x1, nullptr, 0},
-      {"lambda_x2", &Gains::lambda_x2, nullptr, 0},
-      {"lambda_y1", &Gains::lambda_y1, nullptr, 0},
-      {"lambda_y2", &Gains::lambda_y2, nullptr, 0},
-      {"lambda_z", nullptr, &Gains::lambda, kChZ},
-      {"k_z1", nullptr, &Gains::k1, kChZ},
-      {"k_z2", nullptr, &Gains::k2, kChZ},
-      {"lambda_phi", nullptr, &Gains::lambda, kChPhi},
-      {"k_phi1", nullptr, &Gains::k1, kChPhi},
-      {"k_phi2", nullptr, &Gains::k2, kChPhi},
-      {"lambda_theta", nullptr, &Gains::lambda, kChTheta},
-      {"k_theta1", nullptr, &Gains::k1, kChTheta},
-      {"k_theta2", nullptr, &Gains::k2, kChTheta},
-      {"lambda_psi", nullptr, &Gains::lambda, kChPsi},
-      {"k_psi1", nullptr, &Gains::k1, kChPsi},
-      {"k_psi2", nullptr, &Gains::k2, kChPsi},
-  }};
-  return fields;
-}
-
-double& gain_ref(Gains& g, const GainField& f) {
-  return f.scalar ? g.*(f.scalar) : (g.*(f.array))[f.index];
-}
-double gain_value(const Gains& g, const GainField& f) {
-  return f.scalar ? g.*(f.scalar) : (g.*(f.array))[f.index];
-}
 
 void read_segments(const toml::value& arr, const std::string& key, AxisPlan& plan,
                    KeyOrigins& origins) {
@@ -153,176 +114,113 @@ void set_gain(Scenario& s, const std::string& name, double value) {
 
 namespace {
 
+// One key of `f`'s table, when the file has it: its type and, for an integer or a choice,
+// its range or names checked where it was written (file:line).
+void read_setting(TableReader& r, const Setting& f, Scenario& s) {
+  const std::string leaf = f.leaf(), key = r.full(leaf);
+  const toml::value* v = r.find(leaf.c_str());
+  if (!v) return;
+  switch (f.type) {
+    case SettingType::number: f.number(s) = detail::number_of(*v, key); return;
+    case SettingType::integer: {
+      const long n = detail::integer_of(*v, key);
+      const SettingRange& g = f.range;
+      if (static_cast<double>(n) < g.lo || static_cast<double>(n) > g.hi) {
+        throw ScenarioError(where(*v) + ": key '" + key + "' must be " +
+                            (std::isinf(g.hi) ? ">= " + std::to_string(std::lround(g.lo))
+                                              : "in [" + std::to_string(std::lround(g.lo)) + ", " + std::to_string(std::lround(g.hi)) + "]") +
+                            ", got " + std::to_string(n));
+      }
+      f.set_integer(s, n);
+      return;
+    }
+    case SettingType::boolean: r.boolean(leaf.c_str(), f.flag(s)); return;
+    case SettingType::choice:
+    case SettingType::text: {
+      std::string text;
+      r.string(leaf.c_str(), text);
+      if (f.type == SettingType::choice && std::find(f.choices.begin(), f.choices.end(), text) == f.choices.end()) {
+        std::string allowed;
+        for (const std::string& c : f.choices) allowed += (allowed.empty() ? "" : ", ") + c;
+        throw ScenarioError(where(*v) + ": key '" + key + "' has value '" + text + "'; expected one of: " + allowed);
+      }
+      f.set_text(s, text);
+      return;
+    }
+  }
+}
+
+// The table `path` of the file (its reader `r`): every setting of that table, then its
+// sub-tables ([disturbance.z] under [disturbance]), each refused on an unknown key.
+void read_table(TableReader& r, const std::string& path, Scenario& s, KeyOrigins& origins) {
+  std::vector<std::string> children;
+  for (const Setting& f : scenario_settings()) {
+    const std::string table = f.table();
+    if (table == path) {
+      read_setting(r, f, s);
+    } else if (table.rfind(path + ".", 0) == 0 && std::find(children.begin(), children.end(), table) == children.end()) {
+      children.push_back(table);
+    }
+  }
+  for (const std::string& child : children) {
+    if (const toml::value* t = r.table(child.substr(path.size() + 1).c_str())) {
+      TableReader rc(*t, child, origins);
+      read_table(rc, child, s, origins);
+      rc.finish();
+    }
+  }
+}
+
+// The top-level tables, in the order of a scenario file (the settings' order, then [mission]).
+std::vector<std::string> top_tables() {
+  std::vector<std::string> out;
+  for (const Setting& f : scenario_settings()) {
+    const std::string top = f.key.substr(0, f.key.find('.'));
+    if (std::find(out.begin(), out.end(), top) == out.end()) out.push_back(top);
+  }
+  out.push_back("mission");
+  return out;
+}
+
+void read_mission(TableReader& r, Scenario& s, KeyOrigins& origins) {
+  if (const toml::value* init = r.table("initial")) {
+    TableReader ri(*init, "mission.initial", origins);
+    for (int a = 0; a < 3; ++a) ri.number(kAxisNames[a], s.mission.axes[a].initial);
+    ri.finish();
+  }
+  for (int a = 0; a < 3; ++a) {
+    if (const toml::value* arr = r.find(kAxisNames[a])) {
+      read_segments(*arr, std::string("mission.") + kAxisNames[a], s.mission.axes[a], origins);
+    }
+  }
+}
+
 // The keys of TOML document `root` (read from `path`, whose directory a relative
 // disturbance.table is taken from) over `base`: load_scenario's reading, shared with --set.
+// The settings' table (settings.hpp) gives every key; the four parts it does not hold are
+// read here: gains.preset before the gains, a [controller_model] present makes one (its
+// keys not given are the true plant's, [plant] being read before it), disturbance.table after
+// the channels, and [mission].
 Scenario read_scenario_root(const toml::value& root, const std::string& path, const Scenario& base, KeyOrigins& origins) {
   Scenario s = base;
   TableReader top(root, "", origins);
-
-  if (const toml::value* t = top.table("simulation")) {
-    TableReader r(*t, "simulation", origins);
-    r.number("t_s", s.sim.t_s);
-    r.number("T", s.sim.T);
-    r.number("divergence_limit", s.sim.divergence_limit);
-    r.choice("plant", s.sim.plant, {{"hybrid", PlantKind::hybrid}, {"euler", PlantKind::euler}});
-    r.choice("integrator", s.sim.integrator,
-             {{"cvode", IntegratorKind::cvode}, {"arkode", IntegratorKind::arkode},
-              {"rk4", IntegratorKind::rk4}});
-    long seed = 0;
-    if (const toml::value* v = r.find("seed")) {
-      r.integer("seed", seed);
-      if (seed < 0) throw ScenarioError(where(*v) + ": key 'simulation.seed' must be >= 0, got " + std::to_string(seed));
-      s.seed = static_cast<std::uint64_t>(seed);
-    }
-    r.finish();
-  }
-  if (const toml::value* t = top.table("arkode")) {
-    TableReader r(*t, "arkode", origins);
-    std::string table;
-    if (r.string("table", table)) {
-      if (!arkode_table_known(table)) {
-        throw ScenarioError(where(*r.find("table")) + ": key 'arkode.table' has value '" + table +
-                            "'; expected one of: rk4, zonneveld, dormand-prince, verner");
-      }
-      s.arkode.table = table;
-    }
-    long steps = s.arkode.steps;
-    r.integer("steps", steps);
-    if (steps < 1 || steps > 1000000) {
-      throw ScenarioError(where(*r.find("steps")) + ": key 'arkode.steps' must be in [1, 1000000], got " + std::to_string(steps));
-    }
-    s.arkode.steps = static_cast<int>(steps);
-    r.boolean("adaptive", s.arkode.adaptive);
-    r.number("rtol", s.arkode.rtol);
-    r.number("atol", s.arkode.atol);
-    r.integer("max_steps", s.arkode.max_steps);
-    r.finish();
-  }
-  if (const toml::value* t = top.table("timing")) {
-    TableReader r(*t, "timing", origins);
-    r.number("delay", s.timing.delay);
-    r.number("jitter", s.timing.jitter);
-    r.number("drop_probability", s.timing.drop_probability);
-    r.finish();
-  }
-  if (const toml::value* t = top.table("sensor")) {
-    TableReader r(*t, "sensor", origins);
-    for (int g = 0; g < 4; ++g) {
-      r.number((std::string("noise_") + kSensorGroups[g]).c_str(), s.sensor.noise_std[g]);
-      r.number((std::string("quantum_") + kSensorGroups[g]).c_str(), s.sensor.quantum[g]);
-    }
-    r.finish();
-  }
-  if (const toml::value* t = top.table("controller_model")) {
-    TableReader r(*t, "controller_model", origins);
-    PlantParams m = s.model();
-    r.number("m", m.m);
-    r.number("g", m.g);
-    r.number("I_x", m.I_x);
-    r.number("I_y", m.I_y);
-    r.number("I_z", m.I_z);
-    r.finish();
-    s.controller_model = m;
-  }
-  if (const toml::value* t = top.table("solver")) {
-    TableReader r(*t, "solver", origins);
-    r.number("rtol", s.solver.rtol);
-    r.number("atol", s.solver.atol);
-    r.integer("max_steps", s.solver.max_steps);
-    r.finish();
-  }
-  if (const toml::value* t = top.table("plant")) {
-    TableReader r(*t, "plant", origins);
-    r.number("m", s.plant.m);
-    r.number("g", s.plant.g);
-    r.number("I_x", s.plant.I_x);
-    r.number("I_y", s.plant.I_y);
-    r.number("I_z", s.plant.I_z);
-    r.finish();
-  }
-  if (const toml::value* t = top.table("controller")) {
-    TableReader r(*t, "controller", origins);
-    ControllerConfig& c = s.controller;
-    r.choice("type", c.type,
-             {{"dtqsmc", ControllerType::dtqsmc}, {"dtsmc", ControllerType::dtsmc}});
-    r.choice("feedforward", c.feedforward,
-             {{"as-printed", Feedforward::as_printed}, {"consistent", Feedforward::consistent}});
-    r.choice("velocity_error", c.velocity_error,
-             {{"measured", VelocityError::measured},
-              {"backward-difference", VelocityError::backward_difference}});
-    r.choice("desired_rate", c.desired_rate,
-             {{"backward-difference", DesiredRate::backward_difference},
-              {"zero", DesiredRate::zero}});
-    r.choice("design_model", c.design_model, {{"euler", DesignModel::euler}, {"zoh", DesignModel::zoh}});
-    r.finish();
-  }
-  if (const toml::value* t = top.table("gains")) {
-    TableReader r(*t, "gains", origins);
-    std::string preset;
-    if (r.string("preset", preset)) {
+  for (const std::string& name : top_tables()) {
+    const toml::value* t = top.table(name.c_str());
+    if (!t) continue;
+    TableReader r(*t, name, origins);
+    std::string preset, table_file;
+    if (name == "gains" && r.string("preset", preset)) {
       try {
         apply_gain_preset(s, preset);
       } catch (const ScenarioError& e) {
         throw ScenarioError(where(*r.find("preset")) + ": key 'gains.preset': " + e.what());
       }
     }
-    for (const GainField& f : gain_fields()) {
-      r.number(f.name, gain_ref(s.controller.gains, f));
-    }
-    r.finish();
-  }
-  if (const toml::value* t = top.table("saturation")) {
-    TableReader r(*t, "saturation", origins);
-    Saturation& sat = s.controller.saturation;
-    r.boolean("enabled", sat.enabled);
-    r.number("u_t_min", sat.u_t_min);
-    r.number("u_t_max", sat.u_t_max);
-    r.number("tau_max", sat.tau_max);
-    r.finish();
-  }
-  if (const toml::value* t = top.table("disturbance")) {
-    TableReader r(*t, "disturbance", origins);
-    std::string table_file;
-    const bool has_table_file = r.string("table", table_file);
-    for (int c = 0; c < kChannelCount; ++c) {
-      const toml::value* ct = r.table(kChannelNames[c]);
-      if (!ct) continue;
-      TableReader rc(*ct, std::string("disturbance.") + kChannelNames[c], origins);
-      ChannelDisturbance& d = s.disturbance.ch[c];
-      rc.choice("kind", d.kind,
-                {{"none", DistKind::none}, {"sin", DistKind::sine},
-                 {"cos", DistKind::cosine}, {"constant", DistKind::constant},
-                 {"random", DistKind::random}, {"worst", DistKind::worst},
-                 {"table", DistKind::table}});
-      rc.number("amplitude", d.amplitude);
-      rc.number("omega", d.omega);
-      rc.finish();
-    }
-    r.finish();
-    read_table_key(path, has_table_file ? r.find("table") : nullptr, table_file, s, origins);
-  }
-  if (const toml::value* t = top.table("initial_state")) {
-    TableReader r(*t, "initial_state", origins);
-    for (int i = 0; i < kStateDim; ++i) r.number(kStateKeys[i], s.initial_state[i]);
-    r.finish();
-  }
-  if (const toml::value* t = top.table("mission")) {
-    TableReader r(*t, "mission", origins);
-    if (const toml::value* init = r.table("initial")) {
-      TableReader ri(*init, "mission.initial", origins);
-      for (int a = 0; a < 3; ++a) ri.number(kAxisNames[a], s.mission.axes[a].initial);
-      ri.finish();
-    }
-    for (int a = 0; a < 3; ++a) {
-      if (const toml::value* arr = r.find(kAxisNames[a])) {
-        read_segments(*arr, std::string("mission.") + kAxisNames[a], s.mission.axes[a], origins);
-      }
-    }
-    r.finish();
-  }
-  if (const toml::value* t = top.table("requirements")) {
-    TableReader r(*t, "requirements", origins);
-    for (const RequirementField& f : kRequirementFields) r.number(f.key, s.requirements.*f.member);
+    if (name == "controller_model" && !s.controller_model) s.controller_model = s.plant;
+    const bool has_table_file = name == "disturbance" && r.string("table", table_file);
+    if (name == "mission") read_mission(r, s, origins);
+    read_table(r, name, s, origins);
+    if (name == "disturbance") read_table_key(path, has_table_file ? r.find("table") : nullptr, table_file, s, origins);
     r.finish();
   }
   top.finish();
@@ -355,24 +253,10 @@ Scenario load_scenario(const std::string& path, const Scenario& base, KeyOrigins
 }
 
 const char* scenario_key_unit(const std::string& key) {
-  auto ends = [&key](const char* tail) {
-    const std::string t(tail);
-    return key.size() >= t.size() && key.compare(key.size() - t.size(), t.size(), t) == 0;
-  };
-  static const std::map<std::string, const char*> kUnits = {
-      {"simulation.t_s", "s"}, {"simulation.T", "s"}, {"simulation.divergence_limit", "m"},
-      {"plant.m", "kg"}, {"plant.g", "m/s^2"}, {"controller_model.m", "kg"}, {"controller_model.g", "m/s^2"},
-      {"saturation.u_t_min", "N"}, {"saturation.u_t_max", "N"}, {"saturation.tau_max", "N*m"},
-      {"disturbance.z.amplitude", "m/s^2"}, {"disturbance.phi.amplitude", "rad/s^2"},
-      {"disturbance.theta.amplitude", "rad/s^2"}, {"disturbance.psi.amplitude", "rad/s^2"}};
-  if (const auto it = kUnits.find(key); it != kUnits.end()) return it->second;
-  if (ends(".I_x") || ends(".I_y") || ends(".I_z")) return "kg*m^2";
-  if (ends(".omega")) return "rad/s";
-  if (ends(".t_start") || ends(".t_end")) return "s";
-  if (key.rfind("timing.", 0) == 0) return "fractions of t_s";
-  for (const RequirementField& f : kRequirementFields) {
-    if (key == std::string("requirements.") + f.key) return f.unit;
-  }
+  if (const Setting* f = find_setting(key)) return f->unit.c_str();
+  const auto dot = key.rfind('.');
+  const std::string leaf = dot == std::string::npos ? key : key.substr(dot + 1);
+  if (key.rfind("mission.", 0) == 0) return leaf == "t_start" || leaf == "t_end" ? "s" : "m";  // a segment's times, or a position
   return "";
 }
 
@@ -449,30 +333,28 @@ void validate_table(const Scenario& s, const KeyOrigins& origins, const Fail& fa
   }
 }
 
-}  // namespace
 
-void validate(const Scenario& s, const KeyOrigins& origins) {
-  auto fail = [&](const std::string& key, const std::string& what) {
-    const auto it = origins.find(key);
-    const std::string from = it == origins.end() ? "default" : it->second;
-    throw ScenarioError("invalid value for '" + key + "' (set at " + from + "): " + what);
-  };
-  auto num = [](double v) {
-    std::ostringstream os;
-    os.precision(17);
-    os << v;
-    return os.str();
-  };
-  auto positive = [&](const std::string& key, double v, const char* unit) {
-    if (!(std::isfinite(v) && v > 0.0)) fail(key, "must be > 0 " + std::string(unit) + ", got " + num(v));
-  };
-  auto finite = [&](const std::string& key, double v) {
-    if (!std::isfinite(v)) fail(key, "must be finite, got " + num(v));
-  };
+// The range of every setting the scenario uses (settings.hpp), as "invalid value for KEY".
+template <class Fail, class Num>
+void validate_settings(const Scenario& s, const Fail& fail, const Num& num) {
+  for (const Setting& f : scenario_settings()) {
+    if (f.checked && !f.checked(s)) continue;
+    if (f.type != SettingType::number && (f.type != SettingType::integer || f.unsigned_integer)) continue;
+    const double v = f.type == SettingType::number ? f.number(const_cast<Scenario&>(s)) : static_cast<double>(f.get_integer(s));
+    const SettingRange& g = f.range;
+    const bool above = g.open_lo ? v > g.lo : v >= g.lo, below = g.open_hi ? v < g.hi : v <= g.hi;
+    if (std::isfinite(v) && above && below) continue;
+    const std::string unit = f.unit.empty() || f.unit == "fractions of t_s" ? "" : " " + f.unit;
+    if (std::isinf(g.lo) && std::isinf(g.hi)) fail(f.key, "must be finite, got " + num(v));
+    if (std::isinf(g.hi)) fail(f.key, std::string("must be ") + (g.open_lo ? "> " : ">= ") + num(g.lo) + unit + ", got " + num(v));
+    fail(f.key, std::string("must be in ") + (g.open_lo ? "(" : "[") + num(g.lo) + ", " + num(g.hi) + (g.open_hi ? ")" : "]") +
+                    ", got " + num(v));
+  }
+}
 
-  positive("simulation.T", s.sim.T, "s");
-  positive("simulation.t_s", s.sim.t_s, "s");
-  positive("simulation.divergence_limit", s.sim.divergence_limit, "m");
+// The relations between keys that no single key's range states.
+template <class Fail, class Num>
+void validate_relations(const Scenario& s, const KeyOrigins& origins, const Fail& fail, const Num& num) {
   if (s.sim.t_s >= s.sim.T) {
     fail("simulation.t_s", "must be < simulation.T = " + num(s.sim.T) + " s, got " + num(s.sim.t_s));
   }
@@ -489,30 +371,11 @@ void validate(const Scenario& s, const KeyOrigins& origins) {
                   samples, bytes / 1048576.0);
     fail(key, msg);
   }
-  positive("solver.rtol", s.solver.rtol, "");
-  if (!(s.solver.rtol < 1.0)) fail("solver.rtol", "must be < 1 (a relative tolerance of 100 % is none), got " + num(s.solver.rtol));
-  positive("solver.atol", s.solver.atol, "");
-  if (s.solver.max_steps < 1) fail("solver.max_steps", "must be >= 1, got " + std::to_string(s.solver.max_steps));
-
-  if (s.sim.integrator == IntegratorKind::arkode) {
-    if (s.arkode.adaptive) {
-      positive("arkode.rtol", s.arkode.rtol, "");
-      if (!(s.arkode.rtol < 1.0)) fail("arkode.rtol", "must be < 1, got " + num(s.arkode.rtol));
-      positive("arkode.atol", s.arkode.atol, "");
-      if (!arkode_table_embedded(s.arkode.table)) {
-        fail("arkode.table", "adaptive mode needs a table with an embedded error estimate; '" + s.arkode.table +
-                                 "' has none (zonneveld, dormand-prince, verner)");
-      }
-    }
-    if (s.arkode.max_steps < 1) fail("arkode.max_steps", "must be >= 1, got " + std::to_string(s.arkode.max_steps));
+  if (s.sim.integrator == IntegratorKind::arkode && s.arkode.adaptive && !arkode_table_embedded(s.arkode.table)) {
+    fail("arkode.table", "adaptive mode needs a table with an embedded error estimate; '" + s.arkode.table +
+                             "' has none (zonneveld, dormand-prince, verner)");
   }
   const TimingEffects& tm = s.timing;
-  auto fraction = [&](const std::string& key, double v, double hi) {
-    if (!(std::isfinite(v) && v >= 0.0 && v < hi)) fail(key, "must be in [0, " + num(hi) + "), got " + num(v));
-  };
-  fraction("timing.delay", tm.delay, 1.0);
-  fraction("timing.jitter", tm.jitter, 0.5);
-  fraction("timing.drop_probability", tm.drop_probability, 1.0);
   if (!(tm.delay + 2.0 * tm.jitter < 1.0)) {
     fail("timing.jitter", "delay + 2 jitter must be < 1 so that each input is applied before the next "
                           "sample is taken; got delay " + num(tm.delay) + " and jitter " + num(tm.jitter));
@@ -522,64 +385,27 @@ void validate(const Scenario& s, const KeyOrigins& origins) {
          "computation delay and sampling jitter need the hybrid plant (the Euler design model has no "
          "time between samples)");
   }
-  for (int g = 0; g < 4; ++g) {
-    const std::string n = std::string("sensor.noise_") + kSensorGroups[g];
-    const std::string q = std::string("sensor.quantum_") + kSensorGroups[g];
-    if (!(std::isfinite(s.sensor.noise_std[g]) && s.sensor.noise_std[g] >= 0.0)) fail(n, "must be >= 0, got " + num(s.sensor.noise_std[g]));
-    if (!(std::isfinite(s.sensor.quantum[g]) && s.sensor.quantum[g] >= 0.0)) fail(q, "must be >= 0, got " + num(s.sensor.quantum[g]));
-  }
-  if (s.controller_model) {
-    positive("controller_model.m", s.controller_model->m, "kg");
-    positive("controller_model.I_x", s.controller_model->I_x, "kg*m^2");
-    positive("controller_model.I_y", s.controller_model->I_y, "kg*m^2");
-    positive("controller_model.I_z", s.controller_model->I_z, "kg*m^2");
-    if (!(std::isfinite(s.controller_model->g) && s.controller_model->g >= 0.0)) {
-      fail("controller_model.g", "must be >= 0 m/s^2, got " + num(s.controller_model->g));
-    }
-  }
-
-  positive("plant.m", s.plant.m, "kg");
-  positive("plant.I_x", s.plant.I_x, "kg*m^2");
-  positive("plant.I_y", s.plant.I_y, "kg*m^2");
-  positive("plant.I_z", s.plant.I_z, "kg*m^2");
-  if (!(std::isfinite(s.plant.g) && s.plant.g >= 0.0)) fail("plant.g", "must be >= 0 m/s^2, got " + num(s.plant.g));
-
-  for (const GainField& f : gain_fields()) {
-    finite(std::string("gains.") + f.name, gain_value(s.controller.gains, f));
-  }
   const Saturation& sat = s.controller.saturation;
-  positive("saturation.u_t_max", sat.u_t_max, "N");
-  positive("saturation.tau_max", sat.tau_max, "N*m");
-  finite("saturation.u_t_min", sat.u_t_min);
   if (!(sat.u_t_min < sat.u_t_max)) {
     fail("saturation.u_t_min", "must be < saturation.u_t_max = " + num(sat.u_t_max) + " N, got " + num(sat.u_t_min));
-  }
-  for (int c = 0; c < kChannelCount; ++c) {
-    const std::string key = std::string("disturbance.") + kChannelNames[c];
-    finite(key + ".amplitude", s.disturbance.ch[c].amplitude);
-    if (!(std::isfinite(s.disturbance.ch[c].omega) && s.disturbance.ch[c].omega >= 0.0)) {
-      fail(key + ".omega", "must be >= 0 rad/s, got " + num(s.disturbance.ch[c].omega));
-    }
-  }
-  validate_table(s, origins, fail, num);
-  for (const RequirementField& f : kRequirementFields) {
-    const double v = s.requirements.*f.member;
-    const bool above = f.open_min ? v > f.min : v >= f.min, below = f.open_max ? v < f.max : v <= f.max;
-    if (!(std::isfinite(v) && above && below)) {
-      fail(std::string("requirements.") + f.key, std::string("must be in ") + (f.open_min ? "(" : "[") + num(f.min) + ", " +
-                                                      num(f.max) + (f.open_max ? ")" : "]") + ", got " + num(v));
-    }
   }
   if (!(s.requirements.gain_margin_low < s.requirements.gain_margin_high)) {
     fail("requirements.gain_margin_low", "must be < requirements.gain_margin_high = " + num(s.requirements.gain_margin_high) +
                                              ", got " + num(s.requirements.gain_margin_low));
   }
-  for (int i = 0; i < kStateDim; ++i) finite(std::string("initial_state.") + kStateKeys[i], s.initial_state[i]);
   for (int i : {kPhi, kTheta}) {
     if (std::abs(s.initial_state[i]) >= std::numbers::pi / 2.0) {
       fail(std::string("initial_state.") + kStateKeys[i], "|angle| must be < pi/2 rad, got " + num(s.initial_state[i]));
     }
   }
+}
+
+// [mission]: every value finite, and each axis' segments in order without overlap.
+template <class Fail, class Num>
+void validate_mission(const Scenario& s, const Fail& fail, const Num& num) {
+  auto finite = [&](const std::string& key, double v) {
+    if (!std::isfinite(v)) fail(key, "must be finite, got " + num(v));
+  };
   for (int a = 0; a < 3; ++a) {
     const AxisPlan& plan = s.mission.axes[a];
     const std::string axis = std::string("mission.") + kAxisNames[a];
@@ -603,65 +429,70 @@ void validate(const Scenario& s, const KeyOrigins& origins) {
   }
 }
 
+}  // namespace
+
+void validate(const Scenario& s, const KeyOrigins& origins) {
+  auto fail = [&](const std::string& key, const std::string& what) {
+    const auto it = origins.find(key);
+    const std::string from = it == origins.end() ? "default" : it->second;
+    throw ScenarioError("invalid value for '" + key + "' (set at " + from + "): " + what);
+  };
+  auto num = [](double v) {
+    std::ostringstream os;
+    os.precision(17);
+    os << v;
+    return os.str();
+  };
+  validate_settings(s, fail, num);
+  validate_relations(s, origins, fail, num);
+  validate_table(s, origins, fail, num);
+  validate_mission(s, fail, num);
+}
+
+namespace {
+
+// The value of setting `f` as JSON: a number, an integer (unsigned for the seed), a flag or a name.
+nlohmann::json setting_json(const Setting& f, Scenario& s) {
+  switch (f.type) {
+    case SettingType::number: return f.number(s);
+    case SettingType::integer:
+      return f.unsigned_integer ? nlohmann::json(static_cast<std::uint64_t>(f.get_integer(s))) : nlohmann::json(f.get_integer(s));
+    case SettingType::boolean: return f.flag(s);
+    case SettingType::choice:
+    case SettingType::text: return f.get_text(s);
+  }
+  return nullptr;
+}
+
+std::string solver_method(const Scenario& s) {
+  if (s.sim.plant == PlantKind::euler) return "none (Euler design model (19)-(24))";
+  if (s.sim.integrator == IntegratorKind::rk4) return "classical RK4, one step per sample";
+  if (s.sim.integrator == IntegratorKind::arkode) {
+    return "ARKODE ERKStep, table " + s.arkode.table + (s.arkode.adaptive ? ", adaptive" : ", fixed steps");
+  }
+  return "CVODE Adams-Moulton, fixed-point iteration";
+}
+
+}  // namespace
+
 nlohmann::json to_json(const Scenario& s) {
   using nlohmann::json;
+  Scenario resolved = s;  // [controller_model] is shown always: the true plant when none is set
+  if (!resolved.controller_model) resolved.controller_model = resolved.plant;
   json j;
-  j["simulation"] = {{"t_s", s.sim.t_s}, {"T", s.sim.T}, {"samples", s.sample_count()},
-                     {"divergence_limit", s.sim.divergence_limit},
-                     {"plant", to_string(s.sim.plant)}, {"integrator", to_string(s.sim.integrator)},
-                     {"seed", s.seed}};
-  std::string method;
-  if (s.sim.plant == PlantKind::euler) {
-    method = "none (Euler design model (19)-(24))";
-  } else if (s.sim.integrator == IntegratorKind::rk4) {
-    method = "classical RK4, one step per sample";
-  } else if (s.sim.integrator == IntegratorKind::arkode) {
-    method = "ARKODE ERKStep, table " + s.arkode.table;
-    method.append(s.arkode.adaptive ? ", adaptive" : ", fixed steps");
-  } else {
-    method = "CVODE Adams-Moulton, fixed-point iteration";
+  for (const Setting& f : scenario_settings()) {
+    std::string pointer = "/" + f.key;
+    std::replace(pointer.begin(), pointer.end(), '.', '/');
+    j[json::json_pointer(pointer)] = setting_json(f, resolved);
   }
-  j["solver"] = {{"method", method},
-                 {"rtol", s.solver.rtol}, {"atol", s.solver.atol}, {"max_steps", s.solver.max_steps}};
-  j["arkode"] = {{"table", s.arkode.table}, {"steps", s.arkode.steps}, {"adaptive", s.arkode.adaptive},
-                 {"rtol", s.arkode.rtol}, {"atol", s.arkode.atol}, {"max_steps", s.arkode.max_steps}};
-  j["timing"] = {{"delay", s.timing.delay}, {"jitter", s.timing.jitter},
-                 {"drop_probability", s.timing.drop_probability}};
-  json sensor;
-  for (int g = 0; g < 4; ++g) {
-    sensor[std::string("noise_") + kSensorGroups[g]] = s.sensor.noise_std[g];
-    sensor[std::string("quantum_") + kSensorGroups[g]] = s.sensor.quantum[g];
-  }
-  j["sensor"] = sensor;
-  auto params = [](const PlantParams& p) {
-    return json{{"m", p.m}, {"g", p.g}, {"I_x", p.I_x}, {"I_y", p.I_y}, {"I_z", p.I_z}};
-  };
-  j["plant"] = params(s.plant);
-  j["controller_model"] = params(s.model());
-  const ControllerConfig& c = s.controller;
-  j["controller"] = {{"type", to_string(c.type)}, {"feedforward", to_string(c.feedforward)},
-                     {"velocity_error", to_string(c.velocity_error)},
-                     {"desired_rate", to_string(c.desired_rate)},
-                     {"design_model", to_string(c.design_model)}};
-  json g = {{"preset", s.gains_preset}};
-  for (const GainField& f : gain_fields()) g[f.name] = gain_value(c.gains, f);
-  j["gains"] = g;
-  j["saturation"] = {{"enabled", c.saturation.enabled}, {"u_t_min", c.saturation.u_t_min},
-                     {"u_t_max", c.saturation.u_t_max}, {"tau_max", c.saturation.tau_max}};
-  json d;
+  j["simulation"]["samples"] = s.sample_count();
+  j["solver"]["method"] = solver_method(s);
+  j["gains"]["preset"] = s.gains_preset;
   const DistVec bounds = s.disturbance.bounds();
-  for (int ch = 0; ch < kChannelCount; ++ch) {
-    const ChannelDisturbance& cd = s.disturbance.ch[ch];
-    d[kChannelNames[ch]] = {{"kind", to_string(cd.kind)}, {"amplitude", cd.amplitude},
-                            {"omega", cd.omega}, {"bound", bounds[ch]}};
-  }
+  for (int ch = 0; ch < kChannelCount; ++ch) j["disturbance"][kChannelNames[ch]]["bound"] = bounds[ch];
   if (const auto& table = s.disturbance.table) {  // the file and its length, not its rows
-    d["table"] = {{"source", table->source}, {"rows", table->rows.size()}, {"t_s", table->t_s}};
+    j["disturbance"]["table"] = {{"source", table->source}, {"rows", table->rows.size()}, {"t_s", table->t_s}};
   }
-  j["disturbance"] = d;
-  json init;
-  for (int i = 0; i < kStateDim; ++i) init[kStateKeys[i]] = s.initial_state[i];
-  j["initial_state"] = init;
   json m;
   json initial;
   for (int a = 0; a < 3; ++a) {
@@ -674,9 +505,6 @@ nlohmann::json to_json(const Scenario& s) {
   }
   m["initial"] = initial;
   j["mission"] = m;
-  json req;
-  for (const RequirementField& f : kRequirementFields) req[f.key] = s.requirements.*f.member;
-  j["requirements"] = req;
   return j;
 }
 

@@ -28,6 +28,12 @@ const TableName* find(const std::string& name) {
 
 bool arkode_table_known(const std::string& name) { return find(name) != nullptr; }
 
+std::vector<std::string> arkode_table_names() {
+  std::vector<std::string> out;
+  for (const TableName& t : kTables) out.emplace_back(t.name);
+  return out;
+}
+
 bool arkode_table_embedded(const std::string& name) {
   const TableName* t = find(name);
   return t != nullptr && t->embedded;

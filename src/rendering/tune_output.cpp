@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "vtolverify/io/files.hpp"
+#include "vtolverify/model/settings.hpp"
 #include "vtolverify/output/format.hpp"
 
 namespace vtol {
@@ -14,98 +15,10 @@ namespace vtol {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-// The [initial_state] keys of the scenario reader, in StateIndex order.
-const char* const kInitialKeys[kStateDim] = {"x", "y", "z", "phi", "theta", "psi",
-                                             "x_dot", "y_dot", "z_dot", "phi_dot", "theta_dot", "psi_dot"};
 const char* k2_unit(int c) { return c == kChZ ? "m/s^2" : "rad/s^2"; }
 
 }  // namespace
 
-namespace {
-
-std::string toml_num(double v) { return format_double(v); }
-std::string toml_str(const std::string& v) { return "\"" + v + "\""; }
-
-// [simulation], [solver], [arkode], [timing], [sensor], [plant], [controller_model].
-void toml_run(std::ostringstream& t, const Scenario& s) {
-  const auto d = toml_num;
-  t << "[simulation]\nt_s = " << d(s.sim.t_s) << "\nT = " << d(s.sim.T) << "\nplant = " << toml_str(to_string(s.sim.plant))
-    << "\nintegrator = " << toml_str(to_string(s.sim.integrator)) << "\nseed = " << s.seed
-    << "\ndivergence_limit = " << d(s.sim.divergence_limit) << "\n\n";
-  t << "[solver]\nrtol = " << d(s.solver.rtol) << "\natol = " << d(s.solver.atol) << "\nmax_steps = " << s.solver.max_steps
-    << "\n\n[arkode]\ntable = " << toml_str(s.arkode.table) << "\nsteps = " << s.arkode.steps
-    << "\nadaptive = " << (s.arkode.adaptive ? "true" : "false") << "\nrtol = " << d(s.arkode.rtol)
-    << "\natol = " << d(s.arkode.atol) << "\nmax_steps = " << s.arkode.max_steps << "\n\n";
-  t << "[timing]\ndelay = " << d(s.timing.delay) << "\njitter = " << d(s.timing.jitter)
-    << "\ndrop_probability = " << d(s.timing.drop_probability) << "\n\n[sensor]\n";
-  for (int g = 0; g < 4; ++g) {
-    t << "noise_" << kSensorGroups[g] << " = " << d(s.sensor.noise_std[g]) << "\nquantum_" << kSensorGroups[g] << " = "
-      << d(s.sensor.quantum[g]) << "\n";
-  }
-  auto params = [&](const char* table, const PlantParams& p) {
-    t << "\n[" << table << "]\nm = " << d(p.m) << "\ng = " << d(p.g) << "\nI_x = " << d(p.I_x) << "\nI_y = " << d(p.I_y)
-      << "\nI_z = " << d(p.I_z) << "\n";
-  };
-  params("plant", s.plant);
-  if (s.controller_model) params("controller_model", *s.controller_model);
-}
-
-// [controller], [gains] (every gain by name), [saturation].
-void toml_controller(std::ostringstream& t, const ControllerConfig& c) {
-  const auto d = toml_num;
-  t << "\n[controller]\ntype = " << toml_str(to_string(c.type)) << "\nfeedforward = " << toml_str(to_string(c.feedforward))
-    << "\nvelocity_error = " << toml_str(to_string(c.velocity_error))
-    << "\ndesired_rate = " << toml_str(to_string(c.desired_rate))
-    << "\ndesign_model = " << toml_str(to_string(c.design_model)) << "\n\n[gains]\n";
-  const Gains& g = c.gains;
-  t << "lambda_x1 = " << d(g.lambda_x1) << "\nlambda_x2 = " << d(g.lambda_x2) << "\nlambda_y1 = " << d(g.lambda_y1)
-    << "\nlambda_y2 = " << d(g.lambda_y2) << "\n";
-  for (int ch = 0; ch < kChannelCount; ++ch) {
-    const std::string n = kChannelNames[ch];
-    t << "lambda_" << n << " = " << d(g.lambda[ch]) << "\nk_" << n << "1 = " << d(g.k1[ch]) << "\nk_" << n
-      << "2 = " << d(g.k2[ch]) << "\n";
-  }
-  t << "\n[saturation]\nenabled = " << (c.saturation.enabled ? "true" : "false") << "\nu_t_min = " << d(c.saturation.u_t_min)
-    << "\nu_t_max = " << d(c.saturation.u_t_max) << "\ntau_max = " << d(c.saturation.tau_max) << "\n";
-}
-
-// [disturbance] (a table by its absolute path), [initial_state], [mission].
-void toml_world(std::ostringstream& t, const Scenario& s) {
-  const auto d = toml_num;
-  t << "\n[disturbance]\n";
-  if (s.disturbance.table) {
-    t << "table = " << toml_str(std::filesystem::absolute(s.disturbance.table->source).string()) << "\n";
-  }
-  for (int ch = 0; ch < kChannelCount; ++ch) {
-    const ChannelDisturbance& cd = s.disturbance.ch[ch];
-    t << "[disturbance." << kChannelNames[ch] << "]\nkind = " << toml_str(to_string(cd.kind)) << "\namplitude = "
-      << d(cd.amplitude) << "\nomega = " << d(cd.omega) << "\n";
-  }
-  t << "\n[initial_state]\n";
-  for (int i = 0; i < kStateDim; ++i) t << kInitialKeys[i] << " = " << d(s.initial_state[i]) << "\n";
-  t << "\n[requirements]\n";
-  for (const RequirementField& f : kRequirementFields) t << f.key << " = " << d(s.requirements.*f.member) << "\n";
-  t << "\n[mission]\ninitial = { x = " << d(s.mission.axes[0].initial) << ", y = " << d(s.mission.axes[1].initial)
-    << ", z = " << d(s.mission.axes[2].initial) << " }\n";
-  for (int a = 0; a < 3; ++a) {
-    for (const Segment& seg : s.mission.axes[a].segments) {
-      t << "\n[[mission." << kAxisNames[a] << "]]\nt_start = " << d(seg.t_start) << "\nt_end = " << d(seg.t_end)
-        << "\nto = " << d(seg.to) << "\n";
-    }
-  }
-}
-
-}  // namespace
-
-std::string scenario_toml(const Scenario& s, const std::string& incomplete) {
-  std::ostringstream t;
-  if (!incomplete.empty()) t << "# INCOMPLETE: " << incomplete << "\n";
-  t << "# Written by `vtolverify tune`: the resolved scenario with the tuned gains (units SI).\n\n";
-  toml_run(t, s);
-  toml_controller(t, s.controller);
-  toml_world(t, s);
-  return t.str();
-}
 
 namespace {
 

@@ -4,6 +4,7 @@
 // one-step integrator, sim/arkode_integrator.hpp). Plain data, so that the scenario can
 // hold and validate them without any solver header; the integrators read them.
 #include <string>
+#include <vector>
 
 namespace vtol {
 
@@ -24,6 +25,8 @@ struct ArkodeOptions {
 
 /// Table names accepted by ArkodeOptions::table.
 bool arkode_table_known(const std::string& name);
+/// Every such name, in the order the messages list them.
+std::vector<std::string> arkode_table_names();
 /// Whether a table has an embedded error estimate (needed by adaptive mode).
 bool arkode_table_embedded(const std::string& name);
 

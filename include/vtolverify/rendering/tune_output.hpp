@@ -7,16 +7,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "vtolverify/model/settings.hpp"  // scenario_toml
 #include "vtolverify/output/figures.hpp"
 #include "vtolverify/studies/tune.hpp"
 
 namespace vtol {
-
-/// The scenario as a TOML file the scenario reader accepts: every key it resolves, the
-/// gains written one by one (a disturbance table by its absolute path).
-/// `incomplete`, when not empty, is written as a first comment line (an interrupted search:
-/// which channels keep the scenario's own gains).
-std::string scenario_toml(const Scenario& s, const std::string& incomplete = "");
 
 nlohmann::json to_json(const TuneRun& run);
 std::string tune_markdown(const TuneRun& run);
