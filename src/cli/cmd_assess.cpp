@@ -38,31 +38,19 @@ int cmd_assess(const ScenarioArgs& a, const AssessArgs& aa, const CLI::App& cmd)
   KeyOrigins origins;
   Scenario s;
   AssessOptions o;
-  try {
-    s = resolve(a, cmd, origins);
-    o = assess_options(aa);
-    if (dry_run()) return kExitOk;
-    prepare_out_dir(aa.out, kReportBytes, "assess");
-  } catch (const ScenarioError& e) {
-    std::cerr << "vtolverify: error: " << e.what() << "\n";
-    return kExitBadInput;
-  }
   Assessment as;
   std::vector<FigureResult> figs;
-  try {
-    as = run_assessment(s, o);
-  } catch (const std::exception& e) {
-    std::cerr << "vtolverify: error: the assessment could not be computed: " << e.what() << "\n";
-    return kExitRunFailed;
+  auto prepare = [&] {
+    s = resolve(a, cmd, origins);
+    o = assess_options(aa);
+    return !dry_run();
+  };
+  if (const int rc = study_command(aa.out, kReportBytes, "assess", "the assessment", prepare,
+                                   [&] { as = run_assessment(s, o); },
+                                   [&] { figs = write_assessment(as, aa.out, !aa.no_figures, replay_prefix(a, aa.out)); });
+      rc != kExitOk || dry_run()) {
+    return rc;
   }
-  begin_outputs();
-  try {
-    figs = write_assessment(as, aa.out, !aa.no_figures, replay_prefix(a, aa.out));
-  } catch (const std::exception& e) {
-    std::cerr << "vtolverify: error: " << e.what() << "\n";
-    return kExitWriteFailed;
-  }
-  if (const int rc = finish_outputs(aa.out, "assess"); rc != kExitOk) return rc;
   std::printf("vtolverify assess: t_s=%g s, hybrid flight %s, euler flight %s\n", s.sim.t_s,
               to_string(as.hybrid.traj.status), to_string(as.euler.traj.status));
   for (const ChannelAssessment& c : as.channels) {

@@ -60,7 +60,8 @@ int cmd_certify(const ScenarioArgs& a, const CertifyArgs& ca, const CLI::App& cm
   KeyOrigins origins;
   Scenario s;
   CertifyRunOptions o;
-  try {
+  CertifyRun run;
+  auto prepare = [&] {
     s = resolve(a, cmd, origins);
     if (ca.jobs < 0) throw ScenarioError("--jobs: must be >= 0 (0: all cores), got " + std::to_string(ca.jobs));
     o.channels.clear();
@@ -97,34 +98,21 @@ int cmd_certify(const ScenarioArgs& a, const CertifyArgs& ca, const CLI::App& cm
     if (!(s.sim.T > 0.0) || !std::isfinite(s.sim.T)) {
       throw ScenarioError("--T: the certificate's horizon must be a finite time > 0 s");
     }
-    if (dry_run()) return kExitOk;
-    prepare_out_dir(ca.out, kReportBytes, "certify");
-  } catch (const ScenarioError& e) {
-    std::cerr << "vtolverify: error: " << e.what() << "\n";
-    return kExitBadInput;
+    o.certificate.horizon = s.sim.T;  // the flight time: --T, or the scenario's
+    o.certificate.phases = ca.phases;
+    o.falsify = !ca.no_falsify;
+    o.falsifier.trials = ca.trials;
+    o.falsifier.budget = ca.budget;
+    o.falsifier.window = ca.window;
+    o.falsifier.threads = o.horizon.threads;
+    return !dry_run();
+  };
+  if (const int rc = study_command(ca.out, kReportBytes, "certify", "the certificate", prepare,
+                                   [&] { run = run_certify(s, o); },
+                                   [&] { write_certify(run, ca.out, replay_prefix(a, ca.out)); });
+      rc != kExitOk || dry_run()) {
+    return rc;
   }
-  o.certificate.horizon = s.sim.T;  // the flight time: --T, or the scenario's
-  o.certificate.phases = ca.phases;
-  o.falsify = !ca.no_falsify;
-  o.falsifier.trials = ca.trials;
-  o.falsifier.budget = ca.budget;
-  o.falsifier.window = ca.window;
-  o.falsifier.threads = ca.jobs > 0 ? ca.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  CertifyRun run;
-  try {
-    run = run_certify(s, o);
-  } catch (const std::exception& e) {
-    std::cerr << "vtolverify: error: the certificate could not be computed: " << e.what() << "\n";
-    return kExitRunFailed;
-  }
-  begin_outputs();
-  try {
-    write_certify(run, ca.out, replay_prefix(a, ca.out));
-  } catch (const std::exception& e) {
-    std::cerr << "vtolverify: error: " << e.what() << "\n";
-    return kExitWriteFailed;
-  }
-  if (const int rc = finish_outputs(ca.out, "certify"); rc != kExitOk) return rc;
   std::printf("%-6s %-11s %-11s %-11s %-11s %-8s %s\n", "chan", "Euler band", "nominal", "witness", "certified",
               "cert/wit", "verdict");
   for (const ChannelVerdict& v : run.channels) {

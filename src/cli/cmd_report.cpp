@@ -58,37 +58,29 @@ int cmd_report(const ScenarioArgs& a, const ReportArgs& ra, const CLI::App& cmd)
   Scenario s;
   std::optional<Scenario> own;  // a file's own case, flown in section 5d
   std::string from_file;        // the first key of the grid's the file sets, with its place
-  try {
+  ReportData data;
+  std::vector<Finding> findings;
+  std::vector<FigureResult> figures;
+  auto prepare = [&] {
     s = resolve(a, cmd, origins);
     own = split_own_case(s, origins, from_file);
     if (jobs < 0) throw ScenarioError("--jobs: must be >= 0 (0: all cores), got " + std::to_string(jobs));
-    if (dry_run()) return kExitOk;
-    prepare_out_dir(out_dir, kReportBytes, "the report");
+    return !dry_run();
+  };
+  auto run = [&] {
     if (own && !ra.quiet) {
       std::fprintf(stderr, "vtolverify report: the file sets what the grid varies (%s, ...): the grid flies the "
                            "paper's gain sets on its vehicle, and its own case is flown as given in section 5d "
                            "(cell 'scenario')\n", from_file.c_str());
     }
-  } catch (const ScenarioError& e) {
-    std::cerr << "vtolverify: error: " << e.what() << "\n";
-    return kExitBadInput;
-  }
-  ReportData data;
-  std::vector<Finding> findings;
-  try {
     ReportOptions ro{jobs, !ra.quiet};
     ro.robustness.enabled = !ra.no_robustness;
     ro.variants = !ra.no_variants;
     ro.repair.own = own;
     data = run_report(s, ro);
     findings = report_findings(data);
-  } catch (const std::exception& e) {
-    std::cerr << "vtolverify: error: the report could not be computed: " << e.what() << "\n";
-    return kExitRunFailed;
-  }
-  std::vector<FigureResult> figures;
-  begin_outputs();
-  try {
+  };
+  auto write = [&] {
     // An interrupted grid gets no figures: gnuplot would take longer than a second. After
     // a signal, render_report_figures only names each figure as not drawn.
     if (data.complete() && !ra.no_figures) {
@@ -96,11 +88,11 @@ int cmd_report(const ScenarioArgs& a, const ReportArgs& ra, const CLI::App& cmd)
       figures = render_report_figures(data, out_dir, data.jobs);
     }
     write_report(data, findings, out_dir, figures);
-  } catch (const std::exception& e) {
-    std::cerr << "vtolverify: error: " << e.what() << "\n";
-    return kExitWriteFailed;
+  };
+  if (const int rc = study_command(out_dir, kReportBytes, "report", "the report", prepare, run, write);
+      rc != kExitOk || dry_run()) {
+    return rc;
   }
-  if (const int rc = finish_outputs(out_dir, "report"); rc != kExitOk) return rc;
   if (!data.complete()) {
     std::fprintf(stderr,
                  "vtolverify report: interrupted after %zu of %zu cells; wrote an INCOMPLETE report of the finished "

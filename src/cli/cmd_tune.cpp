@@ -66,31 +66,18 @@ int cmd_tune(const ScenarioArgs& a, const TuneArgs& ta, const CLI::App& cmd) {
   KeyOrigins origins;
   Scenario s;
   TuneRunOptions o;
-  try {
-    s = resolve(a, cmd, origins);
-    o = tune_options(ta);
-    if (dry_run()) return kExitOk;
-    prepare_out_dir(ta.out, kReportBytes, "tune");
-  } catch (const ScenarioError& e) {
-    std::cerr << "vtolverify: error: " << e.what() << "\n";
-    return kExitBadInput;
-  }
   TuneRun run;
   std::vector<FigureResult> figs;
-  try {
-    run = run_tune(s, o);
-  } catch (const std::exception& e) {
-    std::cerr << "vtolverify: error: the tuning could not be computed: " << e.what() << "\n";
-    return kExitRunFailed;
+  auto prepare = [&] {
+    s = resolve(a, cmd, origins);
+    o = tune_options(ta);
+    return !dry_run();
+  };
+  if (const int rc = study_command(ta.out, kReportBytes, "tune", "the tuning", prepare, [&] { run = run_tune(s, o); },
+                                   [&] { figs = write_tune(run, ta.out); });
+      rc != kExitOk || dry_run()) {
+    return rc;
   }
-  begin_outputs();
-  try {
-    figs = write_tune(run, ta.out);
-  } catch (const std::exception& e) {
-    std::cerr << "vtolverify: error: " << e.what() << "\n";
-    return kExitWriteFailed;
-  }
-  if (const int rc = finish_outputs(ta.out, "tune"); rc != kExitOk) return rc;
   print_tune(run);
   for (const FigureResult& f : figs) {
     if (!f.ok) std::fprintf(stderr, "vtolverify: figure %s is missing: %s\n", f.name.c_str(), f.error.c_str());

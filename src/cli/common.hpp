@@ -3,6 +3,7 @@
 // their resolution, the output directory's checks, the formatting of numbers, and the
 // registration of a subcommand (each lives in its own cmd_<name>.cpp).
 #include <filesystem>
+#include <iostream>
 #include <functional>
 #include <initializer_list>
 #include <string>
@@ -85,6 +86,41 @@ void begin_outputs();
 /// kExitWriteFailed with the reason on stderr.
 int finish_outputs(const std::filesystem::path& out, const std::string& command,
                    const std::vector<std::string>& extra = {}, const std::vector<std::string>& supersedes = {});
+
+// The steps every study command takes (certify, tune, assess, report), with their exit
+// statuses, so that each command writes only what is its own:
+//   prepare: resolve the scenario and check the flags; false for a dry run (--dry-run: exit
+//            0 before any work); a ScenarioError is bad input (exit 2);
+//   the output folder made and checked for `bytes` of room (exit 2 when it cannot be);
+//   run:     the study; an exception is its failure (exit 1, "<what> could not be computed");
+//   write:   its files, recorded by the manifest; an exception is a write failure (exit 3);
+//   the manifest committed (finish_outputs).
+// Returns kExitOk after all of them, else the failing step's status; no later step runs.
+template <class Prepare, class Run, class Write>
+int study_command(const std::filesystem::path& out, double bytes, const std::string& command, const std::string& what,
+                  Prepare prepare, Run run, Write write) {
+  try {
+    if (!prepare()) return kExitOk;
+    prepare_out_dir(out, bytes, command == "report" ? "the report" : command);
+  } catch (const ScenarioError& e) {
+    std::cerr << "vtolverify: error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  try {
+    run();
+  } catch (const std::exception& e) {
+    std::cerr << "vtolverify: error: " << what << " could not be computed: " << e.what() << "\n";
+    return kExitRunFailed;
+  }
+  begin_outputs();
+  try {
+    write();
+  } catch (const std::exception& e) {
+    std::cerr << "vtolverify: error: " << e.what() << "\n";
+    return kExitWriteFailed;
+  }
+  return finish_outputs(out, command);
+}
 
 std::string fmt_num(double v);  // %.6g
 std::string slurp_file(const std::filesystem::path& p);
