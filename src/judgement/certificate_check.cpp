@@ -82,21 +82,7 @@ void check_certificate_scenario(const nlohmann::json& cert, const Scenario& s) {
 
 namespace {
 
-// The peak of one quantity of a flight over the samples the bound holds at, and its instant:
-// t_k <= until, or t_k < until where the proof ends there (`strict`: certified up to T_cert).
-struct Peak {
-  double v = 0.0, t = 0.0;
-};
-template <class F>
-Peak peak(const Trajectory& tr, double until, bool strict, F value) {
-  Peak p;
-  for (const Sample& m : tr.samples) {
-    if (strict ? m.t >= until : m.t > until) break;
-    const double v = std::abs(value(m));
-    if (v > p.v) p = {v, m.t};
-  }
-  return p;
-}
+using Peak = FlightPeak;  // certificate.hpp: flight_peak
 
 // The bound of one quantity and a flight's peak of it, with the lower end from the ladder.
 void check_one(CertificateCheck& out, const std::string& what, double bound, const std::string& unit, const Peak& p,
@@ -140,7 +126,7 @@ CertificateCheck check_flight(const nlohmann::json& cert, const Trajectory& t, c
     }
     out.lines.push_back(name + " (samples t_k " + (strict ? "< " : "<= ") +
                         (std::isinf(until) ? std::string("the end") : fmt6(until) + " s") + "):");
-    auto both = [&](auto value) { return std::pair{peak(t, until, strict, value), peak(fine, until, strict, value)}; };
+    auto both = [&](auto value) { return std::pair{flight_peak(t, until, strict, value), flight_peak(fine, until, strict, value)}; };
     auto [S, S2] = both([c](const Sample& m) { return m.ctrl.S[c]; });
     // What the flight computer logs obeys the logged bounds (the band plus the logged values'
     // rounding); a certificate written before they existed states only the band.
@@ -161,7 +147,7 @@ CertificateCheck check_flight(const nlohmann::json& cert, const Trajectory& t, c
     out.lines.push_back(std::string("outer loop (samples t_k ") + (outer_strict ? "< " : "<= ") +
                         (std::isinf(outer_until) ? std::string("the end") : fmt6(outer_until) + " s") + "):");
     auto both = [&](auto value) {
-      return std::pair{peak(t, outer_until, outer_strict, value), peak(fine, outer_until, outer_strict, value)};
+      return std::pair{flight_peak(t, outer_until, outer_strict, value), flight_peak(fine, outer_until, outer_strict, value)};
     };
     auto [ex, ex2] = both([](const Sample& m) { return m.X[kX] - m.ref[0].pos; });
     check_one(out, "|e_x|", ol.at("certified").at("theta_d").at("e").get<double>(), "m", ex, ex2);

@@ -341,7 +341,7 @@ TuneRun run_tune(const Scenario& s, const TuneRunOptions& o) {
   for (int c = 0; c < kChannelCount; ++c) {
     run.band_factor[static_cast<std::size_t>(c)] = factor(run, c);
     run.k2_max[static_cast<std::size_t>(c)] = tune_k2_max(run.input, c);
-    if (o.figure_grid >= 2) {
+    if (o.figure_grid >= 2 && !stop_requested()) {  // an interrupted run draws no figure
       run.maps[static_cast<std::size_t>(c)] = admissible_map(run.input, c, run.result.tuned.controller.gains.lambda[c],
                                                              run.k2_max[static_cast<std::size_t>(c)], o.figure_grid);
     }

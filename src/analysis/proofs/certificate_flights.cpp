@@ -162,12 +162,9 @@ FlightRatio flight_ratio(const Certificate& cert, const Trajectory& tr, const Sc
   FlightRatio worst;
   // One bound against the flight's samples t_k <= until (t_k < until: strict).
   auto against = [&](const std::string& name, double bound, double until, bool strict, auto value) {
-    for (const Sample& m : tr.samples) {
-      if (strict ? m.t >= until : m.t > until) break;
-      const double v = std::abs(value(m));
-      const double r = v == 0.0 ? 0.0 : bound > 0.0 ? v / bound : std::numeric_limits<double>::infinity();
-      if (r > worst.ratio) worst = {r, name, m.t};
-    }
+    const FlightPeak p = flight_peak(tr, until, strict, value);
+    const double r = p.v == 0.0 ? 0.0 : bound > 0.0 ? p.v / bound : std::numeric_limits<double>::infinity();
+    if (r > worst.ratio) worst = {r, name, p.t};
   };
   double outer_until = -1.0;
   bool outer_strict = false, ends = false;

@@ -156,6 +156,7 @@
 // start on the reference (reaching step 0) or, with a box, from any start in it, the reaching
 // phase included; between samples it is not given.
 #include <array>
+#include <cmath>
 #include <limits>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
@@ -347,6 +348,22 @@ std::optional<double> exact_replay_peak(const Scenario& s, int c, const Disturba
 /// e_c of a logged sample, the quantity a certificate's e_bound bounds: z - z_d (m), or the
 /// attitude angle less its desired value (rad).
 double channel_tracking_error(const Sample& m, int c);
+
+// The largest |value(m)| of a flight over the samples a bound holds at, t_k <= until (t_k <
+// until with `strict`: where the proof ends at until), and its first instant (s).
+struct FlightPeak {
+  double v = 0.0, t = 0.0;
+};
+template <class F>
+FlightPeak flight_peak(const Trajectory& flight, double until, bool strict, F value) {
+  FlightPeak p;
+  for (const Sample& m : flight.samples) {
+    if (strict ? m.t >= until : m.t > until) break;
+    const double v = std::abs(value(m));
+    if (v > p.v) p = {v, m.t};
+  }
+  return p;
+}
 
 struct FlightRatio {
   double ratio = 0.0;
