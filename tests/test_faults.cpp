@@ -197,6 +197,22 @@ BOOST_AUTO_TEST_CASE(an_unstable_gain_is_diverged_before_the_limit_is_logged) {
   BOOST_TEST(t.fail_time == static_cast<double>(t.samples.size()) * s.sim.t_s);
 }
 
+// simulation.divergence_rate: a speed or rate above it ends the run. The mission climbs
+// at more than 0.2 m/s, so a 0.2 limit stops the flight; every logged sample is within it.
+BOOST_AUTO_TEST_CASE(a_speed_beyond_the_divergence_rate_is_diverged) {
+  Scenario s = short_flight(20.0);
+  s.sim.divergence_rate = 0.2;  // m/s or rad/s
+  const Trajectory t = simulate(s);
+  BOOST_TEST_REQUIRE(t.status == RunStatus::diverged);
+  BOOST_TEST(has(t.message, "simulation.divergence_rate = 0.2"), t.message);
+  BOOST_TEST(t.samples.size() < static_cast<std::size_t>(t.planned));
+  for (const Sample& smp : t.samples) {
+    for (int i = kXDot; i < kStateDim; ++i) BOOST_TEST_REQUIRE(std::abs(smp.X[i]) <= 0.2);
+  }
+  s.sim.divergence_rate = 1e4;  // the default: the same flight ends ok
+  BOOST_TEST(simulate(s).status == RunStatus::ok);
+}
+
 BOOST_AUTO_TEST_CASE(attitude_reaching_half_pi_is_its_own_status) {
   Scenario s = short_flight(20.0);
   s.sim.plant = PlantKind::euler;

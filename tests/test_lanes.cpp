@@ -57,6 +57,7 @@ std::vector<std::pair<std::string, Scenario>> variants() {
     v.emplace_back("sensor", s); }
   { Scenario s = base(); PlantParams m = s.plant; s.plant.m *= 1.1; s.plant.I_z *= 0.8; s.controller_model = m;
     v.emplace_back("mismatch", s); }
+  { Scenario s = base(); s.sim.divergence_rate = 0.2; v.emplace_back("rate-limit", s); }  // diverged early
   return v;
 }
 

@@ -111,6 +111,8 @@ void simulation_keys(std::vector<Setting>& out) {
   out.push_back(std::move(seed));
   out.push_back(number("simulation.divergence_limit", "m", kPositive, "the run stops as diverged beyond this position error",
                        [](Scenario& s) -> double& { return s.sim.divergence_limit; }));
+  out.push_back(number("simulation.divergence_rate", "m/s or rad/s", kPositive, "the run stops as diverged beyond this speed or rate",
+                       [](Scenario& s) -> double& { return s.sim.divergence_rate; }));
 }
 
 void solver_keys(std::vector<Setting>& out) {

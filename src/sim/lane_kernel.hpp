@@ -63,7 +63,7 @@ class LaneFlight {
   V As_[kChannelCount], Ac_[kChannelCount], om_[kChannelCount], C_[kChannelCount], dw_[kChannelCount];
   V ra_[kChannelCount][ChannelDisturbance::kComponents], rw_[kChannelCount][ChannelDisturbance::kComponents],
       rp_[kChannelCount][ChannelDisturbance::kComponents];
-  V om_shared_, delay_, noise_[4], quantum_[4], limit_;
+  V om_shared_, delay_, noise_[4], quantum_[4], limit_, rate_;
   V X0_[kStateDim];
   bool hybrid_ = true, any_random_[kChannelCount]{}, any_worst_ = false, any_table_ = false, any_delay_ = false;
   bool any_jitter_ = false, any_drop_ = false, any_noise_ = false, any_quantum_ = false, same_ref_ = true;
@@ -161,6 +161,7 @@ LaneFlight<V>::LaneFlight(const LaneRun* const* runs, std::size_t count) : count
   }
   om_shared_ = from([](const LaneRun& r) { return common_omega(r); });
   limit_ = from([](const LaneRun& r) { return r.divergence_limit; });
+  rate_ = from([](const LaneRun& r) { return r.divergence_rate; });
   delay_ = from([](const LaneRun& r) { return r.delay; });
   for (int g = 0; g < 4; ++g) {
     noise_[g] = from([g](const LaneRun& r) { return r.sensor.noise_std[g]; });

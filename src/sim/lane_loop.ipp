@@ -35,7 +35,7 @@ typename LaneFlight<V>::M LaneFlight<V>::check(const V& t_k, const V ref_pos[3],
   M far = lanes::abs(X_[kX] - ref_pos[0]) > limit_;
   far = lanes::lane_or(far, lanes::abs(X_[kY] - ref_pos[1]) > limit_);
   far = lanes::lane_or(far, lanes::abs(X_[kZ] - ref_pos[2]) > limit_);
-  for (int i = kXDot; i < kStateDim; ++i) far = lanes::lane_or(far, lanes::abs(X_[i]) > V(kDivergedRate));
+  for (int i = kXDot; i < kStateDim; ++i) far = lanes::lane_or(far, lanes::abs(X_[i]) > rate_);
   const M diverged = lanes::lane_and(alive, far);
   if (lanes::any(diverged)) fail(diverged, RunStatus::diverged, t_k);
   return lanes::lane_and(alive, lanes::lane_not(far));

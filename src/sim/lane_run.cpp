@@ -60,6 +60,7 @@ LaneRun make_lane_run(const Scenario& s) {
   r.sensor = s.sensor;
   for (int i = 0; i < kStateDim; ++i) r.X0[i] = s.initial_state[i];
   r.divergence_limit = s.sim.divergence_limit;
+  r.divergence_rate = s.sim.divergence_rate;
   r.mission = s.mission;
   return r;
 }

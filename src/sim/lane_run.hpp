@@ -44,6 +44,7 @@ struct LaneRun {
   SensorEffects sensor;
   std::array<double, kStateDim> X0{};
   double divergence_limit = 1000.0;  // m
+  double divergence_rate = 1e4;      // m/s or rad/s
   Mission mission;
 
   // Out of line (lane_run.cpp), so that the instruction-set-specific units of the lane

@@ -45,7 +45,7 @@ StateVec measure(const StateVec& X, const SensorEffects& sensor, const CounterRn
 }
 
 // Why the state counts as diverged (simulator.hpp), or "" when it does not.
-std::string divergence(const StateVec& X, const std::array<AxisSample, 3>& ref, double limit) {
+std::string divergence(const StateVec& X, const std::array<AxisSample, 3>& ref, double limit, double rate) {
   const int pos[3] = {kX, kY, kZ};
   for (int a = 0; a < 3; ++a) {
     const double e = X[pos[a]] - ref[a].pos;
@@ -57,10 +57,10 @@ std::string divergence(const StateVec& X, const std::array<AxisSample, 3>& ref, 
     }
   }
   for (int i = kXDot; i < kStateDim; ++i) {
-    if (std::abs(X[i]) > kDivergedRate) {
+    if (std::abs(X[i]) > rate) {
       char buf[160];
-      std::snprintf(buf, sizeof buf, "a %s reached %.3g, beyond %g", i < kPhiDot ? "speed [m/s]" : "rate [rad/s]",
-                    X[i], kDivergedRate);
+      std::snprintf(buf, sizeof buf, "a %s reached %.3g, beyond simulation.divergence_rate = %g",
+                    i < kPhiDot ? "speed [m/s]" : "rate [rad/s]", X[i], rate);
       return buf;
     }
   }
@@ -88,14 +88,16 @@ void hold_disturbance(Disturbance& dist, const ControllerConfig& c, const std::a
 // Why the state at a sample ends the run (nonfinite, attitude_singularity, diverged), or
 // nothing. The divergence message is "" (a short string: no allocation) while all is well.
 std::optional<std::pair<RunStatus, std::string>> state_failure(const StateVec& X, const std::array<AxisSample, 3>& ref,
-                                                               double divergence_limit) {
+                                                               const SimulationSettings& sim) {
   constexpr double kHalfPi = std::numbers::pi / 2.0;
   if (!all_finite(X)) return std::pair{RunStatus::nonfinite, std::string("state became non-finite")};
   if (std::abs(X[kPhi]) >= kHalfPi || std::abs(X[kTheta]) >= kHalfPi) {
     return std::pair{RunStatus::attitude_singularity,
                      std::string("|phi| or |theta| reached pi/2 (thrust law (33) divides by cos(phi)cos(theta))")};
   }
-  if (std::string why = divergence(X, ref, divergence_limit); !why.empty()) return std::pair{RunStatus::diverged, why};
+  if (std::string why = divergence(X, ref, sim.divergence_limit, sim.divergence_rate); !why.empty()) {
+    return std::pair{RunStatus::diverged, why};
+  }
   return std::nullopt;
 }
 
@@ -177,7 +179,7 @@ Trajectory simulate(const Scenario& s, const ControlLawFactory& law) {
       break;
     }
     const std::array<AxisSample, 3> ref = s.mission.at(t_nom);
-    if (const auto bad = state_failure(X, ref, s.sim.divergence_limit)) {
+    if (const auto bad = state_failure(X, ref, s.sim)) {
       fail(bad->first, t_k, bad->second);
       break;
     }

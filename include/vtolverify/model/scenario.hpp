@@ -31,9 +31,10 @@ struct SimulationSettings {
   double T = 50.0;     // flight time (s); N = round(T / t_s) samples
   PlantKind plant = PlantKind::hybrid;
   IntegratorKind integrator = IntegratorKind::cvode;
-  // The run stops with status `diverged` when a position error exceeds this (m), or a
-  // speed or angular rate exceeds kDivergedRate (simulator.hpp).
+  // The run stops with status `diverged` when a position error exceeds divergence_limit
+  // (m), or a speed or angular rate exceeds divergence_rate (m/s or rad/s).
   double divergence_limit = 1000.0;
+  double divergence_rate = 1e4;
 };
 
 // Timing effects of a real flight computer (simulator.hpp). Fractions of t_s.

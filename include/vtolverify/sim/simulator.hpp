@@ -20,15 +20,13 @@
 // far are kept. The loop allocates nothing per sample.
 // Diverged: a position error |x - x_d|, |y - y_d| or |z - z_d| above
 // simulation.divergence_limit (m, default 1000), or a speed or angular rate above
-// kDivergedRate (1e4 m/s or rad/s, far beyond any vehicle): the loop is unstable, and is
+// simulation.divergence_rate (default 1e4 m/s or rad/s, far beyond any vehicle): the loop is unstable, and is
 // stopped while the state is still finite rather than left to overflow or to make CVODE
 // fail, so that the status says why.
 #include "vtolverify/model/scenario.hpp"
 #include "vtolverify/sim/trajectory.hpp"
 
 namespace vtol {
-
-inline constexpr double kDivergedRate = 1e4;  // m/s or rad/s
 
 /// Runs one scenario to completion or first failure with the paper's controller:
 /// simulate(s, paper_control_law) (model/controller.hpp).

@@ -34,7 +34,7 @@ static_assert(sizeof(Sample) == kSampleBytes, "update kSampleBytes (model/scenar
 //   nonfinite             the state or the control law's input was NaN or infinite
 //   attitude_singularity  |phi| or |theta| reached pi/2: the thrust law (33) divides by cos(phi)cos(theta)
 //   diverged              a position error above simulation.divergence_limit, or a speed or rate
-//                         above kDivergedRate (the loop is unstable; the state is still finite)
+//                         above simulation.divergence_rate (the loop is unstable; the state is still finite)
 //   interrupted           SIGINT or SIGTERM (interrupt.hpp): not a result, never recorded as one
 enum class RunStatus { ok, solver_failure, nonfinite, attitude_singularity, diverged, interrupted };
 
