@@ -196,7 +196,6 @@ void controller_keys(std::vector<Setting>& out) {
     out.push_back(number("gains." + name, unit, kFinite, "gain " + name + " of (25)-(65)",
                          [f](Scenario& s) -> double& { return gain_ref(s.controller.gains, f); }));
   }
-  const Saturation sat;
   out.push_back(flag("saturation.enabled", "the actuators' limits applied to every command",
                      [](Scenario& s) -> bool& { return s.controller.saturation.enabled; }));
   out.push_back(number("saturation.u_t_min", "N", kFinite, "least thrust",

@@ -194,12 +194,6 @@ inline const RunRecord* find_run(const ReportData& d, const std::string& gains, 
   return nullptr;
 }
 
-inline const Condition* find_condition(const std::vector<Condition>& cs, const std::string& ch, const std::string& id) {
-  for (const Condition& c : cs) {
-    if (c.channel == ch && c.id == id) return &c;
-  }
-  return nullptr;
-}
 
 /// Decimals of a value whose last printed digit must exceed `delta` (see header): in [0, 4].
 int surviving_decimals(double delta);

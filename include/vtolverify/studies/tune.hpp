@@ -20,6 +20,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "vtolverify/analysis/measures/chattering.hpp"  // kInputNames: the saturation shares per input
 #include "vtolverify/analysis/proofs/certificate.hpp"
 #include "vtolverify/analysis/searches/tuning.hpp"
 #include "vtolverify/model/scenario.hpp"

@@ -180,6 +180,14 @@ Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& A);
 /// Largest eigenvalue modulus of a square matrix.
 double spectral_radius(const Eigen::MatrixXd& A);
 
+/// The condition `id` of channel `ch` in `cs`, or nullptr.
+inline const Condition* find_condition(const std::vector<Condition>& cs, const std::string& ch, const std::string& id) {
+  for (const Condition& c : cs) {
+    if (c.channel == ch && c.id == id) return &c;
+  }
+  return nullptr;
+}
+
 /// Every condition for the scenario's gains at its sample time.
 std::vector<Condition> check_gains(const Scenario& s);
 
