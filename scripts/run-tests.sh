@@ -11,7 +11,9 @@
 # VTV_QUICK=1 stops after step 1 (for a quick check while developing; CI runs all).
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 if [ "${VTV_QUICK:-0}" = 1 ]; then vtv_install_deps; else vtv_install_deps "${VTV_SAN_PACKAGES[@]}"; fi
-vtv_build -DVTOLVERIFY_TESTS=ON -DVTOLVERIFY_MPI=ON
+# The benchmarks are not built here (no test runs them): configure with the defaults, or
+# -DVTOLVERIFY_BENCH=ON, to build them (docs/benchmark.md).
+vtv_build -DVTOLVERIFY_TESTS=ON -DVTOLVERIFY_MPI=ON -DVTOLVERIFY_BENCH=OFF
 # CTest's installed_example installs the Release build into a scratch prefix and builds and
 # runs examples/pd_attitude against the installed package alone.
 ctest --test-dir "$VTV_BUILD" --output-on-failure -j "$(nproc)"

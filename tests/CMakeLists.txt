@@ -147,11 +147,13 @@ set_source_files_properties(test_online.cpp PROPERTIES COMPILE_OPTIONS "-ffp-con
 set_source_files_properties(test_online_lanes.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-ffp-contract=off;-DEIGEN_MAX_STATIC_ALIGN_BYTES=16;-Dxsimd=xsimd_avx2")
 
 # The longest suites start first (CTest runs higher COST first; a fresh clone has no timing
-# history): their seconds in the Release and the sanitizer pass, measured on 2 cores.
-set(VTOLVERIFY_LONG_TESTS lanes 40 online 30 campaign_lanes 39 variants 25 campaign_mpi 24 assess 20
-    effects 18 robustness 16 tuning 15 certificate 14)
-if(NOT VTOLVERIFY_SANITIZE)
-  list(APPEND VTOLVERIFY_LONG_TESTS report 43 faults_cli 31 cli 24)
+# history): their seconds in each pass, measured on 2 cores (2026-12-25).
+if(VTOLVERIFY_SANITIZE)
+  set(VTOLVERIFY_LONG_TESTS certificate 34 tuning 27 certify 24 campaign_mpi 23 online 20 falsifier 18 effects 16
+      lanes 15 campaign_lanes 14 robustness 12)
+else()
+  set(VTOLVERIFY_LONG_TESTS report 64 faults_cli 38 assess 37 certify 25 tuning 20 cli 18 campaign_lanes 15
+      certificate 13 online 8 variants 5)
 endif()
 while(VTOLVERIFY_LONG_TESTS)
   list(POP_FRONT VTOLVERIFY_LONG_TESTS test seconds)
