@@ -1,6 +1,10 @@
 #include "vtolverify/output/run_output.hpp"
 
 #include <algorithm>
+#include <cstdlib>
+#include <sstream>
+#include <optional>
+#include <fstream>
 #include <cmath>
 #include <cstdio>
 
@@ -209,6 +213,87 @@ nlohmann::json summary_json(const Scenario& s, const Trajectory& traj, const Met
   j["config"] = to_json(s);
   j["program"] = {{"name", "vtolverify"}, {"version", kVersion}, {"sundials", sundials_version()}};
   return j;
+}
+
+namespace {
+
+// The columns the run figures draw, by trajectory_csv's header names.
+const char* const kPlotColumns[] = {"t [s]", "x [m]", "y [m]", "z [m]", "x_d [m]", "y_d [m]", "z_d [m]", "phi [rad]",
+                                    "theta [rad]", "psi [rad]", "phi_d [rad]", "theta_d [rad]", "u_t [N]", "tau_phi [N*m]",
+                                    "tau_theta [N*m]", "tau_psi [N*m]", "S_z [m/s]", "S_phi [rad/s]", "S_theta [rad/s]",
+                                    "S_psi [rad/s]"};
+
+// The finite bands of summary.json beside the trajectory, where it has them.
+std::array<std::optional<double>, kChannelCount> summary_bands(const std::filesystem::path& csv_path) {
+  std::array<std::optional<double>, kChannelCount> out{};
+  std::ifstream in(csv_path.parent_path() / "summary.json");
+  if (!in) return out;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (!j.is_object() || !j.contains("sliding_bands")) return out;
+  for (int c = 0; c < kChannelCount; ++c) {
+    const nlohmann::json& b = j["sliding_bands"].value(kChannelNames[c], nlohmann::json());
+    if (b.is_object() && b.contains("band") && b["band"].is_number() && std::isfinite(b["band"].get<double>())) {
+      out[c] = b["band"].get<double>();
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::optional<RunFile> read_run_file(const std::filesystem::path& csv_path, std::string& error) {
+  std::ifstream in(csv_path);
+  if (!in) {
+    error = "cannot read '" + csv_path.string() + "'";
+    return std::nullopt;
+  }
+  std::string header;
+  std::getline(in, header);
+  std::vector<std::string> names;
+  {
+    std::stringstream hs(header);
+    std::string n;
+    while (std::getline(hs, n, ',')) names.push_back(n);
+  }
+  std::vector<int> idx;
+  for (const char* w : kPlotColumns) {
+    const auto it = std::find(names.begin(), names.end(), w);
+    if (it == names.end()) {
+      error = "'" + csv_path.string() + "' has no column '" + w + "' (is it a vtolverify trajectory.csv?)";
+      return std::nullopt;
+    }
+    idx.push_back(static_cast<int>(it - names.begin()));
+  }
+  std::vector<std::array<double, 21>> rows;
+  std::string line;
+  long lineno = 1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    std::vector<double> v;
+    std::stringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) {
+      char* end = nullptr;
+      v.push_back(std::strtod(cell.c_str(), &end));
+      if (end == cell.c_str() || *end != '\0') {
+        error = "'" + csv_path.string() + "' line " + std::to_string(lineno) + ": '" + cell + "' is not a number";
+        return std::nullopt;
+      }
+    }
+    if (v.size() != names.size()) {
+      error = "'" + csv_path.string() + "' line " + std::to_string(lineno) + " has " + std::to_string(v.size()) +
+              " fields, the header " + std::to_string(names.size());
+      return std::nullopt;
+    }
+    std::array<double, 21> r{};
+    for (std::size_t i = 0; i < idx.size(); ++i) r[i] = v[static_cast<std::size_t>(idx[i])];
+    rows.push_back(r);
+  }
+  if (rows.empty()) {
+    error = "'" + csv_path.string() + "' has no samples";
+    return std::nullopt;
+  }
+  return RunFile{std::move(rows), summary_bands(csv_path)};
 }
 
 }  // namespace vtol

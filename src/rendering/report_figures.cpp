@@ -19,6 +19,7 @@
 #include "vtolverify/io/files.hpp"
 #include "vtolverify/judgement/embedded.hpp"
 #include "vtolverify/output/figures.hpp"
+#include "vtolverify/output/run_output.hpp"
 #include "vtolverify/rendering/report.hpp"
 
 namespace vtol {
@@ -620,21 +621,6 @@ namespace {
 // The QSM band of each sliding channel from the summary.json beside the run's CSV (as
 // simulate wrote it: sliding_bands.<channel>.band, units of S); nullopt when the file, the
 // field or the band is absent.
-std::array<std::optional<double>, kChannelCount> summary_bands(const std::filesystem::path& csv_path) {
-  std::array<std::optional<double>, kChannelCount> out{};
-  std::ifstream in(csv_path.parent_path() / "summary.json");
-  if (!in) return out;
-  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (!j.is_object() || !j.contains("sliding_bands")) return out;
-  for (int c = 0; c < kChannelCount; ++c) {
-    const nlohmann::json& b = j["sliding_bands"].value(kChannelNames[c], nlohmann::json());
-    if (b.is_object() && b.contains("band") && b["band"].is_number() && std::isfinite(b["band"].get<double>())) {
-      out[c] = b["band"].get<double>();
-    }
-  }
-  return out;
-}
-
 std::string three_digits(double v) {  // numbers in keys: three significant digits
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3g", v);
@@ -644,60 +630,9 @@ std::string three_digits(double v) {  // numbers in keys: three significant digi
 }  // namespace
 
 std::vector<Figure> run_figures(const std::filesystem::path& csv_path, std::string& error) {
-  std::ifstream in(csv_path);
-  if (!in) {
-    error = "cannot read '" + csv_path.string() + "'";
-    return {};
-  }
-  std::string header;
-  std::getline(in, header);
-  std::vector<std::string> names;
-  {
-    std::stringstream hs(header);
-    std::string n;
-    while (std::getline(hs, n, ',')) names.push_back(n);
-  }
-  const char* wanted[] = {"t [s]", "x [m]", "y [m]", "z [m]", "x_d [m]", "y_d [m]", "z_d [m]", "phi [rad]",
-                          "theta [rad]", "psi [rad]", "phi_d [rad]", "theta_d [rad]", "u_t [N]", "tau_phi [N*m]",
-                          "tau_theta [N*m]", "tau_psi [N*m]", "S_z [m/s]", "S_phi [rad/s]", "S_theta [rad/s]", "S_psi [rad/s]"};
-  std::vector<int> idx;
-  for (const char* w : wanted) {
-    const auto it = std::find(names.begin(), names.end(), w);
-    if (it == names.end()) {
-      error = "'" + csv_path.string() + "' has no column '" + w + "' (is it a vtolverify trajectory.csv?)";
-      return {};
-    }
-    idx.push_back(static_cast<int>(it - names.begin()));
-  }
-  std::vector<std::array<double, 21>> rows;
-  std::string line;
-  long lineno = 1;
-  while (std::getline(in, line)) {
-    ++lineno;
-    std::vector<double> v;
-    std::stringstream ls(line);
-    std::string cell;
-    while (std::getline(ls, cell, ',')) {
-      char* end = nullptr;
-      v.push_back(std::strtod(cell.c_str(), &end));
-      if (end == cell.c_str() || *end != '\0') {
-        error = "'" + csv_path.string() + "' line " + std::to_string(lineno) + ": '" + cell + "' is not a number";
-        return {};
-      }
-    }
-    if (v.size() != names.size()) {
-      error = "'" + csv_path.string() + "' line " + std::to_string(lineno) + " has " + std::to_string(v.size()) +
-              " fields, the header " + std::to_string(names.size());
-      return {};
-    }
-    std::array<double, 21> r{};
-    for (std::size_t i = 0; i < idx.size(); ++i) r[i] = v[static_cast<std::size_t>(idx[i])];
-    rows.push_back(r);
-  }
-  if (rows.empty()) {
-    error = "'" + csv_path.string() + "' has no samples";
-    return {};
-  }
+  const std::optional<RunFile> file = read_run_file(csv_path, error);
+  if (!file) return {};
+  const std::vector<std::array<double, 21>>& rows = file->rows;
   // One data file for the four figures.
   auto traj = std::make_shared<DataFile>();
   traj->name = "trajectory.dat";
@@ -729,7 +664,7 @@ std::vector<Figure> run_figures(const std::filesystem::path& csv_path, std::stri
       "set ylabel 'tau_psi [N m]'\nplot " + curve(cTauPsi, 1, "tau_psi") + "\n");
   // S per channel over its band +-b (qsm_band, shaded), labelled with the paper's symbols
   // (UTF-8 text: the terminals are noenhanced, so S_z is printed as written).
-  const std::array<std::optional<double>, kChannelCount> bands = summary_bands(csv_path);
+  const std::array<std::optional<double>, kChannelCount>& bands = file->bands;
   const char* const symbol[kChannelCount] = {"S_z", "S_φ", "S_θ", "S_ψ"};
   const char* const unit[kChannelCount] = {"m/s", "rad/s", "rad/s", "rad/s"};
   const int col[kChannelCount] = {cSz, cSphi, cStheta, cSpsi};

@@ -4,6 +4,7 @@
 // written (the simulator stops before one is logged; JSON writes null for undefined values).
 #include <array>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -68,5 +69,16 @@ RunVerdict run_verdict(const Scenario& s, const Trajectory& traj, const Metrics&
 /// summary.json: status, verdict and warnings, metrics, the sliding bands, integrator,
 /// solver statistics, wall time, resolved configuration, program and SUNDIALS versions.
 nlohmann::json summary_json(const Scenario& s, const Trajectory& traj, const Metrics& m);
+
+/// A run's trajectory.csv read back for its figures (`vtolverify plot`): per sample the
+/// columns t [s], x, y, z, x_d, y_d, z_d [m], phi, theta, psi, phi_d, theta_d [rad], u_t [N],
+/// tau_phi, tau_theta, tau_psi [N*m], S_z [m/s], S_phi, S_theta, S_psi [rad/s] (the 21st
+/// entry unused), and the bands of the summary.json beside it where it has them.
+struct RunFile {
+  std::vector<std::array<double, 21>> rows;
+  std::array<std::optional<double>, kChannelCount> bands{};
+};
+/// On bad input nullopt, with `error` naming the file and the line or column.
+std::optional<RunFile> read_run_file(const std::filesystem::path& csv, std::string& error);
 
 }  // namespace vtol
