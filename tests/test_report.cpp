@@ -584,6 +584,43 @@ BOOST_AUTO_TEST_CASE(admissible_ts_is_consistent) {
   BOOST_TEST(summary.find("switching_authority") == std::string::npos);
   BOOST_TEST(summary.find("k1_theorem") == std::string::npos);
   BOOST_TEST(summary.find("phi.zoh_spectral_radius") != std::string::npos);  // (84) at 5 ms and above
+  // Each model's column against conditions.csv: a failing zoh_spectral_radius of a sliding
+  // channel is listed under ZOH and not on the Euler model (the Euler radius, not counted
+  // there for the ZOH-designed reading, never under ZOH).
+  auto fields = [](const std::string& line) {  // a CSV line, quoted cells unquoted
+    std::vector<std::string> f(1);
+    bool quoted = false;
+    for (char ch : line) {
+      if (ch == '"') quoted = !quoted;
+      else if (ch == ',' && !quoted) f.emplace_back();
+      else f.back() += ch;
+    }
+    return f;
+  };
+  std::map<std::pair<std::string, std::string>, std::array<std::string, 2>> columns;  // (gains, t_s) -> Euler, ZOH
+  {
+    std::stringstream in(summary);
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      const auto f = fields(line);
+      BOOST_REQUIRE_GE(f.size(), 4u);
+      columns[{f[0], f[1]}] = {f[2], f[3]};
+    }
+  }
+  int zoh_failures = 0;
+  std::stringstream conds(slurp(dir / "conditions.csv"));
+  for (std::string line; std::getline(conds, line);) {
+    const auto f = fields(line);
+    if (f.size() < 10 || f[9] != "FAIL" || f[3] != "zoh_spectral_radius") continue;
+    const std::string name = f[2] + ".zoh_spectral_radius";
+    BOOST_TEST_REQUIRE(columns.count({f[0], f[1]}) == 1u);
+    const auto& [euler, zoh] = columns.at({f[0], f[1]});
+    BOOST_TEST(zoh.find(name) != std::string::npos, f[0] << " " << f[1] << ": " << zoh);
+    BOOST_TEST(euler.find(name) == std::string::npos, f[0] << " " << f[1] << ": " << euler);
+    ++zoh_failures;
+  }
+  BOOST_TEST(zoh_failures >= 9);  // phi, theta, psi of (84) at 5, 10 and 12.5 ms
 }
 
 // Series that several figures draw are stored once: no data block is in two files, each

@@ -90,4 +90,13 @@ BOOST_AUTO_TEST_CASE(report_lists_exactly_the_changed_verdicts, *utf::label("end
   const nlohmann::json j = nlohmann::json::parse(vtol::test::slurp(dir / "report.json"));
   BOOST_TEST(j["variants"][0]["findings"].size() == fs_base.size());
   fs::remove_all(dir);
+  // The variant's verdicts are its own grid's: the same grid flown and judged apart.
+  ReportOptions alone = o;
+  alone.variants = false;
+  const std::vector<Finding> fs_variant = evaluate_findings(run_report(plausible_inertia(s), alone));
+  BOOST_TEST_REQUIRE(fs_variant.size() == v.verdicts.size());
+  for (std::size_t i = 0; i < fs_variant.size(); ++i) {
+    BOOST_TEST(v.verdicts[i].verdict == fs_variant[i].verdict, fs_variant[i].id);
+    BOOST_TEST(v.verdicts[i].headline == fs_variant[i].headline, fs_variant[i].id);
+  }
 }

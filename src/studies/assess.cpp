@@ -68,15 +68,29 @@ void max_ts_of(std::vector<ChannelAssessment>& chans, const Scenario& s) {
   }
 }
 
-// The certificate's part of the sign-off at one t_s (certificate_caution's rule): "" when it
-// holds, else why.
+// What keeps a channel's certificate from signing it off, the one rule of the verdict
+// (certificate_caution) and of the certified-band column (certified_at): undecided, certified
+// only in part, not after the mission, no band to hold it to, or a band beyond band_ratio.
+enum class CertificateGap { none, undecided, partial, horizon_only, no_band, too_wide };
+CertificateGap certificate_gap(const ChannelCertificate& cc, const std::optional<double>& band, double band_ratio) {
+  if (cc.status == "undecided" || !cc.band) return CertificateGap::undecided;
+  if (cc.status != "certified") return CertificateGap::partial;
+  if (!cc.all_time) return CertificateGap::horizon_only;
+  if (!band) return CertificateGap::no_band;
+  return *cc.band > band_ratio * *band ? CertificateGap::too_wide : CertificateGap::none;
+}
+
+// The certificate's part of the sign-off at one t_s: "" when it holds, else why.
 std::string certified_at(const ChannelCertificate& cc, const Scenario& s, double band_ratio) {
-  if (cc.status == "undecided" || !cc.band) return "undecided: " + cc.reason;
-  if (cc.status != "certified") return cc.status + ": " + cc.reason;
-  if (!cc.all_time) return "not after the mission";
   const std::optional<double> band = required_band(s, cc.channel);
-  if (!band) return "no band exists";
-  if (*cc.band > band_ratio * *band) return "certified band " + fmt(*cc.band / *band, "%.4g") + "x the band";
+  switch (certificate_gap(cc, band, band_ratio)) {
+    case CertificateGap::undecided: return "undecided: " + cc.reason;
+    case CertificateGap::partial: return cc.status + ": " + cc.reason;
+    case CertificateGap::horizon_only: return "not after the mission";
+    case CertificateGap::no_band: return "no band exists";
+    case CertificateGap::too_wide: return "certified band " + fmt(*cc.band / *band, "%.4g") + "x the band";
+    case CertificateGap::none: break;
+  }
   return "";
 }
 
@@ -169,22 +183,23 @@ std::string certificate_caution(const ChannelAssessment& c) {
   const ChannelVerdict& v = *c.certificate;
   const std::string ch = kChannelNames[c.channel], u = std::string(" ") + unit_of(c.channel);
   const ChannelCertificate& cc = v.certificate;
-  const double allowed = c.band_ratio * *c.band;
-  if (cc.status == "undecided" || !cc.band) return "the certificate is undecided: " + cc.reason;
-  if (cc.status != "certified") return "the certificate holds only " + cc.status + ": " + cc.reason;
-  if (!cc.all_time) return "the certificate holds over the horizon, not after it: " + cc.reason;
+  switch (certificate_gap(cc, c.band, c.band_ratio)) {
+    case CertificateGap::undecided: return "the certificate is undecided: " + cc.reason;
+    case CertificateGap::partial: return "the certificate holds only " + cc.status + ": " + cc.reason;
+    case CertificateGap::horizon_only: return "the certificate holds over the horizon, not after it: " + cc.reason;
+    case CertificateGap::no_band:
+    case CertificateGap::none: return "";
+    case CertificateGap::too_wide: break;
+  }
   // A witness is a lower bound of the supremum, which the certified band bounds from above (a
   // witness above it is a contradiction, judged before): it can exceed the band only when the
   // certified band does, and then it says how much of that is real.
-  if (*cc.band > allowed) {
-    std::string why = "the certified band " + num(*cc.band) + u + " is " + ratio_text(*cc.band, *c.band) + " (> requirements.band_ratio)";
-    if (v.falsifier) {
-      why += "; an admissible disturbance reaches " + num(v.falsifier->witness_band) + u + ", " +
-             ratio_text(v.falsifier->witness_band, *c.band) + " (witness_" + ch + ".csv replays it)";
-    }
-    return why;
+  std::string why = "the certified band " + num(*cc.band) + u + " is " + ratio_text(*cc.band, *c.band) + " (> requirements.band_ratio)";
+  if (v.falsifier) {
+    why += "; an admissible disturbance reaches " + num(v.falsifier->witness_band) + u + ", " +
+           ratio_text(v.falsifier->witness_band, *c.band) + " (witness_" + ch + ".csv replays it)";
   }
-  return "";
+  return why;
 }
 
 }  // namespace
