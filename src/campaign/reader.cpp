@@ -12,6 +12,7 @@
 
 #include "campaign/internal.hpp"
 #include "model/toml_reader.hpp"
+#include "vtolverify/model/settings.hpp"
 #include "vtolverify/campaign/description.hpp"
 #include "vtolverify/campaign/run.hpp"
 #include "vtolverify/io/files.hpp"
@@ -313,32 +314,31 @@ void read_success_table(TableReader& top, KeyOrigins& origins, Campaign& c) {
   }
 }
 
-// Axes: defaults from the base scenario, then the file's.
+// Axes: defaults from the base scenario, then the file's. An axis that sets a scenario key
+// takes its names (a choice) and its default from the key's setting.
 void read_axes(TableReader& top, KeyOrigins& origins, Campaign& c) {
-  const std::set<std::string> gains_ok = {"paper84", "paper86"}, controller_ok = {"dtqsmc", "dtsmc"},
-                              plant_ok = {"hybrid", "euler"}, ff_ok = {"as-printed", "consistent"},
-                              design_ok = {"euler", "zoh"};
-  const std::array<const std::set<std::string>*, kCampaignAxisCount> allowed = {
-      nullptr, &gains_ok, nullptr, &controller_ok, &plant_ok, &ff_ok, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr,
-      &design_ok, nullptr, nullptr, nullptr, nullptr, nullptr};
+  const std::set<std::string> gains_ok = {"paper84", "paper86"};
+  std::array<std::set<std::string>, kCampaignAxisCount> names;
+  std::array<const std::set<std::string>*, kCampaignAxisCount> allowed{};
+  allowed[1] = &gains_ok;
+  const Scenario& b = c.base;
   for (int a = 0; a < kCampaignAxisCount; ++a) {
     c.axes[a].name = kCampaignAxes[a];
+    const Setting* key = *kCampaignAxisKeys[a] ? find_setting(kCampaignAxisKeys[a]) : nullptr;
+    if (key && key->type == SettingType::choice) {
+      names[a] = std::set<std::string>(key->choices.begin(), key->choices.end());
+      allowed[a] = &names[a];
+      single(c.axes[a], key->get_text(b));
+    } else if (key) {
+      single(c.axes[a], key->number(const_cast<Scenario&>(b)));
+    }
     c.axes[a].numeric = allowed[a] == nullptr && a != 6;
   }
-  const Scenario& b = c.base;
-  single(c.axes[0], b.sim.t_s);
   single(c.axes[1], "scenario");  // the base scenario's gains, as they are
   single(c.axes[2], 1.0);
-  single(c.axes[3], to_string(b.controller.type));
-  single(c.axes[4], to_string(b.sim.plant));
-  single(c.axes[5], to_string(b.controller.feedforward));
   single(c.axes[6], "scenario");  // the base scenario's disturbance models
   single(c.axes[7], 0.0);
-  single(c.axes[8], b.timing.delay);
-  single(c.axes[9], b.timing.jitter);
-  single(c.axes[10], b.timing.drop_probability);
   single(c.axes[11], 1.0);
-  single(c.axes[12], to_string(b.controller.design_model));
   for (int a = kAxisMScale; a <= kAxisBoundScale; ++a) single(c.axes[a], 1.0);
   if (const toml::value* t = top.table("axes")) {
     TableReader r(*t, "axes", origins);

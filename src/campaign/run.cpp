@@ -14,6 +14,7 @@
 
 #include "campaign/internal.hpp"
 #include "analysis/lanes/lanes.hpp"
+#include "vtolverify/model/settings.hpp"
 #include "vtolverify/analysis/measures/chattering.hpp"
 #include "vtolverify/analysis/measures/metrics.hpp"
 #include "vtolverify/analysis/measures/qsm.hpp"
@@ -99,21 +100,19 @@ Scenario run_scenario(const Campaign& c, long run) {
   Scenario s = c.base;
   s.seed = run_seed(c.seed, static_cast<std::uint64_t>(run));
   s.sim.integrator = c.integrator;
-  s.sim.t_s = num(0);
+  for (int a = 0; a < kCampaignAxisCount; ++a) {  // the axes that set a scenario key (description.hpp)
+    if (!*kCampaignAxisKeys[a]) continue;
+    const Setting& key = *find_setting(kCampaignAxisKeys[a]);
+    if (key.type == SettingType::choice) key.set_text(s, label(a));
+    else key.number(s) = num(a);
+  }
   if (label(1) != "scenario") apply_gain_preset(s, label(1));
   s.controller.gains = s.controller.gains.scaled(num(2));
-  s.controller.type = label(3) == "dtsmc" ? ControllerType::dtsmc : ControllerType::dtqsmc;
-  s.sim.plant = label(4) == "euler" ? PlantKind::euler : PlantKind::hybrid;
-  s.controller.feedforward = label(5) == "consistent" ? Feedforward::consistent : Feedforward::as_printed;
-  s.controller.design_model = label(12) == "zoh" ? DesignModel::zoh : DesignModel::euler;  // errata E28
 
   const CounterRng rng(s.seed);
   if (label(6) != "scenario") apply_disturbance(c, label(6), rng, s);
   const double p = num(7);
   if (p > 0.0) apply_mismatch(c, p, sample, rng, s);
-  s.timing.delay = num(8);
-  s.timing.jitter = num(9);
-  s.timing.drop_probability = num(10);
   for (int g = 0; g < 4; ++g) s.sensor.noise_std[g] = c.sensor.noise_std[g] * num(11);
   s.sensor.quantum = c.sensor.quantum;
   apply_physical_scales(c, {num(kAxisMScale), num(kAxisMScale + 1), num(kAxisMScale + 2), num(kAxisMScale + 3)},

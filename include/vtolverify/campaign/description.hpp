@@ -24,6 +24,14 @@ inline constexpr const char* kCampaignAxes[kCampaignAxisCount] = {
     "t_s",        "gains",   "gain_scale", "controller", "plant",            "feedforward",
     "disturbance", "mismatch", "delay",     "jitter",     "drop_probability", "noise_scale",
     "design_model", "m_scale", "I_x_scale", "I_y_scale", "I_z_scale",        "bound_scale"};
+// The scenario key (model/settings.hpp) each axis sets as it is, "" for an axis with a meaning
+// of its own (a gain preset, a factor on the base scenario's values, a disturbance model, a
+// mismatch fraction): its allowed values, its default (the base scenario's value) and how a
+// run applies it come from the key's entry of the settings table.
+inline constexpr const char* kCampaignAxisKeys[kCampaignAxisCount] = {
+    "simulation.t_s", "", "", "controller.type", "simulation.plant", "controller.feedforward",
+    "", "", "timing.delay", "timing.jitter", "timing.drop_probability", "",
+    "controller.design_model", "", "", "", "", ""};
 // The physical axes (after design_model): the true plant's m, I_x, I_y, I_z and every
 // channel's disturbance bound d, each as a factor on the base scenario's value.
 inline constexpr int kAxisMScale = 13, kAxisBoundScale = 17;
