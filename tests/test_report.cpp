@@ -587,10 +587,10 @@ BOOST_AUTO_TEST_CASE(admissible_ts_is_consistent) {
   // Each model's column against conditions.csv: a failing zoh_spectral_radius of a sliding
   // channel is listed under ZOH and not on the Euler model (the Euler radius, not counted
   // there for the ZOH-designed reading, never under ZOH).
-  auto fields = [](const std::string& line) {  // a CSV line, quoted cells unquoted
+  auto fields = [](const std::string& text) {  // a CSV line, quoted cells unquoted
     std::vector<std::string> f(1);
     bool quoted = false;
-    for (char ch : line) {
+    for (char ch : text) {
       if (ch == '"') quoted = !quoted;
       else if (ch == ',' && !quoted) f.emplace_back();
       else f.back() += ch;
@@ -600,18 +600,18 @@ BOOST_AUTO_TEST_CASE(admissible_ts_is_consistent) {
   std::map<std::pair<std::string, std::string>, std::array<std::string, 2>> columns;  // (gains, t_s) -> Euler, ZOH
   {
     std::stringstream in(summary);
-    std::string line;
-    std::getline(in, line);
-    while (std::getline(in, line)) {
-      const auto f = fields(line);
+    std::string row;
+    std::getline(in, row);
+    while (std::getline(in, row)) {
+      const auto f = fields(row);
       BOOST_REQUIRE_GE(f.size(), 4u);
       columns[{f[0], f[1]}] = {f[2], f[3]};
     }
   }
   int zoh_failures = 0;
   std::stringstream conds(slurp(dir / "conditions.csv"));
-  for (std::string line; std::getline(conds, line);) {
-    const auto f = fields(line);
+  for (std::string row; std::getline(conds, row);) {
+    const auto f = fields(row);
     if (f.size() < 10 || f[9] != "FAIL" || f[3] != "zoh_spectral_radius") continue;
     const std::string name = f[2] + ".zoh_spectral_radius";
     BOOST_TEST_REQUIRE(columns.count({f[0], f[1]}) == 1u);
