@@ -3,6 +3,8 @@
 // hash (a campaign's fingerprint, a row's checksum) and the models of a disturbance axis
 // value. For the drivers (threads and MPI): the runs.csv appender, the progress bar, and
 // the preparation of the output directory.
+#include <cmath>
+#include <optional>
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -18,6 +20,7 @@
 #include <vector>
 
 #include "vtolverify/campaign/campaign.hpp"
+#include "vtolverify/io/files.hpp"
 
 namespace vtol::detail {
 
@@ -37,6 +40,10 @@ std::array<std::string, kChannelCount> disturbance_models(const std::string& spe
 
 // A run cut short by SIGINT/SIGTERM (its flight or its CVODE reference) is not a result:
 // it is never written to runs.csv, and a restart runs it again.
+// A number in runs.csv and the cell tables: the shortest round trip, empty where there is none.
+inline std::string csv_number(double v) { return std::isfinite(v) ? format_double(v) : ""; }
+inline std::string csv_number(const std::optional<double>& v) { return v ? csv_number(*v) : ""; }
+
 inline bool is_result(const RunRow& r) { return r.status != "interrupted" && r.reference_status != "interrupted"; }
 
 // Appends whole lines to runs.csv with one write(2) each (O_APPEND): a kill between

@@ -13,6 +13,7 @@
 #include "vtolverify/io/interrupt.hpp"
 #include "vtolverify/io/files.hpp"
 #include "vtolverify/version.hpp"
+#include "campaign/internal.hpp"
 
 namespace vtol {
 
@@ -20,7 +21,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string num(const std::optional<double>& v) { return v && std::isfinite(*v) ? format_double(*v) : ""; }
+using detail::csv_number;
+
 nlohmann::json jnum(const std::optional<double>& v) {
   return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
 }
@@ -36,7 +38,7 @@ std::string target_csv(const CellStats& c) {
   const CellVerdict& v = c.target;
   if (v.verdict == Verdict::none) return ",,,,,,";
   return std::string(to_string(v.verdict)) + "," + std::to_string(v.runs) + "," + std::to_string(v.failures) + "," +
-         num(v.upper) + "," + num(v.lower) + "," + format_double(v.alpha) + "," + std::to_string(c.runs_saved);
+         csv_number(v.upper) + "," + csv_number(v.lower) + "," + format_double(v.alpha) + "," + std::to_string(c.runs_saved);
 }
 
 std::string cells_csv(const std::vector<CellStats>& cells) {
@@ -54,12 +56,12 @@ std::string cells_csv(const std::vector<CellStats>& cells) {
     for (const auto& v : {c.success_rate, c.success_lo, c.success_hi, c.success_cp_lo, c.success_cp_hi, c.fitness_p05,
                           c.fitness_p50, c.fitness_p95, c.error_p50, c.error_p95, c.error_max}) {
       s += ',';
-      s += num(v);
+      s += csv_number(v);
     }
     s += "," + (c.worst_run >= 0 ? std::to_string(c.worst_run) : std::string()) + "," +
          (c.worst_run >= 0 ? std::to_string(c.worst_seed) : std::string()) + "," + c.worst_status;
-    s += "," + num(c.band_hold_rate) + "," + num(c.s_over_band_p50) + "," + num(c.nyquist_share_p50) + "," +
-         num(c.reference_diff_max_m) + "," + (c.gains_admissible ? "1" : "0") + "," + num(c.zoh_radius_max);
+    s += "," + csv_number(c.band_hold_rate) + "," + csv_number(c.s_over_band_p50) + "," + csv_number(c.nyquist_share_p50) + "," +
+         csv_number(c.reference_diff_max_m) + "," + (c.gains_admissible ? "1" : "0") + "," + csv_number(c.zoh_radius_max);
     s += "," + target_csv(c) + "\n";
   }
   return s;

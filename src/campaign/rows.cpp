@@ -17,6 +17,7 @@
 namespace vtol {
 
 namespace fs = std::filesystem;
+using detail::csv_number;
 using detail::fnv1a;
 
 namespace {
@@ -47,8 +48,6 @@ std::vector<std::string> run_columns() {
   return cols;
 }
 
-std::string num(double v) { return std::isfinite(v) ? format_double(v) : ""; }
-std::string num(const std::optional<double>& v) { return v ? num(*v) : ""; }
 
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> out;
@@ -107,16 +106,16 @@ std::string format_run_row(const RunRow& r) {
   };
   for (const std::string& a : r.axis) add(a);
   add(r.status);
-  add(num(r.fail_time_s));
+  add(csv_number(r.fail_time_s));
   add(std::to_string(r.samples_planned));
   add(std::to_string(r.samples_logged));
   add(std::to_string(r.dropped));
   // Measured over the logged samples: empty when there are none (nothing was measured).
-  auto measured = [&](double v) { return r.samples_logged > 0 ? num(v) : std::string(); };
-  for (const auto& f : r.fitness) add(num(f));
+  auto measured = [&](double v) { return r.samples_logged > 0 ? csv_number(v) : std::string(); };
+  for (const auto& f : r.fitness) add(csv_number(f));
   for (double e : r.max_abs_error) add(measured(e));
   add(measured(r.max_position_error_m));
-  for (const auto& b : r.band) add(num(b));
+  for (const auto& b : r.band) add(csv_number(b));
   for (double v : r.max_abs_S) add(measured(v));
   for (double v : r.inside_fraction) add(measured(v));
   add(r.band_holds ? "1" : "0");
@@ -126,10 +125,10 @@ std::string format_run_row(const RunRow& r) {
   add(std::to_string(r.rhs_evals));
   add(std::to_string(r.steps));
   add(r.integrator);
-  add(num(r.reference_diff_m));
+  add(csv_number(r.reference_diff_m));
   add(r.reference_status);
   add(r.success ? "1" : "0");
-  add(num(r.wall_s));
+  add(csv_number(r.wall_s));
   add(hex16(fnv1a(s)));
   return s;
 }
