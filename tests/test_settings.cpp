@@ -39,7 +39,7 @@ Scenario checking(const Setting& f) {
 std::string other_value(const Setting& f, const Scenario& s) {
   switch (f.type) {
     case SettingType::number: {
-      const double v = f.number(const_cast<Scenario&>(s));
+      const double v = f.get_number(s);
       const SettingRange& g = f.range;
       const double lo = std::max(g.lo, 0.0);
       double w = v + 0.375;                                     // no bound
@@ -49,7 +49,7 @@ std::string other_value(const Setting& f, const Scenario& s) {
       return format_double(w);
     }
     case SettingType::integer: return std::to_string(f.get_integer(s) + 1);
-    case SettingType::boolean: return f.flag(const_cast<Scenario&>(s)) ? "false" : "true";
+    case SettingType::boolean: return f.get_flag(s) ? "false" : "true";
     case SettingType::choice: {
       const std::string now = f.get_text(s);
       for (const std::string& c : f.choices) {

@@ -330,7 +330,7 @@ void read_axes(TableReader& top, KeyOrigins& origins, Campaign& c) {
       allowed[a] = &names[a];
       single(c.axes[a], key->get_text(b));
     } else if (key) {
-      single(c.axes[a], key->number(const_cast<Scenario&>(b)));
+      single(c.axes[a], key->get_number(b));
     }
     c.axes[a].numeric = allowed[a] == nullptr && a != 6;
   }

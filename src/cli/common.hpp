@@ -91,7 +91,7 @@ int finish_outputs(const std::filesystem::path& out, const std::string& command,
 // statuses, so that each command writes only what is its own:
 //   prepare: resolve the scenario and check the flags; false for a dry run (--dry-run: exit
 //            0 before any work); a ScenarioError is bad input (exit 2);
-//   the output folder made and checked for `bytes` of room (exit 2 when it cannot be);
+//   the output folder made and checked for `bytes` of room for `what` (exit 2 when it cannot be);
 //   run:     the study; an exception is its failure (exit 1, "<what> could not be computed");
 //   write:   its files, recorded by the manifest; an exception is a write failure (exit 3);
 //   the manifest committed (finish_outputs).
@@ -101,7 +101,7 @@ int study_command(const std::filesystem::path& out, double bytes, const std::str
                   Prepare prepare, Run run, Write write) {
   try {
     if (!prepare()) return kExitOk;
-    prepare_out_dir(out, bytes, command == "report" ? "the report" : command);
+    prepare_out_dir(out, bytes, what);
   } catch (const ScenarioError& e) {
     std::cerr << "vtolverify: error: " << e.what() << "\n";
     return kExitBadInput;

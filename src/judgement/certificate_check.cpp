@@ -82,11 +82,9 @@ void check_certificate_scenario(const nlohmann::json& cert, const Scenario& s) {
 
 namespace {
 
-using Peak = FlightPeak;  // certificate.hpp: flight_peak
-
 // The bound of one quantity and a flight's peak of it, with the lower end from the ladder.
-void check_one(CertificateCheck& out, const std::string& what, double bound, const std::string& unit, const Peak& p,
-               const Peak& q) {
+void check_one(CertificateCheck& out, const std::string& what, double bound, const std::string& unit, const FlightPeak& p,
+               const FlightPeak& q) {
   auto fmt10 = [](double v) { return fmt(v, "%.10g"); };  // the bounds can be tight: ten digits
   // The lower end: the smaller of the two rungs' peaks less their difference, the ladder's
   // estimate of the error (the fine rung has an error of its own).

@@ -340,7 +340,7 @@ void validate_settings(const Scenario& s, const Fail& fail, const Num& num) {
   for (const Setting& f : scenario_settings()) {
     if (f.checked && !f.checked(s)) continue;
     if (f.type != SettingType::number && (f.type != SettingType::integer || f.unsigned_integer)) continue;
-    const double v = f.type == SettingType::number ? f.number(const_cast<Scenario&>(s)) : static_cast<double>(f.get_integer(s));
+    const double v = f.type == SettingType::number ? f.get_number(s) : static_cast<double>(f.get_integer(s));
     const SettingRange& g = f.range;
     const bool above = g.open_lo ? v > g.lo : v >= g.lo, below = g.open_hi ? v < g.hi : v <= g.hi;
     if (std::isfinite(v) && above && below) continue;
@@ -452,12 +452,12 @@ void validate(const Scenario& s, const KeyOrigins& origins) {
 namespace {
 
 // The value of setting `f` as JSON: a number, an integer (unsigned for the seed), a flag or a name.
-nlohmann::json setting_json(const Setting& f, Scenario& s) {
+nlohmann::json setting_json(const Setting& f, const Scenario& s) {
   switch (f.type) {
-    case SettingType::number: return f.number(s);
+    case SettingType::number: return f.get_number(s);
     case SettingType::integer:
       return f.unsigned_integer ? nlohmann::json(static_cast<std::uint64_t>(f.get_integer(s))) : nlohmann::json(f.get_integer(s));
-    case SettingType::boolean: return f.flag(s);
+    case SettingType::boolean: return f.get_flag(s);
     case SettingType::choice:
     case SettingType::text: return f.get_text(s);
   }
@@ -477,13 +477,11 @@ std::string solver_method(const Scenario& s) {
 
 nlohmann::json to_json(const Scenario& s) {
   using nlohmann::json;
-  Scenario resolved = s;  // [controller_model] is shown always: the true plant when none is set
-  if (!resolved.controller_model) resolved.controller_model = resolved.plant;
-  json j;
+  json j;  // [controller_model] is shown always: the true plant's values while none is set
   for (const Setting& f : scenario_settings()) {
     std::string pointer = "/" + f.key;
     std::replace(pointer.begin(), pointer.end(), '.', '/');
-    j[json::json_pointer(pointer)] = setting_json(f, resolved);
+    j[json::json_pointer(pointer)] = setting_json(f, s);
   }
   j["simulation"]["samples"] = s.sample_count();
   j["solver"]["method"] = solver_method(s);

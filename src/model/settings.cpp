@@ -29,6 +29,8 @@ Setting number(std::string key, std::string unit, SettingRange range, std::strin
   s.unit = std::move(unit);
   s.range = range;
   s.help = std::move(help);
+  // A reference accessor only reads when it is called for its value: the const_cast writes nothing.
+  s.get_number = [ref](const Scenario& sc) { return ref(const_cast<Scenario&>(sc)); };
   s.number = std::move(ref);
   return s;
 }
@@ -50,6 +52,7 @@ Setting flag(std::string key, std::string help, std::function<bool&(Scenario&)> 
   s.key = std::move(key);
   s.type = SettingType::boolean;
   s.help = std::move(help);
+  s.get_flag = [ref](const Scenario& sc) { return ref(const_cast<Scenario&>(sc)); };
   s.flag = std::move(ref);
   return s;
 }
@@ -88,7 +91,10 @@ void plant_keys(std::vector<Setting>& out, const std::string& table, bool model)
     Setting s = number(table + "." + name, g ? "m/s^2" : mass ? "kg" : "kg*m^2", g ? kNonNegative : kPositive,
                        whose + (g ? "gravity" : mass ? "mass" : "moment of inertia about " + std::string(name).substr(2)),
                        [params, member = member](Scenario& sc) -> double& { return params(sc).*member; });
-    if (model) s.checked = s.written = [](const Scenario& sc) { return sc.controller_model.has_value(); };
+    if (model) {
+      s.get_number = [member = member](const Scenario& sc) { return sc.model().*member; };  // the plant while none is set
+      s.checked = s.written = [](const Scenario& sc) { return sc.controller_model.has_value(); };
+    }
     out.push_back(std::move(s));
   }
 }
@@ -283,12 +289,12 @@ const Setting* find_setting(const std::string& key) {
 
 std::string setting_toml_value(const Setting& f, const Scenario& s) {
   switch (f.type) {
-    case SettingType::number: return format_double(f.number(const_cast<Scenario&>(s)));
+    case SettingType::number: return format_double(f.get_number(s));
     case SettingType::integer: {
       const std::int64_t v = f.get_integer(s);
       return f.unsigned_integer ? std::to_string(static_cast<std::uint64_t>(v)) : std::to_string(v);
     }
-    case SettingType::boolean: return f.flag(const_cast<Scenario&>(s)) ? "true" : "false";
+    case SettingType::boolean: return f.get_flag(s) ? "true" : "false";
     case SettingType::choice:
     case SettingType::text: return "\"" + f.get_text(s) + "\"";
   }

@@ -37,12 +37,15 @@ struct Setting {
   std::string help;
   SettingRange range;  // number and integer
   std::vector<std::string> choices;  // choice: the names it accepts, in the order the help lists them
-  // The member: a number by reference; an integer, a flag or a name through get and set.
+  // The member: a number or a flag by reference to set it and by value to read it (reading
+  // never creates a [controller_model]); an integer or a name through get and set.
   std::function<double&(Scenario&)> number;
+  std::function<double(const Scenario&)> get_number;
   std::function<std::int64_t(const Scenario&)> get_integer;  // TOML's integers are 64-bit
   std::function<void(Scenario&, std::int64_t)> set_integer;
   bool unsigned_integer = false;  // held as unsigned 64 bits (the seed): written and shown so
   std::function<bool&(Scenario&)> flag;
+  std::function<bool(const Scenario&)> get_flag;
   std::function<std::string(const Scenario&)> get_text;
   std::function<void(Scenario&, const std::string&)> set_text;  // a choice's name, known to be one
   // When the range is checked (validate) and the key written (scenario_toml); empty: always.
