@@ -127,7 +127,7 @@ set_source_files_properties(lanes/avx512.cpp PROPERTIES COMPILE_OPTIONS
   "-mavx512f;-mfma;-DEIGEN_MAX_STATIC_ALIGN_BYTES=16;-Dxsimd=xsimd_avx512;$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>")
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   add_test(NAME isa_symbols COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_isa_symbols.sh
-           $<TARGET_OBJECTS:vtolverify_analysis>)
+           $<TARGET_OBJECTS:vtolverify_analysis> COMMAND_EXPAND_LISTS)
 endif()
 vtolverify_add_test(campaign_lanes)
 # The loop's elementary functions against Arb (model/elementary.hpp).

@@ -1,5 +1,5 @@
 #!/bin/sh
-# The instruction-set units of the lane simulator (src/analysis/lanes_avx*.cpp) are compiled
+# The instruction-set units of the lane simulator (src/analysis/lanes/lanes_avx*.cpp) are compiled
 # with -mavx2 or -mavx512f. An inline function they define with vague linkage (nm: W, V) could
 # be the copy the linker keeps for the whole program, and then run on a CPU without those
 # instructions. So every such symbol they define must belong to their own renamed xsimd
@@ -14,7 +14,12 @@ for obj in "$@"; do
     *) continue ;;
   esac
   checked=$((checked + 1))
-  bad=$(nm -C --defined-only "$obj" | awk '$2 == "W" || $2 == "V" || $2 == "u"' |
+  if ! symbols=$(nm -C --defined-only "$obj"); then  # a missing or unreadable object is a failure, not a pass
+    echo "$obj: nm cannot read it"
+    status=1
+    continue
+  fi
+  bad=$(printf '%s\n' "$symbols" | awk '$2 == "W" || $2 == "V" || $2 == "u"' |
         grep -v "$ns" | grep -v 'DW.ref.__gxx_personality_v0')
   if [ -n "$bad" ]; then
     echo "$obj defines shared inline symbols outside $ns:"
