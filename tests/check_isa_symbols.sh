@@ -2,9 +2,11 @@
 # The instruction-set units of the lane simulator (src/analysis/lanes/lanes_avx*.cpp) are compiled
 # with -mavx2 or -mavx512f. An inline function they define with vague linkage (nm: W, V) could
 # be the copy the linker keeps for the whole program, and then run on a CPU without those
-# instructions. So every such symbol they define must belong to their own renamed xsimd
+# instructions. So every such function they define must belong to their own renamed xsimd
 # namespace (xsimd_avx2, xsimd_avx512: the flags -Dxsimd=...) or be the C++ runtime's
-# personality reference. Usage: check_isa_symbols.sh OBJECT...
+# personality reference. Weak objects (nm: V) are data, the same bytes whatever the instruction
+# set (a constexpr table, the typeinfo the sanitizers emit), and are not counted.
+# Usage: check_isa_symbols.sh OBJECT...
 status=0
 checked=0
 for obj in "$@"; do
@@ -19,7 +21,7 @@ for obj in "$@"; do
     status=1
     continue
   fi
-  bad=$(printf '%s\n' "$symbols" | awk '$2 == "W" || $2 == "V" || $2 == "u"' |
+  bad=$(printf '%s\n' "$symbols" | awk '$2 == "W" || $2 == "u"' |
         grep -v "$ns" | grep -v 'DW.ref.__gxx_personality_v0')
   if [ -n "$bad" ]; then
     echo "$obj defines shared inline symbols outside $ns:"
